@@ -1,0 +1,18 @@
+# Warning and sanitizer flags for the project's own targets (never for third-party code).
+add_library(delta_warnings INTERFACE)
+add_library(delta::warnings ALIAS delta_warnings)
+target_compile_options(delta_warnings INTERFACE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Wshadow
+                                 -Wnon-virtual-dtor -Woverloaded-virtual>)
+if(DELTA_WERROR)
+  target_compile_options(delta_warnings INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-Werror>)
+endif()
+if(DELTA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# delta_target_defaults(<target>): warnings for our own code.
+function(delta_target_defaults target)
+  target_link_libraries(${target} PRIVATE delta::warnings)
+endfunction()

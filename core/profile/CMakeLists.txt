@@ -1,0 +1,1 @@
+target_sources(delta_core PRIVATE robot_profile_defaults.cpp)

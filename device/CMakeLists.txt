@@ -1,0 +1,1 @@
+# device/: see the folder's README in docs/architecture.md

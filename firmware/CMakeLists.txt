@@ -1,0 +1,1 @@
+# firmware/: see the folder's README in docs/architecture.md

@@ -1,0 +1,1 @@
+# resources/: see the folder's README in docs/architecture.md

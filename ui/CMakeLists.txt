@@ -1,0 +1,1 @@
+# ui/: MainWindow and its panels
