@@ -1,0 +1,69 @@
+// The board interface the firmware core runs on; each entry says who calls it and from where.
+//
+// A board (boards/due, boards/mega2560, boards/host) implements Hal and drives the core:
+//   - its serial receive interrupt calls Firmware::onRxByte() for every byte      (ISR context)
+//   - its control timer calls Firmware::controlTick() at Hal::kControlRateHz       (ISR context)
+//   - its main loop calls Firmware::poll() as often as it can                      (main loop)
+// Everything the core needs from the hardware goes through this interface; the core includes
+// nothing board-specific.
+#pragma once
+
+#include <stddef.h>
+#include <stdint.h>
+
+namespace delta::fw {
+
+class Hal {
+public:
+    static constexpr uint16_t kControlRateHz = 1000;  // control tick rate
+    static constexpr int16_t kMaxDuty = 255;           // motor duty range −kMaxDuty..kMaxDuty
+
+    // Microseconds since start, wrapping. Any context.
+    virtual uint32_t micros() = 0;
+
+    // Motor drive of one column (0..2): sign is direction (positive moves the runner down, away
+    // from the top switch), magnitude the PWM duty. 0 brakes/coasts as the driver does.
+    // Called from the control tick (ISR).
+    virtual void setMotorDuty(uint8_t column, int16_t duty) = 0;
+
+    // Enables or disables the motor drivers (L298N enable). Main loop or control tick.
+    virtual void setMotorsEnabled(bool enabled) = 0;
+
+    // Quadrature count of one column (×4 decoding; positive = runner moved down), kept by the
+    // board's encoder interrupts or hardware decoder; must be read atomically. Control tick.
+    virtual int32_t encoderCount(uint8_t column) = 0;
+
+    // Top limit switch of one column, normally closed: true when the circuit is open, which is
+    // "pressed" — or a broken wire, which must read the same. Control tick.
+    virtual bool limitSwitchOpen(uint8_t column) = 0;
+
+    // Servo pulse width in microseconds (gripper: servo 0). Main loop.
+    virtual void setServoPulseUs(uint8_t servo, uint16_t pulseUs) = 0;
+
+    // Queues bytes for the serial port without blocking; returns how many were taken.
+    // Main loop only (the core never writes from an ISR).
+    virtual size_t serialWrite(const uint8_t* data, size_t length) = 0;
+
+    // Free space in the transmit buffer, bytes. Main loop.
+    virtual size_t serialTxFree() = 0;
+
+    // Persistent settings (EEPROM, flash page, or a file on the host). Main loop.
+    // load: false when nothing valid is stored. store: false when the write failed.
+    virtual bool loadSettings(uint8_t* data, size_t length) = 0;
+    virtual bool storeSettings(const uint8_t* data, size_t length) = 0;
+
+    // Watchdog: kicked from the main loop; a board whose watchdog fires resets.
+    virtual void watchdogKick() = 0;
+
+    // Interrupts off/on around data shared between ISR and main loop (nesting not required).
+    virtual void enterCritical() = 0;
+    virtual void exitCritical() = 0;
+
+    // Board name for the banner and M115, e.g. "due", "mega2560", "host".
+    virtual const char* boardName() = 0;
+
+protected:
+    ~Hal() = default;
+};
+
+} // namespace delta::fw
