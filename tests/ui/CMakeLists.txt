@@ -1,0 +1,10 @@
+# UI tests. tst_*.cpp run on the offscreen platform; tst_*_gl.cpp need OpenGL (VTK) and run under xvfb-run.
+file(GLOB ui_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tst_*.cpp)
+foreach(src ${ui_tests})
+  get_filename_component(name ${src} NAME_WE)
+  if(name MATCHES "_gl$")
+    delta_add_qtest(${src} LIBS delta::ui DISPLAY)
+  else()
+    delta_add_qtest(${src} LIBS delta::ui)
+  endif()
+endforeach()
