@@ -1,4 +1,7 @@
 # UI tests. tst_*.cpp run on the offscreen platform; tst_*_gl.cpp need OpenGL (VTK) and run under xvfb-run.
+if(NOT TARGET delta::ui)
+  return()
+endif()
 file(GLOB ui_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tst_*.cpp)
 foreach(src ${ui_tests})
   get_filename_component(name ${src} NAME_WE)
