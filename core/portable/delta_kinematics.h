@@ -1,7 +1,8 @@
 // Inverse and forward kinematics of a three-column linear delta, templated on the scalar; shared by host and firmware.
 //
 // Header-only, no heap, no exceptions, no Eigen, no standard library beyond <math.h>/<stdint.h>,
-// so the same code compiles with avr-gcc, arm-none-eabi-gcc and the host compiler.
+// so the same code compiles with avr-gcc, arm-none-eabi-gcc and the host compiler. Debian 12's avr-gcc is 5.4:
+// C++14 at most (no nested namespace definitions, no inline variables, no if constexpr, no libstdc++).
 //
 // Frame (thesis §5.1, Fig. 5.2): the bed is the XY plane, origin at the middle, +Y through column A,
 // Z up. A runner's position is its *drop*: how far its link joint is below the top platform.
@@ -10,7 +11,7 @@
 #include <math.h>
 #include <stdint.h>
 
-namespace delta::portable {
+namespace delta { namespace portable {
 
 namespace detail {
 inline float sqrtT(float v) { return sqrtf(v); }
@@ -19,7 +20,7 @@ inline float sinT(float v) { return sinf(v); }
 inline double sinT(double v) { return sin(v); }
 } // namespace detail
 
-inline constexpr int kColumns = 3;
+constexpr int kColumns = 3;
 
 // One column's kinematic parameters and limits [mm, rad].
 template <typename T> struct Column {
@@ -252,4 +253,4 @@ template <typename T> inline ReachResult<T> checkPose(const Geometry<T>& g, T x,
     return out;
 }
 
-} // namespace delta::portable
+} } // namespace delta::portable

@@ -5,13 +5,13 @@
 //   - its control timer calls Firmware::controlTick() at Hal::kControlRateHz       (ISR context)
 //   - its main loop calls Firmware::poll() as often as it can                      (main loop)
 // Everything the core needs from the hardware goes through this interface; the core includes
-// nothing board-specific.
+// nothing board-specific. Like core/portable, this compiles as C++14 for Debian's avr-gcc 5.4.
 #pragma once
 
 #include <stddef.h>
 #include <stdint.h>
 
-namespace delta::fw {
+namespace delta { namespace fw {
 
 class Hal {
 public:
@@ -66,4 +66,4 @@ protected:
     ~Hal() = default;
 };
 
-} // namespace delta::fw
+} } // namespace delta::fw
