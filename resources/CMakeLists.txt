@@ -1,1 +1,2 @@
-# resources/: see the folder's README in docs/architecture.md
+# resources/: installed to ${CMAKE_INSTALL_DATADIR}/deltastudio (the default profile is found there by core/profile).
+install(DIRECTORY profiles DESTINATION ${CMAKE_INSTALL_DATADIR}/deltastudio)

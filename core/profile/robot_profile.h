@@ -74,12 +74,16 @@ struct RobotProfile {
     }
 };
 
-// A validation or load problem: where it is and why. `where` names the file (and line) or the
-// column and field, e.g. "column C: linkMm".
+// A validation or load problem: where it is and why. `where` names the file (with line and
+// column for syntax errors) and/or the part of the profile, e.g. "robot.json: column C";
+// `field` is the JSON key concerned ("linkMm"), empty when the problem is not about one field.
+// toString() is what a user reads: "robot.json: column C: link length 200 mm cannot reach ...".
 struct ProfileError {
     std::string where;
     std::string message;
+    std::string field;
     std::string toString() const { return where.empty() ? message : where + ": " + message; }
+    bool operator==(const ProfileError&) const = default;
 };
 
 // Every problem with the profile's values (empty: valid).
@@ -98,7 +102,12 @@ std::string profileToJson(const RobotProfile& profile);
 // Writes atomically (temporary file, then rename). Returns an error message, or empty on success.
 std::string saveProfileFile(const RobotProfile& profile, const std::string& path);
 
-// The default profile shipped in resources/profiles/thesis-prototype.json.
+// All errors joined one a line (for messages and exceptions at the edges).
+std::string formatErrors(const std::vector<ProfileError>& errors);
+
+// The default profile shipped in resources/profiles/thesis-prototype.json. Looked up, in order,
+// in <executable dir>/../share/deltastudio/profiles (the installed layout) and in the source
+// tree's resources/profiles (DELTA_RESOURCE_DIR). Empty if neither exists.
 std::string defaultProfilePath();
 
 } // namespace delta

@@ -21,6 +21,4 @@ RobotProfile RobotProfile::thesisPrototype() {
     return p;
 }
 
-std::string defaultProfilePath() { return std::string(DELTA_RESOURCE_DIR) + "/profiles/thesis-prototype.json"; }
-
 } // namespace delta
