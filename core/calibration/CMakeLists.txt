@@ -1,0 +1,1 @@
+target_sources(delta_core PRIVATE accuracy.cpp calibration.cpp)
