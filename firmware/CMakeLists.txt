@@ -1,1 +1,23 @@
-# firmware/: see the folder's README in docs/architecture.md
+# firmware/: the portable core (command parser, queue, planner, PID, homing, safety, reports), the HAL
+# interface, and the board builds. The core includes only core/portable and its own code.
+
+add_library(delta_firmware_core STATIC
+  core/commands.cpp
+  core/firmware.cpp
+  core/line_framer.cpp
+  core/output.cpp
+  core/pid.cpp
+  core/planner.cpp
+  core/settings.cpp
+  core/text.cpp)
+add_library(delta::firmware_core ALIAS delta_firmware_core)
+target_include_directories(delta_firmware_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(delta_firmware_core PUBLIC delta::portable)
+# The same sources build with avr-gcc 5.4 (C++14) and without exceptions/RTTI on the boards.
+target_compile_options(delta_firmware_core PRIVATE
+  $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-exceptions -fno-rtti>)
+delta_target_defaults(delta_firmware_core)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/boards/host/CMakeLists.txt)
+  add_subdirectory(boards/host)
+endif()

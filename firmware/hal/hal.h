@@ -62,6 +62,11 @@ public:
     // Board name for the banner and M115, e.g. "due", "mega2560", "host".
     virtual const char* boardName() = 0;
 
+    // Test/log hook: a command line taken from the command buffer starts executing (text without
+    // the N<n> prefix, checksum/CRC suffix and comment; letters as received). Motion lines count as
+    // executed when they enter the planner. Default: nothing. Main loop.
+    virtual void onLineExecuted(const char* text) { (void)text; }
+
 protected:
     ~Hal() = default;
 };

@@ -1,0 +1,42 @@
+// Wire protocol constants shared by the firmware and the host's line protocol client (docs/protocol.md).
+//
+// Header-only, C++14 (Debian's avr-gcc 5.4), no library beyond <stdint.h>.
+#pragma once
+
+#include <stdint.h>
+
+namespace delta { namespace portable { namespace protocol {
+
+constexpr int kVersion = 1;                 // PROTOCOL_VERSION in M115 and the banner
+constexpr int kMaxLineBytes = 96;           // longest line, framing included, without '\n'
+constexpr char kChecksumMark = '*';         // plain Marlin framing: N<n> <cmd>*<xor decimal>
+constexpr char kCrcMark = '^';              // strong framing: N<n> <cmd>^<CRC-16 as 4 upper-case hex>
+constexpr uint8_t kJogCancelByte = 0x85;    // single-byte jog cancel (never in text G-code)
+constexpr uint32_t kBusyIntervalMs = 2000;  // "echo:busy: processing" period during blocking commands
+
+// Reply prefixes (firmware → host).
+constexpr const char* kOk = "ok";
+constexpr const char* kResend = "Resend: ";
+constexpr const char* kError = "Error:";
+constexpr const char* kEcho = "echo:";
+constexpr const char* kAction = "//action:";
+constexpr const char* kBusy = "echo:busy: processing";
+constexpr const char* kStart = "start";
+constexpr const char* kCapturePrefix = "CAP:";
+
+// Alarm codes, as in "Error:ALARM:<code> <text>" and "//action:alarm <code>".
+enum class Alarm : uint8_t { None = 0, Limit, Following, Homing, Estop, Watchdog };
+
+inline const char* alarmCode(Alarm a) {
+    switch (a) {
+    case Alarm::None: return "NONE";
+    case Alarm::Limit: return "LIMIT";
+    case Alarm::Following: return "FOLLOWING";
+    case Alarm::Homing: return "HOMING";
+    case Alarm::Estop: return "ESTOP";
+    case Alarm::Watchdog: return "WATCHDOG";
+    }
+    return "NONE";
+}
+
+} } } // namespace delta::portable::protocol

@@ -1,0 +1,713 @@
+// The firmware's G/M command handlers and multi-line reports (docs/protocol.md, "Commands").
+#include "firmware/core/firmware.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "core/portable/crc16.h"
+
+namespace delta { namespace fw {
+
+namespace {
+constexpr float kRate = static_cast<float>(Hal::kControlRateHz);
+
+class Critical {
+public:
+    explicit Critical(Hal& hal) : hal_(hal) { hal_.enterCritical(); }
+    ~Critical() { hal_.exitCritical(); }
+    Critical(const Critical&) = delete;
+    Critical& operator=(const Critical&) = delete;
+
+private:
+    Hal& hal_;
+};
+
+// Parameters each command accepts; nullptr: unknown command.
+const char* allowedWords(char letter, int32_t code) {
+    if (letter == 'G') {
+        switch (code) {
+        case 0:
+        case 1: return "XYZF";
+        case 4: return "PS";
+        case 28: return "XYZ";
+        case 90:
+        case 91: return "";
+        case 92: return "XYZ";
+        }
+        return nullptr;
+    }
+    switch (code) {
+    case 17:
+    case 18:
+    case 84: return "";
+    case 105: return "ST";
+    case 108:
+    case 112:
+    case 410:
+    case 400:
+    case 500:
+    case 501:
+    case 502:
+    case 503:
+    case 999:
+    case 114:
+    case 115:
+    case 119: return "";
+    case 110: return "N";
+    case 154: return "S";
+    case 280: return "PS";
+    case 301: return "CPIDFV";
+    case 303: return "CSHNU";
+    case 665: return "CXYHLKABTSZ";
+    case 1100: return "S";
+    case 1101: return "CSTR";
+    case 1104: return "CDF";
+    case 1105: return "VAJRHL";
+    case 1106: return "TSE";
+    }
+    return nullptr;
+}
+
+bool allInRange(const Words& w, const char* letters, float lo, float hi, char& bad) {
+    for (const char* l = letters; *l; ++l) {
+        if (w.hasNumber(*l)) {
+            const float v = w.get(*l);
+            if (!(v >= lo && v <= hi)) {
+                bad = *l;
+                return false;
+            }
+        }
+    }
+    return true;
+}
+} // namespace
+
+bool Firmware::refuseMotion() {
+    if (alarm_ != Alarm::None) {
+        error("alarm ", portable::protocol::alarmCode(alarm_), ": send M999");
+        return true;
+    }
+    if (!homed_) {
+        error("not homed: send G28");
+        return true;
+    }
+    return false;
+}
+
+Firmware::Exec Firmware::columnSelect(const Words& w, uint8_t& column) {
+    if (!w.hasNumber('C')) {
+        out_.begin().str("Error:").chr(w.letter).num(w.code).str(": column C0..C2 (or CA..CC) required").end();
+        return Exec::Refused;
+    }
+    const float c = w.get('C');
+    if (!(c == 0.0f || c == 1.0f || c == 2.0f)) {
+        out_.begin().str("Error:").chr(w.letter).num(w.code).str(": no column C").fixed(c, 2).str(" (C0..C2)").end();
+        return Exec::Refused;
+    }
+    column = static_cast<uint8_t>(c);
+    return Exec::Done;
+}
+
+bool Firmware::checkPath(const float from[3], const float to[3]) {
+    // The target and points every 5 mm along the line must be reachable (a straight line between
+    // two reachable poses can leave the workspace near its edge).
+    float d2 = 0;
+    for (int i = 0; i < 3; ++i)
+        d2 += (to[i] - from[i]) * (to[i] - from[i]);
+    int n = static_cast<int>(sqrtf(d2) / 5.0f) + 1;
+    if (n > 32)
+        n = 32;
+    for (int k = n; k >= 1; --k) {
+        const float f = static_cast<float>(k) / static_cast<float>(n);
+        float p[3];
+        for (int i = 0; i < 3; ++i)
+            p[i] = from[i] + (to[i] - from[i]) * f;
+        const portable::ReachResult<float> r = portable::checkPose(geometry_, p[0], p[1], p[2]);
+        if (r.reach != portable::Reach::Ok) {
+            out_.begin().str("Error:unreachable X").fixed(to[0] + offset_[0], 2).str(" Y").fixed(to[1] + offset_[1], 2)
+                .str(" Z").fixed(to[2] + offset_[2], 2).str(": ").str(portable::reachName(r.reach));
+            if (r.column >= 0)
+                out_.str(" (column ").chr(static_cast<char>('A' + r.column)).chr(')');
+            if (k != n)
+                out_.str(" on the way");
+            out_.end();
+            return false;
+        }
+    }
+    return true;
+}
+
+Firmware::Exec Firmware::moveTo(const Words& w, bool rapid) {
+    if (refuseMotion())
+        return Exec::Refused;
+    if (w.has('F') && !(w.get('F', -1) > 0)) {
+        error("G1: F must be a positive feed in mm/min");
+        return Exec::Refused;
+    }
+    for (const char* l = "XYZ"; *l; ++l) {
+        if (w.has(*l) && !w.hasNumber(*l)) {
+            out_.begin().str("Error:G").num(w.code).str(": ").chr(*l).str(" needs a number").end();
+            return Exec::Refused;
+        }
+    }
+    if (planner_.freeSlots() == 0)
+        return Exec::Retry;
+    if (w.has('F'))
+        feedMmPerS_ = w.get('F') / 60.0f;
+    float target[3], machine[3], from[3];
+    static const char kAxes[] = "XYZ";
+    for (int i = 0; i < 3; ++i) {
+        const char l = kAxes[i];
+        target[i] = w.hasNumber(l) ? (absolute_ ? w.get(l) : logical_[i] + w.get(l)) : logical_[i];
+        machine[i] = target[i] - offset_[i];
+        from[i] = planner_.endPosition()[i];
+    }
+    if (!checkPath(from, machine))
+        return Exec::Refused;
+    float speed = rapid ? settings_.maxSpeedMmPerS : feedMmPerS_;
+    if (speed > settings_.maxSpeedMmPerS)
+        speed = settings_.maxSpeedMmPerS;
+    // Runner speed = Jacobian row · effector velocity (the row at both ends bounds the move).
+    float d[3], len2 = 0;
+    for (int i = 0; i < 3; ++i) {
+        d[i] = machine[i] - from[i];
+        len2 += d[i] * d[i];
+    }
+    if (len2 > 0) {
+        const float len = sqrtf(len2);
+        float worst = 0;
+        for (int end = 0; end < 2; ++end) {
+            const float* p = end ? machine : from;
+            for (int c = 0; c < 3; ++c) {
+                float row[3];
+                if (!portable::jacobianRow(geometry_.column[c], p[0], p[1], row))
+                    continue;
+                const float rate = fabsf(row[0] * d[0] + row[1] * d[1] + row[2] * d[2]) / len;
+                if (rate > worst)
+                    worst = rate;
+            }
+        }
+        if (worst * speed > settings_.runnerMaxMmPerS)
+            speed = settings_.runnerMaxMmPerS / worst;
+    }
+    {
+        Critical cs(hal_);
+        planner_.append(machine, speed, settings_.accelMmPerS2, settings_.junctionDeviationMm);
+    }
+    lastAppendTick_ = ticks_;
+    for (int i = 0; i < 3; ++i)
+        logical_[i] = target[i];
+    return Exec::Done;
+}
+
+Firmware::Exec Firmware::run(const Words& w, const char* text) {
+    (void)text;
+    const char* allowed = allowedWords(w.letter, w.code);
+    if (!allowed) {
+        out_.begin().str("Error:unknown command ").chr(w.letter).num(w.code).end();
+        return Exec::Refused;
+    }
+    for (uint8_t l = 0; l < 26; ++l) {
+        if ((w.present >> l) & 1u) {
+            if (!strchr(allowed, 'A' + l)) {
+                out_.begin().str("Error:").chr(w.letter).num(w.code).str(": unexpected word ").chr(static_cast<char>('A' + l)).end();
+                return Exec::Refused;
+            }
+        }
+    }
+    const bool idleRun = planner_.idle() && mode_ == Mode::Run && !moving_;
+    if (w.letter == 'G') {
+        switch (w.code) {
+        case 0:
+        case 1: return moveTo(w, w.code == 0);
+        case 4: {
+            const float ms = w.hasNumber('S') ? w.get('S') * 1000.0f : w.get('P', 0);
+            if (!(ms >= 0 && ms <= 3600000.0f)) {
+                error("G4: dwell must be 0..3600 s");
+                return Exec::Refused;
+            }
+            if (!motionDone())
+                return Exec::Retry;
+            wait_ = Wait::Dwell;
+            waitUntilTick_ = ticks_ + static_cast<uint32_t>(ms);
+            nextBusyTick_ = ticks_ + portable::protocol::kBusyIntervalMs;
+            return Exec::Started;
+        }
+        case 28: {
+            if (alarm_ != Alarm::None) {
+                error("alarm ", portable::protocol::alarmCode(alarm_), ": send M999");
+                return Exec::Refused;
+            }
+            if (!idleRun)
+                return Exec::Retry;
+            enableMotors();
+            {
+                Critical cs(hal_);
+                for (uint8_t i = 0; i < 3; ++i)
+                    homingRef_[i] = static_cast<float>(pos_[i]);
+                homingPhase_ = HomingPhase::Clear;
+                homingMask_ = 0;
+                homingStartTick_ = ticks_;
+                homed_ = false;
+                modeDone_ = false;
+                modeFailed_ = false;
+                mode_ = Mode::Homing;
+            }
+            for (int i = 0; i < 3; ++i)
+                offset_[i] = 0;
+            wait_ = Wait::Homing;
+            nextBusyTick_ = ticks_ + portable::protocol::kBusyIntervalMs;
+            return Exec::Started;
+        }
+        case 90: absolute_ = true; return Exec::Done;
+        case 91: absolute_ = false; return Exec::Done;
+        case 92: {
+            if (!idleRun)
+                return Exec::Retry;
+            static const char kAxes[] = "XYZ";
+            for (int i = 0; i < 3; ++i) {
+                if (w.hasNumber(kAxes[i])) {
+                    offset_[i] = w.get(kAxes[i]) - cart_[i];
+                    logical_[i] = w.get(kAxes[i]);
+                }
+            }
+            return Exec::Done;
+        }
+        }
+    }
+    switch (w.code) {
+    case 17:
+        if (alarm_ != Alarm::None) {
+            error("alarm ", portable::protocol::alarmCode(alarm_), ": send M999");
+            return Exec::Refused;
+        }
+        enableMotors();
+        syncFromTick();
+        return Exec::Done;
+    case 18:
+    case 84:
+        if (!motionDone())
+            return Exec::Retry;
+        {
+            Critical cs(hal_);
+            enabled_ = false;
+            hal_.setMotorsEnabled(false);
+        }
+        return Exec::Done;
+    case 105:
+    case 108:
+    case 110:
+    case 112:
+    case 410: return Exec::Done;  // M112/M410/M108 acted on arrival (emergency parser), M110 in the framing
+    case 114: reportPosition(); return Exec::Done;
+    case 115:
+        wait_ = Wait::Report;
+        report_ = Report::M115;
+        reportIndex_ = 0;
+        reportEnd_ = 8;
+        return Exec::Started;
+    case 119:
+        out_.begin().str("Reporting endstop status").end();
+        for (uint8_t i = 0; i < 3; ++i)
+            out_.begin().chr(static_cast<char>('A' + i)).str(switchOpen_[i] ? ": TRIGGERED" : ": open").end();
+        return Exec::Done;
+    case 154: {
+        const float s = w.get('S', 0);
+        if (!(s >= 0 && s <= 3600)) {
+            error("M154: S must be 0..3600 s");
+            return Exec::Refused;
+        }
+        autoReportS_ = static_cast<uint16_t>(s);
+        nextAutoReportTick_ = ticks_ + static_cast<uint32_t>(autoReportS_) * 1000u;
+        return Exec::Done;
+    }
+    case 280: {
+        const float p = w.get('P', 0), s = w.get('S', -1);
+        if (p != 0.0f) {
+            error("M280: only servo P0 (the gripper)");
+            return Exec::Refused;
+        }
+        if (!(s >= 0 && s <= 180)) {
+            error("M280: S must be an angle 0..180");
+            return Exec::Refused;
+        }
+        // Arduino Servo's mapping (the thesis' gripper): 0° = 544 µs, 180° = 2400 µs.
+        hal_.setServoPulseUs(0, static_cast<uint16_t>(544.0f + s * (2400.0f - 544.0f) / 180.0f + 0.5f));
+        return Exec::Done;
+    }
+    case 301: {
+        const bool set = w.has('P') || w.has('I') || w.has('D') || w.has('F') || w.has('V');
+        if (!set && !w.has('C')) {
+            wait_ = Wait::Report;
+            report_ = Report::Settings;
+            reportIndex_ = 4;
+            reportEnd_ = 7;
+            return Exec::Started;
+        }
+        uint8_t c = 0;
+        if (columnSelect(w, c) != Exec::Done)
+            return Exec::Refused;
+        if (!set) {
+            wait_ = Wait::Report;
+            report_ = Report::Settings;
+            reportIndex_ = static_cast<uint16_t>(4 + c);
+            reportEnd_ = static_cast<uint16_t>(5 + c);
+            return Exec::Started;
+        }
+        char bad = 0;
+        if (!allInRange(w, "PIDFV", 0.0f, 10000.0f, bad)) {
+            out_.begin().str("Error:M301: ").chr(bad).str(" must be 0..10000").end();
+            return Exec::Refused;
+        }
+        ColumnSettings& cs = settings_.column[c];
+        cs.kp = w.get('P', cs.kp);
+        cs.ki = w.get('I', cs.ki);
+        cs.kd = w.get('D', cs.kd);
+        cs.frictionPwm = w.get('F', cs.frictionPwm);
+        cs.feedForward = w.get('V', cs.feedForward);
+        Critical crit(hal_);
+        applySettings();  // the integral is kept as a sum of ki·e: the change is bumpless
+        return Exec::Done;
+    }
+    case 303: {
+        if (refuseMotion())
+            return Exec::Refused;
+        uint8_t c = 0;
+        if (columnSelect(w, c) != Exec::Done)
+            return Exec::Refused;
+        const float s = w.get('S', 80), h = w.get('H', 5), n = w.get('N', 5);
+        if (!(s >= 1 && s <= Hal::kMaxDuty) || !(h >= 0 && h <= 1000) || !(n >= 1 && n <= 20)) {
+            error("M303: S relay duty 1..255, H hysteresis 0..1000 counts, N cycles 1..20");
+            return Exec::Refused;
+        }
+        if (!idleRun || !motionDone())
+            return Exec::Retry;
+        enableMotors();
+        {
+            Critical cs(hal_);
+            modeColumn_ = c;
+            tuneRelay_ = s;
+            tuneHysteresis_ = h;
+            tuneCyclesWanted_ = static_cast<uint8_t>(n);
+            tuneCycles_ = 0;
+            tuneCenter_ = sp_[c];
+            tuneHigh_ = true;
+            tuneLastRise_ = 0;
+            tuneMax_ = tuneMin_ = pos_[c];
+            tuneAmplitudeSum_ = tunePeriodSum_ = 0;
+            tuneStartTick_ = ticks_;
+            modeDone_ = false;
+            modeFailed_ = false;
+            mode_ = Mode::Autotune;
+        }
+        applyTune_ = w.get('U', 0) != 0.0f;
+        wait_ = Wait::Autotune;
+        nextBusyTick_ = ticks_ + portable::protocol::kBusyIntervalMs;
+        return Exec::Started;
+    }
+    case 400:
+        wait_ = Wait::Motion;
+        nextBusyTick_ = ticks_ + portable::protocol::kBusyIntervalMs;
+        return Exec::Started;
+    case 500: {
+        sealSettings(settings_);
+        if (!hal_.storeSettings(reinterpret_cast<const uint8_t*>(&settings_), sizeof settings_)) {
+            error("M500: settings could not be stored");
+            return Exec::Refused;
+        }
+        out_.begin().str("echo:settings stored").end();
+        return Exec::Done;
+    }
+    case 501: {
+        if (!idleRun)
+            return Exec::Retry;
+        Settings stored;
+        if (!hal_.loadSettings(reinterpret_cast<uint8_t*>(&stored), sizeof stored) || !settingsValid(stored)) {
+            error("M501: no valid settings stored");
+            return Exec::Refused;
+        }
+        settings_ = stored;
+        {
+            Critical cs(hal_);
+            applySettings();
+        }
+        syncFromTick();
+        out_.begin().str("echo:settings loaded").end();
+        return Exec::Done;
+    }
+    case 502:
+        if (!idleRun)
+            return Exec::Retry;
+        defaultSettings(settings_);
+        {
+            Critical cs(hal_);
+            applySettings();
+        }
+        syncFromTick();
+        out_.begin().str("echo:factory settings (not stored: M500 stores)").end();
+        return Exec::Done;
+    case 503:
+        wait_ = Wait::Report;
+        report_ = Report::Settings;
+        reportIndex_ = 0;
+        reportEnd_ = 9;
+        return Exec::Started;
+    case 665: {
+        const bool columnValues = w.has('X') || w.has('Y') || w.has('H') || w.has('L') || w.has('K') || w.has('A') || w.has('B');
+        const bool globalValues = w.has('T') || w.has('S') || w.has('Z');
+        if (!columnValues && !globalValues) {
+            wait_ = Wait::Report;
+            report_ = Report::Settings;
+            reportIndex_ = 0;
+            reportEnd_ = 4;
+            return Exec::Started;
+        }
+        if (!idleRun)
+            return Exec::Retry;
+        Settings next = settings_;
+        if (columnValues) {
+            uint8_t c = 0;
+            if (columnSelect(w, c) != Exec::Done)
+                return Exec::Refused;
+            ColumnSettings& cs = next.column[c];
+            cs.axisX = w.get('X', cs.axisX);
+            cs.axisY = w.get('Y', cs.axisY);
+            cs.heightMm = w.get('H', cs.heightMm);
+            cs.linkMm = w.get('L', cs.linkMm);
+            cs.countsPerMm = w.get('K', cs.countsPerMm);
+            cs.minDropMm = w.get('A', cs.minDropMm);
+            cs.maxDropMm = w.get('B', cs.maxDropMm);
+            if (!(cs.heightMm > 0 && cs.linkMm > 0 && cs.countsPerMm > 0 && cs.minDropMm >= 0 && cs.maxDropMm > cs.minDropMm &&
+                  cs.maxDropMm <= cs.heightMm)) {
+                error("M665: need H > 0, L > 0, K > 0, 0 <= A < B <= H");
+                return Exec::Refused;
+            }
+        }
+        next.maxTiltDeg = w.get('T', next.maxTiltDeg);
+        next.singularityMarginDeg = w.get('S', next.singularityMarginDeg);
+        next.minZMm = w.get('Z', next.minZMm);
+        if (!(next.maxTiltDeg > 0 && next.maxTiltDeg < 90 && next.singularityMarginDeg >= 0 && next.singularityMarginDeg < 90)) {
+            error("M665: need 0 < T < 90 and 0 <= S < 90 degrees");
+            return Exec::Refused;
+        }
+        portable::Geometry<float> g;
+        settingsGeometry(next, g);
+        if (!portable::ForwardSolver<float>(g).valid) {
+            error("M665: columns are collinear");
+            return Exec::Refused;
+        }
+        settings_ = next;
+        {
+            Critical cs(hal_);
+            applySettings();
+        }
+        syncFromTick();
+        return Exec::Done;
+    }
+    case 999:
+        if (alarm_ != Alarm::None) {
+            Critical cs(hal_);
+            alarm_ = Alarm::None;
+            out_.begin().str("echo:alarm cleared: motors off, send G28").end();
+        }
+        return Exec::Done;
+    case 1100: {
+        const float s = w.get('S', -1);
+        if (s != 0.0f && s != 1.0f) {
+            error("M1100: S0 (plain) or S1 (CRC framing)");
+            return Exec::Refused;
+        }
+        pendingStrong_ = true;
+        pendingStrongValue_ = s == 1.0f;
+        return Exec::Done;
+    }
+    case 1101: {
+        if (refuseMotion())
+            return Exec::Refused;
+        uint8_t c = 0;
+        if (columnSelect(w, c) != Exec::Done)
+            return Exec::Refused;
+        const float step = w.get('S', 0), tMs = w.get('T', 0), r = w.get('R', 1);
+        if (!(r >= 1 && r <= 1000) || !(tMs >= 1) || step == 0.0f || !(fabsf(step) <= 100000.0f)) {
+            error("M1101: need S<step counts> (not 0), T<ms> >= 1, R<decimation> 1..1000");
+            return Exec::Refused;
+        }
+        const float samples = floorf(tMs / r);
+        if (samples < 1 || samples > kCaptureSamples) {
+            out_.begin().str("Error:M1101: T/R gives ").fixed(samples, 0).str(" samples; 1..").num(kCaptureSamples)
+                .str(" fit (raise R)").end();
+            return Exec::Refused;
+        }
+        if (!idleRun || !motionDone())
+            return Exec::Retry;
+        const ColumnSettings& cs = settings_.column[c];
+        const float target = (sp_[c] + step) / cs.countsPerMm;
+        if (target < cs.minDropMm || target > cs.maxDropMm) {
+            error("M1101: the step leaves the runner's travel");
+            return Exec::Refused;
+        }
+        {
+            Critical crit(hal_);
+            modeColumn_ = c;
+            captureBase_ = sp_[c];
+            captureStep_ = static_cast<int32_t>(step);
+            captureDecimation_ = static_cast<uint16_t>(r);
+            captureTarget_ = static_cast<uint16_t>(samples);
+            captureCount_ = 0;
+            captureTick_ = 0;
+            captureReturning_ = false;
+            captureStartUs_ = hal_.micros();
+            sp_[c] = captureBase_ + static_cast<float>(captureStep_);
+            modeDone_ = false;
+            modeFailed_ = false;
+            mode_ = Mode::Capture;
+        }
+        wait_ = Wait::Capture;
+        nextBusyTick_ = ticks_ + portable::protocol::kBusyIntervalMs;
+        return Exec::Started;
+    }
+    case 1104: {
+        if (alarm_ != Alarm::None) {
+            error("alarm ", portable::protocol::alarmCode(alarm_), ": send M999");
+            return Exec::Refused;
+        }
+        uint8_t c = 0;
+        if (columnSelect(w, c) != Exec::Done)
+            return Exec::Refused;
+        if (!w.hasNumber('D') || !(fabsf(w.get('D')) <= 1000.0f)) {
+            error("M1104: D<mm> required (|D| <= 1000)");
+            return Exec::Refused;
+        }
+        if (w.has('F') && !(w.get('F', -1) > 0)) {
+            error("M1104: F must be a positive feed in mm/min");
+            return Exec::Refused;
+        }
+        if (!idleRun || !motionDone())
+            return Exec::Retry;
+        const ColumnSettings& cs = settings_.column[c];
+        float speed = w.has('F') ? w.get('F') / 60.0f : settings_.jogMaxMmPerS;
+        if (speed > settings_.jogMaxMmPerS)
+            speed = settings_.jogMaxMmPerS;
+        enableMotors();
+        const float target = sp_[c] + w.get('D') * cs.countsPerMm;
+        if (homed_ && (target / cs.countsPerMm < cs.minDropMm || target / cs.countsPerMm > cs.maxDropMm)) {
+            error("M1104: the jog leaves the runner's travel");
+            return Exec::Refused;
+        }
+        {
+            Critical crit(hal_);
+            modeColumn_ = c;
+            jogTarget_ = target;
+            jogStep_ = (w.get('D') >= 0 ? 1.0f : -1.0f) * speed * cs.countsPerMm / kRate;
+            modeDone_ = false;
+            modeFailed_ = false;
+            mode_ = Mode::Jog;
+        }
+        wait_ = Wait::Jog;
+        nextBusyTick_ = ticks_ + portable::protocol::kBusyIntervalMs;
+        return Exec::Started;
+    }
+    case 1105: {
+        const bool set = w.present != 0;
+        if (!set) {
+            wait_ = Wait::Report;
+            report_ = Report::Settings;
+            reportIndex_ = 7;
+            reportEnd_ = 8;
+            return Exec::Started;
+        }
+        char bad = 0;
+        if (!allInRange(w, "VAJRHL", 0.0001f, 10000.0f, bad)) {
+            out_.begin().str("Error:M1105: ").chr(bad).str(" must be > 0").end();
+            return Exec::Refused;
+        }
+        settings_.maxSpeedMmPerS = w.get('V', settings_.maxSpeedMmPerS);
+        settings_.accelMmPerS2 = w.get('A', settings_.accelMmPerS2);
+        settings_.junctionDeviationMm = w.get('J', settings_.junctionDeviationMm);
+        settings_.runnerMaxMmPerS = w.get('R', settings_.runnerMaxMmPerS);
+        settings_.homingFastMmPerS = w.get('H', settings_.homingFastMmPerS);
+        settings_.homingSlowMmPerS = w.get('L', settings_.homingSlowMmPerS);
+        return Exec::Done;
+    }
+    case 1106: {
+        if (w.present == 0) {
+            wait_ = Wait::Report;
+            report_ = Report::Settings;
+            reportIndex_ = 8;
+            reportEnd_ = 9;
+            return Exec::Started;
+        }
+        const float t = w.get('T', static_cast<float>(settings_.toleranceCounts));
+        const float s = w.get('S', settings_.settleMs);
+        const float e = w.get('E', static_cast<float>(settings_.maxFollowingCounts));
+        if (!(t >= 0 && t <= 100000) || !(s >= 0 && s <= 60000) || !(e >= 1 && e <= 1000000) || e <= t) {
+            error("M1106: need T 0..100000 counts, S 0..60000 ms, E > T");
+            return Exec::Refused;
+        }
+        Critical cs(hal_);
+        settings_.toleranceCounts = static_cast<int32_t>(t);
+        settings_.settleMs = static_cast<uint16_t>(s);
+        settings_.maxFollowingCounts = static_cast<int32_t>(e);
+        return Exec::Done;
+    }
+    }
+    out_.begin().str("Error:unknown command ").chr(w.letter).num(w.code).end();
+    return Exec::Refused;
+}
+
+bool Firmware::reportLine(uint16_t i) {
+    if (i >= reportEnd_)
+        return false;
+    if (report_ == Report::M115) {
+        static const char* const kCaps[] = {"ADVANCED_OK", "EMERGENCY_PARSER", "AUTOREPORT_POS", "JOG_CANCEL_BYTE",
+                                            "DELTA_CRC16", "STEP_CAPTURE", "AUTOTUNE"};
+        if (i == 0) {
+            out_.begin().str("FIRMWARE_NAME:DeltaStudio ").str(kFirmwareVersion).str(" (board:").str(hal_.boardName())
+                .str(") SOURCE_CODE_URL:local PROTOCOL_VERSION:").num(portable::protocol::kVersion)
+                .str(" MACHINE_TYPE:LinearDelta3 EXTRUDER_COUNT:0").end();
+        } else {
+            out_.begin().str("Cap:").str(kCaps[i - 1]).str(":1").end();
+        }
+        return true;
+    }
+    if (report_ == Report::Capture) {
+        if (i == 0) {
+            reportCrc_ = portable::kCrc16Init;
+            out_.begin().str("CAP:BEGIN C").num(modeColumn_).str(" N").num(captureCount_).str(" DT")
+                .num(static_cast<int32_t>(captureDecimation_) * (1000000 / Hal::kControlRateHz)).str(" S").num(captureStep_).end();
+        } else if (i <= captureCount_) {
+            const Sample& s = capture_[i - 1];
+            out_.begin().str("CAP:").num(i - 1).chr(',').num(static_cast<int32_t>(s.tUs)).chr(',').num(s.setpoint).chr(',')
+                .num(s.position).chr(',').num(s.output);
+            reportCrc_ = portable::crc16Ccitt(out_.text(), out_.length(), reportCrc_);
+            out_.end();
+        } else {
+            out_.begin().str("CAP:END CRC").hex(reportCrc_).end();
+        }
+        return true;
+    }
+    // Settings, as the commands that set them (M503 order).
+    if (i < 3) {
+        const ColumnSettings& c = settings_.column[i];
+        out_.begin().str("echo:M665 C").num(i).str(" X").fixed(c.axisX, 3).str(" Y").fixed(c.axisY, 3).str(" H")
+            .fixed(c.heightMm, 3).str(" L").fixed(c.linkMm, 3).str(" K").fixed(c.countsPerMm, 4).str(" A")
+            .fixed(c.minDropMm, 2).str(" B").fixed(c.maxDropMm, 2).end();
+    } else if (i == 3) {
+        out_.begin().str("echo:M665 T").fixed(settings_.maxTiltDeg, 2).str(" S").fixed(settings_.singularityMarginDeg, 2)
+            .str(" Z").fixed(settings_.minZMm, 2).end();
+    } else if (i < 7) {
+        const ColumnSettings& c = settings_.column[i - 4];
+        out_.begin().str("echo:M301 C").num(i - 4).str(" P").fixed(c.kp, 4).str(" I").fixed(c.ki, 4).str(" D")
+            .fixed(c.kd, 4).str(" F").fixed(c.frictionPwm, 2).str(" V").fixed(c.feedForward, 4).end();
+    } else if (i == 7) {
+        out_.begin().str("echo:M1105 V").fixed(settings_.maxSpeedMmPerS, 2).str(" A").fixed(settings_.accelMmPerS2, 2)
+            .str(" J").fixed(settings_.junctionDeviationMm, 3).str(" R").fixed(settings_.runnerMaxMmPerS, 2).str(" H")
+            .fixed(settings_.homingFastMmPerS, 2).str(" L").fixed(settings_.homingSlowMmPerS, 2).end();
+    } else {
+        out_.begin().str("echo:M1106 T").num(settings_.toleranceCounts).str(" S").num(settings_.settleMs).str(" E")
+            .num(settings_.maxFollowingCounts).end();
+    }
+    return true;
+}
+
+} } // namespace delta::fw

@@ -1,0 +1,706 @@
+// Firmware core: receive path, command buffer, control tick (planner, IK, PID, homing, safety) and main loop.
+#include "firmware/core/firmware.h"
+
+#include <math.h>
+#include <string.h>
+
+namespace delta { namespace fw {
+
+namespace {
+constexpr float kDt = 1.0f / static_cast<float>(Hal::kControlRateHz);
+constexpr float kRate = static_cast<float>(Hal::kControlRateHz);
+constexpr uint16_t kStallTicks = 1000;  // all runners still this long: motion counts as done (stalled)
+
+float absf(float v) { return v < 0 ? -v : v; }
+
+// Critical section for the main loop's edits of state the tick reads.
+class Critical {
+public:
+    explicit Critical(Hal& hal) : hal_(hal) { hal_.enterCritical(); }
+    ~Critical() { hal_.exitCritical(); }
+    Critical(const Critical&) = delete;
+    Critical& operator=(const Critical&) = delete;
+
+private:
+    Hal& hal_;
+};
+} // namespace
+
+Firmware::Firmware(Hal& hal) : hal_(hal) {
+    defaultSettings(settings_);
+    applySettings();
+}
+
+void Firmware::applySettings() {
+    settingsGeometry(settings_, geometry_);
+    for (uint8_t i = 0; i < 3; ++i) {
+        const ColumnSettings& c = settings_.column[i];
+        pid_[i].configure(c.kp, c.ki, c.kd, kDt, settings_.derivativeFilterHz, static_cast<float>(Hal::kMaxDuty));
+    }
+}
+
+void Firmware::begin() {
+    Settings stored;
+    const bool loaded = hal_.loadSettings(reinterpret_cast<uint8_t*>(&stored), sizeof stored) && settingsValid(stored);
+    if (loaded) {
+        settings_ = stored;
+        applySettings();
+    }
+    hal_.setMotorsEnabled(false);
+    for (uint8_t i = 0; i < 3; ++i)
+        hal_.setMotorDuty(i, 0);
+    out_.begin().str(portable::protocol::kStart).end();
+    out_.begin().str("echo:DeltaStudio firmware ").str(kFirmwareVersion).str(" board:").str(hal_.boardName())
+        .str(" protocol:").num(portable::protocol::kVersion).end();
+    out_.begin().str(loaded ? "echo:settings loaded" : "echo:settings: factory defaults (nothing stored)").end();
+    out_.flush(hal_);
+}
+
+// ---------------------------------------------------------------- receive interrupt
+
+void Firmware::onRxByte(uint8_t byte) {
+    switch (emergency_.feed(byte)) {
+    case EmergencyParser::Event::Estop:
+        estopRequest_ = true;
+        flushMark_ = rxLines_;
+        flushPending_ = true;
+        break;
+    case EmergencyParser::Event::QuickStop:
+    case EmergencyParser::Event::JogCancel:
+        quickStopRequest_ = true;
+        flushMark_ = rxLines_;
+        flushPending_ = true;
+        break;
+    case EmergencyParser::Event::Break:
+        breakRequest_ = true;
+        break;
+    case EmergencyParser::Event::None:
+        break;
+    }
+    if (byte == portable::protocol::kJogCancelByte)
+        return;
+    if (byte == '\n' || byte == '\r')
+        rxLines_ = rxLines_ + 1;
+    rx_.push(byte);
+}
+
+// ---------------------------------------------------------------- control tick
+
+void Firmware::raiseAlarm(Alarm a, const char* text, int8_t column, bool markFlush) {
+    if (alarm_ != Alarm::None)
+        return;
+    alarm_ = a;
+    alarmText_ = text;
+    alarmColumn_ = column;
+    alarmReported_ = false;
+    enabled_ = false;
+    hal_.setMotorsEnabled(false);
+    for (uint8_t i = 0; i < 3; ++i) {
+        duty_[i] = 0;
+        hal_.setMotorDuty(i, 0);
+        ffVelocity_[i] = 0;
+    }
+    planner_.abort();
+    moving_ = false;
+    if (mode_ != Mode::Run) {
+        failText_ = "alarm";
+        modeFailed_ = true;
+        mode_ = Mode::Run;
+    }
+    homed_ = false;
+    if (markFlush) {
+        flushMark_ = rxLines_;
+        flushPending_ = true;
+    }
+}
+
+void Firmware::stopMotion() {
+    planner_.abort();
+    moving_ = false;
+    for (uint8_t i = 0; i < 3; ++i)
+        ffVelocity_[i] = 0;
+    if (mode_ == Mode::Capture)
+        sp_[modeColumn_] = captureBase_;
+    if (mode_ == Mode::Autotune)
+        sp_[modeColumn_] = tuneCenter_;
+    if (mode_ != Mode::Run) {
+        failText_ = "stopped";
+        modeFailed_ = true;
+        mode_ = Mode::Run;
+    }
+    stopReported_ = false;
+}
+
+void Firmware::dropsToSetpoints(const float drop[3]) {
+    for (uint8_t i = 0; i < 3; ++i) {
+        const float target = drop[i] * settings_.column[i].countsPerMm;
+        ffVelocity_[i] = (target - sp_[i]) * kRate;
+        sp_[i] = target;
+    }
+}
+
+bool Firmware::rampToward(uint8_t c, float target, float stepCounts) {
+    const float d = target - sp_[c];
+    if (absf(d) <= stepCounts) {
+        sp_[c] = target;
+        ffVelocity_[c] = 0;
+        return true;
+    }
+    sp_[c] += d > 0 ? stepCounts : -stepCounts;
+    ffVelocity_[c] = (d > 0 ? stepCounts : -stepCounts) * kRate;
+    return false;
+}
+
+void Firmware::tickRun() {
+    const bool running = planner_.step(kDt, cart_);
+    if (running || moving_) {
+        float drop[3];
+        if (portable::inverse(geometry_, cart_[0], cart_[1], cart_[2], drop))
+            dropsToSetpoints(drop);
+        if (!running)
+            for (uint8_t i = 0; i < 3; ++i)
+                ffVelocity_[i] = 0;
+    }
+    moving_ = running;
+}
+
+void Firmware::tickHoming() {
+    if (ticks_ - homingStartTick_ > settings_.homingTimeoutMs) {
+        raiseAlarm(Alarm::Homing, "homing timed out", -1, true);
+        return;
+    }
+    float fast[3], slow[3], lead[3];
+    for (uint8_t i = 0; i < 3; ++i) {
+        const float k = settings_.column[i].countsPerMm;
+        fast[i] = settings_.homingFastMmPerS * k * kDt;
+        slow[i] = settings_.homingSlowMmPerS * k * kDt;
+        lead[i] = 0.5f * static_cast<float>(settings_.maxFollowingCounts);
+    }
+    switch (homingPhase_) {
+    case HomingPhase::Clear: {
+        // A runner resting on its switch first moves down off it; a switch that stays open over
+        // twice the back-off is stuck or has a broken wire (NC: a broken wire reads pressed).
+        bool clear = true;
+        for (uint8_t i = 0; i < 3; ++i) {
+            ffVelocity_[i] = 0;
+            if (!switchOpen_[i])
+                continue;
+            clear = false;
+            const float limit = 2.0f * settings_.homingBackoffMm * settings_.column[i].countsPerMm;
+            if (static_cast<float>(pos_[i]) - homingRef_[i] > limit) {
+                raiseAlarm(Alarm::Homing, "switch stays open (stuck, or broken wire)", static_cast<int8_t>(i), true);
+                return;
+            }
+            rampToward(i, homingRef_[i] + 2.0f * limit, slow[i]);
+        }
+        if (clear) {
+            homingPhase_ = HomingPhase::FastUp;
+            homingMask_ = 0;
+        }
+        break;
+    }
+    case HomingPhase::FastUp:
+    case HomingPhase::SlowUp: {
+        // All runners go up together; each stops at its switch and waits for the others
+        // (thesis §6.3: the links must never fold below the effector into a singularity).
+        const bool slowPhase = homingPhase_ == HomingPhase::SlowUp;
+        for (uint8_t i = 0; i < 3; ++i) {
+            const uint8_t bit = static_cast<uint8_t>(1u << i);
+            if (homingMask_ & bit)
+                continue;
+            if (switchOpen_[i]) {
+                homingMask_ = static_cast<uint8_t>(homingMask_ | bit);
+                ffVelocity_[i] = 0;
+                if (slowPhase) {
+                    // The switch is drop 0: zero the count here, bumplessly for the PID.
+                    zero_[i] += pos_[i];
+                    pos_[i] = 0;
+                    lastPos_[i] = 0;
+                    pid_[i].reset(0.0f, pid_[i].lastOutput());
+                }
+                sp_[i] = static_cast<float>(pos_[i]);
+                continue;
+            }
+            const float step = slowPhase ? slow[i] : fast[i];
+            sp_[i] -= step;
+            if (static_cast<float>(pos_[i]) - sp_[i] > lead[i])
+                sp_[i] = static_cast<float>(pos_[i]) - lead[i];
+            ffVelocity_[i] = -step * kRate;
+        }
+        if (homingMask_ == 7) {
+            homingPhase_ = slowPhase ? HomingPhase::Park : HomingPhase::BackOff;
+            for (uint8_t i = 0; i < 3; ++i) {
+                const float backoff = settings_.homingBackoffMm * settings_.column[i].countsPerMm;
+                homingRef_[i] = slowPhase ? backoff : static_cast<float>(pos_[i]) + backoff;
+            }
+        }
+        break;
+    }
+    case HomingPhase::BackOff:
+    case HomingPhase::Park: {
+        bool arrived = true;
+        for (uint8_t i = 0; i < 3; ++i) {
+            if (!rampToward(i, homingRef_[i], fast[i]))
+                arrived = false;
+            if (switchOpen_[i])
+                arrived = false;
+        }
+        const bool rest = settledTicks_ >= settings_.settleMs || stillTicks_ >= 200;
+        if (!arrived || !rest)
+            break;
+        if (homingPhase_ == HomingPhase::BackOff) {
+            homingPhase_ = HomingPhase::SlowUp;
+            homingMask_ = 0;
+        } else {
+            homed_ = true;
+            mode_ = Mode::Run;
+            modeDone_ = true;
+        }
+        break;
+    }
+    }
+}
+
+void Firmware::tickJog() {
+    const uint8_t c = modeColumn_;
+    if (rampToward(c, jogTarget_, absf(jogStep_)) && (settledTicks_ >= settings_.settleMs || stillTicks_ >= 200)) {
+        mode_ = Mode::Run;
+        modeDone_ = true;
+    }
+}
+
+void Firmware::tickCapture() {
+    if (captureReturning_ && (settledTicks_ >= settings_.settleMs || stillTicks_ >= 200)) {
+        mode_ = Mode::Run;
+        modeDone_ = true;
+    }
+}
+
+void Firmware::tickAutotune() {
+    // Relay with hysteresis (Åström & Hägglund 1984): the output is ±S around the held set point;
+    // the limit cycle's amplitude a and period Tu give Ku = 4S/(π a).
+    const uint8_t c = modeColumn_;
+    const int32_t p = pos_[c];
+    const float e = tuneCenter_ - static_cast<float>(p);
+    if (p > tuneMax_)
+        tuneMax_ = p;
+    if (p < tuneMin_)
+        tuneMin_ = p;
+    if (tuneHigh_ && e < -tuneHysteresis_) {
+        tuneHigh_ = false;
+    } else if (!tuneHigh_ && e > tuneHysteresis_) {
+        tuneHigh_ = true;
+        if (tuneLastRise_ != 0) {
+            if (tuneCycles_ > 0) {  // the first cycle is a transient: not measured
+                tunePeriodSum_ += static_cast<float>(ticks_ - tuneLastRise_);
+                tuneAmplitudeSum_ += 0.5f * static_cast<float>(tuneMax_ - tuneMin_);
+            }
+            ++tuneCycles_;
+        }
+        tuneLastRise_ = ticks_;
+        tuneMax_ = tuneMin_ = p;
+    }
+    if (absf(e) > static_cast<float>(settings_.maxFollowingCounts)) {
+        sp_[c] = tuneCenter_;
+        failText_ = "oscillation beyond the following-error limit";
+        modeFailed_ = true;
+        mode_ = Mode::Run;
+        return;
+    }
+    if (ticks_ - tuneStartTick_ > 60000u) {
+        sp_[c] = tuneCenter_;
+        failText_ = "no oscillation within 60 s";
+        modeFailed_ = true;
+        mode_ = Mode::Run;
+        return;
+    }
+    if (tuneCycles_ > tuneCyclesWanted_) {
+        sp_[c] = tuneCenter_;
+        pid_[c].reset(static_cast<float>(p), 0.0f);
+        mode_ = Mode::Run;
+        modeDone_ = true;
+    }
+}
+
+void Firmware::controlTick() {
+    ticks_ = ticks_ + 1;
+    if (ticksSincePoll_ < 0xFFFF)
+        ticksSincePoll_ = static_cast<uint16_t>(ticksSincePoll_ + 1);
+    if (ticksSincePoll_ > kWatchdogTicks)
+        raiseAlarm(Alarm::Watchdog, "main loop stalled", -1, true);
+    if (estopRequest_) {
+        estopRequest_ = false;
+        raiseAlarm(Alarm::Estop, "emergency stop (M112)", -1, false);
+    }
+    bool still = true;
+    for (uint8_t i = 0; i < 3; ++i) {
+        pos_[i] = hal_.encoderCount(i) - zero_[i];
+        if (pos_[i] != lastPos_[i])
+            still = false;
+        lastPos_[i] = pos_[i];
+        // Debounce: open for two consecutive ticks.
+        if (hal_.limitSwitchOpen(i)) {
+            if (switchCount_[i] < 2)
+                ++switchCount_[i];
+        } else {
+            switchCount_[i] = 0;
+        }
+        switchOpen_[i] = switchCount_[i] >= 2;
+    }
+    stillTicks_ = still ? static_cast<uint16_t>(stillTicks_ < 0xFFFF ? stillTicks_ + 1 : stillTicks_) : 0;
+    if (quickStopRequest_) {
+        quickStopRequest_ = false;
+        stopMotion();
+    }
+    if (alarm_ != Alarm::None || !enabled_) {
+        for (uint8_t i = 0; i < 3; ++i) {
+            duty_[i] = 0;
+            hal_.setMotorDuty(i, 0);
+        }
+        settledTicks_ = 0;
+        return;
+    }
+
+    switch (mode_) {
+    case Mode::Run: tickRun(); break;
+    case Mode::Homing: tickHoming(); break;
+    case Mode::Jog: tickJog(); break;
+    case Mode::Capture: tickCapture(); break;
+    case Mode::Autotune: tickAutotune(); break;
+    }
+    if (alarm_ != Alarm::None)
+        return;
+
+    // Safety: a switch outside homing (a runner going down off its switch in a jog is fine).
+    if (mode_ != Mode::Homing && (homed_ || mode_ == Mode::Jog)) {
+        for (uint8_t i = 0; i < 3; ++i) {
+            if (!switchOpen_[i])
+                continue;
+            if (mode_ == Mode::Jog && i == modeColumn_ && jogStep_ > 0)
+                continue;
+            raiseAlarm(Alarm::Limit, "limit switch open (hit, or broken wire)", static_cast<int8_t>(i), true);
+            return;
+        }
+    }
+    const bool relay = mode_ == Mode::Autotune;
+    for (uint8_t i = 0; i < 3; ++i) {
+        if (relay && i == modeColumn_)
+            continue;
+        if (absf(sp_[i] - static_cast<float>(pos_[i])) > static_cast<float>(settings_.maxFollowingCounts)) {
+            raiseAlarm(Alarm::Following, "following error over the limit (stalled motor or dead encoder)",
+                       static_cast<int8_t>(i), true);
+            return;
+        }
+    }
+
+    bool within = true;
+    for (uint8_t i = 0; i < 3; ++i) {
+        const ColumnSettings& cs = settings_.column[i];
+        float out;
+        if (relay && i == modeColumn_)
+            out = tuneHigh_ ? tuneRelay_ : -tuneRelay_;
+        else
+            out = pid_[i].update(sp_[i], static_cast<float>(pos_[i]), cs.feedForward * ffVelocity_[i], cs.frictionPwm);
+        const int16_t d = static_cast<int16_t>(out >= 0 ? out + 0.5f : out - 0.5f);
+        duty_[i] = d;
+        hal_.setMotorDuty(i, d);
+        if (absf(sp_[i] - static_cast<float>(pos_[i])) > static_cast<float>(settings_.toleranceCounts))
+            within = false;
+    }
+    settledTicks_ = within ? static_cast<uint16_t>(settledTicks_ < 0xFFFF ? settledTicks_ + 1 : settledTicks_) : 0;
+
+    if (mode_ == Mode::Capture && !captureReturning_) {
+        const uint8_t c = modeColumn_;
+        if (captureTick_ % captureDecimation_ == 0 && captureCount_ < captureTarget_) {
+            Sample& s = capture_[captureCount_++];
+            s.tUs = hal_.micros() - captureStartUs_;
+            s.setpoint = static_cast<int32_t>(sp_[c] >= 0 ? sp_[c] + 0.5f : sp_[c] - 0.5f);
+            s.position = pos_[c];
+            s.output = duty_[c];
+        }
+        ++captureTick_;
+        if (captureCount_ >= captureTarget_) {
+            captureReturning_ = true;
+            sp_[c] = captureBase_;  // step back (not sampled); done once settled
+        }
+    }
+}
+
+bool Firmware::motionDone() const {
+    if (!planner_.idle() || moving_ || mode_ != Mode::Run)
+        return false;
+    if (!enabled_)
+        return true;
+    return settledTicks_ >= settings_.settleMs || stillTicks_ >= kStallTicks;
+}
+
+// ---------------------------------------------------------------- main loop
+
+void Firmware::sendOk() {
+    out_.begin().str("ok N").num(framer_.lastLine()).str(" P").num(planner_.freeSlots()).str(" B").num(commandSlotsFree()).end();
+    if (pendingStrong_) {
+        pendingStrong_ = false;
+        out_.setCrc(pendingStrongValue_);
+        framer_.setStrong(pendingStrongValue_);
+    }
+}
+
+void Firmware::error(const char* a, const char* b, const char* c) {
+    out_.begin().str(portable::protocol::kError).str(a);
+    if (b)
+        out_.str(b);
+    if (c)
+        out_.str(c);
+    out_.end();
+}
+
+void Firmware::enableMotors() {
+    Critical cs(hal_);
+    if (enabled_)
+        return;
+    for (uint8_t i = 0; i < 3; ++i) {
+        pos_[i] = hal_.encoderCount(i) - zero_[i];
+        sp_[i] = static_cast<float>(pos_[i]);
+        ffVelocity_[i] = 0;
+        pid_[i].reset(static_cast<float>(pos_[i]), 0.0f);  // bumpless: from rest, no stored integral
+    }
+    settledTicks_ = 0;
+    enabled_ = true;
+    hal_.setMotorsEnabled(true);
+}
+
+void Firmware::syncFromTick() {
+    // After homing, a jog, a stop or a geometry change: the Cartesian set point from the runners'
+    // set points (forward kinematics), and the planner restarted there.
+    Critical cs(hal_);
+    if (homed_) {
+        float drop[3];
+        for (uint8_t i = 0; i < 3; ++i)
+            drop[i] = sp_[i] / settings_.column[i].countsPerMm;
+        portable::ForwardSolver<float> fk(geometry_);
+        float x, y, z;
+        if (fk.solve(drop, x, y, z)) {
+            cart_[0] = x;
+            cart_[1] = y;
+            cart_[2] = z;
+        }
+    }
+    planner_.reset(cart_);
+    moving_ = false;
+    for (uint8_t i = 0; i < 3; ++i)
+        logical_[i] = cart_[i] + offset_[i];
+}
+
+void Firmware::receive() {
+    while (cmdCount_ < kCommandSlots && out_.free() >= 200) {
+        uint8_t b;
+        if (!rx_.pop(b))
+            return;
+        if (b != '\n' && b != '\r') {
+            if (lineLength_ < portable::protocol::kMaxLineBytes)
+                line_[lineLength_++] = static_cast<char>(b);
+            else
+                lineOverflow_ = true;
+            continue;
+        }
+        const uint32_t index = linesAssembled_++;
+        const Frame f = framer_.process(line_, lineLength_, lineOverflow_);
+        lineLength_ = 0;
+        lineOverflow_ = false;
+        switch (f.status) {
+        case FrameStatus::Empty: break;
+        case FrameStatus::Duplicate: sendOk(); break;
+        case FrameStatus::Refused:
+            out_.begin().str(portable::protocol::kError).str(f.error).str(", Last Line: ").num(framer_.lastLine()).end();
+            if (f.resend)
+                out_.begin().str(portable::protocol::kResend).num(framer_.lastLine() + 1).end();
+            sendOk();
+            break;
+        case FrameStatus::Accepted: {
+            Entry& e = cmd_[(cmdHead_ + cmdCount_) % kCommandSlots];
+            strncpy(e.text, f.command, sizeof e.text - 1);
+            e.text[sizeof e.text - 1] = 0;
+            e.index = index;
+            ++cmdCount_;
+            break;
+        }
+        }
+    }
+}
+
+void Firmware::execute() {
+    while (wait_ == Wait::None && cmdCount_ > 0 && out_.free() >= 200) {
+        Entry& e = cmd_[cmdHead_];
+        Exec r;
+        if (e.index < flushBelow_) {
+            r = Exec::Refused;  // flushed by a stop or an alarm: consumed, not run
+        } else {
+            Words w;
+            const ParseResult pr = parseWords(e.text, w);
+            if (pr.error != ParseError::None) {
+                out_.begin().str(portable::protocol::kError).str("malformed command \"").str(e.text).str("\": ")
+                    .str(parseErrorText(pr.error));
+                if (pr.letter)
+                    out_.str(" at '").chr(pr.letter).chr('\'');
+                out_.end();
+                r = Exec::Refused;
+            } else {
+                r = run(w, e.text);
+            }
+        }
+        if (r == Exec::Retry)
+            return;
+        if (r != Exec::Refused)
+            hal_.onLineExecuted(e.text);
+        cmdHead_ = static_cast<uint8_t>((cmdHead_ + 1) % kCommandSlots);
+        --cmdCount_;
+        if (r != Exec::Started)
+            sendOk();
+    }
+}
+
+void Firmware::finishWait(bool ok) {
+    (void)ok;
+    wait_ = Wait::None;
+    sendOk();
+}
+
+void Firmware::serviceWait() {
+    if (breakRequest_) {
+        breakRequest_ = false;
+        if (wait_ == Wait::Dwell || wait_ == Wait::Motion) {
+            out_.begin().str("echo:wait cancelled (M108)").end();
+            finishWait(true);
+            return;
+        }
+    }
+    const Wait w = wait_;
+    if (w == Wait::Homing || w == Wait::Jog || w == Wait::Capture || w == Wait::Autotune) {
+        if (modeFailed_) {
+            modeFailed_ = false;
+            modeDone_ = false;
+            static const char* const kNames[] = {"", "", "", "G28", "M1104", "M1101", "M303", ""};
+            error(kNames[static_cast<uint8_t>(w)], " failed: ", failText_);
+            syncFromTick();
+            finishWait(false);
+            return;
+        }
+        if (!modeDone_)
+            return;
+        modeDone_ = false;
+        syncFromTick();
+        if (w == Wait::Capture) {
+            wait_ = Wait::Report;
+            report_ = Report::Capture;
+            reportIndex_ = 0;
+            reportEnd_ = static_cast<uint16_t>(captureCount_ + 2);
+            return;
+        }
+        if (w == Wait::Autotune) {
+            const uint8_t n = static_cast<uint8_t>(tuneCycles_ - 1);
+            const float a = tuneAmplitudeSum_ / n;                 // counts
+            const float tu = tunePeriodSum_ / n * kDt;              // s
+            const float ku = a > 0 ? 4.0f * tuneRelay_ / (3.14159265f * a) : 0.0f;
+            // Ziegler–Nichols (classic PID): Kp = 0.6 Ku, Ti = Tu/2, Td = Tu/8.
+            const float kp = 0.6f * ku, ki = tu > 0 ? 2.0f * kp / tu : 0.0f, kd = kp * tu / 8.0f;
+            out_.begin().str("echo:autotune C").num(modeColumn_).str(" Ku:").fixed(ku, 4).str(" Tu:").fixed(tu, 4)
+                .str(" amplitude:").fixed(a, 1).end();
+            out_.begin().str("echo:autotune suggests M301 C").num(modeColumn_).str(" P").fixed(kp, 4).str(" I")
+                .fixed(ki, 4).str(" D").fixed(kd, 4).str(applyTune_ ? " (applied)" : "").end();
+            if (applyTune_) {
+                ColumnSettings& cs = settings_.column[modeColumn_];
+                cs.kp = kp;
+                cs.ki = ki;
+                cs.kd = kd;
+                Critical c(hal_);
+                applySettings();
+            }
+        }
+        finishWait(true);
+        return;
+    }
+    switch (w) {
+    case Wait::Dwell:
+        if (static_cast<int32_t>(ticks_ - waitUntilTick_) >= 0)
+            finishWait(true);
+        return;
+    case Wait::Motion:
+        if (alarm_ != Alarm::None) {
+            error("M400: alarm ", portable::protocol::alarmCode(alarm_));
+            finishWait(false);
+            return;
+        }
+        if (motionDone()) {
+            if (enabled_ && settledTicks_ < settings_.settleMs) {
+                out_.begin().str("echo:motion stalled outside tolerance: A ").num(static_cast<int32_t>(sp_[0]) - pos_[0])
+                    .str(" B ").num(static_cast<int32_t>(sp_[1]) - pos_[1]).str(" C ").num(static_cast<int32_t>(sp_[2]) - pos_[2])
+                    .end();
+            }
+            finishWait(true);
+        }
+        return;
+    case Wait::Report:
+        while (out_.free() >= 200) {
+            if (!reportLine(reportIndex_)) {
+                finishWait(true);
+                return;
+            }
+            ++reportIndex_;
+        }
+        return;
+    default: return;
+    }
+}
+
+void Firmware::reportPosition() {
+    out_.begin().str("X:").fixed(cart_[0] + offset_[0], 2).str(" Y:").fixed(cart_[1] + offset_[1], 2).str(" Z:")
+        .fixed(cart_[2] + offset_[2], 2).str(" Count A:").num(pos_[0]).str(" B:").num(pos_[1]).str(" C:").num(pos_[2]).end();
+}
+
+void Firmware::poll() {
+    hal_.watchdogKick();
+    ticksSincePoll_ = 0;
+    if (!alarmReported_) {
+        alarmReported_ = true;
+        const char* code = portable::protocol::alarmCode(alarm_);
+        out_.begin().str("Error:ALARM:").str(code).chr(' ').str(alarmText_);
+        if (alarmColumn_ >= 0)
+            out_.str(" on column ").chr(static_cast<char>('A' + alarmColumn_));
+        out_.end();
+        out_.begin().str("//action:alarm ").str(code).end();
+        syncFromTick();
+    }
+    if (!stopReported_) {
+        stopReported_ = true;
+        out_.begin().str("//action:cancel").end();
+        syncFromTick();
+        if (wait_ == Wait::Motion || wait_ == Wait::Dwell)
+            finishWait(true);
+    }
+    if (flushPending_) {
+        Critical cs(hal_);
+        flushPending_ = false;
+        flushBelow_ = flushMark_;
+    }
+    receive();
+    if (wait_ != Wait::None)
+        serviceWait();
+    execute();
+    if (wait_ != Wait::None && wait_ != Wait::Report && static_cast<int32_t>(ticks_ - nextBusyTick_) >= 0) {
+        nextBusyTick_ = ticks_ + portable::protocol::kBusyIntervalMs;
+        out_.begin().str(portable::protocol::kBusy).end();
+    }
+    if (autoReportS_ > 0 && static_cast<int32_t>(ticks_ - nextAutoReportTick_) >= 0 && out_.free() >= 200) {
+        nextAutoReportTick_ = ticks_ + static_cast<uint32_t>(autoReportS_) * 1000u;
+        reportPosition();
+    }
+    // Hold queued moves back briefly so the look-ahead sees the next corner.
+    if (!planner_.idle() && (planner_.count() >= Planner::kSlots / 2 || cmdCount_ == 0 || wait_ != Wait::None ||
+                             ticks_ - lastAppendTick_ > 20)) {
+        Critical cs(hal_);
+        planner_.release();
+    }
+    out_.flush(hal_);
+}
+
+} } // namespace delta::fw

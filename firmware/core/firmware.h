@@ -1,0 +1,207 @@
+// The portable firmware core: serial protocol, command queue, planner, PID per column, homing, safety, reports.
+//
+// A board owns one Firmware and calls onRxByte() from its serial RX interrupt, controlTick() from
+// its control timer at Hal::kControlRateHz, and poll() from its main loop (see firmware/hal/hal.h).
+// The wire protocol is docs/protocol.md. C++14 (Debian's avr-gcc 5.4), no heap, no exceptions.
+#pragma once
+
+#include <stdint.h>
+
+#include "core/portable/delta_kinematics.h"
+#include "core/portable/protocol.h"
+#include "firmware/core/line_framer.h"
+#include "firmware/core/output.h"
+#include "firmware/core/pid.h"
+#include "firmware/core/planner.h"
+#include "firmware/core/ring_buffer.h"
+#include "firmware/core/settings.h"
+#include "firmware/core/text.h"
+#include "firmware/hal/hal.h"
+
+namespace delta { namespace fw {
+
+#ifndef DELTA_FW_COMMAND_SLOTS
+#define DELTA_FW_COMMAND_SLOTS 4
+#endif
+#ifndef DELTA_FW_RX_BUFFER
+#define DELTA_FW_RX_BUFFER 256
+#endif
+#ifndef DELTA_FW_CAPTURE_SAMPLES
+#define DELTA_FW_CAPTURE_SAMPLES 500
+#endif
+
+constexpr const char* kFirmwareVersion = "0.1.0";
+
+using portable::protocol::Alarm;
+
+class Firmware {
+public:
+    static constexpr uint8_t kCommandSlots = DELTA_FW_COMMAND_SLOTS;
+    static constexpr uint16_t kCaptureSamples = DELTA_FW_CAPTURE_SAMPLES;
+    static constexpr uint16_t kWatchdogTicks = 2000;  // main loop silent this long → WATCHDOG alarm
+
+    // What the control tick is doing.
+    enum class Mode : uint8_t { Run, Homing, Jog, Capture, Autotune };
+
+    explicit Firmware(Hal& hal);
+
+    void begin();                 // load settings, print banner (main loop, before the tick starts)
+    void onRxByte(uint8_t byte);  // serial RX ISR: emergency parser + ring buffer
+    void controlTick();           // control timer ISR at Hal::kControlRateHz
+    void poll();                  // main loop: parse lines, plan, report, write output
+
+    // Read-only views for tests and boards.
+    Mode mode() const { return mode_; }
+    Alarm alarm() const { return alarm_; }
+    bool homed() const { return homed_; }
+    bool motorsEnabled() const { return enabled_; }
+    bool motionDone() const;
+    int32_t position(uint8_t column) const { return pos_[column]; }   // counts from home
+    float setpoint(uint8_t column) const { return sp_[column]; }      // counts
+    int16_t duty(uint8_t column) const { return duty_[column]; }
+    float commanded(uint8_t axis) const { return cart_[axis]; }       // machine X/Y/Z of the set point [mm]
+    const Settings& settings() const { return settings_; }
+    uint32_t ticks() const { return ticks_; }
+    bool strongFraming() const { return framer_.strong(); }
+    uint8_t commandSlotsFree() const { return static_cast<uint8_t>(kCommandSlots - cmdCount_); }
+
+private:
+    enum class Exec : uint8_t { Done, Retry, Started, Refused };
+    enum class Wait : uint8_t { None, Dwell, Motion, Homing, Jog, Capture, Autotune, Report };
+    enum class Report : uint8_t { Settings, M115, Capture };
+    enum class HomingPhase : uint8_t { Clear, FastUp, BackOff, SlowUp, Park };
+
+    struct Entry {
+        char text[portable::protocol::kMaxLineBytes + 1];
+        uint32_t index;  // which received line it was (for flushes)
+    };
+    struct Sample {
+        uint32_t tUs;
+        int32_t setpoint, position;
+        int16_t output;
+    };
+
+    // main loop
+    void receive();
+    void execute();
+    Exec run(const Words& w, const char* text);
+    void serviceWait();
+    void sendOk();
+    void error(const char* a, const char* b = nullptr, const char* c = nullptr);
+    bool refuseMotion();
+    void applySettings();
+    void reportPosition();
+    bool reportLine(uint16_t i);
+    void finishWait(bool ok);
+    bool checkPath(const float from[3], const float to[3]);
+    Exec moveTo(const Words& w, bool rapid);
+    Exec columnSelect(const Words& w, uint8_t& column);
+    void enableMotors();
+    void syncFromTick();
+
+    // control tick
+    void raiseAlarm(Alarm a, const char* text, int8_t column, bool markFlush);
+    void stopMotion();
+    void tickRun();
+    void tickHoming();
+    void tickJog();
+    void tickCapture();
+    void tickAutotune();
+    bool rampToward(uint8_t c, float target, float stepCounts);
+    void dropsToSetpoints(const float drop[3]);
+
+    Hal& hal_;
+    Settings settings_;
+    portable::Geometry<float> geometry_;
+    Pid pid_[3];
+    Planner planner_;
+    ByteRing<DELTA_FW_RX_BUFFER> rx_;
+    Output out_;
+    LineFramer framer_;
+    EmergencyParser emergency_;
+
+    // line assembly and command buffer (main loop)
+    char line_[portable::protocol::kMaxLineBytes + 1];
+    uint8_t lineLength_ = 0;
+    bool lineOverflow_ = false;
+    uint32_t linesAssembled_ = 0;
+    Entry cmd_[kCommandSlots];
+    uint8_t cmdHead_ = 0, cmdCount_ = 0;
+    uint32_t flushBelow_ = 0;  // received lines with a smaller index are consumed without running
+
+    // modal state (main loop)
+    bool absolute_ = true;
+    float feedMmPerS_ = 10.0f;
+    float offset_[3] = {0, 0, 0};   // logical = machine + offset (G92)
+    float logical_[3] = {0, 0, 0};  // end of the last queued move, logical coordinates
+    uint16_t autoReportS_ = 0;
+    uint32_t nextAutoReportTick_ = 0;
+    bool pendingStrong_ = false, pendingStrongValue_ = false;
+
+    // blocking command (main loop)
+    Wait wait_ = Wait::None;
+    Report report_ = Report::M115;
+    uint16_t reportIndex_ = 0, reportEnd_ = 0;
+    uint16_t reportCrc_ = 0;
+    uint32_t waitUntilTick_ = 0;
+    uint32_t nextBusyTick_ = 0;
+    bool applyTune_ = false;
+
+    // shared between the ISRs and the main loop
+    volatile uint32_t rxLines_ = 0;
+    volatile uint32_t flushMark_ = 0;
+    volatile bool flushPending_ = false;
+    volatile bool estopRequest_ = false, quickStopRequest_ = false, breakRequest_ = false;
+    volatile bool stopReported_ = true;   // main loop printed //action:cancel for the last stop
+    volatile bool alarmReported_ = true;
+    volatile Alarm alarm_ = Alarm::None;
+    const char* volatile alarmText_ = "";
+    volatile int8_t alarmColumn_ = -1;
+    volatile uint16_t ticksSincePoll_ = 0;
+    volatile Mode mode_ = Mode::Run;
+    volatile bool enabled_ = false;
+    volatile bool homed_ = false;
+    volatile bool modeDone_ = false;      // the tick finished the homing/jog/capture/autotune
+    volatile bool modeFailed_ = false;
+    const char* volatile failText_ = "";
+    volatile uint32_t ticks_ = 0;
+
+    // control tick state
+    int32_t zero_[3] = {0, 0, 0};
+    int32_t pos_[3] = {0, 0, 0};
+    float sp_[3] = {0, 0, 0};
+    float ffVelocity_[3] = {0, 0, 0};  // counts/s
+    int16_t duty_[3] = {0, 0, 0};
+    uint8_t switchCount_[3] = {0, 0, 0};
+    bool switchOpen_[3] = {false, false, false};
+    float cart_[3] = {0, 0, 0};
+    bool moving_ = false;
+    uint16_t settledTicks_ = 0;    // consecutive ticks with every runner within tolerance
+    uint16_t stillTicks_ = 0;      // consecutive ticks with no encoder moving
+    int32_t lastPos_[3] = {0, 0, 0};
+    uint32_t lastAppendTick_ = 0;
+
+    // homing
+    HomingPhase homingPhase_ = HomingPhase::Clear;
+    uint8_t homingMask_ = 0;
+    uint32_t homingStartTick_ = 0;
+    float homingRef_[3] = {0, 0, 0};
+
+    // jog, capture, autotune (configured by the main loop before the tick's mode changes)
+    uint8_t modeColumn_ = 0;
+    float jogTarget_ = 0, jogStep_ = 0;
+    float captureBase_ = 0;
+    int32_t captureStep_ = 0;
+    uint16_t captureDecimation_ = 1, captureCount_ = 0, captureTarget_ = 0, captureTick_ = 0;
+    bool captureReturning_ = false;
+    uint32_t captureStartUs_ = 0;
+    Sample capture_[kCaptureSamples];
+    float tuneRelay_ = 0, tuneHysteresis_ = 0, tuneCenter_ = 0;
+    uint8_t tuneCyclesWanted_ = 0, tuneCycles_ = 0;
+    bool tuneHigh_ = true;
+    int32_t tuneMax_ = 0, tuneMin_ = 0;
+    uint32_t tuneLastRise_ = 0, tuneStartTick_ = 0;
+    float tuneAmplitudeSum_ = 0, tunePeriodSum_ = 0;
+};
+
+} } // namespace delta::fw

@@ -1,0 +1,210 @@
+// Marlin and CRC-16 line framing of received lines, and the receive-interrupt emergency parser.
+#include "firmware/core/line_framer.h"
+
+#include "core/portable/crc16.h"
+#include "core/portable/protocol.h"
+#include "firmware/core/text.h"
+
+namespace delta { namespace fw {
+
+namespace {
+bool isSpace(char c) { return c == ' ' || c == '\t'; }
+bool isDigit(char c) { return c >= '0' && c <= '9'; }
+char upper(char c) { return (c >= 'a' && c <= 'z') ? static_cast<char>(c - 'a' + 'A') : c; }
+
+int hexValue(char c) {
+    if (c >= '0' && c <= '9')
+        return c - '0';
+    c = upper(c);
+    if (c >= 'A' && c <= 'F')
+        return c - 'A' + 10;
+    return -1;
+}
+
+// "M110" followed by a non-digit.
+bool isM110(const char* p) {
+    return upper(p[0]) == 'M' && p[1] == '1' && p[2] == '1' && p[3] == '0' && !isDigit(p[4]);
+}
+
+// The N word of an M110 command, if any.
+bool m110Number(const char* p, int32_t& n) {
+    p += 4;
+    while (*p) {
+        if (upper(*p) == 'N') {
+            const char* q = p + 1;
+            return parseInteger(q, n);
+        }
+        ++p;
+    }
+    return false;
+}
+
+Frame refuse(const char* why, bool resend) {
+    Frame f;
+    f.status = FrameStatus::Refused;
+    f.error = why;
+    f.resend = resend;
+    return f;
+}
+} // namespace
+
+Frame LineFramer::process(char* line, size_t length, bool overflow) {
+    line[length] = 0;
+    char* p = line;
+    while (isSpace(*p))
+        ++p;
+    const bool numbered = upper(*p) == 'N' && (isDigit(p[1]) || p[1] == '-');
+    if (overflow)
+        return refuse("line too long", numbered);
+    // A ';' comment runs to the end of the line (as in Marlin, a checksum after it is not seen).
+    for (char* c = p; *c; ++c) {
+        if (*c == ';') {
+            *c = 0;
+            break;
+        }
+    }
+    size_t n = 0;
+    while (p[n])
+        ++n;
+    while (n > 0 && isSpace(p[n - 1]))
+        p[--n] = 0;
+    if (n == 0)
+        return Frame();
+
+    // Find the checksum mark (the last '*' or '^').
+    char* mark = nullptr;
+    for (size_t i = n; i > 0; --i) {
+        if (p[i - 1] == portable::protocol::kChecksumMark || p[i - 1] == portable::protocol::kCrcMark) {
+            mark = p + i - 1;
+            break;
+        }
+    }
+    if (strong_ && (!numbered || !mark || *mark != portable::protocol::kCrcMark))
+        return refuse("CRC framing required (N<n> <command>^<crc>)", true);
+    if (numbered && !mark)
+        return refuse("No Checksum with line number", true);
+    if (!numbered && mark)
+        return refuse("No Line Number with checksum", true);
+
+    int32_t number = 0;
+    char* command = p;
+    if (numbered) {
+        const size_t framed = static_cast<size_t>(mark - p);
+        const char* s = mark + 1;
+        if (*mark == portable::protocol::kCrcMark) {
+            uint16_t crc = 0;
+            int digits = 0;
+            for (; digits < 4; ++digits) {
+                const int v = hexValue(s[digits]);
+                if (v < 0)
+                    break;
+                crc = static_cast<uint16_t>((crc << 4) | static_cast<uint16_t>(v));
+            }
+            if (digits != 4 || s[4] != 0 || crc != portable::crc16Ccitt(p, framed))
+                return refuse("checksum mismatch", true);
+        } else {
+            int32_t sum = -1;
+            if (!parseInteger(s, sum) || *s != 0 || sum != portable::xorChecksum(p, framed))
+                return refuse("checksum mismatch", true);
+        }
+        *mark = 0;
+        const char* q = p + 1;
+        if (!parseInteger(q, number))
+            return refuse("bad line number", true);
+        command = p + (q - p);
+        while (isSpace(*command))
+            ++command;
+        size_t c = 0;
+        while (command[c])
+            ++c;
+        while (c > 0 && isSpace(command[c - 1]))
+            command[--c] = 0;
+        const bool m110 = isM110(command);
+        if (strong_ && number == last_ && !m110) {
+            Frame f;
+            f.status = FrameStatus::Duplicate;
+            return f;
+        }
+        if (number != last_ + 1 && !m110)
+            return refuse("Line Number is not Last Line Number+1", true);
+        int32_t set = number;
+        if (m110)
+            m110Number(command, set);
+        last_ = set;
+    } else if (isM110(command)) {
+        int32_t set = 0;
+        if (m110Number(command, set))
+            last_ = set;
+    }
+    Frame f;
+    f.status = FrameStatus::Accepted;
+    f.command = command;
+    return f;
+}
+
+EmergencyParser::Event EmergencyParser::feed(uint8_t byte) {
+    if (byte == portable::protocol::kJogCancelByte)
+        return Event::JogCancel;
+    const char c = static_cast<char>(byte);
+    const bool end = c == '\n' || c == '\r';
+    Event event = Event::None;
+    switch (state_) {
+    case State::LineStart:
+        if (isSpace(c) || end)
+            break;
+        if (upper(c) == 'N')
+            state_ = State::LineNumber;
+        else if (upper(c) == 'M')
+            state_ = State::M;
+        else
+            state_ = State::Ignore;
+        break;
+    case State::LineNumber:
+        if (isDigit(c) || c == '-')
+            break;
+        if (isSpace(c))
+            state_ = State::AfterNumber;
+        else if (upper(c) == 'M')
+            state_ = State::M;
+        else
+            state_ = State::Ignore;
+        break;
+    case State::AfterNumber:
+        if (isSpace(c))
+            break;
+        state_ = upper(c) == 'M' ? State::M : State::Ignore;
+        break;
+    case State::M:
+        if (isDigit(c)) {
+            code_ = static_cast<uint16_t>(c - '0');
+            state_ = State::Code;
+        } else {
+            state_ = State::Ignore;
+        }
+        break;
+    case State::Code:
+        if (isDigit(c)) {
+            code_ = static_cast<uint16_t>(code_ * 10u + static_cast<uint16_t>(c - '0'));
+            if (code_ > 999)
+                state_ = State::Ignore;
+            break;
+        }
+        if (end || isSpace(c) || c == '*' || c == '^' || c == ';') {
+            if (code_ == 112)
+                event = Event::Estop;
+            else if (code_ == 410)
+                event = Event::QuickStop;
+            else if (code_ == 108)
+                event = Event::Break;
+        }
+        state_ = State::Ignore;
+        break;
+    case State::Ignore:
+        break;
+    }
+    if (end)
+        state_ = State::LineStart;
+    return event;
+}
+
+} } // namespace delta::fw

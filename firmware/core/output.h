@@ -1,0 +1,56 @@
+// Firmware → host line writer: composes one line, frames it (CRC-16 in strong mode), queues it for the HAL.
+#pragma once
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "core/portable/protocol.h"
+#include "firmware/core/ring_buffer.h"
+
+namespace delta { namespace fw {
+
+class Hal;
+
+#ifndef DELTA_FW_TX_BUFFER
+#define DELTA_FW_TX_BUFFER 512
+#endif
+
+class Output {
+public:
+    static constexpr uint16_t kSize = DELTA_FW_TX_BUFFER;
+    static constexpr uint8_t kLineMax = 120;  // longest composed line, framing excluded
+
+    // Line composition (main loop). end() queues the line with its framing and '\n'; a line that
+    // does not fit is dropped whole (callers check free() first) and counted in dropped().
+    Output& begin();
+    Output& str(const char* s);
+    Output& chr(char c);
+    Output& num(int32_t v);
+    Output& fixed(float v, uint8_t decimals);
+    Output& hex(uint16_t v);
+    void end();
+
+    // Text composed so far in the current line (for CRCs over reports).
+    const char* text() const { return line_; }
+    uint8_t length() const { return length_; }
+
+    void setCrc(bool on) { crc_ = on; }
+    bool crc() const { return crc_; }
+    uint16_t free() const { return ring_.free(); }
+    bool empty() const { return ring_.used() == 0 && pendingOffset_ == pendingLength_; }
+    uint32_t dropped() const { return dropped_; }
+
+    // Hands queued bytes to the board, as many as its transmit buffer takes.
+    void flush(Hal& hal);
+
+private:
+    ByteRing<kSize> ring_;
+    char line_[kLineMax + 1];
+    uint8_t length_ = 0;
+    bool crc_ = false;
+    uint32_t dropped_ = 0;
+    uint8_t pending_[32];  // taken from the ring, not yet accepted by the board
+    uint8_t pendingOffset_ = 0, pendingLength_ = 0;
+};
+
+} } // namespace delta::fw

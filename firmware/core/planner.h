@@ -1,0 +1,61 @@
+// Queue of straight Cartesian moves with trapezoidal speed and junction look-ahead; sampled every control tick.
+//
+// The main loop appends moves (inside the board's critical section) and re-plans the queue; the
+// control tick samples the head move's position. The move being executed is locked: only the
+// moves behind it are re-planned. Junction speeds follow Grbl's junction deviation model
+// (S. Jeon's cornering algorithm as used in Grbl's planner.c: v² = a·δ·sin(θ/2)/(1 − sin(θ/2))).
+#pragma once
+
+#include <stdint.h>
+
+namespace delta { namespace fw {
+
+#ifndef DELTA_FW_PLANNER_SLOTS
+#define DELTA_FW_PLANNER_SLOTS 8
+#endif
+
+class Planner {
+public:
+    static constexpr uint8_t kSlots = DELTA_FW_PLANNER_SLOTS;
+
+    // Empties the queue; the next move starts at position.
+    void reset(const float position[3]);
+
+    // Main loop, interrupts off. Appends a move from the end of the queue to target at up to
+    // speed [mm/s] with accel [mm/s²]; false when the queue is full. A zero-length move adds nothing.
+    bool append(const float target[3], float speedMmPerS, float accelMmPerS2, float junctionDeviationMm);
+
+    // Main loop: lets the tick start the queued moves (held back briefly so look-ahead sees a corner).
+    void release() { released_ = true; }
+
+    // Control tick: advances by dt and writes the commanded position; false when no move runs.
+    bool step(float dtS, float position[3]);
+
+    // Control tick: drops every move at once (quick stop); position stays where step() left it.
+    void abort();
+
+    uint8_t freeSlots() const { return static_cast<uint8_t>(kSlots - count_); }
+    uint8_t count() const { return count_; }
+    bool idle() const { return count_ == 0; }
+    const float* endPosition() const { return end_; }
+
+private:
+    struct Move {
+        float start[3], unit[3];
+        float lengthMm, accel;
+        float vNominal, vEntryMax, vEntry, vExit;
+        float vCruise, dAccel, dCruise, tAccel, tCruise, total;  // profile
+    };
+    void replan();
+    static void profile(Move& m);
+    uint8_t index(uint8_t k) const { return static_cast<uint8_t>((head_ + k) % kSlots); }
+
+    Move moves_[kSlots];
+    float end_[3] = {0, 0, 0};
+    volatile uint8_t head_ = 0, count_ = 0;
+    volatile bool active_ = false;    // the head move is being executed (locked)
+    volatile bool released_ = false;
+    float t_ = 0;                     // time into the head move [s]
+};
+
+} } // namespace delta::fw

@@ -1,0 +1,96 @@
+// Default settings of the thesis prototype and their integrity check.
+#include "firmware/core/settings.h"
+
+#include <string.h>
+
+#include "core/portable/crc16.h"
+
+namespace delta { namespace fw {
+
+namespace {
+constexpr float kDegToRad = 0.017453292519943295f;
+
+void column(ColumnSettings& c, float x, float y, float h) {
+    c.axisX = x;
+    c.axisY = y;
+    c.heightMm = h;
+    c.linkMm = 230.0f;
+    c.countsPerMm = 10000.0f / 163.0f;
+    c.minDropMm = 0.0f;
+    c.maxDropMm = 420.0f;
+    c.kp = 0.5f;
+    c.ki = 0.001f;
+    c.kd = 0.3f;
+    c.frictionPwm = 0.0f;
+    c.feedForward = 0.0f;
+}
+} // namespace
+
+void defaultSettings(Settings& s) {
+    memset(&s, 0, sizeof s);
+    s.magic = kSettingsMagic;
+    s.version = kSettingsVersion;
+    column(s.column[0], 0.0f, 150.0f, 520.0f);
+    column(s.column[1], 135.0f, -80.0f, 520.0f);
+    column(s.column[2], -130.0f, -86.0f, 510.0f);
+    s.maxTiltDeg = 75.0f;
+    s.singularityMarginDeg = 10.0f;
+    s.minZMm = 0.0f;
+    s.maxSpeedMmPerS = 20.0f;
+    s.accelMmPerS2 = 100.0f;
+    s.junctionDeviationMm = 0.05f;
+    s.runnerMaxMmPerS = 20.0f;
+    s.homingFastMmPerS = 10.0f;
+    s.homingSlowMmPerS = 2.0f;
+    s.homingBackoffMm = 5.0f;
+    s.jogMaxMmPerS = 5.0f;
+    s.derivativeFilterHz = 30.0f;
+    s.homingTimeoutMs = 120000;
+    s.toleranceCounts = 3;
+    s.settleMs = 100;
+    s.maxFollowingCounts = 1500;
+    sealSettings(s);
+}
+
+void thesisGains(Settings& s) {
+    for (int i = 0; i < 3; ++i) {
+        s.column[i].kp = 0.5f;
+        s.column[i].ki = 0.001f;
+        s.column[i].kd = 0.3f;
+        s.column[i].frictionPwm = 0.0f;
+        s.column[i].feedForward = 0.0f;
+    }
+    sealSettings(s);
+}
+
+void sealSettings(Settings& s) {
+    s.magic = kSettingsMagic;
+    s.version = kSettingsVersion;
+    s.crc = portable::crc16Ccitt(reinterpret_cast<const uint8_t*>(&s), offsetof(Settings, crc));
+}
+
+bool settingsValid(const Settings& s) {
+    return s.magic == kSettingsMagic && s.version == kSettingsVersion &&
+           s.crc == portable::crc16Ccitt(reinterpret_cast<const uint8_t*>(&s), offsetof(Settings, crc));
+}
+
+void settingsGeometry(const Settings& s, portable::Geometry<float>& g) {
+    for (int i = 0; i < 3; ++i) {
+        const ColumnSettings& c = s.column[i];
+        portable::Column<float>& k = g.column[i];
+        k.axisX = c.axisX;
+        k.axisY = c.axisY;
+        k.heightMm = c.heightMm;
+        k.linkMm = c.linkMm;
+        k.effectorOffsetX = 0.0f;
+        k.effectorOffsetY = 0.0f;
+        k.minDropMm = c.minDropMm;
+        k.maxDropMm = c.maxDropMm;
+        k.minTiltRad = 0.0f;
+        k.maxTiltRad = s.maxTiltDeg * kDegToRad;
+    }
+    g.minZMm = s.minZMm;
+    g.singularityMarginRad = s.singularityMarginDeg * kDegToRad;
+}
+
+} } // namespace delta::fw

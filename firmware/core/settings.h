@@ -1,0 +1,62 @@
+// Persistent firmware settings (geometry, gains, limits) with the thesis prototype's defaults.
+#pragma once
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "core/portable/delta_kinematics.h"
+
+namespace delta { namespace fw {
+
+struct ColumnSettings {
+    float axisX, axisY;      // column axis on the bed [mm]
+    float heightMm;          // H: bed to the top platform (drop 0, where the switch is)
+    float linkMm;            // L
+    float countsPerMm;       // encoder counts per mm of runner travel (thesis eq. 6.1: 10000/163)
+    float minDropMm, maxDropMm;  // runner travel below the top platform
+    // PID in counts → PWM duty: kp [duty/count], ki [duty/(count·s)], kd [duty/(count/s)].
+    float kp, ki, kd;
+    float frictionPwm;       // static-friction compensation added in the direction of motion (0 = off)
+    float feedForward;       // velocity feed-forward [duty/(count/s)]
+};
+
+struct Settings {
+    uint16_t magic;
+    uint16_t version;
+    ColumnSettings column[3];
+    float maxTiltDeg;             // ball joint: largest link angle from vertical
+    float singularityMarginDeg;   // links at least this far from horizontal
+    float minZMm;                 // lowest effector Z
+    float maxSpeedMmPerS;         // Cartesian speed limit (and G0 speed)
+    float accelMmPerS2;           // Cartesian acceleration
+    float junctionDeviationMm;    // look-ahead corner tolerance (Grbl's junction deviation)
+    float runnerMaxMmPerS;        // no runner is planned faster than this
+    float homingFastMmPerS, homingSlowMmPerS, homingBackoffMm;
+    float jogMaxMmPerS;           // M1104 speed cap
+    float derivativeFilterHz;     // low-pass cut-off of the PID's derivative on measurement
+    uint32_t homingTimeoutMs;
+    int32_t toleranceCounts;      // motion done: every runner within this of its set point ...
+    uint16_t settleMs;            // ... for this long
+    uint16_t reserved;
+    int32_t maxFollowingCounts;   // following error alarm threshold
+    uint16_t crc;                 // CRC-16 of the bytes before it
+};
+
+constexpr uint16_t kSettingsMagic = 0xDE17;
+constexpr uint16_t kSettingsVersion = 1;
+
+// The thesis prototype (thesis §6.1, §7.1): columns A (0,150) H520, B (135,−80) H520, C (−130,−86) H510,
+// link 230 mm, 10000 counts per 163 mm, the project's tuned gains.
+void defaultSettings(Settings& s);
+
+// The thesis' own gains (thesis §6.3): Kp 0.5, Ki 0.001, Kd 0.3, no feed-forward or friction compensation.
+void thesisGains(Settings& s);
+
+// Seals the CRC; checks magic, version and CRC.
+void sealSettings(Settings& s);
+bool settingsValid(const Settings& s);
+
+// Kinematic model of the settings (angles converted to radians).
+void settingsGeometry(const Settings& s, portable::Geometry<float>& g);
+
+} } // namespace delta::fw
