@@ -1,0 +1,102 @@
+// Streaming G-code parser: text (istream or chunks) to core::Program steps, with precise line/column errors.
+//
+// The dialect is described in docs/gcode.md. The parser keeps only the current line (at most
+// maxLineLength bytes) and its modal state; parsed steps accumulate in program() and can be taken
+// out with drain() while parsing goes on, so a file of any length is parsed in bounded memory.
+#pragma once
+
+#include "core/program/program.h"
+
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace delta {
+
+struct GcodeOptions {
+    double arcToleranceMm = 0.01;        // G2/G3: largest distance of a chord from the true arc
+    double arcRadiusToleranceMm = 0.05;  // G2/G3 with I J: start and end radius may differ this much
+    Eigen::Vector3d startMm{0, 0, 300};  // position before the first line
+    Eigen::Vector3d homeMm{0, 0, 300};   // position after G28 (see homePositionMm() for a profile's)
+    bool penMoves = true;                // a move that changes only Z becomes PenDown (down) / PenUp (up)
+    int gripperServo = 0;                // M280 P on this servo is the gripper ...
+    double gripperOpenDeg = 40;          // ... and an angle nearer this one is a release (GripperOpen)
+    double gripperClosedDeg = 100;       // ... nearer this one a grip (GripperClose)
+    bool keepComments = true;            // comments become Comment steps
+    bool checkLineNumbers = false;       // N words must count up by one (M110 N sets the next)
+    std::size_t maxLineLength = 4096;    // longer lines are an error (bounded memory)
+    std::size_t maxErrors = 100;         // errors after this many are counted, not stored
+};
+
+struct GcodeError {
+    std::uint32_t line = 0;    // 1-based
+    std::uint32_t column = 0;  // 1-based byte column of the offending word or character
+    std::string lineText;      // the line as read (shortened past 80 characters)
+    std::string reason;
+    // "line 12, column 5: 'G1 X1..2': malformed number", prefixed by "<source>: " when given.
+    std::string toString(std::string_view source = {}) const;
+};
+
+class GcodeParser {
+public:
+    explicit GcodeParser(GcodeOptions options = {});
+
+    // Parses the complete lines in `chunk`; a trailing partial line is kept for the next call.
+    void feed(std::string_view chunk);
+    // Parses a last line that had no newline. Call once at the end of the input.
+    void finish();
+
+    const Program& program() const { return program_; }
+    // The steps parsed so far (with their comment texts); the parser keeps its modal state.
+    Program drain();
+
+    const std::vector<GcodeError>& errors() const { return errors_; }
+    std::size_t errorCount() const { return errorCount_; }
+    bool ok() const { return errorCount_ == 0; }
+    std::uint32_t linesRead() const { return lineNo_; }
+
+private:
+    struct Block;
+    void parseLine(const char* begin, const char* end);
+    bool scan(const char* begin, const char* end, Block& b);
+    void execute(const char* begin, const char* end, Block& b);
+    void emitMove(const Eigen::Vector3d& target, bool rapid);
+    void emitArc(const char* begin, const char* end, Block& b, bool clockwise, const Eigen::Vector3d& target);
+    void error(const char* begin, const char* end, std::uint32_t column, std::string reason);
+
+    GcodeOptions opt_;
+    Program program_;
+    std::vector<GcodeError> errors_;
+    std::size_t errorCount_ = 0;
+    std::string carry_;
+    bool carryTooLong_ = false;
+    std::uint32_t lineNo_ = 0;
+
+    // Modal state.
+    Eigen::Vector3d pos_;            // current position, robot frame [mm]
+    Eigen::Vector3d offset_{0, 0, 0};  // G92: robot frame = program coordinates + offset
+    double unitMm_ = 1.0;            // G21: 1, G20: 25.4
+    bool relative_ = false;          // G91
+    int motion_ = -1;                // last G0..G3, −1 before any
+    double feedMmPerS_ = 0;          // 0 until an F word
+    long nextLineNumber_ = -1;       // checkLineNumbers: the expected N (−1: any)
+    bool ended_ = false;             // after M2/M30 the rest is ignored
+};
+
+struct GcodeParse {
+    Program program;
+    std::vector<GcodeError> errors;
+    std::size_t errorCount = 0;
+    bool ok() const { return errorCount == 0; }
+    // Every stored error as one string per line, prefixed by `source`.
+    std::string errorText(std::string_view source = {}) const;
+};
+
+GcodeParse parseGcode(std::istream& in, const GcodeOptions& options = {});
+GcodeParse parseGcode(std::string_view text, const GcodeOptions& options = {});
+// Reads the file in chunks; a file that cannot be opened is one error on line 0.
+GcodeParse parseGcodeFile(const std::string& path, const GcodeOptions& options = {});
+
+} // namespace delta

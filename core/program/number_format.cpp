@@ -1,0 +1,44 @@
+// Shortest fixed-point text for a number: std::to_chars with a fixed precision, then trimmed.
+#include "core/program/number_format.h"
+
+#include <charconv>
+#include <cmath>
+
+namespace delta {
+
+void appendNumber(std::string& out, double value, int decimals) {
+    if (!std::isfinite(value)) {
+        out += std::isnan(value) ? "nan" : (value > 0 ? "inf" : "-inf");
+        return;
+    }
+    char buf[64];
+    auto res = std::to_chars(buf, buf + sizeof buf, value, std::chars_format::fixed, decimals);
+    if (res.ec != std::errc()) {
+        res = std::to_chars(buf, buf + sizeof buf, value);
+        out.append(buf, static_cast<std::size_t>(res.ptr - buf));
+        return;
+    }
+    char* end = res.ptr;
+    char* dot = nullptr;
+    for (char* p = buf; p < end; ++p)
+        if (*p == '.')
+            dot = p;
+    if (dot) {
+        while (end > dot + 1 && end[-1] == '0')
+            --end;
+        if (end == dot + 1)
+            end = dot;
+    }
+    const char* begin = buf;
+    if (end - begin == 2 && begin[0] == '-' && begin[1] == '0')
+        ++begin;
+    out.append(begin, static_cast<std::size_t>(end - begin));
+}
+
+std::string formatNumber(double value, int decimals) {
+    std::string s;
+    appendNumber(s, value, decimals);
+    return s;
+}
+
+} // namespace delta

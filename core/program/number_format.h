@@ -1,0 +1,13 @@
+// Shortest fixed-point text for a number (G-code words, messages): up to N decimals, no trailing zeros, no "-0".
+#pragma once
+
+#include <string>
+
+namespace delta {
+
+// formatNumber(12.5) == "12.5", formatNumber(-0.0001) == "0", formatNumber(3) == "3".
+std::string formatNumber(double value, int decimals = 3);
+// Appends the same text to `out` without a temporary string.
+void appendNumber(std::string& out, double value, int decimals = 3);
+
+} // namespace delta
