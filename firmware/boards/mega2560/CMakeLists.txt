@@ -1,0 +1,28 @@
+# Cross build of the Arduino Mega 2560 firmware (avr-gcc): delta_mega2560.elf/.hex, size check, `flash` with avrdude.
+# Configure with -DCMAKE_TOOLCHAIN_FILE=cmake/toolchains/avr-gcc.cmake (tools/build-firmware does).
+cmake_minimum_required(VERSION 3.25)
+project(delta_mega2560 C CXX)
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR NOT CMAKE_SYSTEM_PROCESSOR STREQUAL "avr")
+  message(FATAL_ERROR "configure with -DCMAKE_TOOLCHAIN_FILE=<repo>/cmake/toolchains/avr-gcc.cmake")
+endif()
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+include(../board_common.cmake)
+
+add_executable(delta_mega2560 main.cpp mega_hal.cpp)
+delta_board_firmware(delta_mega2560)
+# ATmega2560: 256 KiB flash of which the Arduino bootloader keeps 8 KiB; 8 KiB SRAM, of which
+# 1 KiB is kept for the stack (the control tick with its float maths and nested interrupts).
+delta_board_size_check(delta_mega2560 253952 8192 1024)
+
+add_custom_command(TARGET delta_mega2560 POST_BUILD
+  COMMAND ${CMAKE_OBJCOPY} -O ihex -R .eeprom $<TARGET_FILE:delta_mega2560> delta_mega2560.hex
+  BYPRODUCTS delta_mega2560.hex VERBATIM)
+
+# Flashing through the board's bootloader (stk500v2, "wiring" in avrdude): not run by the build.
+set(DELTA_FLASH_PORT /dev/ttyACM0 CACHE STRING "Serial port of the board for `flash`")
+add_custom_target(flash
+  COMMAND avrdude -p atmega2560 -c wiring -P ${DELTA_FLASH_PORT} -b 115200 -D
+          -U flash:w:delta_mega2560.hex:i
+  DEPENDS delta_mega2560 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} VERBATIM USES_TERMINAL)
