@@ -1,1 +1,19 @@
-# device/: see the folder's README in docs/architecture.md
+# device/: transports, the line protocol client, the robot session, job streaming, port discovery.
+add_library(delta_device STATIC
+  frame.cpp
+  transport.cpp
+  serial_transport.cpp
+  port_discovery.cpp
+  line_protocol.cpp
+)
+add_library(delta::device ALIAS delta_device)
+target_include_directories(delta_device PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(delta_device PUBLIC delta::core Qt6::Core Qt6::SerialPort)
+delta_target_defaults(delta_device)
+
+# The in-process simulated robot (firmware core + plant) when the host board library exists.
+if(TARGET delta_firmware_host)
+  target_sources(delta_device PRIVATE sim_transport.cpp)
+  target_link_libraries(delta_device PUBLIC delta_firmware_host)
+  target_compile_definitions(delta_device PUBLIC DELTA_HAVE_SIM_ROBOT=1)
+endif()

@@ -1,0 +1,534 @@
+// LineProtocol: handshake, numbering, Resend, windowed streaming, CRC framing, timeouts (docs/protocol.md).
+#include "device/line_protocol.h"
+
+#include <algorithm>
+
+namespace delta::device {
+
+namespace {
+constexpr int kProbeIntervalMs = 1000;
+constexpr int kAfterBannerMs = 150;
+constexpr std::size_t kMaxRxLine = 1024;
+constexpr int kMaxPendingLines = 200000;
+
+QString q(std::string_view s) { return QString::fromLatin1(s.data(), qsizetype(s.size())); }
+} // namespace
+
+LineProtocol::LineProtocol(Transport* transport, QObject* parent) : LineProtocol(transport, Options{}, parent) {}
+
+LineProtocol::LineProtocol(Transport* transport, Options options, QObject* parent)
+    : QObject(parent), transport_(transport), opt_(options) {
+    qRegisterMetaType<delta::device::CommandReply>();
+    replyTimer_.setSingleShot(true);
+    phaseTimer_.setSingleShot(true);
+    connect(&replyTimer_, &QTimer::timeout, this, &LineProtocol::onReplyTimeout);
+    connect(&phaseTimer_, &QTimer::timeout, this, &LineProtocol::onPhaseTimeout);
+    connect(transport_, &Transport::dataReceived, this, &LineProtocol::onData);
+    connect(transport_, &Transport::linkLost, this, [this] { suspend(); });
+}
+
+LineProtocol::~LineProtocol() = default;
+
+// ---- handshake -------------------------------------------------------------------------------
+
+void LineProtocol::begin() {
+    dropAll(QStringLiteral("firmware restarted"));
+    acked_ = 0;
+    nextNumber_ = 1;
+    crcActive_ = false;
+    haveN_ = false;
+    bufferFree_ = 1;
+    info_ = FirmwareInfo{};
+    pendingError_.clear();
+    resendOkPending_ = false;
+    staleOks_ = 0;
+    extraOks_ = 0;
+    timeoutsInRow_ = 0;
+    rx_.clear();
+    garbageBytes_ = 0;
+    sawText_ = false;
+    replyTimer_.stop();
+    state_ = State::Handshaking;
+    phase_ = Phase::Banner;
+    handshakeClock_.start();
+    phaseTimer_.start(opt_.bannerWaitMs);
+}
+
+void LineProtocol::probe() {
+    // The empty line ends any partial line left in the firmware's receive buffer.
+    writeRaw("\nM110 N0\n");
+    phase_ = Phase::ResetLine;
+    pendingError_.clear();
+    phaseTimer_.start(kProbeIntervalMs);
+}
+
+void LineProtocol::onPhaseTimeout() {
+    if (state_ != State::Handshaking)
+        return;
+    if (phase_ == Phase::Banner) {
+        probe();
+        return;
+    }
+    if (phase_ == Phase::Resume) {
+        // No reset banner: the firmware kept running. Resend whatever it has not confirmed.
+        state_ = State::Ready;
+        phase_ = Phase::None;
+        writeRaw("\n", false);
+        if (!history_.empty())
+            rewind(QStringLiteral("link reopened"));
+        emit ready();
+        pump();
+        return;
+    }
+    if (handshakeClock_.elapsed() >= opt_.handshakeTimeoutMs) {
+        const double s = opt_.handshakeTimeoutMs / 1000.0;
+        if (!sawText_ && garbageBytes_ > 0)
+            fail(QStringLiteral("received %1 bytes that are not text and no reply within %2 s: wrong baud rate? (%3)")
+                     .arg(garbageBytes_)
+                     .arg(s)
+                     .arg(transport_->description()));
+        else if (!sawText_)
+            fail(QStringLiteral("no reply from the firmware within %1 s on %2 (wrong port, firmware not running, "
+                                "or wrong baud rate?)")
+                     .arg(s)
+                     .arg(transport_->description()));
+        else
+            fail(QStringLiteral("the device on %1 answers, but not as a G-code firmware (no ok to M110/M115 "
+                                "within %2 s)")
+                     .arg(transport_->description())
+                     .arg(s));
+        return;
+    }
+    probe();
+}
+
+void LineProtocol::handshakeReply(const Reply& r) {
+    switch (r.kind) {
+    case Reply::Kind::Start:
+        // A reset (a board resets when its port opens): start over once the banner is through.
+        crcActive_ = false;
+        phase_ = Phase::Banner;
+        phaseTimer_.start(kAfterBannerMs);
+        return;
+    case Reply::Kind::Text:
+        if (r.text.rfind("echo:DeltaStudio firmware", 0) == 0) {
+            info_.banner = q(r.text);
+            if (phase_ == Phase::Banner)
+                phaseTimer_.start(kAfterBannerMs);
+        } else if (phase_ == Phase::Capabilities) {
+            const QString t = q(r.text);
+            if (t.startsWith(QLatin1String("FIRMWARE_NAME:"))) {
+                const int end = t.indexOf(QLatin1String(" SOURCE_CODE_URL:"));
+                info_.firmwareName = t.mid(14, end < 0 ? -1 : end - 14).trimmed();
+                const int pv = t.indexOf(QLatin1String("PROTOCOL_VERSION:"));
+                if (pv >= 0)
+                    info_.protocolVersion = t.mid(pv + 17).section(QLatin1Char(' '), 0, 0).toInt();
+            } else if (t.startsWith(QLatin1String("Cap:"))) {
+                const QString cap = t.mid(4);
+                info_.capabilities << cap;
+                const bool on = cap.endsWith(QLatin1String(":1"));
+                const QString name = cap.section(QLatin1Char(':'), 0, 0);
+                if (name == QLatin1String("ADVANCED_OK")) info_.advancedOk = on;
+                else if (name == QLatin1String("EMERGENCY_PARSER")) info_.emergencyParser = on;
+                else if (name == QLatin1String("AUTOREPORT_POS")) info_.autoreportPos = on;
+                else if (name == QLatin1String("JOG_CANCEL_BYTE")) info_.jogCancelByte = on;
+                else if (name == QLatin1String("DELTA_CRC16")) info_.crc16 = on;
+                else if (name == QLatin1String("STEP_CAPTURE")) info_.stepCapture = on;
+                else if (name == QLatin1String("AUTOTUNE")) info_.autotune = on;
+            }
+        }
+        emit received(q(r.text));
+        return;
+    case Reply::Kind::Error:
+        pendingError_ = q(r.text);
+        return;
+    case Reply::Kind::Ok: {
+        if (r.bufferFree >= 0)
+            bufferFree_ = r.bufferFree;
+        if (r.number >= 0)
+            haveN_ = true;
+        const QString error = pendingError_;
+        pendingError_.clear();
+        if (phase_ == Phase::ResetLine) {
+            if (!error.isEmpty())
+                return;  // e.g. the empty line or noise refused; the M110 ok follows
+            writeRaw("M115\n");
+            phase_ = Phase::Capabilities;
+            phaseTimer_.start(kProbeIntervalMs);
+        } else if (phase_ == Phase::Capabilities) {
+            if (info_.crc16 && opt_.useCrc) {
+                writeRaw(framePlain(1, "M1100 S1"));
+                nextNumber_ = 2;
+                phase_ = Phase::Crc;
+                phaseTimer_.start(kProbeIntervalMs);
+            } else {
+                finishHandshake();
+            }
+        } else if (phase_ == Phase::Crc) {
+            acked_ = 1;
+            crcActive_ = error.isEmpty();
+            finishHandshake();
+        }
+        return;
+    }
+    case Reply::Kind::Resend:
+        if (phase_ == Phase::Crc) {  // M1100 was not taken as line 1: start over
+            nextNumber_ = 1;
+            probe();
+        }
+        return;
+    case Reply::Kind::Alarm:
+        emit alarm(q(r.code), q(r.text));
+        return;
+    case Reply::Kind::Action:
+        emit action(q(r.code), q(r.text));
+        return;
+    case Reply::Kind::Busy:
+        return;
+    }
+}
+
+void LineProtocol::finishHandshake() {
+    phaseTimer_.stop();
+    phase_ = Phase::None;
+    state_ = State::Ready;
+    timeoutsInRow_ = 0;
+    emit ready();
+    pump();
+}
+
+void LineProtocol::fail(const QString& reason) {
+    phaseTimer_.stop();
+    replyTimer_.stop();
+    state_ = State::Failed;
+    phase_ = Phase::None;
+    dropAll(reason);
+    emit failed(reason);
+}
+
+void LineProtocol::resume() {
+    rx_.clear();
+    pendingError_.clear();
+    pendingLines_.clear();
+    resendOkPending_ = false;
+    staleOks_ = 0;
+    timeoutsInRow_ = 0;
+    state_ = State::Handshaking;
+    phase_ = Phase::Resume;
+    handshakeClock_.start();
+    phaseTimer_.start(opt_.resumeWaitMs);
+}
+
+void LineProtocol::suspend() {
+    phaseTimer_.stop();
+    replyTimer_.stop();
+    if (state_ != State::Failed)
+        state_ = State::Closed;
+    phase_ = Phase::None;
+    cursor_ = 0;
+    rx_.clear();
+}
+
+// ---- sending ---------------------------------------------------------------------------------
+
+quint64 LineProtocol::send(const QString& command) {
+    const QByteArray bytes = command.toLatin1();
+    if (bytes.isEmpty() || std::size_t(bytes.size()) > kMaxCommandBytes) {
+        lastRefusal_ = bytes.isEmpty() ? QStringLiteral("empty command")
+                                       : QStringLiteral("command longer than %1 bytes").arg(kMaxCommandBytes);
+        return 0;
+    }
+    if (bytes.contains('\n') || bytes.contains('\r') || bytes.contains('*') || bytes.contains('^') ||
+        bytes.contains(';')) {
+        lastRefusal_ = QStringLiteral("command contains a line break, comment or framing character");
+        return 0;
+    }
+    Entry e;
+    e.id = nextId_++;
+    e.command = bytes.toStdString();
+    const quint64 id = e.id;
+    queue_.push_back(std::move(e));
+    if (!dispatching_)
+        pump();
+    return id;
+}
+
+int LineProtocol::window() const {
+    if (!info_.advancedOk)
+        return 1;
+    return std::clamp(bufferFree_, 1, std::max(1, opt_.maxWindow));
+}
+
+void LineProtocol::pump() {
+    if (state_ != State::Ready)
+        return;
+    if (extraOks_ > 0 && !haveN_)
+        return;  // without N, an emergency line's ok must come in before the next line goes out
+    const std::size_t w = std::size_t(window());
+    while (cursor_ < w) {
+        if (cursor_ < history_.size()) {
+            ++stats_.linesResent;
+            writeLine(history_[cursor_]);
+        } else if (!queue_.empty()) {
+            Entry e = std::move(queue_.front());
+            queue_.pop_front();
+            e.number = nextNumber_++;
+            history_.push_back(std::move(e));
+            ++stats_.linesSent;
+            writeLine(history_.back());
+        } else {
+            break;
+        }
+        ++cursor_;
+    }
+    armReplyTimer();
+}
+
+void LineProtocol::writeLine(const Entry& e) {
+    writeRaw(crcActive_ ? frameCrc(e.number, e.command) : framePlain(e.number, e.command));
+}
+
+void LineProtocol::writeRaw(const std::string& bytes, bool console) {
+    stats_.bytesWritten += bytes.size();
+    transport_->write(QByteArray(bytes.data(), qsizetype(bytes.size())));
+    if (console) {
+        std::string_view v(bytes);
+        while (!v.empty() && v.front() == '\n')
+            v.remove_prefix(1);
+        while (!v.empty() && v.back() == '\n')
+            v.remove_suffix(1);
+        if (!v.empty())
+            emit consoleLine(true, q(v));
+    }
+}
+
+void LineProtocol::armReplyTimer() {
+    if (cursor_ == 0)
+        replyTimer_.stop();
+    else if (!replyTimer_.isActive())
+        replyTimer_.start(opt_.replyTimeoutMs);
+}
+
+void LineProtocol::emergency(Emergency e, bool dropQueuedLines) {
+    if (dropQueuedLines)
+        dropQueued();
+    switch (e) {
+    case Emergency::Stop: writeRaw("M112\n"); break;
+    case Emergency::QuickStop: writeRaw("M410\n"); break;
+    case Emergency::Break: writeRaw("M108\n"); break;
+    case Emergency::JogCancel:
+        if (info_.jogCancelByte) {
+            stats_.bytesWritten += 1;
+            transport_->write(QByteArray(1, char(0x85)));
+            emit consoleLine(true, QStringLiteral("<jog cancel 0x85>"));
+            return;
+        }
+        writeRaw("M410\n");
+        break;
+    }
+    if (!haveN_ && e != Emergency::Stop) {
+        ++extraOks_;
+        QTimer::singleShot(1000, this, [this] {
+            if (extraOks_ > 0) {
+                extraOks_ = 0;
+                pump();
+            }
+        });
+    }
+}
+
+int LineProtocol::dropQueued() {
+    const int n = int(queue_.size());
+    std::deque<Entry> dropped;
+    dropped.swap(queue_);
+    for (const Entry& e : dropped)
+        finish(e, false, QStringLiteral("cancelled"));
+    return n;
+}
+
+void LineProtocol::dropAll(const QString& why) {
+    std::deque<Entry> h, qu;
+    h.swap(history_);
+    qu.swap(queue_);
+    cursor_ = 0;
+    pendingLines_.clear();
+    for (const Entry& e : h)
+        finish(e, false, why);
+    for (const Entry& e : qu)
+        finish(e, false, why);
+}
+
+void LineProtocol::rewind(const QString& why) {
+    if (history_.empty())
+        return;
+    cursor_ = 0;
+    emit resending(history_.front().number, why);
+}
+
+// ---- receiving -------------------------------------------------------------------------------
+
+void LineProtocol::onData(const QByteArray& bytes) {
+    stats_.bytesReceived += std::uint64_t(bytes.size());
+    if (cursor_ > 0)
+        replyTimer_.start(opt_.replyTimeoutMs);
+    dispatching_ = true;
+    for (char c : bytes) {
+        if (c == '\n') {
+            std::string line;
+            line.swap(rx_);
+            if (!line.empty() && line.back() == '\r')
+                line.pop_back();
+            if (!line.empty())
+                onLine(line);
+        } else if (rx_.size() < kMaxRxLine) {
+            rx_ += c;
+        } else {
+            garbageBytes_ += rx_.size();
+            ++stats_.droppedReplies;
+            rx_.clear();
+        }
+    }
+    dispatching_ = false;
+    pump();
+}
+
+void LineProtocol::onLine(std::string_view raw) {
+    if (!isPrintableText(raw)) {
+        garbageBytes_ += raw.size();
+        ++stats_.droppedReplies;
+        emit consoleLine(false, QStringLiteral("<%1 unreadable bytes dropped>").arg(raw.size()));
+        return;
+    }
+    std::string_view text;
+    const CrcCheck check = checkReplyCrc(raw, text);
+    if (check == CrcCheck::Invalid ||
+        (crcActive_ && check == CrcCheck::None && raw != "start" && raw.rfind("echo:DeltaStudio firmware", 0) != 0)) {
+        ++stats_.droppedReplies;
+        emit consoleLine(false, QStringLiteral("<line with a bad CRC dropped: %1>").arg(q(raw)));
+        return;
+    }
+    sawText_ = true;
+    emit consoleLine(false, q(text));
+    const Reply r = parseReply(text);
+    if (state_ == State::Handshaking && phase_ != Phase::Resume) {
+        handshakeReply(r);
+        return;
+    }
+    if (r.kind == Reply::Kind::Start) {
+        // A reset: the firmware lost its queue, its numbering and the CRC framing.
+        phaseTimer_.stop();
+        replyTimer_.stop();
+        crcActive_ = false;
+        state_ = State::Closed;
+        phase_ = Phase::None;
+        dropAll(QStringLiteral("firmware restarted"));
+        emit firmwareRestarted();
+        return;
+    }
+    onReply(r);
+}
+
+void LineProtocol::onReply(const Reply& r) {
+    switch (r.kind) {
+    case Reply::Kind::Ok: {
+        timeoutsInRow_ = 0;
+        if (r.bufferFree >= 0)
+            bufferFree_ = r.bufferFree;
+        if (staleOks_ > 0)
+            --staleOks_;
+        const QString error = pendingError_;
+        pendingError_.clear();
+        if (r.number >= 0) {
+            haveN_ = true;
+            resendOkPending_ = false;
+            if (r.number >= nextNumber_)
+                return;  // more than was ever sent: a corrupted reply (plain framing)
+            if (r.number > acked_)
+                ackThrough(r.number, error);
+            return;
+        }
+        if (resendOkPending_) {
+            resendOkPending_ = false;
+        } else if (extraOks_ > 0 && cursor_ == 0) {
+            --extraOks_;
+        } else if (cursor_ > 0) {
+            ackThrough(history_.front().number, error);
+        }
+        return;
+    }
+    case Reply::Kind::Resend: {
+        ++stats_.resendRequests;
+        pendingError_.clear();  // the error was about framing, not about the command
+        resendOkPending_ = true;
+        const long want = r.number;
+        if (want - 1 > acked_ && want - 1 < nextNumber_)
+            ackThrough(want - 1, {});  // the firmware has everything before `want`
+        if (staleOks_ > 0)
+            return;  // an echo of a line written before the last rewind
+        if (history_.empty() || history_.front().number != want || cursor_ == 0)
+            return;
+        staleOks_ = long(cursor_);
+        rewind(QStringLiteral("firmware asked to resend"));
+        return;
+    }
+    case Reply::Kind::Busy: emit busy(q(r.text)); return;
+    case Reply::Kind::Error: pendingError_ = q(r.text); return;
+    case Reply::Kind::Alarm: emit alarm(q(r.code), q(r.text)); return;
+    case Reply::Kind::Action: emit action(q(r.code), q(r.text)); return;
+    case Reply::Kind::Start: return;
+    case Reply::Kind::Text:
+        if (pendingLines_.size() < kMaxPendingLines)
+            pendingLines_ << q(r.text);
+        emit received(q(r.text));
+        return;
+    }
+}
+
+void LineProtocol::ackThrough(long number, const QString& refusal) {
+    while (!history_.empty() && history_.front().number <= number) {
+        Entry e = std::move(history_.front());
+        history_.pop_front();
+        if (cursor_ > 0)
+            --cursor_;
+        acked_ = std::max(acked_, e.number);
+        const bool last = e.number == number;
+        finish(e, !(last && !refusal.isEmpty()), last ? refusal : QString());
+    }
+    acked_ = std::max(acked_, number);
+    armReplyTimer();
+    if (isIdle())
+        emit drained();
+}
+
+void LineProtocol::finish(const Entry& e, bool accepted, const QString& error) {
+    CommandReply reply;
+    reply.id = e.id;
+    reply.accepted = accepted;
+    reply.error = error;
+    if (accepted || !error.isEmpty()) {
+        reply.lines = pendingLines_;
+        pendingLines_.clear();
+    }
+    emit replied(reply);
+}
+
+void LineProtocol::onReplyTimeout() {
+    if (state_ != State::Ready || cursor_ == 0)
+        return;
+    ++stats_.timeouts;
+    if (++timeoutsInRow_ > opt_.maxTimeouts) {
+        replyTimer_.stop();
+        emit linkDead(QStringLiteral("no reply from the firmware for %1 s on %2")
+                          .arg(opt_.replyTimeoutMs * timeoutsInRow_ / 1000.0)
+                          .arg(transport_->description()));
+        return;
+    }
+    staleOks_ = 0;
+    resendOkPending_ = false;
+    // End any partial line the firmware holds, then repeat everything unconfirmed.
+    writeRaw("\n", false);
+    rewind(QStringLiteral("no reply within %1 ms").arg(opt_.replyTimeoutMs));
+    pump();
+}
+
+} // namespace delta::device

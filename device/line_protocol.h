@@ -1,0 +1,198 @@
+// LineProtocol: the host side of docs/protocol.md over a Transport — handshake, numbering, Resend,
+// windowed streaming from ADVANCED_OK, CRC framing, busy-aware timeouts, emergency bytes.
+//
+// Lines handed to send() are queued, numbered when they go out, and kept until the firmware
+// confirms them (its `ok N<n>`), so a Resend, a timeout or a reconnect can send them again; the
+// firmware's numbering check makes a repeated line harmless. At most `B` (the free command
+// buffer slots of the last ok) lines are in flight; with a firmware that reports no
+// ADVANCED_OK, one.
+#pragma once
+
+#include "device/frame.h"
+#include "device/transport.h"
+
+#include <QElapsedTimer>
+#include <QObject>
+#include <QStringList>
+#include <QTimer>
+
+#include <cstdint>
+#include <deque>
+#include <string>
+
+namespace delta::device {
+
+// What the firmware said about itself (banner and M115).
+struct FirmwareInfo {
+    QString firmwareName;     // the FIRMWARE_NAME value, e.g. "DeltaStudio 0.1.0 (board:host)"
+    QString banner;           // the echo: banner line after "start", when seen
+    int protocolVersion = 0;  // PROTOCOL_VERSION (0 when not reported)
+    bool advancedOk = false;
+    bool emergencyParser = false;
+    bool autoreportPos = false;
+    bool jogCancelByte = false;
+    bool crc16 = false;
+    bool stepCapture = false;
+    bool autotune = false;
+    QStringList capabilities;  // every "Cap:NAME:VALUE" as "NAME:VALUE"
+    bool isDeltaStudio() const { return firmwareName.startsWith(QLatin1String("DeltaStudio")); }
+};
+
+// The firmware's answer to one queued command.
+struct CommandReply {
+    quint64 id = 0;
+    bool accepted = false;  // ok without an error: the line is in the firmware's command buffer
+    QString error;          // why it was refused ("not homed: send G28"), or "cancelled", "link lost", ...
+    QStringList lines;      // text lines that came in between the previous ok and this one
+};
+
+enum class Emergency {
+    Stop,       // M112: motors off, alarm ESTOP (needs M999)
+    QuickStop,  // M410: motion stops, queue flushed, no alarm
+    Break,      // M108: break out of a wait
+    JogCancel,  // byte 0x85 (M410 when the firmware lacks Cap:JOG_CANCEL_BYTE)
+};
+
+class LineProtocol : public QObject {
+    Q_OBJECT
+public:
+    struct Options {
+        int bannerWaitMs = 1200;        // wait this long for "start" after opening before probing
+        int handshakeTimeoutMs = 5000;  // no usable reply to M110/M115 in this time: fail
+        int replyTimeoutMs = 2500;      // lines in flight and nothing received: resend (busy resets it)
+        int maxTimeouts = 6;            // this many timeouts in a row: the link is dead
+        int maxWindow = 32;             // never more lines in flight than this, whatever B says
+        bool useCrc = true;             // switch to CRC framing when the firmware offers it
+        int resumeWaitMs = 300;         // after a reopen, wait this long for a "start" (a board reset)
+    };
+    enum class State { Closed, Handshaking, Ready, Failed };
+
+    explicit LineProtocol(Transport* transport, QObject* parent = nullptr);
+    LineProtocol(Transport* transport, Options options, QObject* parent = nullptr);
+    ~LineProtocol() override;
+
+    // The transport was just opened: handshake from scratch (M110 N0, M115, M1100). Emits ready()
+    // or failed(). Any queued or unconfirmed line is dropped (finished with "firmware restarted").
+    void begin();
+    // The transport was reopened after linkLost and the firmware kept running: keep the line
+    // numbering and the framing, resend every unconfirmed line. Emits ready(), or
+    // firmwareRestarted() when a "start" shows the board reset on reopen.
+    void resume();
+    // The transport is gone: stop the timers, keep the unconfirmed lines for resume().
+    void suspend();
+
+    // Queues a command (comment-free, at most kMaxCommandBytes). Returns its id (>0), or 0 when
+    // the text does not fit a line (see lastRefusal()).
+    quint64 send(const QString& command);
+    QString lastRefusal() const { return lastRefusal_; }
+    // Writes an emergency command or byte at once, ahead of every queued line. dropQueued
+    // also cancels the lines not yet sent (they finish with "cancelled").
+    void emergency(Emergency e, bool dropQueued = true);
+    // Cancels the lines not yet sent; returns how many.
+    int dropQueued();
+
+    State state() const { return state_; }
+    const FirmwareInfo& firmware() const { return info_; }
+    bool crcActive() const { return crcActive_; }
+    int queuedCount() const { return int(queue_.size()); }
+    int inFlightCount() const { return int(cursor_); }
+    int unconfirmedCount() const { return int(history_.size()); }
+    bool isIdle() const { return queue_.empty() && history_.empty(); }
+    // The largest line number the firmware has confirmed.
+    long confirmedLineNumber() const { return acked_; }
+    int lastBufferFree() const { return bufferFree_; }
+
+    struct Stats {
+        std::uint64_t linesSent = 0;     // first sends
+        std::uint64_t linesResent = 0;   // repeats (Resend, timeout, resume)
+        std::uint64_t bytesWritten = 0;
+        std::uint64_t bytesReceived = 0;
+        std::uint64_t resendRequests = 0;
+        std::uint64_t timeouts = 0;
+        std::uint64_t droppedReplies = 0;  // firmware lines dropped for a bad CRC or garbage
+    };
+    const Stats& stats() const { return stats_; }
+
+signals:
+    void ready();
+    void failed(const QString& reason);
+    void replied(const delta::device::CommandReply& reply);
+    // A text line that is no protocol reply (position reports, M119, CAP:, echo:, Cap:).
+    void received(const QString& line);
+    // For a console: every line written (outgoing = true) or read.
+    void consoleLine(bool outgoing, const QString& text);
+    void busy(const QString& what);
+    void alarm(const QString& code, const QString& text);
+    void action(const QString& name, const QString& args);
+    // "start" arrived outside the handshake: the firmware reset; everything in flight is lost.
+    void firmwareRestarted();
+    void resending(long fromLine, const QString& why);
+    // The firmware stopped answering (maxTimeouts timeouts in a row).
+    void linkDead(const QString& reason);
+    // Nothing queued, nothing unconfirmed.
+    void drained();
+
+private:
+    struct Entry {
+        quint64 id = 0;
+        std::string command;
+        long number = -1;  // assigned when first sent
+    };
+    enum class Phase { None, Banner, ResetLine, Capabilities, Crc, Resume };
+
+    void onData(const QByteArray& bytes);
+    void onLine(std::string_view raw);
+    void onReply(const Reply& r);
+    void handshakeReply(const Reply& r);
+    void probe();
+    void finishHandshake();
+    void fail(const QString& reason);
+    void onReplyTimeout();
+    void onPhaseTimeout();
+    void pump();
+    void writeLine(const Entry& e);
+    void writeRaw(const std::string& bytes, bool console = true);
+    void ackThrough(long number, const QString& refusal);
+    void finish(const Entry& e, bool accepted, const QString& error);
+    void dropAll(const QString& why);
+    void rewind(const QString& why);
+    int window() const;
+    void armReplyTimer();
+
+    Transport* transport_;
+    Options opt_;
+    State state_ = State::Closed;
+    Phase phase_ = Phase::None;
+    FirmwareInfo info_;
+
+    std::deque<Entry> queue_;    // not yet numbered
+    std::deque<Entry> history_;  // numbered, unconfirmed; history_[0].number == acked_ + 1
+    std::size_t cursor_ = 0;     // history_[0..cursor_) are on the wire
+    long acked_ = 0;             // firmware's last accepted line number, as far as we know
+    long nextNumber_ = 1;        // number for the next new line
+    quint64 nextId_ = 1;
+    int bufferFree_ = 1;
+    bool crcActive_ = false;
+    bool haveN_ = false;         // the firmware's oks carry N
+
+    QString pendingError_;       // an Error: line waiting for its ok
+    QStringList pendingLines_;   // text lines waiting for the next ok
+    bool resendOkPending_ = false;  // without N: the next ok belongs to a refused line
+    long staleOks_ = 0;          // oks still due from lines written before the last rewind; their Resends are echoes
+    int extraOks_ = 0;           // without N: oks of bare emergency lines still to come
+    int timeoutsInRow_ = 0;
+    bool dispatching_ = false;   // inside onData: send() leaves the pumping to it
+
+    std::string rx_;
+    std::uint64_t garbageBytes_ = 0;
+    bool sawText_ = false;
+    QTimer replyTimer_;
+    QTimer phaseTimer_;
+    QElapsedTimer handshakeClock_;
+    QString lastRefusal_;
+    Stats stats_;
+};
+
+} // namespace delta::device
+
+Q_DECLARE_METATYPE(delta::device::CommandReply)
