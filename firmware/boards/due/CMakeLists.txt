@@ -15,6 +15,7 @@ add_executable(delta_due startup.cpp main.cpp due_hal.cpp)
 delta_board_firmware(delta_due)
 target_compile_definitions(delta_due PRIVATE DELTA_DUE_TICK_CYCLES=$<BOOL:${DELTA_DUE_TICK_CYCLES}>)
 target_link_options(delta_due PRIVATE -T${CMAKE_CURRENT_SOURCE_DIR}/sam3x8e.ld)
+target_link_libraries(delta_due PRIVATE m)  # linked through the C driver (toolchain file): libm by hand
 set_target_properties(delta_due PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sam3x8e.ld)
 # SAM3X8E: 512 KiB flash (1 KiB of it for settings), 96 KiB SRAM; the linker script already
 # reserves the 8 KiB stack inside RAM, so nothing more is required here.

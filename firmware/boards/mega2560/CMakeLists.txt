@@ -12,6 +12,14 @@ include(../board_common.cmake)
 
 add_executable(delta_mega2560 main.cpp mega_hal.cpp)
 delta_board_firmware(delta_mega2560)
+# 8 KiB of SRAM, and avr-gcc keeps every string literal in it (about 3.3 KiB of the core's
+# replies): smaller buffers than the core's defaults. The step-response capture (14 bytes a
+# sample) is the largest block; M1101 R<decimation> stretches its 100 samples over longer steps.
+set(DELTA_MEGA_CAPTURE_SAMPLES 100 CACHE STRING "Step-response samples the Mega keeps")
+target_compile_definitions(delta_mega2560 PRIVATE
+  DELTA_FW_CAPTURE_SAMPLES=${DELTA_MEGA_CAPTURE_SAMPLES}
+  DELTA_FW_RX_BUFFER=128
+  DELTA_FW_TX_BUFFER=256)
 # ATmega2560: 256 KiB flash of which the Arduino bootloader keeps 8 KiB; 8 KiB SRAM, of which
 # 1 KiB is kept for the stack (the control tick with its float maths and nested interrupts).
 delta_board_size_check(delta_mega2560 253952 8192 1024)

@@ -93,7 +93,7 @@ ISR(USART0_UDRE_vect) {
         return;
     }
     UDR0 = g_txBuffer[tail];
-    g_txTail = static_cast<uint8_t>(tail + 1);
+    g_txTail = static_cast<uint8_t>((tail + 1) & (kTxSize - 1));
 }
 
 int main() {

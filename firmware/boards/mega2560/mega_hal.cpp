@@ -154,7 +154,7 @@ size_t MegaHal::serialWrite(const uint8_t* data, size_t length) {
     size_t taken = 0;
     uint8_t head = g_txHead;
     while (taken < length) {
-        const uint8_t next = static_cast<uint8_t>(head + 1);
+        const uint8_t next = static_cast<uint8_t>((head + 1) & (kTxSize - 1));
         if (next == g_txTail) break;  // full (one slot stays empty)
         g_txBuffer[head] = data[taken++];
         head = next;
@@ -165,7 +165,7 @@ size_t MegaHal::serialWrite(const uint8_t* data, size_t length) {
 }
 
 size_t MegaHal::serialTxFree() {
-    return static_cast<uint8_t>(g_txTail - g_txHead - 1);
+    return static_cast<uint8_t>((g_txTail - g_txHead - 1) & (kTxSize - 1));
 }
 
 bool MegaHal::loadSettings(uint8_t* data, size_t length) {

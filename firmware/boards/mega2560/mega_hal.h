@@ -36,7 +36,7 @@ private:
 extern volatile uint32_t g_milliseconds;
 extern volatile int32_t g_encoderCount[3];
 extern volatile uint8_t g_encoderState[3];
-constexpr size_t kTxSize = 256;  // power of two: indices wrap in a uint8_t
+constexpr uint8_t kTxSize = 64;  // power of two; the core keeps its own larger output ring
 extern volatile uint8_t g_txBuffer[kTxSize];
 extern volatile uint8_t g_txHead;  // written by the main loop
 extern volatile uint8_t g_txTail;  // written by the UDRE interrupt
