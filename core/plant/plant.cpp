@@ -70,10 +70,17 @@ void Plant::placeRunners(const double drop[kColumns], bool resetEncoders) {
         if (resetEncoders)
             countOffset_[i] = quantise(drop[i], params_.column[i]);
         updateEncoder(i);
-        const ColumnParams& c = params_.column[i];
-        pressed_[i] = dropMm_[i] <= c.switchTripDropMm;
+        updateSwitch(i);
     }
     effectorValid_ = forward(dropMm_, effector_);
+}
+
+void Plant::updateSwitch(int column) {
+    const ColumnParams& c = params_.column[column];
+    if (!pressed_[column] && dropMm_[column] <= c.switchTripDropMm)
+        pressed_[column] = true;
+    else if (pressed_[column] && dropMm_[column] > c.switchTripDropMm + c.switchHysteresisMm)
+        pressed_[column] = false;
 }
 
 void Plant::step() {
@@ -156,11 +163,7 @@ void Plant::step() {
     for (int i = 0; i < kColumns; ++i) {
         dropMm_[i] = accepted[i];
         updateEncoder(i);
-        const ColumnParams& c = params_.column[i];
-        if (!pressed_[i] && dropMm_[i] <= c.switchTripDropMm)
-            pressed_[i] = true;
-        else if (pressed_[i] && dropMm_[i] > c.switchTripDropMm + c.switchHysteresisMm)
-            pressed_[i] = false;
+        updateSwitch(i);
     }
     effectorValid_ = forward(dropMm_, effector_);
 

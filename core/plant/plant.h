@@ -81,11 +81,13 @@ public:
     double countsPerMm(int column) const;
 
     // Places the runners (test set-up): drops, zero speed and current; the encoders count
-    // from where they were (the move is seen as motion) unless resetEncoders.
+    // from where they were (the move is seen as motion) unless resetEncoders; the switches
+    // follow with their hysteresis.
     void placeRunners(const double drop[kColumns], bool resetEncoders);
 
 private:
     void updateEncoder(int column);
+    void updateSwitch(int column);  // NC switch with hysteresis
     bool configurationOk(const double drop[kColumns], Vec3& effector) const;
 
     Params params_;

@@ -145,28 +145,28 @@ std::optional<ParamError> parseParams(const std::string& text, const std::string
             continue;
         const auto eq = line.find('=');
         if (eq == std::string::npos)
-            return ParamError{sourceName, lineNo, "", "expected key = value, got '" + line + "'"};
+            return ParamError{sourceName, lineNo, "", "expected key = value, got '" + line + "'", ""};
         const std::string key = trim(line.substr(0, eq));
         const std::string value = trim(line.substr(eq + 1));
         const auto it = byKey.find(key);
         if (it == byKey.end())
-            return ParamError{sourceName, lineNo, key, "unknown key"};
+            return ParamError{sourceName, lineNo, key, "unknown key", ""};
         if (const auto seen = seenAt.find(key); seen != seenAt.end())
-            return ParamError{sourceName, lineNo, key, "given twice (first on line " + std::to_string(seen->second) + ")"};
+            return ParamError{sourceName, lineNo, key, "given twice (first on line " + std::to_string(seen->second) + ")", ""};
         seenAt.emplace(key, lineNo);
         if (value.empty())
-            return ParamError{sourceName, lineNo, key, "missing value"};
+            return ParamError{sourceName, lineNo, key, "missing value", ""};
         char* end = nullptr;
         errno = 0;
         if (it->second.real) {
             const double v = std::strtod(value.c_str(), &end);
             if (*end != '\0' || errno == ERANGE || !std::isfinite(v))
-                return ParamError{sourceName, lineNo, key, "'" + value + "' is not a finite number"};
+                return ParamError{sourceName, lineNo, key, "'" + value + "' is not a finite number", ""};
             *it->second.real = v;
         } else {
             const long v = std::strtol(value.c_str(), &end, 10);
             if (*end != '\0' || errno == ERANGE || v < -1000000 || v > 1000000)
-                return ParamError{sourceName, lineNo, key, "'" + value + "' is not an integer"};
+                return ParamError{sourceName, lineNo, key, "'" + value + "' is not an integer", ""};
             *it->second.integer = static_cast<int>(v);
         }
     }
@@ -174,6 +174,8 @@ std::optional<ParamError> parseParams(const std::string& text, const std::string
         // Point at the line that set the offending key, when the file set it.
         if (const auto seen = seenAt.find(err->key); seen != seenAt.end())
             err->line = seen->second;
+        else if (const auto related = seenAt.find(err->relatedKey); related != seenAt.end())
+            err->line = related->second;
         return err;
     }
     params = work;
@@ -183,7 +185,7 @@ std::optional<ParamError> parseParams(const std::string& text, const std::string
 std::optional<ParamError> loadParams(const std::string& path, Params& params) {
     std::ifstream in(path, std::ios::binary);
     if (!in)
-        return ParamError{path, 0, "", "cannot open the file"};
+        return ParamError{path, 0, "", "cannot open the file", ""};
     std::ostringstream text;
     text << in.rdbuf();
     return parseParams(text.str(), path, params);
@@ -198,8 +200,8 @@ std::string formatParams(const Params& params) {
 }
 
 std::optional<ParamError> validate(const Params& p, const std::string& sourceName) {
-    auto fail = [&](const std::string& key, const std::string& why) {
-        return std::optional<ParamError>(ParamError{sourceName, 0, key, why});
+    auto fail = [&](const std::string& key, const std::string& why, const std::string& related = {}) {
+        return std::optional<ParamError>(ParamError{sourceName, 0, key, why, related});
     };
     if (!(p.supplyVoltageV > 0))
         return fail("supplyVoltageV", "must be positive");
@@ -210,7 +212,7 @@ std::optional<ParamError> validate(const Params& p, const std::string& sourceNam
     if (!(p.subStepS >= 1e-6 && p.subStepS <= 1e-3))
         return fail("subStepS", "must lie in [1e-6, 1e-3] s (the control tick is 1 ms)");
     if (!(p.servo.maxPulseUs > p.servo.minPulseUs && p.servo.minPulseUs > 0))
-        return fail("servo.maxPulseUs", "must exceed servo.minPulseUs, both positive");
+        return fail("servo.maxPulseUs", "must exceed servo.minPulseUs, both positive", "servo.minPulseUs");
     if (!(p.servo.maxAngleDeg > 0))
         return fail("servo.maxAngleDeg", "must be positive");
     if (!(p.servo.slewDegPerS > 0))
@@ -242,9 +244,9 @@ std::optional<ParamError> validate(const Params& p, const std::string& sourceNam
             if (!(v.value >= 0))
                 return fail(n + v.key, "must not be negative");
         if (!(c.gearStaticNm >= c.gearCoulombNm))
-            return fail(n + "gearStaticNm", "break-away friction must be at least the kinetic gearCoulombNm");
+            return fail(n + "gearStaticNm", "break-away friction must be at least the kinetic gearCoulombNm", n + "gearCoulombNm");
         if (!(c.runnerStaticN >= c.runnerCoulombN))
-            return fail(n + "runnerStaticN", "break-away friction must be at least the kinetic runnerCoulombN");
+            return fail(n + "runnerStaticN", "break-away friction must be at least the kinetic runnerCoulombN", n + "runnerCoulombN");
         if (c.encoderCountsPerRev <= 0)
             return fail(n + "encoderCountsPerRev", "must be positive");
         if (c.encoderSign != 1 && c.encoderSign != -1)
@@ -252,11 +254,11 @@ std::optional<ParamError> validate(const Params& p, const std::string& sourceNam
         if (c.motorSign != 1 && c.motorSign != -1)
             return fail(n + "motorSign", "must be 1 or -1");
         if (!(c.topStopDropMm < c.switchTripDropMm))
-            return fail(n + "topStopDropMm", "the top hard stop must lie above the switch trip point");
+            return fail(n + "topStopDropMm", "the top hard stop must lie above the switch trip point", n + "switchTripDropMm");
         if (!(c.bottomStopDropMm > c.switchTripDropMm + c.switchHysteresisMm))
-            return fail(n + "bottomStopDropMm", "the bottom hard stop must lie below the switch");
+            return fail(n + "bottomStopDropMm", "the bottom hard stop must lie below the switch", n + "switchTripDropMm");
         if (!(c.initialDropMm >= c.topStopDropMm && c.initialDropMm <= c.bottomStopDropMm))
-            return fail(n + "initialDropMm", "must lie between the hard stops");
+            return fail(n + "initialDropMm", "must lie between the hard stops", n + "topStopDropMm");
         const portable::Column<double>& g = p.geometry.column[i];
         if (!(g.linkMm > 0))
             return fail(n + "linkMm", "must be positive");

@@ -74,6 +74,7 @@ struct ParamError {
     int line = 0;        // 1-based; 0 when the whole file is concerned (cannot open)
     std::string key;
     std::string reason;
+    std::string relatedKey;  // a cross-field check: the other key involved (for the line number)
     std::string message() const;  // "file:line: key: reason"
 };
 
