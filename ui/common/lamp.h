@@ -1,0 +1,28 @@
+// Lamp: a small round indicator (limit switch, connection) with a label.
+#pragma once
+
+#include <QColor>
+#include <QWidget>
+
+namespace delta::ui {
+
+class Lamp : public QWidget {
+    Q_OBJECT
+public:
+    explicit Lamp(const QString& label, QWidget* parent = nullptr);
+    void setOn(bool on);
+    bool isOn() const { return on_; }
+    void setColors(QColor on, QColor off);
+    QSize sizeHint() const override;
+
+protected:
+    void paintEvent(QPaintEvent* event) override;
+
+private:
+    QString label_;
+    bool on_ = false;
+    QColor onColor_{0xe0, 0x30, 0x30};
+    QColor offColor_{0x40, 0xa0, 0x40};
+};
+
+} // namespace delta::ui
