@@ -46,3 +46,6 @@ endif()
 if(DELTA_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+
+# Packaging (.deb with cpack); last, after every install() rule.
+include(DeltaPackaging)

@@ -44,11 +44,10 @@ QPolygonF SketchShape::outline(int segments) const {
 
 namespace {
 
-QString tr(const char* text) { return QCoreApplication::translate("delta::ui::SketchModel", text); }
 
 class AddShapeCommand : public QUndoCommand {
 public:
-    AddShapeCommand(SketchModel* m, SketchShape s) : m_(m), s_(std::move(s)) { setText(tr("Add shape")); }
+    AddShapeCommand(SketchModel* m, SketchShape s) : m_(m), s_(std::move(s)) { setText(QCoreApplication::translate("delta::ui::SketchModel", "Add shape")); }
     void redo() override { m_->insertShapeRaw(s_); }
     void undo() override { m_->removeRaw(s_.id); }
 
@@ -60,7 +59,7 @@ private:
 class AddMarkerCommand : public QUndoCommand {
 public:
     AddMarkerCommand(SketchModel* m, SketchMarker s) : m_(m), s_(s) {
-        setText(s.kind == MarkerKind::Pick ? tr("Add pick marker") : tr("Add place marker"));
+        setText(s.kind == MarkerKind::Pick ? QCoreApplication::translate("delta::ui::SketchModel", "Add pick marker") : QCoreApplication::translate("delta::ui::SketchModel", "Add place marker"));
     }
     void redo() override { m_->insertMarkerRaw(s_); }
     void undo() override { m_->removeRaw(s_.id); }
@@ -73,7 +72,7 @@ private:
 class RemoveCommand : public QUndoCommand {
 public:
     RemoveCommand(SketchModel* m, const QList<int>& ids) : m_(m) {
-        setText(tr("Delete"));
+        setText(QCoreApplication::translate("delta::ui::SketchModel", "Delete"));
         for (int id : ids) {
             if (const int i = m->indexOfShape(id); i >= 0)
                 shapes_.append({i, m->shapes()[i]});
@@ -105,7 +104,7 @@ private:
 
 class MoveCommand : public QUndoCommand {
 public:
-    MoveCommand(SketchModel* m, QList<int> ids, QPointF delta) : m_(m), ids_(std::move(ids)), d_(delta) { setText(tr("Move")); }
+    MoveCommand(SketchModel* m, QList<int> ids, QPointF delta) : m_(m), ids_(std::move(ids)), d_(delta) { setText(QCoreApplication::translate("delta::ui::SketchModel", "Move")); }
     void redo() override {
         for (int id : ids_)
             m_->translateRaw(id, d_);
@@ -124,7 +123,7 @@ private:
 class HeightsCommand : public QUndoCommand {
 public:
     HeightsCommand(SketchModel* m, SketchHeights h) : m_(m), before_(m->heights()), after_(h) {
-        setText(tr("Change heights"));
+        setText(QCoreApplication::translate("delta::ui::SketchModel", "Change heights"));
     }
     void redo() override { m_->setHeightsRaw(after_); }
     void undo() override { m_->setHeightsRaw(before_); }
@@ -204,7 +203,7 @@ void SketchModel::clear() {
         ids << m.id;
     if (ids.isEmpty())
         return;
-    undo_.beginMacro(tr("Clear sketch"));
+    undo_.beginMacro(QCoreApplication::translate("delta::ui::SketchModel", "Clear sketch"));
     removeItems(ids);
     undo_.endMacro();
 }
