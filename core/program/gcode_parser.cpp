@@ -141,12 +141,18 @@ GcodeParser::GcodeParser(GcodeOptions options) : opt_(std::move(options)), pos_(
 
 Program GcodeParser::drain() {
     Program out;
+    drainInto(out);
+    return out;
+}
+
+void GcodeParser::drainInto(Program& out) {
+    out.steps.clear();
+    out.texts.clear();
     out.startMm = program_.startMm;
     out.homeMm = program_.homeMm;
     std::swap(out.steps, program_.steps);
     std::swap(out.texts, program_.texts);
     program_.startMm = pos_;
-    return out;
 }
 
 void GcodeParser::error(const char* begin, const char* end, std::uint32_t column, std::string reason) {

@@ -51,6 +51,9 @@ public:
     const Program& program() const { return program_; }
     // The steps parsed so far (with their comment texts); the parser keeps its modal state.
     Program drain();
+    // The same into `out` (its old steps are dropped; its buffers are reused by the parser, so a
+    // consumer draining after every chunk allocates nothing once warmed up).
+    void drainInto(Program& out);
 
     const std::vector<GcodeError>& errors() const { return errors_; }
     std::size_t errorCount() const { return errorCount_; }
