@@ -1,0 +1,352 @@
+// deltasim: the firmware core on the simulated thesis robot, serving the wire protocol on a pseudo-terminal or on stdin/stdout.
+//
+// Usage: deltasim [--pty [--link PATH]] [--realtime | --speed N | --fast] [--baud B]
+//                 [--exec-log FILE] [--params FILE] [--true-geometry FILE]
+//                 [--perturb SEED [--perturb-mm A]] [--settings FILE] [--instant]
+// See docs/deltasim.md.
+#include "firmware/boards/host/simulated_robot.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fcntl.h>
+#include <fstream>
+#include <optional>
+#include <poll.h>
+#include <string>
+#include <sys/stat.h>
+#include <termios.h>
+#include <unistd.h>
+#include <vector>
+
+namespace {
+
+volatile std::sig_atomic_t gStop = 0;
+void onSignal(int) { gStop = 1; }
+
+struct Options {
+    bool pty = false;
+    std::string link;
+    double speed = 1.0;  // simulated seconds per wall second; 0 = as fast as possible
+    double baud = 0;
+    std::string execLog;
+    std::vector<std::string> paramFiles;  // --params then --true-geometry, applied in order
+    std::optional<uint64_t> perturbSeed;
+    double perturbMm = 1.0;
+    std::string settings;
+    bool instant = false;
+    double exitAfterIdleS = 3.0;  // stdin mode: after EOF, exit when the firmware is silent this long
+};
+
+const char* const kUsage =
+    "usage: deltasim [options]\n"
+    "  --pty               serve on a new pseudo-terminal; its path is printed on stdout\n"
+    "  --link PATH         with --pty: also make PATH a symlink to it (removed on exit)\n"
+    "  (default: serve on stdin/stdout)\n"
+    "  --realtime          simulated time follows the wall clock (default)\n"
+    "  --speed N           simulated time runs N times the wall clock\n"
+    "  --fast              as fast as possible\n"
+    "  --baud B            pace bytes both ways at their wire time (10 bits a byte)\n"
+    "  --exec-log FILE     write every command line the firmware executes\n"
+    "  --params FILE       plant parameters (key = value; see resources/plant/)\n"
+    "  --true-geometry FILE  a parameter file with the robot's true geometry keys\n"
+    "  --perturb SEED      perturb the true geometry (axes, heights, links) by a seeded amount\n"
+    "  --perturb-mm A      ... uniformly within +-A mm (default 1)\n"
+    "  --settings FILE     the board's settings storage (M500/M501); default: memory\n"
+    "  --instant           motion disabled: motion commands complete at once (parsed, logged)\n"
+    "  --help\n";
+
+[[noreturn]] void usageError(const std::string& why) {
+    std::fprintf(stderr, "deltasim: %s\n%s", why.c_str(), kUsage);
+    std::exit(2);
+}
+
+double number(const std::string& flag, const char* text, double min) {
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(text, &end);
+    if (*text == '\0' || *end != '\0' || errno == ERANGE || !(v >= min))
+        usageError(flag + ": '" + text + "' is not a number >= " + std::to_string(min));
+    return v;
+}
+
+Options parseOptions(int argc, char** argv) {
+    Options o;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto value = [&]() -> const char* {
+            if (i + 1 >= argc)
+                usageError(a + " needs a value");
+            return argv[++i];
+        };
+        if (a == "--pty") o.pty = true;
+        else if (a == "--link") o.link = value();
+        else if (a == "--realtime") o.speed = 1.0;
+        else if (a == "--speed") {
+            o.speed = number(a, value(), 0);
+            if (o.speed <= 0)
+                usageError("--speed must be positive (use --fast for as fast as possible)");
+        }
+        else if (a == "--fast") o.speed = 0;
+        else if (a == "--baud") o.baud = number(a, value(), 50);
+        else if (a == "--exec-log") o.execLog = value();
+        else if (a == "--params" || a == "--true-geometry") o.paramFiles.push_back(value());
+        else if (a == "--perturb") o.perturbSeed = static_cast<uint64_t>(number(a, value(), 0));
+        else if (a == "--perturb-mm") o.perturbMm = number(a, value(), 0);
+        else if (a == "--settings") o.settings = value();
+        else if (a == "--instant") o.instant = true;
+        else if (a == "--help" || a == "-h") {
+            std::fputs(kUsage, stdout);
+            std::exit(0);
+        } else usageError("unknown option " + a);
+    }
+    if (!o.link.empty() && !o.pty)
+        usageError("--link needs --pty");
+    return o;
+}
+
+// The serial side: a pty master, or stdin/stdout.
+class Endpoint {
+public:
+    virtual ~Endpoint() = default;
+    // Reads what is there without blocking; false at end of input (stdin closed).
+    virtual bool readAvailable(std::vector<uint8_t>& into) = 0;
+    // Writes as much of `out` as the other side takes, erasing what was written.
+    virtual void writeSome(std::vector<uint8_t>& out) = 0;
+    virtual int pollFd() const = 0;
+};
+
+void setNonBlocking(int fd) { fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK); }
+
+class PtyEndpoint final : public Endpoint {
+public:
+    PtyEndpoint() {
+        master_ = posix_openpt(O_RDWR | O_NOCTTY);
+        if (master_ < 0 || grantpt(master_) != 0 || unlockpt(master_) != 0) {
+            std::perror("deltasim: cannot open a pseudo-terminal");
+            std::exit(1);
+        }
+        // Raw from the start, so that nothing the firmware sends is echoed back to it or
+        // translated before a host opens the slave and sets its own mode.
+        termios t{};
+        tcgetattr(master_, &t);
+        cfmakeraw(&t);
+        tcsetattr(master_, TCSANOW, &t);
+        setNonBlocking(master_);
+        path_ = ptsname(master_);
+    }
+    ~PtyEndpoint() override { close(master_); }
+    const std::string& path() const { return path_; }
+
+    bool readAvailable(std::vector<uint8_t>& into) override {
+        uint8_t buf[4096];
+        for (;;) {
+            const ssize_t n = ::read(master_, buf, sizeof buf);
+            if (n > 0) {
+                hostAway_ = false;
+                into.insert(into.end(), buf, buf + n);
+                continue;
+            }
+            // EIO: every slave descriptor is closed (the host went away); it may come back.
+            if (n < 0 && errno == EIO)
+                hostAway_ = true;
+            else if (n < 0 && errno == EAGAIN)
+                hostAway_ = false;
+            return true;
+        }
+    }
+    void writeSome(std::vector<uint8_t>& out) override {
+        if (hostAway_) {
+            out.clear();  // nobody on the line: the bytes are lost, as on a real wire
+            return;
+        }
+        while (!out.empty()) {
+            const ssize_t n = ::write(master_, out.data(), out.size());
+            if (n <= 0)
+                return;
+            out.erase(out.begin(), out.begin() + n);
+        }
+    }
+    int pollFd() const override { return master_; }
+    bool hostAway() const { return hostAway_; }
+
+private:
+    int master_ = -1;
+    std::string path_;
+    bool hostAway_ = false;
+};
+
+class StdioEndpoint final : public Endpoint {
+public:
+    StdioEndpoint() : inFlags_(fcntl(STDIN_FILENO, F_GETFL)), outFlags_(fcntl(STDOUT_FILENO, F_GETFL)) {
+        setNonBlocking(STDIN_FILENO);
+        setNonBlocking(STDOUT_FILENO);
+    }
+    ~StdioEndpoint() override {  // the descriptors may be a terminal shared with the shell
+        fcntl(STDIN_FILENO, F_SETFL, inFlags_);
+        fcntl(STDOUT_FILENO, F_SETFL, outFlags_);
+    }
+    bool readAvailable(std::vector<uint8_t>& into) override {
+        if (eof_)
+            return false;
+        uint8_t buf[4096];
+        for (;;) {
+            const ssize_t n = ::read(STDIN_FILENO, buf, sizeof buf);
+            if (n > 0) {
+                into.insert(into.end(), buf, buf + n);
+                continue;
+            }
+            if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR))
+                eof_ = true;
+            return !eof_;
+        }
+    }
+    void writeSome(std::vector<uint8_t>& out) override {
+        while (!out.empty()) {
+            const ssize_t n = ::write(STDOUT_FILENO, out.data(), out.size());
+            if (n < 0 && errno == EPIPE) {
+                gStop = 1;
+                return;
+            }
+            if (n <= 0)
+                return;
+            out.erase(out.begin(), out.begin() + n);
+        }
+    }
+    int pollFd() const override { return STDIN_FILENO; }
+
+private:
+    int inFlags_, outFlags_;
+    bool eof_ = false;
+};
+
+} // namespace
+
+int main(int argc, char** argv) {
+    const Options opt = parseOptions(argc, argv);
+
+    delta::sim::SimConfig config;
+    for (const std::string& file : opt.paramFiles) {
+        if (auto err = delta::plant::loadParams(file, config.params)) {
+            std::fprintf(stderr, "deltasim: %s\n", err->message().c_str());
+            return 1;
+        }
+    }
+    if (opt.perturbSeed)
+        delta::plant::perturbGeometry(config.params, *opt.perturbSeed, opt.perturbMm);
+    config.hal.baud = opt.baud;
+    config.hal.settingsPath = opt.settings;
+    config.instantMotion = opt.instant;
+
+    std::ofstream execLog;
+    if (!opt.execLog.empty()) {
+        execLog.open(opt.execLog, std::ios::trunc);
+        if (!execLog) {
+            std::fprintf(stderr, "deltasim: cannot write the exec log %s\n", opt.execLog.c_str());
+            return 1;
+        }
+    }
+
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    std::signal(SIGPIPE, SIG_IGN);
+
+    std::unique_ptr<Endpoint> endpoint;
+    if (opt.pty) {
+        auto pty = std::make_unique<PtyEndpoint>();
+        if (!opt.link.empty()) {
+            struct stat st {};
+            if (lstat(opt.link.c_str(), &st) == 0) {
+                if (!S_ISLNK(st.st_mode)) {
+                    std::fprintf(stderr, "deltasim: --link %s exists and is not a symlink\n", opt.link.c_str());
+                    return 1;
+                }
+                unlink(opt.link.c_str());
+            }
+            if (symlink(pty->path().c_str(), opt.link.c_str()) != 0) {
+                std::fprintf(stderr, "deltasim: cannot link %s: %s\n", opt.link.c_str(), std::strerror(errno));
+                return 1;
+            }
+        }
+        std::printf("%s\n", pty->path().c_str());
+        std::fflush(stdout);
+        endpoint = std::move(pty);
+    } else {
+        endpoint = std::make_unique<StdioEndpoint>();
+    }
+
+    delta::sim::SimulatedRobot robot(config);
+    if (execLog.is_open())
+        robot.setExecutedLineHandler([&execLog](const std::string& line) { execLog << line << '\n' << std::flush; });
+
+    using Clock = std::chrono::steady_clock;
+    auto wallStart = Clock::now();
+    double simStart = robot.timeS();
+    constexpr double kFastChunkS = 0.002;   // --fast (and --instant while busy): simulated time per turn
+    constexpr double kMaxChunkS = 0.020;    // real time: never more than this per turn
+    constexpr size_t kMaxPendingOut = 1 << 16;
+    std::vector<uint8_t> in, out;
+    std::optional<double> eofAt;            // stdin closed at this simulated time
+    double lastOutputAt = 0;
+    bool warnedLag = false;
+
+    while (!gStop) {
+        if (!endpoint->readAvailable(in) && !eofAt)
+            eofAt = robot.timeS();
+        if (!in.empty()) {
+            robot.write(in.data(), in.size());
+            in.clear();
+        }
+
+        const bool warp = opt.instant && robot.busy();
+        double step = kFastChunkS;
+        if (opt.speed > 0 && !warp) {
+            const double wall = std::chrono::duration<double>(Clock::now() - wallStart).count();
+            const double behind = simStart + wall * opt.speed - robot.timeS();
+            if (behind > 1.0 && !warnedLag) {
+                std::fprintf(stderr, "deltasim: the simulation cannot keep up with --speed %g\n", opt.speed);
+                warnedLag = true;
+            }
+            step = std::clamp(behind, 0.0, kMaxChunkS);
+        }
+        if (step > 0)
+            robot.advance(step);
+        if (warp) {  // the clock jumped: real time continues from here
+            wallStart = Clock::now();
+            simStart = robot.timeS();
+        }
+
+        const size_t pending = robot.available();
+        if (pending > 0) {
+            const size_t before = out.size();
+            out.resize(before + pending);
+            robot.read(out.data() + before, pending);
+            lastOutputAt = robot.timeS();
+        }
+        endpoint->writeSome(out);
+        if (out.size() > kMaxPendingOut)  // nobody reads: keep the newest, like an overrun
+            out.erase(out.begin(), out.end() - static_cast<std::ptrdiff_t>(kMaxPendingOut));
+
+        if (eofAt && robot.pendingToFirmware() == 0 &&
+            robot.timeS() - std::max(*eofAt, lastOutputAt) > opt.exitAfterIdleS)
+            break;
+
+        if (opt.speed > 0 && !warp) {
+            pollfd p{endpoint->pollFd(), POLLIN, 0};
+            if (!out.empty())
+                p.events |= POLLOUT;
+            poll(&p, 1, 1);
+            if (p.revents & POLLHUP)
+                usleep(1000);  // pty with no host: POLLHUP stays set; do not spin
+        }
+    }
+    endpoint->writeSome(out);
+
+    if (!opt.link.empty())
+        unlink(opt.link.c_str());
+    return 0;
+}
