@@ -8,6 +8,7 @@ namespace delta::device {
 namespace {
 constexpr int kProbeIntervalMs = 1000;
 constexpr int kAfterBannerMs = 150;
+constexpr int kNoResetBannerMs = 50;  // a link without a board reset: a banner, if any, is there already
 constexpr std::size_t kMaxRxLine = 1024;
 constexpr int kMaxPendingLines = 200000;
 
@@ -34,14 +35,18 @@ LineProtocol::~LineProtocol() = default;
 void LineProtocol::begin() {
     dropAll(QStringLiteral("firmware restarted"));
     acked_ = 0;
+    completed_ = 0;
     nextNumber_ = 1;
+    resendFrom_ = 1;
     crcActive_ = false;
     haveN_ = false;
-    bufferFree_ = 1;
+    capacity_ = 1;
+    plannerFree_ = -1;
     info_ = FirmwareInfo{};
     pendingError_.clear();
+    pendingLines_.clear();
     resendOkPending_ = false;
-    staleOks_ = 0;
+    staleResends_ = 0;
     extraOks_ = 0;
     timeoutsInRow_ = 0;
     rx_.clear();
@@ -51,7 +56,7 @@ void LineProtocol::begin() {
     state_ = State::Handshaking;
     phase_ = Phase::Banner;
     handshakeClock_.start();
-    phaseTimer_.start(opt_.bannerWaitMs);
+    phaseTimer_.start(transport_->resetsOnOpen() ? opt_.bannerWaitMs : kNoResetBannerMs);
 }
 
 void LineProtocol::probe() {
@@ -74,8 +79,7 @@ void LineProtocol::onPhaseTimeout() {
         state_ = State::Ready;
         phase_ = Phase::None;
         writeRaw("\n", false);
-        if (!history_.empty())
-            rewind(QStringLiteral("link reopened"));
+        rewind(QStringLiteral("link reopened"));
         emit ready();
         pump();
         return;
@@ -144,19 +148,28 @@ void LineProtocol::handshakeReply(const Reply& r) {
         return;
     case Reply::Kind::Ok: {
         if (r.bufferFree >= 0)
-            bufferFree_ = r.bufferFree;
-        if (r.number >= 0)
+            capacity_ = std::max(capacity_, r.bufferFree);
+        if (r.number >= 0 && r.bufferFree >= 0)
             haveN_ = true;
         const QString error = pendingError_;
         pendingError_.clear();
         if (phase_ == Phase::ResetLine) {
             if (!error.isEmpty())
-                return;  // e.g. the empty line or noise refused; the M110 ok follows
-            writeRaw("M115\n");
+                return;  // e.g. noise refused; the M110 ok follows
+            if (crcActive_) {
+                writeRaw(frameCrc(1, "M115"));
+                nextNumber_ = 2;
+            } else {
+                writeRaw("M115\n");
+            }
             phase_ = Phase::Capabilities;
             phaseTimer_.start(kProbeIntervalMs);
         } else if (phase_ == Phase::Capabilities) {
-            if (info_.crc16 && opt_.useCrc) {
+            if (crcActive_) {  // the firmware was still in CRC framing from an earlier session
+                acked_ = completed_ = 1;
+                resendFrom_ = 2;
+                finishHandshake();
+            } else if (info_.crc16 && opt_.useCrc) {
                 writeRaw(framePlain(1, "M1100 S1"));
                 nextNumber_ = 2;
                 phase_ = Phase::Crc;
@@ -165,14 +178,20 @@ void LineProtocol::handshakeReply(const Reply& r) {
                 finishHandshake();
             }
         } else if (phase_ == Phase::Crc) {
-            acked_ = 1;
+            acked_ = completed_ = 1;
+            resendFrom_ = 2;
             crcActive_ = error.isEmpty();
             finishHandshake();
         }
         return;
     }
     case Reply::Kind::Resend:
-        if (phase_ == Phase::Crc) {  // M1100 was not taken as line 1: start over
+        if (phase_ == Phase::ResetLine && pendingError_.contains(QLatin1String("CRC framing"))) {
+            // Left in CRC framing by an earlier session: reset the numbering in that framing.
+            crcActive_ = true;
+            writeRaw(frameCrc(r.number, "M110 N0"));
+            phaseTimer_.start(kProbeIntervalMs);
+        } else if (phase_ == Phase::Crc) {  // M1100 was not taken as line 1: start over
             nextNumber_ = 1;
             probe();
         }
@@ -211,7 +230,7 @@ void LineProtocol::resume() {
     pendingError_.clear();
     pendingLines_.clear();
     resendOkPending_ = false;
-    staleOks_ = 0;
+    staleResends_ = 0;
     timeoutsInRow_ = 0;
     state_ = State::Handshaking;
     phase_ = Phase::Resume;
@@ -225,7 +244,6 @@ void LineProtocol::suspend() {
     if (state_ != State::Failed)
         state_ = State::Closed;
     phase_ = Phase::None;
-    cursor_ = 0;
     rx_.clear();
 }
 
@@ -253,10 +271,19 @@ quint64 LineProtocol::send(const QString& command) {
     return id;
 }
 
-int LineProtocol::window() const {
-    if (!info_.advancedOk)
-        return 1;
-    return std::clamp(bufferFree_, 1, std::max(1, opt_.maxWindow));
+const LineProtocol::Entry* LineProtocol::entry(long number) const {
+    const long index = number - (completed_ + 1);
+    if (index < 0 || index >= long(sent_.size()))
+        return nullptr;
+    return &sent_[std::size_t(index)];
+}
+
+std::size_t LineProtocol::unconfirmedBytes() const {
+    std::size_t bytes = 0;
+    for (const Entry& e : sent_)
+        if (e.number > acked_)
+            bytes += e.command.size() + 16;
+    return bytes;
 }
 
 void LineProtocol::pump() {
@@ -264,27 +291,33 @@ void LineProtocol::pump() {
         return;
     if (extraOks_ > 0 && !haveN_)
         return;  // without N, an emergency line's ok must come in before the next line goes out
-    const std::size_t w = std::size_t(window());
-    while (cursor_ < w) {
-        if (cursor_ < history_.size()) {
+    while (resendFrom_ < nextNumber_) {
+        if (const Entry* e = entry(resendFrom_)) {
             ++stats_.linesResent;
-            writeLine(history_[cursor_]);
-        } else if (!queue_.empty()) {
-            Entry e = std::move(queue_.front());
-            queue_.pop_front();
-            e.number = nextNumber_++;
-            history_.push_back(std::move(e));
-            ++stats_.linesSent;
-            writeLine(history_.back());
-        } else {
-            break;
+            writeEntry(*e);
         }
-        ++cursor_;
+        ++resendFrom_;
+    }
+    const long limit = (info_.advancedOk && haveN_) ? std::clamp(capacity_, 1, std::max(1, opt_.maxWindow)) : 1;
+    while (!queue_.empty()) {
+        const long outstanding = (nextNumber_ - 1) - completed_;
+        if (outstanding >= limit)
+            break;
+        if (outstanding > 0 &&
+            unconfirmedBytes() + queue_.front().command.size() + 16 > std::size_t(opt_.maxUnconfirmedBytes))
+            break;
+        Entry e = std::move(queue_.front());
+        queue_.pop_front();
+        e.number = nextNumber_++;
+        resendFrom_ = nextNumber_;
+        sent_.push_back(std::move(e));
+        ++stats_.linesSent;
+        writeEntry(sent_.back());
     }
     armReplyTimer();
 }
 
-void LineProtocol::writeLine(const Entry& e) {
+void LineProtocol::writeEntry(const Entry& e) {
     writeRaw(crcActive_ ? frameCrc(e.number, e.command) : framePlain(e.number, e.command));
 }
 
@@ -303,7 +336,7 @@ void LineProtocol::writeRaw(const std::string& bytes, bool console) {
 }
 
 void LineProtocol::armReplyTimer() {
-    if (cursor_ == 0)
+    if (sent_.empty())
         replyTimer_.stop();
     else if (!replyTimer_.isActive())
         replyTimer_.start(opt_.replyTimeoutMs);
@@ -326,7 +359,11 @@ void LineProtocol::emergency(Emergency e, bool dropQueuedLines) {
         writeRaw("M410\n");
         break;
     }
-    if (!haveN_ && e != Emergency::Stop) {
+    // The bare line still reaches the parser. CRC framing refuses it there with a Resend (not
+    // ours to act on); plain framing without N gives an ok that must not finish a queued line.
+    if (crcActive_) {
+        ++staleResends_;
+    } else if (!haveN_ && e != Emergency::Stop) {
         ++extraOks_;
         QTimer::singleShot(1000, this, [this] {
             if (extraOks_ > 0) {
@@ -342,34 +379,38 @@ int LineProtocol::dropQueued() {
     std::deque<Entry> dropped;
     dropped.swap(queue_);
     for (const Entry& e : dropped)
-        finish(e, false, QStringLiteral("cancelled"));
+        finish(e, false, QStringLiteral("cancelled"), false);
     return n;
 }
 
 void LineProtocol::dropAll(const QString& why) {
     std::deque<Entry> h, qu;
-    h.swap(history_);
+    h.swap(sent_);
     qu.swap(queue_);
-    cursor_ = 0;
+    if (!h.empty())
+        completed_ = acked_ = h.back().number;
+    resendFrom_ = nextNumber_;
     pendingLines_.clear();
     for (const Entry& e : h)
-        finish(e, false, why);
+        finish(e, false, why, false);
     for (const Entry& e : qu)
-        finish(e, false, why);
+        finish(e, false, why, false);
 }
 
 void LineProtocol::rewind(const QString& why) {
-    if (history_.empty())
+    if (sent_.empty())
         return;
-    cursor_ = 0;
-    emit resending(history_.front().number, why);
+    // Everything the firmware has not confirmed; when it has all of it, the last line again, to
+    // make it answer (CRC framing answers a repeat of its last line with ok, not executing it).
+    resendFrom_ = acked_ < nextNumber_ - 1 ? acked_ + 1 : nextNumber_ - 1;
+    emit resending(resendFrom_, why);
 }
 
 // ---- receiving -------------------------------------------------------------------------------
 
 void LineProtocol::onData(const QByteArray& bytes) {
     stats_.bytesReceived += std::uint64_t(bytes.size());
-    if (cursor_ > 0)
+    if (!sent_.empty())
         replyTimer_.start(opt_.replyTimeoutMs);
     dispatching_ = true;
     for (char c : bytes) {
@@ -433,26 +474,31 @@ void LineProtocol::onReply(const Reply& r) {
     case Reply::Kind::Ok: {
         timeoutsInRow_ = 0;
         if (r.bufferFree >= 0)
-            bufferFree_ = r.bufferFree;
-        if (staleOks_ > 0)
-            --staleOks_;
+            capacity_ = std::max(capacity_, r.bufferFree);
+        plannerFree_ = r.plannerFree;
         const QString error = pendingError_;
         pendingError_.clear();
-        if (r.number >= 0) {
-            haveN_ = true;
+        if (resendOkPending_) {  // the ok of a line the framing refused
             resendOkPending_ = false;
-            if (r.number >= nextNumber_)
-                return;  // more than was ever sent: a corrupted reply (plain framing)
-            if (r.number > acked_)
-                ackThrough(r.number, error);
+            if (r.number >= 0 && r.number < nextNumber_)
+                confirmThrough(r.number);
             return;
         }
-        if (resendOkPending_) {
-            resendOkPending_ = false;
-        } else if (extraOks_ > 0 && cursor_ == 0) {
+        if (r.number >= 0 && r.bufferFree >= 0) {
+            haveN_ = true;
+            if (r.number >= nextNumber_)
+                return;  // more than was ever sent: a corrupted reply (plain framing)
+            confirmThrough(r.number);
+            // Lines still in the command buffer after this ok: capacity − B; this ok is for the one before them.
+            const long line = r.number - (capacity_ - r.bufferFree);
+            if (line > completed_)
+                completeThrough(line, error);
+            return;
+        }
+        if (extraOks_ > 0 && sent_.empty()) {
             --extraOks_;
-        } else if (cursor_ > 0) {
-            ackThrough(history_.front().number, error);
+        } else if (!sent_.empty()) {
+            completeThrough(sent_.front().number, error);
         }
         return;
     }
@@ -461,14 +507,17 @@ void LineProtocol::onReply(const Reply& r) {
         pendingError_.clear();  // the error was about framing, not about the command
         resendOkPending_ = true;
         const long want = r.number;
-        if (want - 1 > acked_ && want - 1 < nextNumber_)
-            ackThrough(want - 1, {});  // the firmware has everything before `want`
-        if (staleOks_ > 0)
-            return;  // an echo of a line written before the last rewind
-        if (history_.empty() || history_.front().number != want || cursor_ == 0)
+        if (want - 1 < nextNumber_)
+            confirmThrough(want - 1);
+        if (staleResends_ > 0) {
+            --staleResends_;  // an echo of a copy written before the last rewind
             return;
-        staleOks_ = long(cursor_);
-        rewind(QStringLiteral("firmware asked to resend"));
+        }
+        if (want < nextNumber_ && want < resendFrom_) {
+            staleResends_ = (nextNumber_ - 1) - want;
+            resendFrom_ = want;
+            emit resending(want, QStringLiteral("firmware asked to resend"));
+        }
         return;
     }
     case Reply::Kind::Busy: emit busy(q(r.text)); return;
@@ -484,51 +533,67 @@ void LineProtocol::onReply(const Reply& r) {
     }
 }
 
-void LineProtocol::ackThrough(long number, const QString& refusal) {
-    while (!history_.empty() && history_.front().number <= number) {
-        Entry e = std::move(history_.front());
-        history_.pop_front();
-        if (cursor_ > 0)
-            --cursor_;
-        acked_ = std::max(acked_, e.number);
+void LineProtocol::confirmThrough(long number) {
+    number = std::min(number, nextNumber_ - 1);
+    if (number <= acked_)
+        return;
+    acked_ = number;
+    staleResends_ = 0;  // a line written after the last rewind got through: every older copy is done
+    if (resendFrom_ <= acked_)
+        resendFrom_ = std::min(acked_ + 1, nextNumber_);
+    emit confirmed(acked_);
+}
+
+void LineProtocol::completeThrough(long number, const QString& refusal) {
+    confirmThrough(number);
+    while (!sent_.empty() && sent_.front().number <= number) {
+        Entry e = std::move(sent_.front());
+        sent_.pop_front();
+        completed_ = e.number;
         const bool last = e.number == number;
-        finish(e, !(last && !refusal.isEmpty()), last ? refusal : QString());
+        finish(e, !(last && !refusal.isEmpty()), last ? refusal : QString(), last);
     }
-    acked_ = std::max(acked_, number);
+    replyTimer_.stop();
     armReplyTimer();
     if (isIdle())
         emit drained();
 }
 
-void LineProtocol::finish(const Entry& e, bool accepted, const QString& error) {
+void LineProtocol::finish(const Entry& e, bool accepted, const QString& error, bool takeLines) {
     CommandReply reply;
     reply.id = e.id;
     reply.accepted = accepted;
     reply.error = error;
-    if (accepted || !error.isEmpty()) {
+    if (takeLines) {
         reply.lines = pendingLines_;
         pendingLines_.clear();
     }
-    emit replied(reply);
+    if (e.id != 0)
+        emit replied(reply);
 }
 
 void LineProtocol::onReplyTimeout() {
-    if (state_ != State::Ready || cursor_ == 0)
+    if (state_ != State::Ready || sent_.empty())
         return;
+    if (acked_ == nextNumber_ - 1 && plannerFree_ == 0) {
+        // The firmware has every line and its planner is full: it is working through long moves.
+        replyTimer_.start(opt_.replyTimeoutMs);
+        return;
+    }
     ++stats_.timeouts;
     if (++timeoutsInRow_ > opt_.maxTimeouts) {
-        replyTimer_.stop();
         emit linkDead(QStringLiteral("no reply from the firmware for %1 s on %2")
-                          .arg(opt_.replyTimeoutMs * timeoutsInRow_ / 1000.0)
+                          .arg(opt_.replyTimeoutMs * (timeoutsInRow_ - 1) / 1000.0)
                           .arg(transport_->description()));
         return;
     }
-    staleOks_ = 0;
+    staleResends_ = 0;
     resendOkPending_ = false;
-    // End any partial line the firmware holds, then repeat everything unconfirmed.
+    // End any partial line the firmware holds, then repeat what it has not confirmed.
     writeRaw("\n", false);
     rewind(QStringLiteral("no reply within %1 ms").arg(opt_.replyTimeoutMs));
     pump();
+    replyTimer_.start(opt_.replyTimeoutMs);
 }
 
 } // namespace delta::device

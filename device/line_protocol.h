@@ -1,11 +1,14 @@
 // LineProtocol: the host side of docs/protocol.md over a Transport — handshake, numbering, Resend,
 // windowed streaming from ADVANCED_OK, CRC framing, busy-aware timeouts, emergency bytes.
 //
-// Lines handed to send() are queued, numbered when they go out, and kept until the firmware
-// confirms them (its `ok N<n>`), so a Resend, a timeout or a reconnect can send them again; the
-// firmware's numbering check makes a repeated line harmless. At most `B` (the free command
-// buffer slots of the last ok) lines are in flight; with a firmware that reports no
-// ADVANCED_OK, one.
+// Lines handed to send() are queued, numbered when they go out, and kept until the firmware has
+// them (its `ok N<n>` names the last line its framer accepted, a `Resend: r` says it has r−1), so
+// a Resend, a timeout or a reconnect can send them again; the firmware's numbering check makes a
+// repeated line harmless. A line is finished (replied()) when its own `ok` comes, which the
+// firmware sends when the line has executed: with N and B, the line an ok belongs to is
+// N − (capacity − B), capacity being the command buffer size (the largest B seen). At most
+// `capacity` lines are unfinished at once, and at most maxUnconfirmedBytes are on the wire
+// unconfirmed (the firmware's receive buffer); with a firmware that reports no ADVANCED_OK, one.
 #pragma once
 
 #include "device/frame.h"
@@ -62,6 +65,7 @@ public:
         int replyTimeoutMs = 2500;      // lines in flight and nothing received: resend (busy resets it)
         int maxTimeouts = 6;            // this many timeouts in a row: the link is dead
         int maxWindow = 32;             // never more lines in flight than this, whatever B says
+        int maxUnconfirmedBytes = 192;  // bytes of lines the firmware has not confirmed (its RX buffer)
         bool useCrc = true;             // switch to CRC framing when the firmware offers it
         int resumeWaitMs = 300;         // after a reopen, wait this long for a "start" (a board reset)
     };
@@ -95,12 +99,16 @@ public:
     const FirmwareInfo& firmware() const { return info_; }
     bool crcActive() const { return crcActive_; }
     int queuedCount() const { return int(queue_.size()); }
-    int inFlightCount() const { return int(cursor_); }
-    int unconfirmedCount() const { return int(history_.size()); }
-    bool isIdle() const { return queue_.empty() && history_.empty(); }
-    // The largest line number the firmware has confirmed.
+    // Lines sent whose ok has not come yet.
+    int inFlightCount() const { return int(sent_.size()); }
+    // Lines sent that the firmware has not confirmed having.
+    int unconfirmedCount() const { return int(nextNumber_ - 1 - acked_); }
+    bool isIdle() const { return queue_.empty() && sent_.empty(); }
+    // The largest line number the firmware has confirmed having.
     long confirmedLineNumber() const { return acked_; }
-    int lastBufferFree() const { return bufferFree_; }
+    // The largest line number whose ok has come.
+    long completedLineNumber() const { return completed_; }
+    int capacity() const { return capacity_; }
 
     struct Stats {
         std::uint64_t linesSent = 0;     // first sends
@@ -129,12 +137,14 @@ signals:
     void resending(long fromLine, const QString& why);
     // The firmware stopped answering (maxTimeouts timeouts in a row).
     void linkDead(const QString& reason);
-    // Nothing queued, nothing unconfirmed.
+    // The firmware confirmed having every line through this wire number (custody, not execution).
+    void confirmed(long lineNumber);
+    // Nothing queued, nothing in flight.
     void drained();
 
 private:
     struct Entry {
-        quint64 id = 0;
+        quint64 id = 0;  // 0: internal (emergency line)
         std::string command;
         long number = -1;  // assigned when first sent
     };
@@ -150,13 +160,15 @@ private:
     void onReplyTimeout();
     void onPhaseTimeout();
     void pump();
-    void writeLine(const Entry& e);
+    void writeEntry(const Entry& e);
     void writeRaw(const std::string& bytes, bool console = true);
-    void ackThrough(long number, const QString& refusal);
-    void finish(const Entry& e, bool accepted, const QString& error);
+    void confirmThrough(long number);
+    void completeThrough(long number, const QString& refusal);
+    void finish(const Entry& e, bool accepted, const QString& error, bool takeLines);
     void dropAll(const QString& why);
     void rewind(const QString& why);
-    int window() const;
+    std::size_t unconfirmedBytes() const;
+    const Entry* entry(long number) const;
     void armReplyTimer();
 
     Transport* transport_;
@@ -165,23 +177,25 @@ private:
     Phase phase_ = Phase::None;
     FirmwareInfo info_;
 
-    std::deque<Entry> queue_;    // not yet numbered
-    std::deque<Entry> history_;  // numbered, unconfirmed; history_[0].number == acked_ + 1
-    std::size_t cursor_ = 0;     // history_[0..cursor_) are on the wire
-    long acked_ = 0;             // firmware's last accepted line number, as far as we know
-    long nextNumber_ = 1;        // number for the next new line
+    std::deque<Entry> queue_;  // not yet numbered
+    std::deque<Entry> sent_;   // numbered, not finished: numbers completed_+1 .. nextNumber_-1
+    long completed_ = 0;       // the last line whose ok came
+    long acked_ = 0;           // the firmware has every line through this number
+    long resendFrom_ = 1;      // lines resendFrom_ .. nextNumber_-1 are to be written (again)
+    long nextNumber_ = 1;      // number for the next new line
     quint64 nextId_ = 1;
-    int bufferFree_ = 1;
+    int capacity_ = 1;         // the firmware's command buffer size (largest B seen)
+    int plannerFree_ = -1;
     bool crcActive_ = false;
-    bool haveN_ = false;         // the firmware's oks carry N
+    bool haveN_ = false;       // the firmware's oks carry N and B
 
-    QString pendingError_;       // an Error: line waiting for its ok
-    QStringList pendingLines_;   // text lines waiting for the next ok
-    bool resendOkPending_ = false;  // without N: the next ok belongs to a refused line
-    long staleOks_ = 0;          // oks still due from lines written before the last rewind; their Resends are echoes
-    int extraOks_ = 0;           // without N: oks of bare emergency lines still to come
+    QString pendingError_;         // an Error: line waiting for its ok
+    QStringList pendingLines_;     // text lines waiting for the next ok
+    bool resendOkPending_ = false; // the next ok belongs to a line the framing refused
+    long staleResends_ = 0;        // Resends still due from copies written before the last rewind
+    int extraOks_ = 0;             // without N: oks of bare emergency lines still to come
     int timeoutsInRow_ = 0;
-    bool dispatching_ = false;   // inside onData: send() leaves the pumping to it
+    bool dispatching_ = false;     // inside onData: send() leaves the pumping to it
 
     std::string rx_;
     std::uint64_t garbageBytes_ = 0;

@@ -104,6 +104,12 @@ QString SerialTransport::description() const {
 
 double SerialTransport::wireBytesPerSecond() const { return baud_ / 10.0; }  // 8N1: 10 bits a byte
 
+bool SerialTransport::resetsOnOpen() const {
+    // A pty (deltasim, a proxy) has no board behind it to reset.
+    const QString real = QFileInfo(path_).canonicalFilePath();
+    return !(real.startsWith(QLatin1String("/dev/pts/")) || real.startsWith(QLatin1String("/dev/ptmx")));
+}
+
 void SerialTransport::onReadyRead() {
     const QByteArray bytes = port_.readAll();
     if (!bytes.isEmpty())

@@ -19,6 +19,7 @@ public:
     void write(const QByteArray& bytes) override;
     QString description() const override;
     double wireBytesPerSecond() const override;
+    bool resetsOnOpen() const override;
 
     const QString& path() const { return path_; }
     qint32 baud() const { return baud_; }

@@ -26,6 +26,8 @@ public:
     virtual QString description() const = 0;
     // Bytes per second the link can carry (0 when unlimited, e.g. an unpaced pty).
     virtual double wireBytesPerSecond() const { return 0; }
+    // True when opening the link resets the board (an Arduino's DTR): wait for its banner first.
+    virtual bool resetsOnOpen() const { return false; }
 
 signals:
     void dataReceived(const QByteArray& bytes);

@@ -1,0 +1,303 @@
+// Tests of the line protocol client against the in-process simulated robot (real firmware core and
+// plant): handshake and CRC negotiation, windowing, refusals, replies, faults on the wire; and
+// against a plain Marlin-style peer written here (no capabilities) for the one-line fallback.
+#include "device/line_protocol.h"
+#include "device/sim_transport.h"
+
+#include <QRandomGenerator>
+#include <QSignalSpy>
+#include <QTest>
+
+#include <memory>
+
+using namespace delta::device;
+
+namespace {
+
+// A plain Marlin-style firmware on a byte pipe: numbered lines with XOR checksums, Resend on a bad
+// line, a bare "ok" (no N, no B) after each line; no capabilities. Replies come from the event
+// loop, a little later, like a real device; it counts how many lines were ever waiting at once.
+class MarlinPeer : public Transport {
+public:
+    Result open() override { open_ = true; return Result::success(); }
+    void close() override { open_ = false; }
+    bool isOpen() const override { return open_; }
+    QString description() const override { return QStringLiteral("marlin peer"); }
+    void write(const QByteArray& bytes) override {
+        for (char c : bytes) {
+            if (c != '\n') {
+                line_ += c;
+                continue;
+            }
+            const QByteArray l = line_.trimmed();
+            line_.clear();
+            if (l.isEmpty())
+                continue;
+            ++waiting_;
+            maxWaiting_ = std::max(maxWaiting_, waiting_);
+            QTimer::singleShot(1, this, [this, l] { answer(l); });
+        }
+    }
+    int maxWaiting_ = 0;
+    QStringList executed;
+    bool sawCrc = false;
+
+private:
+    void reply(const QByteArray& s) { emit dataReceived(s + "\n"); }
+    void answer(const QByteArray& l) {
+        --waiting_;
+        QByteArray cmd = l;
+        if (l.startsWith('N')) {
+            const int star = l.lastIndexOf('*');
+            if (l.contains('^'))
+                sawCrc = true;
+            if (star < 0) {
+                reply("Error:No Checksum with line number, Last Line: " + QByteArray::number(last_));
+                reply("Resend: " + QByteArray::number(last_ + 1));
+                reply("ok");
+                return;
+            }
+            const int sp = l.indexOf(' ');
+            const long n = l.mid(1, sp - 1).toLong();
+            const int cs = l.mid(star + 1).toInt();
+            if (cs != xorChecksum(std::string_view(l.constData(), std::size_t(star)))) {
+                reply("Error:checksum mismatch, Last Line: " + QByteArray::number(last_));
+                reply("Resend: " + QByteArray::number(last_ + 1));
+                reply("ok");
+                return;
+            }
+            cmd = l.mid(sp + 1, star - sp - 1).trimmed();
+            if (!cmd.startsWith("M110") && n != last_ + 1) {
+                reply("Error:Line Number is not Last Line Number+1, Last Line: " + QByteArray::number(last_));
+                reply("Resend: " + QByteArray::number(last_ + 1));
+                reply("ok");
+                return;
+            }
+            last_ = n;
+        }
+        if (cmd.startsWith("M110")) {
+            const int at = cmd.indexOf('N');
+            if (at >= 0)
+                last_ = cmd.mid(at + 1).toLong();
+        } else if (cmd == "M115") {
+            reply("FIRMWARE_NAME:Marlin 2.1.2 (Github) SOURCE_CODE_URL:github.com/MarlinFirmware/Marlin "
+                  "PROTOCOL_VERSION:1.0 MACHINE_TYPE:Delta EXTRUDER_COUNT:1");
+        } else {
+            executed << QString::fromLatin1(cmd);
+        }
+        reply("ok");
+    }
+
+    bool open_ = false;
+    QByteArray line_;
+    long last_ = 0;
+    int waiting_ = 0;
+};
+
+// Passes bytes to and from another transport, corrupting and dropping some (seeded).
+class FaultyTransport : public Transport {
+public:
+    FaultyTransport(Transport* inner, double corrupt, double drop, quint32 seed)
+        : inner_(inner), corrupt_(corrupt), drop_(drop), rng_(seed) {
+        connect(inner_, &Transport::dataReceived, this, [this](const QByteArray& b) { emit dataReceived(mangle(b)); });
+    }
+    Result open() override { return inner_->open(); }
+    void close() override { inner_->close(); }
+    bool isOpen() const override { return inner_->isOpen(); }
+    QString description() const override { return QStringLiteral("faulty ") + inner_->description(); }
+    void write(const QByteArray& bytes) override { inner_->write(mangle(bytes)); }
+    bool enabled = false;
+    int faults = 0;
+
+private:
+    QByteArray mangle(const QByteArray& in) {
+        if (!enabled)
+            return in;
+        QByteArray out;
+        out.reserve(in.size());
+        for (char c : in) {
+            const double u = rng_.generateDouble();
+            if (u < drop_) {
+                ++faults;
+                continue;
+            }
+            if (u < drop_ + corrupt_ && c != char(0x85)) {
+                ++faults;
+                // A flipped bit anywhere except bit 0 of a digit: that could turn a line's own
+                // M110/M113 into an emergency code the firmware acts on before any check.
+                c = char(c ^ 0x20);
+            }
+            out += c;
+        }
+        return out;
+    }
+    Transport* inner_;
+    double corrupt_, drop_;
+    QRandomGenerator rng_;
+};
+
+SimTransport::Options instantSim() {
+    SimTransport::Options o;
+    o.config.instantMotion = true;
+    return o;
+}
+
+} // namespace
+
+class TstLineProtocol : public QObject {
+    Q_OBJECT
+private slots:
+    void handshakeNegotiatesCrc() {
+        SimTransport sim;
+        LineProtocol proto(&sim);
+        QSignalSpy ready(&proto, &LineProtocol::ready);
+        QVERIFY(sim.open());
+        proto.begin();
+        QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
+        QVERIFY(proto.firmware().isDeltaStudio());
+        QVERIFY(proto.firmware().advancedOk);
+        QVERIFY(proto.firmware().crc16);
+        QVERIFY(proto.firmware().jogCancelByte);
+        QCOMPARE(proto.firmware().protocolVersion, 1);
+        QVERIFY(proto.crcActive());
+        QVERIFY2(proto.capacity() >= 2, qPrintable(QString::number(proto.capacity())));
+    }
+
+    void refusalCarriesTheFirmwaresReason() {
+        SimTransport sim;
+        LineProtocol proto(&sim);
+        QSignalSpy ready(&proto, &LineProtocol::ready);
+        QSignalSpy replies(&proto, &LineProtocol::replied);
+        QVERIFY(sim.open());
+        proto.begin();
+        QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
+        const quint64 move = proto.send(QStringLiteral("G1 X0 Y0 Z100 F600"));
+        const quint64 where = proto.send(QStringLiteral("M114"));
+        QTRY_COMPARE_WITH_TIMEOUT(replies.count(), 2, 5000);
+        const auto first = replies.at(0).at(0).value<CommandReply>();
+        const auto second = replies.at(1).at(0).value<CommandReply>();
+        QCOMPARE(first.id, move);
+        QVERIFY(!first.accepted);
+        QVERIFY2(first.error.contains(QLatin1String("not homed")), qPrintable(first.error));
+        QCOMPARE(second.id, where);
+        QVERIFY(second.accepted);
+        QVERIFY2(!second.lines.isEmpty() && second.lines.first().startsWith(QLatin1String("X:")),
+                 qPrintable(second.lines.join('|')));
+    }
+
+    void streamsWithinTheWindowInOrder() {
+        SimTransport sim(instantSim());
+        LineProtocol proto(&sim);
+        QSignalSpy ready(&proto, &LineProtocol::ready);
+        QVERIFY(sim.open());
+        QStringList executed;
+        sim.robot()->setExecutedLineHandler([&](const std::string& l) { executed << QString::fromStdString(l); });
+        proto.begin();
+        QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
+        executed.clear();
+        QStringList sent;
+        int maxInFlight = 0, accepted = 0;
+        connect(&proto, &LineProtocol::replied, this, [&](const CommandReply& r) { accepted += r.accepted; });
+        for (int i = 0; i < 300; ++i) {
+            const QString c = QStringLiteral("M280 P0 S%1").arg(i % 181);
+            sent << c;
+            QVERIFY(proto.send(c));
+        }
+        QElapsedTimer t;
+        t.start();
+        while (!proto.isIdle() && t.elapsed() < 20000) {
+            maxInFlight = std::max(maxInFlight, proto.inFlightCount());
+            QCoreApplication::processEvents(QEventLoop::AllEvents, 5);
+        }
+        QVERIFY(proto.isIdle());
+        QCOMPARE(accepted, 300);
+        QCOMPARE(executed, sent);
+        QVERIFY2(maxInFlight <= proto.capacity(), qPrintable(QString::number(maxInFlight)));
+        QVERIFY2(maxInFlight > 1, "the client never used the window");
+        QCOMPARE(proto.stats().linesResent, std::uint64_t(0));
+    }
+
+    void plainMarlinGetsOneLineInFlight() {
+        MarlinPeer peer;
+        LineProtocol proto(&peer);
+        QSignalSpy ready(&proto, &LineProtocol::ready);
+        QVERIFY(peer.open());
+        proto.begin();
+        QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
+        QVERIFY(!proto.firmware().isDeltaStudio());
+        QVERIFY(!proto.crcActive());
+        peer.maxWaiting_ = 0;
+        QStringList sent;
+        for (int i = 0; i < 50; ++i) {
+            sent << QStringLiteral("G1 X%1").arg(i);
+            proto.send(sent.back());
+        }
+        QTRY_VERIFY_WITH_TIMEOUT(proto.isIdle(), 5000);
+        QCOMPARE(peer.executed, sent);
+        QCOMPARE(peer.maxWaiting_, 1);
+        QVERIFY(!peer.sawCrc);
+    }
+
+    void recoversFromCorruptAndDroppedBytes() {
+        SimTransport sim(instantSim());
+        FaultyTransport faulty(&sim, 0.004, 0.002, 12345);
+        LineProtocol::Options o;
+        o.replyTimeoutMs = 400;
+        LineProtocol proto(&faulty, o);
+        QSignalSpy ready(&proto, &LineProtocol::ready);
+        QVERIFY(faulty.open());
+        QStringList executed;
+        sim.robot()->setExecutedLineHandler([&](const std::string& l) { executed << QString::fromStdString(l); });
+        proto.begin();
+        QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
+        QVERIFY(proto.crcActive());
+        executed.clear();
+        faulty.enabled = true;
+        QStringList sent;
+        for (int i = 0; i < 400; ++i) {
+            sent << QStringLiteral("M280 P0 S%1").arg(i % 181);
+            proto.send(sent.back());
+        }
+        QTRY_VERIFY_WITH_TIMEOUT(proto.isIdle(), 60000);
+        QVERIFY2(faulty.faults > 20, qPrintable(QString::number(faulty.faults)));
+        QVERIFY(proto.stats().resendRequests + proto.stats().timeouts > 0);
+        QCOMPARE(executed.size(), sent.size());
+        QCOMPARE(executed, sent);
+    }
+
+    void emergencyGoesAheadOfQueuedLines() {
+        SimTransport sim(instantSim());
+        LineProtocol proto(&sim);
+        QSignalSpy ready(&proto, &LineProtocol::ready);
+        QSignalSpy replies(&proto, &LineProtocol::replied);
+        QVERIFY(sim.open());
+        proto.begin();
+        QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
+        for (int i = 0; i < 40; ++i)
+            proto.send(QStringLiteral("M280 P0 S%1").arg(i));
+        proto.emergency(Emergency::QuickStop);
+        QVERIFY(proto.queuedCount() == 0);
+        QTRY_VERIFY_WITH_TIMEOUT(proto.isIdle(), 5000);
+        int cancelled = 0;
+        for (const auto& args : replies)
+            cancelled += args.at(0).value<CommandReply>().error == QLatin1String("cancelled");
+        QVERIFY2(cancelled >= 40 - proto.capacity(), qPrintable(QString::number(cancelled)));
+        // The link still works afterwards.
+        replies.clear();
+        proto.send(QStringLiteral("M114"));
+        QTRY_COMPARE_WITH_TIMEOUT(replies.count(), 1, 5000);
+        QVERIFY(replies.at(0).at(0).value<CommandReply>().accepted);
+    }
+
+    void tooLongOrFramingCharactersAreRefused() {
+        SimTransport sim;
+        LineProtocol proto(&sim);
+        QCOMPARE(proto.send(QString(90, QLatin1Char('G'))), quint64(0));
+        QVERIFY(proto.lastRefusal().contains(QLatin1String("longer")));
+        QCOMPARE(proto.send(QStringLiteral("G1 X1*12")), quint64(0));
+        QCOMPARE(proto.send(QString()), quint64(0));
+    }
+};
+
+QTEST_GUILESS_MAIN(TstLineProtocol)
+#include "tst_line_protocol.moc"
