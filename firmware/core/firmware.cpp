@@ -213,10 +213,10 @@ void Firmware::tickHoming() {
                 ffVelocity_[i] = 0;
                 if (slowPhase) {
                     // The switch is drop 0: zero the count here, bumplessly for the PID.
+                    pid_[i].shiftInput(static_cast<float>(-pos_[i]));
                     zero_[i] += pos_[i];
                     pos_[i] = 0;
                     lastPos_[i] = 0;
-                    pid_[i].reset(0.0f, pid_[i].lastOutput());
                 }
                 sp_[i] = static_cast<float>(pos_[i]);
                 continue;
@@ -386,7 +386,10 @@ void Firmware::controlTick() {
     for (uint8_t i = 0; i < 3; ++i) {
         if (relay && i == modeColumn_)
             continue;
-        if (absf(sp_[i] - static_cast<float>(pos_[i])) > static_cast<float>(settings_.maxFollowingCounts)) {
+        // A captured step is an intended jump of the set point: its size is allowed on top.
+        const float allowed = static_cast<float>(settings_.maxFollowingCounts) +
+                              (mode_ == Mode::Capture && i == modeColumn_ ? absf(static_cast<float>(captureStep_)) : 0.0f);
+        if (absf(sp_[i] - static_cast<float>(pos_[i])) > allowed) {
             raiseAlarm(Alarm::Following, "following error over the limit (stalled motor or dead encoder)",
                        static_cast<int8_t>(i), true);
             return;
@@ -421,7 +424,9 @@ void Firmware::controlTick() {
         ++captureTick_;
         if (captureCount_ >= captureTarget_) {
             captureReturning_ = true;
-            sp_[c] = captureBase_;  // step back (not sampled); done once settled
+            sp_[c] = captureBase_;  // step back (not sampled); done once settled again
+            settledTicks_ = 0;
+            stillTicks_ = 0;
         }
     }
 }

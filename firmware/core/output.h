@@ -18,7 +18,7 @@ class Hal;
 class Output {
 public:
     static constexpr uint16_t kSize = DELTA_FW_TX_BUFFER;
-    static constexpr uint8_t kLineMax = 120;  // longest composed line, framing excluded
+    static constexpr uint8_t kLineMax = 160;  // longest composed line, framing excluded
 
     // Line composition (main loop). end() queues the line with its framing and '\n'; a line that
     // does not fit is dropped whole (callers check free() first) and counted in dropped().

@@ -21,6 +21,10 @@ public:
     // direction of the output while the error is over 1.5 counts.
     float update(float setpoint, float input, float feedForward, float friction);
 
+    // The measurement's zero moved by delta (re-homing): shift the stored input so the derivative
+    // sees no jump; integral and output are untouched.
+    void shiftInput(float delta) { lastInput_ += delta; }
+
     float integral() const { return iTerm_; }
     float lastOutput() const { return output_; }
 

@@ -18,11 +18,14 @@ void column(ColumnSettings& c, float x, float y, float h) {
     c.countsPerMm = 10000.0f / 163.0f;
     c.minDropMm = 0.0f;
     c.maxDropMm = 420.0f;
-    c.kp = 0.5f;
-    c.ki = 0.001f;
+    // Tuned on the simulated plant (core/plant, resources/plant/thesis-prototype.plant) with M1101
+    // step captures at (0, 0, 100): 300-count steps overshoot about 5 % and settle within 2 % in
+    // 0.8–1.0 s, no steady-state error beyond 1 count. V ≈ 255 duty / no-load speed (≈ 800 counts/s).
+    c.kp = 12.0f;
+    c.ki = 60.0f;
     c.kd = 0.3f;
-    c.frictionPwm = 0.0f;
-    c.feedForward = 0.0f;
+    c.frictionPwm = 30.0f;
+    c.feedForward = 0.3f;
 }
 } // namespace
 
@@ -36,14 +39,14 @@ void defaultSettings(Settings& s) {
     s.maxTiltDeg = 75.0f;
     s.singularityMarginDeg = 10.0f;
     s.minZMm = 0.0f;
-    s.maxSpeedMmPerS = 20.0f;
-    s.accelMmPerS2 = 100.0f;
+    s.maxSpeedMmPerS = 6.0f;
+    s.accelMmPerS2 = 50.0f;
     s.junctionDeviationMm = 0.05f;
-    s.runnerMaxMmPerS = 20.0f;
-    s.homingFastMmPerS = 10.0f;
+    s.runnerMaxMmPerS = 6.0f;
+    s.homingFastMmPerS = 6.0f;
     s.homingSlowMmPerS = 2.0f;
     s.homingBackoffMm = 5.0f;
-    s.jogMaxMmPerS = 5.0f;
+    s.jogMaxMmPerS = 4.0f;
     s.derivativeFilterHz = 30.0f;
     s.homingTimeoutMs = 120000;
     s.toleranceCounts = 3;

@@ -46,7 +46,8 @@ constexpr uint16_t kSettingsMagic = 0xDE17;
 constexpr uint16_t kSettingsVersion = 1;
 
 // The thesis prototype (thesis §6.1, §7.1): columns A (0,150) H520, B (135,−80) H520, C (−130,−86) H510,
-// link 230 mm, 10000 counts per 163 mm, the project's tuned gains.
+// link 230 mm, 10000 counts per 163 mm, runner travel 0..420 mm, tilt ≤ 75°, singularity margin 10°,
+// and the project's gains tuned on the simulated plant (Kp 12, Ki 60, Kd 0.3, F 30, V 0.3).
 void defaultSettings(Settings& s);
 
 // The thesis' own gains (thesis §6.3): Kp 0.5, Ki 0.001, Kd 0.3, no feed-forward or friction compensation.

@@ -1,0 +1,304 @@
+// Tests of the firmware core's wire protocol on the small test board: framing, replies, commands, errors, emergency bytes.
+#include <QtTest>
+
+#include <string>
+
+#include "core/portable/crc16.h"
+#include "test_hal.h"
+
+using delta::fw::Firmware;
+using delta::fw::test::Rig;
+
+namespace {
+
+std::string numbered(int n, const std::string& cmd) {
+    std::string body = "N" + std::to_string(n) + " " + cmd;
+    return body + "*" + std::to_string(delta::portable::xorChecksum(body.data(), body.size()));
+}
+
+std::string crcFramed(int n, const std::string& cmd) {
+    std::string body = "N" + std::to_string(n) + " " + cmd;
+    char hex[5];
+    std::snprintf(hex, sizeof hex, "%04X", delta::portable::crc16Ccitt(body.data(), body.size()));
+    return body + "^" + hex;
+}
+
+bool contains(const std::string& s, const char* what) { return s.find(what) != std::string::npos; }
+
+} // namespace
+
+class TestProtocol : public QObject {
+    Q_OBJECT
+private slots:
+    void bannerAndCapabilities() {
+        Rig rig;
+        QVERIFY(contains(rig.hal.tx, "start\n"));
+        QVERIFY(contains(rig.hal.tx, "echo:DeltaStudio firmware 0.1.0 board:test protocol:1\n"));
+        const std::string out = rig.command("M115");
+        QVERIFY2(contains(out, "FIRMWARE_NAME:DeltaStudio 0.1.0 (board:test) SOURCE_CODE_URL:local PROTOCOL_VERSION:1 "
+                               "MACHINE_TYPE:LinearDelta3 EXTRUDER_COUNT:0\n"),
+                 out.c_str());
+        for (const char* cap : {"Cap:ADVANCED_OK:1", "Cap:EMERGENCY_PARSER:1", "Cap:AUTOREPORT_POS:1", "Cap:JOG_CANCEL_BYTE:1",
+                                "Cap:DELTA_CRC16:1", "Cap:STEP_CAPTURE:1", "Cap:AUTOTUNE:1"})
+            QVERIFY2(contains(out, cap), cap);
+        QVERIFY(contains(out, "\nok N0 P8 B4\n"));
+    }
+
+    void crc16CheckValue() { QCOMPARE(delta::portable::crc16Ccitt("123456789", 9), uint16_t(0x29B1)); }
+
+    void numberedLinesAndResend() {
+        Rig rig;
+        QVERIFY(contains(rig.command(numbered(0, "M110 N0")), "ok N0 "));
+        QVERIFY(contains(rig.command(numbered(1, "G90")), "ok N1 "));
+        // Bad checksum: Error, Resend, ok; the line number does not advance.
+        std::string bad = numbered(2, "G91");
+        bad.back() = bad.back() == '0' ? '1' : '0';
+        std::string out = rig.command(bad);
+        QCOMPARE(out, std::string("Error:checksum mismatch, Last Line: 1\nResend: 2\nok N1 P8 B4\n"));
+        // Skipped number.
+        out = rig.command(numbered(4, "G91"));
+        QCOMPARE(out, std::string("Error:Line Number is not Last Line Number+1, Last Line: 1\nResend: 2\nok N1 P8 B4\n"));
+        // A repeated line is not executed twice.
+        rig.hal.executed.clear();
+        out = rig.command(numbered(1, "G90"));
+        QVERIFY(contains(out, "Resend: 2"));
+        QVERIFY(rig.hal.executed.empty());
+        // No checksum with a number.
+        out = rig.command("N2 G91");
+        QCOMPARE(out, std::string("Error:No Checksum with line number, Last Line: 1\nResend: 2\nok N1 P8 B4\n"));
+        QVERIFY(contains(rig.command(numbered(2, "G91")), "ok N2 "));
+        // M110 resets the numbering, bare or numbered with any N.
+        QVERIFY(contains(rig.command("M110 N100"), "ok N100 "));
+        QVERIFY(contains(rig.command(numbered(101, "G90")), "ok N101 "));
+        QVERIFY(contains(rig.command(numbered(7, "M110 N7")), "ok N7 "));
+    }
+
+    void bareLinesCommentsCase() {
+        Rig rig;
+        rig.hal.executed.clear();
+        QVERIFY(contains(rig.command("g91 ; relative"), "ok N0"));
+        QVERIFY(contains(rig.command("  m114"), "X:0.00 Y:0.00 Z:0.00 Count A:"));
+        // Comment-only and blank lines get no reply.
+        const size_t before = rig.hal.tx.size();
+        rig.send("; just a comment\n\n\r\n");
+        rig.run(5);
+        QCOMPARE(rig.hal.tx.size(), before);
+        QCOMPARE(rig.hal.executed.size(), size_t(2));
+        QCOMPARE(rig.hal.executed[0], std::string("g91"));
+        QCOMPARE(rig.hal.executed[1], std::string("m114"));
+    }
+
+    void lineTooLong() {
+        Rig rig;
+        const std::string out = rig.command("G1 X1 " + std::string(120, ' ') + "Y2");
+        QCOMPARE(out, std::string("Error:line too long, Last Line: 0\nok N0 P8 B4\n"));
+        QVERIFY(contains(rig.command(std::string(100, 'x').insert(0, "N1 ")), "Resend: 1"));
+    }
+
+    void garbageIsRefusedAndNothingMoves() {
+        Rig rig;
+        QVERIFY(rig.home());
+        const int32_t a = rig.fw.position(0);
+        const char* garbage[] = {"hello", "G1 X1.2.3", "G1 XY2", "G1 X1 X2", "M9999", "G1 Q5", "G1 X#", "G12",
+                                 "G1 X1000", "M301 C5 P1", "M280 S999", "G1 F-5 X1"};
+        for (const char* g : garbage) {
+            const std::string out = rig.command(g);
+            QVERIFY2(out.rfind("Error:", 0) == 0, (std::string(g) + " -> " + out).c_str());
+            QVERIFY2(contains(out, "\nok N"), out.c_str());
+        }
+        for (int i = 0; i < 5000 && !rig.fw.motionDone(); ++i)
+            rig.tickOnce();
+        QVERIFY(rig.fw.motionDone());
+        QVERIFY(std::abs(rig.fw.position(0) - a) <= 3);
+        QCOMPARE(rig.command("hello"), std::string("Error:malformed command \"hello\": no G or M command at 'H'\nok N0 P8 B4\n"));
+        QCOMPARE(rig.command("M9999"), std::string("Error:unknown command M9999\nok N0 P8 B4\n"));
+        QCOMPARE(rig.command("G1 Q5"), std::string("Error:G1: unexpected word Q\nok N0 P8 B4\n"));
+        QVERIFY(contains(rig.command("G1 X1000"), "Error:unreachable X1000.00 Y-0.51 Z341.23: link cannot reach (column A)\n"));
+    }
+
+    void notHomedAndAlarmRefuseMotion() {
+        Rig rig;
+        QCOMPARE(rig.command("G1 X0 Y0 Z100"), std::string("Error:not homed: send G28\nok N0 P8 B4\n"));
+        rig.send("M112\n");
+        rig.run(3);
+        QVERIFY(contains(rig.hal.tx, "Error:ALARM:ESTOP emergency stop (M112)\n//action:alarm ESTOP\n"));
+        QCOMPARE(rig.command("G28"), std::string("Error:alarm ESTOP: send M999\nok N0 P8 B4\n"));
+        QVERIFY(contains(rig.command("M999"), "echo:alarm cleared"));
+        QVERIFY(rig.home());
+    }
+
+    void emergencyStopWithinOneTick() {
+        Rig rig;
+        QVERIFY(rig.home());
+        rig.send("G1 X0 Y0 Z150\n");
+        rig.run(400);
+        QVERIFY(rig.hal.enabled);
+        QVERIFY(!rig.fw.motionDone());
+        // The bytes arrive between ticks; the very next tick has the motors off.
+        rig.send("M112\n");
+        rig.hal.step(0.001);
+        rig.fw.controlTick();
+        QVERIFY(!rig.hal.enabled);
+        for (int c = 0; c < 3; ++c)
+            QCOMPARE(rig.hal.dutyNow[c], int16_t(0));
+        QCOMPARE(rig.fw.alarm(), delta::portable::protocol::Alarm::Estop);
+        // Numbered, in the middle of a stream, lower case: also acted on at once.
+        Rig rig2;
+        QVERIFY(rig2.home());
+        rig2.send("G1 X0 Y0 Z150\n");
+        rig2.run(300);
+        rig2.send(numbered(1, "m112"));
+        rig2.fw.controlTick();
+        QVERIFY(!rig2.hal.enabled);
+    }
+
+    void quickStopAndJogCancelFlush() {
+        Rig rig;
+        QVERIFY(rig.home());
+        rig.command("G1 X0 Y0 Z300");
+        rig.send("G1 X20 Y0 Z300\nG1 X20 Y20 Z300\n");
+        rig.run(1000);
+        rig.send("M410\n");
+        rig.run(5);
+        QVERIFY(contains(rig.hal.tx, "//action:cancel"));
+        for (int i = 0; i < 5000 && !rig.fw.motionDone(); ++i)
+            rig.tickOnce();
+        QVERIFY(rig.fw.motionDone());
+        QCOMPARE(rig.fw.alarm(), delta::portable::protocol::Alarm::None);
+        const float x = rig.fw.commanded(0);
+        rig.run(500);
+        QCOMPARE(rig.fw.commanded(0), x);  // nothing queued survived the stop
+        QVERIFY(x < 20.0f);
+        // Jog cancel byte stops a maintenance jog.
+        const size_t from = rig.hal.tx.size();
+        rig.send("M1104 C0 D20 F300\n");
+        rig.run(300);
+        rig.fw.onRxByte(0x85);
+        QVERIFY(rig.runUntil("M1104 failed: stopped", 100, from));
+        QVERIFY(rig.runUntil("ok N", 100, from));
+    }
+
+    void m108BreaksADwell() {
+        Rig rig;
+        const size_t from = rig.hal.tx.size();
+        rig.send("G4 S100\n");
+        rig.run(2100);
+        QVERIFY(contains(rig.hal.tx.substr(from), "echo:busy: processing"));
+        QVERIFY(!rig.hasOk(from));
+        rig.send("M108\n");
+        rig.run(5);
+        QVERIFY(contains(rig.hal.tx.substr(from), "echo:wait cancelled (M108)\nok N0"));
+    }
+
+    void strongFramingBothWays() {
+        Rig rig;
+        QVERIFY(contains(rig.command("M1100 S1"), "ok N0 P8 B4\n"));
+        QVERIFY(rig.fw.strongFraming());
+        // Every reply carries ^CRC.
+        std::string out = rig.command(crcFramed(1, "M114"));
+        const size_t caret = out.find("^");
+        QVERIFY2(caret != std::string::npos, out.c_str());
+        const std::string firstLine = out.substr(0, caret);
+        char hex[5];
+        std::snprintf(hex, sizeof hex, "%04X", delta::portable::crc16Ccitt(firstLine.data(), firstLine.size()));
+        QCOMPARE(out.substr(caret + 1, 4), std::string(hex));
+        QVERIFY(contains(out, "ok N1 P8 B4^"));
+        // Idempotent resend: the same line again is answered, not executed.
+        rig.hal.executed.clear();
+        out = rig.command(crcFramed(1, "M114"));
+        QVERIFY2(out.rfind("ok N1 P8 B4^", 0) == 0, out.c_str());
+        QVERIFY(rig.hal.executed.empty());
+        // Bad CRC and plain lines are refused with Resend.
+        std::string bad = crcFramed(2, "G91");
+        bad[bad.size() - 1] = bad.back() == '0' ? '1' : '0';
+        QVERIFY(contains(rig.command(bad), "Resend: 2^"));
+        QVERIFY(contains(rig.command("G91"), "Error:CRC framing required"));
+        QVERIFY(contains(rig.command(numbered(2, "G91")), "Resend: 2^"));
+        // Back to plain: the ok of M1100 S0 is still framed, then plain.
+        QVERIFY(contains(rig.command(crcFramed(2, "M1100 S0")), "ok N2 P8 B4^"));
+        QCOMPARE(rig.command("G90"), std::string("ok N2 P8 B4\n"));
+    }
+
+    void advancedOkCountsSlots() {
+        Rig rig;
+        QVERIFY(rig.home());
+        // Four moves at once: the planner fills, and each ok reports the free slots.
+        const size_t from = rig.hal.tx.size();
+        rig.send("G1 X0 Y0 Z150 F600\nG1 X10 Y0 Z150\nG1 X10 Y10 Z150\nG1 X0 Y10 Z150\n");
+        rig.run(2);
+        const std::string out = rig.hal.tx.substr(from);
+        QVERIFY2(contains(out, "ok N0 P7 B"), out.c_str());
+        QVERIFY2(contains(out, "ok N0 P4 B4"), out.c_str());
+        QVERIFY(contains(rig.command("M400", 60000), "ok"));
+        QVERIFY(rig.fw.motionDone());
+        QVERIFY(std::fabs(rig.fw.commanded(0) - 0.0f) < 1e-3f);
+        QVERIFY(std::fabs(rig.fw.commanded(1) - 10.0f) < 1e-3f);
+    }
+
+    void reportsAndSettings() {
+        Rig rig;
+        QCOMPARE(rig.command("M119"), std::string("Reporting endstop status\nA: open\nB: open\nC: open\nok N0 P8 B4\n"));
+        rig.hal.brokenWire[1] = true;
+        rig.run(3);
+        QVERIFY(contains(rig.command("M119"), "B: TRIGGERED"));
+        rig.hal.brokenWire[1] = false;
+        QCOMPARE(rig.command("M280 P0 S90"), std::string("ok N0 P8 B4\n"));
+        QCOMPARE(rig.hal.servoUs, uint16_t(1472));
+        std::string out = rig.command("M503");
+        QVERIFY2(contains(out, "echo:M665 C0 X0.000 Y150.000 H520.000 L230.000 K61.3497 A0.00 B420.00\n"), out.c_str());
+        QVERIFY(contains(out, "echo:M665 C2 X-130.000 Y-86.000 H510.000 L230.000"));
+        QVERIFY(contains(out, "echo:M665 T75.00 S10.00 Z0.00\n"));
+        QVERIFY(contains(out, "echo:M1106 T"));
+        QVERIFY(contains(rig.command("M301 C1 P0.5 I0.001 D0.3 F4 V0.05"), "ok"));
+        QVERIFY(contains(rig.command("M301 CB"), "echo:M301 C1 P0.5000 I0.0010 D0.3000 F4.00 V0.0500\n"));
+        QVERIFY(contains(rig.command("M501"), "Error:M501: no valid settings stored"));
+        QVERIFY(contains(rig.command("M500"), "echo:settings stored"));
+        QVERIFY(contains(rig.command("M502"), "factory settings"));
+        QVERIFY(!contains(rig.command("M301 C1"), "P0.5000 I0.0010 D0.3000 F4.00"));
+        QVERIFY(contains(rig.command("M501"), "echo:settings loaded"));
+        QVERIFY(contains(rig.command("M301 C1"), "P0.5000 I0.0010 D0.3000 F4.00 V0.0500"));
+        // Geometry: set, report, refuse nonsense.
+        QVERIFY(contains(rig.command("M665 C2 H512"), "ok"));
+        QVERIFY(contains(rig.command("M665"), "echo:M665 C2 X-130.000 Y-86.000 H512.000"));
+        QVERIFY(contains(rig.command("M665 C2 L-1"), "Error:M665: need H > 0"));
+        QVERIFY(contains(rig.command("M665 X1"), "column C0..C2"));
+        QVERIFY(contains(rig.command("M1106 T200 S50 E3000"), "ok"));
+        QVERIFY(contains(rig.command("M1106"), "echo:M1106 T200 S50 E3000\n"));
+        QVERIFY(contains(rig.command("M1106 T5000 E3000"), "Error:M1106"));
+        // A new board loads what was stored.
+        Rig other;
+        other.hal.stored = rig.hal.stored;
+        Firmware fresh(other.hal);
+        other.hal.tx.clear();
+        fresh.begin();
+        QVERIFY(contains(other.hal.tx, "echo:settings loaded"));
+        QCOMPARE(fresh.settings().column[1].frictionPwm, 4.0f);
+    }
+
+    void autoReport() {
+        Rig rig;
+        rig.command("M154 S1");
+        const size_t from = rig.hal.tx.size();
+        rig.run(3100);
+        const std::string out = rig.hal.tx.substr(from);
+        int n = 0;
+        for (size_t p = out.find("X:"); p != std::string::npos; p = out.find("X:", p + 1))
+            ++n;
+        QCOMPARE(n, 3);
+        rig.command("M154 S0");
+    }
+
+    void executedLineHook() {
+        Rig rig;
+        rig.hal.executed.clear();
+        rig.command(numbered(1, "M114"));
+        rig.command("G4 P5");
+        rig.command("bad");
+        QCOMPARE(rig.hal.executed.size(), size_t(2));
+        QCOMPARE(rig.hal.executed[0], std::string("M114"));
+        QCOMPARE(rig.hal.executed[1], std::string("G4 P5"));
+    }
+};
+
+QTEST_GUILESS_MAIN(TestProtocol)
+#include "tst_protocol.moc"
