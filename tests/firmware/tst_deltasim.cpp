@@ -1,0 +1,252 @@
+// deltasim over a real pseudo-terminal: banner, M115, home + move + M114, --baud pacing, exec log, host reopening the port, --link, clean exit.
+#include "core/portable/delta_kinematics.h"
+
+#include <QtTest>
+
+#include <QFile>
+#include <QFileInfo>
+#include <QProcess>
+#include <QTemporaryDir>
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <fcntl.h>
+#include <poll.h>
+#include <string>
+#include <termios.h>
+#include <unistd.h>
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+const QString kDeltasim = QStringLiteral(DELTA_BINARY_DIR "/bin/deltasim");
+
+// A host on the slave side of deltasim's pty, in raw mode, as a sender would open it.
+class Port {
+public:
+    bool open(const QString& path) {
+        fd_ = ::open(path.toLocal8Bit().constData(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+        if (fd_ < 0)
+            return false;
+        termios t{};
+        tcgetattr(fd_, &t);
+        cfmakeraw(&t);
+        tcsetattr(fd_, TCSANOW, &t);  // not TCSAFLUSH: keep what is already waiting (the banner)
+        return true;
+    }
+    void close() {
+        if (fd_ >= 0)
+            ::close(fd_);
+        fd_ = -1;
+    }
+    ~Port() { close(); }
+    void send(const std::string& line) {
+        const std::string bytes = line + "\n";
+        size_t done = 0;
+        while (done < bytes.size()) {
+            const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
+            if (n > 0)
+                done += static_cast<size_t>(n);
+            else
+                usleep(1000);
+        }
+    }
+    // Reads until `text` has been received followed by a newline; returns everything read
+    // (also on timeout). Each byte's arrival time goes to `times` if given.
+    std::string readUntil(const std::string& text, int timeoutMs, std::vector<Clock::time_point>* times = nullptr) {
+        const auto end = Clock::now() + std::chrono::milliseconds(timeoutMs);
+        while (Clock::now() < end) {
+            const auto at = buffer_.find(text);
+            if (at != std::string::npos) {
+                const auto nl = buffer_.find('\n', at);
+                if (nl != std::string::npos) {
+                    std::string out = buffer_.substr(0, nl + 1);
+                    buffer_.erase(0, nl + 1);
+                    return out;
+                }
+            }
+            pollfd p{fd_, POLLIN, 0};
+            poll(&p, 1, 5);
+            char chunk[512];
+            const ssize_t n = ::read(fd_, chunk, sizeof chunk);
+            if (n > 0) {
+                buffer_.append(chunk, static_cast<size_t>(n));
+                if (times)
+                    times->insert(times->end(), static_cast<size_t>(n), Clock::now());
+            }
+        }
+        std::string out = buffer_;
+        buffer_.clear();
+        return out;
+    }
+
+private:
+    int fd_ = -1;
+    std::string buffer_;
+};
+
+// Starts deltasim with args and returns the slave path it printed.
+QString start(QProcess& process, const QStringList& args) {
+    process.setProgram(kDeltasim);
+    process.setArguments(args);
+    process.setProcessChannelMode(QProcess::SeparateChannels);
+    process.start();
+    if (!process.waitForStarted(5000))
+        return {};
+    for (int i = 0; i < 100 && !process.canReadLine(); ++i)
+        process.waitForReadyRead(100);
+    return QString::fromLocal8Bit(process.readLine()).trimmed();
+}
+
+double field(const std::string& text, const std::string& key) {
+    const auto at = text.find(key);
+    return at == std::string::npos ? NAN : std::stod(text.substr(at + key.size()));
+}
+
+void stop(QProcess& process) {
+    process.terminate();
+    process.waitForFinished(5000);
+}
+
+} // namespace
+
+class TestDeltasim : public QObject {
+    Q_OBJECT
+
+private slots:
+    void bannerAndM115OnThePty();
+    void homeMoveAndReportPosition();
+    void baudPacesTheReplies();
+    void hostMayCloseAndReopen();
+    void linkAndCleanExit();
+    void badParameterFileIsRefused();
+};
+
+void TestDeltasim::bannerAndM115OnThePty() {
+    QProcess sim;
+    const QString path = start(sim, {"--pty", "--fast"});
+    QVERIFY2(path.startsWith("/dev/pts/"), qPrintable(path));
+    Port port;
+    QVERIFY(port.open(path));
+    const std::string banner = port.readUntil("protocol:1", 5000);
+    QVERIFY2(banner.find("echo:DeltaStudio firmware") != std::string::npos, banner.c_str());
+    port.send("M115");
+    const std::string caps = port.readUntil("ok", 5000);
+    QVERIFY2(caps.find("FIRMWARE_NAME:DeltaStudio") != std::string::npos, caps.c_str());
+    QVERIFY2(caps.find("Cap:EMERGENCY_PARSER:1") != std::string::npos, caps.c_str());
+    stop(sim);
+}
+
+void TestDeltasim::homeMoveAndReportPosition() {
+    QTemporaryDir dir;
+    const QString log = dir.filePath("exec.log");
+    QProcess sim;
+    const QString path = start(sim, {"--pty", "--fast", "--exec-log", log});
+    Port port;
+    QVERIFY(port.open(path));
+    port.send("G28");
+    const std::string homed = port.readUntil("ok", 120000);
+    QVERIFY2(homed.find("ok") != std::string::npos && homed.find("Error") == std::string::npos, homed.c_str());
+    port.send("G1 X0 Y0 Z100 F1200");
+    port.readUntil("ok", 5000);
+    port.send("M400");
+    const std::string waited = port.readUntil("ok", 120000);
+    QVERIFY2(waited.find("ok") != std::string::npos, waited.c_str());
+    port.send("M114");
+    const std::string pos = port.readUntil("ok", 5000);
+    QVERIFY2(std::fabs(field(pos, "X:")) < 0.01 && std::fabs(field(pos, "Y:")) < 0.01 &&
+                 std::fabs(field(pos, "Z:") - 100.0) < 0.01, pos.c_str());
+    // Runner counts against the thesis set points (eq. 5.8–5.10 × eq. 6.1) for (0, 0, 100).
+    const double axis[3][2] = {{0, 150}, {135, -80}, {-130, -86}};
+    const double height[3] = {520, 520, 510};
+    const char* keys[3] = {"Count A:", " B:", " C:"};
+    for (int i = 0; i < 3; ++i) {
+        const double drop = height[i] - std::sqrt(230.0 * 230.0 - axis[i][0] * axis[i][0] - axis[i][1] * axis[i][1]) - 100.0;
+        const double setpoint = drop * 10000.0 / 163.0;
+        const double counts = field(pos.substr(pos.find("Count")), keys[i]);
+        qInfo("column %c: set point %.0f, reached %.0f counts (%.3f %%, eq. 7.1)", 'A' + i, setpoint, counts,
+              100.0 * (setpoint - counts) / setpoint);
+        QVERIFY2(std::fabs(counts - setpoint) <= 10, pos.c_str());
+    }
+    stop(sim);
+    QFile f(log);
+    QVERIFY(f.open(QIODevice::ReadOnly));
+    const QStringList lines = QString::fromUtf8(f.readAll()).split('\n', Qt::SkipEmptyParts);
+    QCOMPARE(lines, QStringList({"G28", "G1 X0 Y0 Z100 F1200", "M400", "M114"}));
+}
+
+void TestDeltasim::baudPacesTheReplies() {
+    QProcess sim;
+    const QString path = start(sim, {"--pty", "--realtime", "--baud", "9600"});
+    Port port;
+    QVERIFY(port.open(path));
+    port.readUntil("protocol:1", 5000);
+    std::vector<Clock::time_point> times;
+    port.send("M115");
+    const std::string caps = port.readUntil("\nok", 5000, &times);
+    QVERIFY2(caps.find("FIRMWARE_NAME") != std::string::npos, caps.c_str());
+    QVERIFY(times.size() > 150);
+    const double measured = std::chrono::duration<double>(times.back() - times.front()).count();
+    const double wire = (times.size() - 1) * 10.0 / 9600.0;
+    qInfo("%zu bytes in %.1f ms at 9600 baud; wire time %.1f ms", times.size(), measured * 1e3, wire * 1e3);
+    QVERIFY2(measured > 0.9 * wire && measured < 1.15 * wire + 0.02,
+             qPrintable(QString("%1 s measured, %2 s wire").arg(measured).arg(wire)));
+    stop(sim);
+}
+
+void TestDeltasim::hostMayCloseAndReopen() {
+    QProcess sim;
+    const QString path = start(sim, {"--pty", "--fast"});
+    {
+        Port port;
+        QVERIFY(port.open(path));
+        port.send("M115");
+        QVERIFY(port.readUntil("ok", 5000).find("FIRMWARE_NAME") != std::string::npos);
+    }
+    usleep(200000);  // deltasim sees the host gone and keeps serving
+    Port again;
+    QVERIFY(again.open(path));
+    again.send("M119");
+    const std::string sw = again.readUntil("ok", 5000);
+    QVERIFY2(sw.find("Reporting endstop status") != std::string::npos, sw.c_str());
+    QCOMPARE(sim.state(), QProcess::Running);
+    stop(sim);
+}
+
+void TestDeltasim::linkAndCleanExit() {
+    QTemporaryDir dir;
+    const QString link = dir.filePath("delta0");
+    QProcess sim;
+    const QString path = start(sim, {"--pty", "--fast", "--link", link});
+    QVERIFY(QFileInfo(link).isSymLink());
+    QCOMPARE(QFileInfo(link).symLinkTarget(), path);
+    Port port;
+    QVERIFY(port.open(link));
+    port.send("M115");
+    QVERIFY(port.readUntil("ok", 5000).find("FIRMWARE_NAME") != std::string::npos);
+    sim.terminate();  // SIGTERM
+    QVERIFY(sim.waitForFinished(5000));
+    QCOMPARE(sim.exitStatus(), QProcess::NormalExit);
+    QCOMPARE(sim.exitCode(), 0);
+    QVERIFY(!QFileInfo::exists(link) && !QFileInfo(link).isSymLink());
+}
+
+void TestDeltasim::badParameterFileIsRefused() {
+    QTemporaryDir dir;
+    const QString file = dir.filePath("bad.plant");
+    QFile f(file);
+    QVERIFY(f.open(QIODevice::WriteOnly));
+    f.write("A.runnerCoulombN = 10\nB.gearStaticNm = -1\n");
+    f.close();
+    QProcess sim;
+    sim.start(kDeltasim, {"--params", file});
+    QVERIFY(sim.waitForFinished(5000));
+    QCOMPARE(sim.exitCode(), 1);
+    const QString err = QString::fromLocal8Bit(sim.readAllStandardError()).trimmed();
+    QCOMPARE(err, QString("deltasim: %1:2: B.gearStaticNm: break-away friction must be at least the kinetic gearCoulombNm").arg(file));
+}
+
+QTEST_GUILESS_MAIN(TestDeltasim)
+#include "tst_deltasim.moc"
