@@ -5,6 +5,8 @@ add_library(delta_device STATIC
   serial_transport.cpp
   port_discovery.cpp
   line_protocol.cpp
+  robot_session.cpp
+  job_streamer.cpp
 )
 add_library(delta::device ALIAS delta_device)
 target_include_directories(delta_device PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,28 +1,17 @@
 // Wire framing of docs/protocol.md: checksums, CRC framing, reply classification.
 #include "device/frame.h"
 
+#include "core/portable/crc16.h"
+
 #include <cctype>
 #include <charconv>
 #include <cstdio>
 
 namespace delta::device {
 
-std::uint8_t xorChecksum(std::string_view bytes) {
-    std::uint8_t cs = 0;
-    for (char c : bytes)
-        cs ^= static_cast<std::uint8_t>(c);
-    return cs;
-}
+std::uint8_t xorChecksum(std::string_view bytes) { return portable::xorChecksum(bytes.data(), bytes.size()); }
 
-std::uint16_t crc16(std::string_view bytes) {
-    std::uint16_t crc = 0xFFFF;
-    for (char c : bytes) {
-        crc ^= static_cast<std::uint16_t>(static_cast<std::uint8_t>(c) << 8);
-        for (int bit = 0; bit < 8; ++bit)
-            crc = (crc & 0x8000) ? static_cast<std::uint16_t>((crc << 1) ^ 0x1021) : static_cast<std::uint16_t>(crc << 1);
-    }
-    return crc;
-}
+std::uint16_t crc16(std::string_view bytes) { return portable::crc16Ccitt(bytes.data(), bytes.size()); }
 
 namespace {
 std::string numbered(long lineNumber, std::string_view command) {

@@ -1,0 +1,529 @@
+// JobStreamer: streaming validation pass, then windowed sending with progress, pause/resume/abort.
+#include "device/job_streamer.h"
+
+#include "core/program/gcode_parser.h"
+#include "core/program/gcode_writer.h"
+#include "core/program/program_validation.h"
+#include "device/frame.h"
+
+#include <cmath>
+
+namespace delta::device {
+
+QString JobProblem::toString() const {
+    if (line == 0)
+        return reason;
+    return text.isEmpty() ? QStringLiteral("line %1: %2").arg(line).arg(reason)
+                          : QStringLiteral("line %1: '%2': %3").arg(line).arg(text, reason);
+}
+
+QString JobCheck::text() const {
+    QStringList out;
+    if (!fatal.isEmpty())
+        out << fatal;
+    for (const JobProblem& p : problems)
+        out << p.toString();
+    if (problemCount > problems.size())
+        out << QStringLiteral("... and %1 more").arg(problemCount - problems.size());
+    return out.join(QLatin1Char('\n'));
+}
+
+// ---- sources -------------------------------------------------------------------------------------
+
+JobSource::~JobSource() = default;
+
+namespace {
+
+class FileSource final : public JobSource {
+public:
+    explicit FileSource(const QString& path) : file_(path) {}
+    bool openFile(QString* error) {
+        if (!file_.open(QIODevice::ReadOnly)) {
+            if (error)
+                *error = QStringLiteral("%1: cannot open: %2").arg(file_.fileName(), file_.errorString());
+            return false;
+        }
+        return true;
+    }
+    bool next(QByteArray& line) override {
+        if (file_.atEnd())
+            return false;
+        line = file_.readLine(1 << 20);
+        if (line.isEmpty() && file_.error() != QFileDevice::NoError)
+            return false;
+        while (!line.isEmpty() && (line.back() == '\n' || line.back() == '\r'))
+            line.chop(1);
+        return true;
+    }
+    bool rewind() override { return file_.seek(0); }
+    QString error() const override {
+        return file_.error() == QFileDevice::NoError ? QString() : file_.fileName() + QStringLiteral(": ") + file_.errorString();
+    }
+
+private:
+    QFile file_;
+};
+
+class TextSource final : public JobSource {
+public:
+    explicit TextSource(QByteArray text) : text_(std::move(text)) {}
+    bool next(QByteArray& line) override {
+        if (pos_ >= text_.size())
+            return false;
+        qsizetype end = text_.indexOf('\n', pos_);
+        if (end < 0)
+            end = text_.size();
+        line = text_.mid(pos_, end - pos_);
+        pos_ = end + 1;
+        while (!line.isEmpty() && line.back() == '\r')
+            line.chop(1);
+        return true;
+    }
+    bool rewind() override {
+        pos_ = 0;
+        return true;
+    }
+
+private:
+    QByteArray text_;
+    qsizetype pos_ = 0;
+};
+
+// The command that goes on the wire for a source line: comments, a leading N word and a trailing
+// *checksum (files exported with Marlin framing) removed.
+std::string wireCommand(const QByteArray& line) {
+    std::string c = cleanCommand(std::string_view(line.constData(), std::size_t(line.size())));
+    if (!c.empty() && (c[0] == 'N' || c[0] == 'n') && c.size() > 1 && std::isdigit(static_cast<unsigned char>(c[1]))) {
+        std::size_t i = 1;
+        while (i < c.size() && std::isdigit(static_cast<unsigned char>(c[i])))
+            ++i;
+        while (i < c.size() && c[i] == ' ')
+            ++i;
+        c.erase(0, i);
+    }
+    if (const std::size_t star = c.rfind('*'); star != std::string::npos)
+        c.erase(star);
+    while (!c.empty() && c.back() == ' ')
+        c.pop_back();
+    return c;
+}
+
+QString shortText(const QByteArray& line) {
+    QString t = QString::fromLatin1(line.left(80));
+    for (QChar& ch : t)
+        if (ch.unicode() < 0x20 || ch.unicode() >= 0x7F)
+            ch = QLatin1Char('?');
+    return line.size() > 80 ? t + QStringLiteral("...") : t;
+}
+
+int nonTextByte(const QByteArray& line) {
+    for (qsizetype i = 0; i < line.size(); ++i) {
+        const auto u = static_cast<unsigned char>(line[i]);
+        if (!(u == '\t' || u == '\r' || (u >= 0x20 && u < 0x7F)))
+            return int(i);
+    }
+    return -1;
+}
+
+bool isArc(const std::string& c) {
+    if (c.size() < 2 || (c[0] != 'G' && c[0] != 'g'))
+        return false;
+    std::size_t i = 1;
+    while (i < c.size() && c[i] == '0')
+        ++i;
+    return i < c.size() && (c[i] == '2' || c[i] == '3') && (i + 1 == c.size() || !std::isdigit(static_cast<unsigned char>(c[i + 1])));
+}
+
+} // namespace
+
+std::unique_ptr<JobSource> JobSource::fromFile(const QString& path, QString* error) {
+    auto s = std::make_unique<FileSource>(path);
+    if (!s->openFile(error))
+        return nullptr;
+    s->name = path;
+    return s;
+}
+
+std::unique_ptr<JobSource> JobSource::fromText(QByteArray text, QString name) {
+    auto s = std::make_unique<TextSource>(std::move(text));
+    s->name = std::move(name);
+    return s;
+}
+
+// ---- the motion model and the per-line accounting ------------------------------------------------
+
+struct JobParse {
+    JobParse(const RobotProfile& profile, const Eigen::Vector3d& start, const JobModel& m)
+        : kin(profile), model(m), parser([&] {
+              GcodeOptions o = gcodeOptionsFor(profile);
+              o.startMm = start;
+              o.keepComments = false;
+              o.maxErrors = m.maxProblems;
+              return o;
+          }()),
+          pos(start), home(homePositionMm(profile)) {}
+
+    struct LineCost {
+        double pathMm = 0;
+        double timeS = 0;
+        QString problem;  // the first problem of this line
+    };
+
+    // Parses one source line and costs (and, when checking, validates) its steps.
+    LineCost line(const QByteArray& text, bool check) {
+        LineCost cost;
+        const std::size_t errorsBefore = parser.errorCount();
+        parser.feed(std::string_view(text.constData(), std::size_t(text.size())));
+        parser.feed("\n");
+        if (check && parser.errorCount() > errorsBefore && !parser.errors().empty() &&
+            parser.errors().size() > storedErrors) {
+            const GcodeError& e = parser.errors().back();
+            cost.problem = QStringLiteral("column %1: %2").arg(e.column).arg(QString::fromStdString(e.reason));
+        } else if (check && parser.errorCount() > errorsBefore) {
+            cost.problem = QStringLiteral("G-code error");
+        }
+        storedErrors = parser.errors().size();
+        parser.drainInto(steps);
+        for (const Step& s : steps.steps) {
+            switch (s.kind) {
+            case StepKind::Move:
+            case StepKind::PenDown:
+            case StepKind::PenUp: {
+                const double len = (s.target - pos).norm();
+                const double feed = s.feedMmPerS > 0 ? s.feedMmPerS : model.defaultFeedMmPerS;
+                cost.pathMm += len;
+                cost.timeS += len / feed;
+                if (check && cost.problem.isEmpty()) {
+                    const ReachCheck end = kin.check(s.target);
+                    if (!end.ok()) {
+                        cost.problem = QStringLiteral("(%1, %2, %3) is outside the workspace: %4")
+                                           .arg(s.target.x())
+                                           .arg(s.target.y())
+                                           .arg(s.target.z())
+                                           .arg(QString::fromStdString(end.message));
+                    } else if (kin.check(pos).ok()) {
+                        const SegmentCheck seg = kin.checkSegment(pos, s.target);
+                        if (!seg.ok)
+                            cost.problem = QString::fromStdString(seg.message);
+                    }
+                }
+                pos = s.target;
+                break;
+            }
+            case StepKind::Home:
+                cost.timeS += 5.0;
+                pos = home;
+                break;
+            case StepKind::Dwell: cost.timeS += s.dwellS; break;
+            case StepKind::GripperClose:
+            case StepKind::GripperOpen:
+                cost.timeS += 0.3;
+                if (check && cost.problem.isEmpty() && !(s.angleDeg >= 0 && s.angleDeg <= 180))
+                    cost.problem = QStringLiteral("gripper angle %1° is outside 0..180°").arg(s.angleDeg);
+                break;
+            case StepKind::Comment: break;
+            }
+        }
+        steps.steps.clear();
+        steps.texts.clear();
+        return cost;
+    }
+
+    Kinematics kin;
+    JobModel model;
+    GcodeParser parser;
+    Program steps;
+    Eigen::Vector3d pos, home;
+    std::size_t storedErrors = 0;
+};
+
+JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen::Vector3d& startMm,
+                     const JobModel& model) {
+    JobCheck check;
+    JobParse parse(profile, startMm, model);
+    QByteArray line;
+    quint64 lineNo = 0, nonText = 0, bytes = 0;
+    auto problem = [&](quint64 n, const QByteArray& text, QString reason) {
+        ++check.problemCount;
+        if (check.problems.size() < model.maxProblems)
+            check.problems.push_back({n, shortText(text), std::move(reason)});
+    };
+    while (source.next(line)) {
+        ++lineNo;
+        bytes += quint64(line.size()) + 1;
+        const int bad = nonTextByte(line);
+        if (bad >= 0) {
+            nonText += quint64(std::count_if(line.begin(), line.end(), [](char c) {
+                const auto u = static_cast<unsigned char>(c);
+                return !(u == '\t' || u == '\r' || (u >= 0x20 && u < 0x7F));
+            }));
+            if (line.contains('\0') || nonText * 20 > bytes) {
+                check.fatal = QStringLiteral("%1: not a G-code text file: binary data at line %2 (byte 0x%3)")
+                                  .arg(source.name)
+                                  .arg(lineNo)
+                                  .arg(static_cast<unsigned char>(line[bad]), 2, 16, QLatin1Char('0'));
+                check.sourceLines = lineNo;
+                return check;
+            }
+            problem(lineNo, line, QStringLiteral("non-text byte 0x%1 at column %2")
+                                      .arg(static_cast<unsigned char>(line[bad]), 2, 16, QLatin1Char('0'))
+                                      .arg(bad + 1));
+            continue;
+        }
+        const std::string cmd = wireCommand(line);
+        if (cmd.empty()) {
+            parse.line(line, false);
+            continue;
+        }
+        ++check.commands;
+        if (cmd.size() > kMaxCommandBytes) {
+            problem(lineNo, line, QStringLiteral("%1 bytes without comments: longer than a wire line allows (%2)")
+                                      .arg(cmd.size())
+                                      .arg(kMaxCommandBytes));
+            continue;
+        }
+        if (isArc(cmd)) {
+            problem(lineNo, line, QStringLiteral("G2/G3 arcs are not firmware commands (docs/protocol.md): "
+                                                 "convert them to G1 segments"));
+            continue;
+        }
+        const JobParse::LineCost cost = parse.line(line, true);
+        check.pathMm += cost.pathMm;
+        check.estimatedS += cost.timeS;
+        if (!cost.problem.isEmpty())
+            problem(lineNo, line, cost.problem);
+    }
+    check.sourceLines = lineNo;
+    if (const QString e = source.error(); !e.isEmpty())
+        check.fatal = e;
+    else if (lineNo == 0 || check.commands == 0)
+        check.fatal = QStringLiteral("%1: no commands in the file").arg(source.name);
+    return check;
+}
+
+// ---- streaming -----------------------------------------------------------------------------------
+
+JobStreamer::JobStreamer(RobotSession* session, QObject* parent) : QObject(parent), session_(session) {
+    qRegisterMetaType<JobCheck>();
+    qRegisterMetaType<JobProgress>();
+}
+
+JobStreamer::~JobStreamer() = default;
+
+Result JobStreamer::runFile(const QString& path) {
+    QString error;
+    auto source = JobSource::fromFile(path, &error);
+    if (!source) {
+        check_ = JobCheck{};
+        check_.fatal = error;
+        return Result::failure(error);
+    }
+    return run(std::move(source));
+}
+
+Result JobStreamer::runText(const QByteArray& gcode, const QString& name) { return run(JobSource::fromText(gcode, name)); }
+
+Result JobStreamer::runProgram(const Program& program, const QString& name) {
+    GcodeWriteOptions o;
+    o.header = true;
+    return run(JobSource::fromText(QByteArray::fromStdString(toGcode(program, o)), name));
+}
+
+Result JobStreamer::run(std::unique_ptr<JobSource> source) {
+    if (state_ == State::Streaming || state_ == State::Paused || state_ == State::Finishing)
+        return Result::failure(QStringLiteral("a job is already running"));
+    if (session_->state() != RobotState::Idle)
+        return Result::failure(QStringLiteral("cannot start a job: the robot is %1").arg(QLatin1String(robotStateName(session_->state()))));
+    const RobotPosition& p = session_->position();
+    const Eigen::Vector3d start = session_->positionKnown() ? Eigen::Vector3d(p.xMm, p.yMm, p.zMm)
+                                                            : homePositionMm(session_->profile());
+    state_ = State::Checking;
+    check_ = validateJob(*source, session_->profile(), start, model_);
+    if (!check_.ok()) {
+        state_ = State::Idle;
+        return Result::failure(check_.fatal.isEmpty()
+                                   ? QStringLiteral("%1: %2 line(s) refused before sending:\n%3")
+                                         .arg(source->name)
+                                         .arg(check_.problemCount)
+                                         .arg(check_.text())
+                                   : check_.fatal);
+    }
+    if (!source->rewind()) {
+        state_ = State::Idle;
+        return Result::failure(QStringLiteral("%1: cannot read it a second time").arg(source->name));
+    }
+    if (Result r = session_->beginJob(); !r) {
+        state_ = State::Idle;
+        return r;
+    }
+    source_ = std::move(source);
+    parse_ = std::make_unique<JobParse>(session_->profile(), start, model_);
+    progress_ = JobProgress{};
+    progress_.linesTotal = check_.sourceLines;
+    progress_.commandsTotal = check_.commands;
+    progress_.pathTotalMm = check_.pathMm;
+    progress_.etaS = check_.estimatedS;
+    failure_.clear();
+    sent_.clear();
+    lineNo_ = 0;
+    sourceDone_ = false;
+    epilogueId_ = 0;
+    doneTimeS_ = 0;
+    clock_.start();
+    for (const auto& c : sessionConns_)
+        disconnect(c);
+    sessionConns_.clear();
+    sessionConns_ << connect(session_, &RobotSession::alarmRaised, this, [this](const AlarmInfo& a) {
+        fail(QStringLiteral("alarm %1 (%2) after source line %3").arg(a.code, a.text).arg(progress_.linesDone));
+    });
+    sessionConns_ << connect(session_, &RobotSession::linkInterrupted, this, [this](const QString& why) {
+        emit linkWaiting(QStringLiteral("%1; waiting to resume after source line %2").arg(why).arg(progress_.linesDone));
+    });
+    sessionConns_ << connect(session_, &RobotSession::disconnected, this, [this](const QString& why) {
+        fail(QStringLiteral("link lost: %1; the firmware finished through source line %2").arg(why).arg(progress_.linesDone));
+    });
+    state_ = State::Streaming;
+    emit started(check_);
+    feed();
+    return Result::success();
+}
+
+void JobStreamer::feed() {
+    if (state_ != State::Streaming)
+        return;
+    LineProtocol* proto = session_->protocol();
+    QByteArray line;
+    while (!sourceDone_ && proto->queuedCount() < readAhead_) {
+        if (!source_->next(line)) {
+            sourceDone_ = true;
+            break;
+        }
+        ++lineNo_;
+        const std::string cmd = wireCommand(line);
+        const JobParse::LineCost cost = parse_->line(line, false);
+        if (cmd.empty())
+            continue;
+        Sent s;
+        s.line = lineNo_;
+        s.pathMm = cost.pathMm;
+        s.timeS = cost.timeS;
+        s.id = session_->sendTracked(QString::fromStdString(cmd), [this](const CommandReply& r) { onReplied(r); });
+        if (s.id == 0) {
+            fail(QStringLiteral("line %1: cannot send: %2").arg(lineNo_).arg(proto->lastRefusal()));
+            return;
+        }
+        sent_.push_back(s);
+    }
+    if (sourceDone_ && sent_.empty() && epilogueId_ == 0) {
+        // Every line is in the firmware: wait until the moves are done.
+        state_ = State::Finishing;
+        epilogueId_ = session_->sendTracked(QStringLiteral("M400"), [this](const CommandReply& r) {
+            if (state_ != State::Finishing)
+                return;
+            if (r.accepted)
+                finishOk();
+            else
+                fail(QStringLiteral("waiting for the last moves: %1").arg(r.error));
+        });
+    }
+}
+
+void JobStreamer::onReplied(const CommandReply& reply) {
+    if (sent_.empty() || sent_.front().id != reply.id)
+        return;
+    const Sent s = sent_.front();
+    sent_.pop_front();
+    if (state_ == State::Aborted) {
+        if (sent_.empty())
+            emitProgress();
+        return;
+    }
+    if (state_ != State::Streaming && state_ != State::Paused)
+        return;
+    if (!reply.accepted) {
+        if (reply.error == QLatin1String("firmware restarted"))
+            fail(QStringLiteral("the firmware restarted during the job: it had finished through source line %1; "
+                                "home it and run the job again from line %2")
+                     .arg(progress_.linesDone)
+                     .arg(progress_.linesDone + 1));
+        else
+            fail(QStringLiteral("line %1: the firmware refused it: %2").arg(s.line).arg(reply.error));
+        return;
+    }
+    ++progress_.commandsDone;
+    progress_.linesDone = s.line;
+    progress_.lastConfirmedLine = s.line;
+    progress_.pathDoneMm += s.pathMm;
+    doneTimeS_ += s.timeS;
+    emitProgress();
+    feed();
+}
+
+void JobStreamer::emitProgress() {
+    progress_.elapsedS = clock_.isValid() ? clock_.elapsed() / 1000.0 : 0;
+    progress_.etaS = std::max(0.0, check_.estimatedS - doneTimeS_);
+    if (sourceDone_ && sent_.empty())
+        progress_.linesDone = progress_.linesTotal;
+    emit progressed(progress_);
+}
+
+void JobStreamer::finishOk() {
+    state_ = State::Done;
+    progress_.linesDone = progress_.linesTotal;
+    emitProgress();
+    for (const auto& c : sessionConns_)
+        disconnect(c);
+    session_->endJob();
+    source_.reset();
+    emit finished(progress_);
+}
+
+void JobStreamer::fail(const QString& reason) {
+    if (state_ == State::Failed || state_ == State::Done || state_ == State::Aborted)
+        return;
+    state_ = State::Failed;
+    failure_ = reason;
+    for (const auto& c : sessionConns_)
+        disconnect(c);
+    if (session_->protocol())
+        session_->protocol()->dropQueued();
+    session_->endJob();
+    source_.reset();
+    emit failed(reason);
+}
+
+Result JobStreamer::pause() {
+    if (state_ != State::Streaming)
+        return Result::failure(QStringLiteral("cannot pause: no job is streaming"));
+    state_ = State::Paused;
+    session_->setJobPaused(true);
+    emit paused();
+    return Result::success();
+}
+
+Result JobStreamer::resume() {
+    if (state_ != State::Paused)
+        return Result::failure(QStringLiteral("cannot resume: no job is paused"));
+    state_ = State::Streaming;
+    session_->setJobPaused(false);
+    emit resumed();
+    feed();
+    return Result::success();
+}
+
+Result JobStreamer::abort() {
+    if (state_ != State::Streaming && state_ != State::Paused && state_ != State::Finishing)
+        return Result::failure(QStringLiteral("cannot abort: no job is running"));
+    state_ = State::Aborted;
+    for (const auto& c : sessionConns_)
+        disconnect(c);
+    session_->quickStop();
+    session_->endJob();
+    source_.reset();
+    const QString why = QStringLiteral("aborted after source line %1").arg(progress_.linesDone);
+    failure_ = why;
+    emit aborted(why);
+    return Result::success();
+}
+
+} // namespace delta::device

@@ -1,0 +1,153 @@
+// JobStreamer: checks a whole G-code job against the workspace before the first byte, then streams it with progress, pause/resume/abort and reconnect-safe resumption.
+//
+// A file is read twice, both times as a stream (never loaded whole): once to validate every move
+// along its whole segment (every offending line reported) and to total the path length and the
+// time of the motion model, then to send, keeping only the lines handed to the protocol in
+// memory. After a link loss the session reopens the link and the protocol resends every line the
+// firmware did not confirm; its line numbering makes a repeat harmless, so nothing is lost or
+// run twice.
+#pragma once
+
+#include "core/program/program.h"
+#include "device/robot_session.h"
+
+#include <QElapsedTimer>
+#include <QFile>
+#include <QObject>
+
+#include <deque>
+#include <memory>
+#include <vector>
+
+namespace delta::device {
+
+struct JobProblem {
+    quint64 line = 0;  // 1-based source line (0: the file as a whole)
+    QString text;      // the line as read (shortened)
+    QString reason;
+    QString toString() const;  // "line 12: 'G1 X300': (300, 0, 100) is outside the workspace: ..."
+};
+
+// The result of the validation pass.
+struct JobCheck {
+    QString fatal;                     // the job cannot be read at all (missing, binary, ...)
+    std::vector<JobProblem> problems;  // the first maxProblems offending lines
+    quint64 problemCount = 0;          // all of them
+    quint64 sourceLines = 0;
+    quint64 commands = 0;              // lines that go on the wire
+    double pathMm = 0;
+    double estimatedS = 0;             // motion model: length / feed per move, plus dwells
+    bool ok() const { return fatal.isEmpty() && problemCount == 0; }
+    QString text() const;              // every stored problem, one a line
+};
+
+// What the validation and the ETA assume about moves without a feed of their own.
+struct JobModel {
+    double defaultFeedMmPerS = 20;
+    std::size_t maxProblems = 200;
+};
+
+// Reads G-code lines from a file or from text, as a stream.
+class JobSource {
+public:
+    static std::unique_ptr<JobSource> fromFile(const QString& path, QString* error);
+    static std::unique_ptr<JobSource> fromText(QByteArray text, QString name);
+    virtual ~JobSource();
+    // The next line without its end of line; false at the end.
+    virtual bool next(QByteArray& line) = 0;
+    virtual bool rewind() = 0;
+    // A read error (an I/O failure), if any.
+    virtual QString error() const { return {}; }
+    QString name;
+};
+
+// Validates a job in one streaming pass. `start` is where the effector is before the job.
+JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen::Vector3d& startMm,
+                     const JobModel& model = {});
+
+struct JobProgress {
+    quint64 linesDone = 0;     // source lines whose commands the firmware finished
+    quint64 linesTotal = 0;
+    quint64 commandsDone = 0;
+    quint64 commandsTotal = 0;
+    quint64 lastConfirmedLine = 0;  // the last source line the firmware confirmed having
+    double pathDoneMm = 0;
+    double pathTotalMm = 0;
+    double elapsedS = 0;
+    double etaS = 0;           // from the motion model: estimate of what is left
+    double fraction() const { return pathTotalMm > 0 ? pathDoneMm / pathTotalMm : (commandsTotal ? double(commandsDone) / double(commandsTotal) : 1.0); }
+};
+
+class JobStreamer : public QObject {
+    Q_OBJECT
+public:
+    enum class State { Idle, Checking, Streaming, Paused, Finishing, Done, Failed, Aborted };
+    explicit JobStreamer(RobotSession* session, QObject* parent = nullptr);
+    ~JobStreamer() override;
+
+    void setModel(const JobModel& model) { model_ = model; }
+    // How many lines the streamer hands to the protocol ahead of what is in flight.
+    void setReadAhead(int lines) { readAhead_ = std::max(1, lines); }
+
+    // Validates, then streams. A refusal (state, file, or workspace: the whole check is in
+    // lastCheck()) sends nothing.
+    Result runFile(const QString& path);
+    Result runText(const QByteArray& gcode, const QString& name);
+    Result runProgram(const Program& program, const QString& name);
+    Result run(std::unique_ptr<JobSource> source);
+
+    Result pause();
+    Result resume();
+    Result abort();
+
+    State state() const { return state_; }
+    const JobCheck& lastCheck() const { return check_; }
+    const JobProgress& progress() const { return progress_; }
+    QString failure() const { return failure_; }
+
+signals:
+    void started(const delta::device::JobCheck& check);
+    void progressed(const delta::device::JobProgress& progress);
+    void paused();
+    void resumed();
+    void finished(const delta::device::JobProgress& progress);
+    void failed(const QString& reason);
+    void aborted(const QString& reason);
+    void linkWaiting(const QString& reason);
+
+private:
+    struct Sent {
+        quint64 id = 0;
+        quint64 line = 0;
+        double pathMm = 0;
+        double timeS = 0;
+    };
+    void feed();
+    void onReplied(const CommandReply& reply);
+    void fail(const QString& reason);
+    void finishOk();
+    void emitProgress();
+
+    RobotSession* session_;
+    JobModel model_;
+    int readAhead_ = 8;
+    std::unique_ptr<JobSource> source_;
+    JobCheck check_;
+    JobProgress progress_;
+    State state_ = State::Idle;
+    QString failure_;
+    std::deque<Sent> sent_;
+    quint64 lineNo_ = 0;
+    bool sourceDone_ = false;
+    quint64 epilogueId_ = 0;
+    double doneTimeS_ = 0;
+    QElapsedTimer clock_;
+    std::unique_ptr<struct JobParse> parse_;
+    QMetaObject::Connection replyConn_;
+    QList<QMetaObject::Connection> sessionConns_;
+};
+
+} // namespace delta::device
+
+Q_DECLARE_METATYPE(delta::device::JobCheck)
+Q_DECLARE_METATYPE(delta::device::JobProgress)

@@ -1,0 +1,721 @@
+// RobotSession: connection and reconnection, state machine, report parsing, and the refusing command API.
+#include "device/robot_session.h"
+
+#include "core/portable/crc16.h"
+#include "device/frame.h"
+#include "device/serial_transport.h"
+#ifdef DELTA_HAVE_SIM_ROBOT
+#include "device/sim_transport.h"
+#endif
+
+#include <cmath>
+
+namespace delta::device {
+
+const char* robotStateName(RobotState s) {
+    switch (s) {
+    case RobotState::Disconnected: return "disconnected";
+    case RobotState::Connecting: return "connecting";
+    case RobotState::Idle: return "idle";
+    case RobotState::Homing: return "homing";
+    case RobotState::Jogging: return "jogging";
+    case RobotState::Running: return "running";
+    case RobotState::Paused: return "paused";
+    case RobotState::Alarm: return "alarm";
+    }
+    return "?";
+}
+
+// ---- report parsers ------------------------------------------------------------------------------
+
+namespace {
+// "K:v" words of a line into a lookup; the word "Count" switches to the count keys.
+bool wordValue(const QStringList& words, const QString& key, double& out) {
+    for (const QString& w : words) {
+        if (w.startsWith(key) && w.size() > key.size()) {
+            bool ok = false;
+            out = w.mid(key.size()).toDouble(&ok);
+            return ok;
+        }
+    }
+    return false;
+}
+} // namespace
+
+bool parsePosition(const QString& line, RobotPosition& out) {
+    if (!line.startsWith(QLatin1String("X:")))
+        return false;
+    const int count = line.indexOf(QLatin1String(" Count "));
+    if (count < 0)
+        return false;
+    const QStringList cart = line.left(count).split(QLatin1Char(' '), Qt::SkipEmptyParts);
+    const QStringList enc = line.mid(count + 7).split(QLatin1Char(' '), Qt::SkipEmptyParts);
+    RobotPosition p;
+    double a = 0, b = 0, c = 0;
+    if (!wordValue(cart, QStringLiteral("X:"), p.xMm) || !wordValue(cart, QStringLiteral("Y:"), p.yMm) ||
+        !wordValue(cart, QStringLiteral("Z:"), p.zMm) || !wordValue(enc, QStringLiteral("A:"), a) ||
+        !wordValue(enc, QStringLiteral("B:"), b) || !wordValue(enc, QStringLiteral("C:"), c))
+        return false;
+    p.counts = {qint32(a), qint32(b), qint32(c)};
+    out = p;
+    return true;
+}
+
+bool parseGains(const QString& line, ColumnGains& out) {
+    if (!line.startsWith(QLatin1String("echo:M301 ")))
+        return false;
+    const QStringList w = line.mid(10).split(QLatin1Char(' '), Qt::SkipEmptyParts);
+    ColumnGains g;
+    double c = 0;
+    if (!wordValue(w, QStringLiteral("C"), c) || !wordValue(w, QStringLiteral("P"), g.kp) ||
+        !wordValue(w, QStringLiteral("I"), g.ki) || !wordValue(w, QStringLiteral("D"), g.kd))
+        return false;
+    wordValue(w, QStringLiteral("F"), g.frictionPwm);
+    wordValue(w, QStringLiteral("V"), g.feedForward);
+    g.column = int(c);
+    out = g;
+    return true;
+}
+
+Result parseCapture(const QStringList& lines, StepCapture& out) {
+    StepCapture cap;
+    bool begun = false, ended = false;
+    int expected = 0;
+    std::uint16_t crc = portable::kCrc16Init;
+    for (const QString& l : lines) {
+        if (!l.startsWith(QLatin1String("CAP:")))
+            continue;
+        if (l.startsWith(QLatin1String("CAP:BEGIN"))) {
+            const QStringList w = l.mid(10).split(QLatin1Char(' '), Qt::SkipEmptyParts);
+            double c = 0, n = 0, dt = 0, s = 0;
+            if (!wordValue(w, QStringLiteral("C"), c) || !wordValue(w, QStringLiteral("N"), n) ||
+                !wordValue(w, QStringLiteral("DT"), dt) || !wordValue(w, QStringLiteral("S"), s))
+                return Result::failure(QStringLiteral("malformed capture header: %1").arg(l));
+            cap.column = int(c);
+            expected = int(n);
+            cap.sampleIntervalUs = dt;
+            cap.stepCounts = int(s);
+            begun = true;
+            continue;
+        }
+        if (l.startsWith(QLatin1String("CAP:END"))) {
+            bool ok = false;
+            const unsigned want = l.mid(l.indexOf(QLatin1String("CRC")) + 3).toUInt(&ok, 16);
+            if (!ok)
+                return Result::failure(QStringLiteral("malformed capture trailer: %1").arg(l));
+            if (want != crc)
+                return Result::failure(QStringLiteral("capture CRC mismatch: the firmware sent %1, the samples give %2")
+                                           .arg(want, 4, 16, QLatin1Char('0'))
+                                           .arg(crc, 4, 16, QLatin1Char('0')));
+            ended = true;
+            break;
+        }
+        if (!begun)
+            return Result::failure(QStringLiteral("capture sample before its header"));
+        const QByteArray bytes = l.toLatin1();
+        crc = portable::crc16Ccitt(bytes.constData(), std::size_t(bytes.size()), crc);
+        const QStringList f = l.mid(4).split(QLatin1Char(','));
+        if (f.size() != 5)
+            return Result::failure(QStringLiteral("malformed capture sample: %1").arg(l));
+        CaptureSample s;
+        s.index = f[0].toInt();
+        s.timeUs = f[1].toLongLong();
+        s.setpoint = f[2].toInt();
+        s.position = f[3].toInt();
+        s.output = f[4].toInt();
+        cap.samples.push_back(s);
+    }
+    if (!begun || !ended)
+        return Result::failure(QStringLiteral("incomplete capture (%1 of %2 samples)").arg(cap.samples.size()).arg(expected));
+    if (int(cap.samples.size()) != expected)
+        return Result::failure(QStringLiteral("capture has %1 samples, its header says %2").arg(cap.samples.size()).arg(expected));
+    out = std::move(cap);
+    return Result::success();
+}
+
+bool parseAutotune(const QStringList& lines, AutotuneResult& out) {
+    AutotuneResult r;
+    bool haveK = false, haveG = false;
+    for (const QString& l : lines) {
+        if (l.startsWith(QLatin1String("echo:autotune suggests M301"))) {
+            const QStringList w = l.mid(28).split(QLatin1Char(' '), Qt::SkipEmptyParts);
+            haveG = wordValue(w, QStringLiteral("P"), r.kp) && wordValue(w, QStringLiteral("I"), r.ki) &&
+                    wordValue(w, QStringLiteral("D"), r.kd);
+            r.applied = l.contains(QLatin1String("(applied)"));
+        } else if (l.startsWith(QLatin1String("echo:autotune C"))) {
+            const QStringList w = l.mid(14).split(QLatin1Char(' '), Qt::SkipEmptyParts);
+            double c = 0;
+            haveK = wordValue(w, QStringLiteral("C"), c) && wordValue(w, QStringLiteral("Ku:"), r.ku) &&
+                    wordValue(w, QStringLiteral("Tu:"), r.tuS);
+            wordValue(w, QStringLiteral("amplitude:"), r.amplitudeCounts);
+            r.column = int(c);
+        }
+    }
+    if (haveK && haveG)
+        out = r;
+    return haveK && haveG;
+}
+
+// ---- session -------------------------------------------------------------------------------------
+
+RobotSession::RobotSession(RobotProfile profile, QObject* parent) : QObject(parent), kinematics_(std::move(profile)) {
+    qRegisterMetaType<RobotPosition>();
+    qRegisterMetaType<SwitchStates>();
+    qRegisterMetaType<AlarmInfo>();
+    qRegisterMetaType<ColumnGains>();
+    qRegisterMetaType<StepCapture>();
+    qRegisterMetaType<AutotuneResult>();
+    qRegisterMetaType<FirmwareInfo>();
+    qRegisterMetaType<RobotState>();
+    connect(&reconnectTimer_, &QTimer::timeout, this, &RobotSession::tryReconnect);
+}
+
+RobotSession::~RobotSession() {
+    protocol_.reset();
+    transport_.reset();
+}
+
+const FirmwareInfo& RobotSession::firmware() const {
+    static const FirmwareInfo none;
+    return protocol_ ? protocol_->firmware() : none;
+}
+
+void RobotSession::setAutoReconnect(int timeoutMs, int intervalMs) {
+    reconnectTimeoutMs_ = timeoutMs;
+    reconnectIntervalMs_ = std::max(20, intervalMs);
+}
+
+Result RobotSession::connectTo(const QString& portId, qint32 baud) {
+    if (portId == QLatin1String("sim")) {
+#ifdef DELTA_HAVE_SIM_ROBOT
+        SimTransport::Options o;
+        return connectTransport(std::make_unique<SimTransport>(o));
+#else
+        return Result::failure(QStringLiteral("the simulated robot is not built into this program"));
+#endif
+    }
+    return connectTransport(std::make_unique<SerialTransport>(portId, baud));
+}
+
+Result RobotSession::connectTransport(std::unique_ptr<Transport> transport) {
+    if (state_ != RobotState::Disconnected)
+        return Result::failure(QStringLiteral("already connected (%1): disconnect first").arg(transport_->description()));
+    protocol_.reset();
+    transport_ = std::move(transport);
+    if (Result r = transport_->open(); !r) {
+        transport_.reset();
+        return r;
+    }
+    protocol_ = std::make_unique<LineProtocol>(transport_.get());
+    LineProtocol* p = protocol_.get();
+    connect(p, &LineProtocol::ready, this, &RobotSession::onReady);
+    connect(p, &LineProtocol::failed, this, [this](const QString& why) {
+        transport_->close();
+        setState(RobotState::Disconnected);
+        emit connectionFailed(why);
+    });
+    connect(p, &LineProtocol::received, this, &RobotSession::onReceived);
+    connect(p, &LineProtocol::replied, this, &RobotSession::onReplied);
+    connect(p, &LineProtocol::consoleLine, this, &RobotSession::consoleLine);
+    connect(p, &LineProtocol::busy, this, &RobotSession::busy);
+    connect(p, &LineProtocol::alarm, this, [this](const QString& code, const QString& text) {
+        if (state_ != RobotState::Alarm)
+            stateBeforeAlarm_ = state_;
+        setState(RobotState::Alarm);
+        emit alarmRaised({code, text});
+    });
+    connect(p, &LineProtocol::firmwareRestarted, this, [this] {
+        homed_ = 0;
+        positionKnown_ = false;
+        resuming_ = false;
+        setState(RobotState::Connecting);
+        emit firmwareRestarted();
+        protocol_->begin();
+    });
+    connect(p, &LineProtocol::linkDead, this, [this](const QString& why) {
+        transport_->close();
+        onLinkLost(why);
+    });
+    connect(transport_.get(), &Transport::linkLost, this, &RobotSession::onLinkLost);
+    setState(RobotState::Connecting);
+    protocol_->begin();
+    return Result::success();
+}
+
+void RobotSession::disconnectFromRobot() {
+    reconnectTimer_.stop();
+    if (transport_)
+        transport_->close();
+    protocol_.reset();
+    pending_.clear();
+    if (state_ != RobotState::Disconnected) {
+        setState(RobotState::Disconnected);
+        emit disconnected(QStringLiteral("disconnected"));
+    }
+}
+
+void RobotSession::onLinkLost(const QString& reason) {
+    if (protocol_)
+        protocol_->suspend();
+    if (reconnectTimeoutMs_ > 0 && state_ != RobotState::Disconnected) {
+        emit linkInterrupted(reason);
+        reconnectClock_.start();
+        reconnectTimer_.start(reconnectIntervalMs_);
+        return;
+    }
+    pending_.clear();
+    setState(RobotState::Disconnected);
+    emit disconnected(reason);
+}
+
+void RobotSession::tryReconnect() {
+    if (!transport_)
+        return;
+    const Result r = transport_->open();
+    if (r) {
+        reconnectTimer_.stop();
+        resuming_ = true;
+        protocol_->resume();
+        return;
+    }
+    if (reconnectClock_.elapsed() > reconnectTimeoutMs_) {
+        reconnectTimer_.stop();
+        pending_.clear();
+        setState(RobotState::Disconnected);
+        emit disconnected(QStringLiteral("link lost and not back within %1 s: %2")
+                              .arg(reconnectTimeoutMs_ / 1000.0)
+                              .arg(r.message()));
+    }
+}
+
+void RobotSession::onReady() {
+    if (resuming_) {
+        resuming_ = false;
+        emit linkResumed();
+        return;
+    }
+    setState(RobotState::Idle);
+    emit connected(protocol_->firmware());
+    sendTracked(QStringLiteral("M114"));
+    sendTracked(QStringLiteral("M119"));
+    if (protocol_->firmware().autoreportPos)
+        sendTracked(QStringLiteral("M154 S1"));
+}
+
+void RobotSession::setState(RobotState s) {
+    if (s == state_)
+        return;
+    state_ = s;
+    emit stateChanged(s);
+}
+
+void RobotSession::onReceived(const QString& line) {
+    RobotPosition p;
+    if (parsePosition(line, p)) {
+        position_ = p;
+        positionKnown_ = true;
+        emit positionChanged(p);
+        return;
+    }
+    if (line == QLatin1String("Reporting endstop status")) {
+        switchLinesPending_ = 3;
+        return;
+    }
+    if (switchLinesPending_ > 0 && line.size() >= 3 && line[1] == QLatin1Char(':')) {
+        const int c = line[0].unicode() - 'A';
+        if (c >= 0 && c < 3)
+            switches_.triggered[std::size_t(c)] = line.contains(QLatin1String("TRIGGERED"));
+        if (--switchLinesPending_ == 0)
+            emit switchesChanged(switches_);
+        return;
+    }
+    ColumnGains g;
+    if (parseGains(line, g))
+        emit gainsReported(g);
+}
+
+void RobotSession::onReplied(const CommandReply& reply) {
+    auto it = pending_.find(reply.id);
+    if (it == pending_.end())
+        return;
+    auto [command, done] = std::move(it->second);
+    pending_.erase(it);
+    if (!reply.accepted) {
+        if (reply.error.contains(QLatin1String("not homed")))
+            homed_ = 0;
+        if (reply.error != QLatin1String("cancelled"))
+            emit commandFailed(command, reply.error);
+    }
+    if (done)
+        done(reply);
+}
+
+quint64 RobotSession::sendTracked(const QString& command, std::function<void(const CommandReply&)> done) {
+    if (!protocol_)
+        return 0;
+    const quint64 id = protocol_->send(command);
+    if (id != 0)
+        pending_[id] = {command, std::move(done)};
+    return id;
+}
+
+// ---- refusals ------------------------------------------------------------------------------------
+
+Result RobotSession::needState(std::initializer_list<RobotState> allowed, const char* what) const {
+    for (RobotState s : allowed)
+        if (s == state_)
+            return Result::success();
+    QString why;
+    switch (state_) {
+    case RobotState::Disconnected: why = QStringLiteral("not connected"); break;
+    case RobotState::Connecting: why = QStringLiteral("still connecting"); break;
+    case RobotState::Homing: why = QStringLiteral("the robot is homing"); break;
+    case RobotState::Jogging: why = QStringLiteral("the robot is moving"); break;
+    case RobotState::Running: why = QStringLiteral("a job is running"); break;
+    case RobotState::Paused: why = QStringLiteral("a job is paused (resume or abort it first)"); break;
+    case RobotState::Alarm: why = QStringLiteral("the robot is in alarm (clear it first)"); break;
+    case RobotState::Idle: why = QStringLiteral("the robot is idle"); break;
+    }
+    return Result::failure(QStringLiteral("cannot %1: %2").arg(QLatin1String(what), why));
+}
+
+Result RobotSession::needIdle(const char* what) const { return needState({RobotState::Idle}, what); }
+
+QString RobotSession::workspaceRefusal(const Eigen::Vector3d& target) const {
+    const ReachCheck c = kinematics_.check(target);
+    if (!c.ok())
+        return QStringLiteral("(%1, %2, %3) is outside the workspace: %4")
+            .arg(fmt(target.x()), fmt(target.y()), fmt(target.z()), QString::fromStdString(c.message));
+    if (positionKnown_) {
+        const Eigen::Vector3d from(position_.xMm, position_.yMm, position_.zMm);
+        if (kinematics_.check(from).ok()) {
+            const SegmentCheck s = kinematics_.checkSegment(from, target);
+            if (!s.ok)
+                return QStringLiteral("the straight line to (%1, %2, %3) leaves the workspace: %4")
+                    .arg(fmt(target.x()), fmt(target.y()), fmt(target.z()), QString::fromStdString(s.message));
+        }
+    }
+    return {};
+}
+
+QString RobotSession::fmt(double v) const {
+    QString s = QString::number(v, 'f', 3);
+    while (s.contains(QLatin1Char('.')) && (s.endsWith(QLatin1Char('0')) || s.endsWith(QLatin1Char('.'))))
+        s.chop(1);
+    return s == QLatin1String("-0") ? QStringLiteral("0") : s;
+}
+
+void RobotSession::finishMotion(const CommandReply&, const QString&) {
+    if (state_ == RobotState::Homing || state_ == RobotState::Jogging)
+        setState(RobotState::Idle);
+    if (state_ != RobotState::Disconnected && protocol_->firmware().isDeltaStudio())
+        sendTracked(QStringLiteral("M114"));
+}
+
+// ---- commands ------------------------------------------------------------------------------------
+
+Result RobotSession::home() {
+    if (Result r = needIdle("home"); !r)
+        return r;
+    setState(RobotState::Homing);
+    sendTracked(QStringLiteral("G28"), [this](const CommandReply& r) {
+        if (r.accepted)
+            homed_ = 1;
+        finishMotion(r, QStringLiteral("home"));
+    });
+    return Result::success();
+}
+
+Result RobotSession::jogBy(double dx, double dy, double dz, double feedMmPerS) {
+    if (Result r = needIdle("jog"); !r)
+        return r;
+    if (!(feedMmPerS > 0))
+        return Result::failure(QStringLiteral("cannot jog: the feed must be positive (mm/s)"));
+    if (homed_ == 0)
+        return Result::failure(QStringLiteral("cannot jog: not homed (home first)"));
+    if (positionKnown_) {
+        const Eigen::Vector3d target(position_.xMm + dx, position_.yMm + dy, position_.zMm + dz);
+        if (const QString why = workspaceRefusal(target); !why.isEmpty())
+            return Result::failure(QStringLiteral("cannot jog: ") + why);
+    }
+    setState(RobotState::Jogging);
+    sendTracked(QStringLiteral("G91"));
+    sendTracked(QStringLiteral("G1 X%1 Y%2 Z%3 F%4").arg(fmt(dx), fmt(dy), fmt(dz), fmt(feedMmPerS * 60)));
+    sendTracked(QStringLiteral("G90"));
+    sendTracked(QStringLiteral("M400"), [this](const CommandReply& r) { finishMotion(r, QStringLiteral("jog")); });
+    return Result::success();
+}
+
+Result RobotSession::jogStart(double dirX, double dirY, double dirZ, double feedMmPerS) {
+    if (Result r = needIdle("jog"); !r)
+        return r;
+    const Eigen::Vector3d dir(dirX, dirY, dirZ);
+    if (!(dir.norm() > 0) || !(feedMmPerS > 0))
+        return Result::failure(QStringLiteral("cannot jog: give a direction and a positive feed"));
+    if (!positionKnown_ || homed_ == 0)
+        return Result::failure(QStringLiteral("cannot jog continuously: the position is not known (home first)"));
+    // As far as the workspace allows in this direction, less a margin; the release cancels it.
+    const Eigen::Vector3d from(position_.xMm, position_.yMm, position_.zMm);
+    const Eigen::Vector3d u = dir.normalized();
+    constexpr double kReachMm = 2000, kMarginMm = 0.5;
+    const SegmentCheck s = kinematics_.checkSegment(from, from + u * kReachMm);
+    const double distance = (s.ok ? kReachMm : s.t * kReachMm) - kMarginMm;
+    if (distance < 0.1)
+        return Result::failure(QStringLiteral("cannot jog: at the edge of the workspace in that direction"));
+    const Eigen::Vector3d d = u * distance;
+    setState(RobotState::Jogging);
+    sendTracked(QStringLiteral("G91"));
+    sendTracked(QStringLiteral("G1 X%1 Y%2 Z%3 F%4").arg(fmt(d.x()), fmt(d.y()), fmt(d.z()), fmt(feedMmPerS * 60)));
+    sendTracked(QStringLiteral("G90"));
+    sendTracked(QStringLiteral("M400"), [this](const CommandReply& r) { finishMotion(r, QStringLiteral("jog")); });
+    return Result::success();
+}
+
+Result RobotSession::jogStop() {
+    if (state_ != RobotState::Jogging)
+        return Result::failure(QStringLiteral("cannot stop a jog: not jogging"));
+    protocol_->emergency(Emergency::JogCancel, true);
+    // The cancel flushes the firmware's queue, possibly the G90 after the move: restore it.
+    sendTracked(QStringLiteral("G90"));
+    sendTracked(QStringLiteral("M400"), [this](const CommandReply& r) { finishMotion(r, QStringLiteral("jog")); });
+    return Result::success();
+}
+
+Result RobotSession::jogRunner(int column, double dMm, double feedMmPerS) {
+    if (Result r = needIdle("jog a runner"); !r)
+        return r;
+    if (column < 0 || column > 2)
+        return Result::failure(QStringLiteral("cannot jog a runner: column %1 does not exist (0..2 = A..C)").arg(column));
+    if (!(feedMmPerS > 0))
+        return Result::failure(QStringLiteral("cannot jog a runner: the feed must be positive"));
+    setState(RobotState::Jogging);
+    sendTracked(QStringLiteral("M1104 C%1 D%2 F%3").arg(column).arg(fmt(dMm), fmt(feedMmPerS * 60)),
+                [this](const CommandReply& r) { finishMotion(r, QStringLiteral("runner jog")); });
+    return Result::success();
+}
+
+Result RobotSession::moveTo(double x, double y, double z, double feedMmPerS) {
+    if (Result r = needIdle("move"); !r)
+        return r;
+    if (!(feedMmPerS > 0))
+        return Result::failure(QStringLiteral("cannot move: the feed must be positive (mm/s)"));
+    if (homed_ == 0)
+        return Result::failure(QStringLiteral("cannot move: not homed (home first)"));
+    if (const QString why = workspaceRefusal({x, y, z}); !why.isEmpty())
+        return Result::failure(QStringLiteral("cannot move: ") + why);
+    setState(RobotState::Jogging);
+    sendTracked(QStringLiteral("G90"));
+    sendTracked(QStringLiteral("G1 X%1 Y%2 Z%3 F%4").arg(fmt(x), fmt(y), fmt(z), fmt(feedMmPerS * 60)));
+    sendTracked(QStringLiteral("M400"), [this](const CommandReply& r) { finishMotion(r, QStringLiteral("move")); });
+    return Result::success();
+}
+
+Result RobotSession::gripper(double angleDeg) {
+    if (Result r = needState({RobotState::Idle, RobotState::Paused}, "move the gripper"); !r)
+        return r;
+    if (!(angleDeg >= 0 && angleDeg <= 180))
+        return Result::failure(QStringLiteral("cannot move the gripper: %1° is outside 0..180°").arg(angleDeg));
+    sendTracked(QStringLiteral("M280 P0 S%1").arg(fmt(angleDeg)));
+    return Result::success();
+}
+
+Result RobotSession::requestPosition() {
+    if (Result r = needState({RobotState::Idle, RobotState::Homing, RobotState::Jogging, RobotState::Paused,
+                              RobotState::Alarm},
+                             "ask for the position");
+        !r)
+        return r;
+    sendTracked(QStringLiteral("M114"));
+    return Result::success();
+}
+
+Result RobotSession::requestSwitches() {
+    if (Result r = needState({RobotState::Idle, RobotState::Paused, RobotState::Alarm}, "read the switches"); !r)
+        return r;
+    sendTracked(QStringLiteral("M119"));
+    return Result::success();
+}
+
+Result RobotSession::requestGains(int column) {
+    if (Result r = needState({RobotState::Idle, RobotState::Paused, RobotState::Alarm}, "read the gains"); !r)
+        return r;
+    if (column < 0 || column > 2)
+        return Result::failure(QStringLiteral("cannot read the gains: column %1 does not exist (0..2)").arg(column));
+    sendTracked(QStringLiteral("M301 C%1").arg(column));
+    return Result::success();
+}
+
+Result RobotSession::setGains(const ColumnGains& g) {
+    if (Result r = needState({RobotState::Idle, RobotState::Paused}, "set the gains"); !r)
+        return r;
+    if (g.column < 0 || g.column > 2)
+        return Result::failure(QStringLiteral("cannot set the gains: column %1 does not exist (0..2)").arg(g.column));
+    for (double v : {g.kp, g.ki, g.kd, g.frictionPwm})
+        if (!(v >= 0 && v <= 10000))
+            return Result::failure(QStringLiteral("cannot set the gains: %1 is outside 0..10000").arg(v));
+    sendTracked(QStringLiteral("M301 C%1 P%2 I%3 D%4 F%5")
+                    .arg(g.column)
+                    .arg(QString::number(g.kp, 'f', 4), QString::number(g.ki, 'f', 4), QString::number(g.kd, 'f', 4),
+                         QString::number(g.frictionPwm, 'f', 2)));
+    sendTracked(QStringLiteral("M301 C%1").arg(g.column));
+    return Result::success();
+}
+
+Result RobotSession::captureStep(int column, int stepCounts, int durationMs, int decimation) {
+    if (Result r = needIdle("capture a step response"); !r)
+        return r;
+    if (!protocol_->firmware().stepCapture)
+        return Result::failure(QStringLiteral("cannot capture a step response: the firmware has no Cap:STEP_CAPTURE"));
+    if (column < 0 || column > 2)
+        return Result::failure(QStringLiteral("cannot capture: column %1 does not exist (0..2)").arg(column));
+    if (durationMs <= 0 || decimation <= 0)
+        return Result::failure(QStringLiteral("cannot capture: duration and decimation must be positive"));
+    setState(RobotState::Jogging);
+    sendTracked(QStringLiteral("M1101 C%1 S%2 T%3 R%4").arg(column).arg(stepCounts).arg(durationMs).arg(decimation),
+                [this](const CommandReply& r) {
+                    finishMotion(r, QStringLiteral("capture"));
+                    if (!r.accepted) {
+                        emit captureFailed(r.error);
+                        return;
+                    }
+                    StepCapture cap;
+                    if (Result p = parseCapture(r.lines, cap); !p)
+                        emit captureFailed(p.message());
+                    else
+                        emit stepCaptured(cap);
+                });
+    return Result::success();
+}
+
+Result RobotSession::autotune(int column, int relayPwm, int hysteresisCounts, int cycles, bool apply) {
+    if (Result r = needIdle("autotune"); !r)
+        return r;
+    if (!protocol_->firmware().autotune)
+        return Result::failure(QStringLiteral("cannot autotune: the firmware has no Cap:AUTOTUNE"));
+    if (column < 0 || column > 2)
+        return Result::failure(QStringLiteral("cannot autotune: column %1 does not exist (0..2)").arg(column));
+    setState(RobotState::Jogging);
+    sendTracked(QStringLiteral("M303 C%1 S%2 H%3 N%4%5")
+                    .arg(column)
+                    .arg(relayPwm)
+                    .arg(hysteresisCounts)
+                    .arg(cycles)
+                    .arg(apply ? QStringLiteral(" U1") : QString()),
+                [this](const CommandReply& r) {
+                    finishMotion(r, QStringLiteral("autotune"));
+                    AutotuneResult a;
+                    if (r.accepted && parseAutotune(r.lines, a))
+                        emit autotuneFinished(a);
+                    else if (r.accepted)
+                        emit commandFailed(QStringLiteral("M303"), QStringLiteral("autotune reported no result"));
+                });
+    return Result::success();
+}
+
+Result RobotSession::requestSettings() {
+    if (Result r = needState({RobotState::Idle, RobotState::Paused, RobotState::Alarm}, "read the settings"); !r)
+        return r;
+    sendTracked(QStringLiteral("M503"), [this](const CommandReply& r) {
+        if (r.accepted)
+            emit settingsReported(r.lines);
+    });
+    return Result::success();
+}
+
+Result RobotSession::storeSettings() {
+    if (Result r = needIdle("store the settings"); !r)
+        return r;
+    sendTracked(QStringLiteral("M500"));
+    return Result::success();
+}
+
+Result RobotSession::loadSettings() {
+    if (Result r = needIdle("load the settings"); !r)
+        return r;
+    sendTracked(QStringLiteral("M501"));
+    return Result::success();
+}
+
+Result RobotSession::factoryResetSettings() {
+    if (Result r = needIdle("reset the settings"); !r)
+        return r;
+    sendTracked(QStringLiteral("M502"));
+    return Result::success();
+}
+
+Result RobotSession::setColumnGeometry(int column, double axisXMm, double axisYMm, double heightMm, double linkMm,
+                                       double countsPerMm) {
+    if (Result r = needIdle("set the geometry"); !r)
+        return r;
+    if (column < 0 || column > 2)
+        return Result::failure(QStringLiteral("cannot set the geometry: column %1 does not exist (0..2)").arg(column));
+    if (!(heightMm > 0 && linkMm > 0 && countsPerMm > 0))
+        return Result::failure(QStringLiteral("cannot set the geometry: height, link and counts per mm must be positive"));
+    sendTracked(QStringLiteral("M665 C%1 X%2 Y%3 H%4 L%5 K%6")
+                    .arg(column)
+                    .arg(fmt(axisXMm), fmt(axisYMm), fmt(heightMm), fmt(linkMm), QString::number(countsPerMm, 'f', 4)));
+    return Result::success();
+}
+
+Result RobotSession::clearAlarm() {
+    if (state_ != RobotState::Alarm)
+        return Result::failure(QStringLiteral("cannot clear an alarm: there is none"));
+    sendTracked(QStringLiteral("M999"), [this](const CommandReply& r) {
+        if (!r.accepted)
+            return;
+        homed_ = -1;
+        setState(RobotState::Idle);
+        emit alarmCleared();
+        sendTracked(QStringLiteral("M114"));
+    });
+    return Result::success();
+}
+
+Result RobotSession::emergencyStop() {
+    if (!protocol_ || state_ == RobotState::Disconnected)
+        return Result::failure(QStringLiteral("cannot stop: not connected"));
+    protocol_->emergency(Emergency::Stop, true);
+    return Result::success();
+}
+
+Result RobotSession::quickStop() {
+    if (!protocol_ || state_ == RobotState::Disconnected)
+        return Result::failure(QStringLiteral("cannot stop: not connected"));
+    protocol_->emergency(Emergency::QuickStop, true);
+    return Result::success();
+}
+
+Result RobotSession::sendRaw(const QString& line) {
+    if (Result r = needState({RobotState::Idle, RobotState::Paused, RobotState::Alarm, RobotState::Jogging,
+                              RobotState::Homing},
+                             "send a command");
+        !r)
+        return r;
+    const QString cmd = QString::fromStdString(cleanCommand(line.toStdString()));
+    if (cmd.isEmpty())
+        return Result::failure(QStringLiteral("nothing to send (empty or comment only)"));
+    if (sendTracked(cmd) == 0)
+        return Result::failure(QStringLiteral("cannot send \"%1\": %2").arg(cmd, protocol_->lastRefusal()));
+    return Result::success();
+}
+
+Result RobotSession::beginJob() {
+    if (Result r = needIdle("start a job"); !r)
+        return r;
+    setState(RobotState::Running);
+    return Result::success();
+}
+
+void RobotSession::setJobPaused(bool paused) {
+    if (paused && state_ == RobotState::Running)
+        setState(RobotState::Paused);
+    else if (!paused && state_ == RobotState::Paused)
+        setState(RobotState::Running);
+}
+
+void RobotSession::endJob() {
+    if (state_ == RobotState::Running || state_ == RobotState::Paused)
+        setState(RobotState::Idle);
+}
+
+} // namespace delta::device

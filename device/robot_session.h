@@ -1,0 +1,210 @@
+// RobotSession: one robot as the program sees it — connection, state machine, typed telemetry, and a command API that refuses with a reason.
+//
+// Everything the UI needs arrives as typed signals and plain structs; nothing outside device/
+// parses firmware text.
+#pragma once
+
+#include "core/kinematics/kinematics.h"
+#include "core/profile/robot_profile.h"
+#include "device/line_protocol.h"
+#include "device/result.h"
+#include "device/transport.h"
+
+#include <QElapsedTimer>
+#include <QObject>
+#include <QTimer>
+
+#include <array>
+#include <functional>
+#include <memory>
+#include <unordered_map>
+#include <vector>
+
+namespace delta::device {
+
+enum class RobotState { Disconnected, Connecting, Idle, Homing, Jogging, Running, Paused, Alarm };
+const char* robotStateName(RobotState s);
+
+struct RobotPosition {
+    double xMm = 0, yMm = 0, zMm = 0;         // logical position (after G92)
+    std::array<qint32, 3> counts{0, 0, 0};    // encoder counts A, B, C
+};
+
+struct SwitchStates {
+    std::array<bool, 3> triggered{false, false, false};  // A, B, C; true = pressed (or a broken wire)
+};
+
+struct AlarmInfo {
+    QString code;  // LIMIT, FOLLOWING, HOMING, ESTOP, WATCHDOG
+    QString text;
+};
+
+struct ColumnGains {
+    int column = 0;
+    double kp = 0, ki = 0, kd = 0;
+    double frictionPwm = 0;
+    double feedForward = 0;
+};
+
+struct CaptureSample {
+    int index = 0;
+    qint64 timeUs = 0;
+    qint32 setpoint = 0;
+    qint32 position = 0;
+    qint32 output = 0;
+};
+
+// A step-response capture (M1101), parsed and CRC-checked.
+struct StepCapture {
+    int column = 0;
+    int stepCounts = 0;
+    double sampleIntervalUs = 0;
+    std::vector<CaptureSample> samples;
+};
+
+struct AutotuneResult {
+    int column = 0;
+    double ku = 0, tuS = 0, amplitudeCounts = 0;
+    double kp = 0, ki = 0, kd = 0;
+    bool applied = false;
+};
+
+// Parsers of the firmware's report lines (docs/protocol.md); public so that they are tested alone.
+bool parsePosition(const QString& line, RobotPosition& out);
+bool parseGains(const QString& line, ColumnGains& out);
+// Parses the CAP: lines of one capture (BEGIN, samples, END) and checks the CRC.
+Result parseCapture(const QStringList& lines, StepCapture& out);
+bool parseAutotune(const QStringList& lines, AutotuneResult& out);
+
+class RobotSession : public QObject {
+    Q_OBJECT
+public:
+    explicit RobotSession(RobotProfile profile, QObject* parent = nullptr);
+    ~RobotSession() override;
+
+    // ---- connection ----------------------------------------------------------------------------
+    // portId: "sim" (the in-process simulated robot) or a device/pty path. Opens synchronously
+    // (a failure names its cause), then handshakes: connected() or connectionFailed().
+    Result connectTo(const QString& portId, qint32 baud = 115200);
+    // Connects over a transport the caller made (tests, the simulated robot with options).
+    Result connectTransport(std::unique_ptr<Transport> transport);
+    void disconnectFromRobot();
+    // After the link drops, try to reopen it every reconnectIntervalMs for reconnectTimeoutMs
+    // and resume (numbering kept, unconfirmed lines resent). 0 disables.
+    void setAutoReconnect(int timeoutMs, int intervalMs = 250);
+
+    RobotState state() const { return state_; }
+    const FirmwareInfo& firmware() const;
+    const RobotProfile& profile() const { return kinematics_.profile(); }
+    const Kinematics& kinematics() const { return kinematics_; }
+    LineProtocol* protocol() const { return protocol_.get(); }
+    Transport* transport() const { return transport_.get(); }
+    const RobotPosition& position() const { return position_; }
+    bool positionKnown() const { return positionKnown_; }
+    // False once the firmware said "not homed" or reset; true after a home; unknown (nullopt-like
+    // -1) right after connecting to a robot that was already running.
+    int homed() const { return homed_; }
+
+    // ---- commands: each returns at once; a refusal says why and sends nothing ---------------------
+    Result home();
+    // A relative move by (dx, dy, dz), then waits for it to finish.
+    Result jogBy(double dxMm, double dyMm, double dzMm, double feedMmPerS);
+    // Continuous jog: a long move in this direction to the workspace edge, ended by jogStop()
+    // (the 0x85 jog-cancel byte). For press-and-hold; never send it on key repeat.
+    Result jogStart(double dirX, double dirY, double dirZ, double feedMmPerS);
+    Result jogStop();
+    // One runner by dMm (M1104; maintenance, allowed before homing).
+    Result jogRunner(int column, double dMm, double feedMmPerS);
+    Result moveTo(double xMm, double yMm, double zMm, double feedMmPerS);
+    Result gripper(double angleDeg);
+    Result requestPosition();
+    Result requestSwitches();
+    Result requestGains(int column);
+    Result setGains(const ColumnGains& gains);
+    Result captureStep(int column, int stepCounts, int durationMs, int decimation = 1);
+    Result autotune(int column, int relayPwm, int hysteresisCounts, int cycles, bool apply);
+    Result requestSettings();                 // M503 → settingsReported
+    Result storeSettings();                   // M500
+    Result loadSettings();                    // M501
+    Result factoryResetSettings();            // M502
+    Result setColumnGeometry(int column, double axisXMm, double axisYMm, double heightMm, double linkMm,
+                             double countsPerMm);  // M665
+    Result clearAlarm();                      // M999
+    // Out of band, at once, in any connected state.
+    Result emergencyStop();  // M112
+    Result quickStop();      // M410
+    // A console line as typed (comment stripped); refused while a job runs.
+    Result sendRaw(const QString& line);
+
+    // ---- for JobStreamer -------------------------------------------------------------------------
+    Result beginJob();
+    void setJobPaused(bool paused);
+    void endJob();
+    // Sends one line and calls `done` with its reply (0 when refused, see LineProtocol::lastRefusal).
+    quint64 sendTracked(const QString& command, std::function<void(const CommandReply&)> done = {});
+
+    // Why a motion to p (from the current position when known) is refused; empty when it is fine.
+    QString workspaceRefusal(const Eigen::Vector3d& target) const;
+
+signals:
+    void stateChanged(delta::device::RobotState state);
+    void connected(const delta::device::FirmwareInfo& info);
+    void connectionFailed(const QString& reason);
+    void disconnected(const QString& reason);
+    void linkInterrupted(const QString& reason);  // the link dropped; reconnecting
+    void linkResumed();
+    void positionChanged(const delta::device::RobotPosition& position);
+    void switchesChanged(const delta::device::SwitchStates& switches);
+    void alarmRaised(const delta::device::AlarmInfo& alarm);
+    void alarmCleared();
+    void gainsReported(const delta::device::ColumnGains& gains);
+    void stepCaptured(const delta::device::StepCapture& capture);
+    void captureFailed(const QString& reason);
+    void autotuneFinished(const delta::device::AutotuneResult& result);
+    void settingsReported(const QStringList& lines);
+    // A command failed in the firmware (refused, or the link dropped before it ran).
+    void commandFailed(const QString& command, const QString& reason);
+    void consoleLine(bool outgoing, const QString& text);
+    void busy(const QString& what);
+    void firmwareRestarted();
+
+private:
+    void setState(RobotState s);
+    Result needState(std::initializer_list<RobotState> allowed, const char* what) const;
+    Result needIdle(const char* what) const;
+    void onReady();
+    void onReceived(const QString& line);
+    void onReplied(const CommandReply& reply);
+    void onLinkLost(const QString& reason);
+    void tryReconnect();
+    void finishMotion(const CommandReply& r, const QString& what);
+    QString fmt(double v) const;
+
+    Kinematics kinematics_;
+    std::unique_ptr<Transport> transport_;
+    std::unique_ptr<LineProtocol> protocol_;
+    RobotState state_ = RobotState::Disconnected;
+    RobotState stateBeforeAlarm_ = RobotState::Idle;
+    RobotPosition position_;
+    bool positionKnown_ = false;
+    int homed_ = -1;
+    SwitchStates switches_;
+    int switchLinesPending_ = 0;
+    std::unordered_map<quint64, std::pair<QString, std::function<void(const CommandReply&)>>> pending_;
+    int reconnectTimeoutMs_ = 0;
+    int reconnectIntervalMs_ = 250;
+    QTimer reconnectTimer_;
+    QElapsedTimer reconnectClock_;
+    bool resuming_ = false;
+};
+
+} // namespace delta::device
+
+Q_DECLARE_METATYPE(delta::device::RobotPosition)
+Q_DECLARE_METATYPE(delta::device::SwitchStates)
+Q_DECLARE_METATYPE(delta::device::AlarmInfo)
+Q_DECLARE_METATYPE(delta::device::ColumnGains)
+Q_DECLARE_METATYPE(delta::device::StepCapture)
+Q_DECLARE_METATYPE(delta::device::AutotuneResult)
+Q_DECLARE_METATYPE(delta::device::FirmwareInfo)
+Q_DECLARE_METATYPE(delta::device::RobotState)
