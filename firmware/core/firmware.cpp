@@ -414,6 +414,8 @@ void Firmware::controlTick() {
 
     if (mode_ == Mode::Capture && !captureReturning_) {
         const uint8_t c = modeColumn_;
+        if (captureTick_ == 0)
+            captureStartUs_ = hal_.micros();  // t = 0: the first tick that acts on the step
         if (captureTick_ % captureDecimation_ == 0 && captureCount_ < captureTarget_) {
             Sample& s = capture_[captureCount_++];
             s.tUs = hal_.micros() - captureStartUs_;

@@ -191,11 +191,13 @@ void TestDeltasimRobot::instantModeHomesAndMovesExactly() {
 void TestDeltasimRobot::brokenSwitchWireStopsHoming() {
     SimulatedRobot robot;
     robot.advance(0.01);
-    robot.faults().switchWireBroken[1] = true;
+    robot.faults().switchWireBroken[1] = true;  // B's wire broken well before homing
+    robot.advance(0.5);
     std::string out;
     robot.write("G28\n");
-    QVERIFY2(runUntil(robot, out, "//action:alarm", 120), out.c_str());
-    QVERIFY2(out.find("Error:ALARM:") != std::string::npos, out.c_str());
+    QVERIFY2(runUntil(robot, out, "//action:alarm", 30), out.c_str());
+    QVERIFY2(out.find("Error:ALARM:HOMING") != std::string::npos, out.c_str());
+    QVERIFY2(out.find("column B") != std::string::npos, out.c_str());
     QVERIFY(!robot.firmware().homed());
     QVERIFY(!robot.firmware().motorsEnabled());
 }

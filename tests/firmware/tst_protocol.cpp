@@ -288,6 +288,90 @@ private slots:
         rig.command("M154 S0");
     }
 
+    void watchdogAlarm() {
+        Rig rig;
+        QVERIFY(rig.home());
+        // The main loop stops; the tick keeps running and, after 2 s, stops the motors.
+        for (int i = 0; i < 2100; ++i) {
+            rig.hal.step(0.001);
+            rig.fw.controlTick();
+        }
+        QCOMPARE(rig.fw.alarm(), delta::portable::protocol::Alarm::Watchdog);
+        QVERIFY(!rig.hal.enabled);
+        rig.run(2);
+        QVERIFY(contains(rig.hal.tx, "Error:ALARM:WATCHDOG main loop stalled\n//action:alarm WATCHDOG\n"));
+    }
+
+    void homingTimeout() {
+        Rig rig;
+        rig.hal.jammed[0] = true;
+        rig.hal.runner[0] = 5000;
+        const std::string out = rig.command("G28", 130000);
+        QVERIFY2(contains(out, "Error:ALARM:HOMING homing timed out\n//action:alarm HOMING\n"), out.c_str());
+        QVERIFY(contains(out, "Error:G28 failed: alarm\nok N0"));
+        QVERIFY(!rig.fw.homed());
+    }
+
+    void unhomedJogIntoTheSwitch() {
+        Rig rig;
+        rig.hal.runner[1] = 200;
+        const std::string out = rig.command("M1104 C1 D-20 F240", 20000);
+        QVERIFY2(contains(out, "Error:ALARM:LIMIT limit switch open (hit, or broken wire) on column B"), out.c_str());
+        // Down off a pressed switch is allowed.
+        QVERIFY(contains(rig.command("M999"), "alarm cleared"));
+        const std::string down = rig.command("M1104 C1 D5 F240", 20000);
+        QVERIFY2(!contains(down, "Error") && contains(down, "ok N0"), down.c_str());
+        QVERIFY(rig.hal.runner[1] > 150);
+    }
+
+    void captureOnTheTestBoard() {
+        Rig rig;
+        QCOMPARE(rig.command("M1101 C0 S100 T100"), std::string("Error:not homed: send G28\nok N0 P8 B4\n"));
+        QVERIFY(rig.home());
+        QVERIFY(contains(rig.command("M1101 C0 S100 T1000 R1"), "Error:M1101: T/R gives 1000 samples; 1..500 fit (raise R)"));
+        const std::string out = rig.command("M1101 CA S200 T400 R4", 20000);
+        QVERIFY2(out.rfind("CAP:BEGIN C0 N100 DT4000 S200\nCAP:0,0,", 0) == 0, out.substr(0, 120).c_str());
+        // The CRC covers the sample lines.
+        uint16_t crc = delta::portable::kCrc16Init;
+        size_t p = out.find('\n') + 1;
+        int lines = 0;
+        while (out.compare(p, 8, "CAP:END ") != 0) {
+            const size_t e = out.find('\n', p);
+            crc = delta::portable::crc16Ccitt(out.data() + p, e - p, crc);
+            p = e + 1;
+            ++lines;
+        }
+        QCOMPARE(lines, 100);
+        char hex[5];
+        std::snprintf(hex, sizeof hex, "%04X", crc);
+        QCOMPARE(out.substr(p, 16), std::string("CAP:END CRC") + hex + "\n");
+    }
+
+    void lookAheadKeepsSpeedThroughCollinearMoves() {
+        Rig rig;
+        QVERIFY(rig.home());
+        rig.command("G1 X-20 Y0 Z250");
+        rig.command("M400", 60000);
+        rig.send("G1 X-10 Y0 Z250 F300\nG1 X0 Y0 Z250\nG1 X10 Y0 Z250\n");
+        // The commanded X passes the junctions at -10 and 0 without stopping (F300 = 5 mm/s).
+        float slowest = 1e9f;
+        float last = rig.fw.commanded(0);
+        bool started = false;
+        for (int i = 0; i < 20000; ++i) {
+            rig.tickOnce();
+            const float x = rig.fw.commanded(0);
+            const float v = (x - last) * 1000.0f;
+            last = x;
+            if (x > -19.0f)
+                started = true;
+            if (started && x > -15.0f && x < 5.0f)
+                slowest = std::min(slowest, v);
+            if (x >= 10.0f - 1e-4f)
+                break;
+        }
+        QVERIFY2(slowest > 4.0f, std::to_string(slowest).c_str());
+    }
+
     void executedLineHook() {
         Rig rig;
         rig.hal.executed.clear();
