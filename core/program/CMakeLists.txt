@@ -4,4 +4,9 @@ target_sources(delta_core PRIVATE
   number_format.cpp
   gcode_parser.cpp
   gcode_writer.cpp
+  sketch.cpp
+  travel_order.cpp
+  generator.cpp
+  job_files.cpp
+  program_validation.cpp
 )

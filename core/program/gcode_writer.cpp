@@ -34,6 +34,7 @@ void writeGcode(std::ostream& out, const Program& program, const GcodeWriteOptio
     std::array<std::string, 3> written;  // last written text per axis
     bool known = false;                  // false: the next move writes every axis
     std::string feedText;                // last written F
+    bool feedFromRapid = false;          // ... and it was written on a G0
     constexpr char kAxis[3] = {'X', 'Y', 'Z'};
     for (const Step& s : program.steps) {
         line.clear();
@@ -70,11 +71,14 @@ void writeGcode(std::ostream& out, const Program& program, const GcodeWriteOptio
                 line += written[0];
             }
             known = true;
+            // After a G0 with F, the next G1 repeats its F: firmware that runs G0 at its own speed
+            // limit may not take G0's F as the modal feed (docs/protocol.md), Marlin does.
             const std::string f = formatNumber(s.feedMmPerS * 60.0, options.decimals);
-            if (s.feedMmPerS > 0 && f != feedText) {
+            if (s.feedMmPerS > 0 && (f != feedText || (!s.rapid && feedFromRapid))) {
                 line += " F";
                 line += f;
                 feedText = f;
+                feedFromRapid = s.rapid;
             }
             break;
         }
