@@ -105,11 +105,15 @@ void SimulatedRobot::advance(double seconds) {
         return;
     residualNs_ += static_cast<uint64_t>(std::llround(seconds * 1e9));
     const uint64_t watchdogNs = static_cast<uint64_t>(std::llround(config_.watchdogTimeoutS * 1e9));
+    // Instant mode has no physics to integrate: it steps from tick to tick (the planner still
+    // needs its ticks), ten times fewer main-loop turns for the same simulated time.
+    const uint64_t stepNs = config_.instantMotion ? tickNs_ : subStepNs_;
     deliverDueBytes();
-    while (residualNs_ >= subStepNs_) {
-        residualNs_ -= subStepNs_;
-        plant_.step();
-        nowNs_ += subStepNs_;
+    while (residualNs_ >= stepNs) {
+        residualNs_ -= stepNs;
+        if (!config_.instantMotion)
+            plant_.step();
+        nowNs_ += stepNs;
         hal_.setTimeNs(nowNs_);
         deliverDueBytes();
         if (nowNs_ >= nextTickNs_) {

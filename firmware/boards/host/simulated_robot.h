@@ -30,6 +30,7 @@ struct SimConfig {
     // parsed, planned and logged — but after each control tick the runners are placed exactly
     // on the firmware's set points (an ideal, massless plant), so every move is done as soon as
     // the planner has played it; busy() tells a shell to run the clock flat out meanwhile.
+    // Time then advances in whole control ticks (no sub-steps: there is nothing to integrate).
     bool instantMotion = false;
 };
 
