@@ -6,3 +6,11 @@ add_executable(bench_gcode bench_gcode.cpp)
 target_link_libraries(bench_gcode PRIVATE delta::core benchmark::benchmark)
 delta_target_defaults(bench_gcode)
 set_target_properties(bench_gcode PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# The simulated robot (core/plant, firmware/boards/host): real-time factor and --instant throughput; numbers in docs/deltasim.md.
+if(TARGET delta_firmware_host)
+  add_executable(bench_deltasim bench_deltasim.cpp)
+  target_link_libraries(bench_deltasim PRIVATE delta_firmware_host benchmark::benchmark)
+  delta_target_defaults(bench_deltasim)
+  set_target_properties(bench_deltasim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()
