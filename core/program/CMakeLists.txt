@@ -9,4 +9,5 @@ target_sources(delta_core PRIVATE
   generator.cpp
   job_files.cpp
   program_validation.cpp
+  svg_import.cpp
 )
