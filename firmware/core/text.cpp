@@ -172,7 +172,7 @@ ParseResult parseWords(const char* text, Words& words) {
             return result;
         }
         ++p;
-        const uint32_t bit = 1u << (l - 'A');
+        const uint32_t bit = static_cast<uint32_t>(1) << (l - 'A');  // 1u is 16-bit on the AVR
         if (words.present & bit) {
             result.error = ParseError::RepeatedWord;
             result.letter = l;
