@@ -1,0 +1,646 @@
+// WorkspaceScene: builds and updates the VTK actors of the 3D view from a robot profile, a robot state and a program.
+#include "ui/view3d/workspace_scene.h"
+
+#include "core/program/program.h"
+
+#include <vtkActor.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkCubeSource.h>
+#include <vtkCylinderSource.h>
+#include <vtkIdTypeArray.h>
+#include <vtkMatrix4x4.h>
+#include <vtkNew.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+#include <vtkUnsignedCharArray.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace delta::ui {
+
+namespace {
+
+template <typename T> using Ptr = vtkSmartPointer<T>;
+
+void setColor(vtkActor* actor, const Rgb& c, double ambient = 0.3, double diffuse = 0.7) {
+    actor->GetProperty()->SetColor(c[0] / 255.0, c[1] / 255.0, c[2] / 255.0);
+    actor->GetProperty()->SetAmbient(ambient);
+    actor->GetProperty()->SetDiffuse(diffuse);
+    actor->GetProperty()->SetSpecular(0.0);
+}
+
+Ptr<vtkActor> makeActor(vtkAlgorithm* source) {
+    auto mapper = Ptr<vtkPolyDataMapper>::New();
+    mapper->SetInputConnection(source->GetOutputPort());
+    auto actor = Ptr<vtkActor>::New();
+    actor->SetMapper(mapper);
+    return actor;
+}
+
+Ptr<vtkActor> makeActor(vtkPolyData* data) {
+    auto mapper = Ptr<vtkPolyDataMapper>::New();
+    mapper->SetInputData(data);
+    auto actor = Ptr<vtkActor>::New();
+    actor->SetMapper(mapper);
+    return actor;
+}
+
+// A matrix that maps the unit cylinder (axis along Y from −0.5 to 0.5, radius 1) onto the
+// cylinder from a to b with the given radius.
+void cylinderMatrix(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius, vtkMatrix4x4* m) {
+    const Eigen::Vector3d axis = b - a;
+    const double length = axis.norm();
+    const Eigen::Vector3d dir = length > 0 ? Eigen::Vector3d(axis / length) : Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d helper = std::abs(dir.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
+    const Eigen::Vector3d u = dir.cross(helper).normalized();
+    const Eigen::Vector3d w = u.cross(dir);
+    const Eigen::Vector3d mid = 0.5 * (a + b);
+    for (int r = 0; r < 3; ++r) {
+        m->SetElement(r, 0, u[r] * radius);
+        m->SetElement(r, 1, dir[r] * length);
+        m->SetElement(r, 2, w[r] * radius);
+        m->SetElement(r, 3, mid[r]);
+    }
+    m->SetElement(3, 0, 0);
+    m->SetElement(3, 1, 0);
+    m->SetElement(3, 2, 0);
+    m->SetElement(3, 3, 1);
+}
+
+Rgb lerp(const Rgb& a, const Rgb& b, double t) {
+    Rgb out{};
+    for (int i = 0; i < 3; ++i)
+        out[i] = std::uint8_t(std::lround(a[i] + (b[i] - a[i]) * t));
+    return out;
+}
+
+constexpr double kColumnSideMm = 20.0;
+constexpr double kRunnerSideMm = 34.0;
+constexpr double kRunnerHeightMm = 30.0;
+constexpr double kLinkRadiusMm = 3.0;
+constexpr double kEffectorThicknessMm = 8.0;
+constexpr double kBedThicknessMm = 6.0;
+constexpr double kBedMarginMm = 70.0;
+constexpr double kXyCellMm = 5.0;
+
+} // namespace
+
+struct WorkspaceScene::Impl {
+    vtkRenderer* renderer = nullptr;
+    RobotProfile profile;
+    std::unique_ptr<Kinematics> kin;
+    Drops drops = Drops::Zero();
+    Eigen::Vector3d effector = Eigen::Vector3d::Zero();
+
+    Ptr<vtkActor> bed, grid, frame, effectorActor;
+    std::array<Ptr<vtkActor>, kColumnCount> columns, runners;
+    std::array<std::array<Ptr<vtkActor>, 2>, kColumnCount> links;
+    double bedBounds[4] = {0, 0, 0, 0};  // xmin xmax ymin ymax
+
+    // Toolpath.
+    Ptr<vtkPolyData> path;
+    Ptr<vtkUnsignedCharArray> pathColors;
+    Ptr<vtkActor> pathActor;
+    Ptr<vtkPolyData> current;
+    Ptr<vtkActor> currentActor;
+    std::vector<std::uint32_t> segmentStep;  // step index of each segment
+    std::vector<SegmentKind> segmentKinds;
+    std::size_t stepCount = 0;
+    std::size_t progress = 0;
+    std::size_t doneSegments = 0;
+
+    // XY region layer.
+    Ptr<vtkPolyData> xy;
+    Ptr<vtkActor> xyActor;
+    bool xyVisible = false;
+    double xyZ = std::numeric_limits<double>::quiet_NaN();
+    std::size_t xyCells = 0;
+
+    void buildFixedParts();
+    void placeRobot();
+    void rebuildXy();
+    Rgb colorOf(std::size_t segment) const {
+        const bool done = segment < doneSegments;
+        if (segmentKinds[segment] == SegmentKind::Draw)
+            return done ? sceneColors::drawDone : sceneColors::drawPending;
+        return done ? sceneColors::travelDone : sceneColors::travelPending;
+    }
+    void recolor(std::size_t from, std::size_t to) {
+        for (std::size_t s = from; s < to; ++s) {
+            const Rgb c = colorOf(s);
+            unsigned char* p = pathColors->GetPointer(vtkIdType(s) * 3);
+            p[0] = c[0];
+            p[1] = c[1];
+            p[2] = c[2];
+        }
+        if (to > from)
+            pathColors->Modified();
+    }
+    void updateCurrent();
+};
+
+WorkspaceScene::WorkspaceScene(vtkRenderer* renderer, const RobotProfile& profile) : d(std::make_unique<Impl>()) {
+    if (!renderer)
+        throw std::invalid_argument("WorkspaceScene: no renderer");
+    d->renderer = renderer;
+    renderer->SetBackground(sceneColors::background[0] / 255.0, sceneColors::background[1] / 255.0,
+                            sceneColors::background[2] / 255.0);
+
+    auto cube = Ptr<vtkCubeSource>::New();  // unit cube centred on the origin
+    auto cylinder = Ptr<vtkCylinderSource>::New();
+    cylinder->SetRadius(1.0);
+    cylinder->SetHeight(1.0);
+    cylinder->SetResolution(16);
+    auto disc = Ptr<vtkCylinderSource>::New();
+    disc->SetRadius(kEffectorRadiusMm);
+    disc->SetHeight(kEffectorThicknessMm);
+    disc->SetResolution(40);
+
+    d->bed = makeActor(cube);
+    setColor(d->bed, sceneColors::bed, 0.5, 0.5);
+    renderer->AddActor(d->bed);
+    for (int c = 0; c < kColumnCount; ++c) {
+        d->columns[c] = makeActor(cube);
+        setColor(d->columns[c], sceneColors::column);
+        renderer->AddActor(d->columns[c]);
+        d->runners[c] = makeActor(cube);
+        d->runners[c]->SetScale(kRunnerSideMm, kRunnerSideMm, kRunnerHeightMm);
+        setColor(d->runners[c], sceneColors::runner);
+        renderer->AddActor(d->runners[c]);
+        for (int k = 0; k < 2; ++k) {
+            d->links[c][k] = makeActor(cylinder);
+            setColor(d->links[c][k], sceneColors::link);
+            renderer->AddActor(d->links[c][k]);
+        }
+    }
+    d->effectorActor = makeActor(disc);
+    d->effectorActor->SetOrientation(90, 0, 0);  // the cylinder's axis (Y) to vertical
+    setColor(d->effectorActor, sceneColors::effector, 0.45, 0.55);
+    renderer->AddActor(d->effectorActor);
+
+    // Toolpath: empty until a program is set.
+    d->path = Ptr<vtkPolyData>::New();
+    d->pathColors = Ptr<vtkUnsignedCharArray>::New();
+    d->pathColors->SetNumberOfComponents(3);
+    d->pathColors->SetName("state");
+    d->path->SetPoints(Ptr<vtkPoints>::New());
+    d->path->SetLines(Ptr<vtkCellArray>::New());
+    d->path->GetCellData()->SetScalars(d->pathColors);
+    d->pathActor = makeActor(d->path);
+    {
+        auto* mapper = vtkPolyDataMapper::SafeDownCast(d->pathActor->GetMapper());
+        mapper->SetScalarModeToUseCellData();
+        mapper->SetColorModeToDirectScalars();
+        mapper->ScalarVisibilityOn();
+    }
+    d->pathActor->GetProperty()->SetAmbient(1.0);
+    d->pathActor->GetProperty()->SetDiffuse(0.0);
+    d->pathActor->GetProperty()->SetLineWidth(1.5);
+    d->pathActor->GetProperty()->LightingOff();
+    d->pathActor->SetVisibility(false);
+    renderer->AddActor(d->pathActor);
+
+    d->current = Ptr<vtkPolyData>::New();
+    {
+        auto pts = Ptr<vtkPoints>::New();
+        pts->SetNumberOfPoints(2);
+        pts->SetPoint(0, 0, 0, 0);
+        pts->SetPoint(1, 0, 0, 0);
+        d->current->SetPoints(pts);
+        auto lines = Ptr<vtkCellArray>::New();
+        const vtkIdType ids[2] = {0, 1};
+        lines->InsertNextCell(2, ids);
+        d->current->SetLines(lines);
+    }
+    d->currentActor = makeActor(d->current);
+    setColor(d->currentActor, sceneColors::currentSegment, 1.0, 0.0);
+    d->currentActor->GetProperty()->SetLineWidth(5.0);
+    d->currentActor->GetProperty()->LightingOff();
+    d->currentActor->SetVisibility(false);
+    renderer->AddActor(d->currentActor);
+
+    d->xy = Ptr<vtkPolyData>::New();
+    d->xyActor = makeActor(d->xy);
+    {
+        auto* mapper = vtkPolyDataMapper::SafeDownCast(d->xyActor->GetMapper());
+        mapper->SetScalarModeToUseCellData();
+        mapper->SetColorModeToDirectScalars();
+    }
+    d->xyActor->GetProperty()->SetOpacity(0.45);
+    d->xyActor->GetProperty()->LightingOff();
+    d->xyActor->SetVisibility(false);
+    renderer->AddActor(d->xyActor);
+
+    setProfile(profile);
+    setView(View::Iso);
+}
+
+WorkspaceScene::~WorkspaceScene() {
+    vtkRenderer* r = d->renderer;
+    for (vtkActor* a : {d->bed.Get(), d->grid.Get(), d->frame.Get(), d->effectorActor.Get(), d->pathActor.Get(),
+                        d->currentActor.Get(), d->xyActor.Get()})
+        if (a)
+            r->RemoveActor(a);
+    for (int c = 0; c < kColumnCount; ++c) {
+        r->RemoveActor(d->columns[c]);
+        r->RemoveActor(d->runners[c]);
+        r->RemoveActor(d->links[c][0]);
+        r->RemoveActor(d->links[c][1]);
+    }
+}
+
+void WorkspaceScene::Impl::buildFixedParts() {
+    double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+    for (const ColumnProfile& c : profile.columns) {
+        xmin = std::min(xmin, c.axisXMm);
+        xmax = std::max(xmax, c.axisXMm);
+        ymin = std::min(ymin, c.axisYMm);
+        ymax = std::max(ymax, c.axisYMm);
+    }
+    xmin -= kBedMarginMm;
+    xmax += kBedMarginMm;
+    ymin -= kBedMarginMm;
+    ymax += kBedMarginMm;
+    bedBounds[0] = xmin;
+    bedBounds[1] = xmax;
+    bedBounds[2] = ymin;
+    bedBounds[3] = ymax;
+    bed->SetPosition(0.5 * (xmin + xmax), 0.5 * (ymin + ymax), profile.minZMm - 0.5 * kBedThicknessMm);
+    bed->SetScale(xmax - xmin, ymax - ymin, kBedThicknessMm);
+
+    for (int c = 0; c < kColumnCount; ++c) {
+        const ColumnProfile& col = profile.columns[c];
+        columns[c]->SetPosition(col.axisXMm, col.axisYMm, 0.5 * col.heightMm);
+        columns[c]->SetScale(kColumnSideMm, kColumnSideMm, col.heightMm);
+    }
+
+    // The top frame joining the column tops, and a 50 mm grid on the bed.
+    if (frame)
+        renderer->RemoveActor(frame);
+    if (grid)
+        renderer->RemoveActor(grid);
+    {
+        auto data = Ptr<vtkPolyData>::New();
+        auto pts = Ptr<vtkPoints>::New();
+        auto lines = Ptr<vtkCellArray>::New();
+        for (int c = 0; c < kColumnCount; ++c)
+            pts->InsertNextPoint(profile.columns[c].axisXMm, profile.columns[c].axisYMm, profile.columns[c].heightMm);
+        for (int c = 0; c < kColumnCount; ++c) {
+            const vtkIdType ids[2] = {c, (c + 1) % kColumnCount};
+            lines->InsertNextCell(2, ids);
+        }
+        data->SetPoints(pts);
+        data->SetLines(lines);
+        frame = makeActor(data);
+        setColor(frame, sceneColors::column, 1.0, 0.0);
+        frame->GetProperty()->SetLineWidth(4.0);
+        frame->GetProperty()->LightingOff();
+        renderer->AddActor(frame);
+    }
+    {
+        auto data = Ptr<vtkPolyData>::New();
+        auto pts = Ptr<vtkPoints>::New();
+        auto lines = Ptr<vtkCellArray>::New();
+        const double step = 50.0, z = profile.minZMm + 0.2;
+        for (double x = std::ceil(xmin / step) * step; x <= xmax; x += step) {
+            const vtkIdType a = pts->InsertNextPoint(x, ymin, z), b = pts->InsertNextPoint(x, ymax, z);
+            const vtkIdType ids[2] = {a, b};
+            lines->InsertNextCell(2, ids);
+        }
+        for (double y = std::ceil(ymin / step) * step; y <= ymax; y += step) {
+            const vtkIdType a = pts->InsertNextPoint(xmin, y, z), b = pts->InsertNextPoint(xmax, y, z);
+            const vtkIdType ids[2] = {a, b};
+            lines->InsertNextCell(2, ids);
+        }
+        data->SetPoints(pts);
+        data->SetLines(lines);
+        grid = makeActor(data);
+        setColor(grid, Rgb{190, 182, 165}, 1.0, 0.0);
+        grid->GetProperty()->LightingOff();
+        renderer->AddActor(grid);
+    }
+}
+
+void WorkspaceScene::Impl::placeRobot() {
+    effectorActor->SetPosition(effector.x(), effector.y(), effector.z());
+    vtkNew<vtkMatrix4x4> m;
+    for (int c = 0; c < kColumnCount; ++c) {
+        const ColumnProfile& col = profile.columns[c];
+        const Eigen::Vector3d joint(col.axisXMm, col.axisYMm, col.heightMm - drops[c]);
+        runners[c]->SetPosition(joint.x(), joint.y(), joint.z());
+        const Eigen::Vector3d effJoint = effector + Eigen::Vector3d(col.effectorOffsetXMm, col.effectorOffsetYMm, 0);
+        // The pair lies along the horizontal perpendicular to the column's direction from the bed
+        // centre; both links are translated copies of the kinematic link (a parallelogram).
+        Eigen::Vector3d tangent(-col.axisYMm, col.axisXMm, 0);
+        tangent = tangent.norm() > 0 ? Eigen::Vector3d(tangent.normalized()) : Eigen::Vector3d::UnitX();
+        for (int k = 0; k < 2; ++k) {
+            const Eigen::Vector3d shift = (k == 0 ? -0.5 : 0.5) * kLinkPairSpacingMm * tangent;
+            auto lm = Ptr<vtkMatrix4x4>::New();
+            cylinderMatrix(joint + shift, effJoint + shift, kLinkRadiusMm, lm);
+            links[c][k]->SetUserMatrix(lm);
+        }
+    }
+    if (xyVisible && !(std::abs(effector.z() - xyZ) < 1.0))
+        rebuildXy();
+}
+
+Rgb WorkspaceScene::conditionColor(double conditionNumber) {
+    constexpr Rgb good{60, 170, 80}, mid{235, 200, 50}, bad{210, 40, 40};
+    if (!std::isfinite(conditionNumber))
+        return bad;
+    // Logarithmic from 1.5 (good) through 3 (mid) to 6 and above (bad).
+    const double t = std::clamp(std::log(conditionNumber / 1.5) / std::log(4.0), 0.0, 1.0);
+    return t < 0.5 ? lerp(good, mid, t * 2) : lerp(mid, bad, (t - 0.5) * 2);
+}
+
+void WorkspaceScene::Impl::rebuildXy() {
+    xyZ = effector.z();
+    auto pts = Ptr<vtkPoints>::New();
+    auto polys = Ptr<vtkCellArray>::New();
+    auto colors = Ptr<vtkUnsignedCharArray>::New();
+    colors->SetNumberOfComponents(3);
+    const double z = xyZ;
+    xyCells = 0;
+    for (double y = bedBounds[2]; y < bedBounds[3]; y += kXyCellMm) {
+        for (double x = bedBounds[0]; x < bedBounds[1]; x += kXyCellMm) {
+            const Eigen::Vector3d centre(x + 0.5 * kXyCellMm, y + 0.5 * kXyCellMm, z);
+            if (!kin->check(centre).ok())
+                continue;
+            const vtkIdType base = pts->InsertNextPoint(x, y, z);
+            pts->InsertNextPoint(x + kXyCellMm, y, z);
+            pts->InsertNextPoint(x + kXyCellMm, y + kXyCellMm, z);
+            pts->InsertNextPoint(x, y + kXyCellMm, z);
+            const vtkIdType ids[4] = {base, base + 1, base + 2, base + 3};
+            polys->InsertNextCell(4, ids);
+            const Rgb c = conditionColor(kin->conditionNumber(centre));
+            colors->InsertNextTypedTuple(c.data());
+            ++xyCells;
+        }
+    }
+    xy->SetPoints(pts);
+    xy->SetPolys(polys);
+    xy->GetCellData()->SetScalars(colors);
+    xy->Modified();
+}
+
+void WorkspaceScene::setProfile(const RobotProfile& profile) {
+    d->profile = profile;
+    d->kin = std::make_unique<Kinematics>(profile);
+    d->buildFixedParts();
+    Drops home;
+    for (int c = 0; c < kColumnCount; ++c)
+        home[c] = profile.columns[c].minDropMm;
+    if (!setDrops(home)) {
+        const double h = profile.columns[0].heightMm;
+        if (!setEffectorPosition(Eigen::Vector3d(0, 0, 0.5 * h)))
+            throw std::invalid_argument("WorkspaceScene: profile has no pose to show");
+    }
+    d->xyZ = std::numeric_limits<double>::quiet_NaN();
+    if (d->xyVisible)
+        d->rebuildXy();
+}
+
+const RobotProfile& WorkspaceScene::profile() const { return d->profile; }
+
+bool WorkspaceScene::setDrops(const Drops& drops) {
+    const std::optional<Eigen::Vector3d> p = d->kin->forward(drops);
+    if (!p)
+        return false;
+    d->drops = drops;
+    d->effector = *p;
+    d->placeRobot();
+    return true;
+}
+
+bool WorkspaceScene::setCounts(const EncoderCounts& counts) { return setDrops(d->kin->countsToDrops(counts)); }
+
+bool WorkspaceScene::setEffectorPosition(const Eigen::Vector3d& positionMm) {
+    const std::optional<Drops> drops = d->kin->inverse(positionMm);
+    if (!drops)
+        return false;
+    d->drops = *drops;
+    d->effector = positionMm;
+    d->placeRobot();
+    return true;
+}
+
+const Drops& WorkspaceScene::drops() const { return d->drops; }
+const Eigen::Vector3d& WorkspaceScene::effectorPosition() const { return d->effector; }
+
+void WorkspaceScene::setProgram(const Program& program) {
+    bool hasPen = false;
+    std::size_t moves = 0;
+    for (const Step& s : program.steps) {
+        hasPen = hasPen || s.kind == StepKind::PenDown || s.kind == StepKind::PenUp;
+        moves += s.isMove() ? 1 : 0;
+    }
+    auto points = Ptr<vtkPoints>::New();
+    points->SetDataTypeToFloat();
+    points->Allocate(vtkIdType(moves + 1));
+    auto offsets = Ptr<vtkIdTypeArray>::New();
+    auto connectivity = Ptr<vtkIdTypeArray>::New();
+    offsets->SetNumberOfValues(vtkIdType(moves + 1));
+    connectivity->SetNumberOfValues(vtkIdType(2 * moves));
+    d->segmentStep.clear();
+    d->segmentStep.reserve(moves);
+    d->segmentKinds.clear();
+    d->segmentKinds.reserve(moves);
+
+    Eigen::Vector3d p = program.startMm;
+    vtkIdType last = -1;  // index of the point equal to p, if it was pushed
+    bool penDown = false;
+    vtkIdType cell = 0;
+    for (std::size_t i = 0; i < program.steps.size(); ++i) {
+        const Step& s = program.steps[i];
+        if (s.kind == StepKind::Home) {
+            p = program.homeMm;
+            last = -1;
+            continue;
+        }
+        if (!s.isMove())
+            continue;
+        if (last < 0)
+            last = points->InsertNextPoint(p.x(), p.y(), p.z());
+        const vtkIdType next = points->InsertNextPoint(s.target.x(), s.target.y(), s.target.z());
+        offsets->SetValue(cell, 2 * cell);
+        connectivity->SetValue(2 * cell, last);
+        connectivity->SetValue(2 * cell + 1, next);
+        ++cell;
+        SegmentKind kind = SegmentKind::Travel;
+        if (s.kind == StepKind::PenDown)
+            penDown = true;
+        else if (s.kind == StepKind::PenUp)
+            penDown = false;
+        else if (!s.rapid && (!hasPen || penDown))
+            kind = SegmentKind::Draw;
+        d->segmentStep.push_back(std::uint32_t(i));
+        d->segmentKinds.push_back(kind);
+        p = s.target;
+        last = next;
+    }
+    offsets->SetValue(cell, 2 * cell);
+    auto lines = Ptr<vtkCellArray>::New();
+    lines->SetData(offsets, connectivity);
+
+    d->pathColors->SetNumberOfTuples(vtkIdType(moves));
+    d->stepCount = program.steps.size();
+    d->progress = 0;
+    d->doneSegments = 0;
+    d->recolor(0, moves);
+    d->path->SetPoints(points);
+    d->path->SetLines(lines);
+    d->path->GetCellData()->SetScalars(d->pathColors);
+    d->path->Modified();
+    d->pathActor->SetVisibility(moves > 0);
+    d->updateCurrent();
+}
+
+void WorkspaceScene::clearProgram() { setProgram(Program{}); }
+
+void WorkspaceScene::setProgress(std::size_t stepsDone) {
+    stepsDone = std::min(stepsDone, d->stepCount);
+    const auto it = std::lower_bound(d->segmentStep.begin(), d->segmentStep.end(), std::uint32_t(stepsDone));
+    const std::size_t done = std::size_t(it - d->segmentStep.begin());
+    const std::size_t from = std::min(done, d->doneSegments), to = std::max(done, d->doneSegments);
+    d->progress = stepsDone;
+    d->doneSegments = done;
+    d->recolor(from, to);
+    d->updateCurrent();
+}
+
+void WorkspaceScene::Impl::updateCurrent() {
+    const std::size_t s = doneSegments;
+    if (s >= segmentStep.size() || segmentStep[s] != progress) {
+        currentActor->SetVisibility(false);
+        return;
+    }
+    vtkIdType npts = 0;
+    const vtkIdType* ids = nullptr;
+    path->GetLines()->GetCellAtId(vtkIdType(s), npts, ids);
+    double a[3], b[3];
+    path->GetPoints()->GetPoint(ids[0], a);
+    path->GetPoints()->GetPoint(ids[1], b);
+    current->GetPoints()->SetPoint(0, a);
+    current->GetPoints()->SetPoint(1, b);
+    current->GetPoints()->Modified();
+    currentActor->SetVisibility(true);
+}
+
+std::size_t WorkspaceScene::segmentCount() const { return d->segmentStep.size(); }
+SegmentKind WorkspaceScene::segmentKind(std::size_t segment) const { return d->segmentKinds.at(segment); }
+
+Rgb WorkspaceScene::segmentColor(std::size_t segment) const {
+    if (segment >= d->segmentStep.size())
+        throw std::out_of_range("WorkspaceScene::segmentColor");
+    const unsigned char* p = d->pathColors->GetPointer(vtkIdType(segment) * 3);
+    return {p[0], p[1], p[2]};
+}
+
+std::optional<std::size_t> WorkspaceScene::currentSegment() const {
+    if (!d->currentActor->GetVisibility())
+        return std::nullopt;
+    return d->doneSegments;
+}
+
+void WorkspaceScene::setXyRegionVisible(bool visible) {
+    d->xyVisible = visible;
+    if (visible && !(std::abs(d->effector.z() - d->xyZ) < 1.0))
+        d->rebuildXy();
+    d->xyActor->SetVisibility(visible);
+}
+
+bool WorkspaceScene::xyRegionVisible() const { return d->xyVisible; }
+std::size_t WorkspaceScene::xyRegionCellCount() const { return d->xyCells; }
+double WorkspaceScene::xyRegionZMm() const { return d->xyZ; }
+
+void WorkspaceScene::setView(View view) {
+    vtkCamera* cam = d->renderer->GetActiveCamera();
+    const double h = std::max({d->profile.columns[0].heightMm, d->profile.columns[1].heightMm,
+                               d->profile.columns[2].heightMm});
+    const Eigen::Vector3d fp(0.5 * (d->bedBounds[0] + d->bedBounds[1]), 0.5 * (d->bedBounds[2] + d->bedBounds[3]),
+                             0.45 * h);
+    Eigen::Vector3d dir;
+    Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+    switch (view) {
+    case View::Iso:
+        dir = Eigen::Vector3d(1.0, -1.3, 0.8).normalized();
+        break;
+    case View::Top:
+        // Just short of the pole, so that the turntable orbit keeps +Y up on the screen.
+        dir = Eigen::Vector3d(0, -0.002, 1).normalized();
+        up = Eigen::Vector3d::UnitY();
+        break;
+    case View::Front:
+        dir = -Eigen::Vector3d::UnitY();
+        break;
+    }
+    const Eigen::Vector3d pos = fp + 1000.0 * dir;
+    cam->SetFocalPoint(fp.data());
+    cam->SetPosition(pos.data());
+    cam->SetViewUp(up.data());
+    resetCamera();
+}
+
+void WorkspaceScene::resetCamera() {
+    double h = 0;
+    for (const ColumnProfile& c : d->profile.columns)
+        h = std::max(h, c.heightMm);
+    double bounds[6] = {d->bedBounds[0], d->bedBounds[1], d->bedBounds[2], d->bedBounds[3],
+                        d->profile.minZMm - kBedThicknessMm, h};
+    d->renderer->ResetCamera(bounds);
+    // ResetCamera leaves a wide margin (it fits the bounding sphere); come 15 % closer.
+    d->renderer->GetActiveCamera()->Dolly(1.15);
+    d->renderer->ResetCameraClippingRange();
+}
+
+std::array<double, 16> WorkspaceScene::actorMatrix(Part part, int column, int index) const {
+    vtkActor* a = nullptr;
+    switch (part) {
+    case Part::Effector: a = d->effectorActor; break;
+    case Part::Runner: a = d->runners.at(std::size_t(column)); break;
+    case Part::Column: a = d->columns.at(std::size_t(column)); break;
+    case Part::Link: a = d->links.at(std::size_t(column)).at(std::size_t(index)); break;
+    }
+    vtkNew<vtkMatrix4x4> m;
+    a->GetMatrix(m);
+    std::array<double, 16> out{};
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c)
+            out[std::size_t(r * 4 + c)] = m->GetElement(r, c);
+    return out;
+}
+
+WorkspaceScene::LinkEnds WorkspaceScene::linkEnds(int column, int index) const {
+    const std::array<double, 16> m = actorMatrix(Part::Link, column, index);
+    auto apply = [&](double y) {
+        return Eigen::Vector3d(m[1] * y + m[3], m[5] * y + m[7], m[9] * y + m[11]);
+    };
+    return {apply(0.5), apply(-0.5)};
+}
+
+std::optional<Eigen::Vector2d> WorkspaceScene::projectToPixel(const Eigen::Vector3d& worldMm) const {
+    vtkRenderer* r = d->renderer;
+    r->SetWorldPoint(worldMm.x(), worldMm.y(), worldMm.z(), 1.0);
+    r->WorldToDisplay();
+    double disp[3];
+    r->GetDisplayPoint(disp);
+    if (!(disp[2] >= 0 && disp[2] <= 1))
+        return std::nullopt;
+    const int* size = r->GetRenderWindow() ? r->GetRenderWindow()->GetSize() : nullptr;
+    if (!size)
+        return std::nullopt;
+    return Eigen::Vector2d(disp[0], double(size[1]) - 1.0 - disp[1]);
+}
+
+} // namespace delta::ui
