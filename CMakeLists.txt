@@ -15,6 +15,7 @@ option(DELTA_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(DELTA_BUILD_GUI "Build the DeltaStudio window (Qt Widgets, Qt Charts, VTK)" ON)
 option(DELTA_WERROR "Treat warnings in our own code as errors" OFF)
 option(DELTA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DELTA_FUZZ_TESTS "Register the ctest test that runs tools/fuzz (clang libFuzzer targets in fuzz/)" ON)
 
 include(DeltaWarnings)
 include(GNUInstallDirs)
@@ -45,6 +46,9 @@ if(DELTA_BUILD_BENCH)
 endif()
 if(DELTA_BUILD_TESTS)
   add_subdirectory(tests)
+  if(DELTA_FUZZ_TESTS)
+    add_subdirectory(fuzz)
+  endif()
 endif()
 
 # Packaging (.deb with cpack); last, after every install() rule.

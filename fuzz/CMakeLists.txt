@@ -1,0 +1,54 @@
+# fuzz/: libFuzzer targets, built with clang (ASan + UBSan) apart from the main gcc build.
+#
+# Two roles. Included from the main project (add_subdirectory(fuzz)), it only registers the ctest
+# test fuzz/run (label fuzz), which runs tools/fuzz. Configured on its own with clang (tools/fuzz:
+# cmake -S fuzz -B build/fuzz -DCMAKE_CXX_COMPILER=clang++), it builds the targets. Adding a
+# target is one delta_add_fuzzer() line here and a seed folder fuzz/corpus/<target>/ (fuzz/README.md).
+if(NOT CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
+  add_test(NAME fuzz/run COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz)
+  set_tests_properties(fuzz/run PROPERTIES LABELS fuzz TIMEOUT 1800 RUN_SERIAL TRUE)
+  return()
+endif()
+
+cmake_minimum_required(VERSION 3.25)
+project(DeltaFuzz LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "fuzz/ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++ (tools/fuzz does)")
+endif()
+get_filename_component(DELTA_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/.. ABSOLUTE)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+set(DELTA_FUZZ_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+
+# Project code under test: compiled with the sanitizers and libFuzzer's coverage, not its main().
+add_library(delta_fuzz_program STATIC
+  ${DELTA_ROOT}/core/program/program.cpp
+  ${DELTA_ROOT}/core/program/number_format.cpp
+  ${DELTA_ROOT}/core/program/gcode_parser.cpp
+  ${DELTA_ROOT}/core/program/gcode_writer.cpp
+  ${DELTA_ROOT}/core/program/sketch.cpp
+  ${DELTA_ROOT}/core/program/svg_import.cpp)
+target_include_directories(delta_fuzz_program PUBLIC ${DELTA_ROOT})
+target_link_libraries(delta_fuzz_program PUBLIC Eigen3::Eigen)
+target_compile_options(delta_fuzz_program PUBLIC ${DELTA_FUZZ_SANITIZE} PRIVATE -fsanitize=fuzzer-no-link)
+target_link_options(delta_fuzz_program PUBLIC -fsanitize=address,undefined)
+
+# delta_add_fuzzer(<name> SOURCES <files...> [LIBS <libs...>]): one libFuzzer executable; its
+# seeds are fuzz/corpus/<name>/, its past crashes fuzz/regressions/<name>/.
+function(delta_add_fuzzer name)
+  cmake_parse_arguments(F "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${F_SOURCES})
+  target_include_directories(${name} PRIVATE ${DELTA_ROOT})
+  target_compile_options(${name} PRIVATE ${DELTA_FUZZ_SANITIZE} -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${name} PRIVATE ${F_LIBS})
+  file(APPEND ${CMAKE_BINARY_DIR}/targets.txt "${name}\n")
+endfunction()
+file(WRITE ${CMAKE_BINARY_DIR}/targets.txt "")
+
+delta_add_fuzzer(fuzz_gcode_parser SOURCES fuzz_gcode_parser.cpp LIBS delta_fuzz_program)
+delta_add_fuzzer(fuzz_svg_import SOURCES fuzz_svg_import.cpp LIBS delta_fuzz_program)

@@ -1,0 +1,7 @@
+N1 G28*18
+N2 M110 N10*37
+N11 G1 X1 F60*99
+(comment) G1 Y2 ; tail
+g1x5y5z5f100
+G20
+G1 X1
