@@ -32,6 +32,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     delta::GcodeOptions options;
     options.maxLineLength = 256;
     options.maxErrors = 8;
+    options.arcToleranceMm = 0.5;  // fewer chords per arc: more inputs per second, same code paths
     options.checkLineNumbers = size > 0 && (data[0] & 1);
     const delta::GcodeParse whole = delta::parseGcode(text, options);
 
