@@ -21,3 +21,8 @@ delta_target_defaults(delta_firmware_core)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/boards/host/CMakeLists.txt)
   add_subdirectory(boards/host)
 endif()
+
+# Cross builds of the real boards and the simavr firmware-in-the-loop harness (firmware/boards/CMakeLists.txt).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/boards/CMakeLists.txt)
+  add_subdirectory(boards)
+endif()

@@ -29,7 +29,7 @@ function(delta_add_qtest source)
     ENVIRONMENT "${env}" TIMEOUT ${T_TIMEOUT} LABELS "${layer};${T_LABELS}")
 endfunction()
 
-foreach(layer core firmware device ui e2e)
+foreach(layer core firmware device ui e2e fil)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})
   endif()

@@ -11,11 +11,17 @@
 #include <stddef.h>
 #include <stdint.h>
 
+// A board whose CPU cannot run the core's tick at 1 kHz builds with a lower rate (the ATmega2560:
+// docs/performance.md, "Firmware on the boards").
+#ifndef DELTA_CONTROL_RATE_HZ
+#define DELTA_CONTROL_RATE_HZ 1000
+#endif
+
 namespace delta { namespace fw {
 
 class Hal {
 public:
-    static constexpr uint16_t kControlRateHz = 1000;  // control tick rate
+    static constexpr uint16_t kControlRateHz = DELTA_CONTROL_RATE_HZ;  // control tick rate
     static constexpr int16_t kMaxDuty = 255;           // motor duty range −kMaxDuty..kMaxDuty
 
     // Microseconds since start, wrapping. Any context.

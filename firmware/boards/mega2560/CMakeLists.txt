@@ -14,11 +14,17 @@ add_executable(delta_mega2560 main.cpp mega_hal.cpp)
 delta_board_firmware(delta_mega2560)
 # 8 KiB of SRAM, and avr-gcc keeps every string literal in it (about 3.3 KiB of the core's
 # replies): smaller buffers than the core's defaults. The step-response capture (14 bytes a
-# sample) is the largest block; M1101 R<decimation> stretches its 100 samples over longer steps.
-set(DELTA_MEGA_CAPTURE_SAMPLES 100 CACHE STRING "Step-response samples the Mega keeps")
+# sample) is the largest block; M1101 R<decimation> stretches its 64 samples over longer steps.
+# The emulator measured about 1 KiB of stack at most (docs/performance.md).
+set(DELTA_MEGA_CAPTURE_SAMPLES 64 CACHE STRING "Step-response samples the Mega keeps")
+# The core's control tick costs more than the 16000 cycles of a 1 kHz period on the ATmega2560
+# (soft-float PID, planner and IK; docs/performance.md): the Mega runs it at 500 Hz.
+set(DELTA_MEGA_CONTROL_RATE_HZ 500 CACHE STRING "Control tick rate on the Mega [Hz]")
 target_compile_definitions(delta_mega2560 PRIVATE
+  DELTA_CONTROL_RATE_HZ=${DELTA_MEGA_CONTROL_RATE_HZ}
   DELTA_FW_CAPTURE_SAMPLES=${DELTA_MEGA_CAPTURE_SAMPLES}
   DELTA_FW_RX_BUFFER=128
+  DELTA_FW_PLANNER_SLOTS=6
   DELTA_FW_TX_BUFFER=256)
 # ATmega2560: 256 KiB flash of which the Arduino bootloader keeps 8 KiB; 8 KiB SRAM, of which
 # 1 KiB is kept for the stack (the control tick with its float maths and nested interrupts).

@@ -66,11 +66,11 @@ ISR(INT2_vect) {
 }
 ISR(INT3_vect, ISR_ALIASOF(INT2_vect));
 
-// Control tick, 1 kHz. The encoder and serial interrupts may preempt it (so no edge or byte is
+// Control tick at Hal::kControlRateHz. The encoder and serial interrupts may preempt it (so no edge or byte is
 // lost while it computes); it never preempts itself: its own interrupt is masked meanwhile.
 ISR(TIMER3_COMPA_vect) {
     DELTA_MEGA_TICK_PROBE = 1;
-    g_milliseconds = g_milliseconds + 1;
+    g_ticks = g_ticks + 1;
     if (g_started) {
         TIMSK3 = 0;
         sei();

@@ -11,7 +11,7 @@
 
 namespace delta { namespace fw { namespace mega {
 
-volatile uint32_t g_milliseconds = 0;
+volatile uint32_t g_ticks = 0;
 volatile int32_t g_encoderCount[3] = {0, 0, 0};
 volatile uint8_t g_encoderState[3] = {0, 0, 0};
 volatile uint8_t g_txBuffer[kTxSize];
@@ -20,6 +20,7 @@ volatile uint8_t g_txTail = 0;
 
 namespace {
 volatile uint8_t* const kPwmOcrLow[3] = {&OCR4AL, &OCR4BL, &OCR4CL};
+const uint8_t kPwmCom[3] = {_BV(COM4A1), _BV(COM4B1), _BV(COM4C1)};
 constexpr uint16_t kEepromHeaderAddress = 0;
 constexpr uint16_t kEepromPayloadAddress = sizeof(board::SettingsHeader);
 }  // namespace
@@ -29,12 +30,14 @@ void MegaHal::init() {
     PORTA &= static_cast<uint8_t>(~kDirPortABits);
     DDRA |= kDirPortABits;
 
-    // Motor PWM, Timer4: phase-correct 8-bit (WGM4 = 1), clk/8, OC4A/B/C non-inverting.
+    // Motor PWM, Timer4: fast PWM 8-bit (WGM4 = 5), clk/8 → 7.8 kHz, OC4A/B/C non-inverting
+    // while the duty is not 0 (disconnected at 0: fast PWM would still pulse for one count).
     OCR4A = 0;
     OCR4B = 0;
     OCR4C = 0;
-    TCCR4A = _BV(COM4A1) | _BV(COM4B1) | _BV(COM4C1) | _BV(WGM40);
-    TCCR4B = _BV(CS41);
+    PORTH &= static_cast<uint8_t>(~kPwmPortHBits);
+    TCCR4A = _BV(WGM40);
+    TCCR4B = _BV(WGM42) | _BV(CS41);
     DDRH |= kPwmPortHBits;
 
     // Servo pulses, Timer1: fast PWM with TOP = ICR1 (WGM1 = 14), clk/8; outputs connected when
@@ -47,7 +50,7 @@ void MegaHal::init() {
     PORTB &= static_cast<uint8_t>(~kServoPortBBits);
     DDRB |= kServoPortBBits;
 
-    // Control tick, Timer3: CTC on OCR3A (WGM3 = 4), clk/8 → 1 kHz.
+    // Control tick, Timer3: CTC on OCR3A (WGM3 = 4), clk/8 → Hal::kControlRateHz.
     OCR3A = kTickTop;
     TCCR3A = 0;
     TCCR3B = _BV(WGM32) | _BV(CS31);
@@ -83,11 +86,11 @@ void MegaHal::init() {
 uint32_t MegaHal::micros() {
     const uint8_t sreg = SREG;
     cli();
-    uint32_t ms = g_milliseconds;
-    uint16_t ticks = TCNT3;
-    if ((TIFR3 & _BV(OCF3A)) && ticks < kTickTop / 2) ms += 1;  // a tick is pending, not yet counted
+    uint32_t ticks = g_ticks;
+    const uint16_t counts = TCNT3;
+    if ((TIFR3 & _BV(OCF3A)) && counts < kTickTop / 2) ticks += 1;  // a tick is pending, not yet counted
     SREG = sreg;
-    return ms * 1000u + ticks / kServoTicksPerUs;
+    return ticks * kUsPerTick + counts / kServoTicksPerUs;
 }
 
 void MegaHal::setMotorDuty(uint8_t column, int16_t duty) {
@@ -106,6 +109,10 @@ void MegaHal::setMotorDuty(uint8_t column, int16_t duty) {
         PORTA = static_cast<uint8_t>(PORTA & ~(in1 | in2));
     }
     *kPwmOcrLow[column] = magnitude;  // 8-bit PWM: the high byte stays 0
+    const uint8_t sreg = SREG;  // TCCR4A is shared by the three columns
+    cli();
+    TCCR4A = magnitude != 0 ? static_cast<uint8_t>(TCCR4A | kPwmCom[column]) : static_cast<uint8_t>(TCCR4A & ~kPwmCom[column]);
+    SREG = sreg;
 }
 
 void MegaHal::setMotorsEnabled(bool enabled) {
@@ -116,6 +123,7 @@ void MegaHal::setMotorsEnabled(bool enabled) {
         OCR4A = 0;
         OCR4B = 0;
         OCR4C = 0;
+        TCCR4A = _BV(WGM40);
         PORTA &= static_cast<uint8_t>(~kDirPortABits);
     }
     SREG = sreg;

@@ -33,7 +33,7 @@ private:
 };
 
 // Shared with the interrupt handlers in main.cpp.
-extern volatile uint32_t g_milliseconds;
+extern volatile uint32_t g_ticks;  // control timer interrupts since start
 extern volatile int32_t g_encoderCount[3];
 extern volatile uint8_t g_encoderState[3];
 constexpr uint8_t kTxSize = 64;  // power of two; the core keeps its own larger output ring

@@ -4,11 +4,14 @@
 // motor PWM needed, §7; here each timer has one owner and no library touches them):
 //   Timer1 (16-bit)  servo pulses in hardware: fast PWM, TOP = ICR1 = 39999, clk/8 → 20 ms frame,
 //                    0.5 µs resolution, OC1A = D11 (servo 0), OC1B = D12 (servo 1)
-//   Timer3 (16-bit)  control tick: CTC, OCR3A = 1999, clk/8 → 1 kHz; TCNT3 also gives micros()
-//   Timer4 (16-bit)  motor PWM: 8-bit phase-correct, clk/8 → 3.92 kHz, OC4A/B/C = D6/D7/D8
+//   Timer3 (16-bit)  control tick: CTC, OCR3A = 2e6 / Hal::kControlRateHz − 1 at clk/8 (1999 for
+//                    1 kHz, 3999 for the 500 Hz the Mega builds with); TCNT3 also gives micros()
+//   Timer4 (16-bit)  motor PWM: fast PWM 8-bit, clk/8 → 7.8 kHz, OC4A/B/C = D6/D7/D8
 //   Timer0, Timer2, Timer5: unused (free for later work)
 // External interrupts INT0–INT5 take the six encoder channels, both edges each (×4 decoding).
 #pragma once
+
+#include "firmware/hal/hal.h"
 
 #include <avr/io.h>
 #include <stdint.h>
@@ -46,7 +49,8 @@ constexpr uint32_t kBaud = 115200;
 constexpr uint16_t kUbrr = static_cast<uint16_t>((F_CPU / 8 + kBaud / 2) / kBaud - 1);  // 16: +2.1 %
 
 // Timer constants.
-constexpr uint16_t kTickTop = static_cast<uint16_t>(F_CPU / 8 / 1000 - 1);   // 1999 at 16 MHz
+constexpr uint16_t kTickTop = static_cast<uint16_t>(F_CPU / 8 / Hal::kControlRateHz - 1);
+constexpr uint16_t kUsPerTick = static_cast<uint16_t>(1000000UL / Hal::kControlRateHz);
 constexpr uint16_t kServoTop = static_cast<uint16_t>(F_CPU / 8 / 50 - 1);    // 39999: 20 ms
 constexpr uint8_t kServoTicksPerUs = static_cast<uint8_t>(F_CPU / 8 / 1000000);  // 2
 
