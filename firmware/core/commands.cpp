@@ -229,8 +229,8 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             if (!motionDone())
                 return Exec::Retry;
             wait_ = Wait::Dwell;
-            waitUntilTick_ = ticks_ + static_cast<uint32_t>(ms);
-            nextBusyTick_ = ticks_ + portable::protocol::kBusyIntervalMs;
+            waitUntilTick_ = ticks_ + msToTicks(static_cast<uint32_t>(ms));
+            nextBusyTick_ = ticks_ + msToTicks(portable::protocol::kBusyIntervalMs);
             return Exec::Started;
         }
         case 28: {
@@ -256,7 +256,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             for (int i = 0; i < 3; ++i)
                 offset_[i] = 0;
             wait_ = Wait::Homing;
-            nextBusyTick_ = ticks_ + portable::protocol::kBusyIntervalMs;
+            nextBusyTick_ = ticks_ + msToTicks(portable::protocol::kBusyIntervalMs);
             return Exec::Started;
         }
         case 90: absolute_ = true; return Exec::Done;
@@ -318,7 +318,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             return Exec::Refused;
         }
         autoReportS_ = static_cast<uint16_t>(s);
-        nextAutoReportTick_ = ticks_ + static_cast<uint32_t>(autoReportS_) * 1000u;
+        nextAutoReportTick_ = ticks_ + static_cast<uint32_t>(autoReportS_) * Hal::kControlRateHz;
         return Exec::Done;
     }
     case 280: {
@@ -402,12 +402,12 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         }
         applyTune_ = w.get('U', 0) != 0.0f;
         wait_ = Wait::Autotune;
-        nextBusyTick_ = ticks_ + portable::protocol::kBusyIntervalMs;
+        nextBusyTick_ = ticks_ + msToTicks(portable::protocol::kBusyIntervalMs);
         return Exec::Started;
     }
     case 400:
         wait_ = Wait::Motion;
-        nextBusyTick_ = ticks_ + portable::protocol::kBusyIntervalMs;
+        nextBusyTick_ = ticks_ + msToTicks(portable::protocol::kBusyIntervalMs);
         return Exec::Started;
     case 500: {
         sealSettings(settings_);
@@ -532,7 +532,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             error("M1101: need S<step counts> (not 0), T<ms> >= 1, R<decimation> 1..1000");
             return Exec::Refused;
         }
-        const float samples = floorf(tMs / r);
+        const float samples = floorf(tMs * static_cast<float>(Hal::kControlRateHz) / 1000.0f / r);
         if (samples < 1 || samples > kCaptureSamples) {
             out_.begin().str("Error:M1101: T/R gives ").fixed(samples, 0).str(" samples; 1..").num(kCaptureSamples)
                 .str(" fit (raise R)").end();
@@ -563,7 +563,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             mode_ = Mode::Capture;
         }
         wait_ = Wait::Capture;
-        nextBusyTick_ = ticks_ + portable::protocol::kBusyIntervalMs;
+        nextBusyTick_ = ticks_ + msToTicks(portable::protocol::kBusyIntervalMs);
         return Exec::Started;
     }
     case 1104: {
@@ -604,7 +604,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             mode_ = Mode::Jog;
         }
         wait_ = Wait::Jog;
-        nextBusyTick_ = ticks_ + portable::protocol::kBusyIntervalMs;
+        nextBusyTick_ = ticks_ + msToTicks(portable::protocol::kBusyIntervalMs);
         return Exec::Started;
     }
     case 1105: {

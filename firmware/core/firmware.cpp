@@ -9,7 +9,8 @@ namespace delta { namespace fw {
 namespace {
 constexpr float kDt = 1.0f / static_cast<float>(Hal::kControlRateHz);
 constexpr float kRate = static_cast<float>(Hal::kControlRateHz);
-constexpr uint16_t kStallTicks = 1000;  // all runners still this long: motion counts as done (stalled)
+constexpr uint32_t kStallTicks = msToTicks(1000);  // all runners still this long: motion counts as done (stalled)
+constexpr uint32_t kRestTicks = msToTicks(200);    // a runner at rest after a ramp
 
 float absf(float v) { return v < 0 ? -v : v; }
 
@@ -165,7 +166,7 @@ void Firmware::tickRun() {
 }
 
 void Firmware::tickHoming() {
-    if (ticks_ - homingStartTick_ > settings_.homingTimeoutMs) {
+    if (ticks_ - homingStartTick_ > msToTicks(settings_.homingTimeoutMs)) {
         raiseAlarm(Alarm::Homing, "homing timed out", -1, true);
         return;
     }
@@ -245,7 +246,7 @@ void Firmware::tickHoming() {
             if (switchOpen_[i])
                 arrived = false;
         }
-        const bool rest = settledTicks_ >= settings_.settleMs || stillTicks_ >= 200;
+        const bool rest = settledTicks_ >= msToTicks(settings_.settleMs) || stillTicks_ >= kRestTicks;
         if (!arrived || !rest)
             break;
         if (homingPhase_ == HomingPhase::BackOff) {
@@ -263,14 +264,14 @@ void Firmware::tickHoming() {
 
 void Firmware::tickJog() {
     const uint8_t c = modeColumn_;
-    if (rampToward(c, jogTarget_, absf(jogStep_)) && (settledTicks_ >= settings_.settleMs || stillTicks_ >= 200)) {
+    if (rampToward(c, jogTarget_, absf(jogStep_)) && (settledTicks_ >= msToTicks(settings_.settleMs) || stillTicks_ >= kRestTicks)) {
         mode_ = Mode::Run;
         modeDone_ = true;
     }
 }
 
 void Firmware::tickCapture() {
-    if (captureReturning_ && (settledTicks_ >= settings_.settleMs || stillTicks_ >= 200)) {
+    if (captureReturning_ && (settledTicks_ >= msToTicks(settings_.settleMs) || stillTicks_ >= kRestTicks)) {
         mode_ = Mode::Run;
         modeDone_ = true;
     }
@@ -307,7 +308,7 @@ void Firmware::tickAutotune() {
         mode_ = Mode::Run;
         return;
     }
-    if (ticks_ - tuneStartTick_ > 60000u) {
+    if (ticks_ - tuneStartTick_ > msToTicks(60000u)) {
         sp_[c] = tuneCenter_;
         failText_ = "no oscillation within 60 s";
         modeFailed_ = true;
@@ -438,7 +439,7 @@ bool Firmware::motionDone() const {
         return false;
     if (!enabled_)
         return true;
-    return settledTicks_ >= settings_.settleMs || stillTicks_ >= kStallTicks;
+    return settledTicks_ >= msToTicks(settings_.settleMs) || stillTicks_ >= kStallTicks;
 }
 
 // ---------------------------------------------------------------- main loop
@@ -638,7 +639,7 @@ void Firmware::serviceWait() {
             return;
         }
         if (motionDone()) {
-            if (enabled_ && settledTicks_ < settings_.settleMs) {
+            if (enabled_ && settledTicks_ < msToTicks(settings_.settleMs)) {
                 out_.begin().str("echo:motion stalled outside tolerance: A ").num(static_cast<int32_t>(sp_[0]) - pos_[0])
                     .str(" B ").num(static_cast<int32_t>(sp_[1]) - pos_[1]).str(" C ").num(static_cast<int32_t>(sp_[2]) - pos_[2])
                     .end();
@@ -694,16 +695,16 @@ void Firmware::poll() {
         serviceWait();
     execute();
     if (wait_ != Wait::None && wait_ != Wait::Report && static_cast<int32_t>(ticks_ - nextBusyTick_) >= 0) {
-        nextBusyTick_ = ticks_ + portable::protocol::kBusyIntervalMs;
+        nextBusyTick_ = ticks_ + msToTicks(portable::protocol::kBusyIntervalMs);
         out_.begin().str(portable::protocol::kBusy).end();
     }
     if (autoReportS_ > 0 && static_cast<int32_t>(ticks_ - nextAutoReportTick_) >= 0 && out_.free() >= 200) {
-        nextAutoReportTick_ = ticks_ + static_cast<uint32_t>(autoReportS_) * 1000u;
+        nextAutoReportTick_ = ticks_ + static_cast<uint32_t>(autoReportS_) * Hal::kControlRateHz;
         reportPosition();
     }
     // Hold queued moves back briefly so the look-ahead sees the next corner.
     if (!planner_.idle() && (planner_.count() >= Planner::kSlots / 2 || cmdCount_ == 0 || wait_ != Wait::None ||
-                             ticks_ - lastAppendTick_ > 20)) {
+                             ticks_ - lastAppendTick_ > msToTicks(20))) {
         Critical cs(hal_);
         planner_.release();
     }

@@ -34,11 +34,14 @@ constexpr const char* kFirmwareVersion = "0.1.0";
 
 using portable::protocol::Alarm;
 
+// Control ticks in a duration (the tick rate is a board constant, 1 kHz unless a board lowers it).
+constexpr uint32_t msToTicks(uint32_t ms) { return ms * Hal::kControlRateHz / 1000u; }
+
 class Firmware {
 public:
     static constexpr uint8_t kCommandSlots = DELTA_FW_COMMAND_SLOTS;
     static constexpr uint16_t kCaptureSamples = DELTA_FW_CAPTURE_SAMPLES;
-    static constexpr uint16_t kWatchdogTicks = 2000;  // main loop silent this long → WATCHDOG alarm
+    static constexpr uint16_t kWatchdogTicks = 2 * Hal::kControlRateHz;  // main loop silent 2 s → WATCHDOG alarm
 
     // What the control tick is doing.
     enum class Mode : uint8_t { Run, Homing, Jog, Capture, Autotune };
