@@ -70,11 +70,16 @@ void BM_ParseGcodeChecksummed(benchmark::State& state) {
     delta::GcodeWriteOptions w;
     w.lineNumbers = true;
     const std::string text = delta::toGcode(parsed.program, w);
+    delta::Program batch;
     for (auto _ : state) {
         delta::GcodeParser parser;
-        parser.feed(text);
+        for (std::size_t i = 0; i < text.size(); i += 65536) {
+            parser.feed(std::string_view(text).substr(i, 65536));
+            parser.drainInto(batch);
+        }
         parser.finish();
-        benchmark::DoNotOptimize(parser.program().steps.data());
+        parser.drainInto(batch);
+        benchmark::DoNotOptimize(batch.steps.data());
         if (!parser.ok())
             state.SkipWithError("parse error");
     }

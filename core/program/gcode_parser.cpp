@@ -84,6 +84,22 @@ inline const char* parseNumber(const char* p, const char* end, double& out) {
     return p;
 }
 
+// XOR of the bytes in [b, e): eight at a time, then folded to one byte.
+inline unsigned xorBytes(const char* b, const char* e) {
+    std::uint64_t wide = 0;
+    for (; e - b >= 8; b += 8) {
+        std::uint64_t w;
+        std::memcpy(&w, b, 8);
+        wide ^= w;
+    }
+    unsigned x = 0;
+    for (; b < e; ++b)
+        x ^= static_cast<unsigned char>(*b);
+    for (int i = 0; i < 8; ++i)
+        x ^= static_cast<unsigned>((wide >> (8 * i)) & 0xff);
+    return x;
+}
+
 inline bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 
 std::string_view trim(const char* b, const char* e) {
@@ -277,9 +293,7 @@ bool GcodeParser::scan(const char* begin, const char* end, Block& b) {
                 return false;
             }
             // Marlin's checksum: XOR of every byte before the '*'.
-            unsigned x = 0;
-            for (const char* q = begin; q < star; ++q)
-                x ^= static_cast<unsigned char>(*q);
+            const unsigned x = xorBytes(begin, star);
             if (x != static_cast<unsigned>(sum)) {
                 error(begin, end, colOf(star),
                       "checksum mismatch: the line says *" + std::to_string(static_cast<unsigned>(sum)) +
