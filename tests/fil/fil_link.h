@@ -99,10 +99,46 @@ public:
         }
     }
 
-    // Sends a line and waits for its "ok" (or an Error line, returned as well).
+    // Sends a line and waits for its "ok". Returns the ok line, or the last Error: line that came
+    // before it (a refused line gets Error: then ok), or an empty string on a timeout.
     QString command(const QByteArray& line, int timeoutMs) {
         send(line);
-        return waitFor(QRegularExpression("^(ok\\b|Error:)"), timeoutMs);
+        return waitForOk(timeoutMs);
+    }
+
+    QString waitForOk(int timeoutMs) {
+        QElapsedTimer t;
+        t.start();
+        QString error;
+        for (;;) {
+            const int left = static_cast<int>(timeoutMs - t.elapsed());
+            const QString l = left > 0 ? waitFor(QRegularExpression("^(ok\\b|Error:)"), left) : QString();
+            if (l.isEmpty()) return {};
+            if (l.startsWith("Error:")) {
+                error = l;
+                continue;
+            }
+            return error.isEmpty() ? l : error;
+        }
+    }
+
+    // Waits until each pattern has matched a line in lines() (those already there count), in any
+    // order: the firmware may interleave an alarm and a command's own ending either way.
+    bool waitForAll(const QList<QRegularExpression>& patterns, int timeoutMs) {
+        QElapsedTimer t;
+        t.start();
+        for (;;) {
+            bool all = true;
+            for (const QRegularExpression& p : patterns) {
+                bool seen = false;
+                for (const QString& l : lines_) seen = seen || p.match(l).hasMatch();
+                all = all && seen;
+            }
+            if (all) return true;
+            const int left = static_cast<int>(timeoutMs - t.elapsed());
+            if (left <= 0) return false;
+            waitFor(QRegularExpression("^$"), left < 200 ? left : 200);
+        }
     }
 
     QStringList& lines() { return lines_; }

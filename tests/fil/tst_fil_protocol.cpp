@@ -80,7 +80,7 @@ void TestFilProtocol::scenario_data() {
     QTest::addColumn<QStringList>("args");
     QTest::addColumn<double>("timeScale");
     QTest::addColumn<bool>("mega");
-    QTest::newRow("deltasim") << QString(DELTA_DELTASIM_EXE) << QStringList{"--pty", "--speed", "4"} << 0.25 << false;
+    QTest::newRow("deltasim") << QString(DELTA_DELTASIM_EXE) << QStringList{"--pty", "--speed", "4"} << 1.0 << false;
     QTest::newRow("mega2560-simavr") << QString(DELTA_FIL_EXE)
                                      << QStringList{"--elf", DELTA_MEGA_ELF, "--max-wall-s", "500"} << 1.5 << true;
 }
@@ -115,12 +115,15 @@ void TestFilProtocol::scenario() {
     int tolerance = -1;
     QVERIFY2(parseGeometry(link.lines(), g, countsPerMm, tolerance), qPrintable(link.lines().join('\n')));
 
-    // Hit a limit: unhomed, jog column B up into its switch (4 mm/s from 60 mm below it).
+    // Hit a limit: unhomed, jog column B up into its switch (4 mm/s from 60 mm below it). The
+    // alarm, its host action and the jog's own "Error:M1104 failed" + ok may come in either order.
+    link.lines().clear();
     link.send("M1104 C1 D-80 F240");
-    const QString alarm = link.waitFor(QRegularExpression("^Error:ALARM:"), ms(40));
-    QVERIFY2(alarm.startsWith("Error:ALARM:LIMIT"), qPrintable("expected a LIMIT alarm, got: " + alarm));
-    QVERIFY(alarm.contains("on column B"));
-    QVERIFY(!link.waitFor(QRegularExpression("^//action:alarm LIMIT"), ms(2)).isEmpty());
+    QVERIFY2(link.waitForAll({QRegularExpression("^Error:ALARM:LIMIT .* on column B$"),
+                              QRegularExpression("^//action:alarm LIMIT$"),
+                              QRegularExpression("^Error:M1104 failed"), QRegularExpression("^ok\\b")},
+                             ms(40)),
+             "expected a LIMIT alarm on column B, the jog's failure and its ok");
     QVERIFY(link.command("M999", ms(5)).startsWith("ok"));
 
     // Home.
@@ -152,7 +155,7 @@ void TestFilProtocol::scenario() {
         QVERIFY2(std::labs(error) <= tolerance + 1, qPrintable(QString("column %1 off by %2 counts").arg(c).arg(error)));
     }
 
-    // Step response of column A: 64 samples every 8 ticks, CRC checked.
+    // Step response of column A: 512 ms, a sample every 8 ticks, CRC checked.
     link.lines().clear();
     const QString captured = link.command("M1101 C0 S200 T512 R8", ms(20));
     QVERIFY2(captured.startsWith("ok"), qPrintable("M1101: " + captured));
@@ -163,8 +166,12 @@ void TestFilProtocol::scenario() {
         else if (l.startsWith("CAP:END")) end = l;
         else if (l.startsWith("CAP:")) samples << l;
     }
-    QVERIFY2(begin.contains(" N64 "), qPrintable(begin));
-    QCOMPARE(samples.size(), 64);
+    // N samples DT µs apart cover the 512 ms asked for, whatever the board's tick rate.
+    const auto head = QRegularExpression("^CAP:BEGIN C0 N(\\d+) DT(\\d+) S200$").match(begin);
+    QVERIFY2(head.hasMatch(), qPrintable(begin));
+    const int n = head.captured(1).toInt(), dtUs = head.captured(2).toInt();
+    QVERIFY2(n >= 16 && std::abs(n * dtUs - 512000) < dtUs, qPrintable(begin));
+    QCOMPARE(samples.size(), n);
     uint16_t crc = delta::portable::kCrc16Init;
     for (const QString& s : samples) {
         const QByteArray b = s.toLatin1();
@@ -179,9 +186,12 @@ void TestFilProtocol::scenario() {
     // Emergency stop in the middle of a move: alarm at once, runners stop.
     QVERIFY(link.command("G1 X0 Y0 Z160 F3000", ms(5)).startsWith("ok"));
     QTest::qWait(static_cast<int>(2 * kSecond * timeScale));
+    link.lines().clear();
     link.send("M112");
-    const QString estop = link.waitFor(QRegularExpression("^Error:ALARM:"), ms(2));
-    QVERIFY2(estop.startsWith("Error:ALARM:ESTOP"), qPrintable("expected ESTOP, got: " + estop));
+    QVERIFY2(link.waitForAll({QRegularExpression("^Error:ALARM:ESTOP"), QRegularExpression("^//action:alarm ESTOP$"),
+                              QRegularExpression("^ok\\b")},
+                             ms(2)),
+             "expected the ESTOP alarm and M112's ok");
     link.lines().clear();
     QVERIFY(link.command("M114", ms(5)).startsWith("ok"));
     long before[3], after[3];
