@@ -98,6 +98,11 @@ ReachCheck Kinematics::check(const Eigen::Vector3d& p) const {
     return out;
 }
 
+namespace {
+// An amount past a limit; ones that round to 0 (a pose just on the limit) still read sensibly.
+std::string pastLimit(double mm) { return mm < 0.05 ? std::string("less than 0.1 mm") : text::mm(mm); }
+} // namespace
+
 std::string describeReach(const RobotProfile& profile, const Eigen::Vector3d& p, Reach reach, int column) {
     if (reach == Reach::Ok)
         return {};
@@ -116,11 +121,11 @@ std::string describeReach(const RobotProfile& profile, const Eigen::Vector3d& p,
         return where + "the link (" + text::mm(c.linkMm) + ") cannot reach: the effector joint is " + text::mm(r) +
                " from the column axis";
     case Reach::RunnerAboveTravel:
-        return where + "the runner would have to go " + text::mm(c.minDropMm - drop) +
+        return where + "the runner would have to go " + pastLimit(c.minDropMm - drop) +
                " above its top limit (drop " + text::mm(drop) + ", travel " + text::num(c.minDropMm) + " to " +
                text::mm(c.maxDropMm) + ")";
     case Reach::RunnerBelowTravel:
-        return where + "the runner would have to go " + text::mm(drop - c.maxDropMm) +
+        return where + "the runner would have to go " + pastLimit(drop - c.maxDropMm) +
                " below its bottom limit (drop " + text::mm(drop) + ", travel " + text::num(c.minDropMm) + " to " +
                text::mm(c.maxDropMm) + ")";
     case Reach::LinkTooSteep:

@@ -1,0 +1,564 @@
+// deltactl's device commands: ports, status, home, jog, move, grip, run, pid, settings — over a RobotSession on --port sim|PATH.
+#include "app/deltactl/cli.h"
+
+#include "device/job_streamer.h"
+#include "device/port_discovery.h"
+#include "device/robot_session.h"
+
+#include <QCoreApplication>
+#include <QEventLoop>
+#include <QFile>
+#include <QJsonArray>
+#include <QTimer>
+
+#include <cstdio>
+#include <unistd.h>
+
+namespace delta::cli {
+
+namespace {
+
+using namespace delta::device;
+
+// Device exit codes (beyond the shared 0..3; documented in docs/device.md and --help).
+enum DeviceExit : int {
+    kNoConnection = 4,  // the port could not be opened or the firmware did not answer
+    kRefused = 5,       // the robot refused: wrong state, alarm, not homed, firmware error
+    kLinkLost = 6,      // the link dropped during the command
+};
+
+const QStringList kValueOptions = {"--profile", "--port", "--baud", "--feed", "--out", "--decimation", "--relay",
+                                   "--hyst", "--cycles", "--timeout"};
+const QStringList kFlags = {"--json", "--apply", "--runner"};
+
+// Runs the event loop until `done` is called or the timeout passes; returns the exit code given.
+class Waiter {
+public:
+    explicit Waiter(int timeoutMs) {
+        timer_.setSingleShot(true);
+        QObject::connect(&timer_, &QTimer::timeout, &loop_, [this] {
+            code_ = kFailed;
+            message_ = QStringLiteral("timed out");
+            loop_.quit();
+        });
+        timer_.start(timeoutMs);
+    }
+    void done(int code, QString message = {}) {
+        if (finished_)
+            return;
+        finished_ = true;
+        code_ = code;
+        message_ = std::move(message);
+        loop_.quit();
+    }
+    int wait() {
+        if (!finished_)
+            loop_.exec();
+        return code_;
+    }
+    const QString& message() const { return message_; }
+
+private:
+    QEventLoop loop_;
+    QTimer timer_;
+    int code_ = kOk;
+    QString message_;
+    bool finished_ = false;
+};
+
+struct Context {
+    std::unique_ptr<RobotSession> session;
+    bool json = false;
+    QString command;
+    int fail(int code, const QString& why) const {
+        if (json)
+            printJson({{"ok", false}, {"error", why}, {"exit", code}});
+        else
+            err(QStringLiteral("deltactl %1: %2").arg(command, why));
+        return code;
+    }
+};
+
+// Parses the shared options, loads the profile and connects. Returns an exit code != kOk on failure.
+int open(Context& ctx, const Args& args) {
+    ctx.json = args.flag("--json");
+    ctx.command = args.command();
+    const auto lp = loadProfile(args);
+    if (!lp)
+        return kFailed;
+    ctx.session = std::make_unique<RobotSession>(lp->profile);
+    const QString port = args.value("--port").value_or(QStringLiteral("sim"));
+    bool ok = true;
+    const int baud = args.value("--baud").value_or(QStringLiteral("115200")).toInt(&ok);
+    if (!ok || baud <= 0)
+        return ctx.fail(kUsage, QStringLiteral("--baud must be a positive number"));
+    Waiter w(10000);
+    QObject::connect(ctx.session.get(), &RobotSession::connected, [&] { w.done(kOk); });
+    QObject::connect(ctx.session.get(), &RobotSession::connectionFailed,
+                     [&](const QString& why) { w.done(kNoConnection, why); });
+    if (const Result r = ctx.session->connectTo(port, baud); !r)
+        return ctx.fail(kNoConnection, r.message());
+    if (w.wait() != kOk)
+        return ctx.fail(kNoConnection, w.message().isEmpty() ? QStringLiteral("no answer") : w.message());
+    // Let the session's first queries (position, switches) come back.
+    Waiter settle(3000);
+    if (!ctx.session->protocol()->isIdle()) {
+        QObject::connect(ctx.session->protocol(), &LineProtocol::drained, [&] { settle.done(kOk); });
+        settle.wait();
+    }
+    return kOk;
+}
+
+// Waits for the session to come back to Idle after a motion command (or to fail).
+int waitIdle(Context& ctx, int timeoutMs) {
+    Waiter w(timeoutMs);
+    RobotSession* s = ctx.session.get();
+    QString failure;
+    QObject::connect(s, &RobotSession::commandFailed, [&](const QString& c, const QString& why) {
+        failure = QStringLiteral("%1: %2").arg(c, why);
+    });
+    QObject::connect(s, &RobotSession::stateChanged, [&](RobotState st) {
+        if (st == RobotState::Idle)
+            w.done(failure.isEmpty() ? kOk : kRefused, failure);
+    });
+    QObject::connect(s, &RobotSession::alarmRaised, [&](const AlarmInfo& a) { w.done(kRefused, "alarm " + a.code + ": " + a.text); });
+    QObject::connect(s, &RobotSession::disconnected, [&](const QString& why) { w.done(kLinkLost, why); });
+    if (s->state() == RobotState::Idle && s->protocol()->isIdle())
+        return failure.isEmpty() ? kOk : kRefused;
+    const int code = w.wait();
+    if (code != kOk)
+        return ctx.fail(code, w.message());
+    return kOk;
+}
+
+QJsonObject positionJson(const RobotPosition& p) {
+    return {{"xMm", p.xMm}, {"yMm", p.yMm}, {"zMm", p.zMm},
+            {"counts", QJsonArray{p.counts[0], p.counts[1], p.counts[2]}}};
+}
+
+int printPosition(Context& ctx) {
+    const RobotPosition& p = ctx.session->position();
+    if (ctx.json)
+        printJson({{"ok", true}, {"state", robotStateName(ctx.session->state())}, {"position", positionJson(p)}});
+    else
+        out(QStringLiteral("position (%1, %2, %3) mm, counts A %4 B %5 C %6")
+                .arg(num(p.xMm), num(p.yMm), num(p.zMm))
+                .arg(p.counts[0])
+                .arg(p.counts[1])
+                .arg(p.counts[2]));
+    return kOk;
+}
+
+int refusedOr(Context& ctx, const Result& r, int ifOk) {
+    if (!r)
+        return ctx.fail(r.message().contains(QLatin1String("workspace")) ? kUnreachable : kRefused, r.message());
+    return ifOk;
+}
+
+// ---- commands ----
+
+int runPorts(const QStringList& argv) {
+    const Args args("ports", argv, kValueOptions, kFlags);
+    if (!args.ok()) {
+        err(args.error());
+        return kUsage;
+    }
+    const QList<PortInfo> ports = discoverPorts();
+    if (args.flag("--json")) {
+        QJsonArray a;
+        for (const PortInfo& p : ports)
+            a.append(QJsonObject{{"id", p.id}, {"kind", portKindName(p.kind)}, {"label", p.label}, {"description", p.description}});
+        printJson({{"ok", true}, {"ports", a}});
+        return kOk;
+    }
+    for (const PortInfo& p : ports)
+        out(QStringLiteral("%1\t%2\t%3%4").arg(p.id, QLatin1String(portKindName(p.kind)), p.label,
+                                             p.description.isEmpty() ? QString() : QStringLiteral(" (%1)").arg(p.description)));
+    return kOk;
+}
+
+int runStatus(const QStringList& argv) {
+    const Args args("status", argv, kValueOptions, kFlags);
+    if (!args.ok()) {
+        err(args.error());
+        return kUsage;
+    }
+    Context ctx;
+    if (int c = open(ctx, args); c != kOk)
+        return c;
+    SwitchStates sw;
+    Waiter w(3000);
+    QObject::connect(ctx.session.get(), &RobotSession::switchesChanged, [&](const SwitchStates& s) {
+        sw = s;
+        w.done(kOk);
+    });
+    ctx.session->requestSwitches();
+    w.wait();
+    const FirmwareInfo& f = ctx.session->firmware();
+    const RobotPosition& p = ctx.session->position();
+    if (ctx.json) {
+        printJson({{"ok", true},
+                   {"firmware", f.firmwareName},
+                   {"protocolVersion", f.protocolVersion},
+                   {"crcFraming", ctx.session->protocol()->crcActive()},
+                   {"capabilities", QJsonArray::fromStringList(f.capabilities)},
+                   {"state", robotStateName(ctx.session->state())},
+                   {"position", positionJson(p)},
+                   {"switches", QJsonArray{sw.triggered[0], sw.triggered[1], sw.triggered[2]}}});
+        return kOk;
+    }
+    out(QStringLiteral("firmware: %1 (protocol %2, %3 framing)")
+            .arg(f.firmwareName.isEmpty() ? QStringLiteral("unknown") : f.firmwareName)
+            .arg(f.protocolVersion)
+            .arg(ctx.session->protocol()->crcActive() ? QStringLiteral("CRC-16") : QStringLiteral("plain")));
+    out(QStringLiteral("state: %1").arg(QLatin1String(robotStateName(ctx.session->state()))));
+    printPosition(ctx);
+    out(QStringLiteral("switches: A %1, B %2, C %3")
+            .arg(sw.triggered[0] ? "pressed" : "open", sw.triggered[1] ? "pressed" : "open", sw.triggered[2] ? "pressed" : "open"));
+    return kOk;
+}
+
+int runHome(const QStringList& argv) {
+    const Args args("home", argv, kValueOptions, kFlags);
+    if (!args.ok()) {
+        err(args.error());
+        return kUsage;
+    }
+    Context ctx;
+    if (int c = open(ctx, args); c != kOk)
+        return c;
+    if (int c = refusedOr(ctx, ctx.session->home(), kOk); c != kOk)
+        return c;
+    if (int c = waitIdle(ctx, 120000); c != kOk)
+        return c;
+    return printPosition(ctx);
+}
+
+int runJog(const QStringList& argv) {
+    const Args args("jog", argv, kValueOptions, kFlags);
+    if (!args.ok()) {
+        err(args.error());
+        return kUsage;
+    }
+    const double feed = args.numberOption("--feed").value_or(10);
+    Context ctx;
+    if (args.flag("--runner")) {
+        if (!args.expectPositionals(2, "COLUMN (0..2) and a distance D (mm)"))
+            return kUsage;
+        const auto c = args.number(0, "COLUMN"), d = args.number(1, "D");
+        if (!c || !d)
+            return kUsage;
+        if (int code = open(ctx, args); code != kOk)
+            return code;
+        if (int code = refusedOr(ctx, ctx.session->jogRunner(int(*c), *d, feed), kOk); code != kOk)
+            return code;
+    } else {
+        if (!args.expectPositionals(3, "DX DY DZ (mm)"))
+            return kUsage;
+        const auto x = args.number(0, "DX"), y = args.number(1, "DY"), z = args.number(2, "DZ");
+        if (!x || !y || !z)
+            return kUsage;
+        if (int code = open(ctx, args); code != kOk)
+            return code;
+        if (int code = refusedOr(ctx, ctx.session->jogBy(*x, *y, *z, feed), kOk); code != kOk)
+            return code;
+    }
+    if (int code = waitIdle(ctx, 120000); code != kOk)
+        return code;
+    return printPosition(ctx);
+}
+
+int runMove(const QStringList& argv) {
+    const Args args("move", argv, kValueOptions, kFlags);
+    if (!args.ok()) {
+        err(args.error());
+        return kUsage;
+    }
+    if (!args.expectPositionals(3, "X Y Z (mm)"))
+        return kUsage;
+    const auto x = args.number(0, "X"), y = args.number(1, "Y"), z = args.number(2, "Z");
+    if (!x || !y || !z)
+        return kUsage;
+    Context ctx;
+    if (int c = open(ctx, args); c != kOk)
+        return c;
+    if (int c = refusedOr(ctx, ctx.session->moveTo(*x, *y, *z, args.numberOption("--feed").value_or(20)), kOk); c != kOk)
+        return c;
+    if (int c = waitIdle(ctx, 120000); c != kOk)
+        return c;
+    return printPosition(ctx);
+}
+
+int runGrip(const QStringList& argv) {
+    const Args args("grip", argv, kValueOptions, kFlags);
+    if (!args.ok()) {
+        err(args.error());
+        return kUsage;
+    }
+    if (!args.expectPositionals(1, "ANGLE (degrees, 0..180)"))
+        return kUsage;
+    const auto a = args.number(0, "ANGLE");
+    if (!a)
+        return kUsage;
+    Context ctx;
+    if (int c = open(ctx, args); c != kOk)
+        return c;
+    if (int c = refusedOr(ctx, ctx.session->gripper(*a), kOk); c != kOk)
+        return c;
+    Waiter w(5000);
+    QString failure;
+    QObject::connect(ctx.session.get(), &RobotSession::commandFailed, [&](const QString&, const QString& why) { failure = why; });
+    QObject::connect(ctx.session->protocol(), &LineProtocol::drained, [&] { w.done(kOk); });
+    w.wait();
+    if (!failure.isEmpty())
+        return ctx.fail(kRefused, failure);
+    if (ctx.json)
+        printJson({{"ok", true}, {"angleDeg", *a}});
+    else
+        out(QStringLiteral("gripper at %1°").arg(num(*a, 1)));
+    return kOk;
+}
+
+int runRun(const QStringList& argv) {
+    const Args args("run", argv, kValueOptions, kFlags);
+    if (!args.ok()) {
+        err(args.error());
+        return kUsage;
+    }
+    if (!args.expectPositionals(1, "a G-code FILE"))
+        return kUsage;
+    Context ctx;
+    if (int c = open(ctx, args); c != kOk)
+        return c;
+    JobStreamer streamer(ctx.session.get());
+    const bool tty = !ctx.json && ::isatty(STDOUT_FILENO);
+    Waiter w(24 * 3600 * 1000);
+    double lastPrint = -1;
+    QObject::connect(&streamer, &JobStreamer::progressed, [&](const JobProgress& p) {
+        const double pct = 100.0 * p.fraction();
+        if (tty) {
+            if (pct - lastPrint < 0.1 && p.commandsDone != p.commandsTotal)
+                return;
+            lastPrint = pct;
+            const int width = 30, filled = int(pct / 100.0 * width);
+            std::fprintf(stdout, "\r[%s%s] %5.1f %%  line %llu/%llu  ETA %.0f s ", QByteArray(filled, '#').constData(),
+                         QByteArray(width - filled, '.').constData(), pct, (unsigned long long)p.linesDone,
+                         (unsigned long long)p.linesTotal, p.etaS);
+            std::fflush(stdout);
+        } else if (!ctx.json && pct - lastPrint >= 5.0) {
+            lastPrint = pct;
+            out(QStringLiteral("%1 % line %2/%3 eta %4 s").arg(num(pct, 1)).arg(p.linesDone).arg(p.linesTotal).arg(num(p.etaS, 0)));
+        }
+    });
+    QObject::connect(&streamer, &JobStreamer::finished, [&](const JobProgress&) { w.done(kOk); });
+    QObject::connect(&streamer, &JobStreamer::failed, [&](const QString& why) {
+        w.done(why.contains(QLatin1String("link lost")) ? int(kLinkLost) : int(kRefused), why);
+    });
+    QObject::connect(&streamer, &JobStreamer::linkWaiting, [&](const QString& why) {
+        if (!ctx.json)
+            err(QStringLiteral("deltactl run: %1").arg(why));
+    });
+    ctx.session->setAutoReconnect(10000);
+    const Result r = streamer.runFile(args.positionals().first());
+    if (!r) {
+        const JobCheck& c = streamer.lastCheck();
+        const int code = !c.fatal.isEmpty() ? kFailed : kUnreachable;
+        if (ctx.json) {
+            QJsonArray problems;
+            for (const JobProblem& p : c.problems)
+                problems.append(QJsonObject{{"line", double(p.line)}, {"text", p.text}, {"reason", p.reason}});
+            printJson({{"ok", false}, {"error", r.message()}, {"problems", problems}, {"exit", code}});
+            return code;
+        }
+        return ctx.fail(code, r.message());
+    }
+    const int code = w.wait();
+    if (tty)
+        std::fputc('\n', stdout);
+    if (code != kOk)
+        return ctx.fail(code, w.message());
+    const JobProgress& p = streamer.progress();
+    if (ctx.json)
+        printJson({{"ok", true}, {"lines", double(p.linesTotal)}, {"commands", double(p.commandsDone)},
+                   {"pathMm", p.pathTotalMm}, {"elapsedS", p.elapsedS}});
+    else
+        out(QStringLiteral("done: %1 commands, %2 mm of path in %3 s").arg(p.commandsDone).arg(num(p.pathTotalMm, 1)).arg(num(p.elapsedS, 1)));
+    return kOk;
+}
+
+int runPid(const QStringList& argv) {
+    const Args args("pid", argv, kValueOptions, kFlags);
+    if (!args.ok()) {
+        err(args.error());
+        return kUsage;
+    }
+    const QStringList& pos = args.positionals();
+    const QString sub = pos.value(0);
+    if (sub != "get" && sub != "set" && sub != "step" && sub != "autotune") {
+        err("deltactl pid: expected get|set|step|autotune");
+        return kUsage;
+    }
+    const auto column = args.number(1, "COLUMN");
+    if (!column)
+        return kUsage;
+    const int col = int(*column);
+    Context ctx;
+    if (sub == "set" && pos.size() < 5) {
+        err("deltactl pid set: expected COLUMN P I D [F]");
+        return kUsage;
+    }
+    if (sub == "step" && (pos.size() < 4 || !args.value("--out"))) {
+        err("deltactl pid step: expected COLUMN COUNTS MS --out FILE.csv");
+        return kUsage;
+    }
+    if (int c = open(ctx, args); c != kOk)
+        return c;
+    RobotSession* s = ctx.session.get();
+    Waiter w(sub == "get" || sub == "set" ? 5000 : 300000);
+    QString failure;
+    QObject::connect(s, &RobotSession::commandFailed, [&](const QString& c, const QString& why) { w.done(kRefused, c + ": " + why); });
+    if (sub == "get" || sub == "set") {
+        ColumnGains gains;
+        QObject::connect(s, &RobotSession::gainsReported, [&](const ColumnGains& g) {
+            if (g.column == col) {
+                gains = g;
+                w.done(kOk);
+            }
+        });
+        Result r;
+        if (sub == "get") {
+            r = s->requestGains(col);
+        } else {
+            ColumnGains g;
+            g.column = col;
+            g.kp = pos[2].toDouble();
+            g.ki = pos[3].toDouble();
+            g.kd = pos[4].toDouble();
+            g.frictionPwm = pos.size() > 5 ? pos[5].toDouble() : 0;
+            r = s->setGains(g);
+        }
+        if (!r)
+            return refusedOr(ctx, r, kRefused);
+        if (int c = w.wait(); c != kOk)
+            return ctx.fail(c, w.message());
+        if (ctx.json)
+            printJson({{"ok", true}, {"column", col}, {"kp", gains.kp}, {"ki", gains.ki}, {"kd", gains.kd}, {"frictionPwm", gains.frictionPwm}});
+        else
+            out(QStringLiteral("column %1: P %2 I %3 D %4 F %5").arg(col).arg(num(gains.kp, 4), num(gains.ki, 4), num(gains.kd, 4), num(gains.frictionPwm, 2)));
+        return kOk;
+    }
+    if (sub == "step") {
+        StepCapture cap;
+        QObject::connect(s, &RobotSession::stepCaptured, [&](const StepCapture& c) {
+            cap = c;
+            w.done(kOk);
+        });
+        QObject::connect(s, &RobotSession::captureFailed, [&](const QString& why) { w.done(kFailed, why); });
+        const int dec = int(args.numberOption("--decimation").value_or(1));
+        if (const Result r = s->captureStep(col, pos[2].toInt(), pos[3].toInt(), dec); !r)
+            return refusedOr(ctx, r, kRefused);
+        if (int c = w.wait(); c != kOk)
+            return ctx.fail(c, w.message());
+        QFile f(*args.value("--out"));
+        if (!f.open(QIODevice::WriteOnly | QIODevice::Truncate))
+            return ctx.fail(kFailed, QStringLiteral("%1: cannot write: %2").arg(f.fileName(), f.errorString()));
+        f.write("index,time_us,setpoint_counts,position_counts,output_pwm\n");
+        for (const CaptureSample& x : cap.samples)
+            f.write(QStringLiteral("%1,%2,%3,%4,%5\n").arg(x.index).arg(x.timeUs).arg(x.setpoint).arg(x.position).arg(x.output).toLatin1());
+        if (ctx.json)
+            printJson({{"ok", true}, {"samples", int(cap.samples.size())}, {"file", f.fileName()}});
+        else
+            out(QStringLiteral("%1 samples (CRC ok) written to %2").arg(cap.samples.size()).arg(f.fileName()));
+        return kOk;
+    }
+    AutotuneResult result;
+    QObject::connect(s, &RobotSession::autotuneFinished, [&](const AutotuneResult& a) {
+        result = a;
+        w.done(kOk);
+    });
+    if (const Result r = s->autotune(col, int(args.numberOption("--relay").value_or(80)), int(args.numberOption("--hyst").value_or(5)),
+                                     int(args.numberOption("--cycles").value_or(5)), args.flag("--apply"));
+        !r)
+        return refusedOr(ctx, r, kRefused);
+    if (int c = w.wait(); c != kOk)
+        return ctx.fail(c, w.message());
+    if (ctx.json)
+        printJson({{"ok", true}, {"column", col}, {"ku", result.ku}, {"tuS", result.tuS}, {"kp", result.kp}, {"ki", result.ki},
+                   {"kd", result.kd}, {"applied", result.applied}});
+    else
+        out(QStringLiteral("column %1: Ku %2 Tu %3 s -> P %4 I %5 D %6%7").arg(col).arg(num(result.ku, 4), num(result.tuS, 4), num(result.kp, 4),
+                                                                               num(result.ki, 4), num(result.kd, 4),
+                                                                               result.applied ? " (applied)" : ""));
+    return kOk;
+}
+
+int runSettings(const QStringList& argv) {
+    const Args args("settings", argv, kValueOptions, kFlags);
+    if (!args.ok()) {
+        err(args.error());
+        return kUsage;
+    }
+    const QString sub = args.positionals().value(0, QStringLiteral("show"));
+    if (sub != "show" && sub != "store" && sub != "load" && sub != "reset") {
+        err("deltactl settings: expected show|store|load|reset");
+        return kUsage;
+    }
+    Context ctx;
+    if (int c = open(ctx, args); c != kOk)
+        return c;
+    RobotSession* s = ctx.session.get();
+    Waiter w(10000);
+    QStringList lines;
+    QObject::connect(s, &RobotSession::commandFailed, [&](const QString& c, const QString& why) { w.done(kRefused, c + ": " + why); });
+    QObject::connect(s, &RobotSession::settingsReported, [&](const QStringList& l) {
+        lines = l;
+        w.done(kOk);
+    });
+    Result r = sub == "store" ? s->storeSettings() : sub == "load" ? s->loadSettings() : sub == "reset" ? s->factoryResetSettings() : Result();
+    if (!r)
+        return refusedOr(ctx, r, kRefused);
+    if (const Result q = s->requestSettings(); !q)
+        return refusedOr(ctx, q, kRefused);
+    if (int c = w.wait(); c != kOk)
+        return ctx.fail(c, w.message());
+    if (ctx.json)
+        printJson({{"ok", true}, {"settings", QJsonArray::fromStringList(lines)}});
+    else
+        for (const QString& l : lines)
+            out(l.startsWith(QLatin1String("echo:")) ? l.mid(5) : l);
+    return kOk;
+}
+
+const QString kCommon = QStringLiteral(
+    "Options: --port sim|PATH (default sim: the in-process simulated robot, fresh each run; a deltasim\n"
+    "pty, e.g. /tmp/deltasim-1, keeps its state between commands), --baud B (115200), --profile FILE,\n"
+    "--json. Exit codes: 0 done, 1 failed, 2 bad arguments, 3 outside the workspace (nothing sent),\n"
+    "4 no connection (port, permission, no answer), 5 refused by the robot (state, alarm, not homed),\n"
+    "6 link lost.");
+
+} // namespace
+
+void registerDeviceCommands(Registry& r) {
+    const QString g = QStringLiteral("Device");
+    r.add({"ports", g, "ports [--json]", "list serial ports, running deltasim ptys and the simulated robot",
+           "Lists every port deltactl can use with --port: the simulated robot ('sim'), USB serial ports, and\n"
+           "deltasim ptys linked as /tmp/deltasim-* or $XDG_RUNTIME_DIR/deltasim-*.",
+           runPorts});
+    r.add({"status", g, "status [--port P] [--json]", "firmware, state, position and switches", kCommon, runStatus});
+    r.add({"home", g, "home [--port P] [--json]", "home all columns (G28)", kCommon, runHome});
+    r.add({"jog", g, "jog DX DY DZ [--feed MM_PER_S] | jog --runner COLUMN D [--feed MM_PER_S]",
+           "relative move of the effector, or of one runner (M1104)", kCommon, runJog});
+    r.add({"move", g, "move X Y Z [--feed MM_PER_S]", "straight move to a point, checked against the workspace first",
+           kCommon, runMove});
+    r.add({"grip", g, "grip ANGLE", "gripper servo angle (0..180°)", kCommon, runGrip});
+    r.add({"run", g, "run FILE", "validate a G-code file against the workspace, then stream it with progress",
+           "Every offending line is reported before anything is sent (exit 3). A progress bar on a terminal,\n"
+           "plain progress lines otherwise. After a link drop the job resumes from the last line the\n"
+           "firmware confirmed.\n" + kCommon,
+           runRun});
+    r.add({"pid", g, "pid get C | pid set C P I D [F] | pid step C COUNTS MS --out FILE.csv [--decimation R] | pid autotune C [--relay S --hyst H --cycles N --apply]",
+           "column gains (M301), step-response capture to CSV (M1101), relay autotune (M303)", kCommon, runPid});
+    r.add({"settings", g, "settings [show|store|load|reset]", "firmware settings (M503; M500/M501/M502)", kCommon, runSettings});
+}
+
+} // namespace delta::cli
