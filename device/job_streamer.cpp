@@ -48,7 +48,7 @@ public:
     bool next(QByteArray& line) override {
         if (file_.atEnd())
             return false;
-        line = file_.readLine(1 << 20);
+        line = file_.readLine();
         if (line.isEmpty() && file_.error() != QFileDevice::NoError)
             return false;
         while (!line.isEmpty() && (line.back() == '\n' || line.back() == '\r'))

@@ -206,7 +206,7 @@ Result RobotSession::connectTransport(std::unique_ptr<Transport> transport) {
         transport_.reset();
         return r;
     }
-    protocol_ = std::make_unique<LineProtocol>(transport_.get());
+    protocol_ = std::make_unique<LineProtocol>(transport_.get(), protocolOptions_);
     LineProtocol* p = protocol_.get();
     connect(p, &LineProtocol::ready, this, &RobotSession::onReady);
     connect(p, &LineProtocol::failed, this, [this](const QString& why) {

@@ -92,6 +92,8 @@ public:
     // After the link drops, try to reopen it every reconnectIntervalMs for reconnectTimeoutMs
     // and resume (numbering kept, unconfirmed lines resent). 0 disables.
     void setAutoReconnect(int timeoutMs, int intervalMs = 250);
+    // Protocol options for the next connection (timeouts, window, CRC).
+    void setProtocolOptions(const LineProtocol::Options& options) { protocolOptions_ = options; }
 
     RobotState state() const { return state_; }
     const FirmwareInfo& firmware() const;
@@ -191,6 +193,7 @@ private:
     SwitchStates switches_;
     int switchLinesPending_ = 0;
     std::unordered_map<quint64, std::pair<QString, std::function<void(const CommandReply&)>>> pending_;
+    LineProtocol::Options protocolOptions_;
     int reconnectTimeoutMs_ = 0;
     int reconnectIntervalMs_ = 250;
     QTimer reconnectTimer_;

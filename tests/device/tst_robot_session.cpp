@@ -1,0 +1,197 @@
+// Tests of RobotSession against the in-process simulated robot: the state machine, refusals with reasons (state, workspace, homing), jogs with cancel, reports parsed into structs.
+#include "core/portable/crc16.h"
+#include "device/robot_session.h"
+#include "device/sim_transport.h"
+
+#include <QSignalSpy>
+#include <QTest>
+
+using namespace delta;
+using namespace delta::device;
+
+namespace {
+std::unique_ptr<SimTransport> instantSim() {
+    SimTransport::Options o;
+    o.config.instantMotion = true;
+    return std::make_unique<SimTransport>(o);
+}
+
+bool connectSim(RobotSession& s) {
+    QSignalSpy up(&s, &RobotSession::connected);
+    if (!s.connectTransport(instantSim()))
+        return false;
+    if (!up.wait(5000) && up.isEmpty())
+        return false;
+    return QTest::qWaitFor([&] { return s.protocol()->isIdle(); }, 5000);
+}
+
+bool waitIdle(RobotSession& s, int ms = 20000) {
+    return QTest::qWaitFor([&] { return s.state() == RobotState::Idle && s.protocol()->isIdle(); }, ms);
+}
+} // namespace
+
+class TstRobotSession : public QObject {
+    Q_OBJECT
+private slots:
+    void refusesWhenDisconnected() {
+        RobotSession s(RobotProfile::thesisPrototype());
+        const Result r = s.home();
+        QVERIFY(!r);
+        QCOMPARE(r.message(), QStringLiteral("cannot home: not connected"));
+        QVERIFY(!s.moveTo(0, 0, 100, 10));
+        QVERIFY(!s.emergencyStop());
+    }
+
+    void openErrorNamesTheCause() {
+        RobotSession s(RobotProfile::thesisPrototype());
+        const Result r = s.connectTo(QStringLiteral("/dev/does-not-exist-ttyUSB9"));
+        QVERIFY(!r);
+        QVERIFY2(r.message().contains(QLatin1String("no such device")), qPrintable(r.message()));
+        QCOMPARE(s.state(), RobotState::Disconnected);
+    }
+
+    void connectsAndReportsPosition() {
+        RobotSession s(RobotProfile::thesisPrototype());
+        QSignalSpy states(&s, &RobotSession::stateChanged);
+        QVERIFY(connectSim(s));
+        QCOMPARE(s.state(), RobotState::Idle);
+        QCOMPARE(states.at(0).at(0).value<RobotState>(), RobotState::Connecting);
+        QVERIFY(s.positionKnown());
+        QVERIFY(s.firmware().isDeltaStudio());
+    }
+
+    void workspaceRefusalSendsNothing() {
+        RobotSession s(RobotProfile::thesisPrototype());
+        QVERIFY(connectSim(s));
+        const auto sent = s.protocol()->stats().linesSent;
+        const Result r = s.moveTo(500, 0, 50, 20);
+        QVERIFY(!r);
+        QVERIFY2(r.message().startsWith(QLatin1String("cannot move: (500, 0, 50) is outside the workspace")),
+                 qPrintable(r.message()));
+        QCOMPARE(s.protocol()->stats().linesSent, sent);
+        QCOMPARE(s.state(), RobotState::Idle);
+    }
+
+    void notHomedIsLearnedAndThenRefusedLocally() {
+        RobotSession s(RobotProfile::thesisPrototype());
+        QVERIFY(connectSim(s));
+        const Eigen::Vector3d home = homeOf(s);
+        QSignalSpy failed(&s, &RobotSession::commandFailed);
+        QVERIFY(s.moveTo(home.x(), home.y(), home.z() - 50, 20));
+        QCOMPARE(s.state(), RobotState::Jogging);
+        QVERIFY(waitIdle(s));
+        QVERIFY(!failed.isEmpty());
+        QVERIFY2(failed.at(0).at(1).toString().contains(QLatin1String("not homed")), qPrintable(failed.at(0).at(1).toString()));
+        const Result r = s.moveTo(home.x(), home.y(), home.z() - 50, 20);
+        QVERIFY(!r);
+        QCOMPARE(r.message(), QStringLiteral("cannot move: not homed (home first)"));
+    }
+
+    void homesThenMovesThenRefusesWhileBusy() {
+        RobotSession s(RobotProfile::thesisPrototype());
+        QVERIFY(connectSim(s));
+        QVERIFY(s.home());
+        QCOMPARE(s.state(), RobotState::Homing);
+        const Result busy = s.moveTo(0, 0, 100, 20);
+        QVERIFY(!busy);
+        QCOMPARE(busy.message(), QStringLiteral("cannot move: the robot is homing"));
+        QVERIFY(waitIdle(s, 60000));
+        QCOMPARE(s.homed(), 1);
+        const Eigen::Vector3d home = homeOf(s);
+        QSignalSpy pos(&s, &RobotSession::positionChanged);
+        QVERIFY(s.moveTo(10, -5, home.z() - 60, 50));
+        QVERIFY(waitIdle(s));
+        QTRY_VERIFY_WITH_TIMEOUT(std::abs(s.position().zMm - (home.z() - 60)) < 0.05, 3000);
+        QVERIFY(std::abs(s.position().xMm - 10) < 0.05);
+    }
+
+    void continuousJogStopsOnRelease() {
+        RobotSession s(RobotProfile::thesisPrototype());
+        QVERIFY(connectSim(s));
+        QVERIFY(s.home());
+        QVERIFY(waitIdle(s, 60000));
+        QVERIFY(!s.jogStop());
+        const double z0 = s.position().zMm;
+        QVERIFY(s.jogStart(0, 0, -1, 5));
+        QCOMPARE(s.state(), RobotState::Jogging);
+        QVERIFY(!s.jogStart(0, 0, -1, 5));
+        QTest::qWait(300);
+        QVERIFY(s.jogStop());
+        QVERIFY(waitIdle(s));
+        QVERIFY(s.requestPosition());
+        QTest::qWait(200);
+        const double moved = z0 - s.position().zMm;
+        QVERIFY2(moved > 0.2 && moved < 20, qPrintable(QString::number(moved)));
+        // Absolute mode is back after the cancel: an absolute move lands where it says.
+        QVERIFY(s.moveTo(0, 0, z0 - 30, 50));
+        QVERIFY(waitIdle(s));
+        QTRY_VERIFY_WITH_TIMEOUT(std::abs(s.position().zMm - (z0 - 30)) < 0.05, 3000);
+    }
+
+    void stepCaptureIsParsedAndChecked() {
+        RobotSession s(RobotProfile::thesisPrototype());
+        QVERIFY(connectSim(s));
+        QVERIFY(s.home());
+        QVERIFY(waitIdle(s, 60000));
+        QSignalSpy captured(&s, &RobotSession::stepCaptured);
+        QSignalSpy failed(&s, &RobotSession::captureFailed);
+        QVERIFY(s.captureStep(1, 200, 200, 2));
+        QTRY_VERIFY_WITH_TIMEOUT(captured.count() + failed.count() > 0, 20000);
+        QVERIFY2(failed.isEmpty(), failed.isEmpty() ? "" : qPrintable(failed.at(0).at(0).toString()));
+        const StepCapture cap = captured.at(0).at(0).value<StepCapture>();
+        QCOMPARE(cap.column, 1);
+        QCOMPARE(cap.stepCounts, 200);
+        QVERIFY(cap.samples.size() >= 50);
+        QCOMPARE(cap.sampleIntervalUs, 2000.0);
+    }
+
+    void parsers() {
+        RobotPosition p;
+        QVERIFY(parsePosition(QStringLiteral("X:1.50 Y:-2.25 Z:300.00 Count A:10 B:-20 C:30"), p));
+        QCOMPARE(p.xMm, 1.5);
+        QCOMPARE(p.yMm, -2.25);
+        QCOMPARE(p.counts[1], -20);
+        QVERIFY(!parsePosition(QStringLiteral("X:1.50 Y:-2.25"), p));
+        ColumnGains g;
+        QVERIFY(parseGains(QStringLiteral("echo:M301 C2 P1.5000 I0.2000 D0.0100 F12.00 V0.5000"), g));
+        QCOMPARE(g.column, 2);
+        QCOMPARE(g.kp, 1.5);
+        QCOMPARE(g.frictionPwm, 12.0);
+
+        QStringList lines{QStringLiteral("CAP:BEGIN C0 N2 DT1000 S100"), QStringLiteral("CAP:0,0,100,0,255"),
+                          QStringLiteral("CAP:1,1000,100,12,200")};
+        std::uint16_t crc = portable::kCrc16Init;
+        for (int i = 1; i < 3; ++i) {
+            const QByteArray b = lines[i].toLatin1();
+            crc = portable::crc16Ccitt(b.constData(), std::size_t(b.size()), crc);
+        }
+        StepCapture cap;
+        QVERIFY(parseCapture(lines + QStringList{QStringLiteral("CAP:END CRC%1").arg(crc, 4, 16, QLatin1Char('0')).toUpper()}, cap));
+        QCOMPARE(int(cap.samples.size()), 2);
+        QCOMPARE(cap.samples[1].position, 12);
+        const Result bad = parseCapture(lines + QStringList{QStringLiteral("CAP:END CRC%1").arg(crc ^ 1, 4, 16, QLatin1Char('0'))}, cap);
+        QVERIFY(!bad);
+        QVERIFY2(bad.message().contains(QLatin1String("CRC mismatch")), qPrintable(bad.message()));
+        QVERIFY(!parseCapture(lines, cap));
+
+        AutotuneResult a;
+        QVERIFY(parseAutotune({QStringLiteral("echo:autotune C1 Ku:2.5000 Tu:0.1200 amplitude:40.0"),
+                               QStringLiteral("echo:autotune suggests M301 C1 P1.5000 I25.0000 D0.0225 (applied)")},
+                              a));
+        QCOMPARE(a.column, 1);
+        QCOMPARE(a.ku, 2.5);
+        QVERIFY(a.applied);
+    }
+
+private:
+    static Eigen::Vector3d homeOf(const RobotSession& s) {
+        const Kinematics& k = s.kinematics();
+        Drops d;
+        for (int i = 0; i < 3; ++i)
+            d[i] = k.profile().columns[std::size_t(i)].minDropMm;
+        return k.forward(d).value_or(Eigen::Vector3d(0, 0, 300));
+    }
+};
+
+QTEST_GUILESS_MAIN(TstRobotSession)
+#include "tst_robot_session.moc"

@@ -1,0 +1,13 @@
+# End-to-end tests: deltasim on a real pty, a real QSerialPort, the whole device layer; and a
+# fault-injecting pty proxy between them.
+if(NOT TARGET deltasim)
+  return()
+endif()
+file(GLOB e2e_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tst_*.cpp)
+foreach(src ${e2e_tests})
+  get_filename_component(name ${src} NAME_WE)
+  delta_add_qtest(${src} LIBS delta::device TIMEOUT 240 LABELS pty)
+  target_sources(e2e_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/pty_fault_proxy.cpp ${CMAKE_CURRENT_SOURCE_DIR}/deltasim_process.cpp)
+  target_compile_definitions(e2e_${name} PRIVATE DELTASIM_PATH="$<TARGET_FILE:deltasim>")
+  add_dependencies(e2e_${name} deltasim)
+endforeach()

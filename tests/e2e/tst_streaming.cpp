@@ -1,0 +1,199 @@
+// End-to-end: deltasim on a real pty, a real QSerialPort, RobotSession and JobStreamer — a 10,000-line job, the same through a faulty link that also drops out, refusals before sending.
+#include "deltasim_process.h"
+#include "pty_fault_proxy.h"
+
+#include "core/program/program_validation.h"
+#include "device/job_streamer.h"
+#include "device/robot_session.h"
+
+#include <QFile>
+#include <QSignalSpy>
+#include <QTemporaryDir>
+#include <QTest>
+
+#include <cmath>
+
+using namespace delta;
+using namespace delta::device;
+
+namespace {
+
+// The commands the client sends on connecting (handshake, then the session's first queries),
+// before any job line.
+const QStringList kStartup{QStringLiteral("M110 N0"), QStringLiteral("M115"), QStringLiteral("M1100 S1"),
+                           QStringLiteral("M114"),    QStringLiteral("M119"), QStringLiteral("M154 S1")};
+
+// A job of `moves` distinct reachable moves on a circle below the home position, after a G28.
+QStringList circleJob(int moves) {
+    const Eigen::Vector3d home = homePositionMm(RobotProfile::thesisPrototype());
+    QStringList lines{QStringLiteral("G28")};
+    for (int i = 0; i < moves; ++i) {
+        const double a = 2 * M_PI * i / 997.0, r = 30 + (i % 7);
+        lines << QStringLiteral("G1 X%1 Y%2 Z%3 F6000")
+                     .arg(r * std::cos(a), 0, 'f', 3)
+                     .arg(r * std::sin(a), 0, 'f', 3)
+                     .arg(home.z() - 80 - (i % 11), 0, 'f', 3);
+    }
+    return lines;
+}
+
+QString writeFile(const QTemporaryDir& dir, const QString& name, const QByteArray& bytes) {
+    const QString path = dir.filePath(name);
+    QFile f(path);
+    f.open(QIODevice::WriteOnly);
+    f.write(bytes);
+    return path;
+}
+
+bool connectSession(RobotSession& s, const QString& port) {
+    if (qEnvironmentVariableIsSet("DELTA_E2E_TRACE"))
+        QObject::connect(&s, &RobotSession::consoleLine, &s, [](bool out, const QString& t) {
+            qInfo("%s %s", out ? ">" : "<", qPrintable(t));
+        });
+    QSignalSpy up(&s, &RobotSession::connected);
+    if (!s.connectTo(port))
+        return false;
+    return up.wait(8000) || up.count() == 1;
+}
+
+} // namespace
+
+class TstStreaming : public QObject {
+    Q_OBJECT
+private slots:
+    void tenThousandLinesArriveInOrder() {
+        DeltasimProcess sim;
+        QString error;
+        QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
+        RobotSession session(RobotProfile::thesisPrototype());
+        QVERIFY(connectSession(session, sim.linkPath()));
+        QVERIFY(session.firmware().isDeltaStudio());
+        QVERIFY(session.protocol()->crcActive());
+        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
+
+        QTemporaryDir dir;
+        const QStringList job = circleJob(9999);
+        QCOMPARE(job.size(), 10000);
+        const QString path = writeFile(dir, QStringLiteral("job.gcode"), job.join(QLatin1Char('\n')).toLatin1() + "\n");
+        JobStreamer streamer(&session);
+        QSignalSpy done(&streamer, &JobStreamer::finished);
+        QSignalSpy failed(&streamer, &JobStreamer::failed);
+        const Result r = streamer.runFile(path);
+        QVERIFY2(r, qPrintable(r.message()));
+        QCOMPARE(streamer.lastCheck().commands, quint64(10000));
+        QTRY_VERIFY_WITH_TIMEOUT(done.count() + failed.count() > 0, 180000);
+        QVERIFY2(failed.isEmpty(), qPrintable(streamer.failure()));
+        QCOMPARE(streamer.progress().commandsDone, quint64(10000));
+        QCOMPARE(session.state(), RobotState::Idle);
+        QTRY_VERIFY_WITH_TIMEOUT(sim.executedLines().size() >= kStartup.size() + job.size() + 1, 5000);
+        QCOMPARE(sim.executedLines(), kStartup + job + QStringList{QStringLiteral("M400")});
+    }
+
+    void faultyLinkLosesNothingAndRunsNothingTwice() {
+        DeltasimProcess sim;
+        QString error;
+        QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
+        QTemporaryDir dir;
+        const QString link = dir.filePath(QStringLiteral("deltasim-proxy"));
+        PtyFaultProxy proxy(sim.ptyPath(), link, 20261214);
+        QVERIFY2(proxy.start(&error), qPrintable(error));
+
+        RobotSession session(RobotProfile::thesisPrototype());
+        LineProtocol::Options o;
+        o.replyTimeoutMs = 400;
+        session.setProtocolOptions(o);
+        session.setAutoReconnect(10000, 100);
+        QVERIFY(connectSession(session, link));
+        QVERIFY(session.protocol()->crcActive());
+        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
+
+        const QStringList job = circleJob(2999);
+        const QString path = writeFile(dir, QStringLiteral("job.gcode"), job.join(QLatin1Char('\n')).toLatin1() + "\n");
+        proxy.setFaults({0.002, 0.001});
+        JobStreamer streamer(&session);
+        QSignalSpy done(&streamer, &JobStreamer::finished);
+        QSignalSpy failed(&streamer, &JobStreamer::failed);
+        QSignalSpy interrupted(&session, &RobotSession::linkInterrupted);
+        QSignalSpy resumed(&session, &RobotSession::linkResumed);
+        bool bounced = false;
+        connect(&streamer, &JobStreamer::progressed, this, [&](const JobProgress& p) {
+            if (!bounced && p.commandsDone >= 1200) {
+                bounced = true;
+                proxy.bounce(300);
+            }
+        });
+        const Result r = streamer.runFile(path);
+        QVERIFY2(r, qPrintable(r.message()));
+        QTRY_VERIFY_WITH_TIMEOUT(done.count() + failed.count() > 0, 200000);
+        QVERIFY2(failed.isEmpty(), qPrintable(streamer.failure()));
+        QVERIFY(bounced);
+        QCOMPARE(interrupted.count(), 1);
+        QCOMPARE(resumed.count(), 1);
+        QVERIFY2(proxy.corrupted > 20 && proxy.dropped > 10,
+                 qPrintable(QStringLiteral("%1 corrupted, %2 dropped").arg(proxy.corrupted).arg(proxy.dropped)));
+        const auto& st = session.protocol()->stats();
+        QVERIFY(st.resendRequests > 0 && st.linesResent > 0);
+        qInfo("faults: %d corrupted, %d dropped, 1 bounce; %llu resend requests, %llu lines resent, %llu timeouts, "
+              "%llu replies dropped",
+              proxy.corrupted, proxy.dropped, (unsigned long long)st.resendRequests,
+              (unsigned long long)st.linesResent, (unsigned long long)st.timeouts,
+              (unsigned long long)st.droppedReplies);
+        QTRY_VERIFY_WITH_TIMEOUT(sim.executedLines().size() >= kStartup.size() + job.size() + 1, 5000);
+        QCOMPARE(sim.executedLines(), kStartup + job + QStringList{QStringLiteral("M400")});
+    }
+
+    void unreachablePointIsRefusedBeforeSending() {
+        DeltasimProcess sim;
+        QString error;
+        QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
+        RobotSession session(RobotProfile::thesisPrototype());
+        QVERIFY(connectSession(session, sim.linkPath()));
+        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
+        const auto sentBefore = session.protocol()->stats().linesSent;
+        QStringList job = circleJob(20);
+        job[7] = QStringLiteral("G1 X400 Y0 Z50 F6000");
+        job[15] = QStringLiteral("G1 X0 Y0 Z-20 F6000");
+        QTemporaryDir dir;
+        const QString path = writeFile(dir, QStringLiteral("bad.gcode"), job.join(QLatin1Char('\n')).toLatin1());
+        JobStreamer streamer(&session);
+        const Result r = streamer.runFile(path);
+        QVERIFY(!r);
+        const JobCheck& c = streamer.lastCheck();
+        QCOMPARE(c.problemCount, quint64(2));
+        QCOMPARE(c.problems[0].line, quint64(8));
+        QCOMPARE(c.problems[1].line, quint64(16));
+        QVERIFY2(r.message().contains(QLatin1String("line 8:")) && r.message().contains(QLatin1String("X400")),
+                 qPrintable(r.message()));
+        QVERIFY2(c.problems[0].reason.contains(QLatin1String("workspace")), qPrintable(c.problems[0].reason));
+        QCOMPARE(session.protocol()->stats().linesSent, sentBefore);
+        QCOMPARE(session.state(), RobotState::Idle);
+        QCOMPARE(sim.executedLines(), kStartup);
+    }
+
+    void binaryOrGarbageFileIsRefusedClearly() {
+        DeltasimProcess sim;
+        QString error;
+        QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
+        RobotSession session(RobotProfile::thesisPrototype());
+        QVERIFY(connectSession(session, sim.linkPath()));
+        QTemporaryDir dir;
+        QByteArray binary;
+        for (int i = 0; i < 4096; ++i)
+            binary += char((i * 7919) & 0xFF);
+        JobStreamer streamer(&session);
+        Result r = streamer.runFile(writeFile(dir, QStringLiteral("image.png"), binary));
+        QVERIFY(!r);
+        QVERIFY2(r.message().contains(QLatin1String("not a G-code text file")), qPrintable(r.message()));
+        r = streamer.runFile(writeFile(dir, QStringLiteral("notes.txt"), "hello world\nthis is not g-code\n"));
+        QVERIFY(!r);
+        QVERIFY2(r.message().contains(QLatin1String("line 1:")) && r.message().contains(QLatin1String("line 2:")),
+                 qPrintable(r.message()));
+        r = streamer.runFile(dir.filePath(QStringLiteral("missing.gcode")));
+        QVERIFY(!r);
+        QVERIFY2(r.message().contains(QLatin1String("cannot open")), qPrintable(r.message()));
+        QCOMPARE(sim.executedLines(), kStartup);
+    }
+};
+
+QTEST_GUILESS_MAIN(TstStreaming)
+#include "tst_streaming.moc"
