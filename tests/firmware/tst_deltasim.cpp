@@ -122,6 +122,8 @@ private slots:
     void hostMayCloseAndReopen();
     void linkAndCleanExit();
     void badParameterFileIsRefused();
+    void faultFlagBreaksASwitchWire();
+    void perturbedGeometryIsDumped();
 };
 
 void TestDeltasim::bannerAndM115OnThePty() {
@@ -246,6 +248,42 @@ void TestDeltasim::badParameterFileIsRefused() {
     QCOMPARE(sim.exitCode(), 1);
     const QString err = QString::fromLocal8Bit(sim.readAllStandardError()).trimmed();
     QCOMPARE(err, QString("deltasim: %1:2: B.gearStaticNm: break-away friction must be at least the kinetic gearCoulombNm").arg(file));
+}
+
+void TestDeltasim::faultFlagBreaksASwitchWire() {
+    QProcess sim;
+    const QString path = start(sim, {"--pty", "--fast", "--fault", "broken-wire:C@0.5"});
+    Port port;
+    QVERIFY(port.open(path));
+    usleep(300000);  // well past 0.5 s of simulated time at --fast
+    port.send("M119");
+    const std::string sw = port.readUntil("ok", 5000);
+    QVERIFY2(sw.find("A: open") != std::string::npos && sw.find("C: TRIGGERED") != std::string::npos, sw.c_str());
+    stop(sim);
+}
+
+void TestDeltasim::perturbedGeometryIsDumped() {
+    QTemporaryDir dir;
+    const QString dump = dir.filePath("true.plant");
+    QProcess sim;
+    const QString path = start(sim, {"--pty", "--fast", "--perturb", "42", "--perturb-mm", "2", "--dump-params", dump});
+    QVERIFY(path.startsWith("/dev/pts/"));
+    stop(sim);
+    QFile f(dump);
+    QVERIFY(f.open(QIODevice::ReadOnly));
+    const QString text = QString::fromUtf8(f.readAll());
+    QVERIFY(text.contains("A.runnerCoulombN = 70\n"));
+    QVERIFY(!text.contains("A.linkMm = 230\n"));  // perturbed
+    QVERIFY(!text.contains("C.heightMm = 510\n"));
+    // The dump is a valid parameter file: feeding it back reproduces it.
+    QProcess again;
+    const QString dump2 = dir.filePath("again.plant");
+    const QString path2 = start(again, {"--pty", "--fast", "--params", dump, "--dump-params", dump2});
+    QVERIFY(path2.startsWith("/dev/pts/"));
+    stop(again);
+    QFile f2(dump2);
+    QVERIFY(f2.open(QIODevice::ReadOnly));
+    QCOMPARE(QString::fromUtf8(f2.readAll()), text);
 }
 
 QTEST_GUILESS_MAIN(TestDeltasim)

@@ -2,7 +2,8 @@
 //
 // Usage: deltasim [--pty [--link PATH]] [--realtime | --speed N | --fast] [--baud B]
 //                 [--exec-log FILE] [--params FILE] [--true-geometry FILE]
-//                 [--perturb SEED [--perturb-mm A]] [--settings FILE] [--instant]
+//                 [--perturb SEED [--perturb-mm A]] [--dump-params FILE] [--settings FILE]
+//                 [--instant] [--fault KIND:COLUMN[@SECONDS]]...
 // See docs/deltasim.md.
 #include "firmware/boards/host/simulated_robot.h"
 
@@ -28,6 +29,14 @@ namespace {
 volatile std::sig_atomic_t gStop = 0;
 void onSignal(int) { gStop = 1; }
 
+// A fault to inject at a simulated time (--fault).
+struct FaultPlan {
+    enum class Kind { BrokenWire, DeadEncoder, MotorOff, Jam } kind;
+    int column;
+    double atS;
+    bool done = false;
+};
+
 struct Options {
     bool pty = false;
     std::string link;
@@ -37,8 +46,10 @@ struct Options {
     std::vector<std::string> paramFiles;  // --params then --true-geometry, applied in order
     std::optional<uint64_t> perturbSeed;
     double perturbMm = 1.0;
+    std::string dumpParams;
     std::string settings;
     bool instant = false;
+    std::vector<FaultPlan> faults;
     double exitAfterIdleS = 3.0;  // stdin mode: after EOF, exit when the firmware is silent this long
 };
 
@@ -56,8 +67,11 @@ const char* const kUsage =
     "  --true-geometry FILE  a parameter file with the robot's true geometry keys\n"
     "  --perturb SEED      perturb the true geometry (axes, heights, links) by a seeded amount\n"
     "  --perturb-mm A      ... uniformly within +-A mm (default 1)\n"
+    "  --dump-params FILE  write the effective plant parameters (after --perturb) to FILE\n"
     "  --settings FILE     the board's settings storage (M500/M501); default: memory\n"
     "  --instant           motion disabled: motion commands complete at once (parsed, logged)\n"
+    "  --fault KIND:COL[@S]  inject a fault on column A|B|C at simulated second S (default 0);\n"
+    "                      KIND: broken-wire, dead-encoder, motor-off, jam (repeatable)\n"
     "  --help\n";
 
 [[noreturn]] void usageError(const std::string& why) {
@@ -72,6 +86,40 @@ double number(const std::string& flag, const char* text, double min) {
     if (*text == '\0' || *end != '\0' || errno == ERANGE || !(v >= min))
         usageError(flag + ": '" + text + "' is not a number >= " + std::to_string(min));
     return v;
+}
+
+FaultPlan parseFault(const std::string& text) {
+    const auto colon = text.find(':');
+    if (colon == std::string::npos || colon + 2 > text.size())
+        usageError("--fault " + text + ": expected KIND:COLUMN[@SECONDS]");
+    const std::string kind = text.substr(0, colon);
+    FaultPlan f{FaultPlan::Kind::BrokenWire, 0, 0.0};
+    if (kind == "broken-wire") f.kind = FaultPlan::Kind::BrokenWire;
+    else if (kind == "dead-encoder") f.kind = FaultPlan::Kind::DeadEncoder;
+    else if (kind == "motor-off") f.kind = FaultPlan::Kind::MotorOff;
+    else if (kind == "jam") f.kind = FaultPlan::Kind::Jam;
+    else usageError("--fault " + text + ": unknown kind '" + kind + "' (broken-wire, dead-encoder, motor-off, jam)");
+    const char col = text[colon + 1];
+    if (col < 'A' || col > 'C')
+        usageError("--fault " + text + ": the column is A, B or C");
+    f.column = col - 'A';
+    const std::string rest = text.substr(colon + 2);
+    if (!rest.empty()) {
+        if (rest[0] != '@')
+            usageError("--fault " + text + ": expected @SECONDS after the column");
+        f.atS = number("--fault", rest.c_str() + 1, 0);
+    }
+    return f;
+}
+
+void applyFault(delta::sim::SimulatedRobot& robot, const FaultPlan& f) {
+    delta::plant::Faults& faults = robot.faults();
+    switch (f.kind) {
+    case FaultPlan::Kind::BrokenWire: faults.switchWireBroken[f.column] = true; break;
+    case FaultPlan::Kind::DeadEncoder: faults.encoderDead[f.column] = true; break;
+    case FaultPlan::Kind::MotorOff: faults.motorDisconnected[f.column] = true; break;
+    case FaultPlan::Kind::Jam: faults.runnerJammed[f.column] = true; break;
+    }
 }
 
 Options parseOptions(int argc, char** argv) {
@@ -98,6 +146,8 @@ Options parseOptions(int argc, char** argv) {
         else if (a == "--perturb") o.perturbSeed = static_cast<uint64_t>(number(a, value(), 0));
         else if (a == "--perturb-mm") o.perturbMm = number(a, value(), 0);
         else if (a == "--settings") o.settings = value();
+        else if (a == "--dump-params") o.dumpParams = value();
+        else if (a == "--fault") o.faults.push_back(parseFault(value()));
         else if (a == "--instant") o.instant = true;
         else if (a == "--help" || a == "-h") {
             std::fputs(kUsage, stdout);
@@ -227,7 +277,7 @@ private:
 } // namespace
 
 int main(int argc, char** argv) {
-    const Options opt = parseOptions(argc, argv);
+    Options opt = parseOptions(argc, argv);
 
     delta::sim::SimConfig config;
     for (const std::string& file : opt.paramFiles) {
@@ -238,6 +288,14 @@ int main(int argc, char** argv) {
     }
     if (opt.perturbSeed)
         delta::plant::perturbGeometry(config.params, *opt.perturbSeed, opt.perturbMm);
+    if (!opt.dumpParams.empty()) {
+        std::ofstream dump(opt.dumpParams, std::ios::trunc);
+        dump << "# deltasim effective plant parameters\n" << delta::plant::formatParams(config.params);
+        if (!dump) {
+            std::fprintf(stderr, "deltasim: cannot write %s\n", opt.dumpParams.c_str());
+            return 1;
+        }
+    }
     config.hal.baud = opt.baud;
     config.hal.settingsPath = opt.settings;
     config.instantMotion = opt.instant;
@@ -300,6 +358,13 @@ int main(int argc, char** argv) {
         if (!in.empty()) {
             robot.write(in.data(), in.size());
             in.clear();
+        }
+
+        for (FaultPlan& f : opt.faults) {
+            if (!f.done && robot.timeS() >= f.atS) {
+                applyFault(robot, f);
+                f.done = true;
+            }
         }
 
         const bool warp = opt.instant && robot.busy();
