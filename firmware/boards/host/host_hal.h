@@ -47,6 +47,7 @@ public:
     uint64_t timeNs() const { return nowNs_; }
     // Bytes that have left the transmit buffer (crossed the wire), oldest first.
     std::deque<uint8_t>& wireOut() { return wireOut_; }
+    size_t wireOutSize() const { return wireOut_.size(); }
     void setLineHandler(std::function<void(const char*)> handler) { lineHandler_ = std::move(handler); }
     // A board reset (watchdog or power cycle): encoders count from zero again, drivers off,
     // transmit buffer cleared; the plant keeps its state.

@@ -74,7 +74,7 @@ std::string SimulatedRobot::readAll() {
     return text;
 }
 
-size_t SimulatedRobot::available() const { return const_cast<HostHal&>(hal_).wireOut().size(); }
+size_t SimulatedRobot::available() const { return hal_.wireOutSize(); }
 
 void SimulatedRobot::deliverDueBytes() {
     while (!rx_.empty() && rx_.front().arrivalNs <= nowNs_) {
