@@ -105,7 +105,9 @@ void TestFilProtocol::scenario() {
         if (QTest::currentTestFailed()) qWarning().noquote() << "---- conversation ----\n" << link.log();
     });
 
-    // Identity and settings.
+    // Identity and settings, once the firmware has said it is up (bytes sent while a board boots
+    // are lost, on the real Mega as in the emulator).
+    QVERIFY(!link.waitFor(QRegularExpression("^start$"), ms(10)).isEmpty());
     QVERIFY(link.command("M115", ms(5)).startsWith("ok"));
     QVERIFY(link.lines().join('\n').contains("FIRMWARE_NAME:DeltaStudio"));
     link.lines().clear();
