@@ -21,6 +21,7 @@ struct Field {
     std::string key;
     double* real = nullptr;
     int* integer = nullptr;
+    bool geometry = false;
 };
 
 std::vector<Field> fields(Params& p) {
@@ -63,12 +64,12 @@ std::vector<Field> fields(Params& p) {
             {n + "topStopDropMm", &c.topStopDropMm},
             {n + "bottomStopDropMm", &c.bottomStopDropMm},
             {n + "initialDropMm", &c.initialDropMm},
-            {n + "axisXMm", &g.axisX},
-            {n + "axisYMm", &g.axisY},
-            {n + "heightMm", &g.heightMm},
-            {n + "linkMm", &g.linkMm},
-            {n + "effectorOffsetXMm", &g.effectorOffsetX},
-            {n + "effectorOffsetYMm", &g.effectorOffsetY},
+            {n + "axisXMm", &g.axisX, nullptr, true},
+            {n + "axisYMm", &g.axisY, nullptr, true},
+            {n + "heightMm", &g.heightMm, nullptr, true},
+            {n + "linkMm", &g.linkMm, nullptr, true},
+            {n + "effectorOffsetXMm", &g.effectorOffsetX, nullptr, true},
+            {n + "effectorOffsetYMm", &g.effectorOffsetY, nullptr, true},
         };
         f.insert(f.end(), col.begin(), col.end());
     }
@@ -127,7 +128,8 @@ std::string ParamError::message() const {
     return out.str();
 }
 
-std::optional<ParamError> parseParams(const std::string& text, const std::string& sourceName, Params& params) {
+std::optional<ParamError> parseParams(const std::string& text, const std::string& sourceName, Params& params,
+                                      bool geometryOnly) {
     Params work = params;
     std::map<std::string, Field> byKey;
     for (const Field& f : fields(work))
@@ -151,6 +153,8 @@ std::optional<ParamError> parseParams(const std::string& text, const std::string
         const auto it = byKey.find(key);
         if (it == byKey.end())
             return ParamError{sourceName, lineNo, key, "unknown key", ""};
+        if (geometryOnly && !it->second.geometry)
+            return ParamError{sourceName, lineNo, key, "not a geometry key (a geometry file sets axes, heights, links, effector offsets)", ""};
         if (const auto seen = seenAt.find(key); seen != seenAt.end())
             return ParamError{sourceName, lineNo, key, "given twice (first on line " + std::to_string(seen->second) + ")", ""};
         seenAt.emplace(key, lineNo);
@@ -182,13 +186,13 @@ std::optional<ParamError> parseParams(const std::string& text, const std::string
     return std::nullopt;
 }
 
-std::optional<ParamError> loadParams(const std::string& path, Params& params) {
+std::optional<ParamError> loadParams(const std::string& path, Params& params, bool geometryOnly) {
     std::ifstream in(path, std::ios::binary);
     if (!in)
         return ParamError{path, 0, "", "cannot open the file", ""};
     std::ostringstream text;
     text << in.rdbuf();
-    return parseParams(text.str(), path, params);
+    return parseParams(text.str(), path, params, geometryOnly);
 }
 
 std::string formatParams(const Params& params) {

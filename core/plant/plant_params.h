@@ -81,8 +81,11 @@ struct ParamError {
 // Reads a key=value file onto `params` (keys not in the file keep their value). '#' starts a
 // comment; keys are e.g. `supplyVoltageV`, `A.runnerCoulombN`, `servo.slewDegPerS`,
 // `A.axisXMm`. On any error `params` is left untouched.
-std::optional<ParamError> loadParams(const std::string& path, Params& params);
-std::optional<ParamError> parseParams(const std::string& text, const std::string& sourceName, Params& params);
+// With `geometryOnly` only the true-geometry keys (A.axisXMm, A.axisYMm, A.heightMm, A.linkMm,
+// A.effectorOffsetXMm, A.effectorOffsetYMm, and B., C.) are accepted.
+std::optional<ParamError> loadParams(const std::string& path, Params& params, bool geometryOnly = false);
+std::optional<ParamError> parseParams(const std::string& text, const std::string& sourceName, Params& params,
+                                      bool geometryOnly = false);
 
 // Writes every key with its value, one a line, in a form loadParams reads back exactly.
 std::string formatParams(const Params& params);

@@ -122,6 +122,7 @@ private slots:
     void hostMayCloseAndReopen();
     void linkAndCleanExit();
     void badParameterFileIsRefused();
+    void servesStdinAndExitsAfterIt();
     void faultFlagBreaksASwitchWire();
     void perturbedGeometryIsDumped();
 };
@@ -180,20 +181,25 @@ void TestDeltasim::homeMoveAndReportPosition() {
 }
 
 void TestDeltasim::baudPacesTheReplies() {
+    // Real time at 4800 baud: M115's ~300-byte reply takes ~0.65 s of wire; unpaced it would
+    // arrive within a few ms. The tolerance covers the scheduling jitter of a loaded machine.
     QProcess sim;
-    const QString path = start(sim, {"--pty", "--realtime", "--baud", "9600"});
+    const QString path = start(sim, {"--pty", "--realtime", "--baud", "4800"});
     Port port;
     QVERIFY(port.open(path));
     port.readUntil("protocol:1", 5000);
+    port.readUntil("\x01", 300);  // drain the rest of the banner
     std::vector<Clock::time_point> times;
     port.send("M115");
     const std::string caps = port.readUntil("\nok", 5000, &times);
-    QVERIFY2(caps.find("FIRMWARE_NAME") != std::string::npos, caps.c_str());
-    QVERIFY(times.size() > 150);
-    const double measured = std::chrono::duration<double>(times.back() - times.front()).count();
-    const double wire = (times.size() - 1) * 10.0 / 9600.0;
-    qInfo("%zu bytes in %.1f ms at 9600 baud; wire time %.1f ms", times.size(), measured * 1e3, wire * 1e3);
-    QVERIFY2(measured > 0.9 * wire && measured < 1.15 * wire + 0.02,
+    const size_t first = caps.find("FIRMWARE_NAME");
+    QVERIFY2(first == 0 && times.size() >= caps.size(), caps.c_str());
+    const size_t bytes = caps.size() - first;
+    QVERIFY(bytes > 150);
+    const double measured = std::chrono::duration<double>(times.back() - times[first]).count();
+    const double wire = (bytes - 1) * 10.0 / 4800.0;
+    qInfo("%zu bytes in %.1f ms at 4800 baud; wire time %.1f ms", bytes, measured * 1e3, wire * 1e3);
+    QVERIFY2(measured > 0.85 * wire - 0.03 && measured < 1.15 * wire + 0.03,
              qPrintable(QString("%1 s measured, %2 s wire").arg(measured).arg(wire)));
     stop(sim);
 }
@@ -248,6 +254,19 @@ void TestDeltasim::badParameterFileIsRefused() {
     QCOMPARE(sim.exitCode(), 1);
     const QString err = QString::fromLocal8Bit(sim.readAllStandardError()).trimmed();
     QCOMPARE(err, QString("deltasim: %1:2: B.gearStaticNm: break-away friction must be at least the kinetic gearCoulombNm").arg(file));
+}
+
+void TestDeltasim::servesStdinAndExitsAfterIt() {
+    QProcess sim;
+    sim.start(kDeltasim, {"--fast"});
+    QVERIFY(sim.waitForStarted(5000));
+    sim.write("M115\nM114\n");
+    sim.closeWriteChannel();
+    QVERIFY(sim.waitForFinished(30000));  // 3 s of simulated silence after the end of input
+    QCOMPARE(sim.exitCode(), 0);
+    const QString out = QString::fromLocal8Bit(sim.readAllStandardOutput());
+    QVERIFY2(out.startsWith("start\n"), qPrintable(out));
+    QVERIFY2(out.contains("FIRMWARE_NAME:DeltaStudio") && out.contains("Count A:0 B:0 C:0"), qPrintable(out));
 }
 
 void TestDeltasim::faultFlagBreaksASwitchWire() {

@@ -79,6 +79,7 @@ private slots:
     void badParameterFilesAreRefusedPrecisely_data();
     void badParameterFilesAreRefusedPrecisely();
     void perturbationIsSeededAndBounded();
+    void geometryFileTakesOnlyGeometry();
 };
 
 void TestPlant::fullDutySpeedMatchesMotorEquations_data() {
@@ -414,6 +415,19 @@ void TestPlant::perturbationIsSeededAndBounded() {
     }
     QVERIFY(largest > 0.1);
     QVERIFY(!delta::plant::validate(a, "perturbed"));
+}
+
+void TestPlant::geometryFileTakesOnlyGeometry() {
+    Params p = Params::thesisPrototype();
+    QVERIFY(!delta::plant::parseParams("A.axisXMm = 0.7\nC.linkMm = 229.2\nB.effectorOffsetYMm = 1\n", "g", p, true));
+    QCOMPARE(p.geometry.column[0].axisX, 0.7);
+    QCOMPARE(p.geometry.column[2].linkMm, 229.2);
+    const std::string before = delta::plant::formatParams(p);
+    const auto err = delta::plant::parseParams("A.heightMm = 521\nA.runnerCoulombN = 3\n", "g", p, true);
+    QVERIFY(err.has_value());
+    QCOMPARE(QString::fromStdString(err->message()),
+             QString("g:2: A.runnerCoulombN: not a geometry key (a geometry file sets axes, heights, links, effector offsets)"));
+    QCOMPARE(delta::plant::formatParams(p), before);
 }
 
 QTEST_GUILESS_MAIN(TestPlant)

@@ -43,7 +43,11 @@ struct Options {
     double speed = 1.0;  // simulated seconds per wall second; 0 = as fast as possible
     double baud = 0;
     std::string execLog;
-    std::vector<std::string> paramFiles;  // --params then --true-geometry, applied in order
+    struct ParamFile {
+        std::string path;
+        bool geometryOnly;
+    };
+    std::vector<ParamFile> paramFiles;  // --params and --true-geometry, applied in order
     std::optional<uint64_t> perturbSeed;
     double perturbMm = 1.0;
     std::string dumpParams;
@@ -64,7 +68,7 @@ const char* const kUsage =
     "  --baud B            pace bytes both ways at their wire time (10 bits a byte)\n"
     "  --exec-log FILE     write every command line the firmware executes\n"
     "  --params FILE       plant parameters (key = value; see resources/plant/)\n"
-    "  --true-geometry FILE  a parameter file with the robot's true geometry keys\n"
+    "  --true-geometry FILE  the robot's true geometry (geometry keys of a parameter file only)\n"
     "  --perturb SEED      perturb the true geometry (axes, heights, links) by a seeded amount\n"
     "  --perturb-mm A      ... uniformly within +-A mm (default 1)\n"
     "  --dump-params FILE  write the effective plant parameters (after --perturb) to FILE\n"
@@ -142,7 +146,8 @@ Options parseOptions(int argc, char** argv) {
         else if (a == "--fast") o.speed = 0;
         else if (a == "--baud") o.baud = number(a, value(), 50);
         else if (a == "--exec-log") o.execLog = value();
-        else if (a == "--params" || a == "--true-geometry") o.paramFiles.push_back(value());
+        else if (a == "--params") o.paramFiles.push_back({value(), false});
+        else if (a == "--true-geometry") o.paramFiles.push_back({value(), true});
         else if (a == "--perturb") o.perturbSeed = static_cast<uint64_t>(number(a, value(), 0));
         else if (a == "--perturb-mm") o.perturbMm = number(a, value(), 0);
         else if (a == "--settings") o.settings = value();
@@ -280,8 +285,8 @@ int main(int argc, char** argv) {
     Options opt = parseOptions(argc, argv);
 
     delta::sim::SimConfig config;
-    for (const std::string& file : opt.paramFiles) {
-        if (auto err = delta::plant::loadParams(file, config.params)) {
+    for (const Options::ParamFile& file : opt.paramFiles) {
+        if (auto err = delta::plant::loadParams(file.path, config.params, file.geometryOnly)) {
             std::fprintf(stderr, "deltasim: %s\n", err->message().c_str());
             return 1;
         }
@@ -371,12 +376,19 @@ int main(int argc, char** argv) {
         double step = kFastChunkS;
         if (opt.speed > 0 && !warp) {
             const double wall = std::chrono::duration<double>(Clock::now() - wallStart).count();
-            const double behind = simStart + wall * opt.speed - robot.timeS();
-            if (behind > 1.0 && !warnedLag) {
-                std::fprintf(stderr, "deltasim: the simulation cannot keep up with --speed %g\n", opt.speed);
-                warnedLag = true;
+            double behind = simStart + wall * opt.speed - robot.timeS();
+            if (behind > kMaxChunkS) {
+                // Starved of CPU: let simulated time lag instead of catching up in a burst, so
+                // that paced bytes never leave faster than their wire time.
+                if (behind > 0.5 && !warnedLag) {
+                    std::fprintf(stderr, "deltasim: the simulation cannot keep up with --speed %g\n", opt.speed);
+                    warnedLag = true;
+                }
+                wallStart = Clock::now();
+                simStart = robot.timeS() + kMaxChunkS;
+                behind = kMaxChunkS;
             }
-            step = std::clamp(behind, 0.0, kMaxChunkS);
+            step = std::max(behind, 0.0);
         }
         if (step > 0)
             robot.advance(step);
