@@ -1,4 +1,4 @@
-// One protocol scenario run against deltasim and against the Mega 2560 .elf in simavr: limit hit, home, move to (0, 0, 100), step capture, emergency stop.
+// One protocol scenario run against deltasim and against the Mega 2560 .elf in simavr: settings, limit hit, home, move to (0, 0, 100), step capture, emergency stop.
 //
 // Both targets get the same lines and the same checks; the emulated Mega runs the exact binary
 // that would be flashed (firmware/boards/simavr). The reach check is per column: the runner's
@@ -116,6 +116,19 @@ void TestFilProtocol::scenario() {
     double countsPerMm[3] = {0, 0, 0};
     int tolerance = -1;
     QVERIFY2(parseGeometry(link.lines(), g, countsPerMm, tolerance), qPrintable(link.lines().join('\n')));
+
+    // Settings survive a store and load (EEPROM on the Mega), then the factory defaults return.
+    QVERIFY(link.command("M301 C1 P11 I50 D0.25", ms(5)).startsWith("ok"));
+    link.lines().clear();
+    QVERIFY(link.command("M500", ms(10)).startsWith("ok"));
+    QVERIFY2(link.lines().contains("echo:settings stored"), qPrintable(link.lines().join('\n')));
+    QVERIFY(link.command("M502", ms(5)).startsWith("ok"));
+    link.lines().clear();
+    QVERIFY(link.command("M501", ms(5)).startsWith("ok"));
+    QVERIFY(link.command("M503", ms(5)).startsWith("ok"));
+    QVERIFY2(link.lines().contains("echo:settings loaded"), qPrintable(link.lines().join('\n')));
+    QVERIFY2(link.lines().filter("echo:M301 C1 P11.0000 I50.0000 D0.2500").size() == 1, qPrintable(link.lines().join('\n')));
+    QVERIFY(link.command("M502", ms(5)).startsWith("ok"));
 
     // Hit a limit: unhomed, jog column B up into its switch (4 mm/s from 60 mm below it). The
     // alarm, its host action and the jog's own "Error:M1104 failed" + ok may come in either order.
