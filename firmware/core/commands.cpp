@@ -62,7 +62,7 @@ const char* allowedWords(char letter, int32_t code) {
     case 1100: return "S";
     case 1101: return "CSTR";
     case 1104: return "CDF";
-    case 1105: return "VAJRHL";
+    case 1105: return "VAJRHLI";
     case 1106: return "TSE";
     }
     return nullptr;
@@ -621,6 +621,17 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             out_.begin().str("Error:M1105: ").chr(bad).str(" must be > 0").end();
             return Exec::Refused;
         }
+        if (w.has('I')) {
+            const float d = w.get('I', 0);
+            if (!(d >= 1 && d <= 16) || d != floorf(d)) {
+                error("M1105: I (IK divider) must be 1..16");
+                return Exec::Refused;
+            }
+            if (!idleRun)
+                return Exec::Retry;
+            Critical cs(hal_);
+            settings_.ikDivider = static_cast<uint8_t>(d);
+        }
         settings_.maxSpeedMmPerS = w.get('V', settings_.maxSpeedMmPerS);
         settings_.accelMmPerS2 = w.get('A', settings_.accelMmPerS2);
         settings_.junctionDeviationMm = w.get('J', settings_.junctionDeviationMm);
@@ -702,7 +713,8 @@ bool Firmware::reportLine(uint16_t i) {
     } else if (i == 7) {
         out_.begin().str("echo:M1105 V").fixed(settings_.maxSpeedMmPerS, 2).str(" A").fixed(settings_.accelMmPerS2, 2)
             .str(" J").fixed(settings_.junctionDeviationMm, 3).str(" R").fixed(settings_.runnerMaxMmPerS, 2).str(" H")
-            .fixed(settings_.homingFastMmPerS, 2).str(" L").fixed(settings_.homingSlowMmPerS, 2).end();
+            .fixed(settings_.homingFastMmPerS, 2).str(" L").fixed(settings_.homingSlowMmPerS, 2).str(" I")
+            .num(settings_.ikDivider).end();
     } else {
         out_.begin().str("echo:M1106 T").num(settings_.toleranceCounts).str(" S").num(settings_.settleMs).str(" E")
             .num(settings_.maxFollowingCounts).end();

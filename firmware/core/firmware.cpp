@@ -36,7 +36,7 @@ void Firmware::applySettings() {
     settingsGeometry(settings_, geometry_);
     for (uint8_t i = 0; i < 3; ++i) {
         const ColumnSettings& c = settings_.column[i];
-        pid_[i].configure(c.kp, c.ki, c.kd, kDt, settings_.derivativeFilterHz, static_cast<float>(Hal::kMaxDuty));
+        pid_[i].configure(c.kp, c.ki, c.kd, kDt, settings_.derivativeFilterHz, static_cast<float>(Hal::kMaxDuty), c.frictionPwm);
     }
 }
 
@@ -103,6 +103,7 @@ void Firmware::raiseAlarm(Alarm a, const char* text, int8_t column, bool markFlu
     }
     planner_.abort();
     moving_ = false;
+    ikCountdown_ = 0;
     if (mode_ != Mode::Run) {
         failText_ = "alarm";
         modeFailed_ = true;
@@ -118,6 +119,7 @@ void Firmware::raiseAlarm(Alarm a, const char* text, int8_t column, bool markFlu
 void Firmware::stopMotion() {
     planner_.abort();
     moving_ = false;
+    ikCountdown_ = 0;
     for (uint8_t i = 0; i < 3; ++i)
         ffVelocity_[i] = 0;
     if (mode_ == Mode::Capture)
@@ -153,6 +155,33 @@ bool Firmware::rampToward(uint8_t c, float target, float stepCounts) {
 }
 
 void Firmware::tickRun() {
+    const uint8_t n = settings_.ikDivider;
+    if (n > 1) {
+        if (ikCountdown_ == 0) {
+            const bool running = planner_.step(kDt * static_cast<float>(n), cart_);
+            if (!running && !moving_)
+                return;
+            float drop[3];
+            const bool ok = portable::inverse(geometry_, cart_[0], cart_[1], cart_[2], drop);
+            const float inv = 1.0f / static_cast<float>(n);
+            for (uint8_t i = 0; i < 3; ++i) {
+                spTarget_[i] = ok ? drop[i] * settings_.column[i].countsPerMm : sp_[i];
+                spStep_[i] = (spTarget_[i] - sp_[i]) * inv;
+            }
+            ikCountdown_ = n;
+            plannerRunning_ = running;
+        }
+        --ikCountdown_;
+        for (uint8_t i = 0; i < 3; ++i) {
+            sp_[i] = ikCountdown_ == 0 ? spTarget_[i] : sp_[i] + spStep_[i];
+            ffVelocity_[i] = spStep_[i] * kRate;
+        }
+        moving_ = plannerRunning_ || ikCountdown_ > 0;
+        if (!moving_)
+            for (uint8_t i = 0; i < 3; ++i)
+                ffVelocity_[i] = 0;
+        return;
+    }
     const bool running = planner_.step(kDt, cart_);
     if (running || moving_) {
         float drop[3];
@@ -214,7 +243,7 @@ void Firmware::tickHoming() {
                 ffVelocity_[i] = 0;
                 if (slowPhase) {
                     // The switch is drop 0: zero the count here, bumplessly for the PID.
-                    pid_[i].shiftInput(static_cast<float>(-pos_[i]));
+                    pid_[i].shiftInput(-pos_[i]);
                     zero_[i] += pos_[i];
                     pos_[i] = 0;
                     lastPos_[i] = 0;
@@ -317,7 +346,7 @@ void Firmware::tickAutotune() {
     }
     if (tuneCycles_ > tuneCyclesWanted_) {
         sp_[c] = tuneCenter_;
-        pid_[c].reset(static_cast<float>(p), 0.0f);
+        pid_[c].reset(p, 0.0f);
         mode_ = Mode::Run;
         modeDone_ = true;
     }
@@ -383,33 +412,37 @@ void Firmware::controlTick() {
             return;
         }
     }
+    // PID per column; its error (1/16 count) also feeds the following-error and tolerance checks,
+    // in integers (the AVR has no FPU).
     const bool relay = mode_ == Mode::Autotune;
+    const int32_t toleranceQ4 = settings_.toleranceCounts * 16;
+    bool within = true;
+    int16_t duty[3];
     for (uint8_t i = 0; i < 3; ++i) {
-        if (relay && i == modeColumn_)
+        if (relay && i == modeColumn_) {
+            duty[i] = static_cast<int16_t>(tuneHigh_ ? tuneRelay_ : -tuneRelay_);
+            within = false;
             continue;
+        }
+        const float ff = ffVelocity_[i] != 0.0f ? settings_.column[i].feedForward * ffVelocity_[i] : 0.0f;
+        duty[i] = pid_[i].update(sp_[i], pos_[i], ff);
+        const int32_t e = pid_[i].lastErrorQ4();
+        const int32_t magnitude = e < 0 ? -e : e;
         // A captured step is an intended jump of the set point: its size is allowed on top.
-        const float allowed = static_cast<float>(settings_.maxFollowingCounts) +
-                              (mode_ == Mode::Capture && i == modeColumn_ ? absf(static_cast<float>(captureStep_)) : 0.0f);
-        if (absf(sp_[i] - static_cast<float>(pos_[i])) > allowed) {
+        int32_t allowed = settings_.maxFollowingCounts;
+        if (mode_ == Mode::Capture && i == modeColumn_)
+            allowed += captureStep_ < 0 ? -captureStep_ : captureStep_;
+        if (magnitude > allowed * 16) {
             raiseAlarm(Alarm::Following, "following error over the limit (stalled motor or dead encoder)",
                        static_cast<int8_t>(i), true);
             return;
         }
-    }
-
-    bool within = true;
-    for (uint8_t i = 0; i < 3; ++i) {
-        const ColumnSettings& cs = settings_.column[i];
-        float out;
-        if (relay && i == modeColumn_)
-            out = tuneHigh_ ? tuneRelay_ : -tuneRelay_;
-        else
-            out = pid_[i].update(sp_[i], static_cast<float>(pos_[i]), cs.feedForward * ffVelocity_[i], cs.frictionPwm);
-        const int16_t d = static_cast<int16_t>(out >= 0 ? out + 0.5f : out - 0.5f);
-        duty_[i] = d;
-        hal_.setMotorDuty(i, d);
-        if (absf(sp_[i] - static_cast<float>(pos_[i])) > static_cast<float>(settings_.toleranceCounts))
+        if (magnitude > toleranceQ4)
             within = false;
+    }
+    for (uint8_t i = 0; i < 3; ++i) {
+        duty_[i] = duty[i];
+        hal_.setMotorDuty(i, duty[i]);
     }
     settledTicks_ = within ? static_cast<uint16_t>(settledTicks_ < 0xFFFF ? settledTicks_ + 1 : settledTicks_) : 0;
 
@@ -470,7 +503,7 @@ void Firmware::enableMotors() {
         pos_[i] = hal_.encoderCount(i) - zero_[i];
         sp_[i] = static_cast<float>(pos_[i]);
         ffVelocity_[i] = 0;
-        pid_[i].reset(static_cast<float>(pos_[i]), 0.0f);  // bumpless: from rest, no stored integral
+        pid_[i].reset(pos_[i], 0.0f);  // bumpless: from rest, no stored integral
     }
     settledTicks_ = 0;
     enabled_ = true;
@@ -495,6 +528,7 @@ void Firmware::syncFromTick() {
     }
     planner_.reset(cart_);
     moving_ = false;
+    ikCountdown_ = 0;
     for (uint8_t i = 0; i < 3; ++i)
         logical_[i] = cart_[i] + offset_[i];
 }

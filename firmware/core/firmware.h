@@ -179,6 +179,12 @@ private:
     bool switchOpen_[3] = {false, false, false};
     float cart_[3] = {0, 0, 0};
     bool moving_ = false;
+    // IK divider > 1: the planner and IK run every ikDivider ticks for the set point that many ticks
+    // ahead, and the set points move there in equal steps (exact at the IK samples).
+    uint8_t ikCountdown_ = 0;
+    bool plannerRunning_ = false;
+    float spTarget_[3] = {0, 0, 0};
+    float spStep_[3] = {0, 0, 0};
     uint16_t settledTicks_ = 0;    // consecutive ticks with every runner within tolerance
     uint16_t stillTicks_ = 0;      // consecutive ticks with no encoder moving
     int32_t lastPos_[3] = {0, 0, 0};

@@ -1,10 +1,16 @@
-// Position PID of one column in Brett Beauregard's "improved beginner's PID" form.
+// Position PID of one column in Brett Beauregard's "improved beginner's PID" form, in fixed point.
 //
 // (B. Beauregard, "Improving the Beginner's PID", 2011): fixed sample time folded into the gains,
 // derivative on measurement (no kick on set-point steps) through a first-order low-pass filter,
 // the integral kept as a sum of ki·e so gain changes are bumpless, the integral clamped to the
 // output limits (anti-windup), output limits, and a bumpless enable that starts the integral
 // at the current output. Plus velocity feed-forward and optional static-friction compensation.
+//
+// Integer arithmetic (the ATmega2560 has no FPU: a float PID costs ~2200 cycles a column there):
+// error in 1/16 count, terms in 1/65536 duty. Gains are converted once in configure(). Ranges:
+// P and D saturate (at twice the output limit) instead of overflowing; the integrator takes at
+// most a 256-count error per sample; ki·dt is kept in 2^-20 steps (the thesis' Ki 0.001 at 1 kHz
+// becomes 1/2^20 per count-sample, 4.6 % low).
 #pragma once
 
 #include <stdint.h>
@@ -13,24 +19,24 @@ namespace delta { namespace fw {
 
 class Pid {
 public:
-    // kp [out/count], ki [out/(count·s)], kd [out/(count/s)], dt [s], filterHz: derivative low-pass.
-    void configure(float kp, float ki, float kd, float dtS, float filterHz, float outMax);
+    // kp [duty/count], ki [duty/(count·s)], kd [duty/(count/s)], dt [s], filterHz: derivative
+    // low-pass, outMax: duty limit, frictionDuty: breakaway duty added outside a ±1.5 count band.
+    void configure(float kp, float ki, float kd, float dtS, float filterHz, float outMax, float frictionDuty);
     // Bumpless enable: the loop continues from `output` with the measurement `input`.
-    void reset(float input, float output);
-    // One sample. feedForward is added before limiting; friction (breakaway duty) is added in the
-    // direction of the output while the error is over 1.5 counts.
-    float update(float setpoint, float input, float feedForward, float friction);
+    void reset(int32_t input, float output);
+    // The measurement's zero moved by delta (re-homing): the derivative sees no jump.
+    void shiftInput(int32_t delta) { lastInput_ += delta; }
+    // One sample: set point [counts], measurement [counts], feed-forward [duty] → duty.
+    int16_t update(float setpoint, int32_t input, float feedForward);
 
-    // The measurement's zero moved by delta (re-homing): shift the stored input so the derivative
-    // sees no jump; integral and output are untouched.
-    void shiftInput(float delta) { lastInput_ += delta; }
-
-    float integral() const { return iTerm_; }
-    float lastOutput() const { return output_; }
+    int32_t lastErrorQ4() const { return errorQ4_; }  // set point − input, 1/16 count
+    float integral() const { return static_cast<float>(iTermQ16_) / 65536.0f; }
+    float lastOutput() const { return static_cast<float>(outputQ16_) / 65536.0f; }
 
 private:
-    float kp_ = 0, kiDt_ = 0, kdRate_ = 0, alpha_ = 1, outMax_ = 255;
-    float iTerm_ = 0, lastInput_ = 0, dFiltered_ = 0, output_ = 0;
+    int32_t kpQ12_ = 0, kiQ20_ = 0, kdQ4_ = 0, alphaQ8_ = 256;
+    int32_t pSatQ4_ = 0, dSatQ12_ = 0, outMaxQ16_ = 255L << 16, frictionQ16_ = 0;
+    int32_t iTermQ16_ = 0, iFracQ24_ = 0, lastInput_ = 0, dFiltQ16_ = 0, outputQ16_ = 0, errorQ4_ = 0;
 };
 
 } } // namespace delta::fw

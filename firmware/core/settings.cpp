@@ -51,6 +51,7 @@ void defaultSettings(Settings& s) {
     s.homingTimeoutMs = 120000;
     s.toleranceCounts = 3;
     s.settleMs = 100;
+    s.ikDivider = DELTA_FW_DEFAULT_IK_DIVIDER;
     s.maxFollowingCounts = 1500;
     sealSettings(s);
 }

@@ -37,10 +37,15 @@ struct Settings {
     uint32_t homingTimeoutMs;
     int32_t toleranceCounts;      // motion done: every runner within this of its set point ...
     uint16_t settleMs;            // ... for this long
-    uint16_t reserved;
+    uint8_t ikDivider;            // IK every this many ticks, set points interpolated between (1: every tick)
+    uint8_t reserved;
     int32_t maxFollowingCounts;   // following error alarm threshold
     uint16_t crc;                 // CRC-16 of the bytes before it
 };
+
+#ifndef DELTA_FW_DEFAULT_IK_DIVIDER
+#define DELTA_FW_DEFAULT_IK_DIVIDER 1
+#endif
 
 constexpr uint16_t kSettingsMagic = 0xDE17;
 constexpr uint16_t kSettingsVersion = 1;

@@ -4,6 +4,9 @@
 
 #include <QtTest>
 
+#include <QFileInfo>
+#include <QTemporaryDir>
+
 #include <cmath>
 #include <string>
 #include <vector>
@@ -62,6 +65,8 @@ private slots:
     void brokenSwitchWireStopsHoming();
     void boardResetRestartsFirmwareAndEncoders();
     void sameInputSameBytes();
+    void settingsPersistInTheSettingsFile();
+    void watchdogArmsOnTheFirstKick();
 };
 
 void TestDeltasimRobot::bannerAtStart() {
@@ -236,6 +241,43 @@ void TestDeltasimRobot::sameInputSameBytes() {
     const std::string a = run();
     QCOMPARE(a, run());
     QVERIFY(a.size() > 300);
+}
+
+void TestDeltasimRobot::settingsPersistInTheSettingsFile() {
+    QTemporaryDir dir;
+    SimConfig config;
+    config.hal.settingsPath = dir.filePath("settings.bin").toStdString();
+    {
+        SimulatedRobot robot(config);
+        robot.advance(0.01);
+        const std::string banner = robot.readAll();
+        QVERIFY2(banner.find("factory defaults") != std::string::npos, banner.c_str());
+        command(robot, "M301 C1 P7 I8 D0.5");
+        const std::string stored = command(robot, "M500");
+        QVERIFY2(stored.find("Error") == std::string::npos, stored.c_str());
+    }
+    QVERIFY(QFileInfo(dir.filePath("settings.bin")).size() > 0);
+    SimulatedRobot again(config);  // a new board on the same "EEPROM"
+    again.advance(0.01);
+    again.readAll();
+    const std::string report = command(again, "M301 C1");
+    QVERIFY2(report.find("P7.0000 I8.0000 D0.5000") != std::string::npos, report.c_str());
+}
+
+void TestDeltasimRobot::watchdogArmsOnTheFirstKick() {
+    delta::plant::Plant plant(delta::plant::Params::thesisPrototype());
+    delta::sim::HostHal hal(plant, delta::sim::HostHalConfig{});
+    hal.setTimeNs(5'000'000'000ull);
+    QVERIFY(!hal.watchdogExpired(1'000'000'000ull));  // never kicked: not armed
+    hal.watchdogKick();
+    hal.setTimeNs(5'900'000'000ull);
+    QVERIFY(!hal.watchdogExpired(1'000'000'000ull));
+    hal.setTimeNs(6'000'000'001ull);
+    QVERIFY(hal.watchdogExpired(1'000'000'000ull));
+    // A robot whose firmware polls never trips it.
+    SimulatedRobot robot;
+    robot.advance(5.0);
+    QCOMPARE(robot.watchdogResets(), uint64_t(0));
 }
 
 QTEST_GUILESS_MAIN(TestDeltasimRobot)

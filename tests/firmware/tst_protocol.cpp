@@ -1,7 +1,10 @@
 // Tests of the firmware core's wire protocol on the small test board: framing, replies, commands, errors, emergency bytes.
 #include <QtTest>
 
+#include <algorithm>
+#include <array>
 #include <string>
+#include <vector>
 
 #include "core/portable/crc16.h"
 #include "test_hal.h"
@@ -370,6 +373,35 @@ private slots:
                 break;
         }
         QVERIFY2(slowest > 4.0f, std::to_string(slowest).c_str());
+    }
+
+    void ikDividerKeepsTheTrajectory() {
+        // With IK every 8 ticks (the AVR's option) the set points equal the every-tick ones at the
+        // IK samples and are interpolated between: the difference stays within a count.
+        std::vector<std::array<float, 3>> reference, divided;
+        for (int divider : {1, 8}) {
+            Rig rig;
+            QVERIFY(rig.home());
+            QVERIFY(contains(rig.command("M1105 I" + std::to_string(divider)), "ok"));
+            QVERIFY(contains(rig.command("M1105"), ("I" + std::to_string(divider) + "\n").c_str()));
+            rig.command("G1 X-20 Y10 Z250 F300");
+            rig.command("G1 X20 Y-10 Z230");
+            auto& log = divider == 1 ? reference : divided;
+            for (int i = 0; i < 60000 && !(rig.fw.motionDone() && i > 100); ++i) {
+                rig.tickOnce();
+                log.push_back({rig.fw.setpoint(0), rig.fw.setpoint(1), rig.fw.setpoint(2)});
+            }
+            QVERIFY(rig.fw.motionDone());
+            QVERIFY(std::fabs(rig.fw.commanded(0) - 20.0f) < 1e-3f);
+        }
+        QVERIFY(reference.size() > 1000);
+        float worst = 0;
+        for (size_t i = 0; i < std::min(reference.size(), divided.size()); ++i)
+            for (int c = 0; c < 3; ++c)
+                worst = std::max(worst, std::fabs(reference[i][c] - divided[i][c]));
+        qInfo("largest set-point difference, IK every tick vs every 8 ticks: %.3f counts", worst);
+        QVERIFY(worst <= 1.0f);
+        QVERIFY(contains(Rig().command("M1105 I0"), "Error:M1105: I (IK divider) must be 1..16"));
     }
 
     void executedLineHook() {
