@@ -46,6 +46,7 @@ void LineProtocol::begin() {
     pendingError_.clear();
     pendingLines_.clear();
     resendOkPending_ = false;
+    framingLast_ = -1;
     staleResends_ = 0;
     extraOks_ = 0;
     timeoutsInRow_ = 0;
@@ -230,6 +231,7 @@ void LineProtocol::resume() {
     pendingError_.clear();
     pendingLines_.clear();
     resendOkPending_ = false;
+    framingLast_ = -1;
     staleResends_ = 0;
     timeoutsInRow_ = 0;
     state_ = State::Handshaking;
@@ -478,6 +480,13 @@ void LineProtocol::onReply(const Reply& r) {
         plannerFree_ = r.plannerFree;
         const QString error = pendingError_;
         pendingError_.clear();
+        if (framingLast_ >= 0) {
+            // A framing refusal whose Resend line was lost: act on its "Last Line" instead.
+            const long want = framingLast_ + 1;
+            framingLast_ = -1;
+            handleResend(want);
+            resendOkPending_ = true;
+        }
         if (resendOkPending_) {  // the ok of a line the framing refused
             resendOkPending_ = false;
             if (r.number >= 0 && r.number < nextNumber_)
@@ -502,26 +511,26 @@ void LineProtocol::onReply(const Reply& r) {
         }
         return;
     }
-    case Reply::Kind::Resend: {
-        ++stats_.resendRequests;
+    case Reply::Kind::Resend:
         pendingError_.clear();  // the error was about framing, not about the command
+        framingLast_ = -1;
         resendOkPending_ = true;
-        const long want = r.number;
-        if (want - 1 < nextNumber_)
-            confirmThrough(want - 1);
-        if (staleResends_ > 0) {
-            --staleResends_;  // an echo of a copy written before the last rewind
-            return;
-        }
-        if (want < nextNumber_ && want < resendFrom_) {
-            staleResends_ = (nextNumber_ - 1) - want;
-            resendFrom_ = want;
-            emit resending(want, QStringLiteral("firmware asked to resend"));
-        }
+        handleResend(r.number);
+        return;
+    case Reply::Kind::Busy: emit busy(q(r.text)); return;
+    case Reply::Kind::Error: {
+        // Framing refusals end in ", Last Line: <n>" (docs/protocol.md); they are never a
+        // command's error, and their Resend may be lost on a noisy line.
+        const QString text = q(r.text);
+        const int at = text.lastIndexOf(QLatin1String(", Last Line: "));
+        bool isNumber = false;
+        const long last = at >= 0 ? text.mid(at + 13).trimmed().toLong(&isNumber) : -1;
+        if (isNumber)
+            framingLast_ = last;
+        else
+            pendingError_ = text;
         return;
     }
-    case Reply::Kind::Busy: emit busy(q(r.text)); return;
-    case Reply::Kind::Error: pendingError_ = q(r.text); return;
     case Reply::Kind::Alarm: emit alarm(q(r.code), q(r.text)); return;
     case Reply::Kind::Action: emit action(q(r.code), q(r.text)); return;
     case Reply::Kind::Start: return;
@@ -530,6 +539,21 @@ void LineProtocol::onReply(const Reply& r) {
             pendingLines_ << q(r.text);
         emit received(q(r.text));
         return;
+    }
+}
+
+void LineProtocol::handleResend(long want) {
+    ++stats_.resendRequests;
+    if (want - 1 < nextNumber_)
+        confirmThrough(want - 1);
+    if (staleResends_ > 0) {
+        --staleResends_;  // an echo of a copy written before the last rewind
+        return;
+    }
+    if (want < nextNumber_ && want < resendFrom_) {
+        staleResends_ = (nextNumber_ - 1) - want;
+        resendFrom_ = want;
+        emit resending(want, QStringLiteral("firmware asked to resend"));
     }
 }
 
@@ -589,6 +613,7 @@ void LineProtocol::onReplyTimeout() {
     }
     staleResends_ = 0;
     resendOkPending_ = false;
+    framingLast_ = -1;
     // End any partial line the firmware holds, then repeat what it has not confirmed.
     writeRaw("\n", false);
     rewind(QStringLiteral("no reply within %1 ms").arg(opt_.replyTimeoutMs));

@@ -163,6 +163,7 @@ private:
     void writeEntry(const Entry& e);
     void writeRaw(const std::string& bytes, bool console = true);
     void confirmThrough(long number);
+    void handleResend(long want);
     void completeThrough(long number, const QString& refusal);
     void finish(const Entry& e, bool accepted, const QString& error, bool takeLines);
     void dropAll(const QString& why);
@@ -192,6 +193,7 @@ private:
     QString pendingError_;         // an Error: line waiting for its ok
     QStringList pendingLines_;     // text lines waiting for the next ok
     bool resendOkPending_ = false; // the next ok belongs to a line the framing refused
+    long framingLast_ = -1;        // a framing refusal's "Last Line" whose Resend has not come (yet)
     long staleResends_ = 0;        // Resends still due from copies written before the last rewind
     int extraOks_ = 0;             // without N: oks of bare emergency lines still to come
     int timeoutsInRow_ = 0;

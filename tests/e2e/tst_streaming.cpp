@@ -23,16 +23,14 @@ namespace {
 const QStringList kStartup{QStringLiteral("M110 N0"), QStringLiteral("M115"), QStringLiteral("M1100 S1"),
                            QStringLiteral("M114"),    QStringLiteral("M119"), QStringLiteral("M154 S1")};
 
-// A job of `moves` distinct reachable moves on a circle below the home position, after a G28.
+// A job of `moves` distinct reachable moves once round a circle 80 mm below the home position, after
+// a G28 (short moves: the simulated time the planner needs stays small).
 QStringList circleJob(int moves) {
     const Eigen::Vector3d home = homePositionMm(RobotProfile::thesisPrototype());
-    QStringList lines{QStringLiteral("G28")};
-    for (int i = 0; i < moves; ++i) {
-        const double a = 2 * M_PI * i / 997.0, r = 30 + (i % 7);
-        lines << QStringLiteral("G1 X%1 Y%2 Z%3 F6000")
-                     .arg(r * std::cos(a), 0, 'f', 3)
-                     .arg(r * std::sin(a), 0, 'f', 3)
-                     .arg(home.z() - 80 - (i % 11), 0, 'f', 3);
+    QStringList lines{QStringLiteral("G28"), QStringLiteral("G1 X30 Y0 Z%1 F3000").arg(home.z() - 80, 0, 'f', 3)};
+    for (int i = 1; i < moves; ++i) {
+        const double a = 2 * M_PI * i / moves;
+        lines << QStringLiteral("G1 X%1 Y%2 F6000").arg(30 * std::cos(a), 0, 'f', 3).arg(30 * std::sin(a), 0, 'f', 3);
     }
     return lines;
 }
@@ -72,7 +70,7 @@ private slots:
         QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
 
         QTemporaryDir dir;
-        const QStringList job = circleJob(9999);
+        const QStringList job = circleJob(9999);  // 10,000 lines with the G28
         QCOMPARE(job.size(), 10000);
         const QString path = writeFile(dir, QStringLiteral("job.gcode"), job.join(QLatin1Char('\n')).toLatin1() + "\n");
         JobStreamer streamer(&session);
@@ -151,8 +149,9 @@ private slots:
         QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
         const auto sentBefore = session.protocol()->stats().linesSent;
         QStringList job = circleJob(20);
-        job[7] = QStringLiteral("G1 X400 Y0 Z50 F6000");
+        job[7] = QStringLiteral("G1 X400 Y0 F6000");
         job[15] = QStringLiteral("G1 X0 Y0 Z-20 F6000");
+        job[16] = QStringLiteral("G1 Z%1").arg(homePositionMm(RobotProfile::thesisPrototype()).z() - 80, 0, 'f', 3);
         QTemporaryDir dir;
         const QString path = writeFile(dir, QStringLiteral("bad.gcode"), job.join(QLatin1Char('\n')).toLatin1());
         JobStreamer streamer(&session);
@@ -176,6 +175,7 @@ private slots:
         QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
         RobotSession session(RobotProfile::thesisPrototype());
         QVERIFY(connectSession(session, sim.linkPath()));
+        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
         QTemporaryDir dir;
         QByteArray binary;
         for (int i = 0; i < 4096; ++i)
