@@ -49,7 +49,12 @@ void SimTransport::tick() {
     const qint64 now = clock_.nsecsElapsed();
     const double wallS = double(now - lastNs_) * 1e-9;
     lastNs_ = now;
-    robot_->advance(std::clamp(wallS * opt_.speed, 0.0, opt_.maxCatchUpS));
+    double stepS = std::clamp(wallS * opt_.speed, 0.0, opt_.maxCatchUpS);
+    // Motion disabled: while the firmware still has motion to play, run its clock ahead (as
+    // deltasim --instant does), so that moves and homing complete at once for the host.
+    if (opt_.config.instantMotion && robot_->busy())
+        stepS = std::max(stepS, opt_.maxCatchUpS);
+    robot_->advance(stepS);
     if (robot_->available() > 0) {
         const std::string out = robot_->readAll();
         emit dataReceived(QByteArray(out.data(), qsizetype(out.size())));
