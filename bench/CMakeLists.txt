@@ -14,3 +14,13 @@ if(TARGET delta_firmware_host)
   delta_target_defaults(bench_deltasim)
   set_target_properties(bench_deltasim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()
+
+# Job streaming throughput over a paced deltasim pty (device/); numbers in docs/performance.md.
+if(TARGET delta_device AND TARGET deltasim)
+  add_executable(bench_streaming bench_streaming.cpp)
+  target_link_libraries(bench_streaming PRIVATE delta::device)
+  target_compile_definitions(bench_streaming PRIVATE DELTASIM_PATH="$<TARGET_FILE:deltasim>")
+  add_dependencies(bench_streaming deltasim)
+  delta_target_defaults(bench_streaming)
+  set_target_properties(bench_streaming PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()
