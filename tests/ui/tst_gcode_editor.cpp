@@ -1,4 +1,5 @@
-// G-code editor: line-number margin grows with the line count, goToLine, executing-line and error marks, highlighting formats.
+// G-code editor: line-number margin grows with the line count, goToLine, executing-line and error
+// marks, highlighting formats.
 #include "ui/gcode/gcode_editor.h"
 #include "ui/gcode/gcode_highlighter.h"
 
@@ -26,7 +27,7 @@ private slots:
         e.goToLine(3, 3);
         QCOMPARE(e.textCursor().blockNumber(), 2);
         QCOMPARE(e.textCursor().positionInBlock(), 3);
-        e.goToLine(99);  // beyond the end: nothing happens
+        e.goToLine(99); // beyond the end: nothing happens
         QCOMPARE(e.textCursor().blockNumber(), 2);
     }
 
@@ -40,7 +41,8 @@ private slots:
         QCOMPARE(sel.size(), 2);
         bool sawError = false, sawRunning = false;
         for (const auto& s : sel) {
-            if (s.cursor.blockNumber() == 3 && s.format.underlineStyle() == QTextCharFormat::WaveUnderline)
+            if (s.cursor.blockNumber() == 3 &&
+                s.format.underlineStyle() == QTextCharFormat::WaveUnderline)
                 sawError = true;
             if (s.cursor.blockNumber() == 1)
                 sawRunning = true;

@@ -1,4 +1,5 @@
-// Sketch canvas: shapes drawn with synthetic mouse events land in the model in mm; undo/redo, move, delete, snap, workspace errors.
+// Sketch canvas: shapes drawn with synthetic mouse events land in the model in mm; undo/redo, move,
+// delete, snap, workspace errors.
 #include "ui/sketch/sketch_canvas.h"
 #include "ui/sketch/sketch_model.h"
 
@@ -105,13 +106,13 @@ private slots:
         canvas_->setTool(SketchCanvas::Tool::Line);
         drag({0, 0}, {50, 0});
         canvas_->setTool(SketchCanvas::Tool::Select);
-        drag({20, 0}, {20, 30});  // grab the line in its middle and move it up 30 mm
+        drag({20, 0}, {20, 30}); // grab the line in its middle and move it up 30 mm
         QCOMPARE(model_->shapes()[0].points, (QList<QPointF>{{0, 30}, {50, 30}}));
         canvas_->selectIds({model_->shapes()[0].id});
         canvas_->deleteSelection();
         QVERIFY(model_->shapes().isEmpty());
-        model_->undoStack()->undo();  // the delete
-        model_->undoStack()->undo();  // the move
+        model_->undoStack()->undo(); // the delete
+        model_->undoStack()->undo(); // the move
         QCOMPARE(model_->shapes()[0].points, (QList<QPointF>{{0, 0}, {50, 0}}));
     }
 

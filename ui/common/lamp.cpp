@@ -36,7 +36,8 @@ void Lamp::paintEvent(QPaintEvent*) {
     p.setBrush(on_ ? onColor_ : offColor_);
     p.drawEllipse(dot);
     p.setPen(palette().color(QPalette::WindowText));
-    p.drawText(QRect(d + 6, 0, width() - d - 6, height()), Qt::AlignVCenter | Qt::AlignLeft, label_);
+    p.drawText(QRect(d + 6, 0, width() - d - 6, height()), Qt::AlignVCenter | Qt::AlignLeft,
+               label_);
 }
 
 } // namespace delta::ui

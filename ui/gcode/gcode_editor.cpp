@@ -22,11 +22,13 @@ private:
 };
 } // namespace
 
-GcodeEditor::GcodeEditor(QWidget* parent) : QPlainTextEdit(parent), lineNumberArea_(new LineNumberArea(this)) {
+GcodeEditor::GcodeEditor(QWidget* parent)
+    : QPlainTextEdit(parent), lineNumberArea_(new LineNumberArea(this)) {
     setFont(QFontDatabase::systemFont(QFontDatabase::FixedFont));
     setLineWrapMode(QPlainTextEdit::NoWrap);
     setTabChangesFocus(false);
-    connect(this, &QPlainTextEdit::blockCountChanged, this, &GcodeEditor::updateLineNumberAreaWidth);
+    connect(this, &QPlainTextEdit::blockCountChanged, this,
+            &GcodeEditor::updateLineNumberAreaWidth);
     connect(this, &QPlainTextEdit::updateRequest, this, &GcodeEditor::updateLineNumberArea);
     connect(this, &QPlainTextEdit::cursorPositionChanged, this, &GcodeEditor::refreshSelections);
     updateLineNumberAreaWidth();
@@ -39,7 +41,9 @@ int GcodeEditor::lineNumberAreaWidth() const {
     return 10 + fontMetrics().horizontalAdvance(QLatin1Char('9')) * (digits + 1);
 }
 
-void GcodeEditor::updateLineNumberAreaWidth() { setViewportMargins(lineNumberAreaWidth(), 0, 0, 0); }
+void GcodeEditor::updateLineNumberAreaWidth() {
+    setViewportMargins(lineNumberAreaWidth(), 0, 0, 0);
+}
 
 void GcodeEditor::updateLineNumberArea(const QRect& rect, int dy) {
     if (dy != 0)
@@ -70,9 +74,11 @@ void GcodeEditor::paintLineNumberArea(QPaintEvent* event) {
                 painter.fillRect(0, top, 4, bottom - top, QColor(0xd0, 0x30, 0x30));
             if (number == executingLine_)
                 painter.fillRect(0, top, w, bottom - top, QColor(0x9c, 0xd6, 0x8f));
-            painter.setPen(errorLines_.contains(number) ? QColor(0xc0, 0x20, 0x20)
-                                                        : palette().color(QPalette::PlaceholderText));
-            painter.drawText(0, top, w - 4, fontMetrics().height(), Qt::AlignRight, QString::number(number));
+            painter.setPen(errorLines_.contains(number)
+                               ? QColor(0xc0, 0x20, 0x20)
+                               : palette().color(QPalette::PlaceholderText));
+            painter.drawText(0, top, w - 4, fontMetrics().height(), Qt::AlignRight,
+                             QString::number(number));
         }
         block = block.next();
         top = bottom;
@@ -92,7 +98,8 @@ void GcodeEditor::setExecutingLine(int line) {
             // Keep the running line in view without moving the user's cursor.
             const QRectF r = blockBoundingGeometry(block).translated(contentOffset());
             if (r.top() < 0 || r.bottom() > viewport()->height()) {
-                const int target = qMax(0, line - 1 - viewport()->height() / qMax(1, fontMetrics().height()) / 2);
+                const int target =
+                    qMax(0, line - 1 - viewport()->height() / qMax(1, fontMetrics().height()) / 2);
                 verticalScrollBar()->setValue(target);
             }
         }
@@ -111,7 +118,8 @@ void GcodeEditor::goToLine(int line, int column) {
     if (!block.isValid())
         return;
     QTextCursor c(block);
-    c.movePosition(QTextCursor::Right, QTextCursor::MoveAnchor, qBound(0, column, block.length() - 1));
+    c.movePosition(QTextCursor::Right, QTextCursor::MoveAnchor,
+                   qBound(0, column, block.length() - 1));
     setTextCursor(c);
     centerCursor();
     setFocus();

@@ -1,4 +1,5 @@
-// GcodeEditor: a plain-text G-code editor with line numbers, error marks and the executing line highlighted.
+// GcodeEditor: a plain-text G-code editor with line numbers, error marks and the executing line
+// highlighted.
 #pragma once
 
 #include <QPlainTextEdit>

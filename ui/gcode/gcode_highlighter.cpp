@@ -1,11 +1,11 @@
-// GcodeHighlighter: a display-only colouring of G-code; the parser in core/program decides what a line means.
+// GcodeHighlighter: a display-only colouring of G-code; the parser in core/program decides what a
+// line means.
 #include "ui/gcode/gcode_highlighter.h"
 
 namespace delta::ui {
 
 GcodeHighlighter::GcodeHighlighter(QTextDocument* document)
-    : QSyntaxHighlighter(document),
-      word_(QStringLiteral("([A-Za-z])\\s*([-+]?[0-9]*\\.?[0-9]+)")) {
+    : QSyntaxHighlighter(document), word_(QStringLiteral("([A-Za-z])\\s*([-+]?[0-9]*\\.?[0-9]+)")) {
     motion_.setForeground(QColor(0x1f, 0x4e, 0xa8));
     motion_.setFontWeight(QFont::Bold);
     machine_.setForeground(QColor(0x8a, 0x2b, 0xb0));
@@ -26,7 +26,8 @@ void GcodeHighlighter::highlightBlock(const QString& text) {
     else
         setFormat(int(end), int(text.size() - end), comment_);
     const QString code = text.left(end);
-    for (qsizetype open = code.indexOf(QLatin1Char('(')); open >= 0; open = code.indexOf(QLatin1Char('('), open + 1)) {
+    for (qsizetype open = code.indexOf(QLatin1Char('(')); open >= 0;
+         open = code.indexOf(QLatin1Char('('), open + 1)) {
         qsizetype close = code.indexOf(QLatin1Char(')'), open);
         if (close < 0)
             close = code.size() - 1;
@@ -43,7 +44,8 @@ void GcodeHighlighter::highlightBlock(const QString& text) {
             f = &motion_;
         else if (letter == QLatin1Char('M'))
             f = &machine_;
-        else if (letter == QLatin1Char('X') || letter == QLatin1Char('Y') || letter == QLatin1Char('Z'))
+        else if (letter == QLatin1Char('X') || letter == QLatin1Char('Y') ||
+                 letter == QLatin1Char('Z'))
             f = &axis_;
         else if (letter == QLatin1Char('F'))
             f = &feed_;

@@ -1,4 +1,5 @@
-// GcodeHighlighter: colours G-code words (commands, axes, feeds, parameters, comments, line numbers) for display only.
+// GcodeHighlighter: colours G-code words (commands, axes, feeds, parameters, comments, line
+// numbers) for display only.
 #pragma once
 
 #include <QRegularExpression>

@@ -1,4 +1,5 @@
-// SketchCanvas: drawing tools, selection and moves (through SketchModel's undo stack), grid, snap, zoom and pan.
+// SketchCanvas: drawing tools, selection and moves (through SketchModel's undo stack), grid, snap,
+// zoom and pan.
 #include "ui/sketch/sketch_canvas.h"
 
 #include <QGraphicsEllipseItem>
@@ -57,7 +58,8 @@ public:
         stroker.setWidth(12.0 / qMax(1e-6, std::abs(scale)));
         return stroker.createStroke(path());
     }
-    void paint(QPainter* painter, const QStyleOptionGraphicsItem* option, QWidget* widget) override {
+    void paint(QPainter* painter, const QStyleOptionGraphicsItem* option,
+               QWidget* widget) override {
         setPen(cosmetic(isSelected() ? kSelectColor : color_, isSelected() ? 3 : 2));
         QStyleOptionGraphicsItem o(*option);
         o.state &= ~QStyle::State_Selected;
@@ -69,7 +71,8 @@ private:
 };
 } // namespace
 
-SketchCanvas::SketchCanvas(SketchModel* model, QWidget* parent) : QGraphicsView(parent), model_(model) {
+SketchCanvas::SketchCanvas(SketchModel* model, QWidget* parent)
+    : QGraphicsView(parent), model_(model) {
     setObjectName(QStringLiteral("sketchCanvas"));
     auto* scene = new QGraphicsScene(this);
     scene->setSceneRect(-1000, -1000, 2000, 2000);
@@ -83,10 +86,12 @@ SketchCanvas::SketchCanvas(SketchModel* model, QWidget* parent) : QGraphicsView(
     // Robot frame: +Y up on the screen.
     setTransform(QTransform::fromScale(2.0, -2.0));
 
-    workspaceItem_ = scene->addPath(QPainterPath(), cosmetic(QColor(0x40, 0x90, 0x40), 1.5, Qt::DashLine),
-                                    QBrush(QColor(0x60, 0xc0, 0x60, 0x20)));
+    workspaceItem_ =
+        scene->addPath(QPainterPath(), cosmetic(QColor(0x40, 0x90, 0x40), 1.5, Qt::DashLine),
+                       QBrush(QColor(0x60, 0xc0, 0x60, 0x20)));
     workspaceItem_->setZValue(-10);
-    preview_ = scene->addPath(QPainterPath(), cosmetic(QColor(0x60, 0x60, 0x60), 1.5, Qt::DashLine));
+    preview_ =
+        scene->addPath(QPainterPath(), cosmetic(QColor(0x60, 0x60, 0x60), 1.5, Qt::DashLine));
     preview_->setZValue(10);
 
     connect(model_, &SketchModel::changed, this, &SketchCanvas::rebuild);
@@ -111,9 +116,12 @@ void SketchCanvas::setGridStepMm(double step) {
     }
 }
 
-void SketchCanvas::setSnapToGrid(bool on) { snap_ = on; }
+void SketchCanvas::setSnapToGrid(bool on) {
+    snap_ = on;
+}
 
-void SketchCanvas::setWorkspace(const QList<QPolygonF>& regionMm, std::function<bool(QPointF)> reachable) {
+void SketchCanvas::setWorkspace(const QList<QPolygonF>& regionMm,
+                                std::function<bool(QPointF)> reachable) {
     workspace_ = regionMm;
     reachable_ = std::move(reachable);
     QPainterPath path;
@@ -170,7 +178,9 @@ void SketchCanvas::rebuild() {
             outside_ << s.id;
         auto* item = new ShapeItem(pathOf(poly), ok ? kStrokeColor : kErrorColor);
         item->setData(kIdRole, s.id);
-        item->setToolTip(ok ? QString() : tr("Part of this shape is outside the workspace at the drawing height"));
+        item->setToolTip(
+            ok ? QString()
+               : tr("Part of this shape is outside the workspace at the drawing height"));
         scene()->addItem(item);
         shapeItems_ << item;
     }
@@ -192,7 +202,10 @@ void SketchCanvas::rebuild() {
         path.lineTo(m.position + QPointF(0, 3));
         auto* item = new ShapeItem(path, color);
         item->setData(kIdRole, m.id);
-        auto* label = new QGraphicsSimpleTextItem(isPick ? tr("Pick %1").arg(++pick) : tr("Place %1").arg(++place), item);
+        auto* label = new QGraphicsSimpleTextItem(
+            (isPick ? tr("Pick %1").arg(++pick) : tr("Place %1").arg(++place)) +
+                tr(" · Z %1").arg(m.zMm),
+            item);
         label->setFlag(QGraphicsItem::ItemIgnoresTransformations);
         label->setBrush(color);
         label->setPos(m.position + QPointF(7, 7));
@@ -216,9 +229,13 @@ void SketchCanvas::selectIds(const QList<int>& ids) {
         item->setSelected(ids.contains(item->data(kIdRole).toInt()));
 }
 
-void SketchCanvas::deleteSelection() { model_->removeItems(selectedIds()); }
+void SketchCanvas::deleteSelection() {
+    model_->removeItems(selectedIds());
+}
 
-double SketchCanvas::pixelsPerMm() const { return transform().m11(); }
+double SketchCanvas::pixelsPerMm() const {
+    return transform().m11();
+}
 
 void SketchCanvas::zoomBy(double factor) {
     const double next = pixelsPerMm() * factor;
@@ -232,7 +249,8 @@ void SketchCanvas::fitWorkspace() {
     if (r.isEmpty())
         r = QRectF(-200, -200, 400, 400);
     const QRectF target = r.adjusted(-20, -20, 20, 20);
-    const double s = qMin(viewport()->width() / target.width(), viewport()->height() / target.height());
+    const double s =
+        qMin(viewport()->width() / target.width(), viewport()->height() / target.height());
     setTransform(QTransform::fromScale(s, -s));
     centerOn(target.center());
 }
@@ -240,12 +258,17 @@ void SketchCanvas::fitWorkspace() {
 QPointF SketchCanvas::snapped(QPointF p) const {
     if (!snap_ || gridStepMm_ <= 0)
         return p;
-    return {std::round(p.x() / gridStepMm_) * gridStepMm_, std::round(p.y() / gridStepMm_) * gridStepMm_};
+    return {std::round(p.x() / gridStepMm_) * gridStepMm_,
+            std::round(p.y() / gridStepMm_) * gridStepMm_};
 }
 
-QPointF SketchCanvas::toSketch(QPoint viewPos) const { return snapped(mapToScene(viewPos)); }
+QPointF SketchCanvas::toSketch(QPoint viewPos) const {
+    return snapped(mapToScene(viewPos));
+}
 
-QPoint SketchCanvas::toView(QPointF mm) const { return mapFromScene(mm); }
+QPoint SketchCanvas::toView(QPointF mm) const {
+    return mapFromScene(mm);
+}
 
 int SketchCanvas::idAt(QPoint viewPos) const {
     for (QGraphicsItem* item : items(viewPos)) {
@@ -296,12 +319,15 @@ void SketchCanvas::updatePreview(QPointF current) {
     case Tool::Rectangle:
     case Tool::Circle: {
         SketchShape s;
-        s.kind = tool_ == Tool::Line ? ShapeKind::Line : tool_ == Tool::Rectangle ? ShapeKind::Rectangle : ShapeKind::Circle;
+        s.kind = tool_ == Tool::Line        ? ShapeKind::Line
+                 : tool_ == Tool::Rectangle ? ShapeKind::Rectangle
+                                            : ShapeKind::Circle;
         s.points = {points_.value(0), current};
         path = pathOf(s.outline());
         break;
     }
-    default: break;
+    default:
+        break;
     }
     preview_->setPath(path);
 }
@@ -446,7 +472,8 @@ void SketchCanvas::mouseReleaseEvent(QMouseEvent* event) {
             cancelDrawing();
         }
         return;
-    default: return;
+    default:
+        return;
     }
 }
 
@@ -490,7 +517,9 @@ void SketchCanvas::wheelEvent(QWheelEvent* event) {
 void SketchCanvas::keyPressEvent(QKeyEvent* event) {
     switch (event->key()) {
     case Qt::Key_Return:
-    case Qt::Key_Enter: finishPolyline(); return;
+    case Qt::Key_Enter:
+        finishPolyline();
+        return;
     case Qt::Key_Backspace:
         if (tool_ == Tool::Polyline && drawing_ && points_.size() > 1) {
             points_.removeLast();
@@ -498,9 +527,14 @@ void SketchCanvas::keyPressEvent(QKeyEvent* event) {
             return;
         }
         break;
-    case Qt::Key_Plus: zoomBy(1.25); return;
-    case Qt::Key_Minus: zoomBy(0.8); return;
-    default: break;
+    case Qt::Key_Plus:
+        zoomBy(1.25);
+        return;
+    case Qt::Key_Minus:
+        zoomBy(0.8);
+        return;
+    default:
+        break;
     }
     // Arrows and Page Up/Down are not scrolled here: they belong to the jog panel's rule.
     QWidget::keyPressEvent(event);

@@ -1,4 +1,5 @@
-// SketchCanvas: the QGraphicsView where shapes and pick/place markers are drawn over the robot's reachable region.
+// SketchCanvas: the QGraphicsView where shapes and pick/place markers are drawn over the robot's
+// reachable region.
 #pragma once
 
 #include "ui/sketch/sketch_model.h"
@@ -31,7 +32,8 @@ public:
     // The effective XY region at the drawing height (from core's workspace), as closed polygons,
     // and the test used to flag strokes outside it. Without a test, points are tested against the
     // polygons (odd-even rule).
-    void setWorkspace(const QList<QPolygonF>& regionMm, std::function<bool(QPointF)> reachable = {});
+    void setWorkspace(const QList<QPolygonF>& regionMm,
+                      std::function<bool(QPointF)> reachable = {});
     const QList<QPolygonF>& workspace() const { return workspace_; }
 
     // Shapes and markers (ids) drawn as errors because part of them leaves the workspace.
@@ -48,8 +50,8 @@ public:
     void zoomBy(double factor);
     void fitWorkspace();
 
-    QPointF toSketch(QPoint viewPos) const;  // view pixels -> mm (snapped when snapping is on)
-    QPoint toView(QPointF mm) const;          // mm -> view pixels
+    QPointF toSketch(QPoint viewPos) const; // view pixels -> mm (snapped when snapping is on)
+    QPoint toView(QPointF mm) const;        // mm -> view pixels
 
 signals:
     void cursorMoved(QPointF mm);

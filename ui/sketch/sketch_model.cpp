@@ -44,10 +44,11 @@ QPolygonF SketchShape::outline(int segments) const {
 
 namespace {
 
-
 class AddShapeCommand : public QUndoCommand {
 public:
-    AddShapeCommand(SketchModel* m, SketchShape s) : m_(m), s_(std::move(s)) { setText(QCoreApplication::translate("delta::ui::SketchModel", "Add shape")); }
+    AddShapeCommand(SketchModel* m, SketchShape s) : m_(m), s_(std::move(s)) {
+        setText(QCoreApplication::translate("delta::ui::SketchModel", "Add shape"));
+    }
     void redo() override { m_->insertShapeRaw(s_); }
     void undo() override { m_->removeRaw(s_.id); }
 
@@ -59,7 +60,9 @@ private:
 class AddMarkerCommand : public QUndoCommand {
 public:
     AddMarkerCommand(SketchModel* m, SketchMarker s) : m_(m), s_(s) {
-        setText(s.kind == MarkerKind::Pick ? QCoreApplication::translate("delta::ui::SketchModel", "Add pick marker") : QCoreApplication::translate("delta::ui::SketchModel", "Add place marker"));
+        setText(s.kind == MarkerKind::Pick
+                    ? QCoreApplication::translate("delta::ui::SketchModel", "Add pick marker")
+                    : QCoreApplication::translate("delta::ui::SketchModel", "Add place marker"));
     }
     void redo() override { m_->insertMarkerRaw(s_); }
     void undo() override { m_->removeRaw(s_.id); }
@@ -79,8 +82,10 @@ public:
             if (const int i = m->indexOfMarker(id); i >= 0)
                 markers_.append({i, m->markers()[i]});
         }
-        std::sort(shapes_.begin(), shapes_.end(), [](auto& a, auto& b) { return a.first < b.first; });
-        std::sort(markers_.begin(), markers_.end(), [](auto& a, auto& b) { return a.first < b.first; });
+        std::sort(shapes_.begin(), shapes_.end(),
+                  [](auto& a, auto& b) { return a.first < b.first; });
+        std::sort(markers_.begin(), markers_.end(),
+                  [](auto& a, auto& b) { return a.first < b.first; });
     }
     void redo() override {
         for (const auto& s : shapes_)
@@ -104,7 +109,10 @@ private:
 
 class MoveCommand : public QUndoCommand {
 public:
-    MoveCommand(SketchModel* m, QList<int> ids, QPointF delta) : m_(m), ids_(std::move(ids)), d_(delta) { setText(QCoreApplication::translate("delta::ui::SketchModel", "Move")); }
+    MoveCommand(SketchModel* m, QList<int> ids, QPointF delta)
+        : m_(m), ids_(std::move(ids)), d_(delta) {
+        setText(QCoreApplication::translate("delta::ui::SketchModel", "Move"));
+    }
     void redo() override {
         for (int id : ids_)
             m_->translateRaw(id, d_);
@@ -135,7 +143,22 @@ private:
 
 } // namespace
 
-SketchModel::SketchModel(QObject* parent) : QObject(parent) {}
+SketchModel::SketchModel(QObject* parent) : QObject(parent) {
+    options_.penDownZMm = heights_.penDownZMm;
+    options_.penUpZMm = heights_.penUpZMm;
+}
+
+DrawingOptions SketchModel::drawingOptions() const {
+    DrawingOptions o = options_;
+    o.penDownZMm = heights_.penDownZMm;
+    o.penUpZMm = heights_.penUpZMm;
+    return o;
+}
+
+void SketchModel::setDocument(const std::string& name, const DrawingOptions& options) {
+    documentName_ = name;
+    options_ = options;
+}
 
 const SketchShape* SketchModel::shape(int id) const {
     const int i = indexOfShape(id);
@@ -168,8 +191,8 @@ int SketchModel::addShape(SketchShape shape) {
     return id;
 }
 
-int SketchModel::addMarker(MarkerKind kind, QPointF position) {
-    const SketchMarker m{nextId_++, kind, position};
+int SketchModel::addMarker(MarkerKind kind, QPointF position, std::optional<double> zMm) {
+    const SketchMarker m{nextId_++, kind, position, zMm.value_or(heights_.penDownZMm)};
     undo_.push(new AddMarkerCommand(this, m));
     return m.id;
 }

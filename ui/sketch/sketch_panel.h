@@ -18,7 +18,8 @@ namespace delta::ui {
 class SketchPanel : public QWidget {
     Q_OBJECT
 public:
-    // regionAtZ: the effective XY region at a height (core's workspace), reachableAt: its point test.
+    // regionAtZ: the effective XY region at a height (core's workspace), reachableAt: its point
+    // test.
     using RegionAtZ = std::function<QList<QPolygonF>(double zMm)>;
     using ReachableAt = std::function<bool(QPointF xyMm, double zMm)>;
 

@@ -1,0 +1,174 @@
+// Jog panel against the in-process simulated robot: keys move by the step, the focus rule,
+// auto-repeat ignored, release stops a held jog, refusals shown.
+#include "device/robot_session.h"
+#include "device/sim_transport.h"
+#include "ui/jog/jog_panel.h"
+
+#include <QApplication>
+#include <QLineEdit>
+#include <QSignalSpy>
+#include <QStandardPaths>
+#include <QTest>
+#include <QVBoxLayout>
+
+using namespace delta;
+using State = device::RobotState;
+
+class TestJogPanel : public QObject {
+    Q_OBJECT
+
+private:
+    std::unique_ptr<device::RobotSession> session_;
+    std::unique_ptr<QWidget> window_;
+    ui::JogPanel* panel_ = nullptr;
+    QLineEdit* editor_ = nullptr;
+
+    // Idle, and the reported position has stopped changing (reports arrive periodically, so a
+    // fresh one is asked for until two in a row agree).
+    bool waitIdle(int timeoutMs = 20000) {
+        if (!QTest::qWaitFor([this] { return session_->state() == State::Idle; }, timeoutMs))
+            return false;
+        Eigen::Vector3d last = pos();
+        for (int i = 0; i < 40; ++i) {
+            QSignalSpy spy(session_.get(), &device::RobotSession::positionChanged);
+            session_->requestPosition();
+            if (!spy.wait(2000))
+                return false;
+            QTest::qWait(100);
+            const Eigen::Vector3d now = pos();
+            if ((now - last).norm() < 0.005 && i > 0)
+                return session_->state() == State::Idle;
+            last = now;
+        }
+        return false;
+    }
+    static QWidget* focused() { return QApplication::focusWidget(); }
+    Eigen::Vector3d pos() const {
+        const device::RobotPosition& p = session_->position();
+        return {p.xMm, p.yMm, p.zMm};
+    }
+
+private slots:
+    void initTestCase() {
+        QStandardPaths::setTestModeEnabled(true);
+        session_ = std::make_unique<device::RobotSession>(RobotProfile::thesisPrototype());
+        device::SimTransport::Options options;
+        options.speed = 4; // simulated seconds per second: the suite stays short
+        QVERIFY(session_->connectTransport(std::make_unique<device::SimTransport>(options)).ok());
+        QVERIFY(QTest::qWaitFor([this] { return session_->state() == State::Idle; }, 20000));
+        window_ = std::make_unique<QWidget>();
+        auto* layout = new QVBoxLayout(window_.get());
+        editor_ = new QLineEdit(window_.get());
+        panel_ = new ui::JogPanel(session_.get(), RobotProfile::thesisPrototype(), window_.get());
+        layout->addWidget(editor_);
+        layout->addWidget(panel_);
+        window_->show();
+        window_->activateWindow();
+        QVERIFY(QTest::qWaitForWindowActive(window_.get()));
+        QVERIFY(session_->home().ok());
+        QVERIFY(QTest::qWaitFor([this] { return session_->homed() == 1; }, 60000));
+        QVERIFY(waitIdle());
+        // Start from a point well inside the workspace.
+        QVERIFY(session_->moveTo(0, 0, 150, 50).ok());
+        QVERIFY(waitIdle());
+    }
+
+    void arrowKeyJogsByTheStep_data() {
+        QTest::addColumn<int>("key");
+        QTest::addColumn<double>("step");
+        QTest::addColumn<double>("dx");
+        QTest::addColumn<double>("dy");
+        QTest::addColumn<double>("dz");
+        QTest::newRow("right 1 mm") << int(Qt::Key_Right) << 1.0 << 1.0 << 0.0 << 0.0;
+        QTest::newRow("left 10 mm") << int(Qt::Key_Left) << 10.0 << -10.0 << 0.0 << 0.0;
+        QTest::newRow("up 0.1 mm") << int(Qt::Key_Up) << 0.1 << 0.0 << 0.1 << 0.0;
+        QTest::newRow("down 10 mm") << int(Qt::Key_Down) << 10.0 << 0.0 << -10.0 << 0.0;
+        QTest::newRow("page up 1 mm") << int(Qt::Key_PageUp) << 1.0 << 0.0 << 0.0 << 1.0;
+        QTest::newRow("page down 10 mm") << int(Qt::Key_PageDown) << 10.0 << 0.0 << 0.0 << -10.0;
+    }
+    void arrowKeyJogsByTheStep() {
+        QFETCH(int, key);
+        QFETCH(double, step);
+        QFETCH(double, dx);
+        QFETCH(double, dy);
+        QFETCH(double, dz);
+        panel_->setStepMm(step);
+        panel_->pad()->setFocus();
+        QVERIFY(QTest::qWaitFor([this] { return panel_->pad()->hasFocus(); }, 1000));
+        const Eigen::Vector3d before = pos();
+        QTest::keyClick(focused(), Qt::Key(key));
+        QVERIFY(waitIdle());
+        const Eigen::Vector3d moved = pos() - before;
+        QVERIFY2(
+            (moved - Eigen::Vector3d(dx, dy, dz)).norm() < 0.04,  // two encoder counts
+            qPrintable(
+                QStringLiteral("moved %1 %2 %3").arg(moved.x()).arg(moved.y()).arg(moved.z())));
+    }
+
+    void keysDoNotJogWhileAnEditorHasFocus() {
+        panel_->setStepMm(10);
+        editor_->setFocus();
+        QVERIFY(QTest::qWaitFor([this] { return editor_->hasFocus(); }, 1000));
+        const Eigen::Vector3d before = pos();
+        // Delivered like real typing: to whatever has the keyboard focus.
+        QTest::keyClick(focused(), Qt::Key_Right);
+        QTest::keyClick(focused(), Qt::Key_PageUp);
+        QTest::qWait(300);
+        QVERIFY((pos() - before).norm() < 0.02);
+        QCOMPARE(session_->state(), State::Idle);
+    }
+
+    void autoRepeatIsIgnored() {
+        panel_->setStepMm(1);
+        panel_->pad()->setFocus();
+        const Eigen::Vector3d before = pos();
+        QTest::keyPress(panel_->pad(), Qt::Key_Right);
+        for (int i = 0; i < 5; ++i) {
+            QKeyEvent release(QEvent::KeyRelease, Qt::Key_Right, Qt::NoModifier, QString(), true);
+            QApplication::sendEvent(panel_->pad(), &release);
+            QKeyEvent press(QEvent::KeyPress, Qt::Key_Right, Qt::NoModifier, QString(), true);
+            QApplication::sendEvent(panel_->pad(), &press);
+        }
+        QTest::keyRelease(panel_->pad(), Qt::Key_Right);
+        QVERIFY(waitIdle());
+        QVERIFY(std::abs((pos() - before).x() - 1.0) < 0.05);
+    }
+
+    void releaseStopsAHeldJog() {
+        panel_->setStepMm(0); // Hold
+        panel_->pad()->setFocus();
+        const Eigen::Vector3d before = pos();
+        QTest::keyPress(panel_->pad(), Qt::Key_Left);
+        QVERIFY(QTest::qWaitFor([&] { return (pos() - before).norm() > 2.0; }, 5000));
+        QTest::keyRelease(panel_->pad(), Qt::Key_Left);
+        // Stops at once: the jog ends within half a second and the position then stays.
+        QVERIFY(QTest::qWaitFor([this] { return session_->state() == State::Idle; }, 500));
+        QVERIFY(waitIdle(3000));
+        const Eigen::Vector3d stopped = pos();
+        QTest::qWait(500);
+        QVERIFY(waitIdle(3000));
+        QVERIFY((pos() - stopped).norm() < 0.05);
+        // And it stopped far short of where a runaway jog would be.
+        QVERIFY((stopped - before).norm() < 60);
+    }
+
+    void jogOutsideTheWorkspaceIsRefusedWithTheReason() {
+        QVERIFY(session_->moveTo(0, 0, 20, 50).ok());
+        QVERIFY(waitIdle());
+        panel_->setStepMm(10);
+        panel_->pad()->setFocus();
+        const Eigen::Vector3d before = pos();
+        for (int i = 0; i < 4; ++i) {
+            QTest::keyClick(panel_->pad(), Qt::Key_PageDown);
+            QVERIFY(waitIdle());
+        }
+        QVERIFY(pos().z() >= -0.05);
+        QVERIFY2(!panel_->lastMessage().isEmpty(), "no reason shown");
+        QVERIFY2(panel_->lastMessage().contains(QLatin1String("bed"), Qt::CaseInsensitive),
+                 qPrintable(panel_->lastMessage()));
+        QVERIFY(pos().z() < before.z());
+    }
+};
+
+QTEST_MAIN(TestJogPanel)
+#include "tst_jog_panel.moc"

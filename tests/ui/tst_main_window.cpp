@@ -1,0 +1,175 @@
+// The whole window on the simulated robot: a sketch drawn with the mouse becomes a job that
+// validates and runs to completion; the emergency stop halts a running job; settings and shortcuts.
+#include "device/job_streamer.h"
+#include "device/port_discovery.h"
+#include "device/robot_session.h"
+#include "ui/connection/connection_panel.h"
+#include "ui/gcode/gcode_editor.h"
+#include "ui/gcode/gcode_panel.h"
+#include "ui/jog/jog_panel.h"
+#include "ui/mainwindow/main_window.h"
+#include "ui/sketch/sketch_panel.h"
+
+#include <QAction>
+#include <QApplication>
+#include <QDockWidget>
+#include <QLabel>
+#include <QListWidget>
+#include <QMenuBar>
+#include <QProgressBar>
+#include <QSettings>
+#include <QSignalSpy>
+#include <QStandardPaths>
+#include <QTest>
+
+using namespace delta;
+using State = device::RobotState;
+
+class TestMainWindow : public QObject {
+    Q_OBJECT
+
+private:
+    std::unique_ptr<device::RobotSession> session_;
+    std::unique_ptr<device::JobStreamer> streamer_;
+    std::unique_ptr<ui::SketchModel> sketch_;
+    std::unique_ptr<ui::MainWindow> window_;
+
+    bool waitIdle(int timeoutMs = 30000) {
+        return QTest::qWaitFor([this] { return session_->state() == State::Idle; }, timeoutMs);
+    }
+    Eigen::Vector3d pos() const {
+        const device::RobotPosition& p = session_->position();
+        return {p.xMm, p.yMm, p.zMm};
+    }
+    void connectAndHome() {
+        if (session_->state() == State::Alarm)
+            QVERIFY(session_->clearAlarm().ok());
+        if (session_->state() == State::Disconnected)
+            window_->connectionPanel()->toggleConnection();
+        QVERIFY(QTest::qWaitFor([this] { return session_->state() == State::Idle; }, 20000));
+        window_->jogPanel()->homeAction()->trigger();
+        QVERIFY(QTest::qWaitFor(
+            [this] { return session_->homed() == 1 && session_->state() == State::Idle; }, 60000));
+    }
+    void drag(ui::SketchCanvas* c, QPointF a, QPointF b) {
+        QTest::mousePress(c->viewport(), Qt::LeftButton, {}, c->toView(a));
+        for (int i = 1; i <= 6; ++i)
+            QTest::mouseMove(c->viewport(), c->toView(a + (b - a) * i / 6.0));
+        QTest::mouseRelease(c->viewport(), Qt::LeftButton, {}, c->toView(b));
+    }
+
+private slots:
+    void initTestCase() {
+        QStandardPaths::setTestModeEnabled(true);
+        QSettings().clear();
+        const RobotProfile profile = RobotProfile::thesisPrototype();
+        session_ = std::make_unique<device::RobotSession>(profile);
+        streamer_ = std::make_unique<device::JobStreamer>(session_.get());
+        sketch_ = std::make_unique<ui::SketchModel>();
+        ui::Services services;
+        services.session = session_.get();
+        services.streamer = streamer_.get();
+        services.sketch = sketch_.get();
+        services.profile = profile;
+        window_ = std::make_unique<ui::MainWindow>(services);
+        window_->connectionPanel()->setSimulationSpeed(8);
+        window_->restoreLayout();
+        window_->show();
+        window_->activateWindow();
+        QVERIFY(QTest::qWaitForWindowActive(window_.get()));
+        QCOMPARE(window_->connectionPanel()->selectedPort(), device::kSimulatedPortId);
+    }
+
+    void shortcutsAreShownInTheMenus() {
+        QAction* estop = window_->emergencyStopAction();
+        QVERIFY(estop->shortcuts().contains(QKeySequence(Qt::Key_Escape)));
+        QCOMPARE(estop->shortcutContext(), Qt::ApplicationShortcut);
+        int withShortcut = 0;
+        for (QAction* menu : window_->menuBar()->actions())
+            for (QAction* a : menu->menu()->actions())
+                if (!a->shortcut().isEmpty())
+                    ++withShortcut;
+        QVERIFY(withShortcut >= 15);
+        QVERIFY(window_->dock(QStringLiteral("jogDock")));
+        QVERIFY(window_->dock(QStringLiteral("consoleDock")));
+    }
+
+    void drawnSketchGeneratesAValidJobThatRunsToCompletion() {
+        connectAndHome();
+        ui::SketchPanel* sp = window_->sketchPanel();
+        ui::SketchCanvas* canvas = sp->canvas();
+        canvas->centerOn(0, 0);
+        sp->toolAction(ui::SketchCanvas::Tool::Rectangle)->trigger();
+        drag(canvas, {-30, -20}, {30, 20});
+        sp->toolAction(ui::SketchCanvas::Tool::Line)->trigger();
+        drag(canvas, {-30, -20}, {30, 20});
+        QCOMPARE(sketch_->shapes().size(), 2);
+        QVERIFY(canvas->outsideIds().isEmpty());
+
+        ui::GcodePanel* gp = window_->gcodePanel();
+        gp->generateAction()->trigger();
+        QVERIFY2(
+            gp->errorList()->count() == 0,
+            qPrintable(gp->errorList()->count() ? gp->errorList()->item(0)->text() : QString()));
+        QVERIFY(gp->text().contains(QLatin1String("G1")));
+        QSignalSpy finished(streamer_.get(), &device::JobStreamer::finished);
+        QSignalSpy progressed(streamer_.get(), &device::JobStreamer::progressed);
+        gp->runAction()->trigger();
+        QVERIFY(QTest::qWaitFor([&] { return finished.count() > 0; }, 240000));
+        QCOMPARE(streamer_->state(), device::JobStreamer::State::Done);
+        QVERIFY(progressed.count() > 5);
+        QCOMPARE(gp->progressBar()->value(), gp->progressBar()->maximum());
+        // The pen ends up: at the pen-up height over the last point.
+        QVERIFY(std::abs(pos().z() - sketch_->heights().penUpZMm) < 0.5);
+    }
+
+    void invalidGcodeListsClickableErrors() {
+        ui::GcodePanel* gp = window_->gcodePanel();
+        gp->setText(
+            QStringLiteral("G21\nG90\nG1 X0 Y0 Z100 F600\nG1 X400 Y0 Z100\nG1 X0 Y0 Z100\n"));
+        QVERIFY(!gp->validateProgram());
+        QVERIFY(gp->errorList()->count() >= 1);
+        QListWidgetItem* item = gp->errorList()->item(0);
+        QCOMPARE(item->data(Qt::UserRole).toInt(), 4);
+        QTest::mouseClick(gp->errorList()->viewport(), Qt::LeftButton, {},
+                          gp->errorList()->visualItemRect(item).center());
+        QCOMPARE(gp->editor()->textCursor().blockNumber(), 3);
+        QVERIFY(!gp->runJob());
+    }
+
+    void emergencyStopHaltsARunningJob() {
+        connectAndHome();
+        ui::GcodePanel* gp = window_->gcodePanel();
+        // A long job: back and forth 20 times over 100 mm.
+        QString job = QStringLiteral("G21\nG90\nG0 X-50 Y0 Z120 F3000\n");
+        for (int i = 0; i < 20; ++i)
+            job += QStringLiteral("G1 X50 Y0 Z120 F1800\nG1 X-50 Y0 Z120\n");
+        gp->setText(job);
+        QVERIFY(gp->runJob());
+        QVERIFY(QTest::qWaitFor([this] { return streamer_->progress().fraction() > 0.05; }, 30000));
+        QCOMPARE(session_->state(), State::Running);
+        // Esc wherever the focus is (here: the G-code editor).
+        gp->editor()->setFocus();
+        QTest::keyClick(QApplication::focusWidget(), Qt::Key_Escape);
+        QVERIFY(QTest::qWaitFor([this] { return session_->state() == State::Alarm; }, 3000));
+        QVERIFY(streamer_->state() != device::JobStreamer::State::Streaming);
+        const Eigen::Vector3d stopped = pos();
+        QTest::qWait(500);
+        QVERIFY((pos() - stopped).norm() < 1.0);
+        QVERIFY(streamer_->progress().fraction() < 0.9);
+        QVERIFY(window_->findChild<QLabel*>(QStringLiteral("statusAlarm"))
+                    ->text()
+                    .contains(QLatin1String("ALARM")));
+    }
+
+    void layoutAndPortAreSavedInSettings() {
+        window_->close();
+        QSettings settings;
+        QCOMPARE(settings.value(QStringLiteral("robot/port")).toString(), device::kSimulatedPortId);
+        QVERIFY(!settings.value(QStringLiteral("window/state")).toByteArray().isEmpty());
+        QVERIFY(QStandardPaths::isTestModeEnabled());
+    }
+};
+
+QTEST_MAIN(TestMainWindow)
+#include "tst_main_window.moc"

@@ -1,0 +1,300 @@
+// GcodePanel: generate / edit / validate G-code and drive the JobStreamer; shows progress, ETA and
+// the running line.
+#include "ui/gcode/gcode_panel.h"
+
+#include "core/program/program_validation.h"
+#include "device/job_streamer.h"
+#include "device/robot_session.h"
+#include "ui/gcode/gcode_editor.h"
+#include "ui/gcode/gcode_highlighter.h"
+#include "ui/sketch/sketch_document.h"
+
+#include <QAction>
+#include <QFile>
+#include <QFileInfo>
+#include <QLabel>
+#include <QListWidget>
+#include <QProgressBar>
+#include <QSaveFile>
+#include <QSplitter>
+#include <QToolBar>
+#include <QVBoxLayout>
+
+namespace delta::ui {
+
+namespace {
+QString formatDuration(double seconds) {
+    if (!(seconds >= 0))
+        return QStringLiteral("–");
+    const int s = int(seconds + 0.5);
+    return s >= 3600 ? QStringLiteral("%1:%2:%3")
+                           .arg(s / 3600)
+                           .arg(s / 60 % 60, 2, 10, QLatin1Char('0'))
+                           .arg(s % 60, 2, 10, QLatin1Char('0'))
+                     : QStringLiteral("%1:%2").arg(s / 60).arg(s % 60, 2, 10, QLatin1Char('0'));
+}
+} // namespace
+
+GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* streamer,
+                       SketchModel* sketch, const RobotProfile& profile, QWidget* parent)
+    : QWidget(parent), session_(session), streamer_(streamer), sketch_(sketch), profile_(profile),
+      editor_(new GcodeEditor(this)), errors_(new QListWidget(this)),
+      progress_(new QProgressBar(this)), eta_(new QLabel(this)), summary_(new QLabel(this)) {
+    setObjectName(QStringLiteral("gcodePanel"));
+    new GcodeHighlighter(editor_->document());
+    editor_->setObjectName(QStringLiteral("gcodeEditor"));
+    errors_->setObjectName(QStringLiteral("gcodeErrors"));
+    progress_->setObjectName(QStringLiteral("jobProgress"));
+    eta_->setObjectName(QStringLiteral("jobEta"));
+    progress_->setRange(0, 1000);
+    progress_->setValue(0);
+    progress_->setFormat(QStringLiteral("%p%"));
+
+    const auto make = [this](const QString& text, const QKeySequence& key, const QString& name,
+                             const QString& tip) {
+        auto* a = new QAction(text, this);
+        a->setObjectName(name);
+        a->setShortcut(key);
+        a->setToolTip(tip + QStringLiteral(" (") + key.toString(QKeySequence::NativeText) +
+                      QLatin1Char(')'));
+        return a;
+    };
+    generate_ = make(tr("&Generate from sketch"), QKeySequence(tr("F5")),
+                     QStringLiteral("actionGenerate"), tr("Generate G-code from the sketch"));
+    validate_ = make(tr("&Validate"), QKeySequence(tr("F6")), QStringLiteral("actionValidate"),
+                     tr("Check the G-code against the robot's workspace"));
+    run_ = make(tr("&Run job"), QKeySequence(tr("F9")), QStringLiteral("actionRun"),
+                tr("Validate and send the job"));
+    pause_ = make(tr("&Pause"), QKeySequence(tr("F10")), QStringLiteral("actionPause"),
+                  tr("Pause the job"));
+    resume_ = make(tr("Re&sume"), QKeySequence(tr("F11")), QStringLiteral("actionResume"),
+                   tr("Resume the job"));
+    abort_ = make(tr("&Abort"), QKeySequence(tr("Ctrl+.")), QStringLiteral("actionAbort"),
+                  tr("Abort the job: motion stops, the queue is flushed"));
+    connect(generate_, &QAction::triggered, this, &GcodePanel::generateFromSketch);
+    connect(validate_, &QAction::triggered, this, &GcodePanel::validateProgram);
+    connect(run_, &QAction::triggered, this, &GcodePanel::runJob);
+    const auto report = [this](const device::Result& r) {
+        if (!r) {
+            summary_->setText(r.message());
+            emit message(r.message());
+        }
+        updateActions();
+    };
+    connect(pause_, &QAction::triggered, this, [this, report] { report(streamer_->pause()); });
+    connect(resume_, &QAction::triggered, this, [this, report] { report(streamer_->resume()); });
+    connect(abort_, &QAction::triggered, this, [this, report] { report(streamer_->abort()); });
+
+    auto* bar = new QToolBar(this);
+    bar->setToolButtonStyle(Qt::ToolButtonTextOnly);
+    bar->addAction(generate_);
+    bar->addAction(validate_);
+    bar->addSeparator();
+    bar->addAction(run_);
+    bar->addAction(pause_);
+    bar->addAction(resume_);
+    bar->addAction(abort_);
+
+    auto* split = new QSplitter(Qt::Vertical, this);
+    split->addWidget(editor_);
+    split->addWidget(errors_);
+    split->setStretchFactor(0, 4);
+    split->setStretchFactor(1, 1);
+    auto* layout = new QVBoxLayout(this);
+    layout->setContentsMargins(2, 2, 2, 2);
+    layout->addWidget(bar);
+    layout->addWidget(split, 1);
+    layout->addWidget(summary_);
+    auto* progressRow = new QHBoxLayout;
+    progressRow->addWidget(progress_, 1);
+    progressRow->addWidget(eta_);
+    layout->addLayout(progressRow);
+
+    connect(errors_, &QListWidget::itemActivated, this, &GcodePanel::errorClicked);
+    connect(errors_, &QListWidget::itemClicked, this, &GcodePanel::errorClicked);
+    connect(editor_, &QPlainTextEdit::textChanged, this, [this] {
+        if (!editor_->isReadOnly())
+            editor_->setErrorLines({});
+    });
+    connect(streamer_, &device::JobStreamer::started, this, [this] {
+        summary_->setText(tr("Running…"));
+        updateActions();
+    });
+    connect(streamer_, &device::JobStreamer::progressed, this, &GcodePanel::onProgress);
+    connect(streamer_, &device::JobStreamer::paused, this, [this] {
+        summary_->setText(tr("Paused."));
+        updateActions();
+    });
+    connect(streamer_, &device::JobStreamer::resumed, this, [this] {
+        summary_->setText(tr("Running…"));
+        updateActions();
+    });
+    const auto ended = [this](const QString& text) {
+        summary_->setText(text);
+        editor_->setExecutingLine(0);
+        emit message(text);
+        updateActions();
+    };
+    connect(streamer_, &device::JobStreamer::finished, this,
+            [this, ended](const device::JobProgress& p) {
+                onProgress(p);
+                ended(tr("Job finished in %1.").arg(formatDuration(p.elapsedS)));
+            });
+    connect(streamer_, &device::JobStreamer::failed, this,
+            [ended](const QString& why) { ended(tr("Job failed: %1").arg(why)); });
+    connect(streamer_, &device::JobStreamer::aborted, this,
+            [ended](const QString& why) { ended(tr("Job aborted: %1").arg(why)); });
+    connect(streamer_, &device::JobStreamer::linkWaiting, this,
+            [this](const QString& why) { summary_->setText(why); });
+    connect(session_, &device::RobotSession::stateChanged, this, &GcodePanel::updateActions);
+    updateActions();
+}
+
+QList<QAction*> GcodePanel::menuActions() const {
+    return {generate_, validate_, run_, pause_, resume_, abort_};
+}
+QList<QAction*> GcodePanel::toolBarActions() const {
+    return {run_, pause_, resume_, abort_};
+}
+
+QString GcodePanel::text() const {
+    return editor_->toPlainText();
+}
+
+void GcodePanel::setText(const QString& gcode) {
+    editor_->setPlainText(gcode);
+    editor_->setErrorLines({});
+    errors_->clear();
+    summary_->clear();
+}
+
+bool GcodePanel::loadFile(const QString& path, QString* error) {
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly | QIODevice::Text)) {
+        *error = tr("%1: cannot open: %2").arg(path, f.errorString());
+        return false;
+    }
+    setText(QString::fromUtf8(f.readAll()));
+    source_ = QFileInfo(path).fileName();
+    validateProgram();
+    return true;
+}
+
+bool GcodePanel::saveFile(const QString& path, QString* error) const {
+    QSaveFile f(path);
+    if (!f.open(QIODevice::WriteOnly | QIODevice::Text) || f.write(text().toUtf8()) < 0 ||
+        !f.commit()) {
+        *error = tr("%1: cannot write: %2").arg(path, f.errorString());
+        return false;
+    }
+    return true;
+}
+
+bool GcodePanel::generateFromSketch() {
+    const SketchGcode g = sketchToGcode(*sketch_, profile_);
+    if (!g.errors.isEmpty()) {
+        showErrors(g.errors, {});
+        summary_->setText(tr("The sketch cannot become a job yet."));
+        return false;
+    }
+    setText(g.gcode);
+    source_ = tr("sketch");
+    return validateProgram();
+}
+
+Eigen::Vector3d GcodePanel::startPosition() const {
+    const device::RobotPosition& p = session_->position();
+    return session_->positionKnown() ? Eigen::Vector3d(p.xMm, p.yMm, p.zMm)
+                                     : homePositionMm(profile_);
+}
+
+void GcodePanel::showCheck(const device::JobCheck& check) {
+    QStringList messages;
+    QList<int> lines;
+    if (!check.fatal.isEmpty()) {
+        messages << check.fatal;
+        lines << 0;
+    }
+    for (const device::JobProblem& problem : check.problems) {
+        messages << problem.reason;
+        lines << int(problem.line);
+    }
+    if (check.problemCount > check.problems.size())
+        messages << tr("… and %n more", nullptr, int(check.problemCount - check.problems.size()));
+    showErrors(messages, lines);
+    if (check.ok())
+        summary_->setText(tr("%n command(s), path %1 mm, about %2", nullptr, int(check.commands))
+                              .arg(check.pathMm, 0, 'f', 0)
+                              .arg(formatDuration(check.estimatedS)));
+    else
+        summary_->setText(tr("%n problem(s): the job cannot run.", nullptr,
+                             int(qMax<quint64>(1, check.problemCount))));
+}
+
+bool GcodePanel::validateProgram() {
+    std::unique_ptr<device::JobSource> source =
+        device::JobSource::fromText(text().toUtf8(), source_);
+    const device::JobCheck check = device::validateJob(*source, profile_, startPosition());
+    showCheck(check);
+    return check.ok();
+}
+
+bool GcodePanel::runJob() {
+    progress_->setValue(0);
+    const device::Result r =
+        streamer_->runText(text().toUtf8(), source_.isEmpty() ? tr("editor") : source_);
+    showCheck(streamer_->lastCheck());
+    if (!r) {
+        summary_->setText(r.message());
+        emit message(r.message());
+        return false;
+    }
+    summary_->setText(tr("Running…"));
+    return true;
+}
+
+void GcodePanel::showErrors(const QStringList& errors, const QList<int>& lines) {
+    errors_->clear();
+    QSet<int> marked;
+    for (int i = 0; i < errors.size(); ++i) {
+        const int line = lines.value(i, 0);
+        auto* item = new QListWidgetItem(
+            line > 0 ? tr("line %1: %2").arg(line).arg(errors[i]) : errors[i], errors_);
+        item->setData(Qt::UserRole, line);
+        item->setForeground(QColor(0xb0, 0x18, 0x18));
+        if (line > 0)
+            marked.insert(line);
+    }
+    editor_->setErrorLines(marked);
+}
+
+void GcodePanel::errorClicked(QListWidgetItem* item) {
+    const int line = item->data(Qt::UserRole).toInt();
+    if (line > 0)
+        editor_->goToLine(line);
+}
+
+void GcodePanel::onProgress(const device::JobProgress& p) {
+    progress_->setValue(int(p.fraction() * 1000 + 0.5));
+    eta_->setText(tr("%1 left").arg(formatDuration(p.etaS)));
+    // The last line the firmware has taken: its planner runs up to 8 moves behind it.
+    if (p.lastConfirmedLine > 0)
+        editor_->setExecutingLine(int(p.lastConfirmedLine));
+}
+
+void GcodePanel::updateActions() {
+    using JS = device::JobStreamer::State;
+    const JS js = streamer_->state();
+    const bool running = js == JS::Checking || js == JS::Streaming || js == JS::Finishing;
+    const bool paused = js == JS::Paused;
+    const bool idle = !running && !paused;
+    const bool connected = session_->state() != device::RobotState::Disconnected;
+    run_->setEnabled(idle && connected);
+    pause_->setEnabled(running);
+    resume_->setEnabled(paused);
+    abort_->setEnabled(running || paused);
+    generate_->setEnabled(idle);
+    editor_->setReadOnly(!idle);
+}
+
+} // namespace delta::ui

@@ -1,0 +1,91 @@
+// GcodePanel: G-code generated from the sketch or opened from a file, its validation errors, and
+// the job controls.
+#pragma once
+
+#include "core/profile/robot_profile.h"
+
+#include <Eigen/Core>
+
+#include <QList>
+#include <QWidget>
+
+class QAction;
+class QLabel;
+class QListWidget;
+class QListWidgetItem;
+class QProgressBar;
+
+namespace delta::device {
+class RobotSession;
+class JobStreamer;
+struct JobProgress;
+struct JobCheck;
+} // namespace delta::device
+
+namespace delta::ui {
+
+class GcodeEditor;
+class SketchModel;
+
+class GcodePanel : public QWidget {
+    Q_OBJECT
+public:
+    GcodePanel(device::RobotSession* session, device::JobStreamer* streamer, SketchModel* sketch,
+               const RobotProfile& profile, QWidget* parent = nullptr);
+
+    QList<QAction*> menuActions() const;
+    QList<QAction*> toolBarActions() const;
+    QAction* generateAction() const { return generate_; }
+    QAction* validateAction() const { return validate_; }
+    QAction* runAction() const { return run_; }
+    QAction* pauseAction() const { return pause_; }
+    QAction* resumeAction() const { return resume_; }
+    QAction* abortAction() const { return abort_; }
+    GcodeEditor* editor() const { return editor_; }
+    QListWidget* errorList() const { return errors_; }
+    QProgressBar* progressBar() const { return progress_; }
+
+    QString text() const;
+    void setText(const QString& gcode);
+    bool loadFile(const QString& path, QString* error);
+    bool saveFile(const QString& path, QString* error) const;
+
+public slots:
+    // Replaces the editor text with G-code generated from the sketch. False (and errors listed)
+    // when the sketch cannot become a job.
+    bool generateFromSketch();
+    // Parses and checks the text against the profile; lists the problems. True when the job can
+    // run.
+    bool validateProgram();
+    bool runJob();
+
+signals:
+    void message(const QString& text);
+
+private:
+    void showErrors(const QStringList& errors, const QList<int>& lines);
+    void errorClicked(QListWidgetItem* item);
+    void updateActions();
+    void onProgress(const device::JobProgress& progress);
+    void showCheck(const device::JobCheck& check);
+    Eigen::Vector3d startPosition() const;
+
+    device::RobotSession* session_;
+    device::JobStreamer* streamer_;
+    SketchModel* sketch_;
+    RobotProfile profile_;
+    GcodeEditor* editor_;
+    QListWidget* errors_;
+    QProgressBar* progress_;
+    QLabel* eta_;
+    QLabel* summary_;
+    QAction* generate_;
+    QAction* validate_;
+    QAction* run_;
+    QAction* pause_;
+    QAction* resume_;
+    QAction* abort_;
+    QString source_; // file name or "sketch", for messages
+};
+
+} // namespace delta::ui

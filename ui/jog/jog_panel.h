@@ -1,0 +1,100 @@
+// JogPanel: Home, XYZ jog by steps or continuously (buttons and keys), runner jog, feed, gripper,
+// live position and switches.
+#pragma once
+
+#include "core/profile/robot_profile.h"
+
+#include <Eigen/Core>
+
+#include <QList>
+#include <QWidget>
+
+class QAction;
+class QButtonGroup;
+class QLabel;
+class QPushButton;
+class QSlider;
+class QDoubleSpinBox;
+
+namespace delta::device {
+class RobotSession;
+struct SwitchStates;
+} // namespace delta::device
+
+namespace delta::ui {
+
+class Lamp;
+
+// The focusable jog pad. Keys jog only while it has keyboard focus (the focus rule): arrows for
+// X/Y, Page Up/Down for Z. Auto-repeated key events are ignored; a release (or losing focus)
+// ends a continuous jog at once.
+class JogPad : public QWidget {
+    Q_OBJECT
+public:
+    explicit JogPad(QWidget* parent = nullptr);
+    // The axis direction for a key (zero when the key does not jog).
+    static Eigen::Vector3d directionForKey(int key);
+
+signals:
+    void jogPressed(const Eigen::Vector3d& direction);
+    void jogReleased();
+
+protected:
+    void keyPressEvent(QKeyEvent* event) override;
+    void keyReleaseEvent(QKeyEvent* event) override;
+    void focusInEvent(QFocusEvent* event) override;
+    void focusOutEvent(QFocusEvent* event) override;
+    void paintEvent(QPaintEvent* event) override;
+
+private:
+    int heldKey_ = 0;
+};
+
+class JogPanel : public QWidget {
+    Q_OBJECT
+public:
+    JogPanel(device::RobotSession* session, const RobotProfile& profile, QWidget* parent = nullptr);
+
+    QList<QAction*> menuActions() const;
+    QList<QAction*> toolBarActions() const;
+    QAction* homeAction() const { return home_; }
+    JogPad* pad() const { return pad_; }
+
+    // 0 for continuous jogging, else the step [mm].
+    double stepMm() const;
+    void setStepMm(double stepMm);
+    double feedMmPerS() const;
+    // The last refusal shown to the user (empty when the last command was accepted).
+    QString lastMessage() const;
+
+public slots:
+    void jogStart(const Eigen::Vector3d& direction);
+    void jogEnd();
+
+private:
+    QPushButton* jogButton(const QString& text, const Eigen::Vector3d& direction,
+                           const QString& name);
+    void showResult(bool ok, const QString& message);
+    void updatePosition();
+    void updateSwitches(const device::SwitchStates& switches);
+    void updateState();
+
+    device::RobotSession* session_;
+    RobotProfile profile_;
+    JogPad* pad_;
+    QButtonGroup* steps_;
+    QSlider* feed_;
+    QLabel* feedLabel_;
+    QLabel* xyz_;
+    QLabel* counts_;
+    QLabel* message_;
+    QList<Lamp*> switches_;
+    QDoubleSpinBox* runnerStep_;
+    QList<QPushButton*> motionButtons_;
+    QAction* home_;
+    QAction* gripOpen_;
+    QAction* gripClose_;
+    bool continuousActive_ = false;
+};
+
+} // namespace delta::ui

@@ -1,0 +1,126 @@
+// MainWindow: arranges the panels in docks, owns the menus, tool bar and status bar, and wires
+// panels to the session.
+#pragma once
+
+#include "core/profile/robot_profile.h"
+
+#include <QMainWindow>
+#include <QPointer>
+
+class QAction;
+class QLabel;
+class QMenu;
+class QToolBar;
+class QDockWidget;
+
+namespace delta::device {
+class RobotSession;
+class JobStreamer;
+enum class RobotState;
+} // namespace delta::device
+
+namespace delta::ui {
+
+class SketchModel;
+class SketchPanel;
+class GcodePanel;
+class ConnectionPanel;
+class JogPanel;
+class ConsolePanel;
+
+// What the window works on; created and owned by the application (app/deltastudio_main.cpp).
+struct Services {
+    device::RobotSession* session = nullptr;
+    device::JobStreamer* streamer = nullptr;
+    SketchModel* sketch = nullptr;
+    RobotProfile profile = RobotProfile::thesisPrototype();
+    QString profilePath; // where the profile was loaded from (empty: built in)
+};
+
+class MainWindow : public QMainWindow {
+    Q_OBJECT
+public:
+    explicit MainWindow(const Services& services, QWidget* parent = nullptr);
+    ~MainWindow() override;
+
+    // Adds a panel as a dock (the 3D view, PID tuning and any later panel plug in here): `id`
+    // is the stable object name used for the saved layout, `title` the translated dock title.
+    // The dock gets a toggle in the View menu. The window takes ownership of `panel`.
+    QDockWidget* addPanel(const QString& id, const QString& title, QWidget* panel,
+                          Qt::DockWidgetArea area = Qt::RightDockWidgetArea);
+    QDockWidget* dock(const QString& id) const;
+
+    SketchPanel* sketchPanel() const { return sketchPanel_; }
+    GcodePanel* gcodePanel() const { return gcodePanel_; }
+    ConnectionPanel* connectionPanel() const { return connectionPanel_; }
+    JogPanel* jogPanel() const { return jogPanel_; }
+    ConsolePanel* consolePanel() const { return consolePanel_; }
+    QAction* emergencyStopAction() const { return estop_; }
+    const Services& services() const { return services_; }
+
+    // Loads a sketch or G-code file; an error is shown in a message box and in the status bar.
+    bool openSketchFile(const QString& path, bool quiet = false);
+    bool saveSketchFile(const QString& path);
+    bool openGcodeFile(const QString& path, bool quiet = false);
+    // Restores geometry and dock layout from QSettings (call after all panels are added).
+    void restoreLayout();
+
+protected:
+    void closeEvent(QCloseEvent* event) override;
+
+private:
+    void createPanels();
+    void createActions();
+    void createMenus();
+    void createStatusBar();
+    void wireSession();
+    void updateStatus();
+    void updateTitle();
+    void showShortcuts();
+    void about();
+    static QString stateText(device::RobotState state);
+    void newSketch();
+    void openSketch();
+    void saveSketch();
+    void saveSketchAs();
+    void importSvg();
+    void openGcode();
+    void saveGcode();
+
+    Services services_;
+    SketchPanel* sketchPanel_ = nullptr;
+    GcodePanel* gcodePanel_ = nullptr;
+    ConnectionPanel* connectionPanel_ = nullptr;
+    JogPanel* jogPanel_ = nullptr;
+    ConsolePanel* consolePanel_ = nullptr;
+    QMenu* viewMenu_ = nullptr;
+    QMenu* panelsMenu_ = nullptr;
+    QToolBar* mainToolBar_ = nullptr;
+    QAction* estop_ = nullptr;
+    QAction* newSketch_ = nullptr;
+    QAction* openSketch_ = nullptr;
+    QAction* saveSketch_ = nullptr;
+    QAction* saveSketchAs_ = nullptr;
+    QAction* importSvg_ = nullptr;
+    QAction* openGcode_ = nullptr;
+    QAction* saveGcode_ = nullptr;
+    QAction* quit_ = nullptr;
+    QAction* undo_ = nullptr;
+    QAction* redo_ = nullptr;
+    QAction* delete_ = nullptr;
+    QAction* clearSketch_ = nullptr;
+    QAction* fit_ = nullptr;
+    QAction* resetLayout_ = nullptr;
+    QAction* shortcuts_ = nullptr;
+    QAction* about_ = nullptr;
+    QLabel* connectionLabel_ = nullptr;
+    QLabel* stateLabel_ = nullptr;
+    QLabel* positionLabel_ = nullptr;
+    QLabel* alarmLabel_ = nullptr;
+    QLabel* cursorLabel_ = nullptr;
+    QString sketchPath_;
+    QString alarm_; // the last alarm's text, shown while the session is in Alarm
+    QByteArray defaultState_;
+};
+
+} // namespace delta::ui
