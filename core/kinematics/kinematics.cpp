@@ -17,7 +17,15 @@ namespace {
 constexpr double kHalfPi = 1.5707963267948966;
 
 std::string pointText(const Eigen::Vector3d& p) {
-    return "(" + text::num(p.x()) + ", " + text::num(p.y()) + ", " + text::num(p.z()) + ")";
+    // Appended piece by piece: `"(" + std::string` trips GCC 12's -Wrestrict false positive at -O3.
+    std::string s = "(";
+    s += text::num(p.x());
+    s += ", ";
+    s += text::num(p.y());
+    s += ", ";
+    s += text::num(p.z());
+    s += ")";
+    return s;
 }
 
 // Real roots of a t² + b t + c = 0 (or of the linear equation when a vanishes), appended to out.
