@@ -21,11 +21,9 @@ namespace {
 using namespace delta::device;
 
 // Device exit codes (beyond the shared 0..3; documented in docs/device.md and --help).
-enum DeviceExit : int {
-    kNoConnection = 4,  // the port could not be opened or the firmware did not answer
-    kRefused = 5,       // the robot refused: wrong state, alarm, not homed, firmware error
-    kLinkLost = 6,      // the link dropped during the command
-};
+constexpr int kNoConnection = 4;  // the port could not be opened or the firmware did not answer
+constexpr int kRefused = 5;       // the robot refused: wrong state, alarm, not homed, firmware error
+constexpr int kLinkLost = 6;      // the link dropped during the command
 
 const QStringList kValueOptions = {"--profile", "--port", "--baud", "--feed", "--out", "--decimation", "--relay",
                                    "--hyst", "--cycles", "--timeout"};
@@ -119,12 +117,12 @@ int waitIdle(Context& ctx, int timeoutMs) {
     });
     QObject::connect(s, &RobotSession::stateChanged, [&](RobotState st) {
         if (st == RobotState::Idle)
-            w.done(failure.isEmpty() ? kOk : kRefused, failure);
+            w.done(failure.isEmpty() ? int(kOk) : kRefused, failure);
     });
     QObject::connect(s, &RobotSession::alarmRaised, [&](const AlarmInfo& a) { w.done(kRefused, "alarm " + a.code + ": " + a.text); });
     QObject::connect(s, &RobotSession::disconnected, [&](const QString& why) { w.done(kLinkLost, why); });
     if (s->state() == RobotState::Idle && s->protocol()->isIdle())
-        return failure.isEmpty() ? kOk : kRefused;
+        return failure.isEmpty() ? int(kOk) : kRefused;
     const int code = w.wait();
     if (code != kOk)
         return ctx.fail(code, w.message());
@@ -151,7 +149,7 @@ int printPosition(Context& ctx) {
 
 int refusedOr(Context& ctx, const Result& r, int ifOk) {
     if (!r)
-        return ctx.fail(r.message().contains(QLatin1String("workspace")) ? kUnreachable : kRefused, r.message());
+        return ctx.fail(r.message().contains(QLatin1String("workspace")) ? int(kUnreachable) : kRefused, r.message());
     return ifOk;
 }
 
@@ -352,7 +350,7 @@ int runRun(const QStringList& argv) {
     });
     QObject::connect(&streamer, &JobStreamer::finished, [&](const JobProgress&) { w.done(kOk); });
     QObject::connect(&streamer, &JobStreamer::failed, [&](const QString& why) {
-        w.done(why.contains(QLatin1String("link lost")) ? int(kLinkLost) : int(kRefused), why);
+        w.done(why.contains(QLatin1String("link lost")) ? kLinkLost : kRefused, why);
     });
     QObject::connect(&streamer, &JobStreamer::linkWaiting, [&](const QString& why) {
         if (!ctx.json)
@@ -362,7 +360,7 @@ int runRun(const QStringList& argv) {
     const Result r = streamer.runFile(args.positionals().first());
     if (!r) {
         const JobCheck& c = streamer.lastCheck();
-        const int code = !c.fatal.isEmpty() ? kFailed : kUnreachable;
+        const int code = !c.fatal.isEmpty() ? int(kFailed) : int(kUnreachable);
         if (ctx.json) {
             QJsonArray problems;
             for (const JobProblem& p : c.problems)
