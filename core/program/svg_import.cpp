@@ -613,13 +613,21 @@ void Importer::shape(const XmlElement& e, const Affine& m) {
         points(e, m, e.name == "polygon");
     } else if (e.name == "line") {
         double x1, y1, x2, y2;
-        if (length(e, "x1", x1, false) & length(e, "y1", y1, false) & length(e, "x2", x2, false) & length(e, "y2", y2, false)) {
+        bool ok = length(e, "x1", x1, false);
+        ok &= length(e, "y1", y1, false);
+        ok &= length(e, "x2", x2, false);
+        ok &= length(e, "y2", y2, false);
+        if (ok) {
             std::vector<V2> pts = {{x1, y1}, {x2, y2}};
             emit(pts, false, m);
         }
     } else if (e.name == "rect") {
         double x, y, w, h;
-        if (length(e, "x", x, false) & length(e, "y", y, false) & length(e, "width", w, true) & length(e, "height", h, true)) {
+        bool ok = length(e, "x", x, false);
+        ok &= length(e, "y", y, false);
+        ok &= length(e, "width", w, true);
+        ok &= length(e, "height", h, true);
+        if (ok) {
             if (w <= 0 || h <= 0) {
                 error(e.line, "<rect> width and height must be positive");
                 return;
@@ -631,7 +639,10 @@ void Importer::shape(const XmlElement& e, const Affine& m) {
         }
     } else if (e.name == "circle") {
         double cx, cy, r;
-        if (length(e, "cx", cx, false) & length(e, "cy", cy, false) & length(e, "r", r, true)) {
+        bool ok = length(e, "cx", cx, false);
+        ok &= length(e, "cy", cy, false);
+        ok &= length(e, "r", r, true);
+        if (ok) {
             if (r <= 0) {
                 error(e.line, "<circle> r must be positive");
                 return;
@@ -640,7 +651,11 @@ void Importer::shape(const XmlElement& e, const Affine& m) {
         }
     } else if (e.name == "ellipse") {
         double cx, cy, rx, ry;
-        if (length(e, "cx", cx, false) & length(e, "cy", cy, false) & length(e, "rx", rx, true) & length(e, "ry", ry, true)) {
+        bool ok = length(e, "cx", cx, false);
+        ok &= length(e, "cy", cy, false);
+        ok &= length(e, "rx", rx, true);
+        ok &= length(e, "ry", ry, true);
+        if (ok) {
             if (rx <= 0 || ry <= 0) {
                 error(e.line, "<ellipse> rx and ry must be positive");
                 return;
