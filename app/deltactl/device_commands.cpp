@@ -55,6 +55,8 @@ public:
         return code_;
     }
     const QString& message() const { return message_; }
+    // The context of every connection whose lambda refers to this waiter: they go with it.
+    QObject* scope() { return &loop_; }
 
 private:
     QEventLoop loop_;
@@ -91,8 +93,8 @@ int open(Context& ctx, const Args& args) {
     if (!ok || baud <= 0)
         return ctx.fail(kUsage, QStringLiteral("--baud must be a positive number"));
     Waiter w(10000);
-    QObject::connect(ctx.session.get(), &RobotSession::connected, [&] { w.done(kOk); });
-    QObject::connect(ctx.session.get(), &RobotSession::connectionFailed,
+    QObject::connect(ctx.session.get(), &RobotSession::connected, w.scope(), [&] { w.done(kOk); });
+    QObject::connect(ctx.session.get(), &RobotSession::connectionFailed, w.scope(),
                      [&](const QString& why) { w.done(kNoConnection, why); });
     if (const Result r = ctx.session->connectTo(port, baud); !r)
         return ctx.fail(kNoConnection, r.message());
@@ -101,7 +103,7 @@ int open(Context& ctx, const Args& args) {
     // Let the session's first queries (position, switches) come back.
     Waiter settle(3000);
     if (!ctx.session->protocol()->isIdle()) {
-        QObject::connect(ctx.session->protocol(), &LineProtocol::drained, [&] { settle.done(kOk); });
+        QObject::connect(ctx.session->protocol(), &LineProtocol::drained, settle.scope(), [&] { settle.done(kOk); });
         settle.wait();
     }
     return kOk;
@@ -112,15 +114,15 @@ int waitIdle(Context& ctx, int timeoutMs) {
     Waiter w(timeoutMs);
     RobotSession* s = ctx.session.get();
     QString failure;
-    QObject::connect(s, &RobotSession::commandFailed, [&](const QString& c, const QString& why) {
+    QObject::connect(s, &RobotSession::commandFailed, w.scope(), [&](const QString& c, const QString& why) {
         failure = QStringLiteral("%1: %2").arg(c, why);
     });
-    QObject::connect(s, &RobotSession::stateChanged, [&](RobotState st) {
+    QObject::connect(s, &RobotSession::stateChanged, w.scope(), [&](RobotState st) {
         if (st == RobotState::Idle)
             w.done(failure.isEmpty() ? int(kOk) : kRefused, failure);
     });
-    QObject::connect(s, &RobotSession::alarmRaised, [&](const AlarmInfo& a) { w.done(kRefused, "alarm " + a.code + ": " + a.text); });
-    QObject::connect(s, &RobotSession::disconnected, [&](const QString& why) { w.done(kLinkLost, why); });
+    QObject::connect(s, &RobotSession::alarmRaised, w.scope(), [&](const AlarmInfo& a) { w.done(kRefused, "alarm " + a.code + ": " + a.text); });
+    QObject::connect(s, &RobotSession::disconnected, w.scope(), [&](const QString& why) { w.done(kLinkLost, why); });
     if (s->state() == RobotState::Idle && s->protocol()->isIdle())
         return failure.isEmpty() ? int(kOk) : kRefused;
     const int code = w.wait();
@@ -186,7 +188,7 @@ int runStatus(const QStringList& argv) {
         return c;
     SwitchStates sw;
     Waiter w(3000);
-    QObject::connect(ctx.session.get(), &RobotSession::switchesChanged, [&](const SwitchStates& s) {
+    QObject::connect(ctx.session.get(), &RobotSession::switchesChanged, w.scope(), [&](const SwitchStates& s) {
         sw = s;
         w.done(kOk);
     });
@@ -305,8 +307,8 @@ int runGrip(const QStringList& argv) {
         return c;
     Waiter w(5000);
     QString failure;
-    QObject::connect(ctx.session.get(), &RobotSession::commandFailed, [&](const QString&, const QString& why) { failure = why; });
-    QObject::connect(ctx.session->protocol(), &LineProtocol::drained, [&] { w.done(kOk); });
+    QObject::connect(ctx.session.get(), &RobotSession::commandFailed, w.scope(), [&](const QString&, const QString& why) { failure = why; });
+    QObject::connect(ctx.session->protocol(), &LineProtocol::drained, w.scope(), [&] { w.done(kOk); });
     w.wait();
     if (!failure.isEmpty())
         return ctx.fail(kRefused, failure);
@@ -332,7 +334,7 @@ int runRun(const QStringList& argv) {
     const bool tty = !ctx.json && ::isatty(STDOUT_FILENO);
     Waiter w(24 * 3600 * 1000);
     double lastPrint = -1;
-    QObject::connect(&streamer, &JobStreamer::progressed, [&](const JobProgress& p) {
+    QObject::connect(&streamer, &JobStreamer::progressed, w.scope(), [&](const JobProgress& p) {
         const double pct = 100.0 * p.fraction();
         if (tty) {
             if (pct - lastPrint < 0.1 && p.commandsDone != p.commandsTotal)
@@ -348,11 +350,11 @@ int runRun(const QStringList& argv) {
             out(QStringLiteral("%1 % line %2/%3 eta %4 s").arg(num(pct, 1)).arg(p.linesDone).arg(p.linesTotal).arg(num(p.etaS, 0)));
         }
     });
-    QObject::connect(&streamer, &JobStreamer::finished, [&](const JobProgress&) { w.done(kOk); });
-    QObject::connect(&streamer, &JobStreamer::failed, [&](const QString& why) {
+    QObject::connect(&streamer, &JobStreamer::finished, w.scope(), [&](const JobProgress&) { w.done(kOk); });
+    QObject::connect(&streamer, &JobStreamer::failed, w.scope(), [&](const QString& why) {
         w.done(why.contains(QLatin1String("link lost")) ? kLinkLost : kRefused, why);
     });
-    QObject::connect(&streamer, &JobStreamer::linkWaiting, [&](const QString& why) {
+    QObject::connect(&streamer, &JobStreamer::linkWaiting, w.scope(), [&](const QString& why) {
         if (!ctx.json)
             err(QStringLiteral("deltactl run: %1").arg(why));
     });
@@ -414,10 +416,10 @@ int runPid(const QStringList& argv) {
     RobotSession* s = ctx.session.get();
     Waiter w(sub == "get" || sub == "set" ? 5000 : 300000);
     QString failure;
-    QObject::connect(s, &RobotSession::commandFailed, [&](const QString& c, const QString& why) { w.done(kRefused, c + ": " + why); });
+    QObject::connect(s, &RobotSession::commandFailed, w.scope(), [&](const QString& c, const QString& why) { w.done(kRefused, c + ": " + why); });
     if (sub == "get" || sub == "set") {
         ColumnGains gains;
-        QObject::connect(s, &RobotSession::gainsReported, [&](const ColumnGains& g) {
+        QObject::connect(s, &RobotSession::gainsReported, w.scope(), [&](const ColumnGains& g) {
             if (g.column == col) {
                 gains = g;
                 w.done(kOk);
@@ -447,11 +449,11 @@ int runPid(const QStringList& argv) {
     }
     if (sub == "step") {
         StepCapture cap;
-        QObject::connect(s, &RobotSession::stepCaptured, [&](const StepCapture& c) {
+        QObject::connect(s, &RobotSession::stepCaptured, w.scope(), [&](const StepCapture& c) {
             cap = c;
             w.done(kOk);
         });
-        QObject::connect(s, &RobotSession::captureFailed, [&](const QString& why) { w.done(kFailed, why); });
+        QObject::connect(s, &RobotSession::captureFailed, w.scope(), [&](const QString& why) { w.done(kFailed, why); });
         const int dec = int(args.numberOption("--decimation").value_or(1));
         if (const Result r = s->captureStep(col, pos[2].toInt(), pos[3].toInt(), dec); !r)
             return refusedOr(ctx, r, kRefused);
@@ -470,7 +472,7 @@ int runPid(const QStringList& argv) {
         return kOk;
     }
     AutotuneResult result;
-    QObject::connect(s, &RobotSession::autotuneFinished, [&](const AutotuneResult& a) {
+    QObject::connect(s, &RobotSession::autotuneFinished, w.scope(), [&](const AutotuneResult& a) {
         result = a;
         w.done(kOk);
     });
@@ -507,8 +509,8 @@ int runSettings(const QStringList& argv) {
     RobotSession* s = ctx.session.get();
     Waiter w(10000);
     QStringList lines;
-    QObject::connect(s, &RobotSession::commandFailed, [&](const QString& c, const QString& why) { w.done(kRefused, c + ": " + why); });
-    QObject::connect(s, &RobotSession::settingsReported, [&](const QStringList& l) {
+    QObject::connect(s, &RobotSession::commandFailed, w.scope(), [&](const QString& c, const QString& why) { w.done(kRefused, c + ": " + why); });
+    QObject::connect(s, &RobotSession::settingsReported, w.scope(), [&](const QStringList& l) {
         lines = l;
         w.done(kOk);
     });
