@@ -181,8 +181,8 @@ void TestDeltasim::homeMoveAndReportPosition() {
 }
 
 void TestDeltasim::baudPacesTheReplies() {
-    // Real time at 4800 baud: M115's ~300-byte reply takes ~0.65 s of wire; unpaced it would
-    // arrive within a few ms. The tolerance covers the scheduling jitter of a loaded machine.
+    // Real time at 4800 baud: M115's ~265-byte reply takes ~0.55 s of wire; unpaced it would
+    // arrive within a few ms.
     QProcess sim;
     const QString path = start(sim, {"--pty", "--realtime", "--baud", "4800"});
     Port port;
@@ -199,7 +199,10 @@ void TestDeltasim::baudPacesTheReplies() {
     const double measured = std::chrono::duration<double>(times.back() - times[first]).count();
     const double wire = (bytes - 1) * 10.0 / 4800.0;
     qInfo("%zu bytes in %.1f ms at 4800 baud; wire time %.1f ms", bytes, measured * 1e3, wire * 1e3);
-    QVERIFY2(measured > 0.85 * wire - 0.03 && measured < 1.15 * wire + 0.03,
+    // Never faster than the wire (0.9: an 8-bit byte time would be 0.8); slower only when the
+    // machine starves deltasim of CPU (simulated time then lags; exactness is checked in
+    // simulated time by tst_deltasim_robot).
+    QVERIFY2(measured > 0.9 * wire - 0.02 && measured < 1.5 * wire + 0.1,
              qPrintable(QString("%1 s measured, %2 s wire").arg(measured).arg(wire)));
     stop(sim);
 }
