@@ -2,6 +2,7 @@
 //
 // Usage: bench_streaming [--lines N] [--deltasim PATH]. Prints one row per baud rate and sender.
 // The same LineProtocol does both: the plain sender is the client with a window of one line.
+#include "core/program/program_validation.h"
 #include "device/line_protocol.h"
 #include "device/serial_transport.h"
 
@@ -72,12 +73,15 @@ Row measure(const QString& deltasim, int baud, int lines, bool windowed) {
     const std::uint64_t bytes0 = proto.stats().bytesWritten;
     QElapsedTimer t;
     t.start();
+    // Once round a circle in short steps, every line with all three axes: the wire, not the
+    // motion, sets the pace (each move takes well under a millisecond of simulated time).
+    const double z = delta::homePositionMm(delta::RobotProfile::thesisPrototype()).z() - 80;
     for (int i = 0; i < lines; ++i) {
-        const double a = 2 * M_PI * i / 500.0, r = 40 + (i % 13);
+        const double a = 2 * M_PI * i / lines;
         proto.send(QStringLiteral("G1 X%1 Y%2 Z%3 F6000")
-                       .arg(r * std::cos(a), 0, 'f', 3)
-                       .arg(r * std::sin(a), 0, 'f', 3)
-                       .arg(200.0 + (i % 17), 0, 'f', 3));
+                       .arg(40 * std::cos(a), 0, 'f', 3)
+                       .arg(40 * std::sin(a), 0, 'f', 3)
+                       .arg(z, 0, 'f', 3));
     }
     if (!waitFor([&] { return proto.isIdle(); }, 600000))
         return row;
@@ -107,6 +111,7 @@ int main(int argc, char** argv) {
             deltasim = args[++i];
     }
     std::printf("bench_streaming: %d G1 lines (CRC framing) against deltasim --pty --baud B --instant\n", lines);
+    std::printf("(%% of wire: bytes written per second over baud/10, 8N1)\n");
     std::printf("%8s  %-22s %10s %12s %10s\n", "baud", "sender", "lines/s", "bytes/line", "% of wire");
     for (int baud : {115200, 250000}) {
         for (bool windowed : {true, false}) {
