@@ -52,3 +52,8 @@ file(WRITE ${CMAKE_BINARY_DIR}/targets.txt "")
 
 delta_add_fuzzer(fuzz_gcode_parser SOURCES fuzz_gcode_parser.cpp LIBS delta_fuzz_program)
 delta_add_fuzzer(fuzz_svg_import SOURCES fuzz_svg_import.cpp LIBS delta_fuzz_program)
+delta_add_fuzzer(fuzz_fw_line SOURCES fuzz_fw_line.cpp
+  ${DELTA_ROOT}/firmware/core/commands.cpp ${DELTA_ROOT}/firmware/core/firmware.cpp
+  ${DELTA_ROOT}/firmware/core/line_framer.cpp ${DELTA_ROOT}/firmware/core/output.cpp
+  ${DELTA_ROOT}/firmware/core/pid.cpp ${DELTA_ROOT}/firmware/core/planner.cpp
+  ${DELTA_ROOT}/firmware/core/settings.cpp ${DELTA_ROOT}/firmware/core/text.cpp)
