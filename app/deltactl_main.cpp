@@ -10,6 +10,11 @@ namespace delta::cli {
 void registerDeviceCommands(Registry& registry);  // app/deltactl/device_commands.cpp
 }
 #endif
+#ifdef DELTACTL_CALIBRATION_COMMANDS
+namespace delta::cli {
+void registerCalibrationCommands(Registry& registry);  // app/deltactl/calibration_commands.cpp
+}
+#endif
 
 namespace {
 
@@ -39,6 +44,9 @@ int main(int argc, char** argv) {
     registerKinematicsCommands(registry);
 #ifdef DELTACTL_DEVICE_COMMANDS
     registerDeviceCommands(registry);
+#endif
+#ifdef DELTACTL_CALIBRATION_COMMANDS
+    registerCalibrationCommands(registry);
 #endif
 
     QStringList args = QCoreApplication::arguments().mid(1);

@@ -1,0 +1,608 @@
+// deltactl's calibration commands: plan (measurement points), accuracy (thesis §7.1 on the robot or from a file), calibrate (LM fit of the geometry).
+#include "app/deltactl/cli.h"
+
+#include "core/calibration/accuracy.h"
+#include "core/calibration/calibration.h"
+#include "core/calibration/measurement_plan.h"
+#include "core/kinematics/kinematics.h"
+#include "device/robot_session.h"
+
+#include <QEventLoop>
+#include <QFile>
+#include <QJsonArray>
+#include <QRegularExpression>
+#include <QTimer>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+namespace delta::cli {
+
+namespace {
+
+using namespace delta::device;
+
+// Exit codes beyond the shared 0..3 (docs/calibration.md); 4..6 as the device commands.
+enum CalibrationExit : int {
+    kNoConnection = 4,
+    kRefused = 5,
+    kLinkLost = 6,
+    kFitRefused = 7,  // the fit was computed but is worse, ill-conditioned or invalid: nothing saved
+};
+
+const QStringList kValueOptions = {"--profile", "--port", "--baud",  "--feed",          "--targets", "--measured",
+                                   "--out",     "--points", "--fit", "--true-geometry", "--count"};
+const QStringList kFlags = {"--json", "--save"};
+
+int fail(const Args& args, int code, const QString& why) {
+    if (args.flag("--json"))
+        printJson({{"ok", false}, {"error", why}, {"exit", code}});
+    else
+        err(QStringLiteral("deltactl %1: %2").arg(args.command(), why));
+    return code;
+}
+
+// "x,y,z;x,y,z" or a file with one "x,y,z" (or "x y z") a line; '#' starts a comment.
+std::optional<std::vector<Eigen::Vector3d>> parseTargets(const QString& spec, QString* error) {
+    QStringList items;
+    QString source;
+    if (QFile::exists(spec)) {
+        QFile f(spec);
+        if (!f.open(QIODevice::ReadOnly)) {
+            *error = spec + ": cannot open: " + f.errorString();
+            return std::nullopt;
+        }
+        items = QString::fromUtf8(f.readAll()).split(QLatin1Char('\n'));
+        source = spec;
+    } else {
+        items = spec.split(QLatin1Char(';'));
+        source = QStringLiteral("--targets");
+    }
+    std::vector<Eigen::Vector3d> targets;
+    for (int i = 0; i < items.size(); ++i) {
+        const QString item = items[i].section(QLatin1Char('#'), 0, 0).trimmed();
+        if (item.isEmpty())
+            continue;
+        const QStringList parts = item.split(QRegularExpression(QStringLiteral("[,\\s]+")), Qt::SkipEmptyParts);
+        const QString where = source == QLatin1String("--targets") ? QStringLiteral("--targets: target %1").arg(i + 1)
+                                                                   : QStringLiteral("%1:%2").arg(source).arg(i + 1);
+        if (parts.size() != 3) {
+            *error = QStringLiteral("%1: expected x,y,z (mm), got '%2'").arg(where, item);
+            return std::nullopt;
+        }
+        Eigen::Vector3d p;
+        for (int k = 0; k < 3; ++k) {
+            bool ok = false;
+            p[k] = parts[k].toDouble(&ok);
+            if (!ok || !std::isfinite(p[k])) {
+                *error = QStringLiteral("%1: %2 '%3' is not a number").arg(where, QString(QChar('x' + k)), parts[k]);
+                return std::nullopt;
+            }
+        }
+        targets.push_back(p);
+    }
+    if (targets.empty()) {
+        *error = source + ": no targets";
+        return std::nullopt;
+    }
+    return targets;
+}
+
+// The points file: CSV, one row per target (header first), measured columns may be empty.
+const QString kPointsHeader =
+    QStringLiteral("targetX,targetY,targetZ,setA,setB,setC,countA,countB,countC,measuredX,measuredY,measuredZ");
+
+struct PointRow {
+    AccuracySample sample;
+    bool hasMeasured = false;
+};
+
+std::optional<std::vector<PointRow>> readPoints(const QString& path, QString* error) {
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly)) {
+        *error = path + ": cannot open: " + f.errorString();
+        return std::nullopt;
+    }
+    const QStringList lines = QString::fromUtf8(f.readAll()).split(QLatin1Char('\n'));
+    const QStringList names = kPointsHeader.split(QLatin1Char(','));
+    std::vector<PointRow> rows;
+    bool headerSeen = false;
+    for (int i = 0; i < lines.size(); ++i) {
+        const QString line = lines[i].section(QLatin1Char('#'), 0, 0).trimmed();
+        if (line.isEmpty())
+            continue;
+        const QString where = QStringLiteral("%1:%2").arg(path).arg(i + 1);
+        if (!headerSeen) {
+            if (QString(line).remove(QLatin1Char(' ')) != kPointsHeader) {
+                *error = where + ": expected the header '" + kPointsHeader + "'";
+                return std::nullopt;
+            }
+            headerSeen = true;
+            continue;
+        }
+        const QStringList cells = line.split(QLatin1Char(','));
+        if (cells.size() != names.size()) {
+            *error = QStringLiteral("%1: %2 fields, expected %3").arg(where).arg(cells.size()).arg(names.size());
+            return std::nullopt;
+        }
+        double v[12];
+        bool present[12];
+        for (int k = 0; k < 12; ++k) {
+            const QString c = cells[k].trimmed();
+            present[k] = !c.isEmpty();
+            bool ok = true;
+            v[k] = present[k] ? c.toDouble(&ok) : 0;
+            if (!ok || !std::isfinite(v[k])) {
+                *error = QStringLiteral("%1: %2: '%3' is not a number").arg(where, names[k], c);
+                return std::nullopt;
+            }
+            if (!present[k] && k < 9) {
+                *error = QStringLiteral("%1: %2: missing").arg(where, names[k]);
+                return std::nullopt;
+            }
+        }
+        const int measuredPresent = int(present[9]) + int(present[10]) + int(present[11]);
+        if (measuredPresent != 0 && measuredPresent != 3) {
+            *error = where + ": give all three measured coordinates or none";
+            return std::nullopt;
+        }
+        PointRow row;
+        row.sample.target = {v[0], v[1], v[2]};
+        row.sample.setPointCounts = {v[3], v[4], v[5]};
+        row.sample.reachedCounts = {v[6], v[7], v[8]};
+        row.sample.measured = {v[9], v[10], v[11]};
+        row.hasMeasured = measuredPresent == 3;
+        rows.push_back(row);
+    }
+    if (!headerSeen || rows.empty()) {
+        *error = path + ": no points";
+        return std::nullopt;
+    }
+    return rows;
+}
+
+QString pointsCsv(const std::vector<PointRow>& rows) {
+    QString s = kPointsHeader + QLatin1Char('\n');
+    for (const PointRow& r : rows) {
+        const AccuracySample& a = r.sample;
+        QStringList cells{num(a.target.x()), num(a.target.y()), num(a.target.z())};
+        for (int c = 0; c < kColumnCount; ++c)
+            cells << num(a.setPointCounts[c], 0);
+        for (int c = 0; c < kColumnCount; ++c)
+            cells << num(a.reachedCounts[c], 0);
+        for (int k = 0; k < 3; ++k)
+            cells << (r.hasMeasured ? num(a.measured[k], 4) : QString());
+        s += cells.join(QLatin1Char(',')) + QLatin1Char('\n');
+    }
+    return s;
+}
+
+// A deltasim --dump-params file (or any "C.field = value" file with the 12 geometry keys).
+std::optional<RobotProfile> readTrueGeometry(const QString& path, RobotProfile profile, QString* error) {
+    QFile f(path);
+    if (!f.open(QIODevice::ReadOnly)) {
+        *error = path + ": cannot open: " + f.errorString();
+        return std::nullopt;
+    }
+    int found = 0;
+    const QStringList lines = QString::fromUtf8(f.readAll()).split(QLatin1Char('\n'));
+    for (int i = 0; i < lines.size(); ++i) {
+        const QString line = lines[i].section(QLatin1Char('#'), 0, 0).trimmed();
+        const int eq = line.indexOf(QLatin1Char('='));
+        if (eq < 0)
+            continue;
+        const QString key = line.left(eq).trimmed();
+        for (int c = 0; c < kColumnCount; ++c) {
+            const QString prefix = QString::fromLatin1(kColumnNames[c]) + QLatin1Char('.');
+            if (!key.startsWith(prefix))
+                continue;
+            ColumnProfile& col = profile.columns[c];
+            const QString field = key.mid(prefix.size());
+            double* target = field == QLatin1String("axisXMm")    ? &col.axisXMm
+                             : field == QLatin1String("axisYMm")  ? &col.axisYMm
+                             : field == QLatin1String("heightMm") ? &col.heightMm
+                             : field == QLatin1String("linkMm")   ? &col.linkMm
+                                                                  : nullptr;
+            if (!target)
+                continue;
+            bool ok = false;
+            *target = line.mid(eq + 1).trimmed().toDouble(&ok);
+            if (!ok) {
+                *error = QStringLiteral("%1:%2: %3: not a number").arg(path).arg(i + 1).arg(key);
+                return std::nullopt;
+            }
+            ++found;
+        }
+    }
+    if (found != 12) {
+        *error = QStringLiteral("%1: %2 of the 12 geometry keys (A.axisXMm ... C.linkMm) found").arg(path).arg(found);
+        return std::nullopt;
+    }
+    return profile;
+}
+
+QJsonObject reportJson(const std::vector<AccuracySample>& samples, const AccuracyReport& report) {
+    QJsonArray rows;
+    for (size_t i = 0; i < samples.size(); ++i) {
+        const AccuracySample& s = samples[i];
+        const AccuracyRow& r = report.rows[i];
+        rows.append(QJsonObject{
+            {"target", QJsonArray{s.target.x(), s.target.y(), s.target.z()}},
+            {"measured", QJsonArray{s.measured.x(), s.measured.y(), s.measured.z()}},
+            {"setPointCounts", QJsonArray{s.setPointCounts[0], s.setPointCounts[1], s.setPointCounts[2]}},
+            {"reachedCounts", QJsonArray{s.reachedCounts[0], s.reachedCounts[1], s.reachedCounts[2]}},
+            {"columnErrorPercent", QJsonArray{r.columnErrorPercent[0], r.columnErrorPercent[1], r.columnErrorPercent[2]}},
+            {"errorMm", QJsonArray{r.error.x(), r.error.y(), r.error.z()}}});
+    }
+    return {{"rows", rows},
+            {"meanSquareMm2", QJsonArray{report.meanSquareMm2.x(), report.meanSquareMm2.y(), report.meanSquareMm2.z()}},
+            {"rmsMm", report.rmsMm}};
+}
+
+// ---- the robot part of `accuracy` ----
+
+// Runs the event loop until `until` holds, a failure arrives, or the timeout passes.
+int waitFor(RobotSession& s, const std::function<bool()>& until, int timeoutMs, QString* why) {
+    QEventLoop loop;
+    int code = kOk;
+    QTimer poll;
+    QObject::connect(&poll, &QTimer::timeout, &loop, [&] {
+        if (until())
+            loop.quit();
+    });
+    QTimer::singleShot(timeoutMs, &loop, [&] {
+        code = kFailed;
+        *why = QStringLiteral("timed out");
+        loop.quit();
+    });
+    QObject::connect(&s, &RobotSession::alarmRaised, &loop, [&](const AlarmInfo& a) {
+        code = kRefused;
+        *why = "alarm " + a.code + ": " + a.text;
+        loop.quit();
+    });
+    QObject::connect(&s, &RobotSession::commandFailed, &loop, [&](const QString& c, const QString& w) {
+        code = kRefused;
+        *why = c + ": " + w;
+        loop.quit();
+    });
+    QObject::connect(&s, &RobotSession::connectionFailed, &loop, [&](const QString& w) {
+        code = kNoConnection;
+        *why = w;
+        loop.quit();
+    });
+    QObject::connect(&s, &RobotSession::disconnected, &loop, [&](const QString& w) {
+        code = kLinkLost;
+        *why = w;
+        loop.quit();
+    });
+    poll.start(10);
+    if (!until())
+        loop.exec();
+    return code;
+}
+
+bool settledState(RobotSession& s) { return s.state() == RobotState::Idle && s.protocol() && s.protocol()->isIdle(); }
+
+int runOnRobot(const Args& args, const RobotProfile& profile, const std::vector<Eigen::Vector3d>& targets,
+               const std::optional<RobotProfile>& truth, std::vector<PointRow>& rows) {
+    const Kinematics kin(profile);
+    for (const Eigen::Vector3d& t : targets)
+        if (const ReachCheck c = kin.check(t); c.reach != Reach::Ok)
+            return fail(args, kUnreachable,
+                        QStringLiteral("target (%1, %2, %3): %4")
+                            .arg(num(t.x()), num(t.y()), num(t.z()),
+                                 QString::fromStdString(describeReach(profile, t, c.reach, c.column))));
+    const auto feed = args.value("--feed") ? args.numberOption("--feed") : std::optional<double>(20.0);
+    if (!feed || !(*feed > 0))
+        return fail(args, kUsage, QStringLiteral("--feed must be a positive number (mm/s)"));
+    bool ok = true;
+    const int baud = args.value("--baud").value_or(QStringLiteral("115200")).toInt(&ok);
+    if (!ok || baud <= 0)
+        return fail(args, kUsage, QStringLiteral("--baud must be a positive number"));
+
+    RobotSession session(profile);
+    bool up = false;
+    QString why;
+    QObject::connect(&session, &RobotSession::connected, [&] { up = true; });
+    if (const Result r = session.connectTo(*args.value("--port"), baud); !r)
+        return fail(args, kNoConnection, r.message());
+    if (int c = waitFor(session, [&] { return up && settledState(session); }, 10000, &why); c != kOk)
+        return fail(args, c == kFailed ? kNoConnection : c, QStringLiteral("connecting: ") + why);
+    if (session.homed() != 1) {
+        if (const Result r = session.home(); !r)
+            return fail(args, kRefused, r.message());
+        if (int c = waitFor(session, [&] { return settledState(session); }, 180000, &why); c != kOk)
+            return fail(args, c, QStringLiteral("homing: ") + why);
+    }
+    for (const Eigen::Vector3d& t : targets) {
+        PointRow row;
+        row.sample.target = t;
+        const auto set = kin.inverseCounts(t);
+        for (int c = 0; c < kColumnCount; ++c)
+            row.sample.setPointCounts[c] = set ? double((*set)[c]) : 0;
+        if (const Result r = session.moveTo(t.x(), t.y(), t.z(), *feed); !r)
+            return fail(args, r.message().contains(QLatin1String("workspace")) ? int(kUnreachable) : int(kRefused), r.message());
+        if (int c = waitFor(session, [&] { return settledState(session); }, 180000, &why); c != kOk)
+            return fail(args, c, QStringLiteral("moving to (%1, %2, %3): %4").arg(num(t.x()), num(t.y()), num(t.z()), why));
+        const RobotPosition& p = session.position();
+        for (int c = 0; c < kColumnCount; ++c)
+            row.sample.reachedCounts[c] = double(p.counts[c]);
+        if (truth) {
+            Eigen::Vector3d m;
+            if (!predictPosition(*truth, row.sample.reachedCounts, m))
+                return fail(args, kFailed, QStringLiteral("--true-geometry: no FK solution for the counts reached"));
+            row.sample.measured = m;
+            row.hasMeasured = true;
+        }
+        rows.push_back(row);
+    }
+    return kOk;
+}
+
+bool writeFile(const QString& path, const QString& text, QString* error) {
+    QFile f(path);
+    if (!f.open(QIODevice::WriteOnly | QIODevice::Truncate) || f.write(text.toUtf8()) < 0) {
+        *error = path + ": cannot write: " + f.errorString();
+        return false;
+    }
+    return true;
+}
+
+// ---- commands ----
+
+int runAccuracy(const QStringList& argv) {
+    const Args args("accuracy", argv, kValueOptions, kFlags);
+    if (!args.ok()) {
+        err(args.error());
+        return kUsage;
+    }
+    if (!args.expectPositionals(0, "no positional arguments"))
+        return kUsage;
+    const auto lp = loadProfile(args);
+    if (!lp)
+        return kFailed;
+    QString error;
+    std::vector<PointRow> rows;
+    if (const auto measured = args.value("--measured")) {
+        if (args.value("--port") || args.value("--targets") || args.value("--true-geometry"))
+            return fail(args, kUsage, QStringLiteral("--measured reads a points file: no --port, --targets or --true-geometry"));
+        const auto read = readPoints(*measured, &error);
+        if (!read)
+            return fail(args, kFailed, error);
+        rows = *read;
+        for (size_t i = 0; i < rows.size(); ++i)
+            if (!rows[i].hasMeasured)
+                return fail(args, kFailed,
+                            QStringLiteral("%1: point %2: no measured position (fill measuredX,Y,Z)").arg(*measured).arg(i + 1));
+    } else {
+        if (!args.value("--port"))
+            return fail(args, kUsage, QStringLiteral("give --port P (run on the robot) or --measured FILE (a points file)"));
+        std::vector<Eigen::Vector3d> targets = defaultAccuracyTargets();
+        if (const auto spec = args.value("--targets")) {
+            const auto parsed = parseTargets(*spec, &error);
+            if (!parsed)
+                return fail(args, kUsage, error);
+            targets = *parsed;
+        }
+        std::optional<RobotProfile> truth;
+        if (const auto tg = args.value("--true-geometry")) {
+            truth = readTrueGeometry(*tg, lp->profile, &error);
+            if (!truth)
+                return fail(args, kFailed, error);
+        }
+        if (int c = runOnRobot(args, lp->profile, targets, truth, rows); c != kOk)
+            return c;
+    }
+    if (const auto outPath = args.value("--out"))
+        if (!writeFile(*outPath, pointsCsv(rows), &error))
+            return fail(args, kFailed, error);
+
+    const bool complete = std::all_of(rows.begin(), rows.end(), [](const PointRow& r) { return r.hasMeasured; });
+    std::vector<AccuracySample> samples;
+    for (const PointRow& r : rows)
+        samples.push_back(r.sample);
+    if (!complete) {
+        // Reached counts only: eq. 7.1 is known, eq. 7.2 needs the measured positions.
+        if (args.flag("--json")) {
+            QJsonArray arr;
+            for (const AccuracySample& s : samples)
+                arr.append(QJsonArray{setPointErrorPercent(s.setPointCounts[0], s.reachedCounts[0]),
+                                      setPointErrorPercent(s.setPointCounts[1], s.reachedCounts[1]),
+                                      setPointErrorPercent(s.setPointCounts[2], s.reachedCounts[2])});
+            printJson({{"ok", true}, {"columnErrorPercent", arr}, {"measured", false}});
+        } else {
+            out(QStringLiteral("eq. 7.1 per-column set-point error (%); measure the positions and run "
+                               "'deltactl accuracy --measured FILE' for eq. 7.2:"));
+            for (const AccuracySample& s : samples)
+                out(QStringLiteral("(%1, %2, %3)  A %4  B %5  C %6")
+                        .arg(num(s.target.x(), 1), num(s.target.y(), 1), num(s.target.z(), 1))
+                        .arg(num(setPointErrorPercent(s.setPointCounts[0], s.reachedCounts[0])),
+                             num(setPointErrorPercent(s.setPointCounts[1], s.reachedCounts[1])),
+                             num(setPointErrorPercent(s.setPointCounts[2], s.reachedCounts[2]))));
+        }
+        return kOk;
+    }
+    const AccuracyReport report = accuracyReport(samples);
+    if (args.flag("--json")) {
+        QJsonObject o = reportJson(samples, report);
+        o.insert("ok", true);
+        printJson(o);
+    } else {
+        std::fputs(formatAccuracyReport(samples, report).c_str(), stdout);
+    }
+    return kOk;
+}
+
+std::optional<std::array<bool, kCalibParamKinds>> parseFit(const QString& spec, QString* error) {
+    std::array<bool, kCalibParamKinds> fit{};
+    for (const QString& raw : spec.split(QLatin1Char(','), Qt::SkipEmptyParts)) {
+        const QString k = raw.trimmed();
+        if (k == QLatin1String("axis")) {
+            fit[int(CalibParam::AxisX)] = fit[int(CalibParam::AxisY)] = true;
+        } else if (k == QLatin1String("height")) {
+            fit[int(CalibParam::Height)] = true;
+        } else if (k == QLatin1String("link")) {
+            fit[int(CalibParam::Link)] = true;
+        } else if (k == QLatin1String("counts")) {
+            fit[int(CalibParam::CountsPerMm)] = true;
+        } else {
+            *error = QStringLiteral("--fit: unknown kind '%1' (axis, height, link, counts)").arg(k);
+            return std::nullopt;
+        }
+    }
+    if (std::none_of(fit.begin(), fit.end(), [](bool b) { return b; })) {
+        *error = QStringLiteral("--fit: give at least one of axis, height, link, counts");
+        return std::nullopt;
+    }
+    return fit;
+}
+
+int runCalibrate(const QStringList& argv) {
+    const Args args("calibrate", argv, kValueOptions, kFlags);
+    if (!args.ok()) {
+        err(args.error());
+        return kUsage;
+    }
+    if (!args.expectPositionals(0, "no positional arguments"))
+        return kUsage;
+    const auto pointsPath = args.value("--points");
+    if (!pointsPath)
+        return fail(args, kUsage, QStringLiteral("--points FILE is required (a points file from 'deltactl accuracy --out')"));
+    QString error;
+    CalibrationOptions options;
+    if (const auto spec = args.value("--fit")) {
+        const auto fit = parseFit(*spec, &error);
+        if (!fit)
+            return fail(args, kUsage, error);
+        options.fit = *fit;
+    }
+    const auto lp = loadProfile(args);
+    if (!lp)
+        return kFailed;
+    const auto rows = readPoints(*pointsPath, &error);
+    if (!rows)
+        return fail(args, kFailed, error);
+    std::vector<CalibrationPoint> points;
+    for (size_t i = 0; i < rows->size(); ++i) {
+        const PointRow& r = (*rows)[i];
+        if (!r.hasMeasured)
+            return fail(args, kFailed,
+                        QStringLiteral("%1: point %2: no measured position (fill measuredX,Y,Z)").arg(*pointsPath).arg(i + 1));
+        points.push_back({r.sample.reachedCounts, r.sample.measured});
+    }
+    const CalibrationResult result = calibrate(lp->profile, points, options);
+    QString savedTo;
+    if (result.accepted && args.flag("--save")) {
+        savedTo = QString::fromStdString(calibratedProfilePath(lp->path));
+        const std::string e = saveProfileFile(result.profile, savedTo.toStdString());
+        if (!e.empty())
+            return fail(args, kFailed, QString::fromStdString(e));
+    }
+    if (args.flag("--json")) {
+        QJsonArray params;
+        for (const ParameterEstimate& e : result.parameters)
+            params.append(QJsonObject{{"column", kColumnNames[e.column]},
+                                      {"parameter", calibParamName(e.param)},
+                                      {"before", e.before},
+                                      {"after", e.after},
+                                      {"sigma", e.sigma}});
+        printJson({{"ok", result.accepted},
+                   {"refusal", QString::fromStdString(result.refusal)},
+                   {"points", int(points.size())},
+                   {"rmsBeforeMm", result.rmsBeforeMm},
+                   {"rmsAfterMm", result.rmsAfterMm},
+                   {"condition", result.condition},
+                   {"iterations", result.iterations},
+                   {"parameters", params},
+                   {"saved", savedTo},
+                   {"exit", result.accepted ? int(kOk) : int(kFitRefused)}});
+    } else {
+        out(QStringLiteral("%1 points; residual RMS %2 mm before, %3 mm after; condition %4; %5 iterations")
+                .arg(points.size())
+                .arg(num(result.rmsBeforeMm, 4), num(result.rmsAfterMm, 4))
+                .arg(result.condition, 0, 'g', 3)
+                .arg(result.iterations));
+        for (const ParameterEstimate& e : result.parameters)
+            out(QStringLiteral("  %1 %2  %3 -> %4 ± %5")
+                    .arg(QString::fromLatin1(kColumnNames[e.column]), QString::fromLatin1(calibParamName(e.param)).leftJustified(12))
+                    .arg(num(e.before, 4), num(e.after, 4), num(e.sigma, 4)));
+        if (!result.accepted)
+            err(QStringLiteral("deltactl calibrate: refused: %1").arg(QString::fromStdString(result.refusal)));
+        else if (!savedTo.isEmpty())
+            out(QStringLiteral("saved %1").arg(savedTo));
+        else
+            out(QStringLiteral("accepted (not saved: add --save to write %1)")
+                    .arg(QString::fromStdString(calibratedProfilePath(lp->path))));
+    }
+    return result.accepted ? int(kOk) : int(kFitRefused);
+}
+
+int runPlan(const QStringList& argv) {
+    const Args args("calibration-plan", argv, kValueOptions, kFlags);
+    if (!args.ok()) {
+        err(args.error());
+        return kUsage;
+    }
+    if (!args.expectPositionals(0, "no positional arguments"))
+        return kUsage;
+    MeasurementPlanOptions options;
+    if (args.value("--count")) {
+        const auto n = args.numberOption("--count");
+        if (!n)
+            return kUsage;
+        if (!(*n >= 1 && *n <= 100 && std::floor(*n) == *n))
+            return fail(args, kUsage, QStringLiteral("--count must be a whole number 1..100"));
+        options.count = int(*n);
+    }
+    const auto lp = loadProfile(args);
+    if (!lp)
+        return kFailed;
+    const std::vector<Eigen::Vector3d> plan = measurementPlan(lp->profile, options);
+    if (plan.empty())
+        return fail(args, kUnreachable, QStringLiteral("no point of the workspace keeps the margin"));
+    QStringList items;
+    QJsonArray arr;
+    for (const Eigen::Vector3d& p : plan) {
+        items << QStringLiteral("%1,%2,%3").arg(num(p.x(), 1), num(p.y(), 1), num(p.z(), 1));
+        arr.append(QJsonArray{p.x(), p.y(), p.z()});
+    }
+    if (args.flag("--json"))
+        printJson({{"ok", true}, {"targets", arr}});
+    else
+        out(items.join(QLatin1Char(';')));
+    return kOk;
+}
+
+const QString kCommon = QStringLiteral(
+    "Options: --profile FILE, --json. On the robot: --port sim|PATH, --baud B, --feed MM_PER_S (20).\n"
+    "Points file (CSV): ") + kPointsHeader + QStringLiteral(
+    "; measured columns may be empty until filled in.\n"
+    "Exit codes: 0 done, 1 failed (file, device error), 2 bad arguments, 3 a target outside the workspace,\n"
+    "4 no connection, 5 refused by the robot, 6 link lost, 7 fit refused (nothing saved). docs/calibration.md.");
+
+} // namespace
+
+void registerCalibrationCommands(Registry& r) {
+    const QString g = QStringLiteral("Calibration");
+    r.add({"calibration-plan", g, "calibration-plan [--count N]",
+           "well-spread measurement targets inside the workspace (x,y,z;... for --targets)",
+           "Grid candidates that stay reachable 8 mm around, then farthest-point sampling (default 15).\n" + kCommon,
+           runPlan});
+    r.add({"accuracy", g,
+           "accuracy --port P [--targets FILE|x,y,z;...] [--true-geometry FILE] [--out FILE] | accuracy --measured FILE",
+           "thesis §7.1 accuracy test: eq. 7.1 per column, eq. 7.2 mean square per axis",
+           "On the robot: homes if needed, moves to each target (default: the five of thesis §7.1), reads the\n"
+           "counts (M114) and writes a points file with --out. --true-geometry FILE (a deltasim --dump-params\n"
+           "file) fills the measured position with the plant's true one. --measured FILE reports from a filled\n"
+           "points file.\n" + kCommon,
+           runAccuracy});
+    r.add({"calibrate", g, "calibrate --points FILE [--fit axis,height,link,counts] [--save]",
+           "Levenberg–Marquardt fit of the geometry to measured points; RMS before/after, σ per parameter",
+           "--fit picks the kinds (default axis,height,link). Refused when worse, ill-conditioned or invalid\n"
+           "(exit 7). --save writes <profile>.calibrated.json beside the profile.\n" + kCommon,
+           runCalibrate});
+}
+
+} // namespace delta::cli
