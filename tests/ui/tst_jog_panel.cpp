@@ -100,7 +100,7 @@ private slots:
         QVERIFY(waitIdle());
         const Eigen::Vector3d moved = pos() - before;
         QVERIFY2(
-            (moved - Eigen::Vector3d(dx, dy, dz)).norm() < 0.04,  // two encoder counts
+            (moved - Eigen::Vector3d(dx, dy, dz)).norm() < 0.04, // two encoder counts
             qPrintable(
                 QStringLiteral("moved %1 %2 %3").arg(moved.x()).arg(moved.y()).arg(moved.z())));
     }

@@ -125,15 +125,14 @@ private slots:
 
     void invalidGcodeListsClickableErrors() {
         ui::GcodePanel* gp = window_->gcodePanel();
-        gp->setText(
-            QStringLiteral("G21\nG90\nG1 X0 Y0 Z100 F600\nG1 X400 Y0 Z100\nG1 X0 Y0 Z100\n"));
+        gp->setText(QStringLiteral("G90\nG1 X0 Y0 Z100 F600\nG1 X400 Y0 Z100\nG1 X0 Y0 Z100\n"));
         QVERIFY(!gp->validateProgram());
         QVERIFY(gp->errorList()->count() >= 1);
         QListWidgetItem* item = gp->errorList()->item(0);
-        QCOMPARE(item->data(Qt::UserRole).toInt(), 4);
+        QCOMPARE(item->data(Qt::UserRole).toInt(), 3);
         QTest::mouseClick(gp->errorList()->viewport(), Qt::LeftButton, {},
                           gp->errorList()->visualItemRect(item).center());
-        QCOMPARE(gp->editor()->textCursor().blockNumber(), 3);
+        QCOMPARE(gp->editor()->textCursor().blockNumber(), 2);
         QVERIFY(!gp->runJob());
     }
 
@@ -141,7 +140,7 @@ private slots:
         connectAndHome();
         ui::GcodePanel* gp = window_->gcodePanel();
         // A long job: back and forth 20 times over 100 mm.
-        QString job = QStringLiteral("G21\nG90\nG0 X-50 Y0 Z120 F3000\n");
+        QString job = QStringLiteral("G90\nG0 X-50 Y0 Z120 F3000\n");
         for (int i = 0; i < 20; ++i)
             job += QStringLiteral("G1 X50 Y0 Z120 F1800\nG1 X-50 Y0 Z120\n");
         gp->setText(job);
@@ -153,9 +152,12 @@ private slots:
         QTest::keyClick(QApplication::focusWidget(), Qt::Key_Escape);
         QVERIFY(QTest::qWaitFor([this] { return session_->state() == State::Alarm; }, 3000));
         QVERIFY(streamer_->state() != device::JobStreamer::State::Streaming);
-        const Eigen::Vector3d stopped = pos();
-        QTest::qWait(500);
-        QVERIFY((pos() - stopped).norm() < 1.0);
+        // Nothing more is fed or confirmed, and the robot stays in the alarm (motors off: with
+        // gravity the effector may still settle, so the position is not what is compared).
+        const quint64 done = streamer_->progress().commandsDone;
+        QTest::qWait(1000);
+        QCOMPARE(streamer_->progress().commandsDone, done);
+        QCOMPARE(session_->state(), State::Alarm);
         QVERIFY(streamer_->progress().fraction() < 0.9);
         QVERIFY(window_->findChild<QLabel*>(QStringLiteral("statusAlarm"))
                     ->text()

@@ -93,7 +93,7 @@ void JogPad::paintEvent(QPaintEvent*) {
     const bool active = hasFocus();
     p.setPen(QPen(active ? QColor(0x20, 0x80, 0x20) : QColor(0xb0, 0xb0, 0xb0), active ? 2 : 1,
                   active ? Qt::SolidLine : Qt::DashLine));
-    p.setBrush(active ? QColor(0xe8, 0xf6, 0xe4) : Qt::NoBrush);
+    p.setBrush(active ? QColor(0xe8, 0xf6, 0xe4) : palette().color(QPalette::Window));
     p.drawRoundedRect(rect().adjusted(1, 1, -2, -2), 6, 6);
     p.setPen(active ? QColor(0x20, 0x70, 0x20) : QColor(0x80, 0x80, 0x80));
     QFont f = font();

@@ -27,7 +27,6 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
     connect(&poll_, &QTimer::timeout, this, &ScreenshotTour::poll);
     using State = device::RobotState;
     device::RobotSession* s = window_->services().session;
-    device::JobStreamer* js = window_->services().streamer;
     const auto settle = [] { return true; };
     steps_ = {
         {QStringLiteral("connect"),
@@ -38,7 +37,9 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
          [s] { return s->state() == State::Idle; }, 20000},
         {QStringLiteral("home"), [this] { window_->jogPanel()->homeAction()->trigger(); },
          [s] { return s->state() == State::Idle && s->homed() == 1; }, 60000},
-        {QStringLiteral("jog"),
+        {QStringLiteral("position"), [s] { s->requestPosition(); },
+         [s] { return s->positionKnown() && s->state() == State::Idle; }, 10000},
+        {QStringLiteral("jog down"),
          [this] {
              window_->jogPanel()->setStepMm(10);
              window_->jogPanel()->jogStart({0, 0, -1});
@@ -49,7 +50,9 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
          settle, 1000},
         {QStringLiteral("connected-idle.png"), {}, settle, 500},
         {QStringLiteral("run"), [this] { window_->gcodePanel()->runJob(); },
-         [js] { return js->progress().fraction() >= 0.35; }, 180000},
+         [s] { return s->state() == State::Running && s->position().zMm < 2; }, 180000},
+        // Pen down on the paper: let it draw a little.
+        {QStringLiteral("draw"), {}, {}, 2500},
         {QStringLiteral("running-job.png"), {}, settle, 100},
         {QStringLiteral("estop"), [this] { window_->emergencyStopAction()->trigger(); },
          [s] { return s->state() == State::Alarm; }, 10000},
@@ -77,6 +80,10 @@ void ScreenshotTour::poll() {
         if (elapsed < step.timeoutMs)
             return;
         save(step.name);
+    } else if (!step.ready) {
+        // A plain wait.
+        if (elapsed < step.timeoutMs)
+            return;
     } else if (!step.ready()) {
         if (elapsed < step.timeoutMs)
             return;

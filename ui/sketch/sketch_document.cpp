@@ -245,7 +245,11 @@ SketchGcode sketchToGcode(const SketchModel& model, const RobotProfile& profile)
         }
         program = generatePickPlace(job, home, home);
     }
-    out.gcode = QString::fromStdString(toGcode(program));
+    // Without the writer's G21 header: our firmware (docs/protocol.md) knows millimetres only
+    // and refuses G21; G90 is stated because a job must not depend on an earlier G91.
+    GcodeWriteOptions write;
+    write.header = false;
+    out.gcode = QStringLiteral("G90\n") + QString::fromStdString(toGcode(program, write));
     return out;
 }
 
