@@ -4,12 +4,55 @@
 #include "core/program/number_format.h"
 #include "core/program/travel_order.h"
 
+#include <algorithm>
+#include <limits>
+
 namespace delta {
 
 namespace {
 std::string point(const Eigen::Vector3d& p) {
     return "(" + formatNumber(p.x()) + ", " + formatNumber(p.y()) + ", " + formatNumber(p.z()) + ")";
 }
+double travelMm(const Eigen::Vector2d& from, const std::vector<Stroke>& strokes) {
+    double total = 0;
+    Eigen::Vector2d at = from;
+    for (const Stroke& s : strokes) {
+        total += (s.front() - at).norm();
+        at = s.back();
+    }
+    return total;
+}
+
+// A closed stroke can be drawn from any of its vertices: start each at the vertex that makes the
+// legs from the previous stroke's end and to the next stroke's start shortest (two passes, since
+// a seam moved changes its neighbours' best choice).
+void chooseSeams(const Eigen::Vector2d& from, std::vector<Stroke>& strokes) {
+    for (int pass = 0; pass < 2; ++pass) {
+        for (std::size_t k = 0; k < strokes.size(); ++k) {
+            Stroke& s = strokes[k];
+            if (s.size() < 4 || s.front() != s.back())
+                continue;
+            const Eigen::Vector2d before = k == 0 ? from : strokes[k - 1].back();
+            const bool hasNext = k + 1 < strokes.size();
+            const Eigen::Vector2d next = hasNext ? strokes[k + 1].front() : Eigen::Vector2d::Zero();
+            std::size_t best = 0;
+            double bestCost = std::numeric_limits<double>::infinity();
+            for (std::size_t i = 0; i + 1 < s.size(); ++i) {
+                const double cost = (s[i] - before).norm() + (hasNext ? (next - s[i]).norm() : 0.0);
+                if (cost < bestCost - 1e-12) {
+                    bestCost = cost;
+                    best = i;
+                }
+            }
+            if (best == 0)
+                continue;
+            Stroke rotated(s.begin() + static_cast<std::ptrdiff_t>(best), s.end() - 1);
+            rotated.insert(rotated.end(), s.begin(), s.begin() + static_cast<std::ptrdiff_t>(best) + 1);
+            s = std::move(rotated);
+        }
+    }
+}
+
 } // namespace
 
 DrawingProgram generateDrawing(const Sketch& sketch, const Eigen::Vector3d& startMm, const Eigen::Vector3d& homeMm) {
@@ -38,7 +81,17 @@ DrawingProgram generateDrawing(const std::vector<Stroke>& strokes, const Drawing
         out.travel.nearestNeighbourMm = travelLengthMm(from, ends, plan);
         improveTwoOpt(from, ends, plan);
     }
-    out.travel.optimisedMm = travelLengthMm(from, ends, plan);
+    out.travel.twoOptMm = travelLengthMm(from, ends, plan);
+    std::vector<Stroke> ordered;
+    ordered.reserve(strokes.size());
+    for (std::size_t k = 0; k < plan.order.size(); ++k) {
+        ordered.push_back(strokes[plan.order[k]]);
+        if (plan.reversed[k])
+            std::reverse(ordered.back().begin(), ordered.back().end());
+    }
+    if (o.optimiseTravel)
+        chooseSeams(from, ordered);
+    out.travel.optimisedMm = travelMm(from, ordered);
 
     p.addComment("drawing: " + name + ", " + std::to_string(strokes.size()) + " strokes");
     p.addComment("pen-up travel " + formatNumber(out.travel.optimisedMm, 1) + " mm (in the given order " +
@@ -47,10 +100,9 @@ DrawingProgram generateDrawing(const std::vector<Stroke>& strokes, const Drawing
         p.steps.push_back(Step::home());
     Eigen::Vector3d at = origin;
     bool down = false;
-    for (std::size_t k = 0; k < plan.order.size(); ++k) {
-        const Stroke& s = strokes[plan.order[k]];
-        const bool rev = plan.reversed[k];
-        const Eigen::Vector2d first = rev ? s.back() : s.front();
+    for (std::size_t k = 0; k < ordered.size(); ++k) {
+        const Stroke& s = ordered[k];
+        const Eigen::Vector2d first = s.front();
         const bool joined = down && (first - at.head<2>()).norm() <= o.joinToleranceMm;
         if (!joined) {
             if (down) {
@@ -70,7 +122,7 @@ DrawingProgram generateDrawing(const std::vector<Stroke>& strokes, const Drawing
         }
         const std::size_t n = s.size();
         for (std::size_t i = 1; i < n; ++i) {
-            const Eigen::Vector2d q = rev ? s[n - 1 - i] : s[i];
+            const Eigen::Vector2d q = s[i];
             at = Eigen::Vector3d(q.x(), q.y(), o.penDownZMm);
             p.steps.push_back(Step::move(at, o.drawFeedMmPerS, false));
         }

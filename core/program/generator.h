@@ -13,7 +13,8 @@ namespace delta {
 struct TravelReport {
     double givenOrderMm = 0;        // strokes as they are in the sketch
     double nearestNeighbourMm = 0;  // after the greedy pass
-    double optimisedMm = 0;         // after 2-opt (what the program does)
+    double twoOptMm = 0;            // after 2-opt
+    double optimisedMm = 0;         // after choosing where closed strokes start (what the program does)
     std::size_t strokes = 0;
     std::size_t penLifts = 0;
 };

@@ -94,6 +94,7 @@ private slots:
     void drawingRoundTripFramed();
     void flattenTolerance();
     void travelOptimisationReducesTravel();
+    void closedStrokesStartAnywhere();
     void twoOptNearOptimalOnSmallSets();
     void joinedStrokesKeepPenDown();
     void pickPlaceStructure();
@@ -134,8 +135,25 @@ void TstGenerator::drawingStructure() {
     QVERIFY(downs >= 3 && downs <= 5);
     QCOMPARE(ups, downs);
     QCOMPARE(d.travel.penLifts, std::size_t(downs));
-    QVERIFY(d.travel.optimisedMm <= d.travel.nearestNeighbourMm + 1e-9);
+    QVERIFY(d.travel.twoOptMm <= d.travel.nearestNeighbourMm + 1e-9);
+    QVERIFY(d.travel.optimisedMm <= d.travel.twoOptMm + 1e-9);
     QVERIFY(std::abs(rapidXyTravel(p) - d.travel.optimisedMm) < 1e-9);
+}
+
+void TstGenerator::closedStrokesStartAnywhere() {
+    // A row of squares whose given starting corners are the far ones: starting each at the
+    // corner nearest the travel path shortens it, and every square is still drawn whole.
+    Sketch s;
+    for (int i = 0; i < 6; ++i)
+        s.shapes.push_back(SketchPolyline{{{i * 30.0 + 10, 10}, {i * 30.0 + 10, 0}, {i * 30.0, 0}, {i * 30.0, 10}}, true});
+    const Eigen::Vector3d start(-20, 0, 50);
+    s.drawing.homeFirst = false;
+    const DrawingProgram d = generateDrawing(s, start, start);
+    qInfo("squares: travel %.1f mm given, %.1f after 2-opt, %.1f with seams", d.travel.givenOrderMm, d.travel.twoOptMm,
+          d.travel.optimisedMm);
+    QVERIFY(d.travel.optimisedMm < d.travel.twoOptMm - 10);
+    QVERIFY(std::abs(rapidXyTravel(d.program) - d.travel.optimisedMm) < 1e-9);
+    QVERIFY(std::abs(d.program.lengths().feedMm - 6 * 40.0 - 6 * (s.drawing.penUpZMm - s.drawing.penDownZMm)) < 1e-9);
 }
 
 void TstGenerator::drawingRoundTrip() {
