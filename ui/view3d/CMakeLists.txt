@@ -2,4 +2,5 @@
 target_sources(delta_ui PRIVATE
   vtk_widget.h vtk_widget.cpp
   workspace_scene.h workspace_scene.cpp
+  view3d_panel.h view3d_panel.cpp
 )

@@ -1,6 +1,7 @@
 // WorkspaceScene: builds and updates the VTK actors of the 3D view from a robot profile, a robot state and a program.
 #include "ui/view3d/workspace_scene.h"
 
+#include "core/kinematics/workspace.h"
 #include "core/program/program.h"
 
 #include <vtkActor.h>
@@ -12,6 +13,7 @@
 #include <vtkIdTypeArray.h>
 #include <vtkMatrix4x4.h>
 #include <vtkNew.h>
+#include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
@@ -119,10 +121,22 @@ struct WorkspaceScene::Impl {
     std::size_t stepCount = 0;
     std::size_t progress = 0;
     std::size_t doneSegments = 0;
+    bool pathVisible = true;
+
+    // Workspace boundary layer.
+    Ptr<vtkPolyData> volume;
+    Ptr<vtkActor> volumeActor;
+    double volumeResolution = 0;
+    double volumeMm3 = 0;
+    std::size_t volumeTriangles = 0;
+    void rebuildVolume(double resolutionMm);
 
     // XY region layer.
     Ptr<vtkPolyData> xy;
     Ptr<vtkActor> xyActor;
+    Ptr<vtkPolyData> xyOutline;  // core's workspaceSlice polygons at the same Z
+    Ptr<vtkActor> xyOutlineActor;
+    double xyAreaMm2 = 0;
     bool xyVisible = false;
     double xyZ = std::numeric_limits<double>::quiet_NaN();
     std::size_t xyCells = 0;
@@ -230,6 +244,20 @@ WorkspaceScene::WorkspaceScene(vtkRenderer* renderer, const RobotProfile& profil
     d->currentActor->SetVisibility(false);
     renderer->AddActor(d->currentActor);
 
+    d->volume = Ptr<vtkPolyData>::New();
+    d->volumeActor = makeActor(d->volume);
+    {
+        auto* mapper = vtkPolyDataMapper::SafeDownCast(d->volumeActor->GetMapper());
+        mapper->SetScalarModeToUsePointData();
+        mapper->SetColorModeToDirectScalars();
+    }
+    d->volumeActor->GetProperty()->SetOpacity(0.22);
+    d->volumeActor->GetProperty()->SetAmbient(0.5);
+    d->volumeActor->GetProperty()->SetDiffuse(0.5);
+    d->volumeActor->GetProperty()->BackfaceCullingOff();
+    d->volumeActor->SetVisibility(false);
+    renderer->AddActor(d->volumeActor);
+
     d->xy = Ptr<vtkPolyData>::New();
     d->xyActor = makeActor(d->xy);
     {
@@ -241,6 +269,13 @@ WorkspaceScene::WorkspaceScene(vtkRenderer* renderer, const RobotProfile& profil
     d->xyActor->GetProperty()->LightingOff();
     d->xyActor->SetVisibility(false);
     renderer->AddActor(d->xyActor);
+    d->xyOutline = Ptr<vtkPolyData>::New();
+    d->xyOutlineActor = makeActor(d->xyOutline);
+    setColor(d->xyOutlineActor, Rgb{20, 110, 50}, 1.0, 0.0);
+    d->xyOutlineActor->GetProperty()->SetLineWidth(2.5);
+    d->xyOutlineActor->GetProperty()->LightingOff();
+    d->xyOutlineActor->SetVisibility(false);
+    renderer->AddActor(d->xyOutlineActor);
 
     setProfile(profile);
     setView(View::Iso);
@@ -249,7 +284,7 @@ WorkspaceScene::WorkspaceScene(vtkRenderer* renderer, const RobotProfile& profil
 WorkspaceScene::~WorkspaceScene() {
     vtkRenderer* r = d->renderer;
     for (vtkActor* a : {d->bed.Get(), d->grid.Get(), d->frame.Get(), d->effectorActor.Get(), d->pathActor.Get(),
-                        d->currentActor.Get(), d->xyActor.Get()})
+                        d->currentActor.Get(), d->xyActor.Get(), d->volumeActor.Get(), d->xyOutlineActor.Get()})
         if (a)
             r->RemoveActor(a);
     for (int c = 0; c < kColumnCount; ++c) {
@@ -392,7 +427,67 @@ void WorkspaceScene::Impl::rebuildXy() {
     xy->SetPolys(polys);
     xy->GetCellData()->SetScalars(colors);
     xy->Modified();
+
+    const XYRegion region = workspaceSlice(profile, z, 2.0);
+    xyAreaMm2 = region.areaMm2;
+    auto opts = Ptr<vtkPoints>::New();
+    auto olines = Ptr<vtkCellArray>::New();
+    for (const Polygon& poly : region.polygons) {
+        if (poly.vertices.size() < 2)
+            continue;
+        std::vector<vtkIdType> ids;
+        for (const Eigen::Vector2d& v : poly.vertices)
+            ids.push_back(opts->InsertNextPoint(v.x(), v.y(), z + 0.5));
+        ids.push_back(ids.front());
+        olines->InsertNextCell(vtkIdType(ids.size()), ids.data());
+    }
+    xyOutline->SetPoints(opts);
+    xyOutline->SetLines(olines);
+    xyOutline->Modified();
 }
+
+void WorkspaceScene::Impl::rebuildVolume(double resolutionMm) {
+    const Workspace ws = computeWorkspace(profile, resolutionMm, WorkspaceParts::VoxelsAndMesh);
+    auto pts = Ptr<vtkPoints>::New();
+    pts->SetNumberOfPoints(vtkIdType(ws.boundary.vertices.size()));
+    auto colors = Ptr<vtkUnsignedCharArray>::New();
+    colors->SetNumberOfComponents(3);
+    colors->SetNumberOfTuples(vtkIdType(ws.boundary.vertices.size()));
+    for (std::size_t i = 0; i < ws.boundary.vertices.size(); ++i) {
+        const Eigen::Vector3d& v = ws.boundary.vertices[i];
+        pts->SetPoint(vtkIdType(i), v.x(), v.y(), v.z());
+        // Mesh vertices lie on voxel corners, half a voxel outside the reachable centres: tint
+        // by the condition number there, or at the nearest point where it is defined.
+        double cond = kin->conditionNumber(v);
+        if (!std::isfinite(cond))
+            cond = kin->conditionNumber(v + 0.5 * resolutionMm * (Eigen::Vector3d(0, 0, 0.5 * profile.columns[0].heightMm) - v).normalized());
+        const Rgb c = WorkspaceScene::conditionColor(cond);
+        colors->SetTypedTuple(vtkIdType(i), c.data());
+    }
+    auto polys = Ptr<vtkCellArray>::New();
+    polys->AllocateExact(vtkIdType(ws.boundary.triangles.size()), vtkIdType(3 * ws.boundary.triangles.size()));
+    for (const auto& t : ws.boundary.triangles) {
+        const vtkIdType ids[3] = {vtkIdType(t[0]), vtkIdType(t[1]), vtkIdType(t[2])};
+        polys->InsertNextCell(3, ids);
+    }
+    volume->SetPoints(pts);
+    volume->SetPolys(polys);
+    volume->GetPointData()->SetScalars(colors);
+    volume->Modified();
+    volumeResolution = resolutionMm;
+    volumeMm3 = ws.volumeMm3;
+    volumeTriangles = ws.boundary.triangles.size();
+}
+
+void WorkspaceScene::setWorkspaceVisible(bool visible, double resolutionMm) {
+    if (visible && d->volumeResolution != resolutionMm)
+        d->rebuildVolume(resolutionMm);
+    d->volumeActor->SetVisibility(visible);
+}
+
+bool WorkspaceScene::workspaceVisible() const { return d->volumeActor->GetVisibility(); }
+std::size_t WorkspaceScene::workspaceTriangleCount() const { return d->volumeTriangles; }
+double WorkspaceScene::workspaceVolumeMm3() const { return d->volumeMm3; }
 
 void WorkspaceScene::setProfile(const RobotProfile& profile) {
     d->profile = profile;
@@ -407,6 +502,10 @@ void WorkspaceScene::setProfile(const RobotProfile& profile) {
             throw std::invalid_argument("WorkspaceScene: profile has no pose to show");
     }
     d->xyZ = std::numeric_limits<double>::quiet_NaN();
+    if (d->volumeActor->GetVisibility())
+        d->rebuildVolume(d->volumeResolution);
+    else
+        d->volumeResolution = 0;
     if (d->xyVisible)
         d->rebuildXy();
 }
@@ -502,11 +601,17 @@ void WorkspaceScene::setProgram(const Program& program) {
     d->path->SetLines(lines);
     d->path->GetCellData()->SetScalars(d->pathColors);
     d->path->Modified();
-    d->pathActor->SetVisibility(moves > 0);
+    d->pathActor->SetVisibility(d->pathVisible && moves > 0);
     d->updateCurrent();
 }
 
 void WorkspaceScene::clearProgram() { setProgram(Program{}); }
+
+void WorkspaceScene::setToolpathVisible(bool visible) {
+    d->pathVisible = visible;
+    d->pathActor->SetVisibility(visible && !d->segmentStep.empty());
+    d->updateCurrent();
+}
 
 void WorkspaceScene::setProgress(std::size_t stepsDone) {
     stepsDone = std::min(stepsDone, d->stepCount);
@@ -521,7 +626,7 @@ void WorkspaceScene::setProgress(std::size_t stepsDone) {
 
 void WorkspaceScene::Impl::updateCurrent() {
     const std::size_t s = doneSegments;
-    if (s >= segmentStep.size() || segmentStep[s] != progress) {
+    if (!pathVisible || s >= segmentStep.size() || segmentStep[s] != progress) {
         currentActor->SetVisibility(false);
         return;
     }
@@ -558,7 +663,10 @@ void WorkspaceScene::setXyRegionVisible(bool visible) {
     if (visible && !(std::abs(d->effector.z() - d->xyZ) < 1.0))
         d->rebuildXy();
     d->xyActor->SetVisibility(visible);
+    d->xyOutlineActor->SetVisibility(visible);
 }
+
+double WorkspaceScene::xyRegionAreaMm2() const { return d->xyAreaMm2; }
 
 bool WorkspaceScene::xyRegionVisible() const { return d->xyVisible; }
 std::size_t WorkspaceScene::xyRegionCellCount() const { return d->xyCells; }
@@ -626,7 +734,7 @@ WorkspaceScene::LinkEnds WorkspaceScene::linkEnds(int column, int index) const {
     auto apply = [&](double y) {
         return Eigen::Vector3d(m[1] * y + m[3], m[5] * y + m[7], m[9] * y + m[11]);
     };
-    return {apply(0.5), apply(-0.5)};
+    return {apply(-0.5), apply(0.5)};  // the cylinder runs from the runner joint (−0.5) to the effector (+0.5)
 }
 
 std::optional<Eigen::Vector2d> WorkspaceScene::projectToPixel(const Eigen::Vector3d& worldMm) const {

@@ -77,6 +77,7 @@ public:
     // programs without pen steps, any feed move); rapid moves and pen up/down moves are travel.
     void setProgram(const Program& program);
     void clearProgram();
+    void setToolpathVisible(bool visible);
     // Steps [0, stepsDone) are done; the segment of step stepsDone (if a move) is highlighted.
     void setProgress(std::size_t stepsDone);
     std::size_t segmentCount() const;
@@ -86,13 +87,20 @@ public:
     std::optional<std::size_t> currentSegment() const;
 
     // ---- layers --------------------------------------------------------------------------------
-    // XY region at the effector's current Z, sampled on a grid with the full reachability check
-    // (Kinematics::check), each reachable cell tinted by the Jacobian condition number.
+    // The reachable volume's boundary (core's computeWorkspace at `resolutionMm`) as a translucent
+    // surface, its vertices tinted by the Jacobian condition number. Computed when first shown.
+    void setWorkspaceVisible(bool visible, double resolutionMm = 5.0);
+    bool workspaceVisible() const;
+    std::size_t workspaceTriangleCount() const;
+    double workspaceVolumeMm3() const;
+    // XY region at the effector's current Z: its outline from core's workspaceSlice, and a grid of
+    // reachable cells (Kinematics::check) tinted by the Jacobian condition number.
     void setXyRegionVisible(bool visible);
     bool xyRegionVisible() const;
     // Reachable cells of the last XY slice, and its Z.
     std::size_t xyRegionCellCount() const;
     double xyRegionZMm() const;
+    double xyRegionAreaMm2() const;  // of core's slice polygons
     // Tint for a condition number: green (well conditioned) to red (near-singular).
     static Rgb conditionColor(double conditionNumber);
 

@@ -1,0 +1,604 @@
+// PidPanel: gains, step tests with overlaid plots and metrics, CSV/PNG export, relay autotune with rule suggestions.
+#include "ui/pid/pid_panel.h"
+
+#include <QChart>
+#include <QChartView>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFile>
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QLabel>
+#include <QLegendMarker>
+#include <QLineSeries>
+#include <QPainter>
+#include <QPushButton>
+#include <QScrollArea>
+#include <QSpinBox>
+#include <QSplitter>
+#include <QTabBar>
+#include <QTableWidget>
+#include <QTextStream>
+#include <QValueAxis>
+#include <QVBoxLayout>
+
+#include <algorithm>
+#include <cmath>
+
+namespace delta::ui {
+
+namespace {
+
+// Colours of successive runs (Okabe–Ito, readable by colour-blind users).
+const QColor kRunColors[] = {QColor(0, 114, 178), QColor(213, 94, 0), QColor(0, 158, 115), QColor(204, 121, 167),
+                             QColor(230, 159, 0), QColor(86, 180, 233), QColor(0, 0, 0)};
+
+QString gainsText(const delta::control::PidGains& g) {
+    return QStringLiteral("Kp %1 Ki %2 Kd %3").arg(g.kp, 0, 'g', 4).arg(g.ki, 0, 'g', 4).arg(g.kd, 0, 'g', 4);
+}
+
+QDoubleSpinBox* gainBox() {
+    auto* b = new QDoubleSpinBox;
+    b->setDecimals(5);
+    b->setRange(0, 10000);
+    b->setSingleStep(0.01);
+    b->setAccelerated(true);
+    return b;
+}
+
+QChart* makeChart(const QString& title, const QString& xTitle, const QString& yTitle) {
+    auto* chart = new QChart;
+    chart->setTitle(title);
+    chart->legend()->setAlignment(Qt::AlignBottom);
+    chart->setMargins(QMargins(4, 4, 4, 4));
+    auto* x = new QValueAxis;
+    x->setTitleText(xTitle);
+    auto* y = new QValueAxis;
+    y->setTitleText(yTitle);
+    chart->addAxis(x, Qt::AlignBottom);
+    chart->addAxis(y, Qt::AlignLeft);
+    return chart;
+}
+
+QValueAxis* axisX(QChart* c) { return qobject_cast<QValueAxis*>(c->axes(Qt::Horizontal).value(0)); }
+QValueAxis* axisY(QChart* c, int i = 0) { return qobject_cast<QValueAxis*>(c->axes(Qt::Vertical).value(i)); }
+
+QLineSeries* addSeries(QChart* chart, const QString& name, const QColor& color, Qt::PenStyle style, double width,
+                       const std::vector<QPointF>& points, QValueAxis* y) {
+    auto* s = new QLineSeries;
+    s->setName(name);
+    QPen pen(color);
+    pen.setStyle(style);
+    pen.setWidthF(width);
+    s->setPen(pen);
+    s->replace(QList<QPointF>(points.begin(), points.end()));
+    chart->addSeries(s);
+    s->attachAxis(axisX(chart));
+    s->attachAxis(y);
+    return s;
+}
+
+QString fmt(const std::optional<double>& v, int decimals) {
+    return v ? QString::number(*v, 'f', decimals) : QStringLiteral("—");
+}
+
+} // namespace
+
+PidPanel::PidPanel(QWidget* parent) : QWidget(parent) {
+    qRegisterMetaType<delta::control::PidGains>();
+    qRegisterMetaType<delta::control::StepRecord>();
+    qRegisterMetaType<delta::control::RelayAnalysis>();
+
+    posChart_ = makeChart(tr("Step response"), tr("time [s]"), tr("counts"));
+    ctlChart_ = makeChart(tr("Error and controller output"), tr("time [s]"), tr("error [counts]"));
+    {
+        auto* out = new QValueAxis;
+        out->setTitleText(tr("output [PWM]"));
+        ctlChart_->addAxis(out, Qt::AlignRight);
+    }
+    tuneChart_ = makeChart(tr("Relay autotune"), tr("time [s]"), tr("position [counts]"));
+    tuneChart_->legend()->hide();
+    tuneSeries_ = new QLineSeries;
+    tuneSeries_->setPen(QPen(kRunColors[1], 1.2));
+    tuneChart_->addSeries(tuneSeries_);
+    tuneX_ = axisX(tuneChart_);
+    tuneY_ = axisY(tuneChart_);
+    tuneSeries_->attachAxis(tuneX_);
+    tuneSeries_->attachAxis(tuneY_);
+
+    auto* posView = new QChartView(posChart_);
+    auto* ctlView = new QChartView(ctlChart_);
+    auto* tuneView = new QChartView(tuneChart_);
+    for (QChartView* v : {posView, ctlView, tuneView}) {
+        v->setRenderHint(QPainter::Antialiasing);
+        v->setMinimumHeight(180);
+    }
+
+    plots_ = new QWidget;
+    auto* plotsLayout = new QVBoxLayout(plots_);
+    plotsLayout->setContentsMargins(0, 0, 0, 0);
+    plotsLayout->addWidget(posView, 3);
+    plotsLayout->addWidget(ctlView, 2);
+
+    metrics_ = new QTableWidget(0, 7);
+    metrics_->setHorizontalHeaderLabels({tr("run"), tr("gains"), tr("rise [s]"), tr("overshoot [%]"),
+                                         tr("settling 2 % [s]"), tr("ss error [counts]"), tr("IAE [counts·s]")});
+    metrics_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+    metrics_->horizontalHeader()->setStretchLastSection(true);
+    metrics_->verticalHeader()->hide();
+    metrics_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    metrics_->setMaximumHeight(130);
+
+    auto* right = new QSplitter(Qt::Vertical);
+    right->addWidget(plots_);
+    right->addWidget(metrics_);
+    right->addWidget(tuneView);
+    right->setStretchFactor(0, 5);
+    right->setStretchFactor(1, 1);
+    right->setStretchFactor(2, 2);
+
+    auto* scroll = new QScrollArea;
+    scroll->setWidget(buildControls());
+    scroll->setWidgetResizable(true);
+    scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+    scroll->setMinimumWidth(300);
+
+    auto* split = new QSplitter(Qt::Horizontal);
+    split->addWidget(scroll);
+    split->addWidget(right);
+    split->setStretchFactor(1, 1);
+
+    columns_ = new QTabBar;
+    for (const char* name : {"A", "B", "C"})
+        columns_->addTab(tr("Column %1").arg(QLatin1String(name)));
+    backendBox_ = new QComboBox;
+    statusLabel_ = new QLabel;
+    statusLabel_->setWordWrap(true);
+
+    auto* top = new QHBoxLayout;
+    top->addWidget(columns_);
+    top->addStretch();
+    top->addWidget(new QLabel(tr("Target:")));
+    top->addWidget(backendBox_);
+
+    auto* layout = new QVBoxLayout(this);
+    layout->addLayout(top);
+    layout->addWidget(split, 1);
+    layout->addWidget(statusLabel_);
+
+    connect(columns_, &QTabBar::currentChanged, this, [this](int) {
+        suggestions_.clear();
+        lastAutotune_.reset();
+        rules_->setRowCount(0);
+        tuneResult_->clear();
+        if (PidBackend* b = currentBackend())
+            b->requestGains(column());
+        rebuildPlots();
+        rebuildMetrics();
+    });
+    connect(backendBox_, &QComboBox::currentIndexChanged, this, &PidPanel::setCurrentBackend);
+    connect(this, &PidPanel::status, statusLabel_, &QLabel::setText);
+}
+
+QWidget* PidPanel::buildControls() {
+    auto* w = new QWidget;
+    auto* v = new QVBoxLayout(w);
+
+    auto* gains = new QGroupBox(tr("Gains (counts → PWM)"));
+    auto* gf = new QFormLayout(gains);
+    kp_ = gainBox();
+    ki_ = gainBox();
+    kd_ = gainBox();
+    gf->addRow(tr("Kp [PWM/count]"), kp_);
+    gf->addRow(tr("Ki [PWM/(count·s)]"), ki_);
+    gf->addRow(tr("Kd [PWM/(count/s)]"), kd_);
+    apply_ = new QPushButton(tr("Apply"));
+    save_ = new QPushButton(tr("Save to EEPROM"));
+    auto* gb = new QHBoxLayout;
+    gb->addWidget(apply_);
+    gb->addWidget(save_);
+    gf->addRow(gb);
+    v->addWidget(gains);
+
+    auto* stepBox = new QGroupBox(tr("Step test"));
+    auto* sf = new QFormLayout(stepBox);
+    stepSize_ = new QSpinBox;
+    stepSize_->setRange(-20000, 20000);
+    stepSize_->setValue(600);
+    stepSize_->setSuffix(tr(" counts"));
+    stepDuration_ = new QSpinBox;
+    stepDuration_->setRange(50, 10000);
+    stepDuration_->setValue(3000);
+    stepDuration_->setSuffix(tr(" ms"));
+    sf->addRow(tr("Size"), stepSize_);
+    sf->addRow(tr("Duration"), stepDuration_);
+    step_ = new QPushButton(tr("Run step"));
+    clear_ = new QPushButton(tr("Clear runs"));
+    auto* sb = new QHBoxLayout;
+    sb->addWidget(step_);
+    sb->addWidget(clear_);
+    sf->addRow(sb);
+    csv_ = new QPushButton(tr("Export CSV…"));
+    png_ = new QPushButton(tr("Export PNG…"));
+    auto* eb = new QHBoxLayout;
+    eb->addWidget(csv_);
+    eb->addWidget(png_);
+    sf->addRow(eb);
+    v->addWidget(stepBox);
+
+    auto* tune = new QGroupBox(tr("Relay autotune (Åström–Hägglund)"));
+    auto* tf = new QFormLayout(tune);
+    relief_ = new QSpinBox;
+    relief_->setRange(10, 255);
+    relief_->setValue(150);
+    relief_->setSuffix(tr(" PWM"));
+    hysteresis_ = new QSpinBox;
+    hysteresis_->setRange(0, 500);
+    hysteresis_->setSuffix(tr(" counts"));
+    hysteresis_->setValue(5);  // above the encoder quantisation: see docs/performance.md, "PID"
+    cycles_ = new QSpinBox;
+    cycles_->setRange(3, 50);
+    cycles_->setValue(8);
+    tf->addRow(tr("Relay h"), relief_);
+    tf->addRow(tr("Hysteresis"), hysteresis_);
+    tf->addRow(tr("Cycles"), cycles_);
+    autotune_ = new QPushButton(tr("Autotune"));
+    tf->addRow(autotune_);
+    tuneResult_ = new QLabel;
+    tuneResult_->setWordWrap(true);
+    tf->addRow(tuneResult_);
+    rules_ = new QTableWidget(0, 5);
+    rules_->setHorizontalHeaderLabels({tr("rule"), tr("Kp"), tr("Ki"), tr("Kd"), QString()});
+    rules_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+    rules_->verticalHeader()->hide();
+    rules_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    rules_->setMinimumHeight(150);
+    tf->addRow(rules_);
+    v->addWidget(tune);
+    v->addStretch();
+
+    connect(apply_, &QPushButton::clicked, this, &PidPanel::applyGains);
+    connect(save_, &QPushButton::clicked, this, &PidPanel::saveGains);
+    connect(step_, &QPushButton::clicked, this, &PidPanel::runStep);
+    connect(clear_, &QPushButton::clicked, this, &PidPanel::clearRuns);
+    connect(autotune_, &QPushButton::clicked, this, &PidPanel::runAutotune);
+    connect(csv_, &QPushButton::clicked, this, [this] {
+        const QString path = QFileDialog::getSaveFileName(this, tr("Export runs as CSV"), QString(), tr("CSV (*.csv)"));
+        if (!path.isEmpty()) {
+            const QString err = exportCsv(path);
+            emit status(err.isEmpty() ? tr("Saved %1").arg(path) : err);
+        }
+    });
+    connect(png_, &QPushButton::clicked, this, [this] {
+        const QString path = QFileDialog::getSaveFileName(this, tr("Export plots as PNG"), QString(), tr("PNG (*.png)"));
+        if (!path.isEmpty()) {
+            const QString err = exportPng(path);
+            emit status(err.isEmpty() ? tr("Saved %1").arg(path) : err);
+        }
+    });
+    return w;
+}
+
+void PidPanel::addBackend(PidBackend* backend) {
+    backends_.emplace_back(backend);
+    connectBackend(backend);
+    backendBox_->addItem(backend->name());
+    if (backendIndex_ < 0)
+        setCurrentBackend(0);
+}
+
+void PidPanel::setCurrentBackend(int index) {
+    if (index < 0 || index >= int(backends_.size()))
+        return;
+    backendIndex_ = index;
+    if (backendBox_->currentIndex() != index)
+        backendBox_->setCurrentIndex(index);
+    if (PidBackend* b = currentBackend()) {
+        save_->setEnabled(b->canSave());
+        b->requestGains(column());
+    }
+}
+
+PidBackend* PidPanel::currentBackend() const {
+    return backendIndex_ >= 0 && backendIndex_ < int(backends_.size()) ? backends_[std::size_t(backendIndex_)].data()
+                                                                         : nullptr;
+}
+
+void PidPanel::connectBackend(PidBackend* b) {
+    // Only the current backend's answers are shown.
+    auto current = [this, b] { return b == currentBackend(); };
+    connect(b, &PidBackend::gainsReported, this, [this, current](int c, const delta::control::PidGains& g) {
+        if (current())
+            onGains(c, g);
+    });
+    connect(b, &PidBackend::stepFinished, this, [this, current](int c, const delta::control::StepRecord& r) {
+        if (current())
+            onStep(c, r);
+    });
+    connect(b, &PidBackend::autotuneSamples, this,
+            [this, current](int c, const std::vector<double>& t, const std::vector<double>& y) {
+                if (current())
+                    onTuneSamples(c, t, y);
+            });
+    connect(b, &PidBackend::autotuneFinished, this, [this, current](int c, const delta::control::RelayAnalysis& a) {
+        if (current())
+            onTuneFinished(c, a);
+    });
+    connect(b, &PidBackend::failed, this, [this, current](const QString& why) {
+        if (current())
+            onFailed(why);
+    });
+    connect(b, &PidBackend::message, this, [this, current](const QString& text) {
+        if (current())
+            emit status(text);
+    });
+}
+
+int PidPanel::column() const { return columns_->currentIndex(); }
+void PidPanel::setColumn(int column) { columns_->setCurrentIndex(std::clamp(column, 0, 2)); }
+
+delta::control::PidGains PidPanel::editedGains() const { return {kp_->value(), ki_->value(), kd_->value()}; }
+
+void PidPanel::setEditedGains(const delta::control::PidGains& g) {
+    kp_->setValue(g.kp);
+    ki_->setValue(g.ki);
+    kd_->setValue(g.kd);
+}
+
+std::vector<const PidPanel::Run*> PidPanel::runsOfColumn(int c) const {
+    std::vector<const Run*> out;
+    for (const Run& r : runs_)
+        if (r.column == c)
+            out.push_back(&r);
+    return out;
+}
+
+void PidPanel::applyGains() {
+    if (PidBackend* b = currentBackend())
+        b->applyGains(column(), editedGains());
+}
+
+void PidPanel::saveGains() {
+    if (PidBackend* b = currentBackend())
+        b->saveGains();
+}
+
+void PidPanel::runStep() {
+    PidBackend* b = currentBackend();
+    if (!b)
+        return;
+    // The step runs with the gains in the boxes: apply them first.
+    b->applyGains(column(), editedGains());
+    setBusy(true);
+    emit status(tr("Step test on column %1 (%2)…").arg(QChar('A' + column())).arg(b->name()));
+    b->runStep(column(), stepSize_->value(), stepDuration_->value() / 1000.0);
+}
+
+void PidPanel::runAutotune() {
+    PidBackend* b = currentBackend();
+    if (!b)
+        return;
+    tuneSeries_->clear();
+    tuneSamples_ = 0;
+    tuneMin_ = 1e300;
+    tuneMax_ = -1e300;
+    suggestions_.clear();
+    lastAutotune_.reset();
+    rules_->setRowCount(0);
+    tuneResult_->setText(tr("Running…"));
+    setBusy(true);
+    b->runAutotune(column(), {double(relief_->value()), double(hysteresis_->value()), cycles_->value()});
+}
+
+void PidPanel::clearRuns() {
+    const int c = column();
+    runs_.erase(std::remove_if(runs_.begin(), runs_.end(), [c](const Run& r) { return r.column == c; }), runs_.end());
+    rebuildPlots();
+    rebuildMetrics();
+}
+
+void PidPanel::applySuggestion(int row) {
+    if (row < 0 || row >= int(suggestions_.size()))
+        return;
+    setEditedGains(suggestions_[std::size_t(row)].gains);
+    applyGains();
+    emit status(tr("Applied the %1 gains to column %2.")
+                    .arg(QString::fromUtf8(delta::control::tuningRuleName(suggestions_[std::size_t(row)].rule)))
+                    .arg(QChar('A' + column())));
+}
+
+void PidPanel::onGains(int c, const delta::control::PidGains& g) {
+    if (c == column())
+        setEditedGains(g);
+}
+
+void PidPanel::onStep(int c, const delta::control::StepRecord& record) {
+    setBusy(false);
+    Run run;
+    run.column = c;
+    run.gains = editedGains();
+    run.record = record;
+    std::string why;
+    run.metrics = delta::control::stepMetrics(record, &why);
+    run.label = tr("run %1: %2").arg(++runCounter_).arg(gainsText(run.gains));
+    runs_.push_back(std::move(run));
+    if (c != column())
+        setColumn(c);
+    rebuildPlots();
+    rebuildMetrics();
+    emit status(why.empty() ? tr("Step test done.") : tr("Step test done; metrics: %1").arg(QString::fromStdString(why)));
+    emit runAdded(int(runs_.size()) - 1);
+}
+
+void PidPanel::onTuneSamples(int c, const std::vector<double>& t, const std::vector<double>& y) {
+    if (c != column())
+        return;
+    QList<QPointF> pts;
+    pts.reserve(qsizetype(t.size()));
+    for (std::size_t i = 0; i < t.size(); ++i) {
+        pts.append(QPointF(t[i], y[i]));
+        tuneMin_ = std::min(tuneMin_, y[i]);
+        tuneMax_ = std::max(tuneMax_, y[i]);
+    }
+    tuneSeries_->append(pts);
+    tuneSamples_ += t.size();
+    if (!t.empty()) {
+        tuneX_->setRange(0, std::max(0.1, t.back()));
+        const double pad = std::max(1.0, 0.1 * (tuneMax_ - tuneMin_));
+        tuneY_->setRange(tuneMin_ - pad, tuneMax_ + pad);
+    }
+}
+
+void PidPanel::onTuneFinished(int c, const delta::control::RelayAnalysis& a) {
+    setBusy(false);
+    if (c != column())
+        return;
+    lastAutotune_ = a;
+    tuneResult_->setText(tr("Ku = %1 PWM/count, Tu = %2 ms (amplitude %3 counts, %4 cycles)")
+                             .arg(a.ku, 0, 'g', 4)
+                             .arg(a.tuS * 1000, 0, 'f', 1)
+                             .arg(a.amplitude, 0, 'f', 1)
+                             .arg(a.cycles));
+    suggestions_.clear();
+    rules_->setRowCount(0);
+    for (delta::control::TuningRule rule : delta::control::kTuningRules) {
+        const delta::control::PidGains g = delta::control::tune(rule, a.ku, a.tuS);
+        suggestions_.push_back({rule, g});
+        const int row = rules_->rowCount();
+        rules_->insertRow(row);
+        rules_->setItem(row, 0, new QTableWidgetItem(QString::fromUtf8(delta::control::tuningRuleName(rule))));
+        rules_->setItem(row, 1, new QTableWidgetItem(QString::number(g.kp, 'g', 4)));
+        rules_->setItem(row, 2, new QTableWidgetItem(QString::number(g.ki, 'g', 4)));
+        rules_->setItem(row, 3, new QTableWidgetItem(QString::number(g.kd, 'g', 4)));
+        auto* b = new QPushButton(tr("Apply"));
+        connect(b, &QPushButton::clicked, this, [this, row] { applySuggestion(row); });
+        rules_->setCellWidget(row, 4, b);
+    }
+    emit status(tr("Autotune done."));
+    emit autotuneDone();
+}
+
+void PidPanel::onFailed(const QString& reason) {
+    setBusy(false);
+    emit status(reason);
+}
+
+void PidPanel::setBusy(bool busy) {
+    step_->setEnabled(!busy);
+    autotune_->setEnabled(!busy);
+}
+
+void PidPanel::rebuildPlots() {
+    posChart_->removeAllSeries();
+    ctlChart_->removeAllSeries();
+    const std::vector<const Run*> runs = runsOfColumn(column());
+    double tMax = 0.1, yMin = 1e300, yMax = -1e300, eMin = 1e300, eMax = -1e300, uMin = 1e300, uMax = -1e300;
+    QValueAxis* outAxis = axisY(ctlChart_, 1);
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+        const Run& run = *runs[i];
+        const QColor color = kRunColors[i % std::size(kRunColors)];
+        const auto& r = run.record;
+        std::vector<QPointF> sp, pos, err, out;
+        for (std::size_t k = 0; k < r.size(); ++k) {
+            const double t = r.timeS[k];
+            sp.emplace_back(t, r.setPoint[k]);
+            pos.emplace_back(t, r.position[k]);
+            err.emplace_back(t, r.setPoint[k] - r.position[k]);
+            tMax = std::max(tMax, t);
+            yMin = std::min({yMin, r.position[k], r.setPoint[k]});
+            yMax = std::max({yMax, r.position[k], r.setPoint[k]});
+            eMin = std::min(eMin, err.back().y());
+            eMax = std::max(eMax, err.back().y());
+            if (k < r.output.size()) {
+                out.emplace_back(t, r.output[k]);
+                uMin = std::min(uMin, r.output[k]);
+                uMax = std::max(uMax, r.output[k]);
+            }
+        }
+        QLineSeries* s = addSeries(posChart_, run.label, color, Qt::SolidLine, 1.8, pos, axisY(posChart_));
+        Q_UNUSED(s);
+        QLineSeries* spS = addSeries(posChart_, tr("set point"), color.lighter(140), Qt::DashLine, 1.2, sp, axisY(posChart_));
+        QLineSeries* eS = addSeries(ctlChart_, tr("error %1").arg(i + 1), color, Qt::SolidLine, 1.5, err, axisY(ctlChart_));
+        QLineSeries* uS = addSeries(ctlChart_, tr("output %1").arg(i + 1), color, Qt::DotLine, 1.2, out, outAxis);
+        // One legend entry per run (its gains) in the response plot; error/output entries name the run.
+        for (QLegendMarker* m : posChart_->legend()->markers(spS))
+            m->setVisible(false);
+        Q_UNUSED(eS);
+        Q_UNUSED(uS);
+    }
+    auto pad = [](double lo, double hi, double& a, double& b) {
+        if (lo > hi) {
+            lo = 0;
+            hi = 1;
+        }
+        const double p = std::max(1.0, 0.06 * (hi - lo));
+        a = lo - p;
+        b = hi + p;
+    };
+    double a = 0, b = 0;
+    axisX(posChart_)->setRange(0, tMax);
+    axisX(ctlChart_)->setRange(0, tMax);
+    pad(yMin, yMax, a, b);
+    axisY(posChart_)->setRange(a, b);
+    pad(eMin, eMax, a, b);
+    axisY(ctlChart_)->setRange(a, b);
+    pad(uMin, uMax, a, b);
+    outAxis->setRange(a, b);
+}
+
+void PidPanel::rebuildMetrics() {
+    metrics_->setRowCount(0);
+    for (const Run* run : runsOfColumn(column())) {
+        const int row = metrics_->rowCount();
+        metrics_->insertRow(row);
+        const auto& m = run->metrics;
+        const QStringList cells = {run->label.section(QLatin1Char(':'), 0, 0),
+                                   gainsText(run->gains),
+                                   m ? fmt(m->riseTimeS, 3) : QStringLiteral("—"),
+                                   m ? QString::number(m->overshootPct, 'f', 1) : QStringLiteral("—"),
+                                   m ? fmt(m->settlingTimeS, 3) : QStringLiteral("—"),
+                                   m ? QString::number(m->steadyStateError, 'f', 1) : QStringLiteral("—"),
+                                   m ? QString::number(m->iae, 'f', 1) : QStringLiteral("—")};
+        for (int c = 0; c < cells.size(); ++c)
+            metrics_->setItem(row, c, new QTableWidgetItem(cells[c]));
+    }
+}
+
+QString PidPanel::exportCsv(const QString& path) const {
+    QFile f(path);
+    if (!f.open(QIODevice::WriteOnly | QIODevice::Truncate | QIODevice::Text))
+        return tr("Cannot write %1: %2").arg(path, f.errorString());
+    QTextStream out(&f);
+    out << "run,column,kp,ki,kd,time_s,setpoint_counts,position_counts,error_counts,output_pwm\n";
+    for (const Run* run : runsOfColumn(column())) {
+        const QString head = QStringLiteral("%1,%2,%3,%4,%5")
+                                 .arg(run->label.section(QLatin1Char(':'), 0, 0).section(QLatin1Char(' '), 1, 1))
+                                 .arg(QChar('A' + run->column))
+                                 .arg(run->gains.kp, 0, 'g', 8)
+                                 .arg(run->gains.ki, 0, 'g', 8)
+                                 .arg(run->gains.kd, 0, 'g', 8);
+        const auto& r = run->record;
+        for (std::size_t k = 0; k < r.size(); ++k) {
+            out << head << ',' << QString::number(r.timeS[k], 'g', 9) << ',' << r.setPoint[k] << ',' << r.position[k]
+                << ',' << (r.setPoint[k] - r.position[k]) << ',' << (k < r.output.size() ? r.output[k] : 0.0) << '\n';
+        }
+    }
+    out.flush();
+    if (f.error() != QFile::NoError)
+        return tr("Cannot write %1: %2").arg(path, f.errorString());
+    return {};
+}
+
+QString PidPanel::exportPng(const QString& path) {
+    const QPixmap pixmap = plots_->grab();
+    if (pixmap.isNull())
+        return tr("Nothing to export");
+    if (!pixmap.save(path, "PNG"))
+        return tr("Cannot write %1").arg(path);
+    return {};
+}
+
+} // namespace delta::ui

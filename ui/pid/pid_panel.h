@@ -1,0 +1,148 @@
+// PidPanel: PID tuning per column — gains (apply, save), step tests plotted and overlaid with metrics, CSV/PNG export, relay autotune with suggested gains.
+//
+// The panel holds the runs it has shown (per column) and nothing of the machine's state: gains are
+// what the backend last reported, records are what it sent. The backend is either the robot
+// (through RobotSession) or the plant model (OfflinePidBackend).
+#pragma once
+
+#include "core/control/autotune.h"
+#include "core/control/step_metrics.h"
+#include "ui/pid/pid_backend.h"
+
+#include <QPointer>
+#include <QWidget>
+
+#include <array>
+#include <optional>
+#include <vector>
+
+class QChart;
+class QChartView;
+class QComboBox;
+class QDoubleSpinBox;
+class QLabel;
+class QLineSeries;
+class QPushButton;
+class QSpinBox;
+class QTabBar;
+class QTableWidget;
+class QValueAxis;
+
+namespace delta::ui {
+
+class PidPanel : public QWidget {
+    Q_OBJECT
+public:
+    explicit PidPanel(QWidget* parent = nullptr);
+
+    // Adds a backend the user can choose (the panel does not own it); the first added is current.
+    void addBackend(PidBackend* backend);
+    void setCurrentBackend(int index);
+    PidBackend* currentBackend() const;
+
+    int column() const;
+    void setColumn(int column);
+
+    // A run shown in the plots: its column, gains and record, and its metrics.
+    struct Run {
+        int column = 0;
+        delta::control::PidGains gains;
+        delta::control::StepRecord record;
+        std::optional<delta::control::StepMetrics> metrics;
+        QString label;
+    };
+    const std::vector<Run>& runs() const { return runs_; }
+    std::vector<const Run*> runsOfColumn(int column) const;
+
+    // The suggestions of the last autotune of the current column (empty before one).
+    struct Suggestion {
+        delta::control::TuningRule rule;
+        delta::control::PidGains gains;
+    };
+    const std::vector<Suggestion>& suggestions() const { return suggestions_; }
+    std::optional<delta::control::RelayAnalysis> lastAutotune() const { return lastAutotune_; }
+    std::size_t autotuneSampleCount() const { return tuneSamples_; }
+
+    delta::control::PidGains editedGains() const;
+    void setEditedGains(const delta::control::PidGains& gains);
+
+    // The widgets a test or a tour drives.
+    QPushButton* applyButton() const { return apply_; }
+    QPushButton* stepButton() const { return step_; }
+    QPushButton* autotuneButton() const { return autotune_; }
+    QTableWidget* metricsTable() const { return metrics_; }
+    QTableWidget* suggestionTable() const { return rules_; }
+    QChart* responseChart() const { return posChart_; }
+    QChart* controlChart() const { return ctlChart_; }
+    QChart* autotuneChart() const { return tuneChart_; }
+
+    // CSV: one row per sample of every run of the current column. PNG: the two plots. Return an
+    // error message, or empty on success.
+    QString exportCsv(const QString& path) const;
+    QString exportPng(const QString& path);
+
+public slots:
+    void applyGains();
+    void saveGains();
+    void runStep();
+    void runAutotune();
+    void clearRuns();
+    void applySuggestion(int row);
+
+signals:
+    void runAdded(int index);
+    void autotuneDone();
+    void status(const QString& text);
+
+private:
+    QWidget* buildControls();
+    void connectBackend(PidBackend* backend);
+    void onGains(int column, const delta::control::PidGains& gains);
+    void onStep(int column, const delta::control::StepRecord& record);
+    void onTuneSamples(int column, const std::vector<double>& t, const std::vector<double>& y);
+    void onTuneFinished(int column, const delta::control::RelayAnalysis& a);
+    void onFailed(const QString& reason);
+    void rebuildPlots();
+    void rebuildMetrics();
+    void setBusy(bool busy);
+
+    std::vector<QPointer<PidBackend>> backends_;
+    int backendIndex_ = -1;
+    std::vector<Run> runs_;
+    std::vector<Suggestion> suggestions_;
+    std::optional<delta::control::RelayAnalysis> lastAutotune_;
+    std::size_t tuneSamples_ = 0;
+    int runCounter_ = 0;
+
+    QTabBar* columns_ = nullptr;
+    QComboBox* backendBox_ = nullptr;
+    QDoubleSpinBox* kp_ = nullptr;
+    QDoubleSpinBox* ki_ = nullptr;
+    QDoubleSpinBox* kd_ = nullptr;
+    QPushButton* apply_ = nullptr;
+    QPushButton* save_ = nullptr;
+    QSpinBox* stepSize_ = nullptr;
+    QSpinBox* stepDuration_ = nullptr;
+    QPushButton* step_ = nullptr;
+    QPushButton* clear_ = nullptr;
+    QPushButton* csv_ = nullptr;
+    QPushButton* png_ = nullptr;
+    QSpinBox* relief_ = nullptr;
+    QSpinBox* hysteresis_ = nullptr;
+    QSpinBox* cycles_ = nullptr;
+    QPushButton* autotune_ = nullptr;
+    QLabel* tuneResult_ = nullptr;
+    QTableWidget* rules_ = nullptr;
+    QTableWidget* metrics_ = nullptr;
+    QLabel* statusLabel_ = nullptr;
+    QWidget* plots_ = nullptr;
+    QChart* posChart_ = nullptr;
+    QChart* ctlChart_ = nullptr;
+    QChart* tuneChart_ = nullptr;
+    QLineSeries* tuneSeries_ = nullptr;
+    QValueAxis* tuneX_ = nullptr;
+    QValueAxis* tuneY_ = nullptr;
+    double tuneMin_ = 0, tuneMax_ = 0;
+};
+
+} // namespace delta::ui
