@@ -11,3 +11,8 @@ foreach(src ${e2e_tests})
   target_compile_definitions(e2e_${name} PRIVATE DELTASIM_PATH="$<TARGET_FILE:deltasim>")
   add_dependencies(e2e_${name} deltasim)
 endforeach()
+# The calibration run (about 30 moves at the firmware's 6 mm/s in simulated time) took 190 s on a
+# loaded 2-core machine in the sanitizer build.
+if(TEST e2e/tst_calibration_e2e)
+  set_tests_properties(e2e/tst_calibration_e2e PROPERTIES TIMEOUT 600)
+endif()
