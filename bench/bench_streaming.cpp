@@ -37,7 +37,7 @@ bool waitFor(const std::function<bool()>& done, int timeoutMs) {
     return true;
 }
 
-Row measure(const QString& deltasim, int baud, int lines, bool windowed) {
+Row measure(const QString& deltasim, int baud, int lines, bool windowed, bool moves) {
     Row row;
     QTemporaryDir dir;
     QProcess sim;
@@ -78,10 +78,13 @@ Row measure(const QString& deltasim, int baud, int lines, bool windowed) {
     const double z = delta::homePositionMm(delta::RobotProfile::thesisPrototype()).z() - 80;
     for (int i = 0; i < lines; ++i) {
         const double a = 2 * M_PI * i / lines;
-        proto.send(QStringLiteral("G1 X%1 Y%2 Z%3 F6000")
-                       .arg(40 * std::cos(a), 0, 'f', 3)
-                       .arg(40 * std::sin(a), 0, 'f', 3)
-                       .arg(z, 0, 'f', 3));
+        if (moves)
+            proto.send(QStringLiteral("G1 X%1 Y%2 Z%3 F6000")
+                           .arg(40 * std::cos(a), 0, 'f', 3)
+                           .arg(40 * std::sin(a), 0, 'f', 3)
+                           .arg(z, 0, 'f', 3));
+        else  // the same length on the wire, no planner: the gripper servo with a padded angle
+            proto.send(QStringLiteral("M280 P0 S%1").arg(90 + 40 * std::sin(a), 0, 'f', 18));
     }
     if (!waitFor([&] { return proto.isIdle(); }, 600000))
         return row;
@@ -112,14 +115,16 @@ int main(int argc, char** argv) {
     }
     std::printf("bench_streaming: %d G1 lines (CRC framing) against deltasim --pty --baud B --instant\n", lines);
     std::printf("(%% of wire: bytes written per second over baud/10, 8N1)\n");
-    std::printf("%8s  %-22s %10s %12s %10s\n", "baud", "sender", "lines/s", "bytes/line", "% of wire");
-    for (int baud : {115200, 250000}) {
-        for (bool windowed : {true, false}) {
-            const Row r = measure(deltasim, baud, lines, windowed);
-            std::printf("%8d  %-22s %10.0f %12.1f %9.1f%%%s\n", baud,
-                        windowed ? "windowed (ADVANCED_OK)" : "send one, wait for ok", r.linesPerS, r.bytesPerLine,
-                        r.wirePercent, r.ok ? "" : "  (FAILED)");
-            std::fflush(stdout);
+    std::printf("%8s  %-6s %-22s %10s %12s %10s\n", "baud", "lines", "sender", "lines/s", "bytes/line", "% of wire");
+    for (bool moves : {false, true}) {
+        for (int baud : {115200, 250000}) {
+            for (bool windowed : {true, false}) {
+                const Row r = measure(deltasim, baud, lines, windowed, moves);
+                std::printf("%8d  %-6s %-22s %10.0f %12.1f %9.1f%%%s\n", baud, moves ? "G1" : "M280",
+                            windowed ? "windowed (ADVANCED_OK)" : "send one, wait for ok", r.linesPerS,
+                            r.bytesPerLine, r.wirePercent, r.ok ? "" : "  (FAILED)");
+                std::fflush(stdout);
+            }
         }
     }
     return 0;
