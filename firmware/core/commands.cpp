@@ -30,6 +30,7 @@ const char* allowedWords(char letter, int32_t code) {
         case 1: return "XYZF";
         case 4: return "PS";
         case 28: return "XYZ";
+        case 21:  // millimetres: the only unit, accepted so G-code from CAM tools runs unchanged
         case 90:
         case 91: return "";
         case 92: return "XYZ";
@@ -259,6 +260,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             nextBusyTick_ = ticks_ + msToTicks(portable::protocol::kBusyIntervalMs);
             return Exec::Started;
         }
+        case 21: return Exec::Done;
         case 90: absolute_ = true; return Exec::Done;
         case 91: absolute_ = false; return Exec::Done;
         case 92: {

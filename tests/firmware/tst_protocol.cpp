@@ -91,6 +91,13 @@ private slots:
         QCOMPARE(rig.hal.executed[1], std::string("m114"));
     }
 
+    void millimetreUnitsAccepted() {
+        // Files from the project's generator and from CAM tools begin with G21; inches are refused.
+        Rig rig;
+        QCOMPARE(rig.command("G21"), std::string("ok N0 P8 B4\n"));
+        QCOMPARE(rig.command("G20"), std::string("Error:unknown command G20\nok N0 P8 B4\n"));
+    }
+
     void lineTooLong() {
         Rig rig;
         const std::string out = rig.command("G1 X1 " + std::string(120, ' ') + "Y2");
