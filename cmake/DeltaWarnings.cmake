@@ -6,6 +6,9 @@ target_compile_options(delta_warnings INTERFACE
                                  -Wnon-virtual-dtor -Woverloaded-virtual>)
 if(DELTA_WERROR)
   target_compile_options(delta_warnings INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-Werror>)
+  # GCC 12's -Wmaybe-uninitialized reports false positives inside Eigen's SSE loads at -O2 (seen
+  # in ui/view3d); it stays a warning, printed, but does not fail the build.
+  target_compile_options(delta_warnings INTERFACE $<$<CXX_COMPILER_ID:GNU>:-Wno-error=maybe-uninitialized>)
 endif()
 if(DELTA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

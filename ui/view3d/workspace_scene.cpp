@@ -678,7 +678,7 @@ void WorkspaceScene::setView(View view) {
                                d->profile.columns[2].heightMm});
     const Eigen::Vector3d fp(0.5 * (d->bedBounds[0] + d->bedBounds[1]), 0.5 * (d->bedBounds[2] + d->bedBounds[3]),
                              0.45 * h);
-    Eigen::Vector3d dir;
+    Eigen::Vector3d dir = -Eigen::Vector3d::UnitY();
     Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
     switch (view) {
     case View::Iso:
