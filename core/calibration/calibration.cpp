@@ -140,7 +140,8 @@ CalibrationResult calibrate(const RobotProfile& nominal, const std::vector<Calib
     double cost = r.squaredNorm();
     double lambda = 1e-3;
     int it = 0;
-    for (; it < options.maxIterations; ++it) {
+    bool converged = false;
+    for (; it < options.maxIterations && !converged; ++it) {
         const Eigen::MatrixXd J = jacobian(nominal, slots, x, points);
         const Eigen::MatrixXd JtJ = J.transpose() * J;
         const Eigen::VectorXd g = J.transpose() * r;
@@ -160,7 +161,7 @@ CalibrationResult calibrate(const RobotProfile& nominal, const std::vector<Calib
                 lambda = std::max(lambda / 3.0, 1e-12);
                 improved = true;
                 if (rel < 1e-14 || step.norm() < 1e-12 * (1.0 + x.norm()))
-                    it = options.maxIterations;  // converged
+                    converged = true;
             } else {
                 lambda *= 4.0;
             }
