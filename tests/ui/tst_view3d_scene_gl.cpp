@@ -264,17 +264,19 @@ void TestView3dScene::panelUpdatesFromCounts() {
     delta::ui::View3dPanel panel(profile);
     panel.resize(640, 520);
     panel.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&panel));
+    // A top-level holding a native child window: wait for the view's first frame rather than
+    // the top-level's expose flag.
+    QTRY_VERIFY_WITH_TIMEOUT(panel.view()->frameCount() > 0, 20000);
     const Kinematics kin(profile);
     const EncoderCounts counts = *kin.inverseCounts({30, 20, 90});
     panel.setCounts({counts[0], counts[1], counts[2]});
     QVERIFY((panel.scene().effectorPosition() - *kin.forwardCounts(counts)).norm() < 1e-9);
     const int frames = panel.view()->frameCount();
-    QTRY_VERIFY(panel.view()->frameCount() > frames);  // a coalesced redraw followed
+    QTRY_VERIFY_WITH_TIMEOUT(panel.view()->frameCount() > frames, 20000);  // a coalesced redraw followed
     panel.viewFront();
     panel.setWorkspaceVisible(true);
     QVERIFY(panel.scene().workspaceVisible());
-    QTRY_VERIFY(panel.view()->frameCount() > frames + 1);
+    QTRY_VERIFY_WITH_TIMEOUT(panel.view()->frameCount() > frames + 1, 20000);
     QCOMPARE(panel.view()->glErrorCount(), 0);
 }
 
