@@ -6,9 +6,12 @@ target_compile_options(delta_warnings INTERFACE
                                  -Wnon-virtual-dtor -Woverloaded-virtual>)
 if(DELTA_WERROR)
   target_compile_options(delta_warnings INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-Werror>)
-  # GCC 12's -Wmaybe-uninitialized reports false positives inside Eigen's SSE loads at -O2 (seen
-  # in ui/view3d); it stays a warning, printed, but does not fail the build.
-  target_compile_options(delta_warnings INTERFACE $<$<CXX_COMPILER_ID:GNU>:-Wno-error=maybe-uninitialized>)
+  # GCC 12 reports false positives at -O2/-O3 for -Wmaybe-uninitialized inside Eigen's SSE loads
+  # (seen in ui/view3d) and for -Wrestrict inside libstdc++'s string concatenation
+  # ("literal" + std::string, seen in core/program); they stay warnings, printed, but do not fail
+  # the build.
+  target_compile_options(delta_warnings INTERFACE
+    $<$<CXX_COMPILER_ID:GNU>:-Wno-error=maybe-uninitialized -Wno-error=restrict>)
 endif()
 if(DELTA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
