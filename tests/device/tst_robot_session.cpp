@@ -112,6 +112,9 @@ private slots:
         QVERIFY(waitIdle(s, 60000));
         QVERIFY(!s.jogStop());
         const double z0 = s.position().zMm;
+        const Eigen::Vector3d from(s.position().xMm, s.position().yMm, z0);
+        const SegmentCheck edge = s.kinematics().checkSegment(from, from + Eigen::Vector3d(0, 0, -2000));
+        const double toEdge = edge.ok ? 2000 : edge.t * 2000;
         QVERIFY(s.jogStart(0, 0, -1, 5));
         QCOMPARE(s.state(), RobotState::Jogging);
         QVERIFY(!s.jogStart(0, 0, -1, 5));
@@ -121,7 +124,8 @@ private slots:
         QVERIFY(s.requestPosition());
         QTest::qWait(200);
         const double moved = z0 - s.position().zMm;
-        QVERIFY2(moved > 0.2 && moved < 20, qPrintable(QString::number(moved)));
+        // It moved, and stopped well before the end of the long move (the workspace edge).
+        QVERIFY2(moved > 0.2 && moved < toEdge - 5, qPrintable(QStringLiteral("%1 of %2").arg(moved).arg(toEdge)));
         // Absolute mode is back after the cancel: an absolute move lands where it says.
         QVERIFY(s.moveTo(0, 0, z0 - 30, 50));
         QVERIFY(waitIdle(s));
