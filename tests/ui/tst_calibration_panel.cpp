@@ -7,6 +7,7 @@
 
 #include <QChart>
 #include <QFileInfo>
+#include <QLabel>
 #include <QPushButton>
 #include <QScatterSeries>
 #include <QSignalSpy>
