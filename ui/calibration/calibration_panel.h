@@ -49,7 +49,7 @@ public:
     // Sets the results to these samples (counts and set points; measured when hasMeasured).
     void setResults(const std::vector<AccuracySample>& samples, const std::vector<bool>& hasMeasured);
     std::vector<AccuracySample> samples() const;  // rows with every measured cell filled
-    std::optional<AccuracyReport> report() const { return report_; }
+    const std::optional<AccuracyReport>& report() const { return report_; }
 
     // ---- calibration ----
     void setFitKinds(const std::array<bool, kCalibParamKinds>& fit);
