@@ -1,5 +1,6 @@
 // deltastudio: the DeltaStudio window. Composition only: profile, session, job streamer, sketch,
 // window.
+#include "app/studio/docks.h"
 #include "core/profile/robot_profile.h"
 #include "device/job_streamer.h"
 #include "device/port_discovery.h"
@@ -98,6 +99,9 @@ int main(int argc, char** argv) {
 
     ui::MainWindow window(services);
     window.connectionPanel()->setSimulationSpeed(cli.value(simSpeedOpt).toDouble());
+    studio::addView3dDock(window);
+    studio::addPidDock(window);
+    studio::addCalibrationDock(window);
     window.restoreLayout();
 
     // First start (or no file given): the drawing example, so Home → Run works at once.

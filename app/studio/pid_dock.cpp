@@ -1,0 +1,33 @@
+// The PID tuning dock: step tests and autotune on the connected robot, or on the plant model offline.
+#include "app/studio/docks.h"
+
+#include "device/robot_session.h"
+#include "ui/mainwindow/main_window.h"
+#include "ui/pid/pid_backend.h"
+#include "ui/pid/pid_panel.h"
+#include "ui/pid/robot_pid_backend.h"
+
+namespace delta::studio {
+
+void addPidDock(ui::MainWindow& window) {
+    device::RobotSession* session = window.services().session;
+    auto* panel = new ui::PidPanel(&window);
+    panel->setObjectName(QStringLiteral("pidPanel"));
+    auto* offline = new ui::OfflinePidBackend(panel);
+    offline->setObjectName(QStringLiteral("offlinePidBackend"));
+    panel->addBackend(offline);  // index 0: current while no robot is connected
+    if (session) {
+        auto* robot = new ui::RobotPidBackend(session, panel);
+        robot->setObjectName(QStringLiteral("robotPidBackend"));
+        panel->addBackend(robot);  // index 1
+        // The robot is the target while it is connected; the plant model otherwise.
+        QObject::connect(session, &device::RobotSession::connected, panel, [panel] { panel->setCurrentBackend(1); });
+        QObject::connect(session, &device::RobotSession::disconnected, panel, [panel] { panel->setCurrentBackend(0); });
+        if (session->state() != device::RobotState::Disconnected && session->state() != device::RobotState::Connecting)
+            panel->setCurrentBackend(1);
+    }
+    window.addPanel(QStringLiteral("pidDock"), ui::MainWindow::tr("PID tuning"), panel,
+                    Qt::BottomDockWidgetArea);
+}
+
+} // namespace delta::studio
