@@ -3,6 +3,7 @@
 
 #include "core/calibration/accuracy.h"
 #include "core/calibration/calibration.h"
+#include "core/plant/plant_params.h"
 #include "core/profile/robot_profile.h"
 
 #include <QWidget>
@@ -27,6 +28,11 @@ class RobotSession;
 
 namespace delta::ui {
 
+// The simulated robot's true geometry as a profile, for setTrueGeometry: `nominal` with the plant's
+// column axes, heights, link lengths and effector offsets, and its encoder ratio (counts per mm =
+// encoderCountsPerRev / encoderPulleyCircumferenceMm, as core/plant/plant.cpp quantises).
+RobotProfile profileWithTrueGeometry(const RobotProfile& nominal, const plant::Params& plant);
+
 class CalibrationPanel : public QWidget {
     Q_OBJECT
 public:
@@ -44,6 +50,7 @@ public:
     // On deltasim: the plant's true geometry (a --dump-params file), so that a run fills the
     // measured positions with the true effector position. Cleared: the user types them.
     void setTrueGeometry(std::optional<RobotProfile> truth);
+    bool hasTrueGeometry() const { return truth_.has_value(); }
 
     // ---- results (one row per target that was run or entered) ----
     // Sets the results to these samples (counts and set points; measured when hasMeasured).

@@ -70,6 +70,9 @@ public:
     QPushButton* applyButton() const { return apply_; }
     QPushButton* stepButton() const { return step_; }
     QPushButton* autotuneButton() const { return autotune_; }
+    QSpinBox* stepSizeBox() const { return stepSize_; }          // counts
+    QSpinBox* stepDurationBox() const { return stepDuration_; }  // ms
+    QComboBox* backendBox() const { return backendBox_; }
     QTableWidget* metricsTable() const { return metrics_; }
     QTableWidget* suggestionTable() const { return rules_; }
     QChart* responseChart() const { return posChart_; }
