@@ -14,6 +14,13 @@ constexpr uint32_t kRestTicks = msToTicks(200);    // a runner at rest after a r
 
 float absf(float v) { return v < 0 ? -v : v; }
 
+// Counts (float) to the tick's set-point units, 1/4096 count, rounded.
+int32_t toQ(float counts) {
+    const float q = counts * static_cast<float>(Pid::kSetpointOne);
+    return static_cast<int32_t>(q >= 0 ? q + 0.5f : q - 0.5f);
+}
+int32_t countsToQ(int32_t counts) { return counts * Pid::kSetpointOne; }
+
 // Critical section for the main loop's edits of state the tick reads.
 class Critical {
 public:
@@ -36,7 +43,14 @@ void Firmware::applySettings() {
     settingsGeometry(settings_, geometry_);
     for (uint8_t i = 0; i < 3; ++i) {
         const ColumnSettings& c = settings_.column[i];
-        pid_[i].configure(c.kp, c.ki, c.kd, kDt, settings_.derivativeFilterHz, static_cast<float>(Hal::kMaxDuty), c.frictionPwm);
+        pid_[i].configure(c.kp, c.ki, c.kd, kDt, settings_.derivativeFilterHz, static_cast<float>(Hal::kMaxDuty), c.frictionPwm,
+                          c.feedForward);
+        const portable::Column<float>& k = geometry_.column[i];
+        ik_[i].cx = k.axisX - k.effectorOffsetX;
+        ik_[i].cy = k.axisY - k.effectorOffsetY;
+        ik_[i].link2 = k.linkMm * k.linkMm;
+        ik_[i].heightMm = k.heightMm;
+        countsQPerMm_[i] = c.countsPerMm * static_cast<float>(Pid::kSetpointOne);
     }
 }
 
@@ -99,16 +113,18 @@ void Firmware::raiseAlarm(Alarm a, const char* text, int8_t column, bool markFlu
     for (uint8_t i = 0; i < 3; ++i) {
         duty_[i] = 0;
         hal_.setMotorDuty(i, 0);
-        ffVelocity_[i] = 0;
+        velQ_[i] = 0;
     }
     planner_.abort();
     moving_ = false;
-    ikCountdown_ = 0;
+    phase_ = 0;
+    publishSetpoints();
     if (mode_ != Mode::Run) {
         failText_ = "alarm";
         modeFailed_ = true;
         mode_ = Mode::Run;
     }
+    tickMode_ = Mode::Run;  // the next mode the main loop starts is a new entry
     homed_ = false;
     if (markFlush) {
         flushMark_ = rxLines_;
@@ -119,92 +135,196 @@ void Firmware::raiseAlarm(Alarm a, const char* text, int8_t column, bool markFlu
 void Firmware::stopMotion() {
     planner_.abort();
     moving_ = false;
-    ikCountdown_ = 0;
+    phase_ = 0;
     for (uint8_t i = 0; i < 3; ++i)
-        ffVelocity_[i] = 0;
+        velQ_[i] = 0;
+    publishSetpoints();
     if (mode_ == Mode::Capture)
-        sp_[modeColumn_] = captureBase_;
+        setSetpoint(modeColumn_, captureBase_);
     if (mode_ == Mode::Autotune)
-        sp_[modeColumn_] = tuneCenter_;
+        setSetpoint(modeColumn_, tuneCenter_);
     if (mode_ != Mode::Run) {
         failText_ = "stopped";
         modeFailed_ = true;
         mode_ = Mode::Run;
     }
+    tickMode_ = Mode::Run;
     stopReported_ = false;
 }
 
-void Firmware::dropsToSetpoints(const float drop[3]) {
-    for (uint8_t i = 0; i < 3; ++i) {
-        const float target = drop[i] * settings_.column[i].countsPerMm;
-        ffVelocity_[i] = (target - sp_[i]) * kRate;
-        sp_[i] = target;
-    }
+void Firmware::setSetpoint(uint8_t c, float counts) {
+    sp_[c] = counts;
+    spQ_[c] = toQ(counts);
 }
 
-bool Firmware::rampToward(uint8_t c, float target, float stepCounts) {
-    const float d = target - sp_[c];
-    if (absf(d) <= stepCounts) {
-        sp_[c] = target;
-        ffVelocity_[c] = 0;
+void Firmware::publishSetpoints() {
+    for (uint8_t i = 0; i < 3; ++i)
+        sp_[i] = static_cast<float>(spQ_[i]) * (1.0f / static_cast<float>(Pid::kSetpointOne));
+}
+
+bool Firmware::rampToward(uint8_t c, int32_t targetQ, int32_t stepQ) {
+    const int32_t d = targetQ - spQ_[c];
+    if (d <= stepQ && d >= -stepQ) {
+        spQ_[c] = targetQ;
+        velQ_[c] = 0;
         return true;
     }
-    sp_[c] += d > 0 ? stepCounts : -stepCounts;
-    ffVelocity_[c] = (d > 0 ? stepCounts : -stepCounts) * kRate;
+    velQ_[c] = d > 0 ? stepQ : -stepQ;
+    spQ_[c] += velQ_[c];
     return false;
 }
 
+// One column's set point for the Cartesian set point cart_: drop = H − sqrt(L² − (x−cx)² − (y−cy)²) − z
+// (thesis eq. 5.8–5.10, portable::columnDrop with its constants taken once in applySettings; with
+// the firmware's zero effector offsets the same operations, so the same result); false where the
+// link cannot reach.
+bool Firmware::columnIk(uint8_t c, int32_t& targetQ) const {
+    const ColumnIk& k = ik_[c];
+    const float dx = cart_[0] - k.cx;
+    const float dy = cart_[1] - k.cy;
+    const float radicand = k.link2 - (dx * dx + dy * dy);
+    if (!(radicand >= 0.0f))
+        return false;
+    const float drop = k.heightMm - sqrtf(radicand) - cart_[2];
+    const float q = drop * countsQPerMm_[c];
+    targetQ = static_cast<int32_t>(q >= 0 ? q + 0.5f : q - 0.5f);
+    return true;
+}
+
+// Run mode: the planner's Cartesian set point through IK to the runners' set points.
+//
+// The architecture guide (../shared/guide/architecture.md) has the firmware do "kinematics at the
+// servo rate ... IK evaluated at every control tick, so straight lines stay straight". With IK
+// divider 1 that is what happens. The ATmega2560 cannot afford it at 1 kHz (soft float: the
+// planner and three IK cost more than the tick's budget, docs/performance.md), so there the IK
+// runs at a servo rate of 1 kHz / n and the set points go in straight steps between its samples
+// (in counts, integers). The line stays straight to far below a count: the runners' path between
+// two samples n ms apart is curved by the Jacobian's change over a few hundredths of a mm. The work
+// for a sample is spread over the segment before it, one piece a tick: at phase 0 the planner
+// advances by n ticks, at phase 1 it gives the Cartesian point, at phases 2..4 one column's IK each
+// (squeezed into the last phase when n < 5). The sample so computed is where the set points are at
+// the end of the *next* segment, so the planner runs two segments ahead: when motion starts, the
+// first segment holds (the planner starts from rest: it has moved ½·a·(n·dt)², 0.1 count at
+// n = 8, 50 mm/s², 1 kHz) and the planner is advanced by 2n ticks; from then on every segment ends
+// exactly on the IK of the planner's point for that tick, as with IK at every tick.
 void Firmware::tickRun() {
     const uint8_t n = settings_.ikDivider;
-    if (n > 1) {
-        if (ikCountdown_ == 0) {
-            const bool running = planner_.step(kDt * static_cast<float>(n), cart_);
-            if (!running && !moving_)
-                return;
-            float drop[3];
-            const bool ok = portable::inverse(geometry_, cart_[0], cart_[1], cart_[2], drop);
-            const float inv = 1.0f / static_cast<float>(n);
-            for (uint8_t i = 0; i < 3; ++i) {
-                spTarget_[i] = ok ? drop[i] * settings_.column[i].countsPerMm : sp_[i];
-                spStep_[i] = (spTarget_[i] - sp_[i]) * inv;
-            }
-            ikCountdown_ = n;
-            plannerRunning_ = running;
-        }
-        --ikCountdown_;
-        for (uint8_t i = 0; i < 3; ++i) {
-            sp_[i] = ikCountdown_ == 0 ? spTarget_[i] : sp_[i] + spStep_[i];
-            ffVelocity_[i] = spStep_[i] * kRate;
-        }
-        moving_ = plannerRunning_ || ikCountdown_ > 0;
-        if (!moving_)
+    if (n <= 1) {
+        const bool running = planner_.step(kDt, cart_);
+        if (running || moving_) {
+            int32_t target[3];
+            bool ok = true;
             for (uint8_t i = 0; i < 3; ++i)
-                ffVelocity_[i] = 0;
+                ok = ok && columnIk(i, target[i]);
+            if (ok) {
+                for (uint8_t i = 0; i < 3; ++i) {
+                    velQ_[i] = running ? target[i] - spQ_[i] : 0;
+                    spQ_[i] = target[i];
+                }
+            } else if (!running) {
+                for (uint8_t i = 0; i < 3; ++i)
+                    velQ_[i] = 0;
+            }
+            if (!running)
+                publishSetpoints();
+        }
+        moving_ = running;
         return;
     }
-    const bool running = planner_.step(kDt, cart_);
-    if (running || moving_) {
-        float drop[3];
-        if (portable::inverse(geometry_, cart_[0], cart_[1], cart_[2], drop))
-            dropsToSetpoints(drop);
-        if (!running)
+    if (phase_ == 0) {
+        bool running;
+        if (!moving_) {
+            if (!planner_.ready())
+                return;  // holding: nothing to do
             for (uint8_t i = 0; i < 3; ++i)
-                ffVelocity_[i] = 0;
+                segEndQ_[i] = spQ_[i];
+            running = planner_.advance(kDt * static_cast<float>(2 * n));
+            prevRunning_ = true;
+            moving_ = true;
+        } else {
+            for (uint8_t i = 0; i < 3; ++i)
+                segEndQ_[i] = pendQ_[i];
+            running = planner_.advance(kDt * static_cast<float>(n));
+        }
+        // The planner stopped at the previous segment's start: its end point is this segment's end.
+        lastSegment_ = !running && !prevRunning_;
+        prevRunning_ = running;
+        // Steps of 1/n of the segment (a shift for n a power of two; the last tick lands exactly).
+        const bool power2 = (n & (n - 1)) == 0;
+        uint8_t shift = 0;
+        while ((1u << shift) < n)
+            ++shift;
+        for (uint8_t i = 0; i < 3; ++i) {
+            const int32_t d = segEndQ_[i] - spQ_[i];
+            stepQ_[i] = power2 ? d >> shift : d / static_cast<int32_t>(n);
+        }
+    } else if (!lastSegment_) {
+        if (phase_ == 1)
+            planner_.position(cart_);
+        for (uint8_t c = 0; c < 3; ++c) {
+            const uint8_t at = static_cast<uint8_t>(c + 2 < n ? c + 2 : n - 1);
+            if (phase_ == at && !columnIk(c, pendQ_[c]))
+                pendQ_[c] = segEndQ_[c];  // out of reach: this column holds (checkPath refused it before)
+        }
     }
-    moving_ = running;
+    phase_ = static_cast<uint8_t>(phase_ + 1);
+    if (phase_ >= n) {
+        phase_ = 0;
+        for (uint8_t i = 0; i < 3; ++i) {
+            velQ_[i] = segEndQ_[i] - spQ_[i];
+            spQ_[i] = segEndQ_[i];
+        }
+        if (lastSegment_) {
+            moving_ = false;
+            lastSegment_ = false;
+            for (uint8_t i = 0; i < 3; ++i)
+                velQ_[i] = 0;
+            publishSetpoints();
+        }
+    } else {
+        for (uint8_t i = 0; i < 3; ++i) {
+            spQ_[i] += stepQ_[i];
+            velQ_[i] = stepQ_[i];
+        }
+    }
+}
+
+// A mode the main loop started (its parameters are floats in counts) gets the tick's integer
+// units once, here, and so do the settings it depends on: no float work is left per tick.
+void Firmware::enterMode() {
+    settleTicks_ = static_cast<uint16_t>(msToTicks(settings_.settleMs));
+    switch (mode_) {
+    case Mode::Run: break;
+    case Mode::Homing: {
+        homingTimeoutTicks_ = msToTicks(settings_.homingTimeoutMs);
+        for (uint8_t i = 0; i < 3; ++i) {
+            homingFastQ_[i] = toQ(settings_.homingFastMmPerS * settings_.column[i].countsPerMm * kDt);
+            homingSlowQ_[i] = toQ(settings_.homingSlowMmPerS * settings_.column[i].countsPerMm * kDt);
+            homingBackoffQ_[i] = toQ(settings_.homingBackoffMm * settings_.column[i].countsPerMm);
+            homingRefQ_[i] = toQ(homingRef_[i]);
+        }
+        // Half the following-error limit (capped far beyond any travel: no overflow).
+        const int32_t lead = settings_.maxFollowingCounts < 100000 ? settings_.maxFollowingCounts : 100000;
+        homingLeadQ_ = lead * (Pid::kSetpointOne / 2);
+        break;
+    }
+    case Mode::Jog:
+        jogTargetQ_ = toQ(jogTarget_);
+        jogStepQ_ = toQ(absf(jogStep_));
+        break;
+    case Mode::Capture:
+        // The main loop set the stepped set point and the base to return to.
+        spQ_[modeColumn_] = toQ(sp_[modeColumn_]);
+        captureBaseQ_ = toQ(captureBase_);
+        break;
+    case Mode::Autotune: break;
+    }
 }
 
 void Firmware::tickHoming() {
-    if (ticks_ - homingStartTick_ > msToTicks(settings_.homingTimeoutMs)) {
+    if (ticks_ - homingStartTick_ > homingTimeoutTicks_) {
         raiseAlarm(Alarm::Homing, "homing timed out", -1, true);
         return;
-    }
-    float fast[3], slow[3], lead[3];
-    for (uint8_t i = 0; i < 3; ++i) {
-        const float k = settings_.column[i].countsPerMm;
-        fast[i] = settings_.homingFastMmPerS * k * kDt;
-        slow[i] = settings_.homingSlowMmPerS * k * kDt;
-        lead[i] = 0.5f * static_cast<float>(settings_.maxFollowingCounts);
     }
     switch (homingPhase_) {
     case HomingPhase::Clear: {
@@ -212,16 +332,16 @@ void Firmware::tickHoming() {
         // twice the back-off is stuck or has a broken wire (NC: a broken wire reads pressed).
         bool clear = true;
         for (uint8_t i = 0; i < 3; ++i) {
-            ffVelocity_[i] = 0;
+            velQ_[i] = 0;
             if (!switchOpen_[i])
                 continue;
             clear = false;
-            const float limit = 2.0f * settings_.homingBackoffMm * settings_.column[i].countsPerMm;
-            if (static_cast<float>(pos_[i]) - homingRef_[i] > limit) {
+            const int32_t limit = 2 * homingBackoffQ_[i];
+            if (countsToQ(pos_[i]) - homingRefQ_[i] > limit) {
                 raiseAlarm(Alarm::Homing, "switch stays open (stuck, or broken wire)", static_cast<int8_t>(i), true);
                 return;
             }
-            rampToward(i, homingRef_[i] + 2.0f * limit, slow[i]);
+            rampToward(i, homingRefQ_[i] + 2 * limit, homingSlowQ_[i]);
         }
         if (clear) {
             homingPhase_ = HomingPhase::FastUp;
@@ -240,7 +360,7 @@ void Firmware::tickHoming() {
                 continue;
             if (switchOpen_[i]) {
                 homingMask_ = static_cast<uint8_t>(homingMask_ | bit);
-                ffVelocity_[i] = 0;
+                velQ_[i] = 0;
                 if (slowPhase) {
                     // The switch is drop 0: zero the count here, bumplessly for the PID.
                     pid_[i].shiftInput(-pos_[i]);
@@ -248,21 +368,20 @@ void Firmware::tickHoming() {
                     pos_[i] = 0;
                     lastPos_[i] = 0;
                 }
-                sp_[i] = static_cast<float>(pos_[i]);
+                spQ_[i] = countsToQ(pos_[i]);
                 continue;
             }
-            const float step = slowPhase ? slow[i] : fast[i];
-            sp_[i] -= step;
-            if (static_cast<float>(pos_[i]) - sp_[i] > lead[i])
-                sp_[i] = static_cast<float>(pos_[i]) - lead[i];
-            ffVelocity_[i] = -step * kRate;
+            const int32_t step = slowPhase ? homingSlowQ_[i] : homingFastQ_[i];
+            spQ_[i] -= step;
+            const int32_t at = countsToQ(pos_[i]);
+            if (at - spQ_[i] > homingLeadQ_)
+                spQ_[i] = at - homingLeadQ_;
+            velQ_[i] = -step;
         }
         if (homingMask_ == 7) {
             homingPhase_ = slowPhase ? HomingPhase::Park : HomingPhase::BackOff;
-            for (uint8_t i = 0; i < 3; ++i) {
-                const float backoff = settings_.homingBackoffMm * settings_.column[i].countsPerMm;
-                homingRef_[i] = slowPhase ? backoff : static_cast<float>(pos_[i]) + backoff;
-            }
+            for (uint8_t i = 0; i < 3; ++i)
+                homingRefQ_[i] = slowPhase ? homingBackoffQ_[i] : countsToQ(pos_[i]) + homingBackoffQ_[i];
         }
         break;
     }
@@ -270,12 +389,12 @@ void Firmware::tickHoming() {
     case HomingPhase::Park: {
         bool arrived = true;
         for (uint8_t i = 0; i < 3; ++i) {
-            if (!rampToward(i, homingRef_[i], fast[i]))
+            if (!rampToward(i, homingRefQ_[i], homingFastQ_[i]))
                 arrived = false;
             if (switchOpen_[i])
                 arrived = false;
         }
-        const bool rest = settledTicks_ >= msToTicks(settings_.settleMs) || stillTicks_ >= kRestTicks;
+        const bool rest = settledTicks_ >= settleTicks_ || stillTicks_ >= kRestTicks;
         if (!arrived || !rest)
             break;
         if (homingPhase_ == HomingPhase::BackOff) {
@@ -293,14 +412,14 @@ void Firmware::tickHoming() {
 
 void Firmware::tickJog() {
     const uint8_t c = modeColumn_;
-    if (rampToward(c, jogTarget_, absf(jogStep_)) && (settledTicks_ >= msToTicks(settings_.settleMs) || stillTicks_ >= kRestTicks)) {
+    if (rampToward(c, jogTargetQ_, jogStepQ_) && (settledTicks_ >= settleTicks_ || stillTicks_ >= kRestTicks)) {
         mode_ = Mode::Run;
         modeDone_ = true;
     }
 }
 
 void Firmware::tickCapture() {
-    if (captureReturning_ && (settledTicks_ >= msToTicks(settings_.settleMs) || stillTicks_ >= kRestTicks)) {
+    if (captureReturning_ && (settledTicks_ >= settleTicks_ || stillTicks_ >= kRestTicks)) {
         mode_ = Mode::Run;
         modeDone_ = true;
     }
@@ -331,21 +450,21 @@ void Firmware::tickAutotune() {
         tuneMax_ = tuneMin_ = p;
     }
     if (absf(e) > static_cast<float>(settings_.maxFollowingCounts)) {
-        sp_[c] = tuneCenter_;
+        setSetpoint(c, tuneCenter_);
         failText_ = "oscillation beyond the following-error limit";
         modeFailed_ = true;
         mode_ = Mode::Run;
         return;
     }
     if (ticks_ - tuneStartTick_ > msToTicks(60000u)) {
-        sp_[c] = tuneCenter_;
+        setSetpoint(c, tuneCenter_);
         failText_ = "no oscillation within 60 s";
         modeFailed_ = true;
         mode_ = Mode::Run;
         return;
     }
     if (tuneCycles_ > tuneCyclesWanted_) {
-        sp_[c] = tuneCenter_;
+        setSetpoint(c, tuneCenter_);
         pid_[c].reset(p, 0.0f);
         mode_ = Mode::Run;
         modeDone_ = true;
@@ -391,6 +510,9 @@ void Firmware::controlTick() {
         return;
     }
 
+    if (mode_ != tickMode_)
+        enterMode();
+    const Mode ran = mode_;
     switch (mode_) {
     case Mode::Run: tickRun(); break;
     case Mode::Homing: tickHoming(); break;
@@ -398,6 +520,9 @@ void Firmware::controlTick() {
     case Mode::Capture: tickCapture(); break;
     case Mode::Autotune: tickAutotune(); break;
     }
+    if (ran != Mode::Run && mode_ == Mode::Run)
+        publishSetpoints();  // a mode ended: the main loop reads sp_ next (syncFromTick)
+    tickMode_ = mode_;
     if (alarm_ != Alarm::None)
         return;
 
@@ -424,8 +549,7 @@ void Firmware::controlTick() {
             within = false;
             continue;
         }
-        const float ff = ffVelocity_[i] != 0.0f ? settings_.column[i].feedForward * ffVelocity_[i] : 0.0f;
-        duty[i] = pid_[i].update(sp_[i], pos_[i], ff);
+        duty[i] = pid_[i].update(spQ_[i], pos_[i], velQ_[i]);
         const int32_t e = pid_[i].lastErrorQ4();
         const int32_t magnitude = e < 0 ? -e : e;
         // A captured step is an intended jump of the set point: its size is allowed on top.
@@ -453,14 +577,14 @@ void Firmware::controlTick() {
         if (captureTick_ % captureDecimation_ == 0 && captureCount_ < captureTarget_) {
             Sample& s = capture_[captureCount_++];
             s.tUs = hal_.micros() - captureStartUs_;
-            s.setpoint = static_cast<int32_t>(sp_[c] >= 0 ? sp_[c] + 0.5f : sp_[c] - 0.5f);
+            s.setpoint = (spQ_[c] + Pid::kSetpointOne / 2) >> 12;
             s.position = pos_[c];
             s.output = duty_[c];
         }
         ++captureTick_;
         if (captureCount_ >= captureTarget_) {
             captureReturning_ = true;
-            sp_[c] = captureBase_;  // step back (not sampled); done once settled again
+            spQ_[c] = captureBaseQ_;  // step back (not sampled); done once settled again
             settledTicks_ = 0;
             stillTicks_ = 0;
         }
@@ -502,7 +626,8 @@ void Firmware::enableMotors() {
     for (uint8_t i = 0; i < 3; ++i) {
         pos_[i] = hal_.encoderCount(i) - zero_[i];
         sp_[i] = static_cast<float>(pos_[i]);
-        ffVelocity_[i] = 0;
+        spQ_[i] = countsToQ(pos_[i]);
+        velQ_[i] = 0;
         pid_[i].reset(pos_[i], 0.0f);  // bumpless: from rest, no stored integral
     }
     settledTicks_ = 0;
@@ -528,7 +653,7 @@ void Firmware::syncFromTick() {
     }
     planner_.reset(cart_);
     moving_ = false;
-    ikCountdown_ = 0;
+    phase_ = 0;
     for (uint8_t i = 0; i < 3; ++i)
         logical_[i] = cart_[i] + offset_[i];
 }

@@ -60,7 +60,7 @@ public:
     bool motorsEnabled() const { return enabled_; }
     bool motionDone() const;
     int32_t position(uint8_t column) const { return pos_[column]; }   // counts from home
-    float setpoint(uint8_t column) const { return sp_[column]; }      // counts
+    float setpoint(uint8_t column) const { return static_cast<float>(spQ_[column]) / 4096.0f; }  // counts
     int16_t duty(uint8_t column) const { return duty_[column]; }
     float commanded(uint8_t axis) const { return cart_[axis]; }       // machine X/Y/Z of the set point [mm]
     const Settings& settings() const { return settings_; }
@@ -110,12 +110,22 @@ private:
     void tickJog();
     void tickCapture();
     void tickAutotune();
-    bool rampToward(uint8_t c, float target, float stepCounts);
-    void dropsToSetpoints(const float drop[3]);
+    bool rampToward(uint8_t c, int32_t targetQ, int32_t stepQ);
+    void enterMode();
+    void setSetpoint(uint8_t c, float counts);
+    void publishSetpoints();
+    bool columnIk(uint8_t c, int32_t& targetQ) const;
 
     Hal& hal_;
     Settings settings_;
     portable::Geometry<float> geometry_;
+    // One column's IK constants, taken once per geometry (applySettings) for the tick, which
+    // evaluates a column at a time: the axis (less the effector offset), L² and H.
+    struct ColumnIk {
+        float cx, cy, link2, heightMm;
+    };
+    ColumnIk ik_[3];
+    float countsQPerMm_[3] = {0, 0, 0};      // countsPerMm · 4096 (set points in 1/4096 count)
     Pid pid_[3];
     Planner planner_;
     ByteRing<DELTA_FW_RX_BUFFER> rx_;
@@ -172,19 +182,29 @@ private:
     // control tick state
     int32_t zero_[3] = {0, 0, 0};
     int32_t pos_[3] = {0, 0, 0};
+    // Set points: the tick works in integers, 1/4096 count (Q12, Pid::kSetpointOne), with their
+    // velocity per tick for the feed-forward. sp_ is the main loop's view in counts: the tick
+    // publishes it whenever it comes to rest (motion done or stopped, a mode ended), and the main
+    // loop's writes to it are taken over when a mode starts (enterMode) or by setSetpoint.
     float sp_[3] = {0, 0, 0};
-    float ffVelocity_[3] = {0, 0, 0};  // counts/s
+    int32_t spQ_[3] = {0, 0, 0};
+    int32_t velQ_[3] = {0, 0, 0};
     int16_t duty_[3] = {0, 0, 0};
     uint8_t switchCount_[3] = {0, 0, 0};
     bool switchOpen_[3] = {false, false, false};
     float cart_[3] = {0, 0, 0};
     bool moving_ = false;
-    // IK divider > 1: the planner and IK run every ikDivider ticks for the set point that many ticks
-    // ahead, and the set points move there in equal steps (exact at the IK samples).
-    uint8_t ikCountdown_ = 0;
-    bool plannerRunning_ = false;
-    float spTarget_[3] = {0, 0, 0};
-    float spStep_[3] = {0, 0, 0};
+    // IK divider n > 1 (firmware.cpp, tickRun): the set points move in straight steps between IK
+    // samples n ticks apart; the work of the next sample is spread over the ticks of the current
+    // segment (planner, Cartesian point, one column's IK per tick).
+    uint8_t phase_ = 0;              // tick within the segment, 0..n-1
+    bool prevRunning_ = false;       // the planner ran at the previous segment's start
+    bool lastSegment_ = false;       // this segment ends the motion (nothing is computed in it)
+    int32_t segEndQ_[3] = {0, 0, 0};  // set points at the end of this segment
+    int32_t pendQ_[3] = {0, 0, 0};    // set points at the end of the next one (being computed)
+    int32_t stepQ_[3] = {0, 0, 0};    // per-tick step of this segment
+    Mode tickMode_ = Mode::Run;       // the mode the tick ran last (a change is a mode entry)
+    uint16_t settleTicks_ = 0;        // settings_.settleMs in ticks, taken at a mode's entry
     uint16_t settledTicks_ = 0;    // consecutive ticks with every runner within tolerance
     uint16_t stillTicks_ = 0;      // consecutive ticks with no encoder moving
     int32_t lastPos_[3] = {0, 0, 0};
@@ -195,11 +215,17 @@ private:
     uint8_t homingMask_ = 0;
     uint32_t homingStartTick_ = 0;
     float homingRef_[3] = {0, 0, 0};
+    int32_t homingRefQ_[3] = {0, 0, 0};
+    int32_t homingFastQ_[3] = {0, 0, 0}, homingSlowQ_[3] = {0, 0, 0};  // steps per tick
+    int32_t homingLeadQ_ = 0, homingBackoffQ_[3] = {0, 0, 0};
+    uint32_t homingTimeoutTicks_ = 0;
 
     // jog, capture, autotune (configured by the main loop before the tick's mode changes)
     uint8_t modeColumn_ = 0;
     float jogTarget_ = 0, jogStep_ = 0;
+    int32_t jogTargetQ_ = 0, jogStepQ_ = 0;
     float captureBase_ = 0;
+    int32_t captureBaseQ_ = 0;
     int32_t captureStep_ = 0;
     uint16_t captureDecimation_ = 1, captureCount_ = 0, captureTarget_ = 0, captureTick_ = 0;
     bool captureReturning_ = false;

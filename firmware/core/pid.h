@@ -7,7 +7,8 @@
 // at the current output. Plus velocity feed-forward and optional static-friction compensation.
 //
 // Integer arithmetic (the ATmega2560 has no FPU: a float PID costs ~2200 cycles a column there):
-// error in 1/16 count, terms in 1/65536 duty. Gains are converted once in configure(). Ranges:
+// error in 1/16 count, terms in 1/65536 duty, set points in 1/4096 count. Gains are converted once
+// in configure(). Ranges:
 // P and D saturate (at twice the output limit) instead of overflowing; the integrator takes at
 // most a 256-count error per sample; ki·dt is kept in 2^-20 steps (the thesis' Ki 0.001 at 1 kHz
 // becomes 1/2^20 per count-sample, 4.6 % low).
@@ -19,15 +20,22 @@ namespace delta { namespace fw {
 
 class Pid {
 public:
+    // Set points and their velocity are in 1/4096 count (Q12): kSetpointOne is one count.
+    static constexpr int32_t kSetpointOne = 4096;
+
     // kp [duty/count], ki [duty/(count·s)], kd [duty/(count/s)], dt [s], filterHz: derivative
-    // low-pass, outMax: duty limit, frictionDuty: breakaway duty added outside a ±1.5 count band.
-    void configure(float kp, float ki, float kd, float dtS, float filterHz, float outMax, float frictionDuty);
+    // low-pass, outMax: duty limit, frictionDuty: breakaway duty added outside a ±1.5 count band,
+    // feedForward [duty/(count/s)] of the set point's velocity. The float gains (settings, M301)
+    // are converted here once; update() is integer only.
+    void configure(float kp, float ki, float kd, float dtS, float filterHz, float outMax, float frictionDuty,
+                   float feedForward);
     // Bumpless enable: the loop continues from `output` with the measurement `input`.
     void reset(int32_t input, float output);
     // The measurement's zero moved by delta (re-homing): the derivative sees no jump.
     void shiftInput(int32_t delta) { lastInput_ += delta; }
-    // One sample: set point [counts], measurement [counts], feed-forward [duty] → duty.
-    int16_t update(float setpoint, int32_t input, float feedForward);
+    // One sample: set point [1/4096 count], measurement [counts], the set point's velocity
+    // [1/4096 count per sample] for the feed-forward → duty.
+    int16_t update(int32_t setpointQ12, int32_t input, int32_t velocityQ12);
 
     int32_t lastErrorQ4() const { return errorQ4_; }  // set point − input, 1/16 count
     float integral() const { return static_cast<float>(iTermQ16_) / 65536.0f; }
@@ -36,6 +44,9 @@ public:
 private:
     int32_t kpQ12_ = 0, kiQ20_ = 0, kdQ4_ = 0, alphaQ8_ = 256;
     int32_t pSatQ4_ = 0, dSatQ12_ = 0, outMaxQ16_ = 255L << 16, frictionQ16_ = 0;
+    int32_t ffQ_ = 0, ffSatQ12_ = 0;  // feed-forward: 1/65536 duty per (1/4096 count per sample), 2^-ffShift_
+    uint8_t ffShift_ = 0;
+    bool kpNarrow_ = false, kiNarrow_ = false, kdNarrow_ = false, ffNarrow_ = false;  // 16-bit products fit
     int32_t iTermQ16_ = 0, iFracQ24_ = 0, lastInput_ = 0, dFiltQ16_ = 0, outputQ16_ = 0, errorQ4_ = 0;
 };
 

@@ -14,8 +14,12 @@ void Planner::reset(const float position[3]) {
     active_ = false;
     released_ = false;
     t_ = 0;
-    for (int i = 0; i < 3; ++i)
+    for (int i = 0; i < 3; ++i) {
         end_[i] = position[i];
+        posStart_[i] = position[i];
+        posUnit_[i] = 0;
+    }
+    posS_ = 0;
 }
 
 bool Planner::append(const float target[3], float speedMmPerS, float accelMmPerS2, float junctionDeviationMm) {
@@ -117,7 +121,15 @@ void Planner::profile(Move& m) {
     m.total = m.tAccel + m.tCruise + (vc - v1) / a;
 }
 
-bool Planner::step(float dtS, float position[3]) {
+bool Planner::step(float dtS, float out[3]) {
+    const bool wasActive = active_;
+    const bool running = advance(dtS);
+    if (running || wasActive)
+        position(out);
+    return running;
+}
+
+bool Planner::advance(float dtS) {
     if (!active_) {
         if (count_ == 0 || !released_)
             return false;
@@ -128,16 +140,21 @@ bool Planner::step(float dtS, float position[3]) {
     while (t_ >= moves_[head_].total) {
         const Move& done = moves_[head_];
         t_ -= done.total;
-        head_ = static_cast<uint8_t>((head_ + 1) % kSlots);
-        count_ = static_cast<uint8_t>(count_ - 1);
-        if (count_ == 0) {
-            for (int i = 0; i < 3; ++i)
-                position[i] = done.start[i] + done.unit[i] * done.lengthMm;
+        if (count_ == 1) {
+            for (int i = 0; i < 3; ++i) {
+                posStart_[i] = done.start[i];
+                posUnit_[i] = done.unit[i];
+            }
+            posS_ = done.lengthMm;
+            head_ = static_cast<uint8_t>((head_ + 1) % kSlots);
+            count_ = 0;
             active_ = false;
             released_ = false;
             t_ = 0;
             return false;
         }
+        head_ = static_cast<uint8_t>((head_ + 1) % kSlots);
+        count_ = static_cast<uint8_t>(count_ - 1);
     }
     const Move& m = moves_[head_];
     float s;
@@ -152,9 +169,17 @@ bool Planner::step(float dtS, float position[3]) {
     }
     if (s > m.lengthMm)
         s = m.lengthMm;
-    for (int i = 0; i < 3; ++i)
-        position[i] = m.start[i] + m.unit[i] * s;
+    for (int i = 0; i < 3; ++i) {
+        posStart_[i] = m.start[i];
+        posUnit_[i] = m.unit[i];
+    }
+    posS_ = s;
     return true;
+}
+
+void Planner::position(float out[3]) const {
+    for (int i = 0; i < 3; ++i)
+        out[i] = posStart_[i] + posUnit_[i] * posS_;
 }
 
 void Planner::abort() {

@@ -29,7 +29,17 @@ public:
     void release() { released_ = true; }
 
     // Control tick: advances by dt and writes the commanded position; false when no move runs.
-    bool step(float dtS, float position[3]);
+    // The same as advance(dtS) and then position(), the latter only when a move ran.
+    bool step(float dtS, float out[3]);
+
+    // Control tick, in two pieces for a tick that cannot afford both at once: advance() moves the
+    // time on by dt (false when no move runs any more: the last one ended, or none was started);
+    // position() gives the point reached at the last advance() (the end of the last move once
+    // it ended). position() reads only a copy of the move, so appends in between do not matter.
+    bool advance(float dtS);
+    void position(float out[3]) const;
+    // A move runs, or a released one is waiting to start at the next advance().
+    bool ready() const { return active_ || (count_ > 0 && released_); }
 
     // Control tick: drops every move at once (quick stop); position stays where step() left it.
     void abort();
@@ -56,6 +66,7 @@ private:
     volatile bool active_ = false;    // the head move is being executed (locked)
     volatile bool released_ = false;
     float t_ = 0;                     // time into the head move [s]
+    float posStart_[3] = {0, 0, 0}, posUnit_[3] = {0, 0, 0}, posS_ = 0;  // the point of the last advance()
 };
 
 } } // namespace delta::fw

@@ -17,17 +17,21 @@ delta_board_firmware(delta_mega2560)
 # sample) is the largest block; M1101 R<decimation> stretches its 64 samples over longer steps.
 # The emulator measured about 1 KiB of stack at most (docs/performance.md).
 set(DELTA_MEGA_CAPTURE_SAMPLES 64 CACHE STRING "Step-response samples the Mega keeps")
-# The core's control tick costs more than the 16000 cycles of a 1 kHz period on the ATmega2560
-# (soft-float PID, planner and IK; docs/performance.md): the Mega runs it at 500 Hz.
-set(DELTA_MEGA_CONTROL_RATE_HZ 500 CACHE STRING "Control tick rate on the Mega [Hz]")
+# The control tick at 1 kHz, as on the other boards. It fits the ATmega2560 (no FPU) because
+# the PID and the set points are integers and the planner and IK run at a servo rate of 1 kHz / 8,
+# spread one piece per tick, with the set points interpolated in between (firmware.cpp tickRun,
+# docs/performance.md for the measured cycles).
+set(DELTA_MEGA_CONTROL_RATE_HZ 1000 CACHE STRING "Control tick rate on the Mega [Hz]")
+set(DELTA_MEGA_IK_DIVIDER 8 CACHE STRING "IK every this many ticks on the Mega (factory default of M1105 I)")
 target_compile_definitions(delta_mega2560 PRIVATE
   DELTA_CONTROL_RATE_HZ=${DELTA_MEGA_CONTROL_RATE_HZ}
+  DELTA_FW_DEFAULT_IK_DIVIDER=${DELTA_MEGA_IK_DIVIDER}
   DELTA_FW_CAPTURE_SAMPLES=${DELTA_MEGA_CAPTURE_SAMPLES}
   DELTA_FW_RX_BUFFER=128
   DELTA_FW_PLANNER_SLOTS=6
   DELTA_FW_TX_BUFFER=256)
 # ATmega2560: 256 KiB flash of which the Arduino bootloader keeps 8 KiB; 8 KiB SRAM, of which
-# 1 KiB is kept for the stack (the control tick with its float maths and nested interrupts).
+# 1 KiB is kept for the stack (the control tick and the interrupts nested in it).
 delta_board_size_check(delta_mega2560 253952 8192 1024)
 
 add_custom_command(TARGET delta_mega2560 POST_BUILD

@@ -4,7 +4,7 @@
 //                  [--realtime] [--stats FILE] [--profile FILE] [--waveforms]
 // Prints "pty: /dev/pts/N" (and "link: PATH") on stdout once the UART is up, then runs until a
 // limit is reached, SIGTERM/SIGINT, or the firmware stops. SIGUSR1 starts a new tick-statistics
-// window, SIGUSR2 writes --stats at once (tests measure the tick over one phase this way). --stats writes the control tick's
+// window (and profile), SIGUSR2 writes --stats (and --profile) at once (tests measure the tick over one phase this way). --stats writes the control tick's
 // cycle statistics and the pin waveforms as key=value lines on exit (docs/performance.md);
 // --profile writes "<pc hex> <samples>" of the control tick (map with avr-nm / avr-addr2line).
 #include "firmware/boards/simavr/mega_rig.h"
@@ -61,6 +61,11 @@ void writeStats(const delta::fil::MegaRig& rig, const std::string& path, double 
             << "pwm" << n << "_edges=" << rig.pwmPin(c).edges << "\n"
             << "encoder" << n << "_backlog=" << rig.encoderBacklog(c) << "\n";
     }
+}
+
+void writeProfile(const delta::fil::MegaRig& rig, const std::string& path) {
+    std::ofstream out(path);
+    for (const auto& [pc, n] : rig.tickProfile()) out << std::hex << pc << std::dec << " " << n << "\n";
 }
 
 } // namespace
@@ -137,6 +142,7 @@ int main(int argc, char** argv) {
         if (g_writeStats) {
             g_writeStats = 0;
             if (!statsFile.empty()) writeStats(rig, statsFile, wallS());
+            if (!profileFile.empty()) writeProfile(rig, profileFile);
         }
         const double simS = rig.simTimeS();
         if (maxSimS > 0 && simS >= maxSimS) break;
@@ -155,9 +161,6 @@ int main(int argc, char** argv) {
         }
     }
     if (!statsFile.empty()) writeStats(rig, statsFile, wallS());
-    if (!profileFile.empty()) {
-        std::ofstream out(profileFile);
-        for (const auto& [pc, n] : rig.tickProfile()) out << std::hex << pc << std::dec << " " << n << "\n";
-    }
+    if (!profileFile.empty()) writeProfile(rig, profileFile);
     return rc;  // ~MegaRig removes the link; the pty thread ends with the process
 }

@@ -67,7 +67,11 @@ public:
 
     plant::Plant& plant() { return plant_; }
     const TickStats& tickStats() const { return ticks_; }
-    void resetTickStats() { ticks_ = TickStats{}; }
+    // A new measurement window: the tick statistics and the profile start again.
+    void resetTickStats() {
+        ticks_ = TickStats{};
+        profile_.clear();
+    }
     // Waveforms of the servo (OC1A = PB5) and motor PWM pins (OC4A/B/C = PH3/PH4/PH5).
     const PinWaveform& servoPin() const { return servoPin_; }
     const PinWaveform& pwmPin(int column) const { return pwmPin_[column]; }
