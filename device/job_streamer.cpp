@@ -6,7 +6,9 @@
 #include "core/program/program_validation.h"
 #include "device/frame.h"
 
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 
 namespace delta::device {
 
@@ -125,13 +127,60 @@ int nonTextByte(const QByteArray& line) {
     return -1;
 }
 
-bool isArc(const std::string& c) {
-    if (c.size() < 2 || (c[0] != 'G' && c[0] != 'g'))
-        return false;
-    std::size_t i = 1;
-    while (i < c.size() && c[i] == '0')
-        ++i;
-    return i < c.size() && (c[i] == '2' || c[i] == '3') && (i + 1 == c.size() || !std::isdigit(static_cast<unsigned char>(c[i + 1])));
+// The modal state a wire command leaves (G90/G91, the motion G0..G3) and whether it is an arc:
+// a G2/G3 word, or axis words while G2/G3 is the modal motion. Only what the firmware lacks (arcs)
+// needs tracking here; core's parser does the geometry.
+struct Modes {
+    bool relative = false;
+    int motion = -1;
+};
+
+bool scanArc(const std::string& c, Modes& modes) {
+    bool axis = false, motionWord = false;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+        const char letter = char(std::toupper(static_cast<unsigned char>(c[i])));
+        if (letter < 'A' || letter > 'Z')
+            continue;
+        std::size_t j = i + 1;
+        while (j < c.size() && c[j] == ' ')
+            ++j;
+        if (letter == 'G') {
+            int code = 0;
+            bool digits = false;
+            while (j < c.size() && std::isdigit(static_cast<unsigned char>(c[j]))) {
+                code = code * 10 + (c[j] - '0');
+                digits = true;
+                ++j;
+            }
+            const bool fraction = j < c.size() && c[j] == '.';
+            if (digits && !fraction) {
+                if (code <= 3) {
+                    modes.motion = code;
+                    motionWord = true;
+                } else if (code == 90) {
+                    modes.relative = false;
+                } else if (code == 91) {
+                    modes.relative = true;
+                }
+            }
+        } else if (letter == 'X' || letter == 'Y' || letter == 'Z' || letter == 'I' || letter == 'J' || letter == 'R') {
+            axis = true;
+        }
+        i = j - 1;
+    }
+    return (modes.motion == 2 || modes.motion == 3) && (motionWord || axis);
+}
+
+// A number for a wire line: at most 4 decimals, no trailing zeros, never "-0".
+std::string wireNumber(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.4f", v);
+    std::string t(buf);
+    while (!t.empty() && t.back() == '0')
+        t.pop_back();
+    if (!t.empty() && t.back() == '.')
+        t.pop_back();
+    return t == "-0" ? std::string("0") : t;
 }
 
 } // namespace
@@ -167,11 +216,14 @@ struct JobParse {
         double pathMm = 0;
         double timeS = 0;
         QString problem;  // the first problem of this line
+        std::vector<std::string> arcCommands;  // an arc: the G1 chords that go on the wire instead
     };
 
     // Parses one source line and costs (and, when checking, validates) its steps.
     LineCost line(const QByteArray& text, bool check) {
         LineCost cost;
+        const bool arc = scanArc(wireCommand(text), modes);
+        const Eigen::Vector3d arcStart = pos;
         const std::size_t errorsBefore = parser.errorCount();
         parser.feed(std::string_view(text.constData(), std::size_t(text.size())));
         parser.feed("\n");
@@ -224,9 +276,41 @@ struct JobParse {
             case StepKind::Comment: break;
             }
         }
+        if (arc)
+            cost.arcCommands = chords(arcStart);
         steps.steps.clear();
         steps.texts.clear();
         return cost;
+    }
+
+    // The parser's chords of an arc as relative G1 moves (the G92 offsets cancel out in a
+    // difference). Each delta is the difference of the rounded offsets from the arc's start, so
+    // the rounding does not add up: the last chord ends on the rounded arc end. The program's
+    // G90 is restored after them.
+    std::vector<std::string> chords(const Eigen::Vector3d& start) const {
+        std::vector<std::string> out;
+        out.emplace_back("G91");
+        Eigen::Vector3d sentMm(0, 0, 0);
+        for (const Step& s : steps.steps) {
+            if (!s.isMove())
+                continue;
+            const Eigen::Vector3d offset = s.target - start;
+            std::string c = "G1";
+            Eigen::Vector3d rounded;
+            for (int k = 0; k < 3; ++k) {
+                rounded[k] = std::round(offset[k] * 1e4) / 1e4;
+                const double d = rounded[k] - sentMm[k];
+                if (std::abs(d) >= 0.5e-4)
+                    c += std::string(" ") + "XYZ"[k] + wireNumber(d);
+            }
+            sentMm = rounded;
+            if (s.feedMmPerS > 0)
+                c += " F" + wireNumber(s.feedMmPerS * 60);
+            out.push_back(std::move(c));
+        }
+        if (!modes.relative)
+            out.emplace_back("G90");
+        return out;
     }
 
     Kinematics kin;
@@ -235,6 +319,7 @@ struct JobParse {
     Program steps;
     Eigen::Vector3d pos, home;
     std::size_t storedErrors = 0;
+    Modes modes;
 };
 
 JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen::Vector3d& startMm,
@@ -282,12 +367,9 @@ JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen
                                       .arg(kMaxCommandBytes));
             continue;
         }
-        if (isArc(cmd)) {
-            problem(lineNo, line, QStringLiteral("G2/G3 arcs are not firmware commands (docs/protocol.md): "
-                                                 "convert them to G1 segments"));
-            continue;
-        }
         const JobParse::LineCost cost = parse.line(line, true);
+        if (!cost.arcCommands.empty())  // an arc goes as its chords (and the G91/G90 around them)
+            check.commands += cost.arcCommands.size() - 1;
         check.pathMm += cost.pathMm;
         check.estimatedS += cost.timeS;
         if (!cost.problem.isEmpty())
@@ -400,19 +482,27 @@ void JobStreamer::feed() {
         }
         ++lineNo_;
         const std::string cmd = wireCommand(line);
-        const JobParse::LineCost cost = parse_->line(line, false);
+        JobParse::LineCost cost = parse_->line(line, false);
         if (cmd.empty())
             continue;
-        Sent s;
-        s.line = lineNo_;
-        s.pathMm = cost.pathMm;
-        s.timeS = cost.timeS;
-        s.id = session_->sendTracked(QString::fromStdString(cmd), [this](const CommandReply& r) { onReplied(r); });
-        if (s.id == 0) {
-            fail(QStringLiteral("line %1: cannot send: %2").arg(lineNo_).arg(proto->lastRefusal()));
-            return;
+        std::vector<std::string> commands;
+        if (cost.arcCommands.empty())
+            commands.push_back(cmd);
+        else
+            commands.swap(cost.arcCommands);
+        for (std::size_t k = 0; k < commands.size(); ++k) {
+            Sent s;
+            s.line = lineNo_;
+            s.lastOfLine = k + 1 == commands.size();
+            s.pathMm = cost.pathMm / double(commands.size());
+            s.timeS = cost.timeS / double(commands.size());
+            s.id = session_->sendTracked(QString::fromStdString(commands[k]), [this](const CommandReply& r) { onReplied(r); });
+            if (s.id == 0) {
+                fail(QStringLiteral("line %1: cannot send: %2").arg(lineNo_).arg(proto->lastRefusal()));
+                return;
+            }
+            sent_.push_back(s);
         }
-        sent_.push_back(s);
     }
     if (sourceDone_ && sent_.empty() && epilogueId_ == 0) {
         // Every line is in the firmware: wait until the moves are done.
@@ -451,7 +541,8 @@ void JobStreamer::onReplied(const CommandReply& reply) {
         return;
     }
     ++progress_.commandsDone;
-    progress_.linesDone = s.line;
+    // A line sent as several commands (an arc's chords) is done with its last one.
+    progress_.linesDone = s.lastOfLine ? s.line : s.line - 1;
     progress_.lastConfirmedLine = s.line;
     progress_.pathDoneMm += s.pathMm;
     doneTimeS_ += s.timeS;

@@ -119,6 +119,7 @@ private:
     struct Sent {
         quint64 id = 0;
         quint64 line = 0;
+        bool lastOfLine = true;  // the last command of its source line
         double pathMm = 0;
         double timeS = 0;
     };
@@ -130,7 +131,7 @@ private:
 
     RobotSession* session_;
     JobModel model_;
-    int readAhead_ = 8;
+    int readAhead_ = 32;  // more than the protocol's window holds, so that it never runs dry
     std::unique_ptr<JobSource> source_;
     JobCheck check_;
     JobProgress progress_;

@@ -140,6 +140,7 @@ void LineProtocol::handshakeReply(const Reply& r) {
                 else if (name == QLatin1String("DELTA_CRC16")) info_.crc16 = on;
                 else if (name == QLatin1String("STEP_CAPTURE")) info_.stepCapture = on;
                 else if (name == QLatin1String("AUTOTUNE")) info_.autotune = on;
+                else if (name == QLatin1String("RX_BUFFER")) info_.rxBufferBytes = std::max(0, cap.section(QLatin1Char(':'), 1, 1).toInt());
             }
         }
         emit received(q(r.text));
@@ -282,10 +283,29 @@ const LineProtocol::Entry* LineProtocol::entry(long number) const {
 
 std::size_t LineProtocol::unconfirmedBytes() const {
     std::size_t bytes = 0;
-    for (const Entry& e : sent_)
-        if (e.number > acked_)
-            bytes += e.command.size() + 16;
+    for (auto it = sent_.rbegin(); it != sent_.rend() && it->number > acked_; ++it)
+        bytes += it->wireBytes;
     return bytes;
+}
+
+int LineProtocol::lineWindow() const {
+    if (!info_.advancedOk || !haveN_)
+        return 1;
+    // With a known receive buffer the firmware itself stops reading it while its command buffer is
+    // full, so lines may wait there: the byte budget is the limit. Without one (a Marlin), only as
+    // many lines as its command buffer holds.
+    const int lines = info_.rxBufferBytes > 0 ? opt_.maxWindow : capacity_;
+    return std::clamp(lines, 1, std::max(1, opt_.maxWindow));
+}
+
+std::size_t LineProtocol::byteBudget() const {
+    if (opt_.maxUnconfirmedBytes > 0)
+        return std::size_t(opt_.maxUnconfirmedBytes);
+    if (info_.rxBufferBytes <= 0)
+        return kDefaultUnconfirmedBytes;
+    // Half of it, less what emergency and blank lines may add: a Resend or a timeout writes every
+    // unconfirmed line again while the old copies may still be waiting in the buffer.
+    return std::size_t(std::max(kMaxWireLineBytes + 1, std::size_t(info_.rxBufferBytes - kRxMarginBytes) / 2));
 }
 
 void LineProtocol::pump() {
@@ -300,28 +320,36 @@ void LineProtocol::pump() {
         }
         ++resendFrom_;
     }
-    const long limit = (info_.advancedOk && haveN_) ? std::clamp(capacity_, 1, std::max(1, opt_.maxWindow)) : 1;
+    const long limit = lineWindow();
+    const std::size_t budget = byteBudget();
+    std::size_t inFlight = unconfirmedBytes();
     while (!queue_.empty()) {
         const long outstanding = (nextNumber_ - 1) - completed_;
         if (outstanding >= limit)
             break;
-        if (outstanding > 0 &&
-            unconfirmedBytes() + queue_.front().command.size() + 16 > std::size_t(opt_.maxUnconfirmedBytes))
+        const std::string framed = frame(nextNumber_, queue_.front().command);
+        // Fewer lines than the command buffer holds always fit; more only within the byte budget.
+        const bool fitsCommandBuffer = info_.rxBufferBytes > 0 && outstanding < capacity_;
+        if (outstanding > 0 && !fitsCommandBuffer && inFlight + framed.size() > budget)
             break;
         Entry e = std::move(queue_.front());
         queue_.pop_front();
         e.number = nextNumber_++;
+        e.wireBytes = framed.size();
+        inFlight += framed.size();
         resendFrom_ = nextNumber_;
         sent_.push_back(std::move(e));
         ++stats_.linesSent;
-        writeEntry(sent_.back());
+        writeRaw(framed);
     }
     armReplyTimer();
 }
 
-void LineProtocol::writeEntry(const Entry& e) {
-    writeRaw(crcActive_ ? frameCrc(e.number, e.command) : framePlain(e.number, e.command));
+std::string LineProtocol::frame(long number, const std::string& command) const {
+    return crcActive_ ? frameCrc(number, command) : framePlain(number, command);
 }
+
+void LineProtocol::writeEntry(const Entry& e) { writeRaw(frame(e.number, e.command)); }
 
 void LineProtocol::writeRaw(const std::string& bytes, bool console) {
     stats_.bytesWritten += bytes.size();
@@ -599,8 +627,9 @@ void LineProtocol::finish(const Entry& e, bool accepted, const QString& error, b
 void LineProtocol::onReplyTimeout() {
     if (state_ != State::Ready || sent_.empty())
         return;
-    if (acked_ == nextNumber_ - 1 && plannerFree_ == 0) {
-        // The firmware has every line and its planner is full: it is working through long moves.
+    if (plannerFree_ == 0 && (acked_ == nextNumber_ - 1 || info_.rxBufferBytes > 0)) {
+        // The planner is full: the firmware is working through long moves, and the lines it has
+        // not confirmed wait in its receive buffer until a command slot frees.
         replyTimer_.start(opt_.replyTimeoutMs);
         return;
     }

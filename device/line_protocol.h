@@ -6,9 +6,10 @@
 // a Resend, a timeout or a reconnect can send them again; the firmware's numbering check makes a
 // repeated line harmless. A line is finished (replied()) when its own `ok` comes, which the
 // firmware sends when the line has executed: with N and B, the line an ok belongs to is
-// N − (capacity − B), capacity being the command buffer size (the largest B seen). At most
-// `capacity` lines are unfinished at once, and at most maxUnconfirmedBytes are on the wire
-// unconfirmed (the firmware's receive buffer); with a firmware that reports no ADVANCED_OK, one.
+// N − (capacity − B), capacity being the command buffer size (the largest B seen). Lines stay in
+// flight by bytes: with a firmware that reports its receive buffer (Cap:RX_BUFFER), up to half of
+// it unconfirmed (byteBudget()), however many lines that is (at most maxWindow); with a Marlin that
+// reports only ADVANCED_OK, `capacity` lines; with neither, one.
 #pragma once
 
 #include "device/frame.h"
@@ -37,6 +38,7 @@ struct FirmwareInfo {
     bool crc16 = false;
     bool stepCapture = false;
     bool autotune = false;
+    int rxBufferBytes = 0;    // Cap:RX_BUFFER: bytes of lines the firmware holds unread (0: not reported)
     QStringList capabilities;  // every "Cap:NAME:VALUE" as "NAME:VALUE"
     bool isDeltaStudio() const { return firmwareName.startsWith(QLatin1String("DeltaStudio")); }
 };
@@ -64,8 +66,10 @@ public:
         int handshakeTimeoutMs = 5000;  // no usable reply to M110/M115 in this time: fail
         int replyTimeoutMs = 2500;      // lines in flight and nothing received: resend (busy resets it)
         int maxTimeouts = 6;            // this many timeouts in a row: the link is dead
-        int maxWindow = 32;             // never more lines in flight than this, whatever B says
-        int maxUnconfirmedBytes = 192;  // bytes of lines the firmware has not confirmed (its RX buffer)
+        int maxWindow = 64;             // never more lines in flight than this, whatever B says
+        // Bytes of lines on the wire the firmware has not confirmed; 0: from its Cap:RX_BUFFER
+        // (half of it, see byteBudget()), kDefaultUnconfirmedBytes when it reports none.
+        int maxUnconfirmedBytes = 0;
         bool useCrc = true;             // switch to CRC framing when the firmware offers it
         int resumeWaitMs = 300;         // after a reopen, wait this long for a "start" (a board reset)
     };
@@ -109,6 +113,9 @@ public:
     // The largest line number whose ok has come.
     long completedLineNumber() const { return completed_; }
     int capacity() const { return capacity_; }
+    // Bytes of lines on the wire the firmware has not confirmed, and the most the client allows.
+    std::size_t unconfirmedBytes() const;
+    std::size_t byteBudget() const;
 
     struct Stats {
         std::uint64_t linesSent = 0;     // first sends
@@ -147,7 +154,10 @@ private:
         quint64 id = 0;  // 0: internal (emergency line)
         std::string command;
         long number = -1;  // assigned when first sent
+        std::size_t wireBytes = 0;  // framed, with its '\n'
     };
+    static constexpr std::size_t kDefaultUnconfirmedBytes = 192;
+    static constexpr int kRxMarginBytes = 16;  // emergency lines and the blank line of a timeout
     enum class Phase { None, Banner, ResetLine, Capabilities, Crc, Resume };
 
     void onData(const QByteArray& bytes);
@@ -161,6 +171,8 @@ private:
     void onPhaseTimeout();
     void pump();
     void writeEntry(const Entry& e);
+    std::string frame(long number, const std::string& command) const;
+    int lineWindow() const;  // lines without their ok at most
     void writeRaw(const std::string& bytes, bool console = true);
     void confirmThrough(long number);
     void handleResend(long want);
@@ -168,7 +180,6 @@ private:
     void finish(const Entry& e, bool accepted, const QString& error, bool takeLines);
     void dropAll(const QString& why);
     void rewind(const QString& why);
-    std::size_t unconfirmedBytes() const;
     const Entry* entry(long number) const;
     void armReplyTimer();
 

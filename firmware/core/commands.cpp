@@ -306,7 +306,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         wait_ = Wait::Report;
         report_ = Report::M115;
         reportIndex_ = 0;
-        reportEnd_ = 8;
+        reportEnd_ = 9;
         return Exec::Started;
     case 119:
         out_.begin().str("Reporting endstop status").end();
@@ -678,8 +678,10 @@ bool Firmware::reportLine(uint16_t i) {
             out_.begin().str("FIRMWARE_NAME:DeltaStudio ").str(kFirmwareVersion).str(" (board:").str(hal_.boardName())
                 .str(") SOURCE_CODE_URL:local PROTOCOL_VERSION:").num(portable::protocol::kVersion)
                 .str(" MACHINE_TYPE:LinearDelta3 EXTRUDER_COUNT:0").end();
-        } else {
+        } else if (i <= sizeof kCaps / sizeof kCaps[0]) {
             out_.begin().str("Cap:").str(kCaps[i - 1]).str(":1").end();
+        } else {  // not a Marlin capability: how many bytes of lines a host may have in flight unread
+            out_.begin().str("Cap:RX_BUFFER:").num(kRxBufferBytes).end();
         }
         return true;
     }

@@ -659,19 +659,22 @@ void Firmware::syncFromTick() {
 }
 
 void Firmware::receive() {
+    // The line is assembled straight into the next free command slot: it stays the same slot while
+    // execute() frees others (head + count does not change), and no byte is read while none is free.
     while (cmdCount_ < kCommandSlots && out_.free() >= 200) {
         uint8_t b;
         if (!rx_.pop(b))
             return;
+        Entry& e = cmd_[(cmdHead_ + cmdCount_) % kCommandSlots];
         if (b != '\n' && b != '\r') {
             if (lineLength_ < portable::protocol::kMaxLineBytes)
-                line_[lineLength_++] = static_cast<char>(b);
+                e.text[lineLength_++] = static_cast<char>(b);
             else
                 lineOverflow_ = true;
             continue;
         }
         const uint32_t index = linesAssembled_++;
-        const Frame f = framer_.process(line_, lineLength_, lineOverflow_);
+        const Frame f = framer_.process(e.text, lineLength_, lineOverflow_);
         lineLength_ = 0;
         lineOverflow_ = false;
         switch (f.status) {
@@ -684,9 +687,8 @@ void Firmware::receive() {
             sendOk();
             break;
         case FrameStatus::Accepted: {
-            Entry& e = cmd_[(cmdHead_ + cmdCount_) % kCommandSlots];
-            strncpy(e.text, f.command, sizeof e.text - 1);
-            e.text[sizeof e.text - 1] = 0;
+            if (f.command != e.text)  // the framing (N<n> ...) stripped from the front
+                memmove(e.text, f.command, strlen(f.command) + 1);
             e.index = index;
             ++cmdCount_;
             break;

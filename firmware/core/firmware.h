@@ -20,11 +20,14 @@
 
 namespace delta { namespace fw {
 
+// Buffer sizes are per board (the Mega sets smaller ones in its CMakeLists.txt). The receive ring
+// is what lets a host keep lines in flight beyond the command buffer: M115 reports its usable size
+// as Cap:RX_BUFFER (docs/protocol.md, Window); the host and the Due have RAM to spare.
 #ifndef DELTA_FW_COMMAND_SLOTS
 #define DELTA_FW_COMMAND_SLOTS 4
 #endif
 #ifndef DELTA_FW_RX_BUFFER
-#define DELTA_FW_RX_BUFFER 256
+#define DELTA_FW_RX_BUFFER 1024
 #endif
 #ifndef DELTA_FW_CAPTURE_SAMPLES
 #define DELTA_FW_CAPTURE_SAMPLES 500
@@ -40,6 +43,7 @@ constexpr uint32_t msToTicks(uint32_t ms) { return ms * Hal::kControlRateHz / 10
 class Firmware {
 public:
     static constexpr uint8_t kCommandSlots = DELTA_FW_COMMAND_SLOTS;
+    static constexpr uint16_t kRxBufferBytes = DELTA_FW_RX_BUFFER - 1;  // usable bytes of the receive ring
     static constexpr uint16_t kCaptureSamples = DELTA_FW_CAPTURE_SAMPLES;
     static constexpr uint16_t kWatchdogTicks = 2 * Hal::kControlRateHz;  // main loop silent 2 s → WATCHDOG alarm
 
@@ -133,8 +137,7 @@ private:
     LineFramer framer_;
     EmergencyParser emergency_;
 
-    // line assembly and command buffer (main loop)
-    char line_[portable::protocol::kMaxLineBytes + 1];
+    // line assembly and command buffer (main loop): a line is assembled in the next free slot
     uint8_t lineLength_ = 0;
     bool lineOverflow_ = false;
     uint32_t linesAssembled_ = 0;

@@ -197,6 +197,7 @@ private slots:
         executed.clear();
         QStringList sent;
         int maxInFlight = 0, accepted = 0;
+        std::size_t maxUnconfirmed = 0;
         connect(&proto, &LineProtocol::replied, this, [&](const CommandReply& r) { accepted += r.accepted; });
         for (int i = 0; i < 300; ++i) {
             const QString c = QStringLiteral("M280 P0 S%1").arg(i % 181);
@@ -207,13 +208,21 @@ private slots:
         t.start();
         while (!proto.isIdle() && t.elapsed() < 20000) {
             maxInFlight = std::max(maxInFlight, proto.inFlightCount());
+            maxUnconfirmed = std::max(maxUnconfirmed, proto.unconfirmedBytes());
             QCoreApplication::processEvents(QEventLoop::AllEvents, 5);
         }
         QVERIFY(proto.isIdle());
         QCOMPARE(accepted, 300);
         QCOMPARE(executed, sent);
-        QVERIFY2(maxInFlight <= proto.capacity(), qPrintable(QString::number(maxInFlight)));
-        QVERIFY2(maxInFlight > 1, "the client never used the window");
+        // The firmware reports its receive buffer: the window is in bytes, at most half of it
+        // unconfirmed, and lines wait there beyond the command buffer.
+        const int rx = proto.firmware().rxBufferBytes;
+        QVERIFY2(rx >= 255, qPrintable(QString::number(rx)));
+        QVERIFY(proto.byteBudget() <= std::size_t(rx) / 2);
+        QVERIFY2(maxUnconfirmed <= proto.byteBudget(),
+                 qPrintable(QStringLiteral("%1 > %2").arg(maxUnconfirmed).arg(proto.byteBudget())));
+        QVERIFY2(maxInFlight > proto.capacity(),
+                 qPrintable(QStringLiteral("%1 lines in flight, command buffer %2").arg(maxInFlight).arg(proto.capacity())));
         QCOMPARE(proto.stats().linesResent, std::uint64_t(0));
     }
 
@@ -275,13 +284,15 @@ private slots:
         QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
         for (int i = 0; i < 40; ++i)
             proto.send(QStringLiteral("M280 P0 S%1").arg(i));
+        const int written = proto.inFlightCount();
+        QVERIFY(written < 40);
         proto.emergency(Emergency::QuickStop);
         QVERIFY(proto.queuedCount() == 0);
         QTRY_VERIFY_WITH_TIMEOUT(proto.isIdle(), 5000);
         int cancelled = 0;
         for (const auto& args : replies)
             cancelled += args.at(0).value<CommandReply>().error == QLatin1String("cancelled");
-        QVERIFY2(cancelled >= 40 - proto.capacity(), qPrintable(QString::number(cancelled)));
+        QCOMPARE(cancelled, 40 - written);
         // The link still works afterwards.
         replies.clear();
         proto.send(QStringLiteral("M114"));

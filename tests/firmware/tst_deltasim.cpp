@@ -119,6 +119,7 @@ private slots:
     void bannerAndM115OnThePty();
     void homeMoveAndReportPosition();
     void baudPacesTheReplies();
+    void instantBaudPacesInWallTime();
     void hostMayCloseAndReopen();
     void linkAndCleanExit();
     void badParameterFileIsRefused();
@@ -204,6 +205,40 @@ void TestDeltasim::baudPacesTheReplies() {
     // simulated time by tst_deltasim_robot).
     QVERIFY2(measured > 0.9 * wire - 0.02 && measured < 1.5 * wire + 0.1,
              qPrintable(QString("%1 s measured, %2 s wire").arg(measured).arg(wire)));
+    stop(sim);
+}
+
+void TestDeltasim::instantBaudPacesInWallTime() {
+    // --instant jumps simulated time through the moves; the wire must still take its wall time:
+    // 40 move lines written at once (840 bytes, 0.875 s at 9600 baud) cannot all be answered sooner.
+    QProcess sim;
+    const QString path = start(sim, {"--pty", "--instant", "--baud", "9600"});
+    Port port;
+    QVERIFY(port.open(path));
+    port.readUntil("protocol:1", 5000);
+    port.send("G28");
+    const std::string homed = port.readUntil("ok", 20000);
+    QVERIFY2(homed.find("ok N0") != std::string::npos, homed.c_str());
+    std::string block;
+    const int lines = 40;
+    for (int i = 0; i < lines; ++i)
+        block += i % 2 ? "G1 X-5 Y0 Z100 F6000\n" : "G1 X+5 Y0 Z100 F6000\n";
+    QCOMPARE(block.size(), size_t(840));
+    const auto t0 = Clock::now();
+    port.send(block.substr(0, block.size() - 1));
+    std::string replies;
+    int oks = 0;
+    while (oks < lines) {
+        const std::string got = port.readUntil("ok", 20000);
+        QVERIFY2(got.find("ok") != std::string::npos, (replies + got).c_str());
+        QVERIFY2(got.find("Error") == std::string::npos, got.c_str());
+        replies += got;
+        ++oks;
+    }
+    const double measured = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double wire = double(block.size()) * 10.0 / 9600.0;
+    qInfo("%d instant moves: %.0f ms, wire time of the lines %.0f ms", lines, measured * 1e3, wire * 1e3);
+    QVERIFY2(measured > 0.95 * wire, qPrintable(QString("%1 s measured, %2 s wire").arg(measured).arg(wire)));
     stop(sim);
 }
 

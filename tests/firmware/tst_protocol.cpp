@@ -47,6 +47,34 @@ private slots:
         QVERIFY(contains(out, "\nok N0 P8 B4\n"));
     }
 
+    void receiveBufferHoldsLinesBeyondTheCommandBuffer() {
+        // M115 tells a host how many bytes may wait unread; lines beyond the command buffer wait
+        // there (the firmware reads no byte while no command slot is free) and all run in order.
+        Rig rig;
+        const std::string caps = rig.command("M115");
+        const std::string rx = "Cap:RX_BUFFER:" + std::to_string(Firmware::kRxBufferBytes) + "\n";
+        QVERIFY2(contains(caps, rx.c_str()), caps.c_str());
+        QVERIFY(contains(rig.command(numbered(0, "M110 N0")), "ok N0 "));
+        std::string burst = numbered(1, "G4 P50") + "\n";
+        std::vector<std::string> expected{"G4 P50"};
+        for (int n = 2; n <= 31; ++n) {
+            const std::string cmd = "M280 P0 S" + std::to_string(n);
+            burst += numbered(n, cmd) + "\n";
+            expected.push_back(cmd);
+        }
+        QVERIFY(burst.size() > 4 * 20 && burst.size() <= Firmware::kRxBufferBytes);
+        rig.hal.executed.clear();
+        const size_t from = rig.hal.tx.size();
+        rig.send(burst);  // at once, as the wire delivers it while the dwell holds the queue
+        rig.run(20);
+        QCOMPARE(rig.hal.executed, std::vector<std::string>{"G4 P50"});
+        QVERIFY(rig.runUntil("ok N31 ", 500, from));
+        QCOMPARE(rig.hal.executed, expected);
+        const std::string out = rig.hal.tx.substr(from);
+        QVERIFY2(!contains(out, "Error") && !contains(out, "Resend"), out.c_str());
+        QCOMPARE(long(std::count(out.begin(), out.end(), '\n')), 31L);
+    }
+
     void crc16CheckValue() { QCOMPARE(delta::portable::crc16Ccitt("123456789", 9), uint16_t(0x29B1)); }
 
     void numberedLinesAndResend() {

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <fcntl.h>
 #include <fstream>
 #include <optional>
@@ -279,6 +280,44 @@ private:
     bool eof_ = false;
 };
 
+// --instant with --baud: simulated time jumps through the moves, so a wire paced in simulated
+// time would run as fast as the clock jumps. The wire is then paced here in wall time instead (the
+// robot itself is unpaced): each byte is due 10/B s after the one before it, or after it was handed
+// over, whichever is later; a byte reaches the other side only once it is due.
+class WallWire {
+public:
+    using Clock = std::chrono::steady_clock;
+    explicit WallWire(double baud)
+        : byte_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(10.0 / baud))) {}
+
+    void toFirmware(const std::vector<uint8_t>& bytes, Clock::time_point now) { queue(rx_, rxFree_, bytes.data(), bytes.size(), now); }
+    void toHost(const uint8_t* data, size_t n, Clock::time_point now) { queue(tx_, txFree_, data, n, now); }
+    void dueToFirmware(Clock::time_point now, std::vector<uint8_t>& into) { take(rx_, now, into); }
+    void dueToHost(Clock::time_point now, std::vector<uint8_t>& into) { take(tx_, now, into); }
+    bool idle() const { return rx_.empty() && tx_.empty(); }
+
+private:
+    struct Byte {
+        uint8_t value;
+        Clock::time_point due;
+    };
+    void queue(std::deque<Byte>& q, Clock::time_point& free, const uint8_t* data, size_t n, Clock::time_point now) {
+        for (size_t i = 0; i < n; ++i) {
+            free = std::max(free, now) + byte_;
+            q.push_back({data[i], free});
+        }
+    }
+    static void take(std::deque<Byte>& q, Clock::time_point now, std::vector<uint8_t>& into) {
+        while (!q.empty() && q.front().due <= now) {
+            into.push_back(q.front().value);
+            q.pop_front();
+        }
+    }
+    Clock::duration byte_;
+    std::deque<Byte> rx_, tx_;
+    Clock::time_point rxFree_{}, txFree_{};
+};
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -301,7 +340,11 @@ int main(int argc, char** argv) {
             return 1;
         }
     }
-    config.hal.baud = opt.baud;
+    // --instant --baud: the wire is paced in wall time by WallWire, the robot runs unpaced.
+    std::optional<WallWire> wallWire;
+    if (opt.instant && opt.baud > 0)
+        wallWire.emplace(opt.baud);
+    config.hal.baud = wallWire ? 0 : opt.baud;
     config.hal.settingsPath = opt.settings;
     config.instantMotion = opt.instant;
 
@@ -360,6 +403,12 @@ int main(int argc, char** argv) {
     while (!gStop) {
         if (!endpoint->readAvailable(in) && !eofAt)
             eofAt = robot.timeS();
+        if (wallWire) {
+            const auto now = Clock::now();
+            wallWire->toFirmware(in, now);
+            in.clear();
+            wallWire->dueToFirmware(now, in);
+        }
         if (!in.empty()) {
             robot.write(in.data(), in.size());
             in.clear();
@@ -399,16 +448,24 @@ int main(int argc, char** argv) {
 
         const size_t pending = robot.available();
         if (pending > 0) {
-            const size_t before = out.size();
-            out.resize(before + pending);
-            robot.read(out.data() + before, pending);
+            if (wallWire) {
+                std::vector<uint8_t> produced(pending);
+                robot.read(produced.data(), pending);
+                wallWire->toHost(produced.data(), pending, Clock::now());
+            } else {
+                const size_t before = out.size();
+                out.resize(before + pending);
+                robot.read(out.data() + before, pending);
+            }
             lastOutputAt = robot.timeS();
         }
+        if (wallWire)
+            wallWire->dueToHost(Clock::now(), out);
         endpoint->writeSome(out);
         if (out.size() > kMaxPendingOut)  // nobody reads: keep the newest, like an overrun
             out.erase(out.begin(), out.end() - static_cast<std::ptrdiff_t>(kMaxPendingOut));
 
-        if (eofAt && robot.pendingToFirmware() == 0 &&
+        if (eofAt && robot.pendingToFirmware() == 0 && (!wallWire || wallWire->idle()) &&
             robot.timeS() - std::max(*eofAt, lastOutputAt) > opt.exitAfterIdleS)
             break;
 

@@ -15,7 +15,9 @@ delta_board_firmware(delta_mega2560)
 # 8 KiB of SRAM, and avr-gcc keeps every string literal in it (about 3.3 KiB of the core's
 # replies): smaller buffers than the core's defaults. The step-response capture (14 bytes a
 # sample) is the largest block; M1101 R<decimation> stretches its 64 samples over longer steps.
-# The emulator measured about 1 KiB of stack at most (docs/performance.md).
+# The emulator measured about 1 KiB of stack at most (docs/performance.md). The receive ring
+# (a power of two: the RX interrupt's index wrap stays a mask) is what a host may keep in flight
+# beyond the 4 command slots (Cap:RX_BUFFER); 256 bytes still leave ~400 bytes over the stack's 1 KiB.
 set(DELTA_MEGA_CAPTURE_SAMPLES 64 CACHE STRING "Step-response samples the Mega keeps")
 # The control tick at 1 kHz, as on the other boards. It fits the ATmega2560 (no FPU) because
 # the PID and the set points are integers and the planner and IK run at a servo rate of 1 kHz / 8,
@@ -27,7 +29,7 @@ target_compile_definitions(delta_mega2560 PRIVATE
   DELTA_CONTROL_RATE_HZ=${DELTA_MEGA_CONTROL_RATE_HZ}
   DELTA_FW_DEFAULT_IK_DIVIDER=${DELTA_MEGA_IK_DIVIDER}
   DELTA_FW_CAPTURE_SAMPLES=${DELTA_MEGA_CAPTURE_SAMPLES}
-  DELTA_FW_RX_BUFFER=128
+  DELTA_FW_RX_BUFFER=256
   DELTA_FW_PLANNER_SLOTS=6
   DELTA_FW_TX_BUFFER=256)
 # ATmega2560: 256 KiB flash of which the Arduino bootloader keeps 8 KiB; 8 KiB SRAM, of which
