@@ -465,9 +465,22 @@ Result JobStreamer::run(std::unique_ptr<JobSource> source) {
         fail(QStringLiteral("link lost: %1; the firmware finished through source line %2").arg(why).arg(progress_.linesDone));
     });
     state_ = State::Streaming;
+    // Lines already sent after one the firmware refuses must not run: the firmware skips them
+    // (M1107 S1) until the job ends (M1107 S0).
+    haltArmed_ = session_->firmware().haltOnRefusal;
+    if (haltArmed_)
+        session_->sendTracked(QStringLiteral("M1107 S1"));
     emit started(check_);
     feed();
     return Result::success();
+}
+
+void JobStreamer::disarmHalt() {
+    if (!haltArmed_)
+        return;
+    haltArmed_ = false;
+    if (session_->protocol() && session_->protocol()->state() == LineProtocol::State::Ready)
+        session_->sendTracked(QStringLiteral("M1107 S0"));
 }
 
 void JobStreamer::feed() {
@@ -564,6 +577,7 @@ void JobStreamer::finishOk() {
     emitProgress();
     for (const auto& c : sessionConns_)
         disconnect(c);
+    disarmHalt();
     session_->endJob();
     source_.reset();
     emit finished(progress_);
@@ -578,6 +592,7 @@ void JobStreamer::fail(const QString& reason) {
         disconnect(c);
     if (session_->protocol())
         session_->protocol()->dropQueued();
+    disarmHalt();
     session_->endJob();
     source_.reset();
     emit failed(reason);
@@ -609,6 +624,7 @@ Result JobStreamer::abort() {
     for (const auto& c : sessionConns_)
         disconnect(c);
     session_->quickStop();
+    disarmHalt();
     session_->endJob();
     source_.reset();
     const QString why = QStringLiteral("aborted after source line %1").arg(progress_.linesDone);

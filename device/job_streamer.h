@@ -128,6 +128,7 @@ private:
     void fail(const QString& reason);
     void finishOk();
     void emitProgress();
+    void disarmHalt();
 
     RobotSession* session_;
     JobModel model_;
@@ -141,6 +142,7 @@ private:
     quint64 lineNo_ = 0;
     bool sourceDone_ = false;
     quint64 epilogueId_ = 0;
+    bool haltArmed_ = false;  // M1107 S1 sent for this job
     double doneTimeS_ = 0;
     QElapsedTimer clock_;
     std::unique_ptr<struct JobParse> parse_;

@@ -38,6 +38,7 @@ struct FirmwareInfo {
     bool crc16 = false;
     bool stepCapture = false;
     bool autotune = false;
+    bool haltOnRefusal = false;  // Cap:HALT_ON_REFUSAL (M1107)
     int rxBufferBytes = 0;    // Cap:RX_BUFFER: bytes of lines the firmware holds unread (0: not reported)
     QStringList capabilities;  // every "Cap:NAME:VALUE" as "NAME:VALUE"
     bool isDeltaStudio() const { return firmwareName.startsWith(QLatin1String("DeltaStudio")); }

@@ -65,6 +65,7 @@ const char* allowedWords(char letter, int32_t code) {
     case 1104: return "CDF";
     case 1105: return "VAJRHLI";
     case 1106: return "TSE";
+    case 1107: return "S";
     }
     return nullptr;
 }
@@ -296,17 +297,19 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             hal_.setMotorsEnabled(false);
         }
         return Exec::Done;
+    case 110:  // the numbering is the framing's; a host starting over also ends a halt (M1107)
+        haltOnRefusal_ = halted_ = false;
+        return Exec::Done;
     case 105:
     case 108:
-    case 110:
     case 112:
-    case 410: return Exec::Done;  // M112/M410/M108 acted on arrival (emergency parser), M110 in the framing
+    case 410: return Exec::Done;  // M112/M410/M108 acted on arrival (emergency parser)
     case 114: reportPosition(); return Exec::Done;
     case 115:
         wait_ = Wait::Report;
         report_ = Report::M115;
         reportIndex_ = 0;
-        reportEnd_ = 9;
+        reportEnd_ = 10;
         return Exec::Started;
     case 119:
         out_.begin().str("Reporting endstop status").end();
@@ -523,6 +526,16 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         pendingStrongValue_ = s == 1.0f;
         return Exec::Done;
     }
+    case 1107: {  // halt on refusal (a job): S1 arms it and clears a halt, S0 disarms it
+        const float s = w.get('S', -1);
+        if (s != 0.0f && s != 1.0f) {
+            error("M1107: S1 (skip every line after a refused one) or S0 (off)");
+            return Exec::Refused;
+        }
+        haltOnRefusal_ = s == 1.0f;
+        halted_ = false;
+        return Exec::Done;
+    }
     case 1101: {
         if (refuseMotion())
             return Exec::Refused;
@@ -673,7 +686,7 @@ bool Firmware::reportLine(uint16_t i) {
         return false;
     if (report_ == Report::M115) {
         static const char* const kCaps[] = {"ADVANCED_OK", "EMERGENCY_PARSER", "AUTOREPORT_POS", "JOG_CANCEL_BYTE",
-                                            "DELTA_CRC16", "STEP_CAPTURE", "AUTOTUNE"};
+                                            "DELTA_CRC16", "STEP_CAPTURE", "AUTOTUNE", "HALT_ON_REFUSAL"};
         if (i == 0) {
             out_.begin().str("FIRMWARE_NAME:DeltaStudio ").str(kFirmwareVersion).str(" (board:").str(hal_.boardName())
                 .str(") SOURCE_CODE_URL:local PROTOCOL_VERSION:").num(portable::protocol::kVersion)

@@ -713,9 +713,14 @@ void Firmware::execute() {
                     out_.str(" at '").chr(pr.letter).chr('\'');
                 out_.end();
                 r = Exec::Refused;
+            } else if (halted_ && !(w.letter == 'M' && (w.code == 1107 || w.code == 110))) {
+                out_.begin().str(portable::protocol::kError).str("skipped after a refused line (M1107)").end();
+                r = Exec::Refused;
             } else {
                 r = run(w, e.text);
             }
+            if (r == Exec::Refused && haltOnRefusal_)
+                halted_ = true;
         }
         if (r == Exec::Retry)
             return;

@@ -153,6 +153,7 @@ private:
     uint16_t autoReportS_ = 0;
     uint32_t nextAutoReportTick_ = 0;
     bool pendingStrong_ = false, pendingStrongValue_ = false;
+    bool haltOnRefusal_ = false, halted_ = false;  // M1107: after a refused line, skip the rest
 
     // blocking command (main loop)
     Wait wait_ = Wait::None;

@@ -22,6 +22,9 @@ namespace {
 // before any job line.
 const QStringList kStartup{QStringLiteral("M110 N0"), QStringLiteral("M115"), QStringLiteral("M1100 S1"),
                            QStringLiteral("M114"),    QStringLiteral("M119"), QStringLiteral("M154 S1")};
+// What a job adds around its lines: halt on refusal armed before, M400 and disarming after.
+const QStringList kJobStart{QStringLiteral("M1107 S1")};
+const QStringList kJobEnd{QStringLiteral("M400"), QStringLiteral("M1107 S0")};
 
 // A job of `moves` distinct reachable moves once round a circle 80 mm below the home position, after
 // a G28 (short moves: the simulated time the planner needs stays small).
@@ -83,8 +86,8 @@ private slots:
         QVERIFY2(failed.isEmpty(), qPrintable(streamer.failure()));
         QCOMPARE(streamer.progress().commandsDone, quint64(10000));
         QCOMPARE(session.state(), RobotState::Idle);
-        QTRY_VERIFY_WITH_TIMEOUT(sim.executedLines().size() >= kStartup.size() + job.size() + 1, 5000);
-        QCOMPARE(sim.executedLines(), kStartup + job + QStringList{QStringLiteral("M400")});
+        QTRY_VERIFY_WITH_TIMEOUT(sim.executedLines().size() >= kStartup.size() + job.size() + 3, 5000);
+        QCOMPARE(sim.executedLines(), kStartup + kJobStart + job + kJobEnd);
     }
 
     void faultyLinkLosesNothingAndRunsNothingTwice() {
@@ -136,8 +139,117 @@ private slots:
               proxy.corrupted, proxy.dropped, (unsigned long long)st.resendRequests,
               (unsigned long long)st.linesResent, (unsigned long long)st.timeouts,
               (unsigned long long)st.droppedReplies);
-        QTRY_VERIFY_WITH_TIMEOUT(sim.executedLines().size() >= kStartup.size() + job.size() + 1, 5000);
-        QCOMPARE(sim.executedLines(), kStartup + job + QStringList{QStringLiteral("M400")});
+        QTRY_VERIFY_WITH_TIMEOUT(sim.executedLines().size() >= kStartup.size() + job.size() + 3, 5000);
+        QCOMPARE(sim.executedLines(), kStartup + kJobStart + job + kJobEnd);
+    }
+
+    void refusedLineStopsTheLinesSentAfterIt() {
+        // Not homed: the firmware refuses the move; the gripper lines already on the wire behind
+        // it (the window holds them all) must not run, and the job reports the refused line.
+        DeltasimProcess sim;
+        QString error;
+        QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
+        RobotSession session(RobotProfile::thesisPrototype());
+        QVERIFY(connectSession(session, sim.linkPath()));
+        QVERIFY(session.firmware().haltOnRefusal);
+        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
+        QStringList job{QStringLiteral("M280 P0 S10"), QStringLiteral("G1 X0 Y0 Z100 F600")};
+        for (int i = 0; i < 10; ++i)
+            job << QStringLiteral("M280 P0 S%1").arg(20 + i);
+        QTemporaryDir dir;
+        const QString path = writeFile(dir, QStringLiteral("unhomed.gcode"), job.join(QLatin1Char('\n')).toLatin1() + "\n");
+        JobStreamer streamer(&session);
+        QSignalSpy failed(&streamer, &JobStreamer::failed);
+        QSignalSpy done(&streamer, &JobStreamer::finished);
+        const Result r = streamer.runFile(path);
+        QVERIFY2(r, qPrintable(r.message()));
+        QTRY_VERIFY_WITH_TIMEOUT(failed.count() + done.count() > 0, 20000);
+        QCOMPARE(done.count(), 0);
+        const QString why = failed.at(0).at(0).toString();
+        QVERIFY2(why.startsWith(QLatin1String("line 2: the firmware refused it: not homed")), qPrintable(why));
+        QVERIFY2(session.protocol()->stats().linesSent >= quint64(kStartup.size() + 4),
+                 "the lines behind the refused one were not in flight: the test proves nothing");
+        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
+        const QStringList ran = kStartup + kJobStart + QStringList({job[0], QStringLiteral("M1107 S0")});
+        QTRY_COMPARE_WITH_TIMEOUT(sim.executedLines(), ran, 5000);
+        // Halt off again: the next command runs.
+        QVERIFY(session.gripper(90));
+        QTRY_COMPARE_WITH_TIMEOUT(sim.executedLines().size(), kStartup.size() + 4, 5000);
+    }
+
+    void arcsStreamAsChords() {
+        // G2/G3 go on the wire as core's parser's chords (relative G1 moves between G91 and G90);
+        // a source line counts as done with its last chord, and the effector ends on the arc's end.
+        DeltasimProcess sim;
+        QString error;
+        QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
+        RobotSession session(RobotProfile::thesisPrototype());
+        QVERIFY(connectSession(session, sim.linkPath()));
+        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
+        const double z = homePositionMm(RobotProfile::thesisPrototype()).z() - 80;
+        const QStringList job{QStringLiteral("G28"),
+                              QStringLiteral("G1 X20 Y0 Z%1 F3000").arg(z, 0, 'f', 3),
+                              QStringLiteral("G3 X-20 Y0 I-20 J0 F1200 ; half circle, centre at the origin"),
+                              QStringLiteral("G2 X0 Y20 R20"),
+                              QStringLiteral("G1 X0 Y0")};
+        QTemporaryDir dir;
+        const QString path = writeFile(dir, QStringLiteral("arcs.gcode"), job.join(QLatin1Char('\n')).toLatin1() + "\n");
+        JobStreamer streamer(&session);
+        QSignalSpy done(&streamer, &JobStreamer::finished);
+        QSignalSpy failed(&streamer, &JobStreamer::failed);
+        QList<JobProgress> progress;
+        connect(&streamer, &JobStreamer::progressed, this, [&](const JobProgress& p) { progress << p; });
+        const Result r = streamer.runFile(path);
+        QVERIFY2(r, qPrintable(r.message()));
+        QVERIFY(streamer.lastCheck().commands > quint64(job.size() + 4));
+        QTRY_VERIFY_WITH_TIMEOUT(done.count() + failed.count() > 0, 60000);
+        QVERIFY2(failed.isEmpty(), qPrintable(streamer.failure()));
+        QCOMPARE(streamer.progress().commandsDone, streamer.lastCheck().commands);
+
+        QTRY_VERIFY_WITH_TIMEOUT(sim.executedLines().endsWith(QStringLiteral("M1107 S0")), 5000);
+        const QStringList log = sim.executedLines().mid(kStartup.size() + kJobStart.size());
+        QCOMPARE(log.mid(0, 2), job.mid(0, 2));
+        QCOMPARE(log.at(2), QStringLiteral("G91"));
+        const int g90 = int(log.indexOf(QStringLiteral("G90")));
+        QVERIFY(g90 > 4);
+        for (int i = 3; i < g90; ++i)
+            QVERIFY2(log.at(i).startsWith(QLatin1String("G1 ")), qPrintable(log.at(i)));
+        QCOMPARE(log.at(g90 + 1), QStringLiteral("G91"));
+        const QStringList tail({job[4], QStringLiteral("M400"), QStringLiteral("M1107 S0")});
+        QCOMPARE(log.mid(log.size() - 3), tail);
+        QCOMPARE(quint64(log.size() - 2), streamer.lastCheck().commands);  // the job's commands plus M400, M1107 S0
+
+        // Line accounting: line 3 (the first arc) is done only when its last chord is.
+        const quint64 firstArcCommands = quint64(g90 - 2 + 1);  // G91, chords, G90
+        for (const JobProgress& p : progress) {
+            if (p.commandsDone < 2 + firstArcCommands)
+                QVERIFY2(p.linesDone <= 2, qPrintable(QStringLiteral("%1 commands, line %2").arg(p.commandsDone).arg(p.linesDone)));
+            else if (p.commandsDone == 2 + firstArcCommands)
+                QCOMPARE(p.linesDone, quint64(3));
+        }
+        // The chords add up to each arc's end exactly (to the 4 decimals on the wire).
+        auto sum = [&](int from, int to) {
+            double x = 0, y = 0, zz = 0;
+            for (int i = from; i < to; ++i) {
+                for (const QString& word : log.at(i).split(QLatin1Char(' '))) {
+                    if (word.startsWith(QLatin1Char('X')))
+                        x += word.mid(1).toDouble();
+                    else if (word.startsWith(QLatin1Char('Y')))
+                        y += word.mid(1).toDouble();
+                    else if (word.startsWith(QLatin1Char('Z')))
+                        zz += word.mid(1).toDouble();
+                }
+            }
+            return Eigen::Vector3d(x, y, zz);
+        };
+        const Eigen::Vector3d first = sum(3, g90), second = sum(g90 + 2, int(log.lastIndexOf(QStringLiteral("G90"))));
+        QVERIFY2((first - Eigen::Vector3d(-40, 0, 0)).norm() < 1e-6, qPrintable(QStringLiteral("%1 %2").arg(first.x()).arg(first.y())));
+        QVERIFY2((second - Eigen::Vector3d(20, 20, 0)).norm() < 1e-6, qPrintable(QStringLiteral("%1 %2").arg(second.x()).arg(second.y())));
+        // G90 was restored: the last (absolute) move took the effector back to (0, 0).
+        QVERIFY(session.requestPosition());
+        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
+        QVERIFY2(std::abs(session.position().xMm) < 0.01 && std::abs(session.position().yMm) < 0.01,
+                 qPrintable(QStringLiteral("%1 %2").arg(session.position().xMm).arg(session.position().yMm)));
     }
 
     void unreachablePointIsRefusedBeforeSending() {

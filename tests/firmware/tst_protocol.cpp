@@ -42,7 +42,7 @@ private slots:
                                "MACHINE_TYPE:LinearDelta3 EXTRUDER_COUNT:0\n"),
                  out.c_str());
         for (const char* cap : {"Cap:ADVANCED_OK:1", "Cap:EMERGENCY_PARSER:1", "Cap:AUTOREPORT_POS:1", "Cap:JOG_CANCEL_BYTE:1",
-                                "Cap:DELTA_CRC16:1", "Cap:STEP_CAPTURE:1", "Cap:AUTOTUNE:1"})
+                                "Cap:DELTA_CRC16:1", "Cap:STEP_CAPTURE:1", "Cap:AUTOTUNE:1", "Cap:HALT_ON_REFUSAL:1"})
             QVERIFY2(contains(out, cap), cap);
         QVERIFY(contains(out, "\nok N0 P8 B4\n"));
     }
@@ -73,6 +73,36 @@ private slots:
         const std::string out = rig.hal.tx.substr(from);
         QVERIFY2(!contains(out, "Error") && !contains(out, "Resend"), out.c_str());
         QCOMPARE(long(std::count(out.begin(), out.end(), '\n')), 31L);
+    }
+
+    void haltOnRefusalSkipsTheLinesAfterIt() {
+        // M1107 S1 (a job): after a refused line, every later one is consumed without running,
+        // each with an Error and its ok, until M1107 S0/S1 or M110 (a host starting over).
+        Rig rig;
+        QCOMPARE(rig.command("M1107 S1"), std::string("ok N0 P8 B4\n"));
+        QCOMPARE(rig.command("M280 P0 S10"), std::string("ok N0 P8 B4\n"));
+        rig.hal.executed.clear();
+        const size_t from = rig.hal.tx.size();
+        // Refused (not homed), then two lines that would run: all three arrive at once.
+        rig.send("G1 X0 Y0 Z100\nM280 P0 S20\nM280 P0 S30\n");
+        rig.run(20);
+        QCOMPARE(rig.hal.tx.substr(from), std::string("Error:not homed: send G28\nok N0 P8 B2\n"
+                                                      "Error:skipped after a refused line (M1107)\nok N0 P8 B3\n"
+                                                      "Error:skipped after a refused line (M1107)\nok N0 P8 B4\n"));
+        QVERIFY(rig.hal.executed.empty());
+        QCOMPARE(rig.command("M1107 S0"), std::string("ok N0 P8 B4\n"));
+        QCOMPARE(rig.command("M280 P0 S40"), std::string("ok N0 P8 B4\n"));
+        QCOMPARE(rig.hal.executed, (std::vector<std::string>{"M1107 S0", "M280 P0 S40"}));
+        // Off (the default): a refusal stops nothing.
+        QCOMPARE(rig.command("G1 X0 Y0 Z100"), std::string("Error:not homed: send G28\nok N0 P8 B4\n"));
+        QCOMPARE(rig.command("M280 P0 S50"), std::string("ok N0 P8 B4\n"));
+        // M110 ends a halt; a bad S is refused.
+        rig.command("M1107 S1");
+        rig.command("G1 X0 Y0 Z100");
+        QVERIFY(contains(rig.command("M280 P0 S60"), "skipped"));
+        QVERIFY(contains(rig.command("M110 N0"), "ok N0"));
+        QCOMPARE(rig.command("M280 P0 S70"), std::string("ok N0 P8 B4\n"));
+        QCOMPARE(rig.command("M1107 S2"), std::string("Error:M1107: S1 (skip every line after a refused one) or S0 (off)\nok N0 P8 B4\n"));
     }
 
     void crc16CheckValue() { QCOMPARE(delta::portable::crc16Ccitt("123456789", 9), uint16_t(0x29B1)); }
