@@ -14,11 +14,10 @@ constexpr uint32_t kRestTicks = msToTicks(200);    // a runner at rest after a r
 
 float absf(float v) { return v < 0 ? -v : v; }
 
-// Counts (float) to the tick's set-point units, 1/4096 count, rounded.
-int32_t toQ(float counts) {
-    const float q = counts * static_cast<float>(Pid::kSetpointOne);
-    return static_cast<int32_t>(q >= 0 ? q + 0.5f : q - 0.5f);
-}
+// A value already in the tick's set-point units (1/4096 count) to an integer, rounded.
+int32_t toQRaw(float q) { return static_cast<int32_t>(q >= 0 ? q + 0.5f : q - 0.5f); }
+// Counts (float) to the tick's set-point units, rounded.
+int32_t toQ(float counts) { return toQRaw(counts * static_cast<float>(Pid::kSetpointOne)); }
 int32_t countsToQ(int32_t counts) { return counts * Pid::kSetpointOne; }
 
 // Critical section for the main loop's edits of state the tick reads.
@@ -51,6 +50,7 @@ void Firmware::applySettings() {
         ik_[i].link2 = k.linkMm * k.linkMm;
         ik_[i].heightMm = k.heightMm;
         countsQPerMm_[i] = c.countsPerMm * static_cast<float>(Pid::kSetpointOne);
+        countsQPerMmTick_[i] = countsQPerMm_[i] * kDt;
     }
 }
 
@@ -186,8 +186,7 @@ bool Firmware::columnIk(uint8_t c, int32_t& targetQ) const {
     if (!(radicand >= 0.0f))
         return false;
     const float drop = k.heightMm - sqrtf(radicand) - cart_[2];
-    const float q = drop * countsQPerMm_[c];
-    targetQ = static_cast<int32_t>(q >= 0 ? q + 0.5f : q - 0.5f);
+    targetQ = toQRaw(drop * countsQPerMm_[c]);
     return true;
 }
 
@@ -195,18 +194,20 @@ bool Firmware::columnIk(uint8_t c, int32_t& targetQ) const {
 //
 // The architecture guide (../shared/guide/architecture.md) has the firmware do "kinematics at the
 // servo rate ... IK evaluated at every control tick, so straight lines stay straight". With IK
-// divider 1 that is what happens. The ATmega2560 cannot afford it at 1 kHz (soft float: the
-// planner and three IK cost more than the tick's budget, docs/performance.md), so there the IK
-// runs at a servo rate of 1 kHz / n and the set points go in straight steps between its samples
-// (in counts, integers). The line stays straight to far below a count: the runners' path between
-// two samples n ms apart is curved by the Jacobian's change over a few hundredths of a mm. The work
-// for a sample is spread over the segment before it, one piece a tick: at phase 0 the planner
-// advances by n ticks, at phase 1 it gives the Cartesian point, at phases 2..4 one column's IK each
-// (squeezed into the last phase when n < 5). The sample so computed is where the set points are at
-// the end of the *next* segment, so the planner runs two segments ahead: when motion starts, the
-// first segment holds (the planner starts from rest: it has moved ½·a·(n·dt)², 0.1 count at
-// n = 8, 50 mm/s², 1 kHz) and the planner is advanced by 2n ticks; from then on every segment ends
-// exactly on the IK of the planner's point for that tick, as with IK at every tick.
+// divider 1 that is what happens. The ATmega2560 cannot afford it at 1 kHz (soft float: the planner
+// and three IK cost more than the tick's budget, docs/performance.md), so there the IK runs at a
+// servo rate of 1 kHz / n and the set points go in straight steps between its samples (in counts,
+// integers). The line stays straight to far below a count: the runners' path between two samples n
+// ms apart is curved by the Jacobian's change over a few hundredths of a mm. The work for a sample
+// is spread over the segment before it, one piece a tick: at phase 0 the planner advances by n
+// ticks, at phase 1 it gives the Cartesian point, at phases 2..4 one column's IK each (squeezed
+// into the last phase when n < 5; splitting a column's IK in two halves lowered the 99th
+// percentile but not the worst tick, and raised the mean). The sample so computed is
+// where the set points are at the end of the *next* segment, so the planner runs two segments
+// ahead: when motion starts, the first segment holds (the planner starts from rest: it has moved
+// ½·a·(n·dt)², 0.1 count at n = 8, 50 mm/s², 1 kHz) and the planner is advanced by 2n ticks; from
+// then on every segment ends exactly on the IK of the planner's point for that tick, as with IK at
+// every tick.
 void Firmware::tickRun() {
     const uint8_t n = settings_.ikDivider;
     if (n <= 1) {
@@ -297,11 +298,12 @@ void Firmware::enterMode() {
     case Mode::Run: break;
     case Mode::Homing: {
         homingTimeoutTicks_ = msToTicks(settings_.homingTimeoutMs);
+        // One multiply and one conversion each: this tick does the mode's normal work as well.
         for (uint8_t i = 0; i < 3; ++i) {
-            homingFastQ_[i] = toQ(settings_.homingFastMmPerS * settings_.column[i].countsPerMm * kDt);
-            homingSlowQ_[i] = toQ(settings_.homingSlowMmPerS * settings_.column[i].countsPerMm * kDt);
-            homingBackoffQ_[i] = toQ(settings_.homingBackoffMm * settings_.column[i].countsPerMm);
-            homingRefQ_[i] = toQ(homingRef_[i]);
+            homingFastQ_[i] = toQRaw(settings_.homingFastMmPerS * countsQPerMmTick_[i]);
+            homingSlowQ_[i] = toQRaw(settings_.homingSlowMmPerS * countsQPerMmTick_[i]);
+            homingBackoffQ_[i] = toQRaw(settings_.homingBackoffMm * countsQPerMm_[i]);
+            homingRefQ_[i] = countsToQ(static_cast<int32_t>(homingRef_[i]));  // a count (the G28 start)
         }
         // Half the following-error limit (capped far beyond any travel: no overflow).
         const int32_t lead = settings_.maxFollowingCounts < 100000 ? settings_.maxFollowingCounts : 100000;

@@ -38,7 +38,10 @@ constexpr const char* kFirmwareVersion = "0.1.0";
 using portable::protocol::Alarm;
 
 // Control ticks in a duration (the tick rate is a board constant, 1 kHz unless a board lowers it).
-constexpr uint32_t msToTicks(uint32_t ms) { return ms * Hal::kControlRateHz / 1000u; }
+// (No division when the rate is a whole number of kHz: the AVR has no divider, and the tick uses this.)
+constexpr uint32_t msToTicks(uint32_t ms) {
+    return Hal::kControlRateHz % 1000u == 0 ? ms * (Hal::kControlRateHz / 1000u) : ms * Hal::kControlRateHz / 1000u;
+}
 
 class Firmware {
 public:
@@ -130,6 +133,7 @@ private:
     };
     ColumnIk ik_[3];
     float countsQPerMm_[3] = {0, 0, 0};      // countsPerMm · 4096 (set points in 1/4096 count)
+    float countsQPerMmTick_[3] = {0, 0, 0};  // the same times the tick period: a speed [mm/s] to a step
     Pid pid_[3];
     Planner planner_;
     ByteRing<DELTA_FW_RX_BUFFER> rx_;
