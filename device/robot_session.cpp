@@ -406,10 +406,16 @@ QString RobotSession::fmt(double v) const {
 }
 
 void RobotSession::finishMotion(const CommandReply&, const QString&) {
-    if (state_ == RobotState::Homing || state_ == RobotState::Jogging)
-        setState(RobotState::Idle);
-    if (state_ != RobotState::Disconnected && protocol_->firmware().isDeltaStudio())
-        sendTracked(QStringLiteral("M114"));
+    const auto idle = [this] {
+        if (state_ == RobotState::Homing || state_ == RobotState::Jogging)
+            setState(RobotState::Idle);
+    };
+    // Idle only once a fresh position report is in (its X: line comes before its ok): a jog or a
+    // move right after, above all after homing, is checked from where the robot is now.
+    if (state_ != RobotState::Disconnected && protocol_->firmware().isDeltaStudio() &&
+        sendTracked(QStringLiteral("M114"), [idle](const CommandReply&) { idle(); }) != 0)
+        return;
+    idle();
 }
 
 // ---- commands ------------------------------------------------------------------------------------

@@ -6,6 +6,8 @@
 #include <QSignalSpy>
 #include <QTest>
 
+#include <optional>
+
 using namespace delta;
 using namespace delta::device;
 
@@ -103,6 +105,30 @@ private slots:
         QVERIFY(waitIdle(s));
         QTRY_VERIFY_WITH_TIMEOUT(std::abs(s.position().zMm - (home.z() - 60)) < 0.05, 3000);
         QVERIFY(std::abs(s.position().xMm - 10) < 0.05);
+    }
+
+    void jogRightAfterHomingStartsFromTheHomedPosition() {
+        // The session turns Idle after homing only with a fresh position report: a jog sent the
+        // moment it does is checked from the homed position, not from the report before G28.
+        RobotSession s(RobotProfile::thesisPrototype());
+        QVERIFY(connectSim(s));
+        const Eigen::Vector3d home = homeOf(s);
+        QVERIFY2(std::abs(s.position().zMm - home.z()) > 1, "the position before homing is already the homed one");
+        std::optional<Result> jog;
+        double zAtIdle = 0;
+        connect(&s, &RobotSession::stateChanged, this, [&](RobotState st) {
+            if (st == RobotState::Idle && !jog && s.homed() == 1) {
+                zAtIdle = s.position().zMm;
+                jog = s.jogBy(0, 0, -(home.z() - 10), 5);  // down to z ≈ 5: refused from any stale z below the park
+            }
+        });
+        QVERIFY(s.home());
+        QTRY_VERIFY_WITH_TIMEOUT(jog.has_value(), 60000);
+        // G28 parks the runners 5 mm below their switches (docs/protocol.md): the effector 5 mm
+        // below the home position.
+        QVERIFY2(std::abs(zAtIdle - (home.z() - 5)) < 0.05,
+                 qPrintable(QStringLiteral("z %1 at Idle, home %2").arg(zAtIdle).arg(home.z())));
+        QVERIFY2(*jog, qPrintable(jog->message()));
     }
 
     void continuousJogStopsOnRelease() {
