@@ -239,13 +239,13 @@ void Firmware::tickRun() {
                 return;  // holding: nothing to do
             for (uint8_t i = 0; i < 3; ++i)
                 segEndQ_[i] = spQ_[i];
-            running = planner_.advance(kDt * static_cast<float>(2 * n));
+            running = planner_.advance(kDt, static_cast<uint8_t>(2 * n));
             prevRunning_ = true;
             moving_ = true;
         } else {
             for (uint8_t i = 0; i < 3; ++i)
                 segEndQ_[i] = pendQ_[i];
-            running = planner_.advance(kDt * static_cast<float>(n));
+            running = planner_.advance(kDt, n);
         }
         // The planner stopped at the previous segment's start: its end point is this segment's end.
         lastSegment_ = !running && !prevRunning_;

@@ -121,25 +121,32 @@ void Planner::profile(Move& m) {
     m.total = m.tAccel + m.tCruise + (vc - v1) / a;
 }
 
-bool Planner::step(float dtS, float out[3]) {
+bool Planner::step(float tickS, float out[3]) {
     const bool wasActive = active_;
-    const bool running = advance(dtS);
+    const bool running = advance(tickS, 1);
     if (running || wasActive)
         position(out);
     return running;
 }
 
-bool Planner::advance(float dtS) {
+bool Planner::advance(float tickS, uint8_t ticks) {
     if (!active_) {
         if (count_ == 0 || !released_)
             return false;
         active_ = true;
         t_ = 0;
+        t0_ = 0;
+        ticksInMove_ = 0;
     }
-    t_ += dtS;
+    // The time into the move from whole ticks, not summed step by step: a float sum of 1 ms
+    // steps drifts by milliseconds over a long move, and differently for other step sizes.
+    ticksInMove_ += ticks;
+    t_ = t0_ + static_cast<float>(ticksInMove_) * tickS;
     while (t_ >= moves_[head_].total) {
         const Move& done = moves_[head_];
         t_ -= done.total;
+        t0_ = t_;  // the next move's clock starts at the time carried over
+        ticksInMove_ = 0;
         if (count_ == 1) {
             for (int i = 0; i < 3; ++i) {
                 posStart_[i] = done.start[i];

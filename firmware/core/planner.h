@@ -28,15 +28,16 @@ public:
     // Main loop: lets the tick start the queued moves (held back briefly so look-ahead sees a corner).
     void release() { released_ = true; }
 
-    // Control tick: advances by dt and writes the commanded position; false when no move runs.
-    // The same as advance(dtS) and then position(), the latter only when a move ran.
-    bool step(float dtS, float out[3]);
+    // Control tick: advances by one tick of tickS and writes the commanded position; false when no
+    // move runs. The same as advance(tickS, 1) and then position(), the latter only when a move ran.
+    bool step(float tickS, float out[3]);
 
     // Control tick, in two pieces for a tick that cannot afford both at once: advance() moves the
-    // time on by dt (false when no move runs any more: the last one ended, or none was started);
+    // time on by `ticks` ticks of tickS (false when no move runs any more: the last one ended, or
+    // none was started);
     // position() gives the point reached at the last advance() (the end of the last move once
     // it ended). position() reads only a copy of the move, so appends in between do not matter.
-    bool advance(float dtS);
+    bool advance(float tickS, uint8_t ticks);
     void position(float out[3]) const;
     // A move runs, or a released one is waiting to start at the next advance().
     bool ready() const { return active_ || (count_ > 0 && released_); }
@@ -65,7 +66,9 @@ private:
     volatile uint8_t head_ = 0, count_ = 0;
     volatile bool active_ = false;    // the head move is being executed (locked)
     volatile bool released_ = false;
-    float t_ = 0;                     // time into the head move [s]
+    float t_ = 0;                     // time into the head move [s]: t0_ + ticksInMove_ · tick
+    float t0_ = 0;                    // the head move's time at its first tick (carried from the last)
+    uint32_t ticksInMove_ = 0;
     float posStart_[3] = {0, 0, 0}, posUnit_[3] = {0, 0, 0}, posS_ = 0;  // the point of the last advance()
 };
 

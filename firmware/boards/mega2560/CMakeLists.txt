@@ -23,10 +23,11 @@ set(DELTA_MEGA_CAPTURE_SAMPLES 64 CACHE STRING "Step-response samples the Mega k
 # the PID and the set points are integers and the planner and IK run at a servo rate of 1 kHz / 8,
 # spread one piece per tick, with the set points interpolated in between (firmware.cpp tickRun,
 # docs/performance.md for the measured cycles).
-set(DELTA_MEGA_CONTROL_RATE_HZ 1000 CACHE STRING "Control tick rate on the Mega [Hz]")
+# (A new name: build trees configured before keep DELTA_MEGA_CONTROL_RATE_HZ = 500 in their cache.)
+set(DELTA_MEGA_TICK_RATE_HZ 1000 CACHE STRING "Control tick rate on the Mega [Hz]")
 set(DELTA_MEGA_IK_DIVIDER 8 CACHE STRING "IK every this many ticks on the Mega (factory default of M1105 I)")
 target_compile_definitions(delta_mega2560 PRIVATE
-  DELTA_CONTROL_RATE_HZ=${DELTA_MEGA_CONTROL_RATE_HZ}
+  DELTA_CONTROL_RATE_HZ=${DELTA_MEGA_TICK_RATE_HZ}
   DELTA_FW_DEFAULT_IK_DIVIDER=${DELTA_MEGA_IK_DIVIDER}
   DELTA_FW_CAPTURE_SAMPLES=${DELTA_MEGA_CAPTURE_SAMPLES}
   DELTA_FW_RX_BUFFER=256
