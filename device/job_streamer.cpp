@@ -6,6 +6,9 @@
 #include "core/program/program_validation.h"
 #include "device/frame.h"
 
+#include <QThread>
+#include <QTimer>
+
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -323,7 +326,7 @@ struct JobParse {
 };
 
 JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen::Vector3d& startMm,
-                     const JobModel& model) {
+                     const JobModel& model, const std::function<bool(quint64)>& progress) {
     JobCheck check;
     JobParse parse(profile, startMm, model);
     QByteArray line;
@@ -335,6 +338,11 @@ JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen
     };
     while (source.next(line)) {
         ++lineNo;
+        if (progress && lineNo % kCheckProgressLines == 0 && !progress(lineNo)) {
+            check.fatal = QStringLiteral("%1: check cancelled at line %2").arg(source.name).arg(lineNo);
+            check.sourceLines = lineNo;
+            return check;
+        }
         bytes += quint64(line.size()) + 1;
         const int bad = nonTextByte(line);
         if (bad >= 0) {
@@ -390,7 +398,14 @@ JobStreamer::JobStreamer(RobotSession* session, QObject* parent) : QObject(paren
     qRegisterMetaType<JobProgress>();
 }
 
-JobStreamer::~JobStreamer() = default;
+JobStreamer::~JobStreamer() {
+    if (cancelCheck_)
+        cancelCheck_->store(true);
+    if (checkThread_) {  // it stops within kCheckProgressLines lines
+        checkThread_->wait();
+        delete checkThread_;
+    }
+}
 
 Result JobStreamer::runFile(const QString& path) {
     QString error;
@@ -411,11 +426,40 @@ Result JobStreamer::runProgram(const Program& program, const QString& name) {
     return run(JobSource::fromText(QByteArray::fromStdString(toGcode(program, o)), name));
 }
 
-Result JobStreamer::run(std::unique_ptr<JobSource> source) {
-    if (state_ == State::Streaming || state_ == State::Paused || state_ == State::Finishing)
+namespace {
+QString refusalText(const JobCheck& check, const QString& name) {
+    return check.fatal.isEmpty() ? QStringLiteral("%1: %2 line(s) refused before sending:\n%3")
+                                       .arg(name)
+                                       .arg(check.problemCount)
+                                       .arg(check.text())
+                                 : check.fatal;
+}
+
+// The source the check's worker read, handed on to the streaming (shared with the worker's
+// closure until that is gone).
+class SharedSource final : public JobSource {
+public:
+    explicit SharedSource(std::shared_ptr<JobSource> s) : s_(std::move(s)) { name = s_->name; }
+    bool next(QByteArray& line) override { return s_->next(line); }
+    bool rewind() override { return s_->rewind(); }
+    QString error() const override { return s_->error(); }
+
+private:
+    std::shared_ptr<JobSource> s_;
+};
+} // namespace
+
+Result JobStreamer::canStart() const {
+    if (state_ == State::Streaming || state_ == State::Paused || state_ == State::Finishing || state_ == State::Checking)
         return Result::failure(QStringLiteral("a job is already running"));
     if (session_->state() != RobotState::Idle)
         return Result::failure(QStringLiteral("cannot start a job: the robot is %1").arg(QLatin1String(robotStateName(session_->state()))));
+    return Result::success();
+}
+
+Result JobStreamer::run(std::unique_ptr<JobSource> source) {
+    if (Result r = canStart(); !r)
+        return r;
     const RobotPosition& p = session_->position();
     const Eigen::Vector3d start = session_->positionKnown() ? Eigen::Vector3d(p.xMm, p.yMm, p.zMm)
                                                             : homePositionMm(session_->profile());
@@ -423,13 +467,80 @@ Result JobStreamer::run(std::unique_ptr<JobSource> source) {
     check_ = validateJob(*source, session_->profile(), start, model_);
     if (!check_.ok()) {
         state_ = State::Idle;
-        return Result::failure(check_.fatal.isEmpty()
-                                   ? QStringLiteral("%1: %2 line(s) refused before sending:\n%3")
-                                         .arg(source->name)
-                                         .arg(check_.problemCount)
-                                         .arg(check_.text())
-                                   : check_.fatal);
+        return Result::failure(refusalText(check_, source->name));
     }
+    return beginStreaming(std::move(source), start);
+}
+
+Result JobStreamer::startFile(const QString& path) {
+    QString error;
+    auto source = JobSource::fromFile(path, &error);
+    if (!source) {
+        check_ = JobCheck{};
+        check_.fatal = error;
+        return Result::failure(error);
+    }
+    return start(std::move(source));
+}
+
+Result JobStreamer::start(std::unique_ptr<JobSource> source) {
+    if (Result r = canStart(); !r)
+        return r;
+    const RobotPosition& p = session_->position();
+    const Eigen::Vector3d from = session_->positionKnown() ? Eigen::Vector3d(p.xMm, p.yMm, p.zMm)
+                                                           : homePositionMm(session_->profile());
+    state_ = State::Checking;
+    check_ = JobCheck{};
+    // The worker thread owns the source and writes only `result` and `linesRead`; this thread
+    // reads them once the thread has finished (and the progress counter, atomically, meanwhile).
+    auto cancel = std::make_shared<std::atomic<bool>>(false);
+    auto linesRead = std::make_shared<std::atomic<quint64>>(0);
+    auto result = std::make_shared<JobCheck>();
+    std::shared_ptr<JobSource> src(std::move(source));
+    cancelCheck_ = cancel;
+    const quint64 runId = ++checkRun_;
+    QThread* thread = QThread::create([cancel, linesRead, result, src, profile = session_->profile(), model = model_, from] {
+        *result = validateJob(*src, profile, from, model, [&](quint64 lines) {
+            linesRead->store(lines);
+            return !cancel->load();
+        });
+    });
+    auto* poll = new QTimer(this);
+    connect(poll, &QTimer::timeout, this, [this, runId, linesRead, last = quint64(0)]() mutable {
+        const quint64 n = linesRead->load();
+        if (checkRun_ == runId && n != last) {
+            last = n;
+            emit checkProgress(n);
+        }
+    });
+    poll->start(50);
+    connect(thread, &QThread::finished, this, [this, thread, poll, runId, result, src, from] {
+        poll->deleteLater();
+        thread->deleteLater();
+        if (checkThread_ == thread)
+            checkThread_ = nullptr;
+        if (checkRun_ != runId || state_ != State::Checking)
+            return;  // aborted meanwhile
+        cancelCheck_.reset();
+        check_ = std::move(*result);
+        if (check_.ok() && session_->state() != RobotState::Idle)
+            check_.fatal = QStringLiteral("cannot start a job: the robot is %1").arg(QLatin1String(robotStateName(session_->state())));
+        if (!check_.ok()) {
+            state_ = State::Idle;
+            emit refused(check_);
+            return;
+        }
+        if (Result r = beginStreaming(std::make_unique<SharedSource>(src), from); !r) {
+            check_.fatal = r.message();
+            emit refused(check_);
+        }
+    });
+    checkThread_ = thread;
+    thread->start();
+    return Result::success();
+}
+
+Result JobStreamer::beginStreaming(std::unique_ptr<JobSource> source, const Eigen::Vector3d& start) {
     if (!source->rewind()) {
         state_ = State::Idle;
         return Result::failure(QStringLiteral("%1: cannot read it a second time").arg(source->name));
@@ -618,6 +729,15 @@ Result JobStreamer::resume() {
 }
 
 Result JobStreamer::abort() {
+    if (state_ == State::Checking && cancelCheck_) {  // an asynchronous check: nothing was sent
+        cancelCheck_->store(true);
+        cancelCheck_.reset();
+        ++checkRun_;
+        state_ = State::Aborted;
+        failure_ = QStringLiteral("aborted while checking the job");
+        emit aborted(failure_);
+        return Result::success();
+    }
     if (state_ != State::Streaming && state_ != State::Paused && state_ != State::Finishing)
         return Result::failure(QStringLiteral("cannot abort: no job is running"));
     state_ = State::Aborted;

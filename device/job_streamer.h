@@ -14,8 +14,11 @@
 #include <QElapsedTimer>
 #include <QFile>
 #include <QObject>
+#include <QThread>
 
+#include <atomic>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -62,8 +65,11 @@ public:
 };
 
 // Validates a job in one streaming pass. `start` is where the effector is before the job.
+// `progress`, when given, is called every kCheckProgressLines source lines with the lines read
+// so far; returning false cancels the check (its fatal then says so).
+inline constexpr quint64 kCheckProgressLines = 65536;
 JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen::Vector3d& startMm,
-                     const JobModel& model = {});
+                     const JobModel& model = {}, const std::function<bool(quint64)>& progress = {});
 
 struct JobProgress {
     quint64 linesDone = 0;     // source lines whose commands the firmware finished
@@ -95,6 +101,12 @@ public:
     Result runText(const QByteArray& gcode, const QString& name);
     Result runProgram(const Program& program, const QString& name);
     Result run(std::unique_ptr<JobSource> source);
+    // The same, but the check runs on a worker thread and the event loop goes on meanwhile
+    // (a file of millions of lines takes seconds): state Checking, checkProgress() as it reads,
+    // then started() and streaming, or refused() with the whole check (nothing sent). abort()
+    // cancels the check. A refusal of the state or the file comes back at once.
+    Result startFile(const QString& path);
+    Result start(std::unique_ptr<JobSource> source);
 
     Result pause();
     Result resume();
@@ -106,6 +118,8 @@ public:
     QString failure() const { return failure_; }
 
 signals:
+    void checkProgress(quint64 linesRead);
+    void refused(const delta::device::JobCheck& check);
     void started(const delta::device::JobCheck& check);
     void progressed(const delta::device::JobProgress& progress);
     void paused();
@@ -123,6 +137,8 @@ private:
         double pathMm = 0;
         double timeS = 0;
     };
+    Result canStart() const;
+    Result beginStreaming(std::unique_ptr<JobSource> source, const Eigen::Vector3d& start);
     void feed();
     void onReplied(const CommandReply& reply);
     void fail(const QString& reason);
@@ -148,6 +164,9 @@ private:
     std::unique_ptr<struct JobParse> parse_;
     QMetaObject::Connection replyConn_;
     QList<QMetaObject::Connection> sessionConns_;
+    std::shared_ptr<std::atomic<bool>> cancelCheck_;  // the running asynchronous check's cancel flag
+    quint64 checkRun_ = 0;                             // which asynchronous check is current
+    QThread* checkThread_ = nullptr;  // the asynchronous check's worker while it runs
 };
 
 } // namespace delta::device

@@ -6,10 +6,12 @@
 #include "device/job_streamer.h"
 #include "device/robot_session.h"
 
+#include <QElapsedTimer>
 #include <QFile>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QTimer>
 
 #include <cmath>
 
@@ -250,6 +252,60 @@ private slots:
         QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
         QVERIFY2(std::abs(session.position().xMm) < 0.01 && std::abs(session.position().yMm) < 0.01,
                  qPrintable(QStringLiteral("%1 %2").arg(session.position().xMm).arg(session.position().yMm)));
+    }
+
+    void asynchronousCheckKeepsTheEventLoopRunning() {
+        // start(): the check of a 300,000-line file runs on a worker thread; the event loop keeps
+        // turning meanwhile, the check reports progress, the bad line comes back in refused().
+        DeltasimProcess sim;
+        QString error;
+        QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
+        RobotSession session(RobotProfile::thesisPrototype());
+        QVERIFY(connectSession(session, sim.linkPath()));
+        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
+        const auto sentBefore = session.protocol()->stats().linesSent;
+        QStringList big = circleJob(300000);
+        big[299990] = QStringLiteral("G1 X400 Y0 F6000");
+        QTemporaryDir dir;
+        const QString path = writeFile(dir, QStringLiteral("big.gcode"), big.join(QLatin1Char('\n')).toLatin1() + "\n");
+        big.clear();
+        JobStreamer streamer(&session);
+        QSignalSpy refused(&streamer, &JobStreamer::refused);
+        QSignalSpy progress(&streamer, &JobStreamer::checkProgress);
+        int ticks = 0;
+        QTimer timer;
+        connect(&timer, &QTimer::timeout, this, [&] { ++ticks; });
+        timer.start(10);
+        QElapsedTimer t;
+        t.start();
+        const Result r = streamer.startFile(path);
+        QVERIFY2(r, qPrintable(r.message()));
+        QVERIFY2(t.elapsed() < 200, "start() blocked");
+        QCOMPARE(streamer.state(), JobStreamer::State::Checking);
+        QTRY_COMPARE_WITH_TIMEOUT(refused.count(), 1, 120000);
+        const double s = t.elapsed() / 1000.0;
+        qInfo("checked 300000 lines in %.2f s; the event loop turned %d times meanwhile, %d progress reports", s, ticks,
+              int(progress.count()));
+        QVERIFY2(ticks >= 3 && progress.count() >= 1, qPrintable(QStringLiteral("%1 ticks, %2 reports").arg(ticks).arg(progress.count())));
+        const JobCheck check = refused.at(0).at(0).value<JobCheck>();
+        QCOMPARE(check.problemCount, quint64(1));
+        QCOMPARE(check.problems.at(0).line, quint64(299991));
+        QCOMPARE(streamer.state(), JobStreamer::State::Idle);
+        QCOMPARE(session.protocol()->stats().linesSent, sentBefore);
+
+        // Aborted while checking: nothing sent; a good job then runs through start().
+        QSignalSpy aborted(&streamer, &JobStreamer::aborted);
+        QVERIFY(streamer.startFile(path));
+        QVERIFY(streamer.abort());
+        QCOMPARE(aborted.count(), 1);
+        QTest::qWait(200);
+        QCOMPARE(refused.count(), 1);
+        QCOMPARE(session.protocol()->stats().linesSent, sentBefore);
+        const QStringList job = circleJob(50);
+        QSignalSpy done(&streamer, &JobStreamer::finished);
+        QVERIFY(streamer.start(JobSource::fromText(job.join(QLatin1Char('\n')).toLatin1(), QStringLiteral("small"))));
+        QTRY_COMPARE_WITH_TIMEOUT(done.count(), 1, 60000);
+        QTRY_COMPARE_WITH_TIMEOUT(sim.executedLines(), kStartup + kJobStart + job + kJobEnd, 5000);
     }
 
     void unreachablePointIsRefusedBeforeSending() {
