@@ -119,8 +119,10 @@ private slots:
         QCOMPARE(streamer_->state(), device::JobStreamer::State::Done);
         QVERIFY(progressed.count() > 5);
         QCOMPARE(gp->progressBar()->value(), gp->progressBar()->maximum());
-        // The pen ends up: at the pen-up height over the last point.
-        QVERIFY(std::abs(pos().z() - sketch_->heights().penUpZMm) < 0.5);
+        // The pen ends up: at the pen-up height over the last point. The position is telemetry
+        // (auto reports): the last report may still be on its way when the job finishes.
+        QTRY_VERIFY2_WITH_TIMEOUT(std::abs(pos().z() - sketch_->heights().penUpZMm) < 0.5,
+                                  qPrintable(QStringLiteral("z %1 mm").arg(pos().z())), 5000);
     }
 
     void invalidGcodeListsClickableErrors() {
