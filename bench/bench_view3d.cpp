@@ -61,7 +61,8 @@ int main(int argc, char** argv) {
     QCommandLineOption segOpt("segments", "moves in the job", "n", "1000000");
     QCommandLineOption framesOpt("frames", "frames to orbit", "n", "240");
     QCommandLineOption sizeOpt("size", "window size WxH", "WxH", "1280x800");
-    cli.addOptions({segOpt, framesOpt, sizeOpt});
+    QCommandLineOption msaaOpt("msaa", "multisamples per pixel (0: none, the view's default)", "n", "0");
+    cli.addOptions({segOpt, framesOpt, sizeOpt, msaaOpt});
     cli.process(app);
     const long segments = cli.value(segOpt).toLong();
     const int frames = cli.value(framesOpt).toInt();
@@ -78,6 +79,7 @@ int main(int argc, char** argv) {
     }
 
     delta::ui::VtkWidget view;
+    view.setMultiSamples(cli.value(msaaOpt).toInt());
     delta::ui::WorkspaceScene scene(view.renderer(), delta::RobotProfile::thesisPrototype());
     view.resize(width, height);
     view.show();
@@ -106,8 +108,9 @@ int main(int argc, char** argv) {
     const auto t5 = Clock::now();
     const double orbitFps = frames / (ms(t5 - t4) / 1000.0);
 
-    std::printf("bench_view3d: %zu segments (%zu steps), window %dx%d, %s\n", scene.segmentCount(),
-                parsed.program.steps.size(), width, height, qPrintable(QGuiApplication::platformName()));
+    std::printf("bench_view3d: %zu segments (%zu steps), window %dx%d, %s, %d× MSAA\n", scene.segmentCount(),
+                parsed.program.steps.size(), width, height, qPrintable(QGuiApplication::platformName()),
+                view.multiSamples());
     std::printf("  parse G-code (%.1f MB):              %8.1f ms\n", double(text.size()) / 1e6, ms(t1 - t0));
     std::printf("  program -> first frame:              %8.1f ms\n", ms(t3 - t2));
     std::printf("  orbit: %d frames                   %8.1f frames/s (worst frame %.1f ms)\n", frames, orbitFps,

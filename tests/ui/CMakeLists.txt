@@ -3,6 +3,11 @@ if(NOT TARGET delta::ui)
   return()
 endif()
 file(GLOB ui_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tst_*.cpp)
+# tst_studio_docks drives the application's docks (app/studio/*_dock.cpp, compiled into it).
+set(studio_dock_sources ${PROJECT_SOURCE_DIR}/app/studio/pid_dock.cpp ${PROJECT_SOURCE_DIR}/app/studio/calibration_dock.cpp)
+if(NOT EXISTS ${PROJECT_SOURCE_DIR}/app/studio/docks.h)
+  list(FILTER ui_tests EXCLUDE REGEX "tst_studio_docks\\.cpp$")
+endif()
 foreach(src ${ui_tests})
   get_filename_component(name ${src} NAME_WE)
   if(name MATCHES "_gl$")
@@ -11,11 +16,14 @@ foreach(src ${ui_tests})
     delta_add_qtest(${src} LIBS delta::ui)
   endif()
 endforeach()
+if(TARGET ui_tst_studio_docks)
+  target_sources(ui_tst_studio_docks PRIVATE ${studio_dock_sources})
+endif()
 
 # Suites whose latest version has not yet passed a run on the project machine (issue 8 / 9 work
 # finished under heavy load): built with everything else, run with `ctest -L unverified`, kept
 # out of tools/test until they have passed once. Remove a name here once it has.
-set(unverified_ui_tests ui/tst_pid_panel ui/tst_view3d_scene_gl ui/tst_calibration_panel)
+set(unverified_ui_tests ui/tst_pid_panel ui/tst_calibration_panel)
 foreach(t ${unverified_ui_tests})
   if(TEST ${t})
     set_tests_properties(${t} PROPERTIES LABELS "ui;unverified")

@@ -209,6 +209,7 @@ void TestView3dScene::renderedFrameShowsEffectorAndPath() {
     p.startMm = {-120, -150, 1};
     p.steps.push_back(Step::move({120, -150, 1}, 20, false));
     p.steps.push_back(Step::move({120, -120, 1}, 20, false));
+    p.steps.push_back(Step::move({-120, -120, 1}, 50, true));  // travel (G0) back along y = −120
     scene.setProgram(p);
     scene.setProgress(0);
     scene.setView(WorkspaceScene::View::Top);
@@ -249,12 +250,25 @@ void TestView3dScene::renderedFrameShowsEffectorAndPath() {
         found = near(img.pixel(int(std::lround(mid->x())), int(std::lround(mid->y())) + dy), colors::currentSegment, 30);
     QVERIFY(found);
     // After the step is done, the segment is a done drawing move, the next one is current.
+    auto drawnAs = [&](const QImage& image, const Eigen::Vector2d& at, const Rgb& want) {
+        for (int dy = -2; dy <= 2; ++dy)
+            if (near(image.pixel(int(std::lround(at.x())), int(std::lround(at.y())) + dy), want, 30))
+                return true;
+        return false;
+    };
+    const auto travelMid = scene.projectToPixel({0, -120, 1});
+    QVERIFY(travelMid);
+    QVERIFY(drawnAs(img, *travelMid, colors::travelPending));
     scene.setProgress(1);
     img = w.grabFrame();
-    found = false;
-    for (int dy = -2; dy <= 2 && !found; ++dy)
-        found = near(img.pixel(int(std::lround(mid->x())), int(std::lround(mid->y())) + dy), colors::drawDone, 30);
-    QVERIFY(found);
+    QVERIFY(drawnAs(img, *mid, colors::drawDone));
+    QVERIFY(drawnAs(img, *travelMid, colors::travelPending));
+    // All done: the travel move in its own done colour, the drawing one still in its.
+    scene.setProgress(3);
+    img = w.grabFrame();
+    QVERIFY(drawnAs(img, *mid, colors::drawDone));
+    QVERIFY(drawnAs(img, *travelMid, colors::travelDone));
+    QVERIFY(!scene.currentSegment());
     QCOMPARE(w.glErrorCount(), 0);
     QCOMPARE(VtkWidget::vtkMessageCount(), 0);
 }

@@ -17,6 +17,11 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtk_glew.h>
 
+#if defined(__SANITIZE_ADDRESS__)
+#include <dlfcn.h>
+#include <link.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -59,6 +64,23 @@ CountingOutputWindow* messageSink() {
     return sink;
 }
 
+// Sanitizer builds only: Mesa's driver module (swrast_dri.so under llvmpipe) keeps a few blocks
+// referenced from its own globals until the X display closes at exit, then dlclose()s itself, so
+// LeakSanitizer finds them unreferenced and reports a leak in "<unknown module>". Pinning the
+// loaded driver modules (RTLD_NODELETE) keeps those globals mapped, and the report honest.
+void pinGlDriverModules() {
+#if defined(__SANITIZE_ADDRESS__)
+    dl_iterate_phdr(
+        [](dl_phdr_info* info, std::size_t, void*) {
+            const char* name = info->dlpi_name;
+            if (name && std::strstr(name, "_dri.so"))
+                static_cast<void>(dlopen(name, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE));
+            return 0;
+        },
+        nullptr);
+#endif
+}
+
 } // namespace
 
 struct VtkWidget::Vtk {
@@ -70,6 +92,7 @@ VtkWidget::VtkWidget(QWidget* parent) : QWidget(parent), m_vtk(new Vtk) {
     messageSink();
     m_native = QGuiApplication::platformName() == QLatin1String("xcb");
     m_vtk->window->AddRenderer(m_vtk->renderer);
+    m_vtk->window->SetMultiSamples(0);  // VTK's default is 8 (see setMultiSamples)
     m_vtk->renderer->SetBackground(1.0, 1.0, 1.0);
     if (m_native) {
         setAttribute(Qt::WA_NativeWindow);
@@ -91,6 +114,8 @@ VtkWidget::~VtkWidget() {
 }
 
 vtkRenderWindow* VtkWidget::renderWindow() const { return m_vtk->window; }
+void VtkWidget::setMultiSamples(int samples) { m_vtk->window->SetMultiSamples(std::max(0, samples)); }
+int VtkWidget::multiSamples() const { return m_vtk->window->GetMultiSamples(); }
 vtkRenderer* VtkWidget::renderer() const { return m_vtk->renderer; }
 
 int VtkWidget::vtkMessageCount() { return messageSink()->count; }
@@ -129,6 +154,8 @@ void VtkWidget::render() {
     QElapsedTimer timer;
     timer.start();
     m_vtk->window->Render();
+    if (m_frames == 0)
+        pinGlDriverModules();  // the driver is loaded by the first frame
     m_vtk->window->MakeCurrent();
     for (GLenum e = glGetError(); e != GL_NO_ERROR; e = glGetError())
         ++m_glErrors;

@@ -31,6 +31,11 @@ public:
     bool isRendering() const { return m_native; }
 
     vtkRenderWindow* renderWindow() const;
+    // Multisample anti-aliasing: samples per pixel, 0 (the default) for none. A software
+    // rasteriser (Mesa llvmpipe) shades every sample, so 8× costs several times the frame time.
+    // Takes effect only before the first frame.
+    void setMultiSamples(int samples);
+    int multiSamples() const;
     vtkRenderer* renderer() const;
 
     // Renders now (if the window is mapped) and returns the frame read back from the GL back

@@ -17,7 +17,10 @@
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
+#include <vtkFloatArray.h>
 #include <vtkProperty.h>
+#include <vtkShaderProperty.h>
+#include <vtkUniforms.h>
 #include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
@@ -28,6 +31,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace delta::ui {
 
@@ -150,16 +154,11 @@ struct WorkspaceScene::Impl {
             return done ? sceneColors::drawDone : sceneColors::drawPending;
         return done ? sceneColors::travelDone : sceneColors::travelPending;
     }
-    void recolor(std::size_t from, std::size_t to) {
-        for (std::size_t s = from; s < to; ++s) {
-            const Rgb c = colorOf(s);
-            unsigned char* p = pathColors->GetPointer(vtkIdType(s) * 3);
-            p[0] = c[0];
-            p[1] = c[1];
-            p[2] = c[2];
-        }
-        if (to > from)
-            pathColors->Modified();
+    // Done/pending colouring costs one uniform: the data (points, cells, the per-cell kind
+    // colours) is uploaded once per program, never on progress.
+    void setDoneUniform() {
+        pathActor->GetShaderProperty()->GetFragmentCustomUniforms()->SetUniformi("doneSegments",
+                                                                                 int(doneSegments));
     }
     void updateCurrent();
 };
@@ -220,8 +219,31 @@ WorkspaceScene::WorkspaceScene(vtkRenderer* renderer, const RobotProfile& profil
     }
     d->pathActor->GetProperty()->SetAmbient(1.0);
     d->pathActor->GetProperty()->SetDiffuse(0.0);
-    d->pathActor->GetProperty()->SetLineWidth(1.5);
+    // 1 px: a wider line makes VTK expand every segment to a quad in a geometry shader, which
+    // llvmpipe runs on one thread (a 1 M-segment path then orbits at a few frames/s).
+    d->pathActor->GetProperty()->SetLineWidth(1.0);
     d->pathActor->GetProperty()->LightingOff();
+    {
+        // The cell colours are the pending colours of each segment's kind; segments before the
+        // `doneSegments` uniform (the line primitive's index is the segment's) take the done
+        // colour of the nearer kind. Inserted just before the lighting, where the colour of the
+        // fragment (ambientColor + diffuseColor) is final.
+        auto glsl = [](const Rgb& c) {
+            return "vec3(" + std::to_string(c[0] / 255.0) + ", " + std::to_string(c[1] / 255.0) + ", " +
+                   std::to_string(c[2] / 255.0) + ")";
+        };
+        const std::string code =
+            "  if (gl_PrimitiveID < doneSegments) {\n"
+            "    vec3 c = ambientColor + diffuseColor;\n"
+            "    bool draw = distance(c, " + glsl(sceneColors::drawPending) + ") < distance(c, " +
+            glsl(sceneColors::travelPending) + ");\n"
+            "    ambientColor = draw ? " + glsl(sceneColors::drawDone) + " : " + glsl(sceneColors::travelDone) + ";\n"
+            "    diffuseColor = vec3(0.0);\n"
+            "  }\n"
+            "  //VTK::Light::Impl\n";
+        d->pathActor->GetShaderProperty()->AddFragmentShaderReplacement("//VTK::Light::Impl", true, code, false);
+        d->setDoneUniform();
+    }
     d->pathActor->SetVisibility(false);
     renderer->AddActor(d->pathActor);
 
@@ -539,25 +561,42 @@ const Eigen::Vector3d& WorkspaceScene::effectorPosition() const { return d->effe
 
 void WorkspaceScene::setProgram(const Program& program) {
     bool hasPen = false;
-    std::size_t moves = 0;
+    std::size_t moves = 0, homes = 0;
     for (const Step& s : program.steps) {
         hasPen = hasPen || s.kind == StepKind::PenDown || s.kind == StepKind::PenUp;
         moves += s.isMove() ? 1 : 0;
+        homes += s.kind == StepKind::Home ? 1 : 0;
     }
-    auto points = Ptr<vtkPoints>::New();
-    points->SetDataTypeToFloat();
-    points->Allocate(vtkIdType(moves + 1));
+    // Written through raw pointers into arrays sized up front: at a million segments the
+    // per-call overhead of InsertNextPoint / SetValue is most of the build time.
+    auto coords = Ptr<vtkFloatArray>::New();
+    coords->SetNumberOfComponents(3);
+    // Each move adds its end point; the start and each Home add one more before their next move.
+    coords->SetNumberOfTuples(vtkIdType(moves + homes + 1));
+    float* xyz = coords->GetPointer(0);
     auto offsets = Ptr<vtkIdTypeArray>::New();
     auto connectivity = Ptr<vtkIdTypeArray>::New();
     offsets->SetNumberOfValues(vtkIdType(moves + 1));
     connectivity->SetNumberOfValues(vtkIdType(2 * moves));
+    vtkIdType* off = offsets->GetPointer(0);
+    vtkIdType* conn = connectivity->GetPointer(0);
+    d->pathColors->SetNumberOfTuples(vtkIdType(moves));
+    unsigned char* rgb = d->pathColors->GetPointer(0);
     d->segmentStep.clear();
     d->segmentStep.reserve(moves);
     d->segmentKinds.clear();
     d->segmentKinds.reserve(moves);
 
     Eigen::Vector3d p = program.startMm;
+    vtkIdType npoints = 0;
     vtkIdType last = -1;  // index of the point equal to p, if it was pushed
+    auto push = [&](const Eigen::Vector3d& v) {
+        float* q = xyz + 3 * npoints;
+        q[0] = float(v.x());
+        q[1] = float(v.y());
+        q[2] = float(v.z());
+        return npoints++;
+    };
     bool penDown = false;
     vtkIdType cell = 0;
     for (std::size_t i = 0; i < program.steps.size(); ++i) {
@@ -570,12 +609,11 @@ void WorkspaceScene::setProgram(const Program& program) {
         if (!s.isMove())
             continue;
         if (last < 0)
-            last = points->InsertNextPoint(p.x(), p.y(), p.z());
-        const vtkIdType next = points->InsertNextPoint(s.target.x(), s.target.y(), s.target.z());
-        offsets->SetValue(cell, 2 * cell);
-        connectivity->SetValue(2 * cell, last);
-        connectivity->SetValue(2 * cell + 1, next);
-        ++cell;
+            last = push(p);
+        const vtkIdType next = push(s.target);
+        off[cell] = 2 * cell;
+        conn[2 * cell] = last;
+        conn[2 * cell + 1] = next;
         SegmentKind kind = SegmentKind::Travel;
         if (s.kind == StepKind::PenDown)
             penDown = true;
@@ -583,20 +621,26 @@ void WorkspaceScene::setProgram(const Program& program) {
             penDown = false;
         else if (!s.rapid && (!hasPen || penDown))
             kind = SegmentKind::Draw;
+        const Rgb& c = kind == SegmentKind::Draw ? sceneColors::drawPending : sceneColors::travelPending;
+        std::copy(c.begin(), c.end(), rgb + 3 * cell);
+        ++cell;
         d->segmentStep.push_back(std::uint32_t(i));
         d->segmentKinds.push_back(kind);
         p = s.target;
         last = next;
     }
-    offsets->SetValue(cell, 2 * cell);
+    off[cell] = 2 * cell;
+    coords->SetNumberOfTuples(npoints);
+    auto points = Ptr<vtkPoints>::New();
+    points->SetData(coords);
     auto lines = Ptr<vtkCellArray>::New();
     lines->SetData(offsets, connectivity);
 
-    d->pathColors->SetNumberOfTuples(vtkIdType(moves));
     d->stepCount = program.steps.size();
     d->progress = 0;
     d->doneSegments = 0;
-    d->recolor(0, moves);
+    d->setDoneUniform();
+    d->pathColors->Modified();
     d->path->SetPoints(points);
     d->path->SetLines(lines);
     d->path->GetCellData()->SetScalars(d->pathColors);
@@ -617,10 +661,9 @@ void WorkspaceScene::setProgress(std::size_t stepsDone) {
     stepsDone = std::min(stepsDone, d->stepCount);
     const auto it = std::lower_bound(d->segmentStep.begin(), d->segmentStep.end(), std::uint32_t(stepsDone));
     const std::size_t done = std::size_t(it - d->segmentStep.begin());
-    const std::size_t from = std::min(done, d->doneSegments), to = std::max(done, d->doneSegments);
     d->progress = stepsDone;
     d->doneSegments = done;
-    d->recolor(from, to);
+    d->setDoneUniform();
     d->updateCurrent();
 }
 
@@ -648,8 +691,7 @@ SegmentKind WorkspaceScene::segmentKind(std::size_t segment) const { return d->s
 Rgb WorkspaceScene::segmentColor(std::size_t segment) const {
     if (segment >= d->segmentStep.size())
         throw std::out_of_range("WorkspaceScene::segmentColor");
-    const unsigned char* p = d->pathColors->GetPointer(vtkIdType(segment) * 3);
-    return {p[0], p[1], p[2]};
+    return d->colorOf(segment);
 }
 
 std::optional<std::size_t> WorkspaceScene::currentSegment() const {

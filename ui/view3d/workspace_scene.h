@@ -3,8 +3,9 @@
 // A plain class on a vtkRenderer: no widget, no event loop, so tests drive it directly. The robot
 // is placed from a state (runner drops or encoder counts) through the profile's forward
 // kinematics; every actor transform follows from that one state. The toolpath is one vtkPolyData
-// with one line cell per move and a per-cell colour array (done/pending × drawing/travel), plus
-// one small actor for the current segment.
+// with one line cell per move and a per-cell colour array (drawing/travel), uploaded once per
+// program; done/pending is a shader uniform (segments before it are done), so progress never
+// touches the data. One small actor shows the current segment.
 #pragma once
 
 #include "core/kinematics/kinematics.h"
