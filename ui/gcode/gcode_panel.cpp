@@ -2,6 +2,7 @@
 // the running line.
 #include "ui/gcode/gcode_panel.h"
 
+#include "core/program/gcode_parser.h"
 #include "core/program/program_validation.h"
 #include "device/job_streamer.h"
 #include "device/robot_session.h"
@@ -236,6 +237,14 @@ bool GcodePanel::validateProgram() {
         device::JobSource::fromText(text().toUtf8(), source_);
     const device::JobCheck check = device::validateJob(*source, profile_, startPosition());
     showCheck(check);
+    if (check.fatal.isEmpty()) {
+        GcodeOptions options = gcodeOptionsFor(profile_);
+        options.startMm = startPosition();
+        options.keepComments = false;
+        const GcodeParse parse = parseGcode(text().toStdString(), options);
+        if (parse.ok())
+            emit programChanged(parse.program);
+    }
     return check.ok();
 }
 

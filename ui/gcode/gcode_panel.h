@@ -3,6 +3,7 @@
 #pragma once
 
 #include "core/profile/robot_profile.h"
+#include "core/program/program.h"
 
 #include <Eigen/Core>
 
@@ -61,6 +62,9 @@ public slots:
 
 signals:
     void message(const QString& text);
+    // After each validation of the editor text that parses: the program as the job would run it
+    // (from the robot's position, or home), with source lines matching the streamer's.
+    void programChanged(const delta::Program& program);
 
 private:
     void showErrors(const QStringList& errors, const QList<int>& lines);
