@@ -5,6 +5,8 @@
 add_library(delta_portable INTERFACE)
 add_library(delta::portable ALIAS delta_portable)
 target_include_directories(delta_portable INTERFACE ${PROJECT_SOURCE_DIR})
+# errno is never read: square roots compile to one instruction, no NaN call-out (the IK hot path).
+target_compile_options(delta_portable INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno>)
 
 add_library(delta_core STATIC)
 add_library(delta::core ALIAS delta_core)

@@ -354,10 +354,8 @@ bool writeFile(const QString& path, const QString& text, QString* error) {
 
 int runAccuracy(const QStringList& argv) {
     const Args args("accuracy", argv, kValueOptions, kFlags);
-    if (!args.ok()) {
-        err(args.error());
+    if (!args.parsed())
         return kUsage;
-    }
     if (!args.expectPositionals(0, "no positional arguments"))
         return kUsage;
     const auto lp = loadProfile(args);
@@ -461,10 +459,8 @@ std::optional<std::array<bool, kCalibParamKinds>> parseFit(const QString& spec, 
 
 int runCalibrate(const QStringList& argv) {
     const Args args("calibrate", argv, kValueOptions, kFlags);
-    if (!args.ok()) {
-        err(args.error());
+    if (!args.parsed())
         return kUsage;
-    }
     if (!args.expectPositionals(0, "no positional arguments"))
         return kUsage;
     const auto pointsPath = args.value("--points");
@@ -541,10 +537,8 @@ int runCalibrate(const QStringList& argv) {
 
 int runPlan(const QStringList& argv) {
     const Args args("calibration-plan", argv, kValueOptions, kFlags);
-    if (!args.ok()) {
-        err(args.error());
+    if (!args.parsed())
         return kUsage;
-    }
     if (!args.expectPositionals(0, "no positional arguments"))
         return kUsage;
     MeasurementPlanOptions options;

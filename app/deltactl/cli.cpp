@@ -80,6 +80,12 @@ static std::optional<double> parseNumber(const QString& text) {
     return v;
 }
 
+bool Args::parsed() const {
+    if (!ok())
+        err(error_);
+    return ok();
+}
+
 std::optional<double> Args::number(int index, const QString& argName) const {
     const QString& text = positionals_.at(index);
     const std::optional<double> v = parseNumber(text);

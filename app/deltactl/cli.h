@@ -52,6 +52,8 @@ public:
     Args(QString command, const QStringList& args, const QStringList& valueOptions, const QStringList& flags);
 
     bool ok() const { return error_.isEmpty(); }
+    // ok(), printing the error when not: `if (!args.parsed()) return kUsage;`
+    bool parsed() const;
     const QString& error() const { return error_; }  // "deltactl ik: unknown option '--foo'"
     bool flag(const QString& name) const { return flags_.contains(name); }
     std::optional<QString> value(const QString& name) const;

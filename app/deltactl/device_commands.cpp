@@ -155,14 +155,22 @@ int refusedOr(Context& ctx, const Result& r, int ifOk) {
     return ifOk;
 }
 
+// The end of every motion command: a refusal becomes its exit code; otherwise waits for the
+// robot to come back to Idle and prints where it is.
+int finishMotion(Context& ctx, const Result& sent) {
+    if (int c = refusedOr(ctx, sent, kOk); c != kOk)
+        return c;
+    if (int c = waitIdle(ctx, 120000); c != kOk)
+        return c;
+    return printPosition(ctx);
+}
+
 // ---- commands ----
 
 int runPorts(const QStringList& argv) {
     const Args args("ports", argv, kValueOptions, kFlags);
-    if (!args.ok()) {
-        err(args.error());
+    if (!args.parsed())
         return kUsage;
-    }
     const QList<PortInfo> ports = discoverPorts();
     if (args.flag("--json")) {
         QJsonArray a;
@@ -179,10 +187,8 @@ int runPorts(const QStringList& argv) {
 
 int runStatus(const QStringList& argv) {
     const Args args("status", argv, kValueOptions, kFlags);
-    if (!args.ok()) {
-        err(args.error());
+    if (!args.parsed())
         return kUsage;
-    }
     Context ctx;
     if (int c = open(ctx, args); c != kOk)
         return c;
@@ -220,26 +226,18 @@ int runStatus(const QStringList& argv) {
 
 int runHome(const QStringList& argv) {
     const Args args("home", argv, kValueOptions, kFlags);
-    if (!args.ok()) {
-        err(args.error());
+    if (!args.parsed())
         return kUsage;
-    }
     Context ctx;
     if (int c = open(ctx, args); c != kOk)
         return c;
-    if (int c = refusedOr(ctx, ctx.session->home(), kOk); c != kOk)
-        return c;
-    if (int c = waitIdle(ctx, 120000); c != kOk)
-        return c;
-    return printPosition(ctx);
+    return finishMotion(ctx, ctx.session->home());
 }
 
 int runJog(const QStringList& argv) {
     const Args args("jog", argv, kValueOptions, kFlags);
-    if (!args.ok()) {
-        err(args.error());
+    if (!args.parsed())
         return kUsage;
-    }
     const double feed = args.numberOption("--feed").value_or(10);
     Context ctx;
     if (args.flag("--runner")) {
@@ -250,30 +248,22 @@ int runJog(const QStringList& argv) {
             return kUsage;
         if (int code = open(ctx, args); code != kOk)
             return code;
-        if (int code = refusedOr(ctx, ctx.session->jogRunner(int(*c), *d, feed), kOk); code != kOk)
-            return code;
-    } else {
-        if (!args.expectPositionals(3, "DX DY DZ (mm)"))
-            return kUsage;
-        const auto x = args.number(0, "DX"), y = args.number(1, "DY"), z = args.number(2, "DZ");
-        if (!x || !y || !z)
-            return kUsage;
-        if (int code = open(ctx, args); code != kOk)
-            return code;
-        if (int code = refusedOr(ctx, ctx.session->jogBy(*x, *y, *z, feed), kOk); code != kOk)
-            return code;
+        return finishMotion(ctx, ctx.session->jogRunner(int(*c), *d, feed));
     }
-    if (int code = waitIdle(ctx, 120000); code != kOk)
+    if (!args.expectPositionals(3, "DX DY DZ (mm)"))
+        return kUsage;
+    const auto x = args.number(0, "DX"), y = args.number(1, "DY"), z = args.number(2, "DZ");
+    if (!x || !y || !z)
+        return kUsage;
+    if (int code = open(ctx, args); code != kOk)
         return code;
-    return printPosition(ctx);
+    return finishMotion(ctx, ctx.session->jogBy(*x, *y, *z, feed));
 }
 
 int runMove(const QStringList& argv) {
     const Args args("move", argv, kValueOptions, kFlags);
-    if (!args.ok()) {
-        err(args.error());
+    if (!args.parsed())
         return kUsage;
-    }
     if (!args.expectPositionals(3, "X Y Z (mm)"))
         return kUsage;
     const auto x = args.number(0, "X"), y = args.number(1, "Y"), z = args.number(2, "Z");
@@ -282,19 +272,13 @@ int runMove(const QStringList& argv) {
     Context ctx;
     if (int c = open(ctx, args); c != kOk)
         return c;
-    if (int c = refusedOr(ctx, ctx.session->moveTo(*x, *y, *z, args.numberOption("--feed").value_or(20)), kOk); c != kOk)
-        return c;
-    if (int c = waitIdle(ctx, 120000); c != kOk)
-        return c;
-    return printPosition(ctx);
+    return finishMotion(ctx, ctx.session->moveTo(*x, *y, *z, args.numberOption("--feed").value_or(20)));
 }
 
 int runGrip(const QStringList& argv) {
     const Args args("grip", argv, kValueOptions, kFlags);
-    if (!args.ok()) {
-        err(args.error());
+    if (!args.parsed())
         return kUsage;
-    }
     if (!args.expectPositionals(1, "ANGLE (degrees, 0..180)"))
         return kUsage;
     const auto a = args.number(0, "ANGLE");
@@ -321,10 +305,8 @@ int runGrip(const QStringList& argv) {
 
 int runRun(const QStringList& argv) {
     const Args args("run", argv, kValueOptions, kFlags);
-    if (!args.ok()) {
-        err(args.error());
+    if (!args.parsed())
         return kUsage;
-    }
     if (!args.expectPositionals(1, "a G-code FILE"))
         return kUsage;
     Context ctx;
@@ -388,10 +370,8 @@ int runRun(const QStringList& argv) {
 
 int runPid(const QStringList& argv) {
     const Args args("pid", argv, kValueOptions, kFlags);
-    if (!args.ok()) {
-        err(args.error());
+    if (!args.parsed())
         return kUsage;
-    }
     const QStringList& pos = args.positionals();
     const QString sub = pos.value(0);
     if (sub != "get" && sub != "set" && sub != "step" && sub != "autotune") {
@@ -494,10 +474,8 @@ int runPid(const QStringList& argv) {
 
 int runSettings(const QStringList& argv) {
     const Args args("settings", argv, kValueOptions, kFlags);
-    if (!args.ok()) {
-        err(args.error());
+    if (!args.parsed())
         return kUsage;
-    }
     const QString sub = args.positionals().value(0, QStringLiteral("show"));
     if (sub != "show" && sub != "store" && sub != "load" && sub != "reset") {
         err("deltactl settings: expected show|store|load|reset");

@@ -61,10 +61,8 @@ void printColumns(const Kinematics& k, const Eigen::Vector3d& p, const Drops& dr
 
 int runIk(const QStringList& argv) {
     const Args args("ik", argv, kValueOptions, kFlags);
-    if (!args.ok()) {
-        err(args.error());
+    if (!args.parsed())
         return kUsage;
-    }
     if (!args.expectPositionals(3, "three numbers X Y Z (mm)"))
         return kUsage;
     const auto x = args.number(0, "X"), y = args.number(1, "Y"), z = args.number(2, "Z");
@@ -111,10 +109,8 @@ int runIk(const QStringList& argv) {
 
 int runFk(const QStringList& argv) {
     const Args args("fk", argv, kValueOptions, {"--json", "--mm"});
-    if (!args.ok()) {
-        err(args.error());
+    if (!args.parsed())
         return kUsage;
-    }
     const bool mm = args.flag("--mm");
     if (!args.expectPositionals(3, mm ? "three drops A B C (mm)" : "three encoder counts A B C"))
         return kUsage;
@@ -182,10 +178,8 @@ int runFk(const QStringList& argv) {
 
 int runWorkspace(const QStringList& argv) {
     const Args args("workspace", argv, {"--profile", "--z", "--resolution"}, {"--json", "--vertices"});
-    if (!args.ok()) {
-        err(args.error());
+    if (!args.parsed())
         return kUsage;
-    }
     if (!args.expectPositionals(0, "no arguments besides options"))
         return kUsage;
     double resolution = 2.0;

@@ -53,13 +53,6 @@ void addRoots(double a, double b, double c, std::vector<double>& out) {
 Kinematics::Kinematics(const RobotProfile& profile)
     : profile_(profile), geometry_(profile.geometry<double>()), forward_(geometry_) {}
 
-std::optional<Drops> Kinematics::inverse(const Eigen::Vector3d& p) const {
-    double d[kColumnCount];
-    if (!portable::inverse(geometry_, p.x(), p.y(), p.z(), d))
-        return std::nullopt;
-    return Drops(d[0], d[1], d[2]);
-}
-
 std::optional<EncoderCounts> Kinematics::inverseCounts(const Eigen::Vector3d& p) const {
     const std::optional<Drops> d = inverse(p);
     if (!d)

@@ -65,7 +65,13 @@ public:
 
     // IK: runner drops for an effector position; nullopt where a link cannot reach (no limits
     // applied: see check()).
-    std::optional<Drops> inverse(const Eigen::Vector3d& p) const;
+    // Inline: the scalar IK is a hot call (bench_kinematics, ≤ 5 ns target).
+    std::optional<Drops> inverse(const Eigen::Vector3d& p) const {
+        double d[kColumnCount];
+        if (!portable::inverse(geometry_, p.x(), p.y(), p.z(), d))
+            return std::nullopt;
+        return Drops(d[0], d[1], d[2]);
+    }
     // IK to encoder counts: counts = drop × countsPerMm, rounded to the nearest count.
     std::optional<EncoderCounts> inverseCounts(const Eigen::Vector3d& p) const;
     // FK: effector position from drops or counts; nullopt where the links cannot meet.

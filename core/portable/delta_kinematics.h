@@ -93,15 +93,26 @@ template <typename T> inline bool columnDrop(const Column<T>& c, T x, T y, T z, 
 
 // IK for all three columns. On failure returns the first column whose link cannot reach (0..2)
 // in *failedColumn and false.
+// The three radicands are formed first and tested together (no branch between the square
+// roots), so the three roots overlap in the pipeline; written out per column (no loop, no array)
+// so that everything stays in registers. The failing column is looked for only on the cold path.
 template <typename T>
 inline bool inverse(const Geometry<T>& g, T x, T y, T z, T drop[kColumns], int* failedColumn = nullptr) {
-    for (int i = 0; i < kColumns; ++i) {
-        if (!columnDrop(g.column[i], x, y, z, drop[i])) {
-            if (failedColumn)
-                *failedColumn = i;
-            return false;
-        }
+    const Column<T>& c0 = g.column[0];
+    const Column<T>& c1 = g.column[1];
+    const Column<T>& c2 = g.column[2];
+    const T r0 = c0.linkMm * c0.linkMm - radial(c0, x, y).r2;
+    const T r1 = c1.linkMm * c1.linkMm - radial(c1, x, y).r2;
+    const T r2 = c2.linkMm * c2.linkMm - radial(c2, x, y).r2;
+    // Non-short-circuit '&': one branch for the three (NaN compares false: refused too).
+    if (!((r0 >= T(0)) & (r1 >= T(0)) & (r2 >= T(0)))) {
+        if (failedColumn)
+            *failedColumn = !(r0 >= T(0)) ? 0 : !(r1 >= T(0)) ? 1 : 2;
+        return false;
     }
+    drop[0] = c0.heightMm - detail::sqrtT(r0) - z;
+    drop[1] = c1.heightMm - detail::sqrtT(r1) - z;
+    drop[2] = c2.heightMm - detail::sqrtT(r2) - z;
     return true;
 }
 
