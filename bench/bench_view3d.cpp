@@ -99,8 +99,12 @@ int main(int argc, char** argv) {
     // Orbit: 1.5° per frame, the effector moving along the job, progress advancing.
     const auto t4 = Clock::now();
     double worstMs = 0;
+    const std::size_t steps = parsed.program.steps.size();
     for (int f = 0; f < frames; ++f) {
         view.orbit(1.5, 0);
+        const std::size_t done = steps / 3 + std::size_t(f) * (steps / 3) / std::size_t(std::max(1, frames));
+        scene.setProgress(done);
+        scene.setEffectorPosition(parsed.program.steps[done].target);
         const auto fs = Clock::now();
         view.renderNow();
         worstMs = std::max(worstMs, ms(Clock::now() - fs));
