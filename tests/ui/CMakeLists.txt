@@ -23,7 +23,7 @@ endif()
 # Suites whose latest version has not yet passed a run on the project machine (issue 8 / 9 work
 # finished under heavy load): built with everything else, run with `ctest -L unverified`, kept
 # out of tools/test until they have passed once. Remove a name here once it has.
-set(unverified_ui_tests ui/tst_pid_panel ui/tst_calibration_panel)
+set(unverified_ui_tests)
 foreach(t ${unverified_ui_tests})
   if(TEST ${t})
     set_tests_properties(${t} PROPERTIES LABELS "ui;unverified")

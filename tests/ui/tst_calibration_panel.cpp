@@ -4,6 +4,7 @@
 #include "core/calibration/measurement_plan.h"
 #include "core/kinematics/kinematics.h"
 #include "device/robot_session.h"
+#include "device/sim_transport.h"
 
 #include <QChart>
 #include <QFileInfo>
@@ -155,7 +156,17 @@ private slots:
         QVERIFY(session.connectTo(QStringLiteral("sim")));
         QVERIFY(up.wait(20000) || up.count() == 1);
         CalibrationPanel panel(&session, nominal, {});
-        panel.setTrueGeometry(nominal);  // the in-process robot is the nominal one
+        // The truth is the simulated plant's geometry (the app's calibration dock does the same).
+        auto* sim = qobject_cast<device::SimTransport*>(session.transport());
+        QVERIFY(sim && sim->robot());
+        const RobotProfile truth = profileWithTrueGeometry(nominal, sim->robot()->plant().params());
+        // The in-process robot is built to the nominal profile.
+        for (int c = 0; c < kColumnCount; ++c) {
+            QCOMPARE(truth.columns[c].axisXMm, nominal.columns[c].axisXMm);
+            QCOMPARE(truth.columns[c].linkMm, nominal.columns[c].linkMm);
+            QVERIFY(std::abs(truth.columns[c].countsPerMm - nominal.columns[c].countsPerMm) < 1e-3);
+        }
+        panel.setTrueGeometry(truth);
         panel.setTargets({{0, 0, 100}, {20, -10, 120}});
         QSignalSpy finished(&panel, &CalibrationPanel::runFinished);
         QVERIFY(panel.runButton()->isEnabled());

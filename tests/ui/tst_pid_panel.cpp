@@ -123,8 +123,10 @@ void TestPidPanel::autotuneSuggestsAndApplies() {
     panel.setColumn(0);
     QSignalSpy live(&backend, &delta::ui::PidBackend::autotuneSamples);
     QSignalSpy done(&panel, &PidPanel::autotuneDone);
+    QSignalSpy failed(&backend, &delta::ui::PidBackend::failed);
     QTest::mouseClick(panel.autotuneButton(), Qt::LeftButton);
-    QVERIFY(done.wait(30000));
+    QVERIFY2(done.count() == 1 || done.wait(30000),
+             failed.isEmpty() ? "no result, no failure" : qPrintable(failed.last().at(0).toString()));
     QVERIFY(live.count() >= 3);  // the oscillation arrived in several pieces
     QVERIFY(panel.autotuneSampleCount() > 1000);
     QVERIFY(panel.lastAutotune());

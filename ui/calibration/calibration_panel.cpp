@@ -30,8 +30,16 @@ constexpr double kRunFeedMmPerS = 20;
 // Result table columns.
 enum ResultColumn { kTX, kTY, kTZ, kSetA, kSetB, kSetC, kCntA, kCntB, kCntC, kMX, kMY, kMZ, kResultColumns };
 
+// A number cell shows `decimals` but keeps the exact value (kExactRole) until someone types over
+// it: reading the table back gives what was put in, not its rounded text (the report of the
+// entered positions equals core's report of the same samples).
+constexpr int kExactRole = Qt::UserRole;
+constexpr int kDecimalsRole = Qt::UserRole + 1;
+
 QTableWidgetItem* numberItem(double v, int decimals, bool editable) {
     auto* item = new QTableWidgetItem(QString::number(v, 'f', decimals));
+    item->setData(kExactRole, v);
+    item->setData(kDecimalsRole, decimals);
     item->setTextAlignment(Qt::AlignRight | Qt::AlignVCenter);
     if (!editable)
         item->setFlags(item->flags() & ~Qt::ItemIsEditable);
@@ -42,6 +50,10 @@ std::optional<double> cellNumber(const QTableWidget* t, int row, int col) {
     const QTableWidgetItem* item = t->item(row, col);
     if (!item)
         return std::nullopt;
+    const QVariant exact = item->data(kExactRole);
+    if (exact.isValid() &&
+        QString::number(exact.toDouble(), 'f', item->data(kDecimalsRole).toInt()) == item->text().trimmed())
+        return exact.toDouble();
     bool ok = false;
     const double v = item->text().trimmed().toDouble(&ok);
     if (!ok || !std::isfinite(v))

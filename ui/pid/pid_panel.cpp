@@ -382,6 +382,7 @@ void PidPanel::runAutotune() {
     if (!b)
         return;
     tuneSeries_->clear();
+    tunePoints_.clear();
     tuneSamples_ = 0;
     tuneMin_ = 1e300;
     tuneMax_ = -1e300;
@@ -436,14 +437,15 @@ void PidPanel::onStep(int c, const delta::control::StepRecord& record) {
 void PidPanel::onTuneSamples(int c, const std::vector<double>& t, const std::vector<double>& y) {
     if (c != column())
         return;
-    QList<QPointF> pts;
-    pts.reserve(qsizetype(t.size()));
+    tunePoints_.reserve(tunePoints_.size() + qsizetype(t.size()));
     for (std::size_t i = 0; i < t.size(); ++i) {
-        pts.append(QPointF(t[i], y[i]));
+        tunePoints_.append(QPointF(t[i], y[i]));
         tuneMin_ = std::min(tuneMin_, y[i]);
         tuneMax_ = std::max(tuneMax_, y[i]);
     }
-    tuneSeries_->append(pts);
+    // One replace per batch: QXYSeries::append(list) signals and redraws point by point, which
+    // made the live plot crawl (seconds per batch) once it held a few thousand points.
+    tuneSeries_->replace(tunePoints_);
     tuneSamples_ += t.size();
     if (!t.empty()) {
         tuneX_->setRange(0, std::max(0.1, t.back()));
@@ -518,16 +520,15 @@ void PidPanel::rebuildPlots() {
                 uMax = std::max(uMax, r.output[k]);
             }
         }
-        QLineSeries* s = addSeries(posChart_, run.label, color, Qt::SolidLine, 1.8, pos, axisY(posChart_));
-        Q_UNUSED(s);
+        addSeries(posChart_, run.label, color, Qt::SolidLine, 1.8, pos, axisY(posChart_));
         QLineSeries* spS = addSeries(posChart_, tr("set point"), color.lighter(140), Qt::DashLine, 1.2, sp, axisY(posChart_));
-        QLineSeries* eS = addSeries(ctlChart_, tr("error %1").arg(i + 1), color, Qt::SolidLine, 1.5, err, axisY(ctlChart_));
-        QLineSeries* uS = addSeries(ctlChart_, tr("output %1").arg(i + 1), color, Qt::DotLine, 1.2, out, outAxis);
-        // One legend entry per run (its gains) in the response plot; error/output entries name the run.
+        // The error and output entries name the run as the response plot's legend does ("run 3").
+        const QString runName = run.label.section(QLatin1Char(':'), 0, 0);
+        addSeries(ctlChart_, tr("error, %1").arg(runName), color, Qt::SolidLine, 1.5, err, axisY(ctlChart_));
+        addSeries(ctlChart_, tr("output, %1").arg(runName), color, Qt::DotLine, 1.2, out, outAxis);
+        // One legend entry per run (its gains) in the response plot.
         for (QLegendMarker* m : posChart_->legend()->markers(spS))
             m->setVisible(false);
-        Q_UNUSED(eS);
-        Q_UNUSED(uS);
     }
     auto pad = [](double lo, double hi, double& a, double& b) {
         if (lo > hi) {

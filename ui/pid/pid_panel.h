@@ -9,6 +9,8 @@
 #include "core/control/step_metrics.h"
 #include "ui/pid/pid_backend.h"
 
+#include <QList>
+#include <QPointF>
 #include <QPointer>
 #include <QWidget>
 
@@ -143,6 +145,7 @@ private:
     QChart* ctlChart_ = nullptr;
     QChart* tuneChart_ = nullptr;
     QLineSeries* tuneSeries_ = nullptr;
+    QList<QPointF> tunePoints_;  // what tuneSeries_ shows
     QValueAxis* tuneX_ = nullptr;
     QValueAxis* tuneY_ = nullptr;
     double tuneMin_ = 0, tuneMax_ = 0;

@@ -30,16 +30,30 @@ RobotPidBackend::RobotPidBackend(device::RobotSession* session, QObject* parent)
         for (int c = 0; c < 3; ++c)
             session_->requestGains(c);
     });
+    connect(session_, &device::RobotSession::stateChanged, this, [this](device::RobotState state) {
+        if (deliver_ && state == device::RobotState::Idle) {
+            const std::function<void()> f = std::move(deliver_);
+            deliver_ = nullptr;
+            f();
+        }
+    });
     connect(session_, &device::RobotSession::disconnected, this, [this](const QString& why) {
+        const bool wasBusy = busy();
+        deliver_ = nullptr;
         frictionPwm_.fill(std::nullopt);
         pendingApply_.fill(std::nullopt);
         pendingStep_.reset();
-        if (busy()) {
+        if (wasBusy) {
             finish();
             emit failed(tr("Disconnected: %1").arg(why));
         }
     });
     connect(session_, &device::RobotSession::alarmRaised, this, [this](const device::AlarmInfo& a) {
+        if (deliver_) {  // the result was complete before the alarm: it stands
+            const std::function<void()> f = std::move(deliver_);
+            deliver_ = nullptr;
+            f();
+        }
         if (busy()) {
             finish();
             emit failed(tr("Alarm %1: %2").arg(a.code, a.text));
@@ -199,6 +213,13 @@ delta::control::StepRecord RobotPidBackend::toRecord(const device::StepCapture& 
     return r;
 }
 
+void RobotPidBackend::deliverWhenIdle(std::function<void()> emitResult) {
+    if (session_ && session_->state() == device::RobotState::Idle)
+        emitResult();
+    else
+        deliver_ = std::move(emitResult);
+}
+
 void RobotPidBackend::finish() {
     operation_ = Operation::None;
     pendingStep_.reset();
@@ -232,7 +253,7 @@ void RobotPidBackend::onCaptured(const device::StepCapture& capture) {
     if (operation_ != Operation::Step || capture.column != operationColumn_)
         return;  // not ours (the console or deltactl asked for it)
     finish();
-    emit stepFinished(capture.column, toRecord(capture));
+    deliverWhenIdle([this, column = capture.column, record = toRecord(capture)] { emit stepFinished(column, record); });
 }
 
 void RobotPidBackend::onCaptureFailed(const QString& reason) {
@@ -254,7 +275,7 @@ void RobotPidBackend::onAutotune(const device::AutotuneResult& result) {
     // spread; the cycles are the ones it was asked for.
     a.cycles = autotuneCycles_;
     a.periodSpreadPct = 0;
-    emit autotuneFinished(result.column, a);
+    deliverWhenIdle([this, column = result.column, a] { emit autotuneFinished(column, a); });
 }
 
 void RobotPidBackend::onPosition(const device::RobotPosition& p) {

@@ -13,6 +13,7 @@
 #include <QPointer>
 
 #include <array>
+#include <functional>
 #include <optional>
 
 namespace delta::device {
@@ -52,7 +53,8 @@ public:
     // that acts on the step, set point and position [counts], output [PWM duty].
     static delta::control::StepRecord toRecord(const device::StepCapture& capture);
 
-    bool busy() const { return operation_ != Operation::None; }
+    // True from a step or autotune request until its result is out (or it failed).
+    bool busy() const { return operation_ != Operation::None || bool(deliver_); }
 
 private:
     enum class Operation { None, Step, Autotune };
@@ -71,6 +73,9 @@ private:
     void onPosition(const device::RobotPosition& position);
     void onCommandFailed(const QString& command, const QString& reason);
     void finish();
+    // Results go out once the session is idle again (it waits for the position report after a
+    // capture or an autotune), so that a new request made on the result is not refused.
+    void deliverWhenIdle(std::function<void()> emitResult);
     bool sendGains(int column, const delta::control::PidGains& gains, double frictionPwm);
     // Refuses before sending when the session already knows the robot is not homed.
     bool refuseUnhomed(const QString& what);
@@ -84,6 +89,7 @@ private:
     int operationColumn_ = 0;
     int autotuneCycles_ = 0;
     QElapsedTimer autotuneClock_;
+    std::function<void()> deliver_;
 };
 
 } // namespace delta::ui
