@@ -56,8 +56,10 @@ QChart* makeChart(const QString& title, const QString& xTitle, const QString& yT
     chart->setMargins(QMargins(4, 4, 4, 4));
     auto* x = new QValueAxis;
     x->setTitleText(xTitle);
+    x->setLabelFormat(QStringLiteral("%.2f"));
     auto* y = new QValueAxis;
     y->setTitleText(yTitle);
+    y->setLabelFormat(QStringLiteral("%.0f"));  // counts: absolute encoder counts run to five digits
     chart->addAxis(x, Qt::AlignBottom);
     chart->addAxis(y, Qt::AlignLeft);
     return chart;
@@ -97,6 +99,7 @@ PidPanel::PidPanel(QWidget* parent) : QWidget(parent) {
     {
         auto* out = new QValueAxis;
         out->setTitleText(tr("output [PWM]"));
+        out->setLabelFormat(QStringLiteral("%.0f"));
         ctlChart_->addAxis(out, Qt::AlignRight);
     }
     tuneChart_ = makeChart(tr("Relay autotune"), tr("time [s]"), tr("position [counts]"));
@@ -115,6 +118,7 @@ PidPanel::PidPanel(QWidget* parent) : QWidget(parent) {
     for (QChartView* v : {posView, ctlView, tuneView}) {
         v->setRenderHint(QPainter::Antialiasing);
         v->setMinimumHeight(180);
+        v->setMinimumWidth(420);  // room for the axes and the legend of two or three runs
     }
 
     plots_ = new QWidget;
@@ -145,10 +149,12 @@ PidPanel::PidPanel(QWidget* parent) : QWidget(parent) {
     scroll->setWidgetResizable(true);
     scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
     scroll->setMinimumWidth(300);
+    scroll->setMaximumWidth(360);  // the plots get the rest
 
     auto* split = new QSplitter(Qt::Horizontal);
     split->addWidget(scroll);
     split->addWidget(right);
+    split->setStretchFactor(0, 0);
     split->setStretchFactor(1, 1);
 
     columns_ = new QTabBar;
