@@ -135,6 +135,7 @@ PidPanel::PidPanel(QWidget* parent) : QWidget(parent) {
     metrics_->verticalHeader()->hide();
     metrics_->setEditTriggers(QAbstractItemView::NoEditTriggers);
     metrics_->setMaximumHeight(130);
+    metrics_->setMinimumHeight(90);  // header and two runs
 
     auto* right = new QSplitter(Qt::Vertical);
     right->addWidget(plots_);
