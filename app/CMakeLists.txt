@@ -19,7 +19,7 @@ install(TARGETS deltactl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # deltastudio: the window (ui/), once delta_ui exists.
 if(TARGET delta::ui)
   add_executable(deltastudio deltastudio_main.cpp
-    studio/view3d_dock.cpp studio/pid_dock.cpp studio/calibration_dock.cpp
+    studio/view3d_dock.cpp studio/pid_dock.cpp studio/calibration_dock.cpp studio/layout.cpp
     ${PROJECT_SOURCE_DIR}/resources/deltastudio.qrc)
   set_target_properties(deltastudio PROPERTIES AUTORCC ON RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   target_link_libraries(deltastudio PRIVATE delta::ui)

@@ -102,6 +102,7 @@ int main(int argc, char** argv) {
     studio::addView3dDock(window);
     studio::addPidDock(window);
     studio::addCalibrationDock(window);
+    studio::arrangeDocks(window);
     window.restoreLayout();
 
     // First start (or no file given): the drawing example, so Home → Run works at once.

@@ -15,5 +15,7 @@ void addView3dDock(ui::MainWindow& window);
 void addPidDock(ui::MainWindow& window);
 // Accuracy (eq. 7.1) and geometry calibration.
 void addCalibrationDock(ui::MainWindow& window);
+// The default arrangement of all docks (call after adding them, before MainWindow::restoreLayout).
+void arrangeDocks(ui::MainWindow& window);
 
 } // namespace delta::studio

@@ -30,7 +30,7 @@
 namespace delta::ui {
 
 namespace {
-constexpr int kLayoutVersion = 1;
+constexpr int kLayoutVersion = 2;  // 2: the 3D view, PID and calibration docks
 QString settingsKey(const char* key) {
     return QString::fromLatin1(key);
 }

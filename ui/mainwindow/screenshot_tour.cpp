@@ -9,6 +9,11 @@
 #include "ui/gcode/gcode_panel.h"
 #include "ui/jog/jog_panel.h"
 #include "ui/mainwindow/main_window.h"
+#include "ui/pid/pid_panel.h"
+
+#include <QDockWidget>
+#include <QPushButton>
+#include <QSpinBox>
 
 #include <QAction>
 #include <QApplication>
@@ -39,6 +44,33 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
          [s] { return s->state() == State::Idle && s->homed() == 1; }, 60000},
         {QStringLiteral("position"), [s] { s->requestPosition(); },
          [s] { return s->positionKnown() && s->state() == State::Idle; }, 10000},
+        // Two step responses of column A on the robot, soft gains then the defaults, overlaid.
+        {QStringLiteral("pid gains soft"), [this] { pidGains({4, 10, 0.1}); }, {}, 1500},
+        {QStringLiteral("pid step 1"), [this] {
+             if (PidPanel* p = pid())
+                 p->stepButton()->click();
+         },
+         [this] { return pid() && pid()->runs().size() >= 1; }, 60000},
+        {QStringLiteral("pid gains default"), [this] { pidGains({12, 60, 0.3}); }, {}, 1500},
+        {QStringLiteral("pid step 2"), [this] {
+             if (PidPanel* p = pid())
+                 p->stepButton()->click();
+         },
+         [this] { return pid() && pid()->runs().size() >= 2; }, 60000},
+        {QStringLiteral("pid-two-runs.png@pidDock"), {}, settle, 800},
+        {QStringLiteral("3d view large"),
+         [this] {
+             if (QDockWidget* d = window_->dock(QStringLiteral("pidDock")))
+                 d->setFloating(false);
+             if (QDockWidget* d = window_->dock(QStringLiteral("consoleDock")))
+                 d->raise();
+             if (QDockWidget* d = window_->dock(QStringLiteral("view3dDock"))) {
+                 d->show();
+                 d->raise();
+                 window_->resizeDocks({d}, {760}, Qt::Horizontal);
+             }
+         },
+         {}, 300},
         {QStringLiteral("jog down"),
          [this] {
              window_->jogPanel()->setStepMm(10);
@@ -54,6 +86,7 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
         // Pen down on the paper: let it draw a little.
         {QStringLiteral("draw"), {}, {}, 2500},
         {QStringLiteral("running-job.png"), {}, settle, 100},
+        {QStringLiteral("view3d-job.png@view3dDock"), {}, settle, 100},
         {QStringLiteral("estop"), [this] { window_->emergencyStopAction()->trigger(); },
          [s] { return s->state() == State::Alarm; }, 10000},
         {QStringLiteral("alarm.png"), {}, settle, 500},
@@ -74,12 +107,14 @@ void ScreenshotTour::start() {
 void ScreenshotTour::poll() {
     Step& step = steps_[current_];
     const qint64 elapsed = QDateTime::currentMSecsSinceEpoch() - stepStartMs_;
-    const bool isShot = step.name.endsWith(QLatin1String(".png"));
+    // "<file>.png" grabs the window, "<file>.png@<dock>" one dock of it.
+    const QStringList shot = step.name.split(QLatin1Char('@'));
+    const bool isShot = shot.front().endsWith(QLatin1String(".png"));
     if (isShot) {
         // Let the window paint the last state changes before the grab.
         if (elapsed < step.timeoutMs)
             return;
-        save(step.name);
+        save(shot.front(), shot.size() > 1 ? shot.back() : QString());
     } else if (!step.ready) {
         // A plain wait.
         if (elapsed < step.timeoutMs)
@@ -107,14 +142,59 @@ void ScreenshotTour::next() {
         steps_[current_].action();
 }
 
-void ScreenshotTour::save(const QString& file) {
+PidPanel* ScreenshotTour::pid() const {
+    return window_->findChild<PidPanel*>(QStringLiteral("pidPanel"));
+}
+
+void ScreenshotTour::pidGains(const delta::control::PidGains& gains) {
+    PidPanel* p = pid();
+    if (!p) {
+        std::fprintf(stderr, "screenshot tour: no PID panel\n");
+        failed_ = true;
+        return;
+    }
+    // Floating at a readable size for the shot; docked again after it.
+    if (QDockWidget* d = window_->dock(QStringLiteral("pidDock"))) {
+        d->show();
+        d->setFloating(true);
+        d->resize(1280, 760);
+        d->raise();
+    }
+    p->setColumn(0);
+    p->stepSizeBox()->setValue(300);
+    p->stepDurationBox()->setValue(1500);
+    p->setEditedGains(gains);
+    p->applyButton()->click();
+}
+
+void ScreenshotTour::save(const QString& file, const QString& dockName) {
     const QString path = QDir(directory_).filePath(file);
     // The screen grab includes native child windows (the VTK view); grab() is the fallback.
+    QRect area(QPoint(0, 0), window_->size());
+    if (!dockName.isEmpty()) {
+        QDockWidget* d = window_->dock(dockName);
+        if (!d) {
+            std::fprintf(stderr, "screenshot tour: no dock %s\n", qPrintable(dockName));
+            failed_ = true;
+            return;
+        }
+        if (d->isFloating()) {
+            // A floating dock of plain widgets (no native VTK child): render it directly (with no
+            // window manager under Xvfb its window may lie partly off the screen).
+            write(d->grab(), path);
+            return;
+        }
+        area = QRect(d->mapTo(window_, QPoint(0, 0)), d->size());
+    }
     QPixmap shot;
     if (QScreen* screen = window_->screen())
-        shot = screen->grabWindow(window_->winId());
+        shot = screen->grabWindow(window_->winId(), area.x(), area.y(), area.width(), area.height());
     if (shot.isNull() || shot.size().width() < 100)
-        shot = window_->grab();
+        shot = window_->grab(area);
+    write(shot, path);
+}
+
+void ScreenshotTour::write(const QPixmap& shot, const QString& path) {
     if (!shot.save(path))
         std::fprintf(stderr, "screenshot tour: cannot write %s\n", qPrintable(path));
     else

@@ -2,7 +2,10 @@
 // alarm) and saves a PNG of each.
 #pragma once
 
+#include "core/control/pid.h"
+
 #include <QObject>
+#include <QPixmap>
 #include <QString>
 #include <QTimer>
 
@@ -12,6 +15,7 @@
 namespace delta::ui {
 
 class MainWindow;
+class PidPanel;
 
 class ScreenshotTour : public QObject {
     Q_OBJECT
@@ -33,7 +37,10 @@ private:
     };
     void next();
     void poll();
-    void save(const QString& file);
+    void save(const QString& file, const QString& dockName);
+    void write(const QPixmap& shot, const QString& path);
+    PidPanel* pid() const;
+    void pidGains(const delta::control::PidGains& gains);
 
     MainWindow* window_;
     QString directory_;
