@@ -19,9 +19,13 @@ void check(bool ok, const char* what) {
 }
 
 bool tame(const delta::Program& p) {
-    for (const delta::Step& s : p.steps)
+    // Numbers the writer prints within the line-length limit (fixed notation, no exponent).
+    for (const delta::Step& s : p.steps) {
         if (s.isMove() && !(s.target.cwiseAbs().maxCoeff() < 1e9 && s.feedMmPerS < 1e9 && s.feedMmPerS > 1e-3))
             return false;
+        if (s.kind == delta::StepKind::Dwell && !(s.dwellS < 1e9))
+            return false;
+    }
     return true;
 }
 

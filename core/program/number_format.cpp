@@ -11,7 +11,10 @@ void appendNumber(std::string& out, double value, int decimals) {
         out += std::isnan(value) ? "nan" : (value > 0 ? "inf" : "-inf");
         return;
     }
-    char buf[64];
+    // Room for any finite double in fixed notation (up to 309 integer digits): G-code has no
+    // exponent form ('E' is a word letter), so the exponent fallback below must never be taken
+    // for a sane number of decimals.
+    char buf[512];
     auto res = std::to_chars(buf, buf + sizeof buf, value, std::chars_format::fixed, decimals);
     if (res.ec != std::errc()) {
         res = std::to_chars(buf, buf + sizeof buf, value);
