@@ -6,7 +6,10 @@
 # target is one delta_add_fuzzer() line here and a seed folder fuzz/corpus/<target>/ (fuzz/README.md).
 if(NOT CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   add_test(NAME fuzz/run COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz)
-  set_tests_properties(fuzz/run PROPERTIES LABELS fuzz TIMEOUT 1800 RUN_SERIAL TRUE)
+  # A fixed seed: CI replays the same exploration (a crash it finds is found again, not by luck);
+  # `tools/fuzz` by hand explores with a new seed each time.
+  set_tests_properties(fuzz/run PROPERTIES LABELS fuzz TIMEOUT 1800 RUN_SERIAL TRUE
+                       ENVIRONMENT "DELTA_FUZZ_SEED=1")
   return()
 endif()
 
