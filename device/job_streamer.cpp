@@ -407,14 +407,20 @@ JobStreamer::~JobStreamer() {
     }
 }
 
-Result JobStreamer::runFile(const QString& path) {
+std::unique_ptr<JobSource> JobStreamer::openFile(const QString& path) {
     QString error;
     auto source = JobSource::fromFile(path, &error);
     if (!source) {
         check_ = JobCheck{};
         check_.fatal = error;
-        return Result::failure(error);
     }
+    return source;
+}
+
+Result JobStreamer::runFile(const QString& path) {
+    auto source = openFile(path);
+    if (!source)
+        return Result::failure(check_.fatal);
     return run(std::move(source));
 }
 
@@ -473,13 +479,9 @@ Result JobStreamer::run(std::unique_ptr<JobSource> source) {
 }
 
 Result JobStreamer::startFile(const QString& path) {
-    QString error;
-    auto source = JobSource::fromFile(path, &error);
-    if (!source) {
-        check_ = JobCheck{};
-        check_.fatal = error;
-        return Result::failure(error);
-    }
+    auto source = openFile(path);
+    if (!source)
+        return Result::failure(check_.fatal);
     return start(std::move(source));
 }
 

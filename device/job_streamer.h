@@ -130,6 +130,8 @@ signals:
     void linkWaiting(const QString& reason);
 
 private:
+    // Opens a job file; on failure records the reason as the check's fatal error and returns null.
+    std::unique_ptr<JobSource> openFile(const QString& path);
     struct Sent {
         quint64 id = 0;
         quint64 line = 0;
