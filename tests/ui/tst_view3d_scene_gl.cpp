@@ -1,4 +1,5 @@
-// Tests of the 3D scene under Xvfb: actor transforms equal the FK result, the toolpath's colours follow progress, a rendered frame shows the effector and path where they project.
+// Tests of the 3D scene under Xvfb: actor transforms equal the FK result, the toolpath's colours follow progress, a
+// rendered frame shows the effector and path where they project.
 #include "core/kinematics/kinematics.h"
 #include "core/program/program.h"
 #include "ui/view3d/view3d_panel.h"
@@ -11,7 +12,9 @@
 
 // LeakSanitizer: Mesa/VTK's GLX set-up (XGetVisualInfo, once per window) and D-Bus keep memory
 // until exit; not ours.
-extern "C" const char* __lsan_default_suppressions() { return "leak:XGetVisualInfo\nleak:libdbus-1.so\n"; }
+extern "C" const char* __lsan_default_suppressions() {
+    return "leak:XGetVisualInfo\nleak:libdbus-1.so\n";
+}
 
 using namespace delta;
 using delta::ui::Rgb;
@@ -28,11 +31,15 @@ private slots:
     void toolpathKindsAndProgress();
     void xyRegionAndWorkspaceLayers();
     void renderedFrameShowsEffectorAndPath();
+    void levelOfDetailData();
+    void levelOfDetailWhileInteracting();
     void panelUpdatesFromCounts();
 };
 
 namespace {
-Eigen::Vector3d translation(const std::array<double, 16>& m) { return {m[3], m[7], m[11]}; }
+Eigen::Vector3d translation(const std::array<double, 16>& m) {
+    return {m[3], m[7], m[11]};
+}
 
 void checkPose(const WorkspaceScene& scene, const RobotProfile& profile, const Eigen::Vector3d& effector,
                const Drops& drops) {
@@ -60,7 +67,31 @@ void checkPose(const WorkspaceScene& scene, const RobotProfile& profile, const E
 }
 
 bool near(QRgb c, const Rgb& want, int tol) {
-    return std::abs(qRed(c) - want[0]) <= tol && std::abs(qGreen(c) - want[1]) <= tol && std::abs(qBlue(c) - want[2]) <= tol;
+    return std::abs(qRed(c) - want[0]) <= tol && std::abs(qGreen(c) - want[1]) <= tol &&
+           std::abs(qBlue(c) - want[2]) <= tol;
+}
+
+double pointSegmentDistance3(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    const Eigen::Vector3d ab = b - a;
+    const double t = std::clamp((p - a).dot(ab) / std::max(1e-12, ab.squaredNorm()), 0.0, 1.0);
+    return (a + t * ab - p).norm();
+}
+
+// A pen-plotter hatch on the bed (z = 1): `rows` rows along x from −120 to 120 at y = −150 + 10·row,
+// each of `perRow` drawing moves zig-zagging ±0.05 mm in y (below the decimation tolerance, so a
+// row decimates to a few segments), with pen up, a rapid move and pen down between rows.
+Program hatch(int rows, int perRow, int passes = 1) {
+    Program p;
+    p.startMm = {-120, -150, 11};
+    for (int r = 0; r < rows * passes; ++r) {
+        const double y = -150 + 10.0 * (r % rows);
+        p.steps.push_back(Step::move({-120, y, 11}, 50, true));
+        p.steps.push_back(Step::pen(true, {-120, y, 1}, 10, false));
+        for (int i = 1; i <= perRow; ++i)
+            p.steps.push_back(Step::move({-120 + 240.0 * i / perRow, y + ((i & 1) ? 0.05 : -0.05), 1}, 20, false));
+        p.steps.push_back(Step::pen(false, {120, y, 11}, 10, false));
+    }
+    return p;
 }
 
 double pointSegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -84,7 +115,7 @@ void TestView3dScene::actorsFollowForwardKinematics() {
             continue;
         const EncoderCounts counts = *kin.inverseCounts(p);
         QVERIFY(scene.setCounts(counts));
-        const Eigen::Vector3d fk = *kin.forwardCounts(counts);  // the counts are rounded: FK of them, not p
+        const Eigen::Vector3d fk = *kin.forwardCounts(counts); // the counts are rounded: FK of them, not p
         QVERIFY((scene.effectorPosition() - fk).norm() < 1e-9);
         checkPose(scene, profile, fk, kin.countsToDrops(counts));
         ++checked;
@@ -101,8 +132,8 @@ void TestView3dScene::impossibleStateChangesNothing() {
     WorkspaceScene scene(w.renderer(), profile);
     QVERIFY(scene.setEffectorPosition({10, -20, 150}));
     const auto before = scene.actorMatrix(WorkspaceScene::Part::Effector);
-    QVERIFY(!scene.setDrops(Drops(0, 0, 400)));       // links cannot meet
-    QVERIFY(!scene.setEffectorPosition({500, 0, 100}));  // out of reach
+    QVERIFY(!scene.setDrops(Drops(0, 0, 400)));         // links cannot meet
+    QVERIFY(!scene.setEffectorPosition({500, 0, 100})); // out of reach
     QCOMPARE(scene.actorMatrix(WorkspaceScene::Part::Effector), before);
     QVERIFY((scene.effectorPosition() - Eigen::Vector3d(10, -20, 150)).norm() < 1e-9);
 }
@@ -126,13 +157,13 @@ void TestView3dScene::toolpathKindsAndProgress() {
     WorkspaceScene scene(w.renderer(), RobotProfile::thesisPrototype());
     Program p;
     p.startMm = {0, 0, 120};
-    p.steps.push_back(Step::move({-40, -40, 110}, 50, true));   // 0 travel (G0)
-    p.steps.push_back(Step::pen(true, {-40, -40, 100}, 10, false));  // 1 travel (pen down)
-    p.steps.push_back(Step::move({40, -40, 100}, 20, false));   // 2 draw
-    p.steps.push_back(Step::dwell(0.5));                        // 3 no segment
-    p.steps.push_back(Step::move({40, 40, 100}, 20, false));    // 4 draw
-    p.steps.push_back(Step::pen(false, {40, 40, 110}, 10, false));   // 5 travel (pen up)
-    p.steps.push_back(Step::move({0, 0, 110}, 20, false));      // 6 travel: a feed move with the pen up
+    p.steps.push_back(Step::move({-40, -40, 110}, 50, true));       // 0 travel (G0)
+    p.steps.push_back(Step::pen(true, {-40, -40, 100}, 10, false)); // 1 travel (pen down)
+    p.steps.push_back(Step::move({40, -40, 100}, 20, false));       // 2 draw
+    p.steps.push_back(Step::dwell(0.5));                            // 3 no segment
+    p.steps.push_back(Step::move({40, 40, 100}, 20, false));        // 4 draw
+    p.steps.push_back(Step::pen(false, {40, 40, 110}, 10, false));  // 5 travel (pen up)
+    p.steps.push_back(Step::move({0, 0, 110}, 20, false));          // 6 travel: a feed move with the pen up
     scene.setProgram(p);
     QCOMPARE(scene.segmentCount(), std::size_t(6));
     using K = delta::ui::SegmentKind;
@@ -143,18 +174,18 @@ void TestView3dScene::toolpathKindsAndProgress() {
     QCOMPARE(scene.segmentColor(2), colors::drawPending);
     QCOMPARE(scene.currentSegment(), std::optional<std::size_t>(0));
 
-    scene.setProgress(3);  // steps 0..2 done; step 3 is a dwell: nothing highlighted
+    scene.setProgress(3); // steps 0..2 done; step 3 is a dwell: nothing highlighted
     QCOMPARE(scene.segmentColor(0), colors::travelDone);
     QCOMPARE(scene.segmentColor(1), colors::travelDone);
     QCOMPARE(scene.segmentColor(2), colors::drawDone);
     QCOMPARE(scene.segmentColor(3), colors::drawPending);
     QVERIFY(!scene.currentSegment());
-    scene.setProgress(4);  // step 4 is being run: its segment (3) is highlighted
+    scene.setProgress(4); // step 4 is being run: its segment (3) is highlighted
     QCOMPARE(scene.currentSegment(), std::optional<std::size_t>(3));
-    scene.setProgress(1);  // back (a new run): later segments pending again
+    scene.setProgress(1); // back (a new run): later segments pending again
     QCOMPARE(scene.segmentColor(0), colors::travelDone);
     QCOMPARE(scene.segmentColor(2), colors::drawPending);
-    scene.setProgress(100);  // clamped to the end: all done, nothing current
+    scene.setProgress(100); // clamped to the end: all done, nothing current
     QCOMPARE(scene.segmentColor(5), colors::travelDone);
     QVERIFY(!scene.currentSegment());
 
@@ -209,7 +240,7 @@ void TestView3dScene::renderedFrameShowsEffectorAndPath() {
     p.startMm = {-120, -150, 1};
     p.steps.push_back(Step::move({120, -150, 1}, 20, false));
     p.steps.push_back(Step::move({120, -120, 1}, 20, false));
-    p.steps.push_back(Step::move({-120, -120, 1}, 50, true));  // travel (G0) back along y = −120
+    p.steps.push_back(Step::move({-120, -120, 1}, 50, true)); // travel (G0) back along y = −120
     scene.setProgram(p);
     scene.setProgress(0);
     scene.setView(WorkspaceScene::View::Top);
@@ -247,7 +278,8 @@ void TestView3dScene::renderedFrameShowsEffectorAndPath() {
     QVERIFY(mid);
     bool found = false;
     for (int dy = -2; dy <= 2 && !found; ++dy)
-        found = near(img.pixel(int(std::lround(mid->x())), int(std::lround(mid->y())) + dy), colors::currentSegment, 30);
+        found =
+            near(img.pixel(int(std::lround(mid->x())), int(std::lround(mid->y())) + dy), colors::currentSegment, 30);
     QVERIFY(found);
     // After the step is done, the segment is a done drawing move, the next one is current.
     auto drawnAs = [&](const QImage& image, const Eigen::Vector2d& at, const Rgb& want) {
@@ -273,6 +305,174 @@ void TestView3dScene::renderedFrameShowsEffectorAndPath() {
     QCOMPARE(VtkWidget::vtkMessageCount(), 0);
 }
 
+void TestView3dScene::levelOfDetailData() {
+    VtkWidget w;
+    WorkspaceScene scene(w.renderer(), RobotProfile::thesisPrototype());
+    const Program p = hatch(6, 300);
+    scene.setProgram(p);
+    const std::size_t n = scene.segmentCount();
+    QCOMPARE(n, std::size_t(6 * 303));
+    const std::size_t m = scene.buildLevelOfDetail();
+    qInfo("%zu segments -> %zu decimated (tolerance %.3f mm, %.2f ms)", n, m, scene.levelOfDetailToleranceMm(),
+          scene.levelOfDetailBuildMs());
+    QVERIFY(scene.levelOfDetailUseful());
+    QVERIFY(m > 6 && m < n / 20);
+    const double tol = scene.levelOfDetailToleranceMm();
+    QVERIFY(tol > 0.1 && tol < 0.5); // 1/1000 of the hatch's 244 mm diagonal
+
+    // Every segment belongs to one decimated segment of its own kind, in order, with both its ends
+    // within the tolerance of it; decimated segments start and end on original vertices.
+    std::size_t prev = 0;
+    for (std::size_t s = 0; s < n; ++s) {
+        const std::size_t j = scene.lodSegmentOf(s);
+        QVERIFY(j == prev || j == prev + 1);
+        const auto [a, b] = scene.segmentEnds(s);
+        const auto [la, lb] = scene.lodSegmentEnds(j);
+        if (s == 0 || j != prev)
+            QVERIFY((la - a).norm() < 1e-4); // starts where its first segment starts
+        if (s + 1 == n || scene.lodSegmentOf(s + 1) != j)
+            QVERIFY((lb - b).norm() < 1e-4); // ends where its last one ends
+        QVERIFY(pointSegmentDistance3(a, la, lb) <= tol + 1e-4);
+        QVERIFY(pointSegmentDistance3(b, la, lb) <= tol + 1e-4);
+        prev = j;
+    }
+    QCOMPARE(prev + 1, m);
+    // Kinds: no decimated segment mixes drawing and travel.
+    for (std::size_t s = 1; s < n; ++s)
+        if (scene.lodSegmentOf(s) == scene.lodSegmentOf(s - 1))
+            QCOMPARE(scene.segmentKind(s), scene.segmentKind(s - 1));
+
+    // Progress: the decimated path draws every segment in the colour the full path does, at
+    // progress values at run boundaries, inside runs, at the start and at the end.
+    std::vector<std::size_t> progress = {
+        0, 1, 2, 3, 100, 258, 259, 260, 303, 304, 305, 306, 500, 907, 1111, p.steps.size() - 1, p.steps.size()};
+    std::mt19937 rng(8);
+    std::uniform_int_distribution<std::size_t> any(0, p.steps.size());
+    for (int i = 0; i < 20; ++i)
+        progress.push_back(any(rng));
+    int mismatches = 0;
+    for (const std::size_t done : progress) {
+        scene.setProgress(done);
+        for (std::size_t s = 0; s < n; ++s)
+            if (scene.lodDrawnColor(s) != scene.segmentColor(s) && ++mismatches < 5)
+                qWarning("progress %zu: segment %zu drawn %d %d %d in the decimated path", done, s,
+                         scene.lodDrawnColor(s)[0], scene.lodDrawnColor(s)[1], scene.lodDrawnColor(s)[2]);
+    }
+    QCOMPARE(mismatches, 0);
+
+    // The same hatch twice over (a two-pass job): the second pass draws over the first, so the
+    // decimated path keeps only the second pass's drawing segments, and draws each first-pass
+    // segment's place in the colour of the second-pass segment there (as the full path shows it).
+    const Program twice = hatch(6, 300, 2);
+    scene.setProgram(twice);
+    const std::size_t pass = n, m2 = scene.buildLevelOfDetail();
+    qInfo("two passes: %zu segments -> %zu decimated", 2 * n, m2);
+    QVERIFY(m2 < m + 6);
+    for (std::size_t s = 0; s < pass; ++s)
+        if (scene.segmentKind(s) == delta::ui::SegmentKind::Draw)
+            QCOMPARE(scene.lodSegmentOf(s), scene.lodSegmentOf(s + pass));
+    mismatches = 0;
+    for (const std::size_t done : {std::size_t(0), std::size_t(120), pass / 2, pass + 1, pass + 120, pass + 305,
+                                   pass + 900, 2 * pass - 1, 2 * pass}) {
+        scene.setProgress(done);
+        for (std::size_t s = 0; s < 2 * pass; ++s) {
+            if ((scene.segmentEnds(s).first - scene.segmentEnds(s).second).norm() < 1e-9)
+                continue; // the job's first move goes nowhere: it draws nothing in either path
+            const bool retraced = s < pass && scene.lodSegmentOf(s) == scene.lodSegmentOf(s + pass);
+            const Rgb want = scene.segmentColor(retraced ? s + pass : s);
+            if (scene.lodDrawnColor(s) != want && ++mismatches < 5)
+                qWarning("two passes, progress %zu: segment %zu drawn %d %d %d", done, s, scene.lodDrawnColor(s)[0],
+                         scene.lodDrawnColor(s)[1], scene.lodDrawnColor(s)[2]);
+        }
+    }
+    QCOMPARE(mismatches, 0);
+
+    // A new program drops the decimated path; one that does not decimate is not used.
+    Program zig;
+    zig.startMm = {0, 0, 100};
+    for (int i = 1; i <= 50; ++i)
+        zig.steps.push_back(Step::move({10.0 * i, (i & 1) ? 20.0 : 0.0, 100}, 20, false));
+    scene.setProgram(zig);
+    QCOMPARE(scene.buildLevelOfDetail(), std::size_t(50));
+    QVERIFY(!scene.levelOfDetailUseful());
+}
+
+void TestView3dScene::levelOfDetailWhileInteracting() {
+    using Drawn = WorkspaceScene::PathDrawn;
+    VtkWidget w;
+    WorkspaceScene scene(w.renderer(), RobotProfile::thesisPrototype());
+    w.resize(640, 480);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    scene.setView(WorkspaceScene::View::Top);
+    QVERIFY(scene.setEffectorPosition({20, 40, 150})); // clear of the rows at y −150 … −100
+    const Program p = hatch(6, 300);
+    scene.setProgram(p);
+    w.grabFrame();
+    QCOMPARE(scene.lastPathDrawn(), Drawn::Full);
+
+    // Row 0's drawing moves are steps 2 … 301; step 120 is inside its first decimated run (the
+    // first 256 moves): the run's done part needs the overlay, its pending part must stay pending.
+    scene.setProgress(120);
+    QCOMPARE(scene.currentSegment(), std::optional<std::size_t>(120));
+    auto drawnAs = [&](const QImage& image, const Eigen::Vector3d& world, const Rgb& want) {
+        const auto at = scene.projectToPixel(world);
+        if (!at)
+            return false;
+        for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -2; dy <= 2; ++dy)
+                if (near(image.pixel(int(std::lround(at->x())) + dx, int(std::lround(at->y())) + dy), want, 30))
+                    return true;
+        return false;
+    };
+    const Eigen::Vector3d doneInRun(-60, -150, 1), pendingInRun(40, -150, 1),
+        pendingRow(0, -120, 1); // row 1 is under the top frame
+    const Eigen::Vector3d current = 0.5 * (scene.segmentEnds(120).first + scene.segmentEnds(120).second);
+
+    w.setInteracting(true);
+    QCOMPARE(w.desiredUpdateRate(), VtkWidget::kInteractiveUpdateRate);
+    const QImage moving = w.grabFrame();
+    QCOMPARE(scene.lastPathDrawn(), Drawn::Decimated);
+    QVERIFY(scene.levelOfDetailUseful());
+    QVERIFY(drawnAs(moving, doneInRun, colors::drawDone));
+    QVERIFY(drawnAs(moving, pendingInRun, colors::drawPending));
+    QVERIFY(drawnAs(moving, pendingRow, colors::drawPending));
+    QVERIFY(drawnAs(moving, current, colors::currentSegment));
+
+    w.setInteracting(false);
+    QCOMPARE(w.desiredUpdateRate(), VtkWidget::kStillUpdateRate);
+    const QImage still = w.grabFrame();
+    QCOMPARE(scene.lastPathDrawn(), Drawn::Full);
+    QVERIFY(drawnAs(still, doneInRun, colors::drawDone));
+    QVERIFY(drawnAs(still, pendingInRun, colors::drawPending));
+    QVERIFY(drawnAs(still, pendingRow, colors::drawPending));
+    QVERIFY(drawnAs(still, current, colors::currentSegment));
+
+    // Later: row 0 done (a travel run in progress), the decimated frame agrees again.
+    scene.setProgress(305);
+    w.setInteracting(true);
+    const QImage later = w.grabFrame();
+    QCOMPARE(scene.lastPathDrawn(), Drawn::Decimated);
+    QVERIFY(drawnAs(later, doneInRun, colors::drawDone));
+    QVERIFY(drawnAs(later, pendingInRun, colors::drawDone));
+    QVERIFY(drawnAs(later, pendingRow, colors::drawPending));
+
+    // Level of detail off: the full path while moving too; toolpath hidden: none.
+    scene.setLevelOfDetailEnabled(false);
+    w.grabFrame();
+    QCOMPARE(scene.lastPathDrawn(), Drawn::Full);
+    scene.setLevelOfDetailEnabled(true);
+    scene.setToolpathVisible(false);
+    w.grabFrame();
+    QCOMPARE(scene.lastPathDrawn(), Drawn::None);
+    scene.setToolpathVisible(true);
+    w.setInteracting(false);
+    w.grabFrame();
+    QCOMPARE(scene.lastPathDrawn(), Drawn::Full);
+    QCOMPARE(w.glErrorCount(), 0);
+    QCOMPARE(VtkWidget::vtkMessageCount(), 0);
+}
+
 void TestView3dScene::panelUpdatesFromCounts() {
     const RobotProfile profile = RobotProfile::thesisPrototype();
     delta::ui::View3dPanel panel(profile);
@@ -286,7 +486,7 @@ void TestView3dScene::panelUpdatesFromCounts() {
     panel.setCounts({counts[0], counts[1], counts[2]});
     QVERIFY((panel.scene().effectorPosition() - *kin.forwardCounts(counts)).norm() < 1e-9);
     const int frames = panel.view()->frameCount();
-    QTRY_VERIFY_WITH_TIMEOUT(panel.view()->frameCount() > frames, 20000);  // a coalesced redraw followed
+    QTRY_VERIFY_WITH_TIMEOUT(panel.view()->frameCount() > frames, 20000); // a coalesced redraw followed
     panel.viewFront();
     panel.setWorkspaceVisible(true);
     QVERIFY(panel.scene().workspaceVisible());

@@ -25,8 +25,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <numbers>
 #include <mutex>
+#include <numbers>
 
 namespace delta::ui {
 
@@ -38,7 +38,9 @@ public:
     static CountingOutputWindow* New();
     vtkTypeMacro(CountingOutputWindow, vtkOutputWindow)
 
-    void DisplayErrorText(const char* text) override { note(text); }
+        void DisplayErrorText(const char* text) override {
+        note(text);
+    }
     void DisplayWarningText(const char* text) override { note(text); }
     void DisplayGenericWarningText(const char* text) override { note(text); }
 
@@ -92,7 +94,8 @@ VtkWidget::VtkWidget(QWidget* parent) : QWidget(parent), m_vtk(new Vtk) {
     messageSink();
     m_native = QGuiApplication::platformName() == QLatin1String("xcb");
     m_vtk->window->AddRenderer(m_vtk->renderer);
-    m_vtk->window->SetMultiSamples(0);  // VTK's default is 8 (see setMultiSamples)
+    m_vtk->window->SetMultiSamples(0); // VTK's default is 8 (see setMultiSamples)
+    m_vtk->window->SetDesiredUpdateRate(kStillUpdateRate);
     m_vtk->renderer->SetBackground(1.0, 1.0, 1.0);
     if (m_native) {
         setAttribute(Qt::WA_NativeWindow);
@@ -103,6 +106,12 @@ VtkWidget::VtkWidget(QWidget* parent) : QWidget(parent), m_vtk(new Vtk) {
     setFocusPolicy(Qt::StrongFocus);
     setMouseTracking(false);
     setMinimumSize(160, 120);
+    m_wheelSettle.setSingleShot(true);
+    m_wheelSettle.setInterval(kWheelSettleMs);
+    connect(&m_wheelSettle, &QTimer::timeout, this, [this] {
+        if (m_drag == Drag::None)
+            setInteracting(false);
+    });
 }
 
 VtkWidget::~VtkWidget() {
@@ -113,15 +122,29 @@ VtkWidget::~VtkWidget() {
     delete m_vtk;
 }
 
-vtkRenderWindow* VtkWidget::renderWindow() const { return m_vtk->window; }
-void VtkWidget::setMultiSamples(int samples) { m_vtk->window->SetMultiSamples(std::max(0, samples)); }
-int VtkWidget::multiSamples() const { return m_vtk->window->GetMultiSamples(); }
-vtkRenderer* VtkWidget::renderer() const { return m_vtk->renderer; }
+vtkRenderWindow* VtkWidget::renderWindow() const {
+    return m_vtk->window;
+}
+void VtkWidget::setMultiSamples(int samples) {
+    m_vtk->window->SetMultiSamples(std::max(0, samples));
+}
+int VtkWidget::multiSamples() const {
+    return m_vtk->window->GetMultiSamples();
+}
+vtkRenderer* VtkWidget::renderer() const {
+    return m_vtk->renderer;
+}
 
-int VtkWidget::vtkMessageCount() { return messageSink()->count; }
-QString VtkWidget::lastVtkMessage() { return messageSink()->last; }
+int VtkWidget::vtkMessageCount() {
+    return messageSink()->count;
+}
+QString VtkWidget::lastVtkMessage() {
+    return messageSink()->last;
+}
 
-QPaintEngine* VtkWidget::paintEngine() const { return m_native ? nullptr : QWidget::paintEngine(); }
+QPaintEngine* VtkWidget::paintEngine() const {
+    return m_native ? nullptr : QWidget::paintEngine();
+}
 
 QSize VtkWidget::pixelSize() const {
     const qreal dpr = devicePixelRatioF();
@@ -155,7 +178,7 @@ void VtkWidget::render() {
     timer.start();
     m_vtk->window->Render();
     if (m_frames == 0)
-        pinGlDriverModules();  // the driver is loaded by the first frame
+        pinGlDriverModules(); // the driver is loaded by the first frame
     m_vtk->window->MakeCurrent();
     for (GLenum e = glGetError(); e != GL_NO_ERROR; e = glGetError())
         ++m_glErrors;
@@ -164,7 +187,9 @@ void VtkWidget::render() {
     emit frameRendered(m_lastFrameMs);
 }
 
-void VtkWidget::renderNow() { render(); }
+void VtkWidget::renderNow() {
+    render();
+}
 
 QImage VtkWidget::grabFrame() {
     render();
@@ -192,9 +217,9 @@ void VtkWidget::paintEvent(QPaintEvent* event) {
     QWidget::paintEvent(event);
     QPainter p(this);
     p.fillRect(rect(), palette().window());
-    p.drawText(rect(), Qt::AlignCenter | Qt::TextWordWrap,
-               tr("The 3D view needs an X11 display with OpenGL (platform \"%1\").")
-                   .arg(QGuiApplication::platformName()));
+    p.drawText(
+        rect(), Qt::AlignCenter | Qt::TextWordWrap,
+        tr("The 3D view needs an X11 display with OpenGL (platform \"%1\").").arg(QGuiApplication::platformName()));
 }
 
 void VtkWidget::resizeEvent(QResizeEvent* event) {
@@ -204,6 +229,21 @@ void VtkWidget::resizeEvent(QResizeEvent* event) {
         m_vtk->window->SetSize(s.width(), s.height());
     }
     update();
+}
+
+void VtkWidget::setInteracting(bool interacting) {
+    if (interacting == m_interacting)
+        return;
+    m_interacting = interacting;
+    m_vtk->window->SetDesiredUpdateRate(interacting ? kInteractiveUpdateRate : kStillUpdateRate);
+    if (!interacting) {
+        m_wheelSettle.stop();
+        update(); // the still, full-quality frame
+    }
+}
+
+double VtkWidget::desiredUpdateRate() const {
+    return m_vtk->window->GetDesiredUpdateRate();
 }
 
 VtkWidget::Camera VtkWidget::camera() const {
@@ -229,8 +269,8 @@ void VtkWidget::orbit(double azimuthDeg, double elevationDeg) {
         return;
     constexpr double kDeg = std::numbers::pi / 180.0;
     const double az = std::atan2(oy, ox) + azimuthDeg * kDeg;
-    const double el = std::clamp(std::asin(std::clamp(oz / r, -1.0, 1.0)) + elevationDeg * kDeg, -89.9 * kDeg,
-                                 89.9 * kDeg);
+    const double el =
+        std::clamp(std::asin(std::clamp(oz / r, -1.0, 1.0)) + elevationDeg * kDeg, -89.9 * kDeg, 89.9 * kDeg);
     cam->SetPosition(fp[0] + r * std::cos(el) * std::cos(az), fp[1] + r * std::cos(el) * std::sin(az),
                      fp[2] + r * std::sin(el));
     cam->SetViewUp(0, 0, 1);
@@ -287,6 +327,8 @@ void VtkWidget::mousePressEvent(QMouseEvent* event) {
         m_drag = Drag::Pan;
     else if (event->button() == Qt::RightButton)
         m_drag = Drag::Zoom;
+    if (m_drag != Drag::None)
+        setInteracting(true);
     event->accept();
 }
 
@@ -315,12 +357,17 @@ void VtkWidget::mouseMoveEvent(QMouseEvent* event) {
 }
 
 void VtkWidget::mouseReleaseEvent(QMouseEvent* event) {
-    m_drag = Drag::None;
+    if (m_drag != Drag::None) {
+        m_drag = Drag::None;
+        setInteracting(false);
+    }
     event->accept();
 }
 
 void VtkWidget::wheelEvent(QWheelEvent* event) {
     const double steps = event->angleDelta().y() / 120.0;
+    setInteracting(true);
+    m_wheelSettle.start(); // still again kWheelSettleMs after the last notch
     zoom(std::pow(1.1, steps));
     event->accept();
 }

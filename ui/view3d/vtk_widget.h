@@ -6,12 +6,18 @@
 // given the X display and the widget's window id and renders into it in paintEvent(). Mouse and
 // wheel events drive the camera with the widget's own orbit / pan / zoom code.
 //
+// Interaction: while the camera is being moved (a mouse drag, wheel zooms until 250 ms after the
+// last notch, or setInteracting(true)) the render window's desired update rate is 30 frames/s,
+// otherwise 0.0001 (still), VTK's convention for level-of-detail props; WorkspaceScene draws a
+// decimated toolpath while it is high. Ending an interaction schedules a full-quality frame.
+//
 // On a platform other than xcb (Qt's offscreen platform in the widget tests, Wayland without
 // XWayland) the widget renders nothing and paints a short notice instead; isRendering() says which.
 #pragma once
 
 #include <QImage>
 #include <QPoint>
+#include <QTimer>
 #include <QWidget>
 
 #include <array>
@@ -62,6 +68,15 @@ public:
     int frameCount() const { return m_frames; }
     double lastFrameMs() const { return m_lastFrameMs; }
 
+    // The camera is being moved: renders at VTK's interactive update rate (see the top of this
+    // file). Mouse drags and wheel zooms set it themselves; false schedules a still frame.
+    void setInteracting(bool interacting);
+    bool interacting() const { return m_interacting; }
+    double desiredUpdateRate() const; // the render window's
+    static constexpr double kInteractiveUpdateRate = 30.0;
+    static constexpr double kStillUpdateRate = 0.0001;
+    static constexpr int kWheelSettleMs = 250;
+
     // Camera moves, also used by the mouse handlers: orbit by angles [deg] around the focal point,
     // pan by a fraction of the view height, zoom by a factor (> 1 moves closer).
     void orbit(double azimuthDeg, double elevationDeg);
@@ -91,6 +106,8 @@ private:
     Vtk* m_vtk = nullptr;
     bool m_native = false;
     bool m_attached = false;
+    bool m_interacting = false;
+    QTimer m_wheelSettle;
     int m_glErrors = 0;
     int m_frames = 0;
     double m_lastFrameMs = 0;

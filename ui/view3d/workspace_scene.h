@@ -1,4 +1,5 @@
-// WorkspaceScene: the VTK scene of the 3D view (bed, columns, runners, links, effector, toolpath, workspace layers, camera presets).
+// WorkspaceScene: the VTK scene of the 3D view (bed, columns, runners, links, effector, toolpath, workspace layers,
+// camera presets).
 //
 // A plain class on a vtkRenderer: no widget, no event loop, so tests drive it directly. The robot
 // is placed from a state (runner drops or encoder counts) through the profile's forward
@@ -6,6 +7,17 @@
 // with one line cell per move and a per-cell colour array (drawing/travel), uploaded once per
 // program; done/pending is a shader uniform (segments before it are done), so progress never
 // touches the data. One small actor shows the current segment.
+//
+// Level of detail: while the camera moves, the toolpath is drawn from a decimated copy (runs of
+// connected segments of one kind simplified by Douglas-Peucker within a tolerance of 1/1000 of
+// the path's size, at most 256 segments per run; of retraced ones only the last is kept, which
+// the full path draws over the others anyway; built at the first interactive frame) and when
+// it is still, from the full path. "Moving" is VTK's update-rate convention: the render window's
+// desired update rate above 1 frame/s (VtkWidget::setInteracting sets it during mouse drags and
+// wheel zooms; a still frame follows). The decimated copy has its own done uniform (the number of
+// its segments wholly done) and a one-segment overlay in the done colour along the done part of
+// the decimated segment in progress, so done/pending match the full path (to the tolerance); the
+// current-segment highlight is the same actor in both.
 #pragma once
 
 #include "core/kinematics/kinematics.h"
@@ -18,6 +30,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 class vtkRenderer;
@@ -87,6 +100,29 @@ public:
     // The highlighted segment, if any.
     std::optional<std::size_t> currentSegment() const;
 
+    // ---- level of detail (see the top of this file) --------------------------------------------
+    // On by default; off: the full path also while the camera moves.
+    void setLevelOfDetailEnabled(bool enabled);
+    bool levelOfDetailEnabled() const;
+    // Which toolpath the last rendered frame drew.
+    enum class PathDrawn { None, Full, Decimated };
+    PathDrawn lastPathDrawn() const;
+    // Builds the decimated path now if it is not built for the current program (otherwise the
+    // first interactive frame does). Its segment count, 0 without a program; it is not used (the
+    // full path is drawn) when it would not be under half the full path's segments.
+    std::size_t buildLevelOfDetail();
+    bool levelOfDetailUseful() const;
+    double levelOfDetailToleranceMm() const;
+    double levelOfDetailBuildMs() const; // of the last build
+    // For tests, from the decimated path's own data (its cells, their colours, its done uniform,
+    // the overlay): which decimated segment draws `segment` (a later one where it is retraced),
+    // its end points, and the colour the decimated frame draws `segment`'s place in.
+    std::size_t lodSegmentOf(std::size_t segment) const;
+    std::pair<Eigen::Vector3d, Eigen::Vector3d> lodSegmentEnds(std::size_t lodSegment) const;
+    Rgb lodDrawnColor(std::size_t segment) const;
+    // The original path's vertices of a segment (start, end).
+    std::pair<Eigen::Vector3d, Eigen::Vector3d> segmentEnds(std::size_t segment) const;
+
     // ---- layers --------------------------------------------------------------------------------
     // The reachable volume's boundary (core's computeWorkspace at `resolutionMm`) as a translucent
     // surface, its vertices tinted by the Jacobian condition number. Computed when first shown.
@@ -101,7 +137,7 @@ public:
     // Reachable cells of the last XY slice, and its Z.
     std::size_t xyRegionCellCount() const;
     double xyRegionZMm() const;
-    double xyRegionAreaMm2() const;  // of core's slice polygons
+    double xyRegionAreaMm2() const; // of core's slice polygons
     // Tint for a condition number: green (well conditioned) to red (near-singular).
     static Rgb conditionColor(double conditionNumber);
 
