@@ -43,6 +43,24 @@ public:
     // "pressed" — or a broken wire, which must read the same. Control tick.
     virtual bool limitSwitchOpen(uint8_t column) = 0;
 
+    // The control tick's reads and writes in one call each (it makes them every tick): the three
+    // encoder counts and the top switches as a mask (bit c set: column c's switch open), and the
+    // three motor duties. The defaults go through the calls above; a board whose calls are costly
+    // (the ATmega2560: a virtual call and a critical section each) reads its ports once. Control tick.
+    virtual void readColumns(int32_t count[3], uint8_t& switchesOpen) {
+        uint8_t open = 0;
+        for (uint8_t c = 0; c < 3; ++c) {
+            count[c] = encoderCount(c);
+            if (limitSwitchOpen(c))
+                open = static_cast<uint8_t>(open | (1u << c));
+        }
+        switchesOpen = open;
+    }
+    virtual void setMotorDuties(const int16_t duty[3]) {
+        for (uint8_t c = 0; c < 3; ++c)
+            setMotorDuty(c, duty[c]);
+    }
+
     // Servo pulse width in microseconds (gripper: servo 0). Main loop.
     virtual void setServoPulseUs(uint8_t servo, uint16_t pulseUs) = 0;
 

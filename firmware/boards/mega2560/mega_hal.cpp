@@ -143,6 +143,81 @@ bool MegaHal::limitSwitchOpen(uint8_t column) {
     return (PINC & _BV(kSwitchBit[column])) != 0;
 }
 
+// The control tick's reads: the three counts in one critical section (12 bytes copied), the three
+// switches (PC7, PC6, PC5 for columns A, B, C) from one PINC read.
+void MegaHal::readColumns(int32_t count[3], uint8_t& switchesOpen) {
+    static_assert(kSwitchBit[0] == PC7 && kSwitchBit[1] == PC6 && kSwitchBit[2] == PC5, "switch pins moved: remap");
+    const uint8_t sreg = SREG;
+    cli();
+    count[0] = g_encoderCount[0];
+    count[1] = g_encoderCount[1];
+    count[2] = g_encoderCount[2];
+    SREG = sreg;
+    const uint8_t pins = PINC;
+    uint8_t open = 0;
+    if (pins & _BV(PC7))
+        open |= 1;
+    if (pins & _BV(PC6))
+        open |= 2;
+    if (pins & _BV(PC5))
+        open |= 4;
+    switchesOpen = open;
+}
+
+namespace {
+// One column's direction bits (IN1 high: positive duty) and 8-bit magnitude.
+inline __attribute__((always_inline)) uint8_t driveBits(int16_t duty, uint8_t in1, uint8_t in2, uint8_t& magnitude) {
+    if (duty > 0) {
+        magnitude = duty > Hal::kMaxDuty ? static_cast<uint8_t>(Hal::kMaxDuty) : static_cast<uint8_t>(duty);
+        return in1;
+    }
+    if (duty < 0) {
+        magnitude = duty < -Hal::kMaxDuty ? static_cast<uint8_t>(Hal::kMaxDuty) : static_cast<uint8_t>(-duty);
+        return in2;
+    }
+    magnitude = 0;
+    return 0;
+}
+} // namespace
+
+// The three columns at once, the same pins and registers as setMotorDuty: the direction bits of
+// port A in one write, the three compare registers, the outputs connected in TCCR4A in one write.
+void MegaHal::setMotorDuties(const int16_t duty[3]) {
+    static_assert(kDirIn1Bit[0] == PA0 && kDirIn2Bit[0] == PA1 && kDirIn1Bit[1] == PA2 && kDirIn2Bit[1] == PA3 &&
+                      kDirIn1Bit[2] == PA4 && kDirIn2Bit[2] == PA5,
+                  "direction pins moved: remap");
+    if (!motorsEnabled_) { // the writes of setMotorDuty(c, 0) for every column
+        PORTA = static_cast<uint8_t>(PORTA & ~kDirPortABits);
+        OCR4AL = 0;
+        OCR4BL = 0;
+        OCR4CL = 0;
+        const uint8_t sreg = SREG;
+        cli();
+        TCCR4A = static_cast<uint8_t>(TCCR4A & ~(_BV(COM4A1) | _BV(COM4B1) | _BV(COM4C1)));
+        SREG = sreg;
+        return;
+    }
+    uint8_t ma, mb, mc;
+    const uint8_t dir =
+        static_cast<uint8_t>(driveBits(duty[0], _BV(PA0), _BV(PA1), ma) | driveBits(duty[1], _BV(PA2), _BV(PA3), mb) |
+                             driveBits(duty[2], _BV(PA4), _BV(PA5), mc));
+    PORTA = static_cast<uint8_t>((PORTA & ~kDirPortABits) | dir);
+    OCR4AL = ma; // 8-bit PWM: the high bytes stay 0
+    OCR4BL = mb;
+    OCR4CL = mc;
+    uint8_t com = 0;
+    if (ma != 0)
+        com |= _BV(COM4A1);
+    if (mb != 0)
+        com |= _BV(COM4B1);
+    if (mc != 0)
+        com |= _BV(COM4C1);
+    const uint8_t sreg = SREG;
+    cli();
+    TCCR4A = static_cast<uint8_t>((TCCR4A & ~(_BV(COM4A1) | _BV(COM4B1) | _BV(COM4C1))) | com);
+    SREG = sreg;
+}
+
 void MegaHal::setServoPulseUs(uint8_t servo, uint16_t pulseUs) {
     if (servo >= 2) return;
     uint32_t ticks = static_cast<uint32_t>(pulseUs) * kServoTicksPerUs;

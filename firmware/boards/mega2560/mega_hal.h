@@ -17,6 +17,8 @@ public:
     void setMotorsEnabled(bool enabled) override;
     int32_t encoderCount(uint8_t column) override;
     bool limitSwitchOpen(uint8_t column) override;
+    void readColumns(int32_t count[3], uint8_t& switchesOpen) override; // one critical section, one PINC read
+    void setMotorDuties(const int16_t duty[3]) override;                // one PORTA and one TCCR4A write
     void setServoPulseUs(uint8_t servo, uint16_t pulseUs) override;
     size_t serialWrite(const uint8_t* data, size_t length) override;
     size_t serialTxFree() override;
