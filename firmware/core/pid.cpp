@@ -18,6 +18,98 @@ DELTA_PID_INLINE int32_t mulNarrow(int32_t gain, int32_t x) {
     return static_cast<int32_t>(static_cast<uint16_t>(gain)) * static_cast<int16_t>(x);
 }
 
+// u16 × s16 → s32, and the low 32 bits of s32 × u8: exact products. On the AVR as MUL/MULSU
+// sequences (avr-gcc 5.4 turns the plain C forms into 32 × 32 or 16 × 32 library calls).
+// clang-format off (one instruction a line)
+#if defined(__AVR__)
+DELTA_PID_INLINE int32_t mulUS(uint16_t a, int16_t b) {
+    int32_t r;
+    uint8_t z;
+    asm("clr %[z]"
+        "\n\t"
+        "mulsu %B[b], %B[a]"
+        "\n\t" // bH·aH: bits 16..31, signed
+        "movw %C[r], r0"
+        "\n\t"
+        "mul %A[a], %A[b]"
+        "\n\t" // aL·bL: bits 0..15
+        "movw %A[r], r0"
+        "\n\t"
+        "mul %B[a], %A[b]"
+        "\n\t" // aH·bL: bits 8..23, unsigned
+        "add %B[r], r0"
+        "\n\t"
+        "adc %C[r], r1"
+        "\n\t"
+        "adc %D[r], %[z]"
+        "\n\t"
+        "mulsu %B[b], %A[a]"
+        "\n\t" // bH·aL: bits 8..23, signed (C = its sign)
+        "sbc %D[r], %[z]"
+        "\n\t"
+        "add %B[r], r0"
+        "\n\t"
+        "adc %C[r], r1"
+        "\n\t"
+        "adc %D[r], %[z]"
+        "\n\t"
+        "clr __zero_reg__"
+        : [r] "=&r"(r), [z] "=&r"(z)
+        : [a] "a"(a), [b] "a"(b)
+        : "r0");
+    return r;
+}
+DELTA_PID_INLINE int32_t mulS32U8(int32_t t, uint8_t a) {
+    int32_t r;
+    uint8_t z;
+    asm("clr %[z]"
+        "\n\t"
+        "mul %A[t], %[a]"
+        "\n\t" // t0·a: bits 0..15
+        "movw %A[r], r0"
+        "\n\t"
+        "mul %C[t], %[a]"
+        "\n\t" // t2·a: bits 16..31
+        "movw %C[r], r0"
+        "\n\t"
+        "mul %B[t], %[a]"
+        "\n\t" // t1·a: bits 8..23
+        "add %B[r], r0"
+        "\n\t"
+        "adc %C[r], r1"
+        "\n\t"
+        "adc %D[r], %[z]"
+        "\n\t"
+        "mul %D[t], %[a]"
+        "\n\t" // t3·a: bits 24..31 (the rest is beyond 32 bits)
+        "add %D[r], r0"
+        "\n\t"
+        "clr __zero_reg__"
+        : [r] "=&r"(r), [z] "=&r"(z)
+        : [t] "r"(t), [a] "r"(a)
+        : "r0");
+    return r;
+}
+#else
+DELTA_PID_INLINE int32_t mulUS(uint16_t a, int16_t b) {
+    return static_cast<int32_t>(a) * static_cast<int32_t>(b);
+}
+DELTA_PID_INLINE int32_t mulS32U8(int32_t t, uint8_t a) {
+    return static_cast<int32_t>(static_cast<uint32_t>(t) * a);
+}
+#endif
+// clang-format on
+
+// t · a for the filter's alpha (1..256), exact (the product fits 32 bits).
+DELTA_PID_INLINE int32_t mulAlpha(int32_t t, uint16_t alpha) {
+    return alpha >= 256 ? static_cast<int32_t>(static_cast<uint32_t>(t) << 8)
+                        : mulS32U8(t, static_cast<uint8_t>(alpha));
+}
+
+DELTA_PID_INLINE int16_t clamp16(int32_t v, int16_t limit) {
+    return v > limit ? limit : (v < -limit ? static_cast<int16_t>(-limit) : static_cast<int16_t>(v));
+}
+
 int32_t toFixed(float v, float scale, int32_t hi) {
     const float s = v * scale;
     if (!(s < static_cast<float>(hi)))
@@ -67,6 +159,12 @@ void Pid::configure(float kp, float ki, float kd, float dtS, float filterHz, flo
     kiNarrow_ = kiQ20_ <= 0xFFFF;  // × the error clamped to ±4096
     kdNarrow_ = kdQ4_ <= 0xFFFF && dSatQ12_ <= 0x7FFF;
     ffNarrow_ = ffQ_ <= 0xFFFF && ffSatQ12_ <= 0x7FFF;
+    // update's 16-bit path: every product 16 × 16 bits and every saturation limit below 0x7FFF.
+    narrow_ = kpNarrow_ && kiNarrow_ && kdNarrow_ && (ffNarrow_ || ffQ_ == 0) && pSatQ4_ < 0x7FFF &&
+              dSatQ12_ < 0x7FFF && (ffQ_ == 0 || ffSatQ12_ < 0x7FFF);
+    pSat16_ = static_cast<int16_t>(narrow_ ? pSatQ4_ : 0);
+    dSat16_ = static_cast<int16_t>(narrow_ ? dSatQ12_ : 0);
+    ffSat16_ = static_cast<int16_t>(narrow_ && ffQ_ != 0 ? ffSatQ12_ : 0);
     iTermQ16_ = clampI(iTermQ16_, -outMaxQ16_, outMaxQ16_);
 }
 
@@ -80,14 +178,74 @@ void Pid::reset(int32_t input, float output) {
     outputQ16_ = iTermQ16_;
 }
 
+// Every gain fits 16 bits (the factory and thesis gains do): the same arithmetic as updateWide,
+// with 16 × 16-bit products and the integral's fraction in a byte (it is below 256 between samples).
 int16_t Pid::update(int32_t setpointQ12, int32_t input, int32_t velocityQ12) {
+    if (!narrow_)
+        return updateWide(setpointQ12, input, velocityQ12);
+    const int32_t e32 = (setpointQ12 >> 8) - times16(input);
+    errorQ4_ = e32;
+    // The error, the filtered derivative and the velocity as 16 bits, saturated at ±0x7FFF: every
+    // saturation limit is below that (narrow_), so the saturated value saturates the term as well.
+    const int16_t e = clamp16(e32, 0x7FFF);
+    const int32_t outMax = outMaxQ16_;
+    // Integral (|e| clamped to 4096: ki·e fits 28 bits).
+    const int16_t eI = e > 4096 ? 4096 : (e < -4096 ? -4096 : e);
+    const int32_t acc = static_cast<int32_t>(iFracQ24_) + mulUS(static_cast<uint16_t>(kiQ20_), eI);
+    iFracQ24_ = static_cast<uint8_t>(acc);
+    int32_t iTerm = iTermQ16_ + (acc >> 8);
+    if (iTerm > outMax)
+        iTerm = outMax;
+    else if (iTerm < -outMax)
+        iTerm = -outMax;
+    iTermQ16_ = iTerm;
+    // Derivative on measurement, low-pass filtered: alpha (1..256) times a 20-bit difference.
+    const int16_t dIn = clamp16(input - lastInput_, 1024);
+    lastInput_ = input;
+    const int32_t dFilt =
+        dFiltQ16_ + mulAlpha((static_cast<int32_t>(dIn) * 65536 - dFiltQ16_) >> 8, static_cast<uint16_t>(alphaQ8_));
+    dFiltQ16_ = dFilt;
+    const int16_t dQ12 = clamp16(floorDiv16(dFilt), 0x7FFF);
+    int32_t out = iTerm;
+    if (dQ12 > dSat16_)
+        out -= 2 * outMax;
+    else if (dQ12 < -dSat16_)
+        out += 2 * outMax;
+    else
+        out -= mulUS(static_cast<uint16_t>(kdQ4_), dQ12);
+    if (e > pSat16_)
+        out += 2 * outMax;
+    else if (e < -pSat16_)
+        out -= 2 * outMax;
+    else
+        out += mulUS(static_cast<uint16_t>(kpQ12_), e);
+    if (velocityQ12 != 0 && ffQ_ != 0) {
+        const int16_t v = clamp16(velocityQ12, 0x7FFF);
+        if (v > ffSat16_)
+            out += 2 * outMax;
+        else if (v < -ffSat16_)
+            out -= 2 * outMax;
+        else
+            out += mulUS(static_cast<uint16_t>(ffQ_), v) >> ffShift_;
+    }
+    if (frictionQ16_ > 0 && (e > 24 || e < -24))
+        out += out > 0 ? frictionQ16_ : -frictionQ16_;
+    if (out > outMax)
+        out = outMax;
+    else if (out < -outMax)
+        out = -outMax;
+    outputQ16_ = out;
+    return static_cast<int16_t>((out + 0x8000) >> 16);
+}
+
+int16_t Pid::updateWide(int32_t setpointQ12, int32_t input, int32_t velocityQ12) {
     const int32_t e = (setpointQ12 >> 8) - input * 16;
     errorQ4_ = e;
     // Integral: sum of ki·e (bumpless gain changes), the fraction kept so small gains still count.
     const int32_t eI = clampI(e, -4096, 4096);
-    iFracQ24_ += kiNarrow_ ? mulNarrow(kiQ20_, eI) : kiQ20_ * eI;
-    iTermQ16_ = clampI(iTermQ16_ + (iFracQ24_ >> 8), -outMaxQ16_, outMaxQ16_);
-    iFracQ24_ &= 0xFF;
+    const int32_t acc = static_cast<int32_t>(iFracQ24_) + (kiNarrow_ ? mulNarrow(kiQ20_, eI) : kiQ20_ * eI);
+    iTermQ16_ = clampI(iTermQ16_ + (acc >> 8), -outMaxQ16_, outMaxQ16_);
+    iFracQ24_ = static_cast<uint8_t>(acc & 0xFF);
     // Derivative on measurement, low-pass filtered (counts per sample, 1/65536).
     const int32_t dIn = clampI(input - lastInput_, -1024, 1024);
     lastInput_ = input;
@@ -123,5 +281,4 @@ int16_t Pid::update(int32_t setpointQ12, int32_t input, int32_t velocityQ12) {
     outputQ16_ = clampI(out, -outMaxQ16_, outMaxQ16_);
     return static_cast<int16_t>((outputQ16_ + 0x8000) >> 16);
 }
-
 } } // namespace delta::fw

@@ -18,6 +18,38 @@
 
 namespace delta { namespace fw {
 
+#if defined(__GNUC__)
+#define DELTA_PID_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define DELTA_PID_ALWAYS_INLINE inline
+#endif
+
+// v · 16 and v / 16 (rounded down): on the AVR four unrolled shifts (avr-gcc -Os makes a loop).
+DELTA_PID_ALWAYS_INLINE int32_t times16(int32_t v) {
+#if defined(__AVR__)
+    asm("lsl %A0\n\trol %B0\n\trol %C0\n\trol %D0\n\t"
+        "lsl %A0\n\trol %B0\n\trol %C0\n\trol %D0\n\t"
+        "lsl %A0\n\trol %B0\n\trol %C0\n\trol %D0\n\t"
+        "lsl %A0\n\trol %B0\n\trol %C0\n\trol %D0"
+        : "+r"(v));
+    return v;
+#else
+    return v * 16;
+#endif
+}
+DELTA_PID_ALWAYS_INLINE int32_t floorDiv16(int32_t v) {
+#if defined(__AVR__)
+    asm("asr %D0\n\tror %C0\n\tror %B0\n\tror %A0\n\t"
+        "asr %D0\n\tror %C0\n\tror %B0\n\tror %A0\n\t"
+        "asr %D0\n\tror %C0\n\tror %B0\n\tror %A0\n\t"
+        "asr %D0\n\tror %C0\n\tror %B0\n\tror %A0"
+        : "+r"(v));
+    return v;
+#else
+    return v >> 4;
+#endif
+}
+
 class Pid {
 public:
     // Set points and their velocity are in 1/4096 count (Q12): kSetpointOne is one count.
@@ -42,12 +74,17 @@ public:
     float lastOutput() const { return static_cast<float>(outputQ16_) / 65536.0f; }
 
 private:
+    int16_t updateWide(int32_t setpointQ12, int32_t input, int32_t velocityQ12); // a gain beyond 16 bits
+
     int32_t kpQ12_ = 0, kiQ20_ = 0, kdQ4_ = 0, alphaQ8_ = 256;
     int32_t pSatQ4_ = 0, dSatQ12_ = 0, outMaxQ16_ = 255L << 16, frictionQ16_ = 0;
     int32_t ffQ_ = 0, ffSatQ12_ = 0;  // feed-forward: 1/65536 duty per (1/4096 count per sample), 2^-ffShift_
     uint8_t ffShift_ = 0;
     bool kpNarrow_ = false, kiNarrow_ = false, kdNarrow_ = false, ffNarrow_ = false;  // 16-bit products fit
-    int32_t iTermQ16_ = 0, iFracQ24_ = 0, lastInput_ = 0, dFiltQ16_ = 0, outputQ16_ = 0, errorQ4_ = 0;
+    bool narrow_ = false; // all of them (update's 16-bit path), with the limits below in 16 bits
+    int16_t pSat16_ = 0, dSat16_ = 0, ffSat16_ = 0;
+    int32_t iTermQ16_ = 0, lastInput_ = 0, dFiltQ16_ = 0, outputQ16_ = 0, errorQ4_ = 0;
+    uint8_t iFracQ24_ = 0; // the integral below 1/65536 duty, 2^-24 steps (0..255 between samples)
 };
 
 } } // namespace delta::fw
