@@ -211,62 +211,14 @@ bool Firmware::columnIk(uint8_t c, int32_t& targetQ) const {
 void Firmware::tickRun() {
     const uint8_t n = settings_.ikDivider;
     if (n <= 1) {
-        const bool running = planner_.step(kDt, cart_);
-        if (running || moving_) {
-            int32_t target[3];
-            bool ok = true;
-            for (uint8_t i = 0; i < 3; ++i)
-                ok = ok && columnIk(i, target[i]);
-            if (ok) {
-                for (uint8_t i = 0; i < 3; ++i) {
-                    velQ_[i] = running ? target[i] - spQ_[i] : 0;
-                    spQ_[i] = target[i];
-                }
-            } else if (!running) {
-                for (uint8_t i = 0; i < 3; ++i)
-                    velQ_[i] = 0;
-            }
-            if (!running)
-                publishSetpoints();
-        }
-        moving_ = running;
+        tickRunEveryTick();
         return;
     }
     if (phase_ == 0) {
-        bool running;
-        if (!moving_) {
-            if (!planner_.ready())
-                return;  // holding: nothing to do
-            for (uint8_t i = 0; i < 3; ++i)
-                segEndQ_[i] = spQ_[i];
-            running = planner_.advance(kDt, static_cast<uint8_t>(2 * n));
-            prevRunning_ = true;
-            moving_ = true;
-        } else {
-            for (uint8_t i = 0; i < 3; ++i)
-                segEndQ_[i] = pendQ_[i];
-            running = planner_.advance(kDt, n);
-        }
-        // The planner stopped at the previous segment's start: its end point is this segment's end.
-        lastSegment_ = !running && !prevRunning_;
-        prevRunning_ = running;
-        // Steps of 1/n of the segment (a shift for n a power of two; the last tick lands exactly).
-        const bool power2 = (n & (n - 1)) == 0;
-        uint8_t shift = 0;
-        while ((1u << shift) < n)
-            ++shift;
-        for (uint8_t i = 0; i < 3; ++i) {
-            const int32_t d = segEndQ_[i] - spQ_[i];
-            stepQ_[i] = power2 ? d >> shift : d / static_cast<int32_t>(n);
-        }
-    } else if (!lastSegment_) {
-        if (phase_ == 1)
-            planner_.position(cart_);
-        for (uint8_t c = 0; c < 3; ++c) {
-            const uint8_t at = static_cast<uint8_t>(c + 2 < n ? c + 2 : n - 1);
-            if (phase_ == at && !columnIk(c, pendQ_[c]))
-                pendQ_[c] = segEndQ_[c];  // out of reach: this column holds (checkPath refused it before)
-        }
+        if (!segmentStart(n))
+            return; // holding: nothing to do
+    } else if (!lastSegment_ && phase_ <= 4) {
+        segmentWork(n);
     }
     phase_ = static_cast<uint8_t>(phase_ + 1);
     if (phase_ >= n) {
@@ -287,6 +239,72 @@ void Firmware::tickRun() {
             spQ_[i] += stepQ_[i];
             velQ_[i] = stepQ_[i];
         }
+    }
+}
+
+// IK divider 1: the planner and three IK every tick.
+void Firmware::tickRunEveryTick() {
+    const bool running = planner_.step(kDt, cart_);
+    if (running || moving_) {
+        int32_t target[3];
+        bool ok = true;
+        for (uint8_t i = 0; i < 3; ++i)
+            ok = ok && columnIk(i, target[i]);
+        if (ok) {
+            for (uint8_t i = 0; i < 3; ++i) {
+                velQ_[i] = running ? target[i] - spQ_[i] : 0;
+                spQ_[i] = target[i];
+            }
+        } else if (!running) {
+            for (uint8_t i = 0; i < 3; ++i)
+                velQ_[i] = 0;
+        }
+        if (!running)
+            publishSetpoints();
+    }
+    moving_ = running;
+}
+
+// Phase 0 of a segment (divider n > 1): the planner advances, this segment's steps are set.
+// False when holding (no motion and none ready).
+bool Firmware::segmentStart(uint8_t n) {
+    bool running;
+    if (!moving_) {
+        if (!planner_.ready())
+            return false;
+        for (uint8_t i = 0; i < 3; ++i)
+            segEndQ_[i] = spQ_[i];
+        running = planner_.advance(kDt, static_cast<uint8_t>(2 * n));
+        prevRunning_ = true;
+        moving_ = true;
+    } else {
+        for (uint8_t i = 0; i < 3; ++i)
+            segEndQ_[i] = pendQ_[i];
+        running = planner_.advance(kDt, n);
+    }
+    // The planner stopped at the previous segment's start: its end point is this segment's end.
+    lastSegment_ = !running && !prevRunning_;
+    prevRunning_ = running;
+    // Steps of 1/n of the segment (a shift for n a power of two; the last tick lands exactly).
+    const bool power2 = (n & (n - 1)) == 0;
+    uint8_t shift = 0;
+    while ((1u << shift) < n)
+        ++shift;
+    for (uint8_t i = 0; i < 3; ++i) {
+        const int32_t d = segEndQ_[i] - spQ_[i];
+        stepQ_[i] = power2 ? d >> shift : d / static_cast<int32_t>(n);
+    }
+    return true;
+}
+
+// Phases 1..4 (divider n > 1): the Cartesian point, then one column's IK per tick.
+void Firmware::segmentWork(uint8_t n) {
+    if (phase_ == 1)
+        planner_.position(cart_);
+    for (uint8_t c = 0; c < 3; ++c) {
+        const uint8_t at = static_cast<uint8_t>(c + 2 < n ? c + 2 : n - 1);
+        if (phase_ == at && !columnIk(c, pendQ_[c]))
+            pendQ_[c] = segEndQ_[c]; // out of reach: this column holds (checkPath refused it before)
     }
 }
 
@@ -483,31 +501,33 @@ void Firmware::controlTick() {
         estopRequest_ = false;
         raiseAlarm(Alarm::Estop, "emergency stop (M112)", -1, false);
     }
+    // The counts and switches in one HAL call (one critical section and one port read on the Mega).
+    int32_t count[3];
+    uint8_t rawOpen;
+    hal_.readColumns(count, rawOpen);
     bool still = true;
     for (uint8_t i = 0; i < 3; ++i) {
-        pos_[i] = hal_.encoderCount(i) - zero_[i];
-        if (pos_[i] != lastPos_[i])
+        const int32_t p = count[i] - zero_[i];
+        pos_[i] = p;
+        if (p != lastPos_[i])
             still = false;
-        lastPos_[i] = pos_[i];
-        // Debounce: open for two consecutive ticks.
-        if (hal_.limitSwitchOpen(i)) {
-            if (switchCount_[i] < 2)
-                ++switchCount_[i];
-        } else {
-            switchCount_[i] = 0;
-        }
-        switchOpen_[i] = switchCount_[i] >= 2;
+        lastPos_[i] = p;
     }
+    // Debounce: open for two consecutive ticks (open now and at the last tick).
+    const uint8_t open = static_cast<uint8_t>(rawOpen & switchRawLast_);
+    switchRawLast_ = rawOpen;
+    switchOpen_[0] = (open & 1) != 0;
+    switchOpen_[1] = (open & 2) != 0;
+    switchOpen_[2] = (open & 4) != 0;
     stillTicks_ = still ? static_cast<uint16_t>(stillTicks_ < 0xFFFF ? stillTicks_ + 1 : stillTicks_) : 0;
     if (quickStopRequest_) {
         quickStopRequest_ = false;
         stopMotion();
     }
     if (alarm_ != Alarm::None || !enabled_) {
-        for (uint8_t i = 0; i < 3; ++i) {
+        for (uint8_t i = 0; i < 3; ++i)
             duty_[i] = 0;
-            hal_.setMotorDuty(i, 0);
-        }
+        hal_.setMotorDuties(duty_);
         settledTicks_ = 0;
         return;
     }
@@ -516,7 +536,10 @@ void Firmware::controlTick() {
         enterMode();
     const Mode ran = mode_;
     switch (mode_) {
-    case Mode::Run: tickRun(); break;
+    case Mode::Run:
+        if (moving_ || phase_ != 0 || planner_.ready() || settings_.ikDivider <= 1)
+            tickRun(); // (holding with the divider: tickRun would return at once)
+        break;
     case Mode::Homing: tickHoming(); break;
     case Mode::Jog: tickJog(); break;
     case Mode::Capture: tickCapture(); break;
@@ -529,7 +552,7 @@ void Firmware::controlTick() {
         return;
 
     // Safety: a switch outside homing (a runner going down off its switch in a jog is fine).
-    if (mode_ != Mode::Homing && (homed_ || mode_ == Mode::Jog)) {
+    if (open != 0 && mode_ != Mode::Homing && (homed_ || mode_ == Mode::Jog)) {
         for (uint8_t i = 0; i < 3; ++i) {
             if (!switchOpen_[i])
                 continue;
@@ -541,8 +564,10 @@ void Firmware::controlTick() {
     }
     // PID per column; its error (1/16 count) also feeds the following-error and tolerance checks,
     // in integers (the AVR has no FPU).
-    const bool relay = mode_ == Mode::Autotune;
-    const int32_t toleranceQ4 = settings_.toleranceCounts * 16;
+    const Mode mode = mode_;
+    const bool relay = mode == Mode::Autotune;
+    const int32_t toleranceQ4 = times16(settings_.toleranceCounts);
+    const int32_t followingQ4 = times16(settings_.maxFollowingCounts);
     bool within = true;
     int16_t duty[3];
     for (uint8_t i = 0; i < 3; ++i) {
@@ -555,10 +580,10 @@ void Firmware::controlTick() {
         const int32_t e = pid_[i].lastErrorQ4();
         const int32_t magnitude = e < 0 ? -e : e;
         // A captured step is an intended jump of the set point: its size is allowed on top.
-        int32_t allowed = settings_.maxFollowingCounts;
-        if (mode_ == Mode::Capture && i == modeColumn_)
-            allowed += captureStep_ < 0 ? -captureStep_ : captureStep_;
-        if (magnitude > allowed * 16) {
+        int32_t allowedQ4 = followingQ4;
+        if (mode == Mode::Capture && i == modeColumn_)
+            allowedQ4 = (settings_.maxFollowingCounts + (captureStep_ < 0 ? -captureStep_ : captureStep_)) * 16;
+        if (magnitude > allowedQ4) {
             raiseAlarm(Alarm::Following, "following error over the limit (stalled motor or dead encoder)",
                        static_cast<int8_t>(i), true);
             return;
@@ -566,10 +591,9 @@ void Firmware::controlTick() {
         if (magnitude > toleranceQ4)
             within = false;
     }
-    for (uint8_t i = 0; i < 3; ++i) {
+    for (uint8_t i = 0; i < 3; ++i)
         duty_[i] = duty[i];
-        hal_.setMotorDuty(i, duty[i]);
-    }
+    hal_.setMotorDuties(duty);
     settledTicks_ = within ? static_cast<uint16_t>(settledTicks_ < 0xFFFF ? settledTicks_ + 1 : settledTicks_) : 0;
 
     if (mode_ == Mode::Capture && !captureReturning_) {

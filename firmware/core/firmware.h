@@ -35,6 +35,12 @@ namespace delta { namespace fw {
 
 constexpr const char* kFirmwareVersion = "0.1.0";
 
+#if defined(__GNUC__)
+#define DELTA_FW_NOINLINE __attribute__((noinline))
+#else
+#define DELTA_FW_NOINLINE
+#endif
+
 using portable::protocol::Alarm;
 
 // Control ticks in a duration (the tick rate is a board constant, 1 kHz unless a board lowers it).
@@ -113,6 +119,10 @@ private:
     void raiseAlarm(Alarm a, const char* text, int8_t column, bool markFlush);
     void stopMotion();
     void tickRun();
+    // tickRun's pieces that do not run every tick, out of line (the per-tick path stays short).
+    DELTA_FW_NOINLINE void tickRunEveryTick();
+    DELTA_FW_NOINLINE bool segmentStart(uint8_t n);
+    DELTA_FW_NOINLINE void segmentWork(uint8_t n);
     void tickHoming();
     void tickJog();
     void tickCapture();
@@ -198,7 +208,7 @@ private:
     int32_t spQ_[3] = {0, 0, 0};
     int32_t velQ_[3] = {0, 0, 0};
     int16_t duty_[3] = {0, 0, 0};
-    uint8_t switchCount_[3] = {0, 0, 0};
+    uint8_t switchRawLast_ = 0; // the switches read open at the last tick (bit c: column c)
     bool switchOpen_[3] = {false, false, false};
     float cart_[3] = {0, 0, 0};
     bool moving_ = false;
