@@ -76,15 +76,18 @@ public:
 private:
     int16_t updateWide(int32_t setpointQ12, int32_t input, int32_t velocityQ12); // a gain beyond 16 bits
 
-    int32_t kpQ12_ = 0, kiQ20_ = 0, kdQ4_ = 0, alphaQ8_ = 256;
-    int32_t pSatQ4_ = 0, dSatQ12_ = 0, outMaxQ16_ = 255L << 16, frictionQ16_ = 0;
-    int32_t ffQ_ = 0, ffSatQ12_ = 0;  // feed-forward: 1/65536 duty per (1/4096 count per sample), 2^-ffShift_
+    // update's state and constants first: the AVR reaches the first 64 bytes of the object with
+    // one displacement load or store each (beyond that, the pointer is moved first).
+    bool narrow_ = false; // every product and limit fits update's 16-bit path (configure)
     uint8_t ffShift_ = 0;
-    bool kpNarrow_ = false, kiNarrow_ = false, kdNarrow_ = false, ffNarrow_ = false;  // 16-bit products fit
-    bool narrow_ = false; // all of them (update's 16-bit path), with the limits below in 16 bits
-    int16_t pSat16_ = 0, dSat16_ = 0, ffSat16_ = 0;
-    int32_t iTermQ16_ = 0, lastInput_ = 0, dFiltQ16_ = 0, outputQ16_ = 0, errorQ4_ = 0;
     uint8_t iFracQ24_ = 0; // the integral below 1/65536 duty, 2^-24 steps (0..255 between samples)
+    int16_t pSat16_ = 0, dSat16_ = 0, ffSat16_ = 0; // the saturation limits below, for the 16-bit path
+    int32_t kpQ12_ = 0, kiQ20_ = 0, kdQ4_ = 0, alphaQ8_ = 256;
+    int32_t outMaxQ16_ = 255L << 16, frictionQ16_ = 0;
+    int32_t ffQ_ = 0; // feed-forward: 1/65536 duty per (1/4096 count per sample), 2^-ffShift_
+    int32_t iTermQ16_ = 0, lastInput_ = 0, dFiltQ16_ = 0, outputQ16_ = 0, errorQ4_ = 0;
+    int32_t pSatQ4_ = 0, dSatQ12_ = 0, ffSatQ12_ = 0;
+    bool kpNarrow_ = false, kiNarrow_ = false, kdNarrow_ = false, ffNarrow_ = false; // 16-bit products fit
 };
 
 } } // namespace delta::fw
