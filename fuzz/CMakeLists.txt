@@ -6,10 +6,11 @@
 # target is one delta_add_fuzzer() line here and a seed folder fuzz/corpus/<target>/ (fuzz/README.md).
 if(NOT CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   add_test(NAME fuzz/run COMMAND ${PROJECT_SOURCE_DIR}/tools/fuzz)
-  # A fixed seed: CI replays the same exploration (a crash it finds is found again, not by luck);
-  # `tools/fuzz` by hand explores with a new seed each time.
+  # A fixed seed and a fixed number of inputs per target: CI replays the same exploration on any
+  # machine (a time bound let a faster CI machine reach inputs this one never tried), so a crash it
+  # finds is found again here. `tools/fuzz` by hand explores by time with a new seed each run.
   set_tests_properties(fuzz/run PROPERTIES LABELS fuzz TIMEOUT 1800 RUN_SERIAL TRUE
-                       ENVIRONMENT "DELTA_FUZZ_SEED=1")
+                       ENVIRONMENT "DELTA_FUZZ_SEED=1;DELTA_FUZZ_RUNS=150000")
   return()
 endif()
 

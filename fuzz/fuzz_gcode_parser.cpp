@@ -54,8 +54,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
     // What the writer makes parses without error, and writing that again gives the same text.
     if (tame(whole.program)) {
+        // Read back as the writer promises: with the parser's default line limit (a comment that
+        // filled a 256-byte line comes back as "; " and the comment: one byte longer).
         delta::GcodeOptions plain = options;
         plain.checkLineNumbers = false;
+        plain.maxLineLength = delta::GcodeOptions{}.maxLineLength;
         const std::string once = delta::toGcode(whole.program);
         const delta::GcodeParse again = delta::parseGcode(once, plain);
         check(again.ok(), "written G-code does not parse");

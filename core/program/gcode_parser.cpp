@@ -605,8 +605,16 @@ void GcodeParser::execute(const char* begin, const char* end, Block& b) {
             error(begin, end, actionCol, "M110 needs N (the line number)");
             return;
         }
-        commit();
-        nextLineNumber_ = static_cast<long>(b.v('N')) + 1;
+        {
+            // The same range as a leading N word: the next expected number must fit a long.
+            const double n = b.v('N');
+            if (n < 0 || n != std::floor(n) || n > 2147483646.0) {
+                error(begin, end, b.c('N'), "M110 line number N must be a whole number 0..2147483646");
+                return;
+            }
+            commit();
+            nextLineNumber_ = static_cast<long>(n) + 1;
+        }
         return;
     case m(2):
     case m(30):

@@ -1,6 +1,7 @@
 // G-code writer: one line per step, coordinates trimmed to the shortest fixed-point text.
 #include "core/program/gcode_writer.h"
 
+#include "core/program/gcode_parser.h"
 #include "core/program/number_format.h"
 
 #include <array>
@@ -44,11 +45,14 @@ void writeGcode(std::ostream& out, const Program& program, const GcodeWriteOptio
             for (char& c : text)
                 if (c == '\n' || c == '\r')
                     c = ' ';
+            // "; text", or ";text" when the space would make a comment that filled its line too
+            // long for the parser to read back (the parser trims the space either way).
+            const char* lead = text.size() + 2 > GcodeOptions{}.maxLineLength ? ";" : "; ";
             if (options.lineNumbers) {
-                out << "; " << text << '\n';  // comments are not numbered: they never reach the wire
+                out << lead << text << '\n';  // comments are not numbered: they never reach the wire
                 continue;
             }
-            line = "; " + text;
+            line = lead + text;
             break;
         }
         case StepKind::Move:

@@ -62,7 +62,11 @@ void TstGcodeFuzzRegressions::gcode() {
     bytewise.finish();
     QCOMPARE(bytewise.errorCount(), whole.errorCount);
     QCOMPARE(QString::fromStdString(compareProgram(whole.program, bytewise.program(), 0)), QString());
-    const GcodeParse again = parseGcode(toGcode(whole.program), o);
+    // Read back with the parser's default line limit, as fuzz_gcode_parser does (the writer's
+    // "; " makes a comment that filled a 256-byte line one byte longer).
+    GcodeOptions plain = o;
+    plain.maxLineLength = GcodeOptions{}.maxLineLength;
+    const GcodeParse again = parseGcode(toGcode(whole.program), plain);
     QVERIFY2(again.ok(), again.errorText().c_str());
 }
 

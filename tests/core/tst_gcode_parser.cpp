@@ -1,5 +1,6 @@
 // Tests of the streaming G-code parser: words, modes, arcs, streaming, and every error path with its exact message.
 #include "core/program/gcode_parser.h"
+#include "core/program/gcode_writer.h"
 
 #include <QtTest>
 
@@ -50,6 +51,7 @@ private slots:
     void streamingMatchesWhole();
     void istreamChunks();
     void longLineInChunks();
+    void fullLengthCommentWrittenBack();
     void arcsWithinTolerance_data();
     void arcsWithinTolerance();
     void arcByRadius();
@@ -251,6 +253,24 @@ void TstGcodeParser::longLineInChunks() {
     QCOMPARE(parser.program().steps.back().line, 3u);
 }
 
+void TstGcodeParser::fullLengthCommentWrittenBack() {
+    // A comment that fills a line of the parser's limit is written back within that limit (as
+    // ";text", not "; text", which is one byte too long), and reads back the same.
+    GcodeOptions o;
+    o.keepComments = true;
+    const std::string text(o.maxLineLength - 1, 'c');
+    const GcodeParse first = parseGcode(";" + text + "\nG28\n", o);
+    QVERIFY2(first.ok(), first.errorText().c_str());
+    const std::string written = toGcode(first.program);
+    QVERIFY(written.find(";" + text + "\n") != std::string::npos);
+    QVERIFY(written.find("; " + text) == std::string::npos);
+    const GcodeParse again = parseGcode(written, o);
+    QVERIFY2(again.ok(), again.errorText().c_str());
+    QCOMPARE_STR(toGcode(again.program), written);
+    // A shorter comment keeps the readable "; ".
+    QVERIFY(toGcode(parseGcode("; short\n", o).program).find("; short\n") != std::string::npos);
+}
+
 void TstGcodeParser::arcsWithinTolerance_data() {
     QTest::addColumn<QString>("gcode");
     QTest::addColumn<double>("cx");
@@ -372,6 +392,8 @@ void TstGcodeParser::errors_data() {
     row("M280 angle", "M280 P0 S200", "line 1, column 9: 'M280 P0 S200': servo angle S must lie in 0..180 degrees");
     row("M280 servo", "M280 P1.5 S90", "line 1, column 6: 'M280 P1.5 S90': servo index P must be a whole number 0..255");
     row("M110 needs N", "M110", "line 1, column 1: 'M110': M110 needs N (the line number)");
+    row("M110 N huge", "M110 N99999999999", "line 1, column 6: 'M110 N99999999999': M110 line number N must be a whole number 0..2147483646");
+    row("M110 N fraction", "M110 N2.5", "line 1, column 6: 'M110 N2.5': M110 line number N must be a whole number 0..2147483646");
     row("arc no centre", "G1 X0 Y0 F60\nG2 X10 Y0",
         "line 2, column 1: 'G2 X10 Y0': arc needs I and J (centre offset) or R (radius)");
     row("arc I and R", "G1 X0 Y0 F60\nG2 X10 Y0 I5 R5", "line 2, column 14: 'G2 X10 Y0 I5 R5': arc needs I/J or R, not both");
