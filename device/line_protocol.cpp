@@ -141,6 +141,7 @@ void LineProtocol::handshakeReply(const Reply& r) {
                 else if (name == QLatin1String("STEP_CAPTURE")) info_.stepCapture = on;
                 else if (name == QLatin1String("AUTOTUNE")) info_.autotune = on;
                 else if (name == QLatin1String("HALT_ON_REFUSAL")) info_.haltOnRefusal = on;
+                else if (name == QLatin1String("AUTOTUNE_SAMPLES")) info_.autotuneSamples = on;
                 else if (name == QLatin1String("RX_BUFFER")) info_.rxBufferBytes = std::max(0, cap.section(QLatin1Char(':'), 1, 1).toInt());
             }
         }

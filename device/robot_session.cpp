@@ -156,6 +156,22 @@ bool parseAutotune(const QStringList& lines, AutotuneResult& out) {
     return haveK && haveG;
 }
 
+bool parseAutotuneSample(const QString& line, AutotuneSample& out) {
+    static const QLatin1String kPrefix("echo:autotune sample ");
+    if (!line.startsWith(kPrefix))
+        return false;
+    const QStringList w = line.mid(kPrefix.size()).split(QLatin1Char(' '), Qt::SkipEmptyParts);
+    double c = 0, t = 0, p = 0, o = 0;
+    if (w.size() != 4 || !wordValue(w, QStringLiteral("C"), c) || !wordValue(w, QStringLiteral("T"), t) ||
+        !wordValue(w, QStringLiteral("P"), p) || !wordValue(w, QStringLiteral("O"), o) || c < 0 || c > 2 || t < 0)
+        return false;
+    out.column = int(c);
+    out.timeS = t * 1e-3;
+    out.positionCounts = int(p);
+    out.output = int(o);
+    return true;
+}
+
 // ---- session -------------------------------------------------------------------------------------
 
 RobotSession::RobotSession(RobotProfile profile, QObject* parent) : QObject(parent), kinematics_(std::move(profile)) {
@@ -165,6 +181,7 @@ RobotSession::RobotSession(RobotProfile profile, QObject* parent) : QObject(pare
     qRegisterMetaType<ColumnGains>();
     qRegisterMetaType<StepCapture>();
     qRegisterMetaType<AutotuneResult>();
+    qRegisterMetaType<AutotuneSample>();
     qRegisterMetaType<FirmwareInfo>();
     qRegisterMetaType<RobotState>();
     connect(&reconnectTimer_, &QTimer::timeout, this, &RobotSession::tryReconnect);
@@ -330,8 +347,13 @@ void RobotSession::onReceived(const QString& line) {
         return;
     }
     ColumnGains g;
-    if (parseGains(line, g))
+    if (parseGains(line, g)) {
         emit gainsReported(g);
+        return;
+    }
+    AutotuneSample s;
+    if (parseAutotuneSample(line, s))
+        emit autotuneSampled(s);
 }
 
 void RobotSession::onReplied(const CommandReply& reply) {
@@ -601,12 +623,16 @@ Result RobotSession::autotune(int column, int relayPwm, int hysteresisCounts, in
     if (column < 0 || column > 2)
         return Result::failure(QStringLiteral("cannot autotune: column %1 does not exist (0..2)").arg(column));
     setState(RobotState::Jogging);
-    sendTracked(QStringLiteral("M303 C%1 S%2 H%3 N%4%5")
+    // Live relay samples every 20 ms (50 Hz, about 40 bytes each: 17 % of 115200 baud) where the
+    // firmware has them.
+    const bool samples = protocol_->firmware().autotuneSamples;
+    sendTracked(QStringLiteral("M303 C%1 S%2 H%3 N%4%5%6")
                     .arg(column)
                     .arg(relayPwm)
                     .arg(hysteresisCounts)
                     .arg(cycles)
-                    .arg(apply ? QStringLiteral(" U1") : QString()),
+                    .arg(apply ? QStringLiteral(" U1") : QString())
+                    .arg(samples ? QStringLiteral(" R20") : QString()),
                 [this](const CommandReply& r) {
                     finishMotion(r, QStringLiteral("autotune"));
                     AutotuneResult a;

@@ -69,12 +69,21 @@ struct AutotuneResult {
     bool applied = false;
 };
 
+// One live relay sample of a running autotune (M303 R<ms>, Cap:AUTOTUNE_SAMPLES).
+struct AutotuneSample {
+    int column = 0;
+    double timeS = 0;  // since the autotune started, by the firmware's tick clock
+    int positionCounts = 0;
+    int output = 0;  // the relay's duty, ±S
+};
+
 // Parsers of the firmware's report lines (docs/protocol.md); public so that they are tested alone.
 bool parsePosition(const QString& line, RobotPosition& out);
 bool parseGains(const QString& line, ColumnGains& out);
 // Parses the CAP: lines of one capture (BEGIN, samples, END) and checks the CRC.
 Result parseCapture(const QStringList& lines, StepCapture& out);
 bool parseAutotune(const QStringList& lines, AutotuneResult& out);
+bool parseAutotuneSample(const QString& line, AutotuneSample& out);
 
 class RobotSession : public QObject {
     Q_OBJECT
@@ -163,6 +172,8 @@ signals:
     void stepCaptured(const delta::device::StepCapture& capture);
     void captureFailed(const QString& reason);
     void autotuneFinished(const delta::device::AutotuneResult& result);
+    // Live relay samples while an autotune runs (only from firmware with Cap:AUTOTUNE_SAMPLES).
+    void autotuneSampled(const delta::device::AutotuneSample& sample);
     void settingsReported(const QStringList& lines);
     // A command failed in the firmware (refused, or the link dropped before it ran).
     void commandFailed(const QString& command, const QString& reason);
@@ -209,5 +220,6 @@ Q_DECLARE_METATYPE(delta::device::AlarmInfo)
 Q_DECLARE_METATYPE(delta::device::ColumnGains)
 Q_DECLARE_METATYPE(delta::device::StepCapture)
 Q_DECLARE_METATYPE(delta::device::AutotuneResult)
+Q_DECLARE_METATYPE(delta::device::AutotuneSample)
 Q_DECLARE_METATYPE(delta::device::FirmwareInfo)
 Q_DECLARE_METATYPE(delta::device::RobotState)

@@ -11,6 +11,10 @@ namespace delta { namespace fw {
 namespace {
 constexpr float kRate = static_cast<float>(Hal::kControlRateHz);
 
+// M115's capabilities, each printed as Cap:<name>:1 (then Cap:RX_BUFFER:<bytes>).
+const char* const kCaps[] = {"ADVANCED_OK", "EMERGENCY_PARSER", "AUTOREPORT_POS", "JOG_CANCEL_BYTE", "DELTA_CRC16",
+                             "STEP_CAPTURE", "AUTOTUNE", "HALT_ON_REFUSAL", "AUTOTUNE_SAMPLES"};
+
 class Critical {
 public:
     explicit Critical(Hal& hal) : hal_(hal) { hal_.enterCritical(); }
@@ -58,7 +62,7 @@ const char* allowedWords(char letter, int32_t code) {
     case 154: return "S";
     case 280: return "PS";
     case 301: return "CPIDFV";
-    case 303: return "CSHNU";
+    case 303: return "CSHNUR";
     case 665: return "CXYHLKABTSZ";
     case 1100: return "S";
     case 1101: return "CSTR";
@@ -309,7 +313,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         wait_ = Wait::Report;
         report_ = Report::M115;
         reportIndex_ = 0;
-        reportEnd_ = 10;
+        reportEnd_ = static_cast<uint16_t>(2 + sizeof kCaps / sizeof kCaps[0]);  // name, caps, RX_BUFFER
         return Exec::Started;
     case 119:
         out_.begin().str("Reporting endstop status").end();
@@ -380,9 +384,10 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         uint8_t c = 0;
         if (columnSelect(w, c) != Exec::Done)
             return Exec::Refused;
-        const float s = w.get('S', 80), h = w.get('H', 5), n = w.get('N', 5);
-        if (!(s >= 1 && s <= Hal::kMaxDuty) || !(h >= 0 && h <= 1000) || !(n >= 1 && n <= 20)) {
-            error("M303: S relay duty 1..255, H hysteresis 0..1000 counts, N cycles 1..20");
+        const float s = w.get('S', 80), h = w.get('H', 5), n = w.get('N', 5), r = w.get('R', 0);
+        if (!(s >= 1 && s <= Hal::kMaxDuty) || !(h >= 0 && h <= 1000) || !(n >= 1 && n <= 20) ||
+            !(r == 0 || (r >= 5 && r <= 1000))) {
+            error("M303: S relay duty 1..255, H hysteresis 0..1000 counts, N cycles 1..20, R sample ms 0 or 5..1000");
             return Exec::Refused;
         }
         if (!idleRun || !motionDone())
@@ -401,6 +406,8 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             tuneMax_ = tuneMin_ = pos_[c];
             tuneAmplitudeSum_ = tunePeriodSum_ = 0;
             tuneStartTick_ = ticks_;
+            tuneSampleTicks_ = static_cast<uint16_t>(msToTicks(static_cast<uint32_t>(r)));
+            nextTuneSampleTick_ = ticks_;
             modeDone_ = false;
             modeFailed_ = false;
             mode_ = Mode::Autotune;
@@ -685,8 +692,6 @@ bool Firmware::reportLine(uint16_t i) {
     if (i >= reportEnd_)
         return false;
     if (report_ == Report::M115) {
-        static const char* const kCaps[] = {"ADVANCED_OK", "EMERGENCY_PARSER", "AUTOREPORT_POS", "JOG_CANCEL_BYTE",
-                                            "DELTA_CRC16", "STEP_CAPTURE", "AUTOTUNE", "HALT_ON_REFUSAL"};
         if (i == 0) {
             out_.begin().str("FIRMWARE_NAME:DeltaStudio ").str(kFirmwareVersion).str(" (board:").str(hal_.boardName())
                 .str(") SOURCE_CODE_URL:local PROTOCOL_VERSION:").num(portable::protocol::kVersion)

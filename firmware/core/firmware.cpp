@@ -857,6 +857,22 @@ void Firmware::reportPosition() {
         .fixed(cart_[2] + offset_[2], 2).str(" Count A:").num(pos_[0]).str(" B:").num(pos_[1]).str(" C:").num(pos_[2]).end();
 }
 
+void Firmware::reportTuneSample() {
+    int32_t p;
+    uint32_t t;
+    bool high;
+    {
+        Critical cs(hal_);
+        p = pos_[modeColumn_];
+        t = ticks_ - tuneStartTick_;
+        high = tuneHigh_;
+    }
+    const int16_t duty = static_cast<int16_t>(high ? tuneRelay_ : -tuneRelay_);
+    const uint32_t ms = Hal::kControlRateHz == 1000u ? t : static_cast<uint32_t>(static_cast<uint64_t>(t) * 1000u / Hal::kControlRateHz);
+    out_.begin().str("echo:autotune sample C").num(modeColumn_).str(" T").num(static_cast<int32_t>(ms)).str(" P").num(p)
+        .str(" O").num(duty).end();
+}
+
 void Firmware::poll() {
     hal_.watchdogKick();
     ticksSincePoll_ = 0;
@@ -889,6 +905,11 @@ void Firmware::poll() {
     if (wait_ != Wait::None && wait_ != Wait::Report && static_cast<int32_t>(ticks_ - nextBusyTick_) >= 0) {
         nextBusyTick_ = ticks_ + msToTicks(portable::protocol::kBusyIntervalMs);
         out_.begin().str(portable::protocol::kBusy).end();
+    }
+    if (wait_ == Wait::Autotune && tuneSampleTicks_ > 0 && static_cast<int32_t>(ticks_ - nextTuneSampleTick_) >= 0) {
+        nextTuneSampleTick_ = ticks_ + tuneSampleTicks_;
+        if (out_.free() >= 64)  // a full output drops a sample; its successors carry their own time
+            reportTuneSample();
     }
     if (autoReportS_ > 0 && static_cast<int32_t>(ticks_ - nextAutoReportTick_) >= 0 && out_.free() >= 200) {
         nextAutoReportTick_ = ticks_ + static_cast<uint32_t>(autoReportS_) * Hal::kControlRateHz;

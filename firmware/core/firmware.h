@@ -127,6 +127,7 @@ private:
     void tickJog();
     void tickCapture();
     void tickAutotune();
+    void reportTuneSample();
     bool rampToward(uint8_t c, int32_t targetQ, int32_t stepQ);
     void enterMode();
     void setSetpoint(uint8_t c, float counts);
@@ -255,6 +256,10 @@ private:
     int32_t tuneMax_ = 0, tuneMin_ = 0;
     uint32_t tuneLastRise_ = 0, tuneStartTick_ = 0;
     float tuneAmplitudeSum_ = 0, tunePeriodSum_ = 0;
+    // M303 R<ms>: the main loop reports the relay's position and output every tuneSampleTicks_
+    // (0: no samples), so that a host can plot the oscillation as it happens.
+    uint16_t tuneSampleTicks_ = 0;
+    uint32_t nextTuneSampleTick_ = 0;
 };
 
 } } // namespace delta::fw

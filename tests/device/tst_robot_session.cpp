@@ -211,6 +211,17 @@ private slots:
         QCOMPARE(a.column, 1);
         QCOMPARE(a.ku, 2.5);
         QVERIFY(a.applied);
+
+        AutotuneSample t;
+        QVERIFY(parseAutotuneSample(QStringLiteral("echo:autotune sample C2 T1250 P-1532 O-80"), t));
+        QCOMPARE(t.column, 2);
+        QCOMPARE(t.timeS, 1.25);
+        QCOMPARE(t.positionCounts, -1532);
+        QCOMPARE(t.output, -80);
+        for (const char* wrong : {"echo:autotune sample C3 T1 P2 O3", "echo:autotune sample C0 T1 P2",
+                                "echo:autotune sample C0 T-1 P2 O3", "echo:autotune sample C0 Tx P2 O3",
+                                "echo:autotune C1 Ku:2.5000 Tu:0.1200 amplitude:40.0"})
+            QVERIFY2(!parseAutotuneSample(QLatin1String(wrong), t), wrong);
     }
 
 private:

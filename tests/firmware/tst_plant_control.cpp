@@ -1,6 +1,7 @@
 // Tests of the firmware core on the simulated plant (deltasim's SimulatedRobot): homing, PID step responses, accuracy, alarms, e-stop.
 #include <QtTest>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -300,6 +301,57 @@ private slots:
         QVERIFY2(p != std::string::npos && std::sscanf(r.c_str() + p, "Ku:%lf Tu:%lf", &ku, &tu) == 2, r.c_str());
         QVERIFY(ku > 0 && tu > 0);
         QVERIFY(contains(r, "echo:autotune suggests M301 C1 P"));
+        QVERIFY2(!contains(r, "echo:autotune sample"), "samples only when asked for with R");
+    }
+
+    void relayAutotuneSamples() {
+        // M303 R<ms>: the relay's position and output every R ms while it runs, for a live plot.
+        Session s;
+        QVERIFY(s.home());
+        QVERIFY(contains(s.command("G1 X0 Y0 Z100"), "ok"));
+        QVERIFY(contains(s.command("M400", 120), "ok"));
+        for (const char* bad : {"M303 C1 R2", "M303 C1 R1001", "M303 C1 R-5"}) {
+            const std::string r = s.command(bad);
+            QVERIFY2(contains(r, "Error:M303: S relay duty 1..255, H hysteresis 0..1000 counts, N cycles 1..20, R sample ms"),
+                     r.c_str());
+        }
+        const std::string r = s.command("M303 C1 S120 H3 N4 R10", 90);
+        double ku = 0, tu = 0, amplitude = 0;
+        const size_t k = r.find("Ku:");
+        QVERIFY2(k != std::string::npos && std::sscanf(r.c_str() + k, "Ku:%lf Tu:%lf amplitude:%lf", &ku, &tu, &amplitude) == 3,
+                 r.c_str());
+        std::istringstream lines(r);
+        std::string line;
+        long lastT = -1;
+        int count = 0, high = 0, low = 0, flips = 0, lastO = 0;
+        long minP = 1L << 30, maxP = -(1L << 30);
+        while (std::getline(lines, line)) {
+            long t = 0, p = 0;
+            int c = -1, o = 0;
+            if (line.rfind("echo:autotune sample", 0) != 0)
+                continue;
+            QVERIFY2(std::sscanf(line.c_str(), "echo:autotune sample C%d T%ld P%ld O%d", &c, &t, &p, &o) == 4, line.c_str());
+            QCOMPARE(c, 1);
+            QVERIFY2(t > lastT, line.c_str());
+            QVERIFY2(o == 120 || o == -120, line.c_str());
+            if (lastT >= 0 && o != lastO)
+                ++flips;
+            (o > 0 ? high : low)++;
+            lastT = t;
+            lastO = o;
+            minP = std::min(minP, p);
+            maxP = std::max(maxP, p);
+            ++count;
+        }
+        qInfo("%d samples over %ld ms, %d relay flips, peak-to-peak %ld counts; Ku %.4f Tu %.4f s a %.1f", count, lastT,
+              flips, maxP - minP, ku, tu, amplitude);
+        // One sample every 10 ms through the whole run (at least the N measured cycles and the transient).
+        QVERIFY(lastT >= 1000 * 4 * tu);
+        QVERIFY2(std::abs(count - (lastT / 10 + 1)) <= 2, qPrintable(QString::number(count)));
+        // The relay switches twice a cycle; the samples swing about as far as the measured amplitude.
+        QVERIFY(flips >= 2 * 4);
+        QVERIFY(high > 0 && low > 0);
+        QVERIFY2(maxP - minP >= 1.5 * amplitude, qPrintable(QString::number(maxP - minP)));
     }
 };
 

@@ -42,7 +42,8 @@ private slots:
                                "MACHINE_TYPE:LinearDelta3 EXTRUDER_COUNT:0\n"),
                  out.c_str());
         for (const char* cap : {"Cap:ADVANCED_OK:1", "Cap:EMERGENCY_PARSER:1", "Cap:AUTOREPORT_POS:1", "Cap:JOG_CANCEL_BYTE:1",
-                                "Cap:DELTA_CRC16:1", "Cap:STEP_CAPTURE:1", "Cap:AUTOTUNE:1", "Cap:HALT_ON_REFUSAL:1"})
+                                "Cap:DELTA_CRC16:1", "Cap:STEP_CAPTURE:1", "Cap:AUTOTUNE:1", "Cap:HALT_ON_REFUSAL:1",
+                                "Cap:AUTOTUNE_SAMPLES:1"})
             QVERIFY2(contains(out, cap), cap);
         QVERIFY(contains(out, "\nok N0 P8 B4\n"));
     }

@@ -14,6 +14,7 @@
 #include <QSignalSpy>
 #include <QTableWidget>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -190,7 +191,7 @@ private slots:
         QVERIFY(waitIdle());
     }
 
-    void autotunePlotsTelemetryAndReportsKu() {
+    void autotunePlotsRelaySamplesAndReportsKu() {
         RobotPidBackend backend(session_.get());
         QSignalSpy failed(&backend, &PidBackend::failed);
         QSignalSpy samples(&backend, &PidBackend::autotuneSamples);
@@ -200,27 +201,36 @@ private slots:
         QVERIFY2(done.wait(120000), failed.isEmpty() ? "" : qPrintable(failed.last().at(0).toString()));
         QCOMPARE(failed.count(), 0);
         const auto a = qvariant_cast<control::RelayAnalysis>(done.first().at(1));
-        qInfo("M303 on A (S150 H5 N8): Ku %.4f PWM/count, Tu %.4f s, amplitude %.1f counts; %lld telemetry samples",
+        qInfo("M303 on A (S150 H5 N8): Ku %.4f PWM/count, Tu %.4f s, amplitude %.1f counts; %lld live samples",
               a.ku, a.tuS, a.amplitude, static_cast<long long>(samples.count()));
         QVERIFY(a.ku > 0 && a.tuS > 0.01 && a.tuS < 5 && a.amplitude > 0);
         // Ku = 4h / (π a) (Åström–Hägglund), as the firmware computed it.
         // (the amplitude comes with one decimal)
         QVERIFY(std::abs(a.ku - 4 * 150 / (std::numbers::pi * a.amplitude)) < a.ku * (0.06 / a.amplitude + 0.005));
         QCOMPARE(a.cycles, 8);
-        // Live samples: the position telemetry of column A, in time order, within a few mm of
-        // where it rested (the relay swings a few counts around the set point it held; the
-        // runner rests within the firmware's settling band of that set point).
-        QVERIFY(samples.count() >= 1);
-        double lastT = -1;
+        // Live samples: the firmware's relay samples of column A (M303 R20: every 20 ms by its tick
+        // clock), in time order, covering the measured cycles, near where it rested (the relay swings
+        // around the set point it held; the runner rests within the settling band of that set
+        // point), and swinging about as far as the measured amplitude.
+        QVERIFY(session_->firmware().autotuneSamples);
+        double lastT = -1, minY = 1e300, maxY = -1e300;
         for (const auto& s : samples) {
             QCOMPARE(s.at(0).toInt(), 0);
             const auto t = qvariant_cast<std::vector<double>>(s.at(1));
             const auto y = qvariant_cast<std::vector<double>>(s.at(2));
             QCOMPARE(t.size(), std::size_t(1));
             QVERIFY(t[0] > lastT);
+            if (lastT >= 0)  // 20 ms apart; a sample dropped on a full output is rare
+                QVERIFY2(t[0] - lastT < 0.0205 * 3, qPrintable(QString::number(t[0] - lastT)));
             lastT = t[0];
+            minY = std::min(minY, y[0]);
+            maxY = std::max(maxY, y[0]);
             QVERIFY2(std::abs(y[0] - held) < 4 * a.amplitude + 200, qPrintable(QString::number(y[0] - held)));
         }
+        qInfo("samples span %.2f s, peak-to-peak %.0f counts", lastT, maxY - minY);
+        QVERIFY(lastT >= 8 * a.tuS);
+        QVERIFY(samples.count() >= 0.9 * lastT / 0.02);
+        QVERIFY2(maxY - minY >= 1.5 * a.amplitude, qPrintable(QString::number(maxY - minY)));
         QVERIFY(waitIdle());
     }
 

@@ -23,6 +23,7 @@ RobotPidBackend::RobotPidBackend(device::RobotSession* session, QObject* parent)
     connect(session_, &device::RobotSession::captureFailed, this, &RobotPidBackend::onCaptureFailed);
     connect(session_, &device::RobotSession::autotuneFinished, this, &RobotPidBackend::onAutotune);
     connect(session_, &device::RobotSession::positionChanged, this, &RobotPidBackend::onPosition);
+    connect(session_, &device::RobotSession::autotuneSampled, this, &RobotPidBackend::onSample);
     connect(session_, &device::RobotSession::commandFailed, this, &RobotPidBackend::onCommandFailed);
     connect(session_, &device::RobotSession::connected, this, [this] {
         // The friction compensation F of each column, so that applying P, I, D keeps it.
@@ -190,6 +191,7 @@ void RobotPidBackend::runAutotune(int column, const AutotuneRequest& request) {
     operationColumn_ = column;
     autotuneCycles_ = request.cycles;
     autotuneClock_.start();
+    liveSamples_ = session_->firmware().autotuneSamples;
     emit message(tr("Relay autotune on column %1 (M303 S%2 H%3 N%4)…")
                      .arg(QChar('A' + column))
                      .arg(relay)
@@ -279,15 +281,21 @@ void RobotPidBackend::onAutotune(const device::AutotuneResult& result) {
 }
 
 void RobotPidBackend::onPosition(const device::RobotPosition& p) {
-    if (operation_ != Operation::Autotune)
+    if (operation_ != Operation::Autotune || liveSamples_)
         return;
-    // The firmware sends no relay samples while M303 runs: the live plot is the session's position
-    // telemetry of the column (the M154 auto-report, about once a second), timed by the host's
-    // clock on arrival. That is the telemetry rate, not the 1 kHz control rate: the plot shows the
-    // oscillation coarsely (aliased when Tu is short); Ku and Tu come from the firmware, which
-    // measures every control tick.
+    // A firmware without Cap:AUTOTUNE_SAMPLES sends no relay samples while M303 runs: the live plot
+    // is then the session's position telemetry of the column (the M154 auto-report, about once a
+    // second), timed by the host's clock on arrival — coarse (aliased when Tu is short); Ku and Tu
+    // come from the firmware, which measures every control tick.
     const double t = double(autotuneClock_.nsecsElapsed()) * 1e-9;
     emit autotuneSamples(operationColumn_, {t}, {double(p.counts[std::size_t(operationColumn_)])});
+}
+
+void RobotPidBackend::onSample(const device::AutotuneSample& s) {
+    // The firmware's own samples (50 Hz, timed by its tick clock): the relay's oscillation as it runs.
+    if (operation_ != Operation::Autotune || !liveSamples_ || s.column != operationColumn_)
+        return;
+    emit autotuneSamples(operationColumn_, {s.timeS}, {double(s.positionCounts)});
 }
 
 void RobotPidBackend::onCommandFailed(const QString& command, const QString& reason) {

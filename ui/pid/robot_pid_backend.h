@@ -19,6 +19,7 @@
 namespace delta::device {
 class RobotSession;
 struct AutotuneResult;
+struct AutotuneSample;
 struct ColumnGains;
 struct RobotPosition;
 struct StepCapture;
@@ -71,6 +72,7 @@ private:
     void onCaptureFailed(const QString& reason);
     void onAutotune(const device::AutotuneResult& result);
     void onPosition(const device::RobotPosition& position);
+    void onSample(const device::AutotuneSample& sample);
     void onCommandFailed(const QString& command, const QString& reason);
     void finish();
     // Results go out once the session is idle again (it waits for the position report after a
@@ -89,6 +91,7 @@ private:
     int operationColumn_ = 0;
     int autotuneCycles_ = 0;
     QElapsedTimer autotuneClock_;
+    bool liveSamples_ = false;  // the running autotune sends relay samples (else: position telemetry)
     std::function<void()> deliver_;
 };
 
