@@ -23,6 +23,7 @@ private slots:
     void exportCsvAndPng();
     void autotuneSuggestsAndApplies();
     void runsArePerColumn();
+    void runKeepsTheGainsItStartedWith();
 };
 
 namespace {
@@ -33,6 +34,22 @@ void runStepWith(PidPanel& panel, const control::PidGains& g) {
     QVERIFY(spy.wait(20000));
 }
 } // namespace
+
+void TestPidPanel::runKeepsTheGainsItStartedWith() {
+    // Gains edited while a step runs belong to the next run, not to the one running.
+    OfflinePidBackend backend;
+    PidPanel panel;
+    panel.addBackend(&backend);
+    QSignalSpy spy(&panel, &PidPanel::runAdded);
+    panel.setEditedGains({0.7, 0.002, 0.25});
+    QTest::mouseClick(panel.stepButton(), Qt::LeftButton);
+    QVERIFY(!panel.stepButton()->isEnabled());  // still running
+    panel.setEditedGains({3.0, 9.0, 0.5});
+    QVERIFY(spy.wait(20000));
+    QCOMPARE(panel.runs().size(), std::size_t(1));
+    QCOMPARE(panel.runs()[0].gains, (control::PidGains{0.7, 0.002, 0.25}));
+    QVERIFY2(panel.runs()[0].label.contains(QStringLiteral("Kp 0.7 Ki 0.002 Kd 0.25")), qPrintable(panel.runs()[0].label));
+}
 
 void TestPidPanel::twoRunsOverlaid() {
     OfflinePidBackend backend;

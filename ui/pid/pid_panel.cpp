@@ -379,6 +379,7 @@ void PidPanel::runStep() {
         return;
     // The step runs with the gains in the boxes: apply them first.
     b->applyGains(column(), editedGains());
+    stepGains_ = editedGains();
     setBusy(true);
     emit status(tr("Step test on column %1 (%2)…").arg(QChar('A' + column())).arg(b->name()));
     b->runStep(column(), stepSize_->value(), stepDuration_->value() / 1000.0);
@@ -427,7 +428,8 @@ void PidPanel::onStep(int c, const delta::control::StepRecord& record) {
     setBusy(false);
     Run run;
     run.column = c;
-    run.gains = editedGains();
+    run.gains = stepGains_.value_or(editedGains());
+    stepGains_.reset();
     run.record = record;
     std::string why;
     run.metrics = delta::control::stepMetrics(record, &why);
@@ -492,6 +494,7 @@ void PidPanel::onTuneFinished(int c, const delta::control::RelayAnalysis& a) {
 
 void PidPanel::onFailed(const QString& reason) {
     setBusy(false);
+    stepGains_.reset();
     emit status(reason);
 }
 

@@ -118,6 +118,8 @@ private:
     std::optional<delta::control::RelayAnalysis> lastAutotune_;
     std::size_t tuneSamples_ = 0;
     int runCounter_ = 0;
+    // The gains a step was started with (the boxes may be edited while it runs): its run's label.
+    std::optional<delta::control::PidGains> stepGains_;
 
     QTabBar* columns_ = nullptr;
     QComboBox* backendBox_ = nullptr;
