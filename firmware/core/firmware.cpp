@@ -570,8 +570,10 @@ void Firmware::controlTick() {
     const int32_t followingQ4 = times16(settings_.maxFollowingCounts);
     bool within = true;
     int16_t duty[3];
+    // The column the relay drives or the capture steps (0xFF: none), one compare a column.
+    const uint8_t special = relay || mode == Mode::Capture ? modeColumn_ : 0xFF;
     for (uint8_t i = 0; i < 3; ++i) {
-        if (relay && i == modeColumn_) {
+        if (relay && i == special) {
             duty[i] = static_cast<int16_t>(tuneHigh_ ? tuneRelay_ : -tuneRelay_);
             within = false;
             continue;
@@ -581,7 +583,7 @@ void Firmware::controlTick() {
         const int32_t magnitude = e < 0 ? -e : e;
         // A captured step is an intended jump of the set point: its size is allowed on top.
         int32_t allowedQ4 = followingQ4;
-        if (mode == Mode::Capture && i == modeColumn_)
+        if (i == special)
             allowedQ4 = (settings_.maxFollowingCounts + (captureStep_ < 0 ? -captureStep_ : captureStep_)) * 16;
         if (magnitude > allowedQ4) {
             raiseAlarm(Alarm::Following, "following error over the limit (stalled motor or dead encoder)",

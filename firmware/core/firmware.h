@@ -135,6 +135,26 @@ private:
     bool columnIk(uint8_t c, int32_t& targetQ) const;
 
     Hal& hal_;
+    // The control tick's most used state first: the AVR reaches the first 64 bytes of the object
+    // with one displacement load or store each (beyond that, the pointer is moved first).
+    // ticks_ .. homed_ are shared between the ISRs and the main loop (volatile, as below).
+    volatile uint32_t ticks_ = 0;
+    volatile uint16_t ticksSincePoll_ = 0;
+    volatile bool estopRequest_ = false, quickStopRequest_ = false, breakRequest_ = false;
+    volatile Alarm alarm_ = Alarm::None;
+    volatile Mode mode_ = Mode::Run;
+    volatile bool enabled_ = false;
+    volatile bool homed_ = false;
+    Mode tickMode_ = Mode::Run;       // the mode the tick ran last (a change is a mode entry)
+    bool moving_ = false;
+    uint8_t phase_ = 0;              // tick within the segment, 0..n-1 (tickRun)
+    uint8_t switchRawLast_ = 0; // the switches read open at the last tick (bit c: column c)
+    bool switchOpen_[3] = {false, false, false};
+    uint16_t settledTicks_ = 0;    // consecutive ticks with every runner within tolerance
+    uint16_t stillTicks_ = 0;      // consecutive ticks with no encoder moving
+    int32_t zero_[3] = {0, 0, 0};
+    int32_t pos_[3] = {0, 0, 0};
+    int32_t lastPos_[3] = {0, 0, 0};
     Settings settings_;
     portable::Geometry<float> geometry_;
     // One column's IK constants, taken once per geometry (applySettings) for the tick, which
@@ -183,24 +203,15 @@ private:
     volatile uint32_t rxLines_ = 0;
     volatile uint32_t flushMark_ = 0;
     volatile bool flushPending_ = false;
-    volatile bool estopRequest_ = false, quickStopRequest_ = false, breakRequest_ = false;
     volatile bool stopReported_ = true;   // main loop printed //action:cancel for the last stop
     volatile bool alarmReported_ = true;
-    volatile Alarm alarm_ = Alarm::None;
     const char* volatile alarmText_ = "";
     volatile int8_t alarmColumn_ = -1;
-    volatile uint16_t ticksSincePoll_ = 0;
-    volatile Mode mode_ = Mode::Run;
-    volatile bool enabled_ = false;
-    volatile bool homed_ = false;
     volatile bool modeDone_ = false;      // the tick finished the homing/jog/capture/autotune
     volatile bool modeFailed_ = false;
     const char* volatile failText_ = "";
-    volatile uint32_t ticks_ = 0;
 
-    // control tick state
-    int32_t zero_[3] = {0, 0, 0};
-    int32_t pos_[3] = {0, 0, 0};
+    // control tick state (its most used members are at the front of the object, after hal_)
     // Set points: the tick works in integers, 1/4096 count (Q12, Pid::kSetpointOne), with their
     // velocity per tick for the feed-forward. sp_ is the main loop's view in counts: the tick
     // publishes it whenever it comes to rest (motion done or stopped, a mode ended), and the main
@@ -209,24 +220,16 @@ private:
     int32_t spQ_[3] = {0, 0, 0};
     int32_t velQ_[3] = {0, 0, 0};
     int16_t duty_[3] = {0, 0, 0};
-    uint8_t switchRawLast_ = 0; // the switches read open at the last tick (bit c: column c)
-    bool switchOpen_[3] = {false, false, false};
     float cart_[3] = {0, 0, 0};
-    bool moving_ = false;
     // IK divider n > 1 (firmware.cpp, tickRun): the set points move in straight steps between IK
     // samples n ticks apart; the work of the next sample is spread over the ticks of the current
     // segment (planner, Cartesian point, one column's IK per tick).
-    uint8_t phase_ = 0;              // tick within the segment, 0..n-1
     bool prevRunning_ = false;       // the planner ran at the previous segment's start
     bool lastSegment_ = false;       // this segment ends the motion (nothing is computed in it)
     int32_t segEndQ_[3] = {0, 0, 0};  // set points at the end of this segment
     int32_t pendQ_[3] = {0, 0, 0};    // set points at the end of the next one (being computed)
     int32_t stepQ_[3] = {0, 0, 0};    // per-tick step of this segment
-    Mode tickMode_ = Mode::Run;       // the mode the tick ran last (a change is a mode entry)
     uint16_t settleTicks_ = 0;        // settings_.settleMs in ticks, taken at a mode's entry
-    uint16_t settledTicks_ = 0;    // consecutive ticks with every runner within tolerance
-    uint16_t stillTicks_ = 0;      // consecutive ticks with no encoder moving
-    int32_t lastPos_[3] = {0, 0, 0};
     uint32_t lastAppendTick_ = 0;
 
     // homing

@@ -140,6 +140,7 @@ void Pid::configure(float kp, float ki, float kd, float dtS, float filterHz, flo
     alphaQ8_ = toFixed(dtS / (dtS + tau), 256.0f, 256);
     if (alphaQ8_ < 1)
         alphaQ8_ = 1;
+    alpha16_ = static_cast<uint16_t>(alphaQ8_);
     // Feed-forward: feedForward·v [duty] with v = velocityQ12 / 4096 / dt counts/s, i.e.
     // feedForward / dt · 16 in 1/65536 duty per Q12 velocity unit, kept in 16ths (rounding of small
     // gains); it saturates at twice the output limit like P and D.
@@ -203,7 +204,7 @@ int16_t Pid::update(int32_t setpointQ12, int32_t input, int32_t velocityQ12) {
     const int16_t dIn = clamp16(input - lastInput_, 1024);
     lastInput_ = input;
     const int32_t dFilt =
-        dFiltQ16_ + mulAlpha((static_cast<int32_t>(dIn) * 65536 - dFiltQ16_) >> 8, static_cast<uint16_t>(alphaQ8_));
+        dFiltQ16_ + mulAlpha((static_cast<int32_t>(dIn) * 65536 - dFiltQ16_) >> 8, alpha16_);
     dFiltQ16_ = dFilt;
     const int16_t dQ12 = clamp16(floorDiv16(dFilt), 0x7FFF);
     int32_t out = iTerm;
@@ -219,14 +220,24 @@ int16_t Pid::update(int32_t setpointQ12, int32_t input, int32_t velocityQ12) {
         out -= 2 * outMax;
     else
         out += mulUS(static_cast<uint16_t>(kpQ12_), e);
-    if (velocityQ12 != 0 && ffQ_ != 0) {
+    if (velocityQ12 != 0 && ffSat16_ != 0) { // (ffSat16_ is 0 exactly when ffQ_ is, here)
         const int16_t v = clamp16(velocityQ12, 0x7FFF);
         if (v > ffSat16_)
             out += 2 * outMax;
         else if (v < -ffSat16_)
             out -= 2 * outMax;
-        else
-            out += mulUS(static_cast<uint16_t>(ffQ_), v) >> ffShift_;
+        else {
+            // >> ffShift_ (0..4) as unrolled shifts (a variable shift is a loop on the AVR).
+            int32_t f = mulUS(static_cast<uint16_t>(ffQ_), v);
+            const uint8_t shift = ffShift_;
+            if (shift & 4)
+                f = floorDiv16(f);
+            if (shift & 2)
+                f >>= 2;
+            if (shift & 1)
+                f >>= 1;
+            out += f;
+        }
     }
     if (frictionQ16_ > 0 && (e > 24 || e < -24))
         out += out > 0 ? frictionQ16_ : -frictionQ16_;

@@ -81,7 +81,9 @@ private:
     bool narrow_ = false; // every product and limit fits update's 16-bit path (configure)
     uint8_t ffShift_ = 0;
     uint8_t iFracQ24_ = 0; // the integral below 1/65536 duty, 2^-24 steps (0..255 between samples)
-    int16_t pSat16_ = 0, dSat16_ = 0, ffSat16_ = 0; // the saturation limits below, for the 16-bit path
+    // the saturation limits below, for the 16-bit path (ffSat16_ is 0 exactly when ffQ_ is)
+    int16_t pSat16_ = 0, dSat16_ = 0, ffSat16_ = 0;
+    uint16_t alpha16_ = 256;                         // alphaQ8_ (1..256) for the 16-bit path
     int32_t kpQ12_ = 0, kiQ20_ = 0, kdQ4_ = 0, alphaQ8_ = 256;
     int32_t outMaxQ16_ = 255L << 16, frictionQ16_ = 0;
     int32_t ffQ_ = 0; // feed-forward: 1/65536 duty per (1/4096 count per sample), 2^-ffShift_

@@ -48,6 +48,7 @@ add_custom_target(flash
           -U flash:w:delta_mega2560.hex:i
   DEPENDS delta_mega2560 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} VERBATIM USES_TERMINAL)
 
-# The PID at -O2 (the rest stays -Os): about 100 cycles a tick less for 0.6 KiB of flash;
-# firmware.cpp at -O2 made the tick slower (docs/performance.md, "Control tick on the ATmega2560").
-set_source_files_properties("${DELTA_REPO_ROOT}/firmware/core/pid.cpp" PROPERTIES COMPILE_OPTIONS "-O2")
+# The PID at -O3 (the rest stays -Os): at -O2 about 100 cycles a tick less than -Os for 0.6 KiB of
+# flash, -O3 some 20 less again for the same flash; firmware.cpp at -O2 made the tick slower
+# (docs/performance.md, "Control tick on the ATmega2560").
+set_source_files_properties("${DELTA_REPO_ROOT}/firmware/core/pid.cpp" PROPERTIES COMPILE_OPTIONS "-O3")
