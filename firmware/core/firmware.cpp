@@ -15,7 +15,13 @@ constexpr uint32_t kRestTicks = msToTicks(200);    // a runner at rest after a r
 float absf(float v) { return v < 0 ? -v : v; }
 
 // A value already in the tick's set-point units (1/4096 count) to an integer, rounded.
-int32_t toQRaw(float q) { return static_cast<int32_t>(q >= 0 ? q + 0.5f : q - 0.5f); }
+// (The sign from the float's sign bit: a soft-float compare is a library call on the AVR; -0 gives
+// 0 either way.)
+int32_t toQRaw(float q) {
+    uint32_t bits;
+    memcpy(&bits, &q, sizeof bits);
+    return static_cast<int32_t>((bits >> 31) != 0 ? q - 0.5f : q + 0.5f);
+}
 // Counts (float) to the tick's set-point units, rounded.
 int32_t toQ(float counts) { return toQRaw(counts * static_cast<float>(Pid::kSetpointOne)); }
 int32_t countsToQ(int32_t counts) { return counts * Pid::kSetpointOne; }
@@ -234,11 +240,14 @@ void Firmware::tickRun() {
                 velQ_[i] = 0;
             publishSetpoints();
         }
-    } else {
+    } else if (phase_ == 1) {
         for (uint8_t i = 0; i < 3; ++i) {
             spQ_[i] += stepQ_[i];
-            velQ_[i] = stepQ_[i];
+            velQ_[i] = stepQ_[i];  // the segment's velocity, the same for its ticks but the last
         }
+    } else {
+        for (uint8_t i = 0; i < 3; ++i)
+            spQ_[i] += stepQ_[i];
     }
 }
 
