@@ -117,15 +117,18 @@ PidPanel::PidPanel(QWidget* parent) : QWidget(parent) {
     auto* tuneView = new QChartView(tuneChart_);
     for (QChartView* v : {posView, ctlView, tuneView}) {
         v->setRenderHint(QPainter::Antialiasing);
-        v->setMinimumHeight(180);
+        v->setMinimumHeight(200);
         v->setMinimumWidth(420);  // room for the axes and the legend of two or three runs
     }
+    // The error/output chart carries a title, two axis titles and a four-entry legend: at 180 px
+    // its plot area was a strip and Qt Charts elided every axis label to "…". (The dock scrolls.)
+    ctlView->setMinimumHeight(260);
 
     plots_ = new QWidget;
     auto* plotsLayout = new QVBoxLayout(plots_);
     plotsLayout->setContentsMargins(0, 0, 0, 0);
-    plotsLayout->addWidget(posView, 3);
-    plotsLayout->addWidget(ctlView, 2);
+    plotsLayout->addWidget(posView, 1);
+    plotsLayout->addWidget(ctlView, 1);
 
     metrics_ = new QTableWidget(0, 7);
     metrics_->setHorizontalHeaderLabels({tr("run"), tr("gains"), tr("rise [s]"), tr("overshoot [%]"),
