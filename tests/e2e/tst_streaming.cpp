@@ -95,7 +95,10 @@ private slots:
     void faultyLinkLosesNothingAndRunsNothingTwice() {
         DeltasimProcess sim;
         QString error;
-        QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
+        // Wall-clock time, not --fast: with --fast the idle simulator's clock ran away (4 h of
+        // simulated time in one run), its once-a-second position reports flooded the faulty
+        // link, and one CI run spent over 200 s resending in that flood. Motion stays instant.
+        QVERIFY2(sim.start({QStringLiteral("--instant")}, &error), qPrintable(error));
         QTemporaryDir dir;
         const QString link = dir.filePath(QStringLiteral("deltasim-proxy"));
         PtyFaultProxy proxy(sim.ptyPath(), link, 20261214);
