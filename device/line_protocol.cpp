@@ -11,6 +11,7 @@ constexpr int kAfterBannerMs = 150;
 constexpr int kNoResetBannerMs = 50;  // a link without a board reset: a banner, if any, is there already
 constexpr std::size_t kMaxRxLine = 1024;
 constexpr int kMaxPendingLines = 200000;
+constexpr int kMaxPlannerProbes = 3;  // repeats of the last line while the planner is full, until an ok
 
 QString q(std::string_view s) { return QString::fromLatin1(s.data(), qsizetype(s.size())); }
 } // namespace
@@ -50,6 +51,7 @@ void LineProtocol::begin() {
     staleResends_ = 0;
     extraOks_ = 0;
     timeoutsInRow_ = 0;
+    plannerProbes_ = 0;
     rx_.clear();
     garbageBytes_ = 0;
     sawText_ = false;
@@ -237,6 +239,7 @@ void LineProtocol::resume() {
     framingLast_ = -1;
     staleResends_ = 0;
     timeoutsInRow_ = 0;
+    plannerProbes_ = 0;
     state_ = State::Handshaking;
     phase_ = Phase::Resume;
     handshakeClock_.start();
@@ -505,6 +508,7 @@ void LineProtocol::onReply(const Reply& r) {
     switch (r.kind) {
     case Reply::Kind::Ok: {
         timeoutsInRow_ = 0;
+        plannerProbes_ = 0;
         if (r.bufferFree >= 0)
             capacity_ = std::max(capacity_, r.bufferFree);
         plannerFree_ = r.plannerFree;
@@ -630,8 +634,27 @@ void LineProtocol::onReplyTimeout() {
     if (state_ != State::Ready || sent_.empty())
         return;
     if (plannerFree_ == 0 && (acked_ == nextNumber_ - 1 || info_.rxBufferBytes > 0)) {
-        // The planner is full: the firmware is working through long moves, and the lines it has
-        // not confirmed wait in its receive buffer until a command slot frees.
+        // The last ok said the planner was full: the firmware may be working through long moves,
+        // the lines it has not confirmed waiting in its receive buffer until a command slot frees;
+        // that is no dead link. Or the oks that would have said it emptied were lost on the wire,
+        // and then nothing would ever come again (a job stalled on its last lines this way). So
+        // probe, without counting towards a dead link: write again what it has not confirmed, or
+        // else its last line, which CRC framing answers with an ok without running it. A firmware
+        // that is truly busy reads the copy once a slot frees. So that copies cannot pile up in its
+        // receive buffer: until the next ok, one probe when unconfirmed lines are in that buffer
+        // already (the byte budget leaves room for one copy), kMaxPlannerProbes when only the last
+        // line is repeated.
+        const int most = acked_ == nextNumber_ - 1 ? kMaxPlannerProbes : 1;
+        if (plannerProbes_ < most) {
+            ++plannerProbes_;
+            ++stats_.plannerProbes;
+            staleResends_ = 0;
+            resendOkPending_ = false;
+            framingLast_ = -1;
+            writeRaw("\n", false);
+            rewind(QStringLiteral("no reply within %1 ms, the planner full").arg(opt_.replyTimeoutMs));
+            pump();
+        }
         replyTimer_.start(opt_.replyTimeoutMs);
         return;
     }

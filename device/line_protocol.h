@@ -126,6 +126,7 @@ public:
         std::uint64_t bytesReceived = 0;
         std::uint64_t resendRequests = 0;
         std::uint64_t timeouts = 0;
+        std::uint64_t plannerProbes = 0;   // timeouts while the planner was full that wrote a probe
         std::uint64_t droppedReplies = 0;  // firmware lines dropped for a bad CRC or garbage
     };
     const Stats& stats() const { return stats_; }
@@ -210,6 +211,7 @@ private:
     long staleResends_ = 0;        // Resends still due from copies written before the last rewind
     int extraOks_ = 0;             // without N: oks of bare emergency lines still to come
     int timeoutsInRow_ = 0;
+    int plannerProbes_ = 0;        // probes written since the last ok while the planner was full
     bool dispatching_ = false;     // inside onData: send() leaves the pumping to it
 
     std::string rx_;

@@ -136,6 +136,48 @@ private:
     QRandomGenerator rng_;
 };
 
+// Passes bytes to and from another transport, dropping oks at the end of a stream: of the oks for
+// line `lastN` (the firmware sends one such ok per line it finishes after it has received the last
+// one), the first passes and the next `drop` are lost on the wire. Everything else passes.
+class FinalOkEater : public Transport {
+public:
+    FinalOkEater(Transport* inner, int drop) : inner_(inner), drop_(drop) {
+        connect(inner_, &Transport::dataReceived, this, [this](const QByteArray& b) { filter(b); });
+    }
+    Result open() override { return inner_->open(); }
+    void close() override { inner_->close(); }
+    bool isOpen() const override { return inner_->isOpen(); }
+    QString description() const override { return QStringLiteral("ok-eating ") + inner_->description(); }
+    void write(const QByteArray& bytes) override { inner_->write(bytes); }
+    long lastN = -1;
+    QStringList passed, eaten;  // the oks for lastN
+
+private:
+    void filter(const QByteArray& bytes) {
+        QByteArray out;
+        const QByteArray final = "ok N" + QByteArray::number(qlonglong(lastN)) + ' ';
+        for (char c : bytes) {
+            line_ += c;
+            if (c != '\n')
+                continue;
+            if (lastN > 0 && line_.startsWith(final)) {
+                const bool eat = !passed.isEmpty() && eaten.size() < drop_;
+                (eat ? eaten : passed) << QString::fromLatin1(line_.trimmed());
+                if (!eat)
+                    out += line_;
+            } else {
+                out += line_;
+            }
+            line_.clear();
+        }
+        if (!out.isEmpty())
+            emit dataReceived(out);
+    }
+    Transport* inner_;
+    int drop_;
+    QByteArray line_;
+};
+
 SimTransport::Options instantSim() {
     SimTransport::Options o;
     o.config.instantMotion = true;
@@ -272,6 +314,41 @@ private slots:
         QVERIFY(proto.stats().resendRequests + proto.stats().timeouts > 0);
         QCOMPARE(executed.size(), sent.size());
         QCOMPARE(executed, sent);
+    }
+
+    void lostOksAfterAFullPlannerDoNotStallTheStream() {
+        // A job stalled for good on its last lines this way (e2e/tst_streaming, faulty link): the
+        // last ok that came said the planner was full, the oks after it were lost, and the reply
+        // timeout kept waiting for a planner that had long emptied. The client must probe.
+        SimTransport sim(instantSim());
+        FinalOkEater eater(&sim, 3);
+        LineProtocol::Options o;
+        o.replyTimeoutMs = 300;
+        LineProtocol proto(&eater, o);
+        QSignalSpy ready(&proto, &LineProtocol::ready);
+        QVERIFY(eater.open());
+        QStringList executed;
+        sim.robot()->setExecutedLineHandler([&](const std::string& l) { executed << QString::fromStdString(l); });
+        proto.begin();
+        QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
+        QVERIFY(proto.crcActive());
+        QVERIFY(proto.send(QStringLiteral("G28")));
+        QTRY_VERIFY_WITH_TIMEOUT(proto.isIdle(), 10000);
+        executed.clear();
+        constexpr int kLines = 40;
+        eater.lastN = proto.confirmedLineNumber() + kLines;
+        QStringList sent;
+        for (int i = 0; i < kLines; ++i) {
+            sent << QStringLiteral("G1 X%1 Y0 Z250 F6000").arg(i % 2 ? 5 : -5);
+            QVERIFY(proto.send(sent.back()));
+        }
+        QTRY_VERIFY_WITH_TIMEOUT(proto.isIdle(), 10000);
+        const QString oks = (eater.passed + eater.eaten).join(QLatin1String(" | "));
+        QVERIFY2(eater.passed.first().contains(QLatin1String(" P0 ")), qPrintable(oks));  // the planner was full
+        QCOMPARE(eater.eaten.size(), 3);
+        QVERIFY2(proto.stats().plannerProbes >= 1, qPrintable(oks));
+        QCOMPARE(proto.stats().timeouts, std::uint64_t(0));  // probes do not count towards a dead link
+        QCOMPARE(executed, sent);                             // nothing run twice by the probe
     }
 
     void emergencyGoesAheadOfQueuedLines() {

@@ -102,7 +102,6 @@ QByteArray PtyFaultProxy::mangle(const char* data, int n) {
 }
 
 void PtyFaultProxy::pipe(int from, int to, bool towardsTarget) {
-    (void)towardsTarget;
     char buf[4096];
     for (;;) {
         const ssize_t n = ::read(from, buf, sizeof buf);
@@ -111,6 +110,11 @@ void PtyFaultProxy::pipe(int from, int to, bool towardsTarget) {
         if (to < 0)
             continue;  // link down: bytes are lost, as on an unplugged wire
         const QByteArray out = mangle(buf, int(n));
+        (towardsTarget ? bytesToTarget : bytesToClient) += out.size();
+        QByteArray& tail = towardsTarget ? tailToTarget : tailToClient;
+        tail += out;
+        if (tail.size() > 600)
+            tail.remove(0, tail.size() - 600);
         qsizetype done = 0;
         while (done < out.size()) {
             const ssize_t w = ::write(to, out.constData() + done, std::size_t(out.size() - done));

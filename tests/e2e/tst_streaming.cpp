@@ -59,6 +59,72 @@ bool connectSession(RobotSession& s, const QString& port) {
     return up.wait(8000) || up.count() == 1;
 }
 
+// The last console lines of a session, kept in memory (tracing every line changes the timing).
+class ConsoleRing : public QObject {
+public:
+    explicit ConsoleRing(RobotSession& s, int keep = 300) : keep_(keep) {
+        clock_.start();
+        connect(&s, &RobotSession::consoleLine, this, [this](bool out, const QString& t) {
+            lines_ << QStringLiteral("%1 %2 %3").arg(clock_.elapsed(), 7).arg(out ? u'>' : u'<').arg(t);
+            if (lines_.size() > keep_)
+                lines_.removeFirst();
+        });
+    }
+    QString tail() const { return lines_.join(QLatin1Char('\n')); }
+
+private:
+    int keep_;
+    QElapsedTimer clock_;
+    QStringList lines_;
+};
+
+// Waits for the job to end. A job that makes no progress for `stallMs` fails at once with the
+// state of every layer and the last console lines, instead of running into ctest's timeout.
+bool waitForJob(const JobStreamer& streamer, const RobotSession& session, const ConsoleRing& ring, int totalMs,
+                int stallMs, QString* why) {
+    QElapsedTimer total, still;
+    total.start();
+    still.start();
+    quint64 lastDone = streamer.progress().commandsDone;
+    quint64 lastBytes = session.protocol() ? session.protocol()->stats().bytesReceived : 0;
+    for (;;) {
+        const auto st = streamer.state();
+        if (st == JobStreamer::State::Done || st == JobStreamer::State::Failed || st == JobStreamer::State::Aborted)
+            return true;
+        QTest::qWait(50);
+        const LineProtocol* p = session.protocol();
+        const quint64 done = streamer.progress().commandsDone;
+        if (done != lastDone) {
+            lastDone = done;
+            lastBytes = p ? p->stats().bytesReceived : 0;
+            still.restart();
+        }
+        if (still.elapsed() < stallMs && total.elapsed() < totalMs)
+            continue;
+        *why = QStringLiteral("job %1 after %2 ms (no progress for %3 ms): streamer state %4, %5 commands done; "
+                              "session %6; protocol state %7, %8 queued, %9 in flight, confirmed N%10, "
+                              "completed N%11, bytes in %12 (%13 new while stalled), resend requests %14, "
+                              "timeouts %15 (the last console lines are above)")
+                   .arg(still.elapsed() >= stallMs ? QStringLiteral("stalled") : QStringLiteral("too slow"))
+                   .arg(total.elapsed())
+                   .arg(still.elapsed())
+                   .arg(int(st))
+                   .arg(done)
+                   .arg(QLatin1String(robotStateName(session.state())))
+                   .arg(p ? int(p->state()) : -1)
+                   .arg(p ? p->queuedCount() : -1)
+                   .arg(p ? p->inFlightCount() : -1)
+                   .arg(p ? p->confirmedLineNumber() : -1)
+                   .arg(p ? p->completedLineNumber() : -1)
+                   .arg(p ? p->stats().bytesReceived : 0)
+                   .arg(p ? p->stats().bytesReceived - lastBytes : 0)
+                   .arg(p ? p->stats().resendRequests : 0)
+                   .arg(p ? p->stats().timeouts : 0);
+        qInfo("the last console lines:\n%s", qPrintable(ring.tail()));
+        return false;
+    }
+}
+
 } // namespace
 
 class TstStreaming : public QObject {
@@ -93,11 +159,6 @@ private slots:
     }
 
     void faultyLinkLosesNothingAndRunsNothingTwice() {
-        // Quarantined 2026-12-16: in two of three fresh-clone .ci/run runs this test did not finish
-        // within ctest's 240 s (run alone it passes, 12 of 12 in 5-6 s); not yet understood.
-        // DELTA_RUN_QUARANTINED=1 runs it.
-        if (qEnvironmentVariableIntValue("DELTA_RUN_QUARANTINED") != 1)
-            QSKIP("quarantined: hangs in some full CI runs (docs/device.md, Known problems); DELTA_RUN_QUARANTINED=1 runs it");
         DeltasimProcess sim;
         QString error;
         // Wall-clock time, not --fast: with --fast the idle simulator's clock ran away (4 h of
@@ -114,6 +175,7 @@ private slots:
         o.replyTimeoutMs = 400;
         session.setProtocolOptions(o);
         session.setAutoReconnect(10000, 100);
+        ConsoleRing ring(session);
         QVERIFY(connectSession(session, link));
         QVERIFY(session.protocol()->crcActive());
         QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
@@ -135,7 +197,13 @@ private slots:
         });
         const Result r = streamer.runFile(path);
         QVERIFY2(r, qPrintable(r.message()));
-        QTRY_VERIFY_WITH_TIMEOUT(done.count() + failed.count() > 0, 200000);
+        QString why;
+        const bool ended = waitForJob(streamer, session, ring, 150000, 20000, &why);
+        if (!ended)
+            qInfo("proxy: %lld bytes to the client, %lld to deltasim; the last bytes to the client: %s\nto deltasim: %s",
+                  proxy.bytesToClient, proxy.bytesToTarget, proxy.tailToClient.toHex(' ').constData(),
+                  proxy.tailToTarget.toHex(' ').constData());
+        QVERIFY2(ended, qPrintable(why));
         QVERIFY2(failed.isEmpty(), qPrintable(streamer.failure()));
         QVERIFY(bounced);
         QCOMPARE(interrupted.count(), 1);
