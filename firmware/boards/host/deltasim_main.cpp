@@ -393,6 +393,14 @@ int main(int argc, char** argv) {
     auto wallStart = Clock::now();
     double simStart = robot.timeS();
     constexpr double kFastChunkS = 0.002;   // --fast (and --instant while busy): simulated time per turn
+    // --fast while the robot is idle (nothing received, planner empty, settled): the clock runs this
+    // many times the wall clock instead of flat out. Flat out, an idle deltasim burnt a core and its
+    // clock ran away (15 082 simulated seconds in one test), so its once-a-second M154 reports came
+    // ~1000 times a wall second and flooded the link. Now (measured) ~17 simulated seconds a wall
+    // second (each turn's 1 ms poll and the 20 ms chunk limit cap it below 50), 17 reports a second,
+    // ~6 % of a core; dwells and timed faults still pass that much faster than real time.
+    constexpr double kFastIdleSpeed = 50.0;
+    bool paced = false;                     // the last turn followed the wall clock
     constexpr double kMaxChunkS = 0.020;    // real time: never more than this per turn
     constexpr size_t kMaxPendingOut = 1 << 16;
     std::vector<uint8_t> in, out;
@@ -422,14 +430,22 @@ int main(int argc, char** argv) {
         }
 
         const bool warp = opt.instant && robot.busy();
+        const bool fastIdle = opt.speed == 0 && !robot.busy() && out.empty();
+        const double speed = fastIdle ? kFastIdleSpeed : opt.speed;
+        const bool pacedNow = speed > 0 && !warp;
+        if (pacedNow && !paced) {  // from flat out (or a warp) to the wall clock: start from here
+            wallStart = Clock::now();
+            simStart = robot.timeS();
+        }
+        paced = pacedNow;
         double step = kFastChunkS;
-        if (opt.speed > 0 && !warp) {
+        if (paced) {
             const double wall = std::chrono::duration<double>(Clock::now() - wallStart).count();
-            double behind = simStart + wall * opt.speed - robot.timeS();
+            double behind = simStart + wall * speed - robot.timeS();
             if (behind > kMaxChunkS) {
                 // Starved of CPU: let simulated time lag instead of catching up in a burst, so
                 // that paced bytes never leave faster than their wire time.
-                if (behind > 0.5 && !warnedLag) {
+                if (behind > 0.5 && !warnedLag && !fastIdle) {
                     std::fprintf(stderr, "deltasim: the simulation cannot keep up with --speed %g\n", opt.speed);
                     warnedLag = true;
                 }
@@ -469,7 +485,7 @@ int main(int argc, char** argv) {
             robot.timeS() - std::max(*eofAt, lastOutputAt) > opt.exitAfterIdleS)
             break;
 
-        if (opt.speed > 0 && !warp) {
+        if (paced) {
             pollfd p{endpoint->pollFd(), POLLIN, 0};
             if (!out.empty())
                 p.events |= POLLOUT;
