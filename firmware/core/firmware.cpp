@@ -51,13 +51,16 @@ void Firmware::applySettings() {
         pid_[i].configure(c.kp, c.ki, c.kd, kDt, settings_.derivativeFilterHz, static_cast<float>(Hal::kMaxDuty), c.frictionPwm,
                           c.feedForward);
         const portable::Column<float>& k = geometry_.column[i];
-        ik_[i].cx = k.axisX - k.effectorOffsetX;
-        ik_[i].cy = k.axisY - k.effectorOffsetY;
-        ik_[i].link2 = k.linkMm * k.linkMm;
-        ik_[i].heightMm = k.heightMm;
         countsQPerMm_[i] = c.countsPerMm * static_cast<float>(Pid::kSetpointOne);
         countsQPerMmTick_[i] = countsQPerMm_[i] * kDt;
+        const uint8_t bit = static_cast<uint8_t>(1u << i);
+        if (fik::setColumn(ikQ_[i], k.axisX - k.effectorOffsetX, k.axisY - k.effectorOffsetY, k.heightMm, k.linkMm,
+                           countsQPerMm_[i]))
+            ikFixed_ = static_cast<uint8_t>(ikFixed_ | bit);
+        else
+            ikFixed_ = static_cast<uint8_t>(ikFixed_ & ~bit);
     }
+    ikHist_ = 0;
 }
 
 void Firmware::begin() {
@@ -181,19 +184,36 @@ bool Firmware::rampToward(uint8_t c, int32_t targetQ, int32_t stepQ) {
 }
 
 // One column's set point for the Cartesian set point cart_: drop = H − sqrt(L² − (x−cx)² − (y−cy)²) − z
-// (thesis eq. 5.8–5.10, portable::columnDrop with its constants taken once in applySettings; with
-// the firmware's zero effector offsets the same operations, so the same result); false where the
-// link cannot reach.
-bool Firmware::columnIk(uint8_t c, int32_t& targetQ) const {
-    const ColumnIk& k = ik_[c];
-    const float dx = cart_[0] - k.cx;
-    const float dy = cart_[1] - k.cy;
-    const float radicand = k.link2 - (dx * dx + dy * dy);
+// (thesis eq. 5.8–5.10, portable::columnDrop; with the firmware's zero effector offsets the same
+// operations, so the same result); false where the link cannot reach. rootMm: the square root.
+bool Firmware::columnIk(uint8_t c, int32_t& targetQ, float* rootMm) const {
+    const portable::Column<float>& k = geometry_.column[c];
+    const float dx = cart_[0] - (k.axisX - k.effectorOffsetX);
+    const float dy = cart_[1] - (k.axisY - k.effectorOffsetY);
+    const float radicand = k.linkMm * k.linkMm - (dx * dx + dy * dy);
     if (!(radicand >= 0.0f))
         return false;
-    const float drop = k.heightMm - sqrtf(radicand) - cart_[2];
+    const float root = sqrtf(radicand);
+    const float drop = k.heightMm - root - cart_[2];
     targetQ = toQRaw(drop * countsQPerMm_[c]);
+    if (rootMm)
+        *rootMm = root;
     return true;
+}
+
+// One column's servo-rate IK sample (tickRun): in fixed point from the root of its previous
+// sample where it has one (fixed_ik.h, no float), else the float IK, whose root then seeds it.
+bool Firmware::columnSample(uint8_t c, int32_t& targetQ) {
+    const uint8_t bit = static_cast<uint8_t>(1u << c);
+    if ((ikHist_ & bit) != 0 && fik::columnDrop(ikQ_[c], ikState_[c], cartQ_, targetQ))
+        return true;
+    float root = 0.0f;
+    const bool ok = columnIk(c, targetQ, &root);
+    if (ok && (ikFixed_ & bit) != 0 && fik::seed(ikState_[c], root))
+        ikHist_ = static_cast<uint8_t>(ikHist_ | bit);
+    else
+        ikHist_ = static_cast<uint8_t>(ikHist_ & ~bit);
+    return ok;
 }
 
 // Run mode: the planner's Cartesian set point through IK to the runners' set points.
@@ -286,6 +306,7 @@ bool Firmware::segmentStart(uint8_t n) {
         running = planner_.advance(kDt, static_cast<uint8_t>(2 * n));
         prevRunning_ = true;
         moving_ = true;
+        ikHist_ = 0;  // the roots of the last motion are no start for this one
     } else {
         for (uint8_t i = 0; i < 3; ++i)
             segEndQ_[i] = pendQ_[i];
@@ -308,11 +329,18 @@ bool Firmware::segmentStart(uint8_t n) {
 
 // Phases 1..4 (divider n > 1): the Cartesian point, then one column's IK per tick.
 void Firmware::segmentWork(uint8_t n) {
-    if (phase_ == 1)
+    if (phase_ == 1) {
         planner_.position(cart_);
+        // The point in Q16 mm for the fixed-point IK (beyond its range: the float IK this sample).
+        bool inRange = true;
+        for (uint8_t i = 0; i < 3; ++i)
+            inRange = fik::toQ16(cart_[i], cartQ_[i]) && inRange;
+        if (!inRange)
+            ikHist_ = 0;
+    }
     for (uint8_t c = 0; c < 3; ++c) {
         const uint8_t at = static_cast<uint8_t>(c + 2 < n ? c + 2 : n - 1);
-        if (phase_ == at && !columnIk(c, pendQ_[c]))
+        if (phase_ == at && !columnSample(c, pendQ_[c]))
             pendQ_[c] = segEndQ_[c]; // out of reach: this column holds (checkPath refused it before)
     }
 }

@@ -9,6 +9,7 @@
 
 #include "core/portable/delta_kinematics.h"
 #include "core/portable/protocol.h"
+#include "firmware/core/fixed_ik.h"
 #include "firmware/core/line_framer.h"
 #include "firmware/core/output.h"
 #include "firmware/core/pid.h"
@@ -132,7 +133,8 @@ private:
     void enterMode();
     void setSetpoint(uint8_t c, float counts);
     void publishSetpoints();
-    bool columnIk(uint8_t c, int32_t& targetQ) const;
+    bool columnIk(uint8_t c, int32_t& targetQ, float* rootMm = nullptr) const;
+    bool columnSample(uint8_t c, int32_t& targetQ);
 
     Hal& hal_;
     // The control tick's most used state first: the AVR reaches the first 64 bytes of the object
@@ -157,14 +159,15 @@ private:
     int32_t lastPos_[3] = {0, 0, 0};
     Settings settings_;
     portable::Geometry<float> geometry_;
-    // One column's IK constants, taken once per geometry (applySettings) for the tick, which
-    // evaluates a column at a time: the axis (less the effector offset), L² and H.
-    struct ColumnIk {
-        float cx, cy, link2, heightMm;
-    };
-    ColumnIk ik_[3];
     float countsQPerMm_[3] = {0, 0, 0};      // countsPerMm · 4096 (set points in 1/4096 count)
     float countsQPerMmTick_[3] = {0, 0, 0};  // the same times the tick period: a speed [mm/s] to a step
+    // The servo-rate IK samples in fixed point (fixed_ik.h, tickRun): each column's constants and
+    // the root of its last sample; bit c of ikFixed_: column c's geometry fits the fixed path, of
+    // ikHist_: its root is from the previous sample (cleared when a motion starts or the settings change).
+    fik::Column ikQ_[3] = {};
+    fik::State ikState_[3] = {};
+    int32_t cartQ_[3] = {0, 0, 0};  // cart_ in Q16 mm at the current sample
+    uint8_t ikFixed_ = 0, ikHist_ = 0;
     Pid pid_[3];
     Planner planner_;
     ByteRing<DELTA_FW_RX_BUFFER> rx_;
