@@ -185,35 +185,23 @@ bool Firmware::rampToward(uint8_t c, int32_t targetQ, int32_t stepQ) {
 
 // One column's set point for the Cartesian set point cart_: drop = H − sqrt(L² − (x−cx)² − (y−cy)²) − z
 // (thesis eq. 5.8–5.10, portable::columnDrop; with the firmware's zero effector offsets the same
-// operations, so the same result); false where the link cannot reach. rootMm: the square root.
-bool Firmware::columnIk(uint8_t c, int32_t& targetQ, float* rootMm) const {
+// operations, so the same result); false where the link cannot reach. seedFixed: the root starts
+// the column's fixed-point history (tickRun's samples; bit c of ikHist_ set where it could).
+bool Firmware::columnIk(uint8_t c, int32_t& targetQ, bool seedFixed) {
     const portable::Column<float>& k = geometry_.column[c];
     const float dx = cart_[0] - (k.axisX - k.effectorOffsetX);
     const float dy = cart_[1] - (k.axisY - k.effectorOffsetY);
     const float radicand = k.linkMm * k.linkMm - (dx * dx + dy * dy);
+    const uint8_t bit = static_cast<uint8_t>(1u << c);
+    ikHist_ = static_cast<uint8_t>(ikHist_ & ~bit);
     if (!(radicand >= 0.0f))
         return false;
     const float root = sqrtf(radicand);
     const float drop = k.heightMm - root - cart_[2];
     targetQ = toQRaw(drop * countsQPerMm_[c]);
-    if (rootMm)
-        *rootMm = root;
-    return true;
-}
-
-// One column's servo-rate IK sample (tickRun): in fixed point from the root of its previous
-// sample where it has one (fixed_ik.h, no float), else the float IK, whose root then seeds it.
-bool Firmware::columnSample(uint8_t c, int32_t& targetQ) {
-    const uint8_t bit = static_cast<uint8_t>(1u << c);
-    if ((ikHist_ & bit) != 0 && fik::columnDrop(ikQ_[c], ikState_[c], cartQ_, targetQ))
-        return true;
-    float root = 0.0f;
-    const bool ok = columnIk(c, targetQ, &root);
-    if (ok && (ikFixed_ & bit) != 0 && fik::seed(ikState_[c], root))
+    if (seedFixed && (ikFixed_ & bit) != 0 && fik::seed(ikState_[c], root))
         ikHist_ = static_cast<uint8_t>(ikHist_ | bit);
-    else
-        ikHist_ = static_cast<uint8_t>(ikHist_ & ~bit);
-    return ok;
+    return true;
 }
 
 // Run mode: the planner's Cartesian set point through IK to the runners' set points.
@@ -338,9 +326,15 @@ void Firmware::segmentWork(uint8_t n) {
         if (!inRange)
             ikHist_ = 0;
     }
+    // One column's IK a tick: in fixed point from the root of its last sample where it has one
+    // (fixed_ik.h, no float), else the float IK, whose root then starts the history.
     for (uint8_t c = 0; c < 3; ++c) {
         const uint8_t at = static_cast<uint8_t>(c + 2 < n ? c + 2 : n - 1);
-        if (phase_ == at && !columnSample(c, pendQ_[c]))
+        if (phase_ != at)
+            continue;
+        if ((ikHist_ & (1u << c)) != 0 && fik::columnDrop(ikQ_[c], ikState_[c], cartQ_, pendQ_[c]))
+            continue;
+        if (!columnIk(c, pendQ_[c], true))
             pendQ_[c] = segEndQ_[c]; // out of reach: this column holds (checkPath refused it before)
     }
 }

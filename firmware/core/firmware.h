@@ -133,8 +133,7 @@ private:
     void enterMode();
     void setSetpoint(uint8_t c, float counts);
     void publishSetpoints();
-    bool columnIk(uint8_t c, int32_t& targetQ, float* rootMm = nullptr) const;
-    bool columnSample(uint8_t c, int32_t& targetQ);
+    bool columnIk(uint8_t c, int32_t& targetQ, bool seedFixed = false);
 
     Hal& hal_;
     // The control tick's most used state first: the AVR reaches the first 64 bytes of the object

@@ -52,5 +52,6 @@ add_custom_target(flash
 # flash, -O3 some 20 less again for the same flash; firmware.cpp at -O2 made the tick slower
 # (docs/performance.md, "Control tick on the ATmega2560").
 set_source_files_properties("${DELTA_REPO_ROOT}/firmware/core/pid.cpp" PROPERTIES COMPILE_OPTIONS "-O3")
-# The fixed-point IK (the tick's servo-rate samples) at -O2 as well (docs/performance.md).
-set_source_files_properties("${DELTA_REPO_ROOT}/firmware/core/fixed_ik.cpp" PROPERTIES COMPILE_OPTIONS "-O2")
+# The fixed-point IK (the tick's servo-rate samples) at -O1: as fast as -O2 here and a 10-byte smaller stack
+# frame (the tick's deepest path runs through it; -Os is slower; docs/performance.md).
+set_source_files_properties("${DELTA_REPO_ROOT}/firmware/core/fixed_ik.cpp" PROPERTIES COMPILE_OPTIONS "-O1")
