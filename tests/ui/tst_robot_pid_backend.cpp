@@ -45,6 +45,15 @@ private:
             return std::nullopt;
         return qvariant_cast<control::PidGains>(spy.last().at(1));
     }
+    // Homed and parked at (0, 0, 150), as refusalsAreFailures leaves the robot: each test that
+    // moves needs it, and may run alone (`tst_robot_pid_backend stepOnColumnAHasSaneMetrics`).
+    bool homedAndParked() {
+        if (session_->homed() == 1)
+            return waitIdle();
+        return waitIdle() && session_->home().ok() &&
+               QTest::qWaitFor([this] { return session_->homed() == 1; }, 120000) && waitIdle() &&
+               session_->moveTo(0, 0, 150, 40).ok() && waitIdle();
+    }
     static bool near(const control::PidGains& a, const control::PidGains& b) {
         return std::abs(a.kp - b.kp) < 1e-4 && std::abs(a.ki - b.ki) < 1e-4 && std::abs(a.kd - b.kd) < 1e-4;
     }
@@ -149,6 +158,7 @@ private slots:
     }
 
     void stepOnColumnAHasSaneMetrics() {
+        QVERIFY(homedAndParked());
         RobotPidBackend backend(session_.get());
         QSignalSpy failed(&backend, &PidBackend::failed);
         QSignalSpy done(&backend, &PidBackend::stepFinished);
@@ -192,6 +202,7 @@ private slots:
     }
 
     void autotunePlotsRelaySamplesAndReportsKu() {
+        QVERIFY(homedAndParked());
         RobotPidBackend backend(session_.get());
         QSignalSpy failed(&backend, &PidBackend::failed);
         QSignalSpy samples(&backend, &PidBackend::autotuneSamples);
@@ -235,6 +246,7 @@ private slots:
     }
 
     void twoStepRunsThroughThePanel() {
+        QVERIFY(homedAndParked());
         ui::OfflinePidBackend offline;
         RobotPidBackend robot(session_.get());
         PidPanel panel;
