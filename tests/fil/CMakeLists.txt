@@ -1,5 +1,17 @@
 # tests/fil/: firmware-in-the-loop. The same protocol scenario against deltasim and against the Mega 2560 .elf in
 # simavr, and the Mega's timer allocation measured at its pins.
+# The Mega's hand-written assembly against its C reference, in simavr (avr-g++ and simavr only, no harness):
+# Pid::update's 16-bit path bit for bit (about 2 minutes) and the fixed-point IK's products and columnDrop.
+find_program(DELTA_AVR_GXX avr-g++)
+find_program(DELTA_SIMAVR_EXE simavr)
+if(DELTA_AVR_GXX AND DELTA_SIMAVR_EXE)
+  add_test(NAME fil/mega_pid_equivalence
+           COMMAND ${PROJECT_SOURCE_DIR}/tools/mega-pid-equivalence ${CMAKE_CURRENT_BINARY_DIR}/mega-pid-eq)
+  add_test(NAME fil/mega_fixed_ik_check
+           COMMAND ${PROJECT_SOURCE_DIR}/tools/mega-fixed-ik-check ${CMAKE_CURRENT_BINARY_DIR}/mega-fixed-ik-check)
+  set_tests_properties(fil/mega_pid_equivalence fil/mega_fixed_ik_check PROPERTIES LABELS fil TIMEOUT 600)
+endif()
+
 if(NOT TARGET delta_fil_mega OR NOT TARGET deltasim)
   message(STATUS "tests/fil: skipped (no simavr harness or no deltasim)")
   return()
