@@ -213,10 +213,10 @@ private slots:
         const auto& st = session.protocol()->stats();
         QVERIFY(st.resendRequests > 0 && st.linesResent > 0);
         qInfo("faults: %d corrupted, %d dropped, 1 bounce; %llu resend requests, %llu lines resent, %llu timeouts, "
-              "%llu replies dropped",
+              "%llu planner-full probes, %llu replies dropped",
               proxy.corrupted, proxy.dropped, (unsigned long long)st.resendRequests,
               (unsigned long long)st.linesResent, (unsigned long long)st.timeouts,
-              (unsigned long long)st.droppedReplies);
+              (unsigned long long)st.plannerProbes, (unsigned long long)st.droppedReplies);
         QTRY_VERIFY_WITH_TIMEOUT(sim.executedLines().size() >= kStartup.size() + job.size() + 3, 5000);
         QCOMPARE(sim.executedLines(), kStartup + kJobStart + job + kJobEnd);
     }
