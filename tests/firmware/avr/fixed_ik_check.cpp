@@ -1,6 +1,8 @@
 // Runs in simavr (tools/mega-fixed-ik-check): the fixed-point IK's AVR assembly (fixed_ik.h) against exact
 // 64-bit products, and fik::columnDrop with it against the same function built with the portable C
 // primitives (fixed_ik_reference.cpp) along straight moves sampled every 8 ms. Prints the counts on UART0.
+#include "avr_check_io.h"
+
 #include <avr/io.h>
 #include <math.h>
 #include <stdint.h>
@@ -13,32 +15,11 @@ extern "C" bool refColumnDrop(const void* k, void* s, const int32_t p[3], int32_
 namespace fik = delta::fw::fik;
 
 namespace {
-void put(char c) {
-    while (!(UCSR0A & (1 << UDRE0))) {
-    }
-    UDR0 = c;
-}
-void str(const char* s) {
-    while (*s)
-        put(*s++);
-}
-void num(uint32_t v) {
-    char b[11];
-    int n = 0;
-    do {
-        b[n++] = static_cast<char>('0' + v % 10);
-        v /= 10;
-    } while (v);
-    while (n)
-        put(b[--n]);
-}
+using avrcheck::num;
+using avrcheck::put;
+using avrcheck::str;
 uint32_t rng = 0x2468ACE1u;
-uint32_t next() {
-    rng ^= rng << 13;
-    rng ^= rng >> 17;
-    rng ^= rng << 5;
-    return rng;
-}
+uint32_t next() { return avrcheck::xorshift(rng); }
 float uniform(float lo, float hi) { return lo + (hi - lo) * static_cast<float>(next() >> 8) / 16777216.0f; }
 } // namespace
 

@@ -1,6 +1,8 @@
 // Runs in simavr (tools/mega-pid-equivalence): Pid::update in assembly (pid.cpp on the AVR) against its C
 // reference (pid_reference.cpp) on the same inputs; after every update the duty and the whole object
 // (state and constants) must be identical. Prints the counts on UART0 and stops.
+#include "avr_check_io.h"
+
 #include <avr/io.h>
 #include <stdint.h>
 #include <string.h>
@@ -17,33 +19,11 @@ unsigned refSize();
 }
 
 namespace {
-void put(char c) {
-    while (!(UCSR0A & (1 << UDRE0))) {
-    }
-    UDR0 = c;
-}
-void str(const char* s) {
-    while (*s)
-        put(*s++);
-}
-void num(uint32_t v) {
-    char b[11];
-    int n = 0;
-    do {
-        b[n++] = static_cast<char>('0' + v % 10);
-        v /= 10;
-    } while (v);
-    while (n)
-        put(b[--n]);
-}
-
+using avrcheck::num;
+using avrcheck::put;
+using avrcheck::str;
 uint32_t rng = 0x12345678u;
-uint32_t next() {
-    rng ^= rng << 13;
-    rng ^= rng >> 17;
-    rng ^= rng << 5;
-    return rng;
-}
+uint32_t next() { return avrcheck::xorshift(rng); }
 float uniform(float lo, float hi) { return lo + (hi - lo) * static_cast<float>(next() >> 8) / 16777216.0f; }
 // a signed value spread over many magnitudes: 0, ±1, small, medium, large, and the 16-bit edges
 int32_t spread() {
