@@ -56,8 +56,7 @@ file(WRITE ${CMAKE_BINARY_DIR}/targets.txt "")
 
 delta_add_fuzzer(fuzz_gcode_parser SOURCES fuzz_gcode_parser.cpp LIBS delta_fuzz_program)
 delta_add_fuzzer(fuzz_svg_import SOURCES fuzz_svg_import.cpp LIBS delta_fuzz_program)
-delta_add_fuzzer(fuzz_fw_line SOURCES fuzz_fw_line.cpp
-  ${DELTA_ROOT}/firmware/core/commands.cpp ${DELTA_ROOT}/firmware/core/firmware.cpp
-  ${DELTA_ROOT}/firmware/core/line_framer.cpp ${DELTA_ROOT}/firmware/core/output.cpp
-  ${DELTA_ROOT}/firmware/core/pid.cpp ${DELTA_ROOT}/firmware/core/planner.cpp
-  ${DELTA_ROOT}/firmware/core/settings.cpp ${DELTA_ROOT}/firmware/core/text.cpp)
+# Every source of the firmware core, as the board builds take them (board_common.cmake): a list
+# written out here fell behind when fixed_ik.cpp came and fuzz_fw_line stopped linking.
+file(GLOB DELTA_FUZZ_FW_CORE CONFIGURE_DEPENDS ${DELTA_ROOT}/firmware/core/*.cpp)
+delta_add_fuzzer(fuzz_fw_line SOURCES fuzz_fw_line.cpp ${DELTA_FUZZ_FW_CORE})
