@@ -648,12 +648,7 @@ void LineProtocol::onReplyTimeout() {
         if (plannerProbes_ < most) {
             ++plannerProbes_;
             ++stats_.plannerProbes;
-            staleResends_ = 0;
-            resendOkPending_ = false;
-            framingLast_ = -1;
-            writeRaw("\n", false);
-            rewind(QStringLiteral("no reply within %1 ms, the planner full").arg(opt_.replyTimeoutMs));
-            pump();
+            repeatUnconfirmed(QStringLiteral("no reply within %1 ms, the planner full").arg(opt_.replyTimeoutMs));
         }
         replyTimer_.start(opt_.replyTimeoutMs);
         return;
@@ -665,14 +660,19 @@ void LineProtocol::onReplyTimeout() {
                           .arg(transport_->description()));
         return;
     }
+    repeatUnconfirmed(QStringLiteral("no reply within %1 ms").arg(opt_.replyTimeoutMs));
+    replyTimer_.start(opt_.replyTimeoutMs);
+}
+
+void LineProtocol::repeatUnconfirmed(const QString& why) {
+    // Whatever Resend or framing refusal was expected is moot: the copies start over.
     staleResends_ = 0;
     resendOkPending_ = false;
     framingLast_ = -1;
     // End any partial line the firmware holds, then repeat what it has not confirmed.
     writeRaw("\n", false);
-    rewind(QStringLiteral("no reply within %1 ms").arg(opt_.replyTimeoutMs));
+    rewind(why);
     pump();
-    replyTimer_.start(opt_.replyTimeoutMs);
 }
 
 } // namespace delta::device

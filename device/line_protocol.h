@@ -176,6 +176,8 @@ private:
     void writeEntry(const Entry& e);
     std::string frame(long number, const std::string& command) const;
     int lineWindow() const;  // lines without their ok at most
+    // After a reply timeout: an empty line, then the unconfirmed lines again (or the last line).
+    void repeatUnconfirmed(const QString& why);
     void writeRaw(const std::string& bytes, bool console = true);
     void confirmThrough(long number);
     void handleResend(long want);
