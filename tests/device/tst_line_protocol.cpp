@@ -94,20 +94,43 @@ private:
     int waiting_ = 0;
 };
 
-// Passes bytes to and from another transport, corrupting and dropping some (seeded).
-class FaultyTransport : public Transport {
+// Another transport seen through a wire of our own: opening and closing go to it; what it receives
+// passes through incoming() and what is written through outgoing() (unchanged by default).
+class RelayTransport : public Transport {
 public:
-    FaultyTransport(Transport* inner, double corrupt, double drop, quint32 seed)
-        : inner_(inner), corrupt_(corrupt), drop_(drop), rng_(seed) {
-        connect(inner_, &Transport::dataReceived, this, [this](const QByteArray& b) { emit dataReceived(mangle(b)); });
+    RelayTransport(Transport* inner, QString what) : inner_(inner), what_(std::move(what)) {
+        connect(inner_, &Transport::dataReceived, this, [this](const QByteArray& b) {
+            const QByteArray in = incoming(b);
+            if (!in.isEmpty())
+                emit dataReceived(in);
+        });
     }
     Result open() override { return inner_->open(); }
     void close() override { inner_->close(); }
     bool isOpen() const override { return inner_->isOpen(); }
-    QString description() const override { return QStringLiteral("faulty ") + inner_->description(); }
-    void write(const QByteArray& bytes) override { inner_->write(mangle(bytes)); }
+    QString description() const override { return what_ + QLatin1Char(' ') + inner_->description(); }
+    void write(const QByteArray& bytes) override { inner_->write(outgoing(bytes)); }
+
+protected:
+    virtual QByteArray incoming(const QByteArray& bytes) { return bytes; }
+    virtual QByteArray outgoing(const QByteArray& bytes) { return bytes; }
+
+private:
+    Transport* inner_;
+    QString what_;
+};
+
+// Passes bytes to and from another transport, corrupting and dropping some (seeded).
+class FaultyTransport : public RelayTransport {
+public:
+    FaultyTransport(Transport* inner, double corrupt, double drop, quint32 seed)
+        : RelayTransport(inner, QStringLiteral("faulty")), corrupt_(corrupt), drop_(drop), rng_(seed) {}
     bool enabled = false;
     int faults = 0;
+
+protected:
+    QByteArray incoming(const QByteArray& bytes) override { return mangle(bytes); }
+    QByteArray outgoing(const QByteArray& bytes) override { return mangle(bytes); }
 
 private:
     QByteArray mangle(const QByteArray& in) {
@@ -131,7 +154,6 @@ private:
         }
         return out;
     }
-    Transport* inner_;
     double corrupt_, drop_;
     QRandomGenerator rng_;
 };
@@ -139,21 +161,14 @@ private:
 // Passes bytes to and from another transport, dropping oks at the end of a stream: of the oks for
 // line `lastN` (the firmware sends one such ok per line it finishes after it has received the last
 // one), the first passes and the next `drop` are lost on the wire. Everything else passes.
-class FinalOkEater : public Transport {
+class FinalOkEater : public RelayTransport {
 public:
-    FinalOkEater(Transport* inner, int drop) : inner_(inner), drop_(drop) {
-        connect(inner_, &Transport::dataReceived, this, [this](const QByteArray& b) { filter(b); });
-    }
-    Result open() override { return inner_->open(); }
-    void close() override { inner_->close(); }
-    bool isOpen() const override { return inner_->isOpen(); }
-    QString description() const override { return QStringLiteral("ok-eating ") + inner_->description(); }
-    void write(const QByteArray& bytes) override { inner_->write(bytes); }
+    FinalOkEater(Transport* inner, int drop) : RelayTransport(inner, QStringLiteral("ok-eating")), drop_(drop) {}
     long lastN = -1;
     QStringList passed, eaten;  // the oks for lastN
 
-private:
-    void filter(const QByteArray& bytes) {
+protected:
+    QByteArray incoming(const QByteArray& bytes) override {
         QByteArray out;
         const QByteArray final = "ok N" + QByteArray::number(qlonglong(lastN)) + ' ';
         for (char c : bytes) {
@@ -170,10 +185,10 @@ private:
             }
             line_.clear();
         }
-        if (!out.isEmpty())
-            emit dataReceived(out);
+        return out;
     }
-    Transport* inner_;
+
+private:
     int drop_;
     QByteArray line_;
 };
@@ -344,7 +359,8 @@ private slots:
         }
         QTRY_VERIFY_WITH_TIMEOUT(proto.isIdle(), 10000);
         const QString oks = (eater.passed + eater.eaten).join(QLatin1String(" | "));
-        QVERIFY2(eater.passed.first().contains(QLatin1String(" P0 ")), qPrintable(oks));  // the planner was full
+        QVERIFY2(!eater.passed.isEmpty() && eater.passed.first().contains(QLatin1String(" P0 ")),
+                 qPrintable(oks));  // the planner was full
         QCOMPARE(eater.eaten.size(), 3);
         QVERIFY2(proto.stats().plannerProbes >= 1, qPrintable(oks));
         QCOMPARE(proto.stats().timeouts, std::uint64_t(0));  // probes do not count towards a dead link

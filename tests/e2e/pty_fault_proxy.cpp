@@ -111,10 +111,6 @@ void PtyFaultProxy::pipe(int from, int to, bool towardsTarget) {
             continue;  // link down: bytes are lost, as on an unplugged wire
         const QByteArray out = mangle(buf, int(n));
         (towardsTarget ? bytesToTarget : bytesToClient) += out.size();
-        QByteArray& tail = towardsTarget ? tailToTarget : tailToClient;
-        tail += out;
-        if (tail.size() > 600)
-            tail.remove(0, tail.size() - 600);
         qsizetype done = 0;
         while (done < out.size()) {
             const ssize_t w = ::write(to, out.constData() + done, std::size_t(out.size() - done));

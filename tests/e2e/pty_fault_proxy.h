@@ -27,7 +27,6 @@ public:
     void bounce(int downMs);
     int corrupted = 0, dropped = 0, bounces = 0;
     qint64 bytesToClient = 0, bytesToTarget = 0;  // forwarded, after the faults
-    QByteArray tailToClient, tailToTarget;        // the last bytes forwarded each way (diagnostics)
 
 private:
     bool openClientSide(QString* error);

@@ -161,9 +161,8 @@ private slots:
     void faultyLinkLosesNothingAndRunsNothingTwice() {
         DeltasimProcess sim;
         QString error;
-        // Wall-clock time, not --fast: with --fast the idle simulator's clock ran away (4 h of
-        // simulated time in one run), its once-a-second position reports flooded the faulty
-        // link, and one CI run spent over 200 s resending in that flood. Motion stays instant.
+        // Wall-clock time with instant motion: the link's faults, its bounce and the client's reply
+        // timeouts all run on the wall clock, as on a real robot.
         QVERIFY2(sim.start({QStringLiteral("--instant")}, &error), qPrintable(error));
         QTemporaryDir dir;
         const QString link = dir.filePath(QStringLiteral("deltasim-proxy"));
@@ -198,12 +197,11 @@ private slots:
         const Result r = streamer.runFile(path);
         QVERIFY2(r, qPrintable(r.message()));
         QString why;
-        const bool ended = waitForJob(streamer, session, ring, 150000, 20000, &why);
-        if (!ended)
-            qInfo("proxy: %lld bytes to the client, %lld to deltasim; the last bytes to the client: %s\nto deltasim: %s",
-                  proxy.bytesToClient, proxy.bytesToTarget, proxy.tailToClient.toHex(' ').constData(),
-                  proxy.tailToTarget.toHex(' ').constData());
-        QVERIFY2(ended, qPrintable(why));
+        if (!waitForJob(streamer, session, ring, 150000, 20000, &why))
+            QFAIL(qPrintable(QStringLiteral("%1; the proxy forwarded %2 bytes to the client, %3 to deltasim")
+                                 .arg(why)
+                                 .arg(proxy.bytesToClient)
+                                 .arg(proxy.bytesToTarget)));
         QVERIFY2(failed.isEmpty(), qPrintable(streamer.failure()));
         QVERIFY(bounced);
         QCOMPARE(interrupted.count(), 1);

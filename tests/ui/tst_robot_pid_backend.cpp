@@ -46,7 +46,8 @@ private:
         return qvariant_cast<control::PidGains>(spy.last().at(1));
     }
     // Homed and parked at (0, 0, 150), as refusalsAreFailures leaves the robot: each test that
-    // moves needs it, and may run alone (`tst_robot_pid_backend stepOnColumnAHasSaneMetrics`).
+    // moves needs it, and may run alone (`tst_robot_pid_backend stepOnColumnAHasSaneMetrics`);
+    // homes and parks when not homed yet.
     bool homedAndParked() {
         if (session_->homed() == 1)
             return waitIdle();
@@ -104,11 +105,7 @@ private slots:
         QVERIFY(failed.last().at(0).toString().contains(QStringLiteral("column 5")));
         QCOMPARE(steps.count(), 0);
 
-        QVERIFY(session_->home().ok());
-        QVERIFY(QTest::qWaitFor([this] { return session_->homed() == 1; }, 120000));
-        QVERIFY(waitIdle());
-        QVERIFY(session_->moveTo(0, 0, 150, 40).ok());
-        QVERIFY(waitIdle());
+        QVERIFY(homedAndParked());  // for the tests after this one
     }
 
     void applyThenRequestRoundTrips() {
