@@ -17,6 +17,14 @@ option(DELTA_WERROR "Treat warnings in our own code as errors" OFF)
 option(DELTA_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DELTA_FUZZ_TESTS "Register the ctest test that runs tools/fuzz (clang libFuzzer targets in fuzz/)" ON)
 
+# A compiler cache where one is installed (not required): rebuilds and other build trees of the
+# same sources then reuse objects.
+find_program(DELTA_CCACHE ccache)
+if(DELTA_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${DELTA_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${DELTA_CCACHE})
+endif()
+
 include(DeltaWarnings)
 include(GNUInstallDirs)
 
