@@ -130,6 +130,23 @@ std::string cleanCommand(std::string_view line) {
     return std::string(trim(out));
 }
 
+std::string escapeText(std::string_view bytes) {
+    std::string out;
+    for (char c : bytes) {
+        const auto u = static_cast<unsigned char>(c);
+        if (u == '\\') {
+            out += "\\\\";
+        } else if (u == '\t' || (u >= 0x20 && u < 0x7F)) {
+            out += c;
+        } else {
+            char buf[5];
+            std::snprintf(buf, sizeof buf, "\\x%02X", unsigned(u));
+            out += buf;
+        }
+    }
+    return out;
+}
+
 bool isPrintableText(std::string_view line) {
     for (char c : line) {
         const auto u = static_cast<unsigned char>(c);

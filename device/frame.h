@@ -60,5 +60,8 @@ Reply parseReply(std::string_view line);
 
 // True when every byte is printable ASCII or tab (a line read at the wrong baud rate is not).
 bool isPrintableText(std::string_view line);
+// The bytes with every one that is not printable ASCII or tab written as \xNN (and '\' as "\\"),
+// for showing a line that carries such bytes.
+std::string escapeText(std::string_view bytes);
 
 } // namespace delta::device

@@ -2,11 +2,12 @@
 #include "device/line_protocol.h"
 
 #include <algorithm>
+#include <cstdio>
 
 namespace delta::device {
 
 namespace {
-constexpr int kProbeIntervalMs = 1000;
+constexpr int kPhaseRetryMs = 400;  // a handshake line without its ok this long after the last byte: again
 constexpr int kAfterBannerMs = 150;
 constexpr int kNoResetBannerMs = 50;  // a link without a board reset: a banner, if any, is there already
 constexpr std::size_t kMaxRxLine = 1024;
@@ -14,7 +15,23 @@ constexpr int kMaxPendingLines = 200000;
 constexpr int kMaxPlannerProbes = 3;  // repeats of the last line while the planner is full, until an ok
 
 QString q(std::string_view s) { return QString::fromLatin1(s.data(), qsizetype(s.size())); }
+
+// "ok N<n> P<p> B<b>" exactly (the firmware's ADVANCED_OK form), nothing before or after.
+bool isPlainAdvancedOk(std::string_view t) {
+    std::size_t i = 0;
+    auto word = [&](char letter) {
+        if (i >= t.size() || t[i] != letter)
+            return false;
+        const std::size_t from = ++i;
+        while (i < t.size() && t[i] >= '0' && t[i] <= '9')
+            ++i;
+        return i > from;
+    };
+    auto space = [&] { return i < t.size() && t[i++] == ' '; };
+    return t.substr(0, 3) == "ok " && ((i = 3), word('N')) && space() && word('P') && space() && word('B') && i == t.size();
+}
 } // namespace
+
 
 LineProtocol::LineProtocol(Transport* transport, QObject* parent) : LineProtocol(transport, Options{}, parent) {}
 
@@ -40,6 +57,11 @@ void LineProtocol::begin() {
     nextNumber_ = 1;
     resendFrom_ = 1;
     crcActive_ = false;
+    crcLines_ = false;
+    fwStrong_ = false;
+    plainOksInRow_ = 0;
+    hsNumber_ = 0;
+    window_ = opt_.maxWindow;
     haveN_ = false;
     capacity_ = 1;
     plannerFree_ = -1;
@@ -63,11 +85,27 @@ void LineProtocol::begin() {
 }
 
 void LineProtocol::probe() {
-    // The empty line ends any partial line left in the firmware's receive buffer.
-    writeRaw("\nM110 N0\n");
+    // Every handshake line is numbered, so that its ok can be told from a stale one (the ok's N is
+    // the line it answers): N0 M110 N0 resets the numbering whatever it was. The empty line ends
+    // any partial line left in the firmware's receive buffer.
     phase_ = Phase::ResetLine;
     pendingError_.clear();
-    phaseTimer_.start(kProbeIntervalMs);
+    sendPhaseLine(0, "M110 N0", true);
+}
+
+void LineProtocol::sendPhaseLine(long number, const std::string& command, bool leadingNewline) {
+    hsNumber_ = number;
+    hsCommand_ = command;
+    hsDroppedAtSend_ = stats_.droppedReplies;
+    hsSawName_ = false;
+    hsCaps_ = FirmwareInfo{};
+    hsCaps_.banner = info_.banner;
+    // CRC framing once the firmware is known to be ours (a DeltaStudio firmware takes a CRC-framed
+    // numbered line in either framing) or is seen to demand it; Marlin's XOR framing before that.
+    const bool crc = fwStrong_ || info_.isDeltaStudio();
+    const std::string framed = crc ? frameCrc(number, command) : framePlain(number, command);
+    writeRaw(leadingNewline ? "\n" + framed : framed);
+    phaseTimer_.start(kPhaseRetryMs);
 }
 
 void LineProtocol::onPhaseTimeout() {
@@ -89,7 +127,14 @@ void LineProtocol::onPhaseTimeout() {
     }
     if (handshakeClock_.elapsed() >= opt_.handshakeTimeoutMs) {
         const double s = opt_.handshakeTimeoutMs / 1000.0;
-        if (!sawText_ && garbageBytes_ > 0)
+        if (info_.isDeltaStudio() && opt_.useCrc && (phase_ == Phase::Crc || phase_ == Phase::CrcCheck ||
+                                                     (phase_ == Phase::Capabilities && !info_.crc16)))
+            fail(QStringLiteral("CRC framing could not be negotiated with %1 within %2 s (%3 of the firmware's lines "
+                                "were unreadable): the link is too noisy; not falling back to plain framing")
+                     .arg(info_.firmwareName)
+                     .arg(s)
+                     .arg(stats_.droppedReplies));
+        else if (!sawText_ && garbageBytes_ > 0)
             fail(QStringLiteral("received %1 bytes that are not text and no reply within %2 s: wrong baud rate? (%3)")
                      .arg(garbageBytes_)
                      .arg(s)
@@ -106,14 +151,44 @@ void LineProtocol::onPhaseTimeout() {
                      .arg(s));
         return;
     }
+    // No answer to this phase's line: start over from the numbering reset (what the firmware got
+    // of the earlier lines no longer matters).
+    ++stats_.handshakeRetries;
     probe();
 }
 
-void LineProtocol::handshakeReply(const Reply& r) {
+void LineProtocol::takeCapability(FirmwareInfo& info, const QString& t) {
+    if (t.startsWith(QLatin1String("FIRMWARE_NAME:"))) {
+        const int end = t.indexOf(QLatin1String(" SOURCE_CODE_URL:"));
+        info.firmwareName = t.mid(14, end < 0 ? -1 : end - 14).trimmed();
+        const int pv = t.indexOf(QLatin1String("PROTOCOL_VERSION:"));
+        if (pv >= 0)
+            info.protocolVersion = t.mid(pv + 17).section(QLatin1Char(' '), 0, 0).toInt();
+        hsSawName_ = true;
+    } else if (t.startsWith(QLatin1String("Cap:"))) {
+        const QString cap = t.mid(4);
+        info.capabilities << cap;
+        const bool on = cap.endsWith(QLatin1String(":1"));
+        const QString name = cap.section(QLatin1Char(':'), 0, 0);
+        if (name == QLatin1String("ADVANCED_OK")) info.advancedOk = on;
+        else if (name == QLatin1String("EMERGENCY_PARSER")) info.emergencyParser = on;
+        else if (name == QLatin1String("AUTOREPORT_POS")) info.autoreportPos = on;
+        else if (name == QLatin1String("JOG_CANCEL_BYTE")) info.jogCancelByte = on;
+        else if (name == QLatin1String("DELTA_CRC16")) info.crc16 = on;
+        else if (name == QLatin1String("STEP_CAPTURE")) info.stepCapture = on;
+        else if (name == QLatin1String("AUTOTUNE")) info.autotune = on;
+        else if (name == QLatin1String("HALT_ON_REFUSAL")) info.haltOnRefusal = on;
+        else if (name == QLatin1String("AUTOTUNE_SAMPLES")) info.autotuneSamples = on;
+        else if (name == QLatin1String("RX_BUFFER")) info.rxBufferBytes = std::max(0, cap.section(QLatin1Char(':'), 1, 1).toInt());
+    }
+}
+
+void LineProtocol::handshakeReply(const Reply& r, bool crcFramed) {
     switch (r.kind) {
     case Reply::Kind::Start:
         // A reset (a board resets when its port opens): start over once the banner is through.
         crcActive_ = false;
+        fwStrong_ = false;
         phase_ = Phase::Banner;
         phaseTimer_.start(kAfterBannerMs);
         return;
@@ -122,86 +197,100 @@ void LineProtocol::handshakeReply(const Reply& r) {
             info_.banner = q(r.text);
             if (phase_ == Phase::Banner)
                 phaseTimer_.start(kAfterBannerMs);
-        } else if (phase_ == Phase::Capabilities) {
-            const QString t = q(r.text);
-            if (t.startsWith(QLatin1String("FIRMWARE_NAME:"))) {
-                const int end = t.indexOf(QLatin1String(" SOURCE_CODE_URL:"));
-                info_.firmwareName = t.mid(14, end < 0 ? -1 : end - 14).trimmed();
-                const int pv = t.indexOf(QLatin1String("PROTOCOL_VERSION:"));
-                if (pv >= 0)
-                    info_.protocolVersion = t.mid(pv + 17).section(QLatin1Char(' '), 0, 0).toInt();
-            } else if (t.startsWith(QLatin1String("Cap:"))) {
-                const QString cap = t.mid(4);
-                info_.capabilities << cap;
-                const bool on = cap.endsWith(QLatin1String(":1"));
-                const QString name = cap.section(QLatin1Char(':'), 0, 0);
-                if (name == QLatin1String("ADVANCED_OK")) info_.advancedOk = on;
-                else if (name == QLatin1String("EMERGENCY_PARSER")) info_.emergencyParser = on;
-                else if (name == QLatin1String("AUTOREPORT_POS")) info_.autoreportPos = on;
-                else if (name == QLatin1String("JOG_CANCEL_BYTE")) info_.jogCancelByte = on;
-                else if (name == QLatin1String("DELTA_CRC16")) info_.crc16 = on;
-                else if (name == QLatin1String("STEP_CAPTURE")) info_.stepCapture = on;
-                else if (name == QLatin1String("AUTOTUNE")) info_.autotune = on;
-                else if (name == QLatin1String("HALT_ON_REFUSAL")) info_.haltOnRefusal = on;
-                else if (name == QLatin1String("AUTOTUNE_SAMPLES")) info_.autotuneSamples = on;
-                else if (name == QLatin1String("RX_BUFFER")) info_.rxBufferBytes = std::max(0, cap.section(QLatin1Char(':'), 1, 1).toInt());
-            }
+        } else if (phase_ == Phase::Capabilities || phase_ == Phase::CrcCheck) {
+            takeCapability(hsCaps_, q(r.text));
         }
         emit received(q(r.text));
         return;
     case Reply::Kind::Error:
         pendingError_ = q(r.text);
+        if (pendingError_.contains(QLatin1String("CRC framing required")))
+            fwStrong_ = true;
+        return;
+    case Reply::Kind::Resend:
+        // The firmware did not take a line (ours, or one left from before): whatever phase this
+        // is, its line again at the number the firmware wants (M110 is taken at any number).
+        if (phase_ == Phase::Banner)
+            return;
+        if (phase_ == Phase::ResetLine)
+            sendPhaseLine(0, hsCommand_, true);
+        else if (r.number >= 0)
+            sendPhaseLine(r.number, hsCommand_, true);
         return;
     case Reply::Kind::Ok: {
+        const QString error = pendingError_;
+        pendingError_.clear();
+        if (phase_ == Phase::Banner || phase_ == Phase::None)
+            return;
+        // Only the ok of this phase's own line counts: no error before it (that ok is a refused
+        // line's), and its N is this line's number (a Marlin without N: taken as it comes).
+        if (!error.isEmpty())
+            return;
+        if (r.number >= 0 && r.number != hsNumber_)
+            return;  // a stale ok, or a corrupted one
         if (r.bufferFree >= 0)
             capacity_ = std::max(capacity_, r.bufferFree);
         if (r.number >= 0 && r.bufferFree >= 0)
             haveN_ = true;
-        const QString error = pendingError_;
-        pendingError_.clear();
+        const bool clean = stats_.droppedReplies == hsDroppedAtSend_;
         if (phase_ == Phase::ResetLine) {
-            if (!error.isEmpty())
-                return;  // e.g. noise refused; the M110 ok follows
-            if (crcActive_) {
-                writeRaw(frameCrc(1, "M115"));
-                nextNumber_ = 2;
-            } else {
-                writeRaw("M115\n");
-            }
             phase_ = Phase::Capabilities;
-            phaseTimer_.start(kProbeIntervalMs);
+            sendPhaseLine(hsNumber_ + 1, "M115", false);
         } else if (phase_ == Phase::Capabilities) {
-            if (crcActive_) {  // the firmware was still in CRC framing from an earlier session
-                acked_ = completed_ = 1;
-                resendFrom_ = 2;
+            if (!hsSawName_) {  // its FIRMWARE_NAME line was lost: ask again
+                ++stats_.handshakeRetries;
+                sendPhaseLine(hsNumber_ + 1, "M115", false);
+                return;
+            }
+            const bool ours = hsCaps_.isDeltaStudio();
+            if (crcFramed && clean) {
+                // Already in CRC framing (an earlier session left it so): every line came checked.
+                info_ = hsCaps_;
+                crcActive_ = crcLines_ = true;
                 finishHandshake();
-            } else if (info_.crc16 && opt_.useCrc) {
-                writeRaw(framePlain(1, "M1100 S1"));
-                nextNumber_ = 2;
+            } else if (crcFramed || (ours && opt_.useCrc && !hsCaps_.crc16)) {
+                // A line was lost, or our own firmware without its DELTA_CRC16 line: that line was
+                // garbled (it always has it). Ask again rather than fall back to plain framing.
+                ++stats_.handshakeRetries;
+                mergeName();
+                sendPhaseLine(hsNumber_ + 1, "M115", false);
+            } else if (hsCaps_.crc16 && opt_.useCrc) {
+                mergeName();
                 phase_ = Phase::Crc;
-                phaseTimer_.start(kProbeIntervalMs);
+                sendPhaseLine(hsNumber_ + 1, "M1100 S1", false);
             } else {
+                // No CRC framing on offer (a Marlin) or not wanted: plain, and said so.
+                info_ = hsCaps_;
+                emit framingNote(opt_.useCrc ? QStringLiteral("plain framing: the firmware offers no CRC framing "
+                                                              "(no Cap:DELTA_CRC16)")
+                                             : QStringLiteral("plain framing (CRC framing not wanted)"));
                 finishHandshake();
             }
         } else if (phase_ == Phase::Crc) {
-            acked_ = completed_ = 1;
-            resendFrom_ = 2;
-            crcActive_ = error.isEmpty();
-            finishHandshake();
+            // The firmware switched after this ok. Check it with M115 in CRC framing: its replies
+            // must come CRC-framed, and they give the capabilities, every line checked.
+            crcActive_ = true;
+            phase_ = Phase::CrcCheck;
+            sendPhaseLine(hsNumber_ + 1, "M115", false);
+        } else if (phase_ == Phase::CrcCheck) {
+            if (!crcFramed) {
+                // Plain replies: the M1100 S1 the firmware ran was not ours (a corrupted line that
+                // passed the XOR check) or it never switched. Ask again.
+                ++stats_.handshakeRetries;
+                crcActive_ = false;
+                phase_ = Phase::Crc;
+                sendPhaseLine(hsNumber_ + 1, "M1100 S1", false);
+            } else if (!clean || !hsSawName_) {
+                ++stats_.handshakeRetries;
+                sendPhaseLine(hsNumber_ + 1, "M115", false);
+            } else {
+                info_ = hsCaps_;
+                crcLines_ = true;
+                finishHandshake();
+            }
         }
         return;
     }
-    case Reply::Kind::Resend:
-        if (phase_ == Phase::ResetLine && pendingError_.contains(QLatin1String("CRC framing"))) {
-            // Left in CRC framing by an earlier session: reset the numbering in that framing.
-            crcActive_ = true;
-            writeRaw(frameCrc(r.number, "M110 N0"));
-            phaseTimer_.start(kProbeIntervalMs);
-        } else if (phase_ == Phase::Crc) {  // M1100 was not taken as line 1: start over
-            nextNumber_ = 1;
-            probe();
-        }
-        return;
     case Reply::Kind::Alarm:
         emit alarm(q(r.code), q(r.text));
         return;
@@ -213,8 +302,18 @@ void LineProtocol::handshakeReply(const Reply& r) {
     }
 }
 
+void LineProtocol::mergeName() {
+    // Keep what plain framing told (name, CRC on offer) for the next phase's framing choice.
+    info_.firmwareName = hsCaps_.firmwareName;
+    info_.protocolVersion = hsCaps_.protocolVersion;
+    info_.crc16 = hsCaps_.crc16;
+}
+
 void LineProtocol::finishHandshake() {
     phaseTimer_.stop();
+    // The firmware's last line is the last phase's.
+    acked_ = completed_ = hsNumber_;
+    nextNumber_ = resendFrom_ = hsNumber_ + 1;
     phase_ = Phase::None;
     state_ = State::Ready;
     timeoutsInRow_ = 0;
@@ -300,7 +399,11 @@ int LineProtocol::lineWindow() const {
     // full, so lines may wait there: the byte budget is the limit. Without one (a Marlin), only as
     // many lines as its command buffer holds.
     const int lines = info_.rxBufferBytes > 0 ? opt_.maxWindow : capacity_;
-    return std::clamp(lines, 1, std::max(1, opt_.maxWindow));
+    // Fewer on a noisy link: the firmware takes only the next number, so a line it refuses costs
+    // every line written after it again (go-back-N); the window halves at each loss and grows back
+    // by one line per window's worth of lines that got through (additive increase).
+    const int adaptive = std::max(kMinWindow, int(window_));
+    return std::clamp(std::min(lines, adaptive), 1, std::max(1, opt_.maxWindow));
 }
 
 std::size_t LineProtocol::byteBudget() const {
@@ -351,7 +454,7 @@ void LineProtocol::pump() {
 }
 
 std::string LineProtocol::frame(long number, const std::string& command) const {
-    return crcActive_ ? frameCrc(number, command) : framePlain(number, command);
+    return crcActive_ || crcLines_ ? frameCrc(number, command) : framePlain(number, command);
 }
 
 void LineProtocol::writeEntry(const Entry& e) { writeRaw(frame(e.number, e.command)); }
@@ -469,25 +572,69 @@ void LineProtocol::onData(const QByteArray& bytes) {
 }
 
 void LineProtocol::onLine(std::string_view raw) {
-    if (!isPrintableText(raw)) {
-        garbageBytes_ += raw.size();
-        ++stats_.droppedReplies;
-        emit consoleLine(false, QStringLiteral("<%1 unreadable bytes dropped>").arg(raw.size()));
-        return;
-    }
     std::string_view text;
     const CrcCheck check = checkReplyCrc(raw, text);
-    if (check == CrcCheck::Invalid ||
-        (crcActive_ && check == CrcCheck::None && raw != "start" && raw.rfind("echo:DeltaStudio firmware", 0) != 0)) {
+    std::string escaped;
+    if (!isPrintableText(text)) {
+        // A line with a byte that is not text: the firmware's own (a refusal echoing a byte it
+        // was sent, its CRC good), or an error line in plain framing, is kept, the bytes shown
+        // escaped: dropping it would let the ok after it count as success. Anything else is noise.
+        const bool errorLine = text.rfind("Error:", 0) == 0;
+        if (check != CrcCheck::Valid && !(errorLine && !crcActive_ && check == CrcCheck::None)) {
+            garbageBytes_ += raw.size();
+            ++stats_.droppedReplies;
+            emit consoleLine(false, QStringLiteral("<%1 unreadable bytes dropped: %2>").arg(raw.size()).arg(q(escapeText(raw))));
+            return;
+        }
+        escaped = escapeText(text);
+        text = escaped;
+    }
+    const bool handshaking = state_ == State::Handshaking && phase_ != Phase::Resume;
+    const bool banner = raw == "start" || raw.rfind("echo:DeltaStudio firmware", 0) == 0;  // always plain
+    // A plain ok in full ADVANCED_OK form cannot be a CRC-framed line with a corrupted mark: its
+    // end would have to be the CRC's 5 bytes gone. It shows the firmware answering in plain framing.
+    const bool plainOk = check == CrcCheck::None && isPlainAdvancedOk(text);
+    bool accept = check == CrcCheck::Valid || banner;
+    if (check == CrcCheck::Valid) {
+        plainOksInRow_ = 0;
+        if (handshaking)
+            fwStrong_ = true;
+        else if (!crcActive_ && crcLines_) {
+            crcActive_ = true;  // the firmware is in CRC framing again (a renegotiation's ok was lost)
+            emit framingNote(QStringLiteral("CRC framing back: the firmware answers CRC-framed"));
+        }
+    } else if (check == CrcCheck::None && !banner) {
+        if (handshaking) {
+            if (plainOk)
+                fwStrong_ = false;
+            accept = plainOk || !fwStrong_;
+        } else if (!crcActive_) {
+            accept = true;
+        } else if (plainOk && ++plainOksInRow_ >= 2) {
+            // Every reply comes plain while this side expects CRC framing (an M1100 that one side
+            // took and the other did not): read plain replies, the lines stay CRC-framed (taken in
+            // either framing), and switch the firmware to CRC framing again.
+            plainOksInRow_ = 0;
+            crcActive_ = false;
+            ++stats_.framingResyncs;
+            emit framingNote(QStringLiteral("framing mismatch: the firmware answers in plain framing; switching it "
+                                            "to CRC framing again"));
+            Entry e;
+            e.command = "M1100 S1";
+            queue_.push_front(std::move(e));
+            accept = true;
+        }
+    }
+    if (!accept) {
         ++stats_.droppedReplies;
-        emit consoleLine(false, QStringLiteral("<line with a bad CRC dropped: %1>").arg(q(raw)));
+        emit consoleLine(false, QStringLiteral("<line with a bad CRC dropped: %1>").arg(q(escapeText(raw))));
         return;
     }
     sawText_ = true;
     emit consoleLine(false, q(text));
     const Reply r = parseReply(text);
-    if (state_ == State::Handshaking && phase_ != Phase::Resume) {
-        handshakeReply(r);
+    if (handshaking) {
+        handshakeReply(r, check == CrcCheck::Valid);
         return;
     }
     if (r.kind == Reply::Kind::Start) {
@@ -553,6 +700,8 @@ void LineProtocol::onReply(const Reply& r) {
         return;
     case Reply::Kind::Busy: emit busy(q(r.text)); return;
     case Reply::Kind::Error: {
+        if (r.text.find("CRC framing required") != std::string::npos && info_.crc16)
+            crcLines_ = true;  // the firmware is in CRC framing: every line from here on in it
         // Framing refusals end in ", Last Line: <n>" (docs/protocol.md); they are never a
         // command's error, and their Resend may be lost on a noisy line.
         const QString text = q(r.text);
@@ -585,10 +734,21 @@ void LineProtocol::handleResend(long want) {
         return;
     }
     if (want < nextNumber_ && want < resendFrom_) {
+        shrinkWindow();
         staleResends_ = (nextNumber_ - 1) - want;
         resendFrom_ = want;
         emit resending(want, QStringLiteral("firmware asked to resend"));
     }
+}
+
+void LineProtocol::shrinkWindow() {
+    window_ = std::max(double(kMinWindow), std::min(window_, double(lineWindowCeiling())) / 2);
+}
+
+int LineProtocol::lineWindowCeiling() const {
+    // What the window is at most (the firmware's buffers, maxWindow), to halve from.
+    const int lines = info_.rxBufferBytes > 0 ? opt_.maxWindow : capacity_;
+    return std::max(1, std::min(lines, opt_.maxWindow));
 }
 
 void LineProtocol::confirmThrough(long number) {
@@ -609,12 +769,27 @@ void LineProtocol::completeThrough(long number, const QString& refusal) {
         sent_.pop_front();
         completed_ = e.number;
         const bool last = e.number == number;
-        finish(e, !(last && !refusal.isEmpty()), last ? refusal : QString(), last);
+        const bool accepted = !(last && !refusal.isEmpty());
+        if (accepted)
+            framingChangedBy(e.command);
+        window_ = std::min(double(std::max(1, opt_.maxWindow)), window_ + 1.0 / std::max(1.0, window_));
+        finish(e, accepted, last ? refusal : QString(), last);
     }
     replyTimer_.stop();
     armReplyTimer();
     if (isIdle())
         emit drained();
+}
+
+void LineProtocol::framingChangedBy(const std::string& command) {
+    // M1100 switches the firmware's framing right after its own ok (docs/protocol.md): the
+    // replies after this one come in the new framing, and so must the lines.
+    if (command == "M1100 S0") {
+        crcActive_ = crcLines_ = false;
+    } else if (command == "M1100 S1" && info_.crc16) {
+        crcActive_ = crcLines_ = true;
+        plainOksInRow_ = 0;
+    }
 }
 
 void LineProtocol::finish(const Entry& e, bool accepted, const QString& error, bool takeLines) {
@@ -654,6 +829,7 @@ void LineProtocol::onReplyTimeout() {
         return;
     }
     ++stats_.timeouts;
+    shrinkWindow();
     if (++timeoutsInRow_ > opt_.maxTimeouts) {
         emit linkDead(QStringLiteral("no reply from the firmware for %1 s on %2")
                           .arg(opt_.replyTimeoutMs * (timeoutsInRow_ - 1) / 1000.0)

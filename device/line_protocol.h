@@ -128,6 +128,8 @@ public:
         std::uint64_t timeouts = 0;
         std::uint64_t plannerProbes = 0;   // timeouts while the planner was full that wrote a probe
         std::uint64_t droppedReplies = 0;  // firmware lines dropped for a bad CRC or garbage
+        std::uint64_t handshakeRetries = 0;  // handshake lines asked again (no ok, or a garbled answer)
+        std::uint64_t framingResyncs = 0;    // plain replies while CRC framing was expected: renegotiated
     };
     const Stats& stats() const { return stats_; }
 
@@ -145,6 +147,9 @@ signals:
     // "start" arrived outside the handshake: the firmware reset; everything in flight is lost.
     void firmwareRestarted();
     void resending(long fromLine, const QString& why);
+    // Which framing the link runs in when that is news: plain because the firmware offers no CRC
+    // framing, a framing mismatch found and being repaired, CRC framing back.
+    void framingNote(const QString& text);
     // The firmware stopped answering (maxTimeouts timeouts in a row).
     void linkDead(const QString& reason);
     // The firmware confirmed having every line through this wire number (custody, not execution).
@@ -161,12 +166,17 @@ private:
     };
     static constexpr std::size_t kDefaultUnconfirmedBytes = 192;
     static constexpr int kRxMarginBytes = 16;  // emergency lines and the blank line of a timeout
-    enum class Phase { None, Banner, ResetLine, Capabilities, Crc, Resume };
+    static constexpr int kMinWindow = 2;       // the adaptive window never shrinks below this
+    enum class Phase { None, Banner, ResetLine, Capabilities, Crc, CrcCheck, Resume };
 
     void onData(const QByteArray& bytes);
     void onLine(std::string_view raw);
     void onReply(const Reply& r);
-    void handshakeReply(const Reply& r);
+    void handshakeReply(const Reply& r, bool crcFramed);
+    // Writes a handshake phase's line, numbered `number`, and arms its retry.
+    void sendPhaseLine(long number, const std::string& command, bool leadingNewline);
+    void takeCapability(FirmwareInfo& info, const QString& line);
+    void mergeName();
     void probe();
     void finishHandshake();
     void fail(const QString& reason);
@@ -176,6 +186,8 @@ private:
     void writeEntry(const Entry& e);
     std::string frame(long number, const std::string& command) const;
     int lineWindow() const;  // lines without their ok at most
+    int lineWindowCeiling() const;
+    void shrinkWindow();
     // After a reply timeout: an empty line, then the unconfirmed lines again (or the last line).
     void repeatUnconfirmed(const QString& why);
     void writeRaw(const std::string& bytes, bool console = true);
@@ -183,6 +195,7 @@ private:
     void handleResend(long want);
     void completeThrough(long number, const QString& refusal);
     void finish(const Entry& e, bool accepted, const QString& error, bool takeLines);
+    void framingChangedBy(const std::string& command);
     void dropAll(const QString& why);
     void rewind(const QString& why);
     const Entry* entry(long number) const;
@@ -202,8 +215,17 @@ private:
     long nextNumber_ = 1;      // number for the next new line
     quint64 nextId_ = 1;
     int capacity_ = 1;         // the firmware's command buffer size (largest B seen)
+    double window_ = 64;       // the adaptive window in lines (see lineWindow())
     int plannerFree_ = -1;
-    bool crcActive_ = false;
+    bool crcActive_ = false;       // the firmware's replies are CRC-framed (as far as this side knows)
+    bool crcLines_ = false;        // lines go CRC-framed (the firmware takes them in either framing)
+    bool fwStrong_ = false;        // handshake: the latest evidence says the firmware is in CRC framing
+    int plainOksInRow_ = 0;        // well-formed plain oks while CRC framing is expected
+    long hsNumber_ = 0;            // the current handshake line's number (its ok must carry it)
+    std::string hsCommand_;        // and its command
+    std::uint64_t hsDroppedAtSend_ = 0;  // stats_.droppedReplies when it was sent
+    bool hsSawName_ = false;       // its FIRMWARE_NAME line came
+    FirmwareInfo hsCaps_;          // what its M115 reported so far
     bool haveN_ = false;       // the firmware's oks carry N and B
 
     QString pendingError_;         // an Error: line waiting for its ok

@@ -11,6 +11,12 @@ class Result {
 public:
     Result() = default;  // success
     static Result success() { return {}; }
+    // Success with a note for the person (what was done).
+    static Result success(QString message) {
+        Result r;
+        r.message_ = std::move(message);
+        return r;
+    }
     static Result failure(QString message) {
         Result r;
         r.ok_ = false;

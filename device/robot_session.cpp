@@ -8,6 +8,8 @@
 #include "device/sim_transport.h"
 #endif
 
+#include <QEventLoop>
+
 #include <cmath>
 
 namespace delta::device {
@@ -259,8 +261,11 @@ Result RobotSession::connectTransport(std::unique_ptr<Transport> transport) {
     return Result::success();
 }
 
-void RobotSession::disconnectFromRobot() {
+Result RobotSession::disconnectFromRobot(int restoreTimeoutMs) {
     reconnectTimer_.stop();
+    Result restored = Result::success();
+    if (protocol_ && protocol_->state() == LineProtocol::State::Ready && transport_ && transport_->isOpen())
+        restored = restoreFirmwareDefaults(restoreTimeoutMs);
     if (transport_)
         transport_->close();
     protocol_.reset();
@@ -269,6 +274,56 @@ void RobotSession::disconnectFromRobot() {
         setState(RobotState::Disconnected);
         emit disconnected(QStringLiteral("disconnected"));
     }
+    return restored;
+}
+
+Result RobotSession::restoreFirmwareDefaults(int timeoutMs) {
+    if (!protocol_ || protocol_->state() != LineProtocol::State::Ready)
+        return Result::failure(QStringLiteral("cannot restore the firmware's defaults: not connected"));
+    const FirmwareInfo& f = protocol_->firmware();
+    QStringList commands;
+    if (f.haltOnRefusal)
+        commands << QStringLiteral("M1107 S0");  // first: a halted firmware skips everything else
+    if (f.autoreportPos)
+        commands << QStringLiteral("M154 S0");
+    if (protocol_->crcActive())
+        commands << QStringLiteral("M1100 S0");  // last: its ok is the last framed line
+    if (commands.isEmpty())
+        return Result::success(QStringLiteral("nothing to restore (plain framing, no auto-report)"));
+    QEventLoop loop;
+    QTimer timer;
+    timer.setSingleShot(true);
+    connect(&timer, &QTimer::timeout, &loop, &QEventLoop::quit);
+    int left = int(commands.size());
+    QStringList failed;
+    std::vector<quint64> ids;
+    for (const QString& c : commands) {
+        const quint64 id = sendTracked(c, [&, c](const CommandReply& r) {
+            if (!r.accepted)
+                failed << QStringLiteral("%1 (%2)").arg(c, r.error);
+            if (--left == 0)
+                loop.quit();
+        });
+        if (id == 0) {
+            failed << c;
+            --left;
+        }
+        ids.push_back(id);
+    }
+    if (left > 0) {
+        timer.start(timeoutMs);
+        loop.exec(QEventLoop::ExcludeUserInputEvents);
+    }
+    // A reply still due would call into this frame's loop: forget the callbacks.
+    for (quint64 id : ids)
+        pending_.erase(id);
+    if (left > 0)
+        failed << QStringLiteral("no reply within %1 s").arg(timeoutMs / 1000.0);
+    if (!failed.isEmpty())
+        return Result::failure(QStringLiteral("could not restore the firmware's defaults (%1): %2; a plain sender may "
+                                              "get 'CRC framing required' until the board is reset")
+                                   .arg(commands.join(QStringLiteral(", ")), failed.join(QStringLiteral("; "))));
+    return Result::success(QStringLiteral("firmware restored: %1").arg(commands.join(QStringLiteral(", "))));
 }
 
 void RobotSession::onLinkLost(const QString& reason) {

@@ -97,7 +97,15 @@ public:
     Result connectTo(const QString& portId, qint32 baud = 115200);
     // Connects over a transport the caller made (tests, the simulated robot with options).
     Result connectTransport(std::unique_ptr<Transport> transport);
-    void disconnectFromRobot();
+    // Ends the session: restoreFirmwareDefaults() (bounded by restoreTimeoutMs) when the link is up,
+    // then closes the port. Returns what the restore reported (success when there was no link).
+    Result disconnectFromRobot(int restoreTimeoutMs = 1500);
+    // Puts the firmware back as a plain sender (Printrun, socat) expects it: halt on refusal off
+    // (M1107 S0), auto-report off (M154 S0), plain framing (M1100 S0, sent last, framed), each
+    // only when this session turned it on or the firmware has it. Runs the event loop until the
+    // firmware has answered all of them or timeoutMs passed; lines already queued go first.
+    // Success says what was restored; a failure says what is unconfirmed (the link stays open).
+    Result restoreFirmwareDefaults(int timeoutMs = 1500);
     // After the link drops, try to reopen it every reconnectIntervalMs for reconnectTimeoutMs
     // and resume (numbering kept, unconfirmed lines resent). 0 disables.
     void setAutoReconnect(int timeoutMs, int intervalMs = 250);

@@ -70,6 +70,17 @@ struct Context {
     std::unique_ptr<RobotSession> session;
     bool json = false;
     QString command;
+    Context() = default;
+    Context(const Context&) = delete;
+    Context& operator=(const Context&) = delete;
+    // Every command leaves the firmware as a plain sender expects it (plain framing, no
+    // auto-report, no halt on refusal); a restore that is not confirmed is said on stderr.
+    ~Context() {
+        if (!session)
+            return;
+        if (const Result r = session->disconnectFromRobot(); !r)
+            err(QStringLiteral("deltactl %1: %2").arg(command, r.message()));
+    }
     int fail(int code, const QString& why) const {
         if (json)
             printJson({{"ok", false}, {"error", why}, {"exit", code}});
