@@ -7,6 +7,7 @@ add_library(delta_device STATIC
   line_protocol.cpp
   robot_session.cpp
   job_streamer.cpp
+  job_resume.cpp
 )
 add_library(delta::device ALIAS delta_device)
 target_include_directories(delta_device PUBLIC ${PROJECT_SOURCE_DIR})

@@ -583,12 +583,25 @@ Result JobStreamer::beginStreaming(std::unique_ptr<JobSource> source, const Eige
     haltArmed_ = session_->firmware().haltOnRefusal;
     if (haltArmed_)
         session_->sendTracked(QStringLiteral("M1107 S1"));
+    // After M1107 S1, so that the count is the job's commands alone.
+    counting_ = jobTag_ != 0 && session_->firmware().jobLineCount;
+    if (counting_)
+        session_->sendTracked(QStringLiteral("M1108 S1 T%1").arg(jobTag_));
+    jobTag_ = 0;  // both for one job
+    skip_ = skipCommands_;
+    skipCommands_ = 0;
+    skipped_ = 0;
     emit started(check_);
     feed();
     return Result::success();
 }
 
 void JobStreamer::disarmHalt() {
+    if (counting_) {  // first: the lines after it are no job's
+        counting_ = false;
+        if (session_->protocol() && session_->protocol()->state() == LineProtocol::State::Ready)
+            session_->sendTracked(QStringLiteral("M1108 S0"));
+    }
     if (!haltArmed_)
         return;
     haltArmed_ = false;
@@ -622,6 +635,15 @@ void JobStreamer::feed() {
             s.lastOfLine = k + 1 == commands.size();
             s.pathMm = cost.pathMm / double(commands.size());
             s.timeS = cost.timeS / double(commands.size());
+            if (skipped_ < skip_) {  // ran before a resume: done, not sent again
+                ++skipped_;
+                ++progress_.commandsDone;
+                progress_.linesDone = s.lastOfLine ? s.line : s.line - 1;
+                progress_.lastConfirmedLine = s.line;
+                progress_.pathDoneMm += s.pathMm;
+                doneTimeS_ += s.timeS;
+                continue;
+            }
             s.id = session_->sendTracked(QString::fromStdString(commands[k]), [this](const CommandReply& r) { onReplied(r); });
             if (s.id == 0) {
                 fail(QStringLiteral("line %1: cannot send: %2").arg(lineNo_).arg(proto->lastRefusal()));

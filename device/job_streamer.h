@@ -94,6 +94,13 @@ public:
     void setModel(const JobModel& model) { model_ = model; }
     // How many lines the streamer hands to the protocol ahead of what is in flight.
     void setReadAhead(int lines) { readAhead_ = std::max(1, lines); }
+    // For the next job: with a tag (1..65535) and a firmware with Cap:JOB_LINE_COUNT, the
+    // firmware counts the job's commands that run (M1108 S1 T<tag> before the first, M1108 S0
+    // when it ends), the count an exact resume starts from (docs/device.md, Resuming a job).
+    void setJobTag(quint16 tag) { jobTag_ = tag; }
+    // For the next job: its first `commands` wire commands (arc chords counted one by one) ran
+    // already; they are not sent again and count as done.
+    void setSkipCommands(quint64 commands) { skipCommands_ = commands; }
 
     // Validates, then streams. A refusal (state, file, or workspace: the whole check is in
     // lastCheck()) sends nothing.
@@ -161,6 +168,11 @@ private:
     bool sourceDone_ = false;
     quint64 epilogueId_ = 0;
     bool haltArmed_ = false;  // M1107 S1 sent for this job
+    bool counting_ = false;   // M1108 S1 sent for this job
+    quint16 jobTag_ = 0;
+    quint64 skipCommands_ = 0;
+    quint64 skip_ = 0;  // this job's
+    quint64 skipped_ = 0;
     double doneTimeS_ = 0;
     QElapsedTimer clock_;
     std::unique_ptr<struct JobParse> parse_;

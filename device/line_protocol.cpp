@@ -179,6 +179,7 @@ void LineProtocol::takeCapability(FirmwareInfo& info, const QString& t) {
         else if (name == QLatin1String("AUTOTUNE")) info.autotune = on;
         else if (name == QLatin1String("HALT_ON_REFUSAL")) info.haltOnRefusal = on;
         else if (name == QLatin1String("AUTOTUNE_SAMPLES")) info.autotuneSamples = on;
+        else if (name == QLatin1String("JOB_LINE_COUNT")) info.jobLineCount = on;
         else if (name == QLatin1String("RX_BUFFER")) info.rxBufferBytes = std::max(0, cap.section(QLatin1Char(':'), 1, 1).toInt());
     }
 }

@@ -40,6 +40,7 @@ struct FirmwareInfo {
     bool autotune = false;
     bool haltOnRefusal = false;  // Cap:HALT_ON_REFUSAL (M1107)
     bool autotuneSamples = false;  // Cap:AUTOTUNE_SAMPLES (M303 R<ms>)
+    bool jobLineCount = false;     // Cap:JOB_LINE_COUNT (M1108)
     int rxBufferBytes = 0;    // Cap:RX_BUFFER: bytes of lines the firmware holds unread (0: not reported)
     QStringList capabilities;  // every "Cap:NAME:VALUE" as "NAME:VALUE"
     bool isDeltaStudio() const { return firmwareName.startsWith(QLatin1String("DeltaStudio")); }

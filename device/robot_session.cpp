@@ -2,6 +2,7 @@
 #include "device/robot_session.h"
 
 #include "core/portable/crc16.h"
+#include "core/portable/protocol.h"
 #include "device/frame.h"
 #include "device/serial_transport.h"
 #ifdef DELTA_HAVE_SIM_ROBOT
@@ -60,6 +61,27 @@ bool parsePosition(const QString& line, RobotPosition& out) {
         return false;
     p.counts = {qint32(a), qint32(b), qint32(c)};
     out = p;
+    return true;
+}
+
+bool parseJobLineCount(const QString& line, JobLineCount& out) {
+    // "echo:M1108 T<tag> J<lines> S<0|1>"
+    const QString prefix = QString::fromLatin1(portable::protocol::kJobCountReport);
+    if (!line.startsWith(prefix))
+        return false;
+    const QStringList w = line.mid(prefix.size() - 1).split(QLatin1Char(' '), Qt::SkipEmptyParts);
+    if (w.size() != 3 || !w[0].startsWith(QLatin1Char('T')) || !w[1].startsWith(QLatin1Char('J')) ||
+        !w[2].startsWith(QLatin1Char('S')))
+        return false;
+    bool a = false, b = false, c = false;
+    JobLineCount j;
+    j.tag = w[0].mid(1).toInt(&a);
+    j.lines = w[1].mid(1).toULongLong(&b);
+    const int s = w[2].mid(1).toInt(&c);
+    if (!a || !b || !c || (s != 0 && s != 1))
+        return false;
+    j.counting = s == 1;
+    out = j;
     return true;
 }
 
@@ -282,8 +304,10 @@ Result RobotSession::restoreFirmwareDefaults(int timeoutMs) {
         return Result::failure(QStringLiteral("cannot restore the firmware's defaults: not connected"));
     const FirmwareInfo& f = protocol_->firmware();
     QStringList commands;
+    if (f.jobLineCount)
+        commands << QStringLiteral("M1108 S0");  // first: the lines below are no job's
     if (f.haltOnRefusal)
-        commands << QStringLiteral("M1107 S0");  // first: a halted firmware skips everything else
+        commands << QStringLiteral("M1107 S0");  // before the rest: a halted firmware skips them
     if (f.autoreportPos)
         commands << QStringLiteral("M154 S0");
     if (protocol_->crcActive())
@@ -425,6 +449,27 @@ void RobotSession::onReplied(const CommandReply& reply) {
     }
     if (done)
         done(reply);
+}
+
+Result RobotSession::requestJobLineCount(std::function<void(const JobLineCount&, const QString& error)> done) {
+    if (!protocol_ || protocol_->state() != LineProtocol::State::Ready)
+        return Result::failure(QStringLiteral("cannot read the job line count: not connected"));
+    if (!protocol_->firmware().jobLineCount)
+        return Result::failure(QStringLiteral("cannot read the job line count: the firmware has no Cap:JOB_LINE_COUNT"));
+    sendTracked(QStringLiteral("M1108"), [done](const CommandReply& r) {
+        JobLineCount j;
+        if (!r.accepted) {
+            done(j, r.error);
+            return;
+        }
+        for (const QString& l : r.lines)
+            if (parseJobLineCount(l, j)) {
+                done(j, {});
+                return;
+            }
+        done(j, QStringLiteral("M1108 gave no count (lines: %1)").arg(r.lines.join(QStringLiteral(" | "))));
+    });
+    return Result::success();
 }
 
 quint64 RobotSession::sendTracked(const QString& command, std::function<void(const CommandReply&)> done) {

@@ -77,6 +77,14 @@ struct AutotuneSample {
     int output = 0;  // the relay's duty, ±S
 };
 
+// The firmware's job line count (M1108, Cap:JOB_LINE_COUNT): the lines that ran since
+// `M1108 S1 T<tag>`, until M1108 S0 or a new session's M110.
+struct JobLineCount {
+    int tag = 0;           // 0: never started since the board's reset
+    quint64 lines = 0;
+    bool counting = false;
+};
+
 // Parsers of the firmware's report lines (docs/protocol.md); public so that they are tested alone.
 bool parsePosition(const QString& line, RobotPosition& out);
 bool parseGains(const QString& line, ColumnGains& out);
@@ -84,6 +92,7 @@ bool parseGains(const QString& line, ColumnGains& out);
 Result parseCapture(const QStringList& lines, StepCapture& out);
 bool parseAutotune(const QStringList& lines, AutotuneResult& out);
 bool parseAutotuneSample(const QString& line, AutotuneSample& out);
+bool parseJobLineCount(const QString& line, JobLineCount& out);
 
 class RobotSession : public QObject {
     Q_OBJECT
@@ -159,6 +168,9 @@ public:
     Result beginJob();
     void setJobPaused(bool paused);
     void endJob();
+    // Asks the firmware for its job line count (M1108); `done` gets it, or an error (no
+    // Cap:JOB_LINE_COUNT, refused, link lost).
+    Result requestJobLineCount(std::function<void(const JobLineCount&, const QString& error)> done);
     // Sends one line and calls `done` with its reply (0 when refused, see LineProtocol::lastRefusal).
     quint64 sendTracked(const QString& command, std::function<void(const CommandReply&)> done = {});
 

@@ -1,6 +1,7 @@
 // deltactl's device commands: ports, status, home, jog, move, grip, run, pid, settings — over a RobotSession on --port sim|PATH.
 #include "app/deltactl/cli.h"
 
+#include "device/job_resume.h"
 #include "device/job_streamer.h"
 #include "device/port_discovery.h"
 #include "device/robot_session.h"
@@ -8,6 +9,7 @@
 #include <QCoreApplication>
 #include <QEventLoop>
 #include <QFile>
+#include <QFileInfo>
 #include <QJsonArray>
 #include <QTimer>
 
@@ -27,7 +29,7 @@ constexpr int kLinkLost = 6;      // the link dropped during the command
 
 const QStringList kValueOptions = {"--profile", "--port", "--baud", "--feed", "--out", "--decimation", "--relay",
                                    "--hyst", "--cycles", "--timeout"};
-const QStringList kFlags = {"--json", "--apply", "--runner"};
+const QStringList kFlags = {"--json", "--apply", "--runner", "--resume", "--restart"};
 
 // Runs the event loop until `done` is called or the timeout passes; returns the exit code given.
 class Waiter {
@@ -320,10 +322,83 @@ int runRun(const QStringList& argv) {
         return kUsage;
     if (!args.expectPositionals(1, "a G-code FILE"))
         return kUsage;
+    const bool resume = args.flag("--resume"), restart = args.flag("--restart");
+    const QString file = args.positionals().first();
+    if (resume && restart) {
+        err(QStringLiteral("deltactl run: --resume and --restart exclude each other"));
+        return kUsage;
+    }
+    // What ran of this job before: the record names the firmware's job line count (M1108) of
+    // the run in progress; the firmware's count says how far it got (docs/device.md).
+    QByteArray sha;
     Context ctx;
+    ctx.json = args.flag("--json");
+    ctx.command = args.command();
+    if (const Result h = JobResumeStore::hashFile(file, sha); !h)
+        return ctx.fail(kFailed, h.message());
+    const JobResumeStore store;
+    QString recordError;
+    const std::optional<JobResumeRecord> record = store.load(sha, &recordError);
+    if (!recordError.isEmpty())
+        return ctx.fail(kFailed, recordError);
+    if (resume && !record)
+        return ctx.fail(kFailed, QStringLiteral("no interrupted run of %1 is recorded (in %2): it finished, or never ran "
+                                                "here; nothing sent")
+                                     .arg(file, store.pathFor(sha).section(QLatin1Char('/'), 0, -2)));
+    if (!resume && !restart && record)
+        return ctx.fail(kRefused, QStringLiteral("an interrupted run of %1 is recorded (%2): continue it with --resume, or "
+                                                 "run it from the start with --restart; nothing sent")
+                                      .arg(file, store.pathFor(sha)));
     if (int c = open(ctx, args); c != kOk)
         return c;
+    JobResumeRecord next;
+    next.file = QFileInfo(file).absoluteFilePath();
+    next.sha256 = sha;
+    next.tag = JobResumeStore::newTag();
+    next.firmware = ctx.session->firmware().firmwareName;
+    if (resume) {
+        if (!ctx.session->firmware().jobLineCount)
+            return ctx.fail(kRefused, QStringLiteral("cannot resume: the firmware has no job line count (Cap:JOB_LINE_COUNT)"));
+        Waiter q(5000);
+        JobLineCount count;
+        QString why;
+        if (const Result r = ctx.session->requestJobLineCount([&](const JobLineCount& j, const QString& e) {
+                count = j;
+                why = e;
+                q.done(e.isEmpty() ? int(kOk) : kRefused, e);
+            });
+            !r)
+            return ctx.fail(kRefused, r.message());
+        if (const int c = q.wait(); c != kOk)
+            return ctx.fail(c, QStringLiteral("cannot read the firmware's job line count: %1").arg(q.message()));
+        quint64 before = 0;
+        if (count.tag == record->tag) {
+            before = record->commandsBefore;
+        } else if (record->previousTag != 0 && count.tag == record->previousTag) {
+            before = record->previousCommandsBefore;
+        } else {
+            return ctx.fail(kRefused, QStringLiteral("cannot resume exactly: the firmware's job line count is not this run's "
+                                                     "(tag %1, %2 lines; the record has tag %3): the board restarted or ran "
+                                                     "another job since, so what ran is unknown; nothing sent. Home it and "
+                                                     "run the job with --restart")
+                                          .arg(count.tag)
+                                          .arg(count.lines)
+                                          .arg(record->tag));
+        }
+        next.commandsBefore = before + count.lines;
+        next.previousTag = quint16(count.tag);
+        next.previousCommandsBefore = before;
+        if (!ctx.json)
+            out(QStringLiteral("resuming %1: the firmware ran %2 of its commands; sending from command %3")
+                    .arg(file)
+                    .arg(next.commandsBefore)
+                    .arg(next.commandsBefore + 1));
+    }
+    if (const Result s = store.save(next); !s)
+        return ctx.fail(kFailed, s.message());
     JobStreamer streamer(ctx.session.get());
+    streamer.setJobTag(next.tag);
+    streamer.setSkipCommands(next.commandsBefore);
     const bool tty = !ctx.json && ::isatty(STDOUT_FILENO);
     Waiter w(24 * 3600 * 1000);
     double lastPrint = -1;
@@ -352,8 +427,12 @@ int runRun(const QStringList& argv) {
             err(QStringLiteral("deltactl run: %1").arg(why));
     });
     ctx.session->setAutoReconnect(10000);
-    const Result r = streamer.runFile(args.positionals().first());
+    const Result r = streamer.runFile(file);
     if (!r) {
+        if (record)
+            store.save(*record);  // nothing of this run was sent: the record before stands
+        else
+            store.remove(sha);
         const JobCheck& c = streamer.lastCheck();
         const int code = !c.fatal.isEmpty() ? int(kFailed) : int(kUnreachable);
         if (ctx.json) {
@@ -369,7 +448,9 @@ int runRun(const QStringList& argv) {
     if (tty)
         std::fputc('\n', stdout);
     if (code != kOk)
-        return ctx.fail(code, w.message());
+        return ctx.fail(code, w.message() + QStringLiteral("; the record of this run is kept: continue with "
+                                                           "'deltactl run --resume %1'").arg(file));
+    store.remove(sha);
     const JobProgress& p = streamer.progress();
     if (ctx.json)
         printJson({{"ok", true}, {"lines", double(p.linesTotal)}, {"commands", double(p.commandsDone)},
@@ -540,10 +621,14 @@ void registerDeviceCommands(Registry& r) {
     r.add({"move", g, "move X Y Z [--feed MM_PER_S]", "straight move to a point, checked against the workspace first",
            kCommon, runMove});
     r.add({"grip", g, "grip ANGLE", "gripper servo angle (0..180°)", kCommon, runGrip});
-    r.add({"run", g, "run FILE", "validate a G-code file against the workspace, then stream it with progress",
+    r.add({"run", g, "run FILE [--resume | --restart]", "validate a G-code file against the workspace, then stream it with progress",
            "Every offending line is reported before anything is sent (exit 3). A progress bar on a terminal,\n"
-           "plain progress lines otherwise. After a link drop the job resumes from the last line the\n"
-           "firmware confirmed.\n" + kCommon,
+           "plain progress lines otherwise. A link drop of up to 10 s is bridged (the lines the firmware\n"
+           "did not confirm are resent; its numbering runs none twice). A run cut off for longer, or a\n"
+           "deltactl that was killed, continues with --resume: the firmware's own count of the job's\n"
+           "commands that ran (M1108) says where; nothing runs twice, nothing is skipped. While such a\n"
+           "run is recorded (~/.local/state/deltastudio/jobs), a plain 'run' of the file is refused;\n"
+           "--restart runs it from the start.\n" + kCommon,
            runRun});
     r.add({"pid", g, "pid get C | pid set C P I D [F] | pid step C COUNTS MS --out FILE.csv [--decimation R] | pid autotune C [--relay S --hyst H --cycles N --apply]",
            "column gains (M301), step-response capture to CSV (M1101), relay autotune (M303)", kCommon, runPid});

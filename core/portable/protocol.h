@@ -23,6 +23,9 @@ constexpr const char* kAction = "//action:";
 constexpr const char* kBusy = "echo:busy: processing";
 constexpr const char* kStart = "start";
 constexpr const char* kCapturePrefix = "CAP:";
+// M1108's report: "echo:M1108 T<tag> J<lines executed since M1108 S1> S<1 counting|0 stopped>".
+constexpr int kJobCountCode = 1108;
+constexpr const char* kJobCountReport = "echo:M1108 T";
 
 // Alarm codes, as in "Error:ALARM:<code> <text>" and "//action:alarm <code>".
 enum class Alarm : uint8_t { None = 0, Limit, Following, Homing, Estop, Watchdog };

@@ -13,7 +13,8 @@ constexpr float kRate = static_cast<float>(Hal::kControlRateHz);
 
 // M115's capabilities, each printed as Cap:<name>:1 (then Cap:RX_BUFFER:<bytes>).
 const char* const kCaps[] = {"ADVANCED_OK", "EMERGENCY_PARSER", "AUTOREPORT_POS", "JOG_CANCEL_BYTE", "DELTA_CRC16",
-                             "STEP_CAPTURE", "AUTOTUNE", "HALT_ON_REFUSAL", "AUTOTUNE_SAMPLES"};
+                             "STEP_CAPTURE", "AUTOTUNE", "HALT_ON_REFUSAL", "AUTOTUNE_SAMPLES",
+                             "JOB_LINE_COUNT"};
 
 class Critical {
 public:
@@ -70,6 +71,7 @@ const char* allowedWords(char letter, int32_t code) {
     case 1105: return "VAJRHLI";
     case 1106: return "TSE";
     case 1107: return "S";
+    case 1108: return "ST";
     }
     return nullptr;
 }
@@ -303,6 +305,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         return Exec::Done;
     case 110:  // the numbering is the framing's; a host starting over also ends a halt (M1107)
         haltOnRefusal_ = halted_ = false;
+        jobCounting_ = false;  // and the job line count (M1108), kept for it to read
         return Exec::Done;
     case 105:
     case 108:
@@ -541,6 +544,26 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         }
         haltOnRefusal_ = s == 1.0f;
         halted_ = false;
+        return Exec::Done;
+    }
+    case 1108: {  // job line count: S1 T<tag> starts it at 0, S0 stops it, bare reports it
+        if (w.has('S')) {
+            const float s = w.get('S', -1);
+            const float t = w.get('T', 0);
+            const bool start = s == 1.0f && t >= 1.0f && t <= 65535.0f;
+            if (s != 0.0f && !start) {
+                error("M1108: S0, or S1 T1..65535");
+                return Exec::Refused;
+            }
+            if (s == 1.0f) {
+                jobTag_ = static_cast<uint16_t>(t);
+                jobLines_ = 0;
+            }
+            jobCounting_ = s == 1.0f;
+            return Exec::Done;
+        }
+        out_.begin().str(portable::protocol::kJobCountReport).num(jobTag_).str(" J").num(jobLines_).str(" S")
+            .num(jobCounting_ ? 1 : 0).end();
         return Exec::Done;
     }
     case 1101: {

@@ -759,6 +759,7 @@ void Firmware::receive() {
 void Firmware::execute() {
     while (wait_ == Wait::None && cmdCount_ > 0 && out_.free() >= 200) {
         Entry& e = cmd_[cmdHead_];
+        const bool counting = jobCounting_;  // M1108 S1 and S0 themselves are not counted
         Exec r;
         if (e.index < flushBelow_) {
             r = Exec::Refused;  // flushed by a stop or an alarm: consumed, not run
@@ -772,7 +773,7 @@ void Firmware::execute() {
                     out_.str(" at '").chr(pr.letter).chr('\'');
                 out_.end();
                 r = Exec::Refused;
-            } else if (halted_ && !(w.letter == 'M' && (w.code == 1107 || w.code == 110))) {
+            } else if (halted_ && !(w.letter == 'M' && (w.code == 1107 || w.code == 110 || w.code == 1108))) {
                 out_.begin().str(portable::protocol::kError).str("skipped after a refused line (M1107)").end();
                 r = Exec::Refused;
             } else {
@@ -783,8 +784,11 @@ void Firmware::execute() {
         }
         if (r == Exec::Retry)
             return;
-        if (r != Exec::Refused)
+        if (r != Exec::Refused) {
             hal_.onLineExecuted(e.text);
+            if (counting && jobCounting_)
+                ++jobLines_;
+        }
         cmdHead_ = static_cast<uint8_t>((cmdHead_ + 1) % kCommandSlots);
         --cmdCount_;
         if (r != Exec::Started)

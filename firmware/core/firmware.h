@@ -191,6 +191,9 @@ private:
     uint32_t nextAutoReportTick_ = 0;
     bool pendingStrong_ = false, pendingStrongValue_ = false;
     bool haltOnRefusal_ = false, halted_ = false;  // M1107: after a refused line, skip the rest
+    bool jobCounting_ = false;  // M1108: lines executed since M1108 S1, until M1108 S0 or M110
+    uint16_t jobTag_ = 0;
+    uint32_t jobLines_ = 0;
 
     // blocking command (main loop)
     Wait wait_ = Wait::None;

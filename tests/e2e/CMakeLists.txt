@@ -10,6 +10,10 @@ foreach(src ${e2e_tests})
   target_sources(e2e_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/pty_fault_proxy.cpp ${CMAKE_CURRENT_SOURCE_DIR}/deltasim_process.cpp)
   target_compile_definitions(e2e_${name} PRIVATE DELTASIM_PATH="$<TARGET_FILE:deltasim>")
   add_dependencies(e2e_${name} deltasim)
+  if(TARGET deltactl)
+    target_compile_definitions(e2e_${name} PRIVATE DELTACTL_PATH="$<TARGET_FILE:deltactl>")
+    add_dependencies(e2e_${name} deltactl)
+  endif()
 endforeach()
 # The calibration run (about 30 moves at the firmware's 6 mm/s in simulated time) took 190 s on a
 # loaded 2-core machine in the sanitizer build.

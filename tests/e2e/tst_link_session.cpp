@@ -1,10 +1,14 @@
-// End-to-end: what a session leaves in the firmware when it ends (plain framing, no auto-report, no halt on refusal), checked with a plain sender on deltasim's pty.
+// End-to-end: what a session leaves in the firmware when it ends (plain framing, no auto-report, no halt on refusal), checked with a plain sender on deltasim's pty; a killed `deltactl run` resumed with --resume runs every job line once.
+#include "circle_job.h"
 #include "deltasim_process.h"
 
 #include "device/robot_session.h"
 
 #include <QElapsedTimer>
+#include <QFile>
+#include <QProcess>
 #include <QSignalSpy>
+#include <QTemporaryDir>
 #include <QTest>
 
 #include <fcntl.h>
@@ -70,6 +74,36 @@ private:
     QByteArray partial_;
 };
 
+// The lines of the executed-line log that are job lines (the job has only G-codes; the sessions
+// add M-codes of their own).
+QStringList jobLinesOf(const QStringList& log) {
+    QStringList out;
+    for (const QString& l : log)
+        if (l.startsWith(QLatin1Char('G')))
+            out << l;
+    return out;
+}
+
+#ifdef DELTACTL_PATH
+struct Deltactl {
+    QProcess process;
+    explicit Deltactl(const QString& stateDir) {
+        QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+        env.insert(QStringLiteral("XDG_STATE_HOME"), stateDir);
+        process.setProcessEnvironment(env);
+    }
+    void start(const QStringList& args) { process.start(QStringLiteral(DELTACTL_PATH), args); }
+    // Runs to the end; the exit code, or -1 when it did not end within ms.
+    int run(const QStringList& args, int ms) {
+        start(args);
+        if (!process.waitForFinished(ms))
+            return -1;
+        return process.exitStatus() == QProcess::NormalExit ? process.exitCode() : -2;
+    }
+    QString output() { return QString::fromLocal8Bit(process.readAllStandardOutput() + process.readAllStandardError()); }
+};
+#endif
+
 } // namespace
 
 class TstLinkSession : public QObject {
@@ -88,7 +122,7 @@ private slots:
             QVERIFY(session.sendTracked(QStringLiteral("M1107 S1")) != 0);  // as a job arms it
             const Result r = session.disconnectFromRobot();
             QVERIFY2(r, qPrintable(r.message()));
-            QCOMPARE(r.message(), QStringLiteral("firmware restored: M1107 S0, M154 S0, M1100 S0"));
+            QCOMPARE(r.message(), QStringLiteral("firmware restored: M1108 S0, M1107 S0, M154 S0, M1100 S0"));
             QCOMPARE(session.state(), RobotState::Disconnected);
         }
         const QStringList ran = sim.executedLines();
@@ -107,6 +141,62 @@ private slots:
         QVERIFY2(!all.contains(QLatin1Char('^')) && !all.contains(QLatin1String("CRC framing")), qPrintable(all));
         QVERIFY2(lines.contains(QStringLiteral("Error:not homed: send G28")), qPrintable(all));
         QTRY_VERIFY_WITH_TIMEOUT(sim.executedLines().endsWith(QStringLiteral("M280 P0 S45")), 3000);
+    }
+
+    void killedRunResumesExactly() {
+#ifndef DELTACTL_PATH
+        QSKIP("deltactl is not built");
+#else
+        // deltactl killed (SIGKILL: no restore, the firmware left in CRC framing with a job's lines
+        // in its buffers) in the middle of a 3000-line job; then `run --resume`: the firmware's job
+        // line count says what ran, and the executed-line log holds every job line once.
+        DeltasimProcess sim;
+        QString error;
+        QVERIFY2(sim.start({QStringLiteral("--instant")}, &error), qPrintable(error));
+        QTemporaryDir dir;
+        const QStringList job = circleJob(2999);
+        const QString path = dir.filePath(QStringLiteral("job.gcode"));
+        {
+            QFile f(path);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write(job.join(QLatin1Char('\n')).toLatin1() + "\n");
+        }
+        const QString state = dir.filePath(QStringLiteral("state"));
+        const QStringList port{QStringLiteral("--port"), sim.linkPath()};
+        {
+            Deltactl first(state);
+            first.start(QStringList{QStringLiteral("run"), path} + port);
+            QVERIFY(first.process.waitForStarted(5000));
+            QTRY_VERIFY_WITH_TIMEOUT(jobLinesOf(sim.executedLines()).size() >= 1000, 60000);
+            first.process.kill();
+            QVERIFY(first.process.waitForFinished(5000));
+        }
+        const int ranBefore = int(jobLinesOf(sim.executedLines()).size());
+        QVERIFY2(ranBefore < job.size() - 100, "the job ended before the kill: the test proves nothing");
+        QVERIFY(QFile::exists(state + QStringLiteral("/deltastudio/jobs")));
+
+        // A plain run of the same file is refused while the interrupted one is recorded.
+        Deltactl plain(state);
+        QCOMPARE(plain.run(QStringList{QStringLiteral("run"), path} + port, 30000), 5);
+        const QString refusal = plain.output();
+        QVERIFY2(refusal.contains(QLatin1String("--resume")) && refusal.contains(QLatin1String("nothing sent")),
+                 qPrintable(refusal));
+
+        Deltactl resume(state);
+        const int code = resume.run(QStringList{QStringLiteral("run"), QStringLiteral("--resume"), path} + port, 120000);
+        const QString said = resume.output();
+        QVERIFY2(code == 0, qPrintable(QStringLiteral("exit %1: %2").arg(code).arg(said)));
+        QVERIFY2(said.contains(QLatin1String("resuming")), qPrintable(said));
+        QTRY_COMPARE_WITH_TIMEOUT(jobLinesOf(sim.executedLines()).size(), job.size(), 5000);
+        QCOMPARE(jobLinesOf(sim.executedLines()), job);
+        qInfo("killed after %d job lines had run; resumed: %s", ranBefore,
+              qPrintable(said.section(QLatin1Char('\n'), 0, 0)));
+
+        // The record is gone with the job done: nothing to resume.
+        Deltactl again(state);
+        QCOMPARE(again.run(QStringList{QStringLiteral("run"), QStringLiteral("--resume"), path} + port, 30000), 1);
+        QVERIFY2(again.output().contains(QLatin1String("no interrupted run")), "resumed a finished job");
+#endif
     }
 };
 

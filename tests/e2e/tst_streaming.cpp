@@ -1,4 +1,5 @@
 // End-to-end: deltasim on a real pty, a real QSerialPort, RobotSession and JobStreamer — a 10,000-line job, the same through a faulty link that also drops out, refusals before sending.
+#include "circle_job.h"
 #include "deltasim_process.h"
 #include "pty_fault_proxy.h"
 
@@ -29,18 +30,6 @@ const QStringList kStartup{QStringLiteral("M110 N0"), QStringLiteral("M115"), QS
 // What a job adds around its lines: halt on refusal armed before, M400 and disarming after.
 const QStringList kJobStart{QStringLiteral("M1107 S1")};
 const QStringList kJobEnd{QStringLiteral("M400"), QStringLiteral("M1107 S0")};
-
-// A job of `moves` distinct reachable moves once round a circle 80 mm below the home position, after
-// a G28 (short moves: the simulated time the planner needs stays small).
-QStringList circleJob(int moves) {
-    const Eigen::Vector3d home = homePositionMm(RobotProfile::thesisPrototype());
-    QStringList lines{QStringLiteral("G28"), QStringLiteral("G1 X30 Y0 Z%1 F3000").arg(home.z() - 80, 0, 'f', 3)};
-    for (int i = 1; i < moves; ++i) {
-        const double a = 2 * M_PI * i / moves;
-        lines << QStringLiteral("G1 X%1 Y%2 F6000").arg(30 * std::cos(a), 0, 'f', 3).arg(30 * std::sin(a), 0, 'f', 3);
-    }
-    return lines;
-}
 
 QString writeFile(const QTemporaryDir& dir, const QString& name, const QByteArray& bytes) {
     const QString path = dir.filePath(name);

@@ -43,7 +43,7 @@ private slots:
                  out.c_str());
         for (const char* cap : {"Cap:ADVANCED_OK:1", "Cap:EMERGENCY_PARSER:1", "Cap:AUTOREPORT_POS:1", "Cap:JOG_CANCEL_BYTE:1",
                                 "Cap:DELTA_CRC16:1", "Cap:STEP_CAPTURE:1", "Cap:AUTOTUNE:1", "Cap:HALT_ON_REFUSAL:1",
-                                "Cap:AUTOTUNE_SAMPLES:1"})
+                                "Cap:AUTOTUNE_SAMPLES:1", "Cap:JOB_LINE_COUNT:1"})
             QVERIFY2(contains(out, cap), cap);
         QVERIFY(contains(out, "\nok N0 P8 B4\n"));
     }
@@ -479,6 +479,28 @@ private slots:
         QCOMPARE(rig.hal.executed.size(), size_t(2));
         QCOMPARE(rig.hal.executed[0], std::string("M114"));
         QCOMPARE(rig.hal.executed[1], std::string("G4 P5"));
+    }
+
+    void jobLineCountCountsWhatRanUntilM110() {
+        // M1108 S1 T<tag> counts every line that runs after it (refused ones not), M1108 S0 and
+        // M110 stop it (neither counted); the count and tag stay for a host to read after.
+        Rig rig;
+        QVERIFY(contains(rig.command("M1108"), "echo:M1108 T0 J0 S0\nok"));
+        QVERIFY(contains(rig.command("M1108 S1 T4711"), "ok"));
+        rig.command("M114");
+        rig.command("G4 P5");
+        QVERIFY(contains(rig.command("G1 X0 Y0 Z100"), "Error:not homed"));  // refused: not counted
+        rig.command("M280 P0 S10");
+        QVERIFY(contains(rig.command("M1108"), "echo:M1108 T4711 J3 S1\n"));  // a report while counting counts
+        rig.command("M110 N0");
+        rig.command("M114");
+        QVERIFY(contains(rig.command("M1108"), "echo:M1108 T4711 J4 S0\n"));
+        QVERIFY(contains(rig.command("M1108 S1 T0"), "Error:M1108: S0, or S1 T1..65535"));
+        QVERIFY(contains(rig.command("M1108 S1 T9"), "ok"));
+        rig.command("M114");
+        rig.command("M1108 S0");
+        rig.command("M114");
+        QVERIFY(contains(rig.command("M1108"), "echo:M1108 T9 J1 S0\n"));
     }
 };
 
