@@ -27,6 +27,9 @@ private:
     Hal& hal_;
 };
 
+// The refusal of an on/off switch's value (M1100, M1107, M1108): one text in RAM for all three.
+const char kS0OrS1[] = ": S0 or S1";
+
 // Parameters each command accepts; nullptr: unknown command.
 const char* allowedWords(char letter, int32_t code) {
     if (letter == 'G') {
@@ -529,7 +532,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
     case 1100: {
         const float s = w.get('S', -1);
         if (s != 0.0f && s != 1.0f) {
-            error("M1100: S0 (plain) or S1 (CRC framing)");
+            error("M1100", kS0OrS1);
             return Exec::Refused;
         }
         pendingStrong_ = true;
@@ -539,7 +542,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
     case 1107: {  // halt on refusal (a job): S1 arms it and clears a halt, S0 disarms it
         const float s = w.get('S', -1);
         if (s != 0.0f && s != 1.0f) {
-            error("M1107: S1 (skip every line after a refused one) or S0 (off)");
+            error("M1107", kS0OrS1);
             return Exec::Refused;
         }
         haltOnRefusal_ = s == 1.0f;
@@ -552,7 +555,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             const float t = w.get('T', 0);
             const bool start = s == 1.0f && t >= 1.0f && t <= 65535.0f;
             if (s != 0.0f && !start) {
-                error("M1108: S0, or S1 T1..65535");
+                error("M1108", kS0OrS1, " T1..65535");
                 return Exec::Refused;
             }
             if (s == 1.0f) {

@@ -103,7 +103,7 @@ private slots:
         QVERIFY(contains(rig.command("M280 P0 S60"), "skipped"));
         QVERIFY(contains(rig.command("M110 N0"), "ok N0"));
         QCOMPARE(rig.command("M280 P0 S70"), std::string("ok N0 P8 B4\n"));
-        QCOMPARE(rig.command("M1107 S2"), std::string("Error:M1107: S1 (skip every line after a refused one) or S0 (off)\nok N0 P8 B4\n"));
+        QCOMPARE(rig.command("M1107 S2"), std::string("Error:M1107: S0 or S1\nok N0 P8 B4\n"));
     }
 
     void crc16CheckValue() { QCOMPARE(delta::portable::crc16Ccitt("123456789", 9), uint16_t(0x29B1)); }
@@ -495,7 +495,7 @@ private slots:
         rig.command("M110 N0");
         rig.command("M114");
         QVERIFY(contains(rig.command("M1108"), "echo:M1108 T4711 J4 S0\n"));
-        QVERIFY(contains(rig.command("M1108 S1 T0"), "Error:M1108: S0, or S1 T1..65535"));
+        QVERIFY(contains(rig.command("M1108 S1 T0"), "Error:M1108: S0 or S1 T1..65535"));
         QVERIFY(contains(rig.command("M1108 S1 T9"), "ok"));
         rig.command("M114");
         rig.command("M1108 S0");
