@@ -102,6 +102,10 @@ bool Firmware::refuseMotion() {
         error("not homed: send G28");
         return true;
     }
+    if (!enabled_) {  // M18/M84: the tick plays no move while they are off (a queued one would wait forever)
+        out_.begin().str(portable::protocol::kError).str(DELTA_FW_FLASH("motors off: send M17")).end();
+        return true;
+    }
     return false;
 }
 

@@ -88,6 +88,12 @@ private:
     enum class Report : uint8_t { Settings, M115, Capture };
     enum class HomingPhase : uint8_t { Clear, FastUp, BackOff, SlowUp, Park };
 
+    // The receive ring carries the host's bytes as they came, but for two escapes (kRxEscape and
+    // a byte): a control byte inside a line (kRxEscape itself among them) as kRxEscape, byte; and
+    // where the ring overflowed, kRxEscape, '\n' (never escaped: it ends a line), then the number
+    // of lines lost there (4 bytes, least significant first). onRxByte() writes them, receive() reads.
+    static constexpr uint8_t kRxEscape = 0x01;
+
     struct Entry {
         char text[portable::protocol::kMaxLineBytes + 1];
         uint32_t index;  // which received line it was (for flushes)
@@ -100,6 +106,8 @@ private:
 
     // main loop
     void receive();
+    void answerFrame(const Frame& f);
+    bool takeLostMark();
     void execute();
     Exec run(const Words& w, const char* text);
     void serviceWait();
@@ -115,6 +123,9 @@ private:
     Exec columnSelect(const Words& w, uint8_t& column);
     void enableMotors();
     void syncFromTick();
+
+    // receive interrupt
+    void rxMarkLost();
 
     // control tick
     void raiseAlarm(Alarm a, const char* text, int8_t column, bool markFlush);
@@ -176,8 +187,10 @@ private:
 
     // line assembly and command buffer (main loop): a line is assembled in the next free slot
     uint8_t lineLength_ = 0;
-    bool lineOverflow_ = false;
-    uint32_t linesAssembled_ = 0;
+    LineFault lineFault_ = LineFault::None;
+    uint8_t lineBadByte_ = 0;       // the first control byte of the line (LineFault::ControlByte)
+    uint32_t lostToAnswer_ = 0;     // lines the receive interrupt could not store, still to answer
+    uint32_t linesAssembled_ = 0;   // line ends read from the ring (the receive interrupt counts the same in rxLines_)
     Entry cmd_[kCommandSlots];
     uint8_t cmdHead_ = 0, cmdCount_ = 0;
     uint32_t flushBelow_ = 0;  // received lines with a smaller index are consumed without running
@@ -204,8 +217,15 @@ private:
     uint32_t nextBusyTick_ = 0;
     bool applyTune_ = false;
 
+    // receive interrupt: the ring had no room in the current line (the rest of it is dropped), the
+    // current line has a non-blank byte; lost lines wait for their mark (rxMarkLost, or the main
+    // loop takes it once the ring is empty: takeLostMark), lines lost since the last mark
+    bool rxDropping_ = false, rxText_ = false;
+    volatile bool rxMarkPending_ = false;
+    volatile uint32_t rxLost_ = 0;
+
     // shared between the ISRs and the main loop
-    volatile uint32_t rxLines_ = 0;
+    volatile uint32_t rxLines_ = 0;  // line ends stored in the ring
     volatile uint32_t flushMark_ = 0;
     volatile bool flushPending_ = false;
     volatile bool stopReported_ = true;   // main loop printed //action:cancel for the last stop

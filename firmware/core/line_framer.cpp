@@ -21,10 +21,20 @@ int hexValue(char c) {
     return -1;
 }
 
-// "M110" followed by a non-digit.
-bool isM110(const char* p) {
-    return upper(p[0]) == 'M' && p[1] == '1' && p[2] == '1' && p[3] == '0' && !isDigit(p[4]);
+// The number of an M command at p ("M110 N0" → 110), −1 when p holds none (or a longer number).
+int32_t mCode(const char* p) {
+    if (upper(p[0]) != 'M' || !isDigit(p[1]))
+        return -1;
+    int32_t code = 0;
+    for (int i = 1; i < 6; ++i) {
+        if (!isDigit(p[i]))
+            return code;
+        code = code * 10 + (p[i] - '0');
+    }
+    return -1;
 }
+
+bool isM110(const char* p) { return mCode(p) == 110; }
 
 // The N word of an M110 command, if any.
 bool m110Number(const char* p, int32_t& n) {
@@ -39,7 +49,7 @@ bool m110Number(const char* p, int32_t& n) {
     return false;
 }
 
-Frame refuse(const char* why, bool resend) {
+Frame refuse(const FlashText* why, bool resend) {
     Frame f;
     f.status = FrameStatus::Refused;
     f.error = why;
@@ -48,14 +58,19 @@ Frame refuse(const char* why, bool resend) {
 }
 } // namespace
 
-Frame LineFramer::process(char* line, size_t length, bool overflow) {
+Frame LineFramer::process(char* line, size_t length, LineFault fault) {
     line[length] = 0;
     char* p = line;
     while (isSpace(*p))
         ++p;
     const bool numbered = upper(*p) == 'N' && (isDigit(p[1]) || p[1] == '-');
-    if (overflow)
-        return refuse("line too long", numbered);
+    const bool resend = numbered || numbering_ || strong_;  // a lost line has no text to look at
+    switch (fault) {
+    case LineFault::None: break;
+    case LineFault::TooLong: return refuse(DELTA_FW_FLASH("line too long"), resend);
+    case LineFault::ControlByte: return refuse(DELTA_FW_FLASH("control byte in line"), resend);
+    case LineFault::Lost: return refuse(DELTA_FW_FLASH("receive buffer overflow: line lost"), resend);
+    }
     // A ';' comment runs to the end of the line (as in Marlin, a checksum after it is not seen).
     for (char* c = p; *c; ++c) {
         if (*c == ';') {
@@ -80,11 +95,11 @@ Frame LineFramer::process(char* line, size_t length, bool overflow) {
         }
     }
     if (strong_ && (!numbered || !mark || *mark != portable::protocol::kCrcMark))
-        return refuse("CRC framing required (N<n> <command>^<crc>)", true);
+        return refuse(DELTA_FW_FLASH("CRC framing required (N<n> <command>^<crc>)"), true);
     if (numbered && !mark)
-        return refuse("No Checksum with line number", true);
+        return refuse(DELTA_FW_FLASH("No Checksum with line number"), true);
     if (!numbered && mark)
-        return refuse("No Line Number with checksum", true);
+        return refuse(DELTA_FW_FLASH("No Line Number with checksum"), true);
 
     int32_t number = 0;
     char* command = p;
@@ -101,16 +116,16 @@ Frame LineFramer::process(char* line, size_t length, bool overflow) {
                 crc = static_cast<uint16_t>((crc << 4) | static_cast<uint16_t>(v));
             }
             if (digits != 4 || s[4] != 0 || crc != portable::crc16Ccitt(p, framed))
-                return refuse("checksum mismatch", true);
+                return refuse(DELTA_FW_FLASH("checksum mismatch"), true);
         } else {
             int32_t sum = -1;
             if (!parseInteger(s, sum) || *s != 0 || sum != portable::xorChecksum(p, framed))
-                return refuse("checksum mismatch", true);
+                return refuse(DELTA_FW_FLASH("checksum mismatch"), true);
         }
         *mark = 0;
         const char* q = p + 1;
         if (!parseInteger(q, number))
-            return refuse("bad line number", true);
+            return refuse(DELTA_FW_FLASH("bad line number"), true);
         command = p + (q - p);
         while (isSpace(*command))
             ++command;
@@ -126,15 +141,25 @@ Frame LineFramer::process(char* line, size_t length, bool overflow) {
             return f;
         }
         if (number != last_ + 1 && !m110)
-            return refuse("Line Number is not Last Line Number+1", true);
+            return refuse(DELTA_FW_FLASH("Line Number is not Last Line Number+1"), true);
         int32_t set = number;
         if (m110)
             m110Number(command, set);
         last_ = set;
-    } else if (isM110(command)) {
-        int32_t set = 0;
-        if (m110Number(command, set))
-            last_ = set;
+        numbering_ = true;
+    } else {
+        // A host that numbers its lines sends nothing bare but the stops (which the receive
+        // interrupt acted on already) and a bare M110 (starting over, plain): anything else bare is
+        // a damaged numbered line (e.g. the tail after a '\n' flipped into it) and must not run.
+        const int32_t code = mCode(command);
+        if (code == 110) {
+            int32_t set = 0;
+            if (m110Number(command, set))
+                last_ = set;
+            numbering_ = false;
+        } else if (numbering_ && code != 112 && code != 410 && code != 108) {
+            return refuse(DELTA_FW_FLASH("line number required (this host numbers its lines)"), true);
+        }
     }
     Frame f;
     f.status = FrameStatus::Accepted;

@@ -4,6 +4,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "firmware/core/flash_text.h"
+
 namespace delta { namespace fw {
 
 enum class FrameStatus : uint8_t {
@@ -13,26 +15,43 @@ enum class FrameStatus : uint8_t {
     Refused,    // error names the reason; resend says whether to ask for last + 1
 };
 
+// What the line assembly saw go wrong with a line before its framing was looked at.
+enum class LineFault : uint8_t {
+    None,
+    TooLong,      // more than kMaxLineBytes: the rest was dropped
+    ControlByte,  // a control byte (NUL, 0x01..0x1F but tab, 0x7F) inside the line
+    Lost,         // the receive ring was full: the line (or its end) was never stored
+};
+
 struct Frame {
     FrameStatus status = FrameStatus::Empty;
-    const char* error = nullptr;  // "checksum mismatch", ...
+    const FlashText* error = nullptr;  // "checksum mismatch", ...
     bool resend = false;
     char* command = nullptr;      // inside the caller's buffer, terminated, trimmed
 };
 
 class LineFramer {
 public:
-    // Frames one received line (without its terminator; the buffer is modified). overflow: the
-    // line was longer than the limit and was cut.
-    Frame process(char* line, size_t length, bool overflow);
+    // Frames one received line (without its terminator; the buffer is modified). A line with a
+    // fault is refused whole (Resend when it began with N<digits> or the host numbers its lines).
+    Frame process(char* line, size_t length, LineFault fault);
 
     int32_t lastLine() const { return last_; }
-    void setStrong(bool strong) { strong_ = strong; }
+    // Strong framing on or off; off (M1100 S0) also ends numbering (a plain sender may follow).
+    void setStrong(bool strong) {
+        strong_ = strong;
+        if (!strong)
+            numbering_ = false;
+    }
     bool strong() const { return strong_; }
+    // The host numbers its lines: a numbered line was accepted since the reset, the last bare
+    // M110 or M1100 S0. Bare lines other than M110, M112, M410 and M108 are then refused.
+    bool numbering() const { return numbering_; }
 
 private:
     int32_t last_ = 0;
     bool strong_ = false;
+    bool numbering_ = false;
 };
 
 // Watches the raw receive stream (in the RX interrupt) for M112, M410, M108 at the start of a

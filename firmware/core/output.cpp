@@ -26,6 +26,29 @@ Output& Output::str(const char* s) {
     return *this;
 }
 
+Output& Output::str(const FlashText* s) {
+    for (unsigned i = 0;; ++i) {
+        const char c = flashChar(s, i);
+        if (c == 0)
+            return *this;
+        chr(c);
+    }
+}
+
+Output& Output::escapedByte(uint8_t b) {
+    if (b >= 0x20 && b < 0x7F && b != '\\')
+        return chr(static_cast<char>(b));
+    char buf[4];
+    formatHex16(buf, b);
+    return chr('\\').chr('x').chr(buf[2]).chr(buf[3]);
+}
+
+Output& Output::escaped(const char* s) {
+    while (*s)
+        escapedByte(static_cast<uint8_t>(*s++));
+    return *this;
+}
+
 Output& Output::num(int32_t v) {
     char buf[12];
     const size_t n = formatInteger(buf, v);

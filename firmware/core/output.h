@@ -5,6 +5,7 @@
 #include <stdint.h>
 
 #include "core/portable/protocol.h"
+#include "firmware/core/flash_text.h"
 #include "firmware/core/ring_buffer.h"
 
 namespace delta { namespace fw {
@@ -24,6 +25,11 @@ public:
     // does not fit is dropped whole (callers check free() first) and counted in dropped().
     Output& begin();
     Output& str(const char* s);
+    Output& str(const FlashText* s);  // a DELTA_FW_FLASH text
+    // Host text echoed back: printable ASCII as it is, any other byte (and '\\') as \xHH, so that
+    // an error line never carries a byte a host would drop the line for.
+    Output& escaped(const char* s);
+    Output& escapedByte(uint8_t b);
     Output& chr(char c);
     Output& num(int32_t v);
     Output& fixed(float v, uint8_t decimals);

@@ -5,6 +5,7 @@
 // deterministic and fast. Faults: a broken switch wire, a dead encoder, a jammed runner.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -45,7 +46,13 @@ public:
     }
     bool limitSwitchOpen(uint8_t c) override { return brokenWire[c] || runner[c] <= 0; }
     void setServoPulseUs(uint8_t, uint16_t us) override { servoUs = us; }
+    size_t txBytesPerMs = 0;                  // a serial line's pace (0: it takes everything at once)
+    size_t txBudget = 0;                      // bytes it still takes in this millisecond
     size_t serialWrite(const uint8_t* data, size_t n) override {
+        if (txBytesPerMs > 0) {
+            n = std::min(n, txBudget);
+            txBudget -= n;
+        }
         tx.append(reinterpret_cast<const char*>(data), n);
         return n;
     }
@@ -83,6 +90,7 @@ public:
             }
         }
         nowUs += static_cast<uint64_t>(dt * 1e6);
+        txBudget = static_cast<size_t>(static_cast<double>(txBytesPerMs) * dt * 1000.0 + 0.5);
     }
 };
 

@@ -157,16 +157,17 @@ void TestDeltasimRobot::executedLinesReachTheHook() {
     robot.setExecutedLineHandler([&](const std::string& l) { lines.push_back(l); });
     robot.advance(0.01);
     command(robot, "M110 N0");
-    // N1 G91 with its XOR checksum, then a bare line with a comment.
+    // A bare line with a comment, then N1 G91 with its XOR checksum (once a host numbers its
+    // lines, the firmware takes no bare ones: docs/protocol.md).
+    command(robot, "G90 ; back to absolute");
     std::string numbered = "N1 G91";
     int x = 0;
     for (char c : numbered)
         x ^= static_cast<unsigned char>(c);
     command(robot, numbered + "*" + std::to_string(x));
-    command(robot, "G90 ; back to absolute");
     QVERIFY(lines.size() >= 3);
-    QCOMPARE(QString::fromStdString(lines[lines.size() - 2]), QString("G91"));
-    QVERIFY2(lines.back().rfind("G90", 0) == 0, lines.back().c_str());
+    QVERIFY2(lines[lines.size() - 2].rfind("G90", 0) == 0, lines[lines.size() - 2].c_str());
+    QCOMPARE(QString::fromStdString(lines.back()), QString("G91"));
 }
 
 void TestDeltasimRobot::instantModeHomesAndMovesExactly() {

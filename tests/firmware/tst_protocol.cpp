@@ -470,12 +470,40 @@ private slots:
         QVERIFY(contains(Rig().command("M1105 I0"), "Error:M1105: I (IK divider) must be 1..16"));
     }
 
+    void motorsOffRefusesMotionAndNothingWedges() {
+        // M18 then G1: the tick plays no move while the motors are off, so the move is refused
+        // (not queued to wait forever, nor to run at the next M17); M400 returns at once.
+        Rig rig;
+        QVERIFY(rig.home());
+        QVERIFY(contains(rig.command("G1 X0 Y0 Z150"), "ok N0"));
+        QVERIFY(contains(rig.command("M400", 60000), "ok N0"));
+        QCOMPARE(rig.command("M18"), std::string("ok N0 P8 B4\n"));
+        QVERIFY(!rig.hal.enabled);
+        const float z = rig.fw.commanded(2);
+        const int32_t a = rig.fw.position(0);
+        rig.hal.executed.clear();
+        QCOMPARE(rig.command("G1 X10 Y0 Z150"), std::string("Error:motors off: send M17\nok N0 P8 B4\n"));
+        QCOMPARE(rig.command("M1101 C0 S100 T100"), std::string("Error:motors off: send M17\nok N0 P8 B4\n"));
+        QCOMPARE(rig.command("M303 C0"), std::string("Error:motors off: send M17\nok N0 P8 B4\n"));
+        QCOMPARE(rig.command("M400", 50), std::string("ok N0 P8 B4\n"));
+        QCOMPARE(rig.hal.executed, std::vector<std::string>{"M400"});
+        // M17: motors on where they are; nothing stale runs.
+        QCOMPARE(rig.command("M17"), std::string("ok N0 P8 B4\n"));
+        rig.run(2000);
+        QVERIFY2(std::fabs(rig.fw.commanded(0)) < 0.5f, std::to_string(rig.fw.commanded(0)).c_str());  // not 10
+        QVERIFY(std::fabs(rig.fw.commanded(2) - z) < 0.5f);
+        QVERIFY(std::abs(rig.fw.position(0) - a) <= 3);
+        QVERIFY(contains(rig.command("G1 X10 Y0 Z150"), "ok N0"));
+        QVERIFY(contains(rig.command("M400", 60000), "ok N0"));
+        QVERIFY(std::fabs(rig.fw.commanded(0) - 10.0f) < 1e-3f);
+    }
+
     void executedLineHook() {
         Rig rig;
         rig.hal.executed.clear();
         rig.command(numbered(1, "M114"));
-        rig.command("G4 P5");
-        rig.command("bad");
+        rig.command(numbered(2, "G4 P5"));
+        rig.command(numbered(3, "bad"));
         QCOMPARE(rig.hal.executed.size(), size_t(2));
         QCOMPARE(rig.hal.executed[0], std::string("M114"));
         QCOMPARE(rig.hal.executed[1], std::string("G4 P5"));
