@@ -27,13 +27,23 @@ Result SimTransport::open() {
 void SimTransport::close() {
     timer_.stop();
     robot_.reset();
+    pending_.clear();
 }
 
 bool SimTransport::isOpen() const { return robot_ != nullptr; }
 
 void SimTransport::write(const QByteArray& bytes) {
-    if (robot_)
-        robot_->write(reinterpret_cast<const uint8_t*>(bytes.constData()), std::size_t(bytes.size()));
+    if (!robot_)
+        return;
+    pending_ += bytes;
+    handOver();
+}
+
+void SimTransport::handOver() {
+    if (pending_.isEmpty())
+        return;
+    const std::size_t taken = robot_->write(reinterpret_cast<const uint8_t*>(pending_.constData()), std::size_t(pending_.size()));
+    pending_.remove(0, qsizetype(taken));
 }
 
 QString SimTransport::description() const {
@@ -55,6 +65,7 @@ void SimTransport::tick() {
     if (opt_.config.instantMotion && robot_->busy())
         stepS = std::max(stepS, opt_.maxCatchUpS);
     robot_->advance(stepS);
+    handOver();
     if (robot_->available() > 0) {
         const std::string out = robot_->readAll();
         emit dataReceived(QByteArray(out.data(), qsizetype(out.size())));

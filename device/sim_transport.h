@@ -39,10 +39,12 @@ public:
     sim::SimulatedRobot* robot() { return robot_.get(); }
 
 private:
+    void handOver();
     void tick();
 
     Options opt_;
     std::unique_ptr<sim::SimulatedRobot> robot_;
+    QByteArray pending_;  // written, not yet taken by the robot's wire (at most 4 KiB wait there), as a port's write buffer
     QTimer timer_;
     QElapsedTimer clock_;
     qint64 lastNs_ = 0;

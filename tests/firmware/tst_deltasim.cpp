@@ -42,6 +42,7 @@ public:
         fd_ = -1;
     }
     ~Port() { close(); }
+    int fd() const { return fd_; }
     void send(const std::string& line) {
         const std::string bytes = line + "\n";
         size_t done = 0;
@@ -105,6 +106,17 @@ double field(const std::string& text, const std::string& key) {
     return at == std::string::npos ? NAN : std::stod(text.substr(at + key.size()));
 }
 
+// A process's peak resident memory [kB] (VmHWM), -1 when unknown.
+long peakRssKb(qint64 pid) {
+    QFile status(QStringLiteral("/proc/%1/status").arg(pid));
+    if (!status.open(QIODevice::ReadOnly))
+        return -1;
+    for (const QByteArray& line : status.readAll().split('\n'))
+        if (line.startsWith("VmHWM:"))
+            return line.mid(6).trimmed().split(' ').value(0).toLong();
+    return -1;
+}
+
 void stop(QProcess& process) {
     process.terminate();
     process.waitForFinished(5000);
@@ -126,6 +138,7 @@ private slots:
     void servesStdinAndExitsAfterIt();
     void faultFlagBreaksASwitchWire();
     void perturbedGeometryIsDumped();
+    void floodIsHeldBackNotStored();
 };
 
 void TestDeltasim::bannerAndM115OnThePty() {
@@ -341,6 +354,50 @@ void TestDeltasim::perturbedGeometryIsDumped() {
     QFile f2(dump2);
     QVERIFY(f2.open(QIODevice::ReadOnly));
     QCOMPARE(QString::fromUtf8(f2.readAll()), text);
+}
+
+void TestDeltasim::floodIsHeldBackNotStored() {
+    // A host writing noise as fast as the pty takes it, at --baud 115200: deltasim takes only what
+    // the wire has room for (a 4 KiB adapter buffer, then 11 520 bytes a second), the rest stays
+    // in the pty and holds the host back; its memory stays flat. Afterwards it answers at once.
+    QProcess sim;
+    const QString path = start(sim, {"--pty", "--baud", "115200"});
+    QVERIFY2(path.startsWith("/dev/pts/"), qPrintable(path));
+    Port port;
+    QVERIFY(port.open(path));
+    QVERIFY(port.readUntil("protocol:1", 10000).find("protocol:1") != std::string::npos);
+    const long before = peakRssKb(sim.processId());
+    QVERIFY(before > 0);
+    std::string noise(65536, '\0');
+    uint32_t x = 14;
+    for (char& c : noise) {  // xorshift32
+        x ^= x << 13, x ^= x >> 17, x ^= x << 5;
+        c = static_cast<char>(x & 0xFF);
+    }
+    size_t written = 0;
+    const auto end = Clock::now() + std::chrono::seconds(2);
+    while (Clock::now() < end) {
+        const ssize_t n = ::write(port.fd(), noise.data() + written % noise.size(), noise.size() - written % noise.size());
+        if (n > 0)
+            written += static_cast<size_t>(n);
+        else
+            usleep(1000);
+        char sink[4096];
+        while (::read(port.fd(), sink, sizeof sink) > 0) {
+        }
+    }
+    const long peak = peakRssKb(sim.processId());
+    qInfo("flood: %zu bytes taken by the pty in 2 s; deltasim peak RSS %ld kB (%ld kB before)", written, peak, before);
+    // 2 s of wire time plus the adapter's 4 KiB plus what the kernel's pty buffer holds.
+    QVERIFY2(written < 2 * 11520 + 4096 + 256 * 1024, qPrintable(QString::number(written)));
+    QVERIFY2(peak - before < 4096, qPrintable(QString::number(peak)));
+    // The host drops what it still had queued, ends the noisy line, asks: answered.
+    tcflush(port.fd(), TCOFLUSH);
+    port.send("");
+    port.send("M115");
+    const std::string caps = port.readUntil("Cap:RX_BUFFER:", 20000);
+    QVERIFY2(caps.find("FIRMWARE_NAME:DeltaStudio") != std::string::npos, caps.substr(caps.size() > 400 ? caps.size() - 400 : 0).c_str());
+    stop(sim);
 }
 
 QTEST_GUILESS_MAIN(TestDeltasim)

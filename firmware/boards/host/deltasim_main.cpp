@@ -169,8 +169,10 @@ Options parseOptions(int argc, char** argv) {
 class Endpoint {
 public:
     virtual ~Endpoint() = default;
-    // Reads what is there without blocking; false at end of input (stdin closed).
-    virtual bool readAvailable(std::vector<uint8_t>& into) = 0;
+    // Reads what is there, at most `max` bytes, without blocking; false at end of input (stdin
+    // closed). What is not read stays in the kernel's buffer: a host writing faster than the wire
+    // takes its bytes is held back there (its write blocks, or returns EAGAIN), as by a real port.
+    virtual bool readAvailable(std::vector<uint8_t>& into, size_t max) = 0;
     // Writes as much of `out` as the other side takes, erasing what was written.
     virtual void writeSome(std::vector<uint8_t>& out) = 0;
     virtual int pollFd() const = 0;
@@ -198,13 +200,16 @@ public:
     ~PtyEndpoint() override { close(master_); }
     const std::string& path() const { return path_; }
 
-    bool readAvailable(std::vector<uint8_t>& into) override {
+    bool readAvailable(std::vector<uint8_t>& into, size_t max) override {
         uint8_t buf[4096];
         for (;;) {
-            const ssize_t n = ::read(master_, buf, sizeof buf);
+            if (max == 0)
+                return true;
+            const ssize_t n = ::read(master_, buf, std::min(sizeof buf, max));
             if (n > 0) {
                 hostAway_ = false;
                 into.insert(into.end(), buf, buf + n);
+                max -= static_cast<size_t>(n);
                 continue;
             }
             // EIO: every slave descriptor is closed (the host went away); it may come back.
@@ -246,14 +251,17 @@ public:
         fcntl(STDIN_FILENO, F_SETFL, inFlags_);
         fcntl(STDOUT_FILENO, F_SETFL, outFlags_);
     }
-    bool readAvailable(std::vector<uint8_t>& into) override {
+    bool readAvailable(std::vector<uint8_t>& into, size_t max) override {
         if (eof_)
             return false;
         uint8_t buf[4096];
         for (;;) {
-            const ssize_t n = ::read(STDIN_FILENO, buf, sizeof buf);
+            if (max == 0)
+                return true;
+            const ssize_t n = ::read(STDIN_FILENO, buf, std::min(sizeof buf, max));
             if (n > 0) {
                 into.insert(into.end(), buf, buf + n);
+                max -= static_cast<size_t>(n);
                 continue;
             }
             if (n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR))
@@ -291,7 +299,18 @@ public:
         : byte_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(10.0 / baud))) {}
 
     void toFirmware(const std::vector<uint8_t>& bytes, Clock::time_point now) { queue(rx_, rxFree_, bytes.data(), bytes.size(), now); }
-    void toHost(const uint8_t* data, size_t n, Clock::time_point now) { queue(tx_, txFree_, data, n, now); }
+    // Room towards the firmware: as SimulatedRobot, at most kWireBufferBytes on their way.
+    size_t roomToFirmware() const {
+        return delta::sim::SimulatedRobot::kWireBufferBytes - std::min(delta::sim::SimulatedRobot::kWireBufferBytes, rx_.size());
+    }
+    // Towards the host the firmware is unpaced in this mode (nothing holds it back): beyond
+    // kMaxToHost bytes waiting, the oldest are dropped, like an overrun.
+    void toHost(const uint8_t* data, size_t n, Clock::time_point now) {
+        queue(tx_, txFree_, data, n, now);
+        if (tx_.size() > kMaxToHost)
+            tx_.erase(tx_.begin(), tx_.end() - static_cast<std::ptrdiff_t>(kMaxToHost));
+    }
+    static constexpr size_t kMaxToHost = 1 << 16;
     void dueToFirmware(Clock::time_point now, std::vector<uint8_t>& into) { take(rx_, now, into); }
     void dueToHost(Clock::time_point now, std::vector<uint8_t>& into) { take(tx_, now, into); }
     bool idle() const { return rx_.empty() && tx_.empty(); }
@@ -403,23 +422,27 @@ int main(int argc, char** argv) {
     bool paced = false;                     // the last turn followed the wall clock
     constexpr double kMaxChunkS = 0.020;    // real time: never more than this per turn
     constexpr size_t kMaxPendingOut = 1 << 16;
-    std::vector<uint8_t> in, out;
+    std::vector<uint8_t> in, out, due;  // due: --instant --baud, bytes the wall-paced wire delivered
     std::optional<double> eofAt;            // stdin closed at this simulated time
     double lastOutputAt = 0;
     bool warnedLag = false;
 
     while (!gStop) {
-        if (!endpoint->readAvailable(in) && !eofAt)
+        // Only as many bytes as the wire has room for (SimulatedRobot::kWireBufferBytes): the rest
+        // waits in the pty, so a flood holds the host back instead of filling deltasim's memory.
+        const size_t room = wallWire ? wallWire->roomToFirmware() : robot.writeRoom();
+        if (!endpoint->readAvailable(in, room > in.size() ? room - in.size() : 0) && !eofAt)
             eofAt = robot.timeS();
         if (wallWire) {
             const auto now = Clock::now();
             wallWire->toFirmware(in, now);
             in.clear();
-            wallWire->dueToFirmware(now, in);
+            wallWire->dueToFirmware(now, due);
         }
-        if (!in.empty()) {
-            robot.write(in.data(), in.size());
-            in.clear();
+        std::vector<uint8_t>& toRobot = wallWire ? due : in;
+        if (!toRobot.empty()) {
+            const size_t taken = robot.write(toRobot.data(), toRobot.size());
+            toRobot.erase(toRobot.begin(), toRobot.begin() + static_cast<std::ptrdiff_t>(taken));
         }
 
         for (FaultPlan& f : opt.faults) {
@@ -481,7 +504,7 @@ int main(int argc, char** argv) {
         if (out.size() > kMaxPendingOut)  // nobody reads: keep the newest, like an overrun
             out.erase(out.begin(), out.end() - static_cast<std::ptrdiff_t>(kMaxPendingOut));
 
-        if (eofAt && robot.pendingToFirmware() == 0 && (!wallWire || wallWire->idle()) &&
+        if (eofAt && in.empty() && due.empty() && robot.pendingToFirmware() == 0 && (!wallWire || wallWire->idle()) &&
             robot.timeS() - std::max(*eofAt, lastOutputAt) > opt.exitAfterIdleS)
             break;
 

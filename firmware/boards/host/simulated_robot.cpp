@@ -41,9 +41,10 @@ void SimulatedRobot::setExecutedLineHandler(std::function<void(const std::string
 
 void SimulatedRobot::setBaud(double baud) { hal_.setBaud(baud); }
 
-void SimulatedRobot::write(const uint8_t* data, size_t length) {
+size_t SimulatedRobot::write(const uint8_t* data, size_t length) {
     const double baud = hal_.baud();
     const uint64_t byteNs = baud > 0 ? static_cast<uint64_t>(10.0 * 1e9 / baud + 0.5) : 0;
+    length = std::min(length, writeRoom());
     for (size_t i = 0; i < length; ++i) {
         if (byteNs == 0) {
             rx_.push_back({data[i], nowNs_});
@@ -53,10 +54,11 @@ void SimulatedRobot::write(const uint8_t* data, size_t length) {
         rxWireFreeNs_ = std::max(rxWireFreeNs_, nowNs_) + byteNs;
         rx_.push_back({data[i], rxWireFreeNs_});
     }
+    return length;
 }
 
-void SimulatedRobot::write(std::string_view text) {
-    write(reinterpret_cast<const uint8_t*>(text.data()), text.size());
+size_t SimulatedRobot::write(std::string_view text) {
+    return write(reinterpret_cast<const uint8_t*>(text.data()), text.size());
 }
 
 size_t SimulatedRobot::read(uint8_t* data, size_t capacity) {

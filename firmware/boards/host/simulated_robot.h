@@ -9,6 +9,7 @@
 #include "core/plant/plant.h"
 #include "firmware/boards/host/host_hal.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -43,9 +44,14 @@ public:
 
     // ---- the serial line ------------------------------------------------------------------------
     // Bytes from the host to the firmware. Unpaced: they arrive at the next sub-step; paced:
-    // back to back at 10 bits each, after whatever is still on the wire.
-    void write(const uint8_t* data, size_t length);
-    void write(std::string_view text);
+    // back to back at 10 bits each, after whatever is still on the wire. At most kWireBufferBytes
+    // wait on their way (a USB-serial adapter's buffer): write() takes what fits, returns how many
+    // it took, and the rest is the caller's to hold back (a port whose buffer is full blocks the
+    // sender); writeRoom() says how many fit now.
+    static constexpr size_t kWireBufferBytes = 4096;
+    size_t write(const uint8_t* data, size_t length);
+    size_t write(std::string_view text);
+    size_t writeRoom() const { return kWireBufferBytes - std::min(kWireBufferBytes, rx_.size()); }
     // Bytes from the firmware that have crossed the wire; returns how many were copied.
     size_t read(uint8_t* data, size_t capacity);
     std::string readAll();
