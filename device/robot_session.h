@@ -35,7 +35,7 @@ struct SwitchStates {
 };
 
 struct AlarmInfo {
-    QString code;  // LIMIT, FOLLOWING, HOMING, ESTOP, WATCHDOG
+    QString code;  // LIMIT, FOLLOWING, STALL, HOMING, ESTOP, WATCHDOG
     QString text;
 };
 

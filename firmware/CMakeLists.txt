@@ -9,6 +9,7 @@ add_library(delta_firmware_core STATIC
   core/output.cpp
   core/pid.cpp
   core/planner.cpp
+  core/safety.cpp
   core/settings.cpp
   core/text.cpp)
 add_library(delta::firmware_core ALIAS delta_firmware_core)

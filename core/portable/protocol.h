@@ -28,7 +28,7 @@ constexpr int kJobCountCode = 1108;
 constexpr const char* kJobCountReport = "echo:M1108 T";
 
 // Alarm codes, as in "Error:ALARM:<code> <text>" and "//action:alarm <code>".
-enum class Alarm : uint8_t { None = 0, Limit, Following, Homing, Estop, Watchdog };
+enum class Alarm : uint8_t { None = 0, Limit, Following, Homing, Estop, Watchdog, Stall };
 
 inline const char* alarmCode(Alarm a) {
     switch (a) {
@@ -38,6 +38,7 @@ inline const char* alarmCode(Alarm a) {
     case Alarm::Homing: return "HOMING";
     case Alarm::Estop: return "ESTOP";
     case Alarm::Watchdog: return "WATCHDOG";
+    case Alarm::Stall: return "STALL";
     }
     return "NONE";
 }

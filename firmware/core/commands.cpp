@@ -72,7 +72,7 @@ const char* allowedWords(char letter, int32_t code) {
     case 1101: return "CSTR";
     case 1104: return "CDF";
     case 1105: return "VAJRHLI";
-    case 1106: return "TSE";
+    case 1106: return "TSEDW";
     case 1107: return "S";
     case 1108: return "ST";
     }
@@ -444,7 +444,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         if (!idleRun)
             return Exec::Retry;
         Settings stored;
-        if (!hal_.loadSettings(reinterpret_cast<uint8_t*>(&stored), sizeof stored) || !settingsValid(stored)) {
+        if (!loadStored(stored)) {
             error("M501: no valid settings stored");
             return Exec::Refused;
         }
@@ -703,14 +703,23 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         const float t = w.get('T', static_cast<float>(settings_.toleranceCounts));
         const float s = w.get('S', settings_.settleMs);
         const float e = w.get('E', static_cast<float>(settings_.maxFollowingCounts));
-        if (!(t >= 0 && t <= 100000) || !(s >= 0 && s <= 60000) || !(e >= 1 && e <= 1000000) || e <= t) {
-            error("M1106: need T 0..100000 counts, S 0..60000 ms, E > T");
+        const float d = w.get('D', settings_.stallDuty);
+        const float sw = w.get('W', settings_.stallMs);
+        if (!(t >= 0 && t <= 100000) || !(s >= 0 && s <= 60000) || !(e >= 1 && e <= 1000000) || e <= t ||
+            !(d >= 0 && d <= Hal::kMaxDuty) || !(sw >= 10 && sw <= 2000)) {
+            out_.begin().str(portable::protocol::kError)
+                .str(DELTA_FW_FLASH(
+                    "M1106: need T 0..100000 counts, S 0..60000 ms, E > T, D 0..255 duty (0: off), W 10..2000 ms"))
+                .end();
             return Exec::Refused;
         }
         Critical cs(hal_);
         settings_.toleranceCounts = static_cast<int32_t>(t);
         settings_.settleMs = static_cast<uint16_t>(s);
         settings_.maxFollowingCounts = static_cast<int32_t>(e);
+        settings_.stallDuty = static_cast<uint16_t>(d);
+        settings_.stallMs = static_cast<uint16_t>(sw);
+        stall_.configure(settings_.stallDuty, msToTicks(settings_.stallMs));
         return Exec::Done;
     }
     }
@@ -769,7 +778,8 @@ bool Firmware::reportLine(uint16_t i) {
             .num(settings_.ikDivider).end();
     } else {
         out_.begin().str("echo:M1106 T").num(settings_.toleranceCounts).str(" S").num(settings_.settleMs).str(" E")
-            .num(settings_.maxFollowingCounts).end();
+            .num(settings_.maxFollowingCounts).str(" D").num(settings_.stallDuty).str(" W").num(settings_.stallMs)
+            .end();
     }
     return true;
 }

@@ -61,11 +61,20 @@ void Firmware::applySettings() {
             ikFixed_ = static_cast<uint8_t>(ikFixed_ & ~bit);
     }
     ikHist_ = 0;
+    stall_.configure(settings_.stallDuty, msToTicks(settings_.stallMs));
+}
+
+bool Firmware::loadStored(Settings& s) {
+    uint8_t* bytes = reinterpret_cast<uint8_t*>(&s);
+    if (hal_.loadSettings(bytes, sizeof s) && settingsValid(s))
+        return true;
+    // A record of an older firmware (its own size): upgraded, the new fields at their defaults.
+    return hal_.loadSettings(bytes, kSettingsV1Bytes) && upgradeSettings(s);
 }
 
 void Firmware::begin() {
     Settings stored;
-    const bool loaded = hal_.loadSettings(reinterpret_cast<uint8_t*>(&stored), sizeof stored) && settingsValid(stored);
+    const bool loaded = loadStored(stored);
     if (loaded) {
         settings_ = stored;
         applySettings();
@@ -155,7 +164,7 @@ void Firmware::rxMarkLost() {
 
 // ---------------------------------------------------------------- control tick
 
-void Firmware::raiseAlarm(Alarm a, const char* text, int8_t column, bool markFlush) {
+void Firmware::raiseAlarm(Alarm a, const FlashText* text, int8_t column, bool markFlush) {
     if (alarm_ != Alarm::None)
         return;
     alarm_ = a;
@@ -419,7 +428,13 @@ void Firmware::enterMode() {
 
 void Firmware::tickHoming() {
     if (ticks_ - homingStartTick_ > homingTimeoutTicks_) {
-        raiseAlarm(Alarm::Homing, "homing timed out", -1, true);
+        // The column that has not reached its switch (going up), else none.
+        int8_t late = -1;
+        if (homingPhase_ == HomingPhase::FastUp || homingPhase_ == HomingPhase::SlowUp)
+            for (uint8_t i = 0; i < 3 && late < 0; ++i)
+                if ((homingMask_ & (1u << i)) == 0)
+                    late = static_cast<int8_t>(i);
+        raiseAlarm(Alarm::Homing, DELTA_FW_FLASH("homing timed out"), late, true);
         return;
     }
     switch (homingPhase_) {
@@ -434,7 +449,8 @@ void Firmware::tickHoming() {
             clear = false;
             const int32_t limit = 2 * homingBackoffQ_[i];
             if (countsToQ(pos_[i]) - homingRefQ_[i] > limit) {
-                raiseAlarm(Alarm::Homing, "switch stays open (stuck, or broken wire)", static_cast<int8_t>(i), true);
+                raiseAlarm(Alarm::Homing, DELTA_FW_FLASH("switch stays open (stuck, or broken wire)"),
+                           static_cast<int8_t>(i), true);
                 return;
             }
             rampToward(i, homingRefQ_[i] + 2 * limit, homingSlowQ_[i]);
@@ -494,6 +510,17 @@ void Firmware::tickHoming() {
         if (!arrived || !rest)
             break;
         if (homingPhase_ == HomingPhase::BackOff) {
+            // Each encoder must have seen the runner leave its switch, an eighth of the back-off
+            // at least (a dead encoder, or a runner that did not move, would be zeroed at the
+            // wrong place; with the thesis' weak gains a rough runner sticks some 3 mm short of
+            // the 5 mm, so not much more can be asked).
+            for (uint8_t i = 0; i < 3; ++i) {
+                if (countsToQ(pos_[i]) - (homingRefQ_[i] - homingBackoffQ_[i]) < homingBackoffQ_[i] / 8) {
+                    raiseAlarm(Alarm::Homing, DELTA_FW_FLASH("homing saw no encoder motion"), static_cast<int8_t>(i),
+                               true);
+                    return;
+                }
+            }
             homingPhase_ = HomingPhase::SlowUp;
             homingMask_ = 0;
         } else {
@@ -572,23 +599,25 @@ void Firmware::controlTick() {
     if (ticksSincePoll_ < 0xFFFF)
         ticksSincePoll_ = static_cast<uint16_t>(ticksSincePoll_ + 1);
     if (ticksSincePoll_ > kWatchdogTicks)
-        raiseAlarm(Alarm::Watchdog, "main loop stalled", -1, true);
+        raiseAlarm(Alarm::Watchdog, DELTA_FW_FLASH("main loop stalled"), -1, true);
     if (estopRequest_) {
         estopRequest_ = false;
-        raiseAlarm(Alarm::Estop, "emergency stop (M112)", -1, false);
+        raiseAlarm(Alarm::Estop, DELTA_FW_FLASH("emergency stop (M112)"), -1, false);
     }
     // The counts and switches in one HAL call (one critical section and one port read on the Mega).
     int32_t count[3];
     uint8_t rawOpen;
     hal_.readColumns(count, rawOpen);
-    bool still = true;
-    for (uint8_t i = 0; i < 3; ++i) {
+    uint8_t moved = 0;  // bit i: column i's count changed (a running bit: the AVR shifts one place a cycle)
+    for (uint8_t i = 0, bit = 1; i < 3; ++i, bit = static_cast<uint8_t>(bit << 1)) {
         const int32_t p = count[i] - zero_[i];
         pos_[i] = p;
         if (p != lastPos_[i])
-            still = false;
+            moved = static_cast<uint8_t>(moved | bit);
         lastPos_[i] = p;
     }
+    const bool still = moved == 0;
+    stall_.moved(moved);
     // Debounce: open for two consecutive ticks (open now and at the last tick).
     const uint8_t open = static_cast<uint8_t>(rawOpen & switchRawLast_);
     switchRawLast_ = rawOpen;
@@ -634,7 +663,8 @@ void Firmware::controlTick() {
                 continue;
             if (mode_ == Mode::Jog && i == modeColumn_ && jogStep_ > 0)
                 continue;
-            raiseAlarm(Alarm::Limit, "limit switch open (hit, or broken wire)", static_cast<int8_t>(i), true);
+            raiseAlarm(Alarm::Limit, DELTA_FW_FLASH("limit switch open (hit, or broken wire)"), static_cast<int8_t>(i),
+                       true);
             return;
         }
     }
@@ -662,7 +692,8 @@ void Firmware::controlTick() {
         if (i == special)
             allowedQ4 = (settings_.maxFollowingCounts + (captureStep_ < 0 ? -captureStep_ : captureStep_)) * 16;
         if (magnitude > allowedQ4) {
-            raiseAlarm(Alarm::Following, "following error over the limit (stalled motor or dead encoder)",
+            raiseAlarm(Alarm::Following,
+                       DELTA_FW_FLASH("following error over the limit (stalled motor or dead encoder)"),
                        static_cast<int8_t>(i), true);
             return;
         }
@@ -672,6 +703,12 @@ void Firmware::controlTick() {
     for (uint8_t i = 0; i < 3; ++i)
         duty_[i] = duty[i];
     hal_.setMotorDuties(duty);
+    // A runner driven hard without a count (safety.h): jammed, its motor off, or its encoder dead.
+    const int8_t stalled = stall_.tick(duty, pid_, toleranceQ4);
+    if (stalled >= 0) {
+        raiseAlarm(Alarm::Stall, DELTA_FW_FLASH("no encoder motion under drive"), stalled, true);
+        return;
+    }
     settledTicks_ = within ? static_cast<uint16_t>(settledTicks_ < 0xFFFF ? settledTicks_ + 1 : settledTicks_) : 0;
 
     if (mode_ == Mode::Capture && !captureReturning_) {
@@ -734,6 +771,7 @@ void Firmware::enableMotors() {
         velQ_[i] = 0;
         pid_[i].reset(pos_[i], 0.0f);  // bumpless: from rest, no stored integral
     }
+    stall_.reset();
     settledTicks_ = 0;
     enabled_ = true;
     hal_.setMotorsEnabled(true);

@@ -15,6 +15,7 @@
 #include "firmware/core/pid.h"
 #include "firmware/core/planner.h"
 #include "firmware/core/ring_buffer.h"
+#include "firmware/core/safety.h"
 #include "firmware/core/settings.h"
 #include "firmware/core/text.h"
 #include "firmware/hal/hal.h"
@@ -115,6 +116,7 @@ private:
     void error(const char* a, const char* b = nullptr, const char* c = nullptr);
     bool refuseMotion();
     void applySettings();
+    bool loadStored(Settings& s);  // the stored settings (an older version's upgraded); false: none valid
     void reportPosition();
     bool reportLine(uint16_t i);
     void finishWait(bool ok);
@@ -128,7 +130,8 @@ private:
     void rxMarkLost();
 
     // control tick
-    void raiseAlarm(Alarm a, const char* text, int8_t column, bool markFlush);
+    // text: a DELTA_FW_FLASH text (flash_text.h); column -1: none.
+    void raiseAlarm(Alarm a, const FlashText* text, int8_t column, bool markFlush);
     void stopMotion();
     void tickRun();
     // tickRun's pieces that do not run every tick, out of line (the per-tick path stays short).
@@ -167,6 +170,7 @@ private:
     int32_t zero_[3] = {0, 0, 0};
     int32_t pos_[3] = {0, 0, 0};
     int32_t lastPos_[3] = {0, 0, 0};
+    StallGuard stall_;  // its counter and moved bits at offsets 62, 63 (the tick touches them every tick)
     Settings settings_;
     portable::Geometry<float> geometry_;
     float countsQPerMm_[3] = {0, 0, 0};      // countsPerMm · 4096 (set points in 1/4096 count)
@@ -230,7 +234,7 @@ private:
     volatile bool flushPending_ = false;
     volatile bool stopReported_ = true;   // main loop printed //action:cancel for the last stop
     volatile bool alarmReported_ = true;
-    const char* volatile alarmText_ = "";
+    const FlashText* volatile alarmText_ = nullptr;  // set with alarm_
     volatile int8_t alarmColumn_ = -1;
     volatile bool modeDone_ = false;      // the tick finished the homing/jog/capture/autotune
     volatile bool modeFailed_ = false;

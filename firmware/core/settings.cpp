@@ -9,6 +9,11 @@ namespace delta { namespace fw {
 
 namespace {
 constexpr float kDegToRad = 0.017453292519943295f;
+// The stall check (docs/protocol.md, M1106 D and W, from the plant's numbers): the roughest
+// runners (A, C) break away upwards at duty 105 (of 255); 160 is 1.5 times that. Driven at 160 a
+// free runner moves its first count within 19 ms from rest and turns round within 30 ms.
+constexpr uint16_t kStallDuty = 160;
+constexpr uint16_t kStallMs = 50;
 
 void column(ColumnSettings& c, float x, float y, float h) {
     c.axisX = x;
@@ -53,6 +58,8 @@ void defaultSettings(Settings& s) {
     s.settleMs = 100;
     s.ikDivider = DELTA_FW_DEFAULT_IK_DIVIDER;
     s.maxFollowingCounts = 1500;
+    s.stallDuty = kStallDuty;
+    s.stallMs = kStallMs;
     sealSettings(s);
 }
 
@@ -76,6 +83,19 @@ void sealSettings(Settings& s) {
 bool settingsValid(const Settings& s) {
     return s.magic == kSettingsMagic && s.version == kSettingsVersion &&
            s.crc == portable::crc16Ccitt(reinterpret_cast<const uint8_t*>(&s), offsetof(Settings, crc));
+}
+
+bool upgradeSettings(Settings& s) {
+    constexpr size_t crcAt = offsetof(Settings, stallDuty);
+    uint16_t crc;
+    memcpy(&crc, reinterpret_cast<const uint8_t*>(&s) + crcAt, sizeof crc);
+    if (s.magic != kSettingsMagic || s.version != 1 ||
+        crc != portable::crc16Ccitt(reinterpret_cast<const uint8_t*>(&s), crcAt))
+        return false;
+    s.stallDuty = kStallDuty;
+    s.stallMs = kStallMs;
+    sealSettings(s);
+    return true;
 }
 
 void settingsGeometry(const Settings& s, portable::Geometry<float>& g) {

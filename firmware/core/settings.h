@@ -40,15 +40,23 @@ struct Settings {
     uint8_t ikDivider;            // IK every this many ticks, set points interpolated between (1: every tick)
     uint8_t reserved;
     int32_t maxFollowingCounts;   // following error alarm threshold
+    // Version 2: the stall check (safety.h). Version 1 ended here with its CRC (kSettingsV1Bytes).
+    uint16_t stallDuty;           // |duty| at or above which a runner must move (0: check off) ...
+    uint16_t stallMs;             // ... within this time, else the STALL alarm
     uint16_t crc;                 // CRC-16 of the bytes before it
 };
+
+// The stored size of version 1 (the same fields up to maxFollowingCounts, then its CRC, padded as
+// the compiler pads Settings): a board that stored version 1 is read with this size and upgraded.
+constexpr size_t kSettingsV1Bytes =
+    (offsetof(Settings, stallDuty) + sizeof(uint16_t) + alignof(Settings) - 1) / alignof(Settings) * alignof(Settings);
 
 #ifndef DELTA_FW_DEFAULT_IK_DIVIDER
 #define DELTA_FW_DEFAULT_IK_DIVIDER 1
 #endif
 
 constexpr uint16_t kSettingsMagic = 0xDE17;
-constexpr uint16_t kSettingsVersion = 1;
+constexpr uint16_t kSettingsVersion = 2;
 
 // The thesis prototype (thesis §6.1, §7.1): columns A (0,150) H520, B (135,−80) H520, C (−130,−86) H510,
 // link 230 mm, 10000 counts per 163 mm, runner travel 0..420 mm, tilt ≤ 75°, singularity margin 10°,
@@ -61,6 +69,9 @@ void thesisGains(Settings& s);
 // Seals the CRC; checks magic, version and CRC.
 void sealSettings(Settings& s);
 bool settingsValid(const Settings& s);
+// A version-1 record read into the first kSettingsV1Bytes of `s`: when valid (magic, version 1,
+// its CRC), the new fields get their defaults, `s` is sealed as the current version, true.
+bool upgradeSettings(Settings& s);
 
 // Kinematic model of the settings (angles converted to radians).
 void settingsGeometry(const Settings& s, portable::Geometry<float>& g);

@@ -247,8 +247,10 @@ private slots:
     }
 
     void followingErrorAlarm() {
+        // The following-error limit E, with the stall check (which catches this first) off.
         Session s;
         QVERIFY(s.home());
+        QVERIFY(contains(s.command("M1106 D0"), "ok"));
         s.robot.faults().encoderDead[2] = true;
         const std::string r = s.command("G1 X0 Y0 Z200");
         QVERIFY(contains(r, "ok"));

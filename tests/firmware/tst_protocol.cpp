@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cstddef>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -10,6 +12,10 @@
 #include "test_hal.h"
 
 using delta::fw::Firmware;
+using delta::fw::Settings;
+using delta::fw::defaultSettings;
+using delta::fw::kSettingsV1Bytes;
+using delta::fw::settingsValid;
 using delta::fw::test::Rig;
 
 namespace {
@@ -332,7 +338,7 @@ private slots:
         QVERIFY(contains(rig.command("M665 C2 L-1"), "Error:M665: need H > 0"));
         QVERIFY(contains(rig.command("M665 X1"), "column C0..C2"));
         QVERIFY(contains(rig.command("M1106 T200 S50 E3000"), "ok"));
-        QVERIFY(contains(rig.command("M1106"), "echo:M1106 T200 S50 E3000\n"));
+        QVERIFY(contains(rig.command("M1106"), "echo:M1106 T200 S50 E3000 D160 W50\n"));
         QVERIFY(contains(rig.command("M1106 T5000 E3000"), "Error:M1106"));
         // A new board loads what was stored.
         Rig other;
@@ -371,14 +377,64 @@ private slots:
         QVERIFY(contains(rig.hal.tx, "Error:ALARM:WATCHDOG main loop stalled\n//action:alarm WATCHDOG\n"));
     }
 
-    void homingTimeout() {
+    void homingStallAndTimeout() {
+        // A jammed runner in homing: the stall check alarms on its column within a fraction of a second.
+        {
+            Rig rig;
+            rig.hal.jammed[0] = true;
+            rig.hal.runner[0] = 5000;
+            const uint32_t start = rig.fw.ticks();
+            const std::string out = rig.command("G28", 130000);
+            QVERIFY2(
+                contains(out, "Error:ALARM:STALL no encoder motion under drive on column A\n//action:alarm STALL\n"),
+                out.c_str());
+            QVERIFY(contains(out, "Error:G28 failed: alarm\nok N0"));
+            QVERIFY2(rig.fw.ticks() - start < 500, std::to_string(rig.fw.ticks() - start).c_str());
+            QVERIFY(!rig.fw.homed());
+        }
+        // With the check off (M1106 D0), the homing time-out, naming the runner that did not reach its switch.
         Rig rig;
         rig.hal.jammed[0] = true;
         rig.hal.runner[0] = 5000;
+        QVERIFY(contains(rig.command("M1106 D0"), "ok"));
         const std::string out = rig.command("G28", 130000);
-        QVERIFY2(contains(out, "Error:ALARM:HOMING homing timed out\n//action:alarm HOMING\n"), out.c_str());
+        QVERIFY2(contains(out, "Error:ALARM:HOMING homing timed out on column A\n//action:alarm HOMING\n"),
+                 out.c_str());
         QVERIFY(contains(out, "Error:G28 failed: alarm\nok N0"));
         QVERIFY(!rig.fw.homed());
+    }
+
+    void settingsOfTheLastVersionAreUpgraded() {
+        // A board that stored version 1 (no stall words; its CRC where they now begin): loaded, the
+        // stored values kept, the new words at their defaults. Anything else stored: factory defaults.
+        Settings v1;
+        defaultSettings(v1);
+        v1.version = 1;
+        v1.maxFollowingCounts = 2345;
+        v1.column[1].kp = 7.5f;
+        uint8_t* bytes = reinterpret_cast<uint8_t*>(&v1);
+        const uint16_t crc = delta::portable::crc16Ccitt(bytes, offsetof(Settings, stallDuty));
+        std::memcpy(bytes + offsetof(Settings, stallDuty), &crc, sizeof crc);
+        Rig rig;
+        rig.hal.stored.assign(bytes, bytes + kSettingsV1Bytes);
+        QVERIFY(contains(rig.command("M501"), "echo:settings loaded"));
+        QVERIFY(contains(rig.command("M1106"), "echo:M1106 T3 S100 E2345 D160 W50\n"));
+        QVERIFY(contains(rig.command("M301 C1"), "echo:M301 C1 P7.5000"));
+        Firmware fresh(rig.hal);
+        rig.hal.tx.clear();
+        fresh.begin();
+        QVERIFY2(contains(rig.hal.tx, "echo:settings loaded"), rig.hal.tx.c_str());
+        QCOMPARE(fresh.settings().maxFollowingCounts, int32_t(2345));
+        QCOMPARE(fresh.settings().stallDuty, uint16_t(160));
+        QVERIFY(settingsValid(fresh.settings()));
+        // A corrupted version-1 record is not loaded.
+        rig.hal.stored[20] ^= 0x40;
+        QVERIFY(contains(rig.command("M501"), "Error:M501: no valid settings stored"));
+        Firmware corrupted(rig.hal);
+        rig.hal.tx.clear();
+        corrupted.begin();
+        QVERIFY2(contains(rig.hal.tx, "echo:settings: factory defaults"), rig.hal.tx.c_str());
+        QCOMPARE(corrupted.settings().maxFollowingCounts, int32_t(1500));
     }
 
     void unhomedJogIntoTheSwitch() {

@@ -1,0 +1,268 @@
+// The stall check on the simulated plant: dead encoder, motor off, jam, in homing and a move; normal jobs raise none.
+//
+// Each fault must be alarmed on its column within 100 ms (a motor off: of its runner's rest) and
+// before the columns diverge by 2 mm.
+//
+// The faults are the plant's (deltasim --fault KIND:COLUMN@S injects the same ones). Divergence is
+// taken from the plant's TRUE runner drops: each column's deviation from its set point (the
+// firmware's, in mm), as its change since the fault, and the spread of the three (largest minus
+// smallest) at every millisecond from the fault until the runners have come to rest after the
+// alarm (coasting included). The table in docs/deltasim.md ("Fault checks") is this test's output.
+#include <QtTest>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <string>
+
+#include "firmware/boards/host/simulated_robot.h"
+#include "firmware/core/firmware.h"
+
+using delta::sim::SimulatedRobot;
+
+namespace {
+
+bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
+
+class Session {
+public:
+    SimulatedRobot robot;
+    std::string out;
+    std::function<void()> everyMs;  // called after every simulated millisecond
+
+    Session() { step(0.05); }
+    void step(double seconds) {
+        for (double t = 0; t < seconds - 1e-9; t += 0.001) {
+            robot.advance(0.001);
+            out += robot.readAll();
+            if (everyMs)
+                everyMs();
+        }
+    }
+    bool hasOk(size_t from) const {
+        size_t p = from;
+        while (p < out.size()) {
+            const size_t e = out.find('\n', p);
+            if (e == std::string::npos)
+                return false;
+            if (out.compare(p, 2, "ok") == 0)
+                return true;
+            p = e + 1;
+        }
+        return false;
+    }
+    std::string command(const std::string& line, double timeoutS = 30) {
+        const size_t from = out.size();
+        robot.write(line + "\n");
+        for (double t = 0; t < timeoutS && !hasOk(from); t += 0.01)
+            step(0.01);
+        return out.substr(from);
+    }
+    bool home() {
+        const std::string r = command("G28", 180);
+        return !contains(r, "Error") && hasOk(out.size() - r.size());
+    }
+};
+
+enum class Kind { DeadEncoder, MotorOff, Jam };
+enum class Phase { Homing, Move };
+
+void inject(SimulatedRobot& robot, Kind kind, int column) {
+    switch (kind) {
+    case Kind::DeadEncoder: robot.faults().encoderDead[column] = true; break;
+    case Kind::MotorOff: robot.faults().motorDisconnected[column] = true; break;
+    case Kind::Jam: robot.faults().runnerJammed[column] = true; break;
+    }
+}
+
+struct Outcome {
+    double alarmMs = -1;        // from the fault to the tick that raised the alarm (-1: none)
+    double restMs = 0;          // from the fault to the faulty runner's rest (its last motion before the alarm)
+    double divergenceMm = 0;    // largest spread of the columns' deviation changes, fault to rest
+    std::string alarmLine;      // the Error:ALARM line
+};
+
+// Runs from the fault on, 1 ms at a time, until 0.5 s after the alarm (or `limitS` without one).
+Outcome watch(Session& s, int column, double limitS) {
+    const delta::fw::Firmware& fw = s.robot.firmware();
+    double k[3], base[3];
+    for (int c = 0; c < 3; ++c) {
+        k[c] = fw.settings().column[c].countsPerMm;
+        base[c] = s.robot.runnerDropMm(c) - fw.setpoint(c) / k[c];
+    }
+    Outcome o;
+    const size_t from = s.out.size();
+    double lastDrop = s.robot.runnerDropMm(column);
+    for (int ms = 1; ms <= static_cast<int>(limitS * 1000); ++ms) {
+        s.step(0.001);
+        double lo = 1e9, hi = -1e9;
+        for (int c = 0; c < 3; ++c) {
+            const double d = s.robot.runnerDropMm(c) - fw.setpoint(c) / k[c] - base[c];
+            lo = std::min(lo, d);
+            hi = std::max(hi, d);
+        }
+        o.divergenceMm = std::max(o.divergenceMm, hi - lo);
+        const double drop = s.robot.runnerDropMm(column);
+        if (o.alarmMs < 0 && drop != lastDrop)
+            o.restMs = ms;
+        lastDrop = drop;
+        if (o.alarmMs < 0 && fw.alarm() != delta::portable::protocol::Alarm::None)
+            o.alarmMs = ms;
+        if (o.alarmMs >= 0 && ms >= o.alarmMs + 500)
+            break;
+    }
+    const size_t a = s.out.find("Error:ALARM:", from);
+    if (a != std::string::npos)
+        o.alarmLine = s.out.substr(a, s.out.find('\n', a) - a);
+    return o;
+}
+
+const char* kindName(Kind k) {
+    return k == Kind::DeadEncoder ? "dead-encoder" : k == Kind::MotorOff ? "motor-off" : "jam";
+}
+
+} // namespace
+
+class TestPlantFaults : public QObject {
+    Q_OBJECT
+private slots:
+    void faultIsAlarmedOnItsColumnInTime_data() {
+        QTest::addColumn<int>("kind");
+        QTest::addColumn<int>("phase");
+        QTest::addColumn<int>("column");
+        for (int phase : {0, 1})
+            for (int kind : {0, 1, 2})
+                for (int column : {0, 1, 2}) {
+                    const std::string tag = std::string(kindName(static_cast<Kind>(kind))) + ":" +
+                                            static_cast<char>('A' + column) + (phase == 0 ? " homing" : " move");
+                    QTest::newRow(tag.c_str()) << kind << phase << column;
+                }
+    }
+    void faultIsAlarmedOnItsColumnInTime() {
+        QFETCH(int, kind);
+        QFETCH(int, phase);
+        QFETCH(int, column);
+        Session s;
+        if (static_cast<Phase>(phase) == Phase::Homing) {
+            // 1 s into G28: every runner on its way up to its switch at 6 mm/s.
+            s.robot.write("G28\n");
+            s.step(1.0);
+            QVERIFY(s.robot.firmware().mode() == delta::fw::Firmware::Mode::Homing);
+        } else {
+            QVERIFY2(s.home(), s.out.c_str());
+            // Down at the speed limit (6 mm/s, every runner at 6 mm/s), 1 s into the move.
+            QVERIFY(contains(s.command("G1 X0 Y0 Z150 F360"), "ok"));
+            s.step(1.0);
+            QVERIFY(!s.robot.firmware().motionDone());
+        }
+        const size_t from = s.out.size();
+        inject(s.robot, static_cast<Kind>(kind), column);
+        const Outcome o = watch(s, column, 30.0);
+        const char name = static_cast<char>('A' + column);
+        qInfo("%s: alarm after %.0f ms (runner at rest after %.0f ms), largest divergence %.3f mm | %s",
+              QTest::currentDataTag(), o.alarmMs, o.restMs, o.divergenceMm, o.alarmLine.c_str());
+        QVERIFY2(o.alarmMs >= 0, "no alarm within 30 s");
+        // A motor that lost its current lets the runner coast on the gearbox's inertia, its encoder
+        // counting, for up to ~0.1 s at 6 mm/s: nothing an encoder shows tells it from a healthy
+        // runner until it stops. From then on the same 100 ms hold; a jam or a dead encoder from the fault.
+        const double fromMs = static_cast<Kind>(kind) == Kind::MotorOff ? o.restMs : 0.0;
+        QVERIFY2(o.alarmMs - fromMs <= 100, qPrintable(QString("alarm after %1 ms").arg(o.alarmMs)));
+        QVERIFY2(o.divergenceMm < 2.0, qPrintable(QString("columns diverged by %1 mm").arg(o.divergenceMm)));
+        QVERIFY2(o.alarmLine == std::string("Error:ALARM:STALL no encoder motion under drive on column ") + name,
+                 o.alarmLine.c_str());
+        QVERIFY(!s.robot.hal().motorsEnabled());
+        if (static_cast<Phase>(phase) == Phase::Homing) {
+            s.step(0.1);
+            QVERIFY2(contains(s.out.substr(from), "Error:G28 failed: alarm\nok"), s.out.substr(from).c_str());
+            QVERIFY(!s.robot.firmware().homed());
+        }
+    }
+
+    // With the stall check off (M1106 D0), a homing whose encoder saw no motion still fails, on its column.
+    void homingWithoutEncoderMotionFails() {
+        Session s;
+        QVERIFY(contains(s.command("M1106 D0"), "ok"));
+        s.robot.faults().encoderDead[1] = true;
+        const std::string r = s.command("G28", 180);
+        QVERIFY2(contains(r, "Error:ALARM:HOMING homing saw no encoder motion on column B\n"), r.c_str());
+        QVERIFY2(contains(r, "Error:G28 failed: alarm\nok"), r.c_str());
+        QVERIFY(!s.robot.firmware().homed());
+    }
+
+    // A stall in homing with the stall check off (M1106 D0): the 120 s homing time-out names the column.
+    void homingTimeoutNamesTheColumn() {
+        Session s;
+        QVERIFY(contains(s.command("M1106 D0"), "ok"));
+        s.robot.faults().runnerJammed[2] = true;
+        const std::string r = s.command("G28", 180);
+        QVERIFY2(contains(r, "Error:ALARM:HOMING homing timed out on column C\n"), r.c_str());
+    }
+
+    // Normal work never trips the checks: slow moves with the sticky runners, reversals, large steps,
+    // the relay autotune at a strong relay, single-runner jogs (thesis friction: A and C rougher than B).
+    void normalJobsRaiseNoAlarm() {
+        Session s;
+        // What the check sees, every millisecond: the longest time a column was driven (|duty| at
+        // or above D, its error outside T) without a count. Its margin to W is the check's margin.
+        const delta::fw::Firmware& fw = s.robot.firmware();
+        int streak[3] = {0, 0, 0}, longest[3] = {0, 0, 0};
+        long last[3] = {0, 0, 0};
+        s.everyMs = [&] {
+            const int d0 = fw.settings().stallDuty;
+            const double t = fw.settings().toleranceCounts;
+            for (int c = 0; c < 3; ++c) {
+                const int d = fw.duty(c);
+                const long p = fw.position(c);
+                const bool driven = (d >= d0 || d <= -d0) && std::fabs(fw.setpoint(c) - p) > t;
+                streak[c] = p != last[c] || !driven ? 0 : streak[c] + 1;
+                longest[c] = std::max(longest[c], streak[c]);
+                last[c] = p;
+            }
+        };
+        QVERIFY2(s.home(), s.out.c_str());
+        const char* job[] = {"G1 X0 Y0 Z200 F360", "G1 X0 Y0 Z199.9 F6", "G1 X0 Y0 Z200 F6",  "G1 X30 Y-20 Z180 F30",
+                             "G1 X-30 Y20 Z180 F360", "G1 X-30 Y20 Z181 F60", "G1 X-30 Y20 Z180 F60", "G1 X0 Y0 Z150",
+                             "G1 X10 Y0 Z150 F30", "G1 X-10 Y0 Z150 F360", "G1 X0 Y0 Z100"};
+        for (const char* line : job)
+            QVERIFY2(contains(s.command(line, 120), "ok"), line);
+        QVERIFY(contains(s.command("M400", 200), "ok"));
+        for (int c = 0; c < 3; ++c) {
+            for (int step : {800, -800, 20, -20, 3}) {
+                const std::string r =
+                    s.command("M1101 C" + std::to_string(c) + " S" + std::to_string(step) + " T1500 R3", 60);
+                QVERIFY2(contains(r, "CAP:END"), r.substr(0, 300).c_str());
+            }
+            for (const char* relay : {" S255 H3 N3", " S170 H10 N3"}) {
+                const std::string tune = s.command("M303 C" + std::to_string(c) + relay, 90);
+                QVERIFY2(contains(tune, "echo:autotune suggests"), tune.c_str());
+            }
+            for (const char* jog : {" D-3 F240", " D3 F240", " D0.05 F6", " D-0.05 F6"}) {
+                const std::string r = s.command("M1104 C" + std::to_string(c) + jog, 60);
+                QVERIFY2(!contains(r, "Error") && contains(r, "ok"), r.c_str());
+            }
+        }
+        QVERIFY(contains(s.command("G28", 180), "ok"));
+        qInfo("longest driven without a count: A %d ms, B %d ms, C %d ms (W %d ms)", longest[0], longest[1], longest[2],
+              fw.settings().stallMs);
+        QVERIFY2(!contains(s.out, "Error:"), s.out.c_str());
+        QVERIFY(s.robot.firmware().alarm() == delta::portable::protocol::Alarm::None);
+    }
+
+    // M1106 reports and sets the stall words; bad values are refused and change nothing.
+    void stallSettings() {
+        Session s;
+        QVERIFY(contains(s.command("M1106"), "echo:M1106 T3 S100 E1500 D160 W50\n"));
+        QVERIFY(contains(s.command("M1106 D200 W80"), "ok"));
+        QVERIFY(contains(s.command("M1106"), "echo:M1106 T3 S100 E1500 D200 W80\n"));
+        for (const char* bad : {"M1106 D256", "M1106 D-1", "M1106 W5", "M1106 W2001"}) {
+            const std::string r = s.command(bad);
+            QVERIFY2(contains(r, "Error:M1106: need T 0..100000 counts, S 0..60000 ms, E > T, D 0..255 duty (0: off), "
+                                 "W 10..2000 ms\n"),
+                     r.c_str());
+        }
+        QVERIFY(contains(s.command("M1106"), "echo:M1106 T3 S100 E1500 D200 W80\n"));
+    }
+};
+
+QTEST_GUILESS_MAIN(TestPlantFaults)
+#include "tst_plant_faults.moc"
