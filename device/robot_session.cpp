@@ -55,10 +55,17 @@ bool parsePosition(const QString& line, RobotPosition& out) {
     const QStringList enc = line.mid(count + 7).split(QLatin1Char(' '), Qt::SkipEmptyParts);
     RobotPosition p;
     double a = 0, b = 0, c = 0;
-    if (!wordValue(cart, QStringLiteral("X:"), p.xMm) || !wordValue(cart, QStringLiteral("Y:"), p.yMm) ||
-        !wordValue(cart, QStringLiteral("Z:"), p.zMm) || !wordValue(enc, QStringLiteral("A:"), a) ||
-        !wordValue(enc, QStringLiteral("B:"), b) || !wordValue(enc, QStringLiteral("C:"), c))
+    if (!wordValue(enc, QStringLiteral("A:"), a) || !wordValue(enc, QStringLiteral("B:"), b) ||
+        !wordValue(enc, QStringLiteral("C:"), c))
         return false;
+    if (line.left(count) == QLatin1String(portable::protocol::kPositionUnknown)) {
+        p.cartesianKnown = false;
+    } else {
+        if (!wordValue(cart, QStringLiteral("X:"), p.xMm) || !wordValue(cart, QStringLiteral("Y:"), p.yMm) ||
+            !wordValue(cart, QStringLiteral("Z:"), p.zMm))
+            return false;
+        p.cartesianKnown = true;
+    }
     p.counts = {qint32(a), qint32(b), qint32(c)};
     out = p;
     return true;
@@ -242,6 +249,7 @@ Result RobotSession::connectTransport(std::unique_ptr<Transport> transport) {
     if (state_ != RobotState::Disconnected)
         return Result::failure(QStringLiteral("already connected (%1): disconnect first").arg(transport_->description()));
     protocol_.reset();
+    forgetRobotState();
     transport_ = std::move(transport);
     if (Result r = transport_->open(); !r) {
         transport_.reset();
@@ -262,12 +270,13 @@ Result RobotSession::connectTransport(std::unique_ptr<Transport> transport) {
     connect(p, &LineProtocol::alarm, this, [this](const QString& code, const QString& text) {
         if (state_ != RobotState::Alarm)
             stateBeforeAlarm_ = state_;
+        alarm_ = {code, text};
         setState(RobotState::Alarm);
-        emit alarmRaised({code, text});
+        emit alarmRaised(alarm_);
     });
     connect(p, &LineProtocol::firmwareRestarted, this, [this] {
+        forgetRobotState();
         homed_ = 0;
-        positionKnown_ = false;
         resuming_ = false;
         setState(RobotState::Connecting);
         emit firmwareRestarted();
@@ -281,6 +290,16 @@ Result RobotSession::connectTransport(std::unique_ptr<Transport> transport) {
     setState(RobotState::Connecting);
     protocol_->begin();
     return Result::success();
+}
+
+// What the last robot (or the board before its reset) reported no longer holds.
+void RobotSession::forgetRobotState() {
+    position_ = {};
+    positionKnown_ = countsKnown_ = false;
+    homed_ = -1;
+    switches_ = {};
+    switchLinesPending_ = 0;
+    alarm_ = {};
 }
 
 Result RobotSession::disconnectFromRobot(int restoreTimeoutMs) {
@@ -390,6 +409,23 @@ void RobotSession::onReady() {
         emit linkResumed();
         return;
     }
+    const FirmwareInfo& f = protocol_->firmware();
+    if (!f.isDeltaStudio() && !f.firmwareName.startsWith(QLatin1String("Marlin"))) {
+        // Something answers G-code, but nothing says what it is: driving it would be a guess.
+        const QString why = f.firmwareName.isEmpty()
+                                ? QStringLiteral("the device on %1 answers G-code but does not identify itself "
+                                                 "(no FIRMWARE_NAME in its M115 reply); not driving it")
+                                      .arg(transport_->description())
+                                : QStringLiteral("the device on %1 runs %2, which DeltaStudio does not know how to "
+                                                 "drive (DeltaStudio or Marlin firmware expected)")
+                                      .arg(transport_->description(), f.firmwareName);
+        transport_->close();
+        protocol_.reset();
+        pending_.clear();
+        setState(RobotState::Disconnected);
+        emit connectionFailed(why);
+        return;
+    }
     setState(RobotState::Idle);
     emit connected(protocol_->firmware());
     sendTracked(QStringLiteral("M114"));
@@ -401,6 +437,8 @@ void RobotSession::onReady() {
 void RobotSession::setState(RobotState s) {
     if (s == state_)
         return;
+    if (s == RobotState::Disconnected)
+        forgetRobotState();
     state_ = s;
     emit stateChanged(s);
 }
@@ -408,9 +446,26 @@ void RobotSession::setState(RobotState s) {
 void RobotSession::onReceived(const QString& line) {
     RobotPosition p;
     if (parsePosition(line, p)) {
+        if (protocol_ && protocol_->firmware().isDeltaStudio()) {
+            homed_ = p.cartesianKnown ? 1 : 0;  // our firmware reports X:? exactly while not homed
+        } else if (homed_ != 1) {
+            p.cartesianKnown = false;  // another firmware may print a position it does not know
+        }
         position_ = p;
-        positionKnown_ = true;
+        countsKnown_ = true;
+        positionKnown_ = p.cartesianKnown;
         emit positionChanged(p);
+        return;
+    }
+    if (line.startsWith(QLatin1String(portable::protocol::kAlarmStanding))) {
+        const QString rest = line.mid(int(qstrlen(portable::protocol::kAlarmStanding)));
+        const AlarmInfo a{rest.section(QLatin1Char(' '), 0, 0), rest.section(QLatin1Char(' '), 1)};
+        if (state_ != RobotState::Alarm && state_ != RobotState::Disconnected && state_ != RobotState::Connecting) {
+            stateBeforeAlarm_ = RobotState::Idle;
+            alarm_ = a;
+            setState(RobotState::Alarm);
+            emit alarmRaised(a);
+        }
         return;
     }
     if (line == QLatin1String("Reporting endstop status")) {
@@ -421,8 +476,10 @@ void RobotSession::onReceived(const QString& line) {
         const int c = line[0].unicode() - 'A';
         if (c >= 0 && c < 3)
             switches_.triggered[std::size_t(c)] = line.contains(QLatin1String("TRIGGERED"));
-        if (--switchLinesPending_ == 0)
+        if (--switchLinesPending_ == 0) {
+            switches_.known = true;
             emit switchesChanged(switches_);
+        }
         return;
     }
     ColumnGains g;
@@ -796,6 +853,7 @@ Result RobotSession::clearAlarm() {
         if (!r.accepted)
             return;
         homed_ = -1;
+        alarm_ = {};
         setState(RobotState::Idle);
         emit alarmCleared();
         sendTracked(QStringLiteral("M114"));

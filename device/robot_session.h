@@ -26,12 +26,16 @@ enum class RobotState { Disconnected, Connecting, Idle, Homing, Jogging, Running
 const char* robotStateName(RobotState s);
 
 struct RobotPosition {
-    double xMm = 0, yMm = 0, zMm = 0;         // logical position (after G92)
-    std::array<qint32, 3> counts{0, 0, 0};    // encoder counts A, B, C
+    // Logical position (after G92); meaningful only when cartesianKnown: a robot that is not homed
+    // reports its Cartesian position as unknown ("X:? Y:? Z:?"), never as 0.
+    double xMm = 0, yMm = 0, zMm = 0;
+    bool cartesianKnown = false;
+    std::array<qint32, 3> counts{0, 0, 0};    // encoder counts A, B, C (known before homing too)
 };
 
 struct SwitchStates {
     std::array<bool, 3> triggered{false, false, false};  // A, B, C; true = pressed (or a broken wire)
+    bool known = false;  // false until the firmware has reported them (M119)
 };
 
 struct AlarmInfo {
@@ -128,7 +132,13 @@ public:
     LineProtocol* protocol() const { return protocol_.get(); }
     Transport* transport() const { return transport_.get(); }
     const RobotPosition& position() const { return position_; }
+    // The Cartesian position is known: the firmware reported it, homed (for a firmware other than
+    // ours: after we homed it). The counts are known once any position report came in.
     bool positionKnown() const { return positionKnown_; }
+    bool countsKnown() const { return countsKnown_; }
+    const SwitchStates& switches() const { return switches_; }
+    // The alarm that stands (state() == Alarm), as the firmware reported it; empty code otherwise.
+    const AlarmInfo& alarm() const { return alarm_; }
     // False once the firmware said "not homed" or reset; true after a home; unknown (nullopt-like
     // -1) right after connecting to a robot that was already running.
     int homed() const { return homed_; }
@@ -211,6 +221,7 @@ private:
     void onLinkLost(const QString& reason);
     void tryReconnect();
     void finishMotion(const CommandReply& r, const QString& what);
+    void forgetRobotState();
     QString fmt(double v) const;
 
     Kinematics kinematics_;
@@ -220,8 +231,10 @@ private:
     RobotState stateBeforeAlarm_ = RobotState::Idle;
     RobotPosition position_;
     bool positionKnown_ = false;
+    bool countsKnown_ = false;
     int homed_ = -1;
     SwitchStates switches_;
+    AlarmInfo alarm_;
     int switchLinesPending_ = 0;
     std::unordered_map<quint64, std::pair<QString, std::function<void(const CommandReply&)>>> pending_;
     LineProtocol::Options protocolOptions_;

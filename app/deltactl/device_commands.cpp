@@ -144,21 +144,31 @@ int waitIdle(Context& ctx, int timeoutMs) {
     return kOk;
 }
 
-QJsonObject positionJson(const RobotPosition& p) {
-    return {{"xMm", p.xMm}, {"yMm", p.yMm}, {"zMm", p.zMm},
-            {"counts", QJsonArray{p.counts[0], p.counts[1], p.counts[2]}}};
+// What the robot reported, and null (JSON) or "unknown" (text) for what it did not.
+QJsonObject positionJson(const RobotSession& s) {
+    const RobotPosition& p = s.position();
+    const bool xyz = s.positionKnown();
+    return {{"known", xyz},
+            {"xMm", xyz ? QJsonValue(p.xMm) : QJsonValue()},
+            {"yMm", xyz ? QJsonValue(p.yMm) : QJsonValue()},
+            {"zMm", xyz ? QJsonValue(p.zMm) : QJsonValue()},
+            {"counts", s.countsKnown() ? QJsonValue(QJsonArray{p.counts[0], p.counts[1], p.counts[2]}) : QJsonValue()}};
+}
+
+QString positionText(const RobotSession& s) {
+    const RobotPosition& p = s.position();
+    const QString xyz = s.positionKnown() ? QStringLiteral("position (%1, %2, %3) mm").arg(num(p.xMm), num(p.yMm), num(p.zMm))
+                                          : QStringLiteral("position unknown (not homed)");
+    if (!s.countsKnown())
+        return xyz + QStringLiteral(", counts not reported");
+    return xyz + QStringLiteral(", counts A %1 B %2 C %3").arg(p.counts[0]).arg(p.counts[1]).arg(p.counts[2]);
 }
 
 int printPosition(Context& ctx) {
-    const RobotPosition& p = ctx.session->position();
     if (ctx.json)
-        printJson({{"ok", true}, {"state", robotStateName(ctx.session->state())}, {"position", positionJson(p)}});
+        printJson({{"ok", true}, {"state", robotStateName(ctx.session->state())}, {"position", positionJson(*ctx.session)}});
     else
-        out(QStringLiteral("position (%1, %2, %3) mm, counts A %4 B %5 C %6")
-                .arg(num(p.xMm), num(p.yMm), num(p.zMm))
-                .arg(p.counts[0])
-                .arg(p.counts[1])
-                .arg(p.counts[2]));
+        out(positionText(*ctx.session));
     return kOk;
 }
 
@@ -205,7 +215,7 @@ int runStatus(const QStringList& argv) {
     Context ctx;
     if (int c = open(ctx, args); c != kOk)
         return c;
-    SwitchStates sw;
+    SwitchStates sw;  // unknown until the firmware reports them
     Waiter w(3000);
     QObject::connect(ctx.session.get(), &RobotSession::switchesChanged, w.scope(), [&](const SwitchStates& s) {
         sw = s;
@@ -214,7 +224,8 @@ int runStatus(const QStringList& argv) {
     ctx.session->requestSwitches();
     w.wait();
     const FirmwareInfo& f = ctx.session->firmware();
-    const RobotPosition& p = ctx.session->position();
+    const AlarmInfo& alarm = ctx.session->alarm();
+    const auto homedJson = [](int h) { return h < 0 ? QJsonValue() : QJsonValue(h == 1); };
     if (ctx.json) {
         printJson({{"ok", true},
                    {"firmware", f.firmwareName},
@@ -222,18 +233,28 @@ int runStatus(const QStringList& argv) {
                    {"crcFraming", ctx.session->protocol()->crcActive()},
                    {"capabilities", QJsonArray::fromStringList(f.capabilities)},
                    {"state", robotStateName(ctx.session->state())},
-                   {"position", positionJson(p)},
-                   {"switches", QJsonArray{sw.triggered[0], sw.triggered[1], sw.triggered[2]}}});
+                   {"alarm", alarm.code.isEmpty() ? QJsonValue() : QJsonValue(QJsonObject{{"code", alarm.code}, {"text", alarm.text}})},
+                   {"homed", homedJson(ctx.session->homed())},
+                   {"position", positionJson(*ctx.session)},
+                   {"switches", sw.known ? QJsonValue(QJsonArray{sw.triggered[0], sw.triggered[1], sw.triggered[2]}) : QJsonValue()}});
         return kOk;
     }
     out(QStringLiteral("firmware: %1 (protocol %2, %3 framing)")
             .arg(f.firmwareName.isEmpty() ? QStringLiteral("unknown") : f.firmwareName)
             .arg(f.protocolVersion)
             .arg(ctx.session->protocol()->crcActive() ? QStringLiteral("CRC-16") : QStringLiteral("plain")));
-    out(QStringLiteral("state: %1").arg(QLatin1String(robotStateName(ctx.session->state()))));
+    QString state = QLatin1String(robotStateName(ctx.session->state()));
+    if (!alarm.code.isEmpty())
+        state += QStringLiteral(" (%1: %2; deltactl clear-alarm, then home)").arg(alarm.code, alarm.text);
+    else if (ctx.session->homed() == 0)
+        state += QStringLiteral(" (not homed)");
+    out(QStringLiteral("state: %1").arg(state));
     printPosition(ctx);
-    out(QStringLiteral("switches: A %1, B %2, C %3")
-            .arg(sw.triggered[0] ? "pressed" : "open", sw.triggered[1] ? "pressed" : "open", sw.triggered[2] ? "pressed" : "open"));
+    if (sw.known)
+        out(QStringLiteral("switches: A %1, B %2, C %3")
+                .arg(sw.triggered[0] ? "pressed" : "open", sw.triggered[1] ? "pressed" : "open", sw.triggered[2] ? "pressed" : "open"));
+    else
+        out(QStringLiteral("switches: not reported (no M119 answer within 3 s)"));
     return kOk;
 }
 
@@ -286,6 +307,29 @@ int runMove(const QStringList& argv) {
     if (int c = open(ctx, args); c != kOk)
         return c;
     return finishMotion(ctx, ctx.session->moveTo(*x, *y, *z, args.numberOption("--feed").value_or(20)));
+}
+
+int runClearAlarm(const QStringList& argv) {
+    const Args args("clear-alarm", argv, kValueOptions, kFlags);
+    if (!args.parsed())
+        return kUsage;
+    Context ctx;
+    if (int c = open(ctx, args); c != kOk)
+        return c;
+    const AlarmInfo was = ctx.session->alarm();
+    if (int c = refusedOr(ctx, ctx.session->clearAlarm(), kOk); c != kOk)
+        return c;
+    Waiter w(5000);
+    QObject::connect(ctx.session.get(), &RobotSession::alarmCleared, w.scope(), [&] { w.done(kOk); });
+    QObject::connect(ctx.session.get(), &RobotSession::commandFailed, w.scope(),
+                     [&](const QString& c, const QString& why) { w.done(kRefused, c + QStringLiteral(": ") + why); });
+    if (int c = w.wait(); c != kOk)
+        return ctx.fail(c, w.message().isEmpty() ? QStringLiteral("no answer to M999") : w.message());
+    if (ctx.json)
+        printJson({{"ok", true}, {"cleared", was.code}});
+    else
+        out(QStringLiteral("alarm %1 cleared: motors off, home before moving").arg(was.code));
+    return kOk;
 }
 
 int runGrip(const QStringList& argv) {
@@ -616,6 +660,8 @@ void registerDeviceCommands(Registry& r) {
            runPorts});
     r.add({"status", g, "status [--port P] [--json]", "firmware, state, position and switches", kCommon, runStatus});
     r.add({"home", g, "home [--port P] [--json]", "home all columns (G28)", kCommon, runHome});
+    r.add({"clear-alarm", g, "clear-alarm [--port P] [--json]", "clear a standing alarm (M999); home afterwards", kCommon,
+           runClearAlarm});
     r.add({"jog", g, "jog DX DY DZ [--feed MM_PER_S] | jog --runner COLUMN D [--feed MM_PER_S]",
            "relative move of the effector, or of one runner (M1104)", kCommon, runJog});
     r.add({"move", g, "move X Y Z [--feed MM_PER_S]", "straight move to a point, checked against the workspace first",

@@ -46,10 +46,16 @@ void addView3dDock(ui::MainWindow& window) {
                     Qt::RightDockWidgetArea);
 
     // Live robot state.
-    QObject::connect(services.session, &device::RobotSession::positionChanged, panel,
-                     [panel](const device::RobotPosition& p) { panel->setCounts(p.counts); });
-    if (services.session->positionKnown())
-        panel->setCounts(services.session->position().counts);
+    // Counts from a robot that is not homed are not measured from home: they place nothing.
+    const auto showPose = [panel, session = services.session] {
+        const bool known = session->positionKnown();
+        if (known)
+            panel->setCounts(session->position().counts);
+        panel->setPoseKnown(known);
+    };
+    QObject::connect(services.session, &device::RobotSession::positionChanged, panel, showPose);
+    QObject::connect(services.session, &device::RobotSession::stateChanged, panel, showPose);
+    showPose();
 
     // The loaded job's toolpath.
     auto steps = std::make_shared<StepLines>();

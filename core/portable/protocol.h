@@ -26,6 +26,14 @@ constexpr const char* kCapturePrefix = "CAP:";
 // M1108's report: "echo:M1108 T<tag> J<lines executed since M1108 S1> S<1 counting|0 stopped>".
 constexpr int kJobCountCode = 1108;
 constexpr const char* kJobCountReport = "echo:M1108 T";
+// The Cartesian part of a position report (M114, M154) while the robot is not homed: unknown,
+// never a made-up 0; the counts that follow are real.
+// (Also as macros, for a board that keeps these literals in flash.)
+#define DELTA_PROTOCOL_POSITION_UNKNOWN "X:? Y:? Z:?"
+constexpr const char* kPositionUnknown = DELTA_PROTOCOL_POSITION_UNKNOWN;
+// After every position report while an alarm stands: "echo:alarm standing: <code> <text>[ on column <c>]".
+#define DELTA_PROTOCOL_ALARM_STANDING "echo:alarm standing: "
+constexpr const char* kAlarmStanding = DELTA_PROTOCOL_ALARM_STANDING;
 
 // Alarm codes, as in "Error:ALARM:<code> <text>" and "//action:alarm <code>".
 enum class Alarm : uint8_t { None = 0, Limit, Following, Homing, Estop, Watchdog, Stall };

@@ -1027,9 +1027,26 @@ void Firmware::serviceWait() {
     }
 }
 
+// Before the first G28 (and after an alarm) no one knows where the effector is: the Cartesian part
+// is reported as unknown ('?'), never as a made-up 0; the counts from power-up are real and shown.
 void Firmware::reportPosition() {
-    out_.begin().str("X:").fixed(cart_[0] + offset_[0], 2).str(" Y:").fixed(cart_[1] + offset_[1], 2).str(" Z:")
-        .fixed(cart_[2] + offset_[2], 2).str(" Count A:").num(pos_[0]).str(" B:").num(pos_[1]).str(" C:").num(pos_[2]).end();
+    out_.begin();
+    if (homed_)
+        out_.str("X:").fixed(cart_[0] + offset_[0], 2).str(" Y:").fixed(cart_[1] + offset_[1], 2).str(" Z:")
+            .fixed(cart_[2] + offset_[2], 2);
+    else
+        out_.str(DELTA_FW_FLASH(DELTA_PROTOCOL_POSITION_UNKNOWN));
+    out_.str(" Count A:").num(pos_[0]).str(" B:").num(pos_[1]).str(" C:").num(pos_[2]).end();
+    // A standing alarm goes with every position report, so a host that connects later (or missed
+    // the alarm's own line) shows the robot's real state.
+    const Alarm a = alarm_;
+    if (a != Alarm::None) {
+        out_.begin().str(DELTA_FW_FLASH(DELTA_PROTOCOL_ALARM_STANDING)).str(portable::protocol::alarmCode(a)).chr(' ')
+            .str(alarmText_);
+        if (alarmColumn_ >= 0)
+            out_.str(" on column ").chr(static_cast<char>('A' + alarmColumn_));
+        out_.end();
+    }
 }
 
 void Firmware::reportTuneSample() {

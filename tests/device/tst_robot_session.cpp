@@ -12,6 +12,27 @@ using namespace delta;
 using namespace delta::device;
 
 namespace {
+// A device that answers "ok" to every line and never names itself: what an unknown G-code
+// speaker looks like to the handshake.
+class OkToEverything : public Transport {
+public:
+    Result open() override {
+        open_ = true;
+        return Result::success();
+    }
+    void close() override { open_ = false; }
+    bool isOpen() const override { return open_; }
+    QString description() const override { return QStringLiteral("ok-to-everything"); }
+    void write(const QByteArray& bytes) override {
+        for (char c : bytes)
+            if (c == '\n')
+                QMetaObject::invokeMethod(this, [this] { emit dataReceived(QByteArrayLiteral("ok\n")); }, Qt::QueuedConnection);
+    }
+
+private:
+    bool open_ = false;
+};
+
 std::unique_ptr<SimTransport> instantSim() {
     SimTransport::Options o;
     o.config.instantMotion = true;
@@ -58,13 +79,51 @@ private slots:
         QVERIFY(connectSim(s));
         QCOMPARE(s.state(), RobotState::Idle);
         QCOMPARE(states.at(0).at(0).value<RobotState>(), RobotState::Connecting);
-        QVERIFY(s.positionKnown());
         QVERIFY(s.firmware().isDeltaStudio());
+        // Not homed yet: the counts are real, the Cartesian position is unknown (not 0, 0, 0), and
+        // the session knows it is not homed from that first report.
+        QVERIFY(s.countsKnown());
+        QVERIFY(!s.positionKnown());
+        QVERIFY(!s.position().cartesianKnown);
+        QCOMPARE(s.homed(), 0);
+        QTRY_VERIFY_WITH_TIMEOUT(s.switches().known, 3000);
+    }
+
+    void alarmForgetsThePosition() {
+        // After an emergency stop the robot is no longer homed: the alarm is the state, the
+        // position is unknown again, the counts stay.
+        RobotSession s(RobotProfile::thesisPrototype());
+        QVERIFY(connectSim(s));
+        QVERIFY(s.home());
+        QVERIFY(waitIdle(s, 60000));
+        QVERIFY(s.positionKnown());
+        QVERIFY(s.emergencyStop());
+        QTRY_COMPARE_WITH_TIMEOUT(s.state(), RobotState::Alarm, 3000);
+        QVERIFY(s.requestPosition());
+        QTRY_VERIFY_WITH_TIMEOUT(!s.positionKnown(), 3000);
+        QCOMPARE(s.alarm().code, QStringLiteral("ESTOP"));
+        QVERIFY(s.countsKnown());
+        QCOMPARE(s.homed(), 0);
+    }
+
+    void unknownFirmwareIsRefused() {
+        // A device that answers ok to everything but never says what it is: not driven.
+        RobotSession s(RobotProfile::thesisPrototype());
+        QSignalSpy failed(&s, &RobotSession::connectionFailed);
+        QSignalSpy up(&s, &RobotSession::connected);
+        QVERIFY(s.connectTransport(std::make_unique<OkToEverything>()));
+        QTRY_VERIFY_WITH_TIMEOUT(!failed.isEmpty(), 15000);
+        QVERIFY(up.isEmpty());
+        QCOMPARE(s.state(), RobotState::Disconnected);
+        QVERIFY2(failed.at(0).at(0).toString().contains(QLatin1String("does not identify itself")),
+                 qPrintable(failed.at(0).at(0).toString()));
     }
 
     void workspaceRefusalSendsNothing() {
         RobotSession s(RobotProfile::thesisPrototype());
         QVERIFY(connectSim(s));
+        QVERIFY(s.home());
+        QVERIFY(waitIdle(s, 60000));
         const auto sent = s.protocol()->stats().linesSent;
         const Result r = s.moveTo(500, 0, 50, 20);
         QVERIFY(!r);
@@ -74,19 +133,16 @@ private slots:
         QCOMPARE(s.state(), RobotState::Idle);
     }
 
-    void notHomedIsLearnedAndThenRefusedLocally() {
+    void notHomedIsKnownFromTheFirstReportAndRefusedLocally() {
         RobotSession s(RobotProfile::thesisPrototype());
         QVERIFY(connectSim(s));
         const Eigen::Vector3d home = homeOf(s);
-        QSignalSpy failed(&s, &RobotSession::commandFailed);
-        QVERIFY(s.moveTo(home.x(), home.y(), home.z() - 50, 20));
-        QCOMPARE(s.state(), RobotState::Jogging);
-        QVERIFY(waitIdle(s));
-        QVERIFY(!failed.isEmpty());
-        QVERIFY2(failed.at(0).at(1).toString().contains(QLatin1String("not homed")), qPrintable(failed.at(0).at(1).toString()));
+        const auto sent = s.protocol()->stats().linesSent;
         const Result r = s.moveTo(home.x(), home.y(), home.z() - 50, 20);
         QVERIFY(!r);
         QCOMPARE(r.message(), QStringLiteral("cannot move: not homed (home first)"));
+        QCOMPARE(s.protocol()->stats().linesSent, sent);
+        QCOMPARE(s.state(), RobotState::Idle);
     }
 
     void homesThenMovesThenRefusesWhileBusy() {
@@ -113,7 +169,7 @@ private slots:
         RobotSession s(RobotProfile::thesisPrototype());
         QVERIFY(connectSim(s));
         const Eigen::Vector3d home = homeOf(s);
-        QVERIFY2(std::abs(s.position().zMm - home.z()) > 1, "the position before homing is already the homed one");
+        QVERIFY2(!s.positionKnown(), "a position is known before homing");
         std::optional<Result> jog;
         double zAtIdle = 0;
         connect(&s, &RobotSession::stateChanged, this, [&](RobotState st) {
@@ -181,7 +237,12 @@ private slots:
         QCOMPARE(p.xMm, 1.5);
         QCOMPARE(p.yMm, -2.25);
         QCOMPARE(p.counts[1], -20);
+        QVERIFY(p.cartesianKnown);
         QVERIFY(!parsePosition(QStringLiteral("X:1.50 Y:-2.25"), p));
+        QVERIFY(parsePosition(QStringLiteral("X:? Y:? Z:? Count A:7 B:-8 C:9"), p));
+        QVERIFY(!p.cartesianKnown);
+        QCOMPARE(p.counts[2], 9);
+        QVERIFY(!parsePosition(QStringLiteral("X:? Y:2 Z:? Count A:7 B:-8 C:9"), p));
         ColumnGains g;
         QVERIFY(parseGains(QStringLiteral("echo:M301 C2 P1.5000 I0.2000 D0.0100 F12.00 V0.5000"), g));
         QCOMPARE(g.column, 2);

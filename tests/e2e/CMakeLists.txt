@@ -15,6 +15,11 @@ foreach(src ${e2e_tests})
     add_dependencies(e2e_${name} deltactl)
   endif()
 endforeach()
+# Tests that run deltactl as a user would.
+if(TARGET e2e_tst_deltactl_status AND TARGET deltactl)
+  target_compile_definitions(e2e_tst_deltactl_status PRIVATE DELTACTL_PATH="$<TARGET_FILE:deltactl>")
+  add_dependencies(e2e_tst_deltactl_status deltactl)
+endif()
 # The calibration run (about 30 moves at the firmware's 6 mm/s in simulated time) took 190 s on a
 # loaded 2-core machine in the sanitizer build.
 if(TEST e2e/tst_calibration_e2e)

@@ -145,7 +145,7 @@ private slots:
         Rig rig;
         rig.hal.executed.clear();
         QVERIFY(contains(rig.command("g91 ; relative"), "ok N0"));
-        QVERIFY(contains(rig.command("  m114"), "X:0.00 Y:0.00 Z:0.00 Count A:"));
+        QVERIFY(contains(rig.command("  m114"), "X:? Y:? Z:? Count A:"));
         // Comment-only and blank lines get no reply.
         const size_t before = rig.hal.tx.size();
         rig.send("; just a comment\n\n\r\n");
@@ -189,6 +189,25 @@ private slots:
         QCOMPARE(rig.command("M9999"), std::string("Error:unknown command M9999\nok N0 P8 B4\n"));
         QCOMPARE(rig.command("G1 Q5"), std::string("Error:G1: unexpected word Q\nok N0 P8 B4\n"));
         QVERIFY(contains(rig.command("G1 X1000"), "Error:unreachable X1000.00 Y-0.51 Z341.23: link cannot reach (column A)\n"));
+    }
+
+    void positionReportSaysWhatIsKnown() {
+        // Not homed: the counts are real, the Cartesian position is not known and is not made up.
+        Rig rig;
+        const std::string unhomed = rig.command("M114");
+        QVERIFY2(unhomed.rfind("X:? Y:? Z:? Count A:3000 B:3000 C:3000\nok N0", 0) == 0, unhomed.c_str());  // the rig's counts
+        QVERIFY(rig.home());
+        const std::string homed = rig.command("M114");
+        QVERIFY2(homed.rfind("X:", 0) == 0 && homed.find('?') == std::string::npos, homed.c_str());
+        // An alarm: unhomed again, and the alarm goes with every report until M999.
+        rig.send("M112\n");
+        rig.run(3);
+        const std::string alarmed = rig.command("M114");
+        QVERIFY2(alarmed.rfind("X:? Y:? Z:? Count A:", 0) == 0, alarmed.c_str());
+        QVERIFY2(contains(alarmed, "\necho:alarm standing: ESTOP emergency stop (M112)\nok"), alarmed.c_str());
+        QVERIFY(contains(rig.command("M999"), "echo:alarm cleared"));
+        const std::string cleared = rig.command("M114");
+        QVERIFY2(!contains(cleared, "alarm standing") && contains(cleared, "X:? Y:? Z:?"), cleared.c_str());
     }
 
     void notHomedAndAlarmRefuseMotion() {

@@ -2,9 +2,11 @@
 // auto-repeat ignored, release stops a held jog, refusals shown.
 #include "device/robot_session.h"
 #include "device/sim_transport.h"
+#include "ui/common/lamp.h"
 #include "ui/jog/jog_panel.h"
 
 #include <QApplication>
+#include <QLabel>
 #include <QLineEdit>
 #include <QSignalSpy>
 #include <QStandardPaths>
@@ -65,9 +67,24 @@ private slots:
         window_->show();
         window_->activateWindow();
         QVERIFY(QTest::qWaitForWindowActive(window_.get()));
+        // Before homing: the counts are shown, the position is not made up, the switch lamps show
+        // what the robot reported (and were unknown until then).
+        auto* xyz = panel_->findChild<QLabel*>(QStringLiteral("jogXyz"));
+        auto* counts = panel_->findChild<QLabel*>(QStringLiteral("jogCounts"));
+        QVERIFY(xyz && counts);
+        QVERIFY2(xyz->text().contains(QLatin1String("not homed")) && !xyz->text().contains(QLatin1String("0.00")),
+                 qPrintable(xyz->text()));
+        QVERIFY2(counts->text().startsWith(QLatin1String("Counts A")) && !counts->text().contains(QStringLiteral("—")),
+                 qPrintable(counts->text()));
+        const auto lamps = panel_->findChildren<ui::Lamp*>();
+        QCOMPARE(lamps.size(), 3);
+        QTRY_VERIFY_WITH_TIMEOUT(std::all_of(lamps.begin(), lamps.end(), [](const ui::Lamp* l) { return l->isKnown(); }),
+                                 5000);
         QVERIFY(session_->home().ok());
         QVERIFY(QTest::qWaitFor([this] { return session_->homed() == 1; }, 60000));
         QVERIFY(waitIdle());
+        QVERIFY2(!xyz->text().contains(QLatin1String("not homed")) && xyz->text().contains(QLatin1String(" mm")),
+                 qPrintable(xyz->text()));
         // Start from a point well inside the workspace.
         QVERIFY(session_->moveTo(0, 0, 150, 50).ok());
         QVERIFY(waitIdle());

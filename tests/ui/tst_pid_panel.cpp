@@ -5,6 +5,7 @@
 #include <QtTest>
 
 #include <QChart>
+#include <QDoubleSpinBox>
 #include <QLegendMarker>
 #include <QLineSeries>
 #include <QPushButton>
@@ -24,6 +25,7 @@ private slots:
     void autotuneSuggestsAndApplies();
     void runsArePerColumn();
     void runKeepsTheGainsItStartedWith();
+    void gainsAreUnknownUntilReported();
 };
 
 namespace {
@@ -34,6 +36,28 @@ void runStepWith(PidPanel& panel, const control::PidGains& g) {
     QVERIFY(spy.wait(20000));
 }
 } // namespace
+
+void TestPidPanel::gainsAreUnknownUntilReported() {
+    // No gains were read yet: the boxes say so ("—"), nothing is applied or run with made-up zeros.
+    PidPanel panel;
+    const auto boxes = panel.findChildren<QDoubleSpinBox*>();
+    QVERIFY(boxes.size() >= 3);
+    QVERIFY(panel.editedGains().kp < 0 && panel.editedGains().ki < 0 && panel.editedGains().kd < 0);
+    QCOMPARE(boxes[0]->text(), QStringLiteral("—"));
+    OfflinePidBackend backend;
+    QSignalSpy runs(&panel, &PidPanel::runAdded);
+    QSignalSpy status(&panel, &PidPanel::status);
+    panel.addBackend(&backend);
+    panel.setEditedGains({-1, -1, -1});  // as if the backend had not answered yet
+    QTest::mouseClick(panel.stepButton(), Qt::LeftButton);
+    QVERIFY(!status.isEmpty());
+    QVERIFY2(status.last().at(0).toString().contains(QLatin1String("not been read")), qPrintable(status.last().at(0).toString()));
+    // Once the backend reports them they are shown.
+    QTRY_VERIFY_WITH_TIMEOUT(panel.editedGains().kp >= 0, 2000);
+    QVERIFY(panel.editedGains().ki >= 0 && panel.editedGains().kd >= 0);
+    QTest::qWait(100);
+    QVERIFY(runs.isEmpty());
+}
 
 void TestPidPanel::runKeepsTheGainsItStartedWith() {
     // Gains edited while a step runs belong to the next run, not to the one running.

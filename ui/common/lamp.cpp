@@ -10,9 +10,19 @@ Lamp::Lamp(const QString& label, QWidget* parent) : QWidget(parent), label_(labe
 }
 
 void Lamp::setOn(bool on) {
-    if (on == on_)
+    if (on == on_ && known_)
         return;
     on_ = on;
+    known_ = true;
+    setToolTip(QString());
+    update();
+}
+
+void Lamp::setUnknown() {
+    if (!known_)
+        return;
+    known_ = false;
+    setToolTip(tr("not reported yet"));
     update();
 }
 
@@ -33,7 +43,10 @@ void Lamp::paintEvent(QPaintEvent*) {
     const int d = fontMetrics().height() - 2;
     const QRect dot(1, (height() - d) / 2, d, d);
     p.setPen(QPen(QColor(0x30, 0x30, 0x30), 1));
-    p.setBrush(on_ ? onColor_ : offColor_);
+    if (known_)
+        p.setBrush(on_ ? onColor_ : offColor_);
+    else
+        p.setPen(QPen(QColor(0x90, 0x90, 0x90), 1, Qt::DashLine));
     p.drawEllipse(dot);
     p.setPen(palette().color(QPalette::WindowText));
     p.drawText(QRect(d + 6, 0, width() - d - 6, height()), Qt::AlignVCenter | Qt::AlignLeft,

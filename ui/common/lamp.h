@@ -10,8 +10,11 @@ class Lamp : public QWidget {
     Q_OBJECT
 public:
     explicit Lamp(const QString& label, QWidget* parent = nullptr);
-    void setOn(bool on);
+    void setOn(bool on);  // also makes the state known
     bool isOn() const { return on_; }
+    // Nothing reported yet (or no longer valid): drawn hollow and grey, never as 'off'.
+    void setUnknown();
+    bool isKnown() const { return known_; }
     void setColors(QColor on, QColor off);
     QSize sizeHint() const override;
 
@@ -21,6 +24,7 @@ protected:
 private:
     QString label_;
     bool on_ = false;
+    bool known_ = false;
     QColor onColor_{0xe0, 0x30, 0x30};
     QColor offColor_{0x40, 0xa0, 0x40};
 };

@@ -320,22 +320,27 @@ void JogPanel::showResult(bool ok, const QString& message) {
 
 void JogPanel::updatePosition() {
     const device::RobotPosition& p = session_->position();
-    if (!session_->positionKnown()) {
-        xyz_->setText(tr("X –  Y –  Z – (position unknown)"));
-        counts_->setText(QString());
-        return;
-    }
-    xyz_->setText(tr("X %1  Y %2  Z %3 mm")
-                      .arg(p.xMm, 8, 'f', 2)
-                      .arg(p.yMm, 8, 'f', 2)
-                      .arg(p.zMm, 8, 'f', 2));
-    counts_->setText(
-        tr("Counts A %1  B %2  C %3").arg(p.counts[0], 6).arg(p.counts[1], 6).arg(p.counts[2], 6));
+    if (session_->positionKnown())
+        xyz_->setText(tr("X %1  Y %2  Z %3 mm")
+                          .arg(p.xMm, 8, 'f', 2)
+                          .arg(p.yMm, 8, 'f', 2)
+                          .arg(p.zMm, 8, 'f', 2));
+    else
+        xyz_->setText(session_->countsKnown() ? tr("X —  Y —  Z — (not homed)") : tr("X —  Y —  Z — (position unknown)"));
+    counts_->setText(session_->countsKnown() ? tr("Counts A %1  B %2  C %3")
+                                                   .arg(p.counts[0], 6)
+                                                   .arg(p.counts[1], 6)
+                                                   .arg(p.counts[2], 6)
+                                             : tr("Counts A —  B —  C —"));
 }
 
 void JogPanel::updateSwitches(const device::SwitchStates& switches) {
-    for (int i = 0; i < kColumnCount; ++i)
-        switches_[i]->setOn(switches.triggered[size_t(i)]);
+    for (int i = 0; i < kColumnCount; ++i) {
+        if (switches.known)
+            switches_[i]->setOn(switches.triggered[size_t(i)]);
+        else
+            switches_[i]->setUnknown();
+    }
 }
 
 void JogPanel::updateState() {
@@ -345,8 +350,11 @@ void JogPanel::updateState() {
     home_->setEnabled(connected);
     gripOpen_->setEnabled(connected);
     gripClose_->setEnabled(connected);
-    if (!connected)
+    if (!connected) {
         continuousActive_ = false;
+        updateSwitches(session_->switches());  // unknown again
+        updatePosition();
+    }
 }
 
 } // namespace delta::ui

@@ -312,11 +312,13 @@ void MainWindow::updateStatus() {
         state += tr(" (not homed)");
     stateLabel_->setText(state);
     const device::RobotPosition& p = s->position();
-    positionLabel_->setText(connected && s->positionKnown() ? tr("X %1  Y %2  Z %3 mm")
-                                                                  .arg(p.xMm, 0, 'f', 2)
-                                                                  .arg(p.yMm, 0, 'f', 2)
-                                                                  .arg(p.zMm, 0, 'f', 2)
-                                                            : QString());
+    if (!connected)
+        positionLabel_->setText(QString());
+    else if (s->positionKnown())
+        positionLabel_->setText(
+            tr("X %1  Y %2  Z %3 mm").arg(p.xMm, 0, 'f', 2).arg(p.yMm, 0, 'f', 2).arg(p.zMm, 0, 'f', 2));
+    else
+        positionLabel_->setText(tr("Position unknown (not homed)"));
     const QString alarm = s->state() == device::RobotState::Alarm
                               ? (alarm_.isEmpty() ? tr("alarm") : alarm_)
                               : QString();

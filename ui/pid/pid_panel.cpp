@@ -40,10 +40,15 @@ QString gainsText(const delta::control::PidGains& g) {
     return QStringLiteral("Kp %1 Ki %2 Kd %3").arg(g.kp, 0, 'g', 4).arg(g.ki, 0, 'g', 4).arg(g.kd, 0, 'g', 4);
 }
 
+// Gains are 0..10000; the value just below (kGainUnknown, shown as "—") means not read yet.
+constexpr double kGainUnknown = -1;
+
 QDoubleSpinBox* gainBox() {
     auto* b = new QDoubleSpinBox;
     b->setDecimals(5);
-    b->setRange(0, 10000);
+    b->setRange(kGainUnknown, 10000);
+    b->setSpecialValueText(QStringLiteral("—"));
+    b->setValue(kGainUnknown);
     b->setSingleStep(0.01);
     b->setAccelerated(true);
     return b;
@@ -184,6 +189,7 @@ PidPanel::PidPanel(QWidget* parent) : QWidget(parent) {
         lastAutotune_.reset();
         rules_->setRowCount(0);
         tuneResult_->clear();
+        showGainsUnknown();
         if (PidBackend* b = currentBackend())
             b->requestGains(column());
         rebuildPlots();
@@ -308,6 +314,7 @@ void PidPanel::setCurrentBackend(int index) {
         backendBox_->setCurrentIndex(index);
     if (PidBackend* b = currentBackend()) {
         save_->setEnabled(b->canSave());
+        showGainsUnknown();
         b->requestGains(column());
     }
 }
@@ -366,7 +373,23 @@ std::vector<const PidPanel::Run*> PidPanel::runsOfColumn(int c) const {
     return out;
 }
 
+bool PidPanel::gainsKnown() {
+    const delta::control::PidGains g = editedGains();
+    if (g.kp >= 0 && g.ki >= 0 && g.kd >= 0)
+        return true;
+    emit status(tr("The gains of column %1 have not been read yet (shown as —): wait for them or type all three.")
+                    .arg(QLatin1Char(char('A' + column()))));
+    return false;
+}
+
+void PidPanel::showGainsUnknown() {
+    for (QDoubleSpinBox* b : {kp_, ki_, kd_})
+        b->setValue(kGainUnknown);
+}
+
 void PidPanel::applyGains() {
+    if (!gainsKnown())
+        return;
     if (PidBackend* b = currentBackend())
         b->applyGains(column(), editedGains());
 }
@@ -378,7 +401,7 @@ void PidPanel::saveGains() {
 
 void PidPanel::runStep() {
     PidBackend* b = currentBackend();
-    if (!b)
+    if (!b || !gainsKnown())
         return;
     // The step runs with the gains in the boxes: apply them first.
     b->applyGains(column(), editedGains());

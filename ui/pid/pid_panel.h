@@ -100,6 +100,9 @@ signals:
     void status(const QString& text);
 
 private:
+    // False (and a status message) while a gain box still shows "—" (not read from the backend).
+    bool gainsKnown();
+    void showGainsUnknown();
     QWidget* buildControls();
     void connectBackend(PidBackend* backend);
     void onGains(int column, const delta::control::PidGains& gains);

@@ -70,8 +70,19 @@ void View3dPanel::scheduleRender() {
 }
 
 void View3dPanel::updateInfo() {
+    if (!poseKnown_) {
+        info_->setText(tr("robot position unknown (model shown at home)"));
+        return;
+    }
     const Eigen::Vector3d p = scene_->effectorPosition();
     info_->setText(tr("X %1  Y %2  Z %3 mm").arg(p.x(), 0, 'f', 1).arg(p.y(), 0, 'f', 1).arg(p.z(), 0, 'f', 1));
+}
+
+void View3dPanel::setPoseKnown(bool known) {
+    if (known == poseKnown_)
+        return;
+    poseKnown_ = known;
+    updateInfo();
 }
 
 void View3dPanel::setProfile(const RobotProfile& profile) {

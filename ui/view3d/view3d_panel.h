@@ -42,6 +42,9 @@ public:
 public slots:
     void setProgress(qint64 stepsDone);
     void setCounts(const std::array<qint32, 3>& counts);
+    // False while the robot's position is unknown (not homed): the model keeps its pose and the
+    // readout says so instead of showing that pose as the robot's.
+    void setPoseKnown(bool known);
     void setDrops(double a, double b, double c);
     void setEffectorPosition(double xMm, double yMm, double zMm);
     void setWorkspaceVisible(bool visible);
@@ -62,6 +65,7 @@ private:
     QCheckBox* xy_ = nullptr;
     QCheckBox* path_ = nullptr;
     QLabel* info_ = nullptr;
+    bool poseKnown_ = false;
     QTimer renderTimer_;
 };
 
