@@ -239,6 +239,14 @@ void LineProtocol::handshakeReply(const Reply& r, bool crcFramed) {
             sendPhaseLine(hsNumber_ + 1, "M115", false);
         } else if (phase_ == Phase::Capabilities) {
             if (!hsSawName_) {  // its FIRMWARE_NAME line was lost: ask again
+                if (handshakeClock_.elapsed() >= opt_.handshakeTimeoutMs) {
+                    // It answers every M115 promptly, never with a name: not a lost line.
+                    fail(QStringLiteral("the device on %1 answers G-code but does not identify itself (no "
+                                        "FIRMWARE_NAME in its M115 reply within %2 s); not driving it")
+                             .arg(transport_->description())
+                             .arg(opt_.handshakeTimeoutMs / 1000.0));
+                    return;
+                }
                 ++stats_.handshakeRetries;
                 sendPhaseLine(hsNumber_ + 1, "M115", false);
                 return;

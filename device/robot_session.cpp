@@ -412,13 +412,9 @@ void RobotSession::onReady() {
     const FirmwareInfo& f = protocol_->firmware();
     if (!f.isDeltaStudio() && !f.firmwareName.startsWith(QLatin1String("Marlin"))) {
         // Something answers G-code, but nothing says what it is: driving it would be a guess.
-        const QString why = f.firmwareName.isEmpty()
-                                ? QStringLiteral("the device on %1 answers G-code but does not identify itself "
-                                                 "(no FIRMWARE_NAME in its M115 reply); not driving it")
-                                      .arg(transport_->description())
-                                : QStringLiteral("the device on %1 runs %2, which DeltaStudio does not know how to "
-                                                 "drive (DeltaStudio or Marlin firmware expected)")
-                                      .arg(transport_->description(), f.firmwareName);
+        const QString why = QStringLiteral("the device on %1 runs \"%2\", which DeltaStudio does not know how to "
+                                           "drive (DeltaStudio or Marlin firmware expected)")
+                                .arg(transport_->description(), f.firmwareName);
         transport_->close();
         protocol_.reset();
         pending_.clear();

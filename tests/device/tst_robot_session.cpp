@@ -16,6 +16,7 @@ namespace {
 // speaker looks like to the handshake.
 class OkToEverything : public Transport {
 public:
+    explicit OkToEverything(QByteArray name = {}) : name_(std::move(name)) {}
     Result open() override {
         open_ = true;
         return Result::success();
@@ -24,12 +25,17 @@ public:
     bool isOpen() const override { return open_; }
     QString description() const override { return QStringLiteral("ok-to-everything"); }
     void write(const QByteArray& bytes) override {
-        for (char c : bytes)
-            if (c == '\n')
-                QMetaObject::invokeMethod(this, [this] { emit dataReceived(QByteArrayLiteral("ok\n")); }, Qt::QueuedConnection);
+        line_ += bytes;
+        for (int e = line_.indexOf('\n'); e >= 0; e = line_.indexOf('\n')) {
+            const bool m115 = line_.left(e).contains("M115");
+            line_.remove(0, e + 1);
+            const QByteArray reply = (m115 && !name_.isEmpty() ? "FIRMWARE_NAME:" + name_ + "\n" : QByteArray()) + "ok\n";
+            QMetaObject::invokeMethod(this, [this, reply] { emit dataReceived(reply); }, Qt::QueuedConnection);
+        }
     }
 
 private:
+    QByteArray name_, line_;
     bool open_ = false;
 };
 
@@ -117,6 +123,15 @@ private slots:
         QCOMPARE(s.state(), RobotState::Disconnected);
         QVERIFY2(failed.at(0).at(0).toString().contains(QLatin1String("does not identify itself")),
                  qPrintable(failed.at(0).at(0).toString()));
+
+        // One that names a firmware DeltaStudio does not know.
+        QSignalSpy failed2(&s, &RobotSession::connectionFailed);
+        QVERIFY(s.connectTransport(std::make_unique<OkToEverything>("Grbl 1.1h")));
+        QTRY_VERIFY_WITH_TIMEOUT(!failed2.isEmpty(), 15000);
+        QCOMPARE(s.state(), RobotState::Disconnected);
+        QVERIFY2(failed2.at(0).at(0).toString().contains(QLatin1String("runs \"Grbl 1.1h\", which DeltaStudio does not know")),
+                 qPrintable(failed2.at(0).at(0).toString()));
+        QVERIFY(up.isEmpty());
     }
 
     void workspaceRefusalSendsNothing() {
