@@ -18,10 +18,15 @@
 // its segments wholly done) and a one-segment overlay in the done colour along the done part of
 // the decimated segment in progress, so done/pending match the full path (to the tolerance); the
 // current-segment highlight is the same actor in both.
+//
+// The parts live in their own files: RobotActors (robot_actors.h), WorkspaceLayers
+// (workspace_layers.h), ToolpathActor (toolpath_actor.h) over the VTK-free ToolpathLod
+// (toolpath_lod.h); this class composes them and owns the camera.
 #pragma once
 
 #include "core/kinematics/kinematics.h"
 #include "core/profile/robot_profile.h"
+#include "ui/view3d/toolpath_lod.h" // SegmentKind
 
 #include <Eigen/Core>
 
@@ -57,9 +62,6 @@ inline constexpr Rgb travelDone{235, 120, 20};
 inline constexpr Rgb travelPending{245, 205, 160};
 inline constexpr Rgb currentSegment{230, 0, 190};
 } // namespace sceneColors
-
-// How a toolpath segment is drawn.
-enum class SegmentKind : std::uint8_t { Draw, Travel };
 
 class WorkspaceScene {
 public:
