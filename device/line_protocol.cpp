@@ -61,6 +61,9 @@ void LineProtocol::begin() {
     fwStrong_ = false;
     plainOksInRow_ = 0;
     hsNumber_ = 0;
+    hsCheckedLines_.clear();
+    hsCapTries_ = hsStableTries_ = hsPhaseRetries_ = 0;
+    hsResumePhase_ = Phase::None;
     window_ = opt_.maxWindow;
     haveN_ = false;
     capacity_ = 1;
@@ -100,6 +103,7 @@ void LineProtocol::sendPhaseLine(long number, const std::string& command, bool l
     hsSawName_ = false;
     hsCaps_ = FirmwareInfo{};
     hsCaps_.banner = info_.banner;
+    hsGrew_ = false;
     // CRC framing once the firmware is known to be ours (a DeltaStudio firmware takes a CRC-framed
     // numbered line in either framing) or is seen to demand it; Marlin's XOR framing before that.
     const bool crc = fwStrong_ || info_.isDeltaStudio();
@@ -119,6 +123,7 @@ void LineProtocol::onPhaseTimeout() {
         // No reset banner: the firmware kept running. Resend whatever it has not confirmed.
         state_ = State::Ready;
         phase_ = Phase::None;
+        heard_.start();
         writeRaw("\n", false);
         rewind(QStringLiteral("link reopened"));
         emit ready();
@@ -151,10 +156,16 @@ void LineProtocol::onPhaseTimeout() {
                      .arg(s));
         return;
     }
-    // No answer to this phase's line: start over from the numbering reset (what the firmware got
-    // of the earlier lines no longer matters).
+    // No answer to this phase's line: again at the next number (a Resend corrects the number if
+    // the firmware did not get it); every fourth time from the numbering reset.
     ++stats_.handshakeRetries;
-    probe();
+    if (phase_ == Phase::ResetLine || ++hsPhaseRetries_ % 4 == 0) {
+        if (phase_ != Phase::ResetLine)
+            hsResumePhase_ = phase_;
+        probe();
+    } else {
+        sendPhaseLine(hsNumber_ + 1, hsCommand_, true);
+    }
 }
 
 void LineProtocol::takeCapability(FirmwareInfo& info, const QString& t) {
@@ -200,6 +211,12 @@ void LineProtocol::handshakeReply(const Reply& r, bool crcFramed) {
                 phaseTimer_.start(kAfterBannerMs);
         } else if (phase_ == Phase::Capabilities || phase_ == Phase::CrcCheck) {
             takeCapability(hsCaps_, q(r.text));
+            const QString t = q(r.text);
+            if (crcFramed && (t.startsWith(QLatin1String("FIRMWARE_NAME:")) || t.startsWith(QLatin1String("Cap:"))) &&
+                !hsCheckedLines_.contains(t)) {
+                hsCheckedLines_ << t;  // CRC-checked: true, whichever try it came in
+                hsGrew_ = true;
+            }
         }
         emit received(q(r.text));
         return;
@@ -235,8 +252,12 @@ void LineProtocol::handshakeReply(const Reply& r, bool crcFramed) {
             haveN_ = true;
         const bool clean = stats_.droppedReplies == hsDroppedAtSend_;
         if (phase_ == Phase::ResetLine) {
-            phase_ = Phase::Capabilities;
-            sendPhaseLine(hsNumber_ + 1, "M115", false);
+            // On, from the phase a retry started over from (the CRC framing found since stays).
+            const bool crcPhase = hsResumePhase_ == Phase::Crc || hsResumePhase_ == Phase::CrcCheck;
+            const Phase next = crcPhase ? hsResumePhase_ : Phase::Capabilities;
+            hsResumePhase_ = Phase::None;
+            phase_ = next;
+            sendPhaseLine(hsNumber_ + 1, next == Phase::Crc ? "M1100 S1" : "M115", false);
         } else if (phase_ == Phase::Capabilities) {
             if (!hsSawName_) {  // its FIRMWARE_NAME line was lost: ask again
                 if (handshakeClock_.elapsed() >= opt_.handshakeTimeoutMs) {
@@ -252,12 +273,11 @@ void LineProtocol::handshakeReply(const Reply& r, bool crcFramed) {
                 return;
             }
             const bool ours = hsCaps_.isDeltaStudio();
-            if (crcFramed && clean) {
-                // Already in CRC framing (an earlier session left it so): every line came checked.
-                info_ = hsCaps_;
-                crcActive_ = crcLines_ = true;
-                finishHandshake();
-            } else if (crcFramed || (ours && opt_.useCrc && !hsCaps_.crc16)) {
+            if (crcFramed) {
+                // Already in CRC framing (an earlier session left it so): as the check below.
+                crcActive_ = true;
+                checkedCapabilities(clean);
+            } else if (ours && opt_.useCrc && !hsCaps_.crc16) {
                 // A line was lost, or our own firmware without its DELTA_CRC16 line: that line was
                 // garbled (it always has it). Ask again rather than fall back to plain framing.
                 ++stats_.handshakeRetries;
@@ -289,13 +309,8 @@ void LineProtocol::handshakeReply(const Reply& r, bool crcFramed) {
                 crcActive_ = false;
                 phase_ = Phase::Crc;
                 sendPhaseLine(hsNumber_ + 1, "M1100 S1", false);
-            } else if (!clean || !hsSawName_) {
-                ++stats_.handshakeRetries;
-                sendPhaseLine(hsNumber_ + 1, "M115", false);
             } else {
-                info_ = hsCaps_;
-                crcLines_ = true;
-                finishHandshake();
+                checkedCapabilities(clean);
             }
         }
         return;
@@ -309,6 +324,39 @@ void LineProtocol::handshakeReply(const Reply& r, bool crcFramed) {
     case Reply::Kind::Busy:
         return;
     }
+}
+
+void LineProtocol::checkedCapabilities(bool clean) {
+    // The capabilities from CRC-checked lines only. A try in which no line was unreadable has them
+    // all. Otherwise the lines of every try are pooled (each one checked): done once the pool has
+    // the FIRMWARE_NAME line and stayed the same over kStableCapTries tries in a row, after at least
+    // kMinCapTries (a line of ~25 bytes is garbled in ~22 % of the tries at 1 % per byte; lost in
+    // all of 8 tries: ~6e-6).
+    ++hsCapTries_;
+    hsStableTries_ = hsGrew_ ? 0 : hsStableTries_ + 1;
+    const bool named = std::any_of(hsCheckedLines_.cbegin(), hsCheckedLines_.cend(),
+                                   [](const QString& l) { return l.startsWith(QLatin1String("FIRMWARE_NAME:")); });
+    if (!(clean && hsSawName_) && !(named && hsCapTries_ >= kMinCapTries && hsStableTries_ >= kStableCapTries)) {
+        ++stats_.handshakeRetries;
+        sendPhaseLine(hsNumber_ + 1, "M115", false);
+        return;
+    }
+    FirmwareInfo info;
+    info.banner = info_.banner;
+    if (clean && hsSawName_) {
+        info = hsCaps_;
+    } else {
+        // In the firmware's order: the name first, the capabilities as they came.
+        for (const QString& l : hsCheckedLines_)
+            if (l.startsWith(QLatin1String("FIRMWARE_NAME:")))
+                takeCapability(info, l);
+        for (const QString& l : hsCheckedLines_)
+            if (l.startsWith(QLatin1String("Cap:")))
+                takeCapability(info, l);
+    }
+    info_ = info;
+    crcLines_ = true;
+    finishHandshake();
 }
 
 void LineProtocol::mergeName() {
@@ -326,6 +374,7 @@ void LineProtocol::finishHandshake() {
     phase_ = Phase::None;
     state_ = State::Ready;
     timeoutsInRow_ = 0;
+    heard_.start();
     emit ready();
     pump();
 }
@@ -482,11 +531,39 @@ void LineProtocol::writeRaw(const std::string& bytes, bool console) {
     }
 }
 
+bool LineProtocol::answersAtOnce(const std::string& command) const {
+    // Lines whose ok comes as soon as the firmware has read them: not a wait (G4, M400, M18/M84
+    // after the moves), not a long command or report (G28, M115, M303, M500..M503, M665, M1101,
+    // M1104), not a move into a planner that may be full.
+    static const char* const kSlow[] = {"G4", "G28", "M18", "M84", "M115", "M303", "M400", "M500", "M501", "M503",
+                                        "M665", "M1101", "M1104", "M1106", "M1105"};
+    const std::size_t end = std::min(command.find(' '), command.size());
+    const std::string word = command.substr(0, end);
+    for (const char* s : kSlow)
+        if (word == s)
+            return false;
+    if (word == "G0" || word == "G1")
+        return plannerFree_ > 1;
+    return true;
+}
+
+int LineProtocol::replyWaitMs() const {
+    // A reply lost on the wire is noticed sooner when every line in flight answers at once; a
+    // repeat is harmless in CRC framing (the firmware answers its last line again without running
+    // it, and takes nothing twice).
+    if (opt_.quickReplyTimeoutMs <= 0 || !crcActive_ || plannerFree_ < 0)
+        return opt_.replyTimeoutMs;
+    for (const Entry& e : sent_)
+        if (!answersAtOnce(e.command))
+            return opt_.replyTimeoutMs;
+    return std::min(opt_.quickReplyTimeoutMs, opt_.replyTimeoutMs);
+}
+
 void LineProtocol::armReplyTimer() {
     if (sent_.empty())
         replyTimer_.stop();
     else if (!replyTimer_.isActive())
-        replyTimer_.start(opt_.replyTimeoutMs);
+        replyTimer_.start(replyWaitMs());
 }
 
 void LineProtocol::emergency(Emergency e, bool dropQueuedLines) {
@@ -557,8 +634,6 @@ void LineProtocol::rewind(const QString& why) {
 
 void LineProtocol::onData(const QByteArray& bytes) {
     stats_.bytesReceived += std::uint64_t(bytes.size());
-    if (!sent_.empty())
-        replyTimer_.start(opt_.replyTimeoutMs);
     dispatching_ = true;
     for (char c : bytes) {
         if (c == '\n') {
@@ -641,6 +716,14 @@ void LineProtocol::onLine(std::string_view raw) {
     }
     sawText_ = true;
     emit consoleLine(false, q(text));
+    // A readable line from the firmware shows it working (a long report, a capture): the reply
+    // timeout starts again, but not for the position auto-report (M154), which comes whatever
+    // happens to the lines; an unreadable line shows nothing.
+    const bool autoReport = text.rfind("X:", 0) == 0 && text.find(" Count ") != std::string_view::npos;
+    if (!autoReport)
+        heard_.start();
+    if (!sent_.empty() && !autoReport)
+        replyTimer_.start(replyWaitMs());
     const Reply r = parseReply(text);
     if (handshaking) {
         handshakeReply(r, check == CrcCheck::Valid);
@@ -834,19 +917,24 @@ void LineProtocol::onReplyTimeout() {
             ++stats_.plannerProbes;
             repeatUnconfirmed(QStringLiteral("no reply within %1 ms, the planner full").arg(opt_.replyTimeoutMs));
         }
-        replyTimer_.start(opt_.replyTimeoutMs);
+        replyTimer_.start(replyWaitMs());
         return;
     }
     ++stats_.timeouts;
     shrinkWindow();
-    if (++timeoutsInRow_ > opt_.maxTimeouts) {
-        emit linkDead(QStringLiteral("no reply from the firmware for %1 s on %2")
-                          .arg(opt_.replyTimeoutMs * (timeoutsInRow_ - 1) / 1000.0)
-                          .arg(transport_->description()));
+    ++timeoutsInRow_;
+    if (heard_.elapsed() >= qint64(opt_.replyTimeoutMs) * opt_.maxTimeouts) {
+        emit linkDead(QStringLiteral("no reply from the firmware for %1 s on %2%3")
+                          .arg(heard_.elapsed() / 1000.0, 0, 'f', 1)
+                          .arg(transport_->description())
+                          .arg(stats_.droppedReplies > 0
+                                   ? QStringLiteral(" (%1 of its lines unreadable or in the wrong framing so far)")
+                                         .arg(stats_.droppedReplies)
+                                   : QString()));
         return;
     }
     repeatUnconfirmed(QStringLiteral("no reply within %1 ms").arg(opt_.replyTimeoutMs));
-    replyTimer_.start(opt_.replyTimeoutMs);
+    replyTimer_.start(replyWaitMs());
 }
 
 void LineProtocol::repeatUnconfirmed(const QString& why) {

@@ -68,7 +68,10 @@ public:
         int bannerWaitMs = 1200;        // wait this long for "start" after opening before probing
         int handshakeTimeoutMs = 5000;  // no usable reply to M110/M115 in this time: fail
         int replyTimeoutMs = 2500;      // lines in flight and nothing received: resend (busy resets it)
-        int maxTimeouts = 6;            // this many timeouts in a row: the link is dead
+        // The same when every line in flight is one the firmware answers as soon as it reads it
+        // (CRC framing only: a repeat is harmless there); 0: always replyTimeoutMs.
+        int quickReplyTimeoutMs = 200;
+        int maxTimeouts = 6;            // nothing readable for maxTimeouts × replyTimeoutMs: the link is dead
         int maxWindow = 64;             // never more lines in flight than this, whatever B says
         // Bytes of lines on the wire the firmware has not confirmed; 0: from its Cap:RX_BUFFER
         // (half of it, see byteBudget()), kDefaultUnconfirmedBytes when it reports none.
@@ -167,7 +170,7 @@ private:
     };
     static constexpr std::size_t kDefaultUnconfirmedBytes = 192;
     static constexpr int kRxMarginBytes = 16;  // emergency lines and the blank line of a timeout
-    static constexpr int kMinWindow = 2;       // the adaptive window never shrinks below this
+    static constexpr int kMinWindow = 4;       // the adaptive window never shrinks below this
     enum class Phase { None, Banner, ResetLine, Capabilities, Crc, CrcCheck, Resume };
 
     void onData(const QByteArray& bytes);
@@ -178,6 +181,7 @@ private:
     void sendPhaseLine(long number, const std::string& command, bool leadingNewline);
     void takeCapability(FirmwareInfo& info, const QString& line);
     void mergeName();
+    void checkedCapabilities(bool clean);
     void probe();
     void finishHandshake();
     void fail(const QString& reason);
@@ -201,6 +205,8 @@ private:
     void rewind(const QString& why);
     const Entry* entry(long number) const;
     void armReplyTimer();
+    bool answersAtOnce(const std::string& command) const;
+    int replyWaitMs() const;
 
     Transport* transport_;
     Options opt_;
@@ -227,6 +233,11 @@ private:
     std::uint64_t hsDroppedAtSend_ = 0;  // stats_.droppedReplies when it was sent
     bool hsSawName_ = false;       // its FIRMWARE_NAME line came
     FirmwareInfo hsCaps_;          // what its M115 reported so far
+    QStringList hsCheckedLines_;   // CRC-checked FIRMWARE_NAME and Cap: lines of every try
+    bool hsGrew_ = false;          // this try added one
+    int hsCapTries_ = 0, hsStableTries_ = 0, hsPhaseRetries_ = 0;
+    Phase hsResumePhase_ = Phase::None;  // the phase a retry started over from
+    static constexpr int kMinCapTries = 8, kStableCapTries = 4;
     bool haveN_ = false;       // the firmware's oks carry N and B
 
     QString pendingError_;         // an Error: line waiting for its ok
@@ -245,6 +256,7 @@ private:
     QTimer replyTimer_;
     QTimer phaseTimer_;
     QElapsedTimer handshakeClock_;
+    QElapsedTimer heard_;  // since the last readable line (auto-reports aside)
     QString lastRefusal_;
     Stats stats_;
 };

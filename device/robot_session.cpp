@@ -287,6 +287,9 @@ Result RobotSession::connectTransport(std::unique_ptr<Transport> transport) {
         onLinkLost(why);
     });
     connect(transport_.get(), &Transport::linkLost, this, &RobotSession::onLinkLost);
+    connect(p, &LineProtocol::confirmed, this, [this] { lossStreak_ = false; });
+    connect(p, &LineProtocol::replied, this, [this] { lossStreak_ = false; });
+    lossStreak_ = false;
     setState(RobotState::Connecting);
     protocol_->begin();
     return Result::success();
@@ -373,8 +376,22 @@ void RobotSession::onLinkLost(const QString& reason) {
     if (protocol_)
         protocol_->suspend();
     if (reconnectTimeoutMs_ > 0 && state_ != RobotState::Disconnected) {
+        // The time counts from the first loss until a line gets through again: a link that opens
+        // but never answers (every reply unreadable) is given up, not reopened for ever.
+        if (!lossStreak_) {
+            lossStreak_ = true;
+            reconnectClock_.start();
+        } else if (reconnectClock_.elapsed() > reconnectTimeoutMs_) {
+            reconnectTimer_.stop();
+            pending_.clear();
+            setState(RobotState::Disconnected);
+            emit disconnected(QStringLiteral("link lost again, and no line got through for %1 s since it was first "
+                                             "lost: %2")
+                                  .arg(reconnectClock_.elapsed() / 1000.0, 0, 'f', 1)
+                                  .arg(reason));
+            return;
+        }
         emit linkInterrupted(reason);
-        reconnectClock_.start();
         reconnectTimer_.start(reconnectIntervalMs_);
         return;
     }

@@ -243,6 +243,7 @@ private:
     QTimer reconnectTimer_;
     QElapsedTimer reconnectClock_;
     bool resuming_ = false;
+    bool lossStreak_ = false;  // lost, and no line confirmed since (reconnectClock_ runs from the first loss)
 };
 
 } // namespace delta::device

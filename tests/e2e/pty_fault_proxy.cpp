@@ -82,7 +82,9 @@ void PtyFaultProxy::bounce(int downMs) {
     });
 }
 
-QByteArray PtyFaultProxy::mangle(const char* data, int n) {
+QByteArray PtyFaultProxy::mangle(const char* data, int n, bool towardsTarget) {
+    if (!(towardsTarget ? faults_.towardsTarget : faults_.towardsClient))
+        return QByteArray(data, n);
     QByteArray out;
     out.reserve(n);
     for (int i = 0; i < n; ++i) {
@@ -109,7 +111,7 @@ void PtyFaultProxy::pipe(int from, int to, bool towardsTarget) {
             return;  // EAGAIN, or the client side has no reader (EIO): nothing to forward
         if (to < 0)
             continue;  // link down: bytes are lost, as on an unplugged wire
-        const QByteArray out = mangle(buf, int(n));
+        const QByteArray out = mangle(buf, int(n), towardsTarget);
         (towardsTarget ? bytesToTarget : bytesToClient) += out.size();
         qsizetype done = 0;
         while (done < out.size()) {

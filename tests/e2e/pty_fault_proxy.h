@@ -16,6 +16,8 @@ public:
     struct Faults {
         double corruptPerByte = 0;  // each byte flipped (XOR 0x20) with this probability
         double dropPerByte = 0;     // each byte dropped with this probability
+        bool towardsTarget = true;  // the faults on the bytes to deltasim
+        bool towardsClient = true;  // and on those to the client
     };
     // targetPty: deltasim's pty; linkPath: the symlink the client opens.
     PtyFaultProxy(QString targetPty, QString linkPath, quint32 seed, QObject* parent = nullptr);
@@ -32,7 +34,7 @@ private:
     bool openClientSide(QString* error);
     void closeClientSide();
     void pipe(int from, int to, bool towardsTarget);
-    QByteArray mangle(const char* data, int n);
+    QByteArray mangle(const char* data, int n, bool towardsTarget);
 
     QString targetPath_, linkPath_;
     int target_ = -1, master_ = -1, slave_ = -1;

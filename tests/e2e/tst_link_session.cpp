@@ -1,7 +1,10 @@
 // End-to-end: what a session leaves in the firmware when it ends (plain framing, no auto-report, no halt on refusal), checked with a plain sender on deltasim's pty; a killed `deltactl run` resumed with --resume runs every job line once.
 #include "circle_job.h"
 #include "deltasim_process.h"
+#include "pty_fault_proxy.h"
 
+#include "device/frame.h"
+#include "device/job_streamer.h"
 #include "device/robot_session.h"
 
 #include <QElapsedTimer>
@@ -84,6 +87,12 @@ QStringList jobLinesOf(const QStringList& log) {
     return out;
 }
 
+double envNumber(const char* name, double fallback) {
+    bool ok = false;
+    const double v = qEnvironmentVariable(name).toDouble(&ok);
+    return ok ? v : fallback;
+}
+
 #ifdef DELTACTL_PATH
 struct Deltactl {
     QProcess process;
@@ -141,6 +150,119 @@ private slots:
         QVERIFY2(!all.contains(QLatin1Char('^')) && !all.contains(QLatin1String("CRC framing")), qPrintable(all));
         QVERIFY2(lines.contains(QStringLiteral("Error:not homed: send G28")), qPrintable(all));
         QTRY_VERIFY_WITH_TIMEOUT(sim.executedLines().endsWith(QStringLiteral("M280 P0 S45")), 3000);
+    }
+
+    // A job through a noisy link from the first byte (bytes flipped both ways, some dropped, the
+    // link unplugged twice): every run either runs every job line exactly once in CRC framing, or
+    // stops at the handshake saying CRC framing could not be had. ctest runs 2 seeds of a
+    // 1,000-line job; tools/link-fault-bench (docs/performance.md) the 10,000-line job on 20 seeds through
+    // DELTA_LINK_SEEDS, DELTA_LINK_LINES, DELTA_LINK_CORRUPT, DELTA_LINK_DROP, DELTA_LINK_UNPLUGS,
+    // DELTA_LINK_ONEWAY (faults towards the firmware only). One "LINK ..." line per run.
+    void noisyLinkRunsTheJobExactly_data() {
+        QTest::addColumn<quint32>("seed");
+        const int seeds = int(envNumber("DELTA_LINK_SEEDS", 2));
+        const int first = int(envNumber("DELTA_LINK_SEED0", 1));
+        for (int i = 0; i < seeds; ++i)
+            QTest::newRow(qPrintable(QStringLiteral("seed %1").arg(first + i))) << quint32(first + i);
+    }
+    void noisyLinkRunsTheJobExactly() {
+        QFETCH(quint32, seed);
+        const int lines = int(envNumber("DELTA_LINK_LINES", 1000));
+        const double corrupt = envNumber("DELTA_LINK_CORRUPT", 0.01), drop = envNumber("DELTA_LINK_DROP", 0.001);
+        const int unplugs = int(envNumber("DELTA_LINK_UNPLUGS", 2));
+        const bool oneWay = envNumber("DELTA_LINK_ONEWAY", 0) != 0;
+        DeltasimProcess sim;
+        QString error;
+        QVERIFY2(sim.start({QStringLiteral("--instant")}, &error), qPrintable(error));
+        QTemporaryDir dir;
+        const QString link = dir.filePath(QStringLiteral("deltasim-proxy"));
+        PtyFaultProxy proxy(sim.ptyPath(), link, seed);
+        PtyFaultProxy::Faults faults{corrupt, drop};
+        faults.towardsClient = !oneWay;
+        proxy.setFaults(faults);  // from the first byte: the handshake too
+        QVERIFY2(proxy.start(&error), qPrintable(error));
+
+        RobotSession session(RobotProfile::thesisPrototype());
+        if (qEnvironmentVariableIsSet("DELTA_E2E_TRACE"))
+            connect(&session, &RobotSession::consoleLine, this, [](bool out, const QString& t) {
+                qInfo("%s %s", out ? ">" : "<", qPrintable(t));
+            });
+        LineProtocol::Options o;
+        o.handshakeTimeoutMs = 10000;
+        session.setProtocolOptions(o);
+        session.setAutoReconnect(10000, 100);
+        QElapsedTimer clock;
+        clock.start();
+        QSignalSpy up(&session, &RobotSession::connected);
+        QSignalSpy refused(&session, &RobotSession::connectionFailed);
+        QVERIFY(session.connectTo(link));
+        QTRY_VERIFY_WITH_TIMEOUT(up.count() + refused.count() > 0, 15000);
+        const double handshakeS = clock.elapsed() / 1000.0;
+        if (!refused.isEmpty()) {
+            // The allowed other outcome: stopped, saying why, nothing of the job sent.
+            const QString why = refused.at(0).at(0).toString();
+            qInfo("LINK seed=%u lines=%d corrupt=%g drop=%g oneway=%d outcome=stopped handshake_s=%.2f why=\"%s\"", seed,
+                  lines, corrupt, drop, int(oneWay), handshakeS, qPrintable(why));
+            QVERIFY2(why.contains(QLatin1String("CRC framing could not be negotiated")), qPrintable(why));
+            return;
+        }
+        QVERIFY(session.protocol()->crcActive());
+        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle() || session.state() == RobotState::Disconnected, 20000);
+        QCOMPARE(session.state(), RobotState::Idle);
+
+        const QStringList job = circleJob(lines - 1);
+        const QString path = dir.filePath(QStringLiteral("job.gcode"));
+        {
+            QFile f(path);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write(job.join(QLatin1Char('\n')).toLatin1() + "\n");
+        }
+        std::size_t jobWireBytes = 0;
+        for (int i = 0; i < job.size(); ++i)
+            jobWireBytes += frameCrc(10 + i, job[i].toStdString()).size();
+        const auto before = session.protocol()->stats();
+        JobStreamer streamer(&session);
+        int unplugged = 0;
+        connect(&streamer, &JobStreamer::progressed, this, [&](const JobProgress& p) {
+            if (unplugged < unplugs && p.commandsDone >= quint64(job.size()) * quint64(unplugged + 1) / quint64(unplugs + 1)) {
+                ++unplugged;
+                proxy.bounce(300);
+            }
+        });
+        clock.restart();
+        const Result r = streamer.runFile(path);
+        QVERIFY2(r, qPrintable(r.message()));
+        // No hang: the run ends, or makes progress at least every 30 s.
+        QElapsedTimer still;
+        still.start();
+        quint64 lastDone = 0;
+        while (streamer.state() == JobStreamer::State::Streaming || streamer.state() == JobStreamer::State::Finishing ||
+               streamer.state() == JobStreamer::State::Paused) {
+            QTest::qWait(50);
+            if (streamer.progress().commandsDone != lastDone) {
+                lastDone = streamer.progress().commandsDone;
+                still.restart();
+            }
+            QVERIFY2(still.elapsed() < 30000, qPrintable(QStringLiteral("no progress for 30 s at %1 of %2 commands")
+                                                              .arg(lastDone)
+                                                              .arg(job.size())));
+        }
+        const double jobS = clock.elapsed() / 1000.0;
+        QVERIFY2(streamer.state() == JobStreamer::State::Done, qPrintable(streamer.failure()));
+        QVERIFY(session.protocol()->crcActive());
+        const auto& st = session.protocol()->stats();
+        qInfo("LINK seed=%u lines=%d corrupt=%g drop=%g oneway=%d unplugs=%d outcome=ok handshake_s=%.2f job_s=%.1f "
+              "lines_per_s=%.0f bytes_ratio=%.2f resend_requests=%llu timeouts=%llu resyncs=%llu handshake_retries=%llu "
+              "dropped_replies=%llu corrupted=%d dropped=%d",
+              seed, lines, corrupt, drop, int(oneWay), unplugged, handshakeS, jobS, job.size() / jobS,
+              double(st.bytesWritten - before.bytesWritten) / double(jobWireBytes),
+              (unsigned long long)(st.resendRequests - before.resendRequests),
+              (unsigned long long)(st.timeouts - before.timeouts), (unsigned long long)st.framingResyncs,
+              (unsigned long long)st.handshakeRetries, (unsigned long long)st.droppedReplies, proxy.corrupted,
+              proxy.dropped);
+        QCOMPARE(unplugged, unplugs);
+        QTRY_COMPARE_WITH_TIMEOUT(jobLinesOf(sim.executedLines()).size(), job.size(), 5000);
+        QCOMPARE(jobLinesOf(sim.executedLines()), job);
     }
 
     void killedRunResumesExactly() {
