@@ -1,6 +1,7 @@
 // JobStreamer: streaming validation pass, then windowed sending with progress, pause/resume/abort.
 #include "device/job_streamer.h"
 
+#include "core/portable/command_rules.h"
 #include "core/program/gcode_parser.h"
 #include "core/program/gcode_writer.h"
 #include "core/program/program_validation.h"
@@ -128,6 +129,34 @@ int nonTextByte(const QByteArray& line) {
             return int(i);
     }
     return -1;
+}
+
+// Why the firmware would refuse a wire command for its words alone, by the firmware's own rules
+// (core/portable/command_rules.h): "field P: G4: dwell must be 0..3600 s"; empty when it passes.
+QString firmwareRefusal(const std::string& cmd) {
+    namespace rules = portable::rules;
+    portable::Words w;
+    const portable::ParseResult parsed = portable::parseWords(cmd.c_str(), w);
+    if (parsed.error != portable::ParseError::None) {
+        QString why =
+            QStringLiteral("the firmware cannot read it: %1").arg(QLatin1String(portable::parseErrorText(parsed.error)));
+        if (parsed.letter >= 0x20 && parsed.letter < 0x7F)
+            why += QStringLiteral(" at '%1'").arg(QChar(parsed.letter));
+        return why;
+    }
+    const QString command = QStringLiteral("%1%2").arg(QChar(w.letter)).arg(w.code);
+    const rules::Refusal r = rules::wordRefusal(w);
+    switch (r.rule) {
+    case rules::Rule::None: return {};
+    case rules::Rule::UnknownCommand:
+        if (command == QLatin1String("G20"))
+            return QStringLiteral("G20 (inches): the firmware works in millimetres only (G21)");
+        return QStringLiteral("the firmware does not know %1").arg(command);
+    case rules::Rule::UnexpectedWord:
+        return QStringLiteral("field %1: not a parameter of %2 in the firmware").arg(QChar(r.field)).arg(command);
+    case rules::Rule::Range: return QStringLiteral("field %1: %2").arg(QChar(r.field)).arg(QLatin1String(r.text));
+    }
+    return {};
 }
 
 // The modal state a wire command leaves (G90/G91, the motion G0..G3) and whether it is an arc:
@@ -375,9 +404,11 @@ JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen
                                       .arg(kMaxCommandBytes));
             continue;
         }
-        const JobParse::LineCost cost = parse.line(line, true);
+        JobParse::LineCost cost = parse.line(line, true);
         if (!cost.arcCommands.empty())  // an arc goes as its chords (and the G91/G90 around them)
             check.commands += cost.arcCommands.size() - 1;
+        else if (cost.problem.isEmpty())  // what goes on the wire as it is: the firmware's rules
+            cost.problem = firmwareRefusal(cmd);
         check.pathMm += cost.pathMm;
         check.estimatedS += cost.timeS;
         if (!cost.problem.isEmpty())

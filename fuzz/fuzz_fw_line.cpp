@@ -75,7 +75,7 @@ void checkFraming(const uint8_t* data, size_t size) {
     char buf[delta::portable::protocol::kMaxLineBytes + 1];
     memcpy(buf, line.data(), line.size());
     delta::fw::LineFramer framer;
-    const delta::fw::Frame f = framer.process(buf, line.size(), false);
+    const delta::fw::Frame f = framer.process(buf, line.size(), delta::fw::LineFault::None);
     bool blank = true;
     for (char c : cmd)
         blank = blank && (c == ' ' || c == '\t');
@@ -98,7 +98,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         const size_t n = size < delta::portable::protocol::kMaxLineBytes ? size : delta::portable::protocol::kMaxLineBytes;
         memcpy(buf, data, n);
         delta::fw::LineFramer framer;
-        const delta::fw::Frame f = framer.process(buf, n, size > n);
+        const delta::fw::Frame f =
+            framer.process(buf, n, size > n ? delta::fw::LineFault::TooLong : delta::fw::LineFault::None);
         if (f.status == delta::fw::FrameStatus::Accepted) {
             delta::fw::Words w;
             delta::fw::parseWords(f.command, w);

@@ -4,6 +4,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "core/portable/command_rules.h"
 #include "core/portable/crc16.h"
 
 namespace delta { namespace fw {
@@ -29,55 +30,6 @@ private:
 
 // The refusal of an on/off switch's value (M1100, M1107, M1108): one text in RAM for all three.
 const char kS0OrS1[] = ": S0 or S1";
-
-// Parameters each command accepts; nullptr: unknown command.
-const char* allowedWords(char letter, int32_t code) {
-    if (letter == 'G') {
-        switch (code) {
-        case 0:
-        case 1: return "XYZF";
-        case 4: return "PS";
-        case 28: return "XYZ";
-        case 21:  // millimetres: the only unit, accepted so G-code from CAM tools runs unchanged
-        case 90:
-        case 91: return "";
-        case 92: return "XYZ";
-        }
-        return nullptr;
-    }
-    switch (code) {
-    case 17:
-    case 18:
-    case 84: return "";
-    case 105: return "ST";
-    case 108:
-    case 112:
-    case 410:
-    case 400:
-    case 500:
-    case 501:
-    case 502:
-    case 503:
-    case 999:
-    case 114:
-    case 115:
-    case 119: return "";
-    case 110: return "N";
-    case 154: return "S";
-    case 280: return "PS";
-    case 301: return "CPIDFV";
-    case 303: return "CSHNUR";
-    case 665: return "CXYHLKABTSZ";
-    case 1100: return "S";
-    case 1101: return "CSTR";
-    case 1104: return "CDF";
-    case 1105: return "VAJRHLI";
-    case 1106: return "TSEDW";
-    case 1107: return "S";
-    case 1108: return "ST";
-    }
-    return nullptr;
-}
 
 bool allInRange(const Words& w, const char* letters, float lo, float hi, char& bad) {
     for (const char* l = letters; *l; ++l) {
@@ -155,10 +107,6 @@ bool Firmware::checkPath(const float from[3], const float to[3]) {
 Firmware::Exec Firmware::moveTo(const Words& w, bool rapid) {
     if (refuseMotion())
         return Exec::Refused;
-    if (w.has('F') && !(w.get('F', -1) > 0)) {
-        error("G1: F must be a positive feed in mm/min");
-        return Exec::Refused;
-    }
     for (const char* l = "XYZ"; *l; ++l) {
         if (w.has(*l) && !w.hasNumber(*l)) {
             out_.begin().str("Error:G").num(w.code).str(": ").chr(*l).str(" needs a number").end();
@@ -217,18 +165,17 @@ Firmware::Exec Firmware::moveTo(const Words& w, bool rapid) {
 
 Firmware::Exec Firmware::run(const Words& w, const char* text) {
     (void)text;
-    const char* allowed = allowedWords(w.letter, w.code);
-    if (!allowed) {
+    // The refusals that depend on the words alone (the host's job check applies the same rules).
+    const portable::rules::Refusal refused = portable::rules::wordRefusal(w);
+    switch (refused.rule) {
+    case portable::rules::Rule::None: break;
+    case portable::rules::Rule::UnknownCommand:
         out_.begin().str("Error:unknown command ").chr(w.letter).num(w.code).end();
         return Exec::Refused;
-    }
-    for (uint8_t l = 0; l < 26; ++l) {
-        if ((w.present >> l) & 1u) {
-            if (!strchr(allowed, 'A' + l)) {
-                out_.begin().str("Error:").chr(w.letter).num(w.code).str(": unexpected word ").chr(static_cast<char>('A' + l)).end();
-                return Exec::Refused;
-            }
-        }
+    case portable::rules::Rule::UnexpectedWord:
+        out_.begin().str("Error:").chr(w.letter).num(w.code).str(": unexpected word ").chr(refused.field).end();
+        return Exec::Refused;
+    case portable::rules::Rule::Range: error(refused.text); return Exec::Refused;
     }
     const bool idleRun = planner_.idle() && mode_ == Mode::Run && !moving_;
     if (w.letter == 'G') {
@@ -236,11 +183,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         case 0:
         case 1: return moveTo(w, w.code == 0);
         case 4: {
-            const float ms = w.hasNumber('S') ? w.get('S') * 1000.0f : w.get('P', 0);
-            if (!(ms >= 0 && ms <= 3600000.0f)) {
-                error("G4: dwell must be 0..3600 s");
-                return Exec::Refused;
-            }
+            const float ms = portable::rules::dwellMs(w);  // within its range (wordRefusal)
             if (!motionDone())
                 return Exec::Retry;
             wait_ = Wait::Dwell;
@@ -331,25 +274,13 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             out_.begin().chr(static_cast<char>('A' + i)).str(switchOpen_[i] ? ": TRIGGERED" : ": open").end();
         return Exec::Done;
     case 154: {
-        const float s = w.get('S', 0);
-        if (!(s >= 0 && s <= 3600)) {
-            error("M154: S must be 0..3600 s");
-            return Exec::Refused;
-        }
+        const float s = w.get('S', 0);  // within its range (wordRefusal)
         autoReportS_ = static_cast<uint16_t>(s);
         nextAutoReportTick_ = ticks_ + static_cast<uint32_t>(autoReportS_) * Hal::kControlRateHz;
         return Exec::Done;
     }
     case 280: {
-        const float p = w.get('P', 0), s = w.get('S', -1);
-        if (p != 0.0f) {
-            error("M280: only servo P0 (the gripper)");
-            return Exec::Refused;
-        }
-        if (!(s >= 0 && s <= 180)) {
-            error("M280: S must be an angle 0..180");
-            return Exec::Refused;
-        }
+        const float s = w.get('S', -1);  // servo P0, S within its range (wordRefusal)
         // Arduino Servo's mapping (the thesis' gripper): 0° = 544 µs, 180° = 2400 µs.
         hal_.setServoPulseUs(0, static_cast<uint16_t>(544.0f + s * (2400.0f - 544.0f) / 180.0f + 0.5f));
         return Exec::Done;
