@@ -270,7 +270,7 @@ void TestPlant::forwardKinematicsOfRunnersGivesEffector() {
     Plant plant(p);
     const double targets[][3] = {{0, 0, 100}, {30, -20, 60}, {-40, 25, 150}};
     for (const auto& t : targets) {
-        double drop[3];
+        double drop[3] = {0, 0, 0};
         QVERIFY(delta::portable::inverse(p.geometry, t[0], t[1], t[2], drop));
         plant.placeRunners(drop, false);
         QVERIFY(plant.effectorValid());
@@ -278,7 +278,7 @@ void TestPlant::forwardKinematicsOfRunnersGivesEffector() {
         QVERIFY(std::fabs(e.x - t[0]) < 1e-9 && std::fabs(e.y - t[1]) < 1e-9 && std::fabs(e.z - t[2]) < 1e-9);
     }
     // The thesis §7.1 point (0, 0, 100): column A's drop is 245.64 mm (eq. 5.8).
-    double drop[3];
+    double drop[3] = {0, 0, 0};
     QVERIFY(delta::portable::inverse(p.geometry, 0.0, 0.0, 100.0, drop));
     QVERIFY(std::fabs(drop[0] - (520.0 - std::sqrt(230.0 * 230.0 - 150.0 * 150.0) - 100.0)) < 1e-9);
 }
