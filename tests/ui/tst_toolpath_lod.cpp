@@ -41,7 +41,7 @@ struct Path {
         kinds.push_back(kind);
         last = next;
     }
-    PathView view() const { return PathView{xyz, ids, kinds}; }
+    PathView view() const { return PathView{xyz, ids, kinds, std::nullopt}; }
     std::size_t size() const { return kinds.size(); }
     Eigen::Vector3d point(PathPointId i) const {
         return {xyz[std::size_t(3 * i)], xyz[std::size_t(3 * i + 1)], xyz[std::size_t(3 * i + 2)]};
@@ -112,6 +112,10 @@ void TestToolpathLod::straightRunIsOneCell() {
     QCOMPARE(lod.cellEnd(0), PathPointId(10));
     for (std::size_t s = 0; s < p.size(); ++s)
         QCOMPARE(lod.cellOf(s), std::size_t(0));
+    // A diagonal the caller knows is used as given.
+    PathView view = p.view();
+    view.diagonalMm = 2000.0;
+    QCOMPARE(ToolpathLod(view).toleranceMm(), 2.0);
 }
 
 void TestToolpathLod::zigzagWithinToleranceCollapses() {

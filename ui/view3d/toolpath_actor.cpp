@@ -340,7 +340,7 @@ PathView ToolpathActor::pathView() const {
         return {};
     return PathView{
         std::span<const float>(pathCoords_->GetPointer(0), std::size_t(3 * pathCoords_->GetNumberOfTuples())),
-        std::span<const PathPointId>(pathConnectivity_->GetPointer(0), 2 * n), segmentKinds_};
+        std::span<const PathPointId>(pathConnectivity_->GetPointer(0), 2 * n), segmentKinds_, std::nullopt};
 }
 
 std::size_t ToolpathActor::buildLod() {
@@ -354,7 +354,14 @@ void ToolpathActor::rebuildLod() {
     lodBuilt_ = true;
     lodUseful_ = false;
     partialSegments_ = std::size_t(-1); // the overlay is rebuilt by updateLodProgress
-    lod_ = ToolpathLod(pathView());
+    PathView view = pathView();
+    if (!segmentStep_.empty()) {
+        double bb[6];
+        path_->GetPoints()->GetBounds(bb);
+        view.diagonalMm = std::sqrt((bb[1] - bb[0]) * (bb[1] - bb[0]) + (bb[3] - bb[2]) * (bb[3] - bb[2]) +
+                                    (bb[5] - bb[4]) * (bb[5] - bb[4]));
+    }
+    lod_ = ToolpathLod(view);
     if (segmentStep_.empty()) {
         partialSegments_ = 0;
         lodBuildMs_ = 0;

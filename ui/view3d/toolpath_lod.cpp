@@ -88,7 +88,8 @@ ToolpathLod::ToolpathLod(const PathView& path, const LodLimits& limits) : segmen
         throw std::invalid_argument("ToolpathLod: two point ids per segment expected");
     if (segmentCount_ == 0)
         return;
-    double tol = std::max(limits.minToleranceMm, limits.relativeTolerance * boundingDiagonal(path.xyz));
+    double tol = std::max(limits.minToleranceMm,
+                          limits.relativeTolerance * (path.diagonalMm ? *path.diagonalMm : boundingDiagonal(path.xyz)));
     decimate(path, limits, tol);
     for (int round = 0; round < limits.maxToleranceRaises && first_.size() > limits.budget; ++round) {
         tol *= 4;

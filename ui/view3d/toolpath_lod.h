@@ -14,6 +14,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -30,6 +31,9 @@ struct PathView {
     std::span<const float> xyz;              // three per point
     std::span<const PathPointId> segmentIds; // two per segment: start point, end point
     std::span<const SegmentKind> kinds;      // one per segment
+    // The points' bounding-box diagonal [mm] where the caller has it (VTK caches its points'
+    // bounds); otherwise computed from `xyz`.
+    std::optional<double> diagonalMm;
     std::size_t segmentCount() const { return kinds.size(); }
 };
 
