@@ -99,10 +99,7 @@ int main(int argc, char** argv) {
 
     ui::MainWindow window(services);
     window.connectionPanel()->setSimulationSpeed(cli.value(simSpeedOpt).toDouble());
-    studio::addView3dDock(window);
-    studio::addPidDock(window);
-    studio::addCalibrationDock(window);
-    studio::arrangeDocks(window);
+    studio::addDefaultDocks(window);
     window.restoreLayout();
 
     // First start (or no file given): the drawing example, so Home → Run works at once.

@@ -17,5 +17,7 @@ void addPidDock(ui::MainWindow& window);
 void addCalibrationDock(ui::MainWindow& window);
 // The default arrangement of all docks (call after adding them, before MainWindow::restoreLayout).
 void arrangeDocks(ui::MainWindow& window);
+// Every dock of the application, arranged: the 3D view, PID tuning, calibration, then arrangeDocks.
+void addDefaultDocks(ui::MainWindow& window);
 
 } // namespace delta::studio

@@ -19,6 +19,11 @@ endforeach()
 if(TARGET ui_tst_studio_docks)
   target_sources(ui_tst_studio_docks PRIVATE ${studio_dock_sources})
 endif()
+# tst_window_layout lays out the whole default window (every dock and the default arrangement).
+if(TARGET ui_tst_window_layout)
+  target_sources(ui_tst_window_layout PRIVATE ${studio_dock_sources}
+    ${PROJECT_SOURCE_DIR}/app/studio/view3d_dock.cpp ${PROJECT_SOURCE_DIR}/app/studio/layout.cpp)
+endif()
 
 # Suites whose latest version has not yet passed a run on the project machine (issue 8 / 9 work
 # finished under heavy load): built with everything else, run with `ctest -L unverified`, kept

@@ -1,14 +1,18 @@
 // Jog panel against the in-process simulated robot: keys move by the step, the focus rule,
-// auto-repeat ignored, release stops a held jog, refusals shown.
+// auto-repeat ignored, release stops a held jog, a held key moves like the held button, refusals
+// shown.
 #include "device/robot_session.h"
 #include "device/sim_transport.h"
 #include "ui/common/lamp.h"
 #include "ui/jog/jog_panel.h"
 
 #include <QApplication>
+#include <QElapsedTimer>
 #include <QLabel>
 #include <QLineEdit>
+#include <QPushButton>
 #include <QSignalSpy>
+#include <QSlider>
 #include <QStandardPaths>
 #include <QTest>
 #include <QVBoxLayout>
@@ -167,6 +171,71 @@ private slots:
         QVERIFY((pos() - stopped).norm() < 0.05);
         // And it stopped far short of where a runaway jog would be.
         QVERIFY((stopped - before).norm() < 60);
+    }
+
+    // A key held 2 s in Hold mode with X11-style auto-repeat (a release/press pair every 33 ms,
+    // half of them marked as auto-repeat, half not: Qt's xcb plugin marks a pair only when the
+    // press is already queued behind the release) is one jog and one cancel, and moves as far as
+    // the same hold on the button: measured on the simulated robot's reported position.
+    void keyHoldJogsLikeTheButton() {
+        panel_->setStepMm(0); // Hold
+        auto* feed = panel_->findChild<QSlider*>(QStringLiteral("feedSlider"));
+        QVERIFY(feed);
+        feed->setValue(5); // mm/s; the simulation runs 4x: ~40 mm in a 2 s hold
+        QVERIFY(session_->moveTo(-25, 0, 150, 50).ok());
+        QVERIFY(waitIdle());
+        QStringList sent;
+        const QMetaObject::Connection log = connect(session_.get(), &device::RobotSession::consoleLine, this,
+                                                    [&sent](bool outgoing, const QString& line) {
+                                                        if (outgoing)
+                                                            sent << line;
+                                                    });
+        const auto count = [&sent](const QString& what) {
+            return std::count_if(sent.begin(), sent.end(), [&](const QString& l) { return l.contains(what); });
+        };
+        constexpr int kHoldMs = 2000;
+
+        panel_->pad()->setFocus();
+        const Eigen::Vector3d beforeKey = pos();
+        QTest::keyPress(panel_->pad(), Qt::Key_Right);
+        QElapsedTimer held;
+        held.start();
+        int repeats = 0;
+        while (held.elapsed() < kHoldMs - 33) {
+            QTest::qWait(33);
+            const bool marked = repeats++ % 2 == 0;
+            QKeyEvent release(QEvent::KeyRelease, Qt::Key_Right, Qt::NoModifier, QString(), marked);
+            QApplication::sendEvent(panel_->pad(), &release);
+            QKeyEvent press(QEvent::KeyPress, Qt::Key_Right, Qt::NoModifier, QString(), marked);
+            QApplication::sendEvent(panel_->pad(), &press);
+        }
+        QTest::qWait(int(std::max<qint64>(0, kHoldMs - held.elapsed())));
+        QTest::keyRelease(panel_->pad(), Qt::Key_Right);
+        QVERIFY(waitIdle());
+        const double byKey = (pos() - beforeKey).x();
+        QVERIFY2(repeats > 40, qPrintable(QString::number(repeats)));
+        QCOMPARE(count(QStringLiteral("G91")), 1);               // one jog started
+        QCOMPARE(count(QStringLiteral("<jog cancel 0x85>")), 1); // one cancel
+        QVERIFY2(panel_->lastMessage().isEmpty(), qPrintable(panel_->lastMessage()));
+
+        sent.clear();
+        auto* button = panel_->findChild<QPushButton*>(QStringLiteral("jogXMinus"));
+        QVERIFY(button);
+        const Eigen::Vector3d beforeButton = pos();
+        QTest::mousePress(button, Qt::LeftButton);
+        QTest::qWait(kHoldMs);
+        QTest::mouseRelease(button, Qt::LeftButton);
+        QVERIFY(waitIdle());
+        const double byButton = -(pos() - beforeButton).x();
+        disconnect(log);
+        QCOMPARE(count(QStringLiteral("G91")), 1);
+        QCOMPARE(count(QStringLiteral("<jog cancel 0x85>")), 1);
+        qInfo("2 s hold at 5 mm/s (simulation 4x): key %.2f mm (%d auto-repeat pairs), button %.2f mm", byKey, repeats,
+              byButton);
+        QVERIFY2(byButton > 10, qPrintable(QString::number(byButton)));
+        QVERIFY2(std::abs(byKey - byButton) <= 0.1 * byButton,
+                 qPrintable(QStringLiteral("key %1 mm, button %2 mm").arg(byKey).arg(byButton)));
+        feed->setValue(20);
     }
 
     void jogOutsideTheWorkspaceIsRefusedWithTheReason() {

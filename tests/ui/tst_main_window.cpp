@@ -8,6 +8,7 @@
 #include "ui/gcode/gcode_panel.h"
 #include "ui/jog/jog_panel.h"
 #include "ui/mainwindow/main_window.h"
+#include "ui/sketch/sketch_document.h"
 #include "ui/sketch/sketch_panel.h"
 
 #include <QAction>
@@ -20,6 +21,7 @@
 #include <QSettings>
 #include <QSignalSpy>
 #include <QStandardPaths>
+#include <QStatusBar>
 #include <QTest>
 
 using namespace delta;
@@ -164,6 +166,36 @@ private slots:
         QVERIFY(window_->findChild<QLabel*>(QStringLiteral("statusAlarm"))
                     ->text()
                     .contains(QLatin1String("ALARM")));
+    }
+
+    // Validate (F6) answers a good job too, in the panel and in the status bar.
+    void validateAnswersOnSuccess() {
+        ui::GcodePanel* gp = window_->gcodePanel();
+        gp->setText(QStringLiteral("G90\nG1 X0 Y0 Z100 F600\nG1 X20 Y0 Z100\nG1 X20 Y20 Z100\n"));
+        QVERIFY(gp->validateProgram());
+        QCOMPARE(gp->errorList()->count(), 0);
+        const QString said = window_->statusBar()->currentMessage();
+        QVERIFY2(said.startsWith(QLatin1String("No problems: 3 moves,")) && said.contains(QLatin1String(" mm, about ")),
+                 qPrintable(said));
+    }
+
+    // The first start: the example sketch is loaded and the editor is empty; Home then Run runs
+    // the sketch's job and says the G-code was generated.
+    void runWithAnEmptyEditorRunsTheLoadedSketch() {
+        QVERIFY(window_->openSketchFile(ui::exampleSketchPath(), true));
+        QVERIFY(!sketch_->shapes().isEmpty());
+        connectAndHome();
+        ui::GcodePanel* gp = window_->gcodePanel();
+        gp->setText(QString());
+        QSignalSpy started(streamer_.get(), &device::JobStreamer::started);
+        QVERIFY(gp->runJob());
+        QVERIFY(gp->text().contains(QLatin1String("G1")));
+        QVERIFY2(window_->statusBar()->currentMessage().contains(QLatin1String("generated the G-code from the sketch")),
+                 qPrintable(window_->statusBar()->currentMessage()));
+        QVERIFY(started.count() == 1 || started.wait(10000));
+        QVERIFY(QTest::qWaitFor([this] { return streamer_->progress().commandsDone > 3; }, 30000));
+        gp->abortAction()->trigger();
+        QVERIFY(QTest::qWaitFor([this] { return streamer_->state() != device::JobStreamer::State::Streaming; }, 10000));
     }
 
     void layoutAndPortAreSavedInSettings() {

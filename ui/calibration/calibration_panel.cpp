@@ -4,6 +4,7 @@
 #include "core/calibration/measurement_plan.h"
 #include "core/kinematics/kinematics.h"
 #include "device/robot_session.h"
+#include "ui/common/message_label.h"
 
 #include <QChart>
 #include <QChartView>
@@ -12,12 +13,14 @@
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
+#include <QPainter>
 #include <QPushButton>
 #include <QScatterSeries>
 #include <QSplitter>
+#include <QTabWidget>
 #include <QTableWidget>
-#include <QValueAxis>
 #include <QVBoxLayout>
+#include <QValueAxis>
 
 #include <cmath>
 
@@ -140,16 +143,15 @@ CalibrationPanel::CalibrationPanel(device::RobotSession* session, const RobotPro
 }
 
 void CalibrationPanel::buildUi() {
+    // Laid out for a bottom dock ~220 px tall: two rows of buttons (the run, the fit), then side by
+    // side the targets, the results (measured, report, fitted parameters as tabs) and the plots.
     auto* layout = new QVBoxLayout(this);
+    layout->setContentsMargins(4, 4, 4, 4);
+    layout->setSpacing(4);
 
-    // Targets.
-    auto* targetsBox = new QGroupBox(tr("Targets (mm)"));
-    auto* tl = new QVBoxLayout(targetsBox);
-    targetTable_ = new QTableWidget(0, 3);
-    targetTable_->setHorizontalHeaderLabels({tr("X"), tr("Y"), tr("Z")});
-    targetTable_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
-    tl->addWidget(targetTable_);
+    // Row 1: the targets and the run.
     auto* tb = new QHBoxLayout;
+    tb->addWidget(new QLabel(tr("<b>Targets</b>")));
     auto* add = new QPushButton(tr("Add"));
     auto* remove = new QPushButton(tr("Remove"));
     auto* defaults = new QPushButton(tr("Thesis five"));
@@ -158,7 +160,34 @@ void CalibrationPanel::buildUi() {
     run_->setEnabled(session_ != nullptr);
     for (QPushButton* b : {add, remove, defaults, plan, run_})
         tb->addWidget(b);
-    tl->addLayout(tb);
+    status_ = new MessageLabel(1);
+    status_->setObjectName(QStringLiteral("calibrationStatus"));
+    tb->addWidget(status_, 1);
+    layout->addLayout(tb);
+
+    // Row 2: the fit.
+    auto* kinds = new QHBoxLayout;
+    kinds->addWidget(new QLabel(tr("<b>Fit</b>")));
+    const char* names[] = {"column axes X, Y", "heights / endstops", "link lengths", "counts per mm"};
+    for (size_t i = 0; i < kindBoxes_.size(); ++i) {
+        kindBoxes_[i] = new QCheckBox(tr(names[i]));
+        kindBoxes_[i]->setChecked(i < 3);
+        kinds->addWidget(kindBoxes_[i]);
+    }
+    calibrate_ = new QPushButton(tr("Calibrate"));
+    save_ = new QPushButton(tr("Save beside the profile"));
+    save_->setEnabled(false);
+    kinds->addWidget(calibrate_);
+    kinds->addWidget(save_);
+    kinds->addStretch();
+    layout->addLayout(kinds);
+
+    targetTable_ = new QTableWidget(0, 3);
+    targetTable_->setObjectName(QStringLiteral("calibrationTargets"));
+    targetTable_->setHorizontalHeaderLabels({tr("X mm"), tr("Y mm"), tr("Z mm")});
+    targetTable_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
+    targetTable_->verticalHeader()->setDefaultSectionSize(22);
+    targetTable_->setMinimumWidth(200);
     connect(add, &QPushButton::clicked, this, [this] {
         const int r = targetTable_->rowCount();
         targetTable_->insertRow(r);
@@ -173,72 +202,80 @@ void CalibrationPanel::buildUi() {
     connect(plan, &QPushButton::clicked, this, &CalibrationPanel::usePlan);
     connect(run_, &QPushButton::clicked, this, &CalibrationPanel::runTargets);
 
-    // Results: set points, counts, measured (editable).
-    auto* resultsBox = new QGroupBox(tr("Reached and measured (enter the measured position)"));
-    auto* rl = new QVBoxLayout(resultsBox);
+    // Results: set points, counts, measured (editable); the report (eq. 7.1 / 7.2); the fit.
     resultTable_ = new QTableWidget(0, kResultColumns);
+    resultTable_->setObjectName(QStringLiteral("calibrationResults"));
     resultTable_->setHorizontalHeaderLabels({tr("target X"), tr("target Y"), tr("target Z"), tr("set A"), tr("set B"),
                                              tr("set C"), tr("count A"), tr("count B"), tr("count C"),
                                              tr("measured X"), tr("measured Y"), tr("measured Z")});
-    rl->addWidget(resultTable_);
+    resultTable_->verticalHeader()->setDefaultSectionSize(22);
+    resultTable_->setToolTip(tr("Enter the measured positions in the last three columns"));
     connect(resultTable_, &QTableWidget::itemChanged, this, &CalibrationPanel::recompute);
 
-    // Report (eq. 7.1 / 7.2) and plots.
     reportTable_ = new QTableWidget(0, 6);
     reportTable_->setHorizontalHeaderLabels(
         {tr("A err % (7.1)"), tr("B err %"), tr("C err %"), tr("Ex mm"), tr("Ey mm"), tr("Ez mm")});
     reportTable_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    reportTable_->verticalHeader()->setDefaultSectionSize(22);
     reportLabel_ = new QLabel(tr("No report yet."));
-    rl->addWidget(reportTable_);
+    reportLabel_->setWordWrap(true);
+    auto* reportPage = new QWidget;
+    auto* rl = new QVBoxLayout(reportPage);
+    rl->setContentsMargins(0, 0, 0, 0);
     rl->addWidget(reportLabel_);
+    rl->addWidget(reportTable_, 1);
 
-    xyChart_ = makeChart(tr("XY: targets and reached"), tr("X mm"), tr("Y mm"), series_, 0);
-    xzChart_ = makeChart(tr("XZ: targets and reached"), tr("X mm"), tr("Z mm"), series_, 2);
-    auto* charts = new QHBoxLayout;
-    for (QChart* c : {xyChart_, xzChart_}) {
-        auto* view = new QChartView(c);
-        view->setMinimumSize(240, 200);
-        charts->addWidget(view);
-    }
-    rl->addLayout(charts);
-
-    // Calibration.
-    auto* fitBox = new QGroupBox(tr("Calibration (Levenberg–Marquardt)"));
-    auto* fl = new QVBoxLayout(fitBox);
-    auto* kinds = new QHBoxLayout;
-    const char* names[] = {"column axes X, Y", "heights / endstops", "link lengths", "counts per mm"};
-    for (size_t i = 0; i < kindBoxes_.size(); ++i) {
-        kindBoxes_[i] = new QCheckBox(tr(names[i]));
-        kindBoxes_[i]->setChecked(i < 3);
-        kinds->addWidget(kindBoxes_[i]);
-    }
-    fl->addLayout(kinds);
-    auto* fb = new QHBoxLayout;
-    calibrate_ = new QPushButton(tr("Calibrate"));
-    save_ = new QPushButton(tr("Save beside the profile"));
-    save_->setEnabled(false);
-    fb->addWidget(calibrate_);
-    fb->addWidget(save_);
-    fl->addLayout(fb);
     fitLabel_ = new QLabel;
     fitLabel_->setWordWrap(true);
-    fl->addWidget(fitLabel_);
     parameterTable_ = new QTableWidget(0, 5);
     parameterTable_->setHorizontalHeaderLabels({tr("column"), tr("parameter"), tr("before"), tr("after"), tr("σ")});
     parameterTable_->setEditTriggers(QAbstractItemView::NoEditTriggers);
-    fl->addWidget(parameterTable_);
+    parameterTable_->verticalHeader()->setDefaultSectionSize(22);
+    auto* fitPage = new QWidget;
+    auto* fl = new QVBoxLayout(fitPage);
+    fl->setContentsMargins(0, 0, 0, 0);
+    fl->addWidget(fitLabel_);
+    fl->addWidget(parameterTable_, 1);
     connect(calibrate_, &QPushButton::clicked, this, &CalibrationPanel::calibrateNow);
     connect(save_, &QPushButton::clicked, this, &CalibrationPanel::saveCalibrated);
 
-    status_ = new QLabel;
-    status_->setWordWrap(true);
+    auto* results = new QTabWidget;
+    results->setObjectName(QStringLiteral("calibrationResultTabs"));
+    results->setDocumentMode(true);
+    results->addTab(resultTable_, tr("Reached and measured"));
+    results->addTab(reportPage, tr("Report"));
+    results->addTab(fitPage, tr("Fit"));
+    // The answer in front: the report after a run, the fitted parameters after a fit.
+    connect(this, &CalibrationPanel::runFinished, results,
+            [results, reportPage] { results->setCurrentWidget(reportPage); });
+    connect(this, &CalibrationPanel::calibrated, results,
+            [results, fitPage](bool) { results->setCurrentWidget(fitPage); });
 
-    auto* split = new QSplitter(Qt::Vertical);
-    split->addWidget(targetsBox);
-    split->addWidget(resultsBox);
-    split->addWidget(fitBox);
-    layout->addWidget(split);
-    layout->addWidget(status_);
+    xyChart_ = makeChart(tr("XY [mm]: ● target, ■ reached"), tr("X mm"), tr("Y mm"), series_, 0);
+    xzChart_ = makeChart(tr("XZ [mm]: ● target, ■ reached"), tr("X mm"), tr("Z mm"), series_, 2);
+    auto* plots = new QSplitter(Qt::Horizontal);
+    plots->setChildrenCollapsible(false);
+    for (QChart* c : {xyChart_, xzChart_}) {
+        // Small plots: the legend's words go in the title, the axes carry only their numbers.
+        c->setMargins(QMargins(2, 2, 2, 2));
+        c->legend()->hide();
+        for (QAbstractAxis* a : c->axes())
+            a->setTitleVisible(false);
+        auto* view = new QChartView(c);
+        view->setRenderHint(QPainter::Antialiasing);
+        view->setMinimumSize(200, 150);
+        plots->addWidget(view);
+    }
+
+    auto* split = new QSplitter(Qt::Horizontal);
+    split->setChildrenCollapsible(false);
+    split->addWidget(targetTable_);
+    split->addWidget(results);
+    split->addWidget(plots);
+    split->setStretchFactor(0, 1);
+    split->setStretchFactor(1, 2);
+    split->setStretchFactor(2, 4);
+    layout->addWidget(split, 1);
 }
 
 std::vector<Eigen::Vector3d> CalibrationPanel::targets() const {
@@ -271,8 +308,12 @@ void CalibrationPanel::usePlan() {
 
 void CalibrationPanel::setTrueGeometry(std::optional<RobotProfile> truth) { truth_ = std::move(truth); }
 
-void CalibrationPanel::setStatus(const QString& text) { status_->setText(text); }
-QString CalibrationPanel::statusText() const { return status_->text(); }
+void CalibrationPanel::setStatus(const QString& text) {
+    status_->setMessage(text);
+}
+QString CalibrationPanel::statusText() const {
+    return status_->message();
+}
 
 void CalibrationPanel::addResultRow(const AccuracySample& s, bool hasMeasured) {
     const QSignalBlocker block(resultTable_);

@@ -28,6 +28,8 @@ class RobotSession;
 
 namespace delta::ui {
 
+class MessageLabel;
+
 // The simulated robot's true geometry as a profile, for setTrueGeometry: `nominal` with the plant's
 // column axes, heights, link lengths and effector offsets, and its encoder ratio (counts per mm =
 // encoderCountsPerRev / encoderPulleyCircumferenceMm, as core/plant/plant.cpp quantises).
@@ -105,7 +107,7 @@ private:
     QTableWidget* parameterTable_ = nullptr;
     QLabel* reportLabel_ = nullptr;
     QLabel* fitLabel_ = nullptr;
-    QLabel* status_ = nullptr;
+    MessageLabel* status_ = nullptr;
     QPushButton* run_ = nullptr;
     QPushButton* calibrate_ = nullptr;
     QPushButton* save_ = nullptr;

@@ -26,6 +26,7 @@ ConsolePanel::ConsolePanel(device::RobotSession* session, QWidget* parent)
     view_->setFont(QFontDatabase::systemFont(QFontDatabase::FixedFont));
     view_->setMaximumBlockCount(kMaxLines);
     view_->setObjectName(QStringLiteral("consoleView"));
+    view_->setMinimumHeight(48);
     filter_->setPlaceholderText(tr("Filter (text contained in the line)"));
     filter_->setClearButtonEnabled(true);
     filter_->setObjectName(QStringLiteral("consoleFilter"));

@@ -6,6 +6,7 @@
 #include "core/program/program_validation.h"
 #include "device/job_streamer.h"
 #include "device/robot_session.h"
+#include "ui/common/message_label.h"
 #include "ui/gcode/gcode_editor.h"
 #include "ui/gcode/gcode_highlighter.h"
 #include "ui/sketch/sketch_document.h"
@@ -20,6 +21,8 @@
 #include <QSplitter>
 #include <QToolBar>
 #include <QVBoxLayout>
+
+#include <algorithm>
 
 namespace delta::ui {
 
@@ -36,17 +39,18 @@ QString formatDuration(double seconds) {
 }
 } // namespace
 
-GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* streamer,
-                       SketchModel* sketch, const RobotProfile& profile, QWidget* parent)
+GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* streamer, SketchModel* sketch,
+                       const RobotProfile& profile, QWidget* parent)
     : QWidget(parent), session_(session), streamer_(streamer), sketch_(sketch), profile_(profile),
-      editor_(new GcodeEditor(this)), errors_(new QListWidget(this)),
-      progress_(new QProgressBar(this)), eta_(new QLabel(this)), summary_(new QLabel(this)) {
+      editor_(new GcodeEditor(this)), errors_(new QListWidget(this)), progress_(new QProgressBar(this)),
+      eta_(new QLabel(this)), summary_(new MessageLabel(2, this)) {
     setObjectName(QStringLiteral("gcodePanel"));
     new GcodeHighlighter(editor_->document());
     editor_->setObjectName(QStringLiteral("gcodeEditor"));
     errors_->setObjectName(QStringLiteral("gcodeErrors"));
     progress_->setObjectName(QStringLiteral("jobProgress"));
     eta_->setObjectName(QStringLiteral("jobEta"));
+    summary_->setObjectName(QStringLiteral("jobSummary"));
     progress_->setRange(0, 1000);
     progress_->setValue(0);
     progress_->setFormat(QStringLiteral("%p%"));
@@ -77,7 +81,7 @@ GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* strea
     connect(run_, &QAction::triggered, this, &GcodePanel::runJob);
     const auto report = [this](const device::Result& r) {
         if (!r) {
-            summary_->setText(r.message());
+            summary_->setMessage(r.message());
             emit message(r.message());
         }
         updateActions();
@@ -96,6 +100,9 @@ GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* strea
     bar->addAction(resume_);
     bar->addAction(abort_);
 
+    // Both scroll: small minimum heights keep the dock (and the window) short on a laptop.
+    editor_->setMinimumHeight(48);
+    errors_->setMinimumHeight(36);
     auto* split = new QSplitter(Qt::Vertical, this);
     split->addWidget(editor_);
     split->addWidget(errors_);
@@ -118,20 +125,20 @@ GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* strea
             editor_->setErrorLines({});
     });
     connect(streamer_, &device::JobStreamer::started, this, [this] {
-        summary_->setText(tr("Running…"));
+        summary_->setMessage(tr("Running…"));
         updateActions();
     });
     connect(streamer_, &device::JobStreamer::progressed, this, &GcodePanel::onProgress);
     connect(streamer_, &device::JobStreamer::paused, this, [this] {
-        summary_->setText(tr("Paused."));
+        summary_->setMessage(tr("Paused."));
         updateActions();
     });
     connect(streamer_, &device::JobStreamer::resumed, this, [this] {
-        summary_->setText(tr("Running…"));
+        summary_->setMessage(tr("Running…"));
         updateActions();
     });
     const auto ended = [this](const QString& text) {
-        summary_->setText(text);
+        summary_->setMessage(text);
         editor_->setExecutingLine(0);
         emit message(text);
         updateActions();
@@ -146,7 +153,7 @@ GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* strea
     connect(streamer_, &device::JobStreamer::aborted, this,
             [ended](const QString& why) { ended(tr("Job aborted: %1").arg(why)); });
     connect(streamer_, &device::JobStreamer::linkWaiting, this,
-            [this](const QString& why) { summary_->setText(why); });
+            [this](const QString& why) { summary_->setMessage(why); });
     connect(session_, &device::RobotSession::stateChanged, this, &GcodePanel::updateActions);
     updateActions();
 }
@@ -166,7 +173,7 @@ void GcodePanel::setText(const QString& gcode) {
     editor_->setPlainText(gcode);
     editor_->setErrorLines({});
     errors_->clear();
-    summary_->clear();
+    summary_->setMessage(QString());
 }
 
 bool GcodePanel::loadFile(const QString& path, QString* error) {
@@ -195,7 +202,7 @@ bool GcodePanel::generateFromSketch() {
     const SketchGcode g = sketchToGcode(*sketch_, profile_);
     if (!g.errors.isEmpty()) {
         showErrors(g.errors, {});
-        summary_->setText(tr("The sketch cannot become a job yet."));
+        summary_->setMessage(tr("The sketch cannot become a job yet."));
         return false;
     }
     setText(g.gcode);
@@ -224,12 +231,12 @@ void GcodePanel::showCheck(const device::JobCheck& check) {
         messages << tr("… and %n more", nullptr, int(check.problemCount - check.problems.size()));
     showErrors(messages, lines);
     if (check.ok())
-        summary_->setText(tr("%n command(s), path %1 mm, about %2", nullptr, int(check.commands))
-                              .arg(check.pathMm, 0, 'f', 0)
-                              .arg(formatDuration(check.estimatedS)));
+        summary_->setMessage(tr("%n command(s), path %1 mm, about %2", nullptr, int(check.commands))
+                                 .arg(check.pathMm, 0, 'f', 0)
+                                 .arg(formatDuration(check.estimatedS)));
     else
-        summary_->setText(tr("%n problem(s): the job cannot run.", nullptr,
-                             int(qMax<quint64>(1, check.problemCount))));
+        summary_->setMessage(
+            tr("%n problem(s): the job cannot run.", nullptr, int(qMax<quint64>(1, check.problemCount))));
 }
 
 bool GcodePanel::validateProgram() {
@@ -237,29 +244,58 @@ bool GcodePanel::validateProgram() {
         device::JobSource::fromText(text().toUtf8(), source_);
     const device::JobCheck check = device::validateJob(*source, profile_, startPosition());
     showCheck(check);
+    qsizetype moves = -1;
     if (check.fatal.isEmpty()) {
         GcodeOptions options = gcodeOptionsFor(profile_);
         options.startMm = startPosition();
         options.keepComments = false;
         const GcodeParse parse = parseGcode(text().toStdString(), options);
-        if (parse.ok())
+        if (parse.ok()) {
+            moves = std::count_if(parse.program.steps.begin(), parse.program.steps.end(),
+                                  [](const Step& st) { return st.isMove(); });
             emit programChanged(parse.program);
+        }
     }
+    // The answer, good or bad, also in the status bar: F6 on a good job must say so.
+    if (check.ok() && moves >= 0)
+        summary_->setMessage(tr("No problems: %1, %2 mm, about %3")
+                                 .arg(moves == 1 ? tr("1 move") : tr("%1 moves").arg(moves))
+                                 .arg(check.pathMm, 0, 'f', 0)
+                                 .arg(formatDuration(check.estimatedS)));
+    emit message(summary_->message());
     return check.ok();
 }
 
 bool GcodePanel::runJob() {
     progress_->setValue(0);
+    // An empty editor and a sketch to draw (the first start: the example is loaded): the job is
+    // the sketch's, generated now, and the user is told so.
+    QString generated;
+    if (editorHasNoCommands() && sketch_ && !sketch_->shapes().isEmpty()) {
+        if (!generateFromSketch())
+            return false;
+        generated = tr("The editor was empty: generated the G-code from the sketch. ");
+    }
     const device::Result r =
         streamer_->runText(text().toUtf8(), source_.isEmpty() ? tr("editor") : source_);
     showCheck(streamer_->lastCheck());
     if (!r) {
-        summary_->setText(r.message());
-        emit message(r.message());
+        summary_->setMessage(generated + r.message());
+        emit message(generated + r.message().section(QLatin1Char('\n'), 0, 0));
         return false;
     }
-    summary_->setText(tr("Running…"));
+    summary_->setMessage(generated + tr("Running…"));
+    if (!generated.isEmpty())
+        emit message(generated);
     return true;
+}
+
+bool GcodePanel::editorHasNoCommands() const {
+    const QStringList lines = text().split(QLatin1Char('\n'));
+    return std::all_of(lines.begin(), lines.end(), [](const QString& line) {
+        const QString code = line.section(QLatin1Char(';'), 0, 0).trimmed();
+        return code.isEmpty() || code.startsWith(QLatin1Char('('));
+    });
 }
 
 void GcodePanel::showErrors(const QStringList& errors, const QList<int>& lines) {

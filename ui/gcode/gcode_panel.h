@@ -26,6 +26,7 @@ struct JobCheck;
 namespace delta::ui {
 
 class GcodeEditor;
+class MessageLabel;
 class SketchModel;
 
 class GcodePanel : public QWidget {
@@ -73,6 +74,7 @@ private:
     void onProgress(const device::JobProgress& progress);
     void showCheck(const device::JobCheck& check);
     Eigen::Vector3d startPosition() const;
+    bool editorHasNoCommands() const;
 
     device::RobotSession* session_;
     device::JobStreamer* streamer_;
@@ -82,7 +84,7 @@ private:
     QListWidget* errors_;
     QProgressBar* progress_;
     QLabel* eta_;
-    QLabel* summary_;
+    MessageLabel* summary_;
     QAction* generate_;
     QAction* validate_;
     QAction* run_;

@@ -5,6 +5,7 @@
 #include "core/program/generator.h"
 #include "device/robot_session.h"
 #include "ui/common/lamp.h"
+#include "ui/common/message_label.h"
 
 #include <QAction>
 #include <QButtonGroup>
@@ -19,12 +20,17 @@
 #include <QPushButton>
 #include <QRadioButton>
 #include <QSlider>
+#include <QTimer>
+#include <QToolButton>
 #include <QVBoxLayout>
 
 namespace delta::ui {
 
-JogPad::JogPad(QWidget* parent) : QWidget(parent) {
+JogPad::JogPad(QWidget* parent) : QWidget(parent), release_(new QTimer(this)) {
     setObjectName(QStringLiteral("jogPad"));
+    release_->setSingleShot(true);
+    release_->setInterval(kRepeatGraceMs);
+    connect(release_, &QTimer::timeout, this, &JogPad::endHold);
     setFocusPolicy(Qt::StrongFocus);
     setToolTip(tr("Click here, then jog with the arrow keys (X/Y) and Page Up/Down (Z)"));
 }
@@ -55,10 +61,22 @@ void JogPad::keyPressEvent(QKeyEvent* event) {
         return;
     }
     event->accept();
+    if (heldKey_ == event->key()) {
+        release_->stop(); // the press of an auto-repeat pair: the key is still held
+        return;
+    }
     if (event->isAutoRepeat() || heldKey_ != 0)
         return;
     heldKey_ = event->key();
     emit jogPressed(d);
+}
+
+void JogPad::endHold() {
+    release_->stop();
+    if (heldKey_ == 0)
+        return;
+    heldKey_ = 0;
+    emit jogReleased();
 }
 
 void JogPad::keyReleaseEvent(QKeyEvent* event) {
@@ -69,8 +87,7 @@ void JogPad::keyReleaseEvent(QKeyEvent* event) {
     event->accept();
     if (event->isAutoRepeat() || event->key() != heldKey_)
         return;
-    heldKey_ = 0;
-    emit jogReleased();
+    release_->start(); // endHold() unless the key's auto-repeat press follows
 }
 
 void JogPad::focusInEvent(QFocusEvent* event) {
@@ -80,10 +97,7 @@ void JogPad::focusInEvent(QFocusEvent* event) {
 
 void JogPad::focusOutEvent(QFocusEvent* event) {
     // A key released while focus is elsewhere never reaches us: stop now.
-    if (heldKey_ != 0) {
-        heldKey_ = 0;
-        emit jogReleased();
-    }
+    endHold();
     update();
     QWidget::focusOutEvent(event);
 }
@@ -105,10 +119,9 @@ void JogPad::paintEvent(QPaintEvent*) {
 }
 
 JogPanel::JogPanel(device::RobotSession* session, const RobotProfile& profile, QWidget* parent)
-    : QWidget(parent), session_(session), profile_(profile), pad_(new JogPad(this)),
-      steps_(new QButtonGroup(this)), feed_(new QSlider(Qt::Horizontal, this)),
-      feedLabel_(new QLabel(this)), xyz_(new QLabel(this)), counts_(new QLabel(this)),
-      message_(new QLabel(this)), runnerStep_(new QDoubleSpinBox(this)) {
+    : QWidget(parent), session_(session), profile_(profile), pad_(new JogPad(this)), steps_(new QButtonGroup(this)),
+      feed_(new QSlider(Qt::Horizontal, this)), feedLabel_(new QLabel(this)), xyz_(new QLabel(this)),
+      counts_(new QLabel(this)), message_(new MessageLabel(3, this)), runnerStep_(new QDoubleSpinBox(this)) {
     setObjectName(QStringLiteral("jogPanel"));
 
     home_ = new QAction(tr("&Home"), this);
@@ -175,8 +188,21 @@ JogPanel::JogPanel(device::RobotSession* session, const RobotProfile& profile, Q
     connect(feed_, &QSlider::valueChanged, this, feedText);
     feedText();
 
-    // Single-runner jog for maintenance.
-    auto* runnerBox = new QGroupBox(tr("Runner jog (maintenance)"), this);
+    // Single-runner jog for maintenance: folded away until asked for (the dock stays short).
+    auto* runnerToggle = new QToolButton(this);
+    runnerToggle->setObjectName(QStringLiteral("runnerJogToggle"));
+    runnerToggle->setText(tr("Runner jog (maintenance)"));
+    runnerToggle->setCheckable(true);
+    runnerToggle->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
+    runnerToggle->setArrowType(Qt::RightArrow);
+    runnerToggle->setAutoRaise(true);
+    auto* runnerBox = new QGroupBox(this);
+    runnerBox->setObjectName(QStringLiteral("runnerJogBox"));
+    runnerBox->setVisible(false);
+    connect(runnerToggle, &QToolButton::toggled, this, [runnerToggle, runnerBox](bool open) {
+        runnerToggle->setArrowType(open ? Qt::DownArrow : Qt::RightArrow);
+        runnerBox->setVisible(open);
+    });
     auto* runnerGrid = new QGridLayout(runnerBox);
     runnerStep_->setRange(0.1, 50);
     runnerStep_->setValue(1);
@@ -228,7 +254,6 @@ JogPanel::JogPanel(device::RobotSession* session, const RobotProfile& profile, Q
         lamps->addWidget(lamp);
     }
     lamps->addStretch(1);
-    message_->setWordWrap(true);
     message_->setObjectName(QStringLiteral("jogMessage"));
 
     auto* layout = new QVBoxLayout(this);
@@ -240,6 +265,7 @@ JogPanel::JogPanel(device::RobotSession* session, const RobotProfile& profile, Q
     layout->addLayout(lamps);
     layout->addWidget(message_);
     layout->addLayout(gripRow);
+    layout->addWidget(runnerToggle);
     layout->addWidget(runnerBox);
     layout->addStretch(1);
 
@@ -290,7 +316,7 @@ double JogPanel::feedMmPerS() const {
 }
 
 QString JogPanel::lastMessage() const {
-    return message_->text();
+    return message_->message();
 }
 
 void JogPanel::jogStart(const Eigen::Vector3d& direction) {
@@ -315,7 +341,7 @@ void JogPanel::jogEnd() {
 
 void JogPanel::showResult(bool ok, const QString& message) {
     message_->setStyleSheet(ok ? QString() : QStringLiteral("color: #b01818;"));
-    message_->setText(ok ? QString() : message);
+    message_->setMessage(ok ? QString() : message);
 }
 
 void JogPanel::updatePosition() {

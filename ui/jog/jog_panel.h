@@ -15,6 +15,7 @@ class QLabel;
 class QPushButton;
 class QSlider;
 class QDoubleSpinBox;
+class QTimer;
 
 namespace delta::device {
 class RobotSession;
@@ -24,16 +25,22 @@ struct SwitchStates;
 namespace delta::ui {
 
 class Lamp;
+class MessageLabel;
 
 // The focusable jog pad. Keys jog only while it has keyboard focus (the focus rule): arrows for
-// X/Y, Page Up/Down for Z. Auto-repeated key events are ignored; a release (or losing focus)
-// ends a continuous jog at once.
+// X/Y, Page Up/Down for Z. A held key is one press and one release: auto-repeated key events are
+// ignored, those Qt marks (QKeyEvent::isAutoRepeat) and the release/press pairs X11 auto-repeat
+// sends that Qt fails to mark (on xcb it marks a release only when the repeated press is already
+// queued behind it; on a busy machine it often is not): a release ends the hold only when no press
+// of the same key follows within kRepeatGraceMs. Losing the focus ends it at once.
 class JogPad : public QWidget {
     Q_OBJECT
 public:
     explicit JogPad(QWidget* parent = nullptr);
     // The axis direction for a key (zero when the key does not jog).
     static Eigen::Vector3d directionForKey(int key);
+    // How long a release waits for the press of an unmarked auto-repeat pair [ms].
+    static constexpr int kRepeatGraceMs = 60;
 
 signals:
     void jogPressed(const Eigen::Vector3d& direction);
@@ -47,7 +54,10 @@ protected:
     void paintEvent(QPaintEvent* event) override;
 
 private:
+    void endHold();
+
     int heldKey_ = 0;
+    QTimer* release_; // running: the held key was released, waiting for an auto-repeat press
 };
 
 class JogPanel : public QWidget {
@@ -87,7 +97,7 @@ private:
     QLabel* feedLabel_;
     QLabel* xyz_;
     QLabel* counts_;
-    QLabel* message_;
+    MessageLabel* message_;
     QList<Lamp*> switches_;
     QDoubleSpinBox* runnerStep_;
     QList<QPushButton*> motionButtons_;

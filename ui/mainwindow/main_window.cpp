@@ -3,6 +3,7 @@
 #include "ui/mainwindow/main_window.h"
 
 #include "device/robot_session.h"
+#include "ui/common/save_file_dialog.h"
 #include "ui/connection/connection_panel.h"
 #include "ui/console/console_panel.h"
 #include "ui/gcode/gcode_panel.h"
@@ -19,6 +20,9 @@
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QScreen>
+#include <QScrollArea>
+#include <QScrollBar>
 #include <QSettings>
 #include <QStatusBar>
 #include <QStyle>
@@ -26,6 +30,7 @@
 #include <QToolBar>
 #include <QToolButton>
 #include <QUndoStack>
+#include <QWindow>
 
 namespace delta::ui {
 
@@ -49,7 +54,38 @@ MainWindow::MainWindow(const Services& services, QWidget* parent)
     wireSession();
     updateStatus();
     updateTitle();
-    resize(1400, 900);
+    fitToScreen();
+}
+
+void MainWindow::fitToScreen() {
+    // 1400×900 where the screen has room, else the screen's available area (a laptop's 1366×768
+    // or 1280×720): the panels scroll or fold, nothing demands more (see tests/ui/tst_window_layout).
+    const QSize preferred(1400, 900);
+    const QScreen* s = screen();
+    if (!s) {
+        resize(preferred);
+        return;
+    }
+    const QRect avail = s->availableGeometry();
+    // The frame (title bar, borders) counts too once the platform knows it.
+    const QMargins frame = windowHandle() ? windowHandle()->frameMargins() : QMargins();
+    const QSize room = avail.size() - QSize(frame.left() + frame.right(), frame.top() + frame.bottom());
+    resize(preferred.boundedTo(room));
+    if (!avail.contains(geometry()))
+        move(avail.topLeft());
+}
+
+QWidget* MainWindow::scrollable(QWidget* panel) {
+    // A panel taller than its dock scrolls instead of pushing the window's minimum size up.
+    auto* scroll = new QScrollArea(this);
+    scroll->setObjectName(panel->objectName() + QStringLiteral("Scroll"));
+    scroll->setFrameShape(QFrame::NoFrame);
+    scroll->setWidgetResizable(true);
+    scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAsNeeded);
+    scroll->setWidget(panel);
+    // As wide as the panel needs: only the height scrolls.
+    scroll->setMinimumWidth(panel->minimumSizeHint().width() + scroll->verticalScrollBar()->sizeHint().width());
+    return scroll;
 }
 
 MainWindow::~MainWindow() = default;
@@ -80,10 +116,10 @@ void MainWindow::createPanels() {
                                  services_.profile, this);
     consolePanel_ = new ConsolePanel(services_.session, this);
     viewMenu_ = nullptr;
-    QDockWidget* conn = addPanel(QStringLiteral("connectionDock"), tr("Connection"),
-                                 connectionPanel_, Qt::LeftDockWidgetArea);
+    QDockWidget* conn = addPanel(QStringLiteral("connectionDock"), tr("Connection"), scrollable(connectionPanel_),
+                                 Qt::LeftDockWidgetArea);
     QDockWidget* jog =
-        addPanel(QStringLiteral("jogDock"), tr("Jog and home"), jogPanel_, Qt::LeftDockWidgetArea);
+        addPanel(QStringLiteral("jogDock"), tr("Jog and home"), scrollable(jogPanel_), Qt::LeftDockWidgetArea);
     splitDockWidget(conn, jog, Qt::Vertical);
     addPanel(QStringLiteral("gcodeDock"), tr("G-code and job"), gcodePanel_,
              Qt::RightDockWidgetArea);
@@ -297,8 +333,10 @@ void MainWindow::wireSession() {
     connect(s, &device::RobotSession::linkInterrupted, this, [this](const QString& reason) {
         statusBar()->showMessage(tr("Link interrupted (%1): reconnecting…").arg(reason), 10000);
     });
+    // One line in the status bar (a refusal's list stays in the G-code panel); the next message
+    // replaces it.
     connect(gcodePanel_, &GcodePanel::message, this,
-            [this](const QString& text) { statusBar()->showMessage(text, 10000); });
+            [this](const QString& text) { statusBar()->showMessage(text.section(QLatin1Char('\n'), 0, 0), 10000); });
 }
 
 void MainWindow::updateStatus() {
@@ -338,8 +376,19 @@ void MainWindow::updateTitle() {
 void MainWindow::restoreLayout() {
     defaultState_ = saveState(kLayoutVersion);
     QSettings settings;
-    restoreGeometry(settings.value(settingsKey("window/geometry")).toByteArray());
+    fitOnShow_ = !restoreGeometry(settings.value(settingsKey("window/geometry")).toByteArray());
+    if (fitOnShow_)
+        fitToScreen();
     restoreState(settings.value(settingsKey("window/state")).toByteArray(), kLayoutVersion);
+}
+
+void MainWindow::showEvent(QShowEvent* event) {
+    QMainWindow::showEvent(event);
+    // The first show knows the frame's size: fit again with it.
+    if (fitOnShow_) {
+        fitOnShow_ = false;
+        fitToScreen();
+    }
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {
@@ -401,13 +450,9 @@ void MainWindow::saveSketch() {
 }
 
 void MainWindow::saveSketchAs() {
-    QString path = QFileDialog::getSaveFileName(this, tr("Save sketch"), sketchPath_,
-                                                tr("Sketches (*.dsketch *.json)"));
-    if (path.isEmpty())
-        return;
-    if (QFileInfo(path).suffix().isEmpty())
-        path += QStringLiteral(".dsketch");
-    saveSketchFile(path);
+    const QString path = saveFileName(this, tr("Save sketch"), sketchPath_, tr("Sketches (*.dsketch *.json)"));
+    if (!path.isEmpty())
+        saveSketchFile(path);
 }
 
 void MainWindow::importSvg() {
@@ -441,8 +486,7 @@ void MainWindow::openGcode() {
 }
 
 void MainWindow::saveGcode() {
-    const QString path =
-        QFileDialog::getSaveFileName(this, tr("Save G-code"), QString(), tr("G-code (*.gcode)"));
+    const QString path = saveFileName(this, tr("Save G-code"), QString(), tr("G-code (*.gcode)"));
     if (path.isEmpty())
         return;
     QString error;
@@ -457,8 +501,10 @@ void MainWindow::showShortcuts() {
                     .arg(what.toHtmlEscaped(), keys.toHtmlEscaped());
     };
     add(tr("Emergency stop (anywhere)"), tr("Esc, F12"));
-    add(tr("Jog X / Y (jog panel or canvas focused, key held)"), tr("Arrow keys"));
-    add(tr("Jog Z up / down"), tr("Page Up / Page Down"));
+    // The jog keys work on the jog pad only (click it first; its frame turns green): typing in
+    // the editor, the console or the canvas never moves the robot.
+    add(tr("Jog X / Y (jog pad focused; with Hold, while held)"), tr("Arrow keys"));
+    add(tr("Jog Z up / down (jog pad focused)"), tr("Page Up / Page Down"));
     for (QAction* a : findChildren<QAction*>())
         if (!a->shortcut().isEmpty() && a != estop_)
             add(a->text().remove(QLatin1Char('&')),

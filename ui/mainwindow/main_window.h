@@ -64,11 +64,15 @@ public:
     bool openGcodeFile(const QString& path, bool quiet = false);
     // Restores geometry and dock layout from QSettings (call after all panels are added).
     void restoreLayout();
+    // The preferred size (1400×900), bounded by the available area of the window's screen.
+    void fitToScreen();
 
 protected:
+    void showEvent(QShowEvent* event) override;
     void closeEvent(QCloseEvent* event) override;
 
 private:
+    QWidget* scrollable(QWidget* panel);
     void createPanels();
     void createActions();
     void createMenus();
@@ -121,6 +125,7 @@ private:
     QString sketchPath_;
     QString alarm_; // the last alarm's text, shown while the session is in Alarm
     QByteArray defaultState_;
+    bool fitOnShow_ = true; // no saved geometry: fit the screen once the frame is known
 };
 
 } // namespace delta::ui

@@ -5,6 +5,7 @@
 #include "device/job_streamer.h"
 #include "device/port_discovery.h"
 #include "device/robot_session.h"
+#include "ui/calibration/calibration_panel.h"
 #include "ui/connection/connection_panel.h"
 #include "ui/gcode/gcode_panel.h"
 #include "ui/jog/jog_panel.h"
@@ -44,6 +45,16 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
          [s] { return s->state() == State::Idle && s->homed() == 1; }, 60000},
         {QStringLiteral("position"), [s] { s->requestPosition(); },
          [s] { return s->positionKnown() && s->state() == State::Idle; }, 10000},
+        // An accuracy run of the thesis' five targets in the calibration tab.
+        {QStringLiteral("calibration run"),
+         [this] {
+             raiseDock(QStringLiteral("calibrationDock"));
+             if (CalibrationPanel* c = calibration())
+                 c->runButton()->click();
+         },
+         [this] { return calibration() && calibration()->report() && calibration()->report()->rows.size() >= 5; },
+         180000},
+        {QStringLiteral("calibration-run.png@calibrationDock"), {}, settle, 800},
         // Two step responses of column A on the robot, soft gains then the defaults, overlaid.
         {QStringLiteral("pid gains soft"), [this] { pidGains({4, 10, 0.1}); }, {}, 1500},
         {QStringLiteral("pid step 1"), [this] {
@@ -58,19 +69,7 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
          },
          [this] { return pid() && pid()->runs().size() >= 2; }, 60000},
         {QStringLiteral("pid-two-runs.png@pidDock"), {}, settle, 800},
-        {QStringLiteral("3d view large"),
-         [this] {
-             if (QDockWidget* d = window_->dock(QStringLiteral("pidDock")))
-                 d->setFloating(false);
-             if (QDockWidget* d = window_->dock(QStringLiteral("consoleDock")))
-                 d->raise();
-             if (QDockWidget* d = window_->dock(QStringLiteral("view3dDock"))) {
-                 d->show();
-                 d->raise();
-                 window_->resizeDocks({d}, {760}, Qt::Horizontal);
-             }
-         },
-         {}, 300},
+        {QStringLiteral("console in front"), [this] { raiseDock(QStringLiteral("consoleDock")); }, {}, 300},
         {QStringLiteral("jog down"),
          [this] {
              window_->jogPanel()->setStepMm(10);
@@ -86,7 +85,10 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
         // Pen down on the paper: let it draw a little.
         {QStringLiteral("draw"), {}, {}, 2500},
         {QStringLiteral("running-job.png"), {}, settle, 100},
+        // On a laptop screen the 3D view is a tab behind the G-code: to the front for its shot.
+        {QStringLiteral("3d view in front"), [this] { raiseDock(QStringLiteral("view3dDock")); }, {}, 600},
         {QStringLiteral("view3d-job.png@view3dDock"), {}, settle, 100},
+        {QStringLiteral("g-code in front"), [this] { raiseDock(QStringLiteral("gcodeDock")); }, {}, 300},
         {QStringLiteral("estop"), [this] { window_->emergencyStopAction()->trigger(); },
          [s] { return s->state() == State::Alarm; }, 10000},
         {QStringLiteral("alarm.png"), {}, settle, 500},
@@ -95,8 +97,7 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
 
 void ScreenshotTour::start() {
     QDir().mkpath(directory_);
-    window_->resize(1440, 900);
-    window_->raise();
+    window_->raise();  // the window as a first start lays it out on this screen
     current_ = 0;
     stepStartMs_ = QDateTime::currentMSecsSinceEpoch();
     if (steps_[0].action)
@@ -142,6 +143,17 @@ void ScreenshotTour::next() {
         steps_[current_].action();
 }
 
+CalibrationPanel* ScreenshotTour::calibration() const {
+    return window_->findChild<CalibrationPanel*>(QStringLiteral("calibrationPanel"));
+}
+
+void ScreenshotTour::raiseDock(const QString& name) {
+    if (QDockWidget* d = window_->dock(name)) {
+        d->show();
+        d->raise();
+    }
+}
+
 PidPanel* ScreenshotTour::pid() const {
     return window_->findChild<PidPanel*>(QStringLiteral("pidPanel"));
 }
@@ -153,13 +165,7 @@ void ScreenshotTour::pidGains(const delta::control::PidGains& gains) {
         failed_ = true;
         return;
     }
-    // Floating at a readable size for the shot; docked again after it.
-    if (QDockWidget* d = window_->dock(QStringLiteral("pidDock"))) {
-        d->show();
-        d->setFloating(true);
-        d->resize(1280, 760);
-        d->raise();
-    }
+    raiseDock(QStringLiteral("pidDock"));  // docked, as a first start shows it
     p->setColumn(0);
     p->stepSizeBox()->setValue(300);
     p->stepDurationBox()->setValue(1500);

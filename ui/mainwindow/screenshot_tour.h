@@ -15,6 +15,7 @@
 namespace delta::ui {
 
 class MainWindow;
+class CalibrationPanel;
 class PidPanel;
 
 class ScreenshotTour : public QObject {
@@ -40,6 +41,8 @@ private:
     void save(const QString& file, const QString& dockName);
     void write(const QPixmap& shot, const QString& path);
     PidPanel* pid() const;
+    CalibrationPanel* calibration() const;
+    void raiseDock(const QString& name);
     void pidGains(const delta::control::PidGains& gains);
 
     MainWindow* window_;

@@ -1,6 +1,9 @@
 // PidPanel: gains, step tests with overlaid plots and metrics, CSV/PNG export, relay autotune with rule suggestions.
 #include "ui/pid/pid_panel.h"
 
+#include "ui/common/message_label.h"
+#include "ui/common/save_file_dialog.h"
+
 #include <QChart>
 #include <QChartView>
 #include <QComboBox>
@@ -17,13 +20,15 @@
 #include <QPainter>
 #include <QPushButton>
 #include <QScrollArea>
+#include <QScrollBar>
 #include <QSpinBox>
 #include <QSplitter>
 #include <QTabBar>
+#include <QTabWidget>
 #include <QTableWidget>
 #include <QTextStream>
-#include <QValueAxis>
 #include <QVBoxLayout>
+#include <QValueAxis>
 
 #include <algorithm>
 #include <cmath>
@@ -51,6 +56,7 @@ QDoubleSpinBox* gainBox() {
     b->setValue(kGainUnknown);
     b->setSingleStep(0.01);
     b->setAccelerated(true);
+    b->setMaximumWidth(100); // room for 12.34567; the range's 10000.00000 would make it ~130
     return b;
 }
 
@@ -117,23 +123,13 @@ PidPanel::PidPanel(QWidget* parent) : QWidget(parent) {
     tuneSeries_->attachAxis(tuneX_);
     tuneSeries_->attachAxis(tuneY_);
 
-    auto* posView = new QChartView(posChart_);
-    auto* ctlView = new QChartView(ctlChart_);
+    posView_ = new QChartView(posChart_);
+    ctlView_ = new QChartView(ctlChart_);
     auto* tuneView = new QChartView(tuneChart_);
-    for (QChartView* v : {posView, ctlView, tuneView}) {
+    for (QChartView* v : {posView_, ctlView_, tuneView}) {
         v->setRenderHint(QPainter::Antialiasing);
-        v->setMinimumHeight(200);
-        v->setMinimumWidth(420);  // room for the axes and the legend of two or three runs
+        v->setMinimumSize(200, 160); // below this Qt Charts elides the axis labels to "…"
     }
-    // The error/output chart carries a title, two axis titles and a four-entry legend: at 180 px
-    // its plot area was a strip and Qt Charts elided every axis label to "…". (The dock scrolls.)
-    ctlView->setMinimumHeight(260);
-
-    plots_ = new QWidget;
-    auto* plotsLayout = new QVBoxLayout(plots_);
-    plotsLayout->setContentsMargins(0, 0, 0, 0);
-    plotsLayout->addWidget(posView, 1);
-    plotsLayout->addWidget(ctlView, 1);
 
     metrics_ = new QTableWidget(0, 7);
     metrics_->setHorizontalHeaderLabels({tr("run"), tr("gains"), tr("rise [s]"), tr("overshoot [%]"),
@@ -142,53 +138,45 @@ PidPanel::PidPanel(QWidget* parent) : QWidget(parent) {
     metrics_->horizontalHeader()->setStretchLastSection(true);
     metrics_->verticalHeader()->hide();
     metrics_->setEditTriggers(QAbstractItemView::NoEditTriggers);
-    metrics_->setMaximumHeight(130);
-    metrics_->setMinimumHeight(90);  // header and two runs
+    metrics_->setMinimumHeight(80); // header and two runs
 
-    auto* right = new QSplitter(Qt::Vertical);
-    right->addWidget(plots_);
-    right->addWidget(metrics_);
-    right->addWidget(tuneView);
-    right->setStretchFactor(0, 5);
-    right->setStretchFactor(1, 1);
-    right->setStretchFactor(2, 2);
+    // The plots beside the controls, one at a time at the dock's full height: the step response,
+    // the error and output, the runs' metrics, the relay autotune with its rules.
+    plots_ = posView_;
+    auto* tunePage = new QSplitter(Qt::Horizontal);
+    tunePage->setChildrenCollapsible(false);
+    tunePage->addWidget(tuneView);
+    tunePage->addWidget(buildRules());
+    tunePage->setStretchFactor(0, 3);
+    tunePage->setStretchFactor(1, 2);
+    plotTabs_ = new QTabWidget;
+    plotTabs_->setObjectName(QStringLiteral("pidPlotTabs"));
+    plotTabs_->setDocumentMode(true);
+    plotTabs_->addTab(posView_, tr("Step response"));
+    plotTabs_->addTab(ctlView_, tr("Error and output"));
+    plotTabs_->addTab(metrics_, tr("Runs"));
+    plotTabs_->addTab(tunePage, tr("Relay autotune"));
 
-    auto* scroll = new QScrollArea;
-    scroll->setWidget(buildControls());
-    scroll->setWidgetResizable(true);
-    scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
-    scroll->setMinimumWidth(300);
-    scroll->setMaximumWidth(360);  // the plots get the rest
+    auto* controls = new QScrollArea;
+    controls->setObjectName(QStringLiteral("pidControls"));
+    controls->setWidget(buildControls());
+    controls->setWidgetResizable(true);
+    controls->setFrameShape(QFrame::NoFrame);
+    controls->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+    controls->setMinimumWidth(controls->widget()->sizeHint().width() +
+                              controls->verticalScrollBar()->sizeHint().width());
+    controls->setSizePolicy(QSizePolicy::Fixed, QSizePolicy::Preferred);
 
-    auto* split = new QSplitter(Qt::Horizontal);
-    split->addWidget(scroll);
-    split->addWidget(right);
-    split->setStretchFactor(0, 0);
-    split->setStretchFactor(1, 1);
-
-    columns_ = new QTabBar;
-    for (const char* name : {"A", "B", "C"})
-        columns_->addTab(tr("Column %1").arg(QLatin1String(name)));
-    backendBox_ = new QComboBox;
-    statusLabel_ = new QLabel;
-    statusLabel_->setWordWrap(true);
-
-    auto* top = new QHBoxLayout;
-    top->addWidget(columns_);
-    top->addStretch();
-    top->addWidget(new QLabel(tr("Target:")));
-    top->addWidget(backendBox_);
-
-    auto* layout = new QVBoxLayout(this);
-    layout->addLayout(top);
-    layout->addWidget(split, 1);
-    layout->addWidget(statusLabel_);
+    auto* layout = new QHBoxLayout(this);
+    layout->setContentsMargins(4, 4, 4, 4);
+    layout->addWidget(controls);
+    layout->addWidget(plotTabs_, 1);
 
     connect(columns_, &QTabBar::currentChanged, this, [this](int) {
         suggestions_.clear();
         lastAutotune_.reset();
         rules_->setRowCount(0);
-        tuneResult_->clear();
+        tuneResult_->setMessage(QString());
         showGainsUnknown();
         if (PidBackend* b = currentBackend())
             b->requestGains(column());
@@ -196,31 +184,66 @@ PidPanel::PidPanel(QWidget* parent) : QWidget(parent) {
         rebuildMetrics();
     });
     connect(backendBox_, &QComboBox::currentIndexChanged, this, &PidPanel::setCurrentBackend);
-    connect(this, &PidPanel::status, statusLabel_, &QLabel::setText);
+    connect(this, &PidPanel::status, statusLabel_, &MessageLabel::setMessage);
 }
 
 QWidget* PidPanel::buildControls() {
+    // A compact column: one row per task, so every box and button shows in a dock ~250 px tall.
     auto* w = new QWidget;
     auto* v = new QVBoxLayout(w);
+    v->setContentsMargins(0, 0, 6, 0);
+    v->setSpacing(3);
+    const auto row = [v] {
+        auto* h = new QHBoxLayout;
+        h->setSpacing(4);
+        v->addLayout(h);
+        return h;
+    };
+    const auto heading = [](const QString& text) {
+        auto* l = new QLabel(text);
+        QFont f = l->font();
+        f.setBold(true);
+        l->setFont(f);
+        l->setMinimumWidth(64);
+        return l;
+    };
+    const auto labelled = [](QHBoxLayout* h, const QString& text, QWidget* box, const QString& tip) {
+        auto* l = new QLabel(text);
+        l->setBuddy(box);
+        l->setToolTip(tip);
+        box->setToolTip(tip);
+        h->addWidget(l);
+        h->addWidget(box);
+    };
 
-    auto* gains = new QGroupBox(tr("Gains (counts → PWM)"));
-    auto* gf = new QFormLayout(gains);
+    columns_ = new QTabBar;
+    columns_->setDrawBase(false);
+    for (const char* name : {"A", "B", "C"})
+        columns_->addTab(tr("Column %1").arg(QLatin1String(name)));
+    backendBox_ = new QComboBox;
+    QHBoxLayout* top = row();
+    top->addWidget(columns_);
+    top->addStretch();
+
     kp_ = gainBox();
     ki_ = gainBox();
     kd_ = gainBox();
-    gf->addRow(tr("Kp [PWM/count]"), kp_);
-    gf->addRow(tr("Ki [PWM/(count·s)]"), ki_);
-    gf->addRow(tr("Kd [PWM/(count/s)]"), kd_);
     apply_ = new QPushButton(tr("Apply"));
     save_ = new QPushButton(tr("Save to EEPROM"));
-    auto* gb = new QHBoxLayout;
-    gb->addWidget(apply_);
-    gb->addWidget(save_);
-    gf->addRow(gb);
-    v->addWidget(gains);
+    QHBoxLayout* gains = row();
+    gains->addWidget(heading(tr("Gains")));
+    labelled(gains, tr("Kp"), kp_, tr("Kp [PWM/count]"));
+    labelled(gains, tr("Ki"), ki_, tr("Ki [PWM/(count·s)]"));
+    labelled(gains, tr("Kd"), kd_, tr("Kd [PWM/(count/s)]"));
+    gains->addStretch();
+    QHBoxLayout* gainButtons = row();
+    gainButtons->addSpacing(68);
+    gainButtons->addWidget(apply_);
+    gainButtons->addWidget(save_);
+    gainButtons->addStretch();
+    gainButtons->addWidget(new QLabel(tr("Target:")));
+    gainButtons->addWidget(backendBox_);
 
-    auto* stepBox = new QGroupBox(tr("Step test"));
-    auto* sf = new QFormLayout(stepBox);
     stepSize_ = new QSpinBox;
     stepSize_->setRange(-20000, 20000);
     stepSize_->setValue(600);
@@ -229,24 +252,21 @@ QWidget* PidPanel::buildControls() {
     stepDuration_->setRange(50, 10000);
     stepDuration_->setValue(3000);
     stepDuration_->setSuffix(tr(" ms"));
-    sf->addRow(tr("Size"), stepSize_);
-    sf->addRow(tr("Duration"), stepDuration_);
     step_ = new QPushButton(tr("Run step"));
     clear_ = new QPushButton(tr("Clear runs"));
-    auto* sb = new QHBoxLayout;
-    sb->addWidget(step_);
-    sb->addWidget(clear_);
-    sf->addRow(sb);
     csv_ = new QPushButton(tr("Export CSV…"));
     png_ = new QPushButton(tr("Export PNG…"));
-    auto* eb = new QHBoxLayout;
-    eb->addWidget(csv_);
-    eb->addWidget(png_);
-    sf->addRow(eb);
-    v->addWidget(stepBox);
+    QHBoxLayout* stepRow = row();
+    stepRow->addWidget(heading(tr("Step test")));
+    labelled(stepRow, tr("size"), stepSize_, tr("Set point step [counts]"));
+    labelled(stepRow, tr("record"), stepDuration_, tr("Recorded time at the control rate [ms]"));
+    stepRow->addStretch();
+    QHBoxLayout* stepButtons = row();
+    stepButtons->addSpacing(68);
+    for (QPushButton* b : {step_, clear_, csv_, png_})
+        stepButtons->addWidget(b);
+    stepButtons->addStretch();
 
-    auto* tune = new QGroupBox(tr("Relay autotune (Åström–Hägglund)"));
-    auto* tf = new QFormLayout(tune);
     relief_ = new QSpinBox;
     relief_->setRange(10, 255);
     relief_->setValue(150);
@@ -258,22 +278,23 @@ QWidget* PidPanel::buildControls() {
     cycles_ = new QSpinBox;
     cycles_->setRange(3, 50);
     cycles_->setValue(8);
-    tf->addRow(tr("Relay h"), relief_);
-    tf->addRow(tr("Hysteresis"), hysteresis_);
-    tf->addRow(tr("Cycles"), cycles_);
     autotune_ = new QPushButton(tr("Autotune"));
-    tf->addRow(autotune_);
-    tuneResult_ = new QLabel;
-    tuneResult_->setWordWrap(true);
-    tf->addRow(tuneResult_);
-    rules_ = new QTableWidget(0, 5);
-    rules_->setHorizontalHeaderLabels({tr("rule"), tr("Kp"), tr("Ki"), tr("Kd"), QString()});
-    rules_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
-    rules_->verticalHeader()->hide();
-    rules_->setEditTriggers(QAbstractItemView::NoEditTriggers);
-    rules_->setMinimumHeight(150);
-    tf->addRow(rules_);
-    v->addWidget(tune);
+    QHBoxLayout* tuneRow = row();
+    tuneRow->addWidget(heading(tr("Autotune")));
+    labelled(tuneRow, tr("relay h"), relief_, tr("Relay output amplitude h [PWM] (Åström–Hägglund)"));
+    labelled(tuneRow, tr("hyst."), hysteresis_, tr("Relay hysteresis [counts]"));
+    labelled(tuneRow, tr("cycles"), cycles_, tr("Oscillation cycles to record"));
+    tuneRow->addStretch();
+    tuneResult_ = new MessageLabel(1);
+    tuneResult_->setObjectName(QStringLiteral("pidTuneResult"));
+    QHBoxLayout* tuneButtons = row();
+    tuneButtons->addSpacing(68);
+    tuneButtons->addWidget(autotune_);
+    tuneButtons->addWidget(tuneResult_, 1);
+
+    statusLabel_ = new MessageLabel(1);
+    statusLabel_->setObjectName(QStringLiteral("pidStatus"));
+    v->addWidget(statusLabel_);
     v->addStretch();
 
     connect(apply_, &QPushButton::clicked, this, &PidPanel::applyGains);
@@ -282,20 +303,41 @@ QWidget* PidPanel::buildControls() {
     connect(clear_, &QPushButton::clicked, this, &PidPanel::clearRuns);
     connect(autotune_, &QPushButton::clicked, this, &PidPanel::runAutotune);
     connect(csv_, &QPushButton::clicked, this, [this] {
-        const QString path = QFileDialog::getSaveFileName(this, tr("Export runs as CSV"), QString(), tr("CSV (*.csv)"));
+        const QString path = saveFileName(this, tr("Export runs as CSV"), QString(), tr("CSV (*.csv)"));
         if (!path.isEmpty()) {
             const QString err = exportCsv(path);
             emit status(err.isEmpty() ? tr("Saved %1").arg(path) : err);
         }
     });
     connect(png_, &QPushButton::clicked, this, [this] {
-        const QString path = QFileDialog::getSaveFileName(this, tr("Export plots as PNG"), QString(), tr("PNG (*.png)"));
+        const QString path = saveFileName(this, tr("Export plots as PNG"), QString(), tr("PNG (*.png)"));
         if (!path.isEmpty()) {
             const QString err = exportPng(path);
             emit status(err.isEmpty() ? tr("Saved %1").arg(path) : err);
         }
     });
     return w;
+}
+
+QWidget* PidPanel::buildRules() {
+    // The autotune's suggestions: a click on a rule (its row or its Apply button) applies it.
+    rules_ = new QTableWidget(0, 5);
+    rules_->setObjectName(QStringLiteral("pidRules"));
+    rules_->setHorizontalHeaderLabels({tr("rule"), tr("Kp"), tr("Ki"), tr("Kd"), QString()});
+    rules_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+    rules_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::Stretch);
+    rules_->horizontalHeader()->setMinimumSectionSize(40);
+    rules_->horizontalHeader()->setSectionResizeMode(4, QHeaderView::Fixed);
+    rules_->horizontalHeader()->resizeSection(4, QPushButton(tr("Apply")).sizeHint().width());
+    rules_->verticalHeader()->hide();
+    rules_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    rules_->setSelectionBehavior(QAbstractItemView::SelectRows);
+    rules_->setSelectionMode(QAbstractItemView::SingleSelection);
+    rules_->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+    rules_->setToolTip(tr("Click a rule to apply its gains"));
+    rules_->setMinimumWidth(300); // rule, Kp, Ki, Kd and the Apply button without scrolling
+    connect(rules_, &QTableWidget::cellClicked, this, [this](int row, int) { applySuggestion(row); });
+    return rules_;
 }
 
 void PidPanel::addBackend(PidBackend* backend) {
@@ -407,6 +449,7 @@ void PidPanel::runStep() {
     b->applyGains(column(), editedGains());
     stepGains_ = editedGains();
     setBusy(true);
+    plotTabs_->setCurrentIndex(0);
     emit status(tr("Step test on column %1 (%2)…").arg(QChar('A' + column())).arg(b->name()));
     b->runStep(column(), stepSize_->value(), stepDuration_->value() / 1000.0);
 }
@@ -423,7 +466,8 @@ void PidPanel::runAutotune() {
     suggestions_.clear();
     lastAutotune_.reset();
     rules_->setRowCount(0);
-    tuneResult_->setText(tr("Running…"));
+    tuneResult_->setMessage(tr("Running…"));
+    plotTabs_->setCurrentIndex(3);
     setBusy(true);
     b->runAutotune(column(), {double(relief_->value()), double(hysteresis_->value()), cycles_->value()});
 }
@@ -494,11 +538,11 @@ void PidPanel::onTuneFinished(int c, const delta::control::RelayAnalysis& a) {
     if (c != column())
         return;
     lastAutotune_ = a;
-    tuneResult_->setText(tr("Ku = %1 PWM/count, Tu = %2 ms (amplitude %3 counts, %4 cycles)")
-                             .arg(a.ku, 0, 'g', 4)
-                             .arg(a.tuS * 1000, 0, 'f', 1)
-                             .arg(a.amplitude, 0, 'f', 1)
-                             .arg(a.cycles));
+    tuneResult_->setMessage(tr("Ku = %1 PWM/count, Tu = %2 ms (amplitude %3 counts, %4 cycles)")
+                                .arg(a.ku, 0, 'g', 4)
+                                .arg(a.tuS * 1000, 0, 'f', 1)
+                                .arg(a.amplitude, 0, 'f', 1)
+                                .arg(a.cycles));
     suggestions_.clear();
     rules_->setRowCount(0);
     for (delta::control::TuningRule rule : delta::control::kTuningRules) {
@@ -630,7 +674,18 @@ QString PidPanel::exportCsv(const QString& path) const {
 }
 
 QString PidPanel::exportPng(const QString& path) {
-    const QPixmap pixmap = plots_->grab();
+    // The response over the error and output, each at its size on screen (at least 640×320).
+    const QSize size = posView_->size().expandedTo(QSize(640, 320));
+    for (QChartView* v : {posView_, ctlView_})
+        if (!v->isVisible())
+            v->resize(size);
+    QPixmap pixmap(size.width(), size.height() * 2);
+    pixmap.fill(Qt::white);
+    {
+        QPainter painter(&pixmap);
+        posView_->render(&painter, QRectF(0, 0, size.width(), size.height()));
+        ctlView_->render(&painter, QRectF(0, size.height(), size.width(), size.height()));
+    }
     if (pixmap.isNull())
         return tr("Nothing to export");
     if (!pixmap.save(path, "PNG"))

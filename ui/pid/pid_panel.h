@@ -27,10 +27,13 @@ class QLineSeries;
 class QPushButton;
 class QSpinBox;
 class QTabBar;
+class QTabWidget;
 class QTableWidget;
 class QValueAxis;
 
 namespace delta::ui {
+
+class MessageLabel;
 
 class PidPanel : public QWidget {
     Q_OBJECT
@@ -77,6 +80,7 @@ public:
     QComboBox* backendBox() const { return backendBox_; }
     QTableWidget* metricsTable() const { return metrics_; }
     QTableWidget* suggestionTable() const { return rules_; }
+    QTabWidget* plotTabs() const { return plotTabs_; }
     QChart* responseChart() const { return posChart_; }
     QChart* controlChart() const { return ctlChart_; }
     QChart* autotuneChart() const { return tuneChart_; }
@@ -104,6 +108,7 @@ private:
     bool gainsKnown();
     void showGainsUnknown();
     QWidget* buildControls();
+    QWidget* buildRules();
     void connectBackend(PidBackend* backend);
     void onGains(int column, const delta::control::PidGains& gains);
     void onStep(int column, const delta::control::StepRecord& record);
@@ -141,11 +146,14 @@ private:
     QSpinBox* hysteresis_ = nullptr;
     QSpinBox* cycles_ = nullptr;
     QPushButton* autotune_ = nullptr;
-    QLabel* tuneResult_ = nullptr;
+    MessageLabel* tuneResult_ = nullptr;
     QTableWidget* rules_ = nullptr;
     QTableWidget* metrics_ = nullptr;
-    QLabel* statusLabel_ = nullptr;
-    QWidget* plots_ = nullptr;
+    MessageLabel* statusLabel_ = nullptr;
+    QWidget* plots_ = nullptr; // the response and error/output charts
+    QTabWidget* plotTabs_ = nullptr;
+    QChartView* posView_ = nullptr;
+    QChartView* ctlView_ = nullptr;
     QChart* posChart_ = nullptr;
     QChart* ctlChart_ = nullptr;
     QChart* tuneChart_ = nullptr;

@@ -82,7 +82,7 @@ SketchCanvas::SketchCanvas(SketchModel* model, QWidget* parent)
     setTransformationAnchor(QGraphicsView::AnchorUnderMouse);
     setViewportUpdateMode(QGraphicsView::FullViewportUpdate);
     setFocusPolicy(Qt::StrongFocus);
-    setMinimumSize(300, 250);
+    setMinimumSize(240, 160);
     // Robot frame: +Y up on the screen.
     setTransform(QTransform::fromScale(2.0, -2.0));
 

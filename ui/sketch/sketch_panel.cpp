@@ -63,8 +63,9 @@ SketchPanel::SketchPanel(SketchModel* model, QWidget* parent)
             a->setChecked(true);
     });
 
-    auto* opts = new QHBoxLayout;
-    opts->setContentsMargins(4, 0, 4, 0);
+    // Grid and heights in a second tool bar: on a narrow canvas the rest goes behind its ».
+    auto* opts = new QToolBar(this);
+    opts->setObjectName(QStringLiteral("sketchOptionsBar"));
     opts->addWidget(new QLabel(tr("Grid:"), this));
     for (double step : {1.0, 5.0, 10.0, 20.0})
         grid_->addItem(tr("%1 mm").arg(step), step);
@@ -72,7 +73,7 @@ SketchPanel::SketchPanel(SketchModel* model, QWidget* parent)
     opts->addWidget(grid_);
     snap_->setChecked(true);
     opts->addWidget(snap_);
-    opts->addSpacing(12);
+    opts->addSeparator();
     opts->addWidget(new QLabel(tr("Pen down Z:"), this));
     for (QDoubleSpinBox* s : {penDown_, penUp_}) {
         s->setRange(-100, 600);
@@ -85,7 +86,6 @@ SketchPanel::SketchPanel(SketchModel* model, QWidget* parent)
     opts->addWidget(penDown_);
     opts->addWidget(new QLabel(tr("Pen up Z:"), this));
     opts->addWidget(penUp_);
-    opts->addStretch(1);
     auto* fit = new QAction(tr("Fit"), this);
     fit->setToolTip(tr("Zoom to the workspace"));
     bar->addSeparator();
@@ -96,9 +96,10 @@ SketchPanel::SketchPanel(SketchModel* model, QWidget* parent)
     layout->setContentsMargins(0, 0, 0, 0);
     layout->setSpacing(2);
     layout->addWidget(bar);
-    layout->addLayout(opts);
+    layout->addWidget(opts);
     layout->addWidget(canvas_, 1);
     layout->addWidget(status_);
+    status_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred); // a long count never widens the window
 
     connect(grid_, &QComboBox::currentIndexChanged, this,
             [this] { canvas_->setGridStepMm(grid_->currentData().toDouble()); });

@@ -8,6 +8,7 @@
 #include <QCheckBox>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QToolBar>
 #include <QToolButton>
 #include <QVBoxLayout>
 
@@ -17,8 +18,10 @@ View3dPanel::View3dPanel(const RobotProfile& profile, QWidget* parent) : QWidget
     view_ = new VtkWidget(this);
     scene_ = std::make_unique<WorkspaceScene>(view_->renderer(), profile);
 
-    auto* bar = new QHBoxLayout;
-    bar->setContentsMargins(4, 2, 4, 2);
+    // A tool bar: what does not fit the dock's width goes behind its » button.
+    auto* bar = new QToolBar(this);
+    bar->setObjectName(QStringLiteral("view3dBar"));
+    bar->setIconSize(QSize(16, 16));
     auto button = [&](const QString& text, const QString& tip, void (View3dPanel::*slot)()) {
         auto* b = new QToolButton;
         b->setText(text);
@@ -31,7 +34,7 @@ View3dPanel::View3dPanel(const RobotProfile& profile, QWidget* parent) : QWidget
     button(tr("Top"), tr("View from above"), &View3dPanel::viewTop);
     button(tr("Front"), tr("View from the front (−Y)"), &View3dPanel::viewFront);
     button(tr("Reset"), tr("Fit the robot into the view"), &View3dPanel::resetCamera);
-    bar->addSpacing(12);
+    bar->addSeparator();
     path_ = new QCheckBox(tr("Toolpath"));
     path_->setChecked(true);
     workspace_ = new QCheckBox(tr("Workspace"));
@@ -40,7 +43,9 @@ View3dPanel::View3dPanel(const RobotProfile& profile, QWidget* parent) : QWidget
     xy_->setToolTip(tr("Reachable region at the effector's height, tinted by the condition number"));
     for (QCheckBox* c : {path_, workspace_, xy_})
         bar->addWidget(c);
-    bar->addStretch();
+    auto* spacer = new QWidget;
+    spacer->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Preferred);
+    bar->addWidget(spacer);
     info_ = new QLabel;
     bar->addWidget(info_);
     connect(path_, &QCheckBox::toggled, this, &View3dPanel::setToolpathVisible);
@@ -50,7 +55,7 @@ View3dPanel::View3dPanel(const RobotProfile& profile, QWidget* parent) : QWidget
     auto* layout = new QVBoxLayout(this);
     layout->setContentsMargins(0, 0, 0, 0);
     layout->setSpacing(0);
-    layout->addLayout(bar);
+    layout->addWidget(bar);
     layout->addWidget(view_, 1);
 
     renderTimer_.setSingleShot(true);

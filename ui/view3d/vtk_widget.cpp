@@ -105,7 +105,7 @@ VtkWidget::VtkWidget(QWidget* parent) : QWidget(parent), m_vtk(new Vtk) {
     }
     setFocusPolicy(Qt::StrongFocus);
     setMouseTracking(false);
-    setMinimumSize(160, 120);
+    setMinimumSize(120, 80);
     m_wheelSettle.setSingleShot(true);
     m_wheelSettle.setInterval(kWheelSettleMs);
     connect(&m_wheelSettle, &QTimer::timeout, this, [this] {
