@@ -171,9 +171,13 @@ private slots:
         const double corrupt = envNumber("DELTA_LINK_CORRUPT", 0.01), drop = envNumber("DELTA_LINK_DROP", 0.001);
         const int unplugs = int(envNumber("DELTA_LINK_UNPLUGS", 2));
         const bool oneWay = envNumber("DELTA_LINK_ONEWAY", 0) != 0;
+        const int baud = int(envNumber("DELTA_LINK_BAUD", 0));  // 0: the pty unpaced
         DeltasimProcess sim;
         QString error;
-        QVERIFY2(sim.start({QStringLiteral("--instant")}, &error), qPrintable(error));
+        QStringList simArgs{QStringLiteral("--instant")};
+        if (baud > 0)
+            simArgs << QStringLiteral("--baud") << QString::number(baud);
+        QVERIFY2(sim.start(simArgs, &error), qPrintable(error));
         QTemporaryDir dir;
         const QString link = dir.filePath(QStringLiteral("deltasim-proxy"));
         PtyFaultProxy proxy(sim.ptyPath(), link, seed);
@@ -251,10 +255,10 @@ private slots:
         QVERIFY2(streamer.state() == JobStreamer::State::Done, qPrintable(streamer.failure()));
         QVERIFY(session.protocol()->crcActive());
         const auto& st = session.protocol()->stats();
-        qInfo("LINK seed=%u lines=%d corrupt=%g drop=%g oneway=%d unplugs=%d outcome=ok handshake_s=%.2f job_s=%.1f "
+        qInfo("LINK seed=%u lines=%d baud=%d corrupt=%g drop=%g oneway=%d unplugs=%d outcome=ok handshake_s=%.2f job_s=%.1f "
               "lines_per_s=%.0f bytes_ratio=%.2f resend_requests=%llu timeouts=%llu resyncs=%llu handshake_retries=%llu "
               "dropped_replies=%llu corrupted=%d dropped=%d",
-              seed, lines, corrupt, drop, int(oneWay), unplugged, handshakeS, jobS, job.size() / jobS,
+              seed, lines, baud, corrupt, drop, int(oneWay), unplugged, handshakeS, jobS, job.size() / jobS,
               double(st.bytesWritten - before.bytesWritten) / double(jobWireBytes),
               (unsigned long long)(st.resendRequests - before.resendRequests),
               (unsigned long long)(st.timeouts - before.timeouts), (unsigned long long)st.framingResyncs,
