@@ -6,7 +6,7 @@ add_executable(deltactl
   deltactl/kinematics_commands.cpp)
 target_link_libraries(deltactl PRIVATE delta::core Qt6::Core)
 # Device commands (ports, home, jog, move, grip, run, status, pid, settings): app/deltactl/device_commands.cpp.
-target_sources(deltactl PRIVATE deltactl/device_commands.cpp)
+target_sources(deltactl PRIVATE deltactl/device_commands.cpp deltactl/signal_pipe.cpp)
 target_link_libraries(deltactl PRIVATE delta::device)
 target_compile_definitions(deltactl PRIVATE DELTACTL_DEVICE_COMMANDS=1)
 # Calibration commands (calibration-plan, accuracy, calibrate): app/deltactl/calibration_commands.cpp.

@@ -487,7 +487,8 @@ private:
 } // namespace
 
 Result JobStreamer::canStart() const {
-    if (state_ == State::Streaming || state_ == State::Paused || state_ == State::Finishing || state_ == State::Checking)
+    if (state_ == State::Streaming || state_ == State::Pausing || state_ == State::Paused || state_ == State::Finishing ||
+        state_ == State::Checking)
         return Result::failure(QStringLiteral("a job is already running"));
     if (session_->state() != RobotState::Idle)
         return Result::failure(QStringLiteral("cannot start a job: the robot is %1").arg(QLatin1String(robotStateName(session_->state()))));
@@ -605,6 +606,20 @@ Result JobStreamer::beginStreaming(std::unique_ptr<JobSource> source, const Eige
     sessionConns_ << connect(session_, &RobotSession::linkInterrupted, this, [this](const QString& why) {
         emit linkWaiting(QStringLiteral("%1; waiting to resume after source line %2").arg(why).arg(progress_.linesDone));
     });
+    sessionConns_ << connect(session_, &RobotSession::motionHeld, this, [this] {
+        if (state_ != State::Pausing)
+            return;
+        state_ = State::Paused;
+        emit paused();
+    });
+    sessionConns_ << connect(session_, &RobotSession::motionResumed, this, [this] {
+        if ((state_ != State::Pausing && state_ != State::Paused) || !resumeSent_)
+            return;
+        resumeSent_ = false;
+        state_ = resumeTo_;
+        emit resumed();
+        feed();
+    });
     sessionConns_ << connect(session_, &RobotSession::disconnected, this, [this](const QString& why) {
         fail(QStringLiteral("link lost: %1; the firmware finished through source line %2").arg(why).arg(progress_.linesDone));
     });
@@ -687,8 +702,10 @@ void JobStreamer::feed() {
         // Every line is in the firmware: wait until the moves are done.
         state_ = State::Finishing;
         epilogueId_ = session_->sendTracked(QStringLiteral("M400"), [this](const CommandReply& r) {
-            if (state_ != State::Finishing)
+            if (state_ != State::Finishing && !(resumeTo_ == State::Finishing && (state_ == State::Pausing || state_ == State::Paused)))
                 return;
+            if (state_ != State::Finishing)  // held with nothing left to run: let the firmware go on
+                session_->resumeJob();
             if (r.accepted)
                 finishOk();
             else
@@ -707,7 +724,7 @@ void JobStreamer::onReplied(const CommandReply& reply) {
             emitProgress();
         return;
     }
-    if (state_ != State::Streaming && state_ != State::Paused)
+    if (state_ != State::Streaming && state_ != State::Pausing && state_ != State::Paused)
         return;
     if (!reply.accepted) {
         if (reply.error == QLatin1String("firmware restarted"))
@@ -765,21 +782,23 @@ void JobStreamer::fail(const QString& reason) {
 }
 
 Result JobStreamer::pause() {
-    if (state_ != State::Streaming)
+    if (state_ != State::Streaming && state_ != State::Finishing)
         return Result::failure(QStringLiteral("cannot pause: no job is streaming"));
-    state_ = State::Paused;
-    session_->setJobPaused(true);
-    emit paused();
+    if (Result r = session_->pauseJob(); !r)
+        return r;
+    resumeTo_ = state_;
+    resumeSent_ = false;
+    state_ = State::Pausing;
+    emit pausing();
     return Result::success();
 }
 
 Result JobStreamer::resume() {
-    if (state_ != State::Paused)
+    if (state_ != State::Pausing && state_ != State::Paused)
         return Result::failure(QStringLiteral("cannot resume: no job is paused"));
-    state_ = State::Streaming;
-    session_->setJobPaused(false);
-    emit resumed();
-    feed();
+    if (Result r = session_->resumeJob(); !r)
+        return r;
+    resumeSent_ = true;  // Streaming again when the firmware reports it took the resume
     return Result::success();
 }
 
@@ -793,7 +812,7 @@ Result JobStreamer::abort() {
         emit aborted(failure_);
         return Result::success();
     }
-    if (state_ != State::Streaming && state_ != State::Paused && state_ != State::Finishing)
+    if (state_ != State::Streaming && state_ != State::Pausing && state_ != State::Paused && state_ != State::Finishing)
         return Result::failure(QStringLiteral("cannot abort: no job is running"));
     state_ = State::Aborted;
     for (const auto& c : sessionConns_)

@@ -87,7 +87,10 @@ struct JobProgress {
 class JobStreamer : public QObject {
     Q_OBJECT
 public:
-    enum class State { Idle, Checking, Streaming, Paused, Finishing, Done, Failed, Aborted };
+    // Pausing: the feed hold is sent and the robot decelerates along its path; Paused: it reported
+    // held (RobotSession::motionHeld). resume() goes back to Streaming (or Finishing) once the
+    // firmware took the resume.
+    enum class State { Idle, Checking, Streaming, Pausing, Paused, Finishing, Done, Failed, Aborted };
     explicit JobStreamer(RobotSession* session, QObject* parent = nullptr);
     ~JobStreamer() override;
 
@@ -115,6 +118,8 @@ public:
     Result startFile(const QString& path);
     Result start(std::unique_ptr<JobSource> source);
 
+    // pause(): a feed hold in the firmware (refused without Cap:FEED_HOLD): pausing(), then paused()
+    // once the robot is at rest. abort(): the firmware's quick stop, out of band in every framing.
     Result pause();
     Result resume();
     Result abort();
@@ -129,6 +134,7 @@ signals:
     void refused(const delta::device::JobCheck& check);
     void started(const delta::device::JobCheck& check);
     void progressed(const delta::device::JobProgress& progress);
+    void pausing();
     void paused();
     void resumed();
     void finished(const delta::device::JobProgress& progress);
@@ -173,6 +179,8 @@ private:
     quint64 skipCommands_ = 0;
     quint64 skip_ = 0;  // this job's
     quint64 skipped_ = 0;
+    State resumeTo_ = State::Streaming;  // the state a pause came from
+    bool resumeSent_ = false;
     double doneTimeS_ = 0;
     QElapsedTimer clock_;
     std::unique_ptr<struct JobParse> parse_;

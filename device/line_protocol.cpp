@@ -1,6 +1,8 @@
 // LineProtocol: handshake, numbering, Resend, windowed streaming, CRC framing, timeouts (docs/protocol.md).
 #include "device/line_protocol.h"
 
+#include "core/portable/protocol.h"
+
 #include <algorithm>
 #include <cstdio>
 
@@ -191,6 +193,7 @@ void LineProtocol::takeCapability(FirmwareInfo& info, const QString& t) {
         else if (name == QLatin1String("HALT_ON_REFUSAL")) info.haltOnRefusal = on;
         else if (name == QLatin1String("AUTOTUNE_SAMPLES")) info.autotuneSamples = on;
         else if (name == QLatin1String("JOB_LINE_COUNT")) info.jobLineCount = on;
+        else if (name == QLatin1String(portable::protocol::kFeedHoldCap)) info.feedHold = on;
         else if (name == QLatin1String("RX_BUFFER")) info.rxBufferBytes = std::max(0, cap.section(QLatin1Char(':'), 1, 1).toInt());
     }
 }
@@ -569,19 +572,31 @@ void LineProtocol::armReplyTimer() {
 void LineProtocol::emergency(Emergency e, bool dropQueuedLines) {
     if (dropQueuedLines)
         dropQueued();
+    // A single out-of-band byte: no line, no reply, the same in every framing.
+    const auto writeByte = [this](uint8_t byte, const char* what) {
+        stats_.bytesWritten += 1;
+        transport_->write(QByteArray(1, char(byte)));
+        emit consoleLine(true, QStringLiteral("<%1 0x%2>").arg(QLatin1String(what)).arg(byte, 2, 16, QLatin1Char('0')));
+    };
     switch (e) {
     case Emergency::Stop: writeRaw("M112\n"); break;
-    case Emergency::QuickStop: writeRaw("M410\n"); break;
-    case Emergency::Break: writeRaw("M108\n"); break;
+    case Emergency::QuickStop:
     case Emergency::JogCancel:
+        // The jog-cancel byte is the firmware's quick stop (M410's action): a bare M410 would be
+        // refused by CRC framing with an Error and a Resend.
         if (info_.jogCancelByte) {
-            stats_.bytesWritten += 1;
-            transport_->write(QByteArray(1, char(0x85)));
-            emit consoleLine(true, QStringLiteral("<jog cancel 0x85>"));
+            writeByte(portable::protocol::kJogCancelByte, e == Emergency::JogCancel ? "jog cancel" : "quick stop");
             return;
         }
         writeRaw("M410\n");
         break;
+    case Emergency::Break: writeRaw("M108\n"); break;
+    case Emergency::FeedHold:
+    case Emergency::Resume:
+        if (info_.feedHold)
+            writeByte(e == Emergency::FeedHold ? portable::protocol::kFeedHoldByte : portable::protocol::kResumeByte,
+                      e == Emergency::FeedHold ? "feed hold" : "resume");
+        return;
     }
     // The bare line still reaches the parser. CRC framing refuses it there with a Resend (not
     // ours to act on); plain framing without N gives an ok that must not finish a queued line.

@@ -41,6 +41,7 @@ struct FirmwareInfo {
     bool haltOnRefusal = false;  // Cap:HALT_ON_REFUSAL (M1107)
     bool autotuneSamples = false;  // Cap:AUTOTUNE_SAMPLES (M303 R<ms>)
     bool jobLineCount = false;     // Cap:JOB_LINE_COUNT (M1108)
+    bool feedHold = false;    // Cap:FEED_HOLD (the out-of-band hold and resume bytes)
     int rxBufferBytes = 0;    // Cap:RX_BUFFER: bytes of lines the firmware holds unread (0: not reported)
     QStringList capabilities;  // every "Cap:NAME:VALUE" as "NAME:VALUE"
     bool isDeltaStudio() const { return firmwareName.startsWith(QLatin1String("DeltaStudio")); }
@@ -56,9 +57,11 @@ struct CommandReply {
 
 enum class Emergency {
     Stop,       // M112: motors off, alarm ESTOP (needs M999)
-    QuickStop,  // M410: motion stops, queue flushed, no alarm
+    QuickStop,  // M410: motion stops, queue flushed, no alarm (as byte 0x85 with Cap:JOG_CANCEL_BYTE: no reply in any framing)
     Break,      // M108: break out of a wait
     JogCancel,  // byte 0x85 (M410 when the firmware lacks Cap:JOG_CANCEL_BYTE)
+    FeedHold,   // byte 0x81: decelerate along the path and hold (Cap:FEED_HOLD; nothing without it)
+    Resume,     // byte 0x82: go on from the hold
 };
 
 class LineProtocol : public QObject {

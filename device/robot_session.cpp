@@ -23,6 +23,7 @@ const char* robotStateName(RobotState s) {
     case RobotState::Homing: return "homing";
     case RobotState::Jogging: return "jogging";
     case RobotState::Running: return "running";
+    case RobotState::Pausing: return "pausing";
     case RobotState::Paused: return "paused";
     case RobotState::Alarm: return "alarm";
     }
@@ -457,6 +458,18 @@ void RobotSession::setState(RobotState s) {
 }
 
 void RobotSession::onReceived(const QString& line) {
+    if (line == QLatin1String(portable::protocol::kHeld)) {
+        if (state_ == RobotState::Pausing)
+            setState(RobotState::Paused);
+        emit motionHeld();
+        return;
+    }
+    if (line == QLatin1String(portable::protocol::kResumed)) {
+        if (state_ == RobotState::Pausing || state_ == RobotState::Paused)
+            setState(RobotState::Running);
+        emit motionResumed();
+        return;
+    }
     RobotPosition p;
     if (parsePosition(line, p)) {
         if (protocol_ && protocol_->firmware().isDeltaStudio()) {
@@ -564,7 +577,10 @@ Result RobotSession::needState(std::initializer_list<RobotState> allowed, const 
     case RobotState::Homing: why = QStringLiteral("the robot is homing"); break;
     case RobotState::Jogging: why = QStringLiteral("the robot is moving"); break;
     case RobotState::Running: why = QStringLiteral("a job is running"); break;
-    case RobotState::Paused: why = QStringLiteral("a job is paused (resume or abort it first)"); break;
+    case RobotState::Pausing:
+    case RobotState::Paused:
+        why = QStringLiteral("a job is paused (the firmware runs no command while it holds: resume or abort it first)");
+        break;
     case RobotState::Alarm: why = QStringLiteral("the robot is in alarm (clear it first)"); break;
     case RobotState::Idle: why = QStringLiteral("the robot is idle"); break;
     }
@@ -709,7 +725,7 @@ Result RobotSession::moveTo(double x, double y, double z, double feedMmPerS) {
 }
 
 Result RobotSession::gripper(double angleDeg) {
-    if (Result r = needState({RobotState::Idle, RobotState::Paused}, "move the gripper"); !r)
+    if (Result r = needState({RobotState::Idle}, "move the gripper"); !r)
         return r;
     if (!(angleDeg >= 0 && angleDeg <= 180))
         return Result::failure(QStringLiteral("cannot move the gripper: %1° is outside 0..180°").arg(angleDeg));
@@ -718,8 +734,8 @@ Result RobotSession::gripper(double angleDeg) {
 }
 
 Result RobotSession::requestPosition() {
-    if (Result r = needState({RobotState::Idle, RobotState::Homing, RobotState::Jogging, RobotState::Paused,
-                              RobotState::Alarm},
+    if (Result r = needState({RobotState::Idle, RobotState::Homing, RobotState::Jogging, RobotState::Pausing,
+                              RobotState::Paused, RobotState::Alarm},
                              "ask for the position");
         !r)
         return r;
@@ -728,14 +744,14 @@ Result RobotSession::requestPosition() {
 }
 
 Result RobotSession::requestSwitches() {
-    if (Result r = needState({RobotState::Idle, RobotState::Paused, RobotState::Alarm}, "read the switches"); !r)
+    if (Result r = needState({RobotState::Idle, RobotState::Alarm}, "read the switches"); !r)
         return r;
     sendTracked(QStringLiteral("M119"));
     return Result::success();
 }
 
 Result RobotSession::requestGains(int column) {
-    if (Result r = needState({RobotState::Idle, RobotState::Paused, RobotState::Alarm}, "read the gains"); !r)
+    if (Result r = needState({RobotState::Idle, RobotState::Alarm}, "read the gains"); !r)
         return r;
     if (column < 0 || column > 2)
         return Result::failure(QStringLiteral("cannot read the gains: column %1 does not exist (0..2)").arg(column));
@@ -744,7 +760,7 @@ Result RobotSession::requestGains(int column) {
 }
 
 Result RobotSession::setGains(const ColumnGains& g) {
-    if (Result r = needState({RobotState::Idle, RobotState::Paused}, "set the gains"); !r)
+    if (Result r = needState({RobotState::Idle}, "set the gains"); !r)
         return r;
     if (g.column < 0 || g.column > 2)
         return Result::failure(QStringLiteral("cannot set the gains: column %1 does not exist (0..2)").arg(g.column));
@@ -815,7 +831,7 @@ Result RobotSession::autotune(int column, int relayPwm, int hysteresisCounts, in
 }
 
 Result RobotSession::requestSettings() {
-    if (Result r = needState({RobotState::Idle, RobotState::Paused, RobotState::Alarm}, "read the settings"); !r)
+    if (Result r = needState({RobotState::Idle, RobotState::Alarm}, "read the settings"); !r)
         return r;
     sendTracked(QStringLiteral("M503"), [this](const CommandReply& r) {
         if (r.accepted)
@@ -889,8 +905,7 @@ Result RobotSession::quickStop() {
 }
 
 Result RobotSession::sendRaw(const QString& line) {
-    if (Result r = needState({RobotState::Idle, RobotState::Paused, RobotState::Alarm, RobotState::Jogging,
-                              RobotState::Homing},
+    if (Result r = needState({RobotState::Idle, RobotState::Alarm, RobotState::Jogging, RobotState::Homing},
                              "send a command");
         !r)
         return r;
@@ -909,15 +924,25 @@ Result RobotSession::beginJob() {
     return Result::success();
 }
 
-void RobotSession::setJobPaused(bool paused) {
-    if (paused && state_ == RobotState::Running)
-        setState(RobotState::Paused);
-    else if (!paused && state_ == RobotState::Paused)
-        setState(RobotState::Running);
+Result RobotSession::pauseJob() {
+    if (state_ != RobotState::Running)
+        return Result::failure(QStringLiteral("cannot pause: no job is running"));
+    if (!protocol_->firmware().feedHold)
+        return Result::failure(QStringLiteral("cannot pause: the firmware has no feed hold (Cap:FEED_HOLD); abort stops it"));
+    protocol_->emergency(Emergency::FeedHold, false);
+    setState(RobotState::Pausing);
+    return Result::success();
+}
+
+Result RobotSession::resumeJob() {
+    if (state_ != RobotState::Pausing && state_ != RobotState::Paused)
+        return Result::failure(QStringLiteral("cannot resume: no job is paused"));
+    protocol_->emergency(Emergency::Resume, false);
+    return Result::success();
 }
 
 void RobotSession::endJob() {
-    if (state_ == RobotState::Running || state_ == RobotState::Paused)
+    if (state_ == RobotState::Running || state_ == RobotState::Pausing || state_ == RobotState::Paused)
         setState(RobotState::Idle);
 }
 

@@ -22,7 +22,8 @@
 
 namespace delta::device {
 
-enum class RobotState { Disconnected, Connecting, Idle, Homing, Jogging, Running, Paused, Alarm };
+// Pausing: a job's feed hold was sent, the robot is still decelerating; Paused: it reported held.
+enum class RobotState { Disconnected, Connecting, Idle, Homing, Jogging, Running, Pausing, Paused, Alarm };
 const char* robotStateName(RobotState s);
 
 struct RobotPosition {
@@ -176,7 +177,10 @@ public:
 
     // ---- for JobStreamer -------------------------------------------------------------------------
     Result beginJob();
-    void setJobPaused(bool paused);
+    // Feed hold of a running job (Cap:FEED_HOLD): Pausing at once, Paused when the firmware reports
+    // the robot held (motionHeld); resumeJob sends the resume, Running again when it is taken.
+    Result pauseJob();
+    Result resumeJob();
     void endJob();
     // Asks the firmware for its job line count (M1108); `done` gets it, or an error (no
     // Cap:JOB_LINE_COUNT, refused, link lost).
@@ -210,6 +214,8 @@ signals:
     void consoleLine(bool outgoing, const QString& text);
     void busy(const QString& what);
     void firmwareRestarted();
+    void motionHeld();     // the firmware reported the feed hold at rest (echo:hold)
+    void motionResumed();  // the firmware took the resume (echo:resumed)
 
 private:
     void setState(RobotState s);

@@ -1,5 +1,6 @@
 // deltactl's device commands: ports, status, home, jog, move, grip, run, pid, settings — over a RobotSession on --port sim|PATH.
 #include "app/deltactl/cli.h"
+#include "app/deltactl/signal_pipe.h"
 
 #include "device/job_resume.h"
 #include "device/job_streamer.h"
@@ -13,6 +14,7 @@
 #include <QJsonArray>
 #include <QTimer>
 
+#include <csignal>
 #include <cstdio>
 #include <unistd.h>
 
@@ -471,6 +473,75 @@ int runRun(const QStringList& argv) {
             err(QStringLiteral("deltactl run: %1").arg(why));
     });
     ctx.session->setAutoReconnect(10000);
+    // Job control: Ctrl-Z (SIGTSTP) holds the robot (the firmware's feed hold) and stops deltactl
+    // once it is held; `fg` (SIGCONT) resumes the job. Ctrl-C (SIGINT) or SIGTERM aborts the job
+    // (the firmware's quick stop) and exits with 128 + the signal, through the restore of the
+    // firmware's defaults as every command (plain framing, no position reports).
+    SignalPipe signalPipe({SIGTSTP, SIGCONT, SIGINT, SIGTERM});
+    bool stopWanted = false;
+    int interrupted = 0;
+    QTimer holdTimeout;
+    holdTimeout.setSingleShot(true);
+    const auto note = [&](const QString& text) {
+        if (ctx.json)
+            return;
+        if (tty)
+            std::fputc('\n', stdout);
+        err(QStringLiteral("deltactl run: %1").arg(text));
+    };
+    const auto stopNow = [&] {
+        if (!stopWanted)
+            return;
+        stopWanted = false;
+        holdTimeout.stop();
+        signalPipe.stopSelf();  // stopped here until `fg`
+        if (streamer.state() == JobStreamer::State::Pausing || streamer.state() == JobStreamer::State::Paused) {
+            note(QStringLiteral("resuming"));
+            if (const Result rr = streamer.resume(); !rr)
+                note(rr.message());
+        }
+    };
+    QObject::connect(&streamer, &JobStreamer::paused, w.scope(), [&] {
+        note(QStringLiteral("held after source line %1 (fg resumes)").arg(streamer.progress().linesDone));
+        stopNow();
+    });
+    QObject::connect(&holdTimeout, &QTimer::timeout, w.scope(), [&] {
+        note(QStringLiteral("the robot did not report held within 10 s; stopping anyway"));
+        stopNow();
+    });
+    QObject::connect(&streamer, &JobStreamer::aborted, w.scope(), [&](const QString& why) {
+        if (!interrupted) {
+            w.done(kRefused, why);
+            return;
+        }
+        // The exit (Context) restores the firmware's defaults: plain framing, no position reports.
+        w.done(128 + interrupted, QStringLiteral("interrupted: %1").arg(why));
+    });
+    QObject::connect(&signalPipe, &SignalPipe::raised, w.scope(), [&](int signo) {
+        const JobStreamer::State st = streamer.state();
+        if (signo == SIGTSTP) {
+            stopWanted = true;
+            if (st == JobStreamer::State::Streaming || st == JobStreamer::State::Finishing) {
+                if (const Result rr = streamer.pause(); !rr) {
+                    note(QStringLiteral("%1; stopping without holding the robot").arg(rr.message()));
+                    stopNow();
+                    return;
+                }
+                note(QStringLiteral("holding the robot..."));
+                holdTimeout.start(10000);
+            } else if (st != JobStreamer::State::Pausing) {
+                stopNow();  // held already, or nothing runs
+            }
+        } else if (signo == SIGCONT) {
+            if (!stopWanted && st == JobStreamer::State::Paused)
+                streamer.resume();
+        } else if (!interrupted) {
+            interrupted = signo;
+            note(QStringLiteral("interrupted: aborting the job and stopping the robot"));
+            if (!streamer.abort())
+                w.done(128 + signo, QStringLiteral("interrupted"));
+        }
+    });
     const Result r = streamer.runFile(file);
     if (!r) {
         if (record)

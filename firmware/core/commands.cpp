@@ -6,16 +6,32 @@
 
 #include "core/portable/command_rules.h"
 #include "core/portable/crc16.h"
+#include "firmware/core/flash_text.h"
 
 namespace delta { namespace fw {
 
 namespace {
 constexpr float kRate = static_cast<float>(Hal::kControlRateHz);
 
-// M115's capabilities, each printed as Cap:<name>:1 (then Cap:RX_BUFFER:<bytes>).
-const char* const kCaps[] = {"ADVANCED_OK", "EMERGENCY_PARSER", "AUTOREPORT_POS", "JOG_CANCEL_BYTE", "DELTA_CRC16",
-                             "STEP_CAPTURE", "AUTOTUNE", "HALT_ON_REFUSAL", "AUTOTUNE_SAMPLES",
-                             "JOB_LINE_COUNT"};
+// M115's capabilities, each printed as Cap:<name>:1 (then Cap:RX_BUFFER:<bytes>): in flash, one
+// name after the other, each ended by a 0 (as an array of literals they took ~130 bytes of the
+// Mega's RAM).
+constexpr char kCapNames[] DELTA_FW_FLASH_ARRAY =
+    "ADVANCED_OK\0EMERGENCY_PARSER\0AUTOREPORT_POS\0JOG_CANCEL_BYTE\0DELTA_CRC16\0STEP_CAPTURE\0AUTOTUNE\0"
+    "HALT_ON_REFUSAL\0AUTOTUNE_SAMPLES\0JOB_LINE_COUNT\0FEED_HOLD";
+constexpr uint16_t kCapCount = 11;
+constexpr bool sameText(const char* a, const char* b) { return *a == *b && (*a == 0 || sameText(a + 1, b + 1)); }
+static_assert(sameText(kCapNames + sizeof kCapNames - 10, portable::protocol::kFeedHoldCap), "the last capability is FEED_HOLD");
+
+// The i-th name of kCapNames.
+const FlashText* capName(uint16_t i) {
+    const FlashText* names = reinterpret_cast<const FlashText*>(kCapNames);
+    unsigned at = 0;
+    for (; i > 0; --i)
+        while (flashChar(names, at++) != 0) {
+        }
+    return reinterpret_cast<const FlashText*>(kCapNames + at);
+}
 
 class Critical {
 public:
@@ -266,7 +282,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         wait_ = Wait::Report;
         report_ = Report::M115;
         reportIndex_ = 0;
-        reportEnd_ = static_cast<uint16_t>(2 + sizeof kCaps / sizeof kCaps[0]);  // name, caps, RX_BUFFER
+        reportEnd_ = static_cast<uint16_t>(2 + kCapCount);  // name, caps, RX_BUFFER
         return Exec::Started;
     case 119:
         out_.begin().str("Reporting endstop status").end();
@@ -666,8 +682,8 @@ bool Firmware::reportLine(uint16_t i) {
             out_.begin().str("FIRMWARE_NAME:DeltaStudio ").str(kFirmwareVersion).str(" (board:").str(hal_.boardName())
                 .str(") SOURCE_CODE_URL:local PROTOCOL_VERSION:").num(portable::protocol::kVersion)
                 .str(" MACHINE_TYPE:LinearDelta3 EXTRUDER_COUNT:0").end();
-        } else if (i <= sizeof kCaps / sizeof kCaps[0]) {
-            out_.begin().str("Cap:").str(kCaps[i - 1]).str(":1").end();
+        } else if (i <= kCapCount) {
+            out_.begin().str("Cap:").str(capName(static_cast<uint16_t>(i - 1))).str(":1").end();
         } else {  // not a Marlin capability: how many bytes of lines a host may have in flight unread
             out_.begin().str("Cap:RX_BUFFER:").num(kRxBufferBytes).end();
         }

@@ -4,7 +4,10 @@
 #include <math.h>
 #include <string.h>
 
+#include "firmware/core/flash_text.h"
+
 namespace delta { namespace fw {
+
 
 namespace {
 constexpr float kDt = 1.0f / static_cast<float>(Hal::kControlRateHz);
@@ -107,6 +110,10 @@ void Firmware::onRxByte(uint8_t byte) {
     case EmergencyParser::Event::Break:
         breakRequest_ = true;
         break;
+    case EmergencyParser::Event::FeedHold:
+    case EmergencyParser::Event::Resume:
+        feedRequest_ = byte;
+        return;  // not part of a line
     case EmergencyParser::Event::None:
         break;
     }
@@ -179,6 +186,7 @@ void Firmware::raiseAlarm(Alarm a, const FlashText* text, int8_t column, bool ma
         velQ_[i] = 0;
     }
     planner_.abort();
+    hold_ = HoldNone;
     moving_ = false;
     phase_ = 0;
     publishSetpoints();
@@ -196,7 +204,8 @@ void Firmware::raiseAlarm(Alarm a, const FlashText* text, int8_t column, bool ma
 }
 
 void Firmware::stopMotion() {
-    planner_.abort();
+    planner_.abort();  // ends a feed hold as well
+    hold_ = HoldNone;
     moving_ = false;
     phase_ = 0;
     for (uint8_t i = 0; i < 3; ++i)
@@ -413,10 +422,14 @@ void Firmware::enterMode() {
         homingLeadQ_ = lead * (Pid::kSetpointOne / 2);
         break;
     }
-    case Mode::Jog:
+    case Mode::Jog: {
         jogTargetQ_ = toQ(jogTarget_);
         jogStepQ_ = toQ(absf(jogStep_));
+        jogNowQ_ = hold_ != HoldNone ? 0 : jogStepQ_;  // a jog started under a hold waits for the resume
+        const int32_t acc = toQRaw(settings_.accelMmPerS2 * countsQPerMmTick_[modeColumn_] * kDt);
+        jogAccQ_ = acc > 0 ? acc : 1;
         break;
+    }
     case Mode::Capture:
         // The main loop set the stepped set point and the base to return to.
         spQ_[modeColumn_] = toQ(sp_[modeColumn_]);
@@ -424,6 +437,46 @@ void Firmware::enterMode() {
         break;
     case Mode::Autotune: break;
     }
+}
+
+// A feed hold or resume byte (docs/protocol.md, "Feed hold"). Run mode: the planner's clock slows
+// down (Planner::hold). A single-runner jog (M1104) decelerates at M1105 A. Homing, a step
+// capture and an autotune are not held: they finish, and the hold then holds the queue.
+void Firmware::feedRequest() {
+    const uint8_t r = feedRequest_;
+    feedRequest_ = 0;
+    if (r == portable::protocol::kFeedHoldByte) {
+        if (hold_ != HoldNone)
+            return;
+        planner_.hold();
+        holdWait_ = 0;
+        hold_ = alarm_ != Alarm::None || !enabled_ ? HoldHeld : HoldStopping;  // nothing can move
+    } else {
+        planner_.resume();
+        hold_ = HoldNone;
+        resumedNote_ = true;
+    }
+}
+
+// While a hold is stopping: is the motion at rest yet?
+void Firmware::checkHeld() {
+    if (mode_ == Mode::Jog) {
+        if (jogNowQ_ == 0)
+            hold_ = HoldHeld;
+        return;
+    }
+    if (mode_ != Mode::Run)
+        return;  // homing, capture, autotune: not held, they finish first
+    if (!moving_ && phase_ == 0 && !planner_.ready()) {
+        hold_ = HoldHeld;
+        return;
+    }
+    if (!planner_.held())
+        return;
+    // IK divider n > 1: the set points run two segments behind the planner (tickRun).
+    const uint8_t n = settings_.ikDivider;
+    if (n <= 1 || ++holdWait_ > 2 * n)
+        hold_ = HoldHeld;
 }
 
 void Firmware::tickHoming() {
@@ -535,7 +588,13 @@ void Firmware::tickHoming() {
 
 void Firmware::tickJog() {
     const uint8_t c = modeColumn_;
-    if (rampToward(c, jogTargetQ_, jogStepQ_) && (settledTicks_ >= settleTicks_ || stillTicks_ >= kRestTicks)) {
+    // A feed hold ramps the jog's speed down at M1105 A, a resume back up to its speed.
+    if (hold_ != HoldNone) {
+        jogNowQ_ = jogNowQ_ > jogAccQ_ ? jogNowQ_ - jogAccQ_ : 0;
+    } else if (jogNowQ_ != jogStepQ_) {
+        jogNowQ_ = jogNowQ_ + jogAccQ_ < jogStepQ_ ? jogNowQ_ + jogAccQ_ : jogStepQ_;
+    }
+    if (rampToward(c, jogTargetQ_, jogNowQ_) && (settledTicks_ >= settleTicks_ || stillTicks_ >= kRestTicks)) {
         mode_ = Mode::Run;
         modeDone_ = true;
     }
@@ -629,6 +688,8 @@ void Firmware::controlTick() {
         quickStopRequest_ = false;
         stopMotion();
     }
+    if (feedRequest_ != 0)
+        feedRequest();
     if (alarm_ != Alarm::None || !enabled_) {
         for (uint8_t i = 0; i < 3; ++i)
             duty_[i] = 0;
@@ -653,6 +714,8 @@ void Firmware::controlTick() {
     if (ran != Mode::Run && mode_ == Mode::Run)
         publishSetpoints();  // a mode ended: the main loop reads sp_ next (syncFromTick)
     tickMode_ = mode_;
+    if (hold_ == HoldStopping)
+        checkHeld();
     if (alarm_ != Alarm::None)
         return;
 
@@ -895,7 +958,9 @@ void Firmware::receive() {
 }
 
 void Firmware::execute() {
-    while (wait_ == Wait::None && cmdCount_ > 0 && out_.free() >= 200) {
+    // A feed hold holds the command queue as well: nothing after the moves already planned runs
+    // (no gripper, no dwell, no setting) until the resume.
+    while (wait_ == Wait::None && cmdCount_ > 0 && out_.free() >= 200 && hold_ == HoldNone) {
         Entry& e = cmd_[cmdHead_];
         const bool counting = jobCounting_;  // M1108 S1 and S0 themselves are not counted
         Exec r;
@@ -996,6 +1061,8 @@ void Firmware::serviceWait() {
     }
     switch (w) {
     case Wait::Dwell:
+        if (holdShown_)
+            return;  // held: the time left waits in waitUntilTick_ (reportHold)
         if (static_cast<int32_t>(ticks_ - waitUntilTick_) >= 0)
             finishWait(true);
         return;
@@ -1065,6 +1132,26 @@ void Firmware::reportTuneSample() {
         .str(" O").num(duty).end();
 }
 
+// echo:resumed for a resume the tick took, echo:hold once a hold is at rest; a dwell's timer
+// stands still in between.
+void Firmware::reportHold(bool held) {
+    if (resumedNote_ && out_.free() >= 64) {
+        resumedNote_ = false;
+        out_.begin().str(DELTA_FW_FLASH(DELTA_PROTOCOL_RESUMED)).end();
+        if (holdShown_) {
+            holdShown_ = false;
+            if (wait_ == Wait::Dwell)
+                waitUntilTick_ += ticks_;
+        }
+    }
+    if (held && hold_ == HoldHeld && !holdShown_ && !resumedNote_ && out_.free() >= 64) {
+        holdShown_ = true;
+        out_.begin().str(DELTA_FW_FLASH(DELTA_PROTOCOL_HELD)).end();
+        if (wait_ == Wait::Dwell)
+            waitUntilTick_ -= ticks_;
+    }
+}
+
 void Firmware::poll() {
     hal_.watchdogKick();
     ticksSincePoll_ = 0;
@@ -1078,6 +1165,11 @@ void Firmware::poll() {
         out_.begin().str("//action:alarm ").str(code).end();
         syncFromTick();
     }
+    if (holdShown_ && hold_ == HoldNone && !resumedNote_) {
+        holdShown_ = false;  // a stop or an alarm ended the hold (a held dwell is finished below)
+        if (wait_ == Wait::Dwell)
+            waitUntilTick_ += ticks_;
+    }
     if (!stopReported_) {
         stopReported_ = true;
         out_.begin().str("//action:cancel").end();
@@ -1090,11 +1182,16 @@ void Firmware::poll() {
         flushPending_ = false;
         flushBelow_ = flushMark_;
     }
+    reportHold(false);  // a resume before the oks of the lines it lets run
     receive();
     if (wait_ != Wait::None)
         serviceWait();
     execute();
-    if (wait_ != Wait::None && wait_ != Wait::Report && static_cast<int32_t>(ticks_ - nextBusyTick_) >= 0) {
+    reportHold(true);  // a hold after the ok of a command it let finish (G28)
+    // Busy while a command blocks, or a feed hold keeps received lines from running (a host's
+    // reply timeout must not take the silence for a lost line).
+    const bool heldBack = hold_ != HoldNone && cmdCount_ > 0;
+    if (((wait_ != Wait::None && wait_ != Wait::Report) || heldBack) && static_cast<int32_t>(ticks_ - nextBusyTick_) >= 0) {
         nextBusyTick_ = ticks_ + msToTicks(portable::protocol::kBusyIntervalMs);
         out_.begin().str(portable::protocol::kBusy).end();
     }

@@ -86,6 +86,7 @@ public:
 private:
     enum class Exec : uint8_t { Done, Retry, Started, Refused };
     enum class Wait : uint8_t { None, Dwell, Motion, Homing, Jog, Capture, Autotune, Report };
+    enum : uint8_t { HoldNone = 0, HoldStopping, HoldHeld };  // hold_
     enum class Report : uint8_t { Settings, M115, Capture };
     enum class HomingPhase : uint8_t { Clear, FastUp, BackOff, SlowUp, Park };
 
@@ -138,6 +139,9 @@ private:
     DELTA_FW_NOINLINE void tickRunEveryTick();
     DELTA_FW_NOINLINE bool segmentStart(uint8_t n);
     DELTA_FW_NOINLINE void segmentWork(uint8_t n);
+    DELTA_FW_NOINLINE void feedRequest();
+    DELTA_FW_NOINLINE void checkHeld();
+    void reportHold(bool held);
     void tickHoming();
     void tickJog();
     void tickCapture();
@@ -156,6 +160,11 @@ private:
     volatile uint32_t ticks_ = 0;
     volatile uint16_t ticksSincePoll_ = 0;
     volatile bool estopRequest_ = false, quickStopRequest_ = false, breakRequest_ = false;
+    // Feed hold (docs/protocol.md, "Feed hold"): the RX interrupt's request (kFeedHoldByte or
+    // kResumeByte, 0: none) for the tick, and the hold's state the tick keeps: HoldStopping from
+    // the hold byte until the motion is at rest, then HoldHeld; HoldNone once resumed or stopped.
+    volatile uint8_t feedRequest_ = 0;
+    volatile uint8_t hold_ = 0;
     volatile Alarm alarm_ = Alarm::None;
     volatile Mode mode_ = Mode::Run;
     volatile bool enabled_ = false;
@@ -261,6 +270,13 @@ private:
     uint16_t settleTicks_ = 0;        // settings_.settleMs in ticks, taken at a mode's entry
     uint32_t lastAppendTick_ = 0;
 
+    // feed hold: the tick's ticks since the planner's clock stood still (the divider's pipeline),
+    // the main loop's "echo:hold printed for this hold" (a dwell's time left is then in
+    // waitUntilTick_), and the tick's note that a resume is to be reported
+    uint8_t holdWait_ = 0;
+    bool holdShown_ = false;
+    volatile bool resumedNote_ = false;
+
     // homing
     HomingPhase homingPhase_ = HomingPhase::Clear;
     uint8_t homingMask_ = 0;
@@ -275,6 +291,7 @@ private:
     uint8_t modeColumn_ = 0;
     float jogTarget_ = 0, jogStep_ = 0;
     int32_t jogTargetQ_ = 0, jogStepQ_ = 0;
+    int32_t jogNowQ_ = 0, jogAccQ_ = 0;  // the jog's step now (a feed hold ramps it) and its change a tick
     float captureBase_ = 0;
     int32_t captureBaseQ_ = 0;
     int32_t captureStep_ = 0;

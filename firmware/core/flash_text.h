@@ -12,6 +12,13 @@ namespace delta { namespace fw {
 
 struct FlashText;  // never defined: only pointers to it, into program memory on the AVR
 
+// A named constant array in program memory (read it through a FlashText pointer).
+#if defined(__AVR__)
+#define DELTA_FW_FLASH_ARRAY PROGMEM
+#else
+#define DELTA_FW_FLASH_ARRAY
+#endif
+
 #if defined(__AVR__)
 #define DELTA_FW_FLASH(s) (reinterpret_cast<const ::delta::fw::FlashText*>(PSTR(s)))
 inline char flashChar(const FlashText* s, unsigned i) {

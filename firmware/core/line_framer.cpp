@@ -170,6 +170,10 @@ Frame LineFramer::process(char* line, size_t length, LineFault fault) {
 EmergencyParser::Event EmergencyParser::feed(uint8_t byte) {
     if (byte == portable::protocol::kJogCancelByte)
         return Event::JogCancel;
+    if (byte == portable::protocol::kFeedHoldByte)
+        return Event::FeedHold;
+    if (byte == portable::protocol::kResumeByte)
+        return Event::Resume;
     const char c = static_cast<char>(byte);
     const bool end = c == '\n' || c == '\r';
     Event event = Event::None;

@@ -55,10 +55,10 @@ private:
 };
 
 // Watches the raw receive stream (in the RX interrupt) for M112, M410, M108 at the start of a
-// line (after an optional N<n>) and for the jog-cancel byte.
+// line (after an optional N<n>) and for the single bytes: jog cancel, feed hold and resume.
 class EmergencyParser {
 public:
-    enum class Event : uint8_t { None, Estop, QuickStop, Break, JogCancel };
+    enum class Event : uint8_t { None, Estop, QuickStop, Break, JogCancel, FeedHold, Resume };
     Event feed(uint8_t byte);
 
 private:

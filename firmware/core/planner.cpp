@@ -20,6 +20,12 @@ void Planner::reset(const float position[3]) {
         posUnit_[i] = 0;
     }
     posS_ = 0;
+    // A hold stays on over a reset (homing ends with one), but nothing runs after it.
+    if (scale_ == Scale::Stopping)
+        scale_ = Scale::Held;
+    else if (scale_ == Scale::Starting)
+        scale_ = Scale::None;
+    holdSpeed_ = 0;
 }
 
 bool Planner::append(const float target[3], float speedMmPerS, float accelMmPerS2, float junctionDeviationMm) {
@@ -140,8 +146,12 @@ bool Planner::advance(float tickS, uint8_t ticks) {
     }
     // The time into the move from whole ticks, not summed step by step: a float sum of 1 ms
     // steps drifts by milliseconds over a long move, and differently for other step sizes.
-    ticksInMove_ += ticks;
-    t_ = t0_ + static_cast<float>(ticksInMove_) * tickS;
+    if (scale_ == Scale::None) {
+        ticksInMove_ += ticks;
+        t_ = t0_ + static_cast<float>(ticksInMove_) * tickS;
+    } else {
+        scaledTime(static_cast<float>(ticks) * tickS);
+    }
     while (t_ >= moves_[head_].total) {
         const Move& done = moves_[head_];
         t_ -= done.total;
@@ -154,6 +164,10 @@ bool Planner::advance(float tickS, uint8_t ticks) {
             }
             posS_ = done.lengthMm;
             head_ = static_cast<uint8_t>((head_ + 1) % kSlots);
+            if (scale_ != Scale::None) {  // the plan came to rest first: held there
+                scale_ = scale_ == Scale::Starting ? Scale::None : Scale::Held;
+                holdSpeed_ = 0;
+            }
             count_ = 0;
             active_ = false;
             released_ = false;
@@ -194,6 +208,67 @@ void Planner::abort() {
     active_ = false;
     released_ = false;
     t_ = 0;
+    scale_ = Scale::None;
+    holdSpeed_ = 0;
+}
+
+float Planner::speedAt(const Move& m, float t) {
+    if (t < m.tAccel)
+        return m.vEntry + m.accel * t;
+    if (t < m.tAccel + m.tCruise)
+        return m.vCruise;
+    const float v = m.vCruise - m.accel * (t - m.tAccel - m.tCruise);
+    return v > 0 ? v : 0;
+}
+
+void Planner::hold() {
+    if (scale_ == Scale::Stopping || scale_ == Scale::Held)
+        return;
+    if (!active_) {  // nothing runs: held at once, and a move queued meanwhile waits
+        scale_ = Scale::Held;
+        holdSpeed_ = 0;
+        return;
+    }
+    if (scale_ == Scale::None)
+        holdSpeed_ = speedAt(moves_[head_], t_);
+    scale_ = Scale::Stopping;  // from Starting: u falls again from where it rose to
+}
+
+void Planner::resume() {
+    if (scale_ == Scale::None || scale_ == Scale::Starting)
+        return;
+    scale_ = active_ ? Scale::Starting : Scale::None;  // nothing runs: a new move starts from rest anyway
+}
+
+// The planner's clock under a hold: u changes at the executing move's acceleration over dt, then
+// the clock advances by k·dt. The time is summed from here on (t0_ restarts at it): the whole-tick
+// count is resumed once k is back at 1.
+#if defined(__GNUC__)
+__attribute__((noinline))  // out of the tick's every-segment path (its stack frame too)
+#endif
+void Planner::scaledTime(float dt) {
+    const Move& m = moves_[head_];
+    if (scale_ == Scale::Stopping) {
+        holdSpeed_ -= m.accel * dt;
+        if (holdSpeed_ <= 0) {
+            holdSpeed_ = 0;
+            scale_ = Scale::Held;
+        }
+    } else if (scale_ == Scale::Starting) {
+        holdSpeed_ += m.accel * dt;
+    }
+    if (scale_ != Scale::Held) {
+        const float v = speedAt(m, t_);
+        if (holdSpeed_ < v) {
+            t_ += holdSpeed_ / v * dt;
+        } else {
+            t_ += dt;
+            if (scale_ == Scale::Starting)
+                scale_ = Scale::None;  // caught up with the plan
+        }
+    }
+    t0_ = t_;
+    ticksInMove_ = 0;
 }
 
 } } // namespace delta::fw

@@ -43,7 +43,22 @@ public:
     bool ready() const { return active_ || (count_ > 0 && released_); }
 
     // Control tick: drops every move at once (quick stop); position stays where step() left it.
+    // The feed hold ends with it (the queue it held is gone).
     void abort();
+
+    // Feed hold by time scaling (control tick). The planner's clock runs at k·dt instead of dt,
+    // k = min(1, u / v(τ)), where v(τ) is the planned path speed at the planner's time τ and u the
+    // hold's own speed: from the planned speed at the hold it falls at the executing move's
+    // acceleration to 0 (then the clock stands still: held), and after resume() it rises at the
+    // same rate until it meets the plan (k = 1 again). The path itself is untouched: the point
+    // follows the same trapezoids, no farther than u0²/2a after the hold, and resume goes on from
+    // there. Across move boundaries as well; a hold with no move running holds at once (queued
+    // moves wait), and a plan that comes to rest before u does holds where it rests.
+    void hold();
+    void resume();
+    // The hold brought the planner's clock to a stop (or nothing runs while a hold is on).
+    bool held() const { return scale_ == Scale::Held; }
+    bool holding() const { return scale_ == Scale::Stopping || scale_ == Scale::Held; }
 
     uint8_t freeSlots() const { return static_cast<uint8_t>(kSlots - count_); }
     uint8_t count() const { return count_; }
@@ -57,8 +72,11 @@ private:
         float vNominal, vEntryMax, vEntry, vExit;
         float vCruise, dAccel, dCruise, tAccel, tCruise, total;  // profile
     };
+    enum class Scale : uint8_t { None, Stopping, Held, Starting };
     void replan();
     static void profile(Move& m);
+    static float speedAt(const Move& m, float t);
+    void scaledTime(float dt);
     uint8_t index(uint8_t k) const { return static_cast<uint8_t>((head_ + k) % kSlots); }
 
     Move moves_[kSlots];
@@ -70,6 +88,8 @@ private:
     float t0_ = 0;                    // the head move's time at its first tick (carried from the last)
     uint32_t ticksInMove_ = 0;
     float posStart_[3] = {0, 0, 0}, posUnit_[3] = {0, 0, 0}, posS_ = 0;  // the point of the last advance()
+    Scale scale_ = Scale::None;       // feed hold (hold(), resume())
+    float holdSpeed_ = 0;             // the hold's path speed u [mm/s]
 };
 
 } } // namespace delta::fw

@@ -20,6 +20,10 @@ if(TARGET e2e_tst_deltactl_status AND TARGET deltactl)
   target_compile_definitions(e2e_tst_deltactl_status PRIVATE DELTACTL_PATH="$<TARGET_FILE:deltactl>")
   add_dependencies(e2e_tst_deltactl_status deltactl)
 endif()
+# The feed hold's test runs the thesis drawing job (also through deltactl).
+if(TARGET e2e_tst_feed_hold_e2e)
+  target_compile_definitions(e2e_tst_feed_hold_e2e PRIVATE DELTA_JOBS_DIR="${PROJECT_SOURCE_DIR}/resources/jobs")
+endif()
 # The calibration run (about 30 moves at the firmware's 6 mm/s in simulated time) took 190 s on a
 # loaded 2-core machine in the sanitizer build.
 if(TEST e2e/tst_calibration_e2e)

@@ -129,6 +129,10 @@ GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* strea
         updateActions();
     });
     connect(streamer_, &device::JobStreamer::progressed, this, &GcodePanel::onProgress);
+    connect(streamer_, &device::JobStreamer::pausing, this, [this] {
+        summary_->setText(tr("Pausing…"));
+        updateActions();
+    });
     connect(streamer_, &device::JobStreamer::paused, this, [this] {
         summary_->setMessage(tr("Paused."));
         updateActions();
@@ -331,7 +335,7 @@ void GcodePanel::updateActions() {
     using JS = device::JobStreamer::State;
     const JS js = streamer_->state();
     const bool running = js == JS::Checking || js == JS::Streaming || js == JS::Finishing;
-    const bool paused = js == JS::Paused;
+    const bool paused = js == JS::Pausing || js == JS::Paused;
     const bool idle = !running && !paused;
     const bool connected = session_->state() != device::RobotState::Disconnected;
     run_->setEnabled(idle && connected);

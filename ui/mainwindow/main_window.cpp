@@ -305,6 +305,8 @@ QString MainWindow::stateText(device::RobotState state) {
         return tr("Jogging");
     case device::RobotState::Running:
         return tr("Running");
+    case device::RobotState::Pausing:
+        return tr("Pausing…");
     case device::RobotState::Paused:
         return tr("Paused");
     case device::RobotState::Alarm:

@@ -3,9 +3,10 @@
 // Usage: deltasim [--pty [--link PATH]] [--realtime | --speed N | --fast] [--baud B]
 //                 [--exec-log FILE] [--params FILE] [--true-geometry FILE]
 //                 [--perturb SEED [--perturb-mm A]] [--dump-params FILE] [--settings FILE]
-//                 [--instant] [--fault KIND:COLUMN[@SECONDS]]...
+//                 [--instant] [--fault KIND:COLUMN[@SECONDS]]... [--truth-log FILE]
 // See docs/deltasim.md.
 #include "firmware/boards/host/simulated_robot.h"
+#include "firmware/core/firmware.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -44,6 +45,7 @@ struct Options {
     double speed = 1.0;  // simulated seconds per wall second; 0 = as fast as possible
     double baud = 0;
     std::string execLog;
+    std::string truthLog;
     struct ParamFile {
         std::string path;
         bool geometryOnly;
@@ -68,6 +70,9 @@ const char* const kUsage =
     "  --fast              as fast as possible\n"
     "  --baud B            pace bytes both ways at their wire time (10 bits a byte)\n"
     "  --exec-log FILE     write every command line the firmware executes\n"
+    "  --truth-log FILE    write the plant's true state every 5 ms of simulated time (t; effector x y z\n"
+    "                      in mm; encoder counts A B C; the firmware's commanded x y z) and the\n"
+    "                      arrival of each byte >= 0x80 (the out-of-band bytes)\n"
     "  --params FILE       plant parameters (key = value; see resources/plant/)\n"
     "  --true-geometry FILE  the robot's true geometry (geometry keys of a parameter file only)\n"
     "  --perturb SEED      perturb the true geometry (axes, heights, links) by a seeded amount\n"
@@ -147,6 +152,7 @@ Options parseOptions(int argc, char** argv) {
         else if (a == "--fast") o.speed = 0;
         else if (a == "--baud") o.baud = number(a, value(), 50);
         else if (a == "--exec-log") o.execLog = value();
+        else if (a == "--truth-log") o.truthLog = value();
         else if (a == "--params") o.paramFiles.push_back({value(), false});
         else if (a == "--true-geometry") o.paramFiles.push_back({value(), true});
         else if (a == "--perturb") o.perturbSeed = static_cast<uint64_t>(number(a, value(), 0));
@@ -337,6 +343,15 @@ private:
     Clock::time_point rxFree_{}, txFree_{};
 };
 
+// One line of --truth-log: t, the plant's effector, its encoders, the firmware's commanded point.
+void writeTruth(std::FILE* log, const delta::sim::SimulatedRobot& robot) {
+    const delta::plant::Vec3 e = robot.effectorMm();
+    const delta::plant::Plant& pl = robot.plant();
+    const delta::fw::Firmware& fw = robot.firmware();
+    std::fprintf(log, "%.4f %.5f %.5f %.5f %d %d %d %.5f %.5f %.5f\n", robot.timeS(), e.x, e.y, e.z, pl.encoderCount(0),
+                 pl.encoderCount(1), pl.encoderCount(2), fw.commanded(0), fw.commanded(1), fw.commanded(2));
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -375,6 +390,18 @@ int main(int argc, char** argv) {
             return 1;
         }
     }
+
+    // The plant's truth, for tests that check what the robot did (docs/deltasim.md, --truth-log).
+    std::FILE* truthLog = nullptr;
+    if (!opt.truthLog.empty()) {
+        truthLog = std::fopen(opt.truthLog.c_str(), "w");
+        if (!truthLog) {
+            std::fprintf(stderr, "deltasim: cannot write the truth log %s\n", opt.truthLog.c_str());
+            return 1;
+        }
+    }
+    constexpr double kTruthIntervalS = 0.005;
+    double nextTruthAt = 0;
 
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
@@ -442,6 +469,13 @@ int main(int argc, char** argv) {
         std::vector<uint8_t>& toRobot = wallWire ? due : in;
         if (!toRobot.empty()) {
             const size_t taken = robot.write(toRobot.data(), toRobot.size());
+            if (truthLog) {
+                for (size_t i = 0; i < taken; ++i)
+                    if (toRobot[i] >= 0x80) {
+                        std::fprintf(truthLog, "byte 0x%02x %.4f\n", toRobot[i], robot.timeS());
+                        writeTruth(truthLog, robot);  // the state the byte finds
+                    }
+            }
             toRobot.erase(toRobot.begin(), toRobot.begin() + static_cast<std::ptrdiff_t>(taken));
         }
 
@@ -478,8 +512,24 @@ int main(int argc, char** argv) {
             }
             step = std::max(behind, 0.0);
         }
-        if (step > 0)
-            robot.advance(step);
+        if (step > 0) {
+            if (truthLog) {
+                // In pieces of the log's interval, each piece's end logged.
+                double left = step;
+                while (left > 0) {
+                    const double piece = std::min(left, std::max(nextTruthAt - robot.timeS(), 1e-4));
+                    robot.advance(piece);
+                    left -= piece;
+                    if (robot.timeS() + 1e-9 >= nextTruthAt) {
+                        writeTruth(truthLog, robot);
+                        nextTruthAt = robot.timeS() + kTruthIntervalS;
+                    }
+                }
+                std::fflush(truthLog);
+            } else {
+                robot.advance(step);
+            }
+        }
         if (warp) {  // the clock jumped: real time continues from here
             wallStart = Clock::now();
             simStart = robot.timeS();
@@ -518,6 +568,8 @@ int main(int argc, char** argv) {
         }
     }
     endpoint->writeSome(out);
+    if (truthLog)
+        std::fclose(truthLog);
 
     if (!opt.link.empty())
         unlink(opt.link.c_str());
