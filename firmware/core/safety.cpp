@@ -8,6 +8,7 @@ void StallGuard::configure(uint16_t stallDuty, uint32_t windowTicks) {
     // Whole checks, rounded up (a window shorter than a check is one check); at most 255 (2 s at 1 kHz).
     const uint32_t checks = (windowTicks + kCheckTicks - 1) / kCheckTicks;
     limit_ = static_cast<uint8_t>(checks < 1 ? 1 : checks > 255 ? 255 : checks);
+    bedLimit_ = static_cast<uint16_t>(limit_ * kBedContactFactor);
     reset();
 }
 
@@ -17,7 +18,8 @@ void StallGuard::reset() {
     driven_[0] = driven_[1] = driven_[2] = 0;
 }
 
-int8_t StallGuard::check(const int16_t duty[3], const Pid pid[3], int32_t toleranceQ4) {
+int8_t StallGuard::check(const int16_t duty[3], const Pid pid[3], int32_t toleranceQ4, const int32_t setpoint[3],
+                         bool onBed) {
     countdown_ = kCheckTicks;
     uint8_t moved = moved_;
     moved_ = 0;
@@ -26,14 +28,19 @@ int8_t StallGuard::check(const int16_t duty[3], const Pid pid[3], int32_t tolera
     for (uint8_t c = 0; c < 3; ++c, moved = static_cast<uint8_t>(moved >> 1)) {
         const int16_t d = duty[c];
         const int32_t e = pid[c].lastErrorQ4();
-        // A count since the last check, a duty a stuck runner may see, or the runner within the
-        // tolerance (the relay of M303 leaves its column's error as it was): not driven.
-        if ((moved & 1) != 0 || (d < duty_ && d > -duty_) || (e <= toleranceQ4 && e >= -toleranceQ4)) {
+        const bool commanded = setpoint[c] != lastSetpoint_[c];
+        lastSetpoint_[c] = setpoint[c];
+        // A count since the last check, a set point that stood still (nothing is expected to move),
+        // a duty a stuck runner may see, or the runner within the tolerance (the relay of M303
+        // leaves its column's error as it was): not driven.
+        if ((moved & 1) != 0 || !commanded || (d < duty_ && d > -duty_) || (e <= toleranceQ4 && e >= -toleranceQ4)) {
             driven_[c] = 0;
             continue;
         }
         // Driven with no count since the last check (the last count before it): for as many checks in a row.
-        if (++driven_[c] >= limit_)
+        if (driven_[c] < 0xFFFF)
+            ++driven_[c];
+        if (driven_[c] >= (onBed ? bedLimit_ : limit_))
             return static_cast<int8_t>(c);
     }
     return -1;

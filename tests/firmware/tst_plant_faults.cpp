@@ -248,6 +248,51 @@ private slots:
         QVERIFY(s.robot.firmware().alarm() == delta::portable::protocol::Alarm::None);
     }
 
+    // The thesis drawing job puts the pen on the bed (Z 0): the bed holds the effector while a
+    // column's PID pushes on at a set point that does not move. Pressing is not a stall: nothing
+    // is expected to move there. (It raised STALL on column B at stroke 1 when the check ignored
+    // whether the set point moved.)
+    void drawingOnTheBedRaisesNoAlarm() {
+        Session s;
+        const delta::fw::Firmware& fw = s.robot.firmware();
+        int streak[3] = {0, 0, 0}, longest[3] = {0, 0, 0};
+        long last[3] = {0, 0, 0};
+        float lastSp[3] = {0, 0, 0};
+        s.everyMs = [&] {
+            const int d0 = fw.settings().stallDuty;
+            const double t = fw.settings().toleranceCounts;
+            for (int c = 0; c < 3; ++c) {
+                const int d = fw.duty(c);
+                const long p = fw.position(c);
+                const bool driven = (d >= d0 || d <= -d0) && std::fabs(fw.setpoint(c) - p) > t && fw.setpoint(c) != lastSp[c];
+                streak[c] = p != last[c] || !driven ? 0 : streak[c] + 1;
+                longest[c] = std::max(longest[c], streak[c]);
+                last[c] = p;
+                lastSp[c] = fw.setpoint(c);
+            }
+        };
+        QFile job(QStringLiteral(DELTA_SOURCE_DIR "/resources/jobs/thesis-drawing.gcode"));
+        QVERIFY(job.open(QIODevice::ReadOnly | QIODevice::Text));
+        int lines = 0;
+        while (!job.atEnd()) {
+            const std::string line = job.readLine().trimmed().toStdString();
+            if (line.empty() || line[0] == ';')
+                continue;
+            const std::string r = s.command(line, 240);
+            QVERIFY2(contains(r, "ok") && !contains(r, "Error"), (line + ": " + r).c_str());
+            ++lines;
+        }
+        QVERIFY(contains(s.command("M400", 240), "ok"));
+        QVERIFY(lines > 10);
+        // What the check saw, with its margin: the longest a column was driven, its set point
+        // moving, without a count (71 ms on B here when this was written), against W on the bed.
+        qInfo("on the bed, longest driven without a count: A %d ms, B %d ms, C %d ms (W %d ms x %d)", longest[0],
+              longest[1], longest[2], fw.settings().stallMs, delta::fw::StallGuard::kBedContactFactor);
+        QVERIFY(*std::max_element(longest, longest + 3) > fw.settings().stallMs);  // the case this guards
+        QVERIFY2(!contains(s.out, "ALARM"), s.out.c_str());
+        QVERIFY(s.robot.firmware().alarm() == delta::portable::protocol::Alarm::None);
+    }
+
     // M1106 reports and sets the stall words; bad values are refused and change nothing.
     void stallSettings() {
         Session s;
