@@ -169,28 +169,6 @@ bool connectSession(RobotSession& s, const QString& port) {
     return up.wait(8000) || up.count() == 1;
 }
 
-// The firmware's stall check (M1106 D, c5742d1) raises a false STALL on column B when the thesis
-// drawing's pen reaches the bed at the start of stroke 1 (deltasim, at main 9a856e9, without a hold
-// too): off for these tests (M1106 D0, the behaviour before it), which are about the hold.
-bool stallCheckOff(RobotSession& s) {
-    QSignalSpy failed(&s, &RobotSession::commandFailed);
-    if (!s.sendRaw(QStringLiteral("M1106 D0")))
-        return false;
-    for (int i = 0; i < 250 && !s.protocol()->isIdle(); ++i)
-        QTest::qWait(20);
-    return s.protocol()->isIdle() && failed.isEmpty();
-}
-
-// A session only to switch the stall check off before deltactl runs on the same deltasim.
-bool stallCheckOff(const QString& port) {
-    RobotSession s(RobotProfile::thesisPrototype());
-    if (!connectSession(s, port))
-        return false;
-    for (int i = 0; i < 250 && !s.protocol()->isIdle(); ++i)
-        QTest::qWait(20);
-    return stallCheckOff(s);
-}
-
 // Waits (wall time) until the truth log shows the pen down (at the lowest Z the job reaches, the
 // first stroke's) and the effector drawing at over 4 mm/s, after `afterLine` was executed.
 bool waitForDrawing(const DeltasimProcess& sim, const QString& truthPath, const QString& afterLine, int timeoutMs) {
@@ -322,7 +300,6 @@ private slots:
         QVERIFY(session.firmware().feedHold);
         QVERIFY(session.protocol()->crcActive());
         QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
-        QVERIFY(stallCheckOff(session));
 
         JobStreamer streamer(&session);
         QSignalSpy pausing(&streamer, &JobStreamer::pausing);
@@ -386,7 +363,6 @@ private slots:
         QVERIFY2(
             sim.start({QStringLiteral("--speed"), QStringLiteral("20"), QStringLiteral("--truth-log"), truth}, &error),
             qPrintable(error));
-        QVERIFY(stallCheckOff(sim.linkPath()));
         QProcess ctl;
         ctl.setProcessChannelMode(QProcess::MergedChannels);
         QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
@@ -436,7 +412,6 @@ private slots:
         QVERIFY(connectSession(session, sim.linkPath()));
         QVERIFY(session.protocol()->crcActive());
         QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
-        QVERIFY(stallCheckOff(session));
         QStringList afterAbort;
         bool aborted = false;
         connect(&session, &RobotSession::consoleLine, this, [&](bool outgoing, const QString& t) {
@@ -476,7 +451,6 @@ private slots:
         QVERIFY2(
             sim.start({QStringLiteral("--speed"), QStringLiteral("20"), QStringLiteral("--truth-log"), truth}, &error),
             qPrintable(error));
-        QVERIFY(stallCheckOff(sim.linkPath()));
         QProcess ctl;
         ctl.setProcessChannelMode(QProcess::MergedChannels);
         QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
