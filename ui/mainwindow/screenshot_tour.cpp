@@ -70,6 +70,9 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
          [this] { return pid() && pid()->runs().size() >= 2; }, 60000},
         {QStringLiteral("pid-two-runs.png@pidDock"), {}, settle, 800},
         {QStringLiteral("console in front"), [this] { raiseDock(QStringLiteral("consoleDock")); }, {}, 300},
+        // A step test leaves the robot not homed (the firmware forgets the column's reference).
+        {QStringLiteral("home again"), [this] { window_->jogPanel()->homeAction()->trigger(); },
+         [s] { return s->state() == State::Idle && s->homed() == 1 && s->positionKnown(); }, 60000},
         {QStringLiteral("jog down"),
          [this] {
              window_->jogPanel()->setStepMm(10);
@@ -81,9 +84,12 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
          settle, 1000},
         {QStringLiteral("connected-idle.png"), {}, settle, 500},
         {QStringLiteral("run"), [this] { window_->gcodePanel()->runJob(); },
-         [s] { return s->state() == State::Running && s->position().zMm < 2; }, 180000},
-        // Pen down on the paper: let it draw a little.
-        {QStringLiteral("draw"), {}, {}, 2500},
+         [this, s] {
+             return s->state() == State::Running && window_->services().streamer->progress().fraction() > 0.2;
+         },
+         180000},
+        // A fifth of the job's path taken: let the pen draw a little more.
+        {QStringLiteral("draw"), {}, {}, 1500},
         {QStringLiteral("running-job.png"), {}, settle, 100},
         // On a laptop screen the 3D view is a tab behind the G-code: to the front for its shot.
         {QStringLiteral("3d view in front"), [this] { raiseDock(QStringLiteral("view3dDock")); }, {}, 600},
