@@ -11,47 +11,15 @@
 #include "core/portable/crc16.h"
 #include "core/portable/delta_kinematics.h"
 #include "firmware/boards/host/simulated_robot.h"
+#include "plant_session.h"
 
 using delta::sim::SimulatedRobot;
 
 namespace {
 
-// A host on the simulated serial line: sends a line, advances simulated time until its ok.
-class Session {
+// The plant session, and the counts of an M114 reply.
+class Session : public delta::fw::test::PlantSession {
 public:
-    SimulatedRobot robot;
-    std::string out;
-
-    Session() { step(0.05); }
-    void step(double seconds) {
-        for (double t = 0; t < seconds - 1e-9; t += 0.001) {
-            robot.advance(0.001);
-            out += robot.readAll();
-        }
-    }
-    bool hasOk(size_t from) const {
-        size_t p = from;
-        while (p < out.size()) {
-            const size_t e = out.find('\n', p);
-            if (e == std::string::npos)
-                return false;
-            if (out.compare(p, 2, "ok") == 0)
-                return true;
-            p = e + 1;
-        }
-        return false;
-    }
-    std::string command(const std::string& line, double timeoutS = 30) {
-        const size_t from = out.size();
-        robot.write(line + "\n");
-        for (double t = 0; t < timeoutS && !hasOk(from); t += 0.01)
-            step(0.01);
-        return out.substr(from);
-    }
-    bool home() {
-        const std::string r = command("G28", 180);
-        return r.find("Error") == std::string::npos && hasOk(out.size() - r.size());
-    }
     // Counts A, B, C from an M114 reply.
     bool counts(long c[3]) {
         const std::string r = command("M114");

@@ -17,6 +17,7 @@
 
 #include "firmware/boards/host/simulated_robot.h"
 #include "firmware/core/firmware.h"
+#include "plant_session.h"
 
 using delta::sim::SimulatedRobot;
 
@@ -24,45 +25,7 @@ namespace {
 
 bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
 
-class Session {
-public:
-    SimulatedRobot robot;
-    std::string out;
-    std::function<void()> everyMs;  // called after every simulated millisecond
-
-    Session() { step(0.05); }
-    void step(double seconds) {
-        for (double t = 0; t < seconds - 1e-9; t += 0.001) {
-            robot.advance(0.001);
-            out += robot.readAll();
-            if (everyMs)
-                everyMs();
-        }
-    }
-    bool hasOk(size_t from) const {
-        size_t p = from;
-        while (p < out.size()) {
-            const size_t e = out.find('\n', p);
-            if (e == std::string::npos)
-                return false;
-            if (out.compare(p, 2, "ok") == 0)
-                return true;
-            p = e + 1;
-        }
-        return false;
-    }
-    std::string command(const std::string& line, double timeoutS = 30) {
-        const size_t from = out.size();
-        robot.write(line + "\n");
-        for (double t = 0; t < timeoutS && !hasOk(from); t += 0.01)
-            step(0.01);
-        return out.substr(from);
-    }
-    bool home() {
-        const std::string r = command("G28", 180);
-        return !contains(r, "Error") && hasOk(out.size() - r.size());
-    }
-};
+using Session = delta::fw::test::PlantSession;
 
 enum class Kind { DeadEncoder, MotorOff, Jam };
 enum class Phase { Homing, Move };
