@@ -135,7 +135,10 @@ Frame LineFramer::process(char* line, size_t length, LineFault fault) {
         while (c > 0 && isSpace(command[c - 1]))
             command[--c] = 0;
         const bool m110 = isM110(command);
-        if (strong_ && number == last_ && !m110) {
+        // In CRC framing every number up to the last accepted one was taken (numbers run without a
+        // gap since M110, each line checked): a copy of any of them, such as the unconfirmed lines a
+        // host writes again while the firmware still works on them, is answered and not run.
+        if (strong_ && number <= last_ && !m110) {
             Frame f;
             f.status = FrameStatus::Duplicate;
             return f;

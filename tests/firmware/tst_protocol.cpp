@@ -302,15 +302,22 @@ private slots:
         out = rig.command(crcFramed(1, "M114"));
         QVERIFY2(out.rfind("ok N1 P8 B4^", 0) == 0, out.c_str());
         QVERIFY(rig.hal.executed.empty());
+        // So is a copy of an earlier line (a host writing again the lines it has no ok for while they
+        // wait in the command buffer): no Error, no Resend, nothing run.
+        QVERIFY(contains(rig.command(crcFramed(2, "G90")), "ok N2 P8 B4^"));
+        rig.hal.executed.clear();
+        out = rig.command(crcFramed(1, "M114"));
+        QVERIFY2(out.rfind("ok N2 P8 B4^", 0) == 0 && !contains(out, "Error"), out.c_str());
+        QVERIFY(rig.hal.executed.empty());
         // Bad CRC and plain lines are refused with Resend.
-        std::string bad = crcFramed(2, "G91");
+        std::string bad = crcFramed(3, "G91");
         bad[bad.size() - 1] = bad.back() == '0' ? '1' : '0';
-        QVERIFY(contains(rig.command(bad), "Resend: 2^"));
+        QVERIFY(contains(rig.command(bad), "Resend: 3^"));
         QVERIFY(contains(rig.command("G91"), "Error:CRC framing required"));
-        QVERIFY(contains(rig.command(numbered(2, "G91")), "Resend: 2^"));
+        QVERIFY(contains(rig.command(numbered(3, "G91")), "Resend: 3^"));
         // Back to plain: the ok of M1100 S0 is still framed, then plain.
-        QVERIFY(contains(rig.command(crcFramed(2, "M1100 S0")), "ok N2 P8 B4^"));
-        QCOMPARE(rig.command("G90"), std::string("ok N2 P8 B4\n"));
+        QVERIFY(contains(rig.command(crcFramed(3, "M1100 S0")), "ok N3 P8 B4^"));
+        QCOMPARE(rig.command("G90"), std::string("ok N3 P8 B4\n"));
     }
 
     void advancedOkCountsSlots() {
