@@ -45,11 +45,13 @@ public:
     void moved(uint8_t mask) { moved_ = static_cast<uint8_t>(moved_ | mask); }
     // Every control tick after the PID, with the duties it wrote, the PIDs (their errors), the
     // tolerance in 1/16 count and the set points (any fixed-point scale): the stalled column, or -1.
-    // onBed: a Cartesian motion runs with the commanded Z within kBedContactMm of the bed (M665 Z).
-    int8_t tick(const int16_t duty[3], const Pid pid[3], int32_t toleranceQ4, const int32_t setpoint[3], bool onBed) {
+    // cartesian: a Cartesian motion mode; zMm, bedZMm: its commanded Z and the bed's (M665 Z), read
+    // only at a check (a float compare every tick costs the AVR ~200 cycles).
+    int8_t tick(const int16_t duty[3], const Pid pid[3], int32_t toleranceQ4, const int32_t setpoint[3], bool cartesian,
+                const float& zMm, const float& bedZMm) {
         if (--countdown_ != 0)
             return -1;
-        return check(duty, pid, toleranceQ4, setpoint, onBed);
+        return check(duty, pid, toleranceQ4, setpoint, cartesian && zMm <= bedZMm + kBedContactMm);
     }
     uint16_t stallDuty() const { return duty_; }
 
