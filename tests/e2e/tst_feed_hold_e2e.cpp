@@ -373,10 +373,12 @@ private slots:
         QVERIFY(ctl.waitForStarted(5000));
         QVERIFY(waitForDrawing(sim, truth, QStringLiteral("G1 X30 F1200"), 120000));
         ::kill(pid_t(ctl.processId()), SIGTSTP);
-        // deltactl stops itself (state T) once the robot is held.
+        // deltactl stops itself (state T) once the robot is held (it waits 10 s for that at most).
+        // On a loaded machine the 20x simulation can lag: 30 s here, so the test fails on what the
+        // robot did (below), not on a race with deltactl's own bound (seen once in a fresh-clone run).
         QFile stat(QStringLiteral("/proc/%1/stat").arg(ctl.processId()));
         bool stopped = false;
-        for (int i = 0; i < 400 && !stopped; ++i) {
+        for (int i = 0; i < 1200 && !stopped; ++i) {
             QTest::qWait(25);
             if (stat.open(QIODevice::ReadOnly)) {
                 const QByteArray st = stat.readAll();
