@@ -1,6 +1,7 @@
 // JobStreamer: streaming validation pass, then windowed sending with progress, pause/resume/abort.
 #include "device/job_streamer.h"
 
+#include "core/base/number_format.h"
 #include "core/portable/command_rules.h"
 #include "core/program/gcode_parser.h"
 #include "core/program/gcode_writer.h"
@@ -204,16 +205,7 @@ bool scanArc(const std::string& c, Modes& modes) {
 }
 
 // A number for a wire line: at most 4 decimals, no trailing zeros, never "-0".
-std::string wireNumber(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.4f", v);
-    std::string t(buf);
-    while (!t.empty() && t.back() == '0')
-        t.pop_back();
-    if (!t.empty() && t.back() == '.')
-        t.pop_back();
-    return t == "-0" ? std::string("0") : t;
-}
+std::string wireNumber(double v) { return formatNumber(v, 4); }
 
 } // namespace
 

@@ -1,6 +1,7 @@
 // RobotSession: connection and reconnection, state machine, report parsing, and the refusing command API.
 #include "device/robot_session.h"
 
+#include "core/base/number_format.h"
 #include "core/portable/crc16.h"
 #include "core/portable/protocol.h"
 #include "device/frame.h"
@@ -606,12 +607,7 @@ QString RobotSession::workspaceRefusal(const Eigen::Vector3d& target) const {
     return {};
 }
 
-QString RobotSession::fmt(double v) const {
-    QString s = QString::number(v, 'f', 3);
-    while (s.contains(QLatin1Char('.')) && (s.endsWith(QLatin1Char('0')) || s.endsWith(QLatin1Char('.'))))
-        s.chop(1);
-    return s == QLatin1String("-0") ? QStringLiteral("0") : s;
-}
+QString RobotSession::fmt(double v) const { return QString::fromStdString(formatNumber(v, 3)); }
 
 void RobotSession::finishMotion(const CommandReply&, const QString&) {
     const auto idle = [this] {

@@ -31,7 +31,7 @@ set(DELTA_FUZZ_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=undef
 # Project code under test: compiled with the sanitizers and libFuzzer's coverage, not its main().
 add_library(delta_fuzz_program STATIC
   ${DELTA_ROOT}/core/program/program.cpp
-  ${DELTA_ROOT}/core/program/number_format.cpp
+  ${DELTA_ROOT}/core/base/number_format.cpp
   ${DELTA_ROOT}/core/program/gcode_parser.cpp
   ${DELTA_ROOT}/core/program/gcode_writer.cpp
   ${DELTA_ROOT}/core/program/sketch.cpp

@@ -1,6 +1,7 @@
 // deltactl's kinematics commands: ik (position → drops and counts), fk (counts or drops → position), workspace (volume, XY region).
 #include "app/deltactl/cli.h"
 
+#include "core/base/number_format.h"
 #include "core/kinematics/kinematics.h"
 #include "core/kinematics/workspace.h"
 
@@ -22,16 +23,7 @@ QJsonValue columnJson(int i) { return i >= 0 ? QJsonValue(columnName(i)) : QJson
 QJsonObject pointJson(const Eigen::Vector3d& p) { return {{"xMm", p.x()}, {"yMm", p.y()}, {"zMm", p.z()}}; }
 
 // Up to three decimals, trailing zeros dropped: "(0, 12.5, 100) mm".
-QString shortNum(double v) {
-    QString s = num(v, 3);
-    if (s.contains('.')) {
-        while (s.endsWith('0'))
-            s.chop(1);
-        if (s.endsWith('.'))
-            s.chop(1);
-    }
-    return s == "-0" ? "0" : s;
-}
+QString shortNum(double v) { return QString::fromStdString(formatNumber(v, 3)); }
 
 QString pointText(const Eigen::Vector3d& p) {
     return QString("(%1, %2, %3) mm").arg(shortNum(p.x()), shortNum(p.y()), shortNum(p.z()));

@@ -1,5 +1,6 @@
 // JSON load/save of a RobotProfile (schema version 1, units in the key names); every problem reported with its place.
 #include "core/profile/robot_profile.h"
+#include "core/base/atomic_file.h"
 
 #include <nlohmann/json.hpp>
 
@@ -310,25 +311,7 @@ std::string saveProfileFile(const RobotProfile& profile, const std::string& path
     const std::vector<ProfileError> errors = validate(profile);
     if (!errors.empty())
         return "not saved, the profile is invalid:\n" + formatErrors(errors);
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out)
-            return "cannot write " + tmp + ": " + std::strerror(errno);
-        out << profileToJson(profile);
-        out.flush();
-        if (!out) {
-            const std::string why = std::strerror(errno);
-            std::remove(tmp.c_str());
-            return "cannot write " + tmp + ": " + why;
-        }
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        const std::string why = std::strerror(errno);
-        std::remove(tmp.c_str());
-        return "cannot replace " + path + ": " + why;
-    }
-    return {};
+    return saveFileAtomically(path, profileToJson(profile));
 }
 
 } // namespace delta

@@ -1,7 +1,6 @@
 # core/program: programs, G-code parse/generate, sketches, SVG import, travel optimisation, validation.
 target_sources(delta_core PRIVATE
   program.cpp
-  number_format.cpp
   gcode_parser.cpp
   gcode_writer.cpp
   sketch.cpp

@@ -1,7 +1,7 @@
 // Streaming G-code parser: one pass over each line into a word block, then the block's command runs on the modal state.
 #include "core/program/gcode_parser.h"
 
-#include "core/program/number_format.h"
+#include "core/base/number_format.h"
 
 #include <array>
 #include <charconv>

@@ -2,7 +2,7 @@
 #include "core/program/gcode_writer.h"
 
 #include "core/program/gcode_parser.h"
-#include "core/program/number_format.h"
+#include "core/base/number_format.h"
 
 #include <array>
 #include <ostream>

@@ -1,7 +1,7 @@
 // Program generators: drawing with travel optimisation, and pick-and-place with explicit grip/release steps.
 #include "core/program/generator.h"
 
-#include "core/program/number_format.h"
+#include "core/base/number_format.h"
 #include "core/program/travel_order.h"
 
 #include <algorithm>

@@ -68,5 +68,7 @@ struct PickPlaceLoad {
 PickPlaceLoad pickPlaceFromJson(const std::string& text, const std::string& sourceName = "<text>");
 PickPlaceLoad loadPickPlaceFile(const std::string& path);
 std::string pickPlaceToJson(const PickPlaceJob& job);
+// Writes pickPlaceToJson(job) atomically (core/base/atomic_file.h); empty on success, else why.
+std::string savePickPlaceFile(const PickPlaceJob& job, const std::string& path);
 
 } // namespace delta

@@ -1,6 +1,7 @@
 // Sketch and pick-and-place documents as versioned JSON: strict loading with paths in every error, atomic saving.
 #include "core/program/generator.h"
-#include "core/program/json_reader.h"
+#include "core/base/atomic_file.h"
+#include "core/base/json_reader.h"
 #include "core/program/sketch.h"
 
 #include <cmath>
@@ -31,24 +32,6 @@ bool readFile(const std::string& path, std::string& text) {
     os << in.rdbuf();
     text = os.str();
     return true;
-}
-
-std::string writeAtomically(const std::string& text, const std::string& path) {
-    const std::string tmp = path + ".tmp";
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out)
-            return "cannot write " + tmp;
-        out << text;
-        out.flush();
-        if (!out)
-            return "cannot write " + tmp;
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        return "cannot rename " + tmp + " to " + path;
-    }
-    return {};
 }
 
 void positive(Reader& r, const std::string& path, double v) {
@@ -247,7 +230,7 @@ std::string sketchToJson(const Sketch& sketch) {
 }
 
 std::string saveSketchFile(const Sketch& sketch, const std::string& path) {
-    return writeAtomically(sketchToJson(sketch), path);
+    return saveFileAtomically(path, sketchToJson(sketch));
 }
 
 PickPlaceLoad pickPlaceFromJson(const std::string& text, const std::string& sourceName) {
@@ -352,6 +335,10 @@ std::string pickPlaceToJson(const PickPlaceJob& job) {
                         {"homeFirst", o.homeFirst}}},
                       {"items", items}};
     return doc.dump(2) + "\n";
+}
+
+std::string savePickPlaceFile(const PickPlaceJob& job, const std::string& path) {
+    return saveFileAtomically(path, pickPlaceToJson(job));
 }
 
 } // namespace delta

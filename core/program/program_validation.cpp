@@ -2,7 +2,7 @@
 #include "core/program/program_validation.h"
 
 #include "core/kinematics/kinematics.h"
-#include "core/program/number_format.h"
+#include "core/base/number_format.h"
 
 #include <stdexcept>
 

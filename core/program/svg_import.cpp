@@ -1,7 +1,7 @@
 // SVG import: a minimal XML element reader, SVG transforms, path data (M L H V C S Q T A Z), curve flattening.
 #include "core/program/svg_import.h"
 
-#include "core/program/number_format.h"
+#include "core/base/number_format.h"
 
 #include <Eigen/Dense>
 

@@ -2,6 +2,7 @@
 // the running line.
 #include "ui/gcode/gcode_panel.h"
 
+#include "core/base/atomic_file.h"
 #include "core/program/gcode_parser.h"
 #include "core/program/program_validation.h"
 #include "device/job_streamer.h"
@@ -17,7 +18,6 @@
 #include <QLabel>
 #include <QListWidget>
 #include <QProgressBar>
-#include <QSaveFile>
 #include <QSplitter>
 #include <QToolBar>
 #include <QVBoxLayout>
@@ -193,10 +193,9 @@ bool GcodePanel::loadFile(const QString& path, QString* error) {
 }
 
 bool GcodePanel::saveFile(const QString& path, QString* error) const {
-    QSaveFile f(path);
-    if (!f.open(QIODevice::WriteOnly | QIODevice::Text) || f.write(text().toUtf8()) < 0 ||
-        !f.commit()) {
-        *error = tr("%1: cannot write: %2").arg(path, f.errorString());
+    const std::string why = saveFileAtomically(path.toStdString(), text().toUtf8().toStdString());
+    if (!why.empty()) {
+        *error = QString::fromStdString(why);
         return false;
     }
     return true;

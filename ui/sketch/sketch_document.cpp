@@ -13,7 +13,6 @@
 #include <QCoreApplication>
 #include <QDir>
 #include <QFileInfo>
-#include <QSaveFile>
 
 #include <cmath>
 
@@ -178,15 +177,10 @@ bool writeSketchFile(const SketchModel& model, const QString& path, QString* err
             *error = why;
             return false;
         }
-        QSaveFile f(path); // atomic: a temporary file, renamed on commit
-        if (!f.open(QIODevice::WriteOnly) ||
-            f.write(QByteArray::fromStdString(pickPlaceToJson(job))) < 0 || !f.commit()) {
-            *error = tr("%1: cannot write: %2").arg(path, f.errorString());
-            return false;
-        }
-        return true;
+        result = savePickPlaceFile(job, path.toStdString());
+    } else {
+        result = saveSketchFile(toCoreSketch(model), path.toStdString());
     }
-    result = saveSketchFile(toCoreSketch(model), path.toStdString());
     if (!result.empty()) {
         *error = QString::fromStdString(result);
         return false;

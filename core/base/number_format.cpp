@@ -1,5 +1,5 @@
 // Shortest fixed-point text for a number: std::to_chars with a fixed precision, then trimmed.
-#include "core/program/number_format.h"
+#include "core/base/number_format.h"
 
 #include <charconv>
 #include <cmath>
