@@ -489,18 +489,27 @@ int runRun(const QStringList& argv) {
             std::fputc('\n', stdout);
         err(QStringLiteral("deltactl run: %1").arg(text));
     };
+    // Resumes on SIGCONT only (`fg`, `bg`, kill -CONT), never because stopSelf() returned: in a
+    // process group without a job-control shell (an orphaned group, e.g. one started by setsid or
+    // left behind by its shell) the kernel discards SIGTSTP's stop, so stopSelf() returns at once
+    // and the robot must stay held until SIGCONT comes.
+    bool held = false;  // stopped (or meant to be) with the robot held: SIGCONT resumes
+    QTimer notStopped;
+    notStopped.setSingleShot(true);
     const auto stopNow = [&] {
         if (!stopWanted)
             return;
         stopWanted = false;
         holdTimeout.stop();
-        signalPipe.stopSelf();  // stopped here until `fg`
-        if (streamer.state() == JobStreamer::State::Pausing || streamer.state() == JobStreamer::State::Paused) {
-            note(QStringLiteral("resuming"));
-            if (const Result rr = streamer.resume(); !rr)
-                note(rr.message());
-        }
+        held = true;
+        signalPipe.stopSelf();  // stopped here until `fg`; SIGCONT's handler then writes to the pipe
+        notStopped.start(200);
     };
+    QObject::connect(&notStopped, &QTimer::timeout, w.scope(), [&] {
+        if (held)
+            note(QStringLiteral("not stopped: this process group has no job control (orphaned), so the system ignores "
+                                "SIGTSTP; the robot stays held: SIGCONT resumes, SIGINT aborts"));
+    });
     QObject::connect(&streamer, &JobStreamer::paused, w.scope(), [&] {
         note(QStringLiteral("held after source line %1 (fg resumes)").arg(streamer.progress().linesDone));
         stopNow();
@@ -533,8 +542,15 @@ int runRun(const QStringList& argv) {
                 stopNow();  // held already, or nothing runs
             }
         } else if (signo == SIGCONT) {
-            if (!stopWanted && st == JobStreamer::State::Paused)
-                streamer.resume();
+            if (stopWanted || (!held && st != JobStreamer::State::Paused))
+                return;  // a hold still on its way stops deltactl once held; nothing to resume
+            held = false;
+            notStopped.stop();
+            if (st == JobStreamer::State::Pausing || st == JobStreamer::State::Paused) {
+                note(QStringLiteral("resuming"));
+                if (const Result rr = streamer.resume(); !rr)
+                    note(rr.message());
+            }
         } else if (!interrupted) {
             interrupted = signo;
             note(QStringLiteral("interrupted: aborting the job and stopping the robot"));

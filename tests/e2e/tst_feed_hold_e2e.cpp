@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <csignal>
+#include <unistd.h>
 #include <vector>
 
 using namespace delta;
@@ -41,27 +42,42 @@ struct Truth {
     };
     std::vector<Sample> samples;
     std::vector<std::pair<int, double>> bytes;
+    QString path_;
+    qint64 offset_ = 0;
 
     static Truth read(const QString& path) {
         Truth tr;
-        QFile f(path);
-        if (!f.open(QIODevice::ReadOnly))
-            return tr;
-        while (!f.atEnd()) {
-            const QByteArray line = f.readLine().trimmed();
+        tr.path_ = path;
+        tr.refresh();
+        return tr;
+    }
+    // Reads what the log gained since the last call (complete lines only).
+    void refresh() {
+        QFile f(path_);
+        if (!f.open(QIODevice::ReadOnly) || !f.seek(offset_))
+            return;
+        const QByteArray more = f.readAll();
+        const qsizetype end = more.lastIndexOf('\n');
+        if (end < 0)
+            return;
+        offset_ += end + 1;
+        for (const QByteArray& raw : more.left(end).split('\n')) {
+            const QByteArray line = raw.trimmed();
             if (line.startsWith("byte ")) {
                 const QList<QByteArray> w = line.split(' ');
                 if (w.size() == 3)
-                    tr.bytes.push_back({w[1].toInt(nullptr, 16), w[2].toDouble()});
+                    bytes.push_back({w[1].toInt(nullptr, 16), w[2].toDouble()});
                 continue;
             }
             Sample s{};
             if (std::sscanf(line.constData(), "%lf %lf %lf %lf %d %d %d %lf %lf %lf", &s.t, &s.x, &s.y, &s.z,
-                            &s.counts[0], &s.counts[1], &s.counts[2], &s.cx, &s.cy, &s.cz) == 10)
-                tr.samples.push_back(s);
+                            &s.counts[0], &s.counts[1], &s.counts[2], &s.cx, &s.cy, &s.cz) == 10) {
+                samples.push_back(s);
+                zMin = std::min(zMin, s.z);
+            }
         }
-        return tr;
     }
+    double zMin = 1e9; // the lowest effector Z so far
     double lastTime() const { return samples.empty() ? 0 : samples.back().t; }
     // The first arrival of `byte` (-1: none).
     double byteAt(int byte) const {
@@ -169,40 +185,52 @@ bool connectSession(RobotSession& s, const QString& port) {
     return up.wait(8000) || up.count() == 1;
 }
 
-// Waits (wall time) until the truth log shows the pen down (at the lowest Z the job reaches, the
-// first stroke's) and the effector drawing at over 4 mm/s, after `afterLine` was executed.
-bool waitForDrawing(const DeltasimProcess& sim, const QString& truthPath, const QString& afterLine, int timeoutMs) {
-    QElapsedTimer clock;
-    clock.start();
-    while (clock.elapsed() < timeoutMs) {
-        QTest::qWait(20);
-        if (!sim.executedLines().contains(afterLine))
-            continue;
-        const Truth tr = Truth::read(truthPath);
-        if (tr.samples.size() < 10)
-            continue;
-        double zMin = 1e9;
-        for (const auto& s : tr.samples)
-            zMin = std::min(zMin, s.z);
+// Waits until done() holds, for at least simS seconds of the robot's own (simulated) time, read
+// from the truth log, and at least 20 s of the wall clock. On a loaded machine either side can be
+// starved: deltasim's clock then lags the wall clock (it says "cannot keep up"), or the host (this
+// test, deltactl) reacts late while the simulation runs on at 20x. What the robot does in time is
+// checked in its own time on the truth log, never here. A simulation that stopped altogether (no
+// simulated time for 60 s) ends the wait.
+template <class Done> bool waitSimulated(Truth& tr, double simS, Done done) {
+    tr.refresh();
+    const double until = tr.lastTime() + simS;
+    double lastT = tr.lastTime();
+    QElapsedTimer wall, still;
+    wall.start();
+    still.start();
+    for (;;) {
+        if (done())
+            return true;
+        if (tr.lastTime() > until && wall.elapsed() > 20000)
+            return false;
+        if (tr.lastTime() > lastT) {
+            lastT = tr.lastTime();
+            still.restart();
+        } else if (still.elapsed() > 60000) {
+            return false;
+        }
+        QTest::qWait(25);
+        tr.refresh();
+    }
+}
+
+// Waits until the truth log shows the pen down (at the lowest Z the job reaches, the first
+// stroke's) and the effector drawing at over 4 mm/s, after `afterLine` was executed (stroke 2
+// starts ~80 s into the job).
+bool waitForDrawing(const DeltasimProcess& sim, Truth& tr, const QString& afterLine) {
+    return waitSimulated(tr, 400.0, [&] {
+        if (tr.samples.size() < 10 || !sim.executedLines().contains(afterLine))
+            return false;
         const auto& now = tr.samples.back();
         const auto& before = tr.samples[tr.indexAt(now.t - 0.05)];
         const double v = Truth::dist(now, before) / std::max(1e-6, now.t - before.t);
-        if (now.z < zMin + 0.05 && std::fabs(now.z - before.z) < 0.01 && v > 4.0)
-            return true;
-    }
-    return false;
+        return now.z < tr.zMin + 0.05 && std::fabs(now.z - before.z) < 0.01 && v > 4.0;
+    });
 }
 
 // Waits until the truth log reaches simulated time t.
-bool waitForSimTime(const QString& truthPath, double t, int timeoutMs) {
-    QElapsedTimer clock;
-    clock.start();
-    while (clock.elapsed() < timeoutMs) {
-        if (Truth::read(truthPath).lastTime() >= t)
-            return true;
-        QTest::qWait(50);
-    }
-    return false;
+bool waitForSimTime(Truth& tr, double t) {
+    return waitSimulated(tr, std::max(0.0, t - tr.lastTime()) + 1.0, [&] { return tr.lastTime() >= t; });
 }
 
 // What the robot did after the byte `byte` arrived at t0 (settleS later it is at rest):
@@ -292,6 +320,7 @@ private slots:
         DeltasimProcess sim;
         QString error;
         const QString truth = sim.dirPath() + QStringLiteral("/truth.log");
+        Truth tr = Truth::read(truth);
         QVERIFY2(
             sim.start({QStringLiteral("--speed"), QStringLiteral("20"), QStringLiteral("--truth-log"), truth}, &error),
             qPrintable(error));
@@ -299,7 +328,7 @@ private slots:
         QVERIFY(connectSession(session, sim.linkPath()));
         QVERIFY(session.firmware().feedHold);
         QVERIFY(session.protocol()->crcActive());
-        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
+        QVERIFY(waitSimulated(tr, 5.0, [&] { return session.protocol()->isIdle(); }));
 
         JobStreamer streamer(&session);
         QSignalSpy pausing(&streamer, &JobStreamer::pausing);
@@ -311,19 +340,19 @@ private slots:
         const Result r = streamer.runFile(kDrawingJob);
         QVERIFY2(r, qPrintable(r.message()));
         // Stroke 2's first drawing line (G1 X30 F1200) is being drawn.
-        QVERIFY2(waitForDrawing(sim, truth, QStringLiteral("G1 X30 F1200"), 120000),
+        QVERIFY2(waitForDrawing(sim, tr, QStringLiteral("G1 X30 F1200")),
                  qPrintable(QStringLiteral("job state %1 (%2); executed: %3")
                                 .arg(int(streamer.state()))
                                 .arg(streamer.failure(), sim.executedLines().join(QLatin1String(" | ")))));
         QVERIFY(streamer.pause());
         QCOMPARE(session.state(), RobotState::Pausing);
         QCOMPARE(pausing.count(), 1);
-        QTRY_COMPARE_WITH_TIMEOUT(streamer.state(), JobStreamer::State::Paused, 10000);
+        // Held within 2 s of the robot's time (the hold itself takes v/a, ~0.1 s).
+        QVERIFY(waitSimulated(tr, 2.0, [&] { return streamer.state() == JobStreamer::State::Paused; }));
         QCOMPARE(session.state(), RobotState::Paused);
-        const double t0 = Truth::read(truth).byteAt(0x81);
+        const double t0 = tr.byteAt(0x81);
         QVERIFY(t0 > 0);
-        QVERIFY(waitForSimTime(truth, t0 + 7.0, 60000));
-        const Truth tr = Truth::read(truth);
+        QVERIFY(waitForSimTime(tr, t0 + 7.0));
         const StopReport s = stopAfter(tr, 0x81, 2.0);
         if (qEnvironmentVariableIsSet("DELTA_E2E_TRUTH"))
             for (size_t i = tr.indexAt(t0 - 0.1); i < tr.samples.size() && tr.samples[i].t < t0 + 7; i += 4)
@@ -337,8 +366,8 @@ private slots:
 
         QSignalSpy resumed(&streamer, &JobStreamer::resumed);
         QVERIFY(streamer.resume());
-        QTRY_COMPARE_WITH_TIMEOUT(resumed.count(), 1, 5000);
-        QTRY_VERIFY_WITH_TIMEOUT(done.count() + failed.count() > 0, 180000);
+        QVERIFY(waitSimulated(tr, 2.0, [&] { return resumed.count() == 1; }));
+        QVERIFY(waitSimulated(tr, 600.0, [&] { return done.count() + failed.count() > 0; }));
         QVERIFY2(failed.isEmpty(), qPrintable(streamer.failure()));
         QVERIFY(states.contains(RobotState::Pausing) && states.contains(RobotState::Paused));
         QVERIFY(states.indexOf(RobotState::Pausing) < states.indexOf(RobotState::Paused));
@@ -346,20 +375,34 @@ private slots:
         QCOMPARE(executed.mid(0, kStartup.size()), kStartup);
         QCOMPARE(jobPart(executed), wireLines(kDrawingJob));
         // For comparison, the same robot at rest after the job (no hold): its drift over 5 s.
-        const double tEnd = Truth::read(truth).lastTime();
-        QVERIFY(waitForSimTime(truth, tEnd + 7.0, 60000));
+        tr.refresh();
+        const double tEnd = tr.lastTime();
+        QVERIFY(waitForSimTime(tr, tEnd + 7.0));
         double restMm = 0;
         int restCounts = 0;
-        Truth::read(truth).driftBetween(tEnd + 2.0, tEnd + 7.0, restMm, restCounts);
+        tr.driftBetween(tEnd + 2.0, tEnd + 7.0, restMm, restCounts);
         qInfo("at rest after the job (no hold): over 5 s the effector moved %.5f mm, the encoders %d counts", restMm,
               restCounts);
         QVERIFY2(drift.isEmpty(), qPrintable(drift));
     }
 
+    // Ctrl-Z as a job-control shell delivers it (deltactl in its own process group, this test its
+    // parent in the same session: the kernel stops it), and in a group without job control
+    // (deltactl in its own session: an orphaned group, where the kernel discards SIGTSTP's stop, as
+    // under setsid or a CI runner that detaches): there deltactl keeps running and must keep the
+    // robot held until SIGCONT (it resumed at once before, and the test, itself run in an orphaned
+    // group by a detached runner, saw deltactl never stop).
+    void deltactlCtrlZHoldsTheRobotAndFgResumes_data() {
+        QTest::addColumn<bool>("orphaned");
+        QTest::newRow("job control") << false;
+        QTest::newRow("orphaned group") << true;
+    }
     void deltactlCtrlZHoldsTheRobotAndFgResumes() {
+        QFETCH(bool, orphaned);
         DeltasimProcess sim;
         QString error;
         const QString truth = sim.dirPath() + QStringLiteral("/truth.log");
+        Truth tr = Truth::read(truth);
         QVERIFY2(
             sim.start({QStringLiteral("--speed"), QStringLiteral("20"), QStringLiteral("--truth-log"), truth}, &error),
             qPrintable(error));
@@ -368,38 +411,53 @@ private slots:
         QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
         env.insert(QStringLiteral("XDG_STATE_HOME"), sim.dirPath()); // deltactl's job records: this test's own
         ctl.setProcessEnvironment(env);
+        ctl.setChildProcessModifier([orphaned] {
+            if (orphaned)
+                ::setsid();
+            else
+                ::setpgid(0, 0);
+        });
+        QString output;
+        connect(&ctl, &QProcess::readyRead, this, [&] { output += QString::fromLocal8Bit(ctl.readAll()); });
         ctl.start(QStringLiteral(DELTACTL_PATH),
                   {QStringLiteral("run"), QStringLiteral("--port"), sim.linkPath(), kDrawingJob});
         QVERIFY(ctl.waitForStarted(5000));
-        QVERIFY(waitForDrawing(sim, truth, QStringLiteral("G1 X30 F1200"), 120000));
-        ::kill(pid_t(ctl.processId()), SIGTSTP);
-        // deltactl stops itself (state T) once the robot is held (it waits 10 s for that at most).
-        // On a loaded machine the 20x simulation can lag: 30 s here, so the test fails on what the
-        // robot did (below), not on a race with deltactl's own bound (seen once in a fresh-clone run).
-        QFile stat(QStringLiteral("/proc/%1/stat").arg(ctl.processId()));
-        bool stopped = false;
-        for (int i = 0; i < 1200 && !stopped; ++i) {
-            QTest::qWait(25);
-            if (stat.open(QIODevice::ReadOnly)) {
-                const QByteArray st = stat.readAll();
-                stat.close();
-                const qsizetype paren = st.lastIndexOf(')');
-                stopped = paren > 0 && st.size() > paren + 2 && st[paren + 2] == 'T';
-            }
-        }
-        QVERIFY2(stopped, "deltactl did not stop after SIGTSTP");
-        const double t0 = Truth::read(truth).byteAt(0x81);
+        const pid_t pid = pid_t(ctl.processId());
+        QVERIFY(waitForDrawing(sim, tr, QStringLiteral("G1 X30 F1200")));
+        ::kill(-pid, SIGTSTP); // to the job's process group, as the terminal's Ctrl-Z
+        QFile stat(QStringLiteral("/proc/%1/stat").arg(pid));
+        const auto stopped = [&] {
+            if (!stat.open(QIODevice::ReadOnly))
+                return false;
+            const QByteArray st = stat.readAll();
+            stat.close();
+            const qsizetype paren = st.lastIndexOf(')');
+            return paren > 0 && st.size() > paren + 2 && st[paren + 2] == 'T';
+        };
+        // deltactl stops itself (state T) once the robot is held (v/a, ~0.1 s of its time); where
+        // the system ignores SIGTSTP it says so and stays running.
+        if (!orphaned)
+            QVERIFY2(waitSimulated(tr, 3.0, stopped), qPrintable(output));
+        else
+            QVERIFY2(waitSimulated(tr, 3.0, [&] { return output.contains(QLatin1String("not stopped")); }),
+                     qPrintable(output));
+        QVERIFY(tr.byteAt(0x81) > 0);
+        const double t0 = tr.byteAt(0x81);
         QVERIFY(t0 > 0);
-        QVERIFY(waitForSimTime(truth, t0 + 7.0, 60000));
-        const StopReport s = stopAfter(Truth::read(truth), 0x81, 2.0);
+        QVERIFY(waitForSimTime(tr, t0 + 7.0));
+        QCOMPARE(stopped(), !orphaned);
+        QCOMPARE(ctl.state(), QProcess::Running);
+        const StopReport s = stopAfter(tr, 0x81, 2.0);
         qInfo("Ctrl-Z %s", qPrintable(s.text()));
         QVERIFY2(checkStop(s, true).isEmpty(), qPrintable(checkStop(s, true)));
-        QVERIFY2(checkDrift(s).isEmpty(), qPrintable(checkDrift(s)));
-        ::kill(pid_t(ctl.processId()), SIGCONT);
-        QVERIFY(ctl.waitForFinished(180000));
-        const QString output = QString::fromLocal8Bit(ctl.readAll());
+        QVERIFY2(checkDrift(s).isEmpty(), qPrintable(checkDrift(s))); // held: the commanded point stood still
+        QCOMPARE(tr.byteAt(0x82), -1.0);                              // not resumed before SIGCONT
+        ::kill(-pid, SIGCONT);
+        QVERIFY2(waitSimulated(tr, 600.0, [&] { return ctl.state() == QProcess::NotRunning; }), qPrintable(output));
+        output += QString::fromLocal8Bit(ctl.readAll());
         QVERIFY2(ctl.exitStatus() == QProcess::NormalExit && ctl.exitCode() == 0, qPrintable(output));
         QVERIFY2(output.contains(QLatin1String("held after source line")), qPrintable(output));
+        QVERIFY(tr.byteAt(0x82) > t0 + 7.0);
         QCOMPARE(jobPart(sim.executedLines()), wireLines(kDrawingJob));
     }
 
@@ -407,13 +465,14 @@ private slots:
         DeltasimProcess sim;
         QString error;
         const QString truth = sim.dirPath() + QStringLiteral("/truth.log");
+        Truth tr = Truth::read(truth);
         QVERIFY2(
             sim.start({QStringLiteral("--speed"), QStringLiteral("20"), QStringLiteral("--truth-log"), truth}, &error),
             qPrintable(error));
         RobotSession session(RobotProfile::thesisPrototype());
         QVERIFY(connectSession(session, sim.linkPath()));
         QVERIFY(session.protocol()->crcActive());
-        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
+        QVERIFY(waitSimulated(tr, 5.0, [&] { return session.protocol()->isIdle(); }));
         QStringList afterAbort;
         bool aborted = false;
         connect(&session, &RobotSession::consoleLine, this, [&](bool outgoing, const QString& t) {
@@ -422,24 +481,16 @@ private slots:
         });
         JobStreamer streamer(&session);
         QVERIFY(streamer.runFile(kDrawingJob));
-        QVERIFY(waitForDrawing(sim, truth, QStringLiteral("G1 X30 F1200"), 120000));
+        QVERIFY(waitForDrawing(sim, tr, QStringLiteral("G1 X30 F1200")));
         aborted = true;
         QVERIFY(streamer.abort());
-        const double t0 = [&] {
-            for (int i = 0; i < 100; ++i) {
-                const double t = Truth::read(truth).byteAt(0x85);
-                if (t > 0)
-                    return t;
-                QTest::qWait(20);
-            }
-            return -1.0;
-        }();
-        QVERIFY(t0 > 0);
-        QVERIFY(waitForSimTime(truth, t0 + 7.0, 60000));
-        const StopReport s = stopAfter(Truth::read(truth), 0x85, 2.0);
+        QVERIFY(waitSimulated(tr, 2.0, [&] { return tr.byteAt(0x85) > 0; }));
+        const double t0 = tr.byteAt(0x85);
+        QVERIFY(waitForSimTime(tr, t0 + 7.0));
+        const StopReport s = stopAfter(tr, 0x85, 2.0);
         qInfo("abort %s", qPrintable(s.text()));
         QVERIFY2(checkStop(s, false).isEmpty(), qPrintable(checkStop(s, false)));
-        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 10000);
+        QVERIFY(waitSimulated(tr, 5.0, [&] { return session.protocol()->isIdle(); }));
         for (const QString& line : afterAbort)
             QVERIFY2(!line.startsWith(QLatin1String("Error")), qPrintable(line));
         QVERIFY(afterAbort.contains(QStringLiteral("//action:cancel")));
@@ -450,6 +501,7 @@ private slots:
         DeltasimProcess sim;
         QString error;
         const QString truth = sim.dirPath() + QStringLiteral("/truth.log");
+        Truth tr = Truth::read(truth);
         QVERIFY2(
             sim.start({QStringLiteral("--speed"), QStringLiteral("20"), QStringLiteral("--truth-log"), truth}, &error),
             qPrintable(error));
@@ -461,15 +513,16 @@ private slots:
         ctl.start(QStringLiteral(DELTACTL_PATH),
                   {QStringLiteral("run"), QStringLiteral("--port"), sim.linkPath(), kDrawingJob});
         QVERIFY(ctl.waitForStarted(5000));
-        QVERIFY(waitForDrawing(sim, truth, QStringLiteral("G1 X30 F1200"), 120000));
+        QVERIFY(waitForDrawing(sim, tr, QStringLiteral("G1 X30 F1200")));
         ::kill(pid_t(ctl.processId()), SIGINT);
-        QVERIFY(ctl.waitForFinished(20000));
+        QVERIFY(waitSimulated(tr, 10.0, [&] { return ctl.state() == QProcess::NotRunning; }));
         const QString output = QString::fromLocal8Bit(ctl.readAll());
         QVERIFY2(ctl.exitStatus() == QProcess::NormalExit && ctl.exitCode() == 130, qPrintable(output));
-        const double t0 = Truth::read(truth).byteAt(0x85);
+        tr.refresh();
+        const double t0 = tr.byteAt(0x85);
         QVERIFY(t0 > 0);
-        QVERIFY(waitForSimTime(truth, t0 + 3.0, 60000));
-        const StopReport s = stopAfter(Truth::read(truth), 0x85, 2.0);
+        QVERIFY(waitForSimTime(tr, t0 + 3.0));
+        const StopReport s = stopAfter(tr, 0x85, 2.0);
         qInfo("Ctrl-C %s", qPrintable(s.text()));
         QVERIFY2(checkStop(s, false).isEmpty(), qPrintable(checkStop(s, false)));
         const QStringList executed = sim.executedLines();
@@ -478,7 +531,7 @@ private slots:
         // The next program finds plain framing: a session connects and runs a command.
         RobotSession next(RobotProfile::thesisPrototype());
         QVERIFY(connectSession(next, sim.linkPath()));
-        QTRY_VERIFY_WITH_TIMEOUT(next.protocol()->isIdle(), 5000);
+        QVERIFY(waitSimulated(tr, 5.0, [&] { return next.protocol()->isIdle(); }));
         QCOMPARE(next.state(), RobotState::Idle);
     }
 };
