@@ -46,6 +46,30 @@ constexpr const char* kAlarmStanding = DELTA_PROTOCOL_ALARM_STANDING;
 constexpr const char* kHeld = DELTA_PROTOCOL_HELD;
 constexpr const char* kResumed = DELTA_PROTOCOL_RESUMED;
 
+// The executing-line report (Cap:EXEC_REPORT), sent while a job line count runs (M1108 S1):
+//   "echo:exec T<tag> J<n> P<per mille>[ <event>]"
+// J: the job line (M1108's count, 1 = the first line after M1108 S1) the robot is executing: the
+// planner's head move, or the command that waits (a dwell, M400); P: how much of it is done, in
+// thousandths (of a move's length; 0 for a wait); P1000: line n and every line before it have
+// finished and nothing runs. J0: nothing of the job has run yet. Sent at most every
+// kExecReportMs, and only when J or P changed; at once, with an event word, when a feed hold is at
+// rest, a resume is taken, a quick stop (M410, the jog cancel byte) or an alarm (M112 among them)
+// stops the robot: then J and P say where it stopped (lines taken after J never ran), and every
+// report says so until the next count starts (M1108 S1).
+#define DELTA_PROTOCOL_EXEC_REPORT "echo:exec T"
+constexpr const char* kExecReport = DELTA_PROTOCOL_EXEC_REPORT;
+constexpr const char* kExecReportCap = "EXEC_REPORT";
+constexpr uint32_t kExecReportMs = 100;
+constexpr int kExecDone = 1000;  // P of a finished line
+#define DELTA_PROTOCOL_EXEC_HELD "held"
+#define DELTA_PROTOCOL_EXEC_RESUMED "resumed"
+#define DELTA_PROTOCOL_EXEC_STOPPED "stopped"
+#define DELTA_PROTOCOL_EXEC_ALARM "alarm"
+constexpr const char* kExecHeld = DELTA_PROTOCOL_EXEC_HELD;
+constexpr const char* kExecResumed = DELTA_PROTOCOL_EXEC_RESUMED;
+constexpr const char* kExecStopped = DELTA_PROTOCOL_EXEC_STOPPED;
+constexpr const char* kExecAlarm = DELTA_PROTOCOL_EXEC_ALARM;
+
 // Alarm codes, as in "Error:ALARM:<code> <text>" and "//action:alarm <code>".
 enum class Alarm : uint8_t { None = 0, Limit, Following, Homing, Estop, Watchdog, Stall };
 

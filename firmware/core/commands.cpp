@@ -18,10 +18,12 @@ constexpr float kRate = static_cast<float>(Hal::kControlRateHz);
 // Mega's RAM).
 constexpr char kCapNames[] DELTA_FW_FLASH_ARRAY =
     "ADVANCED_OK\0EMERGENCY_PARSER\0AUTOREPORT_POS\0JOG_CANCEL_BYTE\0DELTA_CRC16\0STEP_CAPTURE\0AUTOTUNE\0"
-    "HALT_ON_REFUSAL\0AUTOTUNE_SAMPLES\0JOB_LINE_COUNT\0FEED_HOLD";
-constexpr uint16_t kCapCount = 11;
+    "HALT_ON_REFUSAL\0AUTOTUNE_SAMPLES\0JOB_LINE_COUNT\0FEED_HOLD\0EXEC_REPORT";
+constexpr uint16_t kCapCount = 12;
 constexpr bool sameText(const char* a, const char* b) { return *a == *b && (*a == 0 || sameText(a + 1, b + 1)); }
-static_assert(sameText(kCapNames + sizeof kCapNames - 10, portable::protocol::kFeedHoldCap), "the last capability is FEED_HOLD");
+static_assert(sameText(kCapNames + sizeof kCapNames - 22, portable::protocol::kFeedHoldCap) &&
+                  sameText(kCapNames + sizeof kCapNames - 12, portable::protocol::kExecReportCap),
+              "the last capabilities are FEED_HOLD and EXEC_REPORT");
 
 // The i-th name of kCapNames.
 const FlashText* capName(uint16_t i) {
@@ -171,7 +173,9 @@ Firmware::Exec Firmware::moveTo(const Words& w, bool rapid) {
     }
     {
         Critical cs(hal_);
-        planner_.append(machine, speed, settings_.accelMmPerS2, settings_.junctionDeviationMm);
+        // Tagged with its job line (M1108's count, as execute() counts it), for the executing-line report.
+        planner_.append(machine, speed, settings_.accelMmPerS2, settings_.junctionDeviationMm,
+                        jobCounting_ ? jobLines_ + 1 : 0);
     }
     lastAppendTick_ = ticks_;
     for (int i = 0; i < 3; ++i)
@@ -512,6 +516,9 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             if (s == 1.0f) {
                 jobTag_ = static_cast<uint16_t>(t);
                 jobLines_ = 0;
+                execFrozen_ = false;  // a new count's reports start afresh
+                execPerMille_ = 0xFFFF;
+                execDueTick_ = ticks_;
             }
             jobCounting_ = s == 1.0f;
             return Exec::Done;

@@ -185,6 +185,7 @@ void Firmware::raiseAlarm(Alarm a, const FlashText* text, int8_t column, bool ma
         hal_.setMotorDuty(i, 0);
         velQ_[i] = 0;
     }
+    noteStop();
     planner_.abort();
     hold_ = HoldNone;
     moving_ = false;
@@ -203,7 +204,14 @@ void Firmware::raiseAlarm(Alarm a, const FlashText* text, int8_t column, bool ma
     }
 }
 
+// Where the stop finds the planner's head move, for the executing-line report (stopExec).
+void Firmware::noteStop() {
+    stopHadMove_ = planner_.executing(stopTag_, stopDoneMm_, stopLengthMm_);
+    stopNoted_ = true;
+}
+
 void Firmware::stopMotion() {
+    noteStop();
     planner_.abort();  // ends a feed hold as well
     hold_ = HoldNone;
     moving_ = false;
@@ -1138,6 +1146,8 @@ void Firmware::reportHold(bool held) {
     if (resumedNote_ && out_.free() >= 64) {
         resumedNote_ = false;
         out_.begin().str(DELTA_FW_FLASH(DELTA_PROTOCOL_RESUMED)).end();
+        if (jobCounting_)
+            execEvent_ = DELTA_FW_FLASH(DELTA_PROTOCOL_EXEC_RESUMED);
         if (holdShown_) {
             holdShown_ = false;
             if (wait_ == Wait::Dwell)
@@ -1147,6 +1157,8 @@ void Firmware::reportHold(bool held) {
     if (held && hold_ == HoldHeld && !holdShown_ && !resumedNote_ && out_.free() >= 64) {
         holdShown_ = true;
         out_.begin().str(DELTA_FW_FLASH(DELTA_PROTOCOL_HELD)).end();
+        if (jobCounting_)
+            execEvent_ = DELTA_FW_FLASH(DELTA_PROTOCOL_EXEC_HELD);
         if (wait_ == Wait::Dwell)
             waitUntilTick_ -= ticks_;
     }
@@ -1163,6 +1175,7 @@ void Firmware::poll() {
             out_.str(" on column ").chr(static_cast<char>('A' + alarmColumn_));
         out_.end();
         out_.begin().str("//action:alarm ").str(code).end();
+        stopExec(DELTA_FW_FLASH(DELTA_PROTOCOL_EXEC_ALARM));
         syncFromTick();
     }
     if (holdShown_ && hold_ == HoldNone && !resumedNote_) {
@@ -1173,6 +1186,7 @@ void Firmware::poll() {
     if (!stopReported_) {
         stopReported_ = true;
         out_.begin().str("//action:cancel").end();
+        stopExec(DELTA_FW_FLASH(DELTA_PROTOCOL_EXEC_STOPPED));
         syncFromTick();
         if (wait_ == Wait::Motion || wait_ == Wait::Dwell)
             finishWait(true);
@@ -1210,7 +1224,86 @@ void Firmware::poll() {
         Critical cs(hal_);
         planner_.release();
     }
+    reportExec();
     out_.flush(hal_);
+}
+
+// A stop (quick stop or alarm) as the tick noted it: the report stays at that line (with the part
+// of it done) until the next count starts (M1108 S1): the lines taken after it never ran, and a
+// line that runs after the stop (M410 itself, M999) is no continuation of the job. Its event
+// report goes out now (or when there is room).
+void Firmware::stopExec(const FlashText* event) {
+    if (!stopNoted_)
+        return;
+    stopNoted_ = false;
+    if (!jobCounting_)
+        return;
+    if (execFrozen_) {
+        // stopped already (an alarm, then M410): the line stays the one it was
+    } else if (stopHadMove_) {
+        execFrozenLine_ = stopTag_;  // 0: a move from before the count (nothing of the job ran)
+        const float f = stopLengthMm_ > 0 ? stopDoneMm_ / stopLengthMm_ : 0.0f;
+        execFrozenPerMille_ = stopTag_ == 0 ? 0 : static_cast<uint16_t>(f >= 0.999f ? 999 : (f > 0 ? f * 1000.0f : 0));
+    } else {
+        execFrozenLine_ = jobLines_;
+        execFrozenPerMille_ = wait_ != Wait::None && wait_ != Wait::Report ? 0 : portable::protocol::kExecDone;
+    }
+    execFrozen_ = true;
+    execEvent_ = event;
+    reportExec();
+}
+
+// The line executing now and the part of it done (protocol.h, kExecReport).
+void Firmware::execNow(uint32_t& line, uint16_t& perMille) {
+    if (execFrozen_) {
+        line = execFrozenLine_;
+        perMille = execFrozenPerMille_;
+        return;
+    }
+    uint32_t tag = 0;
+    float done = 0, length = 0;
+    bool any;
+    {
+        Critical cs(hal_);
+        any = planner_.executing(tag, done, length);
+    }
+    if (any) {
+        line = tag;
+        const float f = tag != 0 && length > 0 ? done / length : 0.0f;
+        perMille = static_cast<uint16_t>(f >= 0.999f ? 999 : (f > 0 ? f * 1000.0f : 0));
+        return;
+    }
+    line = jobLines_;
+    perMille = wait_ != Wait::None && wait_ != Wait::Report ? 0 : portable::protocol::kExecDone;
+}
+
+// An event's report when there is room for it; else, while a job line count runs, the periodic one
+// when it is due and J or P changed, and only with the room the command answers keep (receive(),
+// execute(): 200 bytes) left after it.
+void Firmware::reportExec() {
+    if (!jobCounting_) {
+        execEvent_ = nullptr;
+        return;
+    }
+    const FlashText* event = execEvent_;
+    if (event ? out_.free() < 64 : (static_cast<int32_t>(ticks_ - execDueTick_) < 0 || out_.free() < 240))
+        return;
+    if (!event && stopNoted_)
+        return;  // a stop the tick just made: its own report first (stopExec)
+    uint32_t line;
+    uint16_t perMille;
+    execNow(line, perMille);
+    execDueTick_ = ticks_ + msToTicks(portable::protocol::kExecReportMs);
+    if (!event && line == execLine_ && perMille == execPerMille_)
+        return;
+    execEvent_ = nullptr;
+    execLine_ = line;
+    execPerMille_ = perMille;
+    out_.begin().str(DELTA_FW_FLASH(DELTA_PROTOCOL_EXEC_REPORT)).num(jobTag_).str(" J").num(static_cast<int32_t>(line))
+        .str(" P").num(perMille);
+    if (event)
+        out_.chr(' ').str(event);
+    out_.end();
 }
 
 } } // namespace delta::fw

@@ -142,6 +142,10 @@ private:
     DELTA_FW_NOINLINE void feedRequest();
     DELTA_FW_NOINLINE void checkHeld();
     void reportHold(bool held);
+    DELTA_FW_NOINLINE void noteStop();  // tick: where a stop finds the executing move
+    void stopExec(const FlashText* event);
+    void execNow(uint32_t& line, uint16_t& perMille);
+    void reportExec();
     void tickHoming();
     void tickJog();
     void tickCapture();
@@ -277,6 +281,7 @@ private:
     bool holdShown_ = false;
     volatile bool resumedNote_ = false;
 
+
     // homing
     HomingPhase homingPhase_ = HomingPhase::Clear;
     uint8_t homingMask_ = 0;
@@ -309,6 +314,19 @@ private:
     // (0: no samples), so that a host can plot the oscillation as it happens.
     uint16_t tuneSampleTicks_ = 0;
     uint32_t nextTuneSampleTick_ = 0;
+
+    // The executing-line report (protocol.h, kExecReport; main loop): when the next periodic one
+    // is due and what the last one said; an event whose report waits for room in the output; the
+    // line a stop froze the report at, until the next count starts (M1108 S1). The tick
+    // notes where a quick stop or an alarm found the planner's head move (noteStop), before it
+    // drops the queue. (Last in the object: the tick's members keep their places.)
+    uint32_t execDueTick_ = 0, execLine_ = 0, execFrozenLine_ = 0;
+    uint16_t execPerMille_ = 0xFFFF, execFrozenPerMille_ = 0;
+    bool execFrozen_ = false;
+    const FlashText* execEvent_ = nullptr;
+    volatile bool stopNoted_ = false, stopHadMove_ = false;
+    uint32_t stopTag_ = 0;
+    float stopDoneMm_ = 0, stopLengthMm_ = 0;
 };
 
 } } // namespace delta::fw

@@ -28,7 +28,8 @@ void Planner::reset(const float position[3]) {
     holdSpeed_ = 0;
 }
 
-bool Planner::append(const float target[3], float speedMmPerS, float accelMmPerS2, float junctionDeviationMm) {
+bool Planner::append(const float target[3], float speedMmPerS, float accelMmPerS2, float junctionDeviationMm,
+                     uint32_t tag) {
     if (count_ >= kSlots)
         return false;
     float d[3];
@@ -46,6 +47,7 @@ bool Planner::append(const float target[3], float speedMmPerS, float accelMmPerS
         m.unit[i] = d[i] / length;
     }
     m.lengthMm = length;
+    tags_[index(count_)] = tag;
     m.accel = accelMmPerS2;
     m.vNominal = speedMmPerS;
     m.vEntryMax = 0;
@@ -201,6 +203,16 @@ bool Planner::advance(float tickS, uint8_t ticks) {
 void Planner::position(float out[3]) const {
     for (int i = 0; i < 3; ++i)
         out[i] = posStart_[i] + posUnit_[i] * posS_;
+}
+
+bool Planner::executing(uint32_t& tag, float& doneMm, float& lengthMm) const {
+    if (count_ == 0)
+        return false;
+    const Move& m = moves_[head_];
+    tag = tags_[head_];
+    lengthMm = m.lengthMm;
+    doneMm = active_ ? posS_ : 0.0f;
+    return true;
 }
 
 void Planner::abort() {

@@ -23,7 +23,9 @@ public:
 
     // Main loop, interrupts off. Appends a move from the end of the queue to target at up to
     // speed [mm/s] with accel [mm/s²]; false when the queue is full. A zero-length move adds nothing.
-    bool append(const float target[3], float speedMmPerS, float accelMmPerS2, float junctionDeviationMm);
+    // tag: the caller's number for the move (the firmware's job line), given back by executing().
+    bool append(const float target[3], float speedMmPerS, float accelMmPerS2, float junctionDeviationMm,
+                uint32_t tag = 0);
 
     // Main loop: lets the tick start the queued moves (held back briefly so look-ahead sees a corner).
     void release() { released_ = true; }
@@ -60,6 +62,10 @@ public:
     bool held() const { return scale_ == Scale::Held; }
     bool holding() const { return scale_ == Scale::Stopping || scale_ == Scale::Held; }
 
+    // The move being executed, or the next to start: its tag, the distance of it done at the last
+    // advance() and its length [mm]; false when the queue is empty (main loop: interrupts off).
+    bool executing(uint32_t& tag, float& doneMm, float& lengthMm) const;
+
     uint8_t freeSlots() const { return static_cast<uint8_t>(kSlots - count_); }
     uint8_t count() const { return count_; }
     bool idle() const { return count_ == 0; }
@@ -90,6 +96,9 @@ private:
     float posStart_[3] = {0, 0, 0}, posUnit_[3] = {0, 0, 0}, posS_ = 0;  // the point of the last advance()
     Scale scale_ = Scale::None;       // feed hold (hold(), resume())
     float holdSpeed_ = 0;             // the hold's path speed u [mm/s]
+    // append()'s tags, beside the moves (a Move stays 64 bytes, its index a shift on the AVR) and
+    // last (the tick's members keep their places).
+    uint32_t tags_[kSlots] = {};
 };
 
 } } // namespace delta::fw
