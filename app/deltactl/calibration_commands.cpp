@@ -4,6 +4,7 @@
 #include "core/calibration/accuracy.h"
 #include "core/calibration/calibration.h"
 #include "core/calibration/measurement_plan.h"
+#include "core/calibration/true_geometry.h"
 #include "core/kinematics/kinematics.h"
 #include "device/robot_session.h"
 
@@ -179,50 +180,6 @@ QString pointsCsv(const std::vector<PointRow>& rows) {
     return s;
 }
 
-// A deltasim --dump-params file (or any "C.field = value" file with the 12 geometry keys).
-std::optional<RobotProfile> readTrueGeometry(const QString& path, RobotProfile profile, QString* error) {
-    QFile f(path);
-    if (!f.open(QIODevice::ReadOnly)) {
-        *error = path + ": cannot open: " + f.errorString();
-        return std::nullopt;
-    }
-    int found = 0;
-    const QStringList lines = QString::fromUtf8(f.readAll()).split(QLatin1Char('\n'));
-    for (int i = 0; i < lines.size(); ++i) {
-        const QString line = lines[i].section(QLatin1Char('#'), 0, 0).trimmed();
-        const int eq = line.indexOf(QLatin1Char('='));
-        if (eq < 0)
-            continue;
-        const QString key = line.left(eq).trimmed();
-        for (int c = 0; c < kColumnCount; ++c) {
-            const QString prefix = QString::fromLatin1(kColumnNames[c]) + QLatin1Char('.');
-            if (!key.startsWith(prefix))
-                continue;
-            ColumnProfile& col = profile.columns[c];
-            const QString field = key.mid(prefix.size());
-            double* target = field == QLatin1String("axisXMm")    ? &col.axisXMm
-                             : field == QLatin1String("axisYMm")  ? &col.axisYMm
-                             : field == QLatin1String("heightMm") ? &col.heightMm
-                             : field == QLatin1String("linkMm")   ? &col.linkMm
-                                                                  : nullptr;
-            if (!target)
-                continue;
-            bool ok = false;
-            *target = line.mid(eq + 1).trimmed().toDouble(&ok);
-            if (!ok) {
-                *error = QStringLiteral("%1:%2: %3: not a number").arg(path).arg(i + 1).arg(key);
-                return std::nullopt;
-            }
-            ++found;
-        }
-    }
-    if (found != 12) {
-        *error = QStringLiteral("%1: %2 of the 12 geometry keys (A.axisXMm ... C.linkMm) found").arg(path).arg(found);
-        return std::nullopt;
-    }
-    return profile;
-}
-
 QJsonObject reportJson(const std::vector<AccuracySample>& samples, const AccuracyReport& report) {
     QJsonArray rows;
     for (size_t i = 0; i < samples.size(); ++i) {
@@ -386,9 +343,10 @@ int runAccuracy(const QStringList& argv) {
         }
         std::optional<RobotProfile> truth;
         if (const auto tg = args.value("--true-geometry")) {
-            truth = readTrueGeometry(*tg, lp->profile, &error);
+            std::string why;
+            truth = loadTrueGeometry(tg->toStdString(), lp->profile, &why);
             if (!truth)
-                return fail(args, kFailed, error);
+                return fail(args, kFailed, QString::fromStdString(why));
         }
         if (int c = runOnRobot(args, lp->profile, targets, truth, rows); c != kOk)
             return c;

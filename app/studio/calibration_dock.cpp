@@ -1,6 +1,7 @@
 // The accuracy and calibration dock; on the in-process simulated robot the plant's true geometry fills the measured positions.
 #include "app/studio/docks.h"
 
+#include "core/calibration/true_geometry.h"
 #include "device/robot_session.h"
 #include "ui/calibration/calibration_panel.h"
 #include "ui/mainwindow/main_window.h"
@@ -17,7 +18,7 @@ namespace {
 std::optional<RobotProfile> trueGeometry(device::RobotSession* session, const RobotProfile& nominal) {
 #ifdef DELTA_HAVE_SIM_ROBOT
     if (auto* sim = qobject_cast<device::SimTransport*>(session->transport()); sim && sim->robot())
-        return ui::profileWithTrueGeometry(nominal, sim->robot()->plant().params());
+        return profileWithTrueGeometry(nominal, sim->robot()->plant().params());
 #else
     Q_UNUSED(session);
     Q_UNUSED(nominal);

@@ -129,7 +129,7 @@ std::string ParamError::message() const {
 }
 
 std::optional<ParamError> parseParams(const std::string& text, const std::string& sourceName, Params& params,
-                                      bool geometryOnly) {
+                                      bool geometryOnly, std::set<std::string>* keysSet) {
     Params work = params;
     std::map<std::string, Field> byKey;
     for (const Field& f : fields(work))
@@ -183,16 +183,20 @@ std::optional<ParamError> parseParams(const std::string& text, const std::string
         return err;
     }
     params = work;
+    if (keysSet)
+        for (const auto& [key, line] : seenAt)
+            keysSet->insert(key);
     return std::nullopt;
 }
 
-std::optional<ParamError> loadParams(const std::string& path, Params& params, bool geometryOnly) {
+std::optional<ParamError> loadParams(const std::string& path, Params& params, bool geometryOnly,
+                                     std::set<std::string>* keysSet) {
     std::ifstream in(path, std::ios::binary);
     if (!in)
         return ParamError{path, 0, "", "cannot open the file", ""};
     std::ostringstream text;
     text << in.rdbuf();
-    return parseParams(text.str(), path, params, geometryOnly);
+    return parseParams(text.str(), path, params, geometryOnly, keysSet);
 }
 
 std::string formatParams(const Params& params) {

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <set>
 #include <string>
 
 namespace delta::plant {
@@ -83,9 +84,11 @@ struct ParamError {
 // `A.axisXMm`. On any error `params` is left untouched.
 // With `geometryOnly` only the true-geometry keys (A.axisXMm, A.axisYMm, A.heightMm, A.linkMm,
 // A.effectorOffsetXMm, A.effectorOffsetYMm, and B., C.) are accepted.
-std::optional<ParamError> loadParams(const std::string& path, Params& params, bool geometryOnly = false);
+std::optional<ParamError> loadParams(const std::string& path, Params& params, bool geometryOnly = false,
+                                     std::set<std::string>* keysSet = nullptr);
+// `keysSet`, when given, receives the keys the text set (on success only).
 std::optional<ParamError> parseParams(const std::string& text, const std::string& sourceName, Params& params,
-                                      bool geometryOnly = false);
+                                      bool geometryOnly = false, std::set<std::string>* keysSet = nullptr);
 
 // Writes every key with its value, one a line, in a form loadParams reads back exactly.
 std::string formatParams(const Params& params);

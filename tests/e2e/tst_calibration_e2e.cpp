@@ -10,11 +10,11 @@
 #include "core/calibration/accuracy.h"
 #include "core/calibration/calibration.h"
 #include "core/calibration/measurement_plan.h"
+#include "core/calibration/true_geometry.h"
 #include "core/kinematics/kinematics.h"
 #include "device/robot_session.h"
 
 #include <QFile>
-#include <QHash>
 #include <QSignalSpy>
 #include <QTest>
 
@@ -31,43 +31,16 @@ constexpr int kMoveTimeoutMs = 120000;
 const char* const kSeed = "7";
 const char* const kPerturbMm = "3";
 
-// The true geometry from deltasim's --dump-params file ("A.axisXMm = 1.234" lines): axes, heights,
-// links, and counts per mm = encoderCountsPerRev / encoderPulleyCircumferenceMm.
+// The true geometry from deltasim's --dump-params file, read by core (loadTrueGeometry): axes,
+// heights, links, effector offsets, and counts per mm = encoderCountsPerRev / encoderPulleyCircumferenceMm.
 bool readTrueGeometry(const QString& path, RobotProfile& profile, QString* error) {
-    QFile f(path);
-    if (!f.open(QIODevice::ReadOnly)) {
-        *error = path + ": cannot open";
+    std::string why;
+    const std::optional<RobotProfile> truth = loadTrueGeometry(path.toStdString(), profile, &why);
+    if (!truth) {
+        *error = QString::fromStdString(why);
         return false;
     }
-    QHash<QString, double> values;
-    while (!f.atEnd()) {
-        const QString line = QString::fromLatin1(f.readLine()).trimmed();
-        const int eq = line.indexOf(QLatin1Char('='));
-        if (line.startsWith(QLatin1Char('#')) || eq < 0)
-            continue;
-        values.insert(line.left(eq).trimmed(), line.mid(eq + 1).trimmed().toDouble());
-    }
-    for (int c = 0; c < kColumnCount; ++c) {
-        ColumnProfile& col = profile.columns[c];
-        const QString prefix = QString::fromLatin1(kColumnNames[c]) + QLatin1Char('.');
-        const std::pair<const char*, double*> fields[] = {
-            {"axisXMm", &col.axisXMm}, {"axisYMm", &col.axisYMm}, {"heightMm", &col.heightMm}, {"linkMm", &col.linkMm}};
-        for (const auto& [name, target] : fields) {
-            const QString key = prefix + QLatin1String(name);
-            if (!values.contains(key)) {
-                *error = path + ": no " + key;
-                return false;
-            }
-            *target = values.value(key);
-        }
-        const double perRev = values.value(prefix + QStringLiteral("encoderCountsPerRev"));
-        const double pulleyMm = values.value(prefix + QStringLiteral("encoderPulleyCircumferenceMm"));
-        if (!(perRev > 0 && pulleyMm > 0)) {
-            *error = path + ": no encoder ratio for column " + QLatin1String(kColumnNames[c]);
-            return false;
-        }
-        col.countsPerMm = perRev / pulleyMm;
-    }
+    profile = *truth;
     return true;
 }
 

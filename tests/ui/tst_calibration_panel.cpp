@@ -2,6 +2,7 @@
 #include "ui/calibration/calibration_panel.h"
 
 #include "core/calibration/measurement_plan.h"
+#include "core/calibration/true_geometry.h"
 #include "core/kinematics/kinematics.h"
 #include "device/robot_session.h"
 #include "device/sim_transport.h"

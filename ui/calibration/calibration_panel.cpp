@@ -95,24 +95,6 @@ QChart* makeChart(const QString& title, const QString& xName, const QString& yNa
 
 } // namespace
 
-RobotProfile profileWithTrueGeometry(const RobotProfile& nominal, const plant::Params& plant) {
-    RobotProfile truth = nominal;
-    for (int c = 0; c < kColumnCount; ++c) {
-        const portable::Column<double>& g = plant.geometry.column[c];
-        ColumnProfile& col = truth.columns[c];
-        col.axisXMm = g.axisX;
-        col.axisYMm = g.axisY;
-        col.heightMm = g.heightMm;
-        col.linkMm = g.linkMm;
-        col.effectorOffsetXMm = g.effectorOffsetX;
-        col.effectorOffsetYMm = g.effectorOffsetY;
-        const plant::ColumnParams& p = plant.column[c];
-        if (p.encoderPulleyCircumferenceMm > 0 && p.encoderCountsPerRev > 0)
-            col.countsPerMm = p.encoderCountsPerRev / p.encoderPulleyCircumferenceMm;
-    }
-    return truth;
-}
-
 CalibrationPanel::CalibrationPanel(device::RobotSession* session, const RobotProfile& profile, QString profilePath,
                                    QWidget* parent)
     : QWidget(parent), session_(session), profile_(profile), profilePath_(std::move(profilePath)) {

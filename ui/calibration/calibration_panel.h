@@ -3,7 +3,6 @@
 
 #include "core/calibration/accuracy.h"
 #include "core/calibration/calibration.h"
-#include "core/plant/plant_params.h"
 #include "core/profile/robot_profile.h"
 
 #include <QWidget>
@@ -29,11 +28,6 @@ class RobotSession;
 namespace delta::ui {
 
 class MessageLabel;
-
-// The simulated robot's true geometry as a profile, for setTrueGeometry: `nominal` with the plant's
-// column axes, heights, link lengths and effector offsets, and its encoder ratio (counts per mm =
-// encoderCountsPerRev / encoderPulleyCircumferenceMm, as core/plant/plant.cpp quantises).
-RobotProfile profileWithTrueGeometry(const RobotProfile& nominal, const plant::Params& plant);
 
 class CalibrationPanel : public QWidget {
     Q_OBJECT
