@@ -775,7 +775,7 @@ void Firmware::controlTick() {
         duty_[i] = duty[i];
     hal_.setMotorDuties(duty);
     // A runner driven hard without a count (safety.h): jammed, its motor off, or its encoder dead.
-    const int8_t stalled = stall_.tick(duty, pid_, toleranceQ4, spQ_, tickMode_ == Mode::Run, cart_[2], settings_.minZMm);
+    const int8_t stalled = stall_.tick(duty, pid_, toleranceQ4, spQ_, pos_, tickMode_ == Mode::Run, cart_[2], settings_.minZMm);
     if (stalled >= 0) {
         raiseAlarm(Alarm::Stall, DELTA_FW_FLASH("no encoder motion under drive"), stalled, true);
         return;

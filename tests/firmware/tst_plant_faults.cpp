@@ -1,7 +1,7 @@
 // The stall check on the simulated plant: dead encoder, motor off, jam, in homing and a move; normal jobs raise none.
 //
-// Each fault must be alarmed on its column within 100 ms (a motor off: of its runner's rest) and
-// before the columns diverge by 2 mm.
+// Each fault must be alarmed on its column within 100 ms of the fault and before the columns
+// diverge by 2 mm; healthy work (every mode, the thesis jobs) never.
 //
 // The faults are the plant's (deltasim --fault KIND:COLUMN@S injects the same ones). Divergence is
 // taken from the plant's TRUE runner drops: each column's deviation from its set point (the
@@ -80,6 +80,54 @@ Outcome watch(Session& s, int column, double limitS) {
     return o;
 }
 
+// What the stall check's falling-behind look sees in a healthy run (a replica of StallGuard's, at
+// every kCheckTicks-th simulated millisecond): the largest growth of a column's error along its drive over
+// the last W of a row of looks in which it never shrank by more than a count and the runner never
+// went faster than at the row's first look and now is 2 counts a look slower, off the bed, the error outside T (and wherever it was). Its margin to StallGuard::kBehindQ4 is the margin.
+struct BehindWatch {
+    int ms = 0, row[3] = {0, 0, 0};
+    double lastSp[3] = {0, 0, 0}, lastAlong[3] = {0, 0, 0}, rowSpeed[3] = {0, 0, 0};
+    long lastPos[3] = {0, 0, 0};
+    double history[3][delta::fw::StallGuard::kHistory] = {};
+    double largestCounts[3] = {0, 0, 0};     // the error outside T at the end (the check's condition)
+    double largestAnyCounts[3] = {0, 0, 0};  // the same wherever the error was
+    void operator()(const delta::fw::Firmware& fw) {
+        if (++ms % delta::fw::StallGuard::kCheckTicks != 0)
+            return;
+        constexpr int kLook = delta::fw::StallGuard::kCheckTicks;
+        const int n = std::min<int>((fw.settings().stallMs + kLook - 1) / kLook, delta::fw::StallGuard::kHistory - 1);
+        const int slot = (ms / kLook) % delta::fw::StallGuard::kHistory;
+        const int then = (slot + delta::fw::StallGuard::kHistory - n) % delta::fw::StallGuard::kHistory;
+        const bool onBed = fw.commanded(2) <= fw.settings().minZMm + delta::fw::StallGuard::kBedContactMm;
+        for (int c = 0; c < 3; ++c) {
+            const int d = fw.duty(c);
+            const double sp = fw.setpoint(c);
+            const long p = fw.position(c);
+            const bool commanded = sp != lastSp[c];
+            const double speed = d > 0 ? p - lastPos[c] : lastPos[c] - p;
+            lastSp[c] = sp;
+            lastPos[c] = p;
+            if (!commanded || std::abs(d) < fw.settings().stallDuty) {
+                row[c] = 0;
+                continue;
+            }
+            const double along = d > 0 ? sp - p : p - sp;
+            if (row[c] == 0 || along + 1 < lastAlong[c] || speed > rowSpeed[c]) {
+                row[c] = 0;
+                rowSpeed[c] = speed;
+            }
+            ++row[c];
+            lastAlong[c] = along;
+            history[c][slot] = along;
+            if (!onBed && row[c] > n && speed + delta::fw::StallGuard::kSlowerCounts <= rowSpeed[c]) {
+                largestAnyCounts[c] = std::max(largestAnyCounts[c], along - history[c][then]);
+                if (along > fw.settings().toleranceCounts)
+                    largestCounts[c] = std::max(largestCounts[c], along - history[c][then]);
+            }
+        }
+    }
+};
+
 const char* kindName(Kind k) {
     return k == Kind::DeadEncoder ? "dead-encoder" : k == Kind::MotorOff ? "motor-off" : "jam";
 }
@@ -125,11 +173,9 @@ private slots:
         qInfo("%s: alarm after %.0f ms (runner at rest after %.0f ms), largest divergence %.3f mm | %s",
               QTest::currentDataTag(), o.alarmMs, o.restMs, o.divergenceMm, o.alarmLine.c_str());
         QVERIFY2(o.alarmMs >= 0, "no alarm within 30 s");
-        // A motor that lost its current lets the runner coast on the gearbox's inertia, its encoder
-        // counting, for up to ~0.1 s at 6 mm/s: nothing an encoder shows tells it from a healthy
-        // runner until it stops. From then on the same 100 ms hold; a jam or a dead encoder from the fault.
-        const double fromMs = static_cast<Kind>(kind) == Kind::MotorOff ? o.restMs : 0.0;
-        QVERIFY2(o.alarmMs - fromMs <= 100, qPrintable(QString("alarm after %1 ms").arg(o.alarmMs)));
+        // Every kind from the fault, a motor off too (its runner coasts on the gearbox's inertia, its
+        // encoder counting, for 55-100 ms at 6 mm/s: the falling-behind look sees it slow down under drive).
+        QVERIFY2(o.alarmMs <= 100, qPrintable(QString("alarm after %1 ms").arg(o.alarmMs)));
         QVERIFY2(o.divergenceMm < 2.0, qPrintable(QString("columns diverged by %1 mm").arg(o.divergenceMm)));
         QVERIFY2(o.alarmLine == std::string("Error:ALARM:STALL no encoder motion under drive on column ") + name,
                  o.alarmLine.c_str());
@@ -168,6 +214,7 @@ private slots:
         // What the check sees, every millisecond: the longest time a column was driven (|duty| at
         // or above D, its error outside T) without a count. Its margin to W is the check's margin.
         const delta::fw::Firmware& fw = s.robot.firmware();
+        BehindWatch behind;
         int streak[3] = {0, 0, 0}, longest[3] = {0, 0, 0};
         long last[3] = {0, 0, 0};
         s.everyMs = [&] {
@@ -181,6 +228,7 @@ private slots:
                 longest[c] = std::max(longest[c], streak[c]);
                 last[c] = p;
             }
+            behind(fw);
         };
         QVERIFY2(s.home(), s.out.c_str());
         const char* job[] = {"G1 X0 Y0 Z200 F360", "G1 X0 Y0 Z199.9 F6", "G1 X0 Y0 Z200 F6",  "G1 X30 Y-20 Z180 F30",
@@ -207,6 +255,12 @@ private slots:
         QVERIFY(contains(s.command("G28", 180), "ok"));
         qInfo("longest driven without a count: A %d ms, B %d ms, C %d ms (W %d ms)", longest[0], longest[1], longest[2],
               fw.settings().stallMs);
+        qInfo("largest fall behind over W, the error outside T: A %.2f, B %.2f, C %.2f counts (alarm at %d); "
+              "wherever the error was: A %.2f, B %.2f, C %.2f",
+              behind.largestCounts[0], behind.largestCounts[1], behind.largestCounts[2],
+              delta::fw::StallGuard::kBehindQ4 / 16, behind.largestAnyCounts[0], behind.largestAnyCounts[1],
+              behind.largestAnyCounts[2]);
+        QVERIFY(*std::max_element(behind.largestCounts, behind.largestCounts + 3) < delta::fw::StallGuard::kBehindQ4 / 16.0);
         QVERIFY2(!contains(s.out, "Error:"), s.out.c_str());
         QVERIFY(s.robot.firmware().alarm() == delta::portable::protocol::Alarm::None);
     }
@@ -214,10 +268,17 @@ private slots:
     // The thesis drawing job puts the pen on the bed (Z 0): the bed holds the effector while a
     // column's PID pushes on at a set point that does not move. Pressing is not a stall: nothing
     // is expected to move there. (It raised STALL on column B at stroke 1 when the check ignored
-    // whether the set point moved.)
-    void drawingOnTheBedRaisesNoAlarm() {
+    // whether the set point moved.) The pick-and-place job: fast moves, the gripper, dwells.
+    void thesisJobsRaiseNoAlarm_data() {
+        QTest::addColumn<QString>("file");
+        QTest::newRow("drawing") << QStringLiteral("thesis-drawing.gcode");
+        QTest::newRow("pick-place") << QStringLiteral("thesis-pick-place.gcode");
+    }
+    void thesisJobsRaiseNoAlarm() {
+        QFETCH(QString, file);
         Session s;
         const delta::fw::Firmware& fw = s.robot.firmware();
+        BehindWatch behind;
         int streak[3] = {0, 0, 0}, longest[3] = {0, 0, 0};
         long last[3] = {0, 0, 0};
         float lastSp[3] = {0, 0, 0};
@@ -233,8 +294,9 @@ private slots:
                 last[c] = p;
                 lastSp[c] = fw.setpoint(c);
             }
+            behind(fw);
         };
-        QFile job(QStringLiteral(DELTA_SOURCE_DIR "/resources/jobs/thesis-drawing.gcode"));
+        QFile job(QStringLiteral(DELTA_SOURCE_DIR "/resources/jobs/") + file);
         QVERIFY(job.open(QIODevice::ReadOnly | QIODevice::Text));
         int lines = 0;
         while (!job.atEnd()) {
@@ -247,11 +309,19 @@ private slots:
         }
         QVERIFY(contains(s.command("M400", 240), "ok"));
         QVERIFY(lines > 10);
-        // What the check saw, with its margin: the longest a column was driven, its set point
-        // moving, without a count (71 ms on B here when this was written), against W on the bed.
-        qInfo("on the bed, longest driven without a count: A %d ms, B %d ms, C %d ms (W %d ms x %d)", longest[0],
+        // What the checks saw, with their margins: the longest a column was driven, its set point
+        // moving, without a count (71 ms on B in the drawing, pressing on the bed, when this was
+        // written), against W (x kBedContactFactor on the bed); the largest fall behind.
+        qInfo("longest driven without a count: A %d ms, B %d ms, C %d ms (W %d ms, x %d on the bed)", longest[0],
               longest[1], longest[2], fw.settings().stallMs, delta::fw::StallGuard::kBedContactFactor);
-        QVERIFY(*std::max_element(longest, longest + 3) > fw.settings().stallMs);  // the case this guards
+        qInfo("largest fall behind over W, the error outside T: A %.2f, B %.2f, C %.2f counts (alarm at %d); "
+              "wherever the error was: A %.2f, B %.2f, C %.2f",
+              behind.largestCounts[0], behind.largestCounts[1], behind.largestCounts[2],
+              delta::fw::StallGuard::kBehindQ4 / 16, behind.largestAnyCounts[0], behind.largestAnyCounts[1],
+              behind.largestAnyCounts[2]);
+        QVERIFY(*std::max_element(behind.largestCounts, behind.largestCounts + 3) < delta::fw::StallGuard::kBehindQ4 / 16.0);
+        if (file == QLatin1String("thesis-drawing.gcode"))
+            QVERIFY(*std::max_element(longest, longest + 3) > fw.settings().stallMs);  // the case the bed window guards
         QVERIFY2(!contains(s.out, "ALARM"), s.out.c_str());
         QVERIFY(s.robot.firmware().alarm() == delta::portable::protocol::Alarm::None);
     }
