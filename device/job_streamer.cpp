@@ -7,6 +7,7 @@
 #include "core/program/gcode_writer.h"
 #include "core/program/program_validation.h"
 #include "device/frame.h"
+#include "device/job_resume.h"
 
 #include <QThread>
 #include <QTimer>
@@ -419,6 +420,8 @@ JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen
 JobStreamer::JobStreamer(RobotSession* session, QObject* parent) : QObject(parent), session_(session) {
     qRegisterMetaType<JobCheck>();
     qRegisterMetaType<JobProgress>();
+    endTimer_.setSingleShot(true);
+    connect(&endTimer_, &QTimer::timeout, this, &JobStreamer::finishEnd);
 }
 
 JobStreamer::~JobStreamer() {
@@ -588,12 +591,23 @@ Result JobStreamer::beginStreaming(std::unique_ptr<JobSource> source, const Eige
     sourceDone_ = false;
     epilogueId_ = 0;
     doneTimeS_ = 0;
+    wire_.clear();
+    wireNumber_ = 0;
+    reportedLine_ = 0;
+    reportedPerMille_ = -1;
+    executingTimeS_ = 0;
+    ending_ = false;
+    endReported_ = false;
+    endTimer_.stop();
     clock_.start();
     for (const auto& c : sessionConns_)
         disconnect(c);
     sessionConns_.clear();
     sessionConns_ << connect(session_, &RobotSession::alarmRaised, this, [this](const AlarmInfo& a) {
-        fail(QStringLiteral("alarm %1 (%2) after source line %3").arg(a.code, a.text).arg(progress_.linesDone));
+        if (robotProgress_)
+            endAfterStopReport(true, QStringLiteral("alarm %1 (%2)").arg(a.code, a.text));
+        else
+            fail(QStringLiteral("alarm %1 (%2) after source line %3").arg(a.code, a.text).arg(progress_.linesDone));
     });
     sessionConns_ << connect(session_, &RobotSession::linkInterrupted, this, [this](const QString& why) {
         emit linkWaiting(QStringLiteral("%1; waiting to resume after source line %2").arg(why).arg(progress_.linesDone));
@@ -621,7 +635,17 @@ Result JobStreamer::beginStreaming(std::unique_ptr<JobSource> source, const Eige
     haltArmed_ = session_->firmware().haltOnRefusal;
     if (haltArmed_)
         session_->sendTracked(QStringLiteral("M1107 S1"));
-    // After M1107 S1, so that the count is the job's commands alone.
+    // After M1107 S1, so that the count is the job's commands alone. A firmware that reports the
+    // line it executes numbers it in this count: then the progress is the robot's (a tag of our
+    // own when the caller gave none).
+    robotProgress_ = session_->firmware().jobLineCount && session_->firmware().execReport;
+    if (robotProgress_ && jobTag_ == 0)
+        jobTag_ = JobResumeStore::newTag();
+    progress_.robotReported = robotProgress_;
+    countTag_ = jobTag_;
+    disconnect(execConn_);
+    if (robotProgress_)
+        execConn_ = connect(session_, &RobotSession::executionReported, this, &JobStreamer::onExecuted);
     counting_ = jobTag_ != 0 && session_->firmware().jobLineCount;
     if (counting_)
         session_->sendTracked(QStringLiteral("M1108 S1 T%1").arg(jobTag_));
@@ -648,7 +672,7 @@ void JobStreamer::disarmHalt() {
 }
 
 void JobStreamer::feed() {
-    if (state_ != State::Streaming)
+    if (state_ != State::Streaming || ending_)
         return;
     LineProtocol* proto = session_->protocol();
     QByteArray line;
@@ -688,12 +712,16 @@ void JobStreamer::feed() {
                 return;
             }
             sent_.push_back(s);
+            if (robotProgress_)
+                wire_.push_back(Wire{++wireNumber_, s.line, s.lastOfLine, s.pathMm, s.timeS});
         }
     }
     if (sourceDone_ && sent_.empty() && epilogueId_ == 0) {
         // Every line is in the firmware: wait until the moves are done.
         state_ = State::Finishing;
         epilogueId_ = session_->sendTracked(QStringLiteral("M400"), [this](const CommandReply& r) {
+            if (ending_)
+                return;
             if (state_ != State::Finishing && !(resumeTo_ == State::Finishing && (state_ == State::Pausing || state_ == State::Paused)))
                 return;
             if (state_ != State::Finishing)  // held with nothing left to run: let the firmware go on
@@ -703,6 +731,8 @@ void JobStreamer::feed() {
             else
                 fail(QStringLiteral("waiting for the last moves: %1").arg(r.error));
         });
+        if (robotProgress_ && epilogueId_ != 0)  // counted too: the robot's last report may name it
+            wire_.push_back(Wire{++wireNumber_, lineNo_, true, 0, 0});
     }
 }
 
@@ -711,6 +741,8 @@ void JobStreamer::onReplied(const CommandReply& reply) {
         return;
     const Sent s = sent_.front();
     sent_.pop_front();
+    if (ending_)
+        return;  // an alarm or an abort: the job ends with the robot's stop report (finishEnd)
     if (state_ == State::Aborted) {
         if (sent_.empty())
             emitProgress();
@@ -728,27 +760,124 @@ void JobStreamer::onReplied(const CommandReply& reply) {
             fail(QStringLiteral("line %1: the firmware refused it: %2").arg(s.line).arg(reply.error));
         return;
     }
+    progress_.lastConfirmedLine = s.line;
+    if (robotProgress_) {  // done is what the robot reports executed (onExecuted), not what it took
+        feed();
+        return;
+    }
     ++progress_.commandsDone;
     // A line sent as several commands (an arc's chords) is done with its last one.
     progress_.linesDone = s.lastOfLine ? s.line : s.line - 1;
-    progress_.lastConfirmedLine = s.line;
     progress_.pathDoneMm += s.pathMm;
     doneTimeS_ += s.timeS;
     emitProgress();
     feed();
 }
 
+// The robot's report of the line it executes (Cap:EXEC_REPORT): the commands before it are done,
+// and the part of it reported. Never backwards (a report behind the last changes nothing).
+void JobStreamer::onExecuted(const ExecReport& r) {
+    if (!robotProgress_ || r.tag != countTag_ || endReported_)
+        return;
+    const bool live = state_ == State::Streaming || state_ == State::Pausing || state_ == State::Paused ||
+                      state_ == State::Finishing || ending_;
+    if (!live)
+        return;
+    const bool ahead = r.line > reportedLine_ || (r.line == reportedLine_ && r.perMille >= reportedPerMille_);
+    if (ahead) {
+        reportedLine_ = r.line;
+        reportedPerMille_ = r.perMille;
+        while (!wire_.empty() && (wire_.front().number < r.line || (wire_.front().number == r.line && r.finished()))) {
+            const Wire& w = wire_.front();
+            ++progress_.commandsDone;
+            progress_.linesDone = w.lastOfLine ? w.line : w.line - 1;
+            progress_.pathDoneMm += w.pathMm;
+            doneTimeS_ += w.timeS;
+            wire_.pop_front();
+        }
+        progress_.pathExecutingMm = 0;
+        executingTimeS_ = 0;
+        progress_.executingLine = 0;
+        if (!wire_.empty() && wire_.front().number == r.line) {
+            const Wire& w = wire_.front();
+            const double part = r.perMille / 1000.0;
+            progress_.pathExecutingMm = w.pathMm * part;
+            executingTimeS_ = w.timeS * part;
+            progress_.executingLine = w.line;
+        }
+    }
+    if (ending_ && (r.event == ExecReport::Event::Stopped || r.event == ExecReport::Event::Alarm)) {
+        endReported_ = true;
+        emitProgress();
+        finishEnd();
+        return;
+    }
+    emitProgress();
+}
+
+// Where the robot stopped, by its last report.
+QString JobStreamer::stoppedWhere() const {
+    if (reportedPerMille_ < 0)
+        return QStringLiteral("the robot did not report where it stopped (done through source line %1 by the last "
+                              "word from it)")
+            .arg(progress_.linesDone);
+    if (progress_.executingLine != 0)
+        return QStringLiteral("the robot stopped in source line %1 (%2 % of it done)")
+            .arg(progress_.executingLine)
+            .arg(reportedPerMille_ / 10.0, 0, 'f', 1);
+    if (progress_.linesDone == 0)
+        return QStringLiteral("the robot stopped before it ran any line of the job");
+    return QStringLiteral("the robot stopped after source line %1").arg(progress_.linesDone);
+}
+
+void JobStreamer::endAfterStopReport(bool alarm, const QString& prefix) {
+    if (ending_)
+        return;
+    ending_ = true;
+    endAlarm_ = alarm;
+    if (alarm && session_->protocol())
+        session_->protocol()->dropQueued();  // the firmware refuses them now
+    endPrefix_ = prefix;
+    endTimer_.start(3000);
+}
+
+void JobStreamer::finishEnd() {
+    if (!ending_)
+        return;
+    endTimer_.stop();
+    ending_ = false;
+    endReported_ = true;
+    const QString why = QStringLiteral("%1: %2").arg(endPrefix_, stoppedWhere());
+    if (endAlarm_) {
+        fail(why);
+        return;
+    }
+    disarmHalt();
+    session_->endJob();
+    source_.reset();
+    failure_ = why;
+    emit aborted(why);
+}
+
 void JobStreamer::emitProgress() {
     progress_.elapsedS = clock_.isValid() ? clock_.elapsed() / 1000.0 : 0;
-    progress_.etaS = std::max(0.0, check_.estimatedS - doneTimeS_);
-    if (sourceDone_ && sent_.empty())
+    progress_.etaS = std::max(0.0, check_.estimatedS - doneTimeS_ - executingTimeS_);
+    if (!robotProgress_ && sourceDone_ && sent_.empty())
         progress_.linesDone = progress_.linesTotal;
     emit progressed(progress_);
 }
 
 void JobStreamer::finishOk() {
     state_ = State::Done;
+    // M400's ok: the robot finished every move.
     progress_.linesDone = progress_.linesTotal;
+    progress_.commandsDone = progress_.commandsTotal;
+    progress_.pathDoneMm = progress_.pathTotalMm;
+    progress_.pathExecutingMm = 0;
+    progress_.executingLine = 0;
+    executingTimeS_ = 0;
+    doneTimeS_ = check_.estimatedS;
+    wire_.clear();
     emitProgress();
     for (const auto& c : sessionConns_)
         disconnect(c);
@@ -763,6 +892,8 @@ void JobStreamer::fail(const QString& reason) {
         return;
     state_ = State::Failed;
     failure_ = reason;
+    ending_ = false;
+    endTimer_.stop();
     for (const auto& c : sessionConns_)
         disconnect(c);
     if (session_->protocol())
@@ -810,6 +941,10 @@ Result JobStreamer::abort() {
     for (const auto& c : sessionConns_)
         disconnect(c);
     session_->quickStop();
+    if (robotProgress_) {  // aborted() names the line once the robot reported where it stopped
+        endAfterStopReport(false, QStringLiteral("aborted"));
+        return Result::success();
+    }
     disarmHalt();
     session_->endJob();
     source_.reset();

@@ -15,7 +15,9 @@
 #include <QFile>
 #include <QObject>
 #include <QThread>
+#include <QTimer>
 
+#include <algorithm>
 #include <atomic>
 #include <deque>
 #include <functional>
@@ -71,17 +73,26 @@ inline constexpr quint64 kCheckProgressLines = 65536;
 JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen::Vector3d& startMm,
                      const JobModel& model = {}, const std::function<bool(quint64)>& progress = {});
 
+// With a firmware that reports the line it executes (Cap:EXEC_REPORT, and Cap:JOB_LINE_COUNT for
+// its numbering), done is what the robot has executed, by its own report (robotReported); else what
+// the firmware took into its buffers (its oks).
 struct JobProgress {
     quint64 linesDone = 0;     // source lines whose commands the firmware finished
     quint64 linesTotal = 0;
     quint64 commandsDone = 0;
     quint64 commandsTotal = 0;
     quint64 lastConfirmedLine = 0;  // the last source line the firmware confirmed having
-    double pathDoneMm = 0;
+    double pathDoneMm = 0;     // of the commands done
     double pathTotalMm = 0;
+    double pathExecutingMm = 0;  // the part done of the command the robot executes (robotReported)
+    quint64 executingLine = 0;   // the source line the robot executes, by its report (0: none or unknown)
+    bool robotReported = false;  // the numbers are the robot's own (echo:exec), not the oks
     double elapsedS = 0;
     double etaS = 0;           // from the motion model: estimate of what is left
-    double fraction() const { return pathTotalMm > 0 ? pathDoneMm / pathTotalMm : (commandsTotal ? double(commandsDone) / double(commandsTotal) : 1.0); }
+    double fraction() const {
+        return pathTotalMm > 0 ? std::min(1.0, (pathDoneMm + pathExecutingMm) / pathTotalMm)
+                               : (commandsTotal ? double(commandsDone) / double(commandsTotal) : 1.0);
+    }
 };
 
 class JobStreamer : public QObject {
@@ -160,6 +171,11 @@ private:
     void finishOk();
     void emitProgress();
     void disarmHalt();
+    void onExecuted(const ExecReport& report);
+    // Abort, alarm: the job ends once the robot reported where it stopped (or after a timeout).
+    void endAfterStopReport(bool alarm, const QString& prefix);
+    void finishEnd();
+    QString stoppedWhere() const;
 
     RobotSession* session_;
     JobModel model_;
@@ -182,6 +198,27 @@ private:
     State resumeTo_ = State::Streaming;  // the state a pause came from
     bool resumeSent_ = false;
     double doneTimeS_ = 0;
+    // The robot's own progress (Cap:EXEC_REPORT): each command sent in this run with its number in
+    // the firmware's count (M1108), until the robot reported it finished.
+    struct Wire {
+        quint64 number = 0;
+        quint64 line = 0;
+        bool lastOfLine = true;
+        double pathMm = 0, timeS = 0;
+    };
+    bool robotProgress_ = false;
+    quint16 countTag_ = 0;
+    std::deque<Wire> wire_;
+    quint64 wireNumber_ = 0;
+    quint64 reportedLine_ = 0;
+    int reportedPerMille_ = -1;
+    double executingTimeS_ = 0;
+    bool ending_ = false;      // waiting for the robot's stop report (endAfterStopReport)
+    bool endAlarm_ = false;
+    bool endReported_ = false;
+    QString endPrefix_;
+    QTimer endTimer_;
+    QMetaObject::Connection execConn_;
     QElapsedTimer clock_;
     std::unique_ptr<struct JobParse> parse_;
     QMetaObject::Connection replyConn_;

@@ -194,6 +194,7 @@ void LineProtocol::takeCapability(FirmwareInfo& info, const QString& t) {
         else if (name == QLatin1String("AUTOTUNE_SAMPLES")) info.autotuneSamples = on;
         else if (name == QLatin1String("JOB_LINE_COUNT")) info.jobLineCount = on;
         else if (name == QLatin1String(portable::protocol::kFeedHoldCap)) info.feedHold = on;
+        else if (name == QLatin1String(portable::protocol::kExecReportCap)) info.execReport = on;
         else if (name == QLatin1String("RX_BUFFER")) info.rxBufferBytes = std::max(0, cap.section(QLatin1Char(':'), 1, 1).toInt());
     }
 }

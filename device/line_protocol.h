@@ -42,6 +42,7 @@ struct FirmwareInfo {
     bool autotuneSamples = false;  // Cap:AUTOTUNE_SAMPLES (M303 R<ms>)
     bool jobLineCount = false;     // Cap:JOB_LINE_COUNT (M1108)
     bool feedHold = false;    // Cap:FEED_HOLD (the out-of-band hold and resume bytes)
+    bool execReport = false;  // Cap:EXEC_REPORT (echo:exec: the job line the robot executes)
     int rxBufferBytes = 0;    // Cap:RX_BUFFER: bytes of lines the firmware holds unread (0: not reported)
     QStringList capabilities;  // every "Cap:NAME:VALUE" as "NAME:VALUE"
     bool isDeltaStudio() const { return firmwareName.startsWith(QLatin1String("DeltaStudio")); }

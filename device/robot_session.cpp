@@ -94,6 +94,34 @@ bool parseJobLineCount(const QString& line, JobLineCount& out) {
     return true;
 }
 
+bool parseExecReport(const QString& line, ExecReport& out) {
+    // "echo:exec T<tag> J<line> P<per mille>[ held|resumed|stopped|alarm]"
+    namespace pr = portable::protocol;
+    const QString prefix = QString::fromLatin1(pr::kExecReport);
+    if (!line.startsWith(prefix))
+        return false;
+    const QStringList w = line.mid(prefix.size() - 1).split(QLatin1Char(' '), Qt::SkipEmptyParts);
+    if (w.size() < 3 || w.size() > 4 || !w[0].startsWith(QLatin1Char('T')) || !w[1].startsWith(QLatin1Char('J')) ||
+        !w[2].startsWith(QLatin1Char('P')))
+        return false;
+    bool a = false, b = false, c = false;
+    ExecReport r;
+    r.tag = w[0].mid(1).toInt(&a);
+    r.line = w[1].mid(1).toULongLong(&b);
+    r.perMille = w[2].mid(1).toInt(&c);
+    if (!a || !b || !c || r.perMille < 0 || r.perMille > pr::kExecDone)
+        return false;
+    if (w.size() == 4) {
+        if (w[3] == QLatin1String(pr::kExecHeld)) r.event = ExecReport::Event::Held;
+        else if (w[3] == QLatin1String(pr::kExecResumed)) r.event = ExecReport::Event::Resumed;
+        else if (w[3] == QLatin1String(pr::kExecStopped)) r.event = ExecReport::Event::Stopped;
+        else if (w[3] == QLatin1String(pr::kExecAlarm)) r.event = ExecReport::Event::Alarm;
+        else return false;
+    }
+    out = r;
+    return true;
+}
+
 bool parseGains(const QString& line, ColumnGains& out) {
     if (!line.startsWith(QLatin1String("echo:M301 ")))
         return false;
@@ -211,6 +239,7 @@ RobotSession::RobotSession(RobotProfile profile, QObject* parent) : QObject(pare
     qRegisterMetaType<RobotPosition>();
     qRegisterMetaType<SwitchStates>();
     qRegisterMetaType<AlarmInfo>();
+    qRegisterMetaType<ExecReport>();
     qRegisterMetaType<ColumnGains>();
     qRegisterMetaType<StepCapture>();
     qRegisterMetaType<AutotuneResult>();
@@ -469,6 +498,11 @@ void RobotSession::onReceived(const QString& line) {
         if (state_ == RobotState::Pausing || state_ == RobotState::Paused)
             setState(RobotState::Running);
         emit motionResumed();
+        return;
+    }
+    ExecReport x;
+    if (parseExecReport(line, x)) {
+        emit executionReported(x);
         return;
     }
     RobotPosition p;

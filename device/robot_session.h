@@ -90,6 +90,18 @@ struct JobLineCount {
     bool counting = false;
 };
 
+// The firmware's executing-line report (Cap:EXEC_REPORT, docs/protocol.md): the job line (M1108's
+// count) the robot executes and the part of it done; at a hold, a resume, a stop or an alarm, with
+// the event (then: where the robot stopped).
+struct ExecReport {
+    enum class Event { None, Held, Resumed, Stopped, Alarm };
+    int tag = 0;
+    quint64 line = 0;    // 0: nothing of the job has run
+    int perMille = 0;    // 0..999 of line `line` done; 1000: it and all before it finished
+    Event event = Event::None;
+    bool finished() const { return perMille >= 1000; }
+};
+
 // Parsers of the firmware's report lines (docs/protocol.md); public so that they are tested alone.
 bool parsePosition(const QString& line, RobotPosition& out);
 bool parseGains(const QString& line, ColumnGains& out);
@@ -98,6 +110,7 @@ Result parseCapture(const QStringList& lines, StepCapture& out);
 bool parseAutotune(const QStringList& lines, AutotuneResult& out);
 bool parseAutotuneSample(const QString& line, AutotuneSample& out);
 bool parseJobLineCount(const QString& line, JobLineCount& out);
+bool parseExecReport(const QString& line, ExecReport& out);
 
 class RobotSession : public QObject {
     Q_OBJECT
@@ -216,6 +229,7 @@ signals:
     void firmwareRestarted();
     void motionHeld();     // the firmware reported the feed hold at rest (echo:hold)
     void motionResumed();  // the firmware took the resume (echo:resumed)
+    void executionReported(const delta::device::ExecReport& report);  // echo:exec (Cap:EXEC_REPORT)
 
 private:
     void setState(RobotState s);
@@ -263,3 +277,4 @@ Q_DECLARE_METATYPE(delta::device::AutotuneResult)
 Q_DECLARE_METATYPE(delta::device::AutotuneSample)
 Q_DECLARE_METATYPE(delta::device::FirmwareInfo)
 Q_DECLARE_METATYPE(delta::device::RobotState)
+Q_DECLARE_METATYPE(delta::device::ExecReport)

@@ -456,12 +456,17 @@ int runRun(const QStringList& argv) {
             lastPrint = pct;
             const int width = 30, filled = int(pct / 100.0 * width);
             std::fprintf(stdout, "\r[%s%s] %5.1f %%  line %llu/%llu  ETA %.0f s ", QByteArray(filled, '#').constData(),
-                         QByteArray(width - filled, '.').constData(), pct, (unsigned long long)p.linesDone,
+                         QByteArray(width - filled, '.').constData(), pct,
+                         (unsigned long long)(p.executingLine ? p.executingLine : p.linesDone),
                          (unsigned long long)p.linesTotal, p.etaS);
             std::fflush(stdout);
         } else if (!ctx.json && pct - lastPrint >= 5.0) {
             lastPrint = pct;
-            out(QStringLiteral("%1 % line %2/%3 eta %4 s").arg(num(pct, 1)).arg(p.linesDone).arg(p.linesTotal).arg(num(p.etaS, 0)));
+            out(QStringLiteral("%1 % line %2/%3 eta %4 s")
+                    .arg(num(pct, 1))
+                    .arg(p.executingLine ? p.executingLine : p.linesDone)
+                    .arg(p.linesTotal)
+                    .arg(num(p.etaS, 0)));
         }
     });
     QObject::connect(&streamer, &JobStreamer::finished, w.scope(), [&](const JobProgress&) { w.done(kOk); });
@@ -511,7 +516,9 @@ int runRun(const QStringList& argv) {
                                 "SIGTSTP; the robot stays held: SIGCONT resumes, SIGINT aborts"));
     });
     QObject::connect(&streamer, &JobStreamer::paused, w.scope(), [&] {
-        note(QStringLiteral("held after source line %1 (fg resumes)").arg(streamer.progress().linesDone));
+        const JobProgress& p = streamer.progress();
+        note(p.executingLine != 0 ? QStringLiteral("held in source line %1 (fg resumes)").arg(p.executingLine)
+                                  : QStringLiteral("held after source line %1 (fg resumes)").arg(p.linesDone));
         stopNow();
     });
     QObject::connect(&holdTimeout, &QTimer::timeout, w.scope(), [&] {

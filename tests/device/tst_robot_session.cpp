@@ -288,6 +288,22 @@ private slots:
         QCOMPARE(a.ku, 2.5);
         QVERIFY(a.applied);
 
+        ExecReport x;
+        QVERIFY(parseExecReport(QStringLiteral("echo:exec T42 J17 P250"), x));
+        QCOMPARE(x.tag, 42);
+        QCOMPARE(x.line, quint64(17));
+        QCOMPARE(x.perMille, 250);
+        QVERIFY(x.event == ExecReport::Event::None && !x.finished());
+        QVERIFY(parseExecReport(QStringLiteral("echo:exec T42 J18 P1000"), x));
+        QVERIFY(x.finished());
+        QVERIFY(parseExecReport(QStringLiteral("echo:exec T42 J18 P512 stopped"), x));
+        QVERIFY(x.event == ExecReport::Event::Stopped);
+        QVERIFY(parseExecReport(QStringLiteral("echo:exec T42 J3 P0 alarm"), x));
+        QVERIFY(x.event == ExecReport::Event::Alarm);
+        for (const char* wrong : {"echo:exec T42 J17", "echo:exec T42 J17 P1001", "echo:exec T42 J-1 P0",
+                                  "echo:exec T42 J17 P5 later", "echo:exec J17 T42 P5", "echo:M1108 T42 J17 S1"})
+            QVERIFY2(!parseExecReport(QLatin1String(wrong), x), wrong);
+
         AutotuneSample t;
         QVERIFY(parseAutotuneSample(QStringLiteral("echo:autotune sample C2 T1250 P-1532 O-80"), t));
         QCOMPARE(t.column, 2);

@@ -20,6 +20,11 @@ if(TARGET e2e_tst_deltactl_status AND TARGET deltactl)
   target_compile_definitions(e2e_tst_deltactl_status PRIVATE DELTACTL_PATH="$<TARGET_FILE:deltactl>")
   add_dependencies(e2e_tst_deltactl_status deltactl)
 endif()
+if(TARGET e2e_tst_exec_progress_e2e)
+  target_compile_definitions(e2e_tst_exec_progress_e2e PRIVATE DELTA_JOBS_DIR="${PROJECT_SOURCE_DIR}/resources/jobs")
+  # ~1 100 s of simulated time for the 2 000 moves: ~95 s of wall time on a loaded machine.
+  set_tests_properties(e2e/tst_exec_progress_e2e PROPERTIES TIMEOUT 900)
+endif()
 # The feed hold's test runs the thesis drawing job (also through deltactl).
 if(TARGET e2e_tst_feed_hold_e2e)
   target_compile_definitions(e2e_tst_feed_hold_e2e PRIVATE DELTA_JOBS_DIR="${PROJECT_SOURCE_DIR}/resources/jobs")

@@ -9,6 +9,7 @@
 
 #include <QElapsedTimer>
 #include <QFile>
+#include <QRegularExpression>
 #include <QProcess>
 #include <QSignalSpy>
 #include <QTest>
@@ -456,7 +457,7 @@ private slots:
         QVERIFY2(waitSimulated(tr, 600.0, [&] { return ctl.state() == QProcess::NotRunning; }), qPrintable(output));
         output += QString::fromLocal8Bit(ctl.readAll());
         QVERIFY2(ctl.exitStatus() == QProcess::NormalExit && ctl.exitCode() == 0, qPrintable(output));
-        QVERIFY2(output.contains(QLatin1String("held after source line")), qPrintable(output));
+        QVERIFY2(output.contains(QRegularExpression(QStringLiteral("held (in|after) source line"))), qPrintable(output));
         QVERIFY(tr.byteAt(0x82) > t0 + 7.0);
         QCOMPARE(jobPart(sim.executedLines()), wireLines(kDrawingJob));
     }

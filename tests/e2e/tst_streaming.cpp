@@ -31,6 +31,13 @@ const QStringList kStartup{QStringLiteral("M110 N0"), QStringLiteral("M115"), QS
 const QStringList kJobStart{QStringLiteral("M1107 S1")};
 const QStringList kJobEnd{QStringLiteral("M400"), QStringLiteral("M1107 S0")};
 
+// The executed lines without the job line count the streamer runs a job under (M1108 S1 T<tag> after
+// M1107 S1, M1108 S0 after M400: its tag is random) when the firmware reports the line it executes.
+QStringList withoutJobCount(QStringList lines) {
+    lines.removeIf([](const QString& l) { return l.startsWith(QLatin1String("M1108")); });
+    return lines;
+}
+
 QString writeFile(const QTemporaryDir& dir, const QString& name, const QByteArray& bytes) {
     const QString path = dir.filePath(name);
     QFile f(path);
@@ -145,8 +152,8 @@ private slots:
         QVERIFY2(failed.isEmpty(), qPrintable(streamer.failure()));
         QCOMPARE(streamer.progress().commandsDone, quint64(10000));
         QCOMPARE(session.state(), RobotState::Idle);
-        QTRY_VERIFY_WITH_TIMEOUT(sim.executedLines().size() >= kStartup.size() + job.size() + 3, 5000);
-        QCOMPARE(sim.executedLines(), kStartup + kJobStart + job + kJobEnd);
+        QTRY_VERIFY_WITH_TIMEOUT(withoutJobCount(sim.executedLines()).size() >= kStartup.size() + job.size() + 3, 5000);
+        QCOMPARE(withoutJobCount(sim.executedLines()), kStartup + kJobStart + job + kJobEnd);
     }
 
     void faultyLinkLosesNothingAndRunsNothingTwice() {
@@ -206,8 +213,8 @@ private slots:
               proxy.corrupted, proxy.dropped, (unsigned long long)st.resendRequests,
               (unsigned long long)st.linesResent, (unsigned long long)st.timeouts,
               (unsigned long long)st.plannerProbes, (unsigned long long)st.droppedReplies);
-        QTRY_VERIFY_WITH_TIMEOUT(sim.executedLines().size() >= kStartup.size() + job.size() + 3, 5000);
-        QCOMPARE(sim.executedLines(), kStartup + kJobStart + job + kJobEnd);
+        QTRY_VERIFY_WITH_TIMEOUT(withoutJobCount(sim.executedLines()).size() >= kStartup.size() + job.size() + 3, 5000);
+        QCOMPARE(withoutJobCount(sim.executedLines()), kStartup + kJobStart + job + kJobEnd);
     }
 
     void refusedLineStopsTheLinesSentAfterIt() {
@@ -238,10 +245,10 @@ private slots:
                  "the lines behind the refused one were not in flight: the test proves nothing");
         QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
         const QStringList ran = kStartup + kJobStart + QStringList({job[0], QStringLiteral("M1107 S0")});
-        QTRY_COMPARE_WITH_TIMEOUT(sim.executedLines(), ran, 5000);
+        QTRY_COMPARE_WITH_TIMEOUT(withoutJobCount(sim.executedLines()), ran, 5000);
         // Halt off again: the next command runs.
         QVERIFY(session.gripper(90));
-        QTRY_COMPARE_WITH_TIMEOUT(sim.executedLines().size(), kStartup.size() + 4, 5000);
+        QTRY_COMPARE_WITH_TIMEOUT(withoutJobCount(sim.executedLines()).size(), kStartup.size() + 4, 5000);
     }
 
     void arcsStreamAsChords() {
@@ -273,8 +280,8 @@ private slots:
         QVERIFY2(failed.isEmpty(), qPrintable(streamer.failure()));
         QCOMPARE(streamer.progress().commandsDone, streamer.lastCheck().commands);
 
-        QTRY_VERIFY_WITH_TIMEOUT(sim.executedLines().endsWith(QStringLiteral("M1107 S0")), 5000);
-        const QStringList log = sim.executedLines().mid(kStartup.size() + kJobStart.size());
+        QTRY_VERIFY_WITH_TIMEOUT(withoutJobCount(sim.executedLines()).endsWith(QStringLiteral("M1107 S0")), 5000);
+        const QStringList log = withoutJobCount(sim.executedLines()).mid(kStartup.size() + kJobStart.size());
         QCOMPARE(log.mid(0, 2), job.mid(0, 2));
         QCOMPARE(log.at(2), QStringLiteral("G91"));
         const int g90 = int(log.indexOf(QStringLiteral("G90")));
@@ -370,7 +377,7 @@ private slots:
         QSignalSpy done(&streamer, &JobStreamer::finished);
         QVERIFY(streamer.start(JobSource::fromText(job.join(QLatin1Char('\n')).toLatin1(), QStringLiteral("small"))));
         QTRY_COMPARE_WITH_TIMEOUT(done.count(), 1, 60000);
-        QTRY_COMPARE_WITH_TIMEOUT(sim.executedLines(), kStartup + kJobStart + job + kJobEnd, 5000);
+        QTRY_COMPARE_WITH_TIMEOUT(withoutJobCount(sim.executedLines()), kStartup + kJobStart + job + kJobEnd, 5000);
     }
 
     void unreachablePointIsRefusedBeforeSending() {
@@ -399,7 +406,7 @@ private slots:
         QVERIFY2(c.problems[0].reason.contains(QLatin1String("workspace")), qPrintable(c.problems[0].reason));
         QCOMPARE(session.protocol()->stats().linesSent, sentBefore);
         QCOMPARE(session.state(), RobotState::Idle);
-        QCOMPARE(sim.executedLines(), kStartup);
+        QCOMPARE(withoutJobCount(sim.executedLines()), kStartup);
     }
 
     void binaryOrGarbageFileIsRefusedClearly() {
@@ -424,7 +431,7 @@ private slots:
         r = streamer.runFile(dir.filePath(QStringLiteral("missing.gcode")));
         QVERIFY(!r);
         QVERIFY2(r.message().contains(QLatin1String("cannot open")), qPrintable(r.message()));
-        QCOMPARE(sim.executedLines(), kStartup);
+        QCOMPARE(withoutJobCount(sim.executedLines()), kStartup);
     }
 };
 

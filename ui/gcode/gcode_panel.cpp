@@ -324,10 +324,15 @@ void GcodePanel::errorClicked(QListWidgetItem* item) {
 
 void GcodePanel::onProgress(const device::JobProgress& p) {
     progress_->setValue(int(p.fraction() * 1000 + 0.5));
-    eta_->setText(tr("%1 left").arg(formatDuration(p.etaS)));
-    // The last line the firmware has taken: its planner runs up to 8 moves behind it.
-    if (p.lastConfirmedLine > 0)
-        editor_->setExecutingLine(int(p.lastConfirmedLine));
+    // The robot's own report when it gives one (the line it executes); else the last line the
+    // firmware has taken (its planner runs up to 8 moves behind it).
+    if (p.robotReported && p.executingLine > 0)
+        eta_->setText(tr("line %1 of %2, %3 left").arg(p.executingLine).arg(p.linesTotal).arg(formatDuration(p.etaS)));
+    else
+        eta_->setText(tr("%1 left").arg(formatDuration(p.etaS)));
+    const quint64 line = p.robotReported ? p.executingLine : p.lastConfirmedLine;
+    if (line > 0)
+        editor_->setExecutingLine(int(line));
 }
 
 void GcodePanel::updateActions() {

@@ -72,7 +72,8 @@ const char* const kUsage =
     "  --exec-log FILE     write every command line the firmware executes\n"
     "  --truth-log FILE    write the plant's true state every 5 ms of simulated time (t; effector x y z\n"
     "                      in mm; encoder counts A B C; the firmware's commanded x y z) and the\n"
-    "                      arrival of each byte >= 0x80 (the out-of-band bytes)\n"
+    "                      arrival of each byte >= 0x80 (the out-of-band bytes); each executing-line\n"
+    "                      report as it leaves: exec <t> <report>\n"
     "  --params FILE       plant parameters (key = value; see resources/plant/)\n"
     "  --true-geometry FILE  the robot's true geometry (geometry keys of a parameter file only)\n"
     "  --perturb SEED      perturb the true geometry (axes, heights, links) by a seeded amount\n"
@@ -352,6 +353,30 @@ void writeTruth(std::FILE* log, const delta::sim::SimulatedRobot& robot) {
                  pl.encoderCount(1), pl.encoderCount(2), fw.commanded(0), fw.commanded(1), fw.commanded(2));
 }
 
+// --truth-log: "exec <t> <report>" for each executing-line report in the firmware's output
+// (framing stripped), t its simulated time (to the log's 5 ms interval).
+void logExecReports(std::FILE* log, const uint8_t* data, size_t n, double t, std::string& line) {
+    for (size_t i = 0; i < n; ++i) {
+        const char c = static_cast<char>(data[i]);
+        if (c != '\n') {
+            if (line.size() < 256)
+                line += c;
+            continue;
+        }
+        const size_t at = line.find(delta::portable::protocol::kExecReport);
+        if (at != std::string::npos) {
+            std::string report = line.substr(at);
+            const size_t crc = report.find(delta::portable::protocol::kCrcMark);
+            if (crc != std::string::npos)
+                report.resize(crc);
+            while (!report.empty() && (report.back() == '\r' || report.back() == ' '))
+                report.pop_back();
+            std::fprintf(log, "exec %.4f %s\n", t, report.c_str());
+        }
+        line.clear();
+    }
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -450,6 +475,7 @@ int main(int argc, char** argv) {
     constexpr double kMaxChunkS = 0.020;    // real time: never more than this per turn
     constexpr size_t kMaxPendingOut = 1 << 16;
     std::vector<uint8_t> in, out, due;  // due: --instant --baud, bytes the wall-paced wire delivered
+    std::string truthLine;              // --truth-log: the firmware's output line being assembled
     std::optional<double> eofAt;            // stdin closed at this simulated time
     double lastOutputAt = 0;
     bool warnedLag = false;
@@ -520,6 +546,14 @@ int main(int argc, char** argv) {
                     const double piece = std::min(left, std::max(nextTruthAt - robot.timeS(), 1e-4));
                     robot.advance(piece);
                     left -= piece;
+                    // The firmware's executing-line reports, with the simulated time they left at.
+                    if (const size_t n = robot.available(); n > 0 && !wallWire) {
+                        const size_t before = out.size();
+                        out.resize(before + n);
+                        robot.read(out.data() + before, n);
+                        logExecReports(truthLog, out.data() + before, n, robot.timeS(), truthLine);
+                        lastOutputAt = robot.timeS();
+                    }
                     if (robot.timeS() + 1e-9 >= nextTruthAt) {
                         writeTruth(truthLog, robot);
                         nextTruthAt = robot.timeS() + kTruthIntervalS;
