@@ -9,12 +9,15 @@
 #include "device/robot_session.h"
 
 #include <QFile>
+#include <QProcess>
+#include <QRegularExpression>
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QTest>
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <vector>
 
 using namespace delta;
@@ -30,6 +33,7 @@ using V3 = Eigen::Vector3d;
 // The job's wire commands (M1108's numbering: 1 = the first), each with the move it makes (if any).
 struct Command {
     QString text;
+    quint64 sourceLine = 0;
     bool move = false;
     V3 from{0, 0, 0}, to{0, 0, 0};
 };
@@ -40,12 +44,15 @@ std::vector<Command> wireCommands(const QString& path, const V3& home) {
     if (!f.open(QIODevice::ReadOnly))
         return out;
     V3 at = home;
+    quint64 sourceLine = 0;
     while (!f.atEnd()) {
         const QByteArray raw = f.readLine().trimmed();
+        ++sourceLine;
         const std::string c = cleanCommand(std::string_view(raw.constData(), std::size_t(raw.size())));
         if (c.empty())
             continue;
         Command cmd;
+        cmd.sourceLine = sourceLine;
         cmd.text = QString::fromStdString(c);
         const QStringList w = cmd.text.split(QLatin1Char(' '), Qt::SkipEmptyParts);
         if (w[0] == QLatin1String("G28")) {
@@ -400,6 +407,62 @@ private slots:
                  qPrintable(QStringLiteral("stopped on move %1, reported %2 (%3)").arg(truth.back()).arg(reportedMove).arg(message)));
         const QString why = checkRun(run, tr, host, 0);
         QVERIFY2(why.isEmpty(), qPrintable(why));
+    }
+
+    // deltactl run: its progress lines count up with the robot's reports (each names a source line
+    // the robot reported executing), and Ctrl-C (SIGINT) in stroke 2's G1 X30 (source line 14)
+    // ends with a message naming the line the robot reported stopping in.
+    void deltactlRunShowsTheRobotsLine() {
+        DeltasimProcess sim;
+        QString error;
+        const QString truthPath = sim.dirPath() + QStringLiteral("/truth.log");
+        QVERIFY2(sim.start({QStringLiteral("--speed"), QStringLiteral("20"), QStringLiteral("--truth-log"), truthPath}, &error),
+                 qPrintable(error));
+        const std::vector<Command> commands = wireCommands(kDrawingJob, homePositionMm(RobotProfile::thesisPrototype()));
+        const auto sourceOf = [&](quint64 j) { return j >= 1 && j <= commands.size() ? commands[j - 1].sourceLine : 0; };
+        QProcess ctl;
+        ctl.setProcessChannelMode(QProcess::MergedChannels);
+        QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+        env.insert(QStringLiteral("XDG_STATE_HOME"), sim.dirPath());  // deltactl's job records: this test's own
+        ctl.setProcessEnvironment(env);
+        ctl.start(QStringLiteral(DELTACTL_PATH), {QStringLiteral("run"), QStringLiteral("--port"), sim.linkPath(), kDrawingJob});
+        QVERIFY(ctl.waitForStarted(5000));
+        QTRY_VERIFY_WITH_TIMEOUT(
+            [&] {
+                const Truth tr = Truth::read(truthPath);
+                return !tr.reports.empty() && sourceOf(tr.reports.back().r.line) == 14 && tr.reports.back().r.perMille > 300;
+            }(),
+            300000);
+        ::kill(pid_t(ctl.processId()), SIGINT);
+        QVERIFY(ctl.waitForFinished(60000));
+        const QString output = QString::fromLocal8Bit(ctl.readAll());
+        QCOMPARE(ctl.exitCode(), 128 + SIGINT);
+        const Truth tr = Truth::read(truthPath);
+        const auto stop = std::find_if(tr.reports.begin(), tr.reports.end(),
+                                       [](const SimReport& r) { return r.r.event == ExecReport::Event::Stopped; });
+        QVERIFY2(stop != tr.reports.end(), qPrintable(output));
+        QVERIFY2(output.contains(QStringLiteral("stopped in source line %1 ").arg(sourceOf(stop->r.line))), qPrintable(output));
+        // The progress lines: "<pct> % line <n>/<total> eta <s> s", counting up, each line one the robot reported.
+        QList<quint64> reportedLines;
+        for (const SimReport& r : tr.reports)
+            reportedLines << sourceOf(r.r.line);
+        const QRegularExpression progress(QStringLiteral("^([0-9.]+) % line ([0-9]+)/([0-9]+) eta"));
+        double lastPct = -1;
+        quint64 lastLine = 0;
+        int seen = 0;
+        for (const QString& l : output.split(QLatin1Char('\n'))) {
+            const QRegularExpressionMatch m = progress.match(l.trimmed());
+            if (!m.hasMatch())
+                continue;
+            ++seen;
+            const double pct = m.captured(1).toDouble();
+            const quint64 line = m.captured(2).toULongLong();
+            QVERIFY2(pct >= lastPct && line >= lastLine, qPrintable(l));
+            QVERIFY2(reportedLines.contains(line), qPrintable(l));
+            lastPct = pct;
+            lastLine = line;
+        }
+        QVERIFY2(seen >= 3, qPrintable(output));
     }
 };
 

@@ -183,7 +183,7 @@ private slots:
         long lastLine = 0;
         int lastPerMille = -1;
         uint32_t lastTick = 0;
-        bool sawDwell = false, sawGripper = false;
+        bool sawDwell = false;
         int movesSeen = 0;
         for (size_t i = 0; i < c.reports.size(); ++i) {
             const Report& r = c.reports[i];
@@ -222,14 +222,11 @@ private slots:
             for (int k = 0; k < 3; ++k)
                 d += (r.commanded[k] - end[k]) * (r.commanded[k] - end[k]);
             QVERIFY2(std::sqrt(d) < 1e-3, at.c_str());
-            if (r.line == 3)
-                sawGripper = r.perMille == protocol::kExecDone;  // M280 ran; G4 waits for the runners to settle
             if (r.line == 4 && r.perMille == 0)
                 sawDwell = true;
             QVERIFY2(r.line != 4 || r.perMille == 0 || r.perMille == protocol::kExecDone, at.c_str());
         }
         QVERIFY(sawDwell);
-        Q_UNUSED(sawGripper);
         QVERIFY2(movesSeen >= 10, std::to_string(movesSeen).c_str());  // the moves take ~5 s: ~10 reports a second
         // The rate: ~10 a second at most, a few tens of bytes each.
         const double seconds = (c.reports.back().tick - c.reports.front().tick) / 1000.0;
