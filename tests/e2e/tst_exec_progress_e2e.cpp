@@ -322,6 +322,16 @@ class TstExecProgressE2e : public QObject {
         QVERIFY2(why.isEmpty(), qPrintable(why));
         QVERIFY(host.progress.size() >= 10);
         QCOMPARE(streamer.progress().fraction(), 1.0);
+        // Time left counts down with what the robot executed, and is not 0 before its last move.
+        const quint64 lastMove = quint64(run.moves.back() - &run.commands[0]) + 1;  // its job line
+        double lastEta = 1e18;
+        for (std::size_t i = 0; i < host.progress.size(); ++i) {
+            const JobProgress& p = host.progress[i];
+            QVERIFY2(p.etaS <= lastEta + 1e-9, qPrintable(QStringLiteral("progress %1: %2 s left after %3").arg(i).arg(p.etaS).arg(lastEta)));
+            lastEta = p.etaS;
+            if (!host.finished[i] && host.reportsBefore[i] > 0 && host.reports[host.reportsBefore[i] - 1].line < lastMove)
+                QVERIFY2(p.etaS > 0, qPrintable(QStringLiteral("progress %1: 0 s left before the last move").arg(i)));
+        }
         qInfo("%s: %zu moves, %zu reports, %zu progress updates, %.1f s simulated", qPrintable(job),
               run.moves.size(), tr.reports.size(), host.progress.size(), tr.samples.empty() ? 0.0 : tr.samples.back().t);
     }
