@@ -7,7 +7,7 @@
 
 namespace delta::control {
 
-std::optional<RelayAnalysis> analyseRelay(const std::vector<double>& t, const std::vector<double>& y, double reliefH,
+std::optional<RelayAnalysis> analyseRelay(const std::vector<double>& t, const std::vector<double>& y, double relayAmplitudePwm,
                                           int skipCycles, std::string* error) {
     auto fail = [&](const char* why) -> std::optional<RelayAnalysis> {
         if (error)
@@ -16,7 +16,7 @@ std::optional<RelayAnalysis> analyseRelay(const std::vector<double>& t, const st
     };
     if (t.size() != y.size() || t.size() < 8)
         return fail("relay record: too short or columns of unequal length");
-    if (!(reliefH > 0))
+    if (!(relayAmplitudePwm > 0))
         return fail("relay record: relay amplitude must be positive");
 
     // Upward crossings of the mean of the record's second half (the first half holds the start-up).
@@ -57,7 +57,7 @@ std::optional<RelayAnalysis> analyseRelay(const std::vector<double>& t, const st
     a.periodSpreadPct = 100.0 * (maxP - minP) / a.tuS;
     if (!(a.amplitude > 0))
         return fail("relay record: no oscillation");
-    a.ku = 4.0 * reliefH / (std::numbers::pi * a.amplitude);
+    a.ku = 4.0 * relayAmplitudePwm / (std::numbers::pi * a.amplitude);
     return a;
 }
 

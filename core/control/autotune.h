@@ -25,10 +25,10 @@ struct RelayAnalysis {
 
 // Analyses the position of a relay experiment: the cycles after the first `skipCycles` (the
 // start-up transient) are used; Tu is the mean period between upward crossings of the mean
-// (interpolated), a half the mean peak-to-peak per cycle. `reliefH` is half the relay's swing
+// (interpolated), a half the mean peak-to-peak per cycle. `relayAmplitudePwm` is half the relay's swing
 // [PWM]. Needs at least two full cycles after the skipped ones; otherwise nullopt and `error`.
 std::optional<RelayAnalysis> analyseRelay(const std::vector<double>& timeS, const std::vector<double>& position,
-                                          double reliefH, int skipCycles = 2, std::string* error = nullptr);
+                                          double relayAmplitudePwm, int skipCycles = 2, std::string* error = nullptr);
 
 // Tuning rules on (Ku, Tu). Each gives Kp, Ti, Td; Ki = Kp/Ti, Kd = Kp·Td.
 enum class TuningRule {

@@ -78,20 +78,20 @@ StepRecord runPlantStep(const plant::Params& params, const PidGains& gains, doub
 
 StepRecord runPlantRelay(const plant::Params& params, const RelaySettings& relay, const PlantRunConfig& config) {
     checkConfig(config);
-    if (!(relay.reliefPwm > 0) || relay.hysteresisCounts < 0)
+    if (!(relay.relayAmplitudePwm > 0) || relay.hysteresisCounts < 0)
         throw std::invalid_argument("relay: amplitude must be positive and hysteresis not negative");
     Loop loop(params, config);
     const double sp = loop.count();
-    double u = relay.biasPwm + relay.reliefPwm;  // start by pushing, as the firmware does
+    double u = relay.biasPwm + relay.relayAmplitudePwm;  // start by pushing, as the firmware does
     StepRecord r;
     const long n = loop.ticks();
     for (long k = 0; k <= n; ++k) {
         const double y = loop.count();
         const double e = sp - y;
         if (e > relay.hysteresisCounts)
-            u = relay.biasPwm + relay.reliefPwm;
+            u = relay.biasPwm + relay.relayAmplitudePwm;
         else if (e < -relay.hysteresisCounts)
-            u = relay.biasPwm - relay.reliefPwm;
+            u = relay.biasPwm - relay.relayAmplitudePwm;
         if (k % config.decimation == 0)
             record(r, double(k) * config.pid.sampleS, sp, y, u);
         loop.tick(u);
@@ -104,7 +104,7 @@ RelayTune relayAutotune(const plant::Params& params, const RelaySettings& relay,
     t.record = runPlantRelay(params, relay, config);
     // The relay's sign: positive output moves the count up (down the column) for motorSign ×
     // encoderSign = +1; the analysis only needs the amplitude, so the sign does not matter here.
-    t.analysis = analyseRelay(t.record.timeS, t.record.position, relay.reliefPwm, 2, &t.error);
+    t.analysis = analyseRelay(t.record.timeS, t.record.position, relay.relayAmplitudePwm, 2, &t.error);
     return t;
 }
 

@@ -30,7 +30,7 @@ StepRecord runPlantStep(const plant::Params& params, const PidGains& gains, doub
                         const PlantRunConfig& config);
 
 struct RelaySettings {
-    double reliefPwm = 120;        // h: the output switches between bias ± h
+    double relayAmplitudePwm = 120;  // h: the output switches between bias ± h
     double biasPwm = 0;
     double hysteresisCounts = 0;   // switch when the error passes ± this
 };

@@ -11,7 +11,7 @@
 
 using namespace delta::control;
 
-class TestControlMetrics : public QObject {
+class TstControlMetrics : public QObject {
     Q_OBJECT
 private slots:
     void firstOrder();
@@ -40,7 +40,7 @@ StepRecord sample(const std::function<double(double)>& y, double target, double 
 }
 } // namespace
 
-void TestControlMetrics::firstOrder() {
+void TstControlMetrics::firstOrder() {
     // y = 1000 (1 − e^(−t/τ)): rise 10–90 % = τ ln 9, settling 2 % = τ ln 50, no overshoot, IAE = 1000 τ.
     const double tau = 0.05;
     const StepRecord r = sample([&](double t) { return 1000 * (1 - std::exp(-t / tau)); }, 1000, 0.0, 1.5, 1e-4);
@@ -55,7 +55,7 @@ void TestControlMetrics::firstOrder() {
     QCOMPARE_LT(std::abs(m->steadyStateError), 1e-6);
 }
 
-void TestControlMetrics::secondOrderUnderdamped() {
+void TstControlMetrics::secondOrderUnderdamped() {
     // ζ = 0.5, ωn = 40 rad/s: overshoot e^(−πζ/√(1−ζ²)) = 16.303 %, peak at π/ωd.
     const double z = 0.5, wn = 40, wd = wn * std::sqrt(1 - z * z), phi = std::acos(z);
     auto y = [&](double t) { return 500 * (1 - std::exp(-z * wn * t) * std::sin(wd * t + phi) / std::sqrt(1 - z * z)); };
@@ -83,7 +83,7 @@ void TestControlMetrics::secondOrderUnderdamped() {
     QCOMPARE_LT(std::abs(*m->riseTimeS - (t90 - t10)), 2e-5);
 }
 
-void TestControlMetrics::criticallyDamped() {
+void TstControlMetrics::criticallyDamped() {
     // y = 1 − (1 + ωt) e^(−ωt): IAE = 2/ω per unit step; settling where (1 + x) e^(−x) = 0.02.
     const double w = 25;
     const StepRecord r = sample([&](double t) { return 200 * (1 - (1 + w * t) * std::exp(-w * t)); }, 200, 0, 2.0, 1e-5);
@@ -100,7 +100,7 @@ void TestControlMetrics::criticallyDamped() {
     QCOMPARE_LT(m->overshootPct, 1e-6);
 }
 
-void TestControlMetrics::steadyStateErrorAndDelay() {
+void TstControlMetrics::steadyStateErrorAndDelay() {
     // Gain 0.95 on a step of 1000 counts from 300, starting at 0.2 s: 50 counts short.
     const double tau = 0.02;
     StepRecord r;
@@ -120,7 +120,7 @@ void TestControlMetrics::steadyStateErrorAndDelay() {
     QCOMPARE_LT(std::abs(m->iae - (950 * tau + 50 * 0.8)), 0.01);
 }
 
-void TestControlMetrics::rejectsBadRecords() {
+void TstControlMetrics::rejectsBadRecords() {
     std::string why;
     StepRecord r;
     r.timeS = {0, 1};
@@ -142,7 +142,7 @@ void TestControlMetrics::rejectsBadRecords() {
     QCOMPARE(why, std::string("step record: columns of unequal length"));
 }
 
-void TestControlMetrics::relayAnalysisOfASineAndATriangle() {
+void TstControlMetrics::relayAnalysisOfASineAndATriangle() {
     // A 7 Hz sine of amplitude 12 counts around 4000 with h = 100: Ku = 400/(12π), Tu = 1/7 s.
     std::vector<double> t, y;
     for (double s = 0; s < 2.0; s += 1e-4) {
@@ -171,7 +171,7 @@ void TestControlMetrics::relayAnalysisOfASineAndATriangle() {
     QCOMPARE_LT(std::abs(a->ku - 200 / (5 * std::numbers::pi)), 0.01);
 }
 
-void TestControlMetrics::relayNeedsCycles() {
+void TstControlMetrics::relayNeedsCycles() {
     std::vector<double> t, y;
     for (double s = 0; s < 0.25; s += 1e-3) {
         t.push_back(s);
@@ -184,7 +184,7 @@ void TestControlMetrics::relayNeedsCycles() {
     QCOMPARE(why, std::string("relay record: relay amplitude must be positive"));
 }
 
-void TestControlMetrics::tuningRules_data() {
+void TstControlMetrics::tuningRules_data() {
     QTest::addColumn<int>("rule");
     QTest::addColumn<double>("kpPerKu");
     QTest::addColumn<double>("tiPerTu");
@@ -195,7 +195,7 @@ void TestControlMetrics::tuningRules_data() {
     QTest::newRow("no overshoot") << int(TuningRule::NoOvershoot) << 0.2 << 0.5 << 1.0 / 3;
 }
 
-void TestControlMetrics::tuningRules() {
+void TstControlMetrics::tuningRules() {
     QFETCH(int, rule);
     QFETCH(double, kpPerKu);
     QFETCH(double, tiPerTu);
@@ -207,7 +207,7 @@ void TestControlMetrics::tuningRules() {
     QCOMPARE_LT(std::abs(g.kd - kpPerKu * ku * tdPerTu * tu), 1e-12);
 }
 
-void TestControlMetrics::pidIsFirmwareForm() {
+void TstControlMetrics::pidIsFirmwareForm() {
     PidConfig c;
     c.sampleS = 0.001;
     c.derivativeFilterHz = 0;
@@ -227,5 +227,5 @@ void TestControlMetrics::pidIsFirmwareForm() {
     QCOMPARE(pid.update(1, 1), 255.0);
 }
 
-QTEST_MAIN(TestControlMetrics)
+QTEST_MAIN(TstControlMetrics)
 #include "tst_control_metrics.moc"

@@ -10,7 +10,7 @@
 
 using namespace delta::control;
 
-class TestControlPlant : public QObject {
+class TstControlPlant : public QObject {
     Q_OBJECT
 private slots:
     void stepTestSettles();
@@ -29,7 +29,7 @@ PlantRunConfig config(int column, double durationS) {
 }
 } // namespace
 
-void TestControlPlant::stepTestSettles() {
+void TstControlPlant::stepTestSettles() {
     const auto params = delta::plant::Params::thesisPrototype();
     const StepRecord r = runPlantStep(params, {3.0, 10.0, 0.05}, 600, config(1, 3.0));
     const auto m = stepMetrics(r);
@@ -44,7 +44,7 @@ void TestControlPlant::stepTestSettles() {
     QCOMPARE(r.output.size(), r.size());
 }
 
-void TestControlPlant::higherGainRisesFaster() {
+void TstControlPlant::higherGainRisesFaster() {
     const auto params = delta::plant::Params::thesisPrototype();
     const auto slow = stepMetrics(runPlantStep(params, {0.3, 0, 0}, 600, config(1, 2.0)));
     const auto fast = stepMetrics(runPlantStep(params, {1.5, 0, 0}, 600, config(1, 2.0)));
@@ -52,9 +52,9 @@ void TestControlPlant::higherGainRisesFaster() {
     QCOMPARE_LT(*fast->riseTimeS, *slow->riseTimeS);
 }
 
-void TestControlPlant::autotuneMatchesFrequencyResponse_data() {
+void TstControlPlant::autotuneMatchesFrequencyResponse_data() {
     QTest::addColumn<int>("column");
-    QTest::addColumn<double>("relief");
+    QTest::addColumn<double>("amplitude");
     QTest::addColumn<double>("hysteresis");
     QTest::newRow("A h150 e5") << 0 << 150.0 << 5.0;
     QTest::newRow("B h150 e5") << 1 << 150.0 << 5.0;
@@ -68,13 +68,13 @@ void TestControlPlant::autotuneMatchesFrequencyResponse_data() {
 // describing function) and Ku = 4h/(πa) claims |G| = 1/Ku at that frequency. The check, against
 // the plant's sine-sweep response at the relay's fundamental amplitude 4h/π and at the relay's
 // frequency 2π/Tu: 1/|G| within 10 % of Ku, and the phase within 10° of the predicted one.
-void TestControlPlant::autotuneMatchesFrequencyResponse() {
+void TstControlPlant::autotuneMatchesFrequencyResponse() {
     QFETCH(int, column);
-    QFETCH(double, relief);
+    QFETCH(double, amplitude);
     QFETCH(double, hysteresis);
     const auto params = delta::plant::Params::thesisPrototype();
     RelaySettings relay;
-    relay.reliefPwm = relief;
+    relay.relayAmplitudePwm = amplitude;
     relay.hysteresisCounts = hysteresis;
     const RelayTune tune = relayAutotune(params, relay, config(column, 4.0));
     QVERIFY2(tune.analysis, tune.error.c_str());
@@ -83,7 +83,7 @@ void TestControlPlant::autotuneMatchesFrequencyResponse() {
     const double predictedDeg = -180.0 + std::asin(hysteresis / a.amplitude) * 180 / std::numbers::pi;
     const double omega = 2 * std::numbers::pi / a.tuS;
     const std::complex<double> g =
-        plantFrequencyResponse(params, column, omega, 4 * relief / std::numbers::pi, config(column, 1.0));
+        plantFrequencyResponse(params, column, omega, 4 * amplitude / std::numbers::pi, config(column, 1.0));
     const double sweepKu = 1.0 / std::abs(g);
     const double sweepDeg = std::arg(g) * 180 / std::numbers::pi;
     qInfo("column %c: relay Ku %.3f PWM/count, Tu %.4f s (a %.1f counts, %d cycles); sine sweep at %.1f rad/s: "
@@ -93,7 +93,7 @@ void TestControlPlant::autotuneMatchesFrequencyResponse() {
     QCOMPARE_LT(std::abs(sweepDeg - predictedDeg), 10.0);
 }
 
-void TestControlPlant::runsAreDeterministic() {
+void TstControlPlant::runsAreDeterministic() {
     const auto params = delta::plant::Params::thesisPrototype();
     const StepRecord a = runPlantStep(params, {0.8, 2, 0.01}, 300, config(0, 0.3));
     const StepRecord b = runPlantStep(params, {0.8, 2, 0.01}, 300, config(0, 0.3));
@@ -101,5 +101,5 @@ void TestControlPlant::runsAreDeterministic() {
     QCOMPARE(a.output, b.output);
 }
 
-QTEST_MAIN(TestControlPlant)
+QTEST_MAIN(TstControlPlant)
 #include "tst_control_plant.moc"

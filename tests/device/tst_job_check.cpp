@@ -29,7 +29,7 @@ const JobProblem* problemAt(const JobCheck& c, quint64 line) {
 
 } // namespace
 
-class TestJobCheck : public QObject {
+class TstJobCheck : public QObject {
     Q_OBJECT
 private slots:
     void goodJobPasses() {
@@ -103,5 +103,5 @@ private slots:
     }
 };
 
-QTEST_GUILESS_MAIN(TestJobCheck)
+QTEST_GUILESS_MAIN(TstJobCheck)
 #include "tst_job_check.moc"

@@ -67,7 +67,7 @@ QString readFile(const QString& path) {
 
 } // namespace
 
-class TestFilProtocol : public QObject {
+class TstFilProtocol : public QObject {
     Q_OBJECT
 
 private slots:
@@ -75,7 +75,7 @@ private slots:
     void scenario();
 };
 
-void TestFilProtocol::scenario_data() {
+void TstFilProtocol::scenario_data() {
     QTest::addColumn<QString>("program");
     QTest::addColumn<QStringList>("args");
     QTest::addColumn<double>("timeScale");
@@ -85,7 +85,7 @@ void TestFilProtocol::scenario_data() {
                                      << QStringList{"--elf", DELTA_MEGA_ELF, "--max-wall-s", "500"} << 1.5 << true;
 }
 
-void TestFilProtocol::scenario() {
+void TstFilProtocol::scenario() {
     QFETCH(QString, program);
     QFETCH(QStringList, args);
     QFETCH(double, timeScale);
@@ -228,5 +228,5 @@ void TestFilProtocol::scenario() {
     }
 }
 
-QTEST_GUILESS_MAIN(TestFilProtocol)
+QTEST_GUILESS_MAIN(TstFilProtocol)
 #include "tst_fil_protocol.moc"

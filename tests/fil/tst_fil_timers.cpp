@@ -28,7 +28,7 @@ QMap<QString, qint64> readStats(const QString& path) {
 
 } // namespace
 
-class TestFilTimers : public QObject {
+class TstFilTimers : public QObject {
     Q_OBJECT
 
 private slots:
@@ -36,7 +36,7 @@ private slots:
     void servoAndMotorPwmCoexist();
 };
 
-void TestFilTimers::servoAndMotorPwmCoexist_data() {
+void TstFilTimers::servoAndMotorPwmCoexist_data() {
     QTest::addColumn<int>("servoUs");
     QTest::addColumn<int>("dutyA");
     QTest::addColumn<int>("dutyB");
@@ -45,7 +45,7 @@ void TestFilTimers::servoAndMotorPwmCoexist_data() {
     QTest::newRow("gripper closed, all up") << 2000 << -180 << -160 << -220;
 }
 
-void TestFilTimers::servoAndMotorPwmCoexist() {
+void TstFilTimers::servoAndMotorPwmCoexist() {
     QFETCH(int, servoUs);
     QFETCH(int, dutyA);
     QFETCH(int, dutyB);
@@ -101,5 +101,5 @@ void TestFilTimers::servoAndMotorPwmCoexist() {
     }
 }
 
-QTEST_GUILESS_MAIN(TestFilTimers)
+QTEST_GUILESS_MAIN(TstFilTimers)
 #include "tst_fil_timers.moc"

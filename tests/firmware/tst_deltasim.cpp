@@ -124,7 +124,7 @@ void stop(QProcess& process) {
 
 } // namespace
 
-class TestDeltasim : public QObject {
+class TstDeltasim : public QObject {
     Q_OBJECT
 
 private slots:
@@ -141,7 +141,7 @@ private slots:
     void floodIsHeldBackNotStored();
 };
 
-void TestDeltasim::bannerAndM115OnThePty() {
+void TstDeltasim::bannerAndM115OnThePty() {
     QProcess sim;
     const QString path = start(sim, {"--pty", "--fast"});
     QVERIFY2(path.startsWith("/dev/pts/"), qPrintable(path));
@@ -156,7 +156,7 @@ void TestDeltasim::bannerAndM115OnThePty() {
     stop(sim);
 }
 
-void TestDeltasim::homeMoveAndReportPosition() {
+void TstDeltasim::homeMoveAndReportPosition() {
     QTemporaryDir dir;
     const QString log = dir.filePath("exec.log");
     QProcess sim;
@@ -194,7 +194,7 @@ void TestDeltasim::homeMoveAndReportPosition() {
     QCOMPARE(lines, QStringList({"G28", "G1 X0 Y0 Z100 F1200", "M400", "M114"}));
 }
 
-void TestDeltasim::baudPacesTheReplies() {
+void TstDeltasim::baudPacesTheReplies() {
     // Real time at 4800 baud: M115's ~265-byte reply takes ~0.55 s of wire; unpaced it would
     // arrive within a few ms.
     QProcess sim;
@@ -221,7 +221,7 @@ void TestDeltasim::baudPacesTheReplies() {
     stop(sim);
 }
 
-void TestDeltasim::instantBaudPacesInWallTime() {
+void TstDeltasim::instantBaudPacesInWallTime() {
     // --instant jumps simulated time through the moves; the wire must still take its wall time:
     // 40 move lines written at once (840 bytes, 0.875 s at 9600 baud) cannot all be answered sooner.
     QProcess sim;
@@ -255,7 +255,7 @@ void TestDeltasim::instantBaudPacesInWallTime() {
     stop(sim);
 }
 
-void TestDeltasim::hostMayCloseAndReopen() {
+void TstDeltasim::hostMayCloseAndReopen() {
     QProcess sim;
     const QString path = start(sim, {"--pty", "--fast"});
     {
@@ -274,7 +274,7 @@ void TestDeltasim::hostMayCloseAndReopen() {
     stop(sim);
 }
 
-void TestDeltasim::linkAndCleanExit() {
+void TstDeltasim::linkAndCleanExit() {
     QTemporaryDir dir;
     const QString link = dir.filePath("delta0");
     QProcess sim;
@@ -292,7 +292,7 @@ void TestDeltasim::linkAndCleanExit() {
     QVERIFY(!QFileInfo::exists(link) && !QFileInfo(link).isSymLink());
 }
 
-void TestDeltasim::badParameterFileIsRefused() {
+void TstDeltasim::badParameterFileIsRefused() {
     QTemporaryDir dir;
     const QString file = dir.filePath("bad.plant");
     QFile f(file);
@@ -307,7 +307,7 @@ void TestDeltasim::badParameterFileIsRefused() {
     QCOMPARE(err, QString("deltasim: %1:2: B.gearStaticNm: break-away friction must be at least the kinetic gearCoulombNm").arg(file));
 }
 
-void TestDeltasim::servesStdinAndExitsAfterIt() {
+void TstDeltasim::servesStdinAndExitsAfterIt() {
     QProcess sim;
     sim.start(kDeltasim, {"--fast"});
     QVERIFY(sim.waitForStarted(5000));
@@ -320,7 +320,7 @@ void TestDeltasim::servesStdinAndExitsAfterIt() {
     QVERIFY2(out.contains("FIRMWARE_NAME:DeltaStudio") && out.contains("Count A:0 B:0 C:0"), qPrintable(out));
 }
 
-void TestDeltasim::faultFlagBreaksASwitchWire() {
+void TstDeltasim::faultFlagBreaksASwitchWire() {
     QProcess sim;
     const QString path = start(sim, {"--pty", "--fast", "--fault", "broken-wire:C@0.5"});
     Port port;
@@ -332,7 +332,7 @@ void TestDeltasim::faultFlagBreaksASwitchWire() {
     stop(sim);
 }
 
-void TestDeltasim::perturbedGeometryIsDumped() {
+void TstDeltasim::perturbedGeometryIsDumped() {
     QTemporaryDir dir;
     const QString dump = dir.filePath("true.plant");
     QProcess sim;
@@ -356,7 +356,7 @@ void TestDeltasim::perturbedGeometryIsDumped() {
     QCOMPARE(QString::fromUtf8(f2.readAll()), text);
 }
 
-void TestDeltasim::floodIsHeldBackNotStored() {
+void TstDeltasim::floodIsHeldBackNotStored() {
     // A host writing noise as fast as the pty takes it, at --baud 115200: deltasim takes only what
     // the wire has room for (a 4 KiB adapter buffer, then 11 520 bytes a second), the rest stays
     // in the pty and holds the host back; its memory stays flat. Afterwards it answers at once.
@@ -400,5 +400,5 @@ void TestDeltasim::floodIsHeldBackNotStored() {
     stop(sim);
 }
 
-QTEST_GUILESS_MAIN(TestDeltasim)
+QTEST_GUILESS_MAIN(TstDeltasim)
 #include "tst_deltasim.moc"

@@ -51,7 +51,7 @@ double field(const std::string& text, const std::string& key) {
 
 } // namespace
 
-class TestDeltasimRobot : public QObject {
+class TstDeltasimRobot : public QObject {
     Q_OBJECT
 
 private slots:
@@ -69,7 +69,7 @@ private slots:
     void watchdogArmsOnTheFirstKick();
 };
 
-void TestDeltasimRobot::bannerAtStart() {
+void TstDeltasimRobot::bannerAtStart() {
     SimulatedRobot robot;
     robot.advance(0.01);
     const std::string out = robot.readAll();
@@ -78,7 +78,7 @@ void TestDeltasimRobot::bannerAtStart() {
     QVERIFY2(out.find("board:host protocol:1") != std::string::npos, out.c_str());
 }
 
-void TestDeltasimRobot::m115ListsCapabilities() {
+void TstDeltasimRobot::m115ListsCapabilities() {
     SimulatedRobot robot;
     robot.advance(0.01);
     robot.readAll();
@@ -88,7 +88,7 @@ void TestDeltasimRobot::m115ListsCapabilities() {
     QVERIFY2(out.find("Cap:ADVANCED_OK:1") != std::string::npos, out.c_str());
 }
 
-void TestDeltasimRobot::unpacedBytesArriveWithinASubStep() {
+void TstDeltasimRobot::unpacedBytesArriveWithinASubStep() {
     SimulatedRobot robot;
     robot.advance(0.01);
     std::vector<double> executedAt;
@@ -100,7 +100,7 @@ void TestDeltasimRobot::unpacedBytesArriveWithinASubStep() {
     QVERIFY2(executedAt[0] - sent <= 0.0002, qPrintable(QString::number(executedAt[0] - sent)));
 }
 
-void TestDeltasimRobot::pacedBytesArriveAtTheirWireTime() {
+void TstDeltasimRobot::pacedBytesArriveAtTheirWireTime() {
     SimConfig config;
     config.hal.baud = 9600;  // 1.0417 ms a byte
     SimulatedRobot robot(config);
@@ -120,7 +120,7 @@ void TestDeltasimRobot::pacedBytesArriveAtTheirWireTime() {
     QVERIFY2(took >= wire && took <= wire + 0.0003, qPrintable(QString("%1 s for %2 s of wire").arg(took).arg(wire)));
 }
 
-void TestDeltasimRobot::pacedRepliesLeaveAtTheirWireTime() {
+void TstDeltasimRobot::pacedRepliesLeaveAtTheirWireTime() {
     SimConfig config;
     config.hal.baud = 19200;  // 0.5208 ms a byte
     SimulatedRobot robot(config);
@@ -151,7 +151,7 @@ void TestDeltasimRobot::pacedRepliesLeaveAtTheirWireTime() {
              qPrintable(QString("%1 bytes over %2 s, wire time %3 s").arg(bytes).arg(last - first).arg(expected)));
 }
 
-void TestDeltasimRobot::executedLinesReachTheHook() {
+void TstDeltasimRobot::executedLinesReachTheHook() {
     SimulatedRobot robot;
     std::vector<std::string> lines;
     robot.setExecutedLineHandler([&](const std::string& l) { lines.push_back(l); });
@@ -170,7 +170,7 @@ void TestDeltasimRobot::executedLinesReachTheHook() {
     QCOMPARE(QString::fromStdString(lines.back()), QString("G91"));
 }
 
-void TestDeltasimRobot::instantModeHomesAndMovesExactly() {
+void TstDeltasimRobot::instantModeHomesAndMovesExactly() {
     SimConfig config;
     config.instantMotion = true;
     SimulatedRobot robot(config);
@@ -194,7 +194,7 @@ void TestDeltasimRobot::instantModeHomesAndMovesExactly() {
     QVERIFY(lines.size() == 4 && lines[1].rfind("G1", 0) == 0);  // honest: every line went through the firmware
 }
 
-void TestDeltasimRobot::brokenSwitchWireStopsHoming() {
+void TstDeltasimRobot::brokenSwitchWireStopsHoming() {
     SimulatedRobot robot;
     robot.advance(0.01);
     robot.faults().switchWireBroken[1] = true;  // B's wire broken well before homing
@@ -208,7 +208,7 @@ void TestDeltasimRobot::brokenSwitchWireStopsHoming() {
     QVERIFY(!robot.firmware().motorsEnabled());
 }
 
-void TestDeltasimRobot::boardResetRestartsFirmwareAndEncoders() {
+void TstDeltasimRobot::boardResetRestartsFirmwareAndEncoders() {
     SimulatedRobot robot;
     robot.advance(0.01);
     robot.readAll();
@@ -227,7 +227,7 @@ void TestDeltasimRobot::boardResetRestartsFirmwareAndEncoders() {
     QVERIFY2(pos.find("B:0") != std::string::npos, pos.c_str());
 }
 
-void TestDeltasimRobot::sameInputSameBytes() {
+void TstDeltasimRobot::sameInputSameBytes() {
     auto run = []() {
         SimulatedRobot robot;
         std::string all;
@@ -244,7 +244,7 @@ void TestDeltasimRobot::sameInputSameBytes() {
     QVERIFY(a.size() > 300);
 }
 
-void TestDeltasimRobot::settingsPersistInTheSettingsFile() {
+void TstDeltasimRobot::settingsPersistInTheSettingsFile() {
     QTemporaryDir dir;
     SimConfig config;
     config.hal.settingsPath = dir.filePath("settings.bin").toStdString();
@@ -265,7 +265,7 @@ void TestDeltasimRobot::settingsPersistInTheSettingsFile() {
     QVERIFY2(report.find("P7.0000 I8.0000 D0.5000") != std::string::npos, report.c_str());
 }
 
-void TestDeltasimRobot::watchdogArmsOnTheFirstKick() {
+void TstDeltasimRobot::watchdogArmsOnTheFirstKick() {
     delta::plant::Plant plant(delta::plant::Params::thesisPrototype());
     delta::sim::HostHal hal(plant, delta::sim::HostHalConfig{});
     hal.setTimeNs(5'000'000'000ull);
@@ -281,5 +281,5 @@ void TestDeltasimRobot::watchdogArmsOnTheFirstKick() {
     QCOMPARE(robot.watchdogResets(), uint64_t(0));
 }
 
-QTEST_GUILESS_MAIN(TestDeltasimRobot)
+QTEST_GUILESS_MAIN(TstDeltasimRobot)
 #include "tst_deltasim_robot.moc"

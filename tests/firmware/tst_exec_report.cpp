@@ -140,7 +140,7 @@ const Move* moveOf(long line) {
 
 } // namespace
 
-class TestExecReport : public QObject {
+class TstExecReport : public QObject {
     Q_OBJECT
 private slots:
     void capabilityIsAdvertised() {
@@ -328,5 +328,5 @@ private slots:
     }
 };
 
-QTEST_APPLESS_MAIN(TestExecReport)
+QTEST_APPLESS_MAIN(TstExecReport)
 #include "tst_exec_report.moc"

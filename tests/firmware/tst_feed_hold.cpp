@@ -65,7 +65,7 @@ void sendByte(Rig& rig, uint8_t b) {
 
 } // namespace
 
-class TestFeedHold : public QObject {
+class TstFeedHold : public QObject {
     Q_OBJECT
 private slots:
     void capabilityIsAdvertised() {
@@ -335,5 +335,5 @@ private slots:
     }
 };
 
-QTEST_GUILESS_MAIN(TestFeedHold)
+QTEST_GUILESS_MAIN(TstFeedHold)
 #include "tst_feed_hold.moc"

@@ -50,7 +50,7 @@ double exactIk(const FloatColumn& k, const float cart[3]) {
 
 } // namespace
 
-class TestFixedIk : public QObject {
+class TstFixedIk : public QObject {
     Q_OBJECT
 
 private slots:
@@ -187,5 +187,5 @@ private slots:
     }
 };
 
-QTEST_APPLESS_MAIN(TestFixedIk)
+QTEST_APPLESS_MAIN(TstFixedIk)
 #include "tst_fixed_ik.moc"

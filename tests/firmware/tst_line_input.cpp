@@ -100,7 +100,7 @@ struct NumberingHost {
 
 } // namespace
 
-class TestLineInput : public QObject {
+class TstLineInput : public QObject {
     Q_OBJECT
 private slots:
     void fullRingThenStopSwallowsNothingLater() {
@@ -317,5 +317,5 @@ private slots:
     }
 };
 
-QTEST_GUILESS_MAIN(TestLineInput)
+QTEST_GUILESS_MAIN(TstLineInput)
 #include "tst_line_input.moc"

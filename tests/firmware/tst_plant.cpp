@@ -53,7 +53,7 @@ Params frictionless() {
 
 } // namespace
 
-class TestPlant : public QObject {
+class TstPlant : public QObject {
     Q_OBJECT
 
 private slots:
@@ -82,14 +82,14 @@ private slots:
     void geometryFileTakesOnlyGeometry();
 };
 
-void TestPlant::fullDutySpeedMatchesMotorEquations_data() {
+void TstPlant::fullDutySpeedMatchesMotorEquations_data() {
     QTest::addColumn<int>("col");
     QTest::newRow("A") << 0;
     QTest::newRow("B") << 1;
     QTest::newRow("C") << 2;
 }
 
-void TestPlant::fullDutySpeedMatchesMotorEquations() {
+void TstPlant::fullDutySpeedMatchesMotorEquations() {
     QFETCH(int, col);
     const Params p = Params::thesisPrototype();
     Plant plant(p);
@@ -106,7 +106,7 @@ void TestPlant::fullDutySpeedMatchesMotorEquations() {
           plant.speedMmPerS(col) / p.column[col].motorPulleyCircumferenceMm * 60.0, plant.currentA(col));
 }
 
-void TestPlant::motorIsOfThe20RpmClass() {
+void TstPlant::motorIsOfThe20RpmClass() {
     // 12 V straight on the motor (no driver drop), no runner: the no-load speed of a 20 rpm motor
     // (the motor's own brushes and gearbox friction stay).
     Params p = Params::thesisPrototype();
@@ -123,7 +123,7 @@ void TestPlant::motorIsOfThe20RpmClass() {
     QVERIFY2(rpm > 19.0 && rpm < 21.0, qPrintable(QString("no-load %1 rpm at 12 V").arg(rpm)));
 }
 
-void TestPlant::smallDutiesStallMoreOnAAndC() {
+void TstPlant::smallDutiesStallMoreOnAAndC() {
     const Params p = Params::thesisPrototype();
     int down[3], up[3];
     for (int col = 0; col < 3; ++col) {
@@ -147,7 +147,7 @@ void TestPlant::smallDutiesStallMoreOnAAndC() {
     QCOMPARE(down[0], down[2]);
 }
 
-void TestPlant::gravityPullsACoastingRunnerDown() {
+void TstPlant::gravityPullsACoastingRunnerDown() {
     const Params p = frictionless();
     Plant plant(p);  // drivers disabled: the bridge is open, the runner coasts
     const double t = 0.2;
@@ -163,14 +163,14 @@ void TestPlant::gravityPullsACoastingRunnerDown() {
     QVERIFY(fell > 0);
 }
 
-void TestPlant::frictionHoldsARunnerAgainstGravity() {
+void TstPlant::frictionHoldsARunnerAgainstGravity() {
     Plant plant(Params::thesisPrototype());
     plant.advance(1.0);
     for (int col = 0; col < 3; ++col)
         QCOMPARE(plant.dropMm(col), plant.params().column[col].initialDropMm);
 }
 
-void TestPlant::switchOpensAtTheTopWithHysteresis() {
+void TstPlant::switchOpensAtTheTopWithHysteresis() {
     const Params p = Params::thesisPrototype();
     Plant plant(p);
     const double start[3] = {1.0, 1.0, 1.0};
@@ -192,7 +192,7 @@ void TestPlant::switchOpensAtTheTopWithHysteresis() {
     QVERIFY(!plant.switchOpen(1));
 }
 
-void TestPlant::runnerStopsAtTheTopHardStop() {
+void TstPlant::runnerStopsAtTheTopHardStop() {
     const Params p = Params::thesisPrototype();
     Plant plant(p);
     plant.setDriversEnabled(true);
@@ -207,7 +207,7 @@ void TestPlant::runnerStopsAtTheTopHardStop() {
     QVERIFY(plant.switchOpen(1));
 }
 
-void TestPlant::brokenWireReadsOpen() {
+void TstPlant::brokenWireReadsOpen() {
     Plant plant(Params::thesisPrototype());
     QVERIFY(!plant.switchOpen(2));
     plant.faults().switchWireBroken[2] = true;
@@ -218,7 +218,7 @@ void TestPlant::brokenWireReadsOpen() {
     QVERIFY(!plant.switchOpen(2));
 }
 
-void TestPlant::encoderGives10000CountsPer163Mm() {
+void TstPlant::encoderGives10000CountsPer163Mm() {
     Plant plant(Params::thesisPrototype());
     QVERIFY(std::fabs(plant.countsPerMm(0) - 10000.0 / 163.0) < 1e-9);
     double drop[3] = {0, 0, 0};
@@ -229,7 +229,7 @@ void TestPlant::encoderGives10000CountsPer163Mm() {
         QCOMPARE(plant.encoderCount(col), 10000);
 }
 
-void TestPlant::encoderIsQuantised() {
+void TstPlant::encoderIsQuantised() {
     Plant plant(Params::thesisPrototype());
     double drop[3] = {10, 10, 10};
     plant.placeRunners(drop, true);
@@ -248,7 +248,7 @@ void TestPlant::encoderIsQuantised() {
                                         static_cast<int>(std::floor(10 * plant.countsPerMm(0))));
 }
 
-void TestPlant::encoderSignAndDeadFault() {
+void TstPlant::encoderSignAndDeadFault() {
     Params p = Params::thesisPrototype();
     p.column[1].encoderSign = -1;
     Plant plant(p);
@@ -265,7 +265,7 @@ void TestPlant::encoderSignAndDeadFault() {
     QVERIFY(plant.dropMm(2) > p.column[2].initialDropMm + 5.0);
 }
 
-void TestPlant::forwardKinematicsOfRunnersGivesEffector() {
+void TstPlant::forwardKinematicsOfRunnersGivesEffector() {
     const Params p = Params::thesisPrototype();
     Plant plant(p);
     const double targets[][3] = {{0, 0, 100}, {30, -20, 60}, {-40, 25, 150}};
@@ -283,7 +283,7 @@ void TestPlant::forwardKinematicsOfRunnersGivesEffector() {
     QVERIFY(std::fabs(drop[0] - (520.0 - std::sqrt(230.0 * 230.0 - 150.0 * 150.0) - 100.0)) < 1e-9);
 }
 
-void TestPlant::linkConstraintStopsALoneRunner() {
+void TstPlant::linkConstraintStopsALoneRunner() {
     const Params p = Params::thesisPrototype();
     Plant plant(p);
     plant.setDriversEnabled(true);
@@ -300,7 +300,7 @@ void TestPlant::linkConstraintStopsALoneRunner() {
     QVERIFY(!plant.forward(drop, e) || e.z < p.bedContactZMm);
 }
 
-void TestPlant::disconnectedMotorAndJammedRunnerDoNotMove() {
+void TstPlant::disconnectedMotorAndJammedRunnerDoNotMove() {
     const Params p = Params::thesisPrototype();
     Plant plant(p);
     plant.faults().motorDisconnected[0] = true;
@@ -316,7 +316,7 @@ void TestPlant::disconnectedMotorAndJammedRunnerDoNotMove() {
     QVERIFY(plant.currentA(2) > 0.3);  // stalled: the current rises to V/R
 }
 
-void TestPlant::servoSlewsToItsPulse() {
+void TstPlant::servoSlewsToItsPulse() {
     const Params p = Params::thesisPrototype();
     Plant plant(p);
     QCOMPARE(plant.servoAngleDeg(), 90.0);
@@ -333,7 +333,7 @@ void TestPlant::servoSlewsToItsPulse() {
     QVERIFY(std::fabs(plant.servoAngleDeg() - 90.0) < 1e-9);
 }
 
-void TestPlant::integrationIsDeterministic() {
+void TstPlant::integrationIsDeterministic() {
     auto run = []() {
         Plant plant(Params::thesisPrototype());
         plant.setDriversEnabled(true);
@@ -349,7 +349,7 @@ void TestPlant::integrationIsDeterministic() {
     QCOMPARE(run(), run());
 }
 
-void TestPlant::resourceFileEqualsDefaults() {
+void TstPlant::resourceFileEqualsDefaults() {
     Params fromFile = Params::thesisPrototype();
     fromFile.supplyVoltageV = 99;  // must be overwritten by the file
     const auto err = delta::plant::loadParams(DELTA_PLANT_RESOURCE_DIR "/thesis-prototype.plant", fromFile);
@@ -358,7 +358,7 @@ void TestPlant::resourceFileEqualsDefaults() {
              QString::fromStdString(delta::plant::formatParams(Params::thesisPrototype())));
 }
 
-void TestPlant::formatRoundTrips() {
+void TstPlant::formatRoundTrips() {
     Params p = Params::thesisPrototype();
     p.column[2].runnerCoulombN = 12.345678901234567;
     p.geometry.column[1].linkMm = 231.5;
@@ -369,7 +369,7 @@ void TestPlant::formatRoundTrips() {
     QCOMPARE(back.column[2].runnerCoulombN, 12.345678901234567);
 }
 
-void TestPlant::badParameterFilesAreRefusedPrecisely_data() {
+void TstPlant::badParameterFilesAreRefusedPrecisely_data() {
     QTest::addColumn<QString>("text");
     QTest::addColumn<QString>("message");
     QTest::newRow("unknown key") << "supplyVoltageV = 12\nA.runnerFriction = 3\n" << "f.plant:2: A.runnerFriction: unknown key";
@@ -385,7 +385,7 @@ void TestPlant::badParameterFilesAreRefusedPrecisely_data() {
     QTest::newRow("sign") << "A.motorSign = 0\n" << "f.plant:1: A.motorSign: must be 1 or -1";
 }
 
-void TestPlant::badParameterFilesAreRefusedPrecisely() {
+void TstPlant::badParameterFilesAreRefusedPrecisely() {
     QFETCH(QString, text);
     QFETCH(QString, message);
     Params p = Params::thesisPrototype();
@@ -396,7 +396,7 @@ void TestPlant::badParameterFilesAreRefusedPrecisely() {
     QCOMPARE(delta::plant::formatParams(p), before);  // nothing changed
 }
 
-void TestPlant::perturbationIsSeededAndBounded() {
+void TstPlant::perturbationIsSeededAndBounded() {
     Params a = Params::thesisPrototype(), b = a, c = a;
     delta::plant::perturbGeometry(a, 7, 1.5);
     delta::plant::perturbGeometry(b, 7, 1.5);
@@ -417,7 +417,7 @@ void TestPlant::perturbationIsSeededAndBounded() {
     QVERIFY(!delta::plant::validate(a, "perturbed"));
 }
 
-void TestPlant::geometryFileTakesOnlyGeometry() {
+void TstPlant::geometryFileTakesOnlyGeometry() {
     Params p = Params::thesisPrototype();
     QVERIFY(!delta::plant::parseParams("A.axisXMm = 0.7\nC.linkMm = 229.2\nB.effectorOffsetYMm = 1\n", "g", p, true));
     QCOMPARE(p.geometry.column[0].axisX, 0.7);
@@ -430,5 +430,5 @@ void TestPlant::geometryFileTakesOnlyGeometry() {
     QCOMPARE(delta::plant::formatParams(p), before);
 }
 
-QTEST_GUILESS_MAIN(TestPlant)
+QTEST_GUILESS_MAIN(TstPlant)
 #include "tst_plant.moc"

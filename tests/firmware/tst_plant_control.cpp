@@ -95,7 +95,7 @@ StepMetrics captureMetrics(const std::string& reply) {
 
 } // namespace
 
-class TestPlantControl : public QObject {
+class TstPlantControl : public QObject {
     Q_OBJECT
 private slots:
     void homing() {
@@ -325,5 +325,5 @@ private slots:
     }
 };
 
-QTEST_GUILESS_MAIN(TestPlantControl)
+QTEST_GUILESS_MAIN(TstPlantControl)
 #include "tst_plant_control.moc"

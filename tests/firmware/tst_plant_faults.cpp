@@ -134,7 +134,7 @@ const char* kindName(Kind k) {
 
 } // namespace
 
-class TestPlantFaults : public QObject {
+class TstPlantFaults : public QObject {
     Q_OBJECT
 private slots:
     void faultIsAlarmedOnItsColumnInTime_data() {
@@ -342,5 +342,5 @@ private slots:
     }
 };
 
-QTEST_GUILESS_MAIN(TestPlantFaults)
+QTEST_GUILESS_MAIN(TstPlantFaults)
 #include "tst_plant_faults.moc"

@@ -36,7 +36,7 @@ bool contains(const std::string& s, const char* what) { return s.find(what) != s
 
 } // namespace
 
-class TestProtocol : public QObject {
+class TstProtocol : public QObject {
     Q_OBJECT
 private slots:
     void bannerAndCapabilities() {
@@ -614,5 +614,5 @@ private slots:
     }
 };
 
-QTEST_GUILESS_MAIN(TestProtocol)
+QTEST_GUILESS_MAIN(TstProtocol)
 #include "tst_protocol.moc"

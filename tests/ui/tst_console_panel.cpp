@@ -10,7 +10,7 @@
 
 using namespace delta;
 
-class TestConsolePanel : public QObject {
+class TstConsolePanel : public QObject {
     Q_OBJECT
 
 private:
@@ -85,5 +85,5 @@ private slots:
     }
 };
 
-QTEST_MAIN(TestConsolePanel)
+QTEST_MAIN(TstConsolePanel)
 #include "tst_console_panel.moc"

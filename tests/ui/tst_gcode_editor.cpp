@@ -9,7 +9,7 @@
 
 using namespace delta::ui;
 
-class TestGcodeEditor : public QObject {
+class TstGcodeEditor : public QObject {
     Q_OBJECT
 
 private slots:
@@ -83,5 +83,5 @@ private slots:
     }
 };
 
-QTEST_MAIN(TestGcodeEditor)
+QTEST_MAIN(TstGcodeEditor)
 #include "tst_gcode_editor.moc"

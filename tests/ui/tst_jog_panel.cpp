@@ -20,7 +20,7 @@
 using namespace delta;
 using State = device::RobotState;
 
-class TestJogPanel : public QObject {
+class TstJogPanel : public QObject {
     Q_OBJECT
 
 private:
@@ -256,5 +256,5 @@ private slots:
     }
 };
 
-QTEST_MAIN(TestJogPanel)
+QTEST_MAIN(TstJogPanel)
 #include "tst_jog_panel.moc"

@@ -27,7 +27,7 @@
 using namespace delta;
 using State = device::RobotState;
 
-class TestMainWindow : public QObject {
+class TstMainWindow : public QObject {
     Q_OBJECT
 
 private:
@@ -207,5 +207,5 @@ private slots:
     }
 };
 
-QTEST_MAIN(TestMainWindow)
+QTEST_MAIN(TstMainWindow)
 #include "tst_main_window.moc"

@@ -17,7 +17,7 @@ using namespace delta;
 using delta::ui::OfflinePidBackend;
 using delta::ui::PidPanel;
 
-class TestPidPanel : public QObject {
+class TstPidPanel : public QObject {
     Q_OBJECT
 private slots:
     void twoRunsOverlaid();
@@ -37,7 +37,7 @@ void runStepWith(PidPanel& panel, const control::PidGains& g) {
 }
 } // namespace
 
-void TestPidPanel::gainsAreUnknownUntilReported() {
+void TstPidPanel::gainsAreUnknownUntilReported() {
     // No gains were read yet: the boxes say so ("—"), nothing is applied or run with made-up zeros.
     PidPanel panel;
     const auto boxes = panel.findChildren<QDoubleSpinBox*>();
@@ -59,7 +59,7 @@ void TestPidPanel::gainsAreUnknownUntilReported() {
     QVERIFY(runs.isEmpty());
 }
 
-void TestPidPanel::runKeepsTheGainsItStartedWith() {
+void TstPidPanel::runKeepsTheGainsItStartedWith() {
     // Gains edited while a step runs belong to the next run, not to the one running.
     OfflinePidBackend backend;
     PidPanel panel;
@@ -75,7 +75,7 @@ void TestPidPanel::runKeepsTheGainsItStartedWith() {
     QVERIFY2(panel.runs()[0].label.contains(QStringLiteral("Kp 0.7 Ki 0.002 Kd 0.25")), qPrintable(panel.runs()[0].label));
 }
 
-void TestPidPanel::twoRunsOverlaid() {
+void TstPidPanel::twoRunsOverlaid() {
     OfflinePidBackend backend;
     PidPanel panel;
     panel.addBackend(&backend);
@@ -120,7 +120,7 @@ void TestPidPanel::twoRunsOverlaid() {
     QVERIFY(!m0->riseTimeS || *m0->riseTimeS > *m->riseTimeS);
 }
 
-void TestPidPanel::exportCsvAndPng() {
+void TstPidPanel::exportCsvAndPng() {
     OfflinePidBackend backend;
     PidPanel panel;
     panel.addBackend(&backend);
@@ -155,7 +155,7 @@ void TestPidPanel::exportCsvAndPng() {
     QVERIFY(img.width() > 300 && img.height() > 300);
 }
 
-void TestPidPanel::autotuneSuggestsAndApplies() {
+void TstPidPanel::autotuneSuggestsAndApplies() {
     OfflinePidBackend backend;
     backend.setReplaySpeed(8.0);  // the live plot grows eight times faster than real time
     PidPanel panel;
@@ -190,7 +190,7 @@ void TestPidPanel::autotuneSuggestsAndApplies() {
     QVERIFY(std::abs(g.kp - none.kp) < 1e-5);
 }
 
-void TestPidPanel::runsArePerColumn() {
+void TstPidPanel::runsArePerColumn() {
     OfflinePidBackend backend;
     PidPanel panel;
     panel.addBackend(&backend);
@@ -210,5 +210,5 @@ void TestPidPanel::runsArePerColumn() {
     QCOMPARE(panel.runsOfColumn(2).size(), std::size_t(1));
 }
 
-QTEST_MAIN(TestPidPanel)
+QTEST_MAIN(TstPidPanel)
 #include "tst_pid_panel.moc"

@@ -27,7 +27,7 @@ using State = delta::device::RobotState;
 
 Q_DECLARE_METATYPE(std::vector<double>)
 
-class TestRobotPidBackend : public QObject {
+class TstRobotPidBackend : public QObject {
     Q_OBJECT
 private:
     std::unique_ptr<device::RobotSession> session_;
@@ -290,5 +290,5 @@ private slots:
     }
 };
 
-QTEST_MAIN(TestRobotPidBackend)
+QTEST_MAIN(TstRobotPidBackend)
 #include "tst_robot_pid_backend.moc"

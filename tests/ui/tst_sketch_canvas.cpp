@@ -9,7 +9,7 @@
 
 using namespace delta::ui;
 
-class TestSketchCanvas : public QObject {
+class TstSketchCanvas : public QObject {
     Q_OBJECT
 
 private:
@@ -138,5 +138,5 @@ private slots:
     }
 };
 
-QTEST_MAIN(TestSketchCanvas)
+QTEST_MAIN(TstSketchCanvas)
 #include "tst_sketch_canvas.moc"

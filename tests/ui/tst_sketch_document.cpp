@@ -12,7 +12,7 @@
 using namespace delta;
 using namespace delta::ui;
 
-class TestSketchDocument : public QObject {
+class TstSketchDocument : public QObject {
     Q_OBJECT
 
 private:
@@ -145,5 +145,5 @@ private slots:
     }
 };
 
-QTEST_MAIN(TestSketchDocument)
+QTEST_MAIN(TstSketchDocument)
 #include "tst_sketch_document.moc"

@@ -23,7 +23,7 @@
 using namespace delta;
 using State = device::RobotState;
 
-class TestStudioDocks : public QObject {
+class TstStudioDocks : public QObject {
     Q_OBJECT
 
 private:
@@ -137,5 +137,5 @@ private slots:
     }
 };
 
-QTEST_MAIN(TestStudioDocks)
+QTEST_MAIN(TstStudioDocks)
 #include "tst_studio_docks.moc"

@@ -65,7 +65,7 @@ Path zigzag(int n, double amplitude) {
 
 } // namespace
 
-class TestToolpathLod : public QObject {
+class TstToolpathLod : public QObject {
     Q_OBJECT
 private slots:
     void emptyPath();
@@ -82,7 +82,7 @@ private slots:
     void progressOverRetracedRun();
 };
 
-void TestToolpathLod::emptyPath() {
+void TstToolpathLod::emptyPath() {
     const Path p;
     const ToolpathLod lod(p.view());
     QCOMPARE(lod.cellCount(), std::size_t(0));
@@ -93,7 +93,7 @@ void TestToolpathLod::emptyPath() {
     QCOMPARE(pr.partialSegments, std::size_t(0));
 }
 
-void TestToolpathLod::mismatchedInputIsRejected() {
+void TstToolpathLod::mismatchedInputIsRejected() {
     Path p = zigzag(4, 0.0);
     p.ids.pop_back();
     QVERIFY_THROWS_EXCEPTION(std::invalid_argument, ToolpathLod(p.view()));
@@ -102,7 +102,7 @@ void TestToolpathLod::mismatchedInputIsRejected() {
     QVERIFY_THROWS_EXCEPTION(std::out_of_range, lod.runOf(4));
 }
 
-void TestToolpathLod::straightRunIsOneCell() {
+void TstToolpathLod::straightRunIsOneCell() {
     const Path p = zigzag(10, 0.0);
     const ToolpathLod lod(p.view());
     // 1/1000 of the 10 mm diagonal.
@@ -118,7 +118,7 @@ void TestToolpathLod::straightRunIsOneCell() {
     QCOMPARE(ToolpathLod(view).toleranceMm(), 2.0);
 }
 
-void TestToolpathLod::zigzagWithinToleranceCollapses() {
+void TstToolpathLod::zigzagWithinToleranceCollapses() {
     // 0.05 mm of zig-zag on a 100 mm path: under the 0.1 mm tolerance, one cell.
     const Path p = zigzag(100, 0.05);
     const ToolpathLod lod(p.view());
@@ -128,7 +128,7 @@ void TestToolpathLod::zigzagWithinToleranceCollapses() {
     QCOMPARE(lod.cellEnd(0), PathPointId(100));
 }
 
-void TestToolpathLod::zigzagBeyondToleranceIsKept() {
+void TstToolpathLod::zigzagBeyondToleranceIsKept() {
     // 1 mm of zig-zag: every vertex is 1 mm from the chord of its neighbours, so every segment stays.
     const Path p = zigzag(100, 1.0);
     const ToolpathLod lod(p.view());
@@ -140,7 +140,7 @@ void TestToolpathLod::zigzagBeyondToleranceIsKept() {
     }
 }
 
-void TestToolpathLod::runsSplitAtKindBreakAndLimit() {
+void TstToolpathLod::runsSplitAtKindBreakAndLimit() {
     Path p;
     p.start({0, 0, 0});
     for (int i = 1; i <= 600; ++i) // 600 collinear drawing segments: runs of 256, 256, 88
@@ -165,7 +165,7 @@ void TestToolpathLod::runsSplitAtKindBreakAndLimit() {
     QCOMPARE(lod.endSegmentOfRun(lod.runOfCell(4)), p.size());
 }
 
-void TestToolpathLod::randomPathStaysWithinTolerance() {
+void TstToolpathLod::randomPathStaysWithinTolerance() {
     std::mt19937 rng(7);
     std::normal_distribution<double> step(0.0, 0.05);
     std::uniform_int_distribution<int> flip(0, 199);
@@ -200,7 +200,7 @@ void TestToolpathLod::randomPathStaysWithinTolerance() {
     QVERIFY(worst > 0.3 * lod.toleranceMm()); // the tolerance is used, not ignored
 }
 
-void TestToolpathLod::retracesAreKeptOnce() {
+void TstToolpathLod::retracesAreKeptOnce() {
     // A 10 mm square, two segments a side, drawn twice: 16 segments, 8 decimated, of which the second pass draws all.
     Path p;
     const Eigen::Vector3d corners[4] = {{0, 0, 0}, {10, 0, 0}, {10, 10, 0}, {0, 10, 0}};
@@ -232,7 +232,7 @@ void TestToolpathLod::retracesAreKeptOnce() {
     QCOMPARE(lod.cellKind(5), SegmentKind::Travel);
 }
 
-void TestToolpathLod::toleranceRaisedOverBudget() {
+void TstToolpathLod::toleranceRaisedOverBudget() {
     // 100 cells at 0.1 mm; with a budget of 10 the tolerance goes ×4 to 0.4 (still 100: the zig-zag is 1 mm), then
     // to 1.6 mm, where the zig-zag collapses into one cell.
     const Path p = zigzag(100, 1.0);
@@ -247,7 +247,7 @@ void TestToolpathLod::toleranceRaisedOverBudget() {
     QVERIFY(std::abs(ToolpathLod(p.view(), limits).toleranceMm() - 64e-3 * diagonal) < 1e-9);
 }
 
-void TestToolpathLod::progressOnStraightRuns() {
+void TstToolpathLod::progressOnStraightRuns() {
     Path p;
     p.start({0, 0, 0});
     for (int i = 1; i <= 600; ++i)
@@ -276,7 +276,7 @@ void TestToolpathLod::progressOnStraightRuns() {
     QCOMPARE(lod.progress(p.view(), 600).run, lod.runCount());
 }
 
-void TestToolpathLod::progressMonotonicAndExactAtEnds() {
+void TstToolpathLod::progressMonotonicAndExactAtEnds() {
     // A hatch of short zig-zag rows with travel between: many runs, some decimated.
     Path p;
     p.start({0, 0, 0});
@@ -312,7 +312,7 @@ void TestToolpathLod::progressMonotonicAndExactAtEnds() {
     }
 }
 
-void TestToolpathLod::progressOverRetracedRun() {
+void TstToolpathLod::progressOverRetracedRun() {
     // A line drawn twice (two runs, one cell: the second's): progress inside the first pass leaves the cell
     // pending with no overlay; inside the second pass the overlay covers the done part.
     Path p;
@@ -337,5 +337,5 @@ void TestToolpathLod::progressOverRetracedRun() {
     QCOMPARE(lod.progress(p.view(), 20).doneCells, std::size_t(1));
 }
 
-QTEST_APPLESS_MAIN(TestToolpathLod)
+QTEST_APPLESS_MAIN(TstToolpathLod)
 #include "tst_toolpath_lod.moc"

@@ -22,7 +22,7 @@ using delta::ui::VtkWidget;
 using delta::ui::WorkspaceScene;
 namespace colors = delta::ui::sceneColors;
 
-class TestView3dScene : public QObject {
+class TstView3dScene : public QObject {
     Q_OBJECT
 private slots:
     void actorsFollowForwardKinematics();
@@ -101,7 +101,7 @@ double pointSegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, 
 }
 } // namespace
 
-void TestView3dScene::actorsFollowForwardKinematics() {
+void TstView3dScene::actorsFollowForwardKinematics() {
     VtkWidget w;
     const RobotProfile profile = RobotProfile::thesisPrototype();
     WorkspaceScene scene(w.renderer(), profile);
@@ -126,7 +126,7 @@ void TestView3dScene::actorsFollowForwardKinematics() {
     checkPose(scene, profile, {0, 0, 100}, scene.drops());
 }
 
-void TestView3dScene::impossibleStateChangesNothing() {
+void TstView3dScene::impossibleStateChangesNothing() {
     VtkWidget w;
     const RobotProfile profile = RobotProfile::thesisPrototype();
     WorkspaceScene scene(w.renderer(), profile);
@@ -138,7 +138,7 @@ void TestView3dScene::impossibleStateChangesNothing() {
     QVERIFY((scene.effectorPosition() - Eigen::Vector3d(10, -20, 150)).norm() < 1e-9);
 }
 
-void TestView3dScene::nonSymmetricProfile() {
+void TstView3dScene::nonSymmetricProfile() {
     VtkWidget w;
     RobotProfile profile = RobotProfile::thesisPrototype();
     profile.columns[1].linkMm = 245;
@@ -152,7 +152,7 @@ void TestView3dScene::nonSymmetricProfile() {
     checkPose(scene, profile, *kin.forward(drops), drops);
 }
 
-void TestView3dScene::toolpathKindsAndProgress() {
+void TstView3dScene::toolpathKindsAndProgress() {
     VtkWidget w;
     WorkspaceScene scene(w.renderer(), RobotProfile::thesisPrototype());
     Program p;
@@ -198,7 +198,7 @@ void TestView3dScene::toolpathKindsAndProgress() {
     QCOMPARE(scene.segmentKind(1), K::Travel);
 }
 
-void TestView3dScene::xyRegionAndWorkspaceLayers() {
+void TstView3dScene::xyRegionAndWorkspaceLayers() {
     VtkWidget w;
     const RobotProfile profile = RobotProfile::thesisPrototype();
     WorkspaceScene scene(w.renderer(), profile);
@@ -222,7 +222,7 @@ void TestView3dScene::xyRegionAndWorkspaceLayers() {
     QCOMPARE(WorkspaceScene::conditionColor(std::numeric_limits<double>::infinity()), (Rgb{210, 40, 40}));
 }
 
-void TestView3dScene::renderedFrameShowsEffectorAndPath() {
+void TstView3dScene::renderedFrameShowsEffectorAndPath() {
     VtkWidget w;
     const RobotProfile profile = RobotProfile::thesisPrototype();
     WorkspaceScene scene(w.renderer(), profile);
@@ -305,7 +305,7 @@ void TestView3dScene::renderedFrameShowsEffectorAndPath() {
     QCOMPARE(VtkWidget::vtkMessageCount(), 0);
 }
 
-void TestView3dScene::levelOfDetailData() {
+void TstView3dScene::levelOfDetailData() {
     VtkWidget w;
     WorkspaceScene scene(w.renderer(), RobotProfile::thesisPrototype());
     const Program p = hatch(6, 300);
@@ -397,7 +397,7 @@ void TestView3dScene::levelOfDetailData() {
     QVERIFY(!scene.levelOfDetailUseful());
 }
 
-void TestView3dScene::levelOfDetailWhileInteracting() {
+void TstView3dScene::levelOfDetailWhileInteracting() {
     using Drawn = WorkspaceScene::PathDrawn;
     VtkWidget w;
     WorkspaceScene scene(w.renderer(), RobotProfile::thesisPrototype());
@@ -473,7 +473,7 @@ void TestView3dScene::levelOfDetailWhileInteracting() {
     QCOMPARE(VtkWidget::vtkMessageCount(), 0);
 }
 
-void TestView3dScene::panelUpdatesFromCounts() {
+void TstView3dScene::panelUpdatesFromCounts() {
     const RobotProfile profile = RobotProfile::thesisPrototype();
     delta::ui::View3dPanel panel(profile);
     panel.resize(640, 520);
@@ -494,5 +494,5 @@ void TestView3dScene::panelUpdatesFromCounts() {
     QCOMPARE(panel.view()->glErrorCount(), 0);
 }
 
-QTEST_MAIN(TestView3dScene)
+QTEST_MAIN(TstView3dScene)
 #include "tst_view3d_scene_gl.moc"

@@ -19,7 +19,7 @@ using delta::ui::VtkWidget;
 using delta::ui::WorkspaceScene;
 namespace colors = delta::ui::sceneColors;
 
-class TestView3dWidget : public QObject {
+class TstView3dWidget : public QObject {
     Q_OBJECT
 private slots:
     void initTestCase();
@@ -48,11 +48,11 @@ int nonBackground(const QImage& img) {
 }
 } // namespace
 
-void TestView3dWidget::initTestCase() {
+void TstView3dWidget::initTestCase() {
     QCOMPARE(QGuiApplication::platformName(), QStringLiteral("xcb"));
 }
 
-void TestView3dWidget::rendersIntoNativeWindow() {
+void TstView3dWidget::rendersIntoNativeWindow() {
     VtkWidget w;
     QVERIFY(w.isRendering());
     WorkspaceScene scene(w.renderer(), delta::RobotProfile::thesisPrototype());
@@ -68,7 +68,7 @@ void TestView3dWidget::rendersIntoNativeWindow() {
     QCOMPARE(VtkWidget::vtkMessageCount(), 0);
 }
 
-void TestView3dWidget::followsResize() {
+void TstView3dWidget::followsResize() {
     VtkWidget w;
     WorkspaceScene scene(w.renderer(), delta::RobotProfile::thesisPrototype());
     w.resize(300, 200);
@@ -87,7 +87,7 @@ void TestView3dWidget::followsResize() {
     QCOMPARE(VtkWidget::vtkMessageCount(), 0);
 }
 
-void TestView3dWidget::mouseOrbitPanZoom() {
+void TstView3dWidget::mouseOrbitPanZoom() {
     VtkWidget w;
     WorkspaceScene scene(w.renderer(), delta::RobotProfile::thesisPrototype());
     w.resize(400, 300);
@@ -135,7 +135,7 @@ void TestView3dWidget::mouseOrbitPanZoom() {
     QCOMPARE(VtkWidget::vtkMessageCount(), 0);
 }
 
-void TestView3dWidget::orbitKeepsZUpAndAvoidsThePole() {
+void TstView3dWidget::orbitKeepsZUpAndAvoidsThePole() {
     VtkWidget w;
     WorkspaceScene scene(w.renderer(), delta::RobotProfile::thesisPrototype());
     scene.setView(WorkspaceScene::View::Iso);
@@ -149,7 +149,7 @@ void TestView3dWidget::orbitKeepsZUpAndAvoidsThePole() {
     QVERIFY(w.camera().viewUp[2] > 0.4); // screen up is world up again once off the pole
 }
 
-void TestView3dWidget::decimatedPathWhileTheMouseMovesTheCamera() {
+void TstView3dWidget::decimatedPathWhileTheMouseMovesTheCamera() {
     using Drawn = WorkspaceScene::PathDrawn;
     VtkWidget w;
     WorkspaceScene scene(w.renderer(), delta::RobotProfile::thesisPrototype());
@@ -203,5 +203,5 @@ void TestView3dWidget::decimatedPathWhileTheMouseMovesTheCamera() {
     QCOMPARE(VtkWidget::vtkMessageCount(), 0);
 }
 
-QTEST_MAIN(TestView3dWidget)
+QTEST_MAIN(TstView3dWidget)
 #include "tst_view3d_widget_gl.moc"

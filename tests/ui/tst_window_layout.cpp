@@ -213,7 +213,7 @@ QString firstFew(const QStringList& problems) {
 
 } // namespace
 
-class TestWindowLayout : public QObject {
+class TstWindowLayout : public QObject {
     Q_OBJECT
 
 private:
@@ -483,7 +483,7 @@ int main(int argc, char** argv) {
     }
     qputenv("QT_QPA_PLATFORM", QByteArray("offscreen:configfile=") + config.toLocal8Bit());
     QApplication app(argc, argv);
-    TestWindowLayout test;
+    TstWindowLayout test;
     return QTest::qExec(&test, argc, argv);
 }
 

@@ -51,7 +51,7 @@ void OfflinePidBackend::runAutotune(int column, const AutotuneRequest& request) 
     delta::control::PlantRunConfig c = config_;
     c.column = std::clamp(column, 0, 2);
     delta::control::RelaySettings relay;
-    relay.reliefPwm = request.reliefPwm;
+    relay.relayAmplitudePwm = request.relayAmplitudePwm;
     relay.hysteresisCounts = request.hysteresisCounts;
     // Run long enough for the start-up and the requested cycles: with a few counts of hysteresis
     // the plant's period is 0.15–0.45 s.

@@ -18,7 +18,7 @@ namespace delta::ui {
 
 // Relay autotune request: half the relay swing, hysteresis, cycles to run.
 struct AutotuneRequest {
-    double reliefPwm = 150;
+    double relayAmplitudePwm = 150;
     double hysteresisCounts = 5;
     int cycles = 8;
 };

@@ -267,10 +267,10 @@ QWidget* PidPanel::buildControls() {
         stepButtons->addWidget(b);
     stepButtons->addStretch();
 
-    relief_ = new QSpinBox;
-    relief_->setRange(10, 255);
-    relief_->setValue(150);
-    relief_->setSuffix(tr(" PWM"));
+    relayAmplitude_ = new QSpinBox;
+    relayAmplitude_->setRange(10, 255);
+    relayAmplitude_->setValue(150);
+    relayAmplitude_->setSuffix(tr(" PWM"));
     hysteresis_ = new QSpinBox;
     hysteresis_->setRange(0, 500);
     hysteresis_->setSuffix(tr(" counts"));
@@ -281,7 +281,7 @@ QWidget* PidPanel::buildControls() {
     autotune_ = new QPushButton(tr("Autotune"));
     QHBoxLayout* tuneRow = row();
     tuneRow->addWidget(heading(tr("Autotune")));
-    labelled(tuneRow, tr("relay h"), relief_, tr("Relay output amplitude h [PWM] (Åström–Hägglund)"));
+    labelled(tuneRow, tr("relay h"), relayAmplitude_, tr("Relay output amplitude h [PWM] (Åström–Hägglund)"));
     labelled(tuneRow, tr("hyst."), hysteresis_, tr("Relay hysteresis [counts]"));
     labelled(tuneRow, tr("cycles"), cycles_, tr("Oscillation cycles to record"));
     tuneRow->addStretch();
@@ -469,7 +469,7 @@ void PidPanel::runAutotune() {
     tuneResult_->setMessage(tr("Running…"));
     plotTabs_->setCurrentIndex(3);
     setBusy(true);
-    b->runAutotune(column(), {double(relief_->value()), double(hysteresis_->value()), cycles_->value()});
+    b->runAutotune(column(), {double(relayAmplitude_->value()), double(hysteresis_->value()), cycles_->value()});
 }
 
 void PidPanel::clearRuns() {

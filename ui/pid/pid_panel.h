@@ -142,7 +142,7 @@ private:
     QPushButton* clear_ = nullptr;
     QPushButton* csv_ = nullptr;
     QPushButton* png_ = nullptr;
-    QSpinBox* relief_ = nullptr;
+    QSpinBox* relayAmplitude_ = nullptr;
     QSpinBox* hysteresis_ = nullptr;
     QSpinBox* cycles_ = nullptr;
     QPushButton* autotune_ = nullptr;

@@ -181,7 +181,7 @@ void RobotPidBackend::runAutotune(int column, const AutotuneRequest& request) {
     }
     if (refuseUnhomed(tr("autotune")))
         return;
-    const int relay = int(std::lround(request.reliefPwm));
+    const int relay = int(std::lround(request.relayAmplitudePwm));
     const int hysteresis = int(std::lround(request.hysteresisCounts));
     if (const device::Result r = session_->autotune(column, relay, hysteresis, request.cycles, false); !r) {
         emit failed(r.message());
