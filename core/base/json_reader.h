@@ -134,4 +134,19 @@ inline nlohmann::json parse(const std::string& text, Reader& r) {
     }
 }
 
+// A versioned document: `text` parsed, a JSON object, its header format `format` and version
+// 1..currentVersion. Null (with the problem reported) otherwise.
+inline nlohmann::json document(const std::string& text, Reader& r, const char* format, int currentVersion) {
+    nlohmann::json doc = parse(text, r);
+    if (!r.ok())
+        return nullptr;
+    if (!doc.is_object()) {
+        r.error("", "the document must be a JSON object");
+        return nullptr;
+    }
+    if (!r.header(doc, format, currentVersion))
+        return nullptr;
+    return doc;
+}
+
 } // namespace delta::jsonread

@@ -34,6 +34,17 @@ bool readFile(const std::string& path, std::string& text) {
     return true;
 }
 
+// The file's text read by `fromJson`, or "<path>: cannot open".
+template <class Load> Load loadFile(const std::string& path, Load (*fromJson)(const std::string&, const std::string&)) {
+    std::string text;
+    if (!readFile(path, text)) {
+        Load out;
+        out.errors.push_back(path + ": cannot open");
+        return out;
+    }
+    return fromJson(text, path);
+}
+
 void positive(Reader& r, const std::string& path, double v) {
     if (!(v > 0) || !std::isfinite(v))
         r.error(path, "must be positive");
@@ -170,14 +181,8 @@ struct ShapeWriter {
 SketchLoad sketchFromJson(const std::string& text, const std::string& sourceName) {
     SketchLoad out;
     Reader r(out.errors, sourceName);
-    const json doc = jsonread::parse(text, r);
-    if (!r.ok())
-        return out;
-    if (!doc.is_object()) {
-        r.error("", "the document must be a JSON object");
-        return out;
-    }
-    if (!r.header(doc, kSketchFormat, Sketch::kFormatVersion))
+    const json doc = jsonread::document(text, r, kSketchFormat, Sketch::kFormatVersion);
+    if (doc.is_null())
         return out;
     r.keys(doc, "", {"format", "version", "name", "drawing", "shapes"});
     Sketch sketch;
@@ -197,15 +202,7 @@ SketchLoad sketchFromJson(const std::string& text, const std::string& sourceName
     return out;
 }
 
-SketchLoad loadSketchFile(const std::string& path) {
-    std::string text;
-    if (!readFile(path, text)) {
-        SketchLoad out;
-        out.errors.push_back(path + ": cannot open");
-        return out;
-    }
-    return sketchFromJson(text, path);
-}
+SketchLoad loadSketchFile(const std::string& path) { return loadFile<SketchLoad>(path, sketchFromJson); }
 
 std::string sketchToJson(const Sketch& sketch) {
     json shapes = json::array();
@@ -236,14 +233,8 @@ std::string saveSketchFile(const Sketch& sketch, const std::string& path) {
 PickPlaceLoad pickPlaceFromJson(const std::string& text, const std::string& sourceName) {
     PickPlaceLoad out;
     Reader r(out.errors, sourceName);
-    const json doc = jsonread::parse(text, r);
-    if (!r.ok())
-        return out;
-    if (!doc.is_object()) {
-        r.error("", "the document must be a JSON object");
-        return out;
-    }
-    if (!r.header(doc, kPickPlaceFormat, PickPlaceJob::kFormatVersion))
+    const json doc = jsonread::document(text, r, kPickPlaceFormat, PickPlaceJob::kFormatVersion);
+    if (doc.is_null())
         return out;
     r.keys(doc, "", {"format", "version", "name", "options", "items"});
     PickPlaceJob job;
@@ -302,15 +293,7 @@ PickPlaceLoad pickPlaceFromJson(const std::string& text, const std::string& sour
     return out;
 }
 
-PickPlaceLoad loadPickPlaceFile(const std::string& path) {
-    std::string text;
-    if (!readFile(path, text)) {
-        PickPlaceLoad out;
-        out.errors.push_back(path + ": cannot open");
-        return out;
-    }
-    return pickPlaceFromJson(text, path);
-}
+PickPlaceLoad loadPickPlaceFile(const std::string& path) { return loadFile<PickPlaceLoad>(path, pickPlaceFromJson); }
 
 std::string pickPlaceToJson(const PickPlaceJob& job) {
     const PickPlaceOptions& o = job.options;
