@@ -1,4 +1,5 @@
-# device/: transports, the line protocol client, the robot session, job streaming, port discovery.
+# device/: transports, the line protocol client, the robot session, job streaming, port discovery,
+# PID tuning (on the robot, or offline on the plant model).
 add_library(delta_device STATIC
   frame.cpp
   transport.cpp
@@ -8,6 +9,8 @@ add_library(delta_device STATIC
   robot_session.cpp
   job_streamer.cpp
   job_resume.cpp
+  pid_tuning.cpp
+  robot_pid_tuning.cpp
 )
 add_library(delta::device ALIAS delta_device)
 target_include_directories(delta_device PUBLIC ${PROJECT_SOURCE_DIR})

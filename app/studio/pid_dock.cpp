@@ -3,9 +3,9 @@
 
 #include "device/robot_session.h"
 #include "ui/mainwindow/main_window.h"
-#include "ui/pid/pid_backend.h"
+#include "device/pid_tuning.h"
 #include "ui/pid/pid_panel.h"
-#include "ui/pid/robot_pid_backend.h"
+#include "device/robot_pid_tuning.h"
 
 namespace delta::studio {
 
@@ -13,12 +13,12 @@ void addPidDock(ui::MainWindow& window) {
     device::RobotSession* session = window.services().session;
     auto* panel = new ui::PidPanel(&window);
     panel->setObjectName(QStringLiteral("pidPanel"));
-    auto* offline = new ui::OfflinePidBackend(panel);
-    offline->setObjectName(QStringLiteral("offlinePidBackend"));
+    auto* offline = new device::OfflinePidTuning(panel);
+    offline->setObjectName(QStringLiteral("offlinePidTuning"));
     panel->addBackend(offline);  // index 0: current while no robot is connected
     if (session) {
-        auto* robot = new ui::RobotPidBackend(session, panel);
-        robot->setObjectName(QStringLiteral("robotPidBackend"));
+        auto* robot = new device::RobotPidTuning(session, panel);
+        robot->setObjectName(QStringLiteral("robotPidTuning"));
         panel->addBackend(robot);  // index 1
         // The robot is the target while it is connected; the plant model otherwise.
         QObject::connect(session, &device::RobotSession::connected, panel, [panel] { panel->setCurrentBackend(1); });

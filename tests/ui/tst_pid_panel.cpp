@@ -1,5 +1,5 @@
 // Tests of the PID panel on the plant model (offscreen): gains, two overlaid step runs with metrics, CSV/PNG export, autotune and one-click apply.
-#include "ui/pid/pid_backend.h"
+#include "device/pid_tuning.h"
 #include "ui/pid/pid_panel.h"
 
 #include <QtTest>
@@ -14,7 +14,7 @@
 #include <QTemporaryDir>
 
 using namespace delta;
-using delta::ui::OfflinePidBackend;
+using delta::device::OfflinePidTuning;
 using delta::ui::PidPanel;
 
 class TstPidPanel : public QObject {
@@ -44,7 +44,7 @@ void TstPidPanel::gainsAreUnknownUntilReported() {
     QVERIFY(boxes.size() >= 3);
     QVERIFY(panel.editedGains().kp < 0 && panel.editedGains().ki < 0 && panel.editedGains().kd < 0);
     QCOMPARE(boxes[0]->text(), QStringLiteral("—"));
-    OfflinePidBackend backend;
+    OfflinePidTuning backend;
     QSignalSpy runs(&panel, &PidPanel::runAdded);
     QSignalSpy status(&panel, &PidPanel::status);
     panel.addBackend(&backend);
@@ -61,7 +61,7 @@ void TstPidPanel::gainsAreUnknownUntilReported() {
 
 void TstPidPanel::runKeepsTheGainsItStartedWith() {
     // Gains edited while a step runs belong to the next run, not to the one running.
-    OfflinePidBackend backend;
+    OfflinePidTuning backend;
     PidPanel panel;
     panel.addBackend(&backend);
     QSignalSpy spy(&panel, &PidPanel::runAdded);
@@ -76,7 +76,7 @@ void TstPidPanel::runKeepsTheGainsItStartedWith() {
 }
 
 void TstPidPanel::twoRunsOverlaid() {
-    OfflinePidBackend backend;
+    OfflinePidTuning backend;
     PidPanel panel;
     panel.addBackend(&backend);
     panel.resize(1200, 800);
@@ -121,7 +121,7 @@ void TstPidPanel::twoRunsOverlaid() {
 }
 
 void TstPidPanel::exportCsvAndPng() {
-    OfflinePidBackend backend;
+    OfflinePidTuning backend;
     PidPanel panel;
     panel.addBackend(&backend);
     panel.resize(1200, 800);
@@ -156,15 +156,15 @@ void TstPidPanel::exportCsvAndPng() {
 }
 
 void TstPidPanel::autotuneSuggestsAndApplies() {
-    OfflinePidBackend backend;
+    OfflinePidTuning backend;
     backend.setReplaySpeed(8.0);  // the live plot grows eight times faster than real time
     PidPanel panel;
     panel.addBackend(&backend);
     panel.show();
     panel.setColumn(0);
-    QSignalSpy live(&backend, &delta::ui::PidBackend::autotuneSamples);
+    QSignalSpy live(&backend, &delta::device::PidTuning::autotuneSamples);
     QSignalSpy done(&panel, &PidPanel::autotuneDone);
-    QSignalSpy failed(&backend, &delta::ui::PidBackend::failed);
+    QSignalSpy failed(&backend, &delta::device::PidTuning::failed);
     QTest::mouseClick(panel.autotuneButton(), Qt::LeftButton);
     QVERIFY2(done.count() == 1 || done.wait(30000),
              failed.isEmpty() ? "no result, no failure" : qPrintable(failed.last().at(0).toString()));
@@ -178,7 +178,7 @@ void TstPidPanel::autotuneSuggestsAndApplies() {
     const control::PidGains zn = control::tune(control::TuningRule::ZieglerNichols, a.ku, a.tuS);
     QCOMPARE(panel.suggestions()[0].gains, zn);
     // One click applies the suggestion to the boxes and the backend.
-    QSignalSpy reported(&backend, &delta::ui::PidBackend::gainsReported);
+    QSignalSpy reported(&backend, &delta::device::PidTuning::gainsReported);
     auto* apply = qobject_cast<QPushButton*>(panel.suggestionTable()->cellWidget(3, 4));
     QVERIFY(apply);
     QTest::mouseClick(apply, Qt::LeftButton);
@@ -191,7 +191,7 @@ void TstPidPanel::autotuneSuggestsAndApplies() {
 }
 
 void TstPidPanel::runsArePerColumn() {
-    OfflinePidBackend backend;
+    OfflinePidTuning backend;
     PidPanel panel;
     panel.addBackend(&backend);
     panel.setColumn(0);

@@ -13,7 +13,7 @@
 #include "ui/gcode/gcode_panel.h"
 #include "ui/jog/jog_panel.h"
 #include "ui/mainwindow/main_window.h"
-#include "ui/pid/pid_backend.h"
+#include "device/pid_tuning.h"
 #include "ui/pid/pid_panel.h"
 #include "ui/sketch/sketch_document.h"
 #include "ui/sketch/sketch_model.h"
@@ -397,7 +397,7 @@ private slots:
         QVERIFY2(problems.isEmpty(), qPrintable(firstFew(problems)));
 
         // Autotune on the plant model (offline: nothing is connected), then a click on a rule.
-        auto* offline = pid->findChild<ui::OfflinePidBackend*>(QStringLiteral("offlinePidBackend"));
+        auto* offline = pid->findChild<device::OfflinePidTuning*>(QStringLiteral("offlinePidTuning"));
         QVERIFY(offline);
         QCOMPARE(pid->currentBackend(), offline);
         offline->setReplaySpeed(16);

@@ -35,6 +35,8 @@
 
 namespace delta::ui {
 
+using device::PidTuning;
+
 namespace {
 
 // Colours of successive runs (Okabe–Ito, readable by colour-blind users).
@@ -178,7 +180,7 @@ PidPanel::PidPanel(QWidget* parent) : QWidget(parent) {
         rules_->setRowCount(0);
         tuneResult_->setMessage(QString());
         showGainsUnknown();
-        if (PidBackend* b = currentBackend())
+        if (PidTuning* b = currentBackend())
             b->requestGains(column());
         rebuildPlots();
         rebuildMetrics();
@@ -340,7 +342,7 @@ QWidget* PidPanel::buildRules() {
     return rules_;
 }
 
-void PidPanel::addBackend(PidBackend* backend) {
+void PidPanel::addBackend(PidTuning* backend) {
     backends_.emplace_back(backend);
     connectBackend(backend);
     backendBox_->addItem(backend->name());
@@ -354,43 +356,43 @@ void PidPanel::setCurrentBackend(int index) {
     backendIndex_ = index;
     if (backendBox_->currentIndex() != index)
         backendBox_->setCurrentIndex(index);
-    if (PidBackend* b = currentBackend()) {
+    if (PidTuning* b = currentBackend()) {
         save_->setEnabled(b->canSave());
         showGainsUnknown();
         b->requestGains(column());
     }
 }
 
-PidBackend* PidPanel::currentBackend() const {
+PidTuning* PidPanel::currentBackend() const {
     return backendIndex_ >= 0 && backendIndex_ < int(backends_.size()) ? backends_[std::size_t(backendIndex_)].data()
                                                                          : nullptr;
 }
 
-void PidPanel::connectBackend(PidBackend* b) {
+void PidPanel::connectBackend(PidTuning* b) {
     // Only the current backend's answers are shown.
     auto current = [this, b] { return b == currentBackend(); };
-    connect(b, &PidBackend::gainsReported, this, [this, current](int c, const delta::control::PidGains& g) {
+    connect(b, &PidTuning::gainsReported, this, [this, current](int c, const delta::control::PidGains& g) {
         if (current())
             onGains(c, g);
     });
-    connect(b, &PidBackend::stepFinished, this, [this, current](int c, const delta::control::StepRecord& r) {
+    connect(b, &PidTuning::stepFinished, this, [this, current](int c, const delta::control::StepRecord& r) {
         if (current())
             onStep(c, r);
     });
-    connect(b, &PidBackend::autotuneSamples, this,
+    connect(b, &PidTuning::autotuneSamples, this,
             [this, current](int c, const std::vector<double>& t, const std::vector<double>& y) {
                 if (current())
                     onTuneSamples(c, t, y);
             });
-    connect(b, &PidBackend::autotuneFinished, this, [this, current](int c, const delta::control::RelayAnalysis& a) {
+    connect(b, &PidTuning::autotuneFinished, this, [this, current](int c, const delta::control::RelayAnalysis& a) {
         if (current())
             onTuneFinished(c, a);
     });
-    connect(b, &PidBackend::failed, this, [this, current](const QString& why) {
+    connect(b, &PidTuning::failed, this, [this, current](const QString& why) {
         if (current())
             onFailed(why);
     });
-    connect(b, &PidBackend::message, this, [this, current](const QString& text) {
+    connect(b, &PidTuning::message, this, [this, current](const QString& text) {
         if (current())
             emit status(text);
     });
@@ -432,17 +434,17 @@ void PidPanel::showGainsUnknown() {
 void PidPanel::applyGains() {
     if (!gainsKnown())
         return;
-    if (PidBackend* b = currentBackend())
+    if (PidTuning* b = currentBackend())
         b->applyGains(column(), editedGains());
 }
 
 void PidPanel::saveGains() {
-    if (PidBackend* b = currentBackend())
+    if (PidTuning* b = currentBackend())
         b->saveGains();
 }
 
 void PidPanel::runStep() {
-    PidBackend* b = currentBackend();
+    PidTuning* b = currentBackend();
     if (!b || !gainsKnown())
         return;
     // The step runs with the gains in the boxes: apply them first.
@@ -455,7 +457,7 @@ void PidPanel::runStep() {
 }
 
 void PidPanel::runAutotune() {
-    PidBackend* b = currentBackend();
+    PidTuning* b = currentBackend();
     if (!b)
         return;
     tuneSeries_->clear();

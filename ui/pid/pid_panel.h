@@ -2,12 +2,12 @@
 //
 // The panel holds the runs it has shown (per column) and nothing of the machine's state: gains are
 // what the backend last reported, records are what it sent. The backend is either the robot
-// (through RobotSession) or the plant model (OfflinePidBackend).
+// (through RobotSession) or the plant model (OfflinePidTuning).
 #pragma once
 
 #include "core/control/autotune.h"
 #include "core/control/step_metrics.h"
-#include "ui/pid/pid_backend.h"
+#include "device/pid_tuning.h"
 
 #include <QList>
 #include <QPointF>
@@ -41,9 +41,9 @@ public:
     explicit PidPanel(QWidget* parent = nullptr);
 
     // Adds a backend the user can choose (the panel does not own it); the first added is current.
-    void addBackend(PidBackend* backend);
+    void addBackend(device::PidTuning* backend);
     void setCurrentBackend(int index);
-    PidBackend* currentBackend() const;
+    device::PidTuning* currentBackend() const;
 
     int column() const;
     void setColumn(int column);
@@ -109,7 +109,7 @@ private:
     void showGainsUnknown();
     QWidget* buildControls();
     QWidget* buildRules();
-    void connectBackend(PidBackend* backend);
+    void connectBackend(device::PidTuning* backend);
     void onGains(int column, const delta::control::PidGains& gains);
     void onStep(int column, const delta::control::StepRecord& record);
     void onTuneSamples(int column, const std::vector<double>& t, const std::vector<double>& y);
@@ -119,7 +119,7 @@ private:
     void rebuildMetrics();
     void setBusy(bool busy);
 
-    std::vector<QPointer<PidBackend>> backends_;
+    std::vector<QPointer<device::PidTuning>> backends_;
     int backendIndex_ = -1;
     std::vector<Run> runs_;
     std::vector<Suggestion> suggestions_;

@@ -1,7 +1,7 @@
-// RobotPidBackend against the in-process simulated robot: refusals, gains round trip (M301), a step on column A (M1101) with sane metrics, relay autotune (M303), two step runs through the panel.
-#include "ui/pid/pid_backend.h"
+// RobotPidTuning against the in-process simulated robot: refusals, gains round trip (M301), a step on column A (M1101) with sane metrics, relay autotune (M303), two step runs through the panel.
+#include "device/pid_tuning.h"
 #include "ui/pid/pid_panel.h"
-#include "ui/pid/robot_pid_backend.h"
+#include "device/robot_pid_tuning.h"
 
 #include "device/robot_session.h"
 #include "device/sim_transport.h"
@@ -20,14 +20,14 @@
 #include <numbers>
 
 using namespace delta;
-using delta::ui::PidBackend;
+using delta::device::PidTuning;
 using delta::ui::PidPanel;
-using delta::ui::RobotPidBackend;
+using delta::device::RobotPidTuning;
 using State = delta::device::RobotState;
 
 Q_DECLARE_METATYPE(std::vector<double>)
 
-class TstRobotPidBackend : public QObject {
+class TstRobotPidTuning : public QObject {
     Q_OBJECT
 private:
     std::unique_ptr<device::RobotSession> session_;
@@ -38,15 +38,15 @@ private:
             timeoutMs);
     }
     // The gains the firmware reports for `column` after a fresh M301 C<column>.
-    std::optional<control::PidGains> firmwareGains(PidBackend& backend, int column) {
-        QSignalSpy spy(&backend, &PidBackend::gainsReported);
+    std::optional<control::PidGains> firmwareGains(PidTuning& backend, int column) {
+        QSignalSpy spy(&backend, &PidTuning::gainsReported);
         backend.requestGains(column);
         if (!QTest::qWaitFor([&] { return spy.count() > 0 && spy.last().at(0).toInt() == column; }, 10000))
             return std::nullopt;
         return qvariant_cast<control::PidGains>(spy.last().at(1));
     }
     // Homed and parked at (0, 0, 150), as refusalsAreFailures leaves the robot: each test that
-    // moves needs it, and may run alone (`tst_robot_pid_backend stepOnColumnAHasSaneMetrics`);
+    // moves needs it, and may run alone (`tst_robot_pid_tuning stepOnColumnAHasSaneMetrics`);
     // homes and parks when not homed yet.
     bool homedAndParked() {
         if (session_->homed() == 1)
@@ -72,9 +72,9 @@ private slots:
     void refusalsAreFailures() {
         // Not connected: the session's reason, nothing else.
         device::RobotSession offline(RobotProfile::thesisPrototype());
-        RobotPidBackend away(&offline);
-        QSignalSpy awayFailed(&away, &PidBackend::failed);
-        QSignalSpy awaySteps(&away, &PidBackend::stepFinished);
+        RobotPidTuning away(&offline);
+        QSignalSpy awayFailed(&away, &PidTuning::failed);
+        QSignalSpy awaySteps(&away, &PidTuning::stepFinished);
         away.requestGains(0);
         away.runStep(0, 600, 1.0);
         away.runAutotune(0, {});
@@ -86,9 +86,9 @@ private slots:
 
         // Connected but not homed: the firmware's refusal, as failed(reason).
         QVERIFY(session_->homed() != 1);
-        RobotPidBackend backend(session_.get());
-        QSignalSpy failed(&backend, &PidBackend::failed);
-        QSignalSpy steps(&backend, &PidBackend::stepFinished);
+        RobotPidTuning backend(session_.get());
+        QSignalSpy failed(&backend, &PidTuning::failed);
+        QSignalSpy steps(&backend, &PidTuning::stepFinished);
         backend.runStep(0, 600, 1.0);
         QVERIFY(failed.count() == 1 || failed.wait(20000));
         QVERIFY2(failed.first().at(0).toString().contains(QStringLiteral("homed")), qPrintable(failed.first().at(0).toString()));
@@ -109,8 +109,8 @@ private slots:
     }
 
     void applyThenRequestRoundTrips() {
-        RobotPidBackend backend(session_.get());
-        QSignalSpy failed(&backend, &PidBackend::failed);
+        RobotPidTuning backend(session_.get());
+        QSignalSpy failed(&backend, &PidTuning::failed);
         // The friction compensation F as the firmware holds it now.
         double frictionBefore = -1;
         {
@@ -120,7 +120,7 @@ private slots:
             frictionBefore = qvariant_cast<device::ColumnGains>(raw.last().at(0)).frictionPwm;
         }
         const control::PidGains wanted{9.5, 41.25, 0.1875};
-        QSignalSpy reported(&backend, &PidBackend::gainsReported);
+        QSignalSpy reported(&backend, &PidTuning::gainsReported);
         backend.applyGains(0, wanted);
         QVERIFY(QTest::qWaitFor([&] { return reported.count() > 0; }, 10000));
         // The first report the panel sees is the firmware's answer after the set, not the old gains.
@@ -128,7 +128,7 @@ private slots:
         QVERIFY(waitIdle());
 
         // Another backend (a fresh panel) reads the same gains back from the firmware.
-        RobotPidBackend other(session_.get());
+        RobotPidTuning other(session_.get());
         const auto back = firmwareGains(other, 0);
         QVERIFY(back);
         QVERIFY2(near(*back, wanted), qPrintable(QStringLiteral("%1 %2 %3").arg(back->kp).arg(back->ki).arg(back->kd)));
@@ -144,7 +144,7 @@ private slots:
         QCOMPARE(failed.count(), 0);
 
         // Save: M500 goes out and the firmware confirms it (no failure).
-        QSignalSpy messages(&backend, &PidBackend::message);
+        QSignalSpy messages(&backend, &PidTuning::message);
         backend.saveGains();
         QCOMPARE(messages.count(), 1);
         QVERIFY(waitIdle());
@@ -156,9 +156,9 @@ private slots:
 
     void stepOnColumnAHasSaneMetrics() {
         QVERIFY(homedAndParked());
-        RobotPidBackend backend(session_.get());
-        QSignalSpy failed(&backend, &PidBackend::failed);
-        QSignalSpy done(&backend, &PidBackend::stepFinished);
+        RobotPidTuning backend(session_.get());
+        QSignalSpy failed(&backend, &PidTuning::failed);
+        QSignalSpy done(&backend, &PidTuning::stepFinished);
         // 600 counts (9.8 mm) take the saturated motor about 0.8 s (its no-load speed is near
         // 13 mm/s at 12 V): 3 s hold the rise and the settling.
         constexpr double kStep = 600, kDurationS = 3.0;
@@ -200,10 +200,10 @@ private slots:
 
     void autotunePlotsRelaySamplesAndReportsKu() {
         QVERIFY(homedAndParked());
-        RobotPidBackend backend(session_.get());
-        QSignalSpy failed(&backend, &PidBackend::failed);
-        QSignalSpy samples(&backend, &PidBackend::autotuneSamples);
-        QSignalSpy done(&backend, &PidBackend::autotuneFinished);
+        RobotPidTuning backend(session_.get());
+        QSignalSpy failed(&backend, &PidTuning::failed);
+        QSignalSpy samples(&backend, &PidTuning::autotuneSamples);
+        QSignalSpy done(&backend, &PidTuning::autotuneFinished);
         const int held = session_->position().counts[0];
         backend.runAutotune(0, {150, 5, 8});
         QVERIFY2(done.wait(120000), failed.isEmpty() ? "" : qPrintable(failed.last().at(0).toString()));
@@ -244,8 +244,8 @@ private slots:
 
     void twoStepRunsThroughThePanel() {
         QVERIFY(homedAndParked());
-        ui::OfflinePidBackend offline;
-        RobotPidBackend robot(session_.get());
+        device::OfflinePidTuning offline;
+        RobotPidTuning robot(session_.get());
         PidPanel panel;
         panel.addBackend(&offline);
         panel.addBackend(&robot);
@@ -290,5 +290,5 @@ private slots:
     }
 };
 
-QTEST_MAIN(TstRobotPidBackend)
-#include "tst_robot_pid_backend.moc"
+QTEST_MAIN(TstRobotPidTuning)
+#include "tst_robot_pid_tuning.moc"

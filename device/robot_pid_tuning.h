@@ -1,13 +1,13 @@
-// RobotPidBackend: the PID panel's experiments on the connected robot through device::RobotSession (M301 gains, M500, M1101 step capture, M303 relay autotune).
+// RobotPidTuning: the PID panel's experiments on the connected robot through device::RobotSession (M301 gains, M500, M1101 step capture, M303 relay autotune).
 //
-// The backend turns the session's typed signals into the panel's PidBackend signals; it never
+// It turns the session's typed signals into the panel's PidTuning signals; it never
 // parses firmware text. Only the answers to its own requests are passed on: a capture or an
 // autotune started elsewhere (console, deltactl) is not shown as a run. A refusal — by the
 // session (not connected, wrong state) or by the firmware (not homed, out of range) — arrives as
 // failed(reason) with the session's or firmware's own words.
 #pragma once
 
-#include "ui/pid/pid_backend.h"
+#include "device/pid_tuning.h"
 
 #include <QElapsedTimer>
 #include <QPointer>
@@ -25,13 +25,13 @@ struct RobotPosition;
 struct StepCapture;
 } // namespace delta::device
 
-namespace delta::ui {
+namespace delta::device {
 
-class RobotPidBackend : public PidBackend {
+class RobotPidTuning : public PidTuning {
     Q_OBJECT
 public:
-    // The backend does not own the session.
-    explicit RobotPidBackend(device::RobotSession* session, QObject* parent = nullptr);
+    // It does not own the session.
+    explicit RobotPidTuning(device::RobotSession* session, QObject* parent = nullptr);
 
     QString name() const override { return tr("robot"); }
     bool canSave() const override { return true; }
@@ -95,4 +95,4 @@ private:
     std::function<void()> deliver_;
 };
 
-} // namespace delta::ui
+} // namespace delta::device

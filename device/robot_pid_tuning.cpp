@@ -1,12 +1,12 @@
-// RobotPidBackend: gains, step captures and relay autotune on the robot, from RobotSession's typed signals.
-#include "ui/pid/robot_pid_backend.h"
+// RobotPidTuning: gains, step captures and relay autotune on the robot, from RobotSession's typed signals.
+#include "device/robot_pid_tuning.h"
 
 #include "device/robot_session.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace delta::ui {
+namespace delta::device {
 
 namespace {
 bool commandIs(const QString& command, const char* name) {
@@ -15,16 +15,16 @@ bool commandIs(const QString& command, const char* name) {
 }
 } // namespace
 
-RobotPidBackend::RobotPidBackend(device::RobotSession* session, QObject* parent) : PidBackend(parent), session_(session) {
+RobotPidTuning::RobotPidTuning(device::RobotSession* session, QObject* parent) : PidTuning(parent), session_(session) {
     if (!session_)
         return;
-    connect(session_, &device::RobotSession::gainsReported, this, &RobotPidBackend::onGains);
-    connect(session_, &device::RobotSession::stepCaptured, this, &RobotPidBackend::onCaptured);
-    connect(session_, &device::RobotSession::captureFailed, this, &RobotPidBackend::onCaptureFailed);
-    connect(session_, &device::RobotSession::autotuneFinished, this, &RobotPidBackend::onAutotune);
-    connect(session_, &device::RobotSession::positionChanged, this, &RobotPidBackend::onPosition);
-    connect(session_, &device::RobotSession::autotuneSampled, this, &RobotPidBackend::onSample);
-    connect(session_, &device::RobotSession::commandFailed, this, &RobotPidBackend::onCommandFailed);
+    connect(session_, &device::RobotSession::gainsReported, this, &RobotPidTuning::onGains);
+    connect(session_, &device::RobotSession::stepCaptured, this, &RobotPidTuning::onCaptured);
+    connect(session_, &device::RobotSession::captureFailed, this, &RobotPidTuning::onCaptureFailed);
+    connect(session_, &device::RobotSession::autotuneFinished, this, &RobotPidTuning::onAutotune);
+    connect(session_, &device::RobotSession::positionChanged, this, &RobotPidTuning::onPosition);
+    connect(session_, &device::RobotSession::autotuneSampled, this, &RobotPidTuning::onSample);
+    connect(session_, &device::RobotSession::commandFailed, this, &RobotPidTuning::onCommandFailed);
     connect(session_, &device::RobotSession::connected, this, [this] {
         // The friction compensation F of each column, so that applying P, I, D keeps it.
         frictionPwm_.fill(std::nullopt);
@@ -62,7 +62,7 @@ RobotPidBackend::RobotPidBackend(device::RobotSession* session, QObject* parent)
     });
 }
 
-void RobotPidBackend::requestGains(int column) {
+void RobotPidTuning::requestGains(int column) {
     if (!session_) {
         emit failed(tr("No robot session."));
         return;
@@ -71,7 +71,7 @@ void RobotPidBackend::requestGains(int column) {
         emit failed(r.message());
 }
 
-bool RobotPidBackend::sendGains(int column, const delta::control::PidGains& gains, double frictionPwm) {
+bool RobotPidTuning::sendGains(int column, const delta::control::PidGains& gains, double frictionPwm) {
     device::ColumnGains g;
     g.column = column;
     g.kp = gains.kp;
@@ -85,7 +85,7 @@ bool RobotPidBackend::sendGains(int column, const delta::control::PidGains& gain
     return true;
 }
 
-void RobotPidBackend::applyGains(int column, const delta::control::PidGains& gains) {
+void RobotPidTuning::applyGains(int column, const delta::control::PidGains& gains) {
     if (!session_) {
         emit failed(tr("No robot session."));
         return;
@@ -107,7 +107,7 @@ void RobotPidBackend::applyGains(int column, const delta::control::PidGains& gai
     pendingApply_[c] = gains;
 }
 
-void RobotPidBackend::saveGains() {
+void RobotPidTuning::saveGains() {
     if (!session_) {
         emit failed(tr("No robot session."));
         return;
@@ -119,7 +119,7 @@ void RobotPidBackend::saveGains() {
     emit message(tr("Settings stored in EEPROM (M500)."));
 }
 
-bool RobotPidBackend::refuseUnhomed(const QString& what) {
+bool RobotPidTuning::refuseUnhomed(const QString& what) {
     if (session_->state() == device::RobotState::Disconnected) {
         emit failed(tr("Cannot %1: not connected.").arg(what));
         return true;
@@ -131,7 +131,7 @@ bool RobotPidBackend::refuseUnhomed(const QString& what) {
     return false;
 }
 
-void RobotPidBackend::runStep(int column, double stepCounts, double durationS) {
+void RobotPidTuning::runStep(int column, double stepCounts, double durationS) {
     if (!session_) {
         emit failed(tr("No robot session."));
         return;
@@ -153,7 +153,7 @@ void RobotPidBackend::runStep(int column, double stepCounts, double durationS) {
     startStep(step);
 }
 
-void RobotPidBackend::startStep(const PendingStep& step) {
+void RobotPidTuning::startStep(const PendingStep& step) {
     const int durationMs = int(std::lround(step.durationS * 1000));
     const int decimation = std::max(1, (durationMs + kMaxCaptureSamples - 1) / kMaxCaptureSamples);
     if (const device::Result r = session_->captureStep(step.column, int(std::lround(step.stepCounts)), durationMs, decimation);
@@ -170,7 +170,7 @@ void RobotPidBackend::startStep(const PendingStep& step) {
                      .arg(decimation));
 }
 
-void RobotPidBackend::runAutotune(int column, const AutotuneRequest& request) {
+void RobotPidTuning::runAutotune(int column, const AutotuneRequest& request) {
     if (!session_) {
         emit failed(tr("No robot session."));
         return;
@@ -199,7 +199,7 @@ void RobotPidBackend::runAutotune(int column, const AutotuneRequest& request) {
                      .arg(request.cycles));
 }
 
-delta::control::StepRecord RobotPidBackend::toRecord(const device::StepCapture& capture) {
+delta::control::StepRecord RobotPidTuning::toRecord(const device::StepCapture& capture) {
     delta::control::StepRecord r;
     const std::size_t n = capture.samples.size();
     r.timeS.reserve(n);
@@ -215,19 +215,19 @@ delta::control::StepRecord RobotPidBackend::toRecord(const device::StepCapture& 
     return r;
 }
 
-void RobotPidBackend::deliverWhenIdle(std::function<void()> emitResult) {
+void RobotPidTuning::deliverWhenIdle(std::function<void()> emitResult) {
     if (session_ && session_->state() == device::RobotState::Idle)
         emitResult();
     else
         deliver_ = std::move(emitResult);
 }
 
-void RobotPidBackend::finish() {
+void RobotPidTuning::finish() {
     operation_ = Operation::None;
     pendingStep_.reset();
 }
 
-void RobotPidBackend::onGains(const device::ColumnGains& g) {
+void RobotPidTuning::onGains(const device::ColumnGains& g) {
     if (g.column < 0 || g.column > 2)
         return;
     const auto c = std::size_t(g.column);
@@ -251,21 +251,21 @@ void RobotPidBackend::onGains(const device::ColumnGains& g) {
     emit gainsReported(g.column, {g.kp, g.ki, g.kd});
 }
 
-void RobotPidBackend::onCaptured(const device::StepCapture& capture) {
+void RobotPidTuning::onCaptured(const device::StepCapture& capture) {
     if (operation_ != Operation::Step || capture.column != operationColumn_)
         return;  // not ours (the console or deltactl asked for it)
     finish();
     deliverWhenIdle([this, column = capture.column, record = toRecord(capture)] { emit stepFinished(column, record); });
 }
 
-void RobotPidBackend::onCaptureFailed(const QString& reason) {
+void RobotPidTuning::onCaptureFailed(const QString& reason) {
     if (operation_ != Operation::Step)
         return;
     finish();
     emit failed(tr("Step on column %1 failed: %2").arg(QChar('A' + operationColumn_)).arg(reason));
 }
 
-void RobotPidBackend::onAutotune(const device::AutotuneResult& result) {
+void RobotPidTuning::onAutotune(const device::AutotuneResult& result) {
     if (operation_ != Operation::Autotune || result.column != operationColumn_)
         return;
     finish();
@@ -280,7 +280,7 @@ void RobotPidBackend::onAutotune(const device::AutotuneResult& result) {
     deliverWhenIdle([this, column = result.column, a] { emit autotuneFinished(column, a); });
 }
 
-void RobotPidBackend::onPosition(const device::RobotPosition& p) {
+void RobotPidTuning::onPosition(const device::RobotPosition& p) {
     if (operation_ != Operation::Autotune || liveSamples_)
         return;
     // A firmware without Cap:AUTOTUNE_SAMPLES sends no relay samples while M303 runs: the live plot
@@ -291,14 +291,14 @@ void RobotPidBackend::onPosition(const device::RobotPosition& p) {
     emit autotuneSamples(operationColumn_, {t}, {double(p.counts[std::size_t(operationColumn_)])});
 }
 
-void RobotPidBackend::onSample(const device::AutotuneSample& s) {
+void RobotPidTuning::onSample(const device::AutotuneSample& s) {
     // The firmware's own samples (50 Hz, timed by its tick clock): the relay's oscillation as it runs.
     if (operation_ != Operation::Autotune || !liveSamples_ || s.column != operationColumn_)
         return;
     emit autotuneSamples(operationColumn_, {s.timeS}, {double(s.positionCounts)});
 }
 
-void RobotPidBackend::onCommandFailed(const QString& command, const QString& reason) {
+void RobotPidTuning::onCommandFailed(const QString& command, const QString& reason) {
     if (commandIs(command, "M301")) {
         for (auto& p : pendingApply_)
             p.reset();
@@ -317,4 +317,4 @@ void RobotPidBackend::onCommandFailed(const QString& command, const QString& rea
     // M1101 failures arrive as captureFailed as well: reported there once.
 }
 
-} // namespace delta::ui
+} // namespace delta::device

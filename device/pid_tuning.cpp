@@ -1,32 +1,32 @@
-// The offline PID backend: step tests and relay autotune on the plant model, replayed for live plotting.
-#include "ui/pid/pid_backend.h"
+// The offline PID tuning: step tests and relay autotune on the plant model, replayed for live plotting.
+#include "device/pid_tuning.h"
 
 #include <algorithm>
 
-namespace delta::ui {
+namespace delta::device {
 
-OfflinePidBackend::OfflinePidBackend(QObject* parent)
-    : PidBackend(parent), params_(delta::plant::Params::thesisPrototype()) {
+OfflinePidTuning::OfflinePidTuning(QObject* parent)
+    : PidTuning(parent), params_(delta::plant::Params::thesisPrototype()) {
     // Start from the firmware's tuned defaults (firmware/core/settings.cpp: Kp 12, Ki 60, Kd 0.3).
     gains_.fill({12.0, 60.0, 0.3});
     replay_.setInterval(33);
-    connect(&replay_, &QTimer::timeout, this, &OfflinePidBackend::replayTick);
+    connect(&replay_, &QTimer::timeout, this, &OfflinePidTuning::replayTick);
 }
 
-void OfflinePidBackend::requestGains(int column) {
+void OfflinePidTuning::requestGains(int column) {
     const int c = std::clamp(column, 0, 2);
     QTimer::singleShot(0, this, [this, c] { emit gainsReported(c, gains_[std::size_t(c)]); });
 }
 
-void OfflinePidBackend::applyGains(int column, const delta::control::PidGains& gains) {
+void OfflinePidTuning::applyGains(int column, const delta::control::PidGains& gains) {
     const int c = std::clamp(column, 0, 2);
     gains_[std::size_t(c)] = gains;
     emit gainsReported(c, gains);
 }
 
-void OfflinePidBackend::saveGains() { emit failed(tr("The plant model has no EEPROM: gains are kept for this session only.")); }
+void OfflinePidTuning::saveGains() { emit failed(tr("The plant model has no EEPROM: gains are kept for this session only.")); }
 
-void OfflinePidBackend::runStep(int column, double stepCounts, double durationS) {
+void OfflinePidTuning::runStep(int column, double stepCounts, double durationS) {
     if (replay_.isActive()) {
         emit failed(tr("An autotune is running."));
         return;
@@ -43,7 +43,7 @@ void OfflinePidBackend::runStep(int column, double stepCounts, double durationS)
     }
 }
 
-void OfflinePidBackend::runAutotune(int column, const AutotuneRequest& request) {
+void OfflinePidTuning::runAutotune(int column, const AutotuneRequest& request) {
     if (replay_.isActive()) {
         emit failed(tr("An autotune is already running."));
         return;
@@ -76,7 +76,7 @@ void OfflinePidBackend::runAutotune(int column, const AutotuneRequest& request) 
     }
 }
 
-void OfflinePidBackend::replayTick() {
+void OfflinePidTuning::replayTick() {
     // Each timer tick releases the next `interval × speed` of simulated time, so the plot grows
     // at the chosen pace however long the drawing takes.
     const double stepS = replaySpeed_ <= 0 ? 1e300 : replay_.interval() / 1000.0 * replaySpeed_;
@@ -98,4 +98,4 @@ void OfflinePidBackend::replayTick() {
     }
 }
 
-} // namespace delta::ui
+} // namespace delta::device

@@ -1,4 +1,4 @@
-// PidBackend: what the PID panel drives — the robot through RobotSession, or the plant model offline; and the offline one.
+// PidTuning: the PID experiments the PID panel and others drive — on the robot through RobotSession (RobotPidTuning), or on the plant model offline (OfflinePidTuning, here).
 #pragma once
 
 #include "core/control/autotune.h"
@@ -14,7 +14,7 @@
 #include <array>
 #include <vector>
 
-namespace delta::ui {
+namespace delta::device {
 
 // Relay autotune request: half the relay swing, hysteresis, cycles to run.
 struct AutotuneRequest {
@@ -24,7 +24,7 @@ struct AutotuneRequest {
 };
 
 // The panel's view of a tuning target. Results arrive as signals, never as return values.
-class PidBackend : public QObject {
+class PidTuning : public QObject {
     Q_OBJECT
 public:
     using QObject::QObject;
@@ -48,10 +48,10 @@ signals:
 
 // The same experiments on the plant model in core (core/plant, core/control): no robot needed.
 // Gains live here per column; relay samples are replayed at about real time so the plot grows live.
-class OfflinePidBackend : public PidBackend {
+class OfflinePidTuning : public PidTuning {
     Q_OBJECT
 public:
-    explicit OfflinePidBackend(QObject* parent = nullptr);
+    explicit OfflinePidTuning(QObject* parent = nullptr);
     QString name() const override { return tr("plant model (offline)"); }
     bool canSave() const override { return false; }
     void requestGains(int column) override;
@@ -81,7 +81,7 @@ private:
     delta::control::RelayAnalysis replayResult_;
 };
 
-} // namespace delta::ui
+} // namespace delta::device
 
 Q_DECLARE_METATYPE(delta::control::PidGains)
 Q_DECLARE_METATYPE(delta::control::StepRecord)
