@@ -706,7 +706,8 @@ void JobStreamer::feed() {
                 doneTimeS_ += s.timeS;
                 continue;
             }
-            s.id = session_->sendTracked(QString::fromStdString(commands[k]), [this](const CommandReply& r) { onReplied(r); });
+            s.id = session_->sendTracked(
+                QString::fromStdString(commands[k]), [this](const CommandReply& r) { onReplied(r); }, s.timeS);
             if (s.id == 0) {
                 fail(QStringLiteral("line %1: cannot send: %2").arg(lineNo_).arg(proto->lastRefusal()));
                 return;

@@ -418,7 +418,7 @@ void LineProtocol::suspend() {
 
 // ---- sending ---------------------------------------------------------------------------------
 
-quint64 LineProtocol::send(const QString& command) {
+quint64 LineProtocol::send(const QString& command, double runS) {
     const QByteArray bytes = command.toLatin1();
     if (bytes.isEmpty() || std::size_t(bytes.size()) > kMaxCommandBytes) {
         lastRefusal_ = bytes.isEmpty() ? QStringLiteral("empty command")
@@ -433,6 +433,7 @@ quint64 LineProtocol::send(const QString& command) {
     Entry e;
     e.id = nextId_++;
     e.command = bytes.toStdString();
+    e.runS = runS > 0 ? runS : 0;
     const quint64 id = e.id;
     queue_.push_back(std::move(e));
     if (!dispatching_)
@@ -445,6 +446,17 @@ const LineProtocol::Entry* LineProtocol::entry(long number) const {
     if (index < 0 || index >= long(sent_.size()))
         return nullptr;
     return &sent_[std::size_t(index)];
+}
+
+double LineProtocol::pendingRunS() const {
+    double s = 0;
+    for (const Entry& e : sent_)
+        s += e.runS;
+    return s;
+}
+
+qint64 LineProtocol::plannerFullSilenceMs() const {
+    return qint64(opt_.replyTimeoutMs) * opt_.maxTimeouts + qint64(1000.0 * kPendingRunMargin * pendingRunS());
 }
 
 std::size_t LineProtocol::unconfirmedBytes() const {
@@ -927,6 +939,21 @@ void LineProtocol::onReplyTimeout() {
         // receive buffer: until the next ok, one probe when unconfirmed lines are in that buffer
         // already (the byte budget leaves room for one copy), kMaxPlannerProbes when only the last
         // line is repeated.
+        // A live firmware's planner frees a slot within the planned time of the moves in it
+        // (every one of them is among the lines without their ok), and then its ok comes: silence
+        // beyond that, with the probes unanswered, is a dead link (an unplugged board behind a
+        // port that stays open, a pty whose other side hung up unseen), not a busy robot.
+        if (heard_.elapsed() >= plannerFullSilenceMs()) {
+            ++stats_.timeouts;
+            emit linkDead(QStringLiteral("no reply from the firmware for %1 s on %2 while its planner was full: %3 "
+                                         "lines without their ok, planned to run %4 s (the bound: %5 s)")
+                              .arg(heard_.elapsed() / 1000.0, 0, 'f', 1)
+                              .arg(transport_->description())
+                              .arg(sent_.size())
+                              .arg(pendingRunS(), 0, 'f', 1)
+                              .arg(plannerFullSilenceMs() / 1000.0, 0, 'f', 1));
+            return;
+        }
         const int most = acked_ == nextNumber_ - 1 ? kMaxPlannerProbes : 1;
         if (plannerProbes_ < most) {
             ++plannerProbes_;

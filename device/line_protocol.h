@@ -100,8 +100,11 @@ public:
     void suspend();
 
     // Queues a command (comment-free, at most kMaxCommandBytes). Returns its id (>0), or 0 when
-    // the text does not fit a line (see lastRefusal()).
-    quint64 send(const QString& command);
+    // the text does not fit a line (see lastRefusal()). runS: the time the command keeps the
+    // robot busy as planned by the sender (a move's length over its feed; 0: unknown or none);
+    // while the planner is full the firmware may stay silent that long, and no longer
+    // (pendingRunS()).
+    quint64 send(const QString& command, double runS = 0);
     QString lastRefusal() const { return lastRefusal_; }
     // Writes an emergency command or byte at once, ahead of every queued line. dropQueued
     // also cancels the lines not yet sent (they finish with "cancelled").
@@ -126,6 +129,12 @@ public:
     // Bytes of lines on the wire the firmware has not confirmed, and the most the client allows.
     std::size_t unconfirmedBytes() const;
     std::size_t byteBudget() const;
+    // The planned run time (send()'s runS) of every line sent whose ok has not come.
+    double pendingRunS() const;
+    // How long a firmware whose last ok said the planner is full may stay silent: the reply
+    // timeouts (maxTimeouts × replyTimeoutMs) plus kPendingRunMargin × pendingRunS().
+    qint64 plannerFullSilenceMs() const;
+    static constexpr double kPendingRunMargin = 2.0;  // planned time without acceleration: real moves are slower
 
     struct Stats {
         std::uint64_t linesSent = 0;     // first sends
@@ -158,7 +167,8 @@ signals:
     // Which framing the link runs in when that is news: plain because the firmware offers no CRC
     // framing, a framing mismatch found and being repaired, CRC framing back.
     void framingNote(const QString& text);
-    // The firmware stopped answering (maxTimeouts timeouts in a row).
+    // The firmware stopped answering: nothing readable for maxTimeouts × replyTimeoutMs, or,
+    // while its last ok said the planner is full, for plannerFullSilenceMs().
     void linkDead(const QString& reason);
     // The firmware confirmed having every line through this wire number (custody, not execution).
     void confirmed(long lineNumber);
@@ -169,6 +179,7 @@ private:
     struct Entry {
         quint64 id = 0;  // 0: internal (emergency line)
         std::string command;
+        double runS = 0;   // send()'s planned run time
         long number = -1;  // assigned when first sent
         std::size_t wireBytes = 0;  // framed, with its '\n'
     };

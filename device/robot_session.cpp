@@ -590,10 +590,10 @@ Result RobotSession::requestJobLineCount(std::function<void(const JobLineCount&,
     return Result::success();
 }
 
-quint64 RobotSession::sendTracked(const QString& command, std::function<void(const CommandReply&)> done) {
+quint64 RobotSession::sendTracked(const QString& command, std::function<void(const CommandReply&)> done, double runS) {
     if (!protocol_)
         return 0;
-    const quint64 id = protocol_->send(command);
+    const quint64 id = protocol_->send(command, runS);
     if (id != 0)
         pending_[id] = {command, std::move(done)};
     return id;

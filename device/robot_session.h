@@ -199,7 +199,8 @@ public:
     // Cap:JOB_LINE_COUNT, refused, link lost).
     Result requestJobLineCount(std::function<void(const JobLineCount&, const QString& error)> done);
     // Sends one line and calls `done` with its reply (0 when refused, see LineProtocol::lastRefusal).
-    quint64 sendTracked(const QString& command, std::function<void(const CommandReply&)> done = {});
+    // runS: its planned run time (LineProtocol::send).
+    quint64 sendTracked(const QString& command, std::function<void(const CommandReply&)> done = {}, double runS = 0);
 
     // Why a motion to p (from the current position when known) is refused; empty when it is fine.
     QString workspaceRefusal(const Eigen::Vector3d& target) const;

@@ -4,6 +4,7 @@
 #include "device/line_protocol.h"
 #include "device/sim_transport.h"
 
+#include <QElapsedTimer>
 #include <QRandomGenerator>
 #include <QSignalSpy>
 #include <QTest>
@@ -193,6 +194,37 @@ private:
     QByteArray line_;
 };
 
+// Passes bytes to and from another transport until `mute`: then nothing passes either way, the
+// port staying open (a board that lost power behind its USB-serial adapter). Notes when the
+// last byte came, and whether an ok said the planner was full (P0).
+class MutableTransport : public RelayTransport {
+public:
+    explicit MutableTransport(Transport* inner) : RelayTransport(inner, QStringLiteral("mutable")) { last.start(); }
+    bool mute = false;
+    bool plannerFull = false;  // the latest ok had P0
+    QElapsedTimer last;        // since the last byte that came
+
+protected:
+    QByteArray incoming(const QByteArray& bytes) override {
+        if (mute)
+            return {};
+        last.start();
+        for (char c : bytes) {
+            line_ += c;
+            if (c != '\n')
+                continue;
+            if (line_.startsWith("ok"))
+                plannerFull = line_.contains(" P0 ") || line_.trimmed().endsWith(" P0");
+            line_.clear();
+        }
+        return bytes;
+    }
+    QByteArray outgoing(const QByteArray& bytes) override { return mute ? QByteArray() : bytes; }
+
+private:
+    QByteArray line_;
+};
+
 SimTransport::Options instantSim() {
     SimTransport::Options o;
     o.config.instantMotion = true;
@@ -365,6 +397,48 @@ private slots:
         QVERIFY2(proto.stats().plannerProbes >= 1, qPrintable(oks));
         QCOMPARE(proto.stats().timeouts, std::uint64_t(0));  // probes do not count towards a dead link
         QCOMPARE(executed, sent);                             // nothing run twice by the probe
+    }
+
+    void aSilentLinkWithThePlannerFullIsDeadAfterThePlannedTime() {
+        // The last ok said the planner is full, then nothing comes any more: no ok is due before
+        // a planned move ends, so the silence is allowed the reply timeouts (6 x 300 ms here) plus
+        // twice the planned time of the lines without their ok, and no more (it once was allowed
+        // for ever: `deltactl run` hung on a link that went quiet). Long moves (10 mm at 0.5 mm/s:
+        // 20 s each, 0.5 s of wall time in the instant sim) keep the planner full.
+        SimTransport sim(instantSim());
+        MutableTransport link(&sim);
+        LineProtocol::Options o;
+        o.replyTimeoutMs = 300;
+        LineProtocol proto(&link, o);
+        QSignalSpy ready(&proto, &LineProtocol::ready);
+        QVERIFY(link.open());
+        proto.begin();
+        QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
+        QVERIFY(proto.send(QStringLiteral("G28")));
+        QTRY_VERIFY_WITH_TIMEOUT(proto.isIdle(), 10000);
+        constexpr double kRunS = 0.2;  // as the sender planned each line (not the moves' 20 s: the bound follows it)
+        for (int i = 0; i < 30; ++i)
+            QVERIFY(proto.send(QStringLiteral("G1 X%1 Y0 Z250 F30").arg(i % 2 ? 5 : -5), kRunS));
+        QTRY_VERIFY_WITH_TIMEOUT(link.plannerFull && proto.inFlightCount() > 0, 10000);
+        link.mute = true;
+        const int waiting = proto.inFlightCount();
+        const qint64 bound = proto.plannerFullSilenceMs();
+        QCOMPARE(proto.pendingRunS(), kRunS * waiting);
+        QCOMPARE(bound, qint64(6 * 300 + 1000 * LineProtocol::kPendingRunMargin * kRunS * waiting));
+        qint64 silentMs = -1;
+        QString why;
+        connect(&proto, &LineProtocol::linkDead, this, [&](const QString& w) {
+            silentMs = link.last.elapsed();
+            why = w;
+        });
+        QTRY_VERIFY_WITH_TIMEOUT(silentMs >= 0, int(bound) + 5000);
+        const QString when = QStringLiteral("dead after %1 ms of silence, bound %2 ms").arg(silentMs).arg(bound);
+        QVERIFY2(silentMs >= bound, qPrintable(when));
+        QVERIFY2(silentMs <= bound + o.replyTimeoutMs + 2000, qPrintable(when));
+        QVERIFY2(why.contains(QLatin1String("planner was full")) && why.contains(QString::number(waiting)),
+                 qPrintable(why));
+        qInfo("%d lines without their ok, %.1f s planned: dead after %lld ms of silence (bound %lld ms): %s", waiting,
+              proto.pendingRunS(), silentMs, bound, qPrintable(why));
     }
 
     void emergencyGoesAheadOfQueuedLines() {

@@ -10,6 +10,14 @@
 #include <unistd.h>
 
 namespace {
+// Every descriptor the proxy holds is close-on-exec: a client started by the test (QProcess forks
+// and execs) must not inherit the proxy's end of the link, or closing that end would not hang up
+// the client's side (the inherited master copy keeps the pty alive, silent).
+void closeOnExec(int fd) {
+    if (fd >= 0)
+        ::fcntl(fd, F_SETFD, ::fcntl(fd, F_GETFD) | FD_CLOEXEC);
+}
+
 void makeRaw(int fd) {
     termios t{};
     if (tcgetattr(fd, &t) == 0) {
@@ -36,6 +44,7 @@ bool PtyFaultProxy::start(QString* error) {
         *error = QStringLiteral("cannot open %1: %2").arg(targetPath_, QString::fromLocal8Bit(strerror(errno)));
         return false;
     }
+    closeOnExec(target_);
     makeRaw(target_);
     targetNotifier_ = std::make_unique<QSocketNotifier>(target_, QSocketNotifier::Read);
     connect(targetNotifier_.get(), &QSocketNotifier::activated, this, [this] { pipe(target_, master_, false); });
@@ -44,13 +53,14 @@ bool PtyFaultProxy::start(QString* error) {
 
 bool PtyFaultProxy::openClientSide(QString* error) {
     master_ = posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK);
+    closeOnExec(master_);
     if (master_ < 0 || grantpt(master_) != 0 || unlockpt(master_) != 0) {
         *error = QStringLiteral("cannot open a pty");
         return false;
     }
     const QString slavePath = QString::fromLocal8Bit(ptsname(master_));
     // Hold the slave open too, raw, so that nothing is echoed before the client sets its mode.
-    slave_ = ::open(slavePath.toLocal8Bit().constData(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+    slave_ = ::open(slavePath.toLocal8Bit().constData(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
     makeRaw(slave_);
     makeRaw(master_);
     QFile::remove(linkPath_);
@@ -82,6 +92,16 @@ void PtyFaultProxy::bounce(int downMs) {
     });
 }
 
+void PtyFaultProxy::silence(int ms) {
+    mute_ = ms > 0;
+    const int generation = ++muteGeneration_;
+    if (ms > 0)
+        QTimer::singleShot(ms, this, [this, generation] {
+            if (generation == muteGeneration_)
+                mute_ = false;
+        });
+}
+
 QByteArray PtyFaultProxy::mangle(const char* data, int n, bool towardsTarget) {
     if (!(towardsTarget ? faults_.towardsTarget : faults_.towardsClient))
         return QByteArray(data, n);
@@ -109,8 +129,8 @@ void PtyFaultProxy::pipe(int from, int to, bool towardsTarget) {
         const ssize_t n = ::read(from, buf, sizeof buf);
         if (n <= 0)
             return;  // EAGAIN, or the client side has no reader (EIO): nothing to forward
-        if (to < 0)
-            continue;  // link down: bytes are lost, as on an unplugged wire
+        if (to < 0 || mute_)
+            continue;  // link down or silent: bytes are lost, as on an unplugged wire
         const QByteArray out = mangle(buf, int(n), towardsTarget);
         (towardsTarget ? bytesToTarget : bytesToClient) += out.size();
         qsizetype done = 0;

@@ -27,6 +27,9 @@ public:
     // Closes the client's side (the client sees its port fail) and, after `downMs`, offers a new
     // pty behind the same link.
     void bounce(int downMs);
+    // Drops every byte both ways while the client's port stays open and quiet (a USB-serial
+    // adapter whose board lost power): for `ms`, or until silence(0).
+    void silence(int ms);
     int corrupted = 0, dropped = 0, bounces = 0;
     qint64 bytesToClient = 0, bytesToTarget = 0;  // forwarded, after the faults
 
@@ -40,5 +43,7 @@ private:
     int target_ = -1, master_ = -1, slave_ = -1;
     std::unique_ptr<QSocketNotifier> targetNotifier_, masterNotifier_;
     Faults faults_;
+    bool mute_ = false;
+    int muteGeneration_ = 0;
     QRandomGenerator rng_;
 };

@@ -1,4 +1,4 @@
-// End-to-end: what a session leaves in the firmware when it ends (plain framing, no auto-report, no halt on refusal), checked with a plain sender on deltasim's pty; a killed `deltactl run` resumed with --resume runs every job line once.
+// End-to-end: what a session leaves in the firmware when it ends (plain framing, no auto-report, no halt on refusal), checked with a plain sender on deltasim's pty; a killed `deltactl run`, or one cut off by an unplugged or silent link, resumed with --resume runs every job line once.
 #include "circle_job.h"
 #include "deltasim_process.h"
 #include "pty_fault_proxy.h"
@@ -13,6 +13,9 @@
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QTest>
+
+#include <cmath>
+#include <functional>
 
 #include <fcntl.h>
 #include <termios.h>
@@ -322,6 +325,115 @@ private slots:
         Deltactl again(state);
         QCOMPARE(again.run(QStringList{QStringLiteral("run"), QStringLiteral("--resume"), path} + port, 30000), 1);
         QVERIFY2(again.output().contains(QLatin1String("no interrupted run")), "resumed a finished job");
+#endif
+    }
+
+    void linkLostLongerThanTheBridgeResumesExactly() {
+        // The link unplugged for 15 s in the middle of a 3000-line job, longer than the 10 s that
+        // `deltactl run` bridges: deltactl must see the hang-up, give up and end by itself (bound:
+        // the 10 s bridge, the 3 s the restore may take, and 20 s for the load), saying how to
+        // continue; then `run --resume` through the same link, back: every job line ran once.
+        cutTheLinkThenResume(
+            {QStringLiteral("--instant")}, circleJob(2999), 1000, [](PtyFaultProxy& p) { p.bounce(15000); },
+            [](PtyFaultProxy&) {}, 15500, 10000 + 3000 + 20000, QStringLiteral("link lost"));
+    }
+
+    void silentLinkWithThePlannerFullIsDeclaredLost() {
+        // The port stays open and nothing comes any more (a USB-serial adapter whose board lost
+        // power) while the firmware's planner is full, so that no ok is due until a planned move
+        // ends: real-time motion, 0.63 mm moves at 20 mm/s (31 ms each as planned). The session
+        // must declare the link dead once the silence outlasts the reply timeouts (6 x 2.5 s) plus
+        // twice the planned time of the lines without their ok (at most 64 lines x 31 ms: 2 s),
+        // checked every 2.5 s; after the reopen that finds it silent again, the same once more;
+        // then deltactl ends (exit 6): at most 2 x (15 + 4 + 2.5) + 3 (restore) + 20 (load) s.
+        // Then the link comes back and `run --resume` runs the rest: every job line ran once.
+        const Eigen::Vector3d home = homePositionMm(RobotProfile::thesisPrototype());
+        QStringList job{QStringLiteral("G28"), QStringLiteral("G1 X30 Y0 Z%1 F3000").arg(home.z() - 80, 0, 'f', 3)};
+        for (int i = 1; i < 300; ++i) {
+            const double a = 2 * M_PI * i / 300;
+            job << QStringLiteral("G1 X%1 Y%2 F1200").arg(30 * std::cos(a), 0, 'f', 3).arg(30 * std::sin(a), 0, 'f', 3);
+        }
+        cutTheLinkThenResume(
+            {}, job, 30, [](PtyFaultProxy& p) { p.silence(600000); }, [](PtyFaultProxy& p) { p.silence(0); }, 0,
+            2 * (15000 + 4000 + 2500) + 3000 + 20000, QStringLiteral("while its planner was full"));
+    }
+
+private:
+    // Runs `job` with `deltactl run` through a PtyFaultProxy; once `after` job lines ran, `cut`
+    // breaks the link: deltactl must end by itself within endMs, with exit 6 (link lost), a
+    // message containing `said` and the way to continue; `restore` mends the link (downMs after
+    // the cut at the earliest) and `run --resume` must finish the job, every job line run once.
+    // Waits pump the event loop (the proxy runs on it): no waitForFinished.
+    void cutTheLinkThenResume(const QStringList& simArgs, const QStringList& job, int after,
+                              const std::function<void(PtyFaultProxy&)>& cut,
+                              const std::function<void(PtyFaultProxy&)>& restore, int downMs, int endMs,
+                              const QString& said) {
+#ifndef DELTACTL_PATH
+        Q_UNUSED(simArgs) Q_UNUSED(job) Q_UNUSED(after) Q_UNUSED(cut) Q_UNUSED(restore) Q_UNUSED(downMs)
+        Q_UNUSED(endMs) Q_UNUSED(said)
+        QSKIP("deltactl is not built");
+#else
+        DeltasimProcess sim;
+        QString error;
+        QVERIFY2(sim.start(simArgs, &error), qPrintable(error));
+        QTemporaryDir dir;
+        const QString link = dir.filePath(QStringLiteral("deltasim-proxy"));
+        PtyFaultProxy proxy(sim.ptyPath(), link, 7);
+        QVERIFY2(proxy.start(&error), qPrintable(error));
+        const QString path = dir.filePath(QStringLiteral("job.gcode"));
+        {
+            QFile f(path);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write(job.join(QLatin1Char('\n')).toLatin1() + "\n");
+        }
+        const QString state = dir.filePath(QStringLiteral("state"));
+        const QStringList port{QStringLiteral("--port"), link};
+        const auto finish = [](QProcess& p, int ms) {
+            QElapsedTimer t;
+            t.start();
+            while (p.state() != QProcess::NotRunning && t.elapsed() < ms)
+                QTest::qWait(20);
+            return p.state() == QProcess::NotRunning;
+        };
+        Deltactl first(state);
+        first.start(QStringList{QStringLiteral("run"), path} + port);
+        QVERIFY(first.process.waitForStarted(5000));
+        QTRY_VERIFY_WITH_TIMEOUT(jobLinesOf(sim.executedLines()).size() >= after, 60000);
+        QElapsedTimer down;
+        down.start();
+        cut(proxy);
+        const bool ended = finish(first.process, endMs);
+        const double endedS = down.elapsed() / 1000.0;
+        const QString out = first.output();
+        if (!ended)
+            first.process.kill();
+        QVERIFY2(ended, qPrintable(QStringLiteral("deltactl did not end %1 s after the cut: %2").arg(endedS).arg(out)));
+        QVERIFY2(first.process.exitCode() == 6,
+                 qPrintable(QStringLiteral("exit %1: %2").arg(first.process.exitCode()).arg(out)));
+        QVERIFY2(out.contains(said), qPrintable(out));
+        QVERIFY2(out.contains(QLatin1String("--resume")), qPrintable(out));
+        const int ranBefore = int(jobLinesOf(sim.executedLines()).size());
+        QVERIFY2(ranBefore < job.size() - 100, "the job ended before the cut: the test proves nothing");
+        while (down.elapsed() < downMs)
+            QTest::qWait(50);
+        restore(proxy);
+        Deltactl resume(state);
+        QElapsedTimer clock;
+        clock.start();
+        resume.start(QStringList{QStringLiteral("run"), QStringLiteral("--resume"), path} + port);
+        const bool resumed = finish(resume.process, 120000);
+        if (!resumed)
+            resume.process.kill();
+        const QString again = resume.output();
+        QVERIFY2(resumed, qPrintable(QStringLiteral("deltactl --resume did not end within 120 s: %1").arg(again)));
+        QVERIFY2(resume.process.exitCode() == 0,
+                 qPrintable(QStringLiteral("exit %1: %2").arg(resume.process.exitCode()).arg(again)));
+        QTRY_COMPARE_WITH_TIMEOUT(jobLinesOf(sim.executedLines()).size(), job.size(), 5000);
+        QCOMPARE(jobLinesOf(sim.executedLines()), job);
+        const QStringList lines = out.split(QLatin1Char('\n'), Qt::SkipEmptyParts);
+        qInfo("cut after %d job lines had run; deltactl ended %.1f s after (exit 6): %s; resumed in %.1f s: %s",
+              ranBefore, endedS, qPrintable(lines.isEmpty() ? QString() : lines.last()), clock.elapsed() / 1000.0,
+              qPrintable(again.section(QLatin1Char('\n'), 0, 0)));
 #endif
     }
 };
