@@ -31,7 +31,8 @@ void printHelp(const Registry& registry) {
         out(QString("  %1\n      %2").arg(c.usage, c.summary));
     }
     out("\nExit codes: 0 done, 1 failed, 2 bad arguments, 3 outside the workspace; device commands also\n"
-        "4 no connection, 5 refused by the robot, 6 link lost (docs/device.md).\n"
+        "4 no connection, 5 refused by the robot, 6 link lost, 128 + the signal when run is interrupted\n"
+        "(130 for Ctrl-C; docs/device.md); calibrate also 7 fit refused (docs/calibration.md).\n"
         "'deltactl <command> --help' describes one command.");
 }
 

@@ -91,6 +91,10 @@ private slots:
                               "jog DX DY DZ", "move X Y Z", "grip ANGLE", "run FILE", "pid get C", "settings"})
             QVERIFY2(r.out.contains(QByteArray("\n  ") + c), c);
         QVERIFY2(r.out.contains("Exit codes: 0 done, 1 failed, 2 bad arguments, 3 outside the workspace"), r.both());
+        // Every code a command can return is named (docs/device.md, docs/calibration.md).
+        for (const char* code :
+             {"4 no connection", "5 refused by the robot", "6 link lost", "130 for Ctrl-C", "7 fit refused"})
+            QVERIFY2(r.out.contains(code), code);
 
         r = deltactl({QStringLiteral("move"), QStringLiteral("--help")});
         QCOMPARE(r.exitCode, 0);
@@ -337,6 +341,59 @@ private slots:
         QVERIFY2(countsAfter[1].toInteger() != countsBefore[1].toInteger() &&
                      std::abs(countsAfter[0].toInteger() - countsBefore[0].toInteger()) < 5,
                  r.out.constData());
+    }
+
+    // grip, settings and clear-alarm: what the firmware executed, and what it was never sent.
+    void gripSettingsAndClearAlarm() {
+        DeltasimProcess sim;
+        QString error;
+        QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
+        Run r = deltactl(QStringList{QStringLiteral("grip"), QStringLiteral("90")} + port(sim), env_);
+        QVERIFY2(r.exitCode == 0 && r.out.trimmed() == "gripper at 90.0°", r.both());
+        QVERIFY2(sim.executedLines().contains(QStringLiteral("M280 P0 S90")),
+                 qPrintable(sim.executedLines().join('\n')));
+
+        // Outside 0..180: refused by the session before sending (exit 5 today, "refused").
+        r = deltactl(QStringList{QStringLiteral("grip"), QStringLiteral("200"), QStringLiteral("--json")} + port(sim),
+                     env_);
+        QCOMPARE(r.exitCode, 5);
+        QCOMPARE(r.json()["error"].toString(), QStringLiteral("cannot move the gripper: 200° is outside 0..180°"));
+        for (const QString& l : sim.executedLines())
+            QVERIFY2(!l.startsWith(QLatin1String("M280")) || l == QStringLiteral("M280 P0 S90"), qPrintable(l));
+
+        r = deltactl(QStringList{QStringLiteral("settings"), QStringLiteral("--json")} + port(sim), env_);
+        QVERIFY2(r.exitCode == 0, r.both());
+        const QJsonArray settings = r.json()["settings"].toArray();
+        int geometry = 0;
+        for (const QJsonValue& v : settings)
+            geometry += v.toString().startsWith(QLatin1String("echo:M665 C")) ? 1 : 0;
+        QVERIFY2(geometry == 3, r.out.constData()); // one M665 line per column
+        QVERIFY(sim.executedLines().contains(QStringLiteral("M503")));
+        QVERIFY(!sim.executedLines().contains(QStringLiteral("M500")));
+
+        r = deltactl(QStringList{QStringLiteral("clear-alarm")} + port(sim), env_);
+        QVERIFY2(r.exitCode == 5 && r.err.trimmed() == "deltactl clear-alarm: cannot clear an alarm: there is none",
+                 r.both());
+        QVERIFY(!sim.executedLines().contains(QStringLiteral("M999")));
+    }
+
+    // calibration-plan: every target it plans is one ik calls reachable.
+    void calibrationPlanTargetsAreReachable() {
+        Run r = deltactl({QStringLiteral("calibration-plan"), QStringLiteral("--count"), QStringLiteral("4"),
+                          QStringLiteral("--json")});
+        QCOMPARE(r.exitCode, 0);
+        const QJsonArray targets = r.json()["targets"].toArray();
+        QCOMPARE(targets.size(), 4);
+        for (const QJsonValue& t : targets) {
+            const QJsonArray p = t.toArray();
+            QCOMPARE(p.size(), 3);
+            const Run ik = deltactl({QStringLiteral("ik"), QString::number(p[0].toDouble()),
+                                     QString::number(p[1].toDouble()), QString::number(p[2].toDouble())});
+            QVERIFY2(ik.exitCode == 0, ik.both());
+        }
+        r = deltactl({QStringLiteral("calibration-plan"), QStringLiteral("--count"), QStringLiteral("0")});
+        QCOMPARE(r.exitCode, 2);
+        QCOMPARE(r.err.trimmed(), QByteArray("deltactl calibration-plan: --count must be a whole number 1..100"));
     }
 
     // run's validation: a bad file is refused line by line (file: line: text: why), nothing sent;
