@@ -195,6 +195,7 @@ void LineProtocol::takeCapability(FirmwareInfo& info, const QString& t) {
         else if (name == QLatin1String("JOB_LINE_COUNT")) info.jobLineCount = on;
         else if (name == QLatin1String(portable::protocol::kFeedHoldCap)) info.feedHold = on;
         else if (name == QLatin1String(portable::protocol::kExecReportCap)) info.execReport = on;
+        else if (name == QLatin1String(portable::protocol::kBareStopsCap)) info.bareStops = on;
         else if (name == QLatin1String("RX_BUFFER")) info.rxBufferBytes = std::max(0, cap.section(QLatin1Char(':'), 1, 1).toInt());
     }
 }
@@ -612,9 +613,12 @@ void LineProtocol::emergency(Emergency e, bool dropQueuedLines) {
         return;
     }
     // The bare line still reaches the parser. CRC framing refuses it there with a Resend (not
-    // ours to act on); plain framing without N gives an ok that must not finish a queued line.
+    // ours to act on) unless the firmware takes bare stops (Cap:BARE_STOPS: its ok names the last
+    // line taken, as any numbered ok); plain framing without N gives an ok that must not finish a
+    // queued line.
     if (crcActive_) {
-        ++staleResends_;
+        if (!info_.bareStops)
+            ++staleResends_;
     } else if (!haveN_ && e != Emergency::Stop) {
         ++extraOks_;
         QTimer::singleShot(1000, this, [this] {

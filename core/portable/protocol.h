@@ -18,6 +18,10 @@ constexpr uint8_t kJogCancelByte = 0x85;    // single-byte jog cancel (never in 
 constexpr uint8_t kFeedHoldByte = 0x81;     // decelerate along the path at M1105 A and hold there
 constexpr uint8_t kResumeByte = 0x82;       // go on along the same path
 constexpr const char* kFeedHoldCap = "FEED_HOLD";
+// The stop words M112, M410 and M108 bare (no N, no checksum) are taken in CRC framing as well
+// (Cap:BARE_STOPS): the receive interrupt acted on them; the line gets an ok for the last line
+// taken, no Error and no Resend. Without the capability CRC framing refuses them (Error, Resend).
+constexpr const char* kBareStopsCap = "BARE_STOPS";
 constexpr uint32_t kBusyIntervalMs = 2000;  // "echo:busy: processing" period during blocking commands
 
 // Reply prefixes (firmware → host).

@@ -18,12 +18,13 @@ constexpr float kRate = static_cast<float>(Hal::kControlRateHz);
 // Mega's RAM).
 constexpr char kCapNames[] DELTA_FW_FLASH_ARRAY =
     "ADVANCED_OK\0EMERGENCY_PARSER\0AUTOREPORT_POS\0JOG_CANCEL_BYTE\0DELTA_CRC16\0STEP_CAPTURE\0AUTOTUNE\0"
-    "HALT_ON_REFUSAL\0AUTOTUNE_SAMPLES\0JOB_LINE_COUNT\0FEED_HOLD\0EXEC_REPORT";
-constexpr uint16_t kCapCount = 12;
+    "HALT_ON_REFUSAL\0AUTOTUNE_SAMPLES\0JOB_LINE_COUNT\0FEED_HOLD\0EXEC_REPORT\0BARE_STOPS";
+constexpr uint16_t kCapCount = 13;
 constexpr bool sameText(const char* a, const char* b) { return *a == *b && (*a == 0 || sameText(a + 1, b + 1)); }
-static_assert(sameText(kCapNames + sizeof kCapNames - 22, portable::protocol::kFeedHoldCap) &&
-                  sameText(kCapNames + sizeof kCapNames - 12, portable::protocol::kExecReportCap),
-              "the last capabilities are FEED_HOLD and EXEC_REPORT");
+static_assert(sameText(kCapNames + sizeof kCapNames - 33, portable::protocol::kFeedHoldCap) &&
+                  sameText(kCapNames + sizeof kCapNames - 23, portable::protocol::kExecReportCap) &&
+                  sameText(kCapNames + sizeof kCapNames - 11, portable::protocol::kBareStopsCap),
+              "the last capabilities are FEED_HOLD, EXEC_REPORT and BARE_STOPS");
 
 // The i-th name of kCapNames.
 const FlashText* capName(uint16_t i) {
@@ -674,6 +675,8 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         settings_.stallDuty = static_cast<uint16_t>(d);
         settings_.stallMs = static_cast<uint16_t>(sw);
         stall_.configure(settings_.stallDuty, msToTicks(settings_.stallMs));
+        toleranceQ4_ = settings_.toleranceCounts * 16;
+        followingQ4_ = settings_.maxFollowingCounts * 16;
         return Exec::Done;
     }
     }

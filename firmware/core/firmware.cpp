@@ -14,6 +14,9 @@ constexpr float kDt = 1.0f / static_cast<float>(Hal::kControlRateHz);
 constexpr float kRate = static_cast<float>(Hal::kControlRateHz);
 constexpr uint32_t kStallTicks = msToTicks(1000);  // all runners still this long: motion counts as done (stalled)
 constexpr uint32_t kRestTicks = msToTicks(200);    // a runner at rest after a ramp
+// A runner whose count has not changed for this long, within T of a standing set point, is in
+// position (holdInPosition): it stuck (a moving runner counts at least every 25 ms above 0.65 mm/s).
+constexpr uint8_t kInPositionTicks = static_cast<uint8_t>(msToTicks(25));
 
 float absf(float v) { return v < 0 ? -v : v; }
 
@@ -65,6 +68,8 @@ void Firmware::applySettings() {
     }
     ikHist_ = 0;
     stall_.configure(settings_.stallDuty, msToTicks(settings_.stallMs));
+    toleranceQ4_ = settings_.toleranceCounts * 16;
+    followingQ4_ = settings_.maxFollowingCounts * 16;
 }
 
 bool Firmware::loadStored(Settings& s) {
@@ -743,12 +748,20 @@ void Firmware::controlTick() {
     // in integers (the AVR has no FPU).
     const Mode mode = mode_;
     const bool relay = mode == Mode::Autotune;
-    const int32_t toleranceQ4 = times16(settings_.toleranceCounts);
-    const int32_t followingQ4 = times16(settings_.maxFollowingCounts);
+    const int32_t toleranceQ4 = toleranceQ4_;
+    const int32_t followingQ4 = followingQ4_;
     bool within = true;
     int16_t duty[3];
     // The column the relay drives or the capture steps (0xFF: none), one compare a column.
     const uint8_t special = relay || mode == Mode::Capture ? modeColumn_ : 0xFF;
+    // In position at a standstill: Run mode with the set points standing (at rest, a dwell, a feed
+    // hold once held). A runner within M1106 T of its set point whose count has not changed for
+    // kInPositionTicks has stuck: its drive goes off and its PID rests (integral and output 0) until
+    // the error leaves T or the set points move. It stays put on its own static friction: gravity
+    // pulls a runner with m·g·r = 0.25 kg · 9.81 · 6.37 mm = 0.016 N·m, its break-away friction is
+    // 0.45 N·m in the gearbox alone (core/plant: thesis prototype; a real gear motor holds likewise).
+    // Without this the integral winds up against that break-away friction until the runner slips
+    // past the set point and sticks again: a 2-5 count hunt at every standstill.
     for (uint8_t i = 0; i < 3; ++i) {
         if (relay && i == special) {
             duty[i] = static_cast<int16_t>(tuneHigh_ ? tuneRelay_ : -tuneRelay_);
@@ -771,6 +784,8 @@ void Firmware::controlTick() {
         if (magnitude > toleranceQ4)
             within = false;
     }
+    if (__builtin_expect(mode == Mode::Run && ((!moving_ && phase_ == 0) || hold_ == HoldHeld), 0))
+        holdInPosition(duty, toleranceQ4);  // a standstill (above)
     for (uint8_t i = 0; i < 3; ++i)
         duty_[i] = duty[i];
     hal_.setMotorDuties(duty);
@@ -799,6 +814,28 @@ void Firmware::controlTick() {
             spQ_[c] = captureBaseQ_;  // step back (not sampled); done once settled again
             settledTicks_ = 0;
             stillTicks_ = 0;
+        }
+    }
+}
+
+// At a standstill (controlTick, after the PID): a runner in position gets duty 0 and its PID rests;
+// the others keep the PID's duty, counting the ticks they rest within T. A standstill that did not
+// continue from the last tick starts the count afresh.
+void Firmware::holdInPosition(int16_t duty[3], int32_t toleranceQ4) {
+    const uint32_t now = ticks_;
+    if (now != standstillTick_ + 1)
+        inPosition_[0] = inPosition_[1] = inPosition_[2] = 0;
+    standstillTick_ = now;
+    for (uint8_t i = 0; i < 3; ++i) {
+        const int32_t e = pid_[i].lastErrorQ4();
+        if (pos_[i] != restPos_[i] || e > toleranceQ4 || e < -toleranceQ4) {
+            inPosition_[i] = 0;  // moved, or pushed out of position: the PID, from rest if it was
+            restPos_[i] = pos_[i];
+        } else if (inPosition_[i] < kInPositionTicks) {
+            ++inPosition_[i];
+        } else {
+            pid_[i].rest(pos_[i], e);
+            duty[i] = 0;
         }
     }
 }
@@ -1140,12 +1177,15 @@ void Firmware::reportTuneSample() {
         .str(" O").num(duty).end();
 }
 
-// echo:resumed for a resume the tick took, echo:hold once a hold is at rest; a dwell's timer
-// stands still in between.
+// echo:resumed for a resume the tick took, echo:hold once a hold is at rest, each followed by a
+// position report (where it stopped, where it goes on from: a host showing M154's once-a-second
+// reports would show a stale place); a dwell's timer stands still in between. 200 bytes free: the
+// note, the report (and a standing alarm's line), as the periodic report asks.
 void Firmware::reportHold(bool held) {
-    if (resumedNote_ && out_.free() >= 64) {
+    if (resumedNote_ && out_.free() >= 200) {
         resumedNote_ = false;
         out_.begin().str(DELTA_FW_FLASH(DELTA_PROTOCOL_RESUMED)).end();
+        reportPosition();
         if (jobCounting_)
             execEvent_ = DELTA_FW_FLASH(DELTA_PROTOCOL_EXEC_RESUMED);
         if (holdShown_) {
@@ -1154,9 +1194,10 @@ void Firmware::reportHold(bool held) {
                 waitUntilTick_ += ticks_;
         }
     }
-    if (held && hold_ == HoldHeld && !holdShown_ && !resumedNote_ && out_.free() >= 64) {
+    if (held && hold_ == HoldHeld && !holdShown_ && !resumedNote_ && out_.free() >= 200) {
         holdShown_ = true;
         out_.begin().str(DELTA_FW_FLASH(DELTA_PROTOCOL_HELD)).end();
+        reportPosition();
         if (jobCounting_)
             execEvent_ = DELTA_FW_FLASH(DELTA_PROTOCOL_EXEC_HELD);
         if (wait_ == Wait::Dwell)

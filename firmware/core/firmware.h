@@ -84,6 +84,10 @@ public:
     uint8_t commandSlotsFree() const { return static_cast<uint8_t>(kCommandSlots - cmdCount_); }
 
 private:
+#if defined(__GNUC__)
+    __attribute__((noinline)) // out of controlTick's moving path (tools/mega-tick-cycles)
+#endif
+    void holdInPosition(int16_t duty[3], int32_t toleranceQ4);
     enum class Exec : uint8_t { Done, Retry, Started, Refused };
     enum class Wait : uint8_t { None, Dwell, Motion, Homing, Jog, Capture, Autotune, Report };
     enum : uint8_t { HoldNone = 0, HoldStopping, HoldHeld };  // hold_
@@ -180,6 +184,12 @@ private:
     bool switchOpen_[3] = {false, false, false};
     uint16_t settledTicks_ = 0;    // consecutive ticks with every runner within tolerance
     uint16_t stillTicks_ = 0;      // consecutive ticks with no encoder moving
+    // In position at a standstill (controlTick, holdInPosition): ticks each runner has rested within
+    // T (kInPositionTicks: in position, drive off), whether the last tick was a standstill.
+    uint8_t inPosition_[3] = {0, 0, 0};
+    int32_t restPos_[3] = {0, 0, 0};  // the count each runner has rested at since
+    uint32_t standstillTick_ = 0;     // the last standstill tick
+    int32_t toleranceQ4_ = 0, followingQ4_ = 0;  // M1106 T and E in 1/16 count (applySettings, M1106)
     int32_t zero_[3] = {0, 0, 0};
     int32_t pos_[3] = {0, 0, 0};
     int32_t lastPos_[3] = {0, 0, 0};

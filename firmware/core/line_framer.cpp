@@ -94,7 +94,12 @@ Frame LineFramer::process(char* line, size_t length, LineFault fault) {
             break;
         }
     }
-    if (strong_ && (!numbered || !mark || *mark != portable::protocol::kCrcMark))
+    // The stop words bare (M112, M410, M108; Cap:BARE_STOPS), as the receive interrupt's emergency
+    // parser acted on them already: taken in every framing, without N or CRC, answered with an ok
+    // for the last line taken (no Error, no Resend); anything else bare is refused in CRC framing.
+    const int32_t bare = numbered || mark ? -1 : mCode(p);
+    const bool stopWord = (bare == 112 || bare == 410 || bare == 108) && p[4] == 0;
+    if (strong_ && !stopWord && (!numbered || !mark || *mark != portable::protocol::kCrcMark))
         return refuse(DELTA_FW_FLASH("CRC framing required (N<n> <command>^<crc>)"), true);
     if (numbered && !mark)
         return refuse(DELTA_FW_FLASH("No Checksum with line number"), true);

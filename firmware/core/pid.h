@@ -69,6 +69,17 @@ public:
     // [1/4096 count per sample] for the feed-forward → duty.
     int16_t update(int32_t setpointQ12, int32_t input, int32_t velocityQ12);
 
+    // In position (the firmware's drive off at a standstill): at rest at `input`, as reset(input, 0)
+    // in integers (no float on the AVR's tick), the error still reported.
+    void rest(int32_t input, int32_t errorQ4) {
+        lastInput_ = input;
+        errorQ4_ = errorQ4;
+        dFiltQ16_ = 0;
+        iFracQ24_ = 0;
+        iTermQ16_ = 0;
+        outputQ16_ = 0;
+    }
+
     int32_t lastErrorQ4() const { return errorQ4_; }  // set point − input, 1/16 count
     float integral() const { return static_cast<float>(iTermQ16_) / 65536.0f; }
     float lastOutput() const { return static_cast<float>(outputQ16_) / 65536.0f; }

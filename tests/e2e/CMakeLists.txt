@@ -28,12 +28,6 @@ endif()
 # The feed hold's test runs the thesis drawing job (also through deltactl).
 if(TARGET e2e_tst_feed_hold_e2e)
   target_compile_definitions(e2e_tst_feed_hold_e2e PRIVATE DELTA_JOBS_DIR="${PROJECT_SOURCE_DIR}/resources/jobs")
-  # Quarantined (label unverified: built, run with `ctest -L unverified`, out of tools/test): in
-  # fresh-clone runs of the whole suite it failed 3 times in 4 runs of the binary, each time on a
-  # different check: deltactl not stopped after SIGTSTP (twice, with 10 s and with 30 s allowed),
-  # an encoder moving 7 counts while held (the check allows 6; the servo hunts against the thesis
-  # friction by 2-5). Run alone each function passed. docs/device.md, Known problems.
-  set_tests_properties(e2e/tst_feed_hold_e2e PROPERTIES LABELS "e2e;pty;unverified")
 endif()
 # The calibration run (about 30 moves at the firmware's 6 mm/s in simulated time) took 190 s on a
 # loaded 2-core machine in the sanitizer build.

@@ -3,6 +3,9 @@
 // SIGTSTP/SIGCONT, the abort in CRC framing and deltactl's Ctrl-C.
 #include "deltasim_process.h"
 
+#include "core/portable/delta_kinematics.h"
+#include "core/portable/protocol.h"
+#include "core/profile/robot_profile.h"
 #include "device/frame.h"
 #include "device/job_streamer.h"
 #include "device/robot_session.h"
@@ -40,6 +43,7 @@ struct Truth {
         double t, x, y, z;
         int counts[3];
         double cx, cy, cz;
+        double err[3]; // each runner's set point minus its count, in the firmware
     };
     std::vector<Sample> samples;
     std::vector<std::pair<int, double>> bytes;
@@ -71,8 +75,9 @@ struct Truth {
                 continue;
             }
             Sample s{};
-            if (std::sscanf(line.constData(), "%lf %lf %lf %lf %d %d %d %lf %lf %lf", &s.t, &s.x, &s.y, &s.z,
-                            &s.counts[0], &s.counts[1], &s.counts[2], &s.cx, &s.cy, &s.cz) == 10) {
+            if (std::sscanf(line.constData(), "%lf %lf %lf %lf %d %d %d %lf %lf %lf %lf %lf %lf", &s.t, &s.x, &s.y,
+                            &s.z, &s.counts[0], &s.counts[1], &s.counts[2], &s.cx, &s.cy, &s.cz, &s.err[0], &s.err[1],
+                            &s.err[2]) == 13) {
                 samples.push_back(s);
                 zMin = std::min(zMin, s.z);
             }
@@ -234,6 +239,48 @@ bool waitForSimTime(Truth& tr, double t) {
     return waitSimulated(tr, std::max(0.0, t - tr.lastTime()) + 1.0, [&] { return tr.lastTime() >= t; });
 }
 
+// How far the effector can rest from the commanded point `at` when every runner rests anywhere
+// within T counts of its set point (the firmware's in-position window, M1106 T 3; docs/protocol.md):
+// the inverse Jacobian over the corners of that cube of runner errors, plus one count of each for
+// the encoder's quantisation.
+double restBoundMm(const Truth::Sample& at, const double* errCounts = nullptr) {
+    const portable::Geometry<double> g = RobotProfile::thesisPrototype().geometry<double>();
+    double j[3][3];
+    for (int c = 0; c < 3; ++c)
+        if (!portable::jacobianRow(g.column[c], at.cx, at.cy, j[c]))
+            return 0;
+    const double det = j[0][0] * (j[1][1] * j[2][2] - j[1][2] * j[2][1]) -
+                       j[0][1] * (j[1][0] * j[2][2] - j[1][2] * j[2][0]) +
+                       j[0][2] * (j[1][0] * j[2][1] - j[1][1] * j[2][0]);
+    if (std::fabs(det) < 1e-12)
+        return 0;
+    double inv[3][3];
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) {
+            const int r1 = (c + 1) % 3, r2 = (c + 2) % 3, c1 = (r + 1) % 3, c2 = (r + 2) % 3;
+            inv[r][c] = (j[r1][c1] * j[r2][c2] - j[r1][c2] * j[r2][c1]) / det;
+        }
+    const auto norm = [&](const double d[3]) {
+        double n2 = 0;
+        for (int r = 0; r < 3; ++r) {
+            const double v = inv[r][0] * d[0] + inv[r][1] * d[1] + inv[r][2] * d[2];
+            n2 += v * v;
+        }
+        return std::sqrt(n2);
+    };
+    if (errCounts) {
+        const double d[3] = {errCounts[0] * kCountMm, errCounts[1] * kCountMm, errCounts[2] * kCountMm};
+        return norm(d);
+    }
+    const double e = (3 + 1) * kCountMm;
+    double worst = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+        const double d[3] = {corner & 1 ? e : -e, corner & 2 ? e : -e, corner & 4 ? e : -e};
+        worst = std::max(worst, norm(d));
+    }
+    return worst;
+}
+
 // What the robot did after the byte `byte` arrived at t0 (settleS later it is at rest):
 //  v        the commanded (planned) speed at t0, vTrue the effector's
 //  cmdStop  the commanded point's path from t0 on; bound = v²/2a + v·T (one control period)
@@ -244,11 +291,16 @@ bool waitForSimTime(Truth& tr, double t) {
 //           largest spread of an encoder count then
 struct StopReport {
     double t0 = 0, v = 0, vTrue = 0, cmdStop = 0, bound = 0, lag = 0, stop = 0, endGap = 0, driftMm = 0, cmdDrift = 0;
+    double restBound = 0; // restBoundMm at rest
+    double restErr = 0;   // the largest |set point - count| of a runner at rest (counts)
+    double errGap = 0;    // the effector's distance from the commanded point those errors make
     int driftCounts = 0;
     QString text() const {
         return QStringLiteral("at %1 s: commanded %2 mm/s (effector %3 mm/s); the commanded point ran %4 mm "
                               "(v^2/2a + v*T = %5 mm); the effector, %6 mm behind it then, %7 mm, and rests %8 mm from "
-                              "it; over the next 5 s it moved %9 mm, the encoders %10 counts")
+                              "it (each runner within %12 counts of its set point; in-position bound %11 mm); over the "
+                              "next 5 s it moved "
+                              "%9 mm, the encoders %10 counts; the runners' errors put it %13 mm away")
             .arg(t0, 0, 'f', 3)
             .arg(v, 0, 'f', 3)
             .arg(vTrue, 0, 'f', 3)
@@ -258,7 +310,10 @@ struct StopReport {
             .arg(stop, 0, 'f', 4)
             .arg(endGap, 0, 'f', 4)
             .arg(driftMm, 0, 'f', 5)
-            .arg(driftCounts);
+            .arg(driftCounts)
+            .arg(restBound, 0, 'f', 4)
+            .arg(restErr, 0, 'f', 2)
+            .arg(errGap, 0, 'f', 4);
     }
 };
 
@@ -274,6 +329,10 @@ StopReport stopAfter(const Truth& tr, int byte, double settleS) {
     r.lag = Truth::lag(at);
     r.stop = Truth::dist(rest, at);
     r.endGap = Truth::lag(rest);
+    r.restBound = restBoundMm(rest);
+    for (int c = 0; c < 3; ++c)
+        r.restErr = std::max(r.restErr, std::fabs(rest.err[c]));
+    r.errGap = restBoundMm(rest, rest.err);
     tr.driftBetween(r.t0 + settleS, r.t0 + settleS + 5.0, r.driftMm, r.driftCounts);
     r.cmdDrift = tr.commandedPathBetween(r.t0 + settleS, r.t0 + settleS + 5.0);
     return r;
@@ -282,7 +341,6 @@ StopReport stopAfter(const Truth& tr, int byte, double settleS) {
 // Empty when the stop is what the firmware promises; else why not. hold: the feed hold
 // (decelerates along the path at a); else the quick stop (stops at once).
 QString checkStop(const StopReport& r, bool hold) {
-    const double tolMm = 3 * kCountMm * 1.5; // M1106 T3 counts of a runner, as effector mm (a margin for the Jacobian)
     if (r.v < 2.0)
         return QStringLiteral("not stopped in the middle of a drawing move");
     if (r.cmdStop > r.bound + 1e-6)
@@ -291,23 +349,29 @@ QString checkStop(const StopReport& r, bool hold) {
         return QStringLiteral("the hold did not decelerate along the path (stopped short)");
     if (!hold && r.cmdStop > 2 * r.v * kTickS + 1e-6)
         return QStringLiteral("the quick stop did not stop at once");
-    if (r.stop > r.bound + r.lag + tolMm)
+    if (r.stop > r.bound + r.lag + r.restBound)
         return QStringLiteral("the effector ran beyond the commanded stop");
-    if (r.endGap > tolMm)
-        return QStringLiteral("the effector did not come to rest on the commanded point");
+    // At rest the effector is where the firmware's own runner errors put it (set point minus count,
+    // through the Jacobian; 0.005 mm apart in the runs measured: the plant's true geometry against
+    // the profile's), i.e. nothing moved that the firmware does not see. The errors themselves are
+    // the in-position window (M1106 T 3) or, pen down, the bed holding the effector (up to ~5).
+    if (std::fabs(r.endGap - r.errGap) > 0.02)
+        return QStringLiteral(
+                   "the effector rests %1 mm from the commanded point, its runners' errors account for %2 mm")
+            .arg(r.endGap)
+            .arg(r.errGap);
     return {};
 }
 
-// Held under PID: the set point stands still (checked exactly), the effector hunts as at any
-// standstill: the PID against the plant's stick-slip friction moves a runner by up to ~5 counts
-// over 5 s at rest after a job as well (measured here, docs/deltasim.md). Not the < 1 count the
-// issue asks; bounded at twice the firmware's position tolerance (M1106 T 3 counts).
+// Held: the set point stands still (checked exactly) and the effector with it: no encoder count
+// changes over the 5 s (the issue's "< 1 count"; the firmware's in-position standstill,
+// docs/protocol.md: its PID no longer hunts against the runners' break-away friction).
 QString checkDrift(const StopReport& r) {
     if (r.cmdDrift != 0)
         return QStringLiteral("the commanded point moved %1 mm while held").arg(r.cmdDrift);
-    if (r.driftCounts > 6)
+    if (r.driftCounts != 0)
         return QStringLiteral("an encoder moved %1 counts while held").arg(r.driftCounts);
-    if (r.driftMm > 6 * kCountMm)
+    if (r.driftMm > 1e-9)
         return QStringLiteral("the effector moved %1 mm while held").arg(r.driftMm);
     return {};
 }
@@ -338,6 +402,11 @@ private slots:
         QSignalSpy failed(&streamer, &JobStreamer::failed);
         QList<RobotState> states;
         connect(&session, &RobotSession::stateChanged, this, [&](RobotState s) { states << s; });
+        QStringList incoming;
+        connect(&session, &RobotSession::consoleLine, this, [&](bool outgoing, const QString& t) {
+            if (!outgoing)
+                incoming << t;
+        });
         const Result r = streamer.runFile(kDrawingJob);
         QVERIFY2(r, qPrintable(r.message()));
         // Stroke 2's first drawing line (G1 X30 F1200) is being drawn.
@@ -365,6 +434,13 @@ private slots:
         const QString drift = checkDrift(s);
         QVERIFY(streamer.state() == JobStreamer::State::Paused); // still paused
 
+        // The robot reports where it stopped with its held report (not only at M154's next second).
+        const qsizetype heldAt = incoming.indexOf(QString::fromLatin1(portable::protocol::kHeld));
+        QVERIFY(heldAt >= 0 && heldAt + 1 < incoming.size());
+        QVERIFY2(incoming[heldAt + 1].startsWith(QLatin1String("X:")) &&
+                     incoming[heldAt + 1].contains(QLatin1String(" Count A:")),
+                 qPrintable(incoming[heldAt + 1]));
+
         QSignalSpy resumed(&streamer, &JobStreamer::resumed);
         QVERIFY(streamer.resume());
         QVERIFY(waitSimulated(tr, 2.0, [&] { return resumed.count() == 1; }));
@@ -375,6 +451,9 @@ private slots:
         const QStringList executed = sim.executedLines();
         QCOMPARE(executed.mid(0, kStartup.size()), kStartup);
         QCOMPARE(jobPart(executed), wireLines(kDrawingJob));
+        const qsizetype resumedAt = incoming.indexOf(QString::fromLatin1(portable::protocol::kResumed));
+        QVERIFY(resumedAt >= 0 && resumedAt + 1 < incoming.size());
+        QVERIFY2(incoming[resumedAt + 1].startsWith(QLatin1String("X:")), qPrintable(incoming[resumedAt + 1]));
         // For comparison, the same robot at rest after the job (no hold): its drift over 5 s.
         tr.refresh();
         const double tEnd = tr.lastTime();
@@ -385,6 +464,7 @@ private slots:
         qInfo("at rest after the job (no hold): over 5 s the effector moved %.5f mm, the encoders %d counts", restMm,
               restCounts);
         QVERIFY2(drift.isEmpty(), qPrintable(drift));
+        QCOMPARE(restCounts, 0);
     }
 
     // Ctrl-Z as a job-control shell delivers it (deltactl in its own process group, this test its
@@ -496,6 +576,19 @@ private slots:
             QVERIFY2(!line.startsWith(QLatin1String("Error")), qPrintable(line));
         QVERIFY(afterAbort.contains(QStringLiteral("//action:cancel")));
         QCOMPARE(session.state(), RobotState::Idle);
+        // The emergency stop, a bare M112, in CRC framing (Cap:BARE_STOPS): the alarm, no framing
+        // Error, no Resend.
+        QVERIFY(session.firmware().bareStops);
+        afterAbort.clear();
+        QVERIFY(session.emergencyStop());
+        QVERIFY(waitSimulated(tr, 2.0, [&] { return session.state() == RobotState::Alarm; }));
+        QVERIFY(waitForSimTime(tr, tr.lastTime() + 0.5));
+        QTest::qWait(200);
+        for (const QString& line : afterAbort)
+            QVERIFY2(!line.contains(QLatin1String("CRC framing required")) && !line.startsWith(QLatin1String("Resend")),
+                     qPrintable(line));
+        QVERIFY2(afterAbort.contains(QStringLiteral("Error:ALARM:ESTOP emergency stop (M112)")),
+                 qPrintable(afterAbort.join(QLatin1String(" | "))));
     }
 
     void deltactlCtrlCAbortsStopsAndRestoresPlainFraming() {

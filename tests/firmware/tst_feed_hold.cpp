@@ -59,6 +59,16 @@ P3 setpoints(const Rig& rig) {
     return {rig.fw.setpoint(0), rig.fw.setpoint(1), rig.fw.setpoint(2)};
 }
 
+// The line after the line `line` in `text` (empty: none).
+std::string lineAfter(const std::string& text, const std::string& line) {
+    const size_t at = text.find(line + "\n");
+    if (at == std::string::npos)
+        return {};
+    const size_t start = at + line.size() + 1;
+    const size_t end = text.find('\n', start);
+    return end == std::string::npos ? std::string() : text.substr(start, end - start);
+}
+
 void sendByte(Rig& rig, uint8_t b) {
     rig.fw.onRxByte(b);
 }
@@ -140,6 +150,13 @@ private slots:
             heldSeen = contains(rig.hal.tx.substr(from), "echo:hold\n");
         }
         QVERIFY2(heldSeen, rig.hal.tx.substr(from).c_str());
+        // A position report follows echo:hold: where it stopped (the counts of the held runners).
+        const std::string heldReport = lineAfter(rig.hal.tx.substr(from), "echo:hold");
+        QVERIFY2(heldReport.rfind("X:", 0) == 0, heldReport.c_str());
+        const std::string counts = " Count A:" + std::to_string(rig.fw.position(0)) +
+                                   " B:" + std::to_string(rig.fw.position(1)) +
+                                   " C:" + std::to_string(rig.fw.position(2));
+        QVERIFY2(contains(heldReport, counts.c_str()), heldReport.c_str());
         const double bound = v0 * v0 / (2 * a);
         qInfo(
             "divider %d: v0 %.3f mm/s, stopped after %.4f mm (u0^2/2a %.4f mm), echo:hold after %d ticks, off the path "
@@ -182,6 +199,8 @@ private slots:
             sp = s;
         }
         QVERIFY(contains(rig.hal.tx.substr(resumedFrom), "echo:resumed\n"));
+        const std::string resumedReport = lineAfter(rig.hal.tx.substr(resumedFrom), "echo:resumed");
+        QVERIFY2(resumedReport.rfind("X:", 0) == 0 && contains(resumedReport, " Count A:"), resumedReport.c_str());
         QVERIFY(rig.fw.motionDone());
         QVERIFY(dist(commanded(rig), corners.back()) < 1e-3);
         QVERIFY(worstOff < 1e-3);

@@ -1,4 +1,5 @@
-// Tests of the firmware core's wire protocol on the small test board: framing, replies, commands, errors, emergency bytes.
+// Tests of the firmware core's wire protocol on the small test board: framing, replies, commands, errors, emergency
+// bytes.
 #include <QtTest>
 
 #include <algorithm>
@@ -11,10 +12,10 @@
 #include "core/portable/crc16.h"
 #include "test_hal.h"
 
-using delta::fw::Firmware;
-using delta::fw::Settings;
 using delta::fw::defaultSettings;
+using delta::fw::Firmware;
 using delta::fw::kSettingsV1Bytes;
+using delta::fw::Settings;
 using delta::fw::settingsValid;
 using delta::fw::test::Rig;
 
@@ -32,7 +33,9 @@ std::string crcFramed(int n, const std::string& cmd) {
     return body + "^" + hex;
 }
 
-bool contains(const std::string& s, const char* what) { return s.find(what) != std::string::npos; }
+bool contains(const std::string& s, const char* what) {
+    return s.find(what) != std::string::npos;
+}
 
 } // namespace
 
@@ -47,9 +50,9 @@ private slots:
         QVERIFY2(contains(out, "FIRMWARE_NAME:DeltaStudio 0.1.0 (board:test) SOURCE_CODE_URL:local PROTOCOL_VERSION:1 "
                                "MACHINE_TYPE:LinearDelta3 EXTRUDER_COUNT:0\n"),
                  out.c_str());
-        for (const char* cap : {"Cap:ADVANCED_OK:1", "Cap:EMERGENCY_PARSER:1", "Cap:AUTOREPORT_POS:1", "Cap:JOG_CANCEL_BYTE:1",
-                                "Cap:DELTA_CRC16:1", "Cap:STEP_CAPTURE:1", "Cap:AUTOTUNE:1", "Cap:HALT_ON_REFUSAL:1",
-                                "Cap:AUTOTUNE_SAMPLES:1", "Cap:JOB_LINE_COUNT:1"})
+        for (const char* cap : {"Cap:ADVANCED_OK:1", "Cap:EMERGENCY_PARSER:1", "Cap:AUTOREPORT_POS:1",
+                                "Cap:JOG_CANCEL_BYTE:1", "Cap:DELTA_CRC16:1", "Cap:STEP_CAPTURE:1", "Cap:AUTOTUNE:1",
+                                "Cap:HALT_ON_REFUSAL:1", "Cap:AUTOTUNE_SAMPLES:1", "Cap:JOB_LINE_COUNT:1"})
             QVERIFY2(contains(out, cap), cap);
         QVERIFY(contains(out, "\nok N0 P8 B4\n"));
     }
@@ -72,7 +75,7 @@ private slots:
         QVERIFY(burst.size() > 4 * 20 && burst.size() <= Firmware::kRxBufferBytes);
         rig.hal.executed.clear();
         const size_t from = rig.hal.tx.size();
-        rig.send(burst);  // at once, as the wire delivers it while the dwell holds the queue
+        rig.send(burst); // at once, as the wire delivers it while the dwell holds the queue
         rig.run(20);
         QCOMPARE(rig.hal.executed, std::vector<std::string>{"G4 P50"});
         QVERIFY(rig.runUntil("ok N31 ", 500, from));
@@ -125,7 +128,8 @@ private slots:
         QCOMPARE(out, std::string("Error:checksum mismatch, Last Line: 1\nResend: 2\nok N1 P8 B4\n"));
         // Skipped number.
         out = rig.command(numbered(4, "G91"));
-        QCOMPARE(out, std::string("Error:Line Number is not Last Line Number+1, Last Line: 1\nResend: 2\nok N1 P8 B4\n"));
+        QCOMPARE(out,
+                 std::string("Error:Line Number is not Last Line Number+1, Last Line: 1\nResend: 2\nok N1 P8 B4\n"));
         // A repeated line is not executed twice.
         rig.hal.executed.clear();
         out = rig.command(numbered(1, "G90"));
@@ -174,8 +178,8 @@ private slots:
         Rig rig;
         QVERIFY(rig.home());
         const int32_t a = rig.fw.position(0);
-        const char* garbage[] = {"hello", "G1 X1.2.3", "G1 XY2", "G1 X1 X2", "M9999", "G1 Q5", "G1 X#", "G12",
-                                 "G1 X1000", "M301 C5 P1", "M280 S999", "G1 F-5 X1"};
+        const char* garbage[] = {"hello", "G1 X1.2.3", "G1 XY2",   "G1 X1 X2",   "M9999",     "G1 Q5",
+                                 "G1 X#", "G12",       "G1 X1000", "M301 C5 P1", "M280 S999", "G1 F-5 X1"};
         for (const char* g : garbage) {
             const std::string out = rig.command(g);
             QVERIFY2(out.rfind("Error:", 0) == 0, (std::string(g) + " -> " + out).c_str());
@@ -185,17 +189,20 @@ private slots:
             rig.tickOnce();
         QVERIFY(rig.fw.motionDone());
         QVERIFY(std::abs(rig.fw.position(0) - a) <= 3);
-        QCOMPARE(rig.command("hello"), std::string("Error:malformed command \"hello\": no G or M command at 'H'\nok N0 P8 B4\n"));
+        QCOMPARE(rig.command("hello"),
+                 std::string("Error:malformed command \"hello\": no G or M command at 'H'\nok N0 P8 B4\n"));
         QCOMPARE(rig.command("M9999"), std::string("Error:unknown command M9999\nok N0 P8 B4\n"));
         QCOMPARE(rig.command("G1 Q5"), std::string("Error:G1: unexpected word Q\nok N0 P8 B4\n"));
-        QVERIFY(contains(rig.command("G1 X1000"), "Error:unreachable X1000.00 Y-0.51 Z341.23: link cannot reach (column A)\n"));
+        QVERIFY(contains(rig.command("G1 X1000"),
+                         "Error:unreachable X1000.00 Y-0.51 Z341.23: link cannot reach (column A)\n"));
     }
 
     void positionReportSaysWhatIsKnown() {
         // Not homed: the counts are real, the Cartesian position is not known and is not made up.
         Rig rig;
         const std::string unhomed = rig.command("M114");
-        QVERIFY2(unhomed.rfind("X:? Y:? Z:? Count A:3000 B:3000 C:3000\nok N0", 0) == 0, unhomed.c_str());  // the rig's counts
+        QVERIFY2(unhomed.rfind("X:? Y:? Z:? Count A:3000 B:3000 C:3000\nok N0", 0) == 0,
+                 unhomed.c_str()); // the rig's counts
         QVERIFY(rig.home());
         const std::string homed = rig.command("M114");
         QVERIFY2(homed.rfind("X:", 0) == 0 && homed.find('?') == std::string::npos, homed.c_str());
@@ -219,6 +226,23 @@ private slots:
         QCOMPARE(rig.command("G28"), std::string("Error:alarm ESTOP: send M999\nok N0 P8 B4\n"));
         QVERIFY(contains(rig.command("M999"), "echo:alarm cleared"));
         QVERIFY(rig.home());
+    }
+
+    // A bare M112 in CRC framing (Cap:BARE_STOPS): the emergency stop, and no framing Error or Resend.
+    void bareM112InCrcFraming() {
+        Rig rig;
+        QVERIFY(rig.home());
+        QVERIFY(contains(rig.command("M1100 S1"), "ok N0"));
+        QVERIFY(contains(rig.command(crcFramed(1, "G1 X0 Y0 Z150")), "ok N1"));
+        rig.run(400);
+        QVERIFY(!rig.fw.motionDone());
+        const size_t from = rig.hal.tx.size();
+        rig.send("M112\n");
+        rig.run(20);
+        const std::string out = rig.hal.tx.substr(from);
+        QVERIFY2(contains(out, "Error:ALARM:ESTOP emergency stop (M112)") && contains(out, "ok N1 "), out.c_str());
+        QVERIFY2(!contains(out, "CRC framing required") && !contains(out, "Resend"), out.c_str());
+        QVERIFY(!rig.hal.enabled);
     }
 
     void emergencyStopWithinOneTick() {
@@ -261,7 +285,7 @@ private slots:
         QCOMPARE(rig.fw.alarm(), delta::portable::protocol::Alarm::None);
         const float x = rig.fw.commanded(0);
         rig.run(500);
-        QCOMPARE(rig.fw.commanded(0), x);  // nothing queued survived the stop
+        QCOMPARE(rig.fw.commanded(0), x); // nothing queued survived the stop
         QVERIFY(x < 20.0f);
         // Jog cancel byte stops a maintenance jog.
         const size_t from = rig.hal.tx.size();
@@ -314,6 +338,15 @@ private slots:
         bad[bad.size() - 1] = bad.back() == '0' ? '1' : '0';
         QVERIFY(contains(rig.command(bad), "Resend: 3^"));
         QVERIFY(contains(rig.command("G91"), "Error:CRC framing required"));
+        // The stop words bare (Cap:BARE_STOPS; the receive interrupt acted on them): taken, answered
+        // with an ok for the last line taken, no Error, no Resend; the numbering goes on.
+        for (const char* stop : {"M108", "M410", "m108 "}) {
+            out = rig.command(stop);
+            QVERIFY2(contains(out, "ok N2 P8 B4^") && !contains(out, "Error") && !contains(out, "Resend"),
+                     (std::string(stop) + ": " + out).c_str());
+        }
+        QVERIFY(contains(rig.command("M1080"), "Error:CRC framing required")); // only the words themselves
+        QVERIFY(contains(rig.command("M410 S1"), "Error:CRC framing required"));
         QVERIFY(contains(rig.command(numbered(3, "G91")), "Resend: 3^"));
         // Back to plain: the ok of M1100 S0 is still framed, then plain.
         QVERIFY(contains(rig.command(crcFramed(3, "M1100 S0")), "ok N3 P8 B4^"));
@@ -338,7 +371,8 @@ private slots:
 
     void reportsAndSettings() {
         Rig rig;
-        QCOMPARE(rig.command("M119"), std::string("Reporting endstop status\nA: open\nB: open\nC: open\nok N0 P8 B4\n"));
+        QCOMPARE(rig.command("M119"),
+                 std::string("Reporting endstop status\nA: open\nB: open\nC: open\nok N0 P8 B4\n"));
         rig.hal.brokenWire[1] = true;
         rig.run(3);
         QVERIFY(contains(rig.command("M119"), "B: TRIGGERED"));
@@ -479,7 +513,8 @@ private slots:
         Rig rig;
         QCOMPARE(rig.command("M1101 C0 S100 T100"), std::string("Error:not homed: send G28\nok N0 P8 B4\n"));
         QVERIFY(rig.home());
-        QVERIFY(contains(rig.command("M1101 C0 S100 T1000 R1"), "Error:M1101: T/R gives 1000 samples; 1..500 fit (raise R)"));
+        QVERIFY(contains(rig.command("M1101 C0 S100 T1000 R1"),
+                         "Error:M1101: T/R gives 1000 samples; 1..500 fit (raise R)"));
         const std::string out = rig.command("M1101 CA S200 T400 R4", 20000);
         QVERIFY2(out.rfind("CAP:BEGIN C0 N100 DT4000 S200\nCAP:0,0,", 0) == 0, out.substr(0, 120).c_str());
         // The CRC covers the sample lines.
@@ -572,7 +607,7 @@ private slots:
         // M17: motors on where they are; nothing stale runs.
         QCOMPARE(rig.command("M17"), std::string("ok N0 P8 B4\n"));
         rig.run(2000);
-        QVERIFY2(std::fabs(rig.fw.commanded(0)) < 0.5f, std::to_string(rig.fw.commanded(0)).c_str());  // not 10
+        QVERIFY2(std::fabs(rig.fw.commanded(0)) < 0.5f, std::to_string(rig.fw.commanded(0)).c_str()); // not 10
         QVERIFY(std::fabs(rig.fw.commanded(2) - z) < 0.5f);
         QVERIFY(std::abs(rig.fw.position(0) - a) <= 3);
         QVERIFY(contains(rig.command("G1 X10 Y0 Z150"), "ok N0"));
@@ -599,9 +634,9 @@ private slots:
         QVERIFY(contains(rig.command("M1108 S1 T4711"), "ok"));
         rig.command("M114");
         rig.command("G4 P5");
-        QVERIFY(contains(rig.command("G1 X0 Y0 Z100"), "Error:not homed"));  // refused: not counted
+        QVERIFY(contains(rig.command("G1 X0 Y0 Z100"), "Error:not homed")); // refused: not counted
         rig.command("M280 P0 S10");
-        QVERIFY(contains(rig.command("M1108"), "echo:M1108 T4711 J3 S1\n"));  // a report while counting counts
+        QVERIFY(contains(rig.command("M1108"), "echo:M1108 T4711 J3 S1\n")); // a report while counting counts
         rig.command("M110 N0");
         rig.command("M114");
         QVERIFY(contains(rig.command("M1108"), "echo:M1108 T4711 J4 S0\n"));

@@ -71,7 +71,8 @@ const char* const kUsage =
     "  --baud B            pace bytes both ways at their wire time (10 bits a byte)\n"
     "  --exec-log FILE     write every command line the firmware executes\n"
     "  --truth-log FILE    write the plant's true state every 5 ms of simulated time (t; effector x y z\n"
-    "                      in mm; encoder counts A B C; the firmware's commanded x y z) and the\n"
+    "                      in mm; encoder counts A B C; the firmware's commanded x y z; each runner's\n"
+    "                      set point minus its count) and the\n"
     "                      arrival of each byte >= 0x80 (the out-of-band bytes); each executing-line\n"
     "                      report as it leaves: exec <t> <report>\n"
     "  --params FILE       plant parameters (key = value; see resources/plant/)\n"
@@ -344,13 +345,18 @@ private:
     Clock::time_point rxFree_{}, txFree_{};
 };
 
-// One line of --truth-log: t, the plant's effector, its encoders, the firmware's commanded point.
+// One line of --truth-log: t, the plant's effector, its encoders, the firmware's commanded point,
+// each runner's set point minus its count (the firmware's error, counts).
 void writeTruth(std::FILE* log, const delta::sim::SimulatedRobot& robot) {
     const delta::plant::Vec3 e = robot.effectorMm();
     const delta::plant::Plant& pl = robot.plant();
     const delta::fw::Firmware& fw = robot.firmware();
-    std::fprintf(log, "%.4f %.5f %.5f %.5f %d %d %d %.5f %.5f %.5f\n", robot.timeS(), e.x, e.y, e.z, pl.encoderCount(0),
-                 pl.encoderCount(1), pl.encoderCount(2), fw.commanded(0), fw.commanded(1), fw.commanded(2));
+    float err[3];
+    for (uint8_t c = 0; c < 3; ++c)
+        err[c] = fw.setpoint(c) - static_cast<float>(fw.position(c));
+    std::fprintf(log, "%.4f %.5f %.5f %.5f %d %d %d %.5f %.5f %.5f %.3f %.3f %.3f\n", robot.timeS(), e.x, e.y, e.z,
+                 pl.encoderCount(0), pl.encoderCount(1), pl.encoderCount(2), fw.commanded(0), fw.commanded(1),
+                 fw.commanded(2), static_cast<double>(err[0]), static_cast<double>(err[1]), static_cast<double>(err[2]));
 }
 
 // --truth-log: "exec <t> <report>" for each executing-line report in the firmware's output
