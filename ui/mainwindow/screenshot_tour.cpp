@@ -95,6 +95,23 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
         {QStringLiteral("3d view in front"), [this] { raiseDock(QStringLiteral("view3dDock")); }, {}, 600},
         {QStringLiteral("view3d-job.png@view3dDock"), {}, settle, 100},
         {QStringLiteral("g-code in front"), [this] { raiseDock(QStringLiteral("gcodeDock")); }, {}, 300},
+        // Until the robot reports it draws stroke 1's first line (source line 8, pen on the bed).
+        {QStringLiteral("drawing"), {},
+         [this] { return window_->services().streamer->progress().executingLine >= 8; }, 120000},
+        {QStringLiteral("draw a little"), {}, {}, 1200},
+        // Pause mid-drawing: "Pausing…" at once (grabbed before the robot's held report can arrive:
+        // the window is painted now, no event is taken in between), then "Paused" once it is held.
+        {QStringLiteral("pause"),
+         [this] {
+             window_->gcodePanel()->pauseAction()->trigger();
+             window_->repaint();
+             save(QStringLiteral("pausing.png"), {});
+         },
+         [s] { return s->state() == State::Paused; }, 10000},
+        {QStringLiteral("paused.png"), {}, settle, 800},
+        {QStringLiteral("resume"), [this] { window_->gcodePanel()->resumeAction()->trigger(); },
+         [s] { return s->state() == State::Running; }, 10000},
+        {QStringLiteral("draw on"), {}, {}, 800},
         {QStringLiteral("estop"), [this] { window_->emergencyStopAction()->trigger(); },
          [s] { return s->state() == State::Alarm; }, 10000},
         {QStringLiteral("alarm.png"), {}, settle, 500},
