@@ -61,13 +61,52 @@ public:
     std::uint32_t linesRead() const { return lineNo_; }
 
 private:
-    struct Block;
+    struct Block;    // one line's words, comments and line number
+    struct Word;     // one word as read
     void parseLine(const char* begin, const char* end);
-    bool scan(const char* begin, const char* end, Block& b);
-    void execute(const char* begin, const char* end, Block& b);
-    void emitMove(const Eigen::Vector3d& target, bool rapid);
-    void emitArc(const char* begin, const char* end, Block& b, bool clockwise, const Eigen::Vector3d& target);
+
+    // scan: the line into a Block (false after reporting an error). The steps marked inline are
+    // defined (always inlined) in gcode_parser.cpp only: they run for every word of every line.
+    bool scan(Block& b);
+    const char* scanParenComment(Block& b, const char* p);
+    bool scanChecksum(Block& b, const char* star);
+    inline const char* readWord(Block& b, const char* p, Word& w);
+    inline bool storeWord(Block& b, const Word& w, bool anyWordBefore);
+    inline bool storeCommand(Block& b, const Word& w);
+    bool storeLineNumber(Block& b, const Word& w);
+    inline bool storeParameter(Block& b, const Word& w);
+
+    // execute: the checks every line passes, then the command's handler.
+    void execute(Block& b);
+    inline bool checkLineNumber(const Block& b);
+    inline void applySettings(Block& b) const;
+    inline bool resolveAction(Block& b);
+    inline bool checkWords(const Block& b, std::uint32_t words, std::uint32_t bareWords);
+    // The checks of the words (`words` accepted, `bareWords` may have no number), then Handler.
+    template <void (GcodeParser::*Handler)(Block&)>
+    inline void run(Block& b, std::uint32_t words, std::uint32_t bareWords = 0);
+    inline bool readFeed(Block& b);
+    inline Eigen::Vector3d targetOf(const Block& b) const;
+    inline void keepComments(const Block& b);
+    inline void commitLine(const Block& b);
+
+    // One handler per command (execute's dispatch states the words each accepts).
+    void runNoCommand(Block& b);
+    inline void runLinear(Block& b);
+    void runArc(Block& b);
+    void runDwell(Block& b);
+    void runHome(Block& b);
+    void runSetPosition(Block& b);
+    void runServo(Block& b);
+    void runSetLineNumber(Block& b);
+    void runEnd(Block& b);
+    void runDeviceOnly(Block& b);
+
+    inline void emitMove(const Eigen::Vector3d& target, bool rapid);
+    bool arcCentre(const Block& b, bool clockwise, const Eigen::Vector3d& target, Eigen::Vector2d& centre);
+    void emitArc(const Block& b, bool clockwise, const Eigen::Vector3d& target);
     void error(const char* begin, const char* end, std::uint32_t column, std::string reason);
+    void error(const Block& b, std::uint32_t column, std::string reason);
 
     GcodeOptions opt_;
     Program program_;
