@@ -3,6 +3,7 @@
 
 #include "core/base/number_format.h"
 #include "core/portable/command_rules.h"
+#include "core/portable/protocol.h"
 #include "core/program/gcode_parser.h"
 #include "core/program/gcode_writer.h"
 #include "core/program/program_validation.h"
@@ -706,8 +707,12 @@ void JobStreamer::feed() {
                 doneTimeS_ += s.timeS;
                 continue;
             }
+            // The time the firmware may take over it (LineProtocol's bounds): its planned time, or
+            // for a homing the firmware's own limit.
+            const double runS =
+                commands[k].rfind("G28", 0) == 0 ? portable::protocol::kHomingLimitMs / 1000.0 : s.timeS;
             s.id = session_->sendTracked(
-                QString::fromStdString(commands[k]), [this](const CommandReply& r) { onReplied(r); }, s.timeS);
+                QString::fromStdString(commands[k]), [this](const CommandReply& r) { onReplied(r); }, runS);
             if (s.id == 0) {
                 fail(QStringLiteral("line %1: cannot send: %2").arg(lineNo_).arg(proto->lastRefusal()));
                 return;

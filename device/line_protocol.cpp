@@ -70,6 +70,8 @@ void LineProtocol::begin() {
     haveN_ = false;
     capacity_ = 1;
     plannerFree_ = -1;
+    plannerSlots_ = 0;
+    planned_.clear();
     info_ = FirmwareInfo{};
     pendingError_.clear();
     pendingLines_.clear();
@@ -453,10 +455,12 @@ double LineProtocol::pendingRunS() const {
     double s = 0;
     for (const Entry& e : sent_)
         s += e.runS;
+    for (double r : planned_)
+        s += r;
     return s;
 }
 
-qint64 LineProtocol::plannerFullSilenceMs() const {
+qint64 LineProtocol::pendingBoundMs() const {
     return qint64(opt_.replyTimeoutMs) * opt_.maxTimeouts + qint64(1000.0 * kPendingRunMargin * pendingRunS());
 }
 
@@ -647,6 +651,7 @@ void LineProtocol::dropAll(const QString& why) {
         completed_ = acked_ = h.back().number;
     resendFrom_ = nextNumber_;
     pendingLines_.clear();
+    planned_.clear();
     for (const Entry& e : h)
         finish(e, false, why, false);
     for (const Entry& e : qu)
@@ -783,6 +788,7 @@ void LineProtocol::onReply(const Reply& r) {
         if (r.bufferFree >= 0)
             capacity_ = std::max(capacity_, r.bufferFree);
         plannerFree_ = r.plannerFree;
+        plannerSlots_ = std::max(plannerSlots_, r.plannerFree);
         const QString error = pendingError_;
         pendingError_.clear();
         if (framingLast_ >= 0) {
@@ -897,8 +903,16 @@ void LineProtocol::completeThrough(long number, const QString& refusal) {
         if (accepted)
             framingChangedBy(e.command);
         window_ = std::min(double(std::max(1, opt_.maxWindow)), window_ + 1.0 / std::max(1.0, window_));
+        if (accepted && e.runS > 0)
+            planned_.push_back(e.runS);
         finish(e, accepted, last ? refusal : QString(), last);
     }
+    // What the planner may still hold: the moves its last ok said are planned (without P: the
+    // last maxWindow lines with a run time).
+    const std::size_t held = plannerFree_ >= 0 ? std::size_t(std::max(0, plannerSlots_ - plannerFree_))
+                                               : std::size_t(std::max(1, opt_.maxWindow));
+    while (planned_.size() > held)
+        planned_.pop_front();
     replyTimer_.stop();
     armReplyTimer();
     if (isIdle())
@@ -943,19 +957,20 @@ void LineProtocol::onReplyTimeout() {
         // receive buffer: until the next ok, one probe when unconfirmed lines are in that buffer
         // already (the byte budget leaves room for one copy), kMaxPlannerProbes when only the last
         // line is repeated.
-        // A live firmware's planner frees a slot within the planned time of the moves in it
-        // (every one of them is among the lines without their ok), and then its ok comes: silence
+        // A live firmware's planner frees a slot within the planned time of the moves in it (the
+        // last ones answered, pendingRunS()), and then the next ok comes: silence
         // beyond that, with the probes unanswered, is a dead link (an unplugged board behind a
         // port that stays open, a pty whose other side hung up unseen), not a busy robot.
-        if (heard_.elapsed() >= plannerFullSilenceMs()) {
+        if (heard_.elapsed() >= pendingBoundMs()) {
             ++stats_.timeouts;
             emit linkDead(QStringLiteral("no reply from the firmware for %1 s on %2 while its planner was full: %3 "
-                                         "lines without their ok, planned to run %4 s (the bound: %5 s)")
+                                         "lines without their ok; they and the moves planned were to take %4 s (the "
+                                         "bound: %5 s)")
                               .arg(heard_.elapsed() / 1000.0, 0, 'f', 1)
                               .arg(transport_->description())
                               .arg(sent_.size())
                               .arg(pendingRunS(), 0, 'f', 1)
-                              .arg(plannerFullSilenceMs() / 1000.0, 0, 'f', 1));
+                              .arg(pendingBoundMs() / 1000.0, 0, 'f', 1));
             return;
         }
         const int most = acked_ == nextNumber_ - 1 ? kMaxPlannerProbes : 1;

@@ -130,11 +130,16 @@ public:
     // Bytes of lines on the wire the firmware has not confirmed, and the most the client allows.
     std::size_t unconfirmedBytes() const;
     std::size_t byteBudget() const;
-    // The planned run time (send()'s runS) of every line sent whose ok has not come.
+    // The planned run time (send()'s runS) of every line sent whose ok has not come, and of the
+    // lines answered that the firmware's planner may still hold (as many of the last ones as its
+    // last ok's P says are planned: the most P seen less that P).
     double pendingRunS() const;
-    // How long a firmware whose last ok said the planner is full may stay silent: the reply
-    // timeouts (maxTimeouts × replyTimeoutMs) plus kPendingRunMargin × pendingRunS().
-    qint64 plannerFullSilenceMs() const;
+    // How long the firmware may take over what it holds and what is in flight: the reply
+    // timeouts (maxTimeouts × replyTimeoutMs) plus kPendingRunMargin × pendingRunS(). A firmware
+    // whose last ok said the planner is full may stay silent that long, and no longer.
+    qint64 pendingBoundMs() const;
+    // Since the last readable line from the firmware (position auto-reports aside).
+    qint64 silentMs() const { return heard_.isValid() ? heard_.elapsed() : 0; }
     static constexpr double kPendingRunMargin = 2.0;  // planned time without acceleration: real moves are slower
 
     struct Stats {
@@ -169,7 +174,7 @@ signals:
     // framing, a framing mismatch found and being repaired, CRC framing back.
     void framingNote(const QString& text);
     // The firmware stopped answering: nothing readable for maxTimeouts × replyTimeoutMs, or,
-    // while its last ok said the planner is full, for plannerFullSilenceMs().
+    // while its last ok said the planner is full, for pendingBoundMs().
     void linkDead(const QString& reason);
     // The firmware confirmed having every line through this wire number (custody, not execution).
     void confirmed(long lineNumber);
@@ -240,6 +245,8 @@ private:
     int capacity_ = 1;         // the firmware's command buffer size (largest B seen)
     double window_ = 64;       // the adaptive window in lines (see lineWindow())
     int plannerFree_ = -1;
+    int plannerSlots_ = 0;           // the most planner slots an ok said were free
+    std::deque<double> planned_;     // runS of the last lines answered, as many as may be planned
     bool crcActive_ = false;       // the firmware's replies are CRC-framed (as far as this side knows)
     bool crcLines_ = false;        // lines go CRC-framed (the firmware takes them in either framing)
     bool fwStrong_ = false;        // handshake: the latest evidence says the firmware is in CRC framing

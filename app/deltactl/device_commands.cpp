@@ -2,20 +2,26 @@
 #include "app/deltactl/cli.h"
 #include "app/deltactl/signal_pipe.h"
 
+#include "core/portable/protocol.h"
+
 #include "device/job_resume.h"
 #include "device/job_streamer.h"
 #include "device/port_discovery.h"
 #include "device/robot_session.h"
 
 #include <QCoreApplication>
+#include <QElapsedTimer>
 #include <QEventLoop>
 #include <QFile>
 #include <QFileInfo>
 #include <QJsonArray>
 #include <QTimer>
 
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <limits>
+#include <memory>
 #include <unistd.h>
 
 namespace delta::cli {
@@ -33,14 +39,15 @@ const QStringList kValueOptions = {"--profile", "--port", "--baud", "--feed", "-
                                    "--hyst", "--cycles", "--timeout"};
 const QStringList kFlags = {"--json", "--apply", "--runner", "--resume", "--restart"};
 
-// Runs the event loop until `done` is called or the timeout passes; returns the exit code given.
+// Runs the event loop until `done` is called or the timeout passes (then kFailed with
+// `lateMessage`); returns the exit code given.
 class Waiter {
 public:
-    explicit Waiter(int timeoutMs) {
+    explicit Waiter(int timeoutMs, QString lateMessage = QStringLiteral("timed out")) {
         timer_.setSingleShot(true);
-        QObject::connect(&timer_, &QTimer::timeout, &loop_, [this] {
+        QObject::connect(&timer_, &QTimer::timeout, &loop_, [this, late = std::move(lateMessage)] {
             code_ = kFailed;
-            message_ = QStringLiteral("timed out");
+            message_ = late;
             loop_.quit();
         });
         timer_.start(timeoutMs);
@@ -124,9 +131,24 @@ int open(Context& ctx, const Args& args) {
     return kOk;
 }
 
-// Waits for the session to come back to Idle after a motion command (or to fail).
-int waitIdle(Context& ctx, int timeoutMs) {
-    Waiter w(timeoutMs);
+// The longest a motion command may take: twice its planned time (its length over its feed; the
+// plan leaves out acceleration and the settle) plus kMotionMarginMs for the lines' round trips.
+constexpr int kMotionMarginMs = 10000;
+struct MotionBound {
+    QString what;     // "the move to (x, y, z) mm"
+    int ms = 0;       // the bound
+    QString planned;  // how it was derived
+};
+MotionBound plannedMotion(const QString& what, double plannedS) {
+    return {what, kMotionMarginMs + int(2000.0 * plannedS),
+            QStringLiteral("planned %1 s: twice that and %2 s").arg(num(plannedS, 1)).arg(kMotionMarginMs / 1000)};
+}
+
+// Waits for the session to come back to Idle after a motion command (or to fail), at most bound.ms.
+int waitIdle(Context& ctx, const MotionBound& bound) {
+    Waiter w(bound.ms, QStringLiteral("%1 did not finish within %2 s (%3); the robot may still be moving: deltactl "
+                                      "status shows where it is")
+                           .arg(bound.what, num(bound.ms / 1000.0, 1), bound.planned));
     RobotSession* s = ctx.session.get();
     QString failure;
     QObject::connect(s, &RobotSession::commandFailed, w.scope(), [&](const QString& c, const QString& why) {
@@ -144,6 +166,50 @@ int waitIdle(Context& ctx, int timeoutMs) {
     if (code != kOk)
         return ctx.fail(code, w.message());
     return kOk;
+}
+
+// A job's wait has no fixed limit (a hold lasts as long as the user wants), but while it streams
+// over a working link the robot must finish a command within what the commands in flight and
+// the moves planned may take (LineProtocol::pendingBoundMs()): no command finished for longer
+// while the firmware still answers (busy, say) stops the robot and ends the run with kFailed.
+// Connect it before the run's own JobStreamer::aborted handler: the stop it asks for ends the
+// wait with its message.
+void watchJobProgress(Waiter& w, JobStreamer& streamer, Context& ctx, QTimer& tick, QElapsedTimer& since) {
+    since.start();
+    auto stalled = std::make_shared<QString>();
+    QObject::connect(&streamer, &JobStreamer::progressed, w.scope(), [&since] { since.start(); });
+    // A reconnect has its own bound; the time starts again once the link is back.
+    QObject::connect(ctx.session.get(), &RobotSession::linkInterrupted, w.scope(), [&since] { since.start(); });
+    QObject::connect(ctx.session.get(), &RobotSession::linkResumed, w.scope(), [&since] { since.start(); });
+    QObject::connect(&streamer, &JobStreamer::aborted, w.scope(), [&w, stalled] {
+        if (!stalled->isEmpty())
+            w.done(kFailed, *stalled);
+    });
+    QObject::connect(&tick, &QTimer::timeout, w.scope(), [&w, &streamer, &ctx, &since, &tick, stalled] {
+        const JobStreamer::State st = streamer.state();
+        const LineProtocol* p = ctx.session->protocol();
+        if ((st != JobStreamer::State::Streaming && st != JobStreamer::State::Finishing) || !p ||
+            p->state() != LineProtocol::State::Ready) {
+            since.start();  // held, or reconnecting (that has its own bound)
+            return;
+        }
+        // A firmware silent since the last progress is the link's to judge (linkDead, its own
+        // bound): this is for one that still answers (busy) and finishes nothing.
+        const qint64 bound = p->pendingBoundMs();
+        if (since.elapsed() <= bound || p->silentMs() + 1000 >= since.elapsed())
+            return;
+        tick.stop();
+        *stalled = QStringLiteral("no command of the job finished for %1 s, longer than the %2 s that its %3 commands "
+                                  "in flight and the moves planned may take (planned %4 s): the robot did not finish "
+                                  "what follows source line %5; stopped it (quick stop)")
+                       .arg(num(since.elapsed() / 1000.0, 1), num(bound / 1000.0, 1))
+                       .arg(p->inFlightCount())
+                       .arg(num(p->pendingRunS(), 1))
+                       .arg(streamer.progress().linesDone);
+        if (!streamer.abort())  // ends the wait through aborted() once the robot reported the stop
+            w.done(kFailed, *stalled);
+    });
+    tick.start(1000);
 }
 
 // What the robot reported, and null (JSON) or "unknown" (text) for what it did not.
@@ -181,11 +247,11 @@ int refusedOr(Context& ctx, const Result& r, int ifOk) {
 }
 
 // The end of every motion command: a refusal becomes its exit code; otherwise waits for the
-// robot to come back to Idle and prints where it is.
-int finishMotion(Context& ctx, const Result& sent) {
+// robot to come back to Idle (within the bound) and prints where it is.
+int finishMotion(Context& ctx, const Result& sent, const MotionBound& bound) {
     if (int c = refusedOr(ctx, sent, kOk); c != kOk)
         return c;
-    if (int c = waitIdle(ctx, 120000); c != kOk)
+    if (int c = waitIdle(ctx, bound); c != kOk)
         return c;
     return printPosition(ctx);
 }
@@ -267,7 +333,12 @@ int runHome(const QStringList& argv) {
     Context ctx;
     if (int c = open(ctx, args); c != kOk)
         return c;
-    return finishMotion(ctx, ctx.session->home());
+    // The firmware ends a homing that takes longer than its own limit itself, with a HOMING alarm
+    // naming the column; this side waits that long and kMotionMarginMs more.
+    const int limitMs = int(portable::protocol::kHomingLimitMs);
+    return finishMotion(ctx, ctx.session->home(),
+                        {QStringLiteral("homing (G28)"), limitMs + kMotionMarginMs,
+                         QStringLiteral("the firmware's homing limit, %1 s, and %2 s").arg(limitMs / 1000).arg(kMotionMarginMs / 1000)});
 }
 
 int runJog(const QStringList& argv) {
@@ -284,7 +355,9 @@ int runJog(const QStringList& argv) {
             return kUsage;
         if (int code = open(ctx, args); code != kOk)
             return code;
-        return finishMotion(ctx, ctx.session->jogRunner(int(*c), *d, feed));
+        return finishMotion(ctx, ctx.session->jogRunner(int(*c), *d, feed),
+                            plannedMotion(QStringLiteral("the jog of runner %1 by %2 mm").arg(int(*c)).arg(*d),
+                                          std::abs(*d) / feed));
     }
     if (!args.expectPositionals(3, "DX DY DZ (mm)"))
         return kUsage;
@@ -293,7 +366,9 @@ int runJog(const QStringList& argv) {
         return kUsage;
     if (int code = open(ctx, args); code != kOk)
         return code;
-    return finishMotion(ctx, ctx.session->jogBy(*x, *y, *z, feed));
+    return finishMotion(ctx, ctx.session->jogBy(*x, *y, *z, feed),
+                        plannedMotion(QStringLiteral("the jog by (%1, %2, %3) mm").arg(*x).arg(*y).arg(*z),
+                                      std::hypot(*x, *y, *z) / feed));
 }
 
 int runMove(const QStringList& argv) {
@@ -308,7 +383,13 @@ int runMove(const QStringList& argv) {
     Context ctx;
     if (int c = open(ctx, args); c != kOk)
         return c;
-    return finishMotion(ctx, ctx.session->moveTo(*x, *y, *z, args.numberOption("--feed").value_or(20)));
+    const double feed = args.numberOption("--feed").value_or(20);
+    // From where the robot reported it is (known once homed; a robot not homed is refused the move).
+    const RobotPosition& at = ctx.session->position();
+    const double lengthMm = ctx.session->positionKnown() ? std::hypot(*x - at.xMm, *y - at.yMm, *z - at.zMm) : 0;
+    return finishMotion(ctx, ctx.session->moveTo(*x, *y, *z, feed),
+                        plannedMotion(QStringLiteral("the move to (%1, %2, %3) mm").arg(*x).arg(*y).arg(*z),
+                                      lengthMm / feed));
 }
 
 int runClearAlarm(const QStringList& argv) {
@@ -446,7 +527,10 @@ int runRun(const QStringList& argv) {
     streamer.setJobTag(next.tag);
     streamer.setSkipCommands(next.commandsBefore);
     const bool tty = !ctx.json && ::isatty(STDOUT_FILENO);
-    Waiter w(24 * 3600 * 1000);
+    Waiter w(std::numeric_limits<int>::max());  // ~25 days: the bound is watchJobProgress's
+    QTimer progressTick;
+    QElapsedTimer sinceProgress;
+    watchJobProgress(w, streamer, ctx, progressTick, sinceProgress);
     double lastPrint = -1;
     QObject::connect(&streamer, &JobStreamer::progressed, w.scope(), [&](const JobProgress& p) {
         const double pct = 100.0 * p.fraction();
@@ -624,7 +708,18 @@ int runPid(const QStringList& argv) {
     if (int c = open(ctx, args); c != kOk)
         return c;
     RobotSession* s = ctx.session.get();
-    Waiter w(sub == "get" || sub == "set" ? 5000 : 300000);
+    // An autotune ends within the firmware's own limit (it fails it itself, "no oscillation"):
+    // that and kMotionMarginMs. A step capture: still a fixed 300 s.
+    const int waitMs = sub == "get" || sub == "set" ? 5000
+                       : sub == "autotune"           ? int(portable::protocol::kAutotuneLimitMs) + kMotionMarginMs
+                                                     : 300000;
+    Waiter w(waitMs, sub == "autotune" ? QStringLiteral("the autotune of column %1 did not end within %2 s (the "
+                                                        "firmware's limit, %3 s, and %4 s)")
+                                             .arg(col)
+                                             .arg(waitMs / 1000)
+                                             .arg(portable::protocol::kAutotuneLimitMs / 1000)
+                                             .arg(kMotionMarginMs / 1000)
+                                       : QStringLiteral("timed out"));
     QString failure;
     QObject::connect(s, &RobotSession::commandFailed, w.scope(), [&](const QString& c, const QString& why) { w.done(kRefused, c + ": " + why); });
     if (sub == "get" || sub == "set") {

@@ -23,6 +23,12 @@ constexpr const char* kFeedHoldCap = "FEED_HOLD";
 // taken, no Error and no Resend. Without the capability CRC framing refuses them (Error, Resend).
 constexpr const char* kBareStopsCap = "BARE_STOPS";
 constexpr uint32_t kBusyIntervalMs = 2000;  // "echo:busy: processing" period during blocking commands
+// A G28 that has not finished after this long ends in the HOMING alarm "homing timed out" (the
+// column named); the firmware's default, and what a host waits for a homing at most (plus its margin).
+constexpr uint32_t kHomingLimitMs = 120000;
+// An M303 relay autotune that has not oscillated its cycles after this long fails ("no
+// oscillation within 60 s"); what a host waits for one at most (plus its margin).
+constexpr uint32_t kAutotuneLimitMs = 60000;
 
 // Reply prefixes (firmware → host).
 constexpr const char* kOk = "ok";

@@ -651,7 +651,7 @@ void Firmware::tickAutotune() {
         mode_ = Mode::Run;
         return;
     }
-    if (ticks_ - tuneStartTick_ > msToTicks(60000u)) {
+    if (ticks_ - tuneStartTick_ > msToTicks(portable::protocol::kAutotuneLimitMs)) {
         setSetpoint(c, tuneCenter_);
         failText_ = "no oscillation within 60 s";
         modeFailed_ = true;

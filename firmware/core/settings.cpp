@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "core/portable/crc16.h"
+#include "core/portable/protocol.h"
 
 namespace delta { namespace fw {
 
@@ -53,7 +54,7 @@ void defaultSettings(Settings& s) {
     s.homingBackoffMm = 5.0f;
     s.jogMaxMmPerS = 4.0f;
     s.derivativeFilterHz = 30.0f;
-    s.homingTimeoutMs = 120000;
+    s.homingTimeoutMs = portable::protocol::kHomingLimitMs;
     s.toleranceCounts = 3;
     s.settleMs = 100;
     s.ikDivider = DELTA_FW_DEFAULT_IK_DIVIDER;

@@ -422,9 +422,11 @@ private slots:
         QTRY_VERIFY_WITH_TIMEOUT(link.plannerFull && proto.inFlightCount() > 0, 10000);
         link.mute = true;
         const int waiting = proto.inFlightCount();
-        const qint64 bound = proto.plannerFullSilenceMs();
-        QCOMPARE(proto.pendingRunS(), kRunS * waiting);
-        QCOMPARE(bound, qint64(6 * 300 + 1000 * LineProtocol::kPendingRunMargin * kRunS * waiting));
+        const qint64 bound = proto.pendingBoundMs();
+        // The lines without their ok, and the moves answered that the full planner holds.
+        const double pending = proto.pendingRunS();
+        QVERIFY2(pending > kRunS * waiting, qPrintable(QString::number(pending)));
+        QCOMPARE(bound, qint64(6 * 300 + 1000 * LineProtocol::kPendingRunMargin * pending));
         qint64 silentMs = -1;
         QString why;
         connect(&proto, &LineProtocol::linkDead, this, [&](const QString& w) {

@@ -34,3 +34,8 @@ endif()
 if(TEST e2e/tst_calibration_e2e)
   set_tests_properties(e2e/tst_calibration_e2e PROPERTIES TIMEOUT 600)
 endif()
+# The link tests run nine deltactl sessions, two of them cut off for 15-40 s each (143 s on the
+# loaded 2-core machine).
+if(TEST e2e/tst_link_session)
+  set_tests_properties(e2e/tst_link_session PROPERTIES TIMEOUT 480)
+endif()

@@ -102,6 +102,11 @@ void PtyFaultProxy::silence(int ms) {
         });
 }
 
+void PtyFaultProxy::inject(const QByteArray& bytes) {
+    if (target_ >= 0)
+        (void)!::write(target_, bytes.constData(), std::size_t(bytes.size()));
+}
+
 QByteArray PtyFaultProxy::mangle(const char* data, int n, bool towardsTarget) {
     if (!(towardsTarget ? faults_.towardsTarget : faults_.towardsClient))
         return QByteArray(data, n);

@@ -30,6 +30,8 @@ public:
     // Drops every byte both ways while the client's port stays open and quiet (a USB-serial
     // adapter whose board lost power): for `ms`, or until silence(0).
     void silence(int ms);
+    // Writes bytes to deltasim as if the client had sent them (e.g. an out-of-band hold byte).
+    void inject(const QByteArray& bytes);
     int corrupted = 0, dropped = 0, bounces = 0;
     qint64 bytesToClient = 0, bytesToTarget = 0;  // forwarded, after the faults
 
