@@ -3,6 +3,7 @@ target_sources(delta_core PRIVATE
   program.cpp
   gcode_parser.cpp
   gcode_writer.cpp
+  job_time.cpp
   sketch.cpp
   travel_order.cpp
   generator.cpp

@@ -6,6 +6,7 @@
 
 #include "core/portable/command_rules.h"
 #include "core/portable/crc16.h"
+#include "core/portable/motion_plan.h"
 #include "firmware/core/flash_text.h"
 
 namespace delta { namespace fw {
@@ -146,32 +147,9 @@ Firmware::Exec Firmware::moveTo(const Words& w, bool rapid) {
     }
     if (!checkPath(from, machine))
         return Exec::Refused;
-    float speed = rapid ? settings_.maxSpeedMmPerS : feedMmPerS_;
-    if (speed > settings_.maxSpeedMmPerS)
-        speed = settings_.maxSpeedMmPerS;
-    // Runner speed = Jacobian row · effector velocity (the row at both ends bounds the move).
-    float d[3], len2 = 0;
-    for (int i = 0; i < 3; ++i) {
-        d[i] = machine[i] - from[i];
-        len2 += d[i] * d[i];
-    }
-    if (len2 > 0) {
-        const float len = sqrtf(len2);
-        float worst = 0;
-        for (int end = 0; end < 2; ++end) {
-            const float* p = end ? machine : from;
-            for (int c = 0; c < 3; ++c) {
-                float row[3];
-                if (!portable::jacobianRow(geometry_.column[c], p[0], p[1], row))
-                    continue;
-                const float rate = fabsf(row[0] * d[0] + row[1] * d[1] + row[2] * d[2]) / len;
-                if (rate > worst)
-                    worst = rate;
-            }
-        }
-        if (worst * speed > settings_.runnerMaxMmPerS)
-            speed = settings_.runnerMaxMmPerS / worst;
-    }
+    const portable::plan::Limits limits = {settings_.maxSpeedMmPerS, settings_.accelMmPerS2,
+                                           settings_.junctionDeviationMm, settings_.runnerMaxMmPerS};
+    const float speed = portable::plan::moveSpeed(geometry_, limits, from, machine, rapid, feedMmPerS_);
     {
         Critical cs(hal_);
         // Tagged with its job line (M1108's count, as execute() counts it), for the executing-line report.

@@ -1,13 +1,9 @@
 // Trapezoidal look-ahead planner for straight Cartesian moves (sampled by the control tick).
 #include "firmware/core/planner.h"
 
-#include <math.h>
+#include "core/portable/motion_plan.h"
 
 namespace delta { namespace fw {
-
-namespace {
-float minf(float a, float b) { return a < b ? a : b; }
-} // namespace
 
 void Planner::reset(const float position[3]) {
     count_ = 0;
@@ -32,43 +28,11 @@ bool Planner::append(const float target[3], float speedMmPerS, float accelMmPerS
                      uint32_t tag) {
     if (count_ >= kSlots)
         return false;
-    float d[3];
-    float length2 = 0;
-    for (int i = 0; i < 3; ++i) {
-        d[i] = target[i] - end_[i];
-        length2 += d[i] * d[i];
-    }
-    const float length = sqrtf(length2);
-    if (length < 1e-4f || speedMmPerS <= 0 || accelMmPerS2 <= 0)
-        return true;
     Move& m = moves_[index(count_)];
-    for (int i = 0; i < 3; ++i) {
-        m.start[i] = end_[i];
-        m.unit[i] = d[i] / length;
-    }
-    m.lengthMm = length;
+    const Move* prev = count_ > 0 ? &moves_[index(static_cast<uint8_t>(count_ - 1))] : nullptr;
+    if (!portable::plan::setUp(m, prev, end_, target, speedMmPerS, accelMmPerS2, junctionDeviationMm))
+        return true;
     tags_[index(count_)] = tag;
-    m.accel = accelMmPerS2;
-    m.vNominal = speedMmPerS;
-    m.vEntryMax = 0;
-    if (count_ > 0) {
-        const Move& prev = moves_[index(static_cast<uint8_t>(count_ - 1))];
-        // Junction deviation: the corner speed at which a circle of deviation δ tangent to both
-        // moves is taken at the centripetal acceleration a.
-        const float cosTheta = -(prev.unit[0] * m.unit[0] + prev.unit[1] * m.unit[1] + prev.unit[2] * m.unit[2]);
-        float vJunction;
-        if (cosTheta > 0.9999f) {
-            vJunction = 0;  // reversal
-        } else if (cosTheta < -0.9999f) {
-            vJunction = 1e9f;  // straight on
-        } else {
-            const float sinHalf = sqrtf(0.5f * (1.0f - cosTheta));
-            vJunction = sqrtf(accelMmPerS2 * junctionDeviationMm * sinHalf / (1.0f - sinHalf));
-        }
-        m.vEntryMax = minf(vJunction, minf(m.vNominal, prev.vNominal));
-    }
-    m.vEntry = 0;
-    m.vExit = 0;
     for (int i = 0; i < 3; ++i)
         end_[i] = target[i];
     count_ = static_cast<uint8_t>(count_ + 1);
@@ -77,56 +41,7 @@ bool Planner::append(const float target[3], float speedMmPerS, float accelMmPerS
 }
 
 void Planner::replan() {
-    const uint8_t n = count_;
-    const uint8_t first = active_ ? 1 : 0;
-    if (n <= first)
-        return;
-    // Backward pass: every move must be able to stop by the end of the queue.
-    float nextEntry = 0;
-    for (int k = n - 1; k >= first; --k) {
-        Move& m = moves_[index(static_cast<uint8_t>(k))];
-        m.vExit = nextEntry;
-        m.vEntry = minf(m.vEntryMax, sqrtf(m.vExit * m.vExit + 2.0f * m.accel * m.lengthMm));
-        nextEntry = m.vEntry;
-    }
-    // Forward pass from the locked move's exit (or rest): no move may accelerate beyond a.
-    Move& f = moves_[index(first)];
-    f.vEntry = active_ ? moves_[index(0)].vExit : 0.0f;
-    for (uint8_t k = first; k < n; ++k) {
-        Move& m = moves_[index(k)];
-        const float reachable = sqrtf(m.vEntry * m.vEntry + 2.0f * m.accel * m.lengthMm);
-        if (m.vExit > reachable)
-            m.vExit = reachable;
-        if (k + 1 < n)
-            moves_[index(static_cast<uint8_t>(k + 1))].vEntry = m.vExit;
-        profile(m);
-    }
-}
-
-void Planner::profile(Move& m) {
-    const float a = m.accel, v0 = m.vEntry, v1 = m.vExit;
-    float vc = m.vNominal;
-    float da = (vc * vc - v0 * v0) / (2.0f * a);
-    float dd = (vc * vc - v1 * v1) / (2.0f * a);
-    if (da + dd > m.lengthMm) {
-        // Triangle: the cruise speed where acceleration and deceleration meet.
-        vc = sqrtf(0.5f * (2.0f * a * m.lengthMm + v0 * v0 + v1 * v1));
-        if (vc < v0)
-            vc = v0;
-        if (vc < v1)
-            vc = v1;
-        da = (vc * vc - v0 * v0) / (2.0f * a);
-        dd = (vc * vc - v1 * v1) / (2.0f * a);
-    }
-    float dc = m.lengthMm - da - dd;
-    if (dc < 0)
-        dc = 0;
-    m.vCruise = vc;
-    m.dAccel = da;
-    m.dCruise = dc;
-    m.tAccel = (vc - v0) / a;
-    m.tCruise = vc > 0 ? dc / vc : 0;
-    m.total = m.tAccel + m.tCruise + (vc - v1) / a;
+    portable::plan::replan<Move>([this](uint8_t k) -> Move& { return moves_[index(k)]; }, count_, active_);
 }
 
 bool Planner::step(float tickS, float out[3]) {

@@ -2,8 +2,8 @@
 //
 // The main loop appends moves (inside the board's critical section) and re-plans the queue; the
 // control tick samples the head move's position. The move being executed is locked: only the
-// moves behind it are re-planned. Junction speeds follow Grbl's junction deviation model
-// (S. Jeon's cornering algorithm as used in Grbl's planner.c: v² = a·δ·sin(θ/2)/(1 − sin(θ/2))).
+// moves behind it are re-planned. The planning rules (junction speed, trapezoid, re-plan) are
+// core/portable/motion_plan.h's, shared with the host's job time estimate.
 #pragma once
 
 #include <stdint.h>
@@ -80,7 +80,6 @@ private:
     };
     enum class Scale : uint8_t { None, Stopping, Held, Starting };
     void replan();
-    static void profile(Move& m);
     static float speedAt(const Move& m, float t);
     void scaledTime(float dt);
     uint8_t index(uint8_t k) const { return static_cast<uint8_t>((head_ + k) % kSlots); }
