@@ -1030,8 +1030,16 @@ void Firmware::execute() {
             if (r == Exec::Refused && haltOnRefusal_)
                 halted_ = true;
         }
-        if (r == Exec::Retry)
+        if (r == Exec::Retry) {
+            // It waits (for the moves before it to end, or for a planner slot): busy from 2 s on,
+            // as during a blocking command, or a host takes the silence for a lost link.
+            if (!headRetrying_) {
+                headRetrying_ = true;
+                nextBusyTick_ = ticks_ + msToTicks(portable::protocol::kBusyIntervalMs);
+            }
             return;
+        }
+        headRetrying_ = false;
         if (r != Exec::Refused) {
             hal_.onLineExecuted(e.text);
             if (counting && jobCounting_)
@@ -1243,9 +1251,10 @@ void Firmware::poll() {
         serviceWait();
     execute();
     reportHold(true);  // a hold after the ok of a command it let finish (G28)
-    // Busy while a command blocks, or a feed hold keeps received lines from running (a host's
-    // reply timeout must not take the silence for a lost line).
-    const bool heldBack = hold_ != HoldNone && cmdCount_ > 0;
+    // Busy while a command blocks, a command waits to start (G4 after long moves), or a feed hold
+    // keeps received lines from running (a host's reply timeout must not take the silence for a
+    // lost line).
+    const bool heldBack = (hold_ != HoldNone || headRetrying_) && cmdCount_ > 0;
     if (((wait_ != Wait::None && wait_ != Wait::Report) || heldBack) && static_cast<int32_t>(ticks_ - nextBusyTick_) >= 0) {
         nextBusyTick_ = ticks_ + msToTicks(portable::protocol::kBusyIntervalMs);
         out_.begin().str(portable::protocol::kBusy).end();

@@ -242,6 +242,7 @@ private:
     uint16_t reportCrc_ = 0;
     uint32_t waitUntilTick_ = 0;
     uint32_t nextBusyTick_ = 0;
+    bool headRetrying_ = false;  // the command at the head of the buffer is waiting to start (Exec::Retry)
     bool applyTune_ = false;
 
     // receive interrupt: the ring had no room in the current line (the rest of it is dropped), the

@@ -296,6 +296,23 @@ private slots:
         QVERIFY(rig.runUntil("ok N", 100, from));
     }
 
+    // A G4 after long moves waits for them to end before its dwell starts: busy meanwhile, not
+    // silence (a host's reply timeout would take the link for lost), and the dwell still follows.
+    void dwellWaitingForMovesReportsBusy() {
+        Rig rig;
+        QVERIFY(rig.home());
+        rig.command("G1 X0 Y0 Z300 F600");  // a long move: over 5 s at the 6 mm/s limit
+        const size_t from = rig.hal.tx.size();
+        rig.send("G4 P100\n");
+        rig.run(4500);
+        QVERIFY(!rig.fw.motionDone());
+        QVERIFY(!rig.hasOk(from));
+        const std::string waiting = rig.hal.tx.substr(from);
+        QVERIFY2(contains(waiting, "echo:busy: processing"), waiting.c_str());
+        QVERIFY(rig.runUntil("ok N", 120000, from));
+        QVERIFY(rig.fw.motionDone());
+    }
+
     void m108BreaksADwell() {
         Rig rig;
         const size_t from = rig.hal.tx.size();
