@@ -117,6 +117,22 @@ std::string wireCommand(const QByteArray& line) {
     return c;
 }
 
+// A command the firmware runs only once the moves before it have ended (so its planner drains):
+// M400 and M18/M84 (which wait for the runners to settle as well: Wait::Settled), G92 (Wait::Ended).
+// G4 and G28 are program steps, JobTime knows them.
+enum class Wait { None, Ended, Settled };
+Wait waitsForMotion(const std::string& cmd) {
+    if (cmd.size() < 2 || !std::isdigit(static_cast<unsigned char>(cmd[1])))
+        return Wait::None;
+    const char letter = char(std::toupper(static_cast<unsigned char>(cmd[0])));
+    const long code = std::strtol(cmd.c_str() + 1, nullptr, 10);
+    if (letter == 'G' && code == 92)
+        return Wait::Ended;
+    if (letter == 'M' && (code == 400 || code == 18 || code == 84))
+        return Wait::Settled;
+    return Wait::None;
+}
+
 QString shortText(const QByteArray& line) {
     QString t = QString::fromLatin1(line.left(80));
     for (QChar& ch : t)
@@ -228,7 +244,7 @@ std::unique_ptr<JobSource> JobSource::fromText(QByteArray text, QString name) {
 // ---- the motion model and the per-line accounting ------------------------------------------------
 
 struct JobParse {
-    JobParse(const RobotProfile& profile, const Eigen::Vector3d& start, const JobModel& m)
+    JobParse(const RobotProfile& profile, const Eigen::Vector3d& start, const JobModel& m, bool timed = false)
         : kin(profile), model(m), parser([&] {
               GcodeOptions o = gcodeOptionsFor(profile);
               o.startMm = start;
@@ -236,11 +252,13 @@ struct JobParse {
               o.maxErrors = m.maxProblems;
               return o;
           }()),
-          pos(start), home(homePositionMm(profile)) {}
+          pos(start), home(homePositionMm(profile)) {
+        if (timed && m.motion)
+            time = std::make_shared<JobTime>(*m.motion, start, home);
+    }
 
     struct LineCost {
         double pathMm = 0;
-        double timeS = 0;
         QString problem;  // the first problem of this line
         std::vector<std::string> arcCommands;  // an arc: the G1 chords that go on the wire instead
     };
@@ -262,15 +280,18 @@ struct JobParse {
         }
         storedErrors = parser.errors().size();
         parser.drainInto(steps);
+        if (time) {
+            for (const Step& s : steps.steps)
+                time->add(s);
+            if (const Wait w = waitsForMotion(wireCommand(text)); w != Wait::None)
+                time->waitForMotion(w == Wait::Settled);
+        }
         for (const Step& s : steps.steps) {
             switch (s.kind) {
             case StepKind::Move:
             case StepKind::PenDown:
             case StepKind::PenUp: {
-                const double len = (s.target - pos).norm();
-                const double feed = s.feedMmPerS > 0 ? s.feedMmPerS : model.defaultFeedMmPerS;
-                cost.pathMm += len;
-                cost.timeS += len / feed;
+                cost.pathMm += (s.target - pos).norm();
                 if (check && cost.problem.isEmpty()) {
                     const ReachCheck end = kin.check(s.target);
                     if (!end.ok()) {
@@ -288,14 +309,10 @@ struct JobParse {
                 pos = s.target;
                 break;
             }
-            case StepKind::Home:
-                cost.timeS += 5.0;
-                pos = home;
-                break;
-            case StepKind::Dwell: cost.timeS += s.dwellS; break;
+            case StepKind::Home: pos = home; break;
+            case StepKind::Dwell: break;
             case StepKind::GripperClose:
             case StepKind::GripperOpen:
-                cost.timeS += 0.3;
                 if (check && cost.problem.isEmpty() && !(s.angleDeg >= 0 && s.angleDeg <= 180))
                     cost.problem = QStringLiteral("gripper angle %1° is outside 0..180°").arg(s.angleDeg);
                 break;
@@ -346,12 +363,16 @@ struct JobParse {
     Eigen::Vector3d pos, home;
     std::size_t storedErrors = 0;
     Modes modes;
+    std::shared_ptr<JobTime> time;  // the check's: the firmware's planner over the job
 };
 
 JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen::Vector3d& startMm,
                      const JobModel& model, const std::function<bool(quint64)>& progress) {
     JobCheck check;
-    JobParse parse(profile, startMm, model);
+    JobParse parse(profile, startMm, model, true);
+    if (!parse.time)
+        check.estimateUnknown = model.motionUnknown.isEmpty() ? QStringLiteral("the firmware's motion limits are not known")
+                                                              : model.motionUnknown;
     QByteArray line;
     quint64 lineNo = 0, nonText = 0, bytes = 0;
     auto problem = [&](quint64 n, const QByteArray& text, QString reason) {
@@ -404,11 +425,17 @@ JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen
         else if (cost.problem.isEmpty())  // what goes on the wire as it is: the firmware's rules
             cost.problem = firmwareRefusal(cmd);
         check.pathMm += cost.pathMm;
-        check.estimatedS += cost.timeS;
         if (!cost.problem.isEmpty())
             problem(lineNo, line, cost.problem);
     }
     check.sourceLines = lineNo;
+    if (parse.time) {
+        parse.time->finish();
+        check.estimatedS = parse.time->totalS();
+        check.estimateKnown = true;
+        check.homings = parse.time->homings();
+        check.time = parse.time;
+    }
     if (const QString e = source.error(); !e.isEmpty())
         check.fatal = e;
     else if (lineNo == 0 || check.commands == 0)
@@ -482,6 +509,13 @@ private:
 };
 } // namespace
 
+JobModel JobStreamer::sessionModel() const {
+    JobModel m = model_;
+    m.motion = session_->machineMotion();
+    m.motionUnknown = session_->machineMotionUnknown();
+    return m;
+}
+
 Result JobStreamer::canStart() const {
     if (state_ == State::Streaming || state_ == State::Pausing || state_ == State::Paused || state_ == State::Finishing ||
         state_ == State::Checking)
@@ -498,7 +532,7 @@ Result JobStreamer::run(std::unique_ptr<JobSource> source) {
     const Eigen::Vector3d start = session_->positionKnown() ? Eigen::Vector3d(p.xMm, p.yMm, p.zMm)
                                                             : homePositionMm(session_->profile());
     state_ = State::Checking;
-    check_ = validateJob(*source, session_->profile(), start, model_);
+    check_ = validateJob(*source, session_->profile(), start, sessionModel());
     if (!check_.ok()) {
         state_ = State::Idle;
         return Result::failure(refusalText(check_, source->name));
@@ -529,7 +563,7 @@ Result JobStreamer::start(std::unique_ptr<JobSource> source) {
     std::shared_ptr<JobSource> src(std::move(source));
     cancelCheck_ = cancel;
     const quint64 runId = ++checkRun_;
-    QThread* thread = QThread::create([cancel, linesRead, result, src, profile = session_->profile(), model = model_, from] {
+    QThread* thread = QThread::create([cancel, linesRead, result, src, profile = session_->profile(), model = sessionModel(), from] {
         *result = validateJob(*src, profile, from, model, [&](quint64 lines) {
             linesRead->store(lines);
             return !cancel->load();
@@ -586,17 +620,17 @@ Result JobStreamer::beginStreaming(std::unique_ptr<JobSource> source, const Eige
     progress_.commandsTotal = check_.commands;
     progress_.pathTotalMm = check_.pathMm;
     progress_.etaS = check_.estimatedS;
+    progress_.etaKnown = check_.estimateKnown;
     failure_.clear();
     sent_.clear();
     lineNo_ = 0;
     sourceDone_ = false;
     epilogueId_ = 0;
-    doneTimeS_ = 0;
     wire_.clear();
     wireNumber_ = 0;
     reportedLine_ = 0;
     reportedPerMille_ = -1;
-    executingTimeS_ = 0;
+    executingDone_ = 0;
     ending_ = false;
     endReported_ = false;
     endTimer_.stop();
@@ -697,20 +731,19 @@ void JobStreamer::feed() {
             s.line = lineNo_;
             s.lastOfLine = k + 1 == commands.size();
             s.pathMm = cost.pathMm / double(commands.size());
-            s.timeS = cost.timeS / double(commands.size());
             if (skipped_ < skip_) {  // ran before a resume: done, not sent again
                 ++skipped_;
                 ++progress_.commandsDone;
                 progress_.linesDone = s.lastOfLine ? s.line : s.line - 1;
                 progress_.lastConfirmedLine = s.line;
                 progress_.pathDoneMm += s.pathMm;
-                doneTimeS_ += s.timeS;
                 continue;
             }
-            // The time the firmware may take over it (LineProtocol's bounds): its planned time, or
-            // for a homing the firmware's own limit.
-            const double runS =
-                commands[k].rfind("G28", 0) == 0 ? portable::protocol::kHomingLimitMs / 1000.0 : s.timeS;
+            // The time the firmware may take over it (LineProtocol's bounds): its planned time
+            // (the job's plan; 0: unknown), or for a homing the firmware's own limit.
+            const double runS = commands[k].rfind("G28", 0) == 0
+                                    ? portable::protocol::kHomingLimitMs / 1000.0
+                                    : (check_.time ? check_.time->lineS(s.line) / double(commands.size()) : 0);
             s.id = session_->sendTracked(
                 QString::fromStdString(commands[k]), [this](const CommandReply& r) { onReplied(r); }, runS);
             if (s.id == 0) {
@@ -719,7 +752,7 @@ void JobStreamer::feed() {
             }
             sent_.push_back(s);
             if (robotProgress_)
-                wire_.push_back(Wire{++wireNumber_, s.line, s.lastOfLine, s.pathMm, s.timeS});
+                wire_.push_back(Wire{++wireNumber_, s.line, s.lastOfLine, s.pathMm, int(k), int(commands.size())});
         }
     }
     if (sourceDone_ && sent_.empty() && epilogueId_ == 0) {
@@ -738,7 +771,7 @@ void JobStreamer::feed() {
                 fail(QStringLiteral("waiting for the last moves: %1").arg(r.error));
         });
         if (robotProgress_ && epilogueId_ != 0)  // counted too: the robot's last report may name it
-            wire_.push_back(Wire{++wireNumber_, lineNo_, true, 0, 0});
+            wire_.push_back(Wire{++wireNumber_, lineNo_, true, 0, 0, 0});  // no part of the last line's time
     }
 }
 
@@ -775,7 +808,6 @@ void JobStreamer::onReplied(const CommandReply& reply) {
     // A line sent as several commands (an arc's chords) is done with its last one.
     progress_.linesDone = s.lastOfLine ? s.line : s.line - 1;
     progress_.pathDoneMm += s.pathMm;
-    doneTimeS_ += s.timeS;
     emitProgress();
     feed();
 }
@@ -798,17 +830,17 @@ void JobStreamer::onExecuted(const ExecReport& r) {
             ++progress_.commandsDone;
             progress_.linesDone = w.lastOfLine ? w.line : w.line - 1;
             progress_.pathDoneMm += w.pathMm;
-            doneTimeS_ += w.timeS;
             wire_.pop_front();
         }
         progress_.pathExecutingMm = 0;
-        executingTimeS_ = 0;
+        executingDone_ = 0;
         progress_.executingLine = 0;
         if (!wire_.empty() && wire_.front().number == r.line) {
             const Wire& w = wire_.front();
             const double part = r.perMille / 1000.0;
             progress_.pathExecutingMm = w.pathMm * part;
-            executingTimeS_ = w.timeS * part;
+            // An arc's chords share their line; the closing M400 (parts 0) comes after all of it.
+            executingDone_ = w.parts > 0 ? (w.part + part) / w.parts : 1.0;
             progress_.executingLine = w.line;
         }
     }
@@ -867,10 +899,33 @@ void JobStreamer::finishEnd() {
 
 void JobStreamer::emitProgress() {
     progress_.elapsedS = clock_.isValid() ? clock_.elapsed() / 1000.0 : 0;
-    progress_.etaS = std::max(0.0, check_.estimatedS - doneTimeS_ - executingTimeS_);
     if (!robotProgress_ && sourceDone_ && sent_.empty())
         progress_.linesDone = progress_.linesTotal;
+    // The robot's time from where it is by its own report (the line it executes and how far), or
+    // else from the first line the firmware has not confirmed (its planner and command buffer may
+    // still hold earlier ones).
+    const std::optional<double> left = progress_.executingLine != 0
+                                           ? remainingS(progress_.executingLine, executingDone_)
+                                           : remainingS(progress_.linesDone + 1);
+    progress_.etaKnown = left.has_value();
+    progress_.etaS = left.value_or(0);
     emit progressed(progress_);
+}
+
+QString jobTimeText(const JobCheck& check) {
+    if (!check.estimateKnown)
+        return QStringLiteral("time unknown: %1").arg(check.estimateUnknown);
+    QString t = QStringLiteral("about %1").arg(QString::fromStdString(formatDuration(check.estimatedS)));
+    if (check.homings > 0)
+        t += QStringLiteral(" plus %1 (not estimated)")
+                 .arg(check.homings == 1 ? QStringLiteral("1 homing") : QStringLiteral("%1 homings").arg(check.homings));
+    return t;
+}
+
+std::optional<double> JobStreamer::remainingS(quint64 fromLine, double lineDone) const {
+    if (!check_.time)
+        return std::nullopt;
+    return check_.time->remainingS(fromLine, lineDone);
 }
 
 void JobStreamer::finishOk() {
@@ -881,8 +936,7 @@ void JobStreamer::finishOk() {
     progress_.pathDoneMm = progress_.pathTotalMm;
     progress_.pathExecutingMm = 0;
     progress_.executingLine = 0;
-    executingTimeS_ = 0;
-    doneTimeS_ = check_.estimatedS;
+    executingDone_ = 0;
     wire_.clear();
     emitProgress();
     for (const auto& c : sessionConns_)

@@ -8,6 +8,7 @@
 // run twice.
 #pragma once
 
+#include "core/program/job_time.h"
 #include "core/program/program.h"
 #include "device/robot_session.h"
 
@@ -22,6 +23,7 @@
 #include <deque>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 namespace delta::device {
@@ -41,14 +43,26 @@ struct JobCheck {
     quint64 sourceLines = 0;
     quint64 commands = 0;              // lines that go on the wire
     double pathMm = 0;
-    double estimatedS = 0;             // motion model: length / feed per move, plus dwells
+    // The robot's time for the job (core/program/job_time.h: the firmware's planner with the
+    // limits it reported), when estimateKnown; homings G28s are not in it. Unknown (the
+    // firmware's limits were not read): estimateUnknown says why.
+    double estimatedS = 0;
+    bool estimateKnown = false;
+    QString estimateUnknown;
+    quint64 homings = 0;
+    std::shared_ptr<const JobTime> time;  // the plan behind estimatedS (remainingS from a line)
     bool ok() const { return fatal.isEmpty() && problemCount == 0; }
     QString text() const;              // every stored problem, one a line
 };
 
-// What the validation and the ETA assume about moves without a feed of their own.
+// The check's robot time for a message: "about 3:20", "about 3:20 plus 1 homing (not
+// estimated)", or "time unknown: <why>".
+QString jobTimeText(const JobCheck& check);
+
+// What the validation and the time estimate work with.
 struct JobModel {
-    double defaultFeedMmPerS = 20;
+    std::optional<MachineMotion> motion;  // the firmware's motion limits (RobotSession::machineMotion)
+    QString motionUnknown;                // why they are not known, when not
     std::size_t maxProblems = 200;
 };
 
@@ -88,7 +102,8 @@ struct JobProgress {
     quint64 executingLine = 0;   // the source line the robot executes, by its report (0: none or unknown)
     bool robotReported = false;  // the numbers are the robot's own (echo:exec), not the oks
     double elapsedS = 0;
-    double etaS = 0;           // from the motion model: estimate of what is left
+    double etaS = 0;           // the robot's time left (JobTime), when etaKnown
+    bool etaKnown = false;
     double fraction() const {
         return pathTotalMm > 0 ? std::min(1.0, (pathDoneMm + pathExecutingMm) / pathTotalMm)
                                : (commandsTotal ? double(commandsDone) / double(commandsTotal) : 1.0);
@@ -137,6 +152,9 @@ public:
 
     State state() const { return state_; }
     const JobCheck& lastCheck() const { return check_; }
+    // The robot's time from source line `fromLine` (`lineDone` of it done, 0..1) to the end of the
+    // job, from the check's plan; nullopt when the firmware's limits were not known.
+    std::optional<double> remainingS(quint64 fromLine, double lineDone = 0) const;
     const JobProgress& progress() const { return progress_; }
     QString failure() const { return failure_; }
 
@@ -161,9 +179,9 @@ private:
         quint64 line = 0;
         bool lastOfLine = true;  // the last command of its source line
         double pathMm = 0;
-        double timeS = 0;
     };
     Result canStart() const;
+    JobModel sessionModel() const;  // model_ with the session's machine motion
     Result beginStreaming(std::unique_ptr<JobSource> source, const Eigen::Vector3d& start);
     void feed();
     void onReplied(const CommandReply& reply);
@@ -197,14 +215,14 @@ private:
     quint64 skipped_ = 0;
     State resumeTo_ = State::Streaming;  // the state a pause came from
     bool resumeSent_ = false;
-    double doneTimeS_ = 0;
     // The robot's own progress (Cap:EXEC_REPORT): each command sent in this run with its number in
     // the firmware's count (M1108), until the robot reported it finished.
     struct Wire {
         quint64 number = 0;
         quint64 line = 0;
         bool lastOfLine = true;
-        double pathMm = 0, timeS = 0;
+        double pathMm = 0;
+        int part = 0, parts = 1;  // which of its source line's commands (an arc's chords); 0 parts: M400
     };
     bool robotProgress_ = false;
     quint16 countTag_ = 0;
@@ -212,7 +230,7 @@ private:
     quint64 wireNumber_ = 0;
     quint64 reportedLine_ = 0;
     int reportedPerMille_ = -1;
-    double executingTimeS_ = 0;
+    double executingDone_ = 0;  // how much of the executing source line is done (0..1)
     bool ending_ = false;      // waiting for the robot's stop report (endAfterStopReport)
     bool endAlarm_ = false;
     bool endReported_ = false;

@@ -127,6 +127,8 @@ public:
     // The largest line number whose ok has come.
     long completedLineNumber() const { return completed_; }
     int capacity() const { return capacity_; }
+    // The firmware's planner size: the most free slots (P) an ok reported (0 before any).
+    int plannerSlots() const { return plannerSlots_; }
     // Bytes of lines on the wire the firmware has not confirmed, and the most the client allows.
     std::size_t unconfirmedBytes() const;
     std::size_t byteBudget() const;

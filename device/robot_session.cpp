@@ -122,6 +122,66 @@ bool parseExecReport(const QString& line, ExecReport& out) {
     return true;
 }
 
+bool parseMachineMotion(const QStringList& m503Lines, int plannerSlots, MachineMotion& out, QString* missing) {
+    MachineMotion m;
+    m.plannerSlots = plannerSlots;
+    bool column[3] = {false, false, false};
+    bool limits = false, settle = false;
+    const auto fail = [&](const QString& why) {
+        if (missing)
+            *missing = why;
+        return false;
+    };
+    for (const QString& line : m503Lines) {
+        if (line.startsWith(QLatin1String("echo:M665 C"))) {
+            const QStringList w = line.mid(10).split(QLatin1Char(' '), Qt::SkipEmptyParts);
+            double c = -1, x = 0, y = 0, h = 0, l = 0, a = 0, b = 0;
+            if (!wordValue(w, QStringLiteral("C"), c) || !(c == 0 || c == 1 || c == 2) ||
+                !wordValue(w, QStringLiteral("X"), x) || !wordValue(w, QStringLiteral("Y"), y) ||
+                !wordValue(w, QStringLiteral("H"), h) || !wordValue(w, QStringLiteral("L"), l))
+                return fail(QStringLiteral("malformed report line \"%1\"").arg(line));
+            wordValue(w, QStringLiteral("A"), a);
+            wordValue(w, QStringLiteral("B"), b);
+            portable::Column<float>& k = m.geometry.column[int(c)];
+            k.axisX = float(x);
+            k.axisY = float(y);
+            k.heightMm = float(h);
+            k.linkMm = float(l);
+            k.minDropMm = float(a);
+            k.maxDropMm = float(b);
+            column[int(c)] = true;
+        } else if (line.startsWith(QLatin1String("echo:M1105 "))) {
+            const QStringList w = line.mid(11).split(QLatin1Char(' '), Qt::SkipEmptyParts);
+            double v = 0, a = 0, j = 0, r = 0;
+            if (!wordValue(w, QStringLiteral("V"), v) || !wordValue(w, QStringLiteral("A"), a) ||
+                !wordValue(w, QStringLiteral("J"), j) || !wordValue(w, QStringLiteral("R"), r))
+                return fail(QStringLiteral("malformed report line \"%1\"").arg(line));
+            m.limits = {float(v), float(a), float(j), float(r)};
+            limits = true;
+        } else if (line.startsWith(QLatin1String("echo:M1106 "))) {
+            const QStringList w = line.mid(11).split(QLatin1Char(' '), Qt::SkipEmptyParts);
+            double ms = 0;
+            if (!wordValue(w, QStringLiteral("S"), ms))
+                return fail(QStringLiteral("malformed report line \"%1\"").arg(line));
+            m.settleS = ms / 1000.0;
+            settle = true;
+        }
+    }
+    if (!limits)
+        return fail(QStringLiteral("no M1105 (speed, acceleration, junction, runner speed) in the firmware's M503 report"));
+    for (int c = 0; c < 3; ++c)
+        if (!column[c])
+            return fail(QStringLiteral("no M665 C%1 (column geometry) in the firmware's M503 report").arg(c));
+    if (!settle)
+        return fail(QStringLiteral("no M1106 (settle time) in the firmware's M503 report"));
+    if (plannerSlots <= 0)
+        return fail(QStringLiteral("the firmware's planner size is not known (no ok with its free slots P)"));
+    if (const std::string bad = m.invalid(); !bad.empty())
+        return fail(QStringLiteral("the firmware reports an unusable %1").arg(QString::fromStdString(bad)));
+    out = m;
+    return true;
+}
+
 bool parseGains(const QString& line, ColumnGains& out) {
     if (!line.startsWith(QLatin1String("echo:M301 ")))
         return false;
@@ -334,6 +394,43 @@ void RobotSession::forgetRobotState() {
     switches_ = {};
     switchLinesPending_ = 0;
     alarm_ = {};
+    machineMotion_.reset();
+    machineMotionWhy_ = QStringLiteral("not connected");
+    machineMotionPending_ = false;
+}
+
+void RobotSession::readMachineMotion() {
+    if (!protocol_ || !protocol_->firmware().isDeltaStudio()) {
+        machineMotion_.reset();
+        machineMotionWhy_ = QStringLiteral("the firmware does not report its motion limits (not DeltaStudio firmware)");
+        emit machineMotionChanged();
+        return;
+    }
+    machineMotionPending_ = true;
+    machineMotionWhy_ = QStringLiteral("the firmware's motion limits are being read");
+    sendTracked(QStringLiteral("M503"), [this](const CommandReply& r) {
+        machineMotionPending_ = false;
+        if (r.accepted) {
+            takeMachineMotion(r.lines);
+        } else {
+            machineMotion_.reset();
+            machineMotionWhy_ = QStringLiteral("the firmware's motion limits could not be read (M503: %1)").arg(r.error);
+            emit machineMotionChanged();
+        }
+    });
+}
+
+void RobotSession::takeMachineMotion(const QStringList& m503Lines) {
+    MachineMotion m;
+    QString why;
+    if (parseMachineMotion(m503Lines, protocol_ ? protocol_->plannerSlots() : -1, m, &why)) {
+        machineMotion_ = m;
+        machineMotionWhy_.clear();
+    } else {
+        machineMotion_.reset();
+        machineMotionWhy_ = why;
+    }
+    emit machineMotionChanged();
 }
 
 Result RobotSession::disconnectFromRobot(int restoreTimeoutMs) {
@@ -474,6 +571,7 @@ void RobotSession::onReady() {
     emit connected(protocol_->firmware());
     sendTracked(QStringLiteral("M114"));
     sendTracked(QStringLiteral("M119"));
+    readMachineMotion();  // after oks with nothing queued: their P is the planner's size
     if (protocol_->firmware().autoreportPos)
         sendTracked(QStringLiteral("M154 S1"));
 }
@@ -594,8 +692,22 @@ quint64 RobotSession::sendTracked(const QString& command, std::function<void(con
     if (!protocol_)
         return 0;
     const quint64 id = protocol_->send(command, runS);
-    if (id != 0)
-        pending_[id] = {command, std::move(done)};
+    if (id == 0)
+        return 0;
+    // A command that may change what the firmware plans with: read it again once it is taken.
+    const QString word = command.section(QLatin1Char(' '), 0, 0).toUpper();
+    if (word == QLatin1String("M1105") || word == QLatin1String("M1106") || word == QLatin1String("M665") ||
+        word == QLatin1String("M501") || word == QLatin1String("M502")) {
+        machineMotion_.reset();
+        machineMotionWhy_ = QStringLiteral("the firmware's motion limits are being read again after %1").arg(word);
+        machineMotionPending_ = true;
+        done = [this, next = std::move(done)](const CommandReply& r) {
+            if (next)
+                next(r);
+            readMachineMotion();
+        };
+    }
+    pending_[id] = {command, std::move(done)};
     return id;
 }
 
@@ -864,8 +976,11 @@ Result RobotSession::requestSettings() {
     if (Result r = needState({RobotState::Idle, RobotState::Alarm}, "read the settings"); !r)
         return r;
     sendTracked(QStringLiteral("M503"), [this](const CommandReply& r) {
-        if (r.accepted)
+        if (r.accepted) {
+            if (protocol_ && protocol_->firmware().isDeltaStudio())
+                takeMachineMotion(r.lines);
             emit settingsReported(r.lines);
+        }
     });
     return Result::success();
 }

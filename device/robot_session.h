@@ -5,6 +5,7 @@
 #pragma once
 
 #include "core/kinematics/kinematics.h"
+#include "core/program/job_time.h"
 #include "core/profile/robot_profile.h"
 #include "device/line_protocol.h"
 #include "device/result.h"
@@ -17,6 +18,7 @@
 #include <array>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <unordered_map>
 #include <vector>
 
@@ -111,6 +113,10 @@ bool parseAutotune(const QStringList& lines, AutotuneResult& out);
 bool parseAutotuneSample(const QString& line, AutotuneSample& out);
 bool parseJobLineCount(const QString& line, JobLineCount& out);
 bool parseExecReport(const QString& line, ExecReport& out);
+// The motion limits and geometry the firmware plans with, from its M503 report (M665 C0..C2 X Y H
+// L, M1105 V A J R, M1106 S), with its planner's size; false (and what is missing) when a value is
+// not there.
+bool parseMachineMotion(const QStringList& m503Lines, int plannerSlots, MachineMotion& out, QString* missing = nullptr);
 
 class RobotSession : public QObject {
     Q_OBJECT
@@ -156,6 +162,12 @@ public:
     // False once the firmware said "not homed" or reset; true after a home; unknown (nullopt-like
     // -1) right after connecting to a robot that was already running.
     int homed() const { return homed_; }
+    // What the firmware plans motion with (read with M503 when connecting, and again after a
+    // command that may change it): set once read; while unset, machineMotionUnknown() says why
+    // and a job's time is unknown.
+    const std::optional<MachineMotion>& machineMotion() const { return machineMotion_; }
+    QString machineMotionUnknown() const { return machineMotionWhy_; }
+    bool machineMotionPending() const { return machineMotionPending_; }
 
     // ---- commands: each returns at once; a refusal says why and sends nothing ---------------------
     Result home();
@@ -223,6 +235,7 @@ signals:
     // Live relay samples while an autotune runs (only from firmware with Cap:AUTOTUNE_SAMPLES).
     void autotuneSampled(const delta::device::AutotuneSample& sample);
     void settingsReported(const QStringList& lines);
+    void machineMotionChanged();  // machineMotion() was read (or found unknown)
     // A command failed in the firmware (refused, or the link dropped before it ran).
     void commandFailed(const QString& command, const QString& reason);
     void consoleLine(bool outgoing, const QString& text);
@@ -243,6 +256,8 @@ private:
     void tryReconnect();
     void finishMotion(const CommandReply& r, const QString& what);
     void forgetRobotState();
+    void readMachineMotion();
+    void takeMachineMotion(const QStringList& m503Lines);
     QString fmt(double v) const;
 
     Kinematics kinematics_;
@@ -255,6 +270,9 @@ private:
     bool countsKnown_ = false;
     int homed_ = -1;
     SwitchStates switches_;
+    std::optional<MachineMotion> machineMotion_;
+    QString machineMotionWhy_ = QStringLiteral("not connected");
+    bool machineMotionPending_ = false;
     AlarmInfo alarm_;
     int switchLinesPending_ = 0;
     std::unordered_map<quint64, std::pair<QString, std::function<void(const CommandReply&)>>> pending_;

@@ -4,6 +4,7 @@
 
 #include "core/portable/protocol.h"
 
+#include "core/base/number_format.h"
 #include "device/job_resume.h"
 #include "device/job_streamer.h"
 #include "device/port_discovery.h"
@@ -539,18 +540,18 @@ int runRun(const QStringList& argv) {
                 return;
             lastPrint = pct;
             const int width = 30, filled = int(pct / 100.0 * width);
-            std::fprintf(stdout, "\r[%s%s] %5.1f %%  line %llu/%llu  ETA %.0f s ", QByteArray(filled, '#').constData(),
+            std::fprintf(stdout, "\r[%s%s] %5.1f %%  line %llu/%llu  ETA %s ", QByteArray(filled, '#').constData(),
                          QByteArray(width - filled, '.').constData(), pct,
                          (unsigned long long)(p.executingLine ? p.executingLine : p.linesDone),
-                         (unsigned long long)p.linesTotal, p.etaS);
+                         (unsigned long long)p.linesTotal, p.etaKnown ? formatDuration(p.etaS).c_str() : "unknown");
             std::fflush(stdout);
         } else if (!ctx.json && pct - lastPrint >= 5.0) {
             lastPrint = pct;
-            out(QStringLiteral("%1 % line %2/%3 eta %4 s")
+            out(QStringLiteral("%1 % line %2/%3 eta %4")
                     .arg(num(pct, 1))
                     .arg(p.executingLine ? p.executingLine : p.linesDone)
                     .arg(p.linesTotal)
-                    .arg(num(p.etaS, 0)));
+                    .arg(p.etaKnown ? QString::fromStdString(formatDuration(p.etaS)) : QStringLiteral("unknown")));
         }
     });
     QObject::connect(&streamer, &JobStreamer::finished, w.scope(), [&](const JobProgress&) { w.done(kOk); });
@@ -649,6 +650,20 @@ int runRun(const QStringList& argv) {
                 w.done(128 + signo, QStringLiteral("interrupted"));
         }
     });
+    QObject::connect(&streamer, &JobStreamer::started, w.scope(), [&](const JobCheck& c) {
+        if (!ctx.json)
+            out(QStringLiteral("checked: %1 commands, %2 mm of path, robot time %3")
+                    .arg(c.commands)
+                    .arg(num(c.pathMm, 1))
+                    .arg(jobTimeText(c)));
+    });
+    // The estimate needs what the firmware plans with (read when connecting).
+    if (ctx.session->machineMotionPending()) {
+        Waiter m(5000);
+        QObject::connect(ctx.session.get(), &RobotSession::machineMotionChanged, m.scope(), [&] { m.done(kOk); });
+        if (ctx.session->machineMotionPending())
+            m.wait();
+    }
     const Result r = streamer.runFile(file);
     if (!r) {
         if (record)
@@ -676,7 +691,10 @@ int runRun(const QStringList& argv) {
     const JobProgress& p = streamer.progress();
     if (ctx.json)
         printJson({{"ok", true}, {"lines", double(p.linesTotal)}, {"commands", double(p.commandsDone)},
-                   {"pathMm", p.pathTotalMm}, {"elapsedS", p.elapsedS}});
+                   {"pathMm", p.pathTotalMm}, {"elapsedS", p.elapsedS},
+                   {"estimatedS", streamer.lastCheck().estimateKnown ? QJsonValue(streamer.lastCheck().estimatedS)
+                                                                     : QJsonValue(QJsonValue::Null)},
+                   {"homingsNotEstimated", double(streamer.lastCheck().homings)}});
     else
         out(QStringLiteral("done: %1 commands, %2 mm of path in %3 s").arg(p.commandsDone).arg(num(p.pathTotalMm, 1)).arg(num(p.elapsedS, 1)));
     return kOk;

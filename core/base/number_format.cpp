@@ -1,8 +1,9 @@
-// Shortest fixed-point text for a number: std::to_chars with a fixed precision, then trimmed.
+// Shortest fixed-point text for a number (std::to_chars with a fixed precision, then trimmed); durations as m:ss.
 #include "core/base/number_format.h"
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 
 namespace delta {
 
@@ -42,6 +43,18 @@ std::string formatNumber(double value, int decimals) {
     std::string s;
     appendNumber(s, value, decimals);
     return s;
+}
+
+std::string formatDuration(double seconds) {
+    if (!(seconds >= 0) || !std::isfinite(seconds))
+        return "\u2013";
+    const long long s = std::llround(seconds);
+    char buf[48];
+    if (s >= 3600)
+        std::snprintf(buf, sizeof buf, "%lld:%02lld:%02lld", s / 3600, s / 60 % 60, s % 60);
+    else
+        std::snprintf(buf, sizeof buf, "%lld:%02lld", s / 60, s % 60);
+    return buf;
 }
 
 } // namespace delta

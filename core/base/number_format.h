@@ -9,5 +9,8 @@ namespace delta {
 std::string formatNumber(double value, int decimals = 3);
 // Appends the same text to `out` without a temporary string.
 void appendNumber(std::string& out, double value, int decimals = 3);
+// A duration as m:ss, or h:mm:ss from an hour on, rounded to the second; "–" when not a
+// non-negative number.
+std::string formatDuration(double seconds);
 
 } // namespace delta

@@ -23,6 +23,8 @@ std::string MachineMotion::invalid() const {
         return "junction deviation J";
     if (!positive(limits.runnerMaxMmPerS))
         return "runner speed R";
+    if (!(std::isfinite(settleS) && settleS >= 0))
+        return "settle time";
     if (plannerSlots < 1 || plannerSlots > JobTime::kMaxSlots)
         return "planner slots";
     for (const auto& c : geometry.column)
@@ -55,9 +57,9 @@ void JobTime::runHead() {
     locked_ = count_ > 0;  // the next move starts as this one ends, with the plan it has now
 }
 
-void JobTime::drain(bool holdBack) {
+bool JobTime::drain(bool holdBack, bool settled) {
     if (count_ == 0)
-        return;
+        return false;
     // A run shorter than half the queue waits for the hold-back to lapse before it starts (at the
     // end of the job it starts at once: no command is left in the firmware's buffer).
     if (!locked_) {
@@ -69,6 +71,9 @@ void JobTime::drain(bool holdBack) {
     while (count_ > 0)
         runHead();
     locked_ = false;
+    if (settled)
+        clockS_ += motion_.settleS;
+    return true;
 }
 
 void JobTime::move(const Eigen::Vector3d& targetMm, bool rapid, double feedMmPerS, std::uint64_t line) {
@@ -95,13 +100,13 @@ void JobTime::move(const Eigen::Vector3d& targetMm, bool rapid, double feedMmPer
 }
 
 void JobTime::dwell(double seconds, std::uint64_t line) {
-    drain();
+    drain(true, true);
     mark(line);
     // The firmware counts a dwell in whole milliseconds (G4 P truncated to ms, S·1000).
     clockS_ += std::floor(seconds * 1000.0 + 1e-9) / 1000.0;
 }
 
-void JobTime::waitForMotion() { drain(); }
+void JobTime::waitForMotion(bool settled) { drain(true, settled); }
 
 void JobTime::home(std::uint64_t line) {
     drain();
@@ -131,12 +136,23 @@ void JobTime::finish() {
     finished_ = true;
 }
 
-double JobTime::remainingS(std::uint64_t fromLine) const {
+double JobTime::lineS(std::uint64_t line) const {
+    const auto it = std::lower_bound(starts_.begin(), starts_.end(), line,
+                                     [](const auto& s, std::uint64_t l) { return s.first < l; });
+    if (it == starts_.end() || it->first != line)
+        return 0;
+    return (std::next(it) == starts_.end() ? clockS_ : std::next(it)->second) - it->second;
+}
+
+double JobTime::remainingS(std::uint64_t fromLine, double lineDone) const {
     const auto it = std::lower_bound(starts_.begin(), starts_.end(), fromLine,
                                      [](const auto& s, std::uint64_t l) { return s.first < l; });
     if (it == starts_.end())
         return 0;
-    return std::max(0.0, clockS_ - it->second);
+    double left = clockS_ - it->second;
+    if (it->first == fromLine)
+        left -= std::clamp(lineDone, 0.0, 1.0) * lineS(fromLine);
+    return std::max(0.0, left);
 }
 
 } // namespace delta

@@ -6,8 +6,9 @@
 // job's moves, as the firmware receives them from a host that keeps its queue full: a move is
 // locked when the one before it ends (the queue full behind it), the first of a run once half the
 // queue is there (the firmware's hold-back), and a command that waits for the motion (G4, M400,
-// G28, G92, M18/M84) lets the queue drain to rest first. Time is the planner's; what it does not
-// cover is counted and said: G28's homing time (homings()) is not estimated.
+// G28, G92, M18/M84) lets the queue drain to rest first; G4, M400 and M18/M84 then wait for the
+// runners to settle (at least M1106 S). Time is the planner's; what it does not cover is counted
+// and said: G28's homing time (homings()) is not estimated.
 #pragma once
 
 #include "core/portable/delta_kinematics.h"
@@ -28,6 +29,9 @@ struct MachineMotion {
     portable::plan::Limits limits{};       // M1105 V A J R
     portable::Geometry<float> geometry{};  // M665: the columns (for the runner-speed cap)
     int plannerSlots = 8;                  // the firmware's look-ahead (DELTA_FW_PLANNER_SLOTS)
+    // M1106 S: after moves, G4 and M400 wait until every runner has been within tolerance this
+    // long. The least such a wait takes (a plant that overshoots takes longer).
+    double settleS = 0;
     // A motion limit that would make the plan meaningless (≤ 0 or not a number), or empty.
     std::string invalid() const;
 };
@@ -42,7 +46,9 @@ public:
     // frame (G92 applied), feeds in mm/s (G0: rapid, at V).
     void move(const Eigen::Vector3d& targetMm, bool rapid, double feedMmPerS, std::uint64_t line);
     void dwell(double seconds, std::uint64_t line);  // G4: the moves before it end first
-    void waitForMotion();                            // M400, G92, M18/M84: the moves before it end
+    // M400, M18/M84 (settled: they wait for the runners to settle too), G92 (not): the moves
+    // before it end.
+    void waitForMotion(bool settled);
     void home(std::uint64_t line);                   // G28: its own time not estimated
     // A parsed step: moves, dwells and homing as above; the gripper (M280) takes no time of its
     // own (the firmware sets the servo as it reads the line, the moves go on), comments none.
@@ -52,9 +58,11 @@ public:
 
     // After finish(): the whole job [s] (without homing, see homings()).
     double totalS() const { return clockS_; }
-    // After finish(): the time from the start of source line `fromLine` to the end of the job
-    // (0 past the last line that takes time).
-    double remainingS(std::uint64_t fromLine) const;
+    // After finish(): the time from source line `fromLine`, `lineDone` of it (0..1) done, to the
+    // end of the job (from the next line that takes time when it takes none; 0 past the last).
+    double remainingS(std::uint64_t fromLine, double lineDone = 0) const;
+    // After finish(): the time source line `line` itself takes (0 for a line that takes none).
+    double lineS(std::uint64_t line) const;
     // G28s in the job: their time is not in totalS().
     std::uint64_t homings() const { return homings_; }
     std::uint64_t moves() const { return moves_; }
@@ -66,7 +74,8 @@ private:
     Move& at(int k) { return ring_[(head_ + k) % slots_]; }
     void replan();
     void runHead();       // the head move is executed: its time, then the next is locked
-    void drain(bool holdBack = true);  // the queue runs to rest
+    // The queue runs to rest (then, with `settled`, the runners settle); false when it was empty.
+    bool drain(bool holdBack = true, bool settled = false);
     void mark(std::uint64_t line);
 
     MachineMotion motion_;

@@ -29,6 +29,9 @@ MachineMotion motionOf(const delta::fw::Firmware& fw) {
     m.limits = {s.maxSpeedMmPerS, s.accelMmPerS2, s.junctionDeviationMm, s.runnerMaxMmPerS};
     delta::fw::settingsGeometry(s, m.geometry);
     m.plannerSlots = delta::fw::Planner::kSlots;
+    // The instant plant is on its set points at every tick: settled all along, no wait after the
+    // moves (a real plant waits at least M1106 S; the e2e test measures that one).
+    m.settleS = 0;
     return m;
 }
 
@@ -156,6 +159,7 @@ private slots:
     void dwellsDrainTheQueue();
     void remainingFromALine();
     void homingIsNotEstimated();
+    void settleAfterMovesOnly();
     void invalidLimitsAreNamed();
 };
 
@@ -225,6 +229,10 @@ void TestJobTime::remainingFromALine() {
     QVERIFY(std::abs(t.remainingS(4) - (leg + 2.0)) < 1e-3);  // line 4 takes no time: from line 5
     QVERIFY(std::abs(t.remainingS(7) - leg) < 1e-3);
     QCOMPARE(t.remainingS(8), 0.0);
+    QVERIFY(std::abs(t.lineS(3) - (leg + 0.021)) < 1e-3);  // the hold-back: line 3's run waits for it
+    QCOMPARE(t.lineS(4), 0.0);
+    QVERIFY(std::abs(t.lineS(5) - 2.0) < 1e-3);
+    QVERIFY(std::abs(t.remainingS(7, 0.5) - leg / 2) < 1e-3);
 }
 
 void TestJobTime::homingIsNotEstimated() {
@@ -239,6 +247,26 @@ void TestJobTime::homingIsNotEstimated() {
     t.finish();
     QCOMPARE(t.homings(), std::uint64_t(1));
     QVERIFY(std::abs(t.totalS() - (10.0 / 6 + 6.0 / 50 + 0.021 + 10.0 / 6 + 6.0 / 50)) < 1e-3);
+}
+
+// G4 and M400 wait for the runners to settle (M1106 S) when moves ran before them, G92 does not.
+void TestJobTime::settleAfterMovesOnly() {
+    MachineMotion m;
+    m.limits = {6, 50, 0.05f, 100};
+    m.settleS = 0.25;
+    for (auto& c : m.geometry.column)
+        c.linkMm = 230;
+    JobTime t(m, {0, 0, 200}, {0, 0, 300});
+    t.dwell(1.0, 1);  // nothing moved: no settle
+    t.move({0, 0, 194}, false, 6, 2);
+    t.dwell(1.0, 3);  // 1 s + the settle
+    t.move({0, 0, 200}, false, 6, 4);
+    t.waitForMotion(false);  // G92: the moves end, no settle
+    t.move({0, 0, 194}, false, 6, 5);
+    t.waitForMotion(true);  // M400
+    t.finish();
+    const double leg = 1.0 + 6.0 / 50 + 0.021;
+    QVERIFY2(std::abs(t.totalS() - (1.0 + 3 * leg + 1.0 + 2 * 0.25)) < 1e-3, qPrintable(QString::number(t.totalS())));
 }
 
 void TestJobTime::invalidLimitsAreNamed() {

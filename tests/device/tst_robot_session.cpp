@@ -316,6 +316,60 @@ private slots:
             QVERIFY2(!parseAutotuneSample(QLatin1String(wrong), t), wrong);
     }
 
+    // The limits the firmware plans with are read when connecting (M503) and again after M1105.
+    void machineMotionIsReadFromTheFirmware() {
+        RobotSession s(RobotProfile::thesisPrototype());
+        QVERIFY(!s.machineMotion());
+        QVERIFY(!s.machineMotionUnknown().isEmpty());
+        QVERIFY(connectSim(s));
+        QVERIFY(QTest::qWaitFor([&] { return !s.machineMotionPending(); }, 5000));
+        QVERIFY2(s.machineMotion().has_value(), qPrintable(s.machineMotionUnknown()));
+        const MachineMotion m = *s.machineMotion();
+        QCOMPARE(m.limits.maxSpeedMmPerS, 6.0f);  // the firmware's defaults (firmware/core/settings.cpp)
+        QCOMPARE(m.limits.accelMmPerS2, 50.0f);
+        QCOMPARE(m.limits.junctionDeviationMm, 0.05f);
+        QCOMPARE(m.limits.runnerMaxMmPerS, 6.0f);
+        QCOMPARE(m.plannerSlots, 8);  // the host board's DELTA_FW_PLANNER_SLOTS
+        QCOMPARE(m.geometry.column[0].axisY, 150.0f);
+        QCOMPARE(m.geometry.column[1].axisX, 135.0f);
+        QCOMPARE(m.geometry.column[2].linkMm, 230.0f);
+        QCOMPARE(m.settleS, 0.1);
+        QVERIFY(s.sendRaw(QStringLiteral("M1105 V4.5 R7")));
+        QVERIFY(QTest::qWaitFor([&] { return !s.machineMotionPending() && s.machineMotion(); }, 5000));
+        QCOMPARE(s.machineMotion()->limits.maxSpeedMmPerS, 4.5f);
+        QCOMPARE(s.machineMotion()->limits.runnerMaxMmPerS, 7.0f);
+    }
+
+    void machineMotionParserNamesWhatIsMissing() {
+        const QStringList full = {
+            QStringLiteral("echo:M665 C0 X0.000 Y150.000 H520.000 L230.000 K61.3497 A0.00 B420.00"),
+            QStringLiteral("echo:M665 C1 X135.000 Y-80.000 H520.000 L230.000 K61.3497 A0.00 B420.00"),
+            QStringLiteral("echo:M665 C2 X-130.000 Y-86.000 H510.000 L230.000 K61.3497 A0.00 B420.00"),
+            QStringLiteral("echo:M665 T75.00 S10.00 Z0.00"),
+            QStringLiteral("echo:M1105 V6.00 A50.00 J0.050 R6.00 H6.00 L2.00 I1"),
+            QStringLiteral("echo:M1106 T6 S100 E2000 D120 W400")};
+        MachineMotion m;
+        QString why;
+        QVERIFY(parseMachineMotion(full, 6, m, &why));
+        QCOMPARE(m.plannerSlots, 6);
+        QCOMPARE(m.geometry.column[2].heightMm, 510.0f);
+        QCOMPARE(m.settleS, 0.1);
+        QStringList noLimits = full;
+        noLimits.removeAt(4);
+        QVERIFY(!parseMachineMotion(noLimits, 6, m, &why));
+        QVERIFY2(why.contains(QLatin1String("no M1105")), qPrintable(why));
+        QStringList noColumn = full;
+        noColumn.removeAt(1);
+        QVERIFY(!parseMachineMotion(noColumn, 6, m, &why));
+        QVERIFY2(why.contains(QLatin1String("M665 C1")), qPrintable(why));
+        QVERIFY(!parseMachineMotion(full, -1, m, &why));
+        QVERIFY2(why.contains(QLatin1String("planner size")), qPrintable(why));
+        QStringList zeroAccel = full;
+        zeroAccel[4] = QStringLiteral("echo:M1105 V6.00 A0.00 J0.050 R6.00");
+        QVERIFY(!parseMachineMotion(zeroAccel, 6, m, &why));
+        QVERIFY2(why.contains(QLatin1String("acceleration A")), qPrintable(why));
+    }
+
 private:
     static Eigen::Vector3d homeOf(const RobotSession& s) {
         const Kinematics& k = s.kinematics();
@@ -324,6 +378,7 @@ private:
             d[i] = k.profile().columns[std::size_t(i)].minDropMm;
         return k.forward(d).value_or(Eigen::Vector3d(0, 0, 300));
     }
+
 };
 
 QTEST_GUILESS_MAIN(TstRobotSession)

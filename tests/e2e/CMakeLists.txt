@@ -29,6 +29,12 @@ endif()
 if(TARGET e2e_tst_feed_hold_e2e)
   target_compile_definitions(e2e_tst_feed_hold_e2e PRIVATE DELTA_JOBS_DIR="${PROJECT_SOURCE_DIR}/resources/jobs")
 endif()
+# The job time estimate against deltasim's simulated time for the thesis jobs and a 2 000-move job
+# (about 470 s of simulated time at --speed 4: some 2.5 minutes on the loaded 2-core machine).
+if(TARGET e2e_tst_job_time_e2e)
+  target_compile_definitions(e2e_tst_job_time_e2e PRIVATE DELTA_JOBS_DIR="${PROJECT_SOURCE_DIR}/resources/jobs")
+  set_tests_properties(e2e/tst_job_time_e2e PROPERTIES TIMEOUT 900)
+endif()
 # The calibration run (about 30 moves at the firmware's 6 mm/s in simulated time) took 190 s on a
 # loaded 2-core machine in the sanitizer build.
 if(TEST e2e/tst_calibration_e2e)

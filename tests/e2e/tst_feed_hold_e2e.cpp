@@ -31,7 +31,7 @@ namespace {
 const QString kDrawingJob = QStringLiteral(DELTA_JOBS_DIR "/thesis-drawing.gcode");
 const QStringList kStartup{QStringLiteral("M110 N0"), QStringLiteral("M115"), QStringLiteral("M1100 S1"),
                            QStringLiteral("M115"),    QStringLiteral("M114"), QStringLiteral("M119"),
-                           QStringLiteral("M154 S1")};
+                           QStringLiteral("M503"),    QStringLiteral("M154 S1")};
 constexpr double kAccelMmPerS2 = 50;     // the firmware's factory M1105 A
 constexpr double kTickS = 0.001;         // its control period
 const double kCountMm = 163.0 / 10000.0; // one encoder count of runner travel (thesis eq. 6.1)

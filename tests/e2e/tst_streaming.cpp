@@ -21,12 +21,12 @@ using namespace delta::device;
 
 namespace {
 
-// The commands the client sends on connecting (handshake, then the session's first queries),
-// before any job line.
+// The commands the client sends on connecting (handshake, then the session's first queries, M503
+// the motion limits a job's time is planned with), before any job line.
 // (M115 twice: the second, in CRC framing, checks the switch and reads every capability checked.)
 const QStringList kStartup{QStringLiteral("M110 N0"), QStringLiteral("M115"), QStringLiteral("M1100 S1"),
                            QStringLiteral("M115"),    QStringLiteral("M114"), QStringLiteral("M119"),
-                           QStringLiteral("M154 S1")};
+                           QStringLiteral("M503"),    QStringLiteral("M154 S1")};
 // What a job adds around its lines: halt on refusal armed before, M400 and disarming after.
 const QStringList kJobStart{QStringLiteral("M1107 S1")};
 const QStringList kJobEnd{QStringLiteral("M400"), QStringLiteral("M1107 S0")};

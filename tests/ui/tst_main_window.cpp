@@ -168,15 +168,34 @@ private slots:
                     .contains(QLatin1String("ALARM")));
     }
 
-    // Validate (F6) answers a good job too, in the panel and in the status bar.
+    // Validate (F6) answers a good job too, in the panel and in the status bar, with the robot
+    // time planned with the limits the firmware reported (unknown while none are known).
     void validateAnswersOnSuccess() {
         ui::GcodePanel* gp = window_->gcodePanel();
         gp->setText(QStringLiteral("G90\nG1 X0 Y0 Z100 F600\nG1 X20 Y0 Z100\nG1 X20 Y20 Z100\n"));
+        if (session_->state() == State::Disconnected) {
+            QVERIFY(gp->validateProgram());
+            const QString unknown = window_->statusBar()->currentMessage();
+            QVERIFY2(unknown.startsWith(QLatin1String("No problems: 3 moves,")) &&
+                         unknown.contains(QLatin1String(" mm, time unknown: not connected")),
+                     qPrintable(unknown));
+        }
+        connectAndHome();
+        QVERIFY(QTest::qWaitFor([this] { return session_->machineMotion().has_value(); }, 10000));
         QVERIFY(gp->validateProgram());
         QCOMPARE(gp->errorList()->count(), 0);
         const QString said = window_->statusBar()->currentMessage();
         QVERIFY2(said.startsWith(QLatin1String("No problems: 3 moves,")) && said.contains(QLatin1String(" mm, about ")),
                  qPrintable(said));
+        // The same figure as the streamer's check: JobTime over the same lines and limits.
+        device::JobModel model;
+        model.motion = session_->machineMotion();
+        auto source = device::JobSource::fromText(gp->text().toUtf8(), QStringLiteral("job"));
+        const device::RobotPosition& p = session_->position();
+        const device::JobCheck check =
+            device::validateJob(*source, session_->profile(), Eigen::Vector3d(p.xMm, p.yMm, p.zMm), model);
+        QVERIFY(check.estimateKnown && check.estimatedS > 10);
+        QVERIFY2(said.endsWith(device::jobTimeText(check)), qPrintable(said + " / " + device::jobTimeText(check)));
     }
 
     // The first start: the example sketch is loaded and the editor is empty; Home then Run runs

@@ -3,6 +3,7 @@
 #include "ui/gcode/gcode_panel.h"
 
 #include "core/base/atomic_file.h"
+#include "core/base/number_format.h"
 #include "core/program/gcode_parser.h"
 #include "core/program/program_validation.h"
 #include "device/job_streamer.h"
@@ -27,16 +28,7 @@
 namespace delta::ui {
 
 namespace {
-QString formatDuration(double seconds) {
-    if (!(seconds >= 0))
-        return QStringLiteral("–");
-    const int s = int(seconds + 0.5);
-    return s >= 3600 ? QStringLiteral("%1:%2:%3")
-                           .arg(s / 3600)
-                           .arg(s / 60 % 60, 2, 10, QLatin1Char('0'))
-                           .arg(s % 60, 2, 10, QLatin1Char('0'))
-                     : QStringLiteral("%1:%2").arg(s / 60).arg(s % 60, 2, 10, QLatin1Char('0'));
-}
+QString formatDuration(double seconds) { return QString::fromStdString(delta::formatDuration(seconds)); }
 } // namespace
 
 GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* streamer, SketchModel* sketch,
@@ -234,9 +226,9 @@ void GcodePanel::showCheck(const device::JobCheck& check) {
         messages << tr("… and %n more", nullptr, int(check.problemCount - check.problems.size()));
     showErrors(messages, lines);
     if (check.ok())
-        summary_->setMessage(tr("%n command(s), path %1 mm, about %2", nullptr, int(check.commands))
+        summary_->setMessage(tr("%n command(s), path %1 mm, %2", nullptr, int(check.commands))
                                  .arg(check.pathMm, 0, 'f', 0)
-                                 .arg(formatDuration(check.estimatedS)));
+                                 .arg(device::jobTimeText(check)));
     else
         summary_->setMessage(
             tr("%n problem(s): the job cannot run.", nullptr, int(qMax<quint64>(1, check.problemCount))));
@@ -245,7 +237,10 @@ void GcodePanel::showCheck(const device::JobCheck& check) {
 bool GcodePanel::validateProgram() {
     std::unique_ptr<device::JobSource> source =
         device::JobSource::fromText(text().toUtf8(), source_);
-    const device::JobCheck check = device::validateJob(*source, profile_, startPosition());
+    device::JobModel model;
+    model.motion = session_->machineMotion();
+    model.motionUnknown = session_->machineMotionUnknown();
+    const device::JobCheck check = device::validateJob(*source, profile_, startPosition(), model);
     showCheck(check);
     qsizetype moves = -1;
     if (check.fatal.isEmpty()) {
@@ -261,10 +256,10 @@ bool GcodePanel::validateProgram() {
     }
     // The answer, good or bad, also in the status bar: F6 on a good job must say so.
     if (check.ok() && moves >= 0)
-        summary_->setMessage(tr("No problems: %1, %2 mm, about %3")
+        summary_->setMessage(tr("No problems: %1, %2 mm, %3")
                                  .arg(moves == 1 ? tr("1 move") : tr("%1 moves").arg(moves))
                                  .arg(check.pathMm, 0, 'f', 0)
-                                 .arg(formatDuration(check.estimatedS)));
+                                 .arg(device::jobTimeText(check)));
     emit message(summary_->message());
     return check.ok();
 }
@@ -326,10 +321,11 @@ void GcodePanel::onProgress(const device::JobProgress& p) {
     progress_->setValue(int(p.fraction() * 1000 + 0.5));
     // The robot's own report when it gives one (the line it executes); else the last line the
     // firmware has taken (its planner runs up to 8 moves behind it).
+    const QString left = p.etaKnown ? tr("%1 left").arg(formatDuration(p.etaS)) : tr("time left unknown");
     if (p.robotReported && p.executingLine > 0)
-        eta_->setText(tr("line %1 of %2, %3 left").arg(p.executingLine).arg(p.linesTotal).arg(formatDuration(p.etaS)));
+        eta_->setText(tr("line %1 of %2, %3").arg(p.executingLine).arg(p.linesTotal).arg(left));
     else
-        eta_->setText(tr("%1 left").arg(formatDuration(p.etaS)));
+        eta_->setText(left);
     const quint64 line = p.robotReported ? p.executingLine : p.lastConfirmedLine;
     if (line > 0)
         editor_->setExecutingLine(int(line));
