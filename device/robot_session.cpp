@@ -94,6 +94,16 @@ bool parseJobLineCount(const QString& line, JobLineCount& out) {
     return true;
 }
 
+bool isRoutineReport(const QString& line) {
+    if (line.startsWith(QLatin1String("ok")))
+        return true;
+    RobotPosition p;
+    if (parsePosition(line, p))
+        return true;
+    ExecReport x;
+    return parseExecReport(line, x) && x.event == ExecReport::Event::None;
+}
+
 bool parseExecReport(const QString& line, ExecReport& out) {
     // "echo:exec T<tag> J<line> P<per mille>[ held|resumed|stopped|alarm]"
     namespace pr = portable::protocol;

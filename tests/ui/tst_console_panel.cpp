@@ -4,6 +4,7 @@
 #include "device/sim_transport.h"
 #include "ui/console/console_panel.h"
 
+#include <QCheckBox>
 #include <QLineEdit>
 #include <QStandardPaths>
 #include <QTest>
@@ -73,6 +74,28 @@ private slots:
         QTest::keyClick(panel_->commandEdit(), Qt::Key_Down);
         QTest::keyClick(panel_->commandEdit(), Qt::Key_Down);
         QVERIFY(panel_->commandEdit()->text().isEmpty());
+    }
+
+    // With "hide" on, the routine lines (oks, position reports, the robot's periodic executing-line
+    // reports) are hidden; the reports that are news (the held/stopped ones) are shown.
+    void routineReportsAreHiddenNewsIsShown() {
+        QVERIFY(device::isRoutineReport(QStringLiteral("ok")));
+        QVERIFY(device::isRoutineReport(QStringLiteral("X:? Y:? Z:? Count A:0 B:0 C:0")));
+        QVERIFY(device::isRoutineReport(QStringLiteral("echo:exec T7 J5 P209")));
+        QVERIFY(!device::isRoutineReport(QStringLiteral("echo:exec T7 J5 P212 held")));
+        QVERIFY(!device::isRoutineReport(QStringLiteral("echo:exec T7 J5 P212 stopped")));
+        QVERIFY(!device::isRoutineReport(QStringLiteral("echo:hold")));
+        // The panel hides what the session classes as routine, and shows it again with hide off.
+        QCheckBox* hide = panel_->findChild<QCheckBox*>();
+        QVERIFY(hide->isChecked());
+        for (const QString& l : panel_->visibleLines())
+            QVERIFY2(!(l.startsWith(QLatin1String("< ")) && device::isRoutineReport(l.mid(2))), qPrintable(l));
+        hide->setChecked(false);
+        bool sawOk = false;
+        for (const QString& l : panel_->visibleLines())
+            sawOk = sawOk || l.startsWith(QLatin1String("< ok"));
+        QVERIFY2(sawOk, "the oks are shown with hide off");
+        hide->setChecked(true);
     }
 
     void firmwareRefusalIsShown() {

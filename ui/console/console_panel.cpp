@@ -19,7 +19,7 @@ namespace delta::ui {
 ConsolePanel::ConsolePanel(device::RobotSession* session, QWidget* parent)
     : QWidget(parent), session_(session), view_(new QPlainTextEdit(this)),
       filter_(new QLineEdit(this)),
-      hideReports_(new QCheckBox(tr("Hide position reports and ok"), this)),
+      hideReports_(new QCheckBox(tr("Hide ok and routine reports"), this)),
       entry_(new QLineEdit(this)), send_(new QPushButton(tr("Send"), this)) {
     setObjectName(QStringLiteral("consolePanel"));
     view_->setReadOnly(true);
@@ -63,8 +63,7 @@ ConsolePanel::ConsolePanel(device::RobotSession* session, QWidget* parent)
 }
 
 bool ConsolePanel::passes(const Line& line) const {
-    if (hideReports_->isChecked() && !line.sent &&
-        (line.text.startsWith(QLatin1String("ok")) || line.text.startsWith(QLatin1String("X:"))))
+    if (hideReports_->isChecked() && !line.sent && device::isRoutineReport(line.text))
         return false;
     const QString f = filter_->text();
     return f.isEmpty() || line.text.contains(f, Qt::CaseInsensitive);
