@@ -280,6 +280,10 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
     }
     case 280: {
         const float s = w.get('S', -1);  // servo P0, S within its range (wordRefusal)
+        // In order with the motion: the gripper acts where the moves before it end (the thesis'
+        // gripper command per point), not while the effector is still on its way there.
+        if (!motionDone())
+            return Exec::Retry;
         // Arduino Servo's mapping (the thesis' gripper): 0° = 544 µs, 180° = 2400 µs.
         hal_.setServoPulseUs(0, static_cast<uint16_t>(544.0f + s * (2400.0f - 544.0f) / 180.0f + 0.5f));
         return Exec::Done;

@@ -3,6 +3,7 @@
 #include <QtTest>
 
 #include <algorithm>
+#include <cmath>
 #include <array>
 #include <cstddef>
 #include <cstring>
@@ -215,6 +216,28 @@ private slots:
         QVERIFY(contains(rig.command("M999"), "echo:alarm cleared"));
         const std::string cleared = rig.command("M114");
         QVERIFY2(!contains(cleared, "alarm standing") && contains(cleared, "X:? Y:? Z:?"), cleared.c_str());
+    }
+
+    // M280 is in order with the motion: the gripper acts where the move before it ends (the
+    // thesis' gripper command per point), not while the effector is on its way down.
+    void gripperActsWhereTheMoveBeforeItEnds() {
+        Rig rig;
+        QVERIFY(rig.home());
+        rig.command("G1 X0 Y0 Z250 F1200");
+        rig.command("M400", 60000);
+        rig.send("G1 X0 Y0 Z240 F300\nM280 P0 S90\n");
+        bool moved = false;
+        for (int i = 0; i < 60000 && rig.hal.servoUs == 0; ++i) {
+            rig.tickOnce();
+            moved = moved || rig.fw.commanded(2) < 249.0f;
+            if (rig.hal.servoUs == 0)
+                continue;
+            // The servo's first pulse: the move has ended, the effector is at the point.
+            QVERIFY(moved);
+            QVERIFY2(std::fabs(rig.fw.commanded(2) - 240.0f) < 1e-3f, std::to_string(rig.fw.commanded(2)).c_str());
+            QVERIFY(rig.fw.motionDone());
+        }
+        QCOMPARE(rig.hal.servoUs, uint16_t(544.0f + 90.0f * (2400.0f - 544.0f) / 180.0f + 0.5f));
     }
 
     void notHomedAndAlarmRefuseMotion() {
