@@ -124,7 +124,10 @@ void JobTime::add(const Step& s) {
     case StepKind::Dwell: dwell(s.dwellS, s.line); break;
     case StepKind::Home: home(s.line); break;
     case StepKind::GripperClose:
-    case StepKind::GripperOpen:
+    case StepKind::GripperOpen: // M280 waits for the moves before it to end and the runners to settle
+        drain(true, true);
+        mark(s.line);
+        break;
     case StepKind::Comment: break;
     }
 }

@@ -50,8 +50,8 @@ public:
     // before it end.
     void waitForMotion(bool settled);
     void home(std::uint64_t line);                   // G28: its own time not estimated
-    // A parsed step: moves, dwells and homing as above; the gripper (M280) takes no time of its
-    // own (the firmware sets the servo as it reads the line, the moves go on), comments none.
+    // A parsed step: moves, dwells and homing as above; the gripper (M280) waits, as the firmware
+    // does, for the moves before it to end and the runners to settle; comments take no time.
     void add(const Step& step);
     // The end of the job: the queue drains. No more steps after it.
     void finish();

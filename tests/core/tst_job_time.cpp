@@ -49,7 +49,7 @@ struct Run {
     std::uint64_t moves = 0;
 };
 
-// The wire form of a parsed job: every move as an absolute G1/G0 (arcs as their chords), dwells.
+// The wire form of a parsed job: every move as an absolute G1/G0 (arcs as their chords), dwells, the gripper.
 std::vector<std::string> wireLines(const Program& p) {
     std::vector<std::string> out;
     char buf[160];
@@ -60,6 +60,9 @@ std::vector<std::string> wireLines(const Program& p) {
             out.emplace_back(buf);
         } else if (s.kind == delta::StepKind::Dwell) {
             std::snprintf(buf, sizeof buf, "G4 P%d", int(std::lround(s.dwellS * 1000)));
+            out.emplace_back(buf);
+        } else if (s.kind == delta::StepKind::GripperClose || s.kind == delta::StepKind::GripperOpen) {
+            std::snprintf(buf, sizeof buf, "M280 P%d S%.1f", int(s.servo), s.angleDeg);
             out.emplace_back(buf);
         }
     }
@@ -148,7 +151,7 @@ void expectAgreement(const Run& r, const char* what) {
 
 } // namespace
 
-class TestJobTime : public QObject {
+class TstJobTime : public QObject {
     Q_OBJECT
 
 private slots:
@@ -157,6 +160,7 @@ private slots:
     void arcs();
     void runnerSpeedCap();
     void dwellsDrainTheQueue();
+    void gripperWaitsForTheMoves();
     void remainingFromALine();
     void homingIsNotEstimated();
     void settleAfterMovesOnly();
@@ -164,7 +168,7 @@ private slots:
 };
 
 // A square and a zigzag: 90° and sharp corners, junction speeds well below V.
-void TestJobTime::corners() {
+void TstJobTime::corners() {
     std::string g = "G90\nG1 Z180 F600\n";
     for (int k = 0; k < 3; ++k)
         g += "G1 X20 Y0 F300\nG1 X20 Y20\nG1 X0 Y20\nG1 X0 Y0\n";
@@ -174,7 +178,7 @@ void TestJobTime::corners() {
 }
 
 // 300 segments of 0.25 mm: the queue's look-ahead (8 moves = 2 mm) limits the speed, not V.
-void TestJobTime::shortSegments() {
+void TstJobTime::shortSegments() {
     std::string g = "G90\nG1 Z180 F600\n";
     char buf[96];
     for (int k = 1; k <= 300; ++k) {
@@ -186,7 +190,7 @@ void TestJobTime::shortSegments() {
 }
 
 // G2/G3 go to the firmware as the parser's chords.
-void TestJobTime::arcs() {
+void TstJobTime::arcs() {
     const std::string g = "G90\nG1 Z180 X10 Y0 F600\nG2 X-10 Y0 I-10 J0 F240\nG3 X10 Y0 I10 J0\n"
                           "G2 X10 Y0 I-5 J0\nG1 X0 Y0\n";
     expectAgreement(runJob(g), "arcs");
@@ -194,7 +198,7 @@ void TestJobTime::arcs() {
 
 // A move up and outwards turns a runner faster than the effector moves: R caps it (the same job
 // planned without the cap is over 10 % shorter).
-void TestJobTime::runnerSpeedCap() {
+void TstJobTime::runnerSpeedCap() {
     const std::string g = "G90\nG1 Z170 F600\nG1 Y20 Z190 F360\nG1 Y-20 Z170\nG1 X30 Z200\nG0 X-30 Z170\n"
                           "G1 X0 Y0 Z200\n";
     const Run r = runJob(g);
@@ -203,13 +207,20 @@ void TestJobTime::runnerSpeedCap() {
 }
 
 // A dwell waits for the moves before it (they come to rest), a short run waits for the hold-back.
-void TestJobTime::dwellsDrainTheQueue() {
+void TstJobTime::dwellsDrainTheQueue() {
     const std::string g = "G90\nG1 Z180 F600\nG1 X10\nG4 P500\nG1 Y10\nG1 X0\nG4 S1\nG1 Y0\nG1 X5 Y5\nG1 X0 Y0\n";
     const Run r = runJob(g);
     expectAgreement(r, "dwells");
 }
 
-void TestJobTime::remainingFromALine() {
+// The gripper (M280) waits for the moves before it to end, as a dwell does; the thesis' grip per point.
+void TstJobTime::gripperWaitsForTheMoves() {
+    const std::string g = "G90\nG1 Z180 F600\nG1 X10\nM280 P0 S100\nG1 Y10\nG1 X0\nM280 P0 S40\nG1 Y0\nG1 X5 Y5\n";
+    const Run r = runJob(g);
+    expectAgreement(r, "gripper");
+}
+
+void TstJobTime::remainingFromALine() {
     MachineMotion m;
     m.limits = {6, 50, 0.05f, 100};
     for (auto& c : m.geometry.column)
@@ -235,7 +246,7 @@ void TestJobTime::remainingFromALine() {
     QVERIFY(std::abs(t.remainingS(7, 0.5) - leg / 2) < 1e-3);
 }
 
-void TestJobTime::homingIsNotEstimated() {
+void TstJobTime::homingIsNotEstimated() {
     MachineMotion m;
     m.limits = {6, 50, 0.05f, 100};
     for (auto& c : m.geometry.column)
@@ -250,7 +261,7 @@ void TestJobTime::homingIsNotEstimated() {
 }
 
 // G4 and M400 wait for the runners to settle (M1106 S) when moves ran before them, G92 does not.
-void TestJobTime::settleAfterMovesOnly() {
+void TstJobTime::settleAfterMovesOnly() {
     MachineMotion m;
     m.limits = {6, 50, 0.05f, 100};
     m.settleS = 0.25;
@@ -269,7 +280,7 @@ void TestJobTime::settleAfterMovesOnly() {
     QVERIFY2(std::abs(t.totalS() - (1.0 + 3 * leg + 1.0 + 2 * 0.25)) < 1e-3, qPrintable(QString::number(t.totalS())));
 }
 
-void TestJobTime::invalidLimitsAreNamed() {
+void TstJobTime::invalidLimitsAreNamed() {
     MachineMotion m;
     m.limits = {6, 0, 0.05f, 6};
     for (auto& c : m.geometry.column)
@@ -281,5 +292,5 @@ void TestJobTime::invalidLimitsAreNamed() {
     QCOMPARE(QString::fromStdString(m.invalid()), QStringLiteral("runner speed R"));
 }
 
-QTEST_APPLESS_MAIN(TestJobTime)
+QTEST_APPLESS_MAIN(TstJobTime)
 #include "tst_job_time.moc"
