@@ -7,12 +7,12 @@ using namespace delta::cli;
 
 #ifdef DELTACTL_DEVICE_COMMANDS
 namespace delta::cli {
-void registerDeviceCommands(Registry& registry);  // app/deltactl/device_commands.cpp
+void registerDeviceCommands(Registry& registry); // app/deltactl/device_commands.cpp
 }
 #endif
 #ifdef DELTACTL_CALIBRATION_COMMANDS
 namespace delta::cli {
-void registerCalibrationCommands(Registry& registry);  // app/deltactl/calibration_commands.cpp
+void registerCalibrationCommands(Registry& registry); // app/deltactl/calibration_commands.cpp
 }
 #endif
 

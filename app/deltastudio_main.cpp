@@ -36,29 +36,24 @@ int main(int argc, char** argv) {
                           QLibraryInfo::path(QLibraryInfo::TranslationsPath)))
         QApplication::installTranslator(&qtTranslator);
     if (appTranslator.load(QLocale(), QStringLiteral("deltastudio"), QStringLiteral("_"),
-                           QApplication::applicationDirPath() +
-                               QStringLiteral("/../share/deltastudio/translations")))
+                           QApplication::applicationDirPath() + QStringLiteral("/../share/deltastudio/translations")))
         QApplication::installTranslator(&appTranslator);
 
     QCommandLineParser cli;
-    cli.setApplicationDescription(
-        QApplication::translate("main", "Sketch, jog and run jobs on a linear delta robot."));
+    cli.setApplicationDescription(QApplication::translate("main", "Sketch, jog and run jobs on a linear delta robot."));
     cli.addHelpOption();
     cli.addVersionOption();
-    const QCommandLineOption profileOpt(QStringLiteral("profile"),
-                                        QApplication::translate("main", "Robot profile (JSON)."),
-                                        QStringLiteral("file"));
+    const QCommandLineOption profileOpt(
+        QStringLiteral("profile"), QApplication::translate("main", "Robot profile (JSON)."), QStringLiteral("file"));
     const QCommandLineOption portOpt(
         QStringLiteral("port"),
-        QApplication::translate("main",
-                                "Port to connect to at start (\"sim\": the simulated robot)."),
+        QApplication::translate("main", "Port to connect to at start (\"sim\": the simulated robot)."),
         QStringLiteral("id"));
-    const QCommandLineOption noConnectOpt(
-        QStringLiteral("no-connect"), QApplication::translate("main", "Do not connect at start."));
+    const QCommandLineOption noConnectOpt(QStringLiteral("no-connect"),
+                                          QApplication::translate("main", "Do not connect at start."));
     const QCommandLineOption screenshotOpt(
         QStringLiteral("screenshots"),
-        QApplication::translate("main",
-                                "Take the user guide's screenshots into a folder and quit."),
+        QApplication::translate("main", "Take the user guide's screenshots into a folder and quit."),
         QStringLiteral("dir"));
     const QCommandLineOption simSpeedOpt(
         QStringLiteral("sim-speed"),
@@ -72,9 +67,8 @@ int main(int argc, char** argv) {
     QSettings settings;
     const bool firstStart = !settings.contains(QStringLiteral("robot/port"));
     ui::Services services;
-    services.profilePath = cli.isSet(profileOpt)
-                               ? cli.value(profileOpt)
-                               : settings.value(QStringLiteral("robot/profile")).toString();
+    services.profilePath =
+        cli.isSet(profileOpt) ? cli.value(profileOpt) : settings.value(QStringLiteral("robot/profile")).toString();
     if (services.profilePath.isEmpty())
         services.profilePath = QString::fromStdString(defaultProfilePath());
     if (!services.profilePath.isEmpty()) {
@@ -82,10 +76,9 @@ int main(int argc, char** argv) {
         if (load.profile) {
             services.profile = *load.profile;
         } else {
-            QMessageBox::warning(
-                nullptr, QApplication::translate("main", "Robot profile"),
-                QApplication::translate("main", "%1\nUsing the built-in thesis prototype instead.")
-                    .arg(QString::fromStdString(formatErrors(load.errors))));
+            QMessageBox::warning(nullptr, QApplication::translate("main", "Robot profile"),
+                                 QApplication::translate("main", "%1\nUsing the built-in thesis prototype instead.")
+                                     .arg(QString::fromStdString(formatErrors(load.errors))));
             services.profilePath.clear();
         }
     }
@@ -107,8 +100,7 @@ int main(int argc, char** argv) {
     const QString example = ui::exampleSketchPath();
     if (!files.isEmpty()) {
         const QString f = files.front();
-        if (f.endsWith(QLatin1String(".gcode")) || f.endsWith(QLatin1String(".nc")) ||
-            f.endsWith(QLatin1String(".g")))
+        if (f.endsWith(QLatin1String(".gcode")) || f.endsWith(QLatin1String(".nc")) || f.endsWith(QLatin1String(".g")))
             window.openGcodeFile(f);
         else
             window.openSketchFile(f);
@@ -124,9 +116,9 @@ int main(int argc, char** argv) {
     }
     if (cli.isSet(portOpt))
         window.connectionPanel()->selectPort(cli.value(portOpt));
-    const bool autoConnect = !cli.isSet(noConnectOpt) &&
-                             (cli.isSet(portOpt) || firstStart ||
-                              window.connectionPanel()->selectedPort() == device::kSimulatedPortId);
+    const bool autoConnect =
+        !cli.isSet(noConnectOpt) &&
+        (cli.isSet(portOpt) || firstStart || window.connectionPanel()->selectedPort() == device::kSimulatedPortId);
     if (autoConnect)
         QTimer::singleShot(0, window.connectionPanel(), &ui::ConnectionPanel::toggleConnection);
     return QApplication::exec();

@@ -1,4 +1,5 @@
-// Speed of the simulated robot: plant integration, the whole firmware-on-plant loop (real-time factor), and --instant move throughput; numbers in docs/deltasim.md.
+// Speed of the simulated robot: plant integration, the whole firmware-on-plant loop (real-time factor), and --instant
+// move throughput; numbers in docs/deltasim.md.
 #include "core/plant/plant.h"
 #include "firmware/boards/host/simulated_robot.h"
 
@@ -21,7 +22,8 @@ void plantSecond(benchmark::State& state) {
         plant.advance(1.0);
         benchmark::DoNotOptimize(plant.dropMm(0));
     }
-    state.counters["realtime_x"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+    state.counters["realtime_x"] =
+        benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(plantSecond)->Unit(benchmark::kMillisecond);
 
@@ -37,7 +39,8 @@ void robotSecondHoming(benchmark::State& state) {
         robot.advance(1.0);
         benchmark::DoNotOptimize(robot.readAll());
     }
-    state.counters["realtime_x"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+    state.counters["realtime_x"] =
+        benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(robotSecondHoming)->Unit(benchmark::kMillisecond);
 
@@ -65,7 +68,8 @@ void instantMoves(benchmark::State& state) {
     }
     robot.write("M400\n");
     waitOk();
-    state.counters["moves_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+    state.counters["moves_per_s"] =
+        benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(instantMoves)->Unit(benchmark::kMicrosecond);
 

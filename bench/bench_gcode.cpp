@@ -83,9 +83,8 @@ void BM_ParseGcodeChecksummed(benchmark::State& state) {
         if (!parser.ok())
             state.SkipWithError("parse error");
     }
-    state.counters["lines/s"] =
-        benchmark::Counter(static_cast<double>(std::count(text.begin(), text.end(), '\n')),
-                           benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["lines/s"] = benchmark::Counter(static_cast<double>(std::count(text.begin(), text.end(), '\n')),
+                                                   benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_ParseGcodeChecksummed)->Arg(1 << 20)->Unit(benchmark::kMillisecond);
 

@@ -1,4 +1,5 @@
-// Benchmark of the kinematics: scalar IK/FK call time, batched IK/FK throughput (poses/s, one thread) and workspace time.
+// Benchmark of the kinematics: scalar IK/FK call time, batched IK/FK throughput (poses/s, one thread) and workspace
+// time.
 #include "core/kinematics/batch.h"
 #include "core/kinematics/kinematics.h"
 #include "core/kinematics/workspace.h"
@@ -12,11 +13,9 @@ using namespace delta;
 
 namespace {
 
-constexpr std::size_t kPoses = 4096;  // per batch: inputs and outputs stay in L2
+constexpr std::size_t kPoses = 4096; // per batch: inputs and outputs stay in L2
 
-template <typename T> struct Poses {
-    std::vector<T> x, y, z, a, b, c;
-};
+template <typename T> struct Poses { std::vector<T> x, y, z, a, b, c; };
 
 // Reachable poses of the prototype, with their drops.
 template <typename T> const Poses<T>& poses() {
@@ -131,7 +130,8 @@ void workspaceVolume(benchmark::State& state) {
 void workspaceMesh(benchmark::State& state) {
     const RobotProfile p = RobotProfile::thesisPrototype();
     for (auto _ : state)
-        benchmark::DoNotOptimize(computeWorkspace(p, double(state.range(0)), WorkspaceParts::VoxelsAndMesh).boundary.triangles.size());
+        benchmark::DoNotOptimize(
+            computeWorkspace(p, double(state.range(0)), WorkspaceParts::VoxelsAndMesh).boundary.triangles.size());
     state.SetLabel("volume, voxels and boundary mesh, grid " + std::to_string(state.range(0)) + " mm");
 }
 

@@ -1,4 +1,5 @@
-// bench_streaming: job streaming throughput against `deltasim --pty --baud B --instant` — the windowed client vs a send-one-wait-for-ok sender, in lines/s and % of the wire's byte rate.
+// bench_streaming: job streaming throughput against `deltasim --pty --baud B --instant` — the windowed client vs a
+// send-one-wait-for-ok sender, in lines/s and % of the wire's byte rate.
 //
 // Usage: bench_streaming [--lines N] [--deltasim PATH]. Prints one row per baud rate and sender.
 // The same LineProtocol does both: the plain sender is the client with a window of one line.
@@ -83,7 +84,7 @@ Row measure(const QString& deltasim, int baud, int lines, bool windowed, bool mo
                            .arg(40 * std::cos(a), 0, 'f', 3)
                            .arg(40 * std::sin(a), 0, 'f', 3)
                            .arg(z, 0, 'f', 3));
-        else  // the same length on the wire, no planner: the gripper servo with a padded angle
+        else // the same length on the wire, no planner: the gripper servo with a padded angle
             proto.send(QStringLiteral("M280 P0 S%1").arg(90 + 40 * std::sin(a), 0, 'f', 18));
     }
     if (!waitFor([&] { return proto.isIdle(); }, 600000))
@@ -121,8 +122,8 @@ int main(int argc, char** argv) {
             for (bool windowed : {true, false}) {
                 const Row r = measure(deltasim, baud, lines, windowed, moves);
                 std::printf("%8d  %-6s %-22s %10.0f %12.1f %9.1f%%%s\n", baud, moves ? "G1" : "M280",
-                            windowed ? "windowed (ADVANCED_OK)" : "send one, wait for ok", r.linesPerS,
-                            r.bytesPerLine, r.wirePercent, r.ok ? "" : "  (FAILED)");
+                            windowed ? "windowed (ADVANCED_OK)" : "send one, wait for ok", r.linesPerS, r.bytesPerLine,
+                            r.wirePercent, r.ok ? "" : "  (FAILED)");
                 std::fflush(stdout);
             }
         }

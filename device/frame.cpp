@@ -9,9 +9,13 @@
 
 namespace delta::device {
 
-std::uint8_t xorChecksum(std::string_view bytes) { return portable::xorChecksum(bytes.data(), bytes.size()); }
+std::uint8_t xorChecksum(std::string_view bytes) {
+    return portable::xorChecksum(bytes.data(), bytes.size());
+}
 
-std::uint16_t crc16(std::string_view bytes) { return portable::crc16Ccitt(bytes.data(), bytes.size()); }
+std::uint16_t crc16(std::string_view bytes) {
+    return portable::crc16Ccitt(bytes.data(), bytes.size());
+}
 
 namespace {
 std::string numbered(long lineNumber, std::string_view command) {
@@ -171,10 +175,17 @@ Reply parseReply(std::string_view raw) {
             if (word.empty() || !wordNumber(word, v))
                 continue;
             switch (word[0]) {
-            case 'N': r.number = v; break;
-            case 'P': r.plannerFree = static_cast<int>(v); break;
-            case 'B': r.bufferFree = static_cast<int>(v); break;
-            default: break;
+            case 'N':
+                r.number = v;
+                break;
+            case 'P':
+                r.plannerFree = static_cast<int>(v);
+                break;
+            case 'B':
+                r.bufferFree = static_cast<int>(v);
+                break;
+            default:
+                break;
             }
         }
         return r;

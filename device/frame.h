@@ -39,21 +39,21 @@ std::string cleanCommand(std::string_view line);
 // One line from the firmware, classified.
 struct Reply {
     enum class Kind {
-        Ok,      // "ok" [N<n> P<planner free> B<buffer free>]
-        Resend,  // "Resend: <n>" (or Marlin's "rs <n>")
-        Busy,    // "echo:busy: ..."
-        Error,   // "Error:<text>" (a refused line or a framing error)
-        Alarm,   // "Error:ALARM:<code> <text>"
-        Action,  // "//action:<name> <args>"
-        Start,   // "start": the firmware (re)started
-        Text,    // anything else: echo:, reports (M114, M119, CAP:), FIRMWARE_NAME, Cap:
+        Ok,     // "ok" [N<n> P<planner free> B<buffer free>]
+        Resend, // "Resend: <n>" (or Marlin's "rs <n>")
+        Busy,   // "echo:busy: ..."
+        Error,  // "Error:<text>" (a refused line or a framing error)
+        Alarm,  // "Error:ALARM:<code> <text>"
+        Action, // "//action:<name> <args>"
+        Start,  // "start": the firmware (re)started
+        Text,   // anything else: echo:, reports (M114, M119, CAP:), FIRMWARE_NAME, Cap:
     };
     Kind kind = Kind::Text;
-    long number = -1;        // Ok: N (-1 when absent); Resend: the line asked for
-    int plannerFree = -1;    // Ok: P (-1 when absent)
-    int bufferFree = -1;     // Ok: B (-1 when absent)
-    std::string text;        // Error: the text after "Error:"; Alarm: the text; Action: args; Text: the line
-    std::string code;        // Alarm: the code (LIMIT, ESTOP, ...); Action: the name
+    long number = -1;     // Ok: N (-1 when absent); Resend: the line asked for
+    int plannerFree = -1; // Ok: P (-1 when absent)
+    int bufferFree = -1;  // Ok: B (-1 when absent)
+    std::string text;     // Error: the text after "Error:"; Alarm: the text; Action: args; Text: the line
+    std::string code;     // Alarm: the code (LIMIT, ESTOP, ...); Action: the name
 };
 
 Reply parseReply(std::string_view line);

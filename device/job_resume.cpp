@@ -33,7 +33,9 @@ Result JobResumeStore::hashFile(const QString& path, QByteArray& sha256Hex) {
     return Result::success();
 }
 
-quint16 JobResumeStore::newTag() { return quint16(QRandomGenerator::global()->bounded(1, 65536)); }
+quint16 JobResumeStore::newTag() {
+    return quint16(QRandomGenerator::global()->bounded(1, 65536));
+}
 
 QString JobResumeStore::pathFor(const QByteArray& sha256Hex) const {
     return dir_ + QLatin1Char('/') + QString::fromLatin1(sha256Hex) + QStringLiteral(".json");
@@ -63,8 +65,9 @@ std::optional<JobResumeRecord> JobResumeStore::load(const QByteArray& sha256Hex,
         o.value(QLatin1String("commandsBefore")).toDouble(-1) < 0) {
         if (error)
             *error = QStringLiteral("%1: not a valid resume record (%2)")
-                         .arg(f.fileName(), pe.error != QJsonParseError::NoError ? pe.errorString()
-                                                                                   : QStringLiteral("fields missing or wrong"));
+                         .arg(f.fileName(), pe.error != QJsonParseError::NoError
+                                                ? pe.errorString()
+                                                : QStringLiteral("fields missing or wrong"));
         return std::nullopt;
     }
     r.tag = quint16(tag);
@@ -91,6 +94,8 @@ Result JobResumeStore::save(const JobResumeRecord& r) const {
     return Result::success();
 }
 
-void JobResumeStore::remove(const QByteArray& sha256Hex) const { QFile::remove(pathFor(sha256Hex)); }
+void JobResumeStore::remove(const QByteArray& sha256Hex) const {
+    QFile::remove(pathFor(sha256Hex));
+}
 
 } // namespace delta::device

@@ -66,7 +66,8 @@ public:
     }
     bool rewind() override { return file_.seek(0); }
     QString error() const override {
-        return file_.error() == QFileDevice::NoError ? QString() : file_.fileName() + QStringLiteral(": ") + file_.errorString();
+        return file_.error() == QFileDevice::NoError ? QString()
+                                                     : file_.fileName() + QStringLiteral(": ") + file_.errorString();
     }
 
 private:
@@ -157,8 +158,8 @@ QString firmwareRefusal(const std::string& cmd) {
     portable::Words w;
     const portable::ParseResult parsed = portable::parseWords(cmd.c_str(), w);
     if (parsed.error != portable::ParseError::None) {
-        QString why =
-            QStringLiteral("the firmware cannot read it: %1").arg(QLatin1String(portable::parseErrorText(parsed.error)));
+        QString why = QStringLiteral("the firmware cannot read it: %1")
+                          .arg(QLatin1String(portable::parseErrorText(parsed.error)));
         if (parsed.letter >= 0x20 && parsed.letter < 0x7F)
             why += QStringLiteral(" at '%1'").arg(QChar(parsed.letter));
         return why;
@@ -166,14 +167,16 @@ QString firmwareRefusal(const std::string& cmd) {
     const QString command = QStringLiteral("%1%2").arg(QChar(w.letter)).arg(w.code);
     const rules::Refusal r = rules::wordRefusal(w);
     switch (r.rule) {
-    case rules::Rule::None: return {};
+    case rules::Rule::None:
+        return {};
     case rules::Rule::UnknownCommand:
         if (command == QLatin1String("G20"))
             return QStringLiteral("G20 (inches): the firmware works in millimetres only (G21)");
         return QStringLiteral("the firmware does not know %1").arg(command);
     case rules::Rule::UnexpectedWord:
         return QStringLiteral("field %1: not a parameter of %2 in the firmware").arg(QChar(r.field)).arg(command);
-    case rules::Rule::Range: return QStringLiteral("field %1: %2").arg(QChar(r.field)).arg(QLatin1String(r.text));
+    case rules::Rule::Range:
+        return QStringLiteral("field %1: %2").arg(QChar(r.field)).arg(QLatin1String(r.text));
     }
     return {};
 }
@@ -223,7 +226,9 @@ bool scanArc(const std::string& c, Modes& modes) {
 }
 
 // A number for a wire line: at most 4 decimals, no trailing zeros, never "-0".
-std::string wireNumber(double v) { return formatNumber(v, 4); }
+std::string wireNumber(double v) {
+    return formatNumber(v, 4);
+}
 
 } // namespace
 
@@ -259,8 +264,8 @@ struct JobParse {
 
     struct LineCost {
         double pathMm = 0;
-        QString problem;  // the first problem of this line
-        std::vector<std::string> arcCommands;  // an arc: the G1 chords that go on the wire instead
+        QString problem;                      // the first problem of this line
+        std::vector<std::string> arcCommands; // an arc: the G1 chords that go on the wire instead
     };
 
     // Parses one source line and costs (and, when checking, validates) its steps.
@@ -309,14 +314,18 @@ struct JobParse {
                 pos = s.target;
                 break;
             }
-            case StepKind::Home: pos = home; break;
-            case StepKind::Dwell: break;
+            case StepKind::Home:
+                pos = home;
+                break;
+            case StepKind::Dwell:
+                break;
             case StepKind::GripperClose:
             case StepKind::GripperOpen:
                 if (check && cost.problem.isEmpty() && !(s.angleDeg >= 0 && s.angleDeg <= 180))
                     cost.problem = QStringLiteral("gripper angle %1° is outside 0..180°").arg(s.angleDeg);
                 break;
-            case StepKind::Comment: break;
+            case StepKind::Comment:
+                break;
             }
         }
         if (arc)
@@ -363,7 +372,7 @@ struct JobParse {
     Eigen::Vector3d pos, home;
     std::size_t storedErrors = 0;
     Modes modes;
-    std::shared_ptr<JobTime> time;  // the check's: the firmware's planner over the job
+    std::shared_ptr<JobTime> time; // the check's: the firmware's planner over the job
 };
 
 JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen::Vector3d& startMm,
@@ -371,8 +380,9 @@ JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen
     JobCheck check;
     JobParse parse(profile, startMm, model, true);
     if (!parse.time)
-        check.estimateUnknown = model.motionUnknown.isEmpty() ? QStringLiteral("the firmware's motion limits are not known")
-                                                              : model.motionUnknown;
+        check.estimateUnknown = model.motionUnknown.isEmpty()
+                                    ? QStringLiteral("the firmware's motion limits are not known")
+                                    : model.motionUnknown;
     QByteArray line;
     quint64 lineNo = 0, nonText = 0, bytes = 0;
     auto problem = [&](quint64 n, const QByteArray& text, QString reason) {
@@ -402,9 +412,10 @@ JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen
                 check.sourceLines = lineNo;
                 return check;
             }
-            problem(lineNo, line, QStringLiteral("non-text byte 0x%1 at column %2")
-                                      .arg(static_cast<unsigned char>(line[bad]), 2, 16, QLatin1Char('0'))
-                                      .arg(bad + 1));
+            problem(lineNo, line,
+                    QStringLiteral("non-text byte 0x%1 at column %2")
+                        .arg(static_cast<unsigned char>(line[bad]), 2, 16, QLatin1Char('0'))
+                        .arg(bad + 1));
             continue;
         }
         const std::string cmd = wireCommand(line);
@@ -414,15 +425,16 @@ JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen
         }
         ++check.commands;
         if (cmd.size() > kMaxCommandBytes) {
-            problem(lineNo, line, QStringLiteral("%1 bytes without comments: longer than a wire line allows (%2)")
-                                      .arg(cmd.size())
-                                      .arg(kMaxCommandBytes));
+            problem(lineNo, line,
+                    QStringLiteral("%1 bytes without comments: longer than a wire line allows (%2)")
+                        .arg(cmd.size())
+                        .arg(kMaxCommandBytes));
             continue;
         }
         JobParse::LineCost cost = parse.line(line, true);
-        if (!cost.arcCommands.empty())  // an arc goes as its chords (and the G91/G90 around them)
+        if (!cost.arcCommands.empty()) // an arc goes as its chords (and the G91/G90 around them)
             check.commands += cost.arcCommands.size() - 1;
-        else if (cost.problem.isEmpty())  // what goes on the wire as it is: the firmware's rules
+        else if (cost.problem.isEmpty()) // what goes on the wire as it is: the firmware's rules
             cost.problem = firmwareRefusal(cmd);
         check.pathMm += cost.pathMm;
         if (!cost.problem.isEmpty())
@@ -455,7 +467,7 @@ JobStreamer::JobStreamer(RobotSession* session, QObject* parent) : QObject(paren
 JobStreamer::~JobStreamer() {
     if (cancelCheck_)
         cancelCheck_->store(true);
-    if (checkThread_) {  // it stops within kCheckProgressLines lines
+    if (checkThread_) { // it stops within kCheckProgressLines lines
         checkThread_->wait();
         delete checkThread_;
     }
@@ -478,7 +490,9 @@ Result JobStreamer::runFile(const QString& path) {
     return run(std::move(source));
 }
 
-Result JobStreamer::runText(const QByteArray& gcode, const QString& name) { return run(JobSource::fromText(gcode, name)); }
+Result JobStreamer::runText(const QByteArray& gcode, const QString& name) {
+    return run(JobSource::fromText(gcode, name));
+}
 
 Result JobStreamer::runProgram(const Program& program, const QString& name) {
     GcodeWriteOptions o;
@@ -517,11 +531,12 @@ JobModel JobStreamer::sessionModel() const {
 }
 
 Result JobStreamer::canStart() const {
-    if (state_ == State::Streaming || state_ == State::Pausing || state_ == State::Paused || state_ == State::Finishing ||
-        state_ == State::Checking)
+    if (state_ == State::Streaming || state_ == State::Pausing || state_ == State::Paused ||
+        state_ == State::Finishing || state_ == State::Checking)
         return Result::failure(QStringLiteral("a job is already running"));
     if (session_->state() != RobotState::Idle)
-        return Result::failure(QStringLiteral("cannot start a job: the robot is %1").arg(QLatin1String(robotStateName(session_->state()))));
+        return Result::failure(QStringLiteral("cannot start a job: the robot is %1")
+                                   .arg(QLatin1String(robotStateName(session_->state()))));
     return Result::success();
 }
 
@@ -529,8 +544,8 @@ Result JobStreamer::run(std::unique_ptr<JobSource> source) {
     if (Result r = canStart(); !r)
         return r;
     const RobotPosition& p = session_->position();
-    const Eigen::Vector3d start = session_->positionKnown() ? Eigen::Vector3d(p.xMm, p.yMm, p.zMm)
-                                                            : homePositionMm(session_->profile());
+    const Eigen::Vector3d start =
+        session_->positionKnown() ? Eigen::Vector3d(p.xMm, p.yMm, p.zMm) : homePositionMm(session_->profile());
     state_ = State::Checking;
     check_ = validateJob(*source, session_->profile(), start, sessionModel());
     if (!check_.ok()) {
@@ -551,8 +566,8 @@ Result JobStreamer::start(std::unique_ptr<JobSource> source) {
     if (Result r = canStart(); !r)
         return r;
     const RobotPosition& p = session_->position();
-    const Eigen::Vector3d from = session_->positionKnown() ? Eigen::Vector3d(p.xMm, p.yMm, p.zMm)
-                                                           : homePositionMm(session_->profile());
+    const Eigen::Vector3d from =
+        session_->positionKnown() ? Eigen::Vector3d(p.xMm, p.yMm, p.zMm) : homePositionMm(session_->profile());
     state_ = State::Checking;
     check_ = JobCheck{};
     // The worker thread owns the source and writes only `result` and `linesRead`; this thread
@@ -563,12 +578,13 @@ Result JobStreamer::start(std::unique_ptr<JobSource> source) {
     std::shared_ptr<JobSource> src(std::move(source));
     cancelCheck_ = cancel;
     const quint64 runId = ++checkRun_;
-    QThread* thread = QThread::create([cancel, linesRead, result, src, profile = session_->profile(), model = sessionModel(), from] {
-        *result = validateJob(*src, profile, from, model, [&](quint64 lines) {
-            linesRead->store(lines);
-            return !cancel->load();
+    QThread* thread =
+        QThread::create([cancel, linesRead, result, src, profile = session_->profile(), model = sessionModel(), from] {
+            *result = validateJob(*src, profile, from, model, [&](quint64 lines) {
+                linesRead->store(lines);
+                return !cancel->load();
+            });
         });
-    });
     auto* poll = new QTimer(this);
     connect(poll, &QTimer::timeout, this, [this, runId, linesRead, last = quint64(0)]() mutable {
         const quint64 n = linesRead->load();
@@ -584,11 +600,12 @@ Result JobStreamer::start(std::unique_ptr<JobSource> source) {
         if (checkThread_ == thread)
             checkThread_ = nullptr;
         if (checkRun_ != runId || state_ != State::Checking)
-            return;  // aborted meanwhile
+            return; // aborted meanwhile
         cancelCheck_.reset();
         check_ = std::move(*result);
         if (check_.ok() && session_->state() != RobotState::Idle)
-            check_.fatal = QStringLiteral("cannot start a job: the robot is %1").arg(QLatin1String(robotStateName(session_->state())));
+            check_.fatal = QStringLiteral("cannot start a job: the robot is %1")
+                               .arg(QLatin1String(robotStateName(session_->state())));
         if (!check_.ok()) {
             state_ = State::Idle;
             emit refused(check_);
@@ -645,7 +662,8 @@ Result JobStreamer::beginStreaming(std::unique_ptr<JobSource> source, const Eige
             fail(QStringLiteral("alarm %1 (%2) after source line %3").arg(a.code, a.text).arg(progress_.linesDone));
     });
     sessionConns_ << connect(session_, &RobotSession::linkInterrupted, this, [this](const QString& why) {
-        emit linkWaiting(QStringLiteral("%1; waiting to resume after source line %2").arg(why).arg(progress_.linesDone));
+        emit linkWaiting(
+            QStringLiteral("%1; waiting to resume after source line %2").arg(why).arg(progress_.linesDone));
     });
     sessionConns_ << connect(session_, &RobotSession::motionHeld, this, [this] {
         if (state_ != State::Pausing)
@@ -662,7 +680,9 @@ Result JobStreamer::beginStreaming(std::unique_ptr<JobSource> source, const Eige
         feed();
     });
     sessionConns_ << connect(session_, &RobotSession::disconnected, this, [this](const QString& why) {
-        fail(QStringLiteral("link lost: %1; the firmware finished through source line %2").arg(why).arg(progress_.linesDone));
+        fail(QStringLiteral("link lost: %1; the firmware finished through source line %2")
+                 .arg(why)
+                 .arg(progress_.linesDone));
     });
     state_ = State::Streaming;
     // Lines already sent after one the firmware refuses must not run: the firmware skips them
@@ -684,7 +704,7 @@ Result JobStreamer::beginStreaming(std::unique_ptr<JobSource> source, const Eige
     counting_ = jobTag_ != 0 && session_->firmware().jobLineCount;
     if (counting_)
         session_->sendTracked(QStringLiteral("M1108 S1 T%1").arg(jobTag_));
-    jobTag_ = 0;  // both for one job
+    jobTag_ = 0; // both for one job
     skip_ = skipCommands_;
     skipCommands_ = 0;
     skipped_ = 0;
@@ -694,7 +714,7 @@ Result JobStreamer::beginStreaming(std::unique_ptr<JobSource> source, const Eige
 }
 
 void JobStreamer::disarmHalt() {
-    if (counting_) {  // first: the lines after it are no job's
+    if (counting_) { // first: the lines after it are no job's
         counting_ = false;
         if (session_->protocol() && session_->protocol()->state() == LineProtocol::State::Ready)
             session_->sendTracked(QStringLiteral("M1108 S0"));
@@ -731,7 +751,7 @@ void JobStreamer::feed() {
             s.line = lineNo_;
             s.lastOfLine = k + 1 == commands.size();
             s.pathMm = cost.pathMm / double(commands.size());
-            if (skipped_ < skip_) {  // ran before a resume: done, not sent again
+            if (skipped_ < skip_) { // ran before a resume: done, not sent again
                 ++skipped_;
                 ++progress_.commandsDone;
                 progress_.linesDone = s.lastOfLine ? s.line : s.line - 1;
@@ -761,17 +781,18 @@ void JobStreamer::feed() {
         epilogueId_ = session_->sendTracked(QStringLiteral("M400"), [this](const CommandReply& r) {
             if (ending_)
                 return;
-            if (state_ != State::Finishing && !(resumeTo_ == State::Finishing && (state_ == State::Pausing || state_ == State::Paused)))
+            if (state_ != State::Finishing &&
+                !(resumeTo_ == State::Finishing && (state_ == State::Pausing || state_ == State::Paused)))
                 return;
-            if (state_ != State::Finishing)  // held with nothing left to run: let the firmware go on
+            if (state_ != State::Finishing) // held with nothing left to run: let the firmware go on
                 session_->resumeJob();
             if (r.accepted)
                 finishOk();
             else
                 fail(QStringLiteral("waiting for the last moves: %1").arg(r.error));
         });
-        if (robotProgress_ && epilogueId_ != 0)  // counted too: the robot's last report may name it
-            wire_.push_back(Wire{++wireNumber_, lineNo_, true, 0, 0, 0});  // no part of the last line's time
+        if (robotProgress_ && epilogueId_ != 0) // counted too: the robot's last report may name it
+            wire_.push_back(Wire{++wireNumber_, lineNo_, true, 0, 0, 0}); // no part of the last line's time
     }
 }
 
@@ -781,7 +802,7 @@ void JobStreamer::onReplied(const CommandReply& reply) {
     const Sent s = sent_.front();
     sent_.pop_front();
     if (ending_)
-        return;  // an alarm or an abort: the job ends with the robot's stop report (finishEnd)
+        return; // an alarm or an abort: the job ends with the robot's stop report (finishEnd)
     if (state_ == State::Aborted) {
         if (sent_.empty())
             emitProgress();
@@ -800,7 +821,7 @@ void JobStreamer::onReplied(const CommandReply& reply) {
         return;
     }
     progress_.lastConfirmedLine = s.line;
-    if (robotProgress_) {  // done is what the robot reports executed (onExecuted), not what it took
+    if (robotProgress_) { // done is what the robot reports executed (onExecuted), not what it took
         feed();
         return;
     }
@@ -874,7 +895,7 @@ void JobStreamer::endAfterStopReport(bool alarm, const QString& prefix) {
     ending_ = true;
     endAlarm_ = alarm;
     if (alarm && session_->protocol())
-        session_->protocol()->dropQueued();  // the firmware refuses them now
+        session_->protocol()->dropQueued(); // the firmware refuses them now
     endPrefix_ = prefix;
     endTimer_.start(3000);
 }
@@ -917,8 +938,9 @@ QString jobTimeText(const JobCheck& check) {
         return QStringLiteral("time unknown: %1").arg(check.estimateUnknown);
     QString t = QStringLiteral("about %1").arg(QString::fromStdString(formatDuration(check.estimatedS)));
     if (check.homings > 0)
-        t += QStringLiteral(" plus %1 (not estimated)")
-                 .arg(check.homings == 1 ? QStringLiteral("1 homing") : QStringLiteral("%1 homings").arg(check.homings));
+        t +=
+            QStringLiteral(" plus %1 (not estimated)")
+                .arg(check.homings == 1 ? QStringLiteral("1 homing") : QStringLiteral("%1 homings").arg(check.homings));
     return t;
 }
 
@@ -981,12 +1003,12 @@ Result JobStreamer::resume() {
         return Result::failure(QStringLiteral("cannot resume: no job is paused"));
     if (Result r = session_->resumeJob(); !r)
         return r;
-    resumeSent_ = true;  // Streaming again when the firmware reports it took the resume
+    resumeSent_ = true; // Streaming again when the firmware reports it took the resume
     return Result::success();
 }
 
 Result JobStreamer::abort() {
-    if (state_ == State::Checking && cancelCheck_) {  // an asynchronous check: nothing was sent
+    if (state_ == State::Checking && cancelCheck_) { // an asynchronous check: nothing was sent
         cancelCheck_->store(true);
         cancelCheck_.reset();
         ++checkRun_;
@@ -1001,7 +1023,7 @@ Result JobStreamer::abort() {
     for (const auto& c : sessionConns_)
         disconnect(c);
     session_->quickStop();
-    if (robotProgress_) {  // aborted() names the line once the robot reported where it stopped
+    if (robotProgress_) { // aborted() names the line once the robot reported where it stopped
         endAfterStopReport(false, QStringLiteral("aborted"));
         return Result::success();
     }

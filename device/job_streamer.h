@@ -1,4 +1,5 @@
-// JobStreamer: checks a whole G-code job against the workspace before the first byte, then streams it with progress, pause/resume/abort and reconnect-safe resumption.
+// JobStreamer: checks a whole G-code job against the workspace before the first byte, then streams it with progress,
+// pause/resume/abort and reconnect-safe resumption.
 //
 // A file is read twice, both times as a stream (never loaded whole): once to validate every move
 // along its whole segment (every offending line reported) and to total the path length and the
@@ -29,19 +30,19 @@
 namespace delta::device {
 
 struct JobProblem {
-    quint64 line = 0;  // 1-based source line (0: the file as a whole)
-    QString text;      // the line as read (shortened)
+    quint64 line = 0; // 1-based source line (0: the file as a whole)
+    QString text;     // the line as read (shortened)
     QString reason;
-    QString toString() const;  // "line 12: 'G1 X300': (300, 0, 100) is outside the workspace: ..."
+    QString toString() const; // "line 12: 'G1 X300': (300, 0, 100) is outside the workspace: ..."
 };
 
 // The result of the validation pass.
 struct JobCheck {
-    QString fatal;                     // the job cannot be read at all (missing, binary, ...)
-    std::vector<JobProblem> problems;  // the first maxProblems offending lines
-    quint64 problemCount = 0;          // all of them
+    QString fatal;                    // the job cannot be read at all (missing, binary, ...)
+    std::vector<JobProblem> problems; // the first maxProblems offending lines
+    quint64 problemCount = 0;         // all of them
     quint64 sourceLines = 0;
-    quint64 commands = 0;              // lines that go on the wire
+    quint64 commands = 0; // lines that go on the wire
     double pathMm = 0;
     // The robot's time for the job (core/program/job_time.h: the firmware's planner with the
     // limits it reported), when estimateKnown; homings G28s are not in it. Unknown (the
@@ -50,9 +51,9 @@ struct JobCheck {
     bool estimateKnown = false;
     QString estimateUnknown;
     quint64 homings = 0;
-    std::shared_ptr<const JobTime> time;  // the plan behind estimatedS (remainingS from a line)
+    std::shared_ptr<const JobTime> time; // the plan behind estimatedS (remainingS from a line)
     bool ok() const { return fatal.isEmpty() && problemCount == 0; }
-    QString text() const;              // every stored problem, one a line
+    QString text() const; // every stored problem, one a line
 };
 
 // The check's robot time for a message: "about 3:20", "about 3:20 plus 1 homing (not
@@ -61,8 +62,8 @@ QString jobTimeText(const JobCheck& check);
 
 // What the validation and the time estimate work with.
 struct JobModel {
-    std::optional<MachineMotion> motion;  // the firmware's motion limits (RobotSession::machineMotion)
-    QString motionUnknown;                // why they are not known, when not
+    std::optional<MachineMotion> motion; // the firmware's motion limits (RobotSession::machineMotion)
+    QString motionUnknown;               // why they are not known, when not
     std::size_t maxProblems = 200;
 };
 
@@ -91,18 +92,18 @@ JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen
 // its numbering), done is what the robot has executed, by its own report (robotReported); else what
 // the firmware took into its buffers (its oks).
 struct JobProgress {
-    quint64 linesDone = 0;     // source lines whose commands the firmware finished
+    quint64 linesDone = 0; // source lines whose commands the firmware finished
     quint64 linesTotal = 0;
     quint64 commandsDone = 0;
     quint64 commandsTotal = 0;
-    quint64 lastConfirmedLine = 0;  // the last source line the firmware confirmed having
-    double pathDoneMm = 0;     // of the commands done
+    quint64 lastConfirmedLine = 0; // the last source line the firmware confirmed having
+    double pathDoneMm = 0;         // of the commands done
     double pathTotalMm = 0;
-    double pathExecutingMm = 0;  // the part done of the command the robot executes (robotReported)
-    quint64 executingLine = 0;   // the source line the robot executes, by its report (0: none or unknown)
-    bool robotReported = false;  // the numbers are the robot's own (echo:exec), not the oks
+    double pathExecutingMm = 0; // the part done of the command the robot executes (robotReported)
+    quint64 executingLine = 0;  // the source line the robot executes, by its report (0: none or unknown)
+    bool robotReported = false; // the numbers are the robot's own (echo:exec), not the oks
     double elapsedS = 0;
-    double etaS = 0;           // the robot's time left (JobTime), when etaKnown
+    double etaS = 0; // the robot's time left (JobTime), when etaKnown
     bool etaKnown = false;
     double fraction() const {
         return pathTotalMm > 0 ? std::min(1.0, (pathDoneMm + pathExecutingMm) / pathTotalMm)
@@ -177,11 +178,11 @@ private:
     struct Sent {
         quint64 id = 0;
         quint64 line = 0;
-        bool lastOfLine = true;  // the last command of its source line
+        bool lastOfLine = true; // the last command of its source line
         double pathMm = 0;
     };
     Result canStart() const;
-    JobModel sessionModel() const;  // model_ with the session's machine motion
+    JobModel sessionModel() const; // model_ with the session's machine motion
     Result beginStreaming(std::unique_ptr<JobSource> source, const Eigen::Vector3d& start);
     void feed();
     void onReplied(const CommandReply& reply);
@@ -197,7 +198,7 @@ private:
 
     RobotSession* session_;
     JobModel model_;
-    int readAhead_ = 32;  // more than the protocol's window holds, so that it never runs dry
+    int readAhead_ = 32; // more than the protocol's window holds, so that it never runs dry
     std::unique_ptr<JobSource> source_;
     JobCheck check_;
     JobProgress progress_;
@@ -207,13 +208,13 @@ private:
     quint64 lineNo_ = 0;
     bool sourceDone_ = false;
     quint64 epilogueId_ = 0;
-    bool haltArmed_ = false;  // M1107 S1 sent for this job
-    bool counting_ = false;   // M1108 S1 sent for this job
+    bool haltArmed_ = false; // M1107 S1 sent for this job
+    bool counting_ = false;  // M1108 S1 sent for this job
     quint16 jobTag_ = 0;
     quint64 skipCommands_ = 0;
-    quint64 skip_ = 0;  // this job's
+    quint64 skip_ = 0; // this job's
     quint64 skipped_ = 0;
-    State resumeTo_ = State::Streaming;  // the state a pause came from
+    State resumeTo_ = State::Streaming; // the state a pause came from
     bool resumeSent_ = false;
     // The robot's own progress (Cap:EXEC_REPORT): each command sent in this run with its number in
     // the firmware's count (M1108), until the robot reported it finished.
@@ -222,7 +223,7 @@ private:
         quint64 line = 0;
         bool lastOfLine = true;
         double pathMm = 0;
-        int part = 0, parts = 1;  // which of its source line's commands (an arc's chords); 0 parts: M400
+        int part = 0, parts = 1; // which of its source line's commands (an arc's chords); 0 parts: M400
     };
     bool robotProgress_ = false;
     quint16 countTag_ = 0;
@@ -230,7 +231,7 @@ private:
     quint64 wireNumber_ = 0;
     quint64 reportedLine_ = 0;
     int reportedPerMille_ = -1;
-    double executingDone_ = 0;  // how much of the executing source line is done (0..1)
+    double executingDone_ = 0; // how much of the executing source line is done (0..1)
     bool ending_ = false;      // waiting for the robot's stop report (endAfterStopReport)
     bool endAlarm_ = false;
     bool endReported_ = false;
@@ -241,9 +242,9 @@ private:
     std::unique_ptr<struct JobParse> parse_;
     QMetaObject::Connection replyConn_;
     QList<QMetaObject::Connection> sessionConns_;
-    std::shared_ptr<std::atomic<bool>> cancelCheck_;  // the running asynchronous check's cancel flag
-    quint64 checkRun_ = 0;                             // which asynchronous check is current
-    QThread* checkThread_ = nullptr;  // the asynchronous check's worker while it runs
+    std::shared_ptr<std::atomic<bool>> cancelCheck_; // the running asynchronous check's cancel flag
+    quint64 checkRun_ = 0;                           // which asynchronous check is current
+    QThread* checkThread_ = nullptr;                 // the asynchronous check's worker while it runs
 };
 
 } // namespace delta::device

@@ -9,14 +9,16 @@
 namespace delta::device {
 
 namespace {
-constexpr int kPhaseRetryMs = 400;  // a handshake line without its ok this long after the last byte: again
+constexpr int kPhaseRetryMs = 400; // a handshake line without its ok this long after the last byte: again
 constexpr int kAfterBannerMs = 150;
-constexpr int kNoResetBannerMs = 50;  // a link without a board reset: a banner, if any, is there already
+constexpr int kNoResetBannerMs = 50; // a link without a board reset: a banner, if any, is there already
 constexpr std::size_t kMaxRxLine = 1024;
 constexpr int kMaxPendingLines = 200000;
-constexpr int kMaxPlannerProbes = 3;  // repeats of the last line while the planner is full, until an ok
+constexpr int kMaxPlannerProbes = 3; // repeats of the last line while the planner is full, until an ok
 
-QString q(std::string_view s) { return QString::fromLatin1(s.data(), qsizetype(s.size())); }
+QString q(std::string_view s) {
+    return QString::fromLatin1(s.data(), qsizetype(s.size()));
+}
 
 // "ok N<n> P<p> B<b>" exactly (the firmware's ADVANCED_OK form), nothing before or after.
 bool isPlainAdvancedOk(std::string_view t) {
@@ -30,10 +32,10 @@ bool isPlainAdvancedOk(std::string_view t) {
         return i > from;
     };
     auto space = [&] { return i < t.size() && t[i++] == ' '; };
-    return t.substr(0, 3) == "ok " && ((i = 3), word('N')) && space() && word('P') && space() && word('B') && i == t.size();
+    return t.substr(0, 3) == "ok " && ((i = 3), word('N')) && space() && word('P') && space() && word('B') &&
+           i == t.size();
 }
 } // namespace
-
 
 LineProtocol::LineProtocol(Transport* transport, QObject* parent) : LineProtocol(transport, Options{}, parent) {}
 
@@ -136,8 +138,8 @@ void LineProtocol::onPhaseTimeout() {
     }
     if (handshakeClock_.elapsed() >= opt_.handshakeTimeoutMs) {
         const double s = opt_.handshakeTimeoutMs / 1000.0;
-        if (info_.isDeltaStudio() && opt_.useCrc && (phase_ == Phase::Crc || phase_ == Phase::CrcCheck ||
-                                                     (phase_ == Phase::Capabilities && !info_.crc16)))
+        if (info_.isDeltaStudio() && opt_.useCrc &&
+            (phase_ == Phase::Crc || phase_ == Phase::CrcCheck || (phase_ == Phase::Capabilities && !info_.crc16)))
             fail(QStringLiteral("CRC framing could not be negotiated with %1 within %2 s (%3 of the firmware's lines "
                                 "were unreadable): the link is too noisy; not falling back to plain framing")
                      .arg(info_.firmwareName)
@@ -185,20 +187,34 @@ void LineProtocol::takeCapability(FirmwareInfo& info, const QString& t) {
         info.capabilities << cap;
         const bool on = cap.endsWith(QLatin1String(":1"));
         const QString name = cap.section(QLatin1Char(':'), 0, 0);
-        if (name == QLatin1String("ADVANCED_OK")) info.advancedOk = on;
-        else if (name == QLatin1String("EMERGENCY_PARSER")) info.emergencyParser = on;
-        else if (name == QLatin1String("AUTOREPORT_POS")) info.autoreportPos = on;
-        else if (name == QLatin1String("JOG_CANCEL_BYTE")) info.jogCancelByte = on;
-        else if (name == QLatin1String("DELTA_CRC16")) info.crc16 = on;
-        else if (name == QLatin1String("STEP_CAPTURE")) info.stepCapture = on;
-        else if (name == QLatin1String("AUTOTUNE")) info.autotune = on;
-        else if (name == QLatin1String("HALT_ON_REFUSAL")) info.haltOnRefusal = on;
-        else if (name == QLatin1String("AUTOTUNE_SAMPLES")) info.autotuneSamples = on;
-        else if (name == QLatin1String("JOB_LINE_COUNT")) info.jobLineCount = on;
-        else if (name == QLatin1String(portable::protocol::kFeedHoldCap)) info.feedHold = on;
-        else if (name == QLatin1String(portable::protocol::kExecReportCap)) info.execReport = on;
-        else if (name == QLatin1String(portable::protocol::kBareStopsCap)) info.bareStops = on;
-        else if (name == QLatin1String("RX_BUFFER")) info.rxBufferBytes = std::max(0, cap.section(QLatin1Char(':'), 1, 1).toInt());
+        if (name == QLatin1String("ADVANCED_OK"))
+            info.advancedOk = on;
+        else if (name == QLatin1String("EMERGENCY_PARSER"))
+            info.emergencyParser = on;
+        else if (name == QLatin1String("AUTOREPORT_POS"))
+            info.autoreportPos = on;
+        else if (name == QLatin1String("JOG_CANCEL_BYTE"))
+            info.jogCancelByte = on;
+        else if (name == QLatin1String("DELTA_CRC16"))
+            info.crc16 = on;
+        else if (name == QLatin1String("STEP_CAPTURE"))
+            info.stepCapture = on;
+        else if (name == QLatin1String("AUTOTUNE"))
+            info.autotune = on;
+        else if (name == QLatin1String("HALT_ON_REFUSAL"))
+            info.haltOnRefusal = on;
+        else if (name == QLatin1String("AUTOTUNE_SAMPLES"))
+            info.autotuneSamples = on;
+        else if (name == QLatin1String("JOB_LINE_COUNT"))
+            info.jobLineCount = on;
+        else if (name == QLatin1String(portable::protocol::kFeedHoldCap))
+            info.feedHold = on;
+        else if (name == QLatin1String(portable::protocol::kExecReportCap))
+            info.execReport = on;
+        else if (name == QLatin1String(portable::protocol::kBareStopsCap))
+            info.bareStops = on;
+        else if (name == QLatin1String("RX_BUFFER"))
+            info.rxBufferBytes = std::max(0, cap.section(QLatin1Char(':'), 1, 1).toInt());
     }
 }
 
@@ -221,7 +237,7 @@ void LineProtocol::handshakeReply(const Reply& r, bool crcFramed) {
             const QString t = q(r.text);
             if (crcFramed && (t.startsWith(QLatin1String("FIRMWARE_NAME:")) || t.startsWith(QLatin1String("Cap:"))) &&
                 !hsCheckedLines_.contains(t)) {
-                hsCheckedLines_ << t;  // CRC-checked: true, whichever try it came in
+                hsCheckedLines_ << t; // CRC-checked: true, whichever try it came in
                 hsGrew_ = true;
             }
         }
@@ -252,7 +268,7 @@ void LineProtocol::handshakeReply(const Reply& r, bool crcFramed) {
         if (!error.isEmpty())
             return;
         if (r.number >= 0 && r.number != hsNumber_)
-            return;  // a stale ok, or a corrupted one
+            return; // a stale ok, or a corrupted one
         if (r.bufferFree >= 0)
             capacity_ = std::max(capacity_, r.bufferFree);
         if (r.number >= 0 && r.bufferFree >= 0)
@@ -266,7 +282,7 @@ void LineProtocol::handshakeReply(const Reply& r, bool crcFramed) {
             phase_ = next;
             sendPhaseLine(hsNumber_ + 1, next == Phase::Crc ? "M1100 S1" : "M115", false);
         } else if (phase_ == Phase::Capabilities) {
-            if (!hsSawName_) {  // its FIRMWARE_NAME line was lost: ask again
+            if (!hsSawName_) { // its FIRMWARE_NAME line was lost: ask again
                 if (handshakeClock_.elapsed() >= opt_.handshakeTimeoutMs) {
                     // It answers every M115 promptly, never with a name: not a lost line.
                     fail(QStringLiteral("the device on %1 answers G-code but does not identify itself (no "
@@ -499,7 +515,7 @@ void LineProtocol::pump() {
     if (state_ != State::Ready)
         return;
     if (extraOks_ > 0 && !haveN_)
-        return;  // without N, an emergency line's ok must come in before the next line goes out
+        return; // without N, an emergency line's ok must come in before the next line goes out
     while (resendFrom_ < nextNumber_) {
         if (const Entry* e = entry(resendFrom_)) {
             ++stats_.linesResent;
@@ -536,7 +552,9 @@ std::string LineProtocol::frame(long number, const std::string& command) const {
     return crcActive_ || crcLines_ ? frameCrc(number, command) : framePlain(number, command);
 }
 
-void LineProtocol::writeEntry(const Entry& e) { writeRaw(frame(e.number, e.command)); }
+void LineProtocol::writeEntry(const Entry& e) {
+    writeRaw(frame(e.number, e.command));
+}
 
 void LineProtocol::writeRaw(const std::string& bytes, bool console) {
     stats_.bytesWritten += bytes.size();
@@ -556,8 +574,8 @@ bool LineProtocol::answersAtOnce(const std::string& command) const {
     // Lines whose ok comes as soon as the firmware has read them: not a wait (G4, M400, M18/M84
     // after the moves), not a long command or report (G28, M115, M303, M500..M503, M665, M1101,
     // M1104), not a move into a planner that may be full.
-    static const char* const kSlow[] = {"G4", "G28", "M18", "M84", "M115", "M303", "M400", "M500", "M501", "M503",
-                                        "M665", "M1101", "M1104", "M1106", "M1105"};
+    static const char* const kSlow[] = {"G4",   "G28",  "M18",  "M84",   "M115",  "M303",  "M400", "M500",
+                                        "M501", "M503", "M665", "M1101", "M1104", "M1106", "M1105"};
     const std::size_t end = std::min(command.find(' '), command.size());
     const std::string word = command.substr(0, end);
     for (const char* s : kSlow)
@@ -597,7 +615,9 @@ void LineProtocol::emergency(Emergency e, bool dropQueuedLines) {
         emit consoleLine(true, QStringLiteral("<%1 0x%2>").arg(QLatin1String(what)).arg(byte, 2, 16, QLatin1Char('0')));
     };
     switch (e) {
-    case Emergency::Stop: writeRaw("M112\n"); break;
+    case Emergency::Stop:
+        writeRaw("M112\n");
+        break;
     case Emergency::QuickStop:
     case Emergency::JogCancel:
         // The jog-cancel byte is the firmware's quick stop (M410's action): a bare M410 would be
@@ -608,7 +628,9 @@ void LineProtocol::emergency(Emergency e, bool dropQueuedLines) {
         }
         writeRaw("M410\n");
         break;
-    case Emergency::Break: writeRaw("M108\n"); break;
+    case Emergency::Break:
+        writeRaw("M108\n");
+        break;
     case Emergency::FeedHold:
     case Emergency::Resume:
         if (info_.feedHold)
@@ -704,14 +726,15 @@ void LineProtocol::onLine(std::string_view raw) {
         if (check != CrcCheck::Valid && !(errorLine && !crcActive_ && check == CrcCheck::None)) {
             garbageBytes_ += raw.size();
             ++stats_.droppedReplies;
-            emit consoleLine(false, QStringLiteral("<%1 unreadable bytes dropped: %2>").arg(raw.size()).arg(q(escapeText(raw))));
+            emit consoleLine(
+                false, QStringLiteral("<%1 unreadable bytes dropped: %2>").arg(raw.size()).arg(q(escapeText(raw))));
             return;
         }
         escaped = escapeText(text);
         text = escaped;
     }
     const bool handshaking = state_ == State::Handshaking && phase_ != Phase::Resume;
-    const bool banner = raw == "start" || raw.rfind("echo:DeltaStudio firmware", 0) == 0;  // always plain
+    const bool banner = raw == "start" || raw.rfind("echo:DeltaStudio firmware", 0) == 0; // always plain
     // A plain ok in full ADVANCED_OK form cannot be a CRC-framed line with a corrupted mark: its
     // end would have to be the CRC's 5 bytes gone. It shows the firmware answering in plain framing.
     const bool plainOk = check == CrcCheck::None && isPlainAdvancedOk(text);
@@ -721,7 +744,7 @@ void LineProtocol::onLine(std::string_view raw) {
         if (handshaking)
             fwStrong_ = true;
         else if (!crcActive_ && crcLines_) {
-            crcActive_ = true;  // the firmware is in CRC framing again (a renegotiation's ok was lost)
+            crcActive_ = true; // the firmware is in CRC framing again (a renegotiation's ok was lost)
             emit framingNote(QStringLiteral("CRC framing back: the firmware answers CRC-framed"));
         }
     } else if (check == CrcCheck::None && !banner) {
@@ -798,7 +821,7 @@ void LineProtocol::onReply(const Reply& r) {
             handleResend(want);
             resendOkPending_ = true;
         }
-        if (resendOkPending_) {  // the ok of a line the framing refused
+        if (resendOkPending_) { // the ok of a line the framing refused
             resendOkPending_ = false;
             if (r.number >= 0 && r.number < nextNumber_)
                 confirmThrough(r.number);
@@ -807,7 +830,7 @@ void LineProtocol::onReply(const Reply& r) {
         if (r.number >= 0 && r.bufferFree >= 0) {
             haveN_ = true;
             if (r.number >= nextNumber_)
-                return;  // more than was ever sent: a corrupted reply (plain framing)
+                return; // more than was ever sent: a corrupted reply (plain framing)
             confirmThrough(r.number);
             // Lines still in the command buffer after this ok: capacity − B; this ok is for the one before them.
             const long line = r.number - (capacity_ - r.bufferFree);
@@ -823,15 +846,17 @@ void LineProtocol::onReply(const Reply& r) {
         return;
     }
     case Reply::Kind::Resend:
-        pendingError_.clear();  // the error was about framing, not about the command
+        pendingError_.clear(); // the error was about framing, not about the command
         framingLast_ = -1;
         resendOkPending_ = true;
         handleResend(r.number);
         return;
-    case Reply::Kind::Busy: emit busy(q(r.text)); return;
+    case Reply::Kind::Busy:
+        emit busy(q(r.text));
+        return;
     case Reply::Kind::Error: {
         if (r.text.find("CRC framing required") != std::string::npos && info_.crc16)
-            crcLines_ = true;  // the firmware is in CRC framing: every line from here on in it
+            crcLines_ = true; // the firmware is in CRC framing: every line from here on in it
         // Framing refusals end in ", Last Line: <n>" (docs/protocol.md); they are never a
         // command's error, and their Resend may be lost on a noisy line.
         const QString text = q(r.text);
@@ -844,9 +869,14 @@ void LineProtocol::onReply(const Reply& r) {
             pendingError_ = text;
         return;
     }
-    case Reply::Kind::Alarm: emit alarm(q(r.code), q(r.text)); return;
-    case Reply::Kind::Action: emit action(q(r.code), q(r.text)); return;
-    case Reply::Kind::Start: return;
+    case Reply::Kind::Alarm:
+        emit alarm(q(r.code), q(r.text));
+        return;
+    case Reply::Kind::Action:
+        emit action(q(r.code), q(r.text));
+        return;
+    case Reply::Kind::Start:
+        return;
     case Reply::Kind::Text:
         if (pendingLines_.size() < kMaxPendingLines)
             pendingLines_ << q(r.text);
@@ -860,7 +890,7 @@ void LineProtocol::handleResend(long want) {
     if (want - 1 < nextNumber_)
         confirmThrough(want - 1);
     if (staleResends_ > 0) {
-        --staleResends_;  // an echo of a copy written before the last rewind
+        --staleResends_; // an echo of a copy written before the last rewind
         return;
     }
     if (want < nextNumber_ && want < resendFrom_) {
@@ -886,7 +916,7 @@ void LineProtocol::confirmThrough(long number) {
     if (number <= acked_)
         return;
     acked_ = number;
-    staleResends_ = 0;  // a line written after the last rewind got through: every older copy is done
+    staleResends_ = 0; // a line written after the last rewind got through: every older copy is done
     if (resendFrom_ <= acked_)
         resendFrom_ = std::min(acked_ + 1, nextNumber_);
     emit confirmed(acked_);

@@ -28,9 +28,9 @@ namespace delta::device {
 
 // What the firmware said about itself (banner and M115).
 struct FirmwareInfo {
-    QString firmwareName;     // the FIRMWARE_NAME value, e.g. "DeltaStudio 0.1.0 (board:host)"
-    QString banner;           // the echo: banner line after "start", when seen
-    int protocolVersion = 0;  // PROTOCOL_VERSION (0 when not reported)
+    QString firmwareName;    // the FIRMWARE_NAME value, e.g. "DeltaStudio 0.1.0 (board:host)"
+    QString banner;          // the echo: banner line after "start", when seen
+    int protocolVersion = 0; // PROTOCOL_VERSION (0 when not reported)
     bool advancedOk = false;
     bool emergencyParser = false;
     bool autoreportPos = false;
@@ -38,51 +38,52 @@ struct FirmwareInfo {
     bool crc16 = false;
     bool stepCapture = false;
     bool autotune = false;
-    bool haltOnRefusal = false;  // Cap:HALT_ON_REFUSAL (M1107)
-    bool autotuneSamples = false;  // Cap:AUTOTUNE_SAMPLES (M303 R<ms>)
-    bool jobLineCount = false;     // Cap:JOB_LINE_COUNT (M1108)
-    bool feedHold = false;    // Cap:FEED_HOLD (the out-of-band hold and resume bytes)
-    bool execReport = false;  // Cap:EXEC_REPORT (echo:exec: the job line the robot executes)
-    bool bareStops = false;   // Cap:BARE_STOPS (bare M112/M410/M108 taken in CRC framing: an ok, no Resend)
-    int rxBufferBytes = 0;    // Cap:RX_BUFFER: bytes of lines the firmware holds unread (0: not reported)
-    QStringList capabilities;  // every "Cap:NAME:VALUE" as "NAME:VALUE"
+    bool haltOnRefusal = false;   // Cap:HALT_ON_REFUSAL (M1107)
+    bool autotuneSamples = false; // Cap:AUTOTUNE_SAMPLES (M303 R<ms>)
+    bool jobLineCount = false;    // Cap:JOB_LINE_COUNT (M1108)
+    bool feedHold = false;        // Cap:FEED_HOLD (the out-of-band hold and resume bytes)
+    bool execReport = false;      // Cap:EXEC_REPORT (echo:exec: the job line the robot executes)
+    bool bareStops = false;       // Cap:BARE_STOPS (bare M112/M410/M108 taken in CRC framing: an ok, no Resend)
+    int rxBufferBytes = 0;        // Cap:RX_BUFFER: bytes of lines the firmware holds unread (0: not reported)
+    QStringList capabilities;     // every "Cap:NAME:VALUE" as "NAME:VALUE"
     bool isDeltaStudio() const { return firmwareName.startsWith(QLatin1String("DeltaStudio")); }
 };
 
 // The firmware's answer to one queued command.
 struct CommandReply {
     quint64 id = 0;
-    bool accepted = false;  // ok without an error: the line is in the firmware's command buffer
-    QString error;          // why it was refused ("not homed: send G28"), or "cancelled", "link lost", ...
-    QStringList lines;      // text lines that came in between the previous ok and this one
+    bool accepted = false; // ok without an error: the line is in the firmware's command buffer
+    QString error;         // why it was refused ("not homed: send G28"), or "cancelled", "link lost", ...
+    QStringList lines;     // text lines that came in between the previous ok and this one
 };
 
 enum class Emergency {
-    Stop,       // M112: motors off, alarm ESTOP (needs M999)
-    QuickStop,  // M410: motion stops, queue flushed, no alarm (as byte 0x85 with Cap:JOG_CANCEL_BYTE: no reply in any framing)
-    Break,      // M108: break out of a wait
-    JogCancel,  // byte 0x85 (M410 when the firmware lacks Cap:JOG_CANCEL_BYTE)
-    FeedHold,   // byte 0x81: decelerate along the path and hold (Cap:FEED_HOLD; nothing without it)
-    Resume,     // byte 0x82: go on from the hold
+    Stop,      // M112: motors off, alarm ESTOP (needs M999)
+    QuickStop, // M410: motion stops, queue flushed, no alarm (as byte 0x85 with Cap:JOG_CANCEL_BYTE: no reply in any
+               // framing)
+    Break,     // M108: break out of a wait
+    JogCancel, // byte 0x85 (M410 when the firmware lacks Cap:JOG_CANCEL_BYTE)
+    FeedHold,  // byte 0x81: decelerate along the path and hold (Cap:FEED_HOLD; nothing without it)
+    Resume,    // byte 0x82: go on from the hold
 };
 
 class LineProtocol : public QObject {
     Q_OBJECT
 public:
     struct Options {
-        int bannerWaitMs = 1200;        // wait this long for "start" after opening before probing
-        int handshakeTimeoutMs = 5000;  // no usable reply to M110/M115 in this time: fail
-        int replyTimeoutMs = 2500;      // lines in flight and nothing received: resend (busy resets it)
+        int bannerWaitMs = 1200;       // wait this long for "start" after opening before probing
+        int handshakeTimeoutMs = 5000; // no usable reply to M110/M115 in this time: fail
+        int replyTimeoutMs = 2500;     // lines in flight and nothing received: resend (busy resets it)
         // The same when every line in flight is one the firmware answers as soon as it reads it
         // (CRC framing only: a repeat is harmless there); 0: always replyTimeoutMs.
         int quickReplyTimeoutMs = 200;
-        int maxTimeouts = 6;            // nothing readable for maxTimeouts × replyTimeoutMs: the link is dead
-        int maxWindow = 64;             // never more lines in flight than this, whatever B says
+        int maxTimeouts = 6; // nothing readable for maxTimeouts × replyTimeoutMs: the link is dead
+        int maxWindow = 64;  // never more lines in flight than this, whatever B says
         // Bytes of lines on the wire the firmware has not confirmed; 0: from its Cap:RX_BUFFER
         // (half of it, see byteBudget()), kDefaultUnconfirmedBytes when it reports none.
         int maxUnconfirmedBytes = 0;
-        bool useCrc = true;             // switch to CRC framing when the firmware offers it
-        int resumeWaitMs = 300;         // after a reopen, wait this long for a "start" (a board reset)
+        bool useCrc = true;     // switch to CRC framing when the firmware offers it
+        int resumeWaitMs = 300; // after a reopen, wait this long for a "start" (a board reset)
     };
     enum class State { Closed, Handshaking, Ready, Failed };
 
@@ -142,19 +143,19 @@ public:
     qint64 pendingBoundMs() const;
     // Since the last readable line from the firmware (position auto-reports aside).
     qint64 silentMs() const { return heard_.isValid() ? heard_.elapsed() : 0; }
-    static constexpr double kPendingRunMargin = 2.0;  // planned time without acceleration: real moves are slower
+    static constexpr double kPendingRunMargin = 2.0; // planned time without acceleration: real moves are slower
 
     struct Stats {
-        std::uint64_t linesSent = 0;     // first sends
-        std::uint64_t linesResent = 0;   // repeats (Resend, timeout, resume)
+        std::uint64_t linesSent = 0;   // first sends
+        std::uint64_t linesResent = 0; // repeats (Resend, timeout, resume)
         std::uint64_t bytesWritten = 0;
         std::uint64_t bytesReceived = 0;
         std::uint64_t resendRequests = 0;
         std::uint64_t timeouts = 0;
-        std::uint64_t plannerProbes = 0;   // timeouts while the planner was full that wrote a probe
-        std::uint64_t droppedReplies = 0;  // firmware lines dropped for a bad CRC or garbage
-        std::uint64_t handshakeRetries = 0;  // handshake lines asked again (no ok, or a garbled answer)
-        std::uint64_t framingResyncs = 0;    // plain replies while CRC framing was expected: renegotiated
+        std::uint64_t plannerProbes = 0;    // timeouts while the planner was full that wrote a probe
+        std::uint64_t droppedReplies = 0;   // firmware lines dropped for a bad CRC or garbage
+        std::uint64_t handshakeRetries = 0; // handshake lines asked again (no ok, or a garbled answer)
+        std::uint64_t framingResyncs = 0;   // plain replies while CRC framing was expected: renegotiated
     };
     const Stats& stats() const { return stats_; }
 
@@ -185,15 +186,15 @@ signals:
 
 private:
     struct Entry {
-        quint64 id = 0;  // 0: internal (emergency line)
+        quint64 id = 0; // 0: internal (emergency line)
         std::string command;
-        double runS = 0;   // send()'s planned run time
-        long number = -1;  // assigned when first sent
-        std::size_t wireBytes = 0;  // framed, with its '\n'
+        double runS = 0;           // send()'s planned run time
+        long number = -1;          // assigned when first sent
+        std::size_t wireBytes = 0; // framed, with its '\n'
     };
     static constexpr std::size_t kDefaultUnconfirmedBytes = 192;
-    static constexpr int kRxMarginBytes = 16;  // emergency lines and the blank line of a timeout
-    static constexpr int kMinWindow = 4;       // the adaptive window never shrinks below this
+    static constexpr int kRxMarginBytes = 16; // emergency lines and the blank line of a timeout
+    static constexpr int kMinWindow = 4;      // the adaptive window never shrinks below this
     enum class Phase { None, Banner, ResetLine, Capabilities, Crc, CrcCheck, Resume };
 
     void onData(const QByteArray& bytes);
@@ -213,7 +214,7 @@ private:
     void pump();
     void writeEntry(const Entry& e);
     std::string frame(long number, const std::string& command) const;
-    int lineWindow() const;  // lines without their ok at most
+    int lineWindow() const; // lines without their ok at most
     int lineWindowCeiling() const;
     void shrinkWindow();
     // After a reply timeout: an empty line, then the unconfirmed lines again (or the last line).
@@ -237,33 +238,33 @@ private:
     Phase phase_ = Phase::None;
     FirmwareInfo info_;
 
-    std::deque<Entry> queue_;  // not yet numbered
-    std::deque<Entry> sent_;   // numbered, not finished: numbers completed_+1 .. nextNumber_-1
-    long completed_ = 0;       // the last line whose ok came
-    long acked_ = 0;           // the firmware has every line through this number
-    long resendFrom_ = 1;      // lines resendFrom_ .. nextNumber_-1 are to be written (again)
-    long nextNumber_ = 1;      // number for the next new line
+    std::deque<Entry> queue_; // not yet numbered
+    std::deque<Entry> sent_;  // numbered, not finished: numbers completed_+1 .. nextNumber_-1
+    long completed_ = 0;      // the last line whose ok came
+    long acked_ = 0;          // the firmware has every line through this number
+    long resendFrom_ = 1;     // lines resendFrom_ .. nextNumber_-1 are to be written (again)
+    long nextNumber_ = 1;     // number for the next new line
     quint64 nextId_ = 1;
-    int capacity_ = 1;         // the firmware's command buffer size (largest B seen)
-    double window_ = 64;       // the adaptive window in lines (see lineWindow())
+    int capacity_ = 1;   // the firmware's command buffer size (largest B seen)
+    double window_ = 64; // the adaptive window in lines (see lineWindow())
     int plannerFree_ = -1;
-    int plannerSlots_ = 0;           // the most planner slots an ok said were free
-    std::deque<double> planned_;     // runS of the last lines answered, as many as may be planned
-    bool crcActive_ = false;       // the firmware's replies are CRC-framed (as far as this side knows)
-    bool crcLines_ = false;        // lines go CRC-framed (the firmware takes them in either framing)
-    bool fwStrong_ = false;        // handshake: the latest evidence says the firmware is in CRC framing
-    int plainOksInRow_ = 0;        // well-formed plain oks while CRC framing is expected
-    long hsNumber_ = 0;            // the current handshake line's number (its ok must carry it)
-    std::string hsCommand_;        // and its command
-    std::uint64_t hsDroppedAtSend_ = 0;  // stats_.droppedReplies when it was sent
-    bool hsSawName_ = false;       // its FIRMWARE_NAME line came
-    FirmwareInfo hsCaps_;          // what its M115 reported so far
-    QStringList hsCheckedLines_;   // CRC-checked FIRMWARE_NAME and Cap: lines of every try
-    bool hsGrew_ = false;          // this try added one
+    int plannerSlots_ = 0;              // the most planner slots an ok said were free
+    std::deque<double> planned_;        // runS of the last lines answered, as many as may be planned
+    bool crcActive_ = false;            // the firmware's replies are CRC-framed (as far as this side knows)
+    bool crcLines_ = false;             // lines go CRC-framed (the firmware takes them in either framing)
+    bool fwStrong_ = false;             // handshake: the latest evidence says the firmware is in CRC framing
+    int plainOksInRow_ = 0;             // well-formed plain oks while CRC framing is expected
+    long hsNumber_ = 0;                 // the current handshake line's number (its ok must carry it)
+    std::string hsCommand_;             // and its command
+    std::uint64_t hsDroppedAtSend_ = 0; // stats_.droppedReplies when it was sent
+    bool hsSawName_ = false;            // its FIRMWARE_NAME line came
+    FirmwareInfo hsCaps_;               // what its M115 reported so far
+    QStringList hsCheckedLines_;        // CRC-checked FIRMWARE_NAME and Cap: lines of every try
+    bool hsGrew_ = false;               // this try added one
     int hsCapTries_ = 0, hsStableTries_ = 0, hsPhaseRetries_ = 0;
-    Phase hsResumePhase_ = Phase::None;  // the phase a retry started over from
+    Phase hsResumePhase_ = Phase::None; // the phase a retry started over from
     static constexpr int kMinCapTries = 8, kStableCapTries = 4;
-    bool haveN_ = false;       // the firmware's oks carry N and B
+    bool haveN_ = false; // the firmware's oks carry N and B
 
     QString pendingError_;         // an Error: line waiting for its ok
     QStringList pendingLines_;     // text lines waiting for the next ok
@@ -272,8 +273,8 @@ private:
     long staleResends_ = 0;        // Resends still due from copies written before the last rewind
     int extraOks_ = 0;             // without N: oks of bare emergency lines still to come
     int timeoutsInRow_ = 0;
-    int plannerProbes_ = 0;        // probes written since the last ok while the planner was full
-    bool dispatching_ = false;     // inside onData: send() leaves the pumping to it
+    int plannerProbes_ = 0;    // probes written since the last ok while the planner was full
+    bool dispatching_ = false; // inside onData: send() leaves the pumping to it
 
     std::string rx_;
     std::uint64_t garbageBytes_ = 0;
@@ -281,7 +282,7 @@ private:
     QTimer replyTimer_;
     QTimer phaseTimer_;
     QElapsedTimer handshakeClock_;
-    QElapsedTimer heard_;  // since the last readable line (auto-reports aside)
+    QElapsedTimer heard_; // since the last readable line (auto-reports aside)
     QString lastRefusal_;
     Stats stats_;
 };

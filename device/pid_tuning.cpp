@@ -24,7 +24,9 @@ void OfflinePidTuning::applyGains(int column, const delta::control::PidGains& ga
     emit gainsReported(c, gains);
 }
 
-void OfflinePidTuning::saveGains() { emit failed(tr("The plant model has no EEPROM: gains are kept for this session only.")); }
+void OfflinePidTuning::saveGains() {
+    emit failed(tr("The plant model has no EEPROM: gains are kept for this session only."));
+}
 
 void OfflinePidTuning::runStep(int column, double stepCounts, double durationS) {
     if (replay_.isActive()) {
@@ -35,7 +37,8 @@ void OfflinePidTuning::runStep(int column, double stepCounts, double durationS) 
     c.column = std::clamp(column, 0, 2);
     c.durationS = durationS;
     try {
-        const delta::control::StepRecord r = delta::control::runPlantStep(params_, gains_[std::size_t(c.column)], stepCounts, c);
+        const delta::control::StepRecord r =
+            delta::control::runPlantStep(params_, gains_[std::size_t(c.column)], stepCounts, c);
         const int col = c.column;
         QTimer::singleShot(0, this, [this, col, r] { emit stepFinished(col, r); });
     } catch (const std::exception& e) {

@@ -1,4 +1,5 @@
-// PidTuning: the PID experiments the PID panel and others drive — on the robot through RobotSession (RobotPidTuning), or on the plant model offline (OfflinePidTuning, here).
+// PidTuning: the PID experiments the PID panel and others drive — on the robot through RobotSession (RobotPidTuning),
+// or on the plant model offline (OfflinePidTuning, here).
 #pragma once
 
 #include "core/control/autotune.h"
@@ -32,7 +33,7 @@ public:
     virtual bool canSave() const = 0;
     virtual void requestGains(int column) = 0;
     virtual void applyGains(int column, const delta::control::PidGains& gains) = 0;
-    virtual void saveGains() = 0;  // to EEPROM (M500) where there is one
+    virtual void saveGains() = 0; // to EEPROM (M500) where there is one
     virtual void runStep(int column, double stepCounts, double durationS) = 0;
     virtual void runAutotune(int column, const AutotuneRequest& request) = 0;
 

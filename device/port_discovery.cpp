@@ -9,10 +9,14 @@ namespace delta::device {
 
 const char* portKindName(PortInfo::Kind kind) {
     switch (kind) {
-    case PortInfo::Kind::Simulated: return "simulated";
-    case PortInfo::Kind::Usb: return "usb";
-    case PortInfo::Kind::Serial: return "serial";
-    case PortInfo::Kind::Deltasim: return "deltasim";
+    case PortInfo::Kind::Simulated:
+        return "simulated";
+    case PortInfo::Kind::Usb:
+        return "usb";
+    case PortInfo::Kind::Serial:
+        return "serial";
+    case PortInfo::Kind::Deltasim:
+        return "deltasim";
     }
     return "serial";
 }
@@ -68,15 +72,14 @@ QList<PortInfo> discoverPorts() {
 
     for (const QString& dirPath : deltasimLinkDirectories()) {
         const QDir dir(dirPath);
-        const QFileInfoList links =
-            dir.entryInfoList({QStringLiteral("deltasim-*")}, QDir::System | QDir::Files | QDir::NoDotAndDotDot,
-                              QDir::Name);
+        const QFileInfoList links = dir.entryInfoList({QStringLiteral("deltasim-*")},
+                                                      QDir::System | QDir::Files | QDir::NoDotAndDotDot, QDir::Name);
         for (const QFileInfo& fi : links) {
             if (!fi.isSymLink())
                 continue;
             const QString target = fi.symLinkTarget();
             if (target.isEmpty() || !QFileInfo::exists(target))
-                continue;  // a stale link left by a deltasim that has exited
+                continue; // a stale link left by a deltasim that has exited
             out.append({PortInfo::Kind::Deltasim, fi.absoluteFilePath(),
                         QStringLiteral("deltasim (%1)").arg(fi.fileName()), QStringLiteral("pty %1").arg(target)});
         }

@@ -9,9 +9,9 @@ namespace delta::device {
 struct PortInfo {
     enum class Kind { Simulated, Usb, Serial, Deltasim };
     Kind kind = Kind::Serial;
-    QString id;           // what --port takes: "sim", or a path
-    QString label;        // for a menu: "Simulated robot", "Arduino Due (ttyACM0)", "deltasim (/tmp/deltasim-1)"
-    QString description;  // extra detail: manufacturer, serial number, link target
+    QString id;          // what --port takes: "sim", or a path
+    QString label;       // for a menu: "Simulated robot", "Arduino Due (ttyACM0)", "deltasim (/tmp/deltasim-1)"
+    QString description; // extra detail: manufacturer, serial number, link target
 };
 
 const char* portKindName(PortInfo::Kind kind);

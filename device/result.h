@@ -9,7 +9,7 @@ namespace delta::device {
 
 class Result {
 public:
-    Result() = default;  // success
+    Result() = default; // success
     static Result success() { return {}; }
     // Success with a note for the person (what was done).
     static Result success(QString message) {

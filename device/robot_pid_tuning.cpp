@@ -50,7 +50,7 @@ RobotPidTuning::RobotPidTuning(device::RobotSession* session, QObject* parent) :
         }
     });
     connect(session_, &device::RobotSession::alarmRaised, this, [this](const device::AlarmInfo& a) {
-        if (deliver_) {  // the result was complete before the alarm: it stands
+        if (deliver_) { // the result was complete before the alarm: it stands
             const std::function<void()> f = std::move(deliver_);
             deliver_ = nullptr;
             f();
@@ -137,7 +137,8 @@ void RobotPidTuning::runStep(int column, double stepCounts, double durationS) {
         return;
     }
     if (busy()) {
-        emit failed(tr("Cannot run a step: a %1 is running.").arg(operation_ == Operation::Step ? tr("step") : tr("autotune")));
+        emit failed(
+            tr("Cannot run a step: a %1 is running.").arg(operation_ == Operation::Step ? tr("step") : tr("autotune")));
         return;
     }
     if (refuseUnhomed(tr("run a step")))
@@ -156,7 +157,8 @@ void RobotPidTuning::runStep(int column, double stepCounts, double durationS) {
 void RobotPidTuning::startStep(const PendingStep& step) {
     const int durationMs = int(std::lround(step.durationS * 1000));
     const int decimation = std::max(1, (durationMs + kMaxCaptureSamples - 1) / kMaxCaptureSamples);
-    if (const device::Result r = session_->captureStep(step.column, int(std::lround(step.stepCounts)), durationMs, decimation);
+    if (const device::Result r =
+            session_->captureStep(step.column, int(std::lround(step.stepCounts)), durationMs, decimation);
         !r) {
         finish();
         emit failed(r.message());
@@ -176,7 +178,8 @@ void RobotPidTuning::runAutotune(int column, const AutotuneRequest& request) {
         return;
     }
     if (busy()) {
-        emit failed(tr("Cannot autotune: a %1 is running.").arg(operation_ == Operation::Step ? tr("step") : tr("autotune")));
+        emit failed(
+            tr("Cannot autotune: a %1 is running.").arg(operation_ == Operation::Step ? tr("step") : tr("autotune")));
         return;
     }
     if (refuseUnhomed(tr("autotune")))
@@ -253,7 +256,7 @@ void RobotPidTuning::onGains(const device::ColumnGains& g) {
 
 void RobotPidTuning::onCaptured(const device::StepCapture& capture) {
     if (operation_ != Operation::Step || capture.column != operationColumn_)
-        return;  // not ours (the console or deltactl asked for it)
+        return; // not ours (the console or deltactl asked for it)
     finish();
     deliverWhenIdle([this, column = capture.column, record = toRecord(capture)] { emit stepFinished(column, record); });
 }

@@ -1,4 +1,5 @@
-// RobotPidTuning: the PID panel's experiments on the connected robot through device::RobotSession (M301 gains, M500, M1101 step capture, M303 relay autotune).
+// RobotPidTuning: the PID panel's experiments on the connected robot through device::RobotSession (M301 gains, M500,
+// M1101 step capture, M303 relay autotune).
 //
 // It turns the session's typed signals into the panel's PidTuning signals; it never
 // parses firmware text. Only the answers to its own requests are passed on: a capture or an
@@ -84,14 +85,14 @@ private:
     void startStep(const PendingStep& step);
 
     QPointer<device::RobotSession> session_;
-    std::array<std::optional<double>, 3> frictionPwm_;  // F of M301, per column, as last reported
+    std::array<std::optional<double>, 3> frictionPwm_; // F of M301, per column, as last reported
     std::array<std::optional<delta::control::PidGains>, 3> pendingApply_;
     std::optional<PendingStep> pendingStep_;
     Operation operation_ = Operation::None;
     int operationColumn_ = 0;
     int autotuneCycles_ = 0;
     QElapsedTimer autotuneClock_;
-    bool liveSamples_ = false;  // the running autotune sends relay samples (else: position telemetry)
+    bool liveSamples_ = false; // the running autotune sends relay samples (else: position telemetry)
     std::function<void()> deliver_;
 };
 

@@ -18,15 +18,24 @@ namespace delta::device {
 
 const char* robotStateName(RobotState s) {
     switch (s) {
-    case RobotState::Disconnected: return "disconnected";
-    case RobotState::Connecting: return "connecting";
-    case RobotState::Idle: return "idle";
-    case RobotState::Homing: return "homing";
-    case RobotState::Jogging: return "jogging";
-    case RobotState::Running: return "running";
-    case RobotState::Pausing: return "pausing";
-    case RobotState::Paused: return "paused";
-    case RobotState::Alarm: return "alarm";
+    case RobotState::Disconnected:
+        return "disconnected";
+    case RobotState::Connecting:
+        return "connecting";
+    case RobotState::Idle:
+        return "idle";
+    case RobotState::Homing:
+        return "homing";
+    case RobotState::Jogging:
+        return "jogging";
+    case RobotState::Running:
+        return "running";
+    case RobotState::Pausing:
+        return "pausing";
+    case RobotState::Paused:
+        return "paused";
+    case RobotState::Alarm:
+        return "alarm";
     }
     return "?";
 }
@@ -122,11 +131,16 @@ bool parseExecReport(const QString& line, ExecReport& out) {
     if (!a || !b || !c || r.perMille < 0 || r.perMille > pr::kExecDone)
         return false;
     if (w.size() == 4) {
-        if (w[3] == QLatin1String(pr::kExecHeld)) r.event = ExecReport::Event::Held;
-        else if (w[3] == QLatin1String(pr::kExecResumed)) r.event = ExecReport::Event::Resumed;
-        else if (w[3] == QLatin1String(pr::kExecStopped)) r.event = ExecReport::Event::Stopped;
-        else if (w[3] == QLatin1String(pr::kExecAlarm)) r.event = ExecReport::Event::Alarm;
-        else return false;
+        if (w[3] == QLatin1String(pr::kExecHeld))
+            r.event = ExecReport::Event::Held;
+        else if (w[3] == QLatin1String(pr::kExecResumed))
+            r.event = ExecReport::Event::Resumed;
+        else if (w[3] == QLatin1String(pr::kExecStopped))
+            r.event = ExecReport::Event::Stopped;
+        else if (w[3] == QLatin1String(pr::kExecAlarm))
+            r.event = ExecReport::Event::Alarm;
+        else
+            return false;
     }
     out = r;
     return true;
@@ -178,7 +192,8 @@ bool parseMachineMotion(const QStringList& m503Lines, int plannerSlots, MachineM
         }
     }
     if (!limits)
-        return fail(QStringLiteral("no M1105 (speed, acceleration, junction, runner speed) in the firmware's M503 report"));
+        return fail(
+            QStringLiteral("no M1105 (speed, acceleration, junction, runner speed) in the firmware's M503 report"));
     for (int c = 0; c < 3; ++c)
         if (!column[c])
             return fail(QStringLiteral("no M665 C%1 (column geometry) in the firmware's M503 report").arg(c));
@@ -257,9 +272,11 @@ Result parseCapture(const QStringList& lines, StepCapture& out) {
         cap.samples.push_back(s);
     }
     if (!begun || !ended)
-        return Result::failure(QStringLiteral("incomplete capture (%1 of %2 samples)").arg(cap.samples.size()).arg(expected));
+        return Result::failure(
+            QStringLiteral("incomplete capture (%1 of %2 samples)").arg(cap.samples.size()).arg(expected));
     if (int(cap.samples.size()) != expected)
-        return Result::failure(QStringLiteral("capture has %1 samples, its header says %2").arg(cap.samples.size()).arg(expected));
+        return Result::failure(
+            QStringLiteral("capture has %1 samples, its header says %2").arg(cap.samples.size()).arg(expected));
     out = std::move(cap);
     return Result::success();
 }
@@ -348,7 +365,8 @@ Result RobotSession::connectTo(const QString& portId, qint32 baud) {
 
 Result RobotSession::connectTransport(std::unique_ptr<Transport> transport) {
     if (state_ != RobotState::Disconnected)
-        return Result::failure(QStringLiteral("already connected (%1): disconnect first").arg(transport_->description()));
+        return Result::failure(
+            QStringLiteral("already connected (%1): disconnect first").arg(transport_->description()));
     protocol_.reset();
     forgetRobotState();
     transport_ = std::move(transport);
@@ -424,7 +442,8 @@ void RobotSession::readMachineMotion() {
             takeMachineMotion(r.lines);
         } else {
             machineMotion_.reset();
-            machineMotionWhy_ = QStringLiteral("the firmware's motion limits could not be read (M503: %1)").arg(r.error);
+            machineMotionWhy_ =
+                QStringLiteral("the firmware's motion limits could not be read (M503: %1)").arg(r.error);
             emit machineMotionChanged();
         }
     });
@@ -465,13 +484,13 @@ Result RobotSession::restoreFirmwareDefaults(int timeoutMs) {
     const FirmwareInfo& f = protocol_->firmware();
     QStringList commands;
     if (f.jobLineCount)
-        commands << QStringLiteral("M1108 S0");  // first: the lines below are no job's
+        commands << QStringLiteral("M1108 S0"); // first: the lines below are no job's
     if (f.haltOnRefusal)
-        commands << QStringLiteral("M1107 S0");  // before the rest: a halted firmware skips them
+        commands << QStringLiteral("M1107 S0"); // before the rest: a halted firmware skips them
     if (f.autoreportPos)
         commands << QStringLiteral("M154 S0");
     if (protocol_->crcActive())
-        commands << QStringLiteral("M1100 S0");  // last: its ok is the last framed line
+        commands << QStringLiteral("M1100 S0"); // last: its ok is the last framed line
     if (commands.isEmpty())
         return Result::success(QStringLiteral("nothing to restore (plain framing, no auto-report)"));
     QEventLoop loop;
@@ -581,7 +600,7 @@ void RobotSession::onReady() {
     emit connected(protocol_->firmware());
     sendTracked(QStringLiteral("M114"));
     sendTracked(QStringLiteral("M119"));
-    readMachineMotion();  // after oks with nothing queued: their P is the planner's size
+    readMachineMotion(); // after oks with nothing queued: their P is the planner's size
     if (protocol_->firmware().autoreportPos)
         sendTracked(QStringLiteral("M154 S1"));
 }
@@ -616,9 +635,9 @@ void RobotSession::onReceived(const QString& line) {
     RobotPosition p;
     if (parsePosition(line, p)) {
         if (protocol_ && protocol_->firmware().isDeltaStudio()) {
-            homed_ = p.cartesianKnown ? 1 : 0;  // our firmware reports X:? exactly while not homed
+            homed_ = p.cartesianKnown ? 1 : 0; // our firmware reports X:? exactly while not homed
         } else if (homed_ != 1) {
-            p.cartesianKnown = false;  // another firmware may print a position it does not know
+            p.cartesianKnown = false; // another firmware may print a position it does not know
         }
         position_ = p;
         countsKnown_ = true;
@@ -681,7 +700,8 @@ Result RobotSession::requestJobLineCount(std::function<void(const JobLineCount&,
     if (!protocol_ || protocol_->state() != LineProtocol::State::Ready)
         return Result::failure(QStringLiteral("cannot read the job line count: not connected"));
     if (!protocol_->firmware().jobLineCount)
-        return Result::failure(QStringLiteral("cannot read the job line count: the firmware has no Cap:JOB_LINE_COUNT"));
+        return Result::failure(
+            QStringLiteral("cannot read the job line count: the firmware has no Cap:JOB_LINE_COUNT"));
     sendTracked(QStringLiteral("M1108"), [done](const CommandReply& r) {
         JobLineCount j;
         if (!r.accepted) {
@@ -729,22 +749,38 @@ Result RobotSession::needState(std::initializer_list<RobotState> allowed, const 
             return Result::success();
     QString why;
     switch (state_) {
-    case RobotState::Disconnected: why = QStringLiteral("not connected"); break;
-    case RobotState::Connecting: why = QStringLiteral("still connecting"); break;
-    case RobotState::Homing: why = QStringLiteral("the robot is homing"); break;
-    case RobotState::Jogging: why = QStringLiteral("the robot is moving"); break;
-    case RobotState::Running: why = QStringLiteral("a job is running"); break;
+    case RobotState::Disconnected:
+        why = QStringLiteral("not connected");
+        break;
+    case RobotState::Connecting:
+        why = QStringLiteral("still connecting");
+        break;
+    case RobotState::Homing:
+        why = QStringLiteral("the robot is homing");
+        break;
+    case RobotState::Jogging:
+        why = QStringLiteral("the robot is moving");
+        break;
+    case RobotState::Running:
+        why = QStringLiteral("a job is running");
+        break;
     case RobotState::Pausing:
     case RobotState::Paused:
         why = QStringLiteral("a job is paused (the firmware runs no command while it holds: resume or abort it first)");
         break;
-    case RobotState::Alarm: why = QStringLiteral("the robot is in alarm (clear it first)"); break;
-    case RobotState::Idle: why = QStringLiteral("the robot is idle"); break;
+    case RobotState::Alarm:
+        why = QStringLiteral("the robot is in alarm (clear it first)");
+        break;
+    case RobotState::Idle:
+        why = QStringLiteral("the robot is idle");
+        break;
     }
     return Result::failure(QStringLiteral("cannot %1: %2").arg(QLatin1String(what), why));
 }
 
-Result RobotSession::needIdle(const char* what) const { return needState({RobotState::Idle}, what); }
+Result RobotSession::needIdle(const char* what) const {
+    return needState({RobotState::Idle}, what);
+}
 
 QString RobotSession::workspaceRefusal(const Eigen::Vector3d& target) const {
     const ReachCheck c = kinematics_.check(target);
@@ -763,7 +799,9 @@ QString RobotSession::workspaceRefusal(const Eigen::Vector3d& target) const {
     return {};
 }
 
-QString RobotSession::fmt(double v) const { return QString::fromStdString(formatNumber(v, 3)); }
+QString RobotSession::fmt(double v) const {
+    return QString::fromStdString(formatNumber(v, 3));
+}
 
 void RobotSession::finishMotion(const CommandReply&, const QString&) {
     const auto idle = [this] {
@@ -851,7 +889,8 @@ Result RobotSession::jogRunner(int column, double dMm, double feedMmPerS) {
     if (Result r = needIdle("jog a runner"); !r)
         return r;
     if (column < 0 || column > 2)
-        return Result::failure(QStringLiteral("cannot jog a runner: column %1 does not exist (0..2 = A..C)").arg(column));
+        return Result::failure(
+            QStringLiteral("cannot jog a runner: column %1 does not exist (0..2 = A..C)").arg(column));
     if (!(feedMmPerS > 0))
         return Result::failure(QStringLiteral("cannot jog a runner: the feed must be positive"));
     setState(RobotState::Jogging);
@@ -1023,7 +1062,8 @@ Result RobotSession::setColumnGeometry(int column, double axisXMm, double axisYM
     if (column < 0 || column > 2)
         return Result::failure(QStringLiteral("cannot set the geometry: column %1 does not exist (0..2)").arg(column));
     if (!(heightMm > 0 && linkMm > 0 && countsPerMm > 0))
-        return Result::failure(QStringLiteral("cannot set the geometry: height, link and counts per mm must be positive"));
+        return Result::failure(
+            QStringLiteral("cannot set the geometry: height, link and counts per mm must be positive"));
     sendTracked(QStringLiteral("M665 C%1 X%2 Y%3 H%4 L%5 K%6")
                     .arg(column)
                     .arg(fmt(axisXMm), fmt(axisYMm), fmt(heightMm), fmt(linkMm), QString::number(countsPerMm, 'f', 4)));
@@ -1060,8 +1100,8 @@ Result RobotSession::quickStop() {
 }
 
 Result RobotSession::sendRaw(const QString& line) {
-    if (Result r = needState({RobotState::Idle, RobotState::Alarm, RobotState::Jogging, RobotState::Homing},
-                             "send a command");
+    if (Result r =
+            needState({RobotState::Idle, RobotState::Alarm, RobotState::Jogging, RobotState::Homing}, "send a command");
         !r)
         return r;
     const QString cmd = QString::fromStdString(cleanCommand(line.toStdString()));
@@ -1083,7 +1123,8 @@ Result RobotSession::pauseJob() {
     if (state_ != RobotState::Running)
         return Result::failure(QStringLiteral("cannot pause: no job is running"));
     if (!protocol_->firmware().feedHold)
-        return Result::failure(QStringLiteral("cannot pause: the firmware has no feed hold (Cap:FEED_HOLD); abort stops it"));
+        return Result::failure(
+            QStringLiteral("cannot pause: the firmware has no feed hold (Cap:FEED_HOLD); abort stops it"));
     protocol_->emergency(Emergency::FeedHold, false);
     setState(RobotState::Pausing);
     return Result::success();

@@ -1,12 +1,13 @@
-// RobotSession: one robot as the program sees it — connection, state machine, typed telemetry, and a command API that refuses with a reason.
+// RobotSession: one robot as the program sees it — connection, state machine, typed telemetry, and a command API that
+// refuses with a reason.
 //
 // Everything the UI needs arrives as typed signals and plain structs; nothing outside device/
 // parses firmware text.
 #pragma once
 
 #include "core/kinematics/kinematics.h"
-#include "core/program/job_time.h"
 #include "core/profile/robot_profile.h"
+#include "core/program/job_time.h"
 #include "device/line_protocol.h"
 #include "device/result.h"
 #include "device/transport.h"
@@ -33,16 +34,16 @@ struct RobotPosition {
     // reports its Cartesian position as unknown ("X:? Y:? Z:?"), never as 0.
     double xMm = 0, yMm = 0, zMm = 0;
     bool cartesianKnown = false;
-    std::array<qint32, 3> counts{0, 0, 0};    // encoder counts A, B, C (known before homing too)
+    std::array<qint32, 3> counts{0, 0, 0}; // encoder counts A, B, C (known before homing too)
 };
 
 struct SwitchStates {
-    std::array<bool, 3> triggered{false, false, false};  // A, B, C; true = pressed (or a broken wire)
-    bool known = false;  // false until the firmware has reported them (M119)
+    std::array<bool, 3> triggered{false, false, false}; // A, B, C; true = pressed (or a broken wire)
+    bool known = false;                                 // false until the firmware has reported them (M119)
 };
 
 struct AlarmInfo {
-    QString code;  // LIMIT, FOLLOWING, STALL, HOMING, ESTOP, WATCHDOG
+    QString code; // LIMIT, FOLLOWING, STALL, HOMING, ESTOP, WATCHDOG
     QString text;
 };
 
@@ -79,15 +80,15 @@ struct AutotuneResult {
 // One live relay sample of a running autotune (M303 R<ms>, Cap:AUTOTUNE_SAMPLES).
 struct AutotuneSample {
     int column = 0;
-    double timeS = 0;  // since the autotune started, by the firmware's tick clock
+    double timeS = 0; // since the autotune started, by the firmware's tick clock
     int positionCounts = 0;
-    int output = 0;  // the relay's duty, ±S
+    int output = 0; // the relay's duty, ±S
 };
 
 // The firmware's job line count (M1108, Cap:JOB_LINE_COUNT): the lines that ran since
 // `M1108 S1 T<tag>`, until M1108 S0 or a new session's M110.
 struct JobLineCount {
-    int tag = 0;           // 0: never started since the board's reset
+    int tag = 0; // 0: never started since the board's reset
     quint64 lines = 0;
     bool counting = false;
 };
@@ -98,8 +99,8 @@ struct JobLineCount {
 struct ExecReport {
     enum class Event { None, Held, Resumed, Stopped, Alarm };
     int tag = 0;
-    quint64 line = 0;    // 0: nothing of the job has run
-    int perMille = 0;    // 0..999 of line `line` done; 1000: it and all before it finished
+    quint64 line = 0; // 0: nothing of the job has run
+    int perMille = 0; // 0..999 of line `line` done; 1000: it and all before it finished
     Event event = Event::None;
     bool finished() const { return perMille >= 1000; }
 };
@@ -190,16 +191,16 @@ public:
     Result setGains(const ColumnGains& gains);
     Result captureStep(int column, int stepCounts, int durationMs, int decimation = 1);
     Result autotune(int column, int relayPwm, int hysteresisCounts, int cycles, bool apply);
-    Result requestSettings();                 // M503 → settingsReported
-    Result storeSettings();                   // M500
-    Result loadSettings();                    // M501
-    Result factoryResetSettings();            // M502
+    Result requestSettings();      // M503 → settingsReported
+    Result storeSettings();        // M500
+    Result loadSettings();         // M501
+    Result factoryResetSettings(); // M502
     Result setColumnGeometry(int column, double axisXMm, double axisYMm, double heightMm, double linkMm,
-                             double countsPerMm);  // M665
-    Result clearAlarm();                      // M999
+                             double countsPerMm); // M665
+    Result clearAlarm();                          // M999
     // Out of band, at once, in any connected state.
-    Result emergencyStop();  // M112
-    Result quickStop();      // M410
+    Result emergencyStop(); // M112
+    Result quickStop();     // M410
     // A console line as typed (comment stripped); refused while a job runs.
     Result sendRaw(const QString& line);
 
@@ -225,7 +226,7 @@ signals:
     void connected(const delta::device::FirmwareInfo& info);
     void connectionFailed(const QString& reason);
     void disconnected(const QString& reason);
-    void linkInterrupted(const QString& reason);  // the link dropped; reconnecting
+    void linkInterrupted(const QString& reason); // the link dropped; reconnecting
     void linkResumed();
     void positionChanged(const delta::device::RobotPosition& position);
     void switchesChanged(const delta::device::SwitchStates& switches);
@@ -238,15 +239,15 @@ signals:
     // Live relay samples while an autotune runs (only from firmware with Cap:AUTOTUNE_SAMPLES).
     void autotuneSampled(const delta::device::AutotuneSample& sample);
     void settingsReported(const QStringList& lines);
-    void machineMotionChanged();  // machineMotion() was read (or found unknown)
+    void machineMotionChanged(); // machineMotion() was read (or found unknown)
     // A command failed in the firmware (refused, or the link dropped before it ran).
     void commandFailed(const QString& command, const QString& reason);
     void consoleLine(bool outgoing, const QString& text);
     void busy(const QString& what);
     void firmwareRestarted();
-    void motionHeld();     // the firmware reported the feed hold at rest (echo:hold)
-    void motionResumed();  // the firmware took the resume (echo:resumed)
-    void executionReported(const delta::device::ExecReport& report);  // echo:exec (Cap:EXEC_REPORT)
+    void motionHeld();    // the firmware reported the feed hold at rest (echo:hold)
+    void motionResumed(); // the firmware took the resume (echo:resumed)
+    void executionReported(const delta::device::ExecReport& report); // echo:exec (Cap:EXEC_REPORT)
 
 private:
     void setState(RobotState s);
@@ -285,7 +286,7 @@ private:
     QTimer reconnectTimer_;
     QElapsedTimer reconnectClock_;
     bool resuming_ = false;
-    bool lossStreak_ = false;  // lost, and no line confirmed since (reconnectClock_ runs from the first loss)
+    bool lossStreak_ = false; // lost, and no line confirmed since (reconnectClock_ runs from the first loss)
 };
 
 } // namespace delta::device

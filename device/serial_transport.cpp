@@ -19,7 +19,9 @@ SerialTransport::SerialTransport(QString path, qint32 baud, QObject* parent)
     connect(&port_, &QSerialPort::errorOccurred, this, &SerialTransport::onError);
 }
 
-SerialTransport::~SerialTransport() { port_.close(); }
+SerialTransport::~SerialTransport() {
+    port_.close();
+}
 
 QString SerialTransport::diagnoseAccess(const QString& path) {
     const QByteArray p = path.toLocal8Bit();
@@ -91,7 +93,9 @@ void SerialTransport::close() {
         port_.close();
 }
 
-bool SerialTransport::isOpen() const { return port_.isOpen(); }
+bool SerialTransport::isOpen() const {
+    return port_.isOpen();
+}
 
 void SerialTransport::write(const QByteArray& bytes) {
     if (port_.isOpen())
@@ -102,7 +106,9 @@ QString SerialTransport::description() const {
     return QStringLiteral("%1 at %2 baud").arg(path_).arg(baud_);
 }
 
-double SerialTransport::wireBytesPerSecond() const { return baud_ / 10.0; }  // 8N1: 10 bits a byte
+double SerialTransport::wireBytesPerSecond() const {
+    return baud_ / 10.0;
+} // 8N1: 10 bits a byte
 
 bool SerialTransport::resetsOnOpen() const {
     // A pty (deltasim, a proxy) has no board behind it to reset.

@@ -30,7 +30,9 @@ void SimTransport::close() {
     pending_.clear();
 }
 
-bool SimTransport::isOpen() const { return robot_ != nullptr; }
+bool SimTransport::isOpen() const {
+    return robot_ != nullptr;
+}
 
 void SimTransport::write(const QByteArray& bytes) {
     if (!robot_)
@@ -42,7 +44,8 @@ void SimTransport::write(const QByteArray& bytes) {
 void SimTransport::handOver() {
     if (pending_.isEmpty())
         return;
-    const std::size_t taken = robot_->write(reinterpret_cast<const uint8_t*>(pending_.constData()), std::size_t(pending_.size()));
+    const std::size_t taken =
+        robot_->write(reinterpret_cast<const uint8_t*>(pending_.constData()), std::size_t(pending_.size()));
     pending_.remove(0, qsizetype(taken));
 }
 
@@ -51,7 +54,9 @@ QString SimTransport::description() const {
                                     : QStringLiteral("simulated robot");
 }
 
-double SimTransport::wireBytesPerSecond() const { return opt_.config.hal.baud / 10.0; }
+double SimTransport::wireBytesPerSecond() const {
+    return opt_.config.hal.baud / 10.0;
+}
 
 void SimTransport::tick() {
     if (!robot_)

@@ -1,4 +1,5 @@
-// SimTransport: the in-process simulated robot (firmware core + plant of firmware/boards/host) behind the Transport interface.
+// SimTransport: the in-process simulated robot (firmware core + plant of firmware/boards/host) behind the Transport
+// interface.
 //
 // A QTimer advances the simulation at wall-clock time (every tickMs, catching up on the time that
 // really passed, at most maxCatchUpS per turn) and hands the firmware's bytes over as they cross
@@ -21,8 +22,8 @@ public:
     struct Options {
         sim::SimConfig config;
         int tickMs = 5;
-        double maxCatchUpS = 0.2;  // a stalled event loop does not make the robot jump
-        double speed = 1.0;        // simulated seconds per wall second
+        double maxCatchUpS = 0.2; // a stalled event loop does not make the robot jump
+        double speed = 1.0;       // simulated seconds per wall second
     };
     explicit SimTransport(QObject* parent = nullptr);
     explicit SimTransport(Options options, QObject* parent = nullptr);
@@ -44,7 +45,8 @@ private:
 
     Options opt_;
     std::unique_ptr<sim::SimulatedRobot> robot_;
-    QByteArray pending_;  // written, not yet taken by the robot's wire (at most 4 KiB wait there), as a port's write buffer
+    QByteArray
+        pending_; // written, not yet taken by the robot's wire (at most 4 KiB wait there), as a port's write buffer
     QTimer timer_;
     QElapsedTimer clock_;
     qint64 lastNs_ = 0;

@@ -1,4 +1,5 @@
-// libFuzzer target: the firmware's receive path (framing, emergency parser, word parser, command handlers) on any bytes.
+// libFuzzer target: the firmware's receive path (framing, emergency parser, word parser, command handlers) on any
+// bytes.
 //
 // Checks: no crash, no undefined behaviour, no read past a line (ASan/UBSan); a line the fuzzer
 // gives, wrapped in correct Marlin framing (N1 … *<xor>), is accepted by a fresh framer; and
@@ -95,7 +96,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     // The raw bytes as one (possibly over-long) line through the framer and word parser.
     {
         char buf[delta::portable::protocol::kMaxLineBytes + 1];
-        const size_t n = size < delta::portable::protocol::kMaxLineBytes ? size : delta::portable::protocol::kMaxLineBytes;
+        const size_t n =
+            size < delta::portable::protocol::kMaxLineBytes ? size : delta::portable::protocol::kMaxLineBytes;
         memcpy(buf, data, n);
         delta::fw::LineFramer framer;
         const delta::fw::Frame f =

@@ -1,4 +1,5 @@
-// libFuzzer target: the G-code parser must never crash, must give the same result whole and in chunks, and write→parse must be stable.
+// libFuzzer target: the G-code parser must never crash, must give the same result whole and in chunks, and write→parse
+// must be stable.
 #include "core/program/gcode_parser.h"
 #include "core/program/gcode_writer.h"
 
@@ -36,7 +37,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     delta::GcodeOptions options;
     options.maxLineLength = 256;
     options.maxErrors = 8;
-    options.arcToleranceMm = 0.5;  // fewer chords per arc: more inputs per second, same code paths
+    options.arcToleranceMm = 0.5; // fewer chords per arc: more inputs per second, same code paths
     options.checkLineNumbers = size > 0 && (data[0] & 1);
     const delta::GcodeParse whole = delta::parseGcode(text, options);
 

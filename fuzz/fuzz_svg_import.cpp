@@ -7,7 +7,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     delta::SvgImportOptions options;
     options.mmPerUnit = 1.0;
-    options.toleranceMm = 0.5;  // keeps flattening of huge curves bounded in the time limit
+    options.toleranceMm = 0.5; // keeps flattening of huge curves bounded in the time limit
     const delta::SvgImport r = delta::importSvg(std::string_view(reinterpret_cast<const char*>(data), size), options);
     if (r.sketch)
         (void)delta::flatten(*r.sketch, 0.5);

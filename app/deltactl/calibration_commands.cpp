@@ -1,4 +1,5 @@
-// deltactl's calibration commands: plan (measurement points), accuracy (thesis §7.1 on the robot or from a file), calibrate (LM fit of the geometry).
+// deltactl's calibration commands: plan (measurement points), accuracy (thesis §7.1 on the robot or from a file),
+// calibrate (LM fit of the geometry).
 #include "app/deltactl/cli.h"
 
 #include "core/calibration/accuracy.h"
@@ -30,11 +31,11 @@ enum CalibrationExit : int {
     kNoConnection = 4,
     kRefused = 5,
     kLinkLost = 6,
-    kFitRefused = 7,  // the fit was computed but is worse, ill-conditioned or invalid: nothing saved
+    kFitRefused = 7, // the fit was computed but is worse, ill-conditioned or invalid: nothing saved
 };
 
-const QStringList kValueOptions = {"--profile", "--port", "--baud",  "--feed",          "--targets", "--measured",
-                                   "--out",     "--points", "--fit", "--true-geometry", "--count"};
+const QStringList kValueOptions = {"--profile", "--port",   "--baud", "--feed",          "--targets", "--measured",
+                                   "--out",     "--points", "--fit",  "--true-geometry", "--count"};
 const QStringList kFlags = {"--json", "--save"};
 
 int fail(const Args& args, int code, const QString& why) {
@@ -185,13 +186,14 @@ QJsonObject reportJson(const std::vector<AccuracySample>& samples, const Accurac
     for (size_t i = 0; i < samples.size(); ++i) {
         const AccuracySample& s = samples[i];
         const AccuracyRow& r = report.rows[i];
-        rows.append(QJsonObject{
-            {"target", QJsonArray{s.target.x(), s.target.y(), s.target.z()}},
-            {"measured", QJsonArray{s.measured.x(), s.measured.y(), s.measured.z()}},
-            {"setPointCounts", QJsonArray{s.setPointCounts[0], s.setPointCounts[1], s.setPointCounts[2]}},
-            {"reachedCounts", QJsonArray{s.reachedCounts[0], s.reachedCounts[1], s.reachedCounts[2]}},
-            {"columnErrorPercent", QJsonArray{r.columnErrorPercent[0], r.columnErrorPercent[1], r.columnErrorPercent[2]}},
-            {"errorMm", QJsonArray{r.error.x(), r.error.y(), r.error.z()}}});
+        rows.append(
+            QJsonObject{{"target", QJsonArray{s.target.x(), s.target.y(), s.target.z()}},
+                        {"measured", QJsonArray{s.measured.x(), s.measured.y(), s.measured.z()}},
+                        {"setPointCounts", QJsonArray{s.setPointCounts[0], s.setPointCounts[1], s.setPointCounts[2]}},
+                        {"reachedCounts", QJsonArray{s.reachedCounts[0], s.reachedCounts[1], s.reachedCounts[2]}},
+                        {"columnErrorPercent",
+                         QJsonArray{r.columnErrorPercent[0], r.columnErrorPercent[1], r.columnErrorPercent[2]}},
+                        {"errorMm", QJsonArray{r.error.x(), r.error.y(), r.error.z()}}});
     }
     return {{"rows", rows},
             {"meanSquareMm2", QJsonArray{report.meanSquareMm2.x(), report.meanSquareMm2.y(), report.meanSquareMm2.z()}},
@@ -240,7 +242,9 @@ int waitFor(RobotSession& s, const std::function<bool()>& until, int timeoutMs, 
     return code;
 }
 
-bool settledState(RobotSession& s) { return s.state() == RobotState::Idle && s.protocol() && s.protocol()->isIdle(); }
+bool settledState(RobotSession& s) {
+    return s.state() == RobotState::Idle && s.protocol() && s.protocol()->isIdle();
+}
 
 int runOnRobot(const Args& args, const RobotProfile& profile, const std::vector<Eigen::Vector3d>& targets,
                const std::optional<RobotProfile>& truth, std::vector<PointRow>& rows) {
@@ -265,12 +269,16 @@ int runOnRobot(const Args& args, const RobotProfile& profile, const std::vector<
     QObject::connect(&session, &RobotSession::connected, [&] { up = true; });
     if (const Result r = session.connectTo(*args.value("--port"), baud); !r)
         return fail(args, kNoConnection, r.message());
-    if (int c = waitFor(session, [&] { return up && settledState(session); }, 10000, &why); c != kOk)
+    if (int c = waitFor(
+            session, [&] { return up && settledState(session); }, 10000, &why);
+        c != kOk)
         return fail(args, c == kFailed ? kNoConnection : c, QStringLiteral("connecting: ") + why);
     if (session.homed() != 1) {
         if (const Result r = session.home(); !r)
             return fail(args, kRefused, r.message());
-        if (int c = waitFor(session, [&] { return settledState(session); }, 180000, &why); c != kOk)
+        if (int c = waitFor(
+                session, [&] { return settledState(session); }, 180000, &why);
+            c != kOk)
             return fail(args, c, QStringLiteral("homing: ") + why);
     }
     for (const Eigen::Vector3d& t : targets) {
@@ -280,9 +288,13 @@ int runOnRobot(const Args& args, const RobotProfile& profile, const std::vector<
         for (int c = 0; c < kColumnCount; ++c)
             row.sample.setPointCounts[c] = set ? double((*set)[c]) : 0;
         if (const Result r = session.moveTo(t.x(), t.y(), t.z(), *feed); !r)
-            return fail(args, r.message().contains(QLatin1String("workspace")) ? int(kUnreachable) : int(kRefused), r.message());
-        if (int c = waitFor(session, [&] { return settledState(session); }, 180000, &why); c != kOk)
-            return fail(args, c, QStringLiteral("moving to (%1, %2, %3): %4").arg(num(t.x()), num(t.y()), num(t.z()), why));
+            return fail(args, r.message().contains(QLatin1String("workspace")) ? int(kUnreachable) : int(kRefused),
+                        r.message());
+        if (int c = waitFor(
+                session, [&] { return settledState(session); }, 180000, &why);
+            c != kOk)
+            return fail(args, c,
+                        QStringLiteral("moving to (%1, %2, %3): %4").arg(num(t.x()), num(t.y()), num(t.z()), why));
         const RobotPosition& p = session.position();
         for (int c = 0; c < kColumnCount; ++c)
             row.sample.reachedCounts[c] = double(p.counts[c]);
@@ -322,7 +334,8 @@ int runAccuracy(const QStringList& argv) {
     std::vector<PointRow> rows;
     if (const auto measured = args.value("--measured")) {
         if (args.value("--port") || args.value("--targets") || args.value("--true-geometry"))
-            return fail(args, kUsage, QStringLiteral("--measured reads a points file: no --port, --targets or --true-geometry"));
+            return fail(args, kUsage,
+                        QStringLiteral("--measured reads a points file: no --port, --targets or --true-geometry"));
         const auto read = readPoints(*measured, &error);
         if (!read)
             return fail(args, kFailed, error);
@@ -330,10 +343,13 @@ int runAccuracy(const QStringList& argv) {
         for (size_t i = 0; i < rows.size(); ++i)
             if (!rows[i].hasMeasured)
                 return fail(args, kFailed,
-                            QStringLiteral("%1: point %2: no measured position (fill measuredX,Y,Z)").arg(*measured).arg(i + 1));
+                            QStringLiteral("%1: point %2: no measured position (fill measuredX,Y,Z)")
+                                .arg(*measured)
+                                .arg(i + 1));
     } else {
         if (!args.value("--port"))
-            return fail(args, kUsage, QStringLiteral("give --port P (run on the robot) or --measured FILE (a points file)"));
+            return fail(args, kUsage,
+                        QStringLiteral("give --port P (run on the robot) or --measured FILE (a points file)"));
         std::vector<Eigen::Vector3d> targets = defaultAccuracyTargets();
         if (const auto spec = args.value("--targets")) {
             const auto parsed = parseTargets(*spec, &error);
@@ -423,7 +439,8 @@ int runCalibrate(const QStringList& argv) {
         return kUsage;
     const auto pointsPath = args.value("--points");
     if (!pointsPath)
-        return fail(args, kUsage, QStringLiteral("--points FILE is required (a points file from 'deltactl accuracy --out')"));
+        return fail(args, kUsage,
+                    QStringLiteral("--points FILE is required (a points file from 'deltactl accuracy --out')"));
     QString error;
     CalibrationOptions options;
     if (const auto spec = args.value("--fit")) {
@@ -442,8 +459,9 @@ int runCalibrate(const QStringList& argv) {
     for (size_t i = 0; i < rows->size(); ++i) {
         const PointRow& r = (*rows)[i];
         if (!r.hasMeasured)
-            return fail(args, kFailed,
-                        QStringLiteral("%1: point %2: no measured position (fill measuredX,Y,Z)").arg(*pointsPath).arg(i + 1));
+            return fail(
+                args, kFailed,
+                QStringLiteral("%1: point %2: no measured position (fill measuredX,Y,Z)").arg(*pointsPath).arg(i + 1));
         points.push_back({r.sample.reachedCounts, r.sample.measured});
     }
     const CalibrationResult result = calibrate(lp->profile, points, options);
@@ -480,7 +498,8 @@ int runCalibrate(const QStringList& argv) {
                 .arg(result.iterations));
         for (const ParameterEstimate& e : result.parameters)
             out(QStringLiteral("  %1 %2  %3 -> %4 ± %5")
-                    .arg(QString::fromLatin1(kColumnNames[e.column]), QString::fromLatin1(calibParamName(e.param)).leftJustified(12))
+                    .arg(QString::fromLatin1(kColumnNames[e.column]),
+                         QString::fromLatin1(calibParamName(e.param)).leftJustified(12))
                     .arg(num(e.before, 4), num(e.after, 4), num(e.sigma, 4)));
         if (!result.accepted)
             err(QStringLiteral("deltactl calibrate: refused: %1").arg(QString::fromStdString(result.refusal)));
@@ -527,12 +546,14 @@ int runPlan(const QStringList& argv) {
     return kOk;
 }
 
-const QString kCommon = QStringLiteral(
-    "Options: --profile FILE, --json. On the robot: --port sim|PATH, --baud B, --feed MM_PER_S (20).\n"
-    "Points file (CSV): ") + kPointsHeader + QStringLiteral(
-    "; measured columns may be empty until filled in.\n"
-    "Exit codes: 0 done, 1 failed (file, device error), 2 bad arguments, 3 a target outside the workspace,\n"
-    "4 no connection, 5 refused by the robot, 6 link lost, 7 fit refused (nothing saved). docs/calibration.md.");
+const QString kCommon =
+    QStringLiteral("Options: --profile FILE, --json. On the robot: --port sim|PATH, --baud B, --feed MM_PER_S (20).\n"
+                   "Points file (CSV): ") +
+    kPointsHeader +
+    QStringLiteral(
+        "; measured columns may be empty until filled in.\n"
+        "Exit codes: 0 done, 1 failed (file, device error), 2 bad arguments, 3 a target outside the workspace,\n"
+        "4 no connection, 5 refused by the robot, 6 link lost, 7 fit refused (nothing saved). docs/calibration.md.");
 
 } // namespace
 
@@ -542,18 +563,21 @@ void registerCalibrationCommands(Registry& r) {
            "well-spread measurement targets inside the workspace (x,y,z;... for --targets)",
            "Grid candidates that stay reachable 8 mm around, then farthest-point sampling (default 15).\n" + kCommon,
            runPlan});
-    r.add({"accuracy", g,
-           "accuracy --port P [--targets FILE|x,y,z;...] [--true-geometry FILE] [--out FILE] | accuracy --measured FILE",
-           "thesis §7.1 accuracy test: eq. 7.1 per column, eq. 7.2 mean square per axis",
-           "On the robot: homes if needed, moves to each target (default: the five of thesis §7.1), reads the\n"
-           "counts (M114) and writes a points file with --out. --true-geometry FILE (a deltasim --dump-params\n"
-           "file) fills the measured position with the plant's true one. --measured FILE reports from a filled\n"
-           "points file.\n" + kCommon,
-           runAccuracy});
+    r.add(
+        {"accuracy", g,
+         "accuracy --port P [--targets FILE|x,y,z;...] [--true-geometry FILE] [--out FILE] | accuracy --measured FILE",
+         "thesis §7.1 accuracy test: eq. 7.1 per column, eq. 7.2 mean square per axis",
+         "On the robot: homes if needed, moves to each target (default: the five of thesis §7.1), reads the\n"
+         "counts (M114) and writes a points file with --out. --true-geometry FILE (a deltasim --dump-params\n"
+         "file) fills the measured position with the plant's true one. --measured FILE reports from a filled\n"
+         "points file.\n" +
+             kCommon,
+         runAccuracy});
     r.add({"calibrate", g, "calibrate --points FILE [--fit axis,height,link,counts] [--save]",
            "Levenberg–Marquardt fit of the geometry to measured points; RMS before/after, σ per parameter",
            "--fit picks the kinds (default axis,height,link). Refused when worse, ill-conditioned or invalid\n"
-           "(exit 7). --save writes <profile>.calibrated.json beside the profile.\n" + kCommon,
+           "(exit 7). --save writes <profile>.calibrated.json beside the profile.\n" +
+               kCommon,
            runCalibrate});
 }
 

@@ -68,7 +68,7 @@ std::optional<QString> Args::value(const QString& name) const {
     std::optional<QString> v;
     for (const auto& kv : values_)
         if (kv.first == name)
-            v = kv.second;  // the last one wins, as in most tools
+            v = kv.second; // the last one wins, as in most tools
     return v;
 }
 

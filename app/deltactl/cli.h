@@ -17,18 +17,18 @@ namespace delta::cli {
 // Exit codes shared by all commands.
 enum Exit : int {
     kOk = 0,
-    kFailed = 1,       // the command ran and failed (bad profile file, device error ...)
-    kUsage = 2,        // bad arguments
-    kUnreachable = 3,  // the pose or position is outside the workspace
+    kFailed = 1,      // the command ran and failed (bad profile file, device error ...)
+    kUsage = 2,       // bad arguments
+    kUnreachable = 3, // the pose or position is outside the workspace
 };
 
 struct Command {
-    QString name;      // "ik"
-    QString group;     // "Kinematics"
-    QString usage;     // "ik X Y Z [--profile FILE] [--json]"
-    QString summary;   // one line for `deltactl --help`
-    QString help;      // the rest of `deltactl ik --help`
-    std::function<int(const QStringList& args)> run;  // args after the command name
+    QString name;                                    // "ik"
+    QString group;                                   // "Kinematics"
+    QString usage;                                   // "ik X Y Z [--profile FILE] [--json]"
+    QString summary;                                 // one line for `deltactl --help`
+    QString help;                                    // the rest of `deltactl ik --help`
+    std::function<int(const QStringList& args)> run; // args after the command name
 };
 
 class Registry {
@@ -54,7 +54,7 @@ public:
     bool ok() const { return error_.isEmpty(); }
     // ok(), printing the error when not: `if (!args.parsed()) return kUsage;`
     bool parsed() const;
-    const QString& error() const { return error_; }  // "deltactl ik: unknown option '--foo'"
+    const QString& error() const { return error_; } // "deltactl ik: unknown option '--foo'"
     bool flag(const QString& name) const { return flags_.contains(name); }
     std::optional<QString> value(const QString& name) const;
     const QStringList& positionals() const { return positionals_; }
@@ -87,6 +87,6 @@ std::optional<LoadedProfile> loadProfile(const Args& args);
 void out(const QString& text);
 void err(const QString& text);
 void printJson(const QJsonObject& object);
-QString num(double v, int decimals = 3);  // fixed decimals, no "-0"
+QString num(double v, int decimals = 3); // fixed decimals, no "-0"
 
 } // namespace delta::cli

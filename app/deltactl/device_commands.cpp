@@ -1,4 +1,5 @@
-// deltactl's device commands: ports, status, home, jog, move, grip, run, pid, settings — over a RobotSession on --port sim|PATH.
+// deltactl's device commands: ports, status, home, jog, move, grip, run, pid, settings — over a RobotSession on --port
+// sim|PATH.
 #include "app/deltactl/cli.h"
 #include "app/deltactl/signal_pipe.h"
 
@@ -32,12 +33,12 @@ namespace {
 using namespace delta::device;
 
 // Device exit codes (beyond the shared 0..3; documented in docs/device.md and --help).
-constexpr int kNoConnection = 4;  // the port could not be opened or the firmware did not answer
-constexpr int kRefused = 5;       // the robot refused: wrong state, alarm, not homed, firmware error
-constexpr int kLinkLost = 6;      // the link dropped during the command
+constexpr int kNoConnection = 4; // the port could not be opened or the firmware did not answer
+constexpr int kRefused = 5;      // the robot refused: wrong state, alarm, not homed, firmware error
+constexpr int kLinkLost = 6;     // the link dropped during the command
 
-const QStringList kValueOptions = {"--profile", "--port", "--baud", "--feed", "--out", "--decimation", "--relay",
-                                   "--hyst", "--cycles", "--timeout"};
+const QStringList kValueOptions = {"--profile",    "--port",  "--baud", "--feed",   "--out",
+                                   "--decimation", "--relay", "--hyst", "--cycles", "--timeout"};
 const QStringList kFlags = {"--json", "--apply", "--runner", "--resume", "--restart"};
 
 // Runs the event loop until `done` is called or the timeout passes (then kFailed with
@@ -136,9 +137,9 @@ int open(Context& ctx, const Args& args) {
 // plan leaves out acceleration and the settle) plus kMotionMarginMs for the lines' round trips.
 constexpr int kMotionMarginMs = 10000;
 struct MotionBound {
-    QString what;     // "the move to (x, y, z) mm"
-    int ms = 0;       // the bound
-    QString planned;  // how it was derived
+    QString what;    // "the move to (x, y, z) mm"
+    int ms = 0;      // the bound
+    QString planned; // how it was derived
 };
 MotionBound plannedMotion(const QString& what, double plannedS) {
     return {what, kMotionMarginMs + int(2000.0 * plannedS),
@@ -152,14 +153,14 @@ int waitIdle(Context& ctx, const MotionBound& bound) {
                            .arg(bound.what, num(bound.ms / 1000.0, 1), bound.planned));
     RobotSession* s = ctx.session.get();
     QString failure;
-    QObject::connect(s, &RobotSession::commandFailed, w.scope(), [&](const QString& c, const QString& why) {
-        failure = QStringLiteral("%1: %2").arg(c, why);
-    });
+    QObject::connect(s, &RobotSession::commandFailed, w.scope(),
+                     [&](const QString& c, const QString& why) { failure = QStringLiteral("%1: %2").arg(c, why); });
     QObject::connect(s, &RobotSession::stateChanged, w.scope(), [&](RobotState st) {
         if (st == RobotState::Idle)
             w.done(failure.isEmpty() ? int(kOk) : kRefused, failure);
     });
-    QObject::connect(s, &RobotSession::alarmRaised, w.scope(), [&](const AlarmInfo& a) { w.done(kRefused, "alarm " + a.code + ": " + a.text); });
+    QObject::connect(s, &RobotSession::alarmRaised, w.scope(),
+                     [&](const AlarmInfo& a) { w.done(kRefused, "alarm " + a.code + ": " + a.text); });
     QObject::connect(s, &RobotSession::disconnected, w.scope(), [&](const QString& why) { w.done(kLinkLost, why); });
     if (s->state() == RobotState::Idle && s->protocol()->isIdle())
         return failure.isEmpty() ? int(kOk) : kRefused;
@@ -191,7 +192,7 @@ void watchJobProgress(Waiter& w, JobStreamer& streamer, Context& ctx, QTimer& ti
         const LineProtocol* p = ctx.session->protocol();
         if ((st != JobStreamer::State::Streaming && st != JobStreamer::State::Finishing) || !p ||
             p->state() != LineProtocol::State::Ready) {
-            since.start();  // held, or reconnecting (that has its own bound)
+            since.start(); // held, or reconnecting (that has its own bound)
             return;
         }
         // A firmware silent since the last progress is the link's to judge (linkDead, its own
@@ -207,7 +208,7 @@ void watchJobProgress(Waiter& w, JobStreamer& streamer, Context& ctx, QTimer& ti
                        .arg(p->inFlightCount())
                        .arg(num(p->pendingRunS(), 1))
                        .arg(streamer.progress().linesDone);
-        if (!streamer.abort())  // ends the wait through aborted() once the robot reported the stop
+        if (!streamer.abort()) // ends the wait through aborted() once the robot reported the stop
             w.done(kFailed, *stalled);
     });
     tick.start(1000);
@@ -226,8 +227,9 @@ QJsonObject positionJson(const RobotSession& s) {
 
 QString positionText(const RobotSession& s) {
     const RobotPosition& p = s.position();
-    const QString xyz = s.positionKnown() ? QStringLiteral("position (%1, %2, %3) mm").arg(num(p.xMm), num(p.yMm), num(p.zMm))
-                                          : QStringLiteral("position unknown (not homed)");
+    const QString xyz = s.positionKnown()
+                            ? QStringLiteral("position (%1, %2, %3) mm").arg(num(p.xMm), num(p.yMm), num(p.zMm))
+                            : QStringLiteral("position unknown (not homed)");
     if (!s.countsKnown())
         return xyz + QStringLiteral(", counts not reported");
     return xyz + QStringLiteral(", counts A %1 B %2 C %3").arg(p.counts[0]).arg(p.counts[1]).arg(p.counts[2]);
@@ -235,7 +237,8 @@ QString positionText(const RobotSession& s) {
 
 int printPosition(Context& ctx) {
     if (ctx.json)
-        printJson({{"ok", true}, {"state", robotStateName(ctx.session->state())}, {"position", positionJson(*ctx.session)}});
+        printJson(
+            {{"ok", true}, {"state", robotStateName(ctx.session->state())}, {"position", positionJson(*ctx.session)}});
     else
         out(positionText(*ctx.session));
     return kOk;
@@ -267,13 +270,15 @@ int runPorts(const QStringList& argv) {
     if (args.flag("--json")) {
         QJsonArray a;
         for (const PortInfo& p : ports)
-            a.append(QJsonObject{{"id", p.id}, {"kind", portKindName(p.kind)}, {"label", p.label}, {"description", p.description}});
+            a.append(QJsonObject{
+                {"id", p.id}, {"kind", portKindName(p.kind)}, {"label", p.label}, {"description", p.description}});
         printJson({{"ok", true}, {"ports", a}});
         return kOk;
     }
     for (const PortInfo& p : ports)
-        out(QStringLiteral("%1\t%2\t%3%4").arg(p.id, QLatin1String(portKindName(p.kind)), p.label,
-                                             p.description.isEmpty() ? QString() : QStringLiteral(" (%1)").arg(p.description)));
+        out(QStringLiteral("%1\t%2\t%3%4")
+                .arg(p.id, QLatin1String(portKindName(p.kind)), p.label,
+                     p.description.isEmpty() ? QString() : QStringLiteral(" (%1)").arg(p.description)));
     return kOk;
 }
 
@@ -284,7 +289,7 @@ int runStatus(const QStringList& argv) {
     Context ctx;
     if (int c = open(ctx, args); c != kOk)
         return c;
-    SwitchStates sw;  // unknown until the firmware reports them
+    SwitchStates sw; // unknown until the firmware reports them
     Waiter w(3000);
     QObject::connect(ctx.session.get(), &RobotSession::switchesChanged, w.scope(), [&](const SwitchStates& s) {
         sw = s;
@@ -296,16 +301,19 @@ int runStatus(const QStringList& argv) {
     const AlarmInfo& alarm = ctx.session->alarm();
     const auto homedJson = [](int h) { return h < 0 ? QJsonValue() : QJsonValue(h == 1); };
     if (ctx.json) {
-        printJson({{"ok", true},
-                   {"firmware", f.firmwareName},
-                   {"protocolVersion", f.protocolVersion},
-                   {"crcFraming", ctx.session->protocol()->crcActive()},
-                   {"capabilities", QJsonArray::fromStringList(f.capabilities)},
-                   {"state", robotStateName(ctx.session->state())},
-                   {"alarm", alarm.code.isEmpty() ? QJsonValue() : QJsonValue(QJsonObject{{"code", alarm.code}, {"text", alarm.text}})},
-                   {"homed", homedJson(ctx.session->homed())},
-                   {"position", positionJson(*ctx.session)},
-                   {"switches", sw.known ? QJsonValue(QJsonArray{sw.triggered[0], sw.triggered[1], sw.triggered[2]}) : QJsonValue()}});
+        printJson(
+            {{"ok", true},
+             {"firmware", f.firmwareName},
+             {"protocolVersion", f.protocolVersion},
+             {"crcFraming", ctx.session->protocol()->crcActive()},
+             {"capabilities", QJsonArray::fromStringList(f.capabilities)},
+             {"state", robotStateName(ctx.session->state())},
+             {"alarm", alarm.code.isEmpty() ? QJsonValue()
+                                            : QJsonValue(QJsonObject{{"code", alarm.code}, {"text", alarm.text}})},
+             {"homed", homedJson(ctx.session->homed())},
+             {"position", positionJson(*ctx.session)},
+             {"switches",
+              sw.known ? QJsonValue(QJsonArray{sw.triggered[0], sw.triggered[1], sw.triggered[2]}) : QJsonValue()}});
         return kOk;
     }
     out(QStringLiteral("firmware: %1 (protocol %2, %3 framing)")
@@ -321,7 +329,8 @@ int runStatus(const QStringList& argv) {
     printPosition(ctx);
     if (sw.known)
         out(QStringLiteral("switches: A %1, B %2, C %3")
-                .arg(sw.triggered[0] ? "pressed" : "open", sw.triggered[1] ? "pressed" : "open", sw.triggered[2] ? "pressed" : "open"));
+                .arg(sw.triggered[0] ? "pressed" : "open", sw.triggered[1] ? "pressed" : "open",
+                     sw.triggered[2] ? "pressed" : "open"));
     else
         out(QStringLiteral("switches: not reported (no M119 answer within 3 s)"));
     return kOk;
@@ -339,7 +348,9 @@ int runHome(const QStringList& argv) {
     const int limitMs = int(portable::protocol::kHomingLimitMs);
     return finishMotion(ctx, ctx.session->home(),
                         {QStringLiteral("homing (G28)"), limitMs + kMotionMarginMs,
-                         QStringLiteral("the firmware's homing limit, %1 s, and %2 s").arg(limitMs / 1000).arg(kMotionMarginMs / 1000)});
+                         QStringLiteral("the firmware's homing limit, %1 s, and %2 s")
+                             .arg(limitMs / 1000)
+                             .arg(kMotionMarginMs / 1000)});
 }
 
 int runJog(const QStringList& argv) {
@@ -356,9 +367,9 @@ int runJog(const QStringList& argv) {
             return kUsage;
         if (int code = open(ctx, args); code != kOk)
             return code;
-        return finishMotion(ctx, ctx.session->jogRunner(int(*c), *d, feed),
-                            plannedMotion(QStringLiteral("the jog of runner %1 by %2 mm").arg(int(*c)).arg(*d),
-                                          std::abs(*d) / feed));
+        return finishMotion(
+            ctx, ctx.session->jogRunner(int(*c), *d, feed),
+            plannedMotion(QStringLiteral("the jog of runner %1 by %2 mm").arg(int(*c)).arg(*d), std::abs(*d) / feed));
     }
     if (!args.expectPositionals(3, "DX DY DZ (mm)"))
         return kUsage;
@@ -388,9 +399,9 @@ int runMove(const QStringList& argv) {
     // From where the robot reported it is (known once homed; a robot not homed is refused the move).
     const RobotPosition& at = ctx.session->position();
     const double lengthMm = ctx.session->positionKnown() ? std::hypot(*x - at.xMm, *y - at.yMm, *z - at.zMm) : 0;
-    return finishMotion(ctx, ctx.session->moveTo(*x, *y, *z, feed),
-                        plannedMotion(QStringLiteral("the move to (%1, %2, %3) mm").arg(*x).arg(*y).arg(*z),
-                                      lengthMm / feed));
+    return finishMotion(
+        ctx, ctx.session->moveTo(*x, *y, *z, feed),
+        plannedMotion(QStringLiteral("the move to (%1, %2, %3) mm").arg(*x).arg(*y).arg(*z), lengthMm / feed));
 }
 
 int runClearAlarm(const QStringList& argv) {
@@ -432,7 +443,8 @@ int runGrip(const QStringList& argv) {
         return c;
     Waiter w(5000);
     QString failure;
-    QObject::connect(ctx.session.get(), &RobotSession::commandFailed, w.scope(), [&](const QString&, const QString& why) { failure = why; });
+    QObject::connect(ctx.session.get(), &RobotSession::commandFailed, w.scope(),
+                     [&](const QString&, const QString& why) { failure = why; });
     QObject::connect(ctx.session->protocol(), &LineProtocol::drained, w.scope(), [&] { w.done(kOk); });
     w.wait();
     if (!failure.isEmpty())
@@ -470,13 +482,15 @@ int runRun(const QStringList& argv) {
     if (!recordError.isEmpty())
         return ctx.fail(kFailed, recordError);
     if (resume && !record)
-        return ctx.fail(kFailed, QStringLiteral("no interrupted run of %1 is recorded (in %2): it finished, or never ran "
-                                                "here; nothing sent")
-                                     .arg(file, store.pathFor(sha).section(QLatin1Char('/'), 0, -2)));
+        return ctx.fail(kFailed,
+                        QStringLiteral("no interrupted run of %1 is recorded (in %2): it finished, or never ran "
+                                       "here; nothing sent")
+                            .arg(file, store.pathFor(sha).section(QLatin1Char('/'), 0, -2)));
     if (!resume && !restart && record)
-        return ctx.fail(kRefused, QStringLiteral("an interrupted run of %1 is recorded (%2): continue it with --resume, or "
-                                                 "run it from the start with --restart; nothing sent")
-                                      .arg(file, store.pathFor(sha)));
+        return ctx.fail(kRefused,
+                        QStringLiteral("an interrupted run of %1 is recorded (%2): continue it with --resume, or "
+                                       "run it from the start with --restart; nothing sent")
+                            .arg(file, store.pathFor(sha)));
     if (int c = open(ctx, args); c != kOk)
         return c;
     JobResumeRecord next;
@@ -486,7 +500,8 @@ int runRun(const QStringList& argv) {
     next.firmware = ctx.session->firmware().firmwareName;
     if (resume) {
         if (!ctx.session->firmware().jobLineCount)
-            return ctx.fail(kRefused, QStringLiteral("cannot resume: the firmware has no job line count (Cap:JOB_LINE_COUNT)"));
+            return ctx.fail(kRefused,
+                            QStringLiteral("cannot resume: the firmware has no job line count (Cap:JOB_LINE_COUNT)"));
         Waiter q(5000);
         JobLineCount count;
         QString why;
@@ -505,13 +520,14 @@ int runRun(const QStringList& argv) {
         } else if (record->previousTag != 0 && count.tag == record->previousTag) {
             before = record->previousCommandsBefore;
         } else {
-            return ctx.fail(kRefused, QStringLiteral("cannot resume exactly: the firmware's job line count is not this run's "
-                                                     "(tag %1, %2 lines; the record has tag %3): the board restarted or ran "
-                                                     "another job since, so what ran is unknown; nothing sent. Home it and "
-                                                     "run the job with --restart")
-                                          .arg(count.tag)
-                                          .arg(count.lines)
-                                          .arg(record->tag));
+            return ctx.fail(kRefused,
+                            QStringLiteral("cannot resume exactly: the firmware's job line count is not this run's "
+                                           "(tag %1, %2 lines; the record has tag %3): the board restarted or ran "
+                                           "another job since, so what ran is unknown; nothing sent. Home it and "
+                                           "run the job with --restart")
+                                .arg(count.tag)
+                                .arg(count.lines)
+                                .arg(record->tag));
         }
         next.commandsBefore = before + count.lines;
         next.previousTag = quint16(count.tag);
@@ -528,7 +544,7 @@ int runRun(const QStringList& argv) {
     streamer.setJobTag(next.tag);
     streamer.setSkipCommands(next.commandsBefore);
     const bool tty = !ctx.json && ::isatty(STDOUT_FILENO);
-    Waiter w(std::numeric_limits<int>::max());  // ~25 days: the bound is watchJobProgress's
+    Waiter w(std::numeric_limits<int>::max()); // ~25 days: the bound is watchJobProgress's
     QTimer progressTick;
     QElapsedTimer sinceProgress;
     watchJobProgress(w, streamer, ctx, progressTick, sinceProgress);
@@ -583,7 +599,7 @@ int runRun(const QStringList& argv) {
     // process group without a job-control shell (an orphaned group, e.g. one started by setsid or
     // left behind by its shell) the kernel discards SIGTSTP's stop, so stopSelf() returns at once
     // and the robot must stay held until SIGCONT comes.
-    bool held = false;  // stopped (or meant to be) with the robot held: SIGCONT resumes
+    bool held = false; // stopped (or meant to be) with the robot held: SIGCONT resumes
     QTimer notStopped;
     notStopped.setSingleShot(true);
     const auto stopNow = [&] {
@@ -592,7 +608,7 @@ int runRun(const QStringList& argv) {
         stopWanted = false;
         holdTimeout.stop();
         held = true;
-        signalPipe.stopSelf();  // stopped here until `fg`; SIGCONT's handler then writes to the pipe
+        signalPipe.stopSelf(); // stopped here until `fg`; SIGCONT's handler then writes to the pipe
         notStopped.start(200);
     };
     QObject::connect(&notStopped, &QTimer::timeout, w.scope(), [&] {
@@ -631,11 +647,11 @@ int runRun(const QStringList& argv) {
                 note(QStringLiteral("holding the robot..."));
                 holdTimeout.start(10000);
             } else if (st != JobStreamer::State::Pausing) {
-                stopNow();  // held already, or nothing runs
+                stopNow(); // held already, or nothing runs
             }
         } else if (signo == SIGCONT) {
             if (stopWanted || (!held && st != JobStreamer::State::Paused))
-                return;  // a hold still on its way stops deltactl once held; nothing to resume
+                return; // a hold still on its way stops deltactl once held; nothing to resume
             held = false;
             notStopped.stop();
             if (st == JobStreamer::State::Pausing || st == JobStreamer::State::Paused) {
@@ -667,7 +683,7 @@ int runRun(const QStringList& argv) {
     const Result r = streamer.runFile(file);
     if (!r) {
         if (record)
-            store.save(*record);  // nothing of this run was sent: the record before stands
+            store.save(*record); // nothing of this run was sent: the record before stands
         else
             store.remove(sha);
         const JobCheck& c = streamer.lastCheck();
@@ -686,17 +702,24 @@ int runRun(const QStringList& argv) {
         std::fputc('\n', stdout);
     if (code != kOk)
         return ctx.fail(code, w.message() + QStringLiteral("; the record of this run is kept: continue with "
-                                                           "'deltactl run --resume %1'").arg(file));
+                                                           "'deltactl run --resume %1'")
+                                                .arg(file));
     store.remove(sha);
     const JobProgress& p = streamer.progress();
     if (ctx.json)
-        printJson({{"ok", true}, {"lines", double(p.linesTotal)}, {"commands", double(p.commandsDone)},
-                   {"pathMm", p.pathTotalMm}, {"elapsedS", p.elapsedS},
+        printJson({{"ok", true},
+                   {"lines", double(p.linesTotal)},
+                   {"commands", double(p.commandsDone)},
+                   {"pathMm", p.pathTotalMm},
+                   {"elapsedS", p.elapsedS},
                    {"estimatedS", streamer.lastCheck().estimateKnown ? QJsonValue(streamer.lastCheck().estimatedS)
                                                                      : QJsonValue(QJsonValue::Null)},
                    {"homingsNotEstimated", double(streamer.lastCheck().homings)}});
     else
-        out(QStringLiteral("done: %1 commands, %2 mm of path in %3 s").arg(p.commandsDone).arg(num(p.pathTotalMm, 1)).arg(num(p.elapsedS, 1)));
+        out(QStringLiteral("done: %1 commands, %2 mm of path in %3 s")
+                .arg(p.commandsDone)
+                .arg(num(p.pathTotalMm, 1))
+                .arg(num(p.elapsedS, 1)));
     return kOk;
 }
 
@@ -729,8 +752,8 @@ int runPid(const QStringList& argv) {
     // An autotune ends within the firmware's own limit (it fails it itself, "no oscillation"):
     // that and kMotionMarginMs. A step capture: still a fixed 300 s.
     const int waitMs = sub == "get" || sub == "set" ? 5000
-                       : sub == "autotune"           ? int(portable::protocol::kAutotuneLimitMs) + kMotionMarginMs
-                                                     : 300000;
+                       : sub == "autotune"          ? int(portable::protocol::kAutotuneLimitMs) + kMotionMarginMs
+                                                    : 300000;
     Waiter w(waitMs, sub == "autotune" ? QStringLiteral("the autotune of column %1 did not end within %2 s (the "
                                                         "firmware's limit, %3 s, and %4 s)")
                                              .arg(col)
@@ -739,7 +762,8 @@ int runPid(const QStringList& argv) {
                                              .arg(kMotionMarginMs / 1000)
                                        : QStringLiteral("timed out"));
     QString failure;
-    QObject::connect(s, &RobotSession::commandFailed, w.scope(), [&](const QString& c, const QString& why) { w.done(kRefused, c + ": " + why); });
+    QObject::connect(s, &RobotSession::commandFailed, w.scope(),
+                     [&](const QString& c, const QString& why) { w.done(kRefused, c + ": " + why); });
     if (sub == "get" || sub == "set") {
         ColumnGains gains;
         QObject::connect(s, &RobotSession::gainsReported, w.scope(), [&](const ColumnGains& g) {
@@ -765,9 +789,16 @@ int runPid(const QStringList& argv) {
         if (int c = w.wait(); c != kOk)
             return ctx.fail(c, w.message());
         if (ctx.json)
-            printJson({{"ok", true}, {"column", col}, {"kp", gains.kp}, {"ki", gains.ki}, {"kd", gains.kd}, {"frictionPwm", gains.frictionPwm}});
+            printJson({{"ok", true},
+                       {"column", col},
+                       {"kp", gains.kp},
+                       {"ki", gains.ki},
+                       {"kd", gains.kd},
+                       {"frictionPwm", gains.frictionPwm}});
         else
-            out(QStringLiteral("column %1: P %2 I %3 D %4 F %5").arg(col).arg(num(gains.kp, 4), num(gains.ki, 4), num(gains.kd, 4), num(gains.frictionPwm, 2)));
+            out(QStringLiteral("column %1: P %2 I %3 D %4 F %5")
+                    .arg(col)
+                    .arg(num(gains.kp, 4), num(gains.ki, 4), num(gains.kd, 4), num(gains.frictionPwm, 2)));
         return kOk;
     }
     if (sub == "step") {
@@ -787,7 +818,13 @@ int runPid(const QStringList& argv) {
             return ctx.fail(kFailed, QStringLiteral("%1: cannot write: %2").arg(f.fileName(), f.errorString()));
         f.write("index,time_us,setpoint_counts,position_counts,output_pwm\n");
         for (const CaptureSample& x : cap.samples)
-            f.write(QStringLiteral("%1,%2,%3,%4,%5\n").arg(x.index).arg(x.timeUs).arg(x.setpoint).arg(x.position).arg(x.output).toLatin1());
+            f.write(QStringLiteral("%1,%2,%3,%4,%5\n")
+                        .arg(x.index)
+                        .arg(x.timeUs)
+                        .arg(x.setpoint)
+                        .arg(x.position)
+                        .arg(x.output)
+                        .toLatin1());
         if (ctx.json)
             printJson({{"ok", true}, {"samples", int(cap.samples.size())}, {"file", f.fileName()}});
         else
@@ -799,19 +836,27 @@ int runPid(const QStringList& argv) {
         result = a;
         w.done(kOk);
     });
-    if (const Result r = s->autotune(col, int(args.numberOption("--relay").value_or(80)), int(args.numberOption("--hyst").value_or(5)),
+    if (const Result r = s->autotune(col, int(args.numberOption("--relay").value_or(80)),
+                                     int(args.numberOption("--hyst").value_or(5)),
                                      int(args.numberOption("--cycles").value_or(5)), args.flag("--apply"));
         !r)
         return refusedOr(ctx, r, kRefused);
     if (int c = w.wait(); c != kOk)
         return ctx.fail(c, w.message());
     if (ctx.json)
-        printJson({{"ok", true}, {"column", col}, {"ku", result.ku}, {"tuS", result.tuS}, {"kp", result.kp}, {"ki", result.ki},
-                   {"kd", result.kd}, {"applied", result.applied}});
+        printJson({{"ok", true},
+                   {"column", col},
+                   {"ku", result.ku},
+                   {"tuS", result.tuS},
+                   {"kp", result.kp},
+                   {"ki", result.ki},
+                   {"kd", result.kd},
+                   {"applied", result.applied}});
     else
-        out(QStringLiteral("column %1: Ku %2 Tu %3 s -> P %4 I %5 D %6%7").arg(col).arg(num(result.ku, 4), num(result.tuS, 4), num(result.kp, 4),
-                                                                               num(result.ki, 4), num(result.kd, 4),
-                                                                               result.applied ? " (applied)" : ""));
+        out(QStringLiteral("column %1: Ku %2 Tu %3 s -> P %4 I %5 D %6%7")
+                .arg(col)
+                .arg(num(result.ku, 4), num(result.tuS, 4), num(result.kp, 4), num(result.ki, 4), num(result.kd, 4),
+                     result.applied ? " (applied)" : ""));
     return kOk;
 }
 
@@ -830,12 +875,16 @@ int runSettings(const QStringList& argv) {
     RobotSession* s = ctx.session.get();
     Waiter w(10000);
     QStringList lines;
-    QObject::connect(s, &RobotSession::commandFailed, w.scope(), [&](const QString& c, const QString& why) { w.done(kRefused, c + ": " + why); });
+    QObject::connect(s, &RobotSession::commandFailed, w.scope(),
+                     [&](const QString& c, const QString& why) { w.done(kRefused, c + ": " + why); });
     QObject::connect(s, &RobotSession::settingsReported, w.scope(), [&](const QStringList& l) {
         lines = l;
         w.done(kOk);
     });
-    Result r = sub == "store" ? s->storeSettings() : sub == "load" ? s->loadSettings() : sub == "reset" ? s->factoryResetSettings() : Result();
+    Result r = sub == "store"   ? s->storeSettings()
+               : sub == "load"  ? s->loadSettings()
+               : sub == "reset" ? s->factoryResetSettings()
+                                : Result();
     if (!r)
         return refusedOr(ctx, r, kRefused);
     if (const Result q = s->requestSettings(); !q)
@@ -850,12 +899,12 @@ int runSettings(const QStringList& argv) {
     return kOk;
 }
 
-const QString kCommon = QStringLiteral(
-    "Options: --port sim|PATH (default sim: the in-process simulated robot, fresh each run; a deltasim\n"
-    "pty, e.g. /tmp/deltasim-1, keeps its state between commands), --baud B (115200), --profile FILE,\n"
-    "--json. Exit codes: 0 done, 1 failed, 2 bad arguments, 3 outside the workspace (nothing sent),\n"
-    "4 no connection (port, permission, no answer), 5 refused by the robot (state, alarm, not homed),\n"
-    "6 link lost.");
+const QString kCommon =
+    QStringLiteral("Options: --port sim|PATH (default sim: the in-process simulated robot, fresh each run; a deltasim\n"
+                   "pty, e.g. /tmp/deltasim-1, keeps its state between commands), --baud B (115200), --profile FILE,\n"
+                   "--json. Exit codes: 0 done, 1 failed, 2 bad arguments, 3 outside the workspace (nothing sent),\n"
+                   "4 no connection (port, permission, no answer), 5 refused by the robot (state, alarm, not homed),\n"
+                   "6 link lost.");
 
 } // namespace
 
@@ -867,25 +916,30 @@ void registerDeviceCommands(Registry& r) {
            runPorts});
     r.add({"status", g, "status [--port P] [--json]", "firmware, state, position and switches", kCommon, runStatus});
     r.add({"home", g, "home [--port P] [--json]", "home all columns (G28)", kCommon, runHome});
-    r.add({"clear-alarm", g, "clear-alarm [--port P] [--json]", "clear a standing alarm (M999); home afterwards", kCommon,
-           runClearAlarm});
+    r.add({"clear-alarm", g, "clear-alarm [--port P] [--json]", "clear a standing alarm (M999); home afterwards",
+           kCommon, runClearAlarm});
     r.add({"jog", g, "jog DX DY DZ [--feed MM_PER_S] | jog --runner COLUMN D [--feed MM_PER_S]",
            "relative move of the effector, or of one runner (M1104)", kCommon, runJog});
     r.add({"move", g, "move X Y Z [--feed MM_PER_S]", "straight move to a point, checked against the workspace first",
            kCommon, runMove});
     r.add({"grip", g, "grip ANGLE", "gripper servo angle (0..180°)", kCommon, runGrip});
-    r.add({"run", g, "run FILE [--resume | --restart]", "validate a G-code file against the workspace, then stream it with progress",
+    r.add({"run", g, "run FILE [--resume | --restart]",
+           "validate a G-code file against the workspace, then stream it with progress",
            "Every offending line is reported before anything is sent (exit 3). A progress bar on a terminal,\n"
            "plain progress lines otherwise. A link drop of up to 10 s is bridged (the lines the firmware\n"
            "did not confirm are resent; its numbering runs none twice). A run cut off for longer, or a\n"
            "deltactl that was killed, continues with --resume: the firmware's own count of the job's\n"
            "commands that ran (M1108) says where; nothing runs twice, nothing is skipped. While such a\n"
            "run is recorded (~/.local/state/deltastudio/jobs), a plain 'run' of the file is refused;\n"
-           "--restart runs it from the start.\n" + kCommon,
+           "--restart runs it from the start.\n" +
+               kCommon,
            runRun});
-    r.add({"pid", g, "pid get C | pid set C P I D [F] | pid step C COUNTS MS --out FILE.csv [--decimation R] | pid autotune C [--relay S --hyst H --cycles N --apply]",
+    r.add({"pid", g,
+           "pid get C | pid set C P I D [F] | pid step C COUNTS MS --out FILE.csv [--decimation R] | pid autotune C "
+           "[--relay S --hyst H --cycles N --apply]",
            "column gains (M301), step-response capture to CSV (M1101), relay autotune (M303)", kCommon, runPid});
-    r.add({"settings", g, "settings [show|store|load|reset]", "firmware settings (M503; M500/M501/M502)", kCommon, runSettings});
+    r.add({"settings", g, "settings [show|store|load|reset]", "firmware settings (M503; M500/M501/M502)", kCommon,
+           runSettings});
 }
 
 } // namespace delta::cli

@@ -1,4 +1,5 @@
-// deltactl's kinematics commands: ik (position → drops and counts), fk (counts or drops → position), workspace (volume, XY region).
+// deltactl's kinematics commands: ik (position → drops and counts), fk (counts or drops → position), workspace (volume,
+// XY region).
 #include "app/deltactl/cli.h"
 
 #include "core/base/number_format.h"
@@ -16,14 +17,22 @@ namespace {
 const QStringList kValueOptions = {"--profile"};
 const QStringList kFlags = {"--json"};
 
-QString columnName(int i) { return i >= 0 && i < kColumnCount ? QString(kColumnNames[i]) : QString(); }
+QString columnName(int i) {
+    return i >= 0 && i < kColumnCount ? QString(kColumnNames[i]) : QString();
+}
 
-QJsonValue columnJson(int i) { return i >= 0 ? QJsonValue(columnName(i)) : QJsonValue(QJsonValue::Null); }
+QJsonValue columnJson(int i) {
+    return i >= 0 ? QJsonValue(columnName(i)) : QJsonValue(QJsonValue::Null);
+}
 
-QJsonObject pointJson(const Eigen::Vector3d& p) { return {{"xMm", p.x()}, {"yMm", p.y()}, {"zMm", p.z()}}; }
+QJsonObject pointJson(const Eigen::Vector3d& p) {
+    return {{"xMm", p.x()}, {"yMm", p.y()}, {"zMm", p.z()}};
+}
 
 // Up to three decimals, trailing zeros dropped: "(0, 12.5, 100) mm".
-QString shortNum(double v) { return QString::fromStdString(formatNumber(v, 3)); }
+QString shortNum(double v) {
+    return QString::fromStdString(formatNumber(v, 3));
+}
 
 QString pointText(const Eigen::Vector3d& p) {
     return QString("(%1, %2, %3) mm").arg(shortNum(p.x()), shortNum(p.y()), shortNum(p.z()));
@@ -95,7 +104,8 @@ int runIk(const QStringList& argv) {
         out("Refused: " + QString::fromStdString(r.message));
         return kUnreachable;
     }
-    out(QString("Jacobian condition number: %1 (1 is best; large near a singularity)").arg(num(k.conditionNumber(p), 2)));
+    out(QString("Jacobian condition number: %1 (1 is best; large near a singularity)")
+            .arg(num(k.conditionNumber(p), 2)));
     return kOk;
 }
 
@@ -256,7 +266,9 @@ int runWorkspace(const QStringList& argv) {
             .arg(num(region.resolutionMm, 2)));
     if (args.flag("--vertices"))
         for (size_t i = 0; i < region.polygons.size(); ++i) {
-            out(QString("  polygon %1 (%2):").arg(i + 1).arg(region.polygons[i].signedAreaMm2() > 0 ? "outer" : "hole"));
+            out(QString("  polygon %1 (%2):")
+                    .arg(i + 1)
+                    .arg(region.polygons[i].signedAreaMm2() > 0 ? "outer" : "hole"));
             for (const Eigen::Vector2d& v : region.polygons[i].vertices)
                 out(QString("    %1 %2").arg(num(v.x()), num(v.y())));
         }

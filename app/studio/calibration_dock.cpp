@@ -1,4 +1,5 @@
-// The accuracy and calibration dock; on the in-process simulated robot the plant's true geometry fills the measured positions.
+// The accuracy and calibration dock; on the in-process simulated robot the plant's true geometry fills the measured
+// positions.
 #include "app/studio/docks.h"
 
 #include "core/calibration/true_geometry.h"
@@ -29,8 +30,7 @@ std::optional<RobotProfile> trueGeometry(device::RobotSession* session, const Ro
 
 void addCalibrationDock(ui::MainWindow& window) {
     const ui::Services& services = window.services();
-    auto* panel = new ui::CalibrationPanel(services.session, services.profile,
-                                           services.profilePath, &window);
+    auto* panel = new ui::CalibrationPanel(services.session, services.profile, services.profilePath, &window);
     panel->setObjectName(QStringLiteral("calibrationPanel"));
     window.addPanel(QStringLiteral("calibrationDock"), ui::MainWindow::tr("Calibration"), panel,
                     Qt::BottomDockWidgetArea);

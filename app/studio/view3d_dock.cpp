@@ -1,4 +1,5 @@
-// The 3D workspace dock: the session's position reports move the robot, the G-code panel's program is the toolpath, the job streamer's progress colours it.
+// The 3D workspace dock: the session's position reports move the robot, the G-code panel's program is the toolpath, the
+// job streamer's progress colours it.
 #include "app/studio/docks.h"
 
 #include "core/program/program.h"
@@ -20,7 +21,7 @@ namespace {
 // Source line of each step of the shown program, to turn the streamer's "lines done" into the
 // number of steps done (a line can make several steps: an arc becomes chords).
 struct StepLines {
-    std::vector<std::uint32_t> lines;  // non-decreasing: the parser emits steps in line order
+    std::vector<std::uint32_t> lines; // non-decreasing: the parser emits steps in line order
 
     void set(const Program& program) {
         lines.clear();
@@ -42,8 +43,7 @@ void addView3dDock(ui::MainWindow& window) {
     const ui::Services& services = window.services();
     auto* panel = new ui::View3dPanel(services.profile, &window);
     panel->setObjectName(QStringLiteral("view3dPanel"));
-    window.addPanel(QStringLiteral("view3dDock"), ui::MainWindow::tr("3D view"), panel,
-                    Qt::RightDockWidgetArea);
+    window.addPanel(QStringLiteral("view3dDock"), ui::MainWindow::tr("3D view"), panel, Qt::RightDockWidgetArea);
 
     // Live robot state.
     // Counts from a robot that is not homed are not measured from home: they place nothing.
@@ -60,26 +60,22 @@ void addView3dDock(ui::MainWindow& window) {
     // The loaded job's toolpath.
     auto steps = std::make_shared<StepLines>();
     ui::GcodePanel* gcode = window.gcodePanel();
-    QObject::connect(gcode, &ui::GcodePanel::programChanged, panel,
-                     [panel, steps](const Program& program) {
-                         steps->set(program);
-                         panel->setProgram(program);
-                     });
+    QObject::connect(gcode, &ui::GcodePanel::programChanged, panel, [panel, steps](const Program& program) {
+        steps->set(program);
+        panel->setProgram(program);
+    });
     if (!gcode->text().isEmpty())
-        gcode->validateProgram();  // a job loaded before the dock existed
+        gcode->validateProgram(); // a job loaded before the dock existed
 
     // Job progress: done / pending, the running step highlighted.
     device::JobStreamer* streamer = services.streamer;
     QObject::connect(streamer, &device::JobStreamer::started, panel,
                      [panel](const device::JobCheck&) { panel->setProgress(0); });
-    QObject::connect(streamer, &device::JobStreamer::progressed, panel,
-                     [panel, steps](const device::JobProgress& p) {
-                         panel->setProgress(steps->stepsDone(p.linesDone));
-                     });
+    QObject::connect(streamer, &device::JobStreamer::progressed, panel, [panel, steps](const device::JobProgress& p) {
+        panel->setProgress(steps->stepsDone(p.linesDone));
+    });
     QObject::connect(streamer, &device::JobStreamer::finished, panel,
-                     [panel, steps](const device::JobProgress&) {
-                         panel->setProgress(qint64(steps->lines.size()));
-                     });
+                     [panel, steps](const device::JobProgress&) { panel->setProgress(qint64(steps->lines.size())); });
 }
 
 } // namespace delta::studio

@@ -1,4 +1,5 @@
-// Strict reading of JSON job documents (nlohmann_json): typed fields, unknown keys refused, every problem with its path.
+// Strict reading of JSON job documents (nlohmann_json): typed fields, unknown keys refused, every problem with its
+// path.
 #pragma once
 
 #include <Eigen/Core>
@@ -20,7 +21,9 @@ public:
     }
     bool ok() const { return errors_.empty(); }
 
-    static std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+    static std::string join(const std::string& path, const std::string& key) {
+        return path.empty() ? key : path + "." + key;
+    }
 
     // Every key of `obj` must be one of `allowed`.
     void keys(const nlohmann::json& obj, const std::string& path, std::initializer_list<const char*> allowed) {

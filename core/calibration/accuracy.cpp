@@ -39,17 +39,16 @@ std::vector<Eigen::Vector3d> defaultAccuracyTargets() {
 std::string formatAccuracyReport(const std::vector<AccuracySample>& samples, const AccuracyReport& report) {
     std::string out;
     char line[256];
-    std::snprintf(line, sizeof line, "%-26s %8s %8s %8s %8s %8s %8s\n", "target (mm)", "A err%", "B err%",
-                  "C err%", "Ex mm", "Ey mm", "Ez mm");
+    std::snprintf(line, sizeof line, "%-26s %8s %8s %8s %8s %8s %8s\n", "target (mm)", "A err%", "B err%", "C err%",
+                  "Ex mm", "Ey mm", "Ez mm");
     out += line;
     for (size_t i = 0; i < samples.size() && i < report.rows.size(); ++i) {
         const Eigen::Vector3d& t = samples[i].target;
         const AccuracyRow& r = report.rows[i];
         char target[64];
         std::snprintf(target, sizeof target, "(%.1f, %.1f, %.1f)", t.x(), t.y(), t.z());
-        std::snprintf(line, sizeof line, "%-26s %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f\n", target,
-                      r.columnErrorPercent[0], r.columnErrorPercent[1], r.columnErrorPercent[2],
-                      r.error.x(), r.error.y(), r.error.z());
+        std::snprintf(line, sizeof line, "%-26s %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f\n", target, r.columnErrorPercent[0],
+                      r.columnErrorPercent[1], r.columnErrorPercent[2], r.error.x(), r.error.y(), r.error.z());
         out += line;
     }
     std::snprintf(line, sizeof line, "mean square (eq. 7.2): Sx %.5f  Sy %.5f  Sz %.5f mm²   RMS %.4f mm\n",

@@ -21,14 +21,14 @@ struct AccuracySample {
 };
 
 struct AccuracyRow {
-    std::array<double, kColumnCount> columnErrorPercent{};  // eq. 7.1, signed
-    Eigen::Vector3d error = Eigen::Vector3d::Zero();        // measured − target: Ex, Ey, Ez [mm]
+    std::array<double, kColumnCount> columnErrorPercent{}; // eq. 7.1, signed
+    Eigen::Vector3d error = Eigen::Vector3d::Zero();       // measured − target: Ex, Ey, Ez [mm]
 };
 
 struct AccuracyReport {
     std::vector<AccuracyRow> rows;
-    Eigen::Vector3d meanSquareMm2 = Eigen::Vector3d::Zero();  // eq. 7.2 per axis: Sx, Sy, Sz [mm²]
-    double rmsMm = 0;                                          // RMS of the 3D error [mm]
+    Eigen::Vector3d meanSquareMm2 = Eigen::Vector3d::Zero(); // eq. 7.2 per axis: Sx, Sy, Sz [mm²]
+    double rmsMm = 0;                                        // RMS of the 3D error [mm]
 };
 
 // Eq. 7.1: (calculated set point − reached position) / calculated set point × 100 %.

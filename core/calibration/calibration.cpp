@@ -27,11 +27,16 @@ struct Slot {
 template <typename Profile> auto& field(Profile& p, const Slot& s) {
     auto& c = p.columns[s.column];
     switch (s.param) {
-    case CalibParam::AxisX: return c.axisXMm;
-    case CalibParam::AxisY: return c.axisYMm;
-    case CalibParam::Height: return c.heightMm;
-    case CalibParam::Link: return c.linkMm;
-    case CalibParam::CountsPerMm: return c.countsPerMm;
+    case CalibParam::AxisX:
+        return c.axisXMm;
+    case CalibParam::AxisY:
+        return c.axisYMm;
+    case CalibParam::Height:
+        return c.heightMm;
+    case CalibParam::Link:
+        return c.linkMm;
+    case CalibParam::CountsPerMm:
+        return c.countsPerMm;
     }
     return c.axisXMm;
 }
@@ -63,13 +68,15 @@ Eigen::MatrixXd jacobian(const RobotProfile& base, const std::vector<Slot>& slot
         Eigen::VectorXd xp = x, xm = x;
         xp[k] += h;
         xm[k] -= h;
-        J.col(k) = (residuals(withParams(base, slots, xp), points) - residuals(withParams(base, slots, xm), points)) /
-                   (2 * h);
+        J.col(k) =
+            (residuals(withParams(base, slots, xp), points) - residuals(withParams(base, slots, xm), points)) / (2 * h);
     }
     return J;
 }
 
-double rms3d(const Eigen::VectorXd& r) { return r.size() ? std::sqrt(r.squaredNorm() / double(r.size() / 3)) : 0; }
+double rms3d(const Eigen::VectorXd& r) {
+    return r.size() ? std::sqrt(r.squaredNorm() / double(r.size() / 3)) : 0;
+}
 
 std::string slotName(const Slot& s) {
     return std::string("column ") + kColumnNames[s.column] + " " + calibParamName(s.param);
@@ -79,11 +86,16 @@ std::string slotName(const Slot& s) {
 
 const char* calibParamName(CalibParam p) {
     switch (p) {
-    case CalibParam::AxisX: return "axisXMm";
-    case CalibParam::AxisY: return "axisYMm";
-    case CalibParam::Height: return "heightMm";
-    case CalibParam::Link: return "linkMm";
-    case CalibParam::CountsPerMm: return "countsPerMm";
+    case CalibParam::AxisX:
+        return "axisXMm";
+    case CalibParam::AxisY:
+        return "axisYMm";
+    case CalibParam::Height:
+        return "heightMm";
+    case CalibParam::Link:
+        return "linkMm";
+    case CalibParam::CountsPerMm:
+        return "countsPerMm";
     }
     return "?";
 }
@@ -130,8 +142,8 @@ CalibrationResult calibrate(const RobotProfile& nominal, const std::vector<Calib
     }
     if (m <= n) {
         char msg[160];
-        std::snprintf(msg, sizeof msg, "%d parameters need more than %d measured points; got %d",
-                      int(n), int(n / 3), int(points.size()));
+        std::snprintf(msg, sizeof msg, "%d parameters need more than %d measured points; got %d", int(n), int(n / 3),
+                      int(points.size()));
         out.refusal = msg;
         return out;
     }
@@ -167,7 +179,7 @@ CalibrationResult calibrate(const RobotProfile& nominal, const std::vector<Calib
             }
         }
         if (!improved)
-            break;  // no step lowers the cost: at the minimum
+            break; // no step lowers the cost: at the minimum
     }
     out.iterations = std::min(it, options.maxIterations);
 

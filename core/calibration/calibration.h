@@ -14,7 +14,7 @@ namespace delta {
 // What can be fitted, per column; the user picks which kinds (applied to all three columns).
 enum class CalibParam { AxisX = 0, AxisY, Height, Link, CountsPerMm };
 inline constexpr int kCalibParamKinds = 5;
-const char* calibParamName(CalibParam p);  // the profile's JSON key: "axisXMm", ...
+const char* calibParamName(CalibParam p); // the profile's JSON key: "axisXMm", ...
 
 // One measurement: the runner counts the robot held, and where the effector was measured [mm].
 struct CalibrationPoint {
@@ -34,14 +34,14 @@ struct ParameterEstimate {
     int column = 0;
     CalibParam param = CalibParam::AxisX;
     double before = 0, after = 0;
-    double sigma = 0;  // one standard deviation, from the residual variance and (JᵀJ)⁻¹
+    double sigma = 0; // one standard deviation, from the residual variance and (JᵀJ)⁻¹
 };
 
 struct CalibrationResult {
     bool accepted = false;
-    std::string refusal;  // why the fit is not applied (empty when accepted)
-    RobotProfile profile; // the fitted profile (the nominal one when refused before fitting)
-    double rmsBeforeMm = 0, rmsAfterMm = 0;  // RMS of the 3D position residual
+    std::string refusal;                    // why the fit is not applied (empty when accepted)
+    RobotProfile profile;                   // the fitted profile (the nominal one when refused before fitting)
+    double rmsBeforeMm = 0, rmsAfterMm = 0; // RMS of the 3D position residual
     double condition = 0;
     int iterations = 0;
     std::vector<ParameterEstimate> parameters;

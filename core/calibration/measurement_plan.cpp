@@ -56,7 +56,7 @@ std::vector<Eigen::Vector3d> measurementPlan(const RobotProfile& profile, const 
     while (int(out.size()) < options.count) {
         const size_t best = size_t(std::max_element(nearest.begin(), nearest.end()) - nearest.begin());
         if (!(nearest[best] > 0))
-            break;  // every candidate already chosen
+            break; // every candidate already chosen
         out.push_back(candidates[best]);
         for (size_t i = 0; i < candidates.size(); ++i)
             nearest[i] = std::min(nearest[i], (candidates[i] - candidates[best]).norm());
@@ -66,10 +66,10 @@ std::vector<Eigen::Vector3d> measurementPlan(const RobotProfile& profile, const 
     // to the nearest point not yet visited; the runners travel far less than in selection order.
     std::vector<Eigen::Vector3d> tour;
     std::vector<bool> used(out.size(), false);
-    size_t at = size_t(std::max_element(out.begin(), out.end(), [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-                           return a.z() < b.z();
-                       }) -
-                       out.begin());
+    size_t at =
+        size_t(std::max_element(out.begin(), out.end(),
+                                [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.z() < b.z(); }) -
+               out.begin());
     for (size_t k = 0; k < out.size(); ++k) {
         used[at] = true;
         tour.push_back(out[at]);

@@ -10,10 +10,10 @@
 namespace delta {
 
 struct MeasurementPlanOptions {
-    int count = 15;          // points wanted (a fit of 12 parameters needs at least 5)
-    double marginMm = 8;     // every point stays reachable if the true geometry is this far off
-    double gridStepMm = 20;  // candidate spacing in X, Y and Z
-    double minZMm = 40;      // the Z band the points are taken from (clipped to the workspace)
+    int count = 15;         // points wanted (a fit of 12 parameters needs at least 5)
+    double marginMm = 8;    // every point stays reachable if the true geometry is this far off
+    double gridStepMm = 20; // candidate spacing in X, Y and Z
+    double minZMm = 40;     // the Z band the points are taken from (clipped to the workspace)
     double maxZMm = 200;
 };
 

@@ -34,8 +34,9 @@ std::optional<RobotProfile> loadTrueGeometry(const std::string& path, const Robo
         for (const char* field : {"axisXMm", "axisYMm", "heightMm", "linkMm"}) {
             const std::string key = std::string(kColumnNames[c]) + "." + field;
             if (!keys.count(key)) {
-                *error = path + ": no " + key + " (a true-geometry file sets every column's axisXMm, axisYMm, "
-                                                "heightMm and linkMm)";
+                *error = path + ": no " + key +
+                         " (a true-geometry file sets every column's axisXMm, axisYMm, "
+                         "heightMm and linkMm)";
                 return std::nullopt;
             }
         }

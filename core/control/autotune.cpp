@@ -7,8 +7,8 @@
 
 namespace delta::control {
 
-std::optional<RelayAnalysis> analyseRelay(const std::vector<double>& t, const std::vector<double>& y, double relayAmplitudePwm,
-                                          int skipCycles, std::string* error) {
+std::optional<RelayAnalysis> analyseRelay(const std::vector<double>& t, const std::vector<double>& y,
+                                          double relayAmplitudePwm, int skipCycles, std::string* error) {
     auto fail = [&](const char* why) -> std::optional<RelayAnalysis> {
         if (error)
             *error = why;
@@ -25,8 +25,8 @@ std::optional<RelayAnalysis> analyseRelay(const std::vector<double>& t, const st
     for (std::size_t i = n / 2; i < n; ++i)
         mean += y[i];
     mean /= double(n - n / 2);
-    std::vector<double> up;       // crossing times
-    std::vector<std::size_t> upAt;  // sample index just after each crossing
+    std::vector<double> up;        // crossing times
+    std::vector<std::size_t> upAt; // sample index just after each crossing
     for (std::size_t i = 1; i < n; ++i)
         if (y[i - 1] < mean && y[i] >= mean) {
             up.push_back(t[i - 1] + (mean - y[i - 1]) * (t[i] - t[i - 1]) / (y[i] - y[i - 1]));
@@ -63,10 +63,14 @@ std::optional<RelayAnalysis> analyseRelay(const std::vector<double>& t, const st
 
 const char* tuningRuleName(TuningRule rule) {
     switch (rule) {
-    case TuningRule::ZieglerNichols: return "Ziegler–Nichols";
-    case TuningRule::PessenIntegral: return "Pessen integral";
-    case TuningRule::SomeOvershoot: return "some overshoot";
-    case TuningRule::NoOvershoot: return "no overshoot";
+    case TuningRule::ZieglerNichols:
+        return "Ziegler–Nichols";
+    case TuningRule::PessenIntegral:
+        return "Pessen integral";
+    case TuningRule::SomeOvershoot:
+        return "some overshoot";
+    case TuningRule::NoOvershoot:
+        return "no overshoot";
     }
     return "?";
 }
@@ -74,10 +78,26 @@ const char* tuningRuleName(TuningRule rule) {
 PidGains tune(TuningRule rule, double ku, double tuS) {
     double kp = 0, ti = 1, td = 0;
     switch (rule) {
-    case TuningRule::ZieglerNichols: kp = 0.6 * ku; ti = tuS / 2; td = tuS / 8; break;
-    case TuningRule::PessenIntegral: kp = 0.7 * ku; ti = 0.4 * tuS; td = 0.15 * tuS; break;
-    case TuningRule::SomeOvershoot: kp = 0.33 * ku; ti = tuS / 2; td = tuS / 3; break;
-    case TuningRule::NoOvershoot: kp = 0.2 * ku; ti = tuS / 2; td = tuS / 3; break;
+    case TuningRule::ZieglerNichols:
+        kp = 0.6 * ku;
+        ti = tuS / 2;
+        td = tuS / 8;
+        break;
+    case TuningRule::PessenIntegral:
+        kp = 0.7 * ku;
+        ti = 0.4 * tuS;
+        td = 0.15 * tuS;
+        break;
+    case TuningRule::SomeOvershoot:
+        kp = 0.33 * ku;
+        ti = tuS / 2;
+        td = tuS / 3;
+        break;
+    case TuningRule::NoOvershoot:
+        kp = 0.2 * ku;
+        ti = tuS / 2;
+        td = tuS / 3;
+        break;
     }
     return {kp, kp / ti, kp * td};
 }

@@ -16,11 +16,11 @@
 namespace delta::control {
 
 struct RelayAnalysis {
-    double ku = 0;             // ultimate gain [PWM/count]
-    double tuS = 0;            // ultimate period [s]
-    double amplitude = 0;      // a: half the peak-to-peak of the position [counts]
-    double periodSpreadPct = 0;  // (longest − shortest period) / mean, over the cycles used
-    int cycles = 0;            // full cycles used
+    double ku = 0;              // ultimate gain [PWM/count]
+    double tuS = 0;             // ultimate period [s]
+    double amplitude = 0;       // a: half the peak-to-peak of the position [counts]
+    double periodSpreadPct = 0; // (longest − shortest period) / mean, over the cycles used
+    int cycles = 0;             // full cycles used
 };
 
 // Analyses the position of a relay experiment: the cycles after the first `skipCycles` (the
@@ -32,10 +32,10 @@ std::optional<RelayAnalysis> analyseRelay(const std::vector<double>& timeS, cons
 
 // Tuning rules on (Ku, Tu). Each gives Kp, Ti, Td; Ki = Kp/Ti, Kd = Kp·Td.
 enum class TuningRule {
-    ZieglerNichols,  // classic:           Kp 0.6 Ku,  Ti Tu/2,   Td Tu/8
-    PessenIntegral,  // Pessen:            Kp 0.7 Ku,  Ti 2Tu/5,  Td 3Tu/20
-    SomeOvershoot,   //                    Kp 0.33 Ku, Ti Tu/2,   Td Tu/3
-    NoOvershoot,     //                    Kp 0.2 Ku,  Ti Tu/2,   Td Tu/3
+    ZieglerNichols, // classic:           Kp 0.6 Ku,  Ti Tu/2,   Td Tu/8
+    PessenIntegral, // Pessen:            Kp 0.7 Ku,  Ti 2Tu/5,  Td 3Tu/20
+    SomeOvershoot,  //                    Kp 0.33 Ku, Ti Tu/2,   Td Tu/3
+    NoOvershoot,    //                    Kp 0.2 Ku,  Ti Tu/2,   Td Tu/3
 };
 inline constexpr TuningRule kTuningRules[] = {TuningRule::ZieglerNichols, TuningRule::PessenIntegral,
                                               TuningRule::SomeOvershoot, TuningRule::NoOvershoot};

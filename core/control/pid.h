@@ -1,4 +1,5 @@
-// The column PID in the firmware's form (Beauregard's improved PID), for offline step tests and autotune on the plant model.
+// The column PID in the firmware's form (Beauregard's improved PID), for offline step tests and autotune on the plant
+// model.
 //
 // Same form as the firmware's control tick: fixed sample time; proportional on error; integral
 // accumulated as ki·dt·error into a term clamped to the output limits (anti-windup, and gain
@@ -19,11 +20,11 @@ struct PidGains {
 };
 
 struct PidConfig {
-    double sampleS = 0.001;           // control tick
-    double outputMin = -255;          // PWM limits
+    double sampleS = 0.001;  // control tick
+    double outputMin = -255; // PWM limits
     double outputMax = 255;
-    double derivativeFilterHz = 30;   // low-pass cut-off of the derivative on measurement (0: none); firmware default
-    double frictionPwm = 0;           // static-friction compensation added in the direction of the output
+    double derivativeFilterHz = 30; // low-pass cut-off of the derivative on measurement (0: none); firmware default
+    double frictionPwm = 0;         // static-friction compensation added in the direction of the output
 };
 
 class Pid {
@@ -46,7 +47,7 @@ private:
     PidConfig config_;
     double integral_ = 0;
     double lastMeasurement_ = 0;
-    double derivative_ = 0;  // filtered d(measurement)/dt [counts/s]
+    double derivative_ = 0; // filtered d(measurement)/dt [counts/s]
     bool started_ = false;
 };
 

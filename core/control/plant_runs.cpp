@@ -82,7 +82,7 @@ StepRecord runPlantRelay(const plant::Params& params, const RelaySettings& relay
         throw std::invalid_argument("relay: amplitude must be positive and hysteresis not negative");
     Loop loop(params, config);
     const double sp = loop.count();
-    double u = relay.biasPwm + relay.relayAmplitudePwm;  // start by pushing, as the firmware does
+    double u = relay.biasPwm + relay.relayAmplitudePwm; // start by pushing, as the firmware does
     StepRecord r;
     const long n = loop.ticks();
     for (long k = 0; k <= n; ++k) {
@@ -108,9 +108,8 @@ RelayTune relayAutotune(const plant::Params& params, const RelaySettings& relay,
     return t;
 }
 
-std::complex<double> plantFrequencyResponse(const plant::Params& params, int column, double omega,
-                                            double amplitudePwm, const PlantRunConfig& base, int settleCycles,
-                                            int measureCycles) {
+std::complex<double> plantFrequencyResponse(const plant::Params& params, int column, double omega, double amplitudePwm,
+                                            const PlantRunConfig& base, int settleCycles, int measureCycles) {
     PlantRunConfig config = base;
     config.column = column;
     checkConfig(config);
@@ -151,8 +150,8 @@ std::complex<double> plantFrequencyResponse(const plant::Params& params, int col
     return Y / U;
 }
 
-std::optional<PhasePoint> plantPhasePoint(const plant::Params& params, int column, double amplitudePwm,
-                                          double phaseRad, const PlantRunConfig& config, double lo, double hi) {
+std::optional<PhasePoint> plantPhasePoint(const plant::Params& params, int column, double amplitudePwm, double phaseRad,
+                                          const PlantRunConfig& config, double lo, double hi) {
     auto phase = [&](double w) { return std::arg(plantFrequencyResponse(params, column, w, amplitudePwm, config)); };
     // Phases in (−π, −π/2] while G is in the third quadrant; anything else is outside the bracket.
     const double pLo = phase(lo), pHi = phase(hi);

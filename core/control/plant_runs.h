@@ -1,4 +1,5 @@
-// Offline experiments on the plant model (core/plant): PID step tests, relay autotune and sine-sweep frequency response of one column.
+// Offline experiments on the plant model (core/plant): PID step tests, relay autotune and sine-sweep frequency response
+// of one column.
 //
 // The control loop runs as the firmware's does: every tick the column's encoder count is read,
 // the controller computes an output in PWM, the driver gets duty = output / pwmFullScale, and the
@@ -17,11 +18,11 @@
 namespace delta::control {
 
 struct PlantRunConfig {
-    int column = 0;                // 0..2 (A, B, C)
-    PidConfig pid;                 // sample time, limits, derivative filter, friction compensation
-    double pwmFullScale = 255;     // PWM value that means 100 % duty
-    double durationS = 1.0;        // length of the record after the step / relay start
-    int decimation = 1;            // record every n-th tick
+    int column = 0;            // 0..2 (A, B, C)
+    PidConfig pid;             // sample time, limits, derivative filter, friction compensation
+    double pwmFullScale = 255; // PWM value that means 100 % duty
+    double durationS = 1.0;    // length of the record after the step / relay start
+    int decimation = 1;        // record every n-th tick
 };
 
 // Step test: the column at rest where the plant starts; at t = 0 its set point steps by
@@ -30,9 +31,9 @@ StepRecord runPlantStep(const plant::Params& params, const PidGains& gains, doub
                         const PlantRunConfig& config);
 
 struct RelaySettings {
-    double relayAmplitudePwm = 120;  // h: the output switches between bias ± h
+    double relayAmplitudePwm = 120; // h: the output switches between bias ± h
     double biasPwm = 0;
-    double hysteresisCounts = 0;   // switch when the error passes ± this
+    double hysteresisCounts = 0; // switch when the error passes ± this
 };
 
 // Relay experiment around the count held at the start: output = bias + h while the error is
@@ -53,8 +54,8 @@ RelayTune relayAutotune(const plant::Params& params, const RelaySettings& relay,
 // divided by that of the input. Includes everything the loop sees: the hold, the sampling, the
 // motor and driver, the friction at that amplitude, the encoder's quantisation.
 std::complex<double> plantFrequencyResponse(const plant::Params& params, int column, double omegaRadPerS,
-                                            double amplitudePwm, const PlantRunConfig& config,
-                                            int settleCycles = 4, int measureCycles = 8);
+                                            double amplitudePwm, const PlantRunConfig& config, int settleCycles = 4,
+                                            int measureCycles = 8);
 
 // The frequency where that response has phase `phaseRad` (in (−π, −π/2): the third quadrant,
 // where this integrating plant's phase falls monotonically), by bisection between two frequencies

@@ -39,7 +39,7 @@ std::optional<StepMetrics> stepMetrics(const StepRecord& r, std::string* error) 
             return std::nullopt;
         }
 
-    std::size_t k = 0;  // the step sample
+    std::size_t k = 0; // the step sample
     while (k < n && r.setPoint[k] == r.setPoint[0])
         ++k;
     if (k == n)
@@ -93,7 +93,7 @@ std::optional<StepMetrics> stepMetrics(const StepRecord& r, std::string* error) 
 
     // Settling: the last excursion outside ±2 % of the final value.
     constexpr double band = 0.02;
-    std::size_t last = n;  // last sample outside the band
+    std::size_t last = n; // last sample outside the band
     for (std::size_t i = n; i-- > k;)
         if (std::abs(norm(i) - 1.0) > band) {
             last = i;

@@ -1,4 +1,5 @@
-// Batched IK/FK kernels: plain loops over structure-of-arrays that GCC vectorises, cloned per ISA and picked at load time.
+// Batched IK/FK kernels: plain loops over structure-of-arrays that GCC vectorises, cloned per ISA and picked at load
+// time.
 //
 // Built with -O3 -fno-math-errno (a vector sqrt needs no errno) and -ffp-contract=off (no fused
 // multiply-add, so the results equal the portable scalar solvers' bit for bit); see CMakeLists.txt.
@@ -44,8 +45,7 @@ template <typename T> BatchKinematics::Constants<T> makeConstants(const RobotPro
 }
 
 // One column of portable::columnDrop, with the reach test left to the NaN of sqrt.
-template <typename T>
-inline T drop(const BatchKinematics::Constants<T>& k, int c, T x, T y, T z, bool& bad) {
+template <typename T> inline T drop(const BatchKinematics::Constants<T>& k, int c, T x, T y, T z, bool& bad) {
     const T dx = x + k.offsetX[c] - k.axisX[c];
     const T dy = y + k.offsetY[c] - k.axisY[c];
     const T radicand = k.link[c] * k.link[c] - (dx * dx + dy * dy);

@@ -1,4 +1,5 @@
-// Batched IK and FK over structure-of-arrays inputs (float and double), vectorised, with runtime CPU dispatch (AVX-512, AVX2, SSE2).
+// Batched IK and FK over structure-of-arrays inputs (float and double), vectorised, with runtime CPU dispatch (AVX-512,
+// AVX2, SSE2).
 //
 // Same arithmetic, in the same order, as the portable scalar solvers (core/portable/delta_kinematics.h),
 // so a batched result equals the scalar one bit for bit. Unreachable poses give NaN outputs (the
@@ -36,7 +37,7 @@ public:
     template <typename T> struct Constants {
         T axisX[kColumnCount], axisY[kColumnCount], offsetX[kColumnCount], offsetY[kColumnCount];
         T height[kColumnCount], link[kColumnCount];
-        T cx[kColumnCount], cy[kColumnCount], link2[kColumnCount];  // FK: sphere centres and radii²
+        T cx[kColumnCount], cy[kColumnCount], link2[kColumnCount]; // FK: sphere centres and radii²
         T inv00, inv01, inv10, inv11;
         bool fkValid;
     };

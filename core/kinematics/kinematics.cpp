@@ -1,4 +1,5 @@
-// Host kinematics on the portable solvers: counts, reachability messages, Jacobian and its SVD, exact segment check, wrist IK.
+// Host kinematics on the portable solvers: counts, reachability messages, Jacobian and its SVD, exact segment check,
+// wrist IK.
 #include "core/kinematics/kinematics.h"
 
 #include "core/profile/profile_text.h"
@@ -101,7 +102,9 @@ ReachCheck Kinematics::check(const Eigen::Vector3d& p) const {
 
 namespace {
 // An amount past a limit; ones that round to 0 (a pose just on the limit) still read sensibly.
-std::string pastLimit(double mm) { return mm < 0.05 ? std::string("less than 0.1 mm") : text::mm(mm); }
+std::string pastLimit(double mm) {
+    return mm < 0.05 ? std::string("less than 0.1 mm") : text::mm(mm);
+}
 } // namespace
 
 std::string describeReach(const RobotProfile& profile, const Eigen::Vector3d& p, Reach reach, int column) {
@@ -122,9 +125,8 @@ std::string describeReach(const RobotProfile& profile, const Eigen::Vector3d& p,
         return where + "the link (" + text::mm(c.linkMm) + ") cannot reach: the effector joint is " + text::mm(r) +
                " from the column axis";
     case Reach::RunnerAboveTravel:
-        return where + "the runner would have to go " + pastLimit(c.minDropMm - drop) +
-               " above its top limit (drop " + text::mm(drop) + ", travel " + text::num(c.minDropMm) + " to " +
-               text::mm(c.maxDropMm) + ")";
+        return where + "the runner would have to go " + pastLimit(c.minDropMm - drop) + " above its top limit (drop " +
+               text::mm(drop) + ", travel " + text::num(c.minDropMm) + " to " + text::mm(c.maxDropMm) + ")";
     case Reach::RunnerBelowTravel:
         return where + "the runner would have to go " + pastLimit(drop - c.maxDropMm) +
                " below its bottom limit (drop " + text::mm(drop) + ", travel " + text::num(c.minDropMm) + " to " +
@@ -159,7 +161,7 @@ double Kinematics::conditionNumber(const Eigen::Vector3d& p) const {
     if (!j)
         return std::numeric_limits<double>::infinity();
     const Eigen::JacobiSVD<Eigen::Matrix3d> svd(*j);
-    const Eigen::Vector3d s = svd.singularValues();  // descending
+    const Eigen::Vector3d s = svd.singularValues(); // descending
     if (!(s[2] > 0))
         return std::numeric_limits<double>::infinity();
     return s[0] / s[2];
@@ -173,11 +175,12 @@ SegmentCheck Kinematics::checkSegment(const Eigen::Vector3d& from, const Eigen::
     // breakpoints no limit changes side, so one check in the middle covers the whole piece.
     std::vector<double> ts = {0.0, 1.0};
     if (u.squaredNorm() > 0) {
-        addRoots(0, u.z(), from.z() - profile_.minZMm, ts);  // z(t) = minZ
+        addRoots(0, u.z(), from.z() - profile_.minZMm, ts); // z(t) = minZ
         const double sSing = std::sin(kHalfPi - profile_.singularityMarginRad);
         for (int i = 0; i < kColumnCount; ++i) {
             const ColumnProfile& c = profile_.columns[size_t(i)];
-            const Eigen::Vector2d d0(from.x() + c.effectorOffsetXMm - c.axisXMm, from.y() + c.effectorOffsetYMm - c.axisYMm);
+            const Eigen::Vector2d d0(from.x() + c.effectorOffsetXMm - c.axisXMm,
+                                     from.y() + c.effectorOffsetYMm - c.axisYMm);
             const Eigen::Vector2d du(u.x(), u.y());
             const double l2 = c.linkMm * c.linkMm;
             // r²(t) = |d0|² + 2t d0·du + t²|du|² against L² sin²(limit) (limit 90°: the link's reach).
@@ -206,8 +209,9 @@ SegmentCheck Kinematics::checkSegment(const Eigen::Vector3d& from, const Eigen::
         out.point = at(tBad);
         out.reach = r.reach;
         out.column = r.column;
-        out.message = "the segment " + (tBad == 0 ? std::string("starts outside the workspace at ")
-                                                    : "leaves the workspace at " + text::num(100 * tBad) + " % ") +
+        out.message = "the segment " +
+                      (tBad == 0 ? std::string("starts outside the workspace at ")
+                                 : "leaves the workspace at " + text::num(100 * tBad) + " % ") +
                       pointText(out.point) + ": " + r.message;
         return out;
     }
@@ -254,7 +258,9 @@ WristSolution Kinematics::wristInverse(const Eigen::Vector3d& tool) const {
     return out;
 }
 
-ReachCheck checkPose(const RobotProfile& profile, const Eigen::Vector3d& p) { return Kinematics(profile).check(p); }
+ReachCheck checkPose(const RobotProfile& profile, const Eigen::Vector3d& p) {
+    return Kinematics(profile).check(p);
+}
 
 SegmentCheck checkSegment(const RobotProfile& profile, const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
     return Kinematics(profile).checkSegment(from, to);

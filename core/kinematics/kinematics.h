@@ -1,4 +1,5 @@
-// Host kinematics (Eigen): IK to drops and encoder counts, FK, reachability with reasons, Jacobian, segment check, wrist IK.
+// Host kinematics (Eigen): IK to drops and encoder counts, FK, reachability with reasons, Jacobian, segment check,
+// wrist IK.
 //
 // Built on core/portable/delta_kinematics.h (the firmware's solvers), so host and firmware compute
 // the same numbers. Positions are effector centres in the bed frame [mm]; drops are runner
@@ -18,16 +19,16 @@
 namespace delta {
 
 using Reach = portable::Reach;
-using Drops = Eigen::Vector3d;                        // runner drops A, B, C [mm]
-using EncoderCounts = std::array<std::int32_t, kColumnCount>;  // encoder counts A, B, C (0 at the top)
+using Drops = Eigen::Vector3d;                                // runner drops A, B, C [mm]
+using EncoderCounts = std::array<std::int32_t, kColumnCount>; // encoder counts A, B, C (0 at the top)
 
 // The outcome of a reachability check of one pose.
 struct ReachCheck {
     Reach reach = Reach::Ok;
-    int column = -1;       // 0..2 for column reasons, −1 otherwise
+    int column = -1; // 0..2 for column reasons, −1 otherwise
     Eigen::Vector3d point = Eigen::Vector3d::Zero();
-    Drops drops = Drops::Constant(std::numeric_limits<double>::quiet_NaN());  // NaN where the link cannot reach
-    std::string message;   // for a user: "column B: ..." (empty when reachable)
+    Drops drops = Drops::Constant(std::numeric_limits<double>::quiet_NaN()); // NaN where the link cannot reach
+    std::string message; // for a user: "column B: ..." (empty when reachable)
 
     bool ok() const { return reach == Reach::Ok; }
 };
@@ -35,11 +36,11 @@ struct ReachCheck {
 // A straight segment checked along its whole length.
 struct SegmentCheck {
     bool ok = true;
-    double t = 1;          // parameter in [0, 1] of the first point where the segment leaves the workspace
-    Eigen::Vector3d point = Eigen::Vector3d::Zero();  // from + t (to − from)
-    Reach reach = Reach::Ok;  // why the poses just past `point` are refused
+    double t = 1; // parameter in [0, 1] of the first point where the segment leaves the workspace
+    Eigen::Vector3d point = Eigen::Vector3d::Zero(); // from + t (to − from)
+    Reach reach = Reach::Ok;                         // why the poses just past `point` are refused
     int column = -1;
-    std::string message;   // "segment leaves the workspace at 37.5 % (x, y, z): column B: ..."
+    std::string message; // "segment leaves the workspace at 37.5 % (x, y, z): column B: ..."
 };
 
 // The wrist of thesis §5.3: θ3 (yaw about the vertical) and θ4 (pitch), one elbow branch.
@@ -52,7 +53,8 @@ enum class WristReach : std::uint8_t { Ok, NoWrist, OutOfReach, Theta3Limit, The
 
 struct WristSolution {
     WristReach reach = WristReach::Ok;
-    std::array<std::optional<WristAngles>, 2> branches;  // [0]: +sqrt branch of eq. 5.12, [1]: −sqrt; set when within limits
+    std::array<std::optional<WristAngles>, 2>
+        branches; // [0]: +sqrt branch of eq. 5.12, [1]: −sqrt; set when within limits
     std::string message;
 };
 

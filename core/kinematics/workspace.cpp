@@ -14,7 +14,7 @@ constexpr double kHalfPi = 1.5707963267948966;
 
 // Per-column constants of the limits that depend on the radial distance only.
 struct RadialLimits {
-    double cx, cy, l2, rMin2, rMax2;  // rMax2 = the tighter of the tilt limit and the singularity margin
+    double cx, cy, l2, rMin2, rMax2; // rMax2 = the tighter of the tilt limit and the singularity margin
     double height, minDrop, maxDrop;
 };
 
@@ -28,8 +28,14 @@ struct Limits {
             const ColumnProfile& c = p.columns[size_t(i)];
             const double l2 = c.linkMm * c.linkMm;
             const double sMin = std::sin(c.minTiltRad), sMax = std::sin(c.maxTiltRad);
-            col[i] = {c.axisXMm - c.effectorOffsetXMm, c.axisYMm - c.effectorOffsetYMm, l2, l2 * sMin * sMin,
-                      std::min({l2, l2 * sMax * sMax, l2 * sSing * sSing}), c.heightMm, c.minDropMm, c.maxDropMm};
+            col[i] = {c.axisXMm - c.effectorOffsetXMm,
+                      c.axisYMm - c.effectorOffsetYMm,
+                      l2,
+                      l2 * sMin * sMin,
+                      std::min({l2, l2 * sMax * sMax, l2 * sSing * sSing}),
+                      c.heightMm,
+                      c.minDropMm,
+                      c.maxDropMm};
         }
     }
 
@@ -91,7 +97,9 @@ std::optional<ZInterval> reachableZ(const RobotProfile& profile, double x, doubl
     return ZInterval{lo, hi};
 }
 
-std::size_t VoxelGrid::count() const { return size_t(std::count(inside.begin(), inside.end(), std::uint8_t(1))); }
+std::size_t VoxelGrid::count() const {
+    return size_t(std::count(inside.begin(), inside.end(), std::uint8_t(1)));
+}
 
 Workspace computeWorkspace(const RobotProfile& profile, double resolutionMm, WorkspaceParts parts) {
     Workspace ws;
@@ -170,15 +178,18 @@ Workspace computeWorkspace(const RobotProfile& profile, double resolutionMm, Wor
                 if (!g.at(i - 1, j, k))
                     quad(vertex(i, j, k), vertex(i, j, k + 1), vertex(i, j + 1, k + 1), vertex(i, j + 1, k));
                 if (!g.at(i + 1, j, k))
-                    quad(vertex(i + 1, j, k), vertex(i + 1, j + 1, k), vertex(i + 1, j + 1, k + 1), vertex(i + 1, j, k + 1));
+                    quad(vertex(i + 1, j, k), vertex(i + 1, j + 1, k), vertex(i + 1, j + 1, k + 1),
+                         vertex(i + 1, j, k + 1));
                 if (!g.at(i, j - 1, k))
                     quad(vertex(i, j, k), vertex(i + 1, j, k), vertex(i + 1, j, k + 1), vertex(i, j, k + 1));
                 if (!g.at(i, j + 1, k))
-                    quad(vertex(i, j + 1, k), vertex(i, j + 1, k + 1), vertex(i + 1, j + 1, k + 1), vertex(i + 1, j + 1, k));
+                    quad(vertex(i, j + 1, k), vertex(i, j + 1, k + 1), vertex(i + 1, j + 1, k + 1),
+                         vertex(i + 1, j + 1, k));
                 if (!g.at(i, j, k - 1))
                     quad(vertex(i, j, k), vertex(i, j + 1, k), vertex(i + 1, j + 1, k), vertex(i + 1, j, k));
                 if (!g.at(i, j, k + 1))
-                    quad(vertex(i, j, k + 1), vertex(i + 1, j, k + 1), vertex(i + 1, j + 1, k + 1), vertex(i, j + 1, k + 1));
+                    quad(vertex(i, j, k + 1), vertex(i + 1, j, k + 1), vertex(i + 1, j + 1, k + 1),
+                         vertex(i, j + 1, k + 1));
             }
     return ws;
 }
@@ -230,7 +241,7 @@ XYRegion workspaceSlice(const RobotProfile& profile, double zMm, double resoluti
     auto crossing = [&](int i0, int j0, int i1, int j1) {
         Eigen::Vector2d a(ox + h * i0, oy + h * j0), b(ox + h * i1, oy + h * j1);
         if (!in[idx(i0, j0)])
-            std::swap(a, b);  // a inside, b outside
+            std::swap(a, b); // a inside, b outside
         for (int it = 0; it < 32; ++it) {
             const Eigen::Vector2d m = 0.5 * (a + b);
             (lim.inside(m.x(), m.y(), zMm) ? a : b) = m;
@@ -238,7 +249,7 @@ XYRegion workspaceSlice(const RobotProfile& profile, double zMm, double resoluti
         return Eigen::Vector2d(0.5 * (a + b));
     };
     // Edge ids: horizontal edge from (i, j) to (i+1, j) is 2·idx, vertical (i, j)–(i, j+1) is 2·idx + 1.
-    std::unordered_map<size_t, size_t> next;  // contour runs from edge → edge, inside on its left
+    std::unordered_map<size_t, size_t> next; // contour runs from edge → edge, inside on its left
     for (int j = 0; j + 1 < ny; ++j)
         for (int i = 0; i + 1 < nx; ++i) {
             // Cell edges counter-clockwise: bottom, right, top, left; corners bl, br, tr, tl.

@@ -1,4 +1,5 @@
-// The workspace of a profile (thesis Fig. 7.8, 7.9): reachable volume, its voxel grid and boundary mesh, and XY slices as polygons.
+// The workspace of a profile (thesis Fig. 7.8, 7.9): reachable volume, its voxel grid and boundary mesh, and XY slices
+// as polygons.
 //
 // Every limit of checkPose() but the runner travel depends on x and y only, and the travel gives
 // an interval in z, so above each point of the bed the reachable set is one interval
@@ -35,20 +36,21 @@ struct VoxelGrid {
     Eigen::Vector3d origin = Eigen::Vector3d::Zero();
     double stepMm = 0;
     int nx = 0, ny = 0, nz = 0;
-    std::vector<std::uint8_t> inside;  // index i + nx (j + ny k)
+    std::vector<std::uint8_t> inside; // index i + nx (j + ny k)
 
     bool at(int i, int j, int k) const {
-        return i >= 0 && j >= 0 && k >= 0 && i < nx && j < ny && k < nz && inside[size_t(i) + size_t(nx) * (size_t(j) + size_t(ny) * size_t(k))];
+        return i >= 0 && j >= 0 && k >= 0 && i < nx && j < ny && k < nz &&
+               inside[size_t(i) + size_t(nx) * (size_t(j) + size_t(ny) * size_t(k))];
     }
     std::size_t count() const;
 };
 
 struct Workspace {
-    double volumeMm3 = 0;        // XY grid with the exact z interval above each cell centre
-    double voxelVolumeMm3 = 0;   // inside voxels × step³ (the same set, coarser in z)
-    Eigen::Vector3d boundsMin = Eigen::Vector3d::Zero(), boundsMax = Eigen::Vector3d::Zero();  // of the reachable set
+    double volumeMm3 = 0;      // XY grid with the exact z interval above each cell centre
+    double voxelVolumeMm3 = 0; // inside voxels × step³ (the same set, coarser in z)
+    Eigen::Vector3d boundsMin = Eigen::Vector3d::Zero(), boundsMax = Eigen::Vector3d::Zero(); // of the reachable set
     VoxelGrid voxels;
-    TriangleMesh boundary;       // the outer faces of the inside voxels
+    TriangleMesh boundary; // the outer faces of the inside voxels
 };
 
 // What to compute besides the volume and bounds (the voxels and the mesh cost memory: at 1 mm
@@ -69,9 +71,9 @@ struct Polygon {
 struct XYRegion {
     double zMm = 0;
     double resolutionMm = 0;
-    std::vector<Polygon> polygons;   // outer boundaries and holes
-    double areaMm2 = 0;              // sum of the signed areas
-    double gridAreaMm2 = 0;          // inside grid samples × resolution² (a cross-check)
+    std::vector<Polygon> polygons; // outer boundaries and holes
+    double areaMm2 = 0;            // sum of the signed areas
+    double gridAreaMm2 = 0;        // inside grid samples × resolution² (a cross-check)
     Eigen::Vector2d boundsMin = Eigen::Vector2d::Zero(), boundsMax = Eigen::Vector2d::Zero();
     std::size_t vertexCount() const;
     bool empty() const { return polygons.empty(); }

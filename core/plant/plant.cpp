@@ -33,9 +33,13 @@ void Plant::setDuty(int column, double dutyFraction) {
     duty_[column] = std::clamp(dutyFraction, -1.0, 1.0);
 }
 
-void Plant::setDriversEnabled(bool enabled) { driversEnabled_ = enabled; }
+void Plant::setDriversEnabled(bool enabled) {
+    driversEnabled_ = enabled;
+}
 
-void Plant::setServoPulseUs(double pulseUs) { servoPulseUs_ = pulseUs; }
+void Plant::setServoPulseUs(double pulseUs) {
+    servoPulseUs_ = pulseUs;
+}
 
 bool Plant::switchOpen(int column) const {
     return pressed_[column] || faults_.switchWireBroken[column];
@@ -103,8 +107,8 @@ void Plant::step() {
             voltage_[i] = c.motorSign * duty_[i] * std::max(available, 0.0);
             // Implicit in the resistive term: (i' − i)/dt = (V − R i' − Ke ω)/L.
             const double a = dt / c.armatureInductanceH;
-            current_[i] = (current_[i] + a * (voltage_[i] - c.backEmfVsPerRad * omega_[i])) /
-                          (1.0 + a * c.armatureResistanceOhm);
+            current_[i] =
+                (current_[i] + a * (voltage_[i] - c.backEmfVsPerRad * omega_[i])) / (1.0 + a * c.armatureResistanceOhm);
         }
 
         // Mechanics at the output shaft.
@@ -123,7 +127,7 @@ void Plant::step() {
         } else {
             wNext = w + dt / inertia * (drive - viscous * w - std::copysign(kinetic, w));
             if ((wNext > 0) != (w > 0))
-                wNext = 0;  // friction cannot reverse the motion: the runner sticks
+                wNext = 0; // friction cannot reverse the motion: the runner sticks
         }
         newOmega[i] = wNext;
         candidate[i] = dropMm_[i] + dt * wNext * pulleyRadiusMm_[i];

@@ -1,4 +1,5 @@
-// The physical plant of the simulated thesis robot: three DC gear motors behind L298N drivers, belts, runners with friction, encoders, NC top switches, the link constraint and the servo gripper.
+// The physical plant of the simulated thesis robot: three DC gear motors behind L298N drivers, belts, runners with
+// friction, encoders, NC top switches, the link constraint and the servo gripper.
 //
 // Deterministic: a fixed sub-step (Params::subStepS, default 0.1 ms), semi-implicit Euler, with
 // the armature current integrated implicitly (stable for any step against L/R). No threads, no
@@ -50,8 +51,8 @@ public:
     const Faults& faults() const { return faults_; }
 
     // ---- integration ------------------------------------------------------------------------
-    void step();                      // one sub-step
-    void advance(double seconds);     // whole sub-steps, rounded to the nearest
+    void step();                  // one sub-step
+    void advance(double seconds); // whole sub-steps, rounded to the nearest
     double timeS() const { return static_cast<double>(steps_) * params_.subStepS; }
     uint64_t steps() const { return steps_; }
 
@@ -64,9 +65,9 @@ public:
     double dropMm(int column) const { return dropMm_[column]; }
     double speedMmPerS(int column) const { return omega_[column] * pulleyRadiusMm_[column]; }
     double currentA(int column) const { return current_[column]; }
-    double motorVoltageV(int column) const { return voltage_[column]; }  // 0 when open
+    double motorVoltageV(int column) const { return voltage_[column]; } // 0 when open
     bool motorOpen(int column) const { return open_[column]; }
-    bool switchPressed(int column) const { return pressed_[column]; }  // mechanically, no wiring
+    bool switchPressed(int column) const { return pressed_[column]; } // mechanically, no wiring
     Vec3 effectorMm() const { return effector_; }
     bool effectorValid() const { return effectorValid_; }
     double servoAngleDeg() const { return servoAngleDeg_; }
@@ -87,7 +88,7 @@ public:
 
 private:
     void updateEncoder(int column);
-    void updateSwitch(int column);  // NC switch with hysteresis
+    void updateSwitch(int column); // NC switch with hysteresis
     bool configurationOk(const double drop[kColumns], Vec3& effector) const;
 
     Params params_;

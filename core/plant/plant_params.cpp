@@ -26,16 +26,11 @@ struct Field {
 
 std::vector<Field> fields(Params& p) {
     std::vector<Field> f = {
-        {"supplyVoltageV", &p.supplyVoltageV},
-        {"driverDropV", &p.driverDropV},
-        {"gravityMPerS2", &p.gravityMPerS2},
-        {"subStepS", &p.subStepS},
-        {"bedContactZMm", &p.bedContactZMm},
-        {"servo.minPulseUs", &p.servo.minPulseUs},
-        {"servo.maxPulseUs", &p.servo.maxPulseUs},
-        {"servo.maxAngleDeg", &p.servo.maxAngleDeg},
-        {"servo.slewDegPerS", &p.servo.slewDegPerS},
-        {"servo.initialAngleDeg", &p.servo.initialAngleDeg},
+        {"supplyVoltageV", &p.supplyVoltageV},       {"driverDropV", &p.driverDropV},
+        {"gravityMPerS2", &p.gravityMPerS2},         {"subStepS", &p.subStepS},
+        {"bedContactZMm", &p.bedContactZMm},         {"servo.minPulseUs", &p.servo.minPulseUs},
+        {"servo.maxPulseUs", &p.servo.maxPulseUs},   {"servo.maxAngleDeg", &p.servo.maxAngleDeg},
+        {"servo.slewDegPerS", &p.servo.slewDegPerS}, {"servo.initialAngleDeg", &p.servo.initialAngleDeg},
     };
     for (int i = 0; i < kColumns; ++i) {
         const std::string n = std::string(kColumnNames[i]) + ".";
@@ -154,9 +149,11 @@ std::optional<ParamError> parseParams(const std::string& text, const std::string
         if (it == byKey.end())
             return ParamError{sourceName, lineNo, key, "unknown key", ""};
         if (geometryOnly && !it->second.geometry)
-            return ParamError{sourceName, lineNo, key, "not a geometry key (a geometry file sets axes, heights, links, effector offsets)", ""};
+            return ParamError{sourceName, lineNo, key,
+                              "not a geometry key (a geometry file sets axes, heights, links, effector offsets)", ""};
         if (const auto seen = seenAt.find(key); seen != seenAt.end())
-            return ParamError{sourceName, lineNo, key, "given twice (first on line " + std::to_string(seen->second) + ")", ""};
+            return ParamError{sourceName, lineNo, key,
+                              "given twice (first on line " + std::to_string(seen->second) + ")", ""};
         seenAt.emplace(key, lineNo);
         if (value.empty())
             return ParamError{sourceName, lineNo, key, "missing value", ""};
@@ -232,9 +229,12 @@ std::optional<ParamError> validate(const Params& p, const std::string& sourceNam
             const char* key;
             double value;
         } positive[] = {
-            {"armatureResistanceOhm", c.armatureResistanceOhm}, {"armatureInductanceH", c.armatureInductanceH},
-            {"backEmfVsPerRad", c.backEmfVsPerRad},             {"torqueConstantNmPerA", c.torqueConstantNmPerA},
-            {"inertiaKgM2", c.inertiaKgM2},                     {"motorPulleyCircumferenceMm", c.motorPulleyCircumferenceMm},
+            {"armatureResistanceOhm", c.armatureResistanceOhm},
+            {"armatureInductanceH", c.armatureInductanceH},
+            {"backEmfVsPerRad", c.backEmfVsPerRad},
+            {"torqueConstantNmPerA", c.torqueConstantNmPerA},
+            {"inertiaKgM2", c.inertiaKgM2},
+            {"motorPulleyCircumferenceMm", c.motorPulleyCircumferenceMm},
             {"encoderPulleyCircumferenceMm", c.encoderPulleyCircumferenceMm},
         };
         for (const auto& v : positive)
@@ -252,9 +252,11 @@ std::optional<ParamError> validate(const Params& p, const std::string& sourceNam
             if (!(v.value >= 0))
                 return fail(n + v.key, "must not be negative");
         if (!(c.gearStaticNm >= c.gearCoulombNm))
-            return fail(n + "gearStaticNm", "break-away friction must be at least the kinetic gearCoulombNm", n + "gearCoulombNm");
+            return fail(n + "gearStaticNm", "break-away friction must be at least the kinetic gearCoulombNm",
+                        n + "gearCoulombNm");
         if (!(c.runnerStaticN >= c.runnerCoulombN))
-            return fail(n + "runnerStaticN", "break-away friction must be at least the kinetic runnerCoulombN", n + "runnerCoulombN");
+            return fail(n + "runnerStaticN", "break-away friction must be at least the kinetic runnerCoulombN",
+                        n + "runnerCoulombN");
         if (c.encoderCountsPerRev <= 0)
             return fail(n + "encoderCountsPerRev", "must be positive");
         if (c.encoderSign != 1 && c.encoderSign != -1)
@@ -262,9 +264,11 @@ std::optional<ParamError> validate(const Params& p, const std::string& sourceNam
         if (c.motorSign != 1 && c.motorSign != -1)
             return fail(n + "motorSign", "must be 1 or -1");
         if (!(c.topStopDropMm < c.switchTripDropMm))
-            return fail(n + "topStopDropMm", "the top hard stop must lie above the switch trip point", n + "switchTripDropMm");
+            return fail(n + "topStopDropMm", "the top hard stop must lie above the switch trip point",
+                        n + "switchTripDropMm");
         if (!(c.bottomStopDropMm > c.switchTripDropMm + c.switchHysteresisMm))
-            return fail(n + "bottomStopDropMm", "the bottom hard stop must lie below the switch", n + "switchTripDropMm");
+            return fail(n + "bottomStopDropMm", "the bottom hard stop must lie below the switch",
+                        n + "switchTripDropMm");
         if (!(c.initialDropMm >= c.topStopDropMm && c.initialDropMm <= c.bottomStopDropMm))
             return fail(n + "initialDropMm", "must lie between the hard stops", n + "topStopDropMm");
         const portable::Column<double>& g = p.geometry.column[i];
@@ -289,7 +293,7 @@ void perturbGeometry(Params& params, uint64_t seed, double amplitudeMm) {
         return z ^ (z >> 31);
     };
     auto uniform = [&]() {
-        const double unit = static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0);  // [0, 1)
+        const double unit = static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); // [0, 1)
         return (2.0 * unit - 1.0) * amplitudeMm;
     };
     for (auto& g : params.geometry.column) {

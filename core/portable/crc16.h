@@ -1,4 +1,5 @@
-// CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, xorout 0) for the strong line framing; shared by host and firmware.
+// CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, xorout 0) for the strong line framing; shared by host
+// and firmware.
 //
 // Header-only, C++14 (Debian's avr-gcc 5.4), no library beyond <stdint.h>/<stddef.h>.
 // Check value: crc16Ccitt("123456789") == 0x29B1.
@@ -7,7 +8,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
-namespace delta { namespace portable {
+namespace delta {
+namespace portable {
 
 constexpr uint16_t kCrc16Init = 0xFFFF;
 
@@ -37,4 +39,5 @@ inline uint8_t xorChecksum(const char* text, size_t length) {
     return sum;
 }
 
-} } // namespace delta::portable
+} // namespace portable
+} // namespace delta

@@ -11,67 +11,82 @@
 #include <math.h>
 #include <stdint.h>
 
-namespace delta { namespace portable {
+namespace delta {
+namespace portable {
 
 namespace detail {
-inline float sqrtT(float v) { return sqrtf(v); }
-inline double sqrtT(double v) { return sqrt(v); }
-inline float sinT(float v) { return sinf(v); }
-inline double sinT(double v) { return sin(v); }
+inline float sqrtT(float v) {
+    return sqrtf(v);
+}
+inline double sqrtT(double v) {
+    return sqrt(v);
+}
+inline float sinT(float v) {
+    return sinf(v);
+}
+inline double sinT(double v) {
+    return sin(v);
+}
 } // namespace detail
 
 constexpr int kColumns = 3;
 
 // One column's kinematic parameters and limits [mm, rad].
 template <typename T> struct Column {
-    T axisX = 0, axisY = 0;  // column axis on the bed
-    T heightMm = 0;          // H: from the bed up to the top platform (the zero of the drop)
-    T linkMm = 0;            // L: ball joint centre to ball joint centre
-    T effectorOffsetX = 0;   // the link's joint on the effector, relative to the effector centre
-    T effectorOffsetY = 0;   //   (the thesis neglects it: 0)
-    T minDropMm = 0;         // runner travel: the drop may go from minDrop ...
-    T maxDropMm = 0;         //   ... to maxDrop
-    T minTiltRad = 0;        // ball joint limits: the link's angle from vertical must lie in
-    T maxTiltRad = 0;        //   [minTilt, maxTilt]
+    T axisX = 0, axisY = 0; // column axis on the bed
+    T heightMm = 0;         // H: from the bed up to the top platform (the zero of the drop)
+    T linkMm = 0;           // L: ball joint centre to ball joint centre
+    T effectorOffsetX = 0;  // the link's joint on the effector, relative to the effector centre
+    T effectorOffsetY = 0;  //   (the thesis neglects it: 0)
+    T minDropMm = 0;        // runner travel: the drop may go from minDrop ...
+    T maxDropMm = 0;        //   ... to maxDrop
+    T minTiltRad = 0;       // ball joint limits: the link's angle from vertical must lie in
+    T maxTiltRad = 0;       //   [minTilt, maxTilt]
 };
 
 // The three columns plus the limits that concern the effector as a whole.
 template <typename T> struct Geometry {
     Column<T> column[kColumns];
-    T minZMm = 0;                // lowest effector Z (the bed, plus any tool clearance)
-    T singularityMarginRad = 0;  // links must stay at least this far from horizontal
+    T minZMm = 0;               // lowest effector Z (the bed, plus any tool clearance)
+    T singularityMarginRad = 0; // links must stay at least this far from horizontal
 };
 
 // Why a pose is refused, in the order the checks run. Ok means reachable.
 enum class Reach : uint8_t {
     Ok = 0,
-    LinkCannotReach,    // horizontal distance from column to effector joint exceeds the link (negative radicand)
-    RunnerAboveTravel,  // drop < minDrop: the runner would have to go above its top limit
-    RunnerBelowTravel,  // drop > maxDrop: the runner would have to go below its bottom limit
-    LinkTooSteep,       // link closer to vertical than minTilt
-    LinkTooFlat,        // link further from vertical than maxTilt (the ball joint's limit)
-    SingularityMargin,  // link within singularityMargin of horizontal
-    BelowBed,           // Z below minZ
+    LinkCannotReach,   // horizontal distance from column to effector joint exceeds the link (negative radicand)
+    RunnerAboveTravel, // drop < minDrop: the runner would have to go above its top limit
+    RunnerBelowTravel, // drop > maxDrop: the runner would have to go below its bottom limit
+    LinkTooSteep,      // link closer to vertical than minTilt
+    LinkTooFlat,       // link further from vertical than maxTilt (the ball joint's limit)
+    SingularityMargin, // link within singularityMargin of horizontal
+    BelowBed,          // Z below minZ
 };
 
 inline const char* reachName(Reach r) {
     switch (r) {
-    case Reach::Ok: return "reachable";
-    case Reach::LinkCannotReach: return "link cannot reach";
-    case Reach::RunnerAboveTravel: return "runner above its travel";
-    case Reach::RunnerBelowTravel: return "runner below its travel";
-    case Reach::LinkTooSteep: return "link too steep for its joint";
-    case Reach::LinkTooFlat: return "link too flat for its joint";
-    case Reach::SingularityMargin: return "within the singularity margin";
-    case Reach::BelowBed: return "below the bed";
+    case Reach::Ok:
+        return "reachable";
+    case Reach::LinkCannotReach:
+        return "link cannot reach";
+    case Reach::RunnerAboveTravel:
+        return "runner above its travel";
+    case Reach::RunnerBelowTravel:
+        return "runner below its travel";
+    case Reach::LinkTooSteep:
+        return "link too steep for its joint";
+    case Reach::LinkTooFlat:
+        return "link too flat for its joint";
+    case Reach::SingularityMargin:
+        return "within the singularity margin";
+    case Reach::BelowBed:
+        return "below the bed";
     }
     return "unknown";
 }
 
 // Horizontal offset from a column's axis to the effector joint of that column's links.
-template <typename T> struct Radial {
-    T dx, dy, r2;
-};
+template <typename T> struct Radial { T dx, dy, r2; };
 
 template <typename T> inline Radial<T> radial(const Column<T>& c, T x, T y) {
     const T dx = x + c.effectorOffsetX - c.axisX;
@@ -126,8 +141,8 @@ inline bool inverse(const Geometry<T>& g, T x, T y, T z, T drop[kColumns], int* 
 template <typename T> struct ForwardSolver {
     // Constant per geometry: sphere centres in XY, and x, y as functions of the plane constants.
     T cx[kColumns], cy[kColumns], height[kColumns], link2[kColumns];
-    T inv00, inv01, inv10, inv11;  // inverse of the 2x2 XY coefficient matrix
-    bool valid = false;            // false when the columns are collinear
+    T inv00, inv01, inv10, inv11; // inverse of the 2x2 XY coefficient matrix
+    bool valid = false;           // false when the columns are collinear
 
     explicit ForwardSolver(const Geometry<T>& g) {
         for (int i = 0; i < kColumns; ++i) {
@@ -203,8 +218,8 @@ template <typename T> inline bool jacobianRow(const Column<T>& c, T x, T y, T ro
 // Full reachability check of one pose: the first refusal and the column it concerns.
 template <typename T> struct ReachResult {
     Reach reach = Reach::Ok;
-    int column = -1;          // 0..2 for column-specific reasons, −1 otherwise
-    T drop[kColumns] = {};    // valid where reach is not LinkCannotReach
+    int column = -1;       // 0..2 for column-specific reasons, −1 otherwise
+    T drop[kColumns] = {}; // valid where reach is not LinkCannotReach
 };
 
 template <typename T> inline ReachResult<T> checkPose(const Geometry<T>& g, T x, T y, T z) {
@@ -264,4 +279,5 @@ template <typename T> inline ReachResult<T> checkPose(const Geometry<T>& g, T x,
     return out;
 }
 
-} } // namespace delta::portable
+} // namespace portable
+} // namespace delta

@@ -1,4 +1,5 @@
-// The motion planner's rules, shared by the firmware's Planner and the host's job time estimate: speed caps, junction speed, trapezoid, re-plan.
+// The motion planner's rules, shared by the firmware's Planner and the host's job time estimate: speed caps, junction
+// speed, trapezoid, re-plan.
 //
 // Header-only C++14 in float, no heap, no exceptions (delta_kinematics.h's rules), so the host
 // plans a job with the very arithmetic the firmware runs. A move type M has the fields of
@@ -13,14 +14,16 @@
 
 #include "core/portable/delta_kinematics.h"
 
-namespace delta { namespace portable { namespace plan {
+namespace delta {
+namespace portable {
+namespace plan {
 
 // The firmware's motion limits (M1105 V A J R) as the planner uses them.
 struct Limits {
-    float maxSpeedMmPerS;       // V: Cartesian speed limit, and the G0 speed
-    float accelMmPerS2;         // A
-    float junctionDeviationMm;  // J
-    float runnerMaxMmPerS;      // R: no runner is planned faster than this
+    float maxSpeedMmPerS;      // V: Cartesian speed limit, and the G0 speed
+    float accelMmPerS2;        // A
+    float junctionDeviationMm; // J
+    float runnerMaxMmPerS;     // R: no runner is planned faster than this
 };
 
 // One straight move in the queue: geometry, speed limits, the planned entry/exit and its profile.
@@ -28,10 +31,12 @@ struct PlanMove {
     float start[3], unit[3];
     float lengthMm, accel;
     float vNominal, vEntryMax, vEntry, vExit;
-    float vCruise, dAccel, dCruise, tAccel, tCruise, total;  // profile
+    float vCruise, dAccel, dCruise, tAccel, tCruise, total; // profile
 };
 
-inline float minf(float a, float b) { return a < b ? a : b; }
+inline float minf(float a, float b) {
+    return a < b ? a : b;
+}
 
 // The speed a move from `from` to `to` (machine frame) is planned at: the feed (G0: V) capped at
 // V, then so that no runner goes faster than R. Runner speed = Jacobian row · effector velocity;
@@ -71,9 +76,9 @@ inline float moveSpeed(const Geometry<float>& g, const Limits& l, const float fr
 inline float junctionSpeed(const float prevUnit[3], const float unit[3], float accel, float deviationMm) {
     const float cosTheta = -(prevUnit[0] * unit[0] + prevUnit[1] * unit[1] + prevUnit[2] * unit[2]);
     if (cosTheta > 0.9999f)
-        return 0;  // reversal
+        return 0; // reversal
     if (cosTheta < -0.9999f)
-        return 1e9f;  // straight on
+        return 1e9f; // straight on
     const float sinHalf = sqrtf(0.5f * (1.0f - cosTheta));
     return sqrtf(accel * deviationMm * sinHalf / (1.0f - sinHalf));
 }
@@ -162,4 +167,6 @@ template <typename M, typename At> inline void replan(At at, uint8_t n, bool loc
     }
 }
 
-} } } // namespace delta::portable::plan
+} // namespace plan
+} // namespace portable
+} // namespace delta

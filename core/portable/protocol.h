@@ -5,24 +5,26 @@
 
 #include <stdint.h>
 
-namespace delta { namespace portable { namespace protocol {
+namespace delta {
+namespace portable {
+namespace protocol {
 
-constexpr int kVersion = 1;                 // PROTOCOL_VERSION in M115 and the banner
-constexpr int kMaxLineBytes = 96;           // longest line, framing included, without '\n'
-constexpr char kChecksumMark = '*';         // plain Marlin framing: N<n> <cmd>*<xor decimal>
-constexpr char kCrcMark = '^';              // strong framing: N<n> <cmd>^<CRC-16 as 4 upper-case hex>
-constexpr uint8_t kJogCancelByte = 0x85;    // single-byte jog cancel (never in text G-code)
+constexpr int kVersion = 1;              // PROTOCOL_VERSION in M115 and the banner
+constexpr int kMaxLineBytes = 96;        // longest line, framing included, without '\n'
+constexpr char kChecksumMark = '*';      // plain Marlin framing: N<n> <cmd>*<xor decimal>
+constexpr char kCrcMark = '^';           // strong framing: N<n> <cmd>^<CRC-16 as 4 upper-case hex>
+constexpr uint8_t kJogCancelByte = 0x85; // single-byte jog cancel (never in text G-code)
 // Feed hold (Cap:FEED_HOLD): out-of-band bytes like the jog cancel, acted on in the receive
 // interrupt and never part of a line. Above 0x7F, so no ASCII G-code (nor a comment the host
 // strips) contains them; '!' and '~' (Grbl's) can occur in comments and messages.
-constexpr uint8_t kFeedHoldByte = 0x81;     // decelerate along the path at M1105 A and hold there
-constexpr uint8_t kResumeByte = 0x82;       // go on along the same path
+constexpr uint8_t kFeedHoldByte = 0x81; // decelerate along the path at M1105 A and hold there
+constexpr uint8_t kResumeByte = 0x82;   // go on along the same path
 constexpr const char* kFeedHoldCap = "FEED_HOLD";
 // The stop words M112, M410 and M108 bare (no N, no checksum) are taken in CRC framing as well
 // (Cap:BARE_STOPS): the receive interrupt acted on them; the line gets an ok for the last line
 // taken, no Error and no Resend. Without the capability CRC framing refuses them (Error, Resend).
 constexpr const char* kBareStopsCap = "BARE_STOPS";
-constexpr uint32_t kBusyIntervalMs = 2000;  // "echo:busy: processing" period during blocking commands
+constexpr uint32_t kBusyIntervalMs = 2000; // "echo:busy: processing" period during blocking commands
 // A G28 that has not finished after this long ends in the HOMING alarm "homing timed out" (the
 // column named); the firmware's default, and what a host waits for a homing at most (plus its margin).
 constexpr uint32_t kHomingLimitMs = 120000;
@@ -70,7 +72,7 @@ constexpr const char* kResumed = DELTA_PROTOCOL_RESUMED;
 constexpr const char* kExecReport = DELTA_PROTOCOL_EXEC_REPORT;
 constexpr const char* kExecReportCap = "EXEC_REPORT";
 constexpr uint32_t kExecReportMs = 100;
-constexpr int kExecDone = 1000;  // P of a finished line
+constexpr int kExecDone = 1000; // P of a finished line
 #define DELTA_PROTOCOL_EXEC_HELD "held"
 #define DELTA_PROTOCOL_EXEC_RESUMED "resumed"
 #define DELTA_PROTOCOL_EXEC_STOPPED "stopped"
@@ -85,15 +87,24 @@ enum class Alarm : uint8_t { None = 0, Limit, Following, Homing, Estop, Watchdog
 
 inline const char* alarmCode(Alarm a) {
     switch (a) {
-    case Alarm::None: return "NONE";
-    case Alarm::Limit: return "LIMIT";
-    case Alarm::Following: return "FOLLOWING";
-    case Alarm::Homing: return "HOMING";
-    case Alarm::Estop: return "ESTOP";
-    case Alarm::Watchdog: return "WATCHDOG";
-    case Alarm::Stall: return "STALL";
+    case Alarm::None:
+        return "NONE";
+    case Alarm::Limit:
+        return "LIMIT";
+    case Alarm::Following:
+        return "FOLLOWING";
+    case Alarm::Homing:
+        return "HOMING";
+    case Alarm::Estop:
+        return "ESTOP";
+    case Alarm::Watchdog:
+        return "WATCHDOG";
+    case Alarm::Stall:
+        return "STALL";
     }
     return "NONE";
 }
 
-} } } // namespace delta::portable::protocol
+} // namespace protocol
+} // namespace portable
+} // namespace delta

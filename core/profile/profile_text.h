@@ -8,9 +8,15 @@
 namespace delta::text {
 
 // A value rounded to one decimal, without a trailing ".0" ("231", "155.9", "-3").
-inline std::string num(double v) { return formatNumber(v, 1); }
+inline std::string num(double v) {
+    return formatNumber(v, 1);
+}
 
-inline std::string mm(double v) { return num(v) + " mm"; }
-inline std::string deg(double rad) { return num(rad * 180.0 / 3.141592653589793) + "°"; }
+inline std::string mm(double v) {
+    return num(v) + " mm";
+}
+inline std::string deg(double rad) {
+    return num(rad * 180.0 / 3.141592653589793) + "°";
+}
 
 } // namespace delta::text

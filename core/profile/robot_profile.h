@@ -1,4 +1,5 @@
-// RobotProfile: the value type describing one robot (geometry, encoders, limits, optional wrist), with JSON load/save and validation.
+// RobotProfile: the value type describing one robot (geometry, encoders, limits, optional wrist), with JSON load/save
+// and validation.
 #pragma once
 
 #include "core/portable/delta_kinematics.h"
@@ -15,18 +16,18 @@ inline constexpr const char* kColumnNames[kColumnCount] = {"A", "B", "C"};
 
 // One column of the robot [mm, rad].
 struct ColumnProfile {
-    double axisXMm = 0;            // column axis on the bed
+    double axisXMm = 0; // column axis on the bed
     double axisYMm = 0;
-    double heightMm = 520;         // H: bed to top platform (zero of the runner drop)
-    double linkMm = 230;           // link length, joint centre to joint centre
-    double effectorOffsetXMm = 0;  // effector joint relative to the effector centre (thesis: 0)
+    double heightMm = 520;        // H: bed to top platform (zero of the runner drop)
+    double linkMm = 230;          // link length, joint centre to joint centre
+    double effectorOffsetXMm = 0; // effector joint relative to the effector centre (thesis: 0)
     double effectorOffsetYMm = 0;
-    double minDropMm = 0;          // runner travel below the top platform
+    double minDropMm = 0; // runner travel below the top platform
     double maxDropMm = 400;
-    double countsPerMm = 10000.0 / 163.0;  // encoder counts per mm of runner travel (thesis eq. 6.1)
-    int direction = 1;             // +1 or −1: motor/encoder polarity of this column
-    double minTiltRad = 0;         // ball joint limits, link angle from vertical
-    double maxTiltRad = 1.3089969389957472;  // 75°
+    double countsPerMm = 10000.0 / 163.0;   // encoder counts per mm of runner travel (thesis eq. 6.1)
+    int direction = 1;                      // +1 or −1: motor/encoder polarity of this column
+    double minTiltRad = 0;                  // ball joint limits, link angle from vertical
+    double maxTiltRad = 1.3089969389957472; // 75°
 
     bool operator==(const ColumnProfile&) const = default;
 };
@@ -48,8 +49,8 @@ struct RobotProfile {
 
     std::string name = "unnamed";
     std::array<ColumnProfile, kColumnCount> columns{};
-    double minZMm = 0;                                // lowest effector Z: the bed
-    double singularityMarginRad = 0.17453292519943295;  // 10°: links stay this far from horizontal
+    double minZMm = 0;                                 // lowest effector Z: the bed
+    double singularityMarginRad = 0.17453292519943295; // 10°: links stay this far from horizontal
     std::optional<WristProfile> wrist;
 
     bool operator==(const RobotProfile&) const = default;
@@ -63,10 +64,9 @@ struct RobotProfile {
         portable::Geometry<T> g{};
         for (int i = 0; i < kColumnCount; ++i) {
             const ColumnProfile& c = columns[i];
-            g.column[i] = {T(c.axisXMm),          T(c.axisYMm),          T(c.heightMm),
-                           T(c.linkMm),           T(c.effectorOffsetXMm), T(c.effectorOffsetYMm),
-                           T(c.minDropMm),        T(c.maxDropMm),        T(c.minTiltRad),
-                           T(c.maxTiltRad)};
+            g.column[i] = {T(c.axisXMm),           T(c.axisYMm),           T(c.heightMm),  T(c.linkMm),
+                           T(c.effectorOffsetXMm), T(c.effectorOffsetYMm), T(c.minDropMm), T(c.maxDropMm),
+                           T(c.minTiltRad),        T(c.maxTiltRad)};
         }
         g.minZMm = T(minZMm);
         g.singularityMarginRad = T(singularityMarginRad);

@@ -1,6 +1,6 @@
 // JSON load/save of a RobotProfile (schema version 1, units in the key names); every problem reported with its place.
-#include "core/profile/robot_profile.h"
 #include "core/base/atomic_file.h"
+#include "core/profile/robot_profile.h"
 
 #include <nlohmann/json.hpp>
 
@@ -21,7 +21,9 @@ using Json = nlohmann::json;
 using OrderedJson = nlohmann::ordered_json;
 
 constexpr double kPi = 3.141592653589793;
-double degToRad(double deg) { return deg * (kPi / 180.0); }
+double degToRad(double deg) {
+    return deg * (kPi / 180.0);
+}
 
 // Degrees for the file such that degToRad(result) == rad exactly: a short decimal when one round
 // trips (75, not 74.99999999999999), else the nearest double that does.
@@ -124,7 +126,9 @@ public:
             if (!known_.count(it.key()))
                 error(std::string("unknown ") + noun_ + " '" + it.key() + "'", it.key());
     }
-    void error(std::string message, std::string field) { errors_.push_back({where_, std::move(message), std::move(field)}); }
+    void error(std::string message, std::string field) {
+        errors_.push_back({where_, std::move(message), std::move(field)});
+    }
 
 private:
     const Json* find(const char* key) {
@@ -189,8 +193,8 @@ ProfileError syntaxError(const nlohmann::json::parse_error& e, const std::string
             ++column;
         }
     }
-    return {source + ":" + std::to_string(line) + ":" + std::to_string(column + 1), std::string("invalid JSON: ") + what,
-            ""};
+    return {source + ":" + std::to_string(line) + ":" + std::to_string(column + 1),
+            std::string("invalid JSON: ") + what, ""};
 }
 
 } // namespace

@@ -1,6 +1,6 @@
 // Validation of a RobotProfile: every problem with its values, each naming the column, the field and the reason.
-#include "core/profile/robot_profile.h"
 #include "core/profile/profile_text.h"
+#include "core/profile/robot_profile.h"
 
 #include <algorithm>
 #include <cmath>
@@ -62,14 +62,16 @@ void validateColumn(const ColumnProfile& c, int index, std::vector<ProfileError>
                    text::mm(c.minDropMm),
                "maxDropMm");
     else if (c.heightMm > 0 && c.maxDropMm > c.heightMm)
-        ck.add("maximum drop " + text::mm(c.maxDropMm) + " goes below the bed (column height " + text::mm(c.heightMm) + ")",
+        ck.add("maximum drop " + text::mm(c.maxDropMm) + " goes below the bed (column height " + text::mm(c.heightMm) +
+                   ")",
                "maxDropMm");
     if (c.minTiltRad < 0)
         ck.add("minimum tilt must not be negative, got " + text::deg(c.minTiltRad), "minTiltDeg");
     if (c.maxTiltRad > kHalfPi)
         ck.add("maximum tilt must not exceed 90°, got " + text::deg(c.maxTiltRad), "maxTiltDeg");
     if (c.minTiltRad >= c.maxTiltRad)
-        ck.add("tilt range is empty: minimum " + text::deg(c.minTiltRad) + " is not below maximum " + text::deg(c.maxTiltRad),
+        ck.add("tilt range is empty: minimum " + text::deg(c.minTiltRad) + " is not below maximum " +
+                   text::deg(c.maxTiltRad),
                "maxTiltDeg");
     if (c.linkMm > 0) {
         const double d = std::hypot(c.effectorOffsetXMm - c.axisXMm, c.effectorOffsetYMm - c.axisYMm);
@@ -87,7 +89,8 @@ void validateWhole(const RobotProfile& p, std::vector<ProfileError>& errors) {
     Checker ck{errors, "profile"};
     const portable::ForwardSolver<double> fk(p.geometry<double>());
     if (!fk.valid) {
-        ck.add("the column axes (less the effector offsets) lie on one line: the drops do not fix the effector position");
+        ck.add(
+            "the column axes (less the effector offsets) lie on one line: the drops do not fix the effector position");
         return;
     }
     double lowZ = p.minZMm, highZ = std::numeric_limits<double>::infinity();
@@ -125,7 +128,8 @@ std::vector<ProfileError> validate(const RobotProfile& p) {
     if (!ck.finite(p.singularityMarginRad, "singularityMarginDeg")) {
         usable = false;
     } else if (p.singularityMarginRad < 0 || p.singularityMarginRad >= kHalfPi) {
-        ck.add("singularity margin must lie in [0°, 90°), got " + text::deg(p.singularityMarginRad), "singularityMarginDeg");
+        ck.add("singularity margin must lie in [0°, 90°), got " + text::deg(p.singularityMarginRad),
+               "singularityMarginDeg");
         usable = false;
     }
     for (int i = 0; i < kColumnCount; ++i)

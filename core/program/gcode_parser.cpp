@@ -16,15 +16,20 @@ namespace delta {
 
 namespace {
 
-constexpr std::uint32_t bit(char letter) { return 1u << (letter - 'A'); }
+constexpr std::uint32_t bit(char letter) {
+    return 1u << (letter - 'A');
+}
 constexpr std::uint32_t kAxes = bit('X') | bit('Y') | bit('Z');
-constexpr std::uint32_t kParams =
-    kAxes | bit('F') | bit('I') | bit('J') | bit('R') | bit('P') | bit('S') | bit('N');
+constexpr std::uint32_t kParams = kAxes | bit('F') | bit('I') | bit('J') | bit('R') | bit('P') | bit('S') | bit('N');
 
 // Command codes: G and M numbers times ten (G38.2 → 382), M offset so that they never meet G.
 constexpr int kM = 100000;
-constexpr int g(int n) { return n * 10; }
-constexpr int m(int n) { return kM + n * 10; }
+constexpr int g(int n) {
+    return n * 10;
+}
+constexpr int m(int n) {
+    return kM + n * 10;
+}
 
 std::string commandName(int code) {
     const bool isM = code >= kM;
@@ -100,7 +105,9 @@ inline unsigned xorBytes(const char* b, const char* e) {
     return x;
 }
 
-inline bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+inline bool isSpace(char c) {
+    return c == ' ' || c == '\t' || c == '\r';
+}
 
 std::string_view trim(const char* b, const char* e) {
     while (b < e && isSpace(*b))
@@ -113,13 +120,13 @@ std::string_view trim(const char* b, const char* e) {
 } // namespace
 
 struct GcodeParser::Block {
-    const char* begin = nullptr;  // the line, for error messages and the checksum
+    const char* begin = nullptr; // the line, for error messages and the checksum
     const char* end = nullptr;
-    std::uint32_t seen = 0;    // parameter letters present
-    std::uint32_t valued = 0;  // ... and those that had a number
+    std::uint32_t seen = 0;   // parameter letters present
+    std::uint32_t valued = 0; // ... and those that had a number
     double value[26];
     std::uint32_t col[26];
-    int action = -1;  // the one command of the line (code as above), −1 if none; the modal motion after resolveAction
+    int action = -1; // the one command of the line (code as above), −1 if none; the modal motion after resolveAction
     std::uint32_t actionCol = 0;
     std::array<int, 6> settings{};
     int settingCount = 0;
@@ -193,7 +200,7 @@ void GcodeParser::drainInto(Program& out) {
 
 // Errors are the rare path: kept out of line so the per-line steps inline into scan and execute.
 [[gnu::cold, gnu::noinline]] void GcodeParser::error(const char* begin, const char* end, std::uint32_t column,
-                                                    std::string reason) {
+                                                     std::string reason) {
     ++errorCount_;
     if (errors_.size() >= opt_.maxErrors)
         return;
@@ -342,8 +349,8 @@ bool GcodeParser::scanChecksum(Block& b, const char* star) {
     const unsigned x = xorBytes(b.begin, star);
     if (x != static_cast<unsigned>(sum)) {
         error(b, b.colOf(star),
-              "checksum mismatch: the line says *" + std::to_string(static_cast<unsigned>(sum)) +
-                  ", its bytes give *" + std::to_string(x));
+              "checksum mismatch: the line says *" + std::to_string(static_cast<unsigned>(sum)) + ", its bytes give *" +
+                  std::to_string(x));
         return false;
     }
     return true;
@@ -371,7 +378,7 @@ bool GcodeParser::scanChecksum(Block& b, const char* star) {
     if (p < end && (static_cast<unsigned char>(*p - '0') < 10 || *p == '.' || *p == '-' || *p == '+')) {
         const char* after = parseNumber(p, end, w.value);
         if (!after || (after < end && (static_cast<unsigned char>(*after - '0') < 10 || *after == '.' ||
-                                        *after == '-' || *after == '+' || *after == ','))) {
+                                       *after == '-' || *after == '+' || *after == ','))) {
             error(b, w.numberCol, "malformed number");
             return nullptr;
         }
@@ -406,7 +413,8 @@ bool GcodeParser::scanChecksum(Block& b, const char* star) {
         if (b.settingCount < static_cast<int>(b.settings.size()))
             b.settings[b.settingCount++] = full;
     } else if (b.action >= 0) {
-        error(b, w.wordCol, "two commands on one line: '" + commandName(b.action) + "' and '" + commandName(full) + "'");
+        error(b, w.wordCol,
+              "two commands on one line: '" + commandName(b.action) + "' and '" + commandName(full) + "'");
         return false;
     } else {
         b.action = full;
@@ -460,33 +468,54 @@ template <void (GcodeParser::*Handler)(GcodeParser::Block&)>
 // parameter words the command accepts (and, for G28, those that may go without a number) beside its
 // handler. A code not listed is an unsupported command.
 void GcodeParser::execute(Block& b) {
-    if (!checkLineNumber(b))  // a line out of sequence does nothing
+    if (!checkLineNumber(b)) // a line out of sequence does nothing
         return;
     applySettings(b);
     if (!resolveAction(b))
         return;
     constexpr std::uint32_t kArc = kAxes | bit('F') | bit('I') | bit('J') | bit('R');
     switch (b.action) {
-    case -1: return run<&GcodeParser::runNoCommand>(b, bit('F'));
-    case g(0): return run<&GcodeParser::runLinear>(b, kAxes | bit('F'));
-    case g(1): return run<&GcodeParser::runLinear>(b, kAxes | bit('F'));
-    case g(2): return run<&GcodeParser::runArc>(b, kArc);
-    case g(3): return run<&GcodeParser::runArc>(b, kArc);
-    case g(4): return run<&GcodeParser::runDwell>(b, bit('P') | bit('S'));
-    case g(28): return run<&GcodeParser::runHome>(b, kAxes, kAxes);  // axis flags: "G28 X"
-    case g(92): return run<&GcodeParser::runSetPosition>(b, kAxes);
-    case m(280): return run<&GcodeParser::runServo>(b, bit('P') | bit('S'));
-    case m(110): return run<&GcodeParser::runSetLineNumber>(b, bit('N'));
-    case m(2): return run<&GcodeParser::runEnd>(b, 0);
-    case m(30): return run<&GcodeParser::runEnd>(b, 0);
-    case m(17): return run<&GcodeParser::runDeviceOnly>(b, 0);
-    case m(18): return run<&GcodeParser::runDeviceOnly>(b, 0);
-    case m(84): return run<&GcodeParser::runDeviceOnly>(b, 0);
-    case m(114): return run<&GcodeParser::runDeviceOnly>(b, 0);
-    case m(115): return run<&GcodeParser::runDeviceOnly>(b, 0);
-    case m(119): return run<&GcodeParser::runDeviceOnly>(b, 0);
-    case m(400): return run<&GcodeParser::runDeviceOnly>(b, 0);
-    default: error(b, b.actionCol, "unsupported command " + commandName(b.action)); return;
+    case -1:
+        return run<&GcodeParser::runNoCommand>(b, bit('F'));
+    case g(0):
+        return run<&GcodeParser::runLinear>(b, kAxes | bit('F'));
+    case g(1):
+        return run<&GcodeParser::runLinear>(b, kAxes | bit('F'));
+    case g(2):
+        return run<&GcodeParser::runArc>(b, kArc);
+    case g(3):
+        return run<&GcodeParser::runArc>(b, kArc);
+    case g(4):
+        return run<&GcodeParser::runDwell>(b, bit('P') | bit('S'));
+    case g(28):
+        return run<&GcodeParser::runHome>(b, kAxes, kAxes); // axis flags: "G28 X"
+    case g(92):
+        return run<&GcodeParser::runSetPosition>(b, kAxes);
+    case m(280):
+        return run<&GcodeParser::runServo>(b, bit('P') | bit('S'));
+    case m(110):
+        return run<&GcodeParser::runSetLineNumber>(b, bit('N'));
+    case m(2):
+        return run<&GcodeParser::runEnd>(b, 0);
+    case m(30):
+        return run<&GcodeParser::runEnd>(b, 0);
+    case m(17):
+        return run<&GcodeParser::runDeviceOnly>(b, 0);
+    case m(18):
+        return run<&GcodeParser::runDeviceOnly>(b, 0);
+    case m(84):
+        return run<&GcodeParser::runDeviceOnly>(b, 0);
+    case m(114):
+        return run<&GcodeParser::runDeviceOnly>(b, 0);
+    case m(115):
+        return run<&GcodeParser::runDeviceOnly>(b, 0);
+    case m(119):
+        return run<&GcodeParser::runDeviceOnly>(b, 0);
+    case m(400):
+        return run<&GcodeParser::runDeviceOnly>(b, 0);
+    default:
+        error(b, b.actionCol, "unsupported command " + commandName(b.action));
+        return;
     }
 }
 
@@ -508,11 +537,20 @@ void GcodeParser::execute(Block& b) {
     b.relative = relative_;
     for (int i = 0; i < b.settingCount; ++i) {
         switch (b.settings[i]) {
-        case g(20): b.unit = 25.4; break;
-        case g(21): b.unit = 1.0; break;
-        case g(90): b.relative = false; break;
-        case g(91): b.relative = true; break;
-        default: break;  // G17 (XY plane) and G94 (feed per minute) are how this parser works anyway
+        case g(20):
+            b.unit = 25.4;
+            break;
+        case g(21):
+            b.unit = 1.0;
+            break;
+        case g(90):
+            b.relative = false;
+            break;
+        case g(91):
+            b.relative = true;
+            break;
+        default:
+            break; // G17 (XY plane) and G94 (feed per minute) are how this parser works anyway
         }
     }
 }
@@ -598,7 +636,9 @@ void GcodeParser::execute(Block& b) {
 }
 
 // Words: F. A line of settings, feed or comments only.
-void GcodeParser::runNoCommand(Block& b) { commitLine(b); }
+void GcodeParser::runNoCommand(Block& b) {
+    commitLine(b);
+}
 
 // G0 / G1. Words: X Y Z F.
 [[gnu::always_inline]] void GcodeParser::runLinear(Block& b) {
@@ -727,7 +767,9 @@ void GcodeParser::runEnd(Block& b) {
 }
 
 // M17, M18, M84, M114, M115, M119, M400. No words: device commands, no program step.
-void GcodeParser::runDeviceOnly(Block& b) { commitLine(b); }
+void GcodeParser::runDeviceOnly(Block& b) {
+    commitLine(b);
+}
 
 [[gnu::always_inline]] void GcodeParser::emitMove(const Eigen::Vector3d& t, bool rapid) {
     Step s = Step::move(t, feedMmPerS_, rapid, lineNo_);

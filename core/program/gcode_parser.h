@@ -16,24 +16,24 @@
 namespace delta {
 
 struct GcodeOptions {
-    double arcToleranceMm = 0.01;        // G2/G3: largest distance of a chord from the true arc
-    double arcRadiusToleranceMm = 0.05;  // G2/G3 with I J: start and end radius may differ this much
-    Eigen::Vector3d startMm{0, 0, 300};  // position before the first line
-    Eigen::Vector3d homeMm{0, 0, 300};   // position after G28 (see homePositionMm() for a profile's)
-    bool penMoves = true;                // a move that changes only Z becomes PenDown (down) / PenUp (up)
-    int gripperServo = 0;                // M280 P on this servo is the gripper ...
-    double gripperOpenDeg = 40;          // ... and an angle nearer this one is a release (GripperOpen)
-    double gripperClosedDeg = 100;       // ... nearer this one a grip (GripperClose)
-    bool keepComments = true;            // comments become Comment steps
-    bool checkLineNumbers = false;       // N words must count up by one (M110 N sets the next)
-    std::size_t maxLineLength = 4096;    // longer lines are an error (bounded memory)
-    std::size_t maxErrors = 100;         // errors after this many are counted, not stored
+    double arcToleranceMm = 0.01;       // G2/G3: largest distance of a chord from the true arc
+    double arcRadiusToleranceMm = 0.05; // G2/G3 with I J: start and end radius may differ this much
+    Eigen::Vector3d startMm{0, 0, 300}; // position before the first line
+    Eigen::Vector3d homeMm{0, 0, 300};  // position after G28 (see homePositionMm() for a profile's)
+    bool penMoves = true;               // a move that changes only Z becomes PenDown (down) / PenUp (up)
+    int gripperServo = 0;               // M280 P on this servo is the gripper ...
+    double gripperOpenDeg = 40;         // ... and an angle nearer this one is a release (GripperOpen)
+    double gripperClosedDeg = 100;      // ... nearer this one a grip (GripperClose)
+    bool keepComments = true;           // comments become Comment steps
+    bool checkLineNumbers = false;      // N words must count up by one (M110 N sets the next)
+    std::size_t maxLineLength = 4096;   // longer lines are an error (bounded memory)
+    std::size_t maxErrors = 100;        // errors after this many are counted, not stored
 };
 
 struct GcodeError {
-    std::uint32_t line = 0;    // 1-based
-    std::uint32_t column = 0;  // 1-based byte column of the offending word or character
-    std::string lineText;      // the line as read (shortened past 80 characters)
+    std::uint32_t line = 0;   // 1-based
+    std::uint32_t column = 0; // 1-based byte column of the offending word or character
+    std::string lineText;     // the line as read (shortened past 80 characters)
     std::string reason;
     // "line 12, column 5: 'G1 X1..2': malformed number", prefixed by "<source>: " when given.
     std::string toString(std::string_view source = {}) const;
@@ -61,8 +61,8 @@ public:
     std::uint32_t linesRead() const { return lineNo_; }
 
 private:
-    struct Block;    // one line's words, comments and line number
-    struct Word;     // one word as read
+    struct Block; // one line's words, comments and line number
+    struct Word;  // one word as read
     void parseLine(const char* begin, const char* end);
 
     // scan: the line into a Block (false after reporting an error). The steps marked inline are
@@ -117,14 +117,14 @@ private:
     std::uint32_t lineNo_ = 0;
 
     // Modal state.
-    Eigen::Vector3d pos_;            // current position, robot frame [mm]
-    Eigen::Vector3d offset_{0, 0, 0};  // G92: robot frame = program coordinates + offset
-    double unitMm_ = 1.0;            // G21: 1, G20: 25.4
-    bool relative_ = false;          // G91
-    int motion_ = -1;                // last G0..G3, −1 before any
-    double feedMmPerS_ = 0;          // 0 until an F word
-    long nextLineNumber_ = -1;       // checkLineNumbers: the expected N (−1: any)
-    bool ended_ = false;             // after M2/M30 the rest is ignored
+    Eigen::Vector3d pos_;             // current position, robot frame [mm]
+    Eigen::Vector3d offset_{0, 0, 0}; // G92: robot frame = program coordinates + offset
+    double unitMm_ = 1.0;             // G21: 1, G20: 25.4
+    bool relative_ = false;           // G91
+    int motion_ = -1;                 // last G0..G3, −1 before any
+    double feedMmPerS_ = 0;           // 0 until an F word
+    long nextLineNumber_ = -1;        // checkLineNumbers: the expected N (−1: any)
+    bool ended_ = false;              // after M2/M30 the rest is ignored
 };
 
 struct GcodeParse {

@@ -1,8 +1,8 @@
 // G-code writer: one line per step, coordinates trimmed to the shortest fixed-point text.
 #include "core/program/gcode_writer.h"
 
-#include "core/program/gcode_parser.h"
 #include "core/base/number_format.h"
+#include "core/program/gcode_parser.h"
 
 #include <array>
 #include <ostream>
@@ -32,10 +32,10 @@ void writeGcode(std::ostream& out, const Program& program, const GcodeWriteOptio
         emit("G21");
         emit("G90");
     }
-    std::array<std::string, 3> written;  // last written text per axis
-    bool known = false;                  // false: the next move writes every axis
-    std::string feedText;                // last written F
-    bool feedFromRapid = false;          // ... and it was written on a G0
+    std::array<std::string, 3> written; // last written text per axis
+    bool known = false;                 // false: the next move writes every axis
+    std::string feedText;               // last written F
+    bool feedFromRapid = false;         // ... and it was written on a G0
     constexpr char kAxis[3] = {'X', 'Y', 'Z'};
     for (const Step& s : program.steps) {
         line.clear();
@@ -49,7 +49,7 @@ void writeGcode(std::ostream& out, const Program& program, const GcodeWriteOptio
             // long for the parser to read back (the parser trims the space either way).
             const char* lead = text.size() + 2 > GcodeOptions{}.maxLineLength ? ";" : "; ";
             if (options.lineNumbers) {
-                out << lead << text << '\n';  // comments are not numbered: they never reach the wire
+                out << lead << text << '\n'; // comments are not numbered: they never reach the wire
                 continue;
             }
             line = lead + text;
@@ -90,7 +90,9 @@ void writeGcode(std::ostream& out, const Program& program, const GcodeWriteOptio
         case StepKind::GripperOpen:
             line = "M280 P" + std::to_string(int(s.servo)) + " S" + formatNumber(s.angleDeg, options.decimals);
             break;
-        case StepKind::Dwell: line = "G4 S" + formatNumber(s.dwellS, options.decimals); break;
+        case StepKind::Dwell:
+            line = "G4 S" + formatNumber(s.dwellS, options.decimals);
+            break;
         case StepKind::Home:
             line = "G28";
             known = false;

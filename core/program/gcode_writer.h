@@ -9,9 +9,9 @@
 namespace delta {
 
 struct GcodeWriteOptions {
-    int decimals = 3;          // coordinates and angles; feeds are written in mm/min with the same decimals
-    bool header = true;        // start with "G21" and "G90" (millimetres, absolute)
-    bool lineNumbers = false;  // "N<n> ... *<checksum>" on every line (Marlin framing)
+    int decimals = 3;         // coordinates and angles; feeds are written in mm/min with the same decimals
+    bool header = true;       // start with "G21" and "G90" (millimetres, absolute)
+    bool lineNumbers = false; // "N<n> ... *<checksum>" on every line (Marlin framing)
 };
 
 // Writes the program; the first move and the first move after a G28 give all three axes, later

@@ -11,10 +11,10 @@ namespace delta {
 
 // Pen-up travel in XY from the start through every stroke [mm].
 struct TravelReport {
-    double givenOrderMm = 0;        // strokes as they are in the sketch
-    double nearestNeighbourMm = 0;  // after the greedy pass
-    double twoOptMm = 0;            // after 2-opt
-    double optimisedMm = 0;         // after choosing where closed strokes start (what the program does)
+    double givenOrderMm = 0;       // strokes as they are in the sketch
+    double nearestNeighbourMm = 0; // after the greedy pass
+    double twoOptMm = 0;           // after 2-opt
+    double optimisedMm = 0;        // after choosing where closed strokes start (what the program does)
     std::size_t strokes = 0;
     std::size_t penLifts = 0;
 };
@@ -39,13 +39,13 @@ struct PickPlaceItem {
 };
 
 struct PickPlaceOptions {
-    double approachHeightMm = 40;     // straight down from this far above pick and place points
-    double gripAngleDeg = 100;        // M280 S for closing on an object (thesis commandType 2)
-    double releaseAngleDeg = 40;      // M280 S for opening (thesis commandType 3)
-    int servo = 0;                    // M280 P
-    double dwellS = 0.5;              // after every grip and release: the servo settles
-    double travelFeedMmPerS = 80;     // rapid moves between approach points
-    double approachFeedMmPerS = 20;   // the vertical approach and retreat
+    double approachHeightMm = 40;   // straight down from this far above pick and place points
+    double gripAngleDeg = 100;      // M280 S for closing on an object (thesis commandType 2)
+    double releaseAngleDeg = 40;    // M280 S for opening (thesis commandType 3)
+    int servo = 0;                  // M280 P
+    double dwellS = 0.5;            // after every grip and release: the servo settles
+    double travelFeedMmPerS = 80;   // rapid moves between approach points
+    double approachFeedMmPerS = 20; // the vertical approach and retreat
     bool homeFirst = true;
     bool operator==(const PickPlaceOptions&) const = default;
 };

@@ -1,7 +1,7 @@
 // Sketch and pick-and-place documents as versioned JSON: strict loading with paths in every error, atomic saving.
-#include "core/program/generator.h"
 #include "core/base/atomic_file.h"
 #include "core/base/json_reader.h"
+#include "core/program/generator.h"
 #include "core/program/sketch.h"
 
 #include <cmath>
@@ -12,8 +12,8 @@
 
 namespace delta {
 
-using nlohmann::json;
 using jsonread::Reader;
+using nlohmann::json;
 
 namespace {
 
@@ -21,8 +21,12 @@ constexpr const char* kSketchFormat = "deltastudio-sketch";
 constexpr const char* kPickPlaceFormat = "deltastudio-pick-place";
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-json vec(const Eigen::Vector2d& v) { return json::array({v.x(), v.y()}); }
-json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+json vec(const Eigen::Vector2d& v) {
+    return json::array({v.x(), v.y()});
+}
+json vec(const Eigen::Vector3d& v) {
+    return json::array({v.x(), v.y(), v.z()});
+}
 
 bool readFile(const std::string& path, std::string& text) {
     std::ifstream in(path, std::ios::binary);
@@ -160,7 +164,9 @@ struct ShapeWriter {
             pts.push_back(vec(q));
         return {{"type", "polyline"}, {"pointsMm", pts}, {"closed", p.closed}};
     }
-    json operator()(const SketchLine& l) const { return {{"type", "line"}, {"fromMm", vec(l.from)}, {"toMm", vec(l.to)}}; }
+    json operator()(const SketchLine& l) const {
+        return {{"type", "line"}, {"fromMm", vec(l.from)}, {"toMm", vec(l.to)}};
+    }
     json operator()(const SketchRect& r) const {
         return {{"type", "rect"}, {"cornerMm", vec(r.corner)}, {"widthMm", r.widthMm}, {"heightMm", r.heightMm}};
     }
@@ -202,7 +208,9 @@ SketchLoad sketchFromJson(const std::string& text, const std::string& sourceName
     return out;
 }
 
-SketchLoad loadSketchFile(const std::string& path) { return loadFile<SketchLoad>(path, sketchFromJson); }
+SketchLoad loadSketchFile(const std::string& path) {
+    return loadFile<SketchLoad>(path, sketchFromJson);
+}
 
 std::string sketchToJson(const Sketch& sketch) {
     json shapes = json::array();
@@ -250,7 +258,8 @@ PickPlaceLoad pickPlaceFromJson(const std::string& text, const std::string& sour
                     "approachFeedMmPerS", "homeFirst"});
             if (r.number(o, "approachHeightMm", "options", p.approachHeightMm, false))
                 positive(r, "options.approachHeightMm", p.approachHeightMm);
-            for (auto [key, value] : {std::pair{"gripAngleDeg", &p.gripAngleDeg}, {"releaseAngleDeg", &p.releaseAngleDeg}})
+            for (auto [key, value] :
+                 {std::pair{"gripAngleDeg", &p.gripAngleDeg}, {"releaseAngleDeg", &p.releaseAngleDeg}})
                 if (r.number(o, key, "options", *value, false) && !(*value >= 0 && *value <= 180))
                     r.error(std::string("options.") + key, "must lie in 0..180 degrees");
             double servo = p.servo;
@@ -293,7 +302,9 @@ PickPlaceLoad pickPlaceFromJson(const std::string& text, const std::string& sour
     return out;
 }
 
-PickPlaceLoad loadPickPlaceFile(const std::string& path) { return loadFile<PickPlaceLoad>(path, pickPlaceFromJson); }
+PickPlaceLoad loadPickPlaceFile(const std::string& path) {
+    return loadFile<PickPlaceLoad>(path, pickPlaceFromJson);
+}
 
 std::string pickPlaceToJson(const PickPlaceJob& job) {
     const PickPlaceOptions& o = job.options;

@@ -11,7 +11,9 @@ namespace {
 // the release at the end of poll(): more than 20 ms, in whole control ticks of 1 ms).
 constexpr double kHoldBackS = 0.021;
 
-bool positive(float v) { return std::isfinite(v) && v > 0; }
+bool positive(float v) {
+    return std::isfinite(v) && v > 0;
+}
 } // namespace
 
 std::string MachineMotion::invalid() const {
@@ -54,7 +56,7 @@ void JobTime::runHead() {
     clockS_ += double(m.total);
     head_ = (head_ + 1) % slots_;
     --count_;
-    locked_ = count_ > 0;  // the next move starts as this one ends, with the plan it has now
+    locked_ = count_ > 0; // the next move starts as this one ends, with the plan it has now
 }
 
 bool JobTime::drain(bool holdBack, bool settled) {
@@ -63,7 +65,7 @@ bool JobTime::drain(bool holdBack, bool settled) {
     // A run shorter than half the queue waits for the hold-back to lapse before it starts (at the
     // end of the job it starts at once: no command is left in the firmware's buffer).
     if (!locked_) {
-        mark(at(0).line);  // the run's first line waits from here
+        mark(at(0).line); // the run's first line waits from here
         if (holdBack && count_ < slots_ / 2)
             clockS_ += kHoldBackS;
         locked_ = true;
@@ -83,7 +85,7 @@ void JobTime::move(const Eigen::Vector3d& targetMm, bool rapid, double feedMmPer
     const float speed =
         portable::plan::moveSpeed(motion_.geometry, motion_.limits, end_, target, rapid, float(feedMmPerS));
     if (count_ == slots_)
-        runHead();  // the firmware takes the move once a slot is free
+        runHead(); // the firmware takes the move once a slot is free
     Move& m = at(count_);
     const Move* prev = count_ > 0 ? &at(count_ - 1) : nullptr;
     if (!portable::plan::setUp(m, prev, end_, target, speed, motion_.limits.accelMmPerS2,
@@ -96,7 +98,7 @@ void JobTime::move(const Eigen::Vector3d& targetMm, bool rapid, double feedMmPer
     ++moves_;
     replan();
     if (!locked_ && count_ >= slots_ / 2)
-        locked_ = true;  // released: the first move of the run starts with what is queued now
+        locked_ = true; // released: the first move of the run starts with what is queued now
 }
 
 void JobTime::dwell(double seconds, std::uint64_t line) {
@@ -106,7 +108,9 @@ void JobTime::dwell(double seconds, std::uint64_t line) {
     clockS_ += std::floor(seconds * 1000.0 + 1e-9) / 1000.0;
 }
 
-void JobTime::waitForMotion(bool settled) { drain(true, settled); }
+void JobTime::waitForMotion(bool settled) {
+    drain(true, settled);
+}
 
 void JobTime::home(std::uint64_t line) {
     drain();
@@ -120,15 +124,22 @@ void JobTime::add(const Step& s) {
     switch (s.kind) {
     case StepKind::Move:
     case StepKind::PenDown:
-    case StepKind::PenUp: move(s.target, s.rapid, s.feedMmPerS, s.line); break;
-    case StepKind::Dwell: dwell(s.dwellS, s.line); break;
-    case StepKind::Home: home(s.line); break;
+    case StepKind::PenUp:
+        move(s.target, s.rapid, s.feedMmPerS, s.line);
+        break;
+    case StepKind::Dwell:
+        dwell(s.dwellS, s.line);
+        break;
+    case StepKind::Home:
+        home(s.line);
+        break;
     case StepKind::GripperClose:
     case StepKind::GripperOpen: // M280 waits for the moves before it to end and the runners to settle
         drain(true, true);
         mark(s.line);
         break;
-    case StepKind::Comment: break;
+    case StepKind::Comment:
+        break;
     }
 }
 

@@ -1,4 +1,5 @@
-// JobTime: how long the robot takes for a job, planned offline with the firmware's own rules (core/portable/motion_plan.h) and limits.
+// JobTime: how long the robot takes for a job, planned offline with the firmware's own rules
+// (core/portable/motion_plan.h) and limits.
 //
 // The firmware plans each G0/G1 at its feed capped by M1105 V and R (runner speed), with
 // trapezoids at A and junction look-ahead over its planner's slots; the move being executed is
@@ -26,9 +27,9 @@ namespace delta {
 
 // What the firmware plans with, as it reported it (M503: M665, M1105, M1106).
 struct MachineMotion {
-    portable::plan::Limits limits{};       // M1105 V A J R
-    portable::Geometry<float> geometry{};  // M665: the columns (for the runner-speed cap)
-    int plannerSlots = 8;                  // the firmware's look-ahead (DELTA_FW_PLANNER_SLOTS)
+    portable::plan::Limits limits{};      // M1105 V A J R
+    portable::Geometry<float> geometry{}; // M665: the columns (for the runner-speed cap)
+    int plannerSlots = 8;                 // the firmware's look-ahead (DELTA_FW_PLANNER_SLOTS)
     // M1106 S: after moves, G4 and M400 wait until every runner has been within tolerance this
     // long. The least such a wait takes (a plant that overshoots takes longer).
     double settleS = 0;
@@ -45,11 +46,11 @@ public:
     // The job in order, `line` its 1-based source line (non-decreasing). Targets in the machine
     // frame (G92 applied), feeds in mm/s (G0: rapid, at V).
     void move(const Eigen::Vector3d& targetMm, bool rapid, double feedMmPerS, std::uint64_t line);
-    void dwell(double seconds, std::uint64_t line);  // G4: the moves before it end first
+    void dwell(double seconds, std::uint64_t line); // G4: the moves before it end first
     // M400, M18/M84 (settled: they wait for the runners to settle too), G92 (not): the moves
     // before it end.
     void waitForMotion(bool settled);
-    void home(std::uint64_t line);                   // G28: its own time not estimated
+    void home(std::uint64_t line); // G28: its own time not estimated
     // A parsed step: moves, dwells and homing as above; the gripper (M280) waits, as the firmware
     // does, for the moves before it to end and the runners to settle; comments take no time.
     void add(const Step& step);
@@ -73,7 +74,7 @@ private:
     };
     Move& at(int k) { return ring_[(head_ + k) % slots_]; }
     void replan();
-    void runHead();       // the head move is executed: its time, then the next is locked
+    void runHead(); // the head move is executed: its time, then the next is locked
     // The queue runs to rest (then, with `settled`, the runners settle); false when it was empty.
     bool drain(bool holdBack = true, bool settled = false);
     void mark(std::uint64_t line);

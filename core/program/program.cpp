@@ -8,14 +8,22 @@ namespace delta {
 
 const char* stepKindName(StepKind kind) {
     switch (kind) {
-    case StepKind::Move: return "move";
-    case StepKind::PenDown: return "pen down";
-    case StepKind::PenUp: return "pen up";
-    case StepKind::GripperClose: return "gripper close";
-    case StepKind::GripperOpen: return "gripper open";
-    case StepKind::Dwell: return "dwell";
-    case StepKind::Home: return "home";
-    case StepKind::Comment: return "comment";
+    case StepKind::Move:
+        return "move";
+    case StepKind::PenDown:
+        return "pen down";
+    case StepKind::PenUp:
+        return "pen up";
+    case StepKind::GripperClose:
+        return "gripper close";
+    case StepKind::GripperOpen:
+        return "gripper open";
+    case StepKind::Dwell:
+        return "dwell";
+    case StepKind::Home:
+        return "home";
+    case StepKind::Comment:
+        return "comment";
     }
     return "unknown";
 }
@@ -96,7 +104,9 @@ Eigen::Vector3d Program::positionBefore(std::size_t i) const {
 }
 
 namespace {
-bool near(double a, double b, double tol) { return std::abs(a - b) <= tol; }
+bool near(double a, double b, double tol) {
+    return std::abs(a - b) <= tol;
+}
 } // namespace
 
 std::string compareProgram(const Program& a, const Program& b, double tol) {

@@ -1,4 +1,5 @@
-// core::Program: the robot job as a list of steps (moves, pen, gripper, dwell, home, comments), each tied to its source line.
+// core::Program: the robot job as a list of steps (moves, pen, gripper, dwell, home, comments), each tied to its source
+// line.
 #pragma once
 
 #include <Eigen/Core>
@@ -14,28 +15,28 @@ namespace delta {
 // change only Z (the pen goes onto / off the paper), kept apart so that drawing and travel can be
 // told apart without guessing from heights.
 enum class StepKind : std::uint8_t {
-    Move,          // straight move to `target` (rapid or linear, see `rapid`)
-    PenDown,       // vertical move down onto the drawing surface
-    PenUp,         // vertical move up off the drawing surface
-    GripperClose,  // grip: servo `servo` to `angleDeg` (the thesis' commandType 2)
-    GripperOpen,   // release: servo `servo` to `angleDeg` (the thesis' commandType 3)
-    Dwell,         // wait `dwellS` seconds
-    Home,          // home all columns; afterwards the effector is at the home position
-    Comment,       // a comment or label; `textIndex` points into Program::texts
+    Move,         // straight move to `target` (rapid or linear, see `rapid`)
+    PenDown,      // vertical move down onto the drawing surface
+    PenUp,        // vertical move up off the drawing surface
+    GripperClose, // grip: servo `servo` to `angleDeg` (the thesis' commandType 2)
+    GripperOpen,  // release: servo `servo` to `angleDeg` (the thesis' commandType 3)
+    Dwell,        // wait `dwellS` seconds
+    Home,         // home all columns; afterwards the effector is at the home position
+    Comment,      // a comment or label; `textIndex` points into Program::texts
 };
 
 const char* stepKindName(StepKind kind);
 
 struct Step {
     StepKind kind = StepKind::Comment;
-    bool rapid = false;             // moves: G0 (travel) rather than G1
-    std::uint8_t servo = 0;         // gripper steps: servo index (M280 P)
-    std::uint32_t line = 0;         // 1-based source line; 0 when the step has no source text
-    Eigen::Vector3d target{0, 0, 0};  // moves: end point in the robot frame [mm]
-    double feedMmPerS = 0;          // moves: feed along the path [mm/s]
-    double angleDeg = 0;            // gripper steps: servo angle [deg], as M280 S
-    double dwellS = 0;              // dwell [s]
-    std::uint32_t textIndex = 0;    // comments: index into Program::texts
+    bool rapid = false;              // moves: G0 (travel) rather than G1
+    std::uint8_t servo = 0;          // gripper steps: servo index (M280 P)
+    std::uint32_t line = 0;          // 1-based source line; 0 when the step has no source text
+    Eigen::Vector3d target{0, 0, 0}; // moves: end point in the robot frame [mm]
+    double feedMmPerS = 0;           // moves: feed along the path [mm/s]
+    double angleDeg = 0;             // gripper steps: servo angle [deg], as M280 S
+    double dwellS = 0;               // dwell [s]
+    std::uint32_t textIndex = 0;     // comments: index into Program::texts
 
     bool isMove() const { return kind == StepKind::Move || kind == StepKind::PenDown || kind == StepKind::PenUp; }
 
@@ -50,8 +51,8 @@ struct Step {
 struct Program {
     std::vector<Step> steps;
     std::vector<std::string> texts;
-    Eigen::Vector3d startMm{0, 0, 0};  // where the effector is before the first step
-    Eigen::Vector3d homeMm{0, 0, 0};   // where a Home step leaves the effector
+    Eigen::Vector3d startMm{0, 0, 0}; // where the effector is before the first step
+    Eigen::Vector3d homeMm{0, 0, 0};  // where a Home step leaves the effector
 
     void addComment(std::string_view text, std::uint32_t line = 0);
     std::string_view commentText(const Step& s) const { return texts[s.textIndex]; }

@@ -1,8 +1,8 @@
 // Program validation: each move's straight segment through core/kinematics' exact segment check.
 #include "core/program/program_validation.h"
 
-#include "core/kinematics/kinematics.h"
 #include "core/base/number_format.h"
+#include "core/kinematics/kinematics.h"
 
 #include <stdexcept>
 
@@ -30,7 +30,8 @@ Eigen::Vector3d homePositionMm(const RobotProfile& profile, double parkBelowTopM
                       Drops::Constant(parkBelowTopMm);
     const std::optional<Eigen::Vector3d> p = k.forward(top);
     if (!p)
-        throw std::invalid_argument("profile '" + profile.name + "': the links cannot meet with every runner at the top");
+        throw std::invalid_argument("profile '" + profile.name +
+                                    "': the links cannot meet with every runner at the top");
     return *p;
 }
 
@@ -51,7 +52,8 @@ ProgramValidation validateProgram(const Program& program, const RobotProfile& pr
             at = program.homeMm;
             continue;
         }
-        if ((s.kind == StepKind::GripperClose || s.kind == StepKind::GripperOpen) && !(s.angleDeg >= 0 && s.angleDeg <= 180)) {
+        if ((s.kind == StepKind::GripperClose || s.kind == StepKind::GripperOpen) &&
+            !(s.angleDeg >= 0 && s.angleDeg <= 180)) {
             MoveIssue issue;
             issue.stepIndex = i;
             issue.line = s.line;

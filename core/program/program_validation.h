@@ -2,9 +2,9 @@
 #pragma once
 
 #include "core/portable/delta_kinematics.h"
+#include "core/profile/robot_profile.h"
 #include "core/program/gcode_parser.h"
 #include "core/program/program.h"
-#include "core/profile/robot_profile.h"
 
 #include <string>
 #include <vector>
@@ -14,19 +14,19 @@ namespace delta {
 // One move that leaves the workspace: the first offending point along it and why.
 struct MoveIssue {
     std::size_t stepIndex = 0;
-    std::uint32_t line = 0;  // source line of the move (0 for generated programs)
+    std::uint32_t line = 0; // source line of the move (0 for generated programs)
     Eigen::Vector3d fromMm{0, 0, 0}, toMm{0, 0, 0};
     Eigen::Vector3d firstBadPointMm{0, 0, 0};
     portable::Reach reach = portable::Reach::Ok;
     int column = -1;
-    std::string message;  // "line 12: move to (10, 200, 0): the segment leaves the workspace at 40 % (...): ..."
+    std::string message; // "line 12: move to (10, 200, 0): the segment leaves the workspace at 40 % (...): ..."
 };
 
 struct ProgramValidation {
-    std::vector<MoveIssue> issues;  // one per bad move, in program order
+    std::vector<MoveIssue> issues; // one per bad move, in program order
     std::size_t movesChecked = 0;
     bool ok() const { return issues.empty(); }
-    std::string text() const;  // one issue a line
+    std::string text() const; // one issue a line
 };
 
 // Checks the segment from each move's start (the previous target, the program's start, or the home

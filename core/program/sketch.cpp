@@ -13,8 +13,8 @@ int arcSegments(double radiusMm, double sweepRad, double toleranceMm) {
     const double sweep = std::abs(sweepRad);
     if (!(r > 0) || !(sweep > 0))
         return 1;
-    const double maxStep = toleranceMm >= r ? std::numbers::pi / 2
-                                            : std::min(std::numbers::pi / 2, 2 * std::acos(1 - toleranceMm / r));
+    const double maxStep =
+        toleranceMm >= r ? std::numbers::pi / 2 : std::min(std::numbers::pi / 2, 2 * std::acos(1 - toleranceMm / r));
     const double n = std::ceil(sweep / maxStep - 1e-12);
     return static_cast<int>(std::clamp(n, 1.0, 1e6));
 }
@@ -48,7 +48,7 @@ struct Flattener {
     }
     Stroke operator()(const SketchCircle& c) const {
         Stroke s = arcStroke(c.centre, c.radiusMm, 0, 2 * std::numbers::pi, tol);
-        s.back() = s.front();  // closed exactly
+        s.back() = s.front(); // closed exactly
         return s;
     }
     Stroke operator()(const SketchArc& a) const { return arcStroke(a.centre, a.radiusMm, a.startRad, a.sweepRad, tol); }

@@ -1,4 +1,5 @@
-// Sketch documents: shapes on the bed (polylines, lines, rectangles, circles, arcs), flattening to strokes, versioned JSON.
+// Sketch documents: shapes on the bed (polylines, lines, rectangles, circles, arcs), flattening to strokes, versioned
+// JSON.
 #pragma once
 
 #include <Eigen/Core>
@@ -18,7 +19,7 @@ struct SketchPolyline {
 struct SketchLine {
     Eigen::Vector2d from{0, 0}, to{0, 0};
 };
-struct SketchRect {  // axis-aligned; drawn from `corner` counter-clockwise
+struct SketchRect { // axis-aligned; drawn from `corner` counter-clockwise
     Eigen::Vector2d corner{0, 0};
     double widthMm = 0, heightMm = 0;
 };
@@ -26,7 +27,7 @@ struct SketchCircle {
     Eigen::Vector2d centre{0, 0};
     double radiusMm = 0;
 };
-struct SketchArc {  // from startRad, sweeping sweepRad (positive: counter-clockwise)
+struct SketchArc { // from startRad, sweeping sweepRad (positive: counter-clockwise)
     Eigen::Vector2d centre{0, 0};
     double radiusMm = 0;
     double startRad = 0, sweepRad = 0;
@@ -35,15 +36,15 @@ using SketchShape = std::variant<SketchPolyline, SketchLine, SketchRect, SketchC
 
 // What the drawing generator needs besides the shapes (stored with the sketch so a job file is complete).
 struct DrawingOptions {
-    double penDownZMm = 0;          // Z of the pen tip on the paper
-    double penUpZMm = 15;           // Z for travel between strokes
-    double drawFeedMmPerS = 20;     // along strokes
-    double travelFeedMmPerS = 80;   // pen up, between strokes
-    double penFeedMmPerS = 10;      // pen going down onto the paper
-    double toleranceMm = 0.05;      // circles and arcs to chords
-    double joinToleranceMm = 0.01;  // a stroke starting this close to the last one's end keeps the pen down
-    bool optimiseTravel = true;     // nearest neighbour, then 2-opt, strokes may be reversed
-    bool homeFirst = true;          // start with G28
+    double penDownZMm = 0;         // Z of the pen tip on the paper
+    double penUpZMm = 15;          // Z for travel between strokes
+    double drawFeedMmPerS = 20;    // along strokes
+    double travelFeedMmPerS = 80;  // pen up, between strokes
+    double penFeedMmPerS = 10;     // pen going down onto the paper
+    double toleranceMm = 0.05;     // circles and arcs to chords
+    double joinToleranceMm = 0.01; // a stroke starting this close to the last one's end keeps the pen down
+    bool optimiseTravel = true;    // nearest neighbour, then 2-opt, strokes may be reversed
+    bool homeFirst = true;         // start with G28
     bool operator==(const DrawingOptions&) const = default;
 };
 

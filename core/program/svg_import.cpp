@@ -23,7 +23,9 @@ namespace {
 using Affine = Eigen::Matrix3d;
 using V2 = Eigen::Vector2d;
 
-V2 apply(const Affine& m, const V2& p) { return (m * Eigen::Vector3d(p.x(), p.y(), 1)).head<2>(); }
+V2 apply(const Affine& m, const V2& p) {
+    return (m * Eigen::Vector3d(p.x(), p.y(), 1)).head<2>();
+}
 
 // Largest stretch of the linear part: distances in user units grow by at most this factor.
 double maxScale(const Affine& m) {
@@ -186,7 +188,8 @@ std::string decodeEntities(std::string_view v) {
 
 class Importer {
 public:
-    Importer(const SvgImportOptions& o, std::string source, SvgImport& out) : opt_(o), source_(std::move(source)), out_(out) {}
+    Importer(const SvgImportOptions& o, std::string source, SvgImport& out)
+        : opt_(o), source_(std::move(source)), out_(out) {}
 
     void run(std::string_view text);
     Sketch result() const;
@@ -228,8 +231,9 @@ bool absoluteLengthMm(std::string_view v, double& mm) {
     if (!s.number(x))
         return false;
     const std::string_view unit = v.substr(s.pos());
-    static const std::pair<std::string_view, double> units[] = {
-        {"mm", 1.0}, {"cm", 10.0}, {"in", 25.4}, {"pt", 25.4 / 72}, {"pc", 25.4 / 6}, {"px", 25.4 / 96}, {"", 25.4 / 96}};
+    static const std::pair<std::string_view, double> units[] = {{"mm", 1.0},       {"cm", 10.0},     {"in", 25.4},
+                                                                {"pt", 25.4 / 72}, {"pc", 25.4 / 6}, {"px", 25.4 / 96},
+                                                                {"", 25.4 / 96}};
     for (const auto& [name, factor] : units)
         if (unit == name) {
             mm = x * factor;
@@ -246,8 +250,8 @@ void Importer::rootViewport(const XmlElement& e) {
     bool hasViewBox = false;
     if (const std::string* v = e.attr("viewBox")) {
         Scanner s(*v);
-        hasViewBox = s.number(vb[0]) && s.number(vb[1]) && s.number(vb[2]) && s.number(vb[3]) && s.done() && vb[2] > 0 &&
-                     vb[3] > 0;
+        hasViewBox = s.number(vb[0]) && s.number(vb[1]) && s.number(vb[2]) && s.number(vb[3]) && s.done() &&
+                     vb[2] > 0 && vb[3] > 0;
         if (!hasViewBox)
             error(e.line, "<svg> viewBox: expected four numbers, width and height positive");
     }
@@ -277,7 +281,8 @@ bool Importer::parseTransform(const XmlElement& e, Affine& m) {
         const std::string_view name = s.word();
         s.skipSpace();
         if (name.empty() || s.peek() != '(') {
-            error(e.line, "<" + e.name + "> transform: expected a transform name and '(' at '" + std::string(s.rest()) + "'");
+            error(e.line,
+                  "<" + e.name + "> transform: expected a transform name and '(' at '" + std::string(s.rest()) + "'");
             return false;
         }
         s.advance();
@@ -332,7 +337,8 @@ bool Importer::length(const XmlElement& e, const char* key, double& v, bool requ
     sc.skipSpace();
     const std::string_view unit = std::string_view(*s).substr(sc.pos());
     if (!unit.empty() && unit != "px") {
-        error(e.line, "<" + e.name + "> " + key + ": unit '" + std::string(unit) + "' is not supported here (use user units)");
+        error(e.line,
+              "<" + e.name + "> " + key + ": unit '" + std::string(unit) + "' is not supported here (use user units)");
         return false;
     }
     return true;
@@ -436,7 +442,9 @@ void flattenArc(const V2& p1, double rx, double ry, double phiDeg, bool large, b
     const double cx1 = coef * rx * y1 / ry, cy1 = -coef * ry * x1 / rx;
     const V2 mid = (p1 + p2) / 2;
     const V2 c(cp * cx1 - sp * cy1 + mid.x(), sp * cx1 + cp * cy1 + mid.y());
-    auto angle = [](double ux, double uy, double vx, double vy) { return std::atan2(ux * vy - uy * vx, ux * vx + uy * vy); };
+    auto angle = [](double ux, double uy, double vx, double vy) {
+        return std::atan2(ux * vy - uy * vx, ux * vx + uy * vy);
+    };
     const double theta1 = angle(1, 0, (x1 - cx1) / rx, (y1 - cy1) / ry);
     double dTheta = angle((x1 - cx1) / rx, (y1 - cy1) / ry, (-x1 - cx1) / rx, (-y1 - cy1) / ry);
     if (!sweep && dTheta > 0)
@@ -465,8 +473,8 @@ void Importer::path(const XmlElement& e, const Affine& m) {
     char prev = 0;
     char cmd = 0;
     auto fail = [&](const std::string& what) {
-        error(e.line, "<path> d: " + what + " at '" + std::string(s.rest()) + "' (character " + std::to_string(s.pos() + 1) +
-                          ")");
+        error(e.line, "<path> d: " + what + " at '" + std::string(s.rest()) + "' (character " +
+                          std::to_string(s.pos() + 1) + ")");
     };
     while (!s.done()) {
         const char c = s.peek();
@@ -508,7 +516,7 @@ void Importer::path(const XmlElement& e, const Affine& m) {
             cur = base + V2(a[0], a[1]);
             start = cur;
             pts.push_back(cur);
-            cmd = rel ? 'l' : 'L';  // further pairs are line-tos
+            cmd = rel ? 'l' : 'L'; // further pairs are line-tos
             break;
         case 'L':
             if (!read(2))
@@ -595,9 +603,11 @@ void Importer::path(const XmlElement& e, const Affine& m) {
                 pts.push_back(start);
             emit(pts, true, m);
             cur = start;
-            pts.push_back(cur);  // a following command continues from the subpath's start
+            pts.push_back(cur); // a following command continues from the subpath's start
             break;
-        default: fail(std::string("unknown command '") + cmd + "'"); return;
+        default:
+            fail(std::string("unknown command '") + cmd + "'");
+            return;
         }
         prev = cmd;
         if (up == 'M')
@@ -679,9 +689,9 @@ bool hidden(const XmlElement& e) {
 }
 
 void Importer::start(const XmlElement& e, bool selfClosing) {
-    static const std::set<std::string> notDrawn = {"defs",  "clipPath", "mask",  "symbol", "marker",
-                                                   "pattern", "title",  "desc",  "metadata", "style",
-                                                   "script", "linearGradient", "radialGradient", "filter"};
+    static const std::set<std::string> notDrawn = {"defs",    "clipPath",       "mask",           "symbol",   "marker",
+                                                   "pattern", "title",          "desc",           "metadata", "style",
+                                                   "script",  "linearGradient", "radialGradient", "filter"};
     static const std::set<std::string> shapes = {"path", "polyline", "polygon", "line", "rect", "circle", "ellipse"};
     const bool skip = skipDepth_ > 0 || notDrawn.count(e.name) || hidden(e) || e.name == "text" || e.name == "image" ||
                       e.name == "use" || e.name == "foreignObject";
@@ -710,7 +720,7 @@ void Importer::start(const XmlElement& e, bool selfClosing) {
         ++skipDepth_;
     stack_.emplace_back(e.name, m);
     if (skip)
-        stack_.back().first = "\x01" + e.name;  // marks a skipped element: its end restores skipDepth_
+        stack_.back().first = "\x01" + e.name; // marks a skipped element: its end restores skipDepth_
 }
 
 void Importer::end(const std::string& name, std::size_t line) {
@@ -734,8 +744,9 @@ void Importer::end(const std::string& name, std::size_t line) {
 void Importer::run(std::string_view t) {
     std::size_t i = 0, line = 1;
     auto advanceTo = [&](std::size_t j) {
-        line += static_cast<std::size_t>(std::count(t.begin() + static_cast<std::ptrdiff_t>(i),
-                                                    t.begin() + static_cast<std::ptrdiff_t>(std::min(j, t.size())), '\n'));
+        line +=
+            static_cast<std::size_t>(std::count(t.begin() + static_cast<std::ptrdiff_t>(i),
+                                                t.begin() + static_cast<std::ptrdiff_t>(std::min(j, t.size())), '\n'));
         i = j;
     };
     while (i < t.size()) {
@@ -771,7 +782,7 @@ void Importer::run(std::string_view t) {
                 break;
             continue;
         }
-        if (t.compare(i, 2, "<!") == 0) {  // DOCTYPE, possibly with an internal subset in [ ]
+        if (t.compare(i, 2, "<!") == 0) { // DOCTYPE, possibly with an internal subset in [ ]
             int depth = 0;
             std::size_t j = i + 2;
             for (; j < t.size(); ++j) {
@@ -796,7 +807,7 @@ void Importer::run(std::string_view t) {
             ++j;
         std::string name(t.substr(nameStart, j - nameStart));
         if (const std::size_t colon = name.find(':'); colon != std::string::npos && name.compare(0, colon, "svg") == 0)
-            name.erase(0, colon + 1);  // svg:path
+            name.erase(0, colon + 1); // svg:path
         if (name.empty()) {
             error(startLine, "'<' without an element name");
             return;

@@ -15,20 +15,21 @@
 namespace delta {
 
 struct SvgImportOptions {
-    double toleranceMm = 0.05;          // curves to chords
-    std::optional<double> mmPerUnit;    // user unit size; unset: from width/height and viewBox, else 96 dpi (CSS px)
-    bool flipY = true;                  // SVG's Y points down, the bed's Y up
-    bool centre = false;                // move the drawing's bounding-box centre to the origin ...
-    Eigen::Vector2d offsetMm{0, 0};     // ... then shift by this
+    double toleranceMm = 0.05;       // curves to chords
+    std::optional<double> mmPerUnit; // user unit size; unset: from width/height and viewBox, else 96 dpi (CSS px)
+    bool flipY = true;               // SVG's Y points down, the bed's Y up
+    bool centre = false;             // move the drawing's bounding-box centre to the origin ...
+    Eigen::Vector2d offsetMm{0, 0};  // ... then shift by this
 };
 
 struct SvgImport {
-    std::optional<Sketch> sketch;        // set only when there were no errors
-    std::vector<std::string> errors;     // "<source>: line 7: <path> d: expected a number at 'x'"
-    std::vector<std::string> warnings;   // elements or attributes that were ignored
+    std::optional<Sketch> sketch;      // set only when there were no errors
+    std::vector<std::string> errors;   // "<source>: line 7: <path> d: expected a number at 'x'"
+    std::vector<std::string> warnings; // elements or attributes that were ignored
 };
 
-SvgImport importSvg(std::string_view text, const SvgImportOptions& options = {}, const std::string& sourceName = "<svg>");
+SvgImport importSvg(std::string_view text, const SvgImportOptions& options = {},
+                    const std::string& sourceName = "<svg>");
 SvgImport importSvgFile(const std::string& path, const SvgImportOptions& options = {});
 
 } // namespace delta

@@ -14,8 +14,8 @@ struct StrokeEnds {
 
 // The order in which strokes are drawn and which of them are drawn backwards.
 struct TravelPlan {
-    std::vector<std::size_t> order;  // stroke indices
-    std::vector<bool> reversed;      // per position in `order`
+    std::vector<std::size_t> order; // stroke indices
+    std::vector<bool> reversed;     // per position in `order`
 };
 
 // Pen-up travel: from `start` to the first stroke, then from each stroke's end to the next start.

@@ -9,7 +9,8 @@
 #include "core/portable/motion_plan.h"
 #include "firmware/core/flash_text.h"
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 namespace {
 constexpr float kRate = static_cast<float>(Hal::kControlRateHz);
@@ -21,7 +22,9 @@ constexpr char kCapNames[] DELTA_FW_FLASH_ARRAY =
     "ADVANCED_OK\0EMERGENCY_PARSER\0AUTOREPORT_POS\0JOG_CANCEL_BYTE\0DELTA_CRC16\0STEP_CAPTURE\0AUTOTUNE\0"
     "HALT_ON_REFUSAL\0AUTOTUNE_SAMPLES\0JOB_LINE_COUNT\0FEED_HOLD\0EXEC_REPORT\0BARE_STOPS";
 constexpr uint16_t kCapCount = 13;
-constexpr bool sameText(const char* a, const char* b) { return *a == *b && (*a == 0 || sameText(a + 1, b + 1)); }
+constexpr bool sameText(const char* a, const char* b) {
+    return *a == *b && (*a == 0 || sameText(a + 1, b + 1));
+}
 static_assert(sameText(kCapNames + sizeof kCapNames - 33, portable::protocol::kFeedHoldCap) &&
                   sameText(kCapNames + sizeof kCapNames - 23, portable::protocol::kExecReportCap) &&
                   sameText(kCapNames + sizeof kCapNames - 11, portable::protocol::kBareStopsCap),
@@ -74,7 +77,7 @@ bool Firmware::refuseMotion() {
         error("not homed: send G28");
         return true;
     }
-    if (!enabled_) {  // M18/M84: the tick plays no move while they are off (a queued one would wait forever)
+    if (!enabled_) { // M18/M84: the tick plays no move while they are off (a queued one would wait forever)
         out_.begin().str(portable::protocol::kError).str(DELTA_FW_FLASH("motors off: send M17")).end();
         return true;
     }
@@ -111,8 +114,15 @@ bool Firmware::checkPath(const float from[3], const float to[3]) {
             p[i] = from[i] + (to[i] - from[i]) * f;
         const portable::ReachResult<float> r = portable::checkPose(geometry_, p[0], p[1], p[2]);
         if (r.reach != portable::Reach::Ok) {
-            out_.begin().str("Error:unreachable X").fixed(to[0] + offset_[0], 2).str(" Y").fixed(to[1] + offset_[1], 2)
-                .str(" Z").fixed(to[2] + offset_[2], 2).str(": ").str(portable::reachName(r.reach));
+            out_.begin()
+                .str("Error:unreachable X")
+                .fixed(to[0] + offset_[0], 2)
+                .str(" Y")
+                .fixed(to[1] + offset_[1], 2)
+                .str(" Z")
+                .fixed(to[2] + offset_[2], 2)
+                .str(": ")
+                .str(portable::reachName(r.reach));
             if (r.column >= 0)
                 out_.str(" (column ").chr(static_cast<char>('A' + r.column)).chr(')');
             if (k != n)
@@ -167,22 +177,26 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
     // The refusals that depend on the words alone (the host's job check applies the same rules).
     const portable::rules::Refusal refused = portable::rules::wordRefusal(w);
     switch (refused.rule) {
-    case portable::rules::Rule::None: break;
+    case portable::rules::Rule::None:
+        break;
     case portable::rules::Rule::UnknownCommand:
         out_.begin().str("Error:unknown command ").chr(w.letter).num(w.code).end();
         return Exec::Refused;
     case portable::rules::Rule::UnexpectedWord:
         out_.begin().str("Error:").chr(w.letter).num(w.code).str(": unexpected word ").chr(refused.field).end();
         return Exec::Refused;
-    case portable::rules::Rule::Range: error(refused.text); return Exec::Refused;
+    case portable::rules::Rule::Range:
+        error(refused.text);
+        return Exec::Refused;
     }
     const bool idleRun = planner_.idle() && mode_ == Mode::Run && !moving_;
     if (w.letter == 'G') {
         switch (w.code) {
         case 0:
-        case 1: return moveTo(w, w.code == 0);
+        case 1:
+            return moveTo(w, w.code == 0);
         case 4: {
-            const float ms = portable::rules::dwellMs(w);  // within its range (wordRefusal)
+            const float ms = portable::rules::dwellMs(w); // within its range (wordRefusal)
             if (!motionDone())
                 return Exec::Retry;
             wait_ = Wait::Dwell;
@@ -216,9 +230,14 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             nextBusyTick_ = ticks_ + msToTicks(portable::protocol::kBusyIntervalMs);
             return Exec::Started;
         }
-        case 21: return Exec::Done;
-        case 90: absolute_ = true; return Exec::Done;
-        case 91: absolute_ = false; return Exec::Done;
+        case 21:
+            return Exec::Done;
+        case 90:
+            absolute_ = true;
+            return Exec::Done;
+        case 91:
+            absolute_ = false;
+            return Exec::Done;
         case 92: {
             if (!idleRun)
                 return Exec::Retry;
@@ -252,20 +271,23 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             hal_.setMotorsEnabled(false);
         }
         return Exec::Done;
-    case 110:  // the numbering is the framing's; a host starting over also ends a halt (M1107)
+    case 110: // the numbering is the framing's; a host starting over also ends a halt (M1107)
         haltOnRefusal_ = halted_ = false;
-        jobCounting_ = false;  // and the job line count (M1108), kept for it to read
+        jobCounting_ = false; // and the job line count (M1108), kept for it to read
         return Exec::Done;
     case 105:
     case 108:
     case 112:
-    case 410: return Exec::Done;  // M112/M410/M108 acted on arrival (emergency parser)
-    case 114: reportPosition(); return Exec::Done;
+    case 410:
+        return Exec::Done; // M112/M410/M108 acted on arrival (emergency parser)
+    case 114:
+        reportPosition();
+        return Exec::Done;
     case 115:
         wait_ = Wait::Report;
         report_ = Report::M115;
         reportIndex_ = 0;
-        reportEnd_ = static_cast<uint16_t>(2 + kCapCount);  // name, caps, RX_BUFFER
+        reportEnd_ = static_cast<uint16_t>(2 + kCapCount); // name, caps, RX_BUFFER
         return Exec::Started;
     case 119:
         out_.begin().str("Reporting endstop status").end();
@@ -273,13 +295,13 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             out_.begin().chr(static_cast<char>('A' + i)).str(switchOpen_[i] ? ": TRIGGERED" : ": open").end();
         return Exec::Done;
     case 154: {
-        const float s = w.get('S', 0);  // within its range (wordRefusal)
+        const float s = w.get('S', 0); // within its range (wordRefusal)
         autoReportS_ = static_cast<uint16_t>(s);
         nextAutoReportTick_ = ticks_ + static_cast<uint32_t>(autoReportS_) * Hal::kControlRateHz;
         return Exec::Done;
     }
     case 280: {
-        const float s = w.get('S', -1);  // servo P0, S within its range (wordRefusal)
+        const float s = w.get('S', -1); // servo P0, S within its range (wordRefusal)
         // In order with the motion: the gripper acts where the moves before it end (the thesis'
         // gripper command per point), not while the effector is still on its way there.
         if (!motionDone())
@@ -319,7 +341,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         cs.frictionPwm = w.get('F', cs.frictionPwm);
         cs.feedForward = w.get('V', cs.feedForward);
         Critical crit(hal_);
-        applySettings();  // the integral is kept as a sum of ki·e: the change is bumpless
+        applySettings(); // the integral is kept as a sum of ki·e: the change is bumpless
         return Exec::Done;
     }
     case 303: {
@@ -409,7 +431,8 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         reportEnd_ = 9;
         return Exec::Started;
     case 665: {
-        const bool columnValues = w.has('X') || w.has('Y') || w.has('H') || w.has('L') || w.has('K') || w.has('A') || w.has('B');
+        const bool columnValues =
+            w.has('X') || w.has('Y') || w.has('H') || w.has('L') || w.has('K') || w.has('A') || w.has('B');
         const bool globalValues = w.has('T') || w.has('S') || w.has('Z');
         if (!columnValues && !globalValues) {
             wait_ = Wait::Report;
@@ -433,8 +456,8 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             cs.countsPerMm = w.get('K', cs.countsPerMm);
             cs.minDropMm = w.get('A', cs.minDropMm);
             cs.maxDropMm = w.get('B', cs.maxDropMm);
-            if (!(cs.heightMm > 0 && cs.linkMm > 0 && cs.countsPerMm > 0 && cs.minDropMm >= 0 && cs.maxDropMm > cs.minDropMm &&
-                  cs.maxDropMm <= cs.heightMm)) {
+            if (!(cs.heightMm > 0 && cs.linkMm > 0 && cs.countsPerMm > 0 && cs.minDropMm >= 0 &&
+                  cs.maxDropMm > cs.minDropMm && cs.maxDropMm <= cs.heightMm)) {
                 error("M665: need H > 0, L > 0, K > 0, 0 <= A < B <= H");
                 return Exec::Refused;
             }
@@ -442,7 +465,8 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         next.maxTiltDeg = w.get('T', next.maxTiltDeg);
         next.singularityMarginDeg = w.get('S', next.singularityMarginDeg);
         next.minZMm = w.get('Z', next.minZMm);
-        if (!(next.maxTiltDeg > 0 && next.maxTiltDeg < 90 && next.singularityMarginDeg >= 0 && next.singularityMarginDeg < 90)) {
+        if (!(next.maxTiltDeg > 0 && next.maxTiltDeg < 90 && next.singularityMarginDeg >= 0 &&
+              next.singularityMarginDeg < 90)) {
             error("M665: need 0 < T < 90 and 0 <= S < 90 degrees");
             return Exec::Refused;
         }
@@ -477,7 +501,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         pendingStrongValue_ = s == 1.0f;
         return Exec::Done;
     }
-    case 1107: {  // halt on refusal (a job): S1 arms it and clears a halt, S0 disarms it
+    case 1107: { // halt on refusal (a job): S1 arms it and clears a halt, S0 disarms it
         const float s = w.get('S', -1);
         if (s != 0.0f && s != 1.0f) {
             error("M1107", kS0OrS1);
@@ -487,7 +511,7 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         halted_ = false;
         return Exec::Done;
     }
-    case 1108: {  // job line count: S1 T<tag> starts it at 0, S0 stops it, bare reports it
+    case 1108: { // job line count: S1 T<tag> starts it at 0, S0 stops it, bare reports it
         if (w.has('S')) {
             const float s = w.get('S', -1);
             const float t = w.get('T', 0);
@@ -499,15 +523,21 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
             if (s == 1.0f) {
                 jobTag_ = static_cast<uint16_t>(t);
                 jobLines_ = 0;
-                execFrozen_ = false;  // a new count's reports start afresh
+                execFrozen_ = false; // a new count's reports start afresh
                 execPerMille_ = 0xFFFF;
                 execDueTick_ = ticks_;
             }
             jobCounting_ = s == 1.0f;
             return Exec::Done;
         }
-        out_.begin().str(portable::protocol::kJobCountReport).num(jobTag_).str(" J").num(jobLines_).str(" S")
-            .num(jobCounting_ ? 1 : 0).end();
+        out_.begin()
+            .str(portable::protocol::kJobCountReport)
+            .num(jobTag_)
+            .str(" J")
+            .num(jobLines_)
+            .str(" S")
+            .num(jobCounting_ ? 1 : 0)
+            .end();
         return Exec::Done;
     }
     case 1101: {
@@ -523,8 +553,13 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         }
         const float samples = floorf(tMs * static_cast<float>(Hal::kControlRateHz) / 1000.0f / r);
         if (samples < 1 || samples > kCaptureSamples) {
-            out_.begin().str("Error:M1101: T/R gives ").fixed(samples, 0).str(" samples; 1..").num(kCaptureSamples)
-                .str(" fit (raise R)").end();
+            out_.begin()
+                .str("Error:M1101: T/R gives ")
+                .fixed(samples, 0)
+                .str(" samples; 1..")
+                .num(kCaptureSamples)
+                .str(" fit (raise R)")
+                .end();
             return Exec::Refused;
         }
         if (!idleRun || !motionDone())
@@ -644,7 +679,8 @@ Firmware::Exec Firmware::run(const Words& w, const char* text) {
         const float sw = w.get('W', settings_.stallMs);
         if (!(t >= 0 && t <= 100000) || !(s >= 0 && s <= 60000) || !(e >= 1 && e <= 1000000) || e <= t ||
             !(d >= 0 && d <= Hal::kMaxDuty) || !(sw >= 10 && sw <= 2000)) {
-            out_.begin().str(portable::protocol::kError)
+            out_.begin()
+                .str(portable::protocol::kError)
                 .str(DELTA_FW_FLASH(
                     "M1106: need T 0..100000 counts, S 0..60000 ms, E > T, D 0..255 duty (0: off), W 10..2000 ms"))
                 .end();
@@ -671,12 +707,18 @@ bool Firmware::reportLine(uint16_t i) {
         return false;
     if (report_ == Report::M115) {
         if (i == 0) {
-            out_.begin().str("FIRMWARE_NAME:DeltaStudio ").str(kFirmwareVersion).str(" (board:").str(hal_.boardName())
-                .str(") SOURCE_CODE_URL:local PROTOCOL_VERSION:").num(portable::protocol::kVersion)
-                .str(" MACHINE_TYPE:LinearDelta3 EXTRUDER_COUNT:0").end();
+            out_.begin()
+                .str("FIRMWARE_NAME:DeltaStudio ")
+                .str(kFirmwareVersion)
+                .str(" (board:")
+                .str(hal_.boardName())
+                .str(") SOURCE_CODE_URL:local PROTOCOL_VERSION:")
+                .num(portable::protocol::kVersion)
+                .str(" MACHINE_TYPE:LinearDelta3 EXTRUDER_COUNT:0")
+                .end();
         } else if (i <= kCapCount) {
             out_.begin().str("Cap:").str(capName(static_cast<uint16_t>(i - 1))).str(":1").end();
-        } else {  // not a Marlin capability: how many bytes of lines a host may have in flight unread
+        } else { // not a Marlin capability: how many bytes of lines a host may have in flight unread
             out_.begin().str("Cap:RX_BUFFER:").num(kRxBufferBytes).end();
         }
         return true;
@@ -684,12 +726,29 @@ bool Firmware::reportLine(uint16_t i) {
     if (report_ == Report::Capture) {
         if (i == 0) {
             reportCrc_ = portable::kCrc16Init;
-            out_.begin().str("CAP:BEGIN C").num(modeColumn_).str(" N").num(captureCount_).str(" DT")
-                .num(static_cast<int32_t>(captureDecimation_) * (1000000 / Hal::kControlRateHz)).str(" S").num(captureStep_).end();
+            out_.begin()
+                .str("CAP:BEGIN C")
+                .num(modeColumn_)
+                .str(" N")
+                .num(captureCount_)
+                .str(" DT")
+                .num(static_cast<int32_t>(captureDecimation_) * (1000000 / Hal::kControlRateHz))
+                .str(" S")
+                .num(captureStep_)
+                .end();
         } else if (i <= captureCount_) {
             const Sample& s = capture_[i - 1];
-            out_.begin().str("CAP:").num(i - 1).chr(',').num(static_cast<int32_t>(s.tUs)).chr(',').num(s.setpoint).chr(',')
-                .num(s.position).chr(',').num(s.output);
+            out_.begin()
+                .str("CAP:")
+                .num(i - 1)
+                .chr(',')
+                .num(static_cast<int32_t>(s.tUs))
+                .chr(',')
+                .num(s.setpoint)
+                .chr(',')
+                .num(s.position)
+                .chr(',')
+                .num(s.output);
             reportCrc_ = portable::crc16Ccitt(out_.text(), out_.length(), reportCrc_);
             out_.end();
         } else {
@@ -700,27 +759,82 @@ bool Firmware::reportLine(uint16_t i) {
     // Settings, as the commands that set them (M503 order).
     if (i < 3) {
         const ColumnSettings& c = settings_.column[i];
-        out_.begin().str("echo:M665 C").num(i).str(" X").fixed(c.axisX, 3).str(" Y").fixed(c.axisY, 3).str(" H")
-            .fixed(c.heightMm, 3).str(" L").fixed(c.linkMm, 3).str(" K").fixed(c.countsPerMm, 4).str(" A")
-            .fixed(c.minDropMm, 2).str(" B").fixed(c.maxDropMm, 2).end();
+        out_.begin()
+            .str("echo:M665 C")
+            .num(i)
+            .str(" X")
+            .fixed(c.axisX, 3)
+            .str(" Y")
+            .fixed(c.axisY, 3)
+            .str(" H")
+            .fixed(c.heightMm, 3)
+            .str(" L")
+            .fixed(c.linkMm, 3)
+            .str(" K")
+            .fixed(c.countsPerMm, 4)
+            .str(" A")
+            .fixed(c.minDropMm, 2)
+            .str(" B")
+            .fixed(c.maxDropMm, 2)
+            .end();
     } else if (i == 3) {
-        out_.begin().str("echo:M665 T").fixed(settings_.maxTiltDeg, 2).str(" S").fixed(settings_.singularityMarginDeg, 2)
-            .str(" Z").fixed(settings_.minZMm, 2).end();
+        out_.begin()
+            .str("echo:M665 T")
+            .fixed(settings_.maxTiltDeg, 2)
+            .str(" S")
+            .fixed(settings_.singularityMarginDeg, 2)
+            .str(" Z")
+            .fixed(settings_.minZMm, 2)
+            .end();
     } else if (i < 7) {
         const ColumnSettings& c = settings_.column[i - 4];
-        out_.begin().str("echo:M301 C").num(i - 4).str(" P").fixed(c.kp, 4).str(" I").fixed(c.ki, 4).str(" D")
-            .fixed(c.kd, 4).str(" F").fixed(c.frictionPwm, 2).str(" V").fixed(c.feedForward, 4).end();
+        out_.begin()
+            .str("echo:M301 C")
+            .num(i - 4)
+            .str(" P")
+            .fixed(c.kp, 4)
+            .str(" I")
+            .fixed(c.ki, 4)
+            .str(" D")
+            .fixed(c.kd, 4)
+            .str(" F")
+            .fixed(c.frictionPwm, 2)
+            .str(" V")
+            .fixed(c.feedForward, 4)
+            .end();
     } else if (i == 7) {
-        out_.begin().str("echo:M1105 V").fixed(settings_.maxSpeedMmPerS, 2).str(" A").fixed(settings_.accelMmPerS2, 2)
-            .str(" J").fixed(settings_.junctionDeviationMm, 3).str(" R").fixed(settings_.runnerMaxMmPerS, 2).str(" H")
-            .fixed(settings_.homingFastMmPerS, 2).str(" L").fixed(settings_.homingSlowMmPerS, 2).str(" I")
-            .num(settings_.ikDivider).end();
+        out_.begin()
+            .str("echo:M1105 V")
+            .fixed(settings_.maxSpeedMmPerS, 2)
+            .str(" A")
+            .fixed(settings_.accelMmPerS2, 2)
+            .str(" J")
+            .fixed(settings_.junctionDeviationMm, 3)
+            .str(" R")
+            .fixed(settings_.runnerMaxMmPerS, 2)
+            .str(" H")
+            .fixed(settings_.homingFastMmPerS, 2)
+            .str(" L")
+            .fixed(settings_.homingSlowMmPerS, 2)
+            .str(" I")
+            .num(settings_.ikDivider)
+            .end();
     } else {
-        out_.begin().str("echo:M1106 T").num(settings_.toleranceCounts).str(" S").num(settings_.settleMs).str(" E")
-            .num(settings_.maxFollowingCounts).str(" D").num(settings_.stallDuty).str(" W").num(settings_.stallMs)
+        out_.begin()
+            .str("echo:M1106 T")
+            .num(settings_.toleranceCounts)
+            .str(" S")
+            .num(settings_.settleMs)
+            .str(" E")
+            .num(settings_.maxFollowingCounts)
+            .str(" D")
+            .num(settings_.stallDuty)
+            .str(" W")
+            .num(settings_.stallMs)
             .end();
     }
     return true;
 }
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

@@ -6,19 +6,21 @@
 
 #include "firmware/core/flash_text.h"
 
-namespace delta { namespace fw {
-
+namespace delta {
+namespace fw {
 
 namespace {
 constexpr float kDt = 1.0f / static_cast<float>(Hal::kControlRateHz);
 constexpr float kRate = static_cast<float>(Hal::kControlRateHz);
-constexpr uint32_t kStallTicks = msToTicks(1000);  // all runners still this long: motion counts as done (stalled)
-constexpr uint32_t kRestTicks = msToTicks(200);    // a runner at rest after a ramp
+constexpr uint32_t kStallTicks = msToTicks(1000); // all runners still this long: motion counts as done (stalled)
+constexpr uint32_t kRestTicks = msToTicks(200);   // a runner at rest after a ramp
 // A runner whose count has not changed for this long, within T of a standing set point, is in
 // position (holdInPosition): it stuck (a moving runner counts at least every 25 ms above 0.65 mm/s).
 constexpr uint8_t kInPositionTicks = static_cast<uint8_t>(msToTicks(25));
 
-float absf(float v) { return v < 0 ? -v : v; }
+float absf(float v) {
+    return v < 0 ? -v : v;
+}
 
 // A value already in the tick's set-point units (1/4096 count) to an integer, rounded.
 // (The sign from the float's sign bit: a soft-float compare is a library call on the AVR; -0 gives
@@ -29,8 +31,12 @@ int32_t toQRaw(float q) {
     return static_cast<int32_t>((bits >> 31) != 0 ? q - 0.5f : q + 0.5f);
 }
 // Counts (float) to the tick's set-point units, rounded.
-int32_t toQ(float counts) { return toQRaw(counts * static_cast<float>(Pid::kSetpointOne)); }
-int32_t countsToQ(int32_t counts) { return counts * Pid::kSetpointOne; }
+int32_t toQ(float counts) {
+    return toQRaw(counts * static_cast<float>(Pid::kSetpointOne));
+}
+int32_t countsToQ(int32_t counts) {
+    return counts * Pid::kSetpointOne;
+}
 
 // Critical section for the main loop's edits of state the tick reads.
 class Critical {
@@ -54,8 +60,8 @@ void Firmware::applySettings() {
     settingsGeometry(settings_, geometry_);
     for (uint8_t i = 0; i < 3; ++i) {
         const ColumnSettings& c = settings_.column[i];
-        pid_[i].configure(c.kp, c.ki, c.kd, kDt, settings_.derivativeFilterHz, static_cast<float>(Hal::kMaxDuty), c.frictionPwm,
-                          c.feedForward);
+        pid_[i].configure(c.kp, c.ki, c.kd, kDt, settings_.derivativeFilterHz, static_cast<float>(Hal::kMaxDuty),
+                          c.frictionPwm, c.feedForward);
         const portable::Column<float>& k = geometry_.column[i];
         countsQPerMm_[i] = c.countsPerMm * static_cast<float>(Pid::kSetpointOne);
         countsQPerMmTick_[i] = countsQPerMm_[i] * kDt;
@@ -91,8 +97,14 @@ void Firmware::begin() {
     for (uint8_t i = 0; i < 3; ++i)
         hal_.setMotorDuty(i, 0);
     out_.begin().str(portable::protocol::kStart).end();
-    out_.begin().str("echo:DeltaStudio firmware ").str(kFirmwareVersion).str(" board:").str(hal_.boardName())
-        .str(" protocol:").num(portable::protocol::kVersion).end();
+    out_.begin()
+        .str("echo:DeltaStudio firmware ")
+        .str(kFirmwareVersion)
+        .str(" board:")
+        .str(hal_.boardName())
+        .str(" protocol:")
+        .num(portable::protocol::kVersion)
+        .end();
     out_.begin().str(loaded ? "echo:settings loaded" : "echo:settings: factory defaults (nothing stored)").end();
     out_.flush(hal_);
 }
@@ -118,7 +130,7 @@ void Firmware::onRxByte(uint8_t byte) {
     case EmergencyParser::Event::FeedHold:
     case EmergencyParser::Event::Resume:
         feedRequest_ = byte;
-        return;  // not part of a line
+        return; // not part of a line
     case EmergencyParser::Event::None:
         break;
     }
@@ -126,15 +138,15 @@ void Firmware::onRxByte(uint8_t byte) {
         return;
     const bool end = byte == '\n' || byte == '\r';
     if (rxMarkPending_)
-        rxMarkLost();  // lines were lost before this one: their mark goes first
+        rxMarkLost(); // lines were lost before this one: their mark goes first
     if (!rxDropping_ && !rxMarkPending_) {
         if (end) {
             if (rx_.push(byte)) {
-                rxLines_ = rxLines_ + 1;  // counted once stored: a flush mark counts stored lines only
+                rxLines_ = rxLines_ + 1; // counted once stored: a flush mark counts stored lines only
                 rxText_ = false;
                 return;
             }
-        } else if ((byte < 0x20 && byte != '\t') || byte == 0x7F) {  // a control byte (kRxEscape among them)
+        } else if ((byte < 0x20 && byte != '\t') || byte == 0x7F) { // a control byte (kRxEscape among them)
             if (rx_.free() >= 2) {
                 rx_.push(kRxEscape);
                 rx_.push(byte);
@@ -156,7 +168,7 @@ void Firmware::onRxByte(uint8_t byte) {
         return;
     }
     if (rxText_ && rxLost_ != 0xFFFFFFFFu)
-        rxLost_ = rxLost_ + 1;  // a blank line lost needs no answer (it would get none)
+        rxLost_ = rxLost_ + 1; // a blank line lost needs no answer (it would get none)
     rxText_ = false;
     rxDropping_ = false;
     rxMarkPending_ = true;
@@ -201,7 +213,7 @@ void Firmware::raiseAlarm(Alarm a, const FlashText* text, int8_t column, bool ma
         modeFailed_ = true;
         mode_ = Mode::Run;
     }
-    tickMode_ = Mode::Run;  // the next mode the main loop starts is a new entry
+    tickMode_ = Mode::Run; // the next mode the main loop starts is a new entry
     homed_ = false;
     if (markFlush) {
         flushMark_ = rxLines_;
@@ -217,7 +229,7 @@ void Firmware::noteStop() {
 
 void Firmware::stopMotion() {
     noteStop();
-    planner_.abort();  // ends a feed hold as well
+    planner_.abort(); // ends a feed hold as well
     hold_ = HoldNone;
     moving_ = false;
     phase_ = 0;
@@ -327,7 +339,7 @@ void Firmware::tickRun() {
     } else if (phase_ == 1) {
         for (uint8_t i = 0; i < 3; ++i) {
             spQ_[i] += stepQ_[i];
-            velQ_[i] = stepQ_[i];  // the segment's velocity, the same for its ticks but the last
+            velQ_[i] = stepQ_[i]; // the segment's velocity, the same for its ticks but the last
         }
     } else {
         for (uint8_t i = 0; i < 3; ++i)
@@ -370,7 +382,7 @@ bool Firmware::segmentStart(uint8_t n) {
         running = planner_.advance(kDt, static_cast<uint8_t>(2 * n));
         prevRunning_ = true;
         moving_ = true;
-        ikHist_ = 0;  // the roots of the last motion are no start for this one
+        ikHist_ = 0; // the roots of the last motion are no start for this one
     } else {
         for (uint8_t i = 0; i < 3; ++i)
             segEndQ_[i] = pendQ_[i];
@@ -420,7 +432,8 @@ void Firmware::segmentWork(uint8_t n) {
 void Firmware::enterMode() {
     settleTicks_ = static_cast<uint16_t>(msToTicks(settings_.settleMs));
     switch (mode_) {
-    case Mode::Run: break;
+    case Mode::Run:
+        break;
     case Mode::Homing: {
         homingTimeoutTicks_ = msToTicks(settings_.homingTimeoutMs);
         // One multiply and one conversion each: this tick does the mode's normal work as well.
@@ -428,7 +441,7 @@ void Firmware::enterMode() {
             homingFastQ_[i] = toQRaw(settings_.homingFastMmPerS * countsQPerMmTick_[i]);
             homingSlowQ_[i] = toQRaw(settings_.homingSlowMmPerS * countsQPerMmTick_[i]);
             homingBackoffQ_[i] = toQRaw(settings_.homingBackoffMm * countsQPerMm_[i]);
-            homingRefQ_[i] = countsToQ(static_cast<int32_t>(homingRef_[i]));  // a count (the G28 start)
+            homingRefQ_[i] = countsToQ(static_cast<int32_t>(homingRef_[i])); // a count (the G28 start)
         }
         // Half the following-error limit (capped far beyond any travel: no overflow).
         const int32_t lead = settings_.maxFollowingCounts < 100000 ? settings_.maxFollowingCounts : 100000;
@@ -438,7 +451,7 @@ void Firmware::enterMode() {
     case Mode::Jog: {
         jogTargetQ_ = toQ(jogTarget_);
         jogStepQ_ = toQ(absf(jogStep_));
-        jogNowQ_ = hold_ != HoldNone ? 0 : jogStepQ_;  // a jog started under a hold waits for the resume
+        jogNowQ_ = hold_ != HoldNone ? 0 : jogStepQ_; // a jog started under a hold waits for the resume
         const int32_t acc = toQRaw(settings_.accelMmPerS2 * countsQPerMmTick_[modeColumn_] * kDt);
         jogAccQ_ = acc > 0 ? acc : 1;
         break;
@@ -448,7 +461,8 @@ void Firmware::enterMode() {
         spQ_[modeColumn_] = toQ(sp_[modeColumn_]);
         captureBaseQ_ = toQ(captureBase_);
         break;
-    case Mode::Autotune: break;
+    case Mode::Autotune:
+        break;
     }
 }
 
@@ -463,7 +477,7 @@ void Firmware::feedRequest() {
             return;
         planner_.hold();
         holdWait_ = 0;
-        hold_ = alarm_ != Alarm::None || !enabled_ ? HoldHeld : HoldStopping;  // nothing can move
+        hold_ = alarm_ != Alarm::None || !enabled_ ? HoldHeld : HoldStopping; // nothing can move
     } else {
         planner_.resume();
         hold_ = HoldNone;
@@ -479,7 +493,7 @@ void Firmware::checkHeld() {
         return;
     }
     if (mode_ != Mode::Run)
-        return;  // homing, capture, autotune: not held, they finish first
+        return; // homing, capture, autotune: not held, they finish first
     if (!moving_ && phase_ == 0 && !planner_.ready()) {
         hold_ = HoldHeld;
         return;
@@ -635,7 +649,7 @@ void Firmware::tickAutotune() {
     } else if (!tuneHigh_ && e > tuneHysteresis_) {
         tuneHigh_ = true;
         if (tuneLastRise_ != 0) {
-            if (tuneCycles_ > 0) {  // the first cycle is a transient: not measured
+            if (tuneCycles_ > 0) { // the first cycle is a transient: not measured
                 tunePeriodSum_ += static_cast<float>(ticks_ - tuneLastRise_);
                 tuneAmplitudeSum_ += 0.5f * static_cast<float>(tuneMax_ - tuneMin_);
             }
@@ -680,7 +694,7 @@ void Firmware::controlTick() {
     int32_t count[3];
     uint8_t rawOpen;
     hal_.readColumns(count, rawOpen);
-    uint8_t moved = 0;  // bit i: column i's count changed (a running bit: the AVR shifts one place a cycle)
+    uint8_t moved = 0; // bit i: column i's count changed (a running bit: the AVR shifts one place a cycle)
     for (uint8_t i = 0, bit = 1; i < 3; ++i, bit = static_cast<uint8_t>(bit << 1)) {
         const int32_t p = count[i] - zero_[i];
         pos_[i] = p;
@@ -719,13 +733,21 @@ void Firmware::controlTick() {
         if (moving_ || phase_ != 0 || planner_.ready() || settings_.ikDivider <= 1)
             tickRun(); // (holding with the divider: tickRun would return at once)
         break;
-    case Mode::Homing: tickHoming(); break;
-    case Mode::Jog: tickJog(); break;
-    case Mode::Capture: tickCapture(); break;
-    case Mode::Autotune: tickAutotune(); break;
+    case Mode::Homing:
+        tickHoming();
+        break;
+    case Mode::Jog:
+        tickJog();
+        break;
+    case Mode::Capture:
+        tickCapture();
+        break;
+    case Mode::Autotune:
+        tickAutotune();
+        break;
     }
     if (ran != Mode::Run && mode_ == Mode::Run)
-        publishSetpoints();  // a mode ended: the main loop reads sp_ next (syncFromTick)
+        publishSetpoints(); // a mode ended: the main loop reads sp_ next (syncFromTick)
     tickMode_ = mode_;
     if (hold_ == HoldStopping)
         checkHeld();
@@ -785,12 +807,13 @@ void Firmware::controlTick() {
             within = false;
     }
     if (__builtin_expect(mode == Mode::Run && ((!moving_ && phase_ == 0) || hold_ == HoldHeld), 0))
-        holdInPosition(duty, toleranceQ4);  // a standstill (above)
+        holdInPosition(duty, toleranceQ4); // a standstill (above)
     for (uint8_t i = 0; i < 3; ++i)
         duty_[i] = duty[i];
     hal_.setMotorDuties(duty);
     // A runner driven hard without a count (safety.h): jammed, its motor off, or its encoder dead.
-    const int8_t stalled = stall_.tick(duty, pid_, toleranceQ4, spQ_, pos_, tickMode_ == Mode::Run, cart_[2], settings_.minZMm);
+    const int8_t stalled =
+        stall_.tick(duty, pid_, toleranceQ4, spQ_, pos_, tickMode_ == Mode::Run, cart_[2], settings_.minZMm);
     if (stalled >= 0) {
         raiseAlarm(Alarm::Stall, DELTA_FW_FLASH("no encoder motion under drive"), stalled, true);
         return;
@@ -800,7 +823,7 @@ void Firmware::controlTick() {
     if (mode_ == Mode::Capture && !captureReturning_) {
         const uint8_t c = modeColumn_;
         if (captureTick_ == 0)
-            captureStartUs_ = hal_.micros();  // t = 0: the first tick that acts on the step
+            captureStartUs_ = hal_.micros(); // t = 0: the first tick that acts on the step
         if (captureTick_ % captureDecimation_ == 0 && captureCount_ < captureTarget_) {
             Sample& s = capture_[captureCount_++];
             s.tUs = hal_.micros() - captureStartUs_;
@@ -811,7 +834,7 @@ void Firmware::controlTick() {
         ++captureTick_;
         if (captureCount_ >= captureTarget_) {
             captureReturning_ = true;
-            spQ_[c] = captureBaseQ_;  // step back (not sampled); done once settled again
+            spQ_[c] = captureBaseQ_; // step back (not sampled); done once settled again
             settledTicks_ = 0;
             stillTicks_ = 0;
         }
@@ -829,7 +852,7 @@ void Firmware::holdInPosition(int16_t duty[3], int32_t toleranceQ4) {
     for (uint8_t i = 0; i < 3; ++i) {
         const int32_t e = pid_[i].lastErrorQ4();
         if (pos_[i] != restPos_[i] || e > toleranceQ4 || e < -toleranceQ4) {
-            inPosition_[i] = 0;  // moved, or pushed out of position: the PID, from rest if it was
+            inPosition_[i] = 0; // moved, or pushed out of position: the PID, from rest if it was
             restPos_[i] = pos_[i];
         } else if (inPosition_[i] < kInPositionTicks) {
             ++inPosition_[i];
@@ -851,7 +874,14 @@ bool Firmware::motionDone() const {
 // ---------------------------------------------------------------- main loop
 
 void Firmware::sendOk() {
-    out_.begin().str("ok N").num(framer_.lastLine()).str(" P").num(planner_.freeSlots()).str(" B").num(commandSlotsFree()).end();
+    out_.begin()
+        .str("ok N")
+        .num(framer_.lastLine())
+        .str(" P")
+        .num(planner_.freeSlots())
+        .str(" B")
+        .num(commandSlotsFree())
+        .end();
     if (pendingStrong_) {
         pendingStrong_ = false;
         out_.setCrc(pendingStrongValue_);
@@ -877,7 +907,7 @@ void Firmware::enableMotors() {
         sp_[i] = static_cast<float>(pos_[i]);
         spQ_[i] = countsToQ(pos_[i]);
         velQ_[i] = 0;
-        pid_[i].reset(pos_[i], 0.0f);  // bumpless: from rest, no stored integral
+        pid_[i].reset(pos_[i], 0.0f); // bumpless: from rest, no stored integral
     }
     stall_.reset();
     settledTicks_ = 0;
@@ -910,8 +940,11 @@ void Firmware::syncFromTick() {
 
 void Firmware::answerFrame(const Frame& f) {
     switch (f.status) {
-    case FrameStatus::Empty: break;
-    case FrameStatus::Duplicate: sendOk(); break;
+    case FrameStatus::Empty:
+        break;
+    case FrameStatus::Duplicate:
+        sendOk();
+        break;
     case FrameStatus::Refused:
         out_.begin().str(portable::protocol::kError).str(f.error);
         if (lineFault_ == LineFault::ControlByte)
@@ -921,7 +954,8 @@ void Firmware::answerFrame(const Frame& f) {
             out_.begin().str(portable::protocol::kResend).num(framer_.lastLine() + 1).end();
         sendOk();
         break;
-    case FrameStatus::Accepted: break;
+    case FrameStatus::Accepted:
+        break;
     }
 }
 
@@ -931,13 +965,13 @@ void Firmware::answerFrame(const Frame& f) {
 bool Firmware::takeLostMark() {
     Critical cs(hal_);
     if (rx_.used() != 0)
-        return true;  // bytes arrived meanwhile: they come first
+        return true; // bytes arrived meanwhile: they come first
     if (!rxMarkPending_)
         return false;
     lostToAnswer_ = rxLost_;
     rxLost_ = 0;
     rxMarkPending_ = false;
-    lineLength_ = 0;  // the first lost line's stored head
+    lineLength_ = 0; // the first lost line's stored head
     lineFault_ = LineFault::None;
     return true;
 }
@@ -948,7 +982,7 @@ void Firmware::receive() {
     // Every line read gets one answer: its ok (or Error and ok) when it ran or was refused.
     while (cmdCount_ < kCommandSlots && out_.free() >= 200) {
         Entry& e = cmd_[(cmdHead_ + cmdCount_) % kCommandSlots];
-        if (lostToAnswer_ > 0) {  // lines the receive interrupt could not store: refused, in order
+        if (lostToAnswer_ > 0) { // lines the receive interrupt could not store: refused, in order
             --lostToAnswer_;
             answerFrame(framer_.process(e.text, 0, LineFault::Lost));
             continue;
@@ -961,7 +995,7 @@ void Firmware::receive() {
         }
         if (b == kRxEscape) {
             uint8_t v = 0;
-            rx_.pop(v);  // written with its escape in one interrupt: present
+            rx_.pop(v); // written with its escape in one interrupt: present
             if (v == '\n') {
                 // The ring overflowed: the line in assembly is the first lost one, and its end
                 // is not in the ring (nor counted in rxLines_).
@@ -990,7 +1024,7 @@ void Firmware::receive() {
         const uint32_t index = linesAssembled_++;
         const Frame f = framer_.process(e.text, lineLength_, lineFault_);
         if (f.status == FrameStatus::Accepted) {
-            if (f.command != e.text)  // the framing (N<n> ...) stripped from the front
+            if (f.command != e.text) // the framing (N<n> ...) stripped from the front
                 memmove(e.text, f.command, strlen(f.command) + 1);
             e.index = index;
             ++cmdCount_;
@@ -1007,15 +1041,19 @@ void Firmware::execute() {
     // (no gripper, no dwell, no setting) until the resume.
     while (wait_ == Wait::None && cmdCount_ > 0 && out_.free() >= 200 && hold_ == HoldNone) {
         Entry& e = cmd_[cmdHead_];
-        const bool counting = jobCounting_;  // M1108 S1 and S0 themselves are not counted
+        const bool counting = jobCounting_; // M1108 S1 and S0 themselves are not counted
         Exec r;
         if (e.index < flushBelow_) {
-            r = Exec::Refused;  // flushed by a stop or an alarm: consumed, not run
+            r = Exec::Refused; // flushed by a stop or an alarm: consumed, not run
         } else {
             Words w;
             const ParseResult pr = parseWords(e.text, w);
             if (pr.error != ParseError::None) {
-                out_.begin().str(portable::protocol::kError).str("malformed command \"").escaped(e.text).str("\": ")
+                out_.begin()
+                    .str(portable::protocol::kError)
+                    .str("malformed command \"")
+                    .escaped(e.text)
+                    .str("\": ")
                     .str(parseErrorText(pr.error));
                 if (pr.letter)
                     out_.str(" at '").escapedByte(static_cast<uint8_t>(pr.letter)).chr('\'');
@@ -1091,15 +1129,32 @@ void Firmware::serviceWait() {
         }
         if (w == Wait::Autotune) {
             const uint8_t n = static_cast<uint8_t>(tuneCycles_ - 1);
-            const float a = tuneAmplitudeSum_ / n;                 // counts
-            const float tu = tunePeriodSum_ / n * kDt;              // s
+            const float a = tuneAmplitudeSum_ / n;     // counts
+            const float tu = tunePeriodSum_ / n * kDt; // s
             const float ku = a > 0 ? 4.0f * tuneRelay_ / (3.14159265f * a) : 0.0f;
             // Ziegler–Nichols (classic PID): Kp = 0.6 Ku, Ti = Tu/2, Td = Tu/8.
             const float kp = 0.6f * ku, ki = tu > 0 ? 2.0f * kp / tu : 0.0f, kd = kp * tu / 8.0f;
-            out_.begin().str("echo:autotune C").num(modeColumn_).str(" Ku:").fixed(ku, 4).str(" Tu:").fixed(tu, 4)
-                .str(" amplitude:").fixed(a, 1).end();
-            out_.begin().str("echo:autotune suggests M301 C").num(modeColumn_).str(" P").fixed(kp, 4).str(" I")
-                .fixed(ki, 4).str(" D").fixed(kd, 4).str(applyTune_ ? " (applied)" : "").end();
+            out_.begin()
+                .str("echo:autotune C")
+                .num(modeColumn_)
+                .str(" Ku:")
+                .fixed(ku, 4)
+                .str(" Tu:")
+                .fixed(tu, 4)
+                .str(" amplitude:")
+                .fixed(a, 1)
+                .end();
+            out_.begin()
+                .str("echo:autotune suggests M301 C")
+                .num(modeColumn_)
+                .str(" P")
+                .fixed(kp, 4)
+                .str(" I")
+                .fixed(ki, 4)
+                .str(" D")
+                .fixed(kd, 4)
+                .str(applyTune_ ? " (applied)" : "")
+                .end();
             if (applyTune_) {
                 ColumnSettings& cs = settings_.column[modeColumn_];
                 cs.kp = kp;
@@ -1115,7 +1170,7 @@ void Firmware::serviceWait() {
     switch (w) {
     case Wait::Dwell:
         if (holdShown_)
-            return;  // held: the time left waits in waitUntilTick_ (reportHold)
+            return; // held: the time left waits in waitUntilTick_ (reportHold)
         if (static_cast<int32_t>(ticks_ - waitUntilTick_) >= 0)
             finishWait(true);
         return;
@@ -1127,8 +1182,13 @@ void Firmware::serviceWait() {
         }
         if (motionDone()) {
             if (enabled_ && settledTicks_ < msToTicks(settings_.settleMs)) {
-                out_.begin().str("echo:motion stalled outside tolerance: A ").num(static_cast<int32_t>(sp_[0]) - pos_[0])
-                    .str(" B ").num(static_cast<int32_t>(sp_[1]) - pos_[1]).str(" C ").num(static_cast<int32_t>(sp_[2]) - pos_[2])
+                out_.begin()
+                    .str("echo:motion stalled outside tolerance: A ")
+                    .num(static_cast<int32_t>(sp_[0]) - pos_[0])
+                    .str(" B ")
+                    .num(static_cast<int32_t>(sp_[1]) - pos_[1])
+                    .str(" C ")
+                    .num(static_cast<int32_t>(sp_[2]) - pos_[2])
                     .end();
             }
             finishWait(true);
@@ -1143,7 +1203,8 @@ void Firmware::serviceWait() {
             ++reportIndex_;
         }
         return;
-    default: return;
+    default:
+        return;
     }
 }
 
@@ -1152,7 +1213,11 @@ void Firmware::serviceWait() {
 void Firmware::reportPosition() {
     out_.begin();
     if (homed_)
-        out_.str("X:").fixed(cart_[0] + offset_[0], 2).str(" Y:").fixed(cart_[1] + offset_[1], 2).str(" Z:")
+        out_.str("X:")
+            .fixed(cart_[0] + offset_[0], 2)
+            .str(" Y:")
+            .fixed(cart_[1] + offset_[1], 2)
+            .str(" Z:")
             .fixed(cart_[2] + offset_[2], 2);
     else
         out_.str(DELTA_FW_FLASH(DELTA_PROTOCOL_POSITION_UNKNOWN));
@@ -1161,7 +1226,10 @@ void Firmware::reportPosition() {
     // the alarm's own line) shows the robot's real state.
     const Alarm a = alarm_;
     if (a != Alarm::None) {
-        out_.begin().str(DELTA_FW_FLASH(DELTA_PROTOCOL_ALARM_STANDING)).str(portable::protocol::alarmCode(a)).chr(' ')
+        out_.begin()
+            .str(DELTA_FW_FLASH(DELTA_PROTOCOL_ALARM_STANDING))
+            .str(portable::protocol::alarmCode(a))
+            .chr(' ')
             .str(alarmText_);
         if (alarmColumn_ >= 0)
             out_.str(" on column ").chr(static_cast<char>('A' + alarmColumn_));
@@ -1180,9 +1248,19 @@ void Firmware::reportTuneSample() {
         high = tuneHigh_;
     }
     const int16_t duty = static_cast<int16_t>(high ? tuneRelay_ : -tuneRelay_);
-    const uint32_t ms = Hal::kControlRateHz == 1000u ? t : static_cast<uint32_t>(static_cast<uint64_t>(t) * 1000u / Hal::kControlRateHz);
-    out_.begin().str("echo:autotune sample C").num(modeColumn_).str(" T").num(static_cast<int32_t>(ms)).str(" P").num(p)
-        .str(" O").num(duty).end();
+    const uint32_t ms = Hal::kControlRateHz == 1000u
+                            ? t
+                            : static_cast<uint32_t>(static_cast<uint64_t>(t) * 1000u / Hal::kControlRateHz);
+    out_.begin()
+        .str("echo:autotune sample C")
+        .num(modeColumn_)
+        .str(" T")
+        .num(static_cast<int32_t>(ms))
+        .str(" P")
+        .num(p)
+        .str(" O")
+        .num(duty)
+        .end();
 }
 
 // echo:resumed for a resume the tick took, echo:hold once a hold is at rest, each followed by a
@@ -1228,7 +1306,7 @@ void Firmware::poll() {
         syncFromTick();
     }
     if (holdShown_ && hold_ == HoldNone && !resumedNote_) {
-        holdShown_ = false;  // a stop or an alarm ended the hold (a held dwell is finished below)
+        holdShown_ = false; // a stop or an alarm ended the hold (a held dwell is finished below)
         if (wait_ == Wait::Dwell)
             waitUntilTick_ += ticks_;
     }
@@ -1245,23 +1323,24 @@ void Firmware::poll() {
         flushPending_ = false;
         flushBelow_ = flushMark_;
     }
-    reportHold(false);  // a resume before the oks of the lines it lets run
+    reportHold(false); // a resume before the oks of the lines it lets run
     receive();
     if (wait_ != Wait::None)
         serviceWait();
     execute();
-    reportHold(true);  // a hold after the ok of a command it let finish (G28)
+    reportHold(true); // a hold after the ok of a command it let finish (G28)
     // Busy while a command blocks, a command waits to start (G4 after long moves), or a feed hold
     // keeps received lines from running (a host's reply timeout must not take the silence for a
     // lost line).
     const bool heldBack = (hold_ != HoldNone || headRetrying_) && cmdCount_ > 0;
-    if (((wait_ != Wait::None && wait_ != Wait::Report) || heldBack) && static_cast<int32_t>(ticks_ - nextBusyTick_) >= 0) {
+    if (((wait_ != Wait::None && wait_ != Wait::Report) || heldBack) &&
+        static_cast<int32_t>(ticks_ - nextBusyTick_) >= 0) {
         nextBusyTick_ = ticks_ + msToTicks(portable::protocol::kBusyIntervalMs);
         out_.begin().str(portable::protocol::kBusy).end();
     }
     if (wait_ == Wait::Autotune && tuneSampleTicks_ > 0 && static_cast<int32_t>(ticks_ - nextTuneSampleTick_) >= 0) {
         nextTuneSampleTick_ = ticks_ + tuneSampleTicks_;
-        if (out_.free() >= 64)  // a full output drops a sample; its successors carry their own time
+        if (out_.free() >= 64) // a full output drops a sample; its successors carry their own time
             reportTuneSample();
     }
     if (autoReportS_ > 0 && static_cast<int32_t>(ticks_ - nextAutoReportTick_) >= 0 && out_.free() >= 200) {
@@ -1291,7 +1370,7 @@ void Firmware::stopExec(const FlashText* event) {
     if (execFrozen_) {
         // stopped already (an alarm, then M410): the line stays the one it was
     } else if (stopHadMove_) {
-        execFrozenLine_ = stopTag_;  // 0: a move from before the count (nothing of the job ran)
+        execFrozenLine_ = stopTag_; // 0: a move from before the count (nothing of the job ran)
         const float f = stopLengthMm_ > 0 ? stopDoneMm_ / stopLengthMm_ : 0.0f;
         execFrozenPerMille_ = stopTag_ == 0 ? 0 : static_cast<uint16_t>(f >= 0.999f ? 999 : (f > 0 ? f * 1000.0f : 0));
     } else {
@@ -1339,7 +1418,7 @@ void Firmware::reportExec() {
     if (event ? out_.free() < 64 : (static_cast<int32_t>(ticks_ - execDueTick_) < 0 || out_.free() < 240))
         return;
     if (!event && stopNoted_)
-        return;  // a stop the tick just made: its own report first (stopExec)
+        return; // a stop the tick just made: its own report first (stopExec)
     uint32_t line;
     uint16_t perMille;
     execNow(line, perMille);
@@ -1349,11 +1428,17 @@ void Firmware::reportExec() {
     execEvent_ = nullptr;
     execLine_ = line;
     execPerMille_ = perMille;
-    out_.begin().str(DELTA_FW_FLASH(DELTA_PROTOCOL_EXEC_REPORT)).num(jobTag_).str(" J").num(static_cast<int32_t>(line))
-        .str(" P").num(perMille);
+    out_.begin()
+        .str(DELTA_FW_FLASH(DELTA_PROTOCOL_EXEC_REPORT))
+        .num(jobTag_)
+        .str(" J")
+        .num(static_cast<int32_t>(line))
+        .str(" P")
+        .num(perMille);
     if (event)
         out_.chr(' ').str(event);
     out_.end();
 }
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

@@ -20,7 +20,8 @@
 #include "firmware/core/text.h"
 #include "firmware/hal/hal.h"
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 // Buffer sizes are per board (the Mega sets smaller ones in its CMakeLists.txt). The receive ring
 // is what lets a host keep lines in flight beyond the command buffer: M115 reports its usable size
@@ -54,19 +55,19 @@ constexpr uint32_t msToTicks(uint32_t ms) {
 class Firmware {
 public:
     static constexpr uint8_t kCommandSlots = DELTA_FW_COMMAND_SLOTS;
-    static constexpr uint16_t kRxBufferBytes = DELTA_FW_RX_BUFFER - 1;  // usable bytes of the receive ring
+    static constexpr uint16_t kRxBufferBytes = DELTA_FW_RX_BUFFER - 1; // usable bytes of the receive ring
     static constexpr uint16_t kCaptureSamples = DELTA_FW_CAPTURE_SAMPLES;
-    static constexpr uint16_t kWatchdogTicks = 2 * Hal::kControlRateHz;  // main loop silent 2 s → WATCHDOG alarm
+    static constexpr uint16_t kWatchdogTicks = 2 * Hal::kControlRateHz; // main loop silent 2 s → WATCHDOG alarm
 
     // What the control tick is doing.
     enum class Mode : uint8_t { Run, Homing, Jog, Capture, Autotune };
 
     explicit Firmware(Hal& hal);
 
-    void begin();                 // load settings, print banner (main loop, before the tick starts)
-    void onRxByte(uint8_t byte);  // serial RX ISR: emergency parser + ring buffer
-    void controlTick();           // control timer ISR at Hal::kControlRateHz
-    void poll();                  // main loop: parse lines, plan, report, write output
+    void begin();                // load settings, print banner (main loop, before the tick starts)
+    void onRxByte(uint8_t byte); // serial RX ISR: emergency parser + ring buffer
+    void controlTick();          // control timer ISR at Hal::kControlRateHz
+    void poll();                 // main loop: parse lines, plan, report, write output
 
     // Read-only views for tests and boards.
     Mode mode() const { return mode_; }
@@ -74,10 +75,10 @@ public:
     bool homed() const { return homed_; }
     bool motorsEnabled() const { return enabled_; }
     bool motionDone() const;
-    int32_t position(uint8_t column) const { return pos_[column]; }   // counts from home
-    float setpoint(uint8_t column) const { return static_cast<float>(spQ_[column]) / 4096.0f; }  // counts
+    int32_t position(uint8_t column) const { return pos_[column]; }                             // counts from home
+    float setpoint(uint8_t column) const { return static_cast<float>(spQ_[column]) / 4096.0f; } // counts
     int16_t duty(uint8_t column) const { return duty_[column]; }
-    float commanded(uint8_t axis) const { return cart_[axis]; }       // machine X/Y/Z of the set point [mm]
+    float commanded(uint8_t axis) const { return cart_[axis]; } // machine X/Y/Z of the set point [mm]
     const Settings& settings() const { return settings_; }
     uint32_t ticks() const { return ticks_; }
     bool strongFraming() const { return framer_.strong(); }
@@ -87,10 +88,11 @@ private:
 #if defined(__GNUC__)
     __attribute__((noinline)) // out of controlTick's moving path (tools/mega-tick-cycles)
 #endif
-    void holdInPosition(int16_t duty[3], int32_t toleranceQ4);
+    void
+    holdInPosition(int16_t duty[3], int32_t toleranceQ4);
     enum class Exec : uint8_t { Done, Retry, Started, Refused };
     enum class Wait : uint8_t { None, Dwell, Motion, Homing, Jog, Capture, Autotune, Report };
-    enum : uint8_t { HoldNone = 0, HoldStopping, HoldHeld };  // hold_
+    enum : uint8_t { HoldNone = 0, HoldStopping, HoldHeld }; // hold_
     enum class Report : uint8_t { Settings, M115, Capture };
     enum class HomingPhase : uint8_t { Clear, FastUp, BackOff, SlowUp, Park };
 
@@ -102,7 +104,7 @@ private:
 
     struct Entry {
         char text[portable::protocol::kMaxLineBytes + 1];
-        uint32_t index;  // which received line it was (for flushes)
+        uint32_t index; // which received line it was (for flushes)
     };
     struct Sample {
         uint32_t tUs;
@@ -121,7 +123,7 @@ private:
     void error(const char* a, const char* b = nullptr, const char* c = nullptr);
     bool refuseMotion();
     void applySettings();
-    bool loadStored(Settings& s);  // the stored settings (an older version's upgraded); false: none valid
+    bool loadStored(Settings& s); // the stored settings (an older version's upgraded); false: none valid
     void reportPosition();
     bool reportLine(uint16_t i);
     void finishWait(bool ok);
@@ -146,7 +148,7 @@ private:
     DELTA_FW_NOINLINE void feedRequest();
     DELTA_FW_NOINLINE void checkHeld();
     void reportHold(bool held);
-    DELTA_FW_NOINLINE void noteStop();  // tick: where a stop finds the executing move
+    DELTA_FW_NOINLINE void noteStop(); // tick: where a stop finds the executing move
     void stopExec(const FlashText* event);
     void execNow(uint32_t& line, uint16_t& perMille);
     void reportExec();
@@ -177,33 +179,33 @@ private:
     volatile Mode mode_ = Mode::Run;
     volatile bool enabled_ = false;
     volatile bool homed_ = false;
-    Mode tickMode_ = Mode::Run;       // the mode the tick ran last (a change is a mode entry)
+    Mode tickMode_ = Mode::Run; // the mode the tick ran last (a change is a mode entry)
     bool moving_ = false;
-    uint8_t phase_ = 0;              // tick within the segment, 0..n-1 (tickRun)
+    uint8_t phase_ = 0;         // tick within the segment, 0..n-1 (tickRun)
     uint8_t switchRawLast_ = 0; // the switches read open at the last tick (bit c: column c)
     bool switchOpen_[3] = {false, false, false};
-    uint16_t settledTicks_ = 0;    // consecutive ticks with every runner within tolerance
-    uint16_t stillTicks_ = 0;      // consecutive ticks with no encoder moving
+    uint16_t settledTicks_ = 0; // consecutive ticks with every runner within tolerance
+    uint16_t stillTicks_ = 0;   // consecutive ticks with no encoder moving
     // In position at a standstill (controlTick, holdInPosition): ticks each runner has rested within
     // T (kInPositionTicks: in position, drive off), whether the last tick was a standstill.
     uint8_t inPosition_[3] = {0, 0, 0};
-    int32_t restPos_[3] = {0, 0, 0};  // the count each runner has rested at since
-    uint32_t standstillTick_ = 0;     // the last standstill tick
-    int32_t toleranceQ4_ = 0, followingQ4_ = 0;  // M1106 T and E in 1/16 count (applySettings, M1106)
+    int32_t restPos_[3] = {0, 0, 0};            // the count each runner has rested at since
+    uint32_t standstillTick_ = 0;               // the last standstill tick
+    int32_t toleranceQ4_ = 0, followingQ4_ = 0; // M1106 T and E in 1/16 count (applySettings, M1106)
     int32_t zero_[3] = {0, 0, 0};
     int32_t pos_[3] = {0, 0, 0};
     int32_t lastPos_[3] = {0, 0, 0};
-    StallGuard stall_;  // its counter and moved bits at offsets 62, 63 (the tick touches them every tick)
+    StallGuard stall_; // its counter and moved bits at offsets 62, 63 (the tick touches them every tick)
     Settings settings_;
     portable::Geometry<float> geometry_;
-    float countsQPerMm_[3] = {0, 0, 0};      // countsPerMm · 4096 (set points in 1/4096 count)
-    float countsQPerMmTick_[3] = {0, 0, 0};  // the same times the tick period: a speed [mm/s] to a step
+    float countsQPerMm_[3] = {0, 0, 0};     // countsPerMm · 4096 (set points in 1/4096 count)
+    float countsQPerMmTick_[3] = {0, 0, 0}; // the same times the tick period: a speed [mm/s] to a step
     // The servo-rate IK samples in fixed point (fixed_ik.h, tickRun): each column's constants and
     // the root of its last sample; bit c of ikFixed_: column c's geometry fits the fixed path, of
     // ikHist_: its root is from the previous sample (cleared when a motion starts or the settings change).
     fik::Column ikQ_[3] = {};
     fik::State ikState_[3] = {};
-    int32_t cartQ_[3] = {0, 0, 0};  // cart_ in Q16 mm at the current sample
+    int32_t cartQ_[3] = {0, 0, 0}; // cart_ in Q16 mm at the current sample
     uint8_t ikFixed_ = 0, ikHist_ = 0;
     Pid pid_[3];
     Planner planner_;
@@ -215,23 +217,23 @@ private:
     // line assembly and command buffer (main loop): a line is assembled in the next free slot
     uint8_t lineLength_ = 0;
     LineFault lineFault_ = LineFault::None;
-    uint8_t lineBadByte_ = 0;       // the first control byte of the line (LineFault::ControlByte)
-    uint32_t lostToAnswer_ = 0;     // lines the receive interrupt could not store, still to answer
-    uint32_t linesAssembled_ = 0;   // line ends read from the ring (the receive interrupt counts the same in rxLines_)
+    uint8_t lineBadByte_ = 0;     // the first control byte of the line (LineFault::ControlByte)
+    uint32_t lostToAnswer_ = 0;   // lines the receive interrupt could not store, still to answer
+    uint32_t linesAssembled_ = 0; // line ends read from the ring (the receive interrupt counts the same in rxLines_)
     Entry cmd_[kCommandSlots];
     uint8_t cmdHead_ = 0, cmdCount_ = 0;
-    uint32_t flushBelow_ = 0;  // received lines with a smaller index are consumed without running
+    uint32_t flushBelow_ = 0; // received lines with a smaller index are consumed without running
 
     // modal state (main loop)
     bool absolute_ = true;
     float feedMmPerS_ = 10.0f;
-    float offset_[3] = {0, 0, 0};   // logical = machine + offset (G92)
-    float logical_[3] = {0, 0, 0};  // end of the last queued move, logical coordinates
+    float offset_[3] = {0, 0, 0};  // logical = machine + offset (G92)
+    float logical_[3] = {0, 0, 0}; // end of the last queued move, logical coordinates
     uint16_t autoReportS_ = 0;
     uint32_t nextAutoReportTick_ = 0;
     bool pendingStrong_ = false, pendingStrongValue_ = false;
-    bool haltOnRefusal_ = false, halted_ = false;  // M1107: after a refused line, skip the rest
-    bool jobCounting_ = false;  // M1108: lines executed since M1108 S1, until M1108 S0 or M110
+    bool haltOnRefusal_ = false, halted_ = false; // M1107: after a refused line, skip the rest
+    bool jobCounting_ = false;                    // M1108: lines executed since M1108 S1, until M1108 S0 or M110
     uint16_t jobTag_ = 0;
     uint32_t jobLines_ = 0;
 
@@ -242,7 +244,7 @@ private:
     uint16_t reportCrc_ = 0;
     uint32_t waitUntilTick_ = 0;
     uint32_t nextBusyTick_ = 0;
-    bool headRetrying_ = false;  // the command at the head of the buffer is waiting to start (Exec::Retry)
+    bool headRetrying_ = false; // the command at the head of the buffer is waiting to start (Exec::Retry)
     bool applyTune_ = false;
 
     // receive interrupt: the ring had no room in the current line (the rest of it is dropped), the
@@ -253,14 +255,14 @@ private:
     volatile uint32_t rxLost_ = 0;
 
     // shared between the ISRs and the main loop
-    volatile uint32_t rxLines_ = 0;  // line ends stored in the ring
+    volatile uint32_t rxLines_ = 0; // line ends stored in the ring
     volatile uint32_t flushMark_ = 0;
     volatile bool flushPending_ = false;
-    volatile bool stopReported_ = true;   // main loop printed //action:cancel for the last stop
+    volatile bool stopReported_ = true; // main loop printed //action:cancel for the last stop
     volatile bool alarmReported_ = true;
-    const FlashText* volatile alarmText_ = nullptr;  // set with alarm_
+    const FlashText* volatile alarmText_ = nullptr; // set with alarm_
     volatile int8_t alarmColumn_ = -1;
-    volatile bool modeDone_ = false;      // the tick finished the homing/jog/capture/autotune
+    volatile bool modeDone_ = false; // the tick finished the homing/jog/capture/autotune
     volatile bool modeFailed_ = false;
     const char* volatile failText_ = "";
 
@@ -279,10 +281,10 @@ private:
     // segment (planner, Cartesian point, one column's IK per tick).
     bool prevRunning_ = false;       // the planner ran at the previous segment's start
     bool lastSegment_ = false;       // this segment ends the motion (nothing is computed in it)
-    int32_t segEndQ_[3] = {0, 0, 0};  // set points at the end of this segment
-    int32_t pendQ_[3] = {0, 0, 0};    // set points at the end of the next one (being computed)
-    int32_t stepQ_[3] = {0, 0, 0};    // per-tick step of this segment
-    uint16_t settleTicks_ = 0;        // settings_.settleMs in ticks, taken at a mode's entry
+    int32_t segEndQ_[3] = {0, 0, 0}; // set points at the end of this segment
+    int32_t pendQ_[3] = {0, 0, 0};   // set points at the end of the next one (being computed)
+    int32_t stepQ_[3] = {0, 0, 0};   // per-tick step of this segment
+    uint16_t settleTicks_ = 0;       // settings_.settleMs in ticks, taken at a mode's entry
     uint32_t lastAppendTick_ = 0;
 
     // feed hold: the tick's ticks since the planner's clock stood still (the divider's pipeline),
@@ -292,14 +294,13 @@ private:
     bool holdShown_ = false;
     volatile bool resumedNote_ = false;
 
-
     // homing
     HomingPhase homingPhase_ = HomingPhase::Clear;
     uint8_t homingMask_ = 0;
     uint32_t homingStartTick_ = 0;
     float homingRef_[3] = {0, 0, 0};
     int32_t homingRefQ_[3] = {0, 0, 0};
-    int32_t homingFastQ_[3] = {0, 0, 0}, homingSlowQ_[3] = {0, 0, 0};  // steps per tick
+    int32_t homingFastQ_[3] = {0, 0, 0}, homingSlowQ_[3] = {0, 0, 0}; // steps per tick
     int32_t homingLeadQ_ = 0, homingBackoffQ_[3] = {0, 0, 0};
     uint32_t homingTimeoutTicks_ = 0;
 
@@ -307,7 +308,7 @@ private:
     uint8_t modeColumn_ = 0;
     float jogTarget_ = 0, jogStep_ = 0;
     int32_t jogTargetQ_ = 0, jogStepQ_ = 0;
-    int32_t jogNowQ_ = 0, jogAccQ_ = 0;  // the jog's step now (a feed hold ramps it) and its change a tick
+    int32_t jogNowQ_ = 0, jogAccQ_ = 0; // the jog's step now (a feed hold ramps it) and its change a tick
     float captureBase_ = 0;
     int32_t captureBaseQ_ = 0;
     int32_t captureStep_ = 0;
@@ -340,4 +341,5 @@ private:
     float stopDoneMm_ = 0, stopLengthMm_ = 0;
 };
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

@@ -1,7 +1,9 @@
 // Fixed-point IK of one column (fixed_ik.h): Newton steps on the root from the last samples, no float.
 #include "firmware/core/fixed_ik.h"
 
-namespace delta { namespace fw { namespace fik {
+namespace delta {
+namespace fw {
+namespace fik {
 
 // The column's set point [1/4096 count] for the point p [Q16 mm] from the history s (updated);
 // false (s and targetQ unchanged): use the float IK.
@@ -16,15 +18,15 @@ bool columnDrop(const Column& k, State& s, const int32_t p[3], int32_t& targetQ)
     uint32_t r = k.link2 - sx;
     if (sy >= r)
         return false;
-    r -= sy;  // R = L² − dx² − dy² [Q16 mm²]
-    int32_t w = s.w + s.dw;  // the root predicted from the last two samples
+    r -= sy;                // R = L² − dx² − dy² [Q16 mm²]
+    int32_t w = s.w + s.dw; // the root predicted from the last two samples
     uint16_t inv = s.inv;
     uint8_t age = s.age;
     for (uint8_t i = 0;; ++i) {
         if (w < kMinRoot || w >= kMaxRoot)
             return false;
         const uint32_t ww = sqQ16(static_cast<uint32_t>(w));
-        int32_t diff;  // R − w²
+        int32_t diff; // R − w²
         if (r >= ww) {
             if (r - ww >= static_cast<uint32_t>(kMaxDiff))
                 return false;
@@ -34,13 +36,13 @@ bool columnDrop(const Column& k, State& s, const int32_t p[3], int32_t& targetQ)
                 return false;
             diff = -static_cast<int32_t>(ww - r);
         }
-        const int32_t step = mulQ16(diff * 4, inv) >> 8;  // (R − w²) / (2w) [Q16 mm]
+        const int32_t step = mulQ16(diff * 4, inv) >> 8; // (R − w²) / (2w) [Q16 mm]
         w += step;
         if (step <= kSettle && step >= -kSettle)
             break;
         if (i == 2 || !refine(inv, w))
             return false;
-        age = 16;  // (refined below as well)
+        age = 16; // (refined below as well)
     }
     if (++age >= 16) {
         if (!refine(inv, w))
@@ -60,4 +62,6 @@ bool columnDrop(const Column& k, State& s, const int32_t p[3], int32_t& targetQ)
     return true;
 }
 
-} } } // namespace delta::fw::fik
+} // namespace fik
+} // namespace fw
+} // namespace delta

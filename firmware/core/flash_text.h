@@ -8,9 +8,10 @@
 #include <avr/pgmspace.h>
 #endif
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
-struct FlashText;  // never defined: only pointers to it, into program memory on the AVR
+struct FlashText; // never defined: only pointers to it, into program memory on the AVR
 
 // A named constant array in program memory (read it through a FlashText pointer).
 #if defined(__AVR__)
@@ -26,7 +27,10 @@ inline char flashChar(const FlashText* s, unsigned i) {
 }
 #else
 #define DELTA_FW_FLASH(s) (reinterpret_cast<const ::delta::fw::FlashText*>(s))
-inline char flashChar(const FlashText* s, unsigned i) { return reinterpret_cast<const char*>(s)[i]; }
+inline char flashChar(const FlashText* s, unsigned i) {
+    return reinterpret_cast<const char*>(s)[i];
+}
 #endif
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

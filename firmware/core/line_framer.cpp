@@ -5,12 +5,19 @@
 #include "core/portable/protocol.h"
 #include "firmware/core/text.h"
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 namespace {
-bool isSpace(char c) { return c == ' ' || c == '\t'; }
-bool isDigit(char c) { return c >= '0' && c <= '9'; }
-char upper(char c) { return (c >= 'a' && c <= 'z') ? static_cast<char>(c - 'a' + 'A') : c; }
+bool isSpace(char c) {
+    return c == ' ' || c == '\t';
+}
+bool isDigit(char c) {
+    return c >= '0' && c <= '9';
+}
+char upper(char c) {
+    return (c >= 'a' && c <= 'z') ? static_cast<char>(c - 'a' + 'A') : c;
+}
 
 int hexValue(char c) {
     if (c >= '0' && c <= '9')
@@ -34,7 +41,9 @@ int32_t mCode(const char* p) {
     return -1;
 }
 
-bool isM110(const char* p) { return mCode(p) == 110; }
+bool isM110(const char* p) {
+    return mCode(p) == 110;
+}
 
 // The N word of an M110 command, if any.
 bool m110Number(const char* p, int32_t& n) {
@@ -64,12 +73,16 @@ Frame LineFramer::process(char* line, size_t length, LineFault fault) {
     while (isSpace(*p))
         ++p;
     const bool numbered = upper(*p) == 'N' && (isDigit(p[1]) || p[1] == '-');
-    const bool resend = numbered || numbering_ || strong_;  // a lost line has no text to look at
+    const bool resend = numbered || numbering_ || strong_; // a lost line has no text to look at
     switch (fault) {
-    case LineFault::None: break;
-    case LineFault::TooLong: return refuse(DELTA_FW_FLASH("line too long"), resend);
-    case LineFault::ControlByte: return refuse(DELTA_FW_FLASH("control byte in line"), resend);
-    case LineFault::Lost: return refuse(DELTA_FW_FLASH("receive buffer overflow: line lost"), resend);
+    case LineFault::None:
+        break;
+    case LineFault::TooLong:
+        return refuse(DELTA_FW_FLASH("line too long"), resend);
+    case LineFault::ControlByte:
+        return refuse(DELTA_FW_FLASH("control byte in line"), resend);
+    case LineFault::Lost:
+        return refuse(DELTA_FW_FLASH("receive buffer overflow: line lost"), resend);
     }
     // A ';' comment runs to the end of the line (as in Marlin, a checksum after it is not seen).
     for (char* c = p; *c; ++c) {
@@ -244,4 +257,5 @@ EmergencyParser::Event EmergencyParser::feed(uint8_t byte) {
     return event;
 }
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

@@ -6,28 +6,29 @@
 
 #include "firmware/core/flash_text.h"
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 enum class FrameStatus : uint8_t {
-    Empty,      // nothing to do (blank or comment-only line): no reply
-    Accepted,   // command points at the command text
-    Duplicate,  // strong framing: the last accepted line again; answer ok, do not execute
-    Refused,    // error names the reason; resend says whether to ask for last + 1
+    Empty,     // nothing to do (blank or comment-only line): no reply
+    Accepted,  // command points at the command text
+    Duplicate, // strong framing: the last accepted line again; answer ok, do not execute
+    Refused,   // error names the reason; resend says whether to ask for last + 1
 };
 
 // What the line assembly saw go wrong with a line before its framing was looked at.
 enum class LineFault : uint8_t {
     None,
-    TooLong,      // more than kMaxLineBytes: the rest was dropped
-    ControlByte,  // a control byte (NUL, 0x01..0x1F but tab, 0x7F) inside the line
-    Lost,         // the receive ring was full: the line (or its end) was never stored
+    TooLong,     // more than kMaxLineBytes: the rest was dropped
+    ControlByte, // a control byte (NUL, 0x01..0x1F but tab, 0x7F) inside the line
+    Lost,        // the receive ring was full: the line (or its end) was never stored
 };
 
 struct Frame {
     FrameStatus status = FrameStatus::Empty;
-    const FlashText* error = nullptr;  // "checksum mismatch", ...
+    const FlashText* error = nullptr; // "checksum mismatch", ...
     bool resend = false;
-    char* command = nullptr;      // inside the caller's buffer, terminated, trimmed
+    char* command = nullptr; // inside the caller's buffer, terminated, trimmed
 };
 
 class LineFramer {
@@ -67,4 +68,5 @@ private:
     uint16_t code_ = 0;
 };
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

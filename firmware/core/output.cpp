@@ -5,7 +5,8 @@
 #include "firmware/core/text.h"
 #include "firmware/hal/hal.h"
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 Output& Output::begin() {
     length_ = 0;
@@ -104,11 +105,13 @@ void Output::flush(Hal& hal) {
             if (pendingLength_ == 0)
                 return;
         }
-        const size_t taken = hal.serialWrite(pending_ + pendingOffset_, static_cast<size_t>(pendingLength_ - pendingOffset_));
+        const size_t taken =
+            hal.serialWrite(pending_ + pendingOffset_, static_cast<size_t>(pendingLength_ - pendingOffset_));
         if (taken == 0)
             return;
         pendingOffset_ = static_cast<uint8_t>(pendingOffset_ + taken);
     }
 }
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

@@ -8,7 +8,8 @@
 #include "firmware/core/flash_text.h"
 #include "firmware/core/ring_buffer.h"
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 class Hal;
 
@@ -19,13 +20,13 @@ class Hal;
 class Output {
 public:
     static constexpr uint16_t kSize = DELTA_FW_TX_BUFFER;
-    static constexpr uint8_t kLineMax = 160;  // longest composed line, framing excluded
+    static constexpr uint8_t kLineMax = 160; // longest composed line, framing excluded
 
     // Line composition (main loop). end() queues the line with its framing and '\n'; a line that
     // does not fit is dropped whole (callers check free() first) and counted in dropped().
     Output& begin();
     Output& str(const char* s);
-    Output& str(const FlashText* s);  // a DELTA_FW_FLASH text
+    Output& str(const FlashText* s); // a DELTA_FW_FLASH text
     // Host text echoed back: printable ASCII as it is, any other byte (and '\\') as \xHH, so that
     // an error line never carries a byte a host would drop the line for.
     Output& escaped(const char* s);
@@ -55,8 +56,9 @@ private:
     uint8_t length_ = 0;
     bool crc_ = false;
     uint32_t dropped_ = 0;
-    uint8_t pending_[32];  // taken from the ring, not yet accepted by the board
+    uint8_t pending_[32]; // taken from the ring, not yet accepted by the board
     uint8_t pendingOffset_ = 0, pendingLength_ = 0;
 };
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

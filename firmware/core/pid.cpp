@@ -9,7 +9,8 @@
 #define DELTA_PID_ASM 0
 #endif
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 namespace {
 #if defined(__GNUC__)
@@ -18,7 +19,9 @@ namespace {
 #define DELTA_PID_INLINE inline
 #endif
 
-DELTA_PID_INLINE int32_t clampI(int32_t v, int32_t lo, int32_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
+DELTA_PID_INLINE int32_t clampI(int32_t v, int32_t lo, int32_t hi) {
+    return v < lo ? lo : (v > hi ? hi : v);
+}
 
 // gain · x where the gain fits 16 bits unsigned and x 16 bits signed: the AVR forms this product
 // with four MULs inline; a 32×32 product there is a library call. Exact either way.
@@ -132,15 +135,14 @@ void Pid::configure(float kp, float ki, float kd, float dtS, float filterHz, flo
                     float feedForward) {
 #if DELTA_PID_ASM
     // The assembly update addresses the members at these offsets.
-    static_assert(offsetof(Pid, narrow_) == 0 && offsetof(Pid, ffShift_) == 1 && offsetof(Pid, iFracQ24_) == 2 &&
-                      offsetof(Pid, pSat16_) == 3 && offsetof(Pid, dSat16_) == 5 && offsetof(Pid, ffSat16_) == 7 &&
-                      offsetof(Pid, alpha16_) == 9 && offsetof(Pid, kpQ12_) == 11 && offsetof(Pid, kiQ20_) == 15 &&
-                      offsetof(Pid, kdQ4_) == 19 && offsetof(Pid, outMaxQ16_) == 27 &&
-                      offsetof(Pid, frictionQ16_) == 31 && offsetof(Pid, ffQ_) == 35 &&
-                      offsetof(Pid, iTermQ16_) == 39 && offsetof(Pid, lastInput_) == 43 &&
-                      offsetof(Pid, dFiltQ16_) == 47 && offsetof(Pid, outputQ16_) == 51 &&
-                      offsetof(Pid, errorQ4_) == 55,
-                  "Pid's layout changed: update the assembly in pid.cpp");
+    static_assert(
+        offsetof(Pid, narrow_) == 0 && offsetof(Pid, ffShift_) == 1 && offsetof(Pid, iFracQ24_) == 2 &&
+            offsetof(Pid, pSat16_) == 3 && offsetof(Pid, dSat16_) == 5 && offsetof(Pid, ffSat16_) == 7 &&
+            offsetof(Pid, alpha16_) == 9 && offsetof(Pid, kpQ12_) == 11 && offsetof(Pid, kiQ20_) == 15 &&
+            offsetof(Pid, kdQ4_) == 19 && offsetof(Pid, outMaxQ16_) == 27 && offsetof(Pid, frictionQ16_) == 31 &&
+            offsetof(Pid, ffQ_) == 35 && offsetof(Pid, iTermQ16_) == 39 && offsetof(Pid, lastInput_) == 43 &&
+            offsetof(Pid, dFiltQ16_) == 47 && offsetof(Pid, outputQ16_) == 51 && offsetof(Pid, errorQ4_) == 55,
+        "Pid's layout changed: update the assembly in pid.cpp");
 #endif
     outMaxQ16_ = toFixed(outMax, 65536.0f, 32767L << 16);
     frictionQ16_ = toFixed(frictionDuty, 65536.0f, outMaxQ16_);
@@ -149,8 +151,8 @@ void Pid::configure(float kp, float ki, float kd, float dtS, float filterHz, flo
     pSatQ4_ = kp > 0 ? toFixed(2.0f * outMax / kp, 16.0f, 1L << 22) : (1L << 22);
     if (pSatQ4_ < 1)
         pSatQ4_ = 1;
-    kiQ20_ = toFixed(ki * dtS, 1048576.0f, 1L << 18);  // the sample time folded into the gain
-    const float kdRate = kd / dtS;                       // duty per (count per sample)
+    kiQ20_ = toFixed(ki * dtS, 1048576.0f, 1L << 18); // the sample time folded into the gain
+    const float kdRate = kd / dtS;                    // duty per (count per sample)
     kdQ4_ = toFixed(kdRate, 16.0f, 1L << 24);
     dSatQ12_ = kdRate > 0 ? toFixed(2.0f * outMax / kdRate, 4096.0f, 1L << 26) : (1L << 26);
     if (dSatQ12_ < 1)
@@ -177,7 +179,7 @@ void Pid::configure(float kp, float ki, float kd, float dtS, float filterHz, flo
         ffSatQ12_ = (1L << 30) / (ffQ_ > 0 ? ffQ_ : 1);
     // Which products fit the narrow multiply (gain < 2^16, the other factor's range < 2^15).
     kpNarrow_ = kpQ12_ <= 0xFFFF && pSatQ4_ <= 0x7FFF;
-    kiNarrow_ = kiQ20_ <= 0xFFFF;  // × the error clamped to ±4096
+    kiNarrow_ = kiQ20_ <= 0xFFFF; // × the error clamped to ±4096
     kdNarrow_ = kdQ4_ <= 0xFFFF && dSatQ12_ <= 0x7FFF;
     ffNarrow_ = ffQ_ <= 0xFFFF && ffSatQ12_ <= 0x7FFF;
     // update's 16-bit path: every product 16 × 16 bits and every saturation limit below 0x7FFF.
@@ -225,8 +227,7 @@ int16_t Pid::update(int32_t setpointQ12, int32_t input, int32_t velocityQ12) {
     // Derivative on measurement, low-pass filtered: alpha (1..256) times a 20-bit difference.
     const int16_t dIn = clamp16(input - lastInput_, 1024);
     lastInput_ = input;
-    const int32_t dFilt =
-        dFiltQ16_ + mulAlpha((static_cast<int32_t>(dIn) * 65536 - dFiltQ16_) >> 8, alpha16_);
+    const int32_t dFilt = dFiltQ16_ + mulAlpha((static_cast<int32_t>(dIn) * 65536 - dFiltQ16_) >> 8, alpha16_);
     dFiltQ16_ = dFilt;
     const int16_t dQ12 = clamp16(floorDiv16(dFilt), 0x7FFF);
     int32_t out = iTerm;
@@ -535,4 +536,5 @@ int16_t Pid::updateWide(int32_t setpointQ12, int32_t input, int32_t velocityQ12)
     outputQ16_ = clampI(out, -outMaxQ16_, outMaxQ16_);
     return static_cast<int16_t>((outputQ16_ + 0x8000) >> 16);
 }
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

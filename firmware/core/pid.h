@@ -16,7 +16,8 @@
 
 #include <stdint.h>
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 #if defined(__GNUC__)
 #define DELTA_PID_ALWAYS_INLINE inline __attribute__((always_inline))
@@ -80,7 +81,7 @@ public:
         outputQ16_ = 0;
     }
 
-    int32_t lastErrorQ4() const { return errorQ4_; }  // set point − input, 1/16 count
+    int32_t lastErrorQ4() const { return errorQ4_; } // set point − input, 1/16 count
     float integral() const { return static_cast<float>(iTermQ16_) / 65536.0f; }
     float lastOutput() const { return static_cast<float>(outputQ16_) / 65536.0f; }
 
@@ -94,7 +95,7 @@ private:
     uint8_t iFracQ24_ = 0; // the integral below 1/65536 duty, 2^-24 steps (0..255 between samples)
     // the saturation limits below, for the 16-bit path (ffSat16_ is 0 exactly when ffQ_ is)
     int16_t pSat16_ = 0, dSat16_ = 0, ffSat16_ = 0;
-    uint16_t alpha16_ = 256;                         // alphaQ8_ (1..256) for the 16-bit path
+    uint16_t alpha16_ = 256; // alphaQ8_ (1..256) for the 16-bit path
     int32_t kpQ12_ = 0, kiQ20_ = 0, kdQ4_ = 0, alphaQ8_ = 256;
     int32_t outMaxQ16_ = 255L << 16, frictionQ16_ = 0;
     int32_t ffQ_ = 0; // feed-forward: 1/65536 duty per (1/4096 count per sample), 2^-ffShift_
@@ -103,4 +104,5 @@ private:
     bool kpNarrow_ = false, kiNarrow_ = false, kdNarrow_ = false, ffNarrow_ = false; // 16-bit products fit
 };
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

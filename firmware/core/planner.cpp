@@ -3,7 +3,8 @@
 
 #include "core/portable/motion_plan.h"
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 void Planner::reset(const float position[3]) {
     count_ = 0;
@@ -72,7 +73,7 @@ bool Planner::advance(float tickS, uint8_t ticks) {
     while (t_ >= moves_[head_].total) {
         const Move& done = moves_[head_];
         t_ -= done.total;
-        t0_ = t_;  // the next move's clock starts at the time carried over
+        t0_ = t_; // the next move's clock starts at the time carried over
         ticksInMove_ = 0;
         if (count_ == 1) {
             for (int i = 0; i < 3; ++i) {
@@ -81,7 +82,7 @@ bool Planner::advance(float tickS, uint8_t ticks) {
             }
             posS_ = done.lengthMm;
             head_ = static_cast<uint8_t>((head_ + 1) % kSlots);
-            if (scale_ != Scale::None) {  // the plan came to rest first: held there
+            if (scale_ != Scale::None) { // the plan came to rest first: held there
                 scale_ = scale_ == Scale::Starting ? Scale::None : Scale::Held;
                 holdSpeed_ = 0;
             }
@@ -151,20 +152,20 @@ float Planner::speedAt(const Move& m, float t) {
 void Planner::hold() {
     if (scale_ == Scale::Stopping || scale_ == Scale::Held)
         return;
-    if (!active_) {  // nothing runs: held at once, and a move queued meanwhile waits
+    if (!active_) { // nothing runs: held at once, and a move queued meanwhile waits
         scale_ = Scale::Held;
         holdSpeed_ = 0;
         return;
     }
     if (scale_ == Scale::None)
         holdSpeed_ = speedAt(moves_[head_], t_);
-    scale_ = Scale::Stopping;  // from Starting: u falls again from where it rose to
+    scale_ = Scale::Stopping; // from Starting: u falls again from where it rose to
 }
 
 void Planner::resume() {
     if (scale_ == Scale::None || scale_ == Scale::Starting)
         return;
-    scale_ = active_ ? Scale::Starting : Scale::None;  // nothing runs: a new move starts from rest anyway
+    scale_ = active_ ? Scale::Starting : Scale::None; // nothing runs: a new move starts from rest anyway
 }
 
 // The planner's clock under a hold: u changes at the executing move's acceleration over dt, then
@@ -191,11 +192,12 @@ void Planner::scaledTime(float dt) {
         } else {
             t_ += dt;
             if (scale_ == Scale::Starting)
-                scale_ = Scale::None;  // caught up with the plan
+                scale_ = Scale::None; // caught up with the plan
         }
     }
     t0_ = t_;
     ticksInMove_ = 0;
 }
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

@@ -8,7 +8,8 @@
 
 #include <stdint.h>
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 #ifndef DELTA_FW_PLANNER_SLOTS
 #define DELTA_FW_PLANNER_SLOTS 8
@@ -76,7 +77,7 @@ private:
         float start[3], unit[3];
         float lengthMm, accel;
         float vNominal, vEntryMax, vEntry, vExit;
-        float vCruise, dAccel, dCruise, tAccel, tCruise, total;  // profile
+        float vCruise, dAccel, dCruise, tAccel, tCruise, total; // profile
     };
     enum class Scale : uint8_t { None, Stopping, Held, Starting };
     void replan();
@@ -87,17 +88,18 @@ private:
     Move moves_[kSlots];
     float end_[3] = {0, 0, 0};
     volatile uint8_t head_ = 0, count_ = 0;
-    volatile bool active_ = false;    // the head move is being executed (locked)
+    volatile bool active_ = false; // the head move is being executed (locked)
     volatile bool released_ = false;
-    float t_ = 0;                     // time into the head move [s]: t0_ + ticksInMove_ · tick
-    float t0_ = 0;                    // the head move's time at its first tick (carried from the last)
+    float t_ = 0;  // time into the head move [s]: t0_ + ticksInMove_ · tick
+    float t0_ = 0; // the head move's time at its first tick (carried from the last)
     uint32_t ticksInMove_ = 0;
-    float posStart_[3] = {0, 0, 0}, posUnit_[3] = {0, 0, 0}, posS_ = 0;  // the point of the last advance()
-    Scale scale_ = Scale::None;       // feed hold (hold(), resume())
-    float holdSpeed_ = 0;             // the hold's path speed u [mm/s]
+    float posStart_[3] = {0, 0, 0}, posUnit_[3] = {0, 0, 0}, posS_ = 0; // the point of the last advance()
+    Scale scale_ = Scale::None;                                         // feed hold (hold(), resume())
+    float holdSpeed_ = 0;                                               // the hold's path speed u [mm/s]
     // append()'s tags, beside the moves (a Move stays 64 bytes, its index a shift on the AVR) and
     // last (the tick's members keep their places).
     uint32_t tags_[kSlots] = {};
 };
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

@@ -3,7 +3,8 @@
 
 #include <stdint.h>
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 // Capacity N - 1 bytes. One side pushes, the other pops; each index is written by one side only,
 // and 16-bit indices are read atomically because the AVR side reads them with interrupts off
@@ -42,4 +43,5 @@ private:
     uint8_t data_[N];
 };
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

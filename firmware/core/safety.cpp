@@ -1,7 +1,8 @@
 // Stall detection (safety.h): a column driven hard without a count, or falling behind, for the stall time.
 #include "firmware/core/safety.h"
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 void StallGuard::configure(uint16_t stallDuty, uint32_t windowTicks) {
     duty_ = static_cast<int16_t>(stallDuty > 0x7FFF ? 0x7FFF : stallDuty);
@@ -61,8 +62,7 @@ int8_t StallGuard::check(const int16_t duty[3], const Pid pid[3], int32_t tolera
         const int16_t speed = d > 0 ? step : static_cast<int16_t>(-step);
         const uint8_t bit = static_cast<uint8_t>(1u << c), up = d > 0 ? bit : 0;
         // A new row: the first, the error shrank, the runner went faster, or the drive turned round.
-        if (behind_[c] == 0 || along + kSlackQ4 < lastAlong_[c] || speed > behindSpeed_[c] ||
-            (behindUp_ & bit) != up) {
+        if (behind_[c] == 0 || along + kSlackQ4 < lastAlong_[c] || speed > behindSpeed_[c] || (behindUp_ & bit) != up) {
             behindUp_ = static_cast<uint8_t>((behindUp_ & ~bit) | up);
             behind_[c] = 0;
             behindSpeed_[c] = speed;
@@ -78,4 +78,5 @@ int8_t StallGuard::check(const int16_t duty[3], const Pid pid[3], int32_t tolera
     return -1;
 }
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

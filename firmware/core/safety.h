@@ -32,7 +32,8 @@
 
 #include "firmware/core/pid.h"
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 #if defined(__GNUC__)
 #define DELTA_FW_SAFETY_NOINLINE __attribute__((noinline))
@@ -42,13 +43,13 @@ namespace delta { namespace fw {
 
 class StallGuard {
 public:
-    static constexpr uint8_t kCheckTicks = 16;  // a look every this many control ticks
+    static constexpr uint8_t kCheckTicks = 16; // a look every this many control ticks
     static constexpr uint8_t kBedContactFactor = 4;
-    static constexpr float kBedContactMm = 0.5f;  // commanded Z this close to the bed: in contact
-    static constexpr int16_t kBehindQ4 = 3 * 16;  // growth of the error over W (1/16 count) that is falling behind
-    static constexpr uint8_t kHistory = 8;        // looks of error history kept (a power of 2)
-    static constexpr int16_t kSlackQ4 = 16;       // a dip this small (a count landing) does not end a row
-    static constexpr int16_t kSlowerCounts = 2;   // counts a look the runner must have slowed by since the row's first
+    static constexpr float kBedContactMm = 0.5f; // commanded Z this close to the bed: in contact
+    static constexpr int16_t kBehindQ4 = 3 * 16; // growth of the error over W (1/16 count) that is falling behind
+    static constexpr uint8_t kHistory = 8;       // looks of error history kept (a power of 2)
+    static constexpr int16_t kSlackQ4 = 16;      // a dip this small (a count landing) does not end a row
+    static constexpr int16_t kSlowerCounts = 2;  // counts a look the runner must have slowed by since the row's first
 
     // stallDuty 0 turns the check off; windowTicks: the stall time in control ticks.
     void configure(uint16_t stallDuty, uint32_t windowTicks);
@@ -74,19 +75,20 @@ private:
 
     uint8_t countdown_ = kCheckTicks;
     uint8_t moved_ = 0;
-    uint8_t limit_ = 0;            // checks in a row driven without a count → stalled
-    uint16_t bedLimit_ = 0;        // the same with the effector on the bed
-    uint16_t driven_[3] = {0, 0, 0};  // checks in a row each column was driven without a count
-    uint8_t behindChecks_ = 0;     // checks over which falling behind is measured: W's, at most kHistory − 1
-    uint8_t slot_ = 0;             // history_'s entry of the last check
-    uint8_t behindUp_ = 0;         // bit c: column c's row is driven with a positive duty
-    uint8_t behind_[3] = {0, 0, 0};  // checks in a row each column fell behind (its error did not shrink)
-    int16_t lastAlong_[3] = {0, 0, 0};  // its error along its drive at the last check (1/16 count)
-    int16_t behindSpeed_[3] = {0, 0, 0};  // counts along the drive in the first check of the row
-    int16_t history_[3][kHistory] = {};  // the error along the drive at the last kHistory checks
-    uint16_t lastPosition_[3] = {0, 0, 0};  // the counts at the last check (low 16 bits)
+    uint8_t limit_ = 0;                    // checks in a row driven without a count → stalled
+    uint16_t bedLimit_ = 0;                // the same with the effector on the bed
+    uint16_t driven_[3] = {0, 0, 0};       // checks in a row each column was driven without a count
+    uint8_t behindChecks_ = 0;             // checks over which falling behind is measured: W's, at most kHistory − 1
+    uint8_t slot_ = 0;                     // history_'s entry of the last check
+    uint8_t behindUp_ = 0;                 // bit c: column c's row is driven with a positive duty
+    uint8_t behind_[3] = {0, 0, 0};        // checks in a row each column fell behind (its error did not shrink)
+    int16_t lastAlong_[3] = {0, 0, 0};     // its error along its drive at the last check (1/16 count)
+    int16_t behindSpeed_[3] = {0, 0, 0};   // counts along the drive in the first check of the row
+    int16_t history_[3][kHistory] = {};    // the error along the drive at the last kHistory checks
+    uint16_t lastPosition_[3] = {0, 0, 0}; // the counts at the last check (low 16 bits)
     int32_t lastSetpoint_[3] = {0, 0, 0};  // the set points at the last check
-    int16_t duty_ = 0;             // |duty| at or above this drives the runner (0: off)
+    int16_t duty_ = 0;                     // |duty| at or above this drives the runner (0: off)
 };
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

@@ -6,7 +6,8 @@
 #include "core/portable/crc16.h"
 #include "core/portable/protocol.h"
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 namespace {
 constexpr float kDegToRad = 0.017453292519943295f;
@@ -118,4 +119,5 @@ void settingsGeometry(const Settings& s, portable::Geometry<float>& g) {
     g.singularityMarginRad = s.singularityMarginDeg * kDegToRad;
 }
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

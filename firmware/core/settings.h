@@ -6,44 +6,45 @@
 
 #include "core/portable/delta_kinematics.h"
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 struct ColumnSettings {
-    float axisX, axisY;      // column axis on the bed [mm]
-    float heightMm;          // H: bed to the top platform (drop 0, where the switch is)
-    float linkMm;            // L
-    float countsPerMm;       // encoder counts per mm of runner travel (thesis eq. 6.1: 10000/163)
-    float minDropMm, maxDropMm;  // runner travel below the top platform
+    float axisX, axisY;         // column axis on the bed [mm]
+    float heightMm;             // H: bed to the top platform (drop 0, where the switch is)
+    float linkMm;               // L
+    float countsPerMm;          // encoder counts per mm of runner travel (thesis eq. 6.1: 10000/163)
+    float minDropMm, maxDropMm; // runner travel below the top platform
     // PID in counts → PWM duty: kp [duty/count], ki [duty/(count·s)], kd [duty/(count/s)].
     float kp, ki, kd;
-    float frictionPwm;       // static-friction compensation added in the direction of motion (0 = off)
-    float feedForward;       // velocity feed-forward [duty/(count/s)]
+    float frictionPwm; // static-friction compensation added in the direction of motion (0 = off)
+    float feedForward; // velocity feed-forward [duty/(count/s)]
 };
 
 struct Settings {
     uint16_t magic;
     uint16_t version;
     ColumnSettings column[3];
-    float maxTiltDeg;             // ball joint: largest link angle from vertical
-    float singularityMarginDeg;   // links at least this far from horizontal
-    float minZMm;                 // lowest effector Z
-    float maxSpeedMmPerS;         // Cartesian speed limit (and G0 speed)
-    float accelMmPerS2;           // Cartesian acceleration
-    float junctionDeviationMm;    // look-ahead corner tolerance (Grbl's junction deviation)
-    float runnerMaxMmPerS;        // no runner is planned faster than this
+    float maxTiltDeg;           // ball joint: largest link angle from vertical
+    float singularityMarginDeg; // links at least this far from horizontal
+    float minZMm;               // lowest effector Z
+    float maxSpeedMmPerS;       // Cartesian speed limit (and G0 speed)
+    float accelMmPerS2;         // Cartesian acceleration
+    float junctionDeviationMm;  // look-ahead corner tolerance (Grbl's junction deviation)
+    float runnerMaxMmPerS;      // no runner is planned faster than this
     float homingFastMmPerS, homingSlowMmPerS, homingBackoffMm;
-    float jogMaxMmPerS;           // M1104 speed cap
-    float derivativeFilterHz;     // low-pass cut-off of the PID's derivative on measurement
+    float jogMaxMmPerS;       // M1104 speed cap
+    float derivativeFilterHz; // low-pass cut-off of the PID's derivative on measurement
     uint32_t homingTimeoutMs;
-    int32_t toleranceCounts;      // motion done: every runner within this of its set point ...
-    uint16_t settleMs;            // ... for this long
-    uint8_t ikDivider;            // IK every this many ticks, set points interpolated between (1: every tick)
+    int32_t toleranceCounts; // motion done: every runner within this of its set point ...
+    uint16_t settleMs;       // ... for this long
+    uint8_t ikDivider;       // IK every this many ticks, set points interpolated between (1: every tick)
     uint8_t reserved;
-    int32_t maxFollowingCounts;   // following error alarm threshold
+    int32_t maxFollowingCounts; // following error alarm threshold
     // Version 2: the stall check (safety.h). Version 1 ended here with its CRC (kSettingsV1Bytes).
-    uint16_t stallDuty;           // |duty| at or above which a runner must move (0: check off) ...
-    uint16_t stallMs;             // ... within this time, else the STALL alarm
-    uint16_t crc;                 // CRC-16 of the bytes before it
+    uint16_t stallDuty; // |duty| at or above which a runner must move (0: check off) ...
+    uint16_t stallMs;   // ... within this time, else the STALL alarm
+    uint16_t crc;       // CRC-16 of the bytes before it
 };
 
 // The stored size of version 1 (the same fields up to maxFollowingCounts, then its CRC, padded as
@@ -76,4 +77,5 @@ bool upgradeSettings(Settings& s);
 // Kinematic model of the settings (angles converted to radians).
 void settingsGeometry(const Settings& s, portable::Geometry<float>& g);
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

@@ -3,7 +3,8 @@
 
 #include <math.h>
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 size_t formatInteger(char* buf, int32_t v) {
     char tmp[11];
@@ -47,7 +48,7 @@ size_t formatFixed(char* buf, float v, uint8_t decimals) {
         ++whole;
     }
     if (len == 1 && whole == 0 && frac == 0)
-        len = 0;  // no "-0.00"
+        len = 0; // no "-0.00"
     char tmp[11];
     size_t n = 0;
     do {
@@ -75,4 +76,5 @@ void formatHex16(char* buf, uint16_t v) {
     }
 }
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

@@ -6,7 +6,8 @@
 
 #include "core/portable/gcode_words.h"
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 // Writes v in decimal into buf (at least 12 bytes); returns the length (no terminator written).
 size_t formatInteger(char* buf, int32_t v);
@@ -19,12 +20,13 @@ size_t formatFixed(char* buf, float v, uint8_t decimals);
 void formatHex16(char* buf, uint16_t v);
 
 // The command-line words and their parser are shared with the host's job check.
+using portable::ParseError;
+using portable::parseErrorText;
 using portable::parseInteger;
 using portable::parseNumber;
-using portable::parseErrorText;
-using portable::parseWords;
-using portable::ParseError;
 using portable::ParseResult;
+using portable::parseWords;
 using portable::Words;
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

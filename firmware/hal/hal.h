@@ -17,12 +17,13 @@
 #define DELTA_CONTROL_RATE_HZ 1000
 #endif
 
-namespace delta { namespace fw {
+namespace delta {
+namespace fw {
 
 class Hal {
 public:
-    static constexpr uint16_t kControlRateHz = DELTA_CONTROL_RATE_HZ;  // control tick rate
-    static constexpr int16_t kMaxDuty = 255;           // motor duty range −kMaxDuty..kMaxDuty
+    static constexpr uint16_t kControlRateHz = DELTA_CONTROL_RATE_HZ; // control tick rate
+    static constexpr int16_t kMaxDuty = 255;                          // motor duty range −kMaxDuty..kMaxDuty
 
     // Microseconds since start, wrapping. Any context.
     virtual uint32_t micros() = 0;
@@ -95,4 +96,5 @@ protected:
     ~Hal() = default;
 };
 
-} } // namespace delta::fw
+} // namespace fw
+} // namespace delta

@@ -35,7 +35,8 @@ void TstAtomicFile::writesAndReplaces() {
 
 void TstAtomicFile::unwritableDirectoryChangesNothing() {
     const std::string err = saveFileAtomically("/nonexistent/dir/p.json", "x");
-    QCOMPARE(QString::fromStdString(err), QString("cannot write /nonexistent/dir/p.json.tmp: No such file or directory"));
+    QCOMPARE(QString::fromStdString(err),
+             QString("cannot write /nonexistent/dir/p.json.tmp: No such file or directory"));
 }
 
 void TstAtomicFile::replacingADirectoryFailsAndCleansUp() {

@@ -111,16 +111,23 @@ void TstCalibration::recoversPerturbedGeometry() {
         const double trueValue = [&] {
             const ColumnProfile& c = truth.columns[e.column];
             switch (e.param) {
-            case CalibParam::AxisX: return c.axisXMm;
-            case CalibParam::AxisY: return c.axisYMm;
-            case CalibParam::Height: return c.heightMm;
-            case CalibParam::Link: return c.linkMm;
-            case CalibParam::CountsPerMm: return c.countsPerMm;
+            case CalibParam::AxisX:
+                return c.axisXMm;
+            case CalibParam::AxisY:
+                return c.axisYMm;
+            case CalibParam::Height:
+                return c.heightMm;
+            case CalibParam::Link:
+                return c.linkMm;
+            case CalibParam::CountsPerMm:
+                return c.countsPerMm;
             }
             return 0.0;
         }();
-        QVERIFY2(std::abs(e.after - trueValue) < 0.5,
-                 qPrintable(QString("%1 %2: %3 vs %4").arg(e.column).arg(calibParamName(e.param)).arg(e.after).arg(trueValue)));
+        QVERIFY2(
+            std::abs(e.after - trueValue) < 0.5,
+            qPrintable(
+                QString("%1 %2: %3 vs %4").arg(e.column).arg(calibParamName(e.param)).arg(e.after).arg(trueValue)));
         QVERIFY(e.sigma > 0 && std::isfinite(e.sigma));
     }
     // Accuracy after: commanding through the fitted profile lands on the targets.

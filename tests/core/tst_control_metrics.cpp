@@ -58,7 +58,9 @@ void TstControlMetrics::firstOrder() {
 void TstControlMetrics::secondOrderUnderdamped() {
     // ζ = 0.5, ωn = 40 rad/s: overshoot e^(−πζ/√(1−ζ²)) = 16.303 %, peak at π/ωd.
     const double z = 0.5, wn = 40, wd = wn * std::sqrt(1 - z * z), phi = std::acos(z);
-    auto y = [&](double t) { return 500 * (1 - std::exp(-z * wn * t) * std::sin(wd * t + phi) / std::sqrt(1 - z * z)); };
+    auto y = [&](double t) {
+        return 500 * (1 - std::exp(-z * wn * t) * std::sin(wd * t + phi) / std::sqrt(1 - z * z));
+    };
     const StepRecord r = sample(y, 500, 0.0, 2.0, 1e-5);
     const auto m = stepMetrics(r);
     QVERIFY(m);
@@ -86,11 +88,12 @@ void TstControlMetrics::secondOrderUnderdamped() {
 void TstControlMetrics::criticallyDamped() {
     // y = 1 − (1 + ωt) e^(−ωt): IAE = 2/ω per unit step; settling where (1 + x) e^(−x) = 0.02.
     const double w = 25;
-    const StepRecord r = sample([&](double t) { return 200 * (1 - (1 + w * t) * std::exp(-w * t)); }, 200, 0, 2.0, 1e-5);
+    const StepRecord r =
+        sample([&](double t) { return 200 * (1 - (1 + w * t) * std::exp(-w * t)); }, 200, 0, 2.0, 1e-5);
     const auto m = stepMetrics(r);
     QVERIFY(m);
     QCOMPARE_LT(std::abs(m->iae - 200 * 2 / w), 1e-3);
-    double lo = 1, hi = 20;  // bisection on the closed form
+    double lo = 1, hi = 20; // bisection on the closed form
     for (int i = 0; i < 100; ++i) {
         const double mid = 0.5 * (lo + hi);
         ((1 + mid) * std::exp(-mid) > 0.02 ? lo : hi) = mid;
@@ -175,7 +178,7 @@ void TstControlMetrics::relayNeedsCycles() {
     std::vector<double> t, y;
     for (double s = 0; s < 0.25; s += 1e-3) {
         t.push_back(s);
-        y.push_back(std::sin(2 * std::numbers::pi * 5 * s));  // 1.25 cycles
+        y.push_back(std::sin(2 * std::numbers::pi * 5 * s)); // 1.25 cycles
     }
     std::string why;
     QVERIFY(!analyseRelay(t, y, 10, 0, &why));

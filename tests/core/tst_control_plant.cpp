@@ -1,4 +1,5 @@
-// Offline experiments on the plant model: PID step tests give sane metrics, and relay autotune finds Ku within 10 % of the plant's sine-sweep frequency response.
+// Offline experiments on the plant model: PID step tests give sane metrics, and relay autotune finds Ku within 10 % of
+// the plant's sine-sweep frequency response.
 #include "core/control/autotune.h"
 #include "core/control/plant_runs.h"
 #include "core/plant/plant_params.h"

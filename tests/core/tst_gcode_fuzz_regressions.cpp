@@ -1,4 +1,5 @@
-// Replays the fuzzers' seeds and past crashes (fuzz/corpus, fuzz/regressions) through the parser and SVG import in the normal build.
+// Replays the fuzzers' seeds and past crashes (fuzz/corpus, fuzz/regressions) through the parser and SVG import in the
+// normal build.
 #include "core/program/gcode_parser.h"
 #include "core/program/gcode_writer.h"
 #include "core/program/svg_import.h"

@@ -19,9 +19,13 @@ GcodeOptions testOptions() {
     return o;
 }
 
-GcodeParse parse(const std::string& text, GcodeOptions o = testOptions()) { return parseGcode(std::string_view(text), o); }
+GcodeParse parse(const std::string& text, GcodeOptions o = testOptions()) {
+    return parseGcode(std::string_view(text), o);
+}
 
-std::string firstError(const GcodeParse& p) { return p.errors.empty() ? std::string("<no error>") : p.errors.front().toString(); }
+std::string firstError(const GcodeParse& p) {
+    return p.errors.empty() ? std::string("<no error>") : p.errors.front().toString();
+}
 
 std::vector<const Step*> moves(const Program& p) {
     std::vector<const Step*> out;
@@ -81,25 +85,27 @@ void TstGcodeParser::basicMoves() {
 void TstGcodeParser::caseAndSpacing() {
     const GcodeParse a = parse("g1x10.5y-2f600z+3\n");
     const GcodeParse b = parse("G1 X 10.5 Y -2 F 600 Z 3\n");
-    const GcodeParse c = parse("\tG01   X10.50  Y-2.  F600. Z.3e1\n");  // 'e1' is a word: must fail
+    const GcodeParse c = parse("\tG01   X10.50  Y-2.  F600. Z.3e1\n"); // 'e1' is a word: must fail
     QVERIFY2(a.ok(), a.errorText().c_str());
     QVERIFY2(b.ok(), b.errorText().c_str());
     QCOMPARE_STR(compareProgram(a.program, b.program, 0), std::string());
     QCOMPARE(moves(a.program).at(0)->target, Eigen::Vector3d(10.5, -2, 3));
-    QCOMPARE_STR(firstError(c), std::string("line 1, column 31: '\tG01   X10.50  Y-2.  F600. Z.3e1': unsupported word 'E'"));
+    QCOMPARE_STR(firstError(c),
+                 std::string("line 1, column 31: '\tG01   X10.50  Y-2.  F600. Z.3e1': unsupported word 'E'"));
     const GcodeParse d = parse("G01 X10.50 Y-2. F600. Z.3\r\n");
     QVERIFY2(d.ok(), d.errorText().c_str());
     QCOMPARE(moves(d.program).at(0)->target, Eigen::Vector3d(10.5, -2, 0.3));
 }
 
 void TstGcodeParser::relativeInchesAndOffsets() {
-    const GcodeParse p = parse("G1 X10 Y10 Z10 F600\nG91\nG1 X1 Y-1\nG20 G1 Z1\nG21 G90\nG92 X0 Y0\nG1 X5\nG28\nG1 X1 Y1 Z1\n");
+    const GcodeParse p =
+        parse("G1 X10 Y10 Z10 F600\nG91\nG1 X1 Y-1\nG20 G1 Z1\nG21 G90\nG92 X0 Y0\nG1 X5\nG28\nG1 X1 Y1 Z1\n");
     QVERIFY2(p.ok(), p.errorText().c_str());
     const auto m = moves(p.program);
     QCOMPARE(m.size(), std::size_t(5));
     QCOMPARE(m[1]->target, Eigen::Vector3d(11, 9, 10));
     QCOMPARE(m[2]->target, Eigen::Vector3d(11, 9, 35.4));
-    QCOMPARE(m[2]->feedMmPerS, 10.0);  // F was given in mm/min before G20; unchanged
+    QCOMPARE(m[2]->feedMmPerS, 10.0); // F was given in mm/min before G20; unchanged
     // G92 X0 Y0 at (11, 9): program X5 is robot X 16.
     QCOMPARE(m[3]->target, Eigen::Vector3d(16, 9, 35.4));
     // G28 clears the offset.
@@ -111,7 +117,8 @@ void TstGcodeParser::relativeInchesAndOffsets() {
 }
 
 void TstGcodeParser::homeDwellGripperPen() {
-    const GcodeParse p = parse("G28\nG0 X10 Y0 Z20 F3000\nG1 Z5 F300\nG4 P250\nM280 P0 S100\nG4 S1.5\nG0 Z20\nM280 P0 S40\n");
+    const GcodeParse p =
+        parse("G28\nG0 X10 Y0 Z20 F3000\nG1 Z5 F300\nG4 P250\nM280 P0 S100\nG4 S1.5\nG0 Z20\nM280 P0 S40\n");
     QVERIFY2(p.ok(), p.errorText().c_str());
     const auto& s = p.program.steps;
     QCOMPARE(s.size(), std::size_t(8));
@@ -161,8 +168,8 @@ void TstGcodeParser::checksumAccepted() {
     QCOMPARE(moves(p.program).size(), std::size_t(1));
     const GcodeParse bad = parse(body + "*" + std::to_string(x ^ 1) + "\n");
     QCOMPARE_STR(firstError(bad), "line 1, column 13: '" + body + "*" + std::to_string(x ^ 1) +
-                                  "': checksum mismatch: the line says *" + std::to_string(x ^ 1) +
-                                  ", its bytes give *" + std::to_string(x));
+                                      "': checksum mismatch: the line says *" + std::to_string(x ^ 1) +
+                                      ", its bytes give *" + std::to_string(x));
     QVERIFY(bad.program.steps.empty());
 }
 
@@ -171,9 +178,10 @@ void TstGcodeParser::lineNumberSequence() {
     o.checkLineNumbers = true;
     QVERIFY(parse("N1 G1 X1 F60\nN2 G1 X2\nN3 M110 N10\nN11 G1 X3\n", o).ok());
     const GcodeParse p = parse("N1 G1 X1 F60\nN3 G1 X2\n", o);
-    QCOMPARE_STR(firstError(p), std::string("line 2, column 1: 'N3 G1 X2': line number N3 out of sequence: expected N2"));
+    QCOMPARE_STR(firstError(p),
+                 std::string("line 2, column 1: 'N3 G1 X2': line number N3 out of sequence: expected N2"));
     QCOMPARE(moves(p.program).size(), std::size_t(1));
-    QVERIFY(parse("N1 G1 X1 F60\nN3 G1 X2\n").ok());  // without the option N is only a label
+    QVERIFY(parse("N1 G1 X1 F60\nN3 G1 X2\n").ok()); // without the option N is only a label
 }
 
 void TstGcodeParser::endOfProgram() {
@@ -248,7 +256,8 @@ void TstGcodeParser::longLineInChunks() {
     parser.feed("ng for the limit\nG1 X2\n");
     parser.finish();
     QCOMPARE(parser.errorCount(), std::size_t(1));
-    QCOMPARE_STR(parser.errors().at(0).toString(), std::string("line 2, column 17: '; a comment that ': line is longer than 16 characters"));
+    QCOMPARE_STR(parser.errors().at(0).toString(),
+                 std::string("line 2, column 17: '; a comment that ': line is longer than 16 characters"));
     QCOMPARE(parser.program().steps.size(), std::size_t(2));
     QCOMPARE(parser.program().steps.back().line, 3u);
 }
@@ -276,7 +285,7 @@ void TstGcodeParser::arcsWithinTolerance_data() {
     QTest::addColumn<double>("cx");
     QTest::addColumn<double>("cy");
     QTest::addColumn<double>("radius");
-    QTest::addColumn<double>("sweepRad");  // signed: positive counter-clockwise
+    QTest::addColumn<double>("sweepRad"); // signed: positive counter-clockwise
     QTest::addColumn<double>("tolerance");
     QTest::newRow("quarter cw") << "G2 X10 Y0 I0 J-10" << 0.0 << 0.0 << 10.0 << -std::numbers::pi / 2 << 0.01;
     QTest::newRow("quarter ccw") << "G3 X-10 Y20 I-10 J0" << -10.0 << 10.0 << 10.0 << std::numbers::pi / 2 << 0.01;
@@ -314,7 +323,7 @@ void TstGcodeParser::arcsWithinTolerance() {
             d -= 2 * std::numbers::pi;
         while (d < -std::numbers::pi)
             d += 2 * std::numbers::pi;
-        QVERIFY(sweepRad > 0 ? d > 0 : d < 0);  // always the right way round
+        QVERIFY(sweepRad > 0 ? d > 0 : d < 0); // always the right way round
         travelled += d;
         prevAngle = a;
         prev = q;
@@ -355,7 +364,9 @@ void TstGcodeParser::arcByRadius() {
 void TstGcodeParser::errors_data() {
     QTest::addColumn<QString>("gcode");
     QTest::addColumn<QString>("message");
-    auto row = [](const char* name, const char* g, const char* msg) { QTest::newRow(name) << QString(g) << QString(msg); };
+    auto row = [](const char* name, const char* g, const char* msg) {
+        QTest::newRow(name) << QString(g) << QString(msg);
+    };
     row("malformed number", "G1 X1..2", "line 1, column 5: 'G1 X1..2': malformed number");
     row("comma in number", "G1 X1,5 F60", "line 1, column 5: 'G1 X1,5 F60': malformed number");
     row("sign only", "G1 X- F60", "line 1, column 5: 'G1 X- F60': malformed number");
@@ -372,10 +383,13 @@ void TstGcodeParser::errors_data() {
     row("unexpected character", "G1 X1 Y2 #", "line 1, column 10: 'G1 X1 Y2 #': unexpected character '#'");
     row("unexpected byte", "G1 X1\x01", "line 1, column 6: 'G1 X1\x01': unexpected byte 0x01");
     row("checksum without N", "G1 X1 F60*12", "line 1, column 10: 'G1 X1 F60*12': checksum without a line number (N)");
-    row("checksum range", "N1 G1 X1*300", "line 1, column 10: 'N1 G1 X1*300': checksum after '*' must be a whole number 0..255");
-    row("checksum empty", "N1 G1 X1*", "line 1, column 10: 'N1 G1 X1*': checksum after '*' must be a whole number 0..255");
+    row("checksum range", "N1 G1 X1*300",
+        "line 1, column 10: 'N1 G1 X1*300': checksum after '*' must be a whole number 0..255");
+    row("checksum empty", "N1 G1 X1*",
+        "line 1, column 10: 'N1 G1 X1*': checksum after '*' must be a whole number 0..255");
     row("after checksum", "N1 G1 X1*12 G2", "line 1, column 13: 'N1 G1 X1*12 G2': text after the checksum");
-    row("checksum mismatch", "N1 G28*0", "line 1, column 7: 'N1 G28*0': checksum mismatch: the line says *0, its bytes give *18");
+    row("checksum mismatch", "N1 G28*0",
+        "line 1, column 7: 'N1 G28*0': checksum mismatch: the line says *0, its bytes give *18");
     row("N not first", "G1 N5 X1", "line 1, column 4: 'G1 N5 X1': line number N must be the first word");
     row("N negative", "N-1 G28", "line 1, column 2: 'N-1 G28': line number N must be a whole number");
     row("N fraction", "N1.5 G28", "line 1, column 2: 'N1.5 G28': line number N must be a whole number");
@@ -390,13 +404,17 @@ void TstGcodeParser::errors_data() {
     row("G92 empty", "G92", "line 1, column 1: 'G92': G92 needs at least one of X, Y, Z");
     row("M280 missing", "M280 P0", "line 1, column 1: 'M280 P0': M280 needs P (servo) and S (angle)");
     row("M280 angle", "M280 P0 S200", "line 1, column 9: 'M280 P0 S200': servo angle S must lie in 0..180 degrees");
-    row("M280 servo", "M280 P1.5 S90", "line 1, column 6: 'M280 P1.5 S90': servo index P must be a whole number 0..255");
+    row("M280 servo", "M280 P1.5 S90",
+        "line 1, column 6: 'M280 P1.5 S90': servo index P must be a whole number 0..255");
     row("M110 needs N", "M110", "line 1, column 1: 'M110': M110 needs N (the line number)");
-    row("M110 N huge", "M110 N99999999999", "line 1, column 6: 'M110 N99999999999': M110 line number N must be a whole number 0..2147483646");
-    row("M110 N fraction", "M110 N2.5", "line 1, column 6: 'M110 N2.5': M110 line number N must be a whole number 0..2147483646");
+    row("M110 N huge", "M110 N99999999999",
+        "line 1, column 6: 'M110 N99999999999': M110 line number N must be a whole number 0..2147483646");
+    row("M110 N fraction", "M110 N2.5",
+        "line 1, column 6: 'M110 N2.5': M110 line number N must be a whole number 0..2147483646");
     row("arc no centre", "G1 X0 Y0 F60\nG2 X10 Y0",
         "line 2, column 1: 'G2 X10 Y0': arc needs I and J (centre offset) or R (radius)");
-    row("arc I and R", "G1 X0 Y0 F60\nG2 X10 Y0 I5 R5", "line 2, column 14: 'G2 X10 Y0 I5 R5': arc needs I/J or R, not both");
+    row("arc I and R", "G1 X0 Y0 F60\nG2 X10 Y0 I5 R5",
+        "line 2, column 14: 'G2 X10 Y0 I5 R5': arc needs I/J or R, not both");
     row("arc off circle", "G1 X0 Y0 F60\nG2 X10 Y0 I3",
         "line 2, column 11: 'G2 X10 Y0 I3': arc end is not on the circle: radius 3 mm at the start, 7 mm at the end");
     row("arc zero radius", "G1 X0 Y0 F60\nG2 X0 Y0 I0 J0", "line 2, column 10: 'G2 X0 Y0 I0 J0': arc radius is zero");
@@ -405,7 +423,8 @@ void TstGcodeParser::errors_data() {
     row("arc R same points", "G1 X0 Y0 F60\nG2 X0 Y0 R5",
         "line 2, column 10: 'G2 X0 Y0 R5': an arc given by R needs distinct start and end points");
     row("arc R zero", "G1 X0 Y0 F60\nG2 X5 Y0 R0", "line 2, column 10: 'G2 X5 Y0 R0': arc radius R must not be zero");
-    row("arc no feed", "G2 X5 Y0 R5", "line 1, column 1: 'G2 X5 Y0 R5': no feed rate: give F on or before the first G2/G3");
+    row("arc no feed", "G2 X5 Y0 R5",
+        "line 1, column 1: 'G2 X5 Y0 R5': no feed rate: give F on or before the first G2/G3");
     row("second line", "G28\nG0 X1 Y1 Z1 Q2", "line 2, column 13: 'G0 X1 Y1 Z1 Q2': unsupported word 'Q'");
 }
 

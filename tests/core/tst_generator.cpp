@@ -1,4 +1,5 @@
-// Tests of the program generators: drawing (pen lifts, travel optimisation), pick-and-place, and generate → G-code → parse round trips.
+// Tests of the program generators: drawing (pen lifts, travel optimisation), pick-and-place, and generate → G-code →
+// parse round trips.
 #include "core/program/gcode_parser.h"
 #include "core/program/gcode_writer.h"
 #include "core/program/generator.h"
@@ -145,7 +146,8 @@ void TstGenerator::closedStrokesStartAnywhere() {
     // corner nearest the travel path shortens it, and every square is still drawn whole.
     Sketch s;
     for (int i = 0; i < 6; ++i)
-        s.shapes.push_back(SketchPolyline{{{i * 30.0 + 10, 10}, {i * 30.0 + 10, 0}, {i * 30.0, 0}, {i * 30.0, 10}}, true});
+        s.shapes.push_back(
+            SketchPolyline{{{i * 30.0 + 10, 10}, {i * 30.0 + 10, 0}, {i * 30.0, 0}, {i * 30.0, 10}}, true});
     const Eigen::Vector3d start(-20, 0, 50);
     s.drawing.homeFirst = false;
     const DrawingProgram d = generateDrawing(s, start, start);
@@ -204,7 +206,7 @@ void TstGenerator::flattenTolerance() {
         }
         QCOMPARE(static_cast<int>(c.size()) - 1, arcSegments(40, 2 * std::numbers::pi, tol));
     }
-    QCOMPARE(arcSegments(10, std::numbers::pi, 100), 2);  // never more than a quarter turn per chord
+    QCOMPARE(arcSegments(10, std::numbers::pi, 100), 2); // never more than a quarter turn per chord
 }
 
 void TstGenerator::travelOptimisationReducesTravel() {
@@ -233,7 +235,7 @@ void TstGenerator::twoOptNearOptimalOnSmallSets() {
         std::vector<StrokeEnds> ends;
         for (int i = 0; i < 5; ++i) {
             const Eigen::Vector2d a(u(rng), u(rng));
-            ends.push_back({a, a + Eigen::Vector2d(u(rng), u(rng)) / 5});  // short strokes, as drawings have
+            ends.push_back({a, a + Eigen::Vector2d(u(rng), u(rng)) / 5}); // short strokes, as drawings have
         }
         const Eigen::Vector2d start(u(rng), u(rng));
         TravelPlan plan = nearestNeighbourPlan(start, ends);

@@ -1,4 +1,5 @@
-// JobTime (core/program/job_time.h) against the firmware itself: the same jobs run on the in-process simulated robot (delta_firmware_host), and the time its planner takes is what JobTime predicts within 0.5 %.
+// JobTime (core/program/job_time.h) against the firmware itself: the same jobs run on the in-process simulated robot
+// (delta_firmware_host), and the time its planner takes is what JobTime predicts within 0.5 %.
 #include "core/program/gcode_parser.h"
 #include "core/program/job_time.h"
 #include "firmware/boards/host/simulated_robot.h"
@@ -43,9 +44,9 @@ size_t countOks(const std::string& out) {
 }
 
 struct Run {
-    double robotS = 0;     // from the first line written to the last change of the commanded point
-    double estimateS = 0;  // JobTime
-    double uncappedS = 0;  // JobTime without the runner-speed cap
+    double robotS = 0;    // from the first line written to the last change of the commanded point
+    double estimateS = 0; // JobTime
+    double uncappedS = 0; // JobTime without the runner-speed cap
     std::uint64_t moves = 0;
 };
 
@@ -73,7 +74,7 @@ std::vector<std::string> wireLines(const Program& p) {
 // the firmware's buffers full, and estimates the same steps with JobTime.
 Run runJob(const std::string& gcode) {
     SimConfig config;
-    config.instantMotion = true;  // the runners are on the set points: the time is the planner's
+    config.instantMotion = true; // the runners are on the set points: the time is the planner's
     SimulatedRobot robot(config);
     std::string out;
     robot.advance(0.05);
@@ -116,9 +117,9 @@ Run runJob(const std::string& gcode) {
     const std::vector<std::string> lines = wireLines(program);
     const size_t oksBefore = countOks(out);
     size_t sent = 0;
-    double first = robot.timeS(), last = -1;  // from the first line written: the hold-back counts
+    double first = robot.timeS(), last = -1; // from the first line written: the hold-back counts
     double prev[3] = {home.x(), home.y(), home.z()};
-    constexpr size_t kInFlight = 12;  // beyond the command buffer: the host never lets it run dry
+    constexpr size_t kInFlight = 12; // beyond the command buffer: the host never lets it run dry
     for (int guard = 0; guard < 4000000; ++guard) {
         const size_t done = countOks(out) - oksBefore;
         while (sent < lines.size() && sent - done < kInFlight)
@@ -230,17 +231,17 @@ void TstJobTime::remainingFromALine() {
     m.geometry.column[2].axisX = -130;
     const Eigen::Vector3d start(0, 0, 200);
     JobTime t(m, start, start);
-    t.move({60, 0, 200}, false, 6, 3);  // 10 s at 6 mm/s, 0.12 s more for the ramps
+    t.move({60, 0, 200}, false, 6, 3); // 10 s at 6 mm/s, 0.12 s more for the ramps
     t.dwell(2.0, 5);
     t.move({0, 0, 200}, false, 6, 7);
     t.finish();
     const double leg = 60.0 / 6.0 + 6.0 / 50.0;
-    QVERIFY(std::abs(t.totalS() - (2 * leg + 2.0 + 0.021)) < 1e-3);  // a short run: the hold-back, once
+    QVERIFY(std::abs(t.totalS() - (2 * leg + 2.0 + 0.021)) < 1e-3); // a short run: the hold-back, once
     QCOMPARE(t.remainingS(1), t.totalS());
-    QVERIFY(std::abs(t.remainingS(4) - (leg + 2.0)) < 1e-3);  // line 4 takes no time: from line 5
+    QVERIFY(std::abs(t.remainingS(4) - (leg + 2.0)) < 1e-3); // line 4 takes no time: from line 5
     QVERIFY(std::abs(t.remainingS(7) - leg) < 1e-3);
     QCOMPARE(t.remainingS(8), 0.0);
-    QVERIFY(std::abs(t.lineS(3) - (leg + 0.021)) < 1e-3);  // the hold-back: line 3's run waits for it
+    QVERIFY(std::abs(t.lineS(3) - (leg + 0.021)) < 1e-3); // the hold-back: line 3's run waits for it
     QCOMPARE(t.lineS(4), 0.0);
     QVERIFY(std::abs(t.lineS(5) - 2.0) < 1e-3);
     QVERIFY(std::abs(t.remainingS(7, 0.5) - leg / 2) < 1e-3);
@@ -254,7 +255,7 @@ void TstJobTime::homingIsNotEstimated() {
     JobTime t(m, {0, 0, 200}, {0, 0, 300});
     t.move({0, 0, 190}, false, 6, 1);
     t.home(2);
-    t.move({0, 0, 290}, false, 6, 3);  // from the home position
+    t.move({0, 0, 290}, false, 6, 3); // from the home position
     t.finish();
     QCOMPARE(t.homings(), std::uint64_t(1));
     QVERIFY(std::abs(t.totalS() - (10.0 / 6 + 6.0 / 50 + 0.021 + 10.0 / 6 + 6.0 / 50)) < 1e-3);
@@ -268,13 +269,13 @@ void TstJobTime::settleAfterMovesOnly() {
     for (auto& c : m.geometry.column)
         c.linkMm = 230;
     JobTime t(m, {0, 0, 200}, {0, 0, 300});
-    t.dwell(1.0, 1);  // nothing moved: no settle
+    t.dwell(1.0, 1); // nothing moved: no settle
     t.move({0, 0, 194}, false, 6, 2);
-    t.dwell(1.0, 3);  // 1 s + the settle
+    t.dwell(1.0, 3); // 1 s + the settle
     t.move({0, 0, 200}, false, 6, 4);
-    t.waitForMotion(false);  // G92: the moves end, no settle
+    t.waitForMotion(false); // G92: the moves end, no settle
     t.move({0, 0, 194}, false, 6, 5);
-    t.waitForMotion(true);  // M400
+    t.waitForMotion(true); // M400
     t.finish();
     const double leg = 1.0 + 6.0 / 50 + 0.021;
     QVERIFY2(std::abs(t.totalS() - (1.0 + 3 * leg + 1.0 + 2 * 0.25)) < 1e-3, qPrintable(QString::number(t.totalS())));

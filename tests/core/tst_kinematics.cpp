@@ -1,5 +1,5 @@
-// Tests of the host kinematics: thesis set points in counts, FK(IK) round trips on three profiles, every refusal reason,
-// float vs double, Jacobian against finite differences, the exact segment check and the wrist IK.
+// Tests of the host kinematics: thesis set points in counts, FK(IK) round trips on three profiles, every refusal
+// reason, float vs double, Jacobian against finite differences, the exact segment check and the wrist IK.
 #include "core/kinematics/kinematics.h"
 
 #include <QtTest>
@@ -17,7 +17,7 @@ RobotProfile symmetricProfile() {
     RobotProfile p = RobotProfile::thesisPrototype();
     p.name = "symmetric";
     for (int i = 0; i < kColumnCount; ++i) {
-        const double a = (90.0 + 120.0 * i) * kDeg;  // A on +Y, then B and C 120° apart
+        const double a = (90.0 + 120.0 * i) * kDeg; // A on +Y, then B and C 120° apart
         p.columns[size_t(i)].axisXMm = 160 * std::cos(a);
         p.columns[size_t(i)].axisYMm = 160 * std::sin(a);
         p.columns[size_t(i)].heightMm = 520;
@@ -47,9 +47,12 @@ RobotProfile asymmetricProfile() {
 
 RobotProfile profileByIndex(int i) {
     switch (i) {
-    case 0: return RobotProfile::thesisPrototype();
-    case 1: return symmetricProfile();
-    default: return asymmetricProfile();
+    case 0:
+        return RobotProfile::thesisPrototype();
+    case 1:
+        return symmetricProfile();
+    default:
+        return asymmetricProfile();
     }
 }
 
@@ -109,7 +112,8 @@ void TstKinematics::forwardFromThesisCounts() {
     const auto p = k.forwardCounts({15070, 15451, 14777});
     QVERIFY(p.has_value());
     // One count is 16.3 µm of runner travel: the position is back within a few hundredths of a mm.
-    QVERIFY2((*p - Eigen::Vector3d(0, 0, 100)).norm() < 0.05, qPrintable(QString::number((*p - Eigen::Vector3d(0, 0, 100)).norm())));
+    QVERIFY2((*p - Eigen::Vector3d(0, 0, 100)).norm() < 0.05,
+             qPrintable(QString::number((*p - Eigen::Vector3d(0, 0, 100)).norm())));
 }
 
 void TstKinematics::roundTrip_data() {
@@ -200,13 +204,17 @@ void TstKinematics::reachMessages() {
     const Kinematics k(RobotProfile::thesisPrototype());
     QCOMPARE(QString::fromStdString(k.check({0, -250, 100}).message),
              QString("column A: the link (230 mm) cannot reach: the effector joint is 400 mm from the column axis"));
-    QCOMPARE(QString::fromStdString(k.check({0, 0, 400}).message),
-             QString("column A: the runner would have to go 54.4 mm above its top limit (drop -54.4 mm, travel 0 to 420 mm)"));
+    QCOMPARE(
+        QString::fromStdString(k.check({0, 0, 400}).message),
+        QString(
+            "column A: the runner would have to go 54.4 mm above its top limit (drop -54.4 mm, travel 0 to 420 mm)"));
     QCOMPARE(QString::fromStdString(k.check({0, 0, -1}).message), QString("Z -1 mm is below the bed (lowest Z 0 mm)"));
     QCOMPARE(QString::fromStdString(k.check({0, -74, 100}).message),
              QString("column A: the link would tilt 76.9° from vertical, flatter than its joint allows (75°)"));
-    QCOMPARE(QString::fromStdString(k.check({0, -78, 100}).message),
-             QString("column A: the link would tilt 82.4° from vertical, within the singularity margin (10° from horizontal)"));
+    QCOMPARE(
+        QString::fromStdString(k.check({0, -78, 100}).message),
+        QString(
+            "column A: the link would tilt 82.4° from vertical, within the singularity margin (10° from horizontal)"));
 }
 
 void TstKinematics::jacobianMatchesFiniteDifferences() {
@@ -288,7 +296,8 @@ void TstKinematics::segmentStartingOutside() {
     QVERIFY(!s.ok);
     QCOMPARE(s.t, 0.0);
     QCOMPARE(int(s.reach), int(Reach::BelowBed));
-    QVERIFY(QString::fromStdString(s.message).startsWith("the segment starts outside the workspace at (0, 0, -5): Z -5 mm"));
+    QVERIFY(QString::fromStdString(s.message).startsWith(
+        "the segment starts outside the workspace at (0, 0, -5): Z -5 mm"));
 }
 
 void TstKinematics::segmentMatchesDenseSampling() {
@@ -314,11 +323,13 @@ void TstKinematics::segmentMatchesDenseSampling() {
         }
         if (s.ok) {
             ++clean;
-            QVERIFY2(firstBad > 1, qPrintable(QString("segment %1 reported clean, sample %2 refused").arg(n).arg(firstBad)));
+            QVERIFY2(firstBad > 1,
+                     qPrintable(QString("segment %1 reported clean, sample %2 refused").arg(n).arg(firstBad)));
         } else {
             ++dirty;
-            QVERIFY2(firstBad >= s.t - 1e-12 && firstBad <= s.t + 1.0 / samples + 1e-12,
-                     qPrintable(QString("segment %1: boundary %2, first refused sample %3").arg(n).arg(s.t).arg(firstBad)));
+            QVERIFY2(
+                firstBad >= s.t - 1e-12 && firstBad <= s.t + 1.0 / samples + 1e-12,
+                qPrintable(QString("segment %1: boundary %2, first refused sample %3").arg(n).arg(s.t).arg(firstBad)));
         }
     }
     QVERIFY2(clean > 20 && dirty > 20, qPrintable(QString("%1 clean, %2 not").arg(clean).arg(dirty)));
@@ -327,7 +338,7 @@ void TstKinematics::segmentMatchesDenseSampling() {
 void TstKinematics::wristInverse() {
     RobotProfile p = RobotProfile::thesisPrototype();
     QCOMPARE(int(Kinematics(p).wristInverse({10, 10, 10}).reach), int(WristReach::NoWrist));
-    p.wrist = WristProfile{};  // a1 40, a2 30, θ4 within ±90°
+    p.wrist = WristProfile{}; // a1 40, a2 30, θ4 within ±90°
     const Kinematics k(p);
     // Forward model of the DH table (Fig. 5.7): the tool is a1 + a2 cos θ4 out along the yaw
     // direction (from +Y towards +X by θ3) and a2 sin θ4 up.

@@ -1,4 +1,5 @@
-// Tests of the batched SIMD IK/FK: equal to the portable scalar solvers bit for bit (float and double), NaN and counts where unreachable.
+// Tests of the batched SIMD IK/FK: equal to the portable scalar solvers bit for bit (float and double), NaN and counts
+// where unreachable.
 #include "core/kinematics/batch.h"
 
 #include <QtTest>
@@ -54,9 +55,13 @@ template <typename T> void compareWithScalar(const RobotProfile& profile, std::s
         }
         QVERIFY2(sameBits(a[i], d[0]) && sameBits(b[i], d[1]) && sameBits(c[i], d[2]),
                  qPrintable(QString("pose %1: batch %2 %3 %4, scalar %5 %6 %7")
-                                .arg(i).arg(double(a[i]), 0, 'g', 17).arg(double(b[i]), 0, 'g', 17)
-                                .arg(double(c[i]), 0, 'g', 17).arg(double(d[0]), 0, 'g', 17)
-                                .arg(double(d[1]), 0, 'g', 17).arg(double(d[2]), 0, 'g', 17)));
+                                .arg(i)
+                                .arg(double(a[i]), 0, 'g', 17)
+                                .arg(double(b[i]), 0, 'g', 17)
+                                .arg(double(c[i]), 0, 'g', 17)
+                                .arg(double(d[0]), 0, 'g', 17)
+                                .arg(double(d[1]), 0, 'g', 17)
+                                .arg(double(d[2]), 0, 'g', 17)));
     }
     QCOMPARE(badIk, expectBadIk);
     if (n > 100)
@@ -72,7 +77,8 @@ template <typename T> void compareWithScalar(const RobotProfile& profile, std::s
             QVERIFY(std::isnan(fz[i]));
             continue;
         }
-        QVERIFY2(sameBits(fx[i], px) && sameBits(fy[i], py) && sameBits(fz[i], pz), qPrintable(QString("pose %1").arg(i)));
+        QVERIFY2(sameBits(fx[i], px) && sameBits(fy[i], py) && sameBits(fz[i], pz),
+                 qPrintable(QString("pose %1").arg(i)));
     }
     QCOMPARE(badFk, expectBadFk);
 }
@@ -114,8 +120,10 @@ void TstKinematicsBatch::equalsScalar() {
 
 void TstKinematicsBatch::emptyBatch() {
     const BatchKinematics k(RobotProfile::thesisPrototype());
-    QCOMPARE(k.inverse(0, static_cast<const float*>(nullptr), nullptr, nullptr, nullptr, nullptr, nullptr), std::size_t(0));
-    QCOMPARE(k.forward(0, static_cast<const double*>(nullptr), nullptr, nullptr, nullptr, nullptr, nullptr), std::size_t(0));
+    QCOMPARE(k.inverse(0, static_cast<const float*>(nullptr), nullptr, nullptr, nullptr, nullptr, nullptr),
+             std::size_t(0));
+    QCOMPARE(k.forward(0, static_cast<const double*>(nullptr), nullptr, nullptr, nullptr, nullptr, nullptr),
+             std::size_t(0));
 }
 
 void TstKinematicsBatch::collinearGeometryGivesNaN() {

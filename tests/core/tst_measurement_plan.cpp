@@ -1,4 +1,5 @@
-// measurementPlan: count, every point inside the workspace with its margin, spread, determinism, and a well-conditioned fit from it.
+// measurementPlan: count, every point inside the workspace with its margin, spread, determinism, and a well-conditioned
+// fit from it.
 #include "core/calibration/calibration.h"
 #include "core/calibration/measurement_plan.h"
 #include "core/kinematics/kinematics.h"

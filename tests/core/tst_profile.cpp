@@ -21,7 +21,7 @@ constexpr double kDeg = 3.141592653589793 / 180.0;
 struct ValidationCase {
     const char* name;
     std::function<void(RobotProfile&)> change;
-    const char* expected;  // every error's toString(), one a line
+    const char* expected; // every error's toString(), one a line
 };
 
 RobotProfile withWrist() {
@@ -43,10 +43,12 @@ const std::vector<ValidationCase>& validationCases() {
          "column A: heightMm must be a finite number"},
         {"height negative", [](RobotProfile& p) { p.columns[0].heightMm = -5; },
          "column A: height must be positive, got -5 mm"},
-        {"link zero", [](RobotProfile& p) { p.columns[2].linkMm = 0; }, "column C: link length must be positive, got 0 mm"},
+        {"link zero", [](RobotProfile& p) { p.columns[2].linkMm = 0; },
+         "column C: link length must be positive, got 0 mm"},
         {"counts zero", [](RobotProfile& p) { p.columns[1].countsPerMm = 0; },
          "column B: encoder ratio must be positive, got 0 counts per mm"},
-        {"direction 2", [](RobotProfile& p) { p.columns[0].direction = 2; }, "column A: direction must be +1 or -1, got 2"},
+        {"direction 2", [](RobotProfile& p) { p.columns[0].direction = 2; },
+         "column A: direction must be +1 or -1, got 2"},
         {"min drop negative", [](RobotProfile& p) { p.columns[1].minDropMm = -3; },
          "column B: minimum drop must not be negative (above the top platform), got -3 mm"},
         {"travel empty",
@@ -86,7 +88,8 @@ const std::vector<ValidationCase>& validationCases() {
              p.columns[2].axisXMm = 0;
              p.columns[2].axisYMm = 20;
          },
-         "profile: the column axes (less the effector offsets) lie on one line: the drops do not fix the effector position"},
+         "profile: the column axes (less the effector offsets) lie on one line: the drops do not fix the effector "
+         "position"},
         {"centre out of travel",
          [](RobotProfile& p) {
              p.columns[0].maxDropMm = 50;
@@ -144,7 +147,9 @@ struct LoadCase {
     const char* expected;
 };
 
-Json prototypeJson() { return Json::parse(profileToJson(RobotProfile::thesisPrototype())); }
+Json prototypeJson() {
+    return Json::parse(profileToJson(RobotProfile::thesisPrototype()));
+}
 
 std::function<std::string()> edited(std::function<void(Json&)> edit) {
     return [edit] {
@@ -160,11 +165,13 @@ const std::vector<LoadCase>& loadCases() {
          "robot.json:3:12: invalid JSON: syntax error while parsing object separator - unexpected string literal; "
          "expected ':'"},
         {"truncated", [] { return std::string("{\n  \"schemaVersion\": 1,\n"); },
-         "robot.json:3:1: invalid JSON: syntax error while parsing object key - unexpected end of input; expected string "
+         "robot.json:3:1: invalid JSON: syntax error while parsing object key - unexpected end of input; expected "
+         "string "
          "literal"},
         {"not an object", [] { return std::string("[1, 2]"); },
          "robot.json: the profile must be a JSON object, got an array"},
-        {"no schemaVersion", edited([](Json& j) { j.erase("schemaVersion"); }), "robot.json: missing field 'schemaVersion'"},
+        {"no schemaVersion", edited([](Json& j) { j.erase("schemaVersion"); }),
+         "robot.json: missing field 'schemaVersion'"},
         {"schemaVersion 2", edited([](Json& j) { j["schemaVersion"] = 2; }),
          "robot.json: schemaVersion 2 is not supported (this build reads version 1)"},
         {"schemaVersion string", edited([](Json& j) { j["schemaVersion"] = "1"; }),
@@ -189,16 +196,17 @@ const std::vector<LoadCase>& loadCases() {
         {"missing wrist", edited([](Json& j) { j.erase("wrist"); }), "robot.json: missing field 'wrist'"},
         {"wrist a number", edited([](Json& j) { j["wrist"] = 5; }),
          "robot.json: field 'wrist' must be an object or null, got a number"},
-        {"wrist missing a2",
-         edited([](Json& j) {
-             j["wrist"] = Json{{"a1Mm", 40}, {"theta3MinDeg", -180}, {"theta3MaxDeg", 180}, {"theta4MinDeg", -90},
+        {"wrist missing a2", edited([](Json& j) {
+             j["wrist"] = Json{{"a1Mm", 40},
+                               {"theta3MinDeg", -180},
+                               {"theta3MaxDeg", 180},
+                               {"theta4MinDeg", -90},
                                {"theta4MaxDeg", 90}};
          }),
          "robot.json: wrist: missing field 'a2Mm'"},
         {"invalid value", edited([](Json& j) { j["columns"]["C"]["linkMm"] = 150; }),
          "robot.json: column C: link length 150 mm cannot reach the workspace centre, 155.9 mm away"},
-        {"several problems",
-         edited([](Json& j) {
+        {"several problems", edited([](Json& j) {
              j.erase("name");
              j["colour"] = "red";
              j["columns"]["B"]["countsPerMm"] = true;
@@ -355,7 +363,8 @@ void TstProfile::saveRefusesInvalidAndKeepsOldFile() {
 
 void TstProfile::saveReportsUnwritablePath() {
     const std::string err = saveProfileFile(RobotProfile::thesisPrototype(), "/nonexistent/dir/p.json");
-    QCOMPARE(QString::fromStdString(err), QString("cannot write /nonexistent/dir/p.json.tmp: No such file or directory"));
+    QCOMPARE(QString::fromStdString(err),
+             QString("cannot write /nonexistent/dir/p.json.tmp: No such file or directory"));
 }
 
 QTEST_APPLESS_MAIN(TstProfile)

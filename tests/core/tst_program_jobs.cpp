@@ -1,4 +1,5 @@
-// The thesis jobs in resources/jobs: load, generate, match the committed G-code, parse back, validate against the default profile.
+// The thesis jobs in resources/jobs: load, generate, match the committed G-code, parse back, validate against the
+// default profile.
 #include "core/program/gcode_parser.h"
 #include "core/program/gcode_writer.h"
 #include "core/program/generator.h"
@@ -58,15 +59,16 @@ void TstProgramJobs::drawingJob() {
     QCOMPARE(sketch.shapes.size(), std::size_t(3));
     const Eigen::Vector3d home = homePositionMm(profile);
     const DrawingProgram d = generateDrawing(sketch, home, home);
-    qInfo("drawing: %zu strokes, %zu pen lifts, pen-up travel %.1f mm (given order %.1f mm), drawn %.1f mm", d.travel.strokes,
-          d.travel.penLifts, d.travel.optimisedMm, d.travel.givenOrderMm, d.program.lengths().feedMm);
+    qInfo("drawing: %zu strokes, %zu pen lifts, pen-up travel %.1f mm (given order %.1f mm), drawn %.1f mm",
+          d.travel.strokes, d.travel.penLifts, d.travel.optimisedMm, d.travel.givenOrderMm, d.program.lengths().feedMm);
     // The square's perimeter plus both diagonals, plus the pen's vertical moves onto the paper.
     const double drawn = 4 * 60 + 2 * 60 * std::sqrt(2.0);
     QVERIFY(std::abs(d.program.lengths().feedMm - drawn - 20.0 * static_cast<double>(d.travel.penLifts)) < 1e-6);
 
     const std::string gcode = toGcode(d.program);
     const std::string path = kJobs + "thesis-drawing.gcode";
-    QVERIFY2(matchesCommitted(gcode, path), "resources/jobs/thesis-drawing.gcode is stale: see resources/jobs/README.md");
+    QVERIFY2(matchesCommitted(gcode, path),
+             "resources/jobs/thesis-drawing.gcode is stale: see resources/jobs/README.md");
 
     const GcodeParse parsed = parseGcodeFile(path, gcodeOptionsFor(profile));
     QVERIFY2(parsed.ok(), parsed.errorText(path).c_str());
@@ -91,7 +93,8 @@ void TstProgramJobs::pickPlaceJob() {
     const Program p = generatePickPlace(job, home, home);
     const std::string gcode = toGcode(p);
     const std::string path = kJobs + "thesis-pick-place.gcode";
-    QVERIFY2(matchesCommitted(gcode, path), "resources/jobs/thesis-pick-place.gcode is stale: see resources/jobs/README.md");
+    QVERIFY2(matchesCommitted(gcode, path),
+             "resources/jobs/thesis-pick-place.gcode is stale: see resources/jobs/README.md");
 
     GcodeOptions o = gcodeOptionsFor(profile);
     o.penMoves = false;
@@ -104,7 +107,7 @@ void TstProgramJobs::pickPlaceJob() {
         releases += s.kind == StepKind::GripperOpen;
     }
     QCOMPARE(grips, 3);
-    QCOMPARE(releases, 4);  // open at the start, then once per object
+    QCOMPARE(releases, 4); // open at the start, then once per object
     const ProgramValidation v = validateProgram(parsed.program, profile);
     QVERIFY2(v.ok(), v.text().c_str());
 }

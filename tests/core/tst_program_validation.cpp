@@ -25,7 +25,7 @@ void TstProgramValidation::homeIsTopOfTravel() {
     const Eigen::Vector3d home = homePositionMm(profile);
     const std::optional<Drops> drops = Kinematics(profile).inverse(home);
     QVERIFY(drops);
-    QVERIFY((*drops - Drops::Constant(5)).cwiseAbs().maxCoeff() < 1e-6);  // parked 5 mm below the switches
+    QVERIFY((*drops - Drops::Constant(5)).cwiseAbs().maxCoeff() < 1e-6); // parked 5 mm below the switches
     const GcodeOptions o = gcodeOptionsFor(profile);
     QCOMPARE(o.startMm, home);
     QCOMPARE(o.homeMm, home);
@@ -57,7 +57,7 @@ void TstProgramValidation::middleOfSegmentLeaves() {
     QCOMPARE(v.issues.size(), std::size_t(1));
     const MoveIssue& issue = v.issues[0];
     QCOMPARE(issue.line, 2u);
-    QCOMPARE(issue.stepIndex, std::size_t(1));  // after the comment
+    QCOMPARE(issue.stepIndex, std::size_t(1)); // after the comment
     QCOMPARE(issue.fromMm, a);
     QCOMPARE(issue.toMm, b);
     QCOMPARE(issue.reach, Reach::RunnerAboveTravel);
@@ -73,8 +73,8 @@ void TstProgramValidation::middleOfSegmentLeaves() {
 
 void TstProgramValidation::everyBadMoveReported() {
     const RobotProfile profile = RobotProfile::thesisPrototype();
-    const GcodeParse p = parseGcode("G28\nG0 X0 Y0 Z20 F3000\nG1 X150 F600\nG1 X0\nG1 Z-5\nG1 Z10\n",
-                                    gcodeOptionsFor(profile));
+    const GcodeParse p =
+        parseGcode("G28\nG0 X0 Y0 Z20 F3000\nG1 X150 F600\nG1 X0\nG1 Z-5\nG1 Z10\n", gcodeOptionsFor(profile));
     QVERIFY2(p.ok(), p.errorText().c_str());
     const ProgramValidation v = validateProgram(p.program, profile);
     // Each bad move once, in order; a move that starts outside is reported at its start.
@@ -97,7 +97,7 @@ void TstProgramValidation::everyBadMoveReported() {
 void TstProgramValidation::homeResetsStart() {
     const RobotProfile profile = RobotProfile::thesisPrototype();
     Program p;
-    p.startMm = {150, 150, 0};  // somewhere unreachable
+    p.startMm = {150, 150, 0}; // somewhere unreachable
     p.homeMm = homePositionMm(profile);
     p.steps.push_back(Step::home(1));
     p.steps.push_back(Step::move({0, 0, 50}, 50, true, 2));
@@ -113,7 +113,8 @@ void TstProgramValidation::gripperAndDwellRanges() {
     p.steps.push_back(Step::gripper(true, 0, 200));
     p.steps.push_back(Step::dwell(-1));
     const ProgramValidation v = validateProgram(p, profile);
-    QCOMPARE_STR(v.text(), std::string("step 1: servo angle 200 deg is outside 0..180\nstep 2: dwell of -1 s is negative\n"));
+    QCOMPARE_STR(v.text(),
+                 std::string("step 1: servo angle 200 deg is outside 0..180\nstep 2: dwell of -1 s is negative\n"));
 }
 
 QTEST_GUILESS_MAIN(TstProgramValidation)

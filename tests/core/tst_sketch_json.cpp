@@ -28,8 +28,9 @@ void TstSketchJson::sketchRoundTrip() {
     s.drawing.penDownZMm = 3;
     s.drawing.penUpZMm = 13.5;
     s.drawing.optimiseTravel = false;
-    s.shapes = {SketchPolyline{{{0, 0}, {1, 2}, {3, -4.25}}, true}, SketchLine{{1, 1}, {2, 2}}, SketchRect{{-5, -5}, 10, 20},
-                SketchCircle{{7, 8}, 9}, SketchArc{{1, 2}, 3, std::numbers::pi / 2, -std::numbers::pi}};
+    s.shapes = {SketchPolyline{{{0, 0}, {1, 2}, {3, -4.25}}, true}, SketchLine{{1, 1}, {2, 2}},
+                SketchRect{{-5, -5}, 10, 20}, SketchCircle{{7, 8}, 9},
+                SketchArc{{1, 2}, 3, std::numbers::pi / 2, -std::numbers::pi}};
     QTemporaryDir dir;
     const std::string path = dir.filePath("s.sketch.json").toStdString();
     QCOMPARE_STR(saveSketchFile(s, path), std::string());
@@ -51,12 +52,16 @@ void TstSketchJson::sketchErrors_data() {
     QTest::addColumn<QString>("json");
     QTest::addColumn<QString>("message");
     const QString head = R"({"format": "deltastudio-sketch", "version": 1, )";
-    QTest::newRow("syntax") << "{" << "s.json: not valid JSON: ";
-    QTest::newRow("format") << R"({"format": "svg", "version": 1, "shapes": []})" << "s.json: format: is 'svg', expected 'deltastudio-sketch'";
+    QTest::newRow("syntax") << "{"
+                            << "s.json: not valid JSON: ";
+    QTest::newRow("format") << R"({"format": "svg", "version": 1, "shapes": []})"
+                            << "s.json: format: is 'svg', expected 'deltastudio-sketch'";
     QTest::newRow("version") << R"({"format": "deltastudio-sketch", "version": 2, "shapes": []})"
                              << "s.json: version: 2 is not a version this program reads (1..1)";
-    QTest::newRow("unknown key") << head + R"("shapes": [], "colour": 1})" << "s.json: colour: unknown key";
-    QTest::newRow("shapes missing") << head + R"("name": "x"})" << "s.json: shapes: must be an array";
+    QTest::newRow("unknown key") << head + R"("shapes": [], "colour": 1})"
+                                 << "s.json: colour: unknown key";
+    QTest::newRow("shapes missing") << head + R"("name": "x"})"
+                                    << "s.json: shapes: must be an array";
     QTest::newRow("type") << head + R"("shapes": [{"type": "star"}]})"
                           << "s.json: shapes[0].type: 'star' is not one of polyline, line, rect, circle, arc";
     QTest::newRow("radius") << head + R"("shapes": [{"type": "circle", "centreMm": [0, 0], "radiusMm": -2}]})"
@@ -67,10 +72,12 @@ void TstSketchJson::sketchErrors_data() {
                             << "s.json: shapes[0].pointsMm[1]: must be an array of 2 numbers";
     QTest::newRow("one point") << head + R"("shapes": [{"type": "polyline", "pointsMm": [[0, 0]]}]})"
                                << "s.json: shapes[0].pointsMm: needs at least 2 points";
-    QTest::newRow("shape key") << head + R"("shapes": [{"type": "rect", "cornerMm": [0, 0], "widthMm": 1, "heightMm": 1, "r": 2}]})"
-                               << "s.json: shapes[0].r: unknown key";
-    QTest::newRow("sweep") << head + R"("shapes": [{"type": "arc", "centreMm": [0, 0], "radiusMm": 1, "startDeg": 0, "sweepDeg": 400}]})"
-                           << "s.json: shapes[0].sweepDeg: must be non-zero and at most 360 in magnitude";
+    QTest::newRow("shape key")
+        << head + R"("shapes": [{"type": "rect", "cornerMm": [0, 0], "widthMm": 1, "heightMm": 1, "r": 2}]})"
+        << "s.json: shapes[0].r: unknown key";
+    QTest::newRow("sweep")
+        << head + R"("shapes": [{"type": "arc", "centreMm": [0, 0], "radiusMm": 1, "startDeg": 0, "sweepDeg": 400}]})"
+        << "s.json: shapes[0].sweepDeg: must be non-zero and at most 360 in magnitude";
     QTest::newRow("pen") << head + R"("drawing": {"penDownZMm": 5, "penUpZMm": 5}, "shapes": []})"
                          << "s.json: drawing.penUpZMm: must be above penDownZMm";
     QTest::newRow("feed type") << head + R"("drawing": {"drawFeedMmPerS": "fast"}, "shapes": []})"
@@ -105,16 +112,20 @@ void TstSketchJson::pickPlaceErrors_data() {
     QTest::addColumn<QString>("json");
     QTest::addColumn<QString>("message");
     const QString head = R"({"format": "deltastudio-pick-place", "version": 1, )";
-    QTest::newRow("items") << head + R"("items": 3})" << "p.json: items: must be an array";
+    QTest::newRow("items") << head + R"("items": 3})"
+                           << "p.json: items: must be an array";
     QTest::newRow("pick") << head + R"("items": [{"pickMm": [0, 0], "placeMm": [0, 0, 0]}]})"
                           << "p.json: items[0].pickMm: must be an array of 3 numbers";
-    QTest::newRow("place missing") << head + R"("items": [{"pickMm": [0, 0, 0]}]})" << "p.json: items[0].placeMm: missing";
+    QTest::newRow("place missing") << head + R"("items": [{"pickMm": [0, 0, 0]}]})"
+                                   << "p.json: items[0].placeMm: missing";
     QTest::newRow("angle") << head + R"("options": {"gripAngleDeg": 190}, "items": []})"
                            << "p.json: options.gripAngleDeg: must lie in 0..180 degrees";
-    QTest::newRow("servo") << head + R"("options": {"servo": 1.5}, "items": []})" << "p.json: options.servo: must be a whole number 0..255";
+    QTest::newRow("servo") << head + R"("options": {"servo": 1.5}, "items": []})"
+                           << "p.json: options.servo: must be a whole number 0..255";
     QTest::newRow("approach") << head + R"("options": {"approachHeightMm": 0}, "items": []})"
                               << "p.json: options.approachHeightMm: must be positive";
-    QTest::newRow("option key") << head + R"("options": {"speed": 1}, "items": []})" << "p.json: options.speed: unknown key";
+    QTest::newRow("option key") << head + R"("options": {"speed": 1}, "items": []})"
+                                << "p.json: options.speed: unknown key";
 }
 
 void TstSketchJson::pickPlaceErrors() {

@@ -1,4 +1,5 @@
-// Tests of SVG import: units and viewBox, path commands (absolute and relative), curves within tolerance, transforms, errors.
+// Tests of SVG import: units and viewBox, path commands (absolute and relative), curves within tolerance, transforms,
+// errors.
 #include "core/program/svg_import.h"
 
 #include <QtTest>
@@ -62,9 +63,9 @@ private slots:
 
 void TstSvgImport::viewBoxAndUnits() {
     // 100 mm wide for 200 user units: half a millimetre per unit; Y flipped onto the bed.
-    const SvgImport r = importSvg(
-        "<?xml version=\"1.0\"?>\n<!-- made elsewhere -->\n<svg width=\"100mm\" height=\"50mm\" viewBox=\"0 0 200 100\">"
-        "<rect x=\"10\" y=\"10\" width=\"20\" height=\"10\"/></svg>");
+    const SvgImport r = importSvg("<?xml version=\"1.0\"?>\n<!-- made elsewhere -->\n<svg width=\"100mm\" "
+                                  "height=\"50mm\" viewBox=\"0 0 200 100\">"
+                                  "<rect x=\"10\" y=\"10\" width=\"20\" height=\"10\"/></svg>");
     QVERIFY(r.sketch);
     const auto& p = std::get<SketchPolyline>(r.sketch->shapes.at(0));
     QVERIFY(p.closed);
@@ -135,7 +136,7 @@ void TstSvgImport::quadraticAndSmooth() {
         maxY = std::max(maxY, p.y());
         minY = std::min(minY, p.y());
     }
-    QVERIFY(std::abs(maxY - 10) < 0.06 && std::abs(minY + 10) < 0.06);  // a quadratic peaks at half its control height
+    QVERIFY(std::abs(maxY - 10) < 0.06 && std::abs(minY + 10) < 0.06); // a quadratic peaks at half its control height
     // S after C reflects the second control point: same as writing it out.
     const auto s = lines("<path d=\"M0 0 C0 10 10 10 10 0 S20 -10 20 0\"/>", o);
     const auto c = lines("<path d=\"M0 0 C0 10 10 10 10 0 C10 -10 20 -10 20 0\"/>", o);
@@ -185,7 +186,7 @@ void TstSvgImport::transforms() {
     for (std::size_t i = 0; i < pts.size(); ++i) {
         const Eigen::Vector2d mid = (pts[i] + pts[(i + 1) % pts.size()]) / 2;
         const double onEllipse = std::hypot(mid.x() / 50, mid.y() / 5);
-        QVERIFY(onEllipse <= 1 + 1e-12 && (1 - onEllipse) * 5 <= 0.011);  // inside, and close
+        QVERIFY(onEllipse <= 1 + 1e-12 && (1 - onEllipse) * 5 <= 0.011); // inside, and close
     }
 }
 
@@ -223,21 +224,26 @@ void TstSvgImport::errors_data() {
     row("empty", "   ", "t.svg: line 1: no <svg> element");
     row("path number", "<svg>\n<path d=\"M0 0 L10\"/></svg>",
         "t.svg: line 2: <path> d: expected a number for L at '' (character 9)");
-    row("path start", "<svg><path d=\"L10 10\"/></svg>", "t.svg: line 1: <path> d: a path must start with M at '10 10' (character 2)");
-    row("path command", "<svg><path d=\"M0 0 B1 1\"/></svg>", "t.svg: line 1: <path> d: unknown command 'B' at 'B1 1' (character 6)");
+    row("path start", "<svg><path d=\"L10 10\"/></svg>",
+        "t.svg: line 1: <path> d: a path must start with M at '10 10' (character 2)");
+    row("path command", "<svg><path d=\"M0 0 B1 1\"/></svg>",
+        "t.svg: line 1: <path> d: unknown command 'B' at 'B1 1' (character 6)");
     row("arc flag", "<svg><path d=\"M0 0 A5 5 0 2 0 10 0\"/></svg>",
         "t.svg: line 1: <path> d: expected an arc flag (0 or 1) at '2 0 10 0' (character 13)");
-    row("points", "<svg><polyline points=\"0,0 1\"/></svg>", "t.svg: line 1: <polyline> points: expected a pair of numbers at '' (character 6)");
+    row("points", "<svg><polyline points=\"0,0 1\"/></svg>",
+        "t.svg: line 1: <polyline> points: expected a pair of numbers at '' (character 6)");
     row("radius", "<svg><circle cx=\"0\" cy=\"0\" r=\"-1\"/></svg>", "t.svg: line 1: <circle> r must be positive");
     row("missing", "<svg><rect x=\"0\" y=\"0\" width=\"5\"/></svg>", "t.svg: line 1: <rect> height: missing");
     row("unit", "<svg><circle cx=\"1mm\" cy=\"0\" r=\"1\"/></svg>",
         "t.svg: line 1: <circle> cx: unit 'mm' is not supported here (use user units)");
-    row("transform", "<svg><g transform=\"spin(5)\"></g></svg>", "t.svg: line 1: <g> transform: spin with 1 numbers is not a transform");
+    row("transform", "<svg><g transform=\"spin(5)\"></g></svg>",
+        "t.svg: line 1: <g> transform: spin with 1 numbers is not a transform");
     row("mismatch", "<svg><g>\n</svg>", "t.svg: line 2: </svg> closes <g>");
     row("unclosed", "<svg><g></g>", "t.svg: line 1: <svg> is not closed at the end of the file");
     row("unquoted", "<svg width=100></svg>", "t.svg: line 1: <svg> attribute 'width': value must be quoted");
     row("comment", "<svg><!-- x </svg>", "t.svg: line 1: comment is not closed");
-    row("viewBox", "<svg viewBox=\"0 0 10\"></svg>", "t.svg: line 1: <svg> viewBox: expected four numbers, width and height positive");
+    row("viewBox", "<svg viewBox=\"0 0 10\"></svg>",
+        "t.svg: line 1: <svg> viewBox: expected four numbers, width and height positive");
 }
 
 void TstSvgImport::errors() {

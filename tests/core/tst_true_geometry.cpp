@@ -1,4 +1,5 @@
-// Tests of the plant's true geometry as a profile (core/calibration/true_geometry): one mapping, one reader of the plant file.
+// Tests of the plant's true geometry as a profile (core/calibration/true_geometry): one mapping, one reader of the
+// plant file.
 #include "core/calibration/true_geometry.h"
 
 #include <QFile>
@@ -64,7 +65,8 @@ void TstTrueGeometry::readsADumpedPlantFile() {
         QCOMPARE(truth->columns[c].heightMm, expected.columns[c].heightMm);
         QCOMPARE(truth->columns[c].linkMm, expected.columns[c].linkMm);
         QCOMPARE(truth->columns[c].countsPerMm, expected.columns[c].countsPerMm);
-        QVERIFY(truth->columns[c].axisXMm != nominal.columns[c].axisXMm || truth->columns[c].linkMm != nominal.columns[c].linkMm);
+        QVERIFY(truth->columns[c].axisXMm != nominal.columns[c].axisXMm ||
+                truth->columns[c].linkMm != nominal.columns[c].linkMm);
     }
 }
 

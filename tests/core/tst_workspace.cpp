@@ -1,4 +1,5 @@
-// Tests of the workspace: volume against Monte Carlo and under refinement, the boundary mesh, and XY slices against grid estimates.
+// Tests of the workspace: volume against Monte Carlo and under refinement, the boundary mesh, and XY slices against
+// grid estimates.
 #include "core/kinematics/kinematics.h"
 #include "core/kinematics/workspace.h"
 
@@ -29,7 +30,8 @@ RobotProfile compactProfileWithHole() {
 }
 
 // Fraction of n uniform samples of the box [lo, hi] that checkPose accepts.
-double monteCarloFraction(const Kinematics& k, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int n, unsigned seed) {
+double monteCarloFraction(const Kinematics& k, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int n,
+                          unsigned seed) {
     std::mt19937_64 rng(seed);
     std::uniform_real_distribution<double> u(0, 1);
     int hits = 0;
@@ -61,7 +63,8 @@ void TstWorkspace::volumeMatchesMonteCarlo() {
     const Kinematics k(p);
     const Workspace ws = computeWorkspace(p, 2.0);
     QVERIFY(ws.volumeMm3 > 1e6);
-    const Eigen::Vector3d lo = ws.boundsMin - Eigen::Vector3d::Constant(3), hi = ws.boundsMax + Eigen::Vector3d::Constant(3);
+    const Eigen::Vector3d lo = ws.boundsMin - Eigen::Vector3d::Constant(3),
+                          hi = ws.boundsMax + Eigen::Vector3d::Constant(3);
     const double boxVolume = (hi - lo).prod();
     const int n = 400000;
     const double f = monteCarloFraction(k, lo, hi, n, 11);
@@ -151,7 +154,8 @@ void TstWorkspace::sliceAreaMatchesGrid() {
     // Against a fine independent Monte Carlo estimate in the slice's bounding box.
     const Kinematics k(p);
     std::mt19937_64 rng(17);
-    std::uniform_real_distribution<double> ux(r.boundsMin.x() - 1, r.boundsMax.x() + 1), uy(r.boundsMin.y() - 1, r.boundsMax.y() + 1);
+    std::uniform_real_distribution<double> ux(r.boundsMin.x() - 1, r.boundsMax.x() + 1),
+        uy(r.boundsMin.y() - 1, r.boundsMax.y() + 1);
     const int n = 100000;
     int hits = 0;
     for (int s = 0; s < n; ++s)

@@ -51,21 +51,34 @@ private slots:
         QTest::addColumn<QString>("text");
         QTest::addColumn<QString>("code");
         using K = Reply::Kind;
-        QTest::newRow("bare ok") << "ok" << int(K::Ok) << -1 << -1 << "" << "";
-        QTest::newRow("advanced ok") << "ok N12 P15 B3" << int(K::Ok) << 12 << 3 << "" << "";
-        QTest::newRow("ok with cr") << "ok N7 P1 B0\r" << int(K::Ok) << 7 << 0 << "" << "";
-        QTest::newRow("okay is text") << "okay" << int(K::Text) << -1 << -1 << "okay" << "";
-        QTest::newRow("resend") << "Resend: 41" << int(K::Resend) << 41 << -1 << "" << "";
-        QTest::newRow("marlin rs") << "rs 9" << int(K::Resend) << 9 << -1 << "" << "";
-        QTest::newRow("busy") << "echo:busy: processing" << int(K::Busy) << -1 << -1 << "processing" << "";
-        QTest::newRow("error") << "Error:not homed: send G28" << int(K::Error) << -1 << -1 << "not homed: send G28" << "";
+        QTest::newRow("bare ok") << "ok" << int(K::Ok) << -1 << -1 << ""
+                                 << "";
+        QTest::newRow("advanced ok") << "ok N12 P15 B3" << int(K::Ok) << 12 << 3 << ""
+                                     << "";
+        QTest::newRow("ok with cr") << "ok N7 P1 B0\r" << int(K::Ok) << 7 << 0 << ""
+                                    << "";
+        QTest::newRow("okay is text") << "okay" << int(K::Text) << -1 << -1 << "okay"
+                                      << "";
+        QTest::newRow("resend") << "Resend: 41" << int(K::Resend) << 41 << -1 << ""
+                                << "";
+        QTest::newRow("marlin rs") << "rs 9" << int(K::Resend) << 9 << -1 << ""
+                                   << "";
+        QTest::newRow("busy") << "echo:busy: processing" << int(K::Busy) << -1 << -1 << "processing"
+                              << "";
+        QTest::newRow("error") << "Error:not homed: send G28" << int(K::Error) << -1 << -1 << "not homed: send G28"
+                               << "";
         QTest::newRow("alarm") << "Error:ALARM:LIMIT limit switch hit on column B" << int(K::Alarm) << -1 << -1
-                               << "limit switch hit on column B" << "LIMIT";
-        QTest::newRow("action") << "//action:alarm ESTOP" << int(K::Action) << -1 << -1 << "ESTOP" << "alarm";
-        QTest::newRow("cancel") << "//action:cancel" << int(K::Action) << -1 << -1 << "" << "cancel";
-        QTest::newRow("start") << "start" << int(K::Start) << -1 << -1 << "" << "";
+                               << "limit switch hit on column B"
+                               << "LIMIT";
+        QTest::newRow("action") << "//action:alarm ESTOP" << int(K::Action) << -1 << -1 << "ESTOP"
+                                << "alarm";
+        QTest::newRow("cancel") << "//action:cancel" << int(K::Action) << -1 << -1 << ""
+                                << "cancel";
+        QTest::newRow("start") << "start" << int(K::Start) << -1 << -1 << ""
+                               << "";
         QTest::newRow("report") << "X:0.00 Y:0.00 Z:300.00 Count A:1 B:2 C:3" << int(K::Text) << -1 << -1
-                                << "X:0.00 Y:0.00 Z:300.00 Count A:1 B:2 C:3" << "";
+                                << "X:0.00 Y:0.00 Z:300.00 Count A:1 B:2 C:3"
+                                << "";
     }
     void parse() {
         QFETCH(QString, line);
@@ -85,12 +98,18 @@ private slots:
     void clean_data() {
         QTest::addColumn<QString>("in");
         QTest::addColumn<QString>("out");
-        QTest::newRow("plain") << "G1 X1 Y2" << "G1 X1 Y2";
-        QTest::newRow("semicolon") << "G1 X1 ; go there M112" << "G1 X1";
-        QTest::newRow("paren") << "G1 (move) X1" << "G1  X1";
-        QTest::newRow("only comment") << "; nothing" << "";
-        QTest::newRow("blank") << "   \t " << "";
-        QTest::newRow("cr") << "G28\r" << "G28";
+        QTest::newRow("plain") << "G1 X1 Y2"
+                               << "G1 X1 Y2";
+        QTest::newRow("semicolon") << "G1 X1 ; go there M112"
+                                   << "G1 X1";
+        QTest::newRow("paren") << "G1 (move) X1"
+                               << "G1  X1";
+        QTest::newRow("only comment") << "; nothing"
+                                      << "";
+        QTest::newRow("blank") << "   \t "
+                               << "";
+        QTest::newRow("cr") << "G28\r"
+                            << "G28";
     }
     void clean() {
         QFETCH(QString, in);

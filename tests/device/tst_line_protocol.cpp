@@ -20,7 +20,10 @@ namespace {
 // loop, a little later, like a real device; it counts how many lines were ever waiting at once.
 class MarlinPeer : public Transport {
 public:
-    Result open() override { open_ = true; return Result::success(); }
+    Result open() override {
+        open_ = true;
+        return Result::success();
+    }
     void close() override { open_ = false; }
     bool isOpen() const override { return open_; }
     QString description() const override { return QStringLiteral("marlin peer"); }
@@ -166,7 +169,7 @@ class FinalOkEater : public RelayTransport {
 public:
     FinalOkEater(Transport* inner, int drop) : RelayTransport(inner, QStringLiteral("ok-eating")), drop_(drop) {}
     long lastN = -1;
-    QStringList passed, eaten;  // the oks for lastN
+    QStringList passed, eaten; // the oks for lastN
 
 protected:
     QByteArray incoming(const QByteArray& bytes) override {
@@ -201,8 +204,8 @@ class MutableTransport : public RelayTransport {
 public:
     explicit MutableTransport(Transport* inner) : RelayTransport(inner, QStringLiteral("mutable")) { last.start(); }
     bool mute = false;
-    bool plannerFull = false;  // the latest ok had P0
-    QElapsedTimer last;        // since the last byte that came
+    bool plannerFull = false; // the latest ok had P0
+    QElapsedTimer last;       // since the last byte that came
 
 protected:
     QByteArray incoming(const QByteArray& bytes) override {
@@ -310,8 +313,9 @@ private slots:
         QVERIFY(proto.byteBudget() <= std::size_t(rx) / 2);
         QVERIFY2(maxUnconfirmed <= proto.byteBudget(),
                  qPrintable(QStringLiteral("%1 > %2").arg(maxUnconfirmed).arg(proto.byteBudget())));
-        QVERIFY2(maxInFlight > proto.capacity(),
-                 qPrintable(QStringLiteral("%1 lines in flight, command buffer %2").arg(maxInFlight).arg(proto.capacity())));
+        QVERIFY2(
+            maxInFlight > proto.capacity(),
+            qPrintable(QStringLiteral("%1 lines in flight, command buffer %2").arg(maxInFlight).arg(proto.capacity())));
         QCOMPARE(proto.stats().linesResent, std::uint64_t(0));
     }
 
@@ -392,11 +396,11 @@ private slots:
         QTRY_VERIFY_WITH_TIMEOUT(proto.isIdle(), 10000);
         const QString oks = (eater.passed + eater.eaten).join(QLatin1String(" | "));
         QVERIFY2(!eater.passed.isEmpty() && eater.passed.first().contains(QLatin1String(" P0 ")),
-                 qPrintable(oks));  // the planner was full
+                 qPrintable(oks)); // the planner was full
         QCOMPARE(eater.eaten.size(), 3);
         QVERIFY2(proto.stats().plannerProbes >= 1, qPrintable(oks));
-        QCOMPARE(proto.stats().timeouts, std::uint64_t(0));  // probes do not count towards a dead link
-        QCOMPARE(executed, sent);                             // nothing run twice by the probe
+        QCOMPARE(proto.stats().timeouts, std::uint64_t(0)); // probes do not count towards a dead link
+        QCOMPARE(executed, sent);                           // nothing run twice by the probe
     }
 
     void aSilentLinkWithThePlannerFullIsDeadAfterThePlannedTime() {
@@ -416,7 +420,7 @@ private slots:
         QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
         QVERIFY(proto.send(QStringLiteral("G28")));
         QTRY_VERIFY_WITH_TIMEOUT(proto.isIdle(), 10000);
-        constexpr double kRunS = 0.2;  // as the sender planned each line (not the moves' 20 s: the bound follows it)
+        constexpr double kRunS = 0.2; // as the sender planned each line (not the moves' 20 s: the bound follows it)
         for (int i = 0; i < 30; ++i)
             QVERIFY(proto.send(QStringLiteral("G1 X%1 Y0 Z250 F30").arg(i % 2 ? 5 : -5), kRunS));
         QTRY_VERIFY_WITH_TIMEOUT(link.plannerFull && proto.inFlightCount() > 0, 10000);

@@ -1,4 +1,5 @@
-// Tests of RobotSession against the in-process simulated robot: the state machine, refusals with reasons (state, workspace, homing), jogs with cancel, reports parsed into structs.
+// Tests of RobotSession against the in-process simulated robot: the state machine, refusals with reasons (state,
+// workspace, homing), jogs with cancel, reports parsed into structs.
 #include "core/portable/crc16.h"
 #include "device/robot_session.h"
 #include "device/sim_transport.h"
@@ -29,8 +30,10 @@ public:
         for (int e = line_.indexOf('\n'); e >= 0; e = line_.indexOf('\n')) {
             const bool m115 = line_.left(e).contains("M115");
             line_.remove(0, e + 1);
-            const QByteArray reply = (m115 && !name_.isEmpty() ? "FIRMWARE_NAME:" + name_ + "\n" : QByteArray()) + "ok\n";
-            QMetaObject::invokeMethod(this, [this, reply] { emit dataReceived(reply); }, Qt::QueuedConnection);
+            const QByteArray reply =
+                (m115 && !name_.isEmpty() ? "FIRMWARE_NAME:" + name_ + "\n" : QByteArray()) + "ok\n";
+            QMetaObject::invokeMethod(
+                this, [this, reply] { emit dataReceived(reply); }, Qt::QueuedConnection);
         }
     }
 
@@ -129,7 +132,8 @@ private slots:
         QVERIFY(s.connectTransport(std::make_unique<OkToEverything>("Grbl 1.1h")));
         QTRY_VERIFY_WITH_TIMEOUT(!failed2.isEmpty(), 15000);
         QCOMPARE(s.state(), RobotState::Disconnected);
-        QVERIFY2(failed2.at(0).at(0).toString().contains(QLatin1String("runs \"Grbl 1.1h\", which DeltaStudio does not know")),
+        QVERIFY2(failed2.at(0).at(0).toString().contains(
+                     QLatin1String("runs \"Grbl 1.1h\", which DeltaStudio does not know")),
                  qPrintable(failed2.at(0).at(0).toString()));
         QVERIFY(up.isEmpty());
     }
@@ -190,7 +194,7 @@ private slots:
         connect(&s, &RobotSession::stateChanged, this, [&](RobotState st) {
             if (st == RobotState::Idle && !jog && s.homed() == 1) {
                 zAtIdle = s.position().zMm;
-                jog = s.jogBy(0, 0, -(home.z() - 10), 5);  // down to z ≈ 5: refused from any stale z below the park
+                jog = s.jogBy(0, 0, -(home.z() - 10), 5); // down to z ≈ 5: refused from any stale z below the park
             }
         });
         QVERIFY(s.home());
@@ -272,10 +276,12 @@ private slots:
             crc = portable::crc16Ccitt(b.constData(), std::size_t(b.size()), crc);
         }
         StepCapture cap;
-        QVERIFY(parseCapture(lines + QStringList{QStringLiteral("CAP:END CRC%1").arg(crc, 4, 16, QLatin1Char('0')).toUpper()}, cap));
+        QVERIFY(parseCapture(
+            lines + QStringList{QStringLiteral("CAP:END CRC%1").arg(crc, 4, 16, QLatin1Char('0')).toUpper()}, cap));
         QCOMPARE(int(cap.samples.size()), 2);
         QCOMPARE(cap.samples[1].position, 12);
-        const Result bad = parseCapture(lines + QStringList{QStringLiteral("CAP:END CRC%1").arg(crc ^ 1, 4, 16, QLatin1Char('0'))}, cap);
+        const Result bad = parseCapture(
+            lines + QStringList{QStringLiteral("CAP:END CRC%1").arg(crc ^ 1, 4, 16, QLatin1Char('0'))}, cap);
         QVERIFY(!bad);
         QVERIFY2(bad.message().contains(QLatin1String("CRC mismatch")), qPrintable(bad.message()));
         QVERIFY(!parseCapture(lines, cap));
@@ -310,9 +316,9 @@ private slots:
         QCOMPARE(t.timeS, 1.25);
         QCOMPARE(t.positionCounts, -1532);
         QCOMPARE(t.output, -80);
-        for (const char* wrong : {"echo:autotune sample C3 T1 P2 O3", "echo:autotune sample C0 T1 P2",
-                                "echo:autotune sample C0 T-1 P2 O3", "echo:autotune sample C0 Tx P2 O3",
-                                "echo:autotune C1 Ku:2.5000 Tu:0.1200 amplitude:40.0"})
+        for (const char* wrong :
+             {"echo:autotune sample C3 T1 P2 O3", "echo:autotune sample C0 T1 P2", "echo:autotune sample C0 T-1 P2 O3",
+              "echo:autotune sample C0 Tx P2 O3", "echo:autotune C1 Ku:2.5000 Tu:0.1200 amplitude:40.0"})
             QVERIFY2(!parseAutotuneSample(QLatin1String(wrong), t), wrong);
     }
 
@@ -325,11 +331,11 @@ private slots:
         QVERIFY(QTest::qWaitFor([&] { return !s.machineMotionPending(); }, 5000));
         QVERIFY2(s.machineMotion().has_value(), qPrintable(s.machineMotionUnknown()));
         const MachineMotion m = *s.machineMotion();
-        QCOMPARE(m.limits.maxSpeedMmPerS, 6.0f);  // the firmware's defaults (firmware/core/settings.cpp)
+        QCOMPARE(m.limits.maxSpeedMmPerS, 6.0f); // the firmware's defaults (firmware/core/settings.cpp)
         QCOMPARE(m.limits.accelMmPerS2, 50.0f);
         QCOMPARE(m.limits.junctionDeviationMm, 0.05f);
         QCOMPARE(m.limits.runnerMaxMmPerS, 6.0f);
-        QCOMPARE(m.plannerSlots, 8);  // the host board's DELTA_FW_PLANNER_SLOTS
+        QCOMPARE(m.plannerSlots, 8); // the host board's DELTA_FW_PLANNER_SLOTS
         QCOMPARE(m.geometry.column[0].axisY, 150.0f);
         QCOMPARE(m.geometry.column[1].axisX, 135.0f);
         QCOMPARE(m.geometry.column[2].linkMm, 230.0f);
@@ -378,7 +384,6 @@ private:
             d[i] = k.profile().columns[std::size_t(i)].minDropMm;
         return k.forward(d).value_or(Eigen::Vector3d(0, 0, 300));
     }
-
 };
 
 QTEST_GUILESS_MAIN(TstRobotSession)

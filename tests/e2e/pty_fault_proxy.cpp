@@ -133,9 +133,9 @@ void PtyFaultProxy::pipe(int from, int to, bool towardsTarget) {
     for (;;) {
         const ssize_t n = ::read(from, buf, sizeof buf);
         if (n <= 0)
-            return;  // EAGAIN, or the client side has no reader (EIO): nothing to forward
+            return; // EAGAIN, or the client side has no reader (EIO): nothing to forward
         if (to < 0 || mute_)
-            continue;  // link down or silent: bytes are lost, as on an unplugged wire
+            continue; // link down or silent: bytes are lost, as on an unplugged wire
         const QByteArray out = mangle(buf, int(n), towardsTarget);
         (towardsTarget ? bytesToTarget : bytesToClient) += out.size();
         qsizetype done = 0;

@@ -1,4 +1,5 @@
-// PtyFaultProxy: sits between a client and deltasim's pty on a pty of its own, corrupting and dropping bytes and closing/reopening the link on demand.
+// PtyFaultProxy: sits between a client and deltasim's pty on a pty of its own, corrupting and dropping bytes and
+// closing/reopening the link on demand.
 //
 // Runs on the test's event loop (QSocketNotifier); the client must be asynchronous (it is).
 #pragma once
@@ -14,10 +15,10 @@ class PtyFaultProxy : public QObject {
     Q_OBJECT
 public:
     struct Faults {
-        double corruptPerByte = 0;  // each byte flipped (XOR 0x20) with this probability
-        double dropPerByte = 0;     // each byte dropped with this probability
-        bool towardsTarget = true;  // the faults on the bytes to deltasim
-        bool towardsClient = true;  // and on those to the client
+        double corruptPerByte = 0; // each byte flipped (XOR 0x20) with this probability
+        double dropPerByte = 0;    // each byte dropped with this probability
+        bool towardsTarget = true; // the faults on the bytes to deltasim
+        bool towardsClient = true; // and on those to the client
     };
     // targetPty: deltasim's pty; linkPath: the symlink the client opens.
     PtyFaultProxy(QString targetPty, QString linkPath, quint32 seed, QObject* parent = nullptr);
@@ -33,7 +34,7 @@ public:
     // Writes bytes to deltasim as if the client had sent them (e.g. an out-of-band hold byte).
     void inject(const QByteArray& bytes);
     int corrupted = 0, dropped = 0, bounces = 0;
-    qint64 bytesToClient = 0, bytesToTarget = 0;  // forwarded, after the faults
+    qint64 bytesToClient = 0, bytesToTarget = 0; // forwarded, after the faults
 
 private:
     bool openClientSide(QString* error);

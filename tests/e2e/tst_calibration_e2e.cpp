@@ -1,4 +1,5 @@
-// End-to-end calibration on deltasim with a perturbed true geometry: accuracy before, fit from ≤ 15 points, M665 + M500, accuracy after.
+// End-to-end calibration on deltasim with a perturbed true geometry: accuracy before, fit from ≤ 15 points, M665 +
+// M500, accuracy after.
 //
 // The "measurement" is what a perfect external gauge would give: the plant's true effector
 // position, i.e. FK of the runner counts the firmware reports (M114) on the true geometry that
@@ -46,9 +47,8 @@ bool readTrueGeometry(const QString& path, RobotProfile& profile, QString* error
 
 bool connectSession(RobotSession& s, const QString& port) {
     if (qEnvironmentVariableIsSet("DELTA_E2E_TRACE"))
-        QObject::connect(&s, &RobotSession::consoleLine, &s, [](bool out, const QString& t) {
-            qInfo("%s %s", out ? ">" : "<", qPrintable(t));
-        });
+        QObject::connect(&s, &RobotSession::consoleLine, &s,
+                         [](bool out, const QString& t) { qInfo("%s %s", out ? ">" : "<", qPrintable(t)); });
     QSignalSpy up(&s, &RobotSession::connected);
     if (!s.connectTo(port))
         return false;
@@ -65,8 +65,8 @@ std::array<double, kColumnCount> countsOf(const RobotPosition& p) {
 }
 
 // Moves to p and reads where the plant really is; false (with the reason) when the move fails.
-bool visit(RobotSession& s, const RobotProfile& truth, const Eigen::Vector3d& p, std::array<double, kColumnCount>& counts,
-           Eigen::Vector3d& measured, QString* error) {
+bool visit(RobotSession& s, const RobotProfile& truth, const Eigen::Vector3d& p,
+           std::array<double, kColumnCount>& counts, Eigen::Vector3d& measured, QString* error) {
     const Result r = s.moveTo(p.x(), p.y(), p.z(), kFeedMmPerS);
     if (!r) {
         *error = r.message();
@@ -82,7 +82,10 @@ bool visit(RobotSession& s, const RobotProfile& truth, const Eigen::Vector3d& p,
     }
     counts = countsOf(s.position());
     if (!predictPosition(truth, counts, measured)) {
-        *error = QStringLiteral("no FK on the true geometry for the counts at (%1, %2, %3)").arg(p.x()).arg(p.y()).arg(p.z());
+        *error = QStringLiteral("no FK on the true geometry for the counts at (%1, %2, %3)")
+                     .arg(p.x())
+                     .arg(p.y())
+                     .arg(p.z());
         return false;
     }
     return true;
@@ -145,7 +148,8 @@ private slots:
         double largestOffset = 0;
         for (int c = 0; c < kColumnCount; ++c) {
             const ColumnProfile &n = nominal.columns[c], &t = truth.columns[c];
-            for (double d : {t.axisXMm - n.axisXMm, t.axisYMm - n.axisYMm, t.heightMm - n.heightMm, t.linkMm - n.linkMm})
+            for (double d :
+                 {t.axisXMm - n.axisXMm, t.axisYMm - n.axisYMm, t.heightMm - n.heightMm, t.linkMm - n.linkMm})
                 largestOffset = std::max(largestOffset, std::abs(d));
         }
         qInfo("true geometry differs from the nominal by up to %.3f mm (seed %s, ±%s mm)", largestOffset, kSeed,
@@ -177,10 +181,10 @@ private slots:
                   int(points.size()), fit.rmsBeforeMm, fit.rmsAfterMm, fit.condition, fit.iterations);
             for (const ParameterEstimate& e : fit.parameters) {
                 const ColumnProfile& t = truth.columns[e.column];
-                const double trueValue = e.param == CalibParam::AxisX   ? t.axisXMm
-                                         : e.param == CalibParam::AxisY ? t.axisYMm
+                const double trueValue = e.param == CalibParam::AxisX    ? t.axisXMm
+                                         : e.param == CalibParam::AxisY  ? t.axisYMm
                                          : e.param == CalibParam::Height ? t.heightMm
-                                                                          : t.linkMm;
+                                                                         : t.linkMm;
                 qInfo("  %s %-9s nominal %9.3f  fitted %9.3f ± %.3f  true %9.3f", kColumnNames[e.column],
                       calibParamName(e.param), e.before, e.after, e.sigma, trueValue);
             }
@@ -208,8 +212,9 @@ private slots:
             QVERIFY(calibrated.requestSettings());
             QVERIFY(settings.wait(10000) || settings.count() == 1);
             const QStringList lines = settings.first().first().toStringList();
-            const QString expectA = QStringLiteral("M665 C0 X%1 Y%2").arg(fit.profile.columns[0].axisXMm, 0, 'f', 3).arg(
-                fit.profile.columns[0].axisYMm, 0, 'f', 3);
+            const QString expectA = QStringLiteral("M665 C0 X%1 Y%2")
+                                        .arg(fit.profile.columns[0].axisXMm, 0, 'f', 3)
+                                        .arg(fit.profile.columns[0].axisYMm, 0, 'f', 3);
             QVERIFY2(lines.filter(expectA).size() == 1, qPrintable(lines.join(QLatin1Char('\n'))));
             QVERIFY2(homeAndSettle(calibrated, &error), qPrintable(error));
             QVERIFY2(accuracyPass(calibrated, fit.profile, truth, targets, after, &error), qPrintable(error));
@@ -224,8 +229,9 @@ private slots:
         std::fflush(stdout);
         for (int axis = 0; axis < 3; ++axis) {
             const double b = reportBefore.meanSquareMm2[axis], a = reportAfter.meanSquareMm2[axis];
-            const QByteArray what = QByteArray("axis ") + "XYZ"[axis] + ": mean square " + QByteArray::number(b, 'g', 4) +
-                                    " mm² before, " + QByteArray::number(a, 'g', 4) + " mm² after";
+            const QByteArray what = QByteArray("axis ") + "XYZ"[axis] + ": mean square " +
+                                    QByteArray::number(b, 'g', 4) + " mm² before, " + QByteArray::number(a, 'g', 4) +
+                                    " mm² after";
             QVERIFY2(a <= 0.01, what.constData());
             QVERIFY2(a * 10 <= b, what.constData());
         }

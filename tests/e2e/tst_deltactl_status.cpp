@@ -1,4 +1,5 @@
-// deltactl against deltasim on a real pty: status says only what the robot reported (position unknown before homing, a standing alarm as the state), clear-alarm clears it.
+// deltactl against deltasim on a real pty: status says only what the robot reported (position unknown before homing, a
+// standing alarm as the state), clear-alarm clears it.
 #include "deltasim_process.h"
 
 #include <QFile>
@@ -61,7 +62,8 @@ private slots:
         QVERIFY(s["switches"].isArray());
         const Run text = deltactl({QStringLiteral("status"), QStringLiteral("--port"), port});
         QCOMPARE(text.exitCode, 0);
-        QVERIFY2(text.out.contains("state: idle (not homed)") && text.out.contains("position unknown (not homed), counts A "),
+        QVERIFY2(text.out.contains("state: idle (not homed)") &&
+                     text.out.contains("position unknown (not homed), counts A "),
                  text.out.constData());
 
         // An emergency stop raised outside any deltactl session: the next one shows the alarm.
@@ -71,7 +73,7 @@ private slots:
             QVERIFY(pty.write("M112\n") == 5);
             pty.close();
         }
-        QTest::qWait(200);  // deltasim reads the pty at its own pace
+        QTest::qWait(200); // deltasim reads the pty at its own pace
         s = statusJson(port, &raw);
         QVERIFY2(!s.isEmpty(), raw.constData());
         QCOMPARE(s["state"].toString(), QStringLiteral("alarm"));

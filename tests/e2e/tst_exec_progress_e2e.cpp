@@ -60,7 +60,10 @@ std::vector<Command> wireCommands(const QString& path, const V3& home) {
         } else if (w[0] == QLatin1String("G0") || w[0] == QLatin1String("G1")) {
             V3 to = at;
             for (const QString& x : w.mid(1)) {
-                const int axis = x[0] == QLatin1Char('X') ? 0 : x[0] == QLatin1Char('Y') ? 1 : x[0] == QLatin1Char('Z') ? 2 : -1;
+                const int axis = x[0] == QLatin1Char('X')   ? 0
+                                 : x[0] == QLatin1Char('Y') ? 1
+                                 : x[0] == QLatin1Char('Z') ? 2
+                                                            : -1;
                 if (axis >= 0)
                     to[axis] = x.mid(1).toDouble();
             }
@@ -140,7 +143,7 @@ std::vector<int> trueMoves(const Truth& tr, const std::vector<const Command*>& m
         double nearest = 1e9;
         for (int j = first; j <= last; ++j)
             nearest = std::min(nearest, offSegment(s.effector, *moves[std::size_t(j)]));
-        if (nearest > 1.5) {  // on none of them (homing, before the first move)
+        if (nearest > 1.5) { // on none of them (homing, before the first move)
             out.push_back(k);
             continue;
         }
@@ -149,7 +152,7 @@ std::vector<int> trueMoves(const Truth& tr, const std::vector<const Command*>& m
         for (int j = first; j <= last; ++j) {
             if (offSegment(s.effector, *moves[std::size_t(j)]) > nearest + 0.1)
                 continue;
-            if (v.norm() < 1.0) {  // at rest: stay where it is if it can
+            if (v.norm() < 1.0) { // at rest: stay where it is if it can
                 if (j == k || best < 0)
                     best = j;
                 if (j == k)
@@ -180,16 +183,16 @@ bool connectSession(RobotSession& s, const QString& port) {
 struct HostLog {
     std::vector<ExecReport> reports;
     std::vector<JobProgress> progress;
-    std::vector<std::size_t> reportsBefore;  // per progress: the reports the host had then
-    std::vector<bool> finished;              // per progress: the job had ended (M400's ok)
+    std::vector<std::size_t> reportsBefore; // per progress: the reports the host had then
+    std::vector<bool> finished;             // per progress: the job had ended (M400's ok)
 };
 
 struct Run {
     std::vector<Command> commands;
     std::vector<const Command*> moves;
-    std::vector<int> moveOfCommand;  // per command (0-based): the last move at or before it (-1: none)
+    std::vector<int> moveOfCommand; // per command (0-based): the last move at or before it (-1: none)
     double pathTotalMm = 0;
-    std::vector<double> pathBefore;  // per command: the job's path before it
+    std::vector<double> pathBefore; // per command: the job's path before it
 };
 
 Run prepare(const QString& job, const RobotProfile& profile) {
@@ -223,10 +226,10 @@ QString checkRun(const Run& run, const Truth& tr, const HostLog& host, quint64 c
         while (si + 1 < tr.samples.size() && tr.samples[si + 1].t <= r.t)
             ++si;
         if (r.r.line <= countOffset)
-            continue;  // J0 (nothing ran yet)
-        const quint64 cmd = r.r.line - countOffset - 1;  // 0-based job command
+            continue;                                   // J0 (nothing ran yet)
+        const quint64 cmd = r.r.line - countOffset - 1; // 0-based job command
         if (cmd >= run.commands.size())
-            continue;  // the streamer's closing M400
+            continue; // the streamer's closing M400
         const int reported = run.moveOfCommand[cmd];
         const int actual = truth[si];
         if (std::abs(reported - actual) > 1)
@@ -242,7 +245,9 @@ QString checkRun(const Run& run, const Truth& tr, const HostLog& host, quint64 c
     }
     // The host saw exactly what the firmware sent.
     if (host.reports.size() != tr.reports.size())
-        return QStringLiteral("the host got %1 reports, the firmware sent %2").arg(host.reports.size()).arg(tr.reports.size());
+        return QStringLiteral("the host got %1 reports, the firmware sent %2")
+            .arg(host.reports.size())
+            .arg(tr.reports.size());
     for (std::size_t i = 0; i < host.reports.size(); ++i)
         if (host.reports[i].line != tr.reports[i].r.line || host.reports[i].perMille != tr.reports[i].r.perMille)
             return QStringLiteral("report %1 differs: host J%2 P%3, firmware '%4'")
@@ -302,7 +307,8 @@ class TstExecProgressE2e : public QObject {
         const Run run = prepare(job, session.profile());
         QVERIFY(run.moves.size() >= 5);
         HostLog host;
-        connect(&session, &RobotSession::executionReported, this, [&](const ExecReport& r) { host.reports.push_back(r); });
+        connect(&session, &RobotSession::executionReported, this,
+                [&](const ExecReport& r) { host.reports.push_back(r); });
         JobStreamer streamer(&session);
         connect(&streamer, &JobStreamer::progressed, this, [&](const JobProgress& p) {
             host.progress.push_back(p);
@@ -316,24 +322,26 @@ class TstExecProgressE2e : public QObject {
         QVERIFY2(done.wait(600000) || done.count() == 1,
                  qPrintable(QStringLiteral("state %1: %2").arg(int(streamer.state())).arg(streamer.failure())));
         QCOMPARE(failed.count(), 0);
-        QTest::qWait(300);  // the last report's bytes
+        QTest::qWait(300); // the last report's bytes
         const Truth tr = Truth::read(truthPath);
         const QString why = checkRun(run, tr, host, 0);
         QVERIFY2(why.isEmpty(), qPrintable(why));
         QVERIFY(host.progress.size() >= 10);
         QCOMPARE(streamer.progress().fraction(), 1.0);
         // Time left counts down with what the robot executed, and is not 0 before its last move.
-        const quint64 lastMove = quint64(run.moves.back() - &run.commands[0]) + 1;  // its job line
+        const quint64 lastMove = quint64(run.moves.back() - &run.commands[0]) + 1; // its job line
         double lastEta = 1e18;
         for (std::size_t i = 0; i < host.progress.size(); ++i) {
             const JobProgress& p = host.progress[i];
-            QVERIFY2(p.etaS <= lastEta + 1e-9, qPrintable(QStringLiteral("progress %1: %2 s left after %3").arg(i).arg(p.etaS).arg(lastEta)));
+            QVERIFY2(p.etaS <= lastEta + 1e-9,
+                     qPrintable(QStringLiteral("progress %1: %2 s left after %3").arg(i).arg(p.etaS).arg(lastEta)));
             lastEta = p.etaS;
-            if (!host.finished[i] && host.reportsBefore[i] > 0 && host.reports[host.reportsBefore[i] - 1].line < lastMove)
+            if (!host.finished[i] && host.reportsBefore[i] > 0 &&
+                host.reports[host.reportsBefore[i] - 1].line < lastMove)
                 QVERIFY2(p.etaS > 0, qPrintable(QStringLiteral("progress %1: 0 s left before the last move").arg(i)));
         }
-        qInfo("%s: %zu moves, %zu reports, %zu progress updates, %.1f s simulated", qPrintable(job),
-              run.moves.size(), tr.reports.size(), host.progress.size(), tr.samples.empty() ? 0.0 : tr.samples.back().t);
+        qInfo("%s: %zu moves, %zu reports, %zu progress updates, %.1f s simulated", qPrintable(job), run.moves.size(),
+              tr.reports.size(), host.progress.size(), tr.samples.empty() ? 0.0 : tr.samples.back().t);
     }
 
 private slots:
@@ -370,14 +378,16 @@ private slots:
         DeltasimProcess sim;
         QString error;
         const QString truthPath = sim.dirPath() + QStringLiteral("/truth.log");
-        QVERIFY2(sim.start({QStringLiteral("--speed"), QStringLiteral("20"), QStringLiteral("--truth-log"), truthPath}, &error),
+        QVERIFY2(sim.start({QStringLiteral("--speed"), QStringLiteral("20"), QStringLiteral("--truth-log"), truthPath},
+                           &error),
                  qPrintable(error));
         RobotSession session(RobotProfile::thesisPrototype());
         QVERIFY(connectSession(session, sim.linkPath()));
         QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
         const Run run = prepare(kDrawingJob, session.profile());
         HostLog host;
-        connect(&session, &RobotSession::executionReported, this, [&](const ExecReport& r) { host.reports.push_back(r); });
+        connect(&session, &RobotSession::executionReported, this,
+                [&](const ExecReport& r) { host.reports.push_back(r); });
         JobStreamer streamer(&session);
         connect(&streamer, &JobStreamer::progressed, this, [&](const JobProgress& p) {
             host.progress.push_back(p);
@@ -398,10 +408,11 @@ private slots:
         const QString message = ended.at(0).at(0).toString();
         const JobProgress frozen = streamer.progress();
         QVERIFY2(frozen.executingLine == 14 || frozen.executingLine == 15, qPrintable(message));
-        QVERIFY2(message.contains(QStringLiteral("stopped in source line %1 ").arg(frozen.executingLine)), qPrintable(message));
+        QVERIFY2(message.contains(QStringLiteral("stopped in source line %1 ").arg(frozen.executingLine)),
+                 qPrintable(message));
         const std::size_t progressAtEnd = host.progress.size();
         QTest::qWait(1500);
-        QCOMPARE(host.progress.size(), progressAtEnd);  // frozen
+        QCOMPARE(host.progress.size(), progressAtEnd); // frozen
         QVERIFY(frozen.fraction() < 1.0);
         // The firmware's stop report, and where the effector came to rest.
         const Truth tr = Truth::read(truthPath);
@@ -414,7 +425,10 @@ private slots:
         QVERIFY(!truth.empty());
         const int reportedMove = run.moveOfCommand[std::size_t(stop->r.line - 1)];
         QVERIFY2(std::abs(truth.back() - reportedMove) <= 1,
-                 qPrintable(QStringLiteral("stopped on move %1, reported %2 (%3)").arg(truth.back()).arg(reportedMove).arg(message)));
+                 qPrintable(QStringLiteral("stopped on move %1, reported %2 (%3)")
+                                .arg(truth.back())
+                                .arg(reportedMove)
+                                .arg(message)));
         const QString why = checkRun(run, tr, host, 0);
         QVERIFY2(why.isEmpty(), qPrintable(why));
     }
@@ -426,21 +440,27 @@ private slots:
         DeltasimProcess sim;
         QString error;
         const QString truthPath = sim.dirPath() + QStringLiteral("/truth.log");
-        QVERIFY2(sim.start({QStringLiteral("--speed"), QStringLiteral("20"), QStringLiteral("--truth-log"), truthPath}, &error),
+        QVERIFY2(sim.start({QStringLiteral("--speed"), QStringLiteral("20"), QStringLiteral("--truth-log"), truthPath},
+                           &error),
                  qPrintable(error));
-        const std::vector<Command> commands = wireCommands(kDrawingJob, homePositionMm(RobotProfile::thesisPrototype()));
-        const auto sourceOf = [&](quint64 j) { return j >= 1 && j <= commands.size() ? commands[j - 1].sourceLine : 0; };
+        const std::vector<Command> commands =
+            wireCommands(kDrawingJob, homePositionMm(RobotProfile::thesisPrototype()));
+        const auto sourceOf = [&](quint64 j) {
+            return j >= 1 && j <= commands.size() ? commands[j - 1].sourceLine : 0;
+        };
         QProcess ctl;
         ctl.setProcessChannelMode(QProcess::MergedChannels);
         QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
-        env.insert(QStringLiteral("XDG_STATE_HOME"), sim.dirPath());  // deltactl's job records: this test's own
+        env.insert(QStringLiteral("XDG_STATE_HOME"), sim.dirPath()); // deltactl's job records: this test's own
         ctl.setProcessEnvironment(env);
-        ctl.start(QStringLiteral(DELTACTL_PATH), {QStringLiteral("run"), QStringLiteral("--port"), sim.linkPath(), kDrawingJob});
+        ctl.start(QStringLiteral(DELTACTL_PATH),
+                  {QStringLiteral("run"), QStringLiteral("--port"), sim.linkPath(), kDrawingJob});
         QVERIFY(ctl.waitForStarted(5000));
         QTRY_VERIFY_WITH_TIMEOUT(
             [&] {
                 const Truth tr = Truth::read(truthPath);
-                return !tr.reports.empty() && sourceOf(tr.reports.back().r.line) == 14 && tr.reports.back().r.perMille > 300;
+                return !tr.reports.empty() && sourceOf(tr.reports.back().r.line) == 14 &&
+                       tr.reports.back().r.perMille > 300;
             }(),
             300000);
         ::kill(pid_t(ctl.processId()), SIGINT);
@@ -451,7 +471,8 @@ private slots:
         const auto stop = std::find_if(tr.reports.begin(), tr.reports.end(),
                                        [](const SimReport& r) { return r.r.event == ExecReport::Event::Stopped; });
         QVERIFY2(stop != tr.reports.end(), qPrintable(output));
-        QVERIFY2(output.contains(QStringLiteral("stopped in source line %1 ").arg(sourceOf(stop->r.line))), qPrintable(output));
+        QVERIFY2(output.contains(QStringLiteral("stopped in source line %1 ").arg(sourceOf(stop->r.line))),
+                 qPrintable(output));
         // The progress lines: "<pct> % line <n>/<total> eta <s> s", counting up, each line one the robot reported.
         QList<quint64> reportedLines;
         for (const SimReport& r : tr.reports)

@@ -12,8 +12,8 @@
 
 #include <QElapsedTimer>
 #include <QFile>
-#include <QRegularExpression>
 #include <QProcess>
+#include <QRegularExpression>
 #include <QSignalSpy>
 #include <QTest>
 
@@ -29,8 +29,8 @@ using namespace delta::device;
 namespace {
 
 const QString kDrawingJob = QStringLiteral(DELTA_JOBS_DIR "/thesis-drawing.gcode");
-const QStringList kStartup{QStringLiteral("M110 N0"), QStringLiteral("M115"), QStringLiteral("M1100 S1"),
-                           QStringLiteral("M115"),    QStringLiteral("M114"), QStringLiteral("M119"),
+const QStringList kStartup{QStringLiteral("M110 N0"), QStringLiteral("M115"),   QStringLiteral("M1100 S1"),
+                           QStringLiteral("M115"),    QStringLiteral("M114"),   QStringLiteral("M119"),
                            QStringLiteral("M503"),    QStringLiteral("M154 S1")};
 constexpr double kAccelMmPerS2 = 50;     // the firmware's factory M1105 A
 constexpr double kTickS = 0.001;         // its control period
@@ -537,7 +537,8 @@ private slots:
         QVERIFY2(waitSimulated(tr, 600.0, [&] { return ctl.state() == QProcess::NotRunning; }), qPrintable(output));
         output += QString::fromLocal8Bit(ctl.readAll());
         QVERIFY2(ctl.exitStatus() == QProcess::NormalExit && ctl.exitCode() == 0, qPrintable(output));
-        QVERIFY2(output.contains(QRegularExpression(QStringLiteral("held (in|after) source line"))), qPrintable(output));
+        QVERIFY2(output.contains(QRegularExpression(QStringLiteral("held (in|after) source line"))),
+                 qPrintable(output));
         QVERIFY(tr.byteAt(0x82) > t0 + 7.0);
         QCOMPARE(jobPart(sim.executedLines()), wireLines(kDrawingJob));
     }

@@ -1,4 +1,6 @@
-// End-to-end: the job time estimated before a job starts (JobTime with the limits the session read from the firmware) against the time the simulated robot took (deltasim's truth log, simulated time), for the two thesis jobs and a 2 000-move job, over a real pty.
+// End-to-end: the job time estimated before a job starts (JobTime with the limits the session read from the firmware)
+// against the time the simulated robot took (deltasim's truth log, simulated time), for the two thesis jobs and a 2
+// 000-move job, over a real pty.
 #include "deltasim_process.h"
 
 #include "device/job_streamer.h"
@@ -23,8 +25,8 @@ namespace {
 const QString kSpeed = QStringLiteral("4");
 
 struct Motion {
-    double firstS = -1, lastS = -1;  // the first and last change of the firmware's commanded point
-    double flatS = 0;                // time in stretches of more than 30 ms without a change
+    double firstS = -1, lastS = -1; // the first and last change of the firmware's commanded point
+    double flatS = 0;               // time in stretches of more than 30 ms without a change
 };
 
 // The commanded point (the truth log's columns 8-10) over the rows from byte `from` on.
@@ -38,7 +40,7 @@ Motion commandedMotion(const QString& truthLog, qint64 from) {
         const QByteArray row = f.readLine().trimmed();
         const QList<QByteArray> w = row.split(' ');
         if (w.size() < 10 || row.startsWith("byte") || row.startsWith("exec"))
-            continue;  // t, effector, encoders, commanded point (then what later columns add)
+            continue; // t, effector, encoders, commanded point (then what later columns add)
         const double t = w[0].toDouble();
         const QByteArray point = w[7] + ' ' + w[8] + ' ' + w[9];
         if (!prev.isEmpty() && point != prev) {
@@ -70,7 +72,10 @@ QByteArray spiralJob() {
     QByteArray g = "G21\nG90\nG0 X8 Y0 Z60\n";
     for (int k = 1; k < 2000; ++k) {
         const double a = 0.015 * k, r = 8 + 22.0 * k / 2000;
-        g += QStringLiteral("G1 X%1 Y%2 F1200\n").arg(r * std::cos(a), 0, 'f', 4).arg(r * std::sin(a), 0, 'f', 4).toLatin1();
+        g += QStringLiteral("G1 X%1 Y%2 F1200\n")
+                 .arg(r * std::cos(a), 0, 'f', 4)
+                 .arg(r * std::sin(a), 0, 'f', 4)
+                 .toLatin1();
     }
     return g;
 }
@@ -150,8 +155,8 @@ private:
         qInfo("%s: estimate %.2f s (%.2f s from the first move, line %llu; %llu homing(s) not estimated), robot "
               "%.2f s from the first move to the last (simulated time), %+.2f %%; the commanded point stood still "
               "for %.2f s in stretches over 30 ms (dwells, settling, and any starving of the planner); wall %.1f s",
-              qPrintable(file.isEmpty() ? QStringLiteral("2000 moves") : QFileInfo(file).fileName()),
-              check.estimatedS, *fromFirstMove, (unsigned long long)first, (unsigned long long)check.homings, actual,
+              qPrintable(file.isEmpty() ? QStringLiteral("2000 moves") : QFileInfo(file).fileName()), check.estimatedS,
+              *fromFirstMove, (unsigned long long)first, (unsigned long long)check.homings, actual,
               100.0 * (*fromFirstMove - actual) / actual, m.flatS, streamer.progress().elapsedS);
         QVERIFY2(std::abs(*fromFirstMove - actual) <= 0.05 * actual, "the estimate is more than 5 % off");
     }

@@ -1,4 +1,6 @@
-// End-to-end: what a session leaves in the firmware when it ends (plain framing, no auto-report, no halt on refusal), checked with a plain sender on deltasim's pty; a killed `deltactl run`, or one cut off by an unplugged or silent link, resumed with --resume runs every job line once.
+// End-to-end: what a session leaves in the firmware when it ends (plain framing, no auto-report, no halt on refusal),
+// checked with a plain sender on deltasim's pty; a killed `deltactl run`, or one cut off by an unplugged or silent
+// link, resumed with --resume runs every job line once.
 #include "circle_job.h"
 #include "deltasim_process.h"
 #include "pty_fault_proxy.h"
@@ -112,7 +114,9 @@ struct Deltactl {
             return -1;
         return process.exitStatus() == QProcess::NormalExit ? process.exitCode() : -2;
     }
-    QString output() { return QString::fromLocal8Bit(process.readAllStandardOutput() + process.readAllStandardError()); }
+    QString output() {
+        return QString::fromLocal8Bit(process.readAllStandardOutput() + process.readAllStandardError());
+    }
 };
 #endif
 
@@ -131,7 +135,7 @@ private slots:
             QVERIFY(session.protocol()->crcActive());
             QVERIFY(session.firmware().autoreportPos && session.firmware().haltOnRefusal);
             QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
-            QVERIFY(session.sendTracked(QStringLiteral("M1107 S1")) != 0);  // as a job arms it
+            QVERIFY(session.sendTracked(QStringLiteral("M1107 S1")) != 0); // as a job arms it
             const Result r = session.disconnectFromRobot();
             QVERIFY2(r, qPrintable(r.message()));
             QCOMPARE(r.message(), QStringLiteral("firmware restored: M1108 S0, M1107 S0, M154 S0, M1100 S0"));
@@ -144,7 +148,7 @@ private slots:
         // unasked (M154 was 1 s), and a refused line does not halt the next one (M1107 off).
         PlainSender plain(sim.linkPath());
         QVERIFY(plain.isOpen());
-        plain.read(300);  // anything still on the wire from the session
+        plain.read(300); // anything still on the wire from the session
         plain.write("M114\nG1 X0 Y0 Z50\nM280 P0 S45\n");
         const QStringList lines = plain.read(2500);
         const QString all = lines.join(QLatin1Char('|'));
@@ -174,7 +178,7 @@ private slots:
         const double corrupt = envNumber("DELTA_LINK_CORRUPT", 0.01), drop = envNumber("DELTA_LINK_DROP", 0.001);
         const int unplugs = int(envNumber("DELTA_LINK_UNPLUGS", 2));
         const bool oneWay = envNumber("DELTA_LINK_ONEWAY", 0) != 0;
-        const int baud = int(envNumber("DELTA_LINK_BAUD", 0));  // 0: the pty unpaced
+        const int baud = int(envNumber("DELTA_LINK_BAUD", 0)); // 0: the pty unpaced
         DeltasimProcess sim;
         QString error;
         QStringList simArgs{QStringLiteral("--instant")};
@@ -186,14 +190,13 @@ private slots:
         PtyFaultProxy proxy(sim.ptyPath(), link, seed);
         PtyFaultProxy::Faults faults{corrupt, drop};
         faults.towardsClient = !oneWay;
-        proxy.setFaults(faults);  // from the first byte: the handshake too
+        proxy.setFaults(faults); // from the first byte: the handshake too
         QVERIFY2(proxy.start(&error), qPrintable(error));
 
         RobotSession session(RobotProfile::thesisPrototype());
         if (qEnvironmentVariableIsSet("DELTA_E2E_TRACE"))
-            connect(&session, &RobotSession::consoleLine, this, [](bool out, const QString& t) {
-                qInfo("%s %s", out ? ">" : "<", qPrintable(t));
-            });
+            connect(&session, &RobotSession::consoleLine, this,
+                    [](bool out, const QString& t) { qInfo("%s %s", out ? ">" : "<", qPrintable(t)); });
         LineProtocol::Options o;
         o.handshakeTimeoutMs = 10000;
         session.setProtocolOptions(o);
@@ -208,8 +211,8 @@ private slots:
         if (!refused.isEmpty()) {
             // The allowed other outcome: stopped, saying why, nothing of the job sent.
             const QString why = refused.at(0).at(0).toString();
-            qInfo("LINK seed=%u lines=%d corrupt=%g drop=%g oneway=%d outcome=stopped handshake_s=%.2f why=\"%s\"", seed,
-                  lines, corrupt, drop, int(oneWay), handshakeS, qPrintable(why));
+            qInfo("LINK seed=%u lines=%d corrupt=%g drop=%g oneway=%d outcome=stopped handshake_s=%.2f why=\"%s\"",
+                  seed, lines, corrupt, drop, int(oneWay), handshakeS, qPrintable(why));
             QVERIFY2(why.contains(QLatin1String("CRC framing could not be negotiated")), qPrintable(why));
             return;
         }
@@ -231,7 +234,8 @@ private slots:
         JobStreamer streamer(&session);
         int unplugged = 0;
         connect(&streamer, &JobStreamer::progressed, this, [&](const JobProgress& p) {
-            if (unplugged < unplugs && p.commandsDone >= quint64(job.size()) * quint64(unplugged + 1) / quint64(unplugs + 1)) {
+            if (unplugged < unplugs &&
+                p.commandsDone >= quint64(job.size()) * quint64(unplugged + 1) / quint64(unplugs + 1)) {
                 ++unplugged;
                 proxy.bounce(300);
             }
@@ -250,23 +254,25 @@ private slots:
                 lastDone = streamer.progress().commandsDone;
                 still.restart();
             }
-            QVERIFY2(still.elapsed() < 30000, qPrintable(QStringLiteral("no progress for 30 s at %1 of %2 commands")
-                                                              .arg(lastDone)
-                                                              .arg(job.size())));
+            QVERIFY2(
+                still.elapsed() < 30000,
+                qPrintable(QStringLiteral("no progress for 30 s at %1 of %2 commands").arg(lastDone).arg(job.size())));
         }
         const double jobS = clock.elapsed() / 1000.0;
         QVERIFY2(streamer.state() == JobStreamer::State::Done, qPrintable(streamer.failure()));
         QVERIFY(session.protocol()->crcActive());
         const auto& st = session.protocol()->stats();
-        qInfo("LINK seed=%u lines=%d baud=%d corrupt=%g drop=%g oneway=%d unplugs=%d outcome=ok handshake_s=%.2f job_s=%.1f "
-              "lines_per_s=%.0f bytes_ratio=%.2f resend_requests=%llu timeouts=%llu resyncs=%llu handshake_retries=%llu "
-              "dropped_replies=%llu corrupted=%d dropped=%d",
-              seed, lines, baud, corrupt, drop, int(oneWay), unplugged, handshakeS, jobS, job.size() / jobS,
-              double(st.bytesWritten - before.bytesWritten) / double(jobWireBytes),
-              (unsigned long long)(st.resendRequests - before.resendRequests),
-              (unsigned long long)(st.timeouts - before.timeouts), (unsigned long long)st.framingResyncs,
-              (unsigned long long)st.handshakeRetries, (unsigned long long)st.droppedReplies, proxy.corrupted,
-              proxy.dropped);
+        qInfo(
+            "LINK seed=%u lines=%d baud=%d corrupt=%g drop=%g oneway=%d unplugs=%d outcome=ok handshake_s=%.2f "
+            "job_s=%.1f "
+            "lines_per_s=%.0f bytes_ratio=%.2f resend_requests=%llu timeouts=%llu resyncs=%llu handshake_retries=%llu "
+            "dropped_replies=%llu corrupted=%d dropped=%d",
+            seed, lines, baud, corrupt, drop, int(oneWay), unplugged, handshakeS, jobS, job.size() / jobS,
+            double(st.bytesWritten - before.bytesWritten) / double(jobWireBytes),
+            (unsigned long long)(st.resendRequests - before.resendRequests),
+            (unsigned long long)(st.timeouts - before.timeouts), (unsigned long long)st.framingResyncs,
+            (unsigned long long)st.handshakeRetries, (unsigned long long)st.droppedReplies, proxy.corrupted,
+            proxy.dropped);
         QCOMPARE(unplugged, unplugs);
         QTRY_COMPARE_WITH_TIMEOUT(jobLinesOf(sim.executedLines()).size(), job.size(), 5000);
         QCOMPARE(jobLinesOf(sim.executedLines()), job);
@@ -312,7 +318,8 @@ private slots:
                  qPrintable(refusal));
 
         Deltactl resume(state);
-        const int code = resume.run(QStringList{QStringLiteral("run"), QStringLiteral("--resume"), path} + port, 120000);
+        const int code =
+            resume.run(QStringList{QStringLiteral("run"), QStringLiteral("--resume"), path} + port, 120000);
         const QString said = resume.output();
         QVERIFY2(code == 0, qPrintable(QStringLiteral("exit %1: %2").arg(code).arg(said)));
         QVERIFY2(said.contains(QLatin1String("resuming")), qPrintable(said));
@@ -369,8 +376,14 @@ private:
                               const std::function<void(PtyFaultProxy&)>& restore, int downMs, int endMs,
                               const QString& said) {
 #ifndef DELTACTL_PATH
-        Q_UNUSED(simArgs) Q_UNUSED(job) Q_UNUSED(after) Q_UNUSED(cut) Q_UNUSED(restore) Q_UNUSED(downMs)
-        Q_UNUSED(endMs) Q_UNUSED(said)
+        Q_UNUSED(simArgs)
+        Q_UNUSED(job)
+        Q_UNUSED(after)
+        Q_UNUSED(cut)
+        Q_UNUSED(restore)
+        Q_UNUSED(downMs)
+        Q_UNUSED(endMs)
+        Q_UNUSED(said)
         QSKIP("deltactl is not built");
 #else
         DeltasimProcess sim;

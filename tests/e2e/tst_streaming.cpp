@@ -1,4 +1,5 @@
-// End-to-end: deltasim on a real pty, a real QSerialPort, RobotSession and JobStreamer — a 10,000-line job, the same through a faulty link that also drops out, refusals before sending.
+// End-to-end: deltasim on a real pty, a real QSerialPort, RobotSession and JobStreamer — a 10,000-line job, the same
+// through a faulty link that also drops out, refusals before sending.
 #include "circle_job.h"
 #include "deltasim_process.h"
 #include "pty_fault_proxy.h"
@@ -24,8 +25,8 @@ namespace {
 // The commands the client sends on connecting (handshake, then the session's first queries, M503
 // the motion limits a job's time is planned with), before any job line.
 // (M115 twice: the second, in CRC framing, checks the switch and reads every capability checked.)
-const QStringList kStartup{QStringLiteral("M110 N0"), QStringLiteral("M115"), QStringLiteral("M1100 S1"),
-                           QStringLiteral("M115"),    QStringLiteral("M114"), QStringLiteral("M119"),
+const QStringList kStartup{QStringLiteral("M110 N0"), QStringLiteral("M115"),   QStringLiteral("M1100 S1"),
+                           QStringLiteral("M115"),    QStringLiteral("M114"),   QStringLiteral("M119"),
                            QStringLiteral("M503"),    QStringLiteral("M154 S1")};
 // What a job adds around its lines: halt on refusal armed before, M400 and disarming after.
 const QStringList kJobStart{QStringLiteral("M1107 S1")};
@@ -48,9 +49,8 @@ QString writeFile(const QTemporaryDir& dir, const QString& name, const QByteArra
 
 bool connectSession(RobotSession& s, const QString& port) {
     if (qEnvironmentVariableIsSet("DELTA_E2E_TRACE"))
-        QObject::connect(&s, &RobotSession::consoleLine, &s, [](bool out, const QString& t) {
-            qInfo("%s %s", out ? ">" : "<", qPrintable(t));
-        });
+        QObject::connect(&s, &RobotSession::consoleLine, &s,
+                         [](bool out, const QString& t) { qInfo("%s %s", out ? ">" : "<", qPrintable(t)); });
     QSignalSpy up(&s, &RobotSession::connected);
     if (!s.connectTo(port))
         return false;
@@ -139,7 +139,7 @@ private slots:
         QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
 
         QTemporaryDir dir;
-        const QStringList job = circleJob(9999);  // 10,000 lines with the G28
+        const QStringList job = circleJob(9999); // 10,000 lines with the G28
         QCOMPARE(job.size(), 10000);
         const QString path = writeFile(dir, QStringLiteral("job.gcode"), job.join(QLatin1Char('\n')).toLatin1() + "\n");
         JobStreamer streamer(&session);
@@ -210,9 +210,9 @@ private slots:
         QVERIFY(st.resendRequests > 0 && st.linesResent > 0);
         qInfo("faults: %d corrupted, %d dropped, 1 bounce; %llu resend requests, %llu lines resent, %llu timeouts, "
               "%llu planner-full probes, %llu replies dropped",
-              proxy.corrupted, proxy.dropped, (unsigned long long)st.resendRequests,
-              (unsigned long long)st.linesResent, (unsigned long long)st.timeouts,
-              (unsigned long long)st.plannerProbes, (unsigned long long)st.droppedReplies);
+              proxy.corrupted, proxy.dropped, (unsigned long long)st.resendRequests, (unsigned long long)st.linesResent,
+              (unsigned long long)st.timeouts, (unsigned long long)st.plannerProbes,
+              (unsigned long long)st.droppedReplies);
         QTRY_VERIFY_WITH_TIMEOUT(withoutJobCount(sim.executedLines()).size() >= kStartup.size() + job.size() + 3, 5000);
         QCOMPARE(withoutJobCount(sim.executedLines()), kStartup + kJobStart + job + kJobEnd);
     }
@@ -231,7 +231,8 @@ private slots:
         for (int i = 0; i < 10; ++i)
             job << QStringLiteral("M280 P0 S%1").arg(20 + i);
         QTemporaryDir dir;
-        const QString path = writeFile(dir, QStringLiteral("unhomed.gcode"), job.join(QLatin1Char('\n')).toLatin1() + "\n");
+        const QString path =
+            writeFile(dir, QStringLiteral("unhomed.gcode"), job.join(QLatin1Char('\n')).toLatin1() + "\n");
         JobStreamer streamer(&session);
         QSignalSpy failed(&streamer, &JobStreamer::failed);
         QSignalSpy done(&streamer, &JobStreamer::finished);
@@ -261,13 +262,12 @@ private slots:
         QVERIFY(connectSession(session, sim.linkPath()));
         QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
         const double z = homePositionMm(RobotProfile::thesisPrototype()).z() - 80;
-        const QStringList job{QStringLiteral("G28"),
-                              QStringLiteral("G1 X20 Y0 Z%1 F3000").arg(z, 0, 'f', 3),
+        const QStringList job{QStringLiteral("G28"), QStringLiteral("G1 X20 Y0 Z%1 F3000").arg(z, 0, 'f', 3),
                               QStringLiteral("G3 X-20 Y0 I-20 J0 F1200 ; half circle, centre at the origin"),
-                              QStringLiteral("G2 X0 Y20 R20"),
-                              QStringLiteral("G1 X0 Y0")};
+                              QStringLiteral("G2 X0 Y20 R20"), QStringLiteral("G1 X0 Y0")};
         QTemporaryDir dir;
-        const QString path = writeFile(dir, QStringLiteral("arcs.gcode"), job.join(QLatin1Char('\n')).toLatin1() + "\n");
+        const QString path =
+            writeFile(dir, QStringLiteral("arcs.gcode"), job.join(QLatin1Char('\n')).toLatin1() + "\n");
         JobStreamer streamer(&session);
         QSignalSpy done(&streamer, &JobStreamer::finished);
         QSignalSpy failed(&streamer, &JobStreamer::failed);
@@ -291,13 +291,14 @@ private slots:
         QCOMPARE(log.at(g90 + 1), QStringLiteral("G91"));
         const QStringList tail({job[4], QStringLiteral("M400"), QStringLiteral("M1107 S0")});
         QCOMPARE(log.mid(log.size() - 3), tail);
-        QCOMPARE(quint64(log.size() - 2), streamer.lastCheck().commands);  // the job's commands plus M400, M1107 S0
+        QCOMPARE(quint64(log.size() - 2), streamer.lastCheck().commands); // the job's commands plus M400, M1107 S0
 
         // Line accounting: line 3 (the first arc) is done only when its last chord is.
-        const quint64 firstArcCommands = quint64(g90 - 2 + 1);  // G91, chords, G90
+        const quint64 firstArcCommands = quint64(g90 - 2 + 1); // G91, chords, G90
         for (const JobProgress& p : progress) {
             if (p.commandsDone < 2 + firstArcCommands)
-                QVERIFY2(p.linesDone <= 2, qPrintable(QStringLiteral("%1 commands, line %2").arg(p.commandsDone).arg(p.linesDone)));
+                QVERIFY2(p.linesDone <= 2,
+                         qPrintable(QStringLiteral("%1 commands, line %2").arg(p.commandsDone).arg(p.linesDone)));
             else if (p.commandsDone == 2 + firstArcCommands)
                 QCOMPARE(p.linesDone, quint64(3));
         }
@@ -317,8 +318,10 @@ private slots:
             return Eigen::Vector3d(x, y, zz);
         };
         const Eigen::Vector3d first = sum(3, g90), second = sum(g90 + 2, int(log.lastIndexOf(QStringLiteral("G90"))));
-        QVERIFY2((first - Eigen::Vector3d(-40, 0, 0)).norm() < 1e-6, qPrintable(QStringLiteral("%1 %2").arg(first.x()).arg(first.y())));
-        QVERIFY2((second - Eigen::Vector3d(20, 20, 0)).norm() < 1e-6, qPrintable(QStringLiteral("%1 %2").arg(second.x()).arg(second.y())));
+        QVERIFY2((first - Eigen::Vector3d(-40, 0, 0)).norm() < 1e-6,
+                 qPrintable(QStringLiteral("%1 %2").arg(first.x()).arg(first.y())));
+        QVERIFY2((second - Eigen::Vector3d(20, 20, 0)).norm() < 1e-6,
+                 qPrintable(QStringLiteral("%1 %2").arg(second.x()).arg(second.y())));
         // G90 was restored: the last (absolute) move took the effector back to (0, 0).
         QVERIFY(session.requestPosition());
         QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
@@ -358,7 +361,8 @@ private slots:
         const double s = t.elapsed() / 1000.0;
         qInfo("checked 300000 lines in %.2f s; the event loop turned %d times meanwhile, %d progress reports", s, ticks,
               int(progress.count()));
-        QVERIFY2(ticks >= 3 && progress.count() >= 1, qPrintable(QStringLiteral("%1 ticks, %2 reports").arg(ticks).arg(progress.count())));
+        QVERIFY2(ticks >= 3 && progress.count() >= 1,
+                 qPrintable(QStringLiteral("%1 ticks, %2 reports").arg(ticks).arg(progress.count())));
         const JobCheck check = refused.at(0).at(0).value<JobCheck>();
         QCOMPARE(check.problemCount, quint64(1));
         QCOMPARE(check.problems.at(0).line, quint64(299991));

@@ -43,7 +43,9 @@ struct Deltactl {
             QTest::qWait(20);
         return process.state() == QProcess::NotRunning;
     }
-    QString output() { return QString::fromLocal8Bit(process.readAllStandardOutput() + process.readAllStandardError()); }
+    QString output() {
+        return QString::fromLocal8Bit(process.readAllStandardOutput() + process.readAllStandardError());
+    }
 };
 #endif
 
@@ -88,8 +90,10 @@ private slots:
         const QString out = run.output();
         if (!ended)
             run.process.kill();
-        QVERIFY2(ended, qPrintable(QStringLiteral("deltactl did not end %1 s after the hold: %2").arg(endedS).arg(out)));
-        QVERIFY2(run.process.exitCode() == 1, qPrintable(QStringLiteral("exit %1: %2").arg(run.process.exitCode()).arg(out)));
+        QVERIFY2(ended,
+                 qPrintable(QStringLiteral("deltactl did not end %1 s after the hold: %2").arg(endedS).arg(out)));
+        QVERIFY2(run.process.exitCode() == 1,
+                 qPrintable(QStringLiteral("exit %1: %2").arg(run.process.exitCode()).arg(out)));
         QVERIFY2(out.contains(QLatin1String("no command of the job finished for")) &&
                      out.contains(QLatin1String("the robot did not finish what follows source line")) &&
                      out.contains(QLatin1String("--resume")),
@@ -127,7 +131,8 @@ private slots:
         if (!ended)
             jog.process.kill();
         QVERIFY2(ended, qPrintable(QStringLiteral("deltactl jog did not end within %1 s: %2").arg(s).arg(out)));
-        QVERIFY2(jog.process.exitCode() == 1, qPrintable(QStringLiteral("exit %1: %2").arg(jog.process.exitCode()).arg(out)));
+        QVERIFY2(jog.process.exitCode() == 1,
+                 qPrintable(QStringLiteral("exit %1: %2").arg(jog.process.exitCode()).arg(out)));
         QVERIFY2(out.contains(QLatin1String("the jog of runner 0 by -10 mm did not finish within 30")) &&
                      out.contains(QLatin1String("(planned 10")),
                  qPrintable(out));
@@ -154,7 +159,8 @@ private slots:
         if (!ended)
             jog.process.kill();
         QVERIFY2(ended, qPrintable(out));
-        QVERIFY2(jog.process.exitCode() == 0, qPrintable(QStringLiteral("exit %1: %2").arg(jog.process.exitCode()).arg(out)));
+        QVERIFY2(jog.process.exitCode() == 0,
+                 qPrintable(QStringLiteral("exit %1: %2").arg(jog.process.exitCode()).arg(out)));
         qInfo("jog finished in %.1f s: %s", t.elapsed() / 1000.0, qPrintable(out.trimmed()));
 #endif
     }

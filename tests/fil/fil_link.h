@@ -1,4 +1,5 @@
-// A test's side of a firmware serial link: starts deltasim or the simavr harness with a pty symlink, writes lines, waits for replies.
+// A test's side of a firmware serial link: starts deltasim or the simavr harness with a pty symlink, writes lines,
+// waits for replies.
 #pragma once
 
 #include <QByteArray>
@@ -24,41 +25,49 @@ public:
 
     // Starts `program args... --link <dir>/port` and opens the link once it appears.
     bool start(const QString& program, QStringList args, QString* why) {
-        if (!dir_.isValid()) return fail(why, "no temporary directory");
+        if (!dir_.isValid())
+            return fail(why, "no temporary directory");
         link_ = dir_.filePath("port");
         args << "--link" << link_;
         process_.setProgram(program);
         process_.setArguments(args);
         process_.setProcessChannelMode(QProcess::ForwardedErrorChannel);
         process_.start();
-        if (!process_.waitForStarted(10000)) return fail(why, "cannot start " + program);
+        if (!process_.waitForStarted(10000))
+            return fail(why, "cannot start " + program);
         QElapsedTimer t;
         t.start();
         while (fd_ < 0 && t.elapsed() < 20000) {
-            if (process_.state() != QProcess::Running) return fail(why, program + " exited early");
+            if (process_.state() != QProcess::Running)
+                return fail(why, program + " exited early");
             fd_ = ::open(link_.toLocal8Bit().constData(), O_RDWR | O_NOCTTY | O_NONBLOCK);
-            if (fd_ < 0) ::usleep(20000);
+            if (fd_ < 0)
+                ::usleep(20000);
         }
-        if (fd_ < 0) return fail(why, "no pty link from " + program);
+        if (fd_ < 0)
+            return fail(why, "no pty link from " + program);
         termios tio{};
         tcgetattr(fd_, &tio);
         cfmakeraw(&tio);
-        tcsetattr(fd_, TCSANOW, &tio);  // TCSANOW: keep the banner already waiting
+        tcsetattr(fd_, TCSANOW, &tio); // TCSANOW: keep the banner already waiting
         return true;
     }
 
     void stop() {
-        if (fd_ >= 0) ::close(fd_);
+        if (fd_ >= 0)
+            ::close(fd_);
         fd_ = -1;
         if (process_.state() == QProcess::Running) {
             process_.terminate();
-            if (!process_.waitForFinished(10000)) process_.kill();
+            if (!process_.waitForFinished(10000))
+                process_.kill();
             process_.waitForFinished(5000);
         }
     }
 
     void signal(int sig) {
-        if (process_.state() == QProcess::Running) ::kill(static_cast<pid_t>(process_.processId()), sig);
+        if (process_.state() == QProcess::Running)
+            ::kill(static_cast<pid_t>(process_.processId()), sig);
     }
 
     void send(const QByteArray& line) {
@@ -67,8 +76,10 @@ public:
         qsizetype done = 0;
         while (done < bytes.size()) {
             const ssize_t n = ::write(fd_, bytes.constData() + done, static_cast<size_t>(bytes.size() - done));
-            if (n > 0) done += n;
-            else ::usleep(1000);
+            if (n > 0)
+                done += n;
+            else
+                ::usleep(1000);
         }
     }
 
@@ -80,21 +91,26 @@ public:
         for (;;) {
             while (true) {
                 const qsizetype nl = pending_.indexOf('\n');
-                if (nl < 0) break;
+                if (nl < 0)
+                    break;
                 const QString line = QString::fromLatin1(pending_.left(nl)).trimmed();
                 pending_.remove(0, nl + 1);
-                if (line.isEmpty()) continue;
+                if (line.isEmpty())
+                    continue;
                 lines_ << line;
                 log_ += line + "\n";
-                if (until.match(line).hasMatch()) return line;
+                if (until.match(line).hasMatch())
+                    return line;
             }
             const qint64 left = timeoutMs - t.elapsed();
-            if (left <= 0) return {};
+            if (left <= 0)
+                return {};
             pollfd p{fd_, POLLIN, 0};
             if (::poll(&p, 1, static_cast<int>(left < 200 ? left : 200)) > 0) {
                 char buf[4096];
                 const ssize_t n = ::read(fd_, buf, sizeof buf);
-                if (n > 0) pending_.append(buf, n);
+                if (n > 0)
+                    pending_.append(buf, n);
             }
         }
     }
@@ -113,7 +129,8 @@ public:
         for (;;) {
             const int left = static_cast<int>(timeoutMs - t.elapsed());
             const QString l = left > 0 ? waitFor(QRegularExpression("^(ok\\b|Error:)"), left) : QString();
-            if (l.isEmpty()) return {};
+            if (l.isEmpty())
+                return {};
             if (l.startsWith("Error:")) {
                 error = l;
                 continue;
@@ -131,12 +148,15 @@ public:
             bool all = true;
             for (const QRegularExpression& p : patterns) {
                 bool seen = false;
-                for (const QString& l : lines_) seen = seen || p.match(l).hasMatch();
+                for (const QString& l : lines_)
+                    seen = seen || p.match(l).hasMatch();
                 all = all && seen;
             }
-            if (all) return true;
+            if (all)
+                return true;
             const int left = static_cast<int>(timeoutMs - t.elapsed());
-            if (left <= 0) return false;
+            if (left <= 0)
+                return false;
             waitFor(QRegularExpression("^$"), left < 200 ? left : 200);
         }
     }
@@ -146,7 +166,8 @@ public:
 
 private:
     static bool fail(QString* why, const QString& text) {
-        if (why) *why = text;
+        if (why)
+            *why = text;
         return false;
     }
 

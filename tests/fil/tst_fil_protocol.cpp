@@ -1,4 +1,5 @@
-// One protocol scenario run against deltasim and against the Mega 2560 .elf in simavr: settings, limit hit, home, move to (0, 0, 100), step capture, emergency stop.
+// One protocol scenario run against deltasim and against the Mega 2560 .elf in simavr: settings, limit hit, home, move
+// to (0, 0, 100), step capture, emergency stop.
 //
 // Both targets get the same lines and the same checks; the emulated Mega runs the exact binary
 // that would be flashed (firmware/boards/simavr). The reach check is per column: the runner's
@@ -24,12 +25,13 @@ constexpr int kSecond = 1000;
 struct Target {
     QString program;
     QStringList args;
-    double timeScale;  // wall time per simulated second, for the timeouts
+    double timeScale; // wall time per simulated second, for the timeouts
     QString statsFile;
 };
 
 // "echo:M665 C0 X0.000 Y150.000 H520.000 L230.000 K61.3497 ..." → column geometry and counts/mm.
-bool parseGeometry(const QStringList& lines, delta::portable::Geometry<double>& g, double countsPerMm[3], int& tolerance) {
+bool parseGeometry(const QStringList& lines, delta::portable::Geometry<double>& g, double countsPerMm[3],
+                   int& tolerance) {
     int seen = 0;
     tolerance = -1;
     const QRegularExpression m665("^echo:M665 C(\\d) X(\\S+) Y(\\S+) H(\\S+) L(\\S+) K(\\S+)");
@@ -38,7 +40,8 @@ bool parseGeometry(const QStringList& lines, delta::portable::Geometry<double>& 
         const auto m = m665.match(l);
         if (m.hasMatch()) {
             const int c = m.captured(1).toInt();
-            if (c < 0 || c > 2) continue;
+            if (c < 0 || c > 2)
+                continue;
             g.column[c].axisX = m.captured(2).toDouble();
             g.column[c].axisY = m.captured(3).toDouble();
             g.column[c].heightMm = m.captured(4).toDouble();
@@ -47,7 +50,8 @@ bool parseGeometry(const QStringList& lines, delta::portable::Geometry<double>& 
             seen |= 1 << c;
         }
         const auto t = m1106.match(l);
-        if (t.hasMatch()) tolerance = t.captured(1).toInt();
+        if (t.hasMatch())
+            tolerance = t.captured(1).toInt();
     }
     return seen == 7 && tolerance >= 0;
 }
@@ -55,8 +59,10 @@ bool parseGeometry(const QStringList& lines, delta::portable::Geometry<double>& 
 // "X:0.00 Y:0.00 Z:100.00 Count A:1 B:2 C:3" → counts.
 bool parseCounts(const QString& line, long counts[3]) {
     const auto m = QRegularExpression("Count A:(-?\\d+) B:(-?\\d+) C:(-?\\d+)").match(line);
-    if (!m.hasMatch()) return false;
-    for (int c = 0; c < 3; ++c) counts[c] = m.captured(c + 1).toLong();
+    if (!m.hasMatch())
+        return false;
+    for (int c = 0; c < 3; ++c)
+        counts[c] = m.captured(c + 1).toLong();
     return true;
 }
 
@@ -95,14 +101,18 @@ void TstFilProtocol::scenario() {
 
     QTemporaryDir dir;
     const QString stats = dir.filePath("stats.txt");
-    if (mega) args << "--stats" << stats;
-    auto ms = [timeScale](double simSeconds) { return static_cast<int>(simSeconds * kSecond * timeScale) + 5 * kSecond; };
+    if (mega)
+        args << "--stats" << stats;
+    auto ms = [timeScale](double simSeconds) {
+        return static_cast<int>(simSeconds * kSecond * timeScale) + 5 * kSecond;
+    };
 
     FirmwareLink link;
     QString why;
     QVERIFY2(link.start(program, args, &why), qPrintable(why));
     auto dump = qScopeGuard([&] {
-        if (QTest::currentTestFailed()) qWarning().noquote() << "---- conversation ----\n" << link.log();
+        if (QTest::currentTestFailed())
+            qWarning().noquote() << "---- conversation ----\n" << link.log();
     });
 
     // Identity and settings, once the firmware has said it is up (bytes sent while a board boots
@@ -127,7 +137,8 @@ void TstFilProtocol::scenario() {
     QVERIFY(link.command("M501", ms(5)).startsWith("ok"));
     QVERIFY(link.command("M503", ms(5)).startsWith("ok"));
     QVERIFY2(link.lines().contains("echo:settings loaded"), qPrintable(link.lines().join('\n')));
-    QVERIFY2(link.lines().filter("echo:M301 C1 P11.0000 I50.0000 D0.2500").size() == 1, qPrintable(link.lines().join('\n')));
+    QVERIFY2(link.lines().filter("echo:M301 C1 P11.0000 I50.0000 D0.2500").size() == 1,
+             qPrintable(link.lines().join('\n')));
     QVERIFY(link.command("M502", ms(5)).startsWith("ok"));
 
     // Hit a limit: unhomed, jog column B up into its switch (4 mm/s from 60 mm below it). The
@@ -135,8 +146,8 @@ void TstFilProtocol::scenario() {
     link.lines().clear();
     link.send("M1104 C1 D-80 F240");
     QVERIFY2(link.waitForAll({QRegularExpression("^Error:ALARM:LIMIT .* on column B$"),
-                              QRegularExpression("^//action:alarm LIMIT$"),
-                              QRegularExpression("^Error:M1104 failed"), QRegularExpression("^ok\\b")},
+                              QRegularExpression("^//action:alarm LIMIT$"), QRegularExpression("^Error:M1104 failed"),
+                              QRegularExpression("^ok\\b")},
                              ms(40)),
              "expected a LIMIT alarm on column B, the jog's failure and its ok");
     QVERIFY(link.command("M999", ms(5)).startsWith("ok"));
@@ -148,16 +159,19 @@ void TstFilProtocol::scenario() {
     QVERIFY(link.command("M119", ms(5)).startsWith("ok"));
 
     // Move to (0, 0, 100) and check every runner against IK.
-    if (mega) link.signal(SIGUSR1);  // tick statistics: the planner running from here
+    if (mega)
+        link.signal(SIGUSR1); // tick statistics: the planner running from here
     QVERIFY(link.command("G1 X0 Y0 Z100 F3000", ms(5)).startsWith("ok"));
     const QString done = link.command("M400", ms(120));
     QVERIFY2(done.startsWith("ok"), qPrintable("M400: " + done));
-    if (mega) link.signal(SIGUSR2);
+    if (mega)
+        link.signal(SIGUSR2);
     link.lines().clear();
     QVERIFY(link.command("M114", ms(5)).startsWith("ok"));
     QString position;
     for (const QString& l : link.lines())
-        if (l.contains("Count A:")) position = l;
+        if (l.contains("Count A:"))
+            position = l;
     long counts[3];
     QVERIFY2(parseCounts(position, counts), qPrintable(position));
     double drop[3];
@@ -167,7 +181,8 @@ void TstFilProtocol::scenario() {
         const long error = counts[c] - expected;
         qInfo("column %c: %ld counts, IK of (0, 0, 100) %ld, error %ld (%.4f %% of the drop)", 'A' + c, counts[c],
               expected, error, 100.0 * static_cast<double>(error) / static_cast<double>(expected));
-        QVERIFY2(std::labs(error) <= tolerance + 1, qPrintable(QString("column %1 off by %2 counts").arg(c).arg(error)));
+        QVERIFY2(std::labs(error) <= tolerance + 1,
+                 qPrintable(QString("column %1 off by %2 counts").arg(c).arg(error)));
     }
 
     // Step response of column A: 512 ms, a sample every 8 ticks, CRC checked.
@@ -177,9 +192,12 @@ void TstFilProtocol::scenario() {
     QStringList samples;
     QString begin, end;
     for (const QString& l : link.lines()) {
-        if (l.startsWith("CAP:BEGIN")) begin = l;
-        else if (l.startsWith("CAP:END")) end = l;
-        else if (l.startsWith("CAP:")) samples << l;
+        if (l.startsWith("CAP:BEGIN"))
+            begin = l;
+        else if (l.startsWith("CAP:END"))
+            end = l;
+        else if (l.startsWith("CAP:"))
+            samples << l;
     }
     // N samples DT µs apart cover the 512 ms asked for, whatever the board's tick rate.
     const auto head = QRegularExpression("^CAP:BEGIN C0 N(\\d+) DT(\\d+) S200$").match(begin);
@@ -216,7 +234,8 @@ void TstFilProtocol::scenario() {
     QVERIFY(link.command("M114", ms(5)).startsWith("ok"));
     QVERIFY(parseCounts(link.lines().filter("Count A:").value(0), after));
     for (int c = 0; c < 3; ++c)
-        QVERIFY2(std::labs(after[c] - before[c]) <= 30, qPrintable(QString("column %1 still moving after M112").arg(c)));
+        QVERIFY2(std::labs(after[c] - before[c]) <= 30,
+                 qPrintable(QString("column %1 still moving after M112").arg(c)));
     const QString refused = link.command("G1 Z150", ms(5));
     QVERIFY2(refused.startsWith("Error:"), qPrintable("motion during an alarm: " + refused));
     QVERIFY(link.command("M999", ms(5)).startsWith("ok"));

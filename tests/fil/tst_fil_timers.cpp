@@ -1,4 +1,5 @@
-// The Mega's timer allocation at its pins, in simavr: servo pulses (Timer1) and the three motor PWMs (Timer4) run together, each as commanded.
+// The Mega's timer allocation at its pins, in simavr: servo pulses (Timer1) and the three motor PWMs (Timer4) run
+// together, each as commanded.
 //
 // The thesis' Mega computed wrong values once the Arduino Servo library took the timers the motor
 // PWM used (§7). Here the bring-up build of the same board code (firmware/boards/common/
@@ -18,10 +19,12 @@ namespace {
 QMap<QString, qint64> readStats(const QString& path) {
     QMap<QString, qint64> out;
     QFile f(path);
-    if (!f.open(QIODevice::ReadOnly)) return out;
+    if (!f.open(QIODevice::ReadOnly))
+        return out;
     for (const QByteArray& line : f.readAll().split('\n')) {
         const qsizetype eq = line.indexOf('=');
-        if (eq > 0) out[QString::fromLatin1(line.left(eq))] = line.mid(eq + 1).toDouble();
+        if (eq > 0)
+            out[QString::fromLatin1(line.left(eq))] = line.mid(eq + 1).toDouble();
     }
     return out;
 }
@@ -55,8 +58,9 @@ void TstFilTimers::servoAndMotorPwmCoexist() {
     const QString stats = dir.filePath("stats.txt");
     FirmwareLink link;
     QString why;
-    QVERIFY2(link.start(DELTA_FIL_EXE, {"--elf", DELTA_MEGA_BRINGUP_ELF, "--stats", stats, "--max-wall-s", "120"}, &why),
-             qPrintable(why));
+    QVERIFY2(
+        link.start(DELTA_FIL_EXE, {"--elf", DELTA_MEGA_BRINGUP_ELF, "--stats", stats, "--max-wall-s", "120"}, &why),
+        qPrintable(why));
     QVERIFY(!link.waitFor(QRegularExpression("^bringup mega2560"), 10000).isEmpty());
     QCOMPARE(link.command(QByteArray("S ") + QByteArray::number(servoUs), 10000), QString("ok"));
     QCOMPARE(link.command("E", 10000), QString("ok"));
@@ -86,7 +90,8 @@ void TstFilTimers::servoAndMotorPwmCoexist() {
         const qint64 high = s[QString("pwm%1_high_cycles").arg(names[c])];
         const qint64 period = s[QString("pwm%1_period_cycles").arg(names[c])];
         const qint64 expected = (qAbs(duty[c]) + 1) * 8;
-        qInfo("column %s: duty %d, PWM high %lld of %lld cycles (expected %lld)", names[c], duty[c], high, period, expected);
+        qInfo("column %s: duty %d, PWM high %lld of %lld cycles (expected %lld)", names[c], duty[c], high, period,
+              expected);
         QVERIFY2(qAbs(period - 2048) <= 8, qPrintable(QString("period %1").arg(period)));
         QVERIFY2(qAbs(high - expected) <= 16, qPrintable(QString("high %1").arg(high)));
     }

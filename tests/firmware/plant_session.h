@@ -11,8 +11,8 @@ namespace delta::fw::test {
 class PlantSession {
 public:
     sim::SimulatedRobot robot;
-    std::string out;                 // every byte the firmware wrote
-    std::function<void()> everyMs;   // called after every simulated millisecond, when set
+    std::string out;               // every byte the firmware wrote
+    std::function<void()> everyMs; // called after every simulated millisecond, when set
 
     PlantSession() { step(0.05); }
     void step(double seconds) {

@@ -20,8 +20,8 @@ class TestHal final : public Hal {
 public:
     // Runner drop in counts (positive down from the switch); the switch is open at drop <= 0.
     double runner[3] = {3000, 3000, 3000};
-    double velocity[3] = {0, 0, 0};          // counts/s
-    double maxSpeedCountsPerS = 900;         // at full duty (about 15 mm/s)
+    double velocity[3] = {0, 0, 0};  // counts/s
+    double maxSpeedCountsPerS = 900; // at full duty (about 15 mm/s)
     double deadbandDuty = 12;
     bool brokenWire[3] = {false, false, false};
     bool deadEncoder[3] = {false, false, false};
@@ -31,9 +31,9 @@ public:
     bool enabled = false;
     uint16_t servoUs = 0;
     uint64_t nowUs = 0;
-    std::string tx;                           // everything the firmware wrote
-    std::vector<uint8_t> stored;              // settings "EEPROM"
-    std::vector<std::string> executed;        // onLineExecuted log
+    std::string tx;                    // everything the firmware wrote
+    std::vector<uint8_t> stored;       // settings "EEPROM"
+    std::vector<std::string> executed; // onLineExecuted log
     int kicks = 0;
 
     uint32_t micros() override { return static_cast<uint32_t>(nowUs); }
@@ -46,8 +46,8 @@ public:
     }
     bool limitSwitchOpen(uint8_t c) override { return brokenWire[c] || runner[c] <= 0; }
     void setServoPulseUs(uint8_t, uint16_t us) override { servoUs = us; }
-    size_t txBytesPerMs = 0;                  // a serial line's pace (0: it takes everything at once)
-    size_t txBudget = 0;                      // bytes it still takes in this millisecond
+    size_t txBytesPerMs = 0; // a serial line's pace (0: it takes everything at once)
+    size_t txBudget = 0;     // bytes it still takes in this millisecond
     size_t serialWrite(const uint8_t* data, size_t n) override {
         if (txBytesPerMs > 0) {
             n = std::min(n, txBudget);
@@ -84,7 +84,7 @@ public:
             if (jammed[c])
                 velocity[c] = 0;
             runner[c] += velocity[c] * dt;
-            if (runner[c] < -150) {  // the top hard stop, a little above the switch
+            if (runner[c] < -150) { // the top hard stop, a little above the switch
                 runner[c] = -150;
                 velocity[c] = 0;
             }

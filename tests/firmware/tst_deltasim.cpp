@@ -1,4 +1,5 @@
-// deltasim over a real pseudo-terminal: banner, M115, home + move + M114, --baud pacing, exec log, host reopening the port, --link, clean exit.
+// deltasim over a real pseudo-terminal: banner, M115, home + move + M114, --baud pacing, exec log, host reopening the
+// port, --link, clean exit.
 #include "core/portable/delta_kinematics.h"
 
 #include <QtTest>
@@ -33,7 +34,7 @@ public:
         termios t{};
         tcgetattr(fd_, &t);
         cfmakeraw(&t);
-        tcsetattr(fd_, TCSANOW, &t);  // not TCSAFLUSH: keep what is already waiting (the banner)
+        tcsetattr(fd_, TCSANOW, &t); // not TCSAFLUSH: keep what is already waiting (the banner)
         return true;
     }
     void close() {
@@ -174,13 +175,15 @@ void TstDeltasim::homeMoveAndReportPosition() {
     port.send("M114");
     const std::string pos = port.readUntil("ok", 5000);
     QVERIFY2(std::fabs(field(pos, "X:")) < 0.01 && std::fabs(field(pos, "Y:")) < 0.01 &&
-                 std::fabs(field(pos, "Z:") - 100.0) < 0.01, pos.c_str());
+                 std::fabs(field(pos, "Z:") - 100.0) < 0.01,
+             pos.c_str());
     // Runner counts against the thesis set points (eq. 5.8–5.10 × eq. 6.1) for (0, 0, 100).
     const double axis[3][2] = {{0, 150}, {135, -80}, {-130, -86}};
     const double height[3] = {520, 520, 510};
     const char* keys[3] = {"Count A:", " B:", " C:"};
     for (int i = 0; i < 3; ++i) {
-        const double drop = height[i] - std::sqrt(230.0 * 230.0 - axis[i][0] * axis[i][0] - axis[i][1] * axis[i][1]) - 100.0;
+        const double drop =
+            height[i] - std::sqrt(230.0 * 230.0 - axis[i][0] * axis[i][0] - axis[i][1] * axis[i][1]) - 100.0;
         const double setpoint = drop * 10000.0 / 163.0;
         const double counts = field(pos.substr(pos.find("Count")), keys[i]);
         qInfo("column %c: set point %.0f, reached %.0f counts (%.3f %%, eq. 7.1)", 'A' + i, setpoint, counts,
@@ -202,7 +205,7 @@ void TstDeltasim::baudPacesTheReplies() {
     Port port;
     QVERIFY(port.open(path));
     port.readUntil("protocol:1", 5000);
-    port.readUntil("\x01", 300);  // drain the rest of the banner
+    port.readUntil("\x01", 300); // drain the rest of the banner
     std::vector<Clock::time_point> times;
     port.send("M115");
     const std::string caps = port.readUntil("\nok", 5000, &times);
@@ -264,7 +267,7 @@ void TstDeltasim::hostMayCloseAndReopen() {
         port.send("M115");
         QVERIFY(port.readUntil("ok", 5000).find("FIRMWARE_NAME") != std::string::npos);
     }
-    usleep(200000);  // deltasim sees the host gone and keeps serving
+    usleep(200000); // deltasim sees the host gone and keeps serving
     Port again;
     QVERIFY(again.open(path));
     again.send("M119");
@@ -285,7 +288,7 @@ void TstDeltasim::linkAndCleanExit() {
     QVERIFY(port.open(link));
     port.send("M115");
     QVERIFY(port.readUntil("ok", 5000).find("FIRMWARE_NAME") != std::string::npos);
-    sim.terminate();  // SIGTERM
+    sim.terminate(); // SIGTERM
     QVERIFY(sim.waitForFinished(5000));
     QCOMPARE(sim.exitStatus(), QProcess::NormalExit);
     QCOMPARE(sim.exitCode(), 0);
@@ -304,7 +307,9 @@ void TstDeltasim::badParameterFileIsRefused() {
     QVERIFY(sim.waitForFinished(5000));
     QCOMPARE(sim.exitCode(), 1);
     const QString err = QString::fromLocal8Bit(sim.readAllStandardError()).trimmed();
-    QCOMPARE(err, QString("deltasim: %1:2: B.gearStaticNm: break-away friction must be at least the kinetic gearCoulombNm").arg(file));
+    QCOMPARE(err,
+             QString("deltasim: %1:2: B.gearStaticNm: break-away friction must be at least the kinetic gearCoulombNm")
+                 .arg(file));
 }
 
 void TstDeltasim::servesStdinAndExitsAfterIt() {
@@ -313,7 +318,7 @@ void TstDeltasim::servesStdinAndExitsAfterIt() {
     QVERIFY(sim.waitForStarted(5000));
     sim.write("M115\nM114\n");
     sim.closeWriteChannel();
-    QVERIFY(sim.waitForFinished(30000));  // 3 s of simulated silence after the end of input
+    QVERIFY(sim.waitForFinished(30000)); // 3 s of simulated silence after the end of input
     QCOMPARE(sim.exitCode(), 0);
     const QString out = QString::fromLocal8Bit(sim.readAllStandardOutput());
     QVERIFY2(out.startsWith("start\n"), qPrintable(out));
@@ -325,7 +330,7 @@ void TstDeltasim::faultFlagBreaksASwitchWire() {
     const QString path = start(sim, {"--pty", "--fast", "--fault", "broken-wire:C@0.5"});
     Port port;
     QVERIFY(port.open(path));
-    usleep(300000);  // well past 0.5 s of simulated time at --fast
+    usleep(300000); // well past 0.5 s of simulated time at --fast
     port.send("M119");
     const std::string sw = port.readUntil("ok", 5000);
     QVERIFY2(sw.find("A: open") != std::string::npos && sw.find("C: TRIGGERED") != std::string::npos, sw.c_str());
@@ -343,7 +348,7 @@ void TstDeltasim::perturbedGeometryIsDumped() {
     QVERIFY(f.open(QIODevice::ReadOnly));
     const QString text = QString::fromUtf8(f.readAll());
     QVERIFY(text.contains("A.runnerCoulombN = 70\n"));
-    QVERIFY(!text.contains("A.linkMm = 230\n"));  // perturbed
+    QVERIFY(!text.contains("A.linkMm = 230\n")); // perturbed
     QVERIFY(!text.contains("C.heightMm = 510\n"));
     // The dump is a valid parameter file: feeding it back reproduces it.
     QProcess again;
@@ -370,14 +375,15 @@ void TstDeltasim::floodIsHeldBackNotStored() {
     QVERIFY(before > 0);
     std::string noise(65536, '\0');
     uint32_t x = 14;
-    for (char& c : noise) {  // xorshift32
+    for (char& c : noise) { // xorshift32
         x ^= x << 13, x ^= x >> 17, x ^= x << 5;
         c = static_cast<char>(x & 0xFF);
     }
     size_t written = 0;
     const auto end = Clock::now() + std::chrono::seconds(2);
     while (Clock::now() < end) {
-        const ssize_t n = ::write(port.fd(), noise.data() + written % noise.size(), noise.size() - written % noise.size());
+        const ssize_t n =
+            ::write(port.fd(), noise.data() + written % noise.size(), noise.size() - written % noise.size());
         if (n > 0)
             written += static_cast<size_t>(n);
         else
@@ -396,7 +402,8 @@ void TstDeltasim::floodIsHeldBackNotStored() {
     port.send("");
     port.send("M115");
     const std::string caps = port.readUntil("Cap:RX_BUFFER:", 20000);
-    QVERIFY2(caps.find("FIRMWARE_NAME:DeltaStudio") != std::string::npos, caps.substr(caps.size() > 400 ? caps.size() - 400 : 0).c_str());
+    QVERIFY2(caps.find("FIRMWARE_NAME:DeltaStudio") != std::string::npos,
+             caps.substr(caps.size() > 400 ? caps.size() - 400 : 0).c_str());
     stop(sim);
 }
 

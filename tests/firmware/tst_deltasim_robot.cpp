@@ -1,4 +1,5 @@
-// The in-process simulated robot (delta_firmware_host): banner, serial pacing in simulated time, executed-line hook, instant mode, faults, reset, determinism.
+// The in-process simulated robot (delta_firmware_host): banner, serial pacing in simulated time, executed-line hook,
+// instant mode, faults, reset, determinism.
 #include "firmware/boards/host/simulated_robot.h"
 #include "firmware/core/firmware.h"
 
@@ -102,9 +103,9 @@ void TstDeltasimRobot::unpacedBytesArriveWithinASubStep() {
 
 void TstDeltasimRobot::pacedBytesArriveAtTheirWireTime() {
     SimConfig config;
-    config.hal.baud = 9600;  // 1.0417 ms a byte
+    config.hal.baud = 9600; // 1.0417 ms a byte
     SimulatedRobot robot(config);
-    robot.advance(0.5);  // let the banner out
+    robot.advance(0.5); // let the banner out
     robot.readAll();
     std::vector<double> executedAt;
     robot.setExecutedLineHandler([&](const std::string&) { executedAt.push_back(robot.timeS()); });
@@ -113,7 +114,7 @@ void TstDeltasimRobot::pacedBytesArriveAtTheirWireTime() {
     robot.write(line);
     const double wire = line.size() * 10.0 / 9600.0;
     robot.advance(wire - 0.002);
-    QVERIFY(executedAt.empty());  // the '\n' is still on the wire
+    QVERIFY(executedAt.empty()); // the '\n' is still on the wire
     robot.advance(0.004);
     QCOMPARE(executedAt.size(), size_t(1));
     const double took = executedAt[0] - sent;
@@ -122,7 +123,7 @@ void TstDeltasimRobot::pacedBytesArriveAtTheirWireTime() {
 
 void TstDeltasimRobot::pacedRepliesLeaveAtTheirWireTime() {
     SimConfig config;
-    config.hal.baud = 19200;  // 0.5208 ms a byte
+    config.hal.baud = 19200; // 0.5208 ms a byte
     SimulatedRobot robot(config);
     robot.advance(0.5);
     robot.readAll();
@@ -136,7 +137,7 @@ void TstDeltasimRobot::pacedRepliesLeaveAtTheirWireTime() {
         const std::string got = robot.readAll();
         if (got.empty())
             continue;
-        QVERIFY(got.size() == 1);  // one byte at a time on a 0.52 ms wire, sampled every 0.1 ms
+        QVERIFY(got.size() == 1); // one byte at a time on a 0.52 ms wire, sampled every 0.1 ms
         if (first < 0)
             first = robot.timeS();
         last = robot.timeS();
@@ -191,13 +192,13 @@ void TstDeltasimRobot::instantModeHomesAndMovesExactly() {
     const auto e = robot.effectorMm();
     QVERIFY2(std::fabs(e.x) < 0.05 && std::fabs(e.y) < 0.05 && std::fabs(e.z - 100.0) < 0.05,
              qPrintable(QString("effector %1 %2 %3").arg(e.x).arg(e.y).arg(e.z)));
-    QVERIFY(lines.size() == 4 && lines[1].rfind("G1", 0) == 0);  // honest: every line went through the firmware
+    QVERIFY(lines.size() == 4 && lines[1].rfind("G1", 0) == 0); // honest: every line went through the firmware
 }
 
 void TstDeltasimRobot::brokenSwitchWireStopsHoming() {
     SimulatedRobot robot;
     robot.advance(0.01);
-    robot.faults().switchWireBroken[1] = true;  // B's wire broken well before homing
+    robot.faults().switchWireBroken[1] = true; // B's wire broken well before homing
     robot.advance(0.5);
     std::string out;
     robot.write("G28\n");
@@ -213,7 +214,7 @@ void TstDeltasimRobot::boardResetRestartsFirmwareAndEncoders() {
     robot.advance(0.01);
     robot.readAll();
     std::string out;
-    robot.write("M1104 CB D5 F300\n");  // a maintenance jog, allowed unhomed: moves B down
+    robot.write("M1104 CB D5 F300\n"); // a maintenance jog, allowed unhomed: moves B down
     runUntil(robot, out, "ok", 30);
     robot.advance(3.0);
     QVERIFY2(robot.hal().encoderCount(1) > 50, out.c_str());
@@ -258,7 +259,7 @@ void TstDeltasimRobot::settingsPersistInTheSettingsFile() {
         QVERIFY2(stored.find("Error") == std::string::npos, stored.c_str());
     }
     QVERIFY(QFileInfo(dir.filePath("settings.bin")).size() > 0);
-    SimulatedRobot again(config);  // a new board on the same "EEPROM"
+    SimulatedRobot again(config); // a new board on the same "EEPROM"
     again.advance(0.01);
     again.readAll();
     const std::string report = command(again, "M301 C1");
@@ -269,7 +270,7 @@ void TstDeltasimRobot::watchdogArmsOnTheFirstKick() {
     delta::plant::Plant plant(delta::plant::Params::thesisPrototype());
     delta::sim::HostHal hal(plant, delta::sim::HostHalConfig{});
     hal.setTimeNs(5'000'000'000ull);
-    QVERIFY(!hal.watchdogExpired(1'000'000'000ull));  // never kicked: not armed
+    QVERIFY(!hal.watchdogExpired(1'000'000'000ull)); // never kicked: not armed
     hal.watchdogKick();
     hal.setTimeNs(5'900'000'000ull);
     QVERIFY(!hal.watchdogExpired(1'000'000'000ull));

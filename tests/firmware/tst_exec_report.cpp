@@ -82,8 +82,7 @@ public:
             tick();
     }
     // Runs until a report satisfies `until` (or timeout); true when one did.
-    template <typename F>
-    bool runUntil(F until, int timeoutMs) {
+    template <typename F> bool runUntil(F until, int timeoutMs) {
         for (int i = 0; i < timeoutMs; ++i) {
             const size_t before = reports.size();
             tick();
@@ -121,7 +120,8 @@ const std::vector<Move> kMoves = {
     {5, {-10, 10, 250}, {0, 10, 245}},
     {6, {0, 10, 245}, {5, 0, 250}},
 };
-const char* const kJob = "G1 X-10 Y0 Z250 F600\nG1 X-10 Y10 Z250\nM280 P0 S90\nG4 P300\nG1 X0 Y10 Z245\nG1 X5 Y0 Z250\n";
+const char* const kJob =
+    "G1 X-10 Y0 Z250 F600\nG1 X-10 Y10 Z250\nM280 P0 S90\nG4 P300\nG1 X0 Y10 Z245\nG1 X5 Y0 Z250\n";
 
 void startJob(Rig& rig, int divider = 1) {
     QVERIFY(rig.home());
@@ -178,7 +178,7 @@ private slots:
                  rig.hal.tx.c_str());
         const size_t endReports = c.reports.size();
         c.run(3000);
-        QCOMPARE(c.reports.size(), endReports);  // at rest: nothing changes, nothing is sent
+        QCOMPARE(c.reports.size(), endReports); // at rest: nothing changes, nothing is sent
 
         long lastLine = 0;
         int lastPerMille = -1;
@@ -187,8 +187,8 @@ private slots:
         int movesSeen = 0;
         for (size_t i = 0; i < c.reports.size(); ++i) {
             const Report& r = c.reports[i];
-            const std::string at = "report " + std::to_string(i) + " J" + std::to_string(r.line) + " P" +
-                                   std::to_string(r.perMille);
+            const std::string at =
+                "report " + std::to_string(i) + " J" + std::to_string(r.line) + " P" + std::to_string(r.perMille);
             QCOMPARE(r.tag, 7);
             QVERIFY2(r.event.empty(), at.c_str());
             QVERIFY2(r.line > lastLine || (r.line == lastLine && r.perMille >= lastPerMille), at.c_str());
@@ -227,7 +227,7 @@ private slots:
             QVERIFY2(r.line != 4 || r.perMille == 0 || r.perMille == protocol::kExecDone, at.c_str());
         }
         QVERIFY(sawDwell);
-        QVERIFY2(movesSeen >= 10, std::to_string(movesSeen).c_str());  // the moves take ~5 s: ~10 reports a second
+        QVERIFY2(movesSeen >= 10, std::to_string(movesSeen).c_str()); // the moves take ~5 s: ~10 reports a second
         // The rate: ~10 a second at most, a few tens of bytes each.
         const double seconds = (c.reports.back().tick - c.reports.front().tick) / 1000.0;
         QVERIFY2(c.reports.size() <= seconds * 10 + 2, std::to_string(c.reports.size()).c_str());
@@ -244,13 +244,13 @@ private slots:
         rig.fw.onRxByte(protocol::kFeedHoldByte);
         QVERIFY2(c.runUntil([](const Report& r) { return r.event == protocol::kExecHeld; }, 5000), rig.hal.tx.c_str());
         const Report held = c.reports.back();
-        QVERIFY2(held.line == 2 || held.line == 5, std::to_string(held.line).c_str());  // the hold may cross the corner
+        QVERIFY2(held.line == 2 || held.line == 5, std::to_string(held.line).c_str()); // the hold may cross the corner
         double along = 0;
         QVERIFY(offSegment(held.commanded, *moveOf(held.line), &along) < 1e-3);
         QVERIFY(std::fabs(along - held.perMille / 1000.0 * length(*moveOf(held.line))) < 0.02);
         const size_t n = c.reports.size();
         c.run(2000);
-        QCOMPARE(c.reports.size(), n);  // held: no change, no report
+        QCOMPARE(c.reports.size(), n); // held: no change, no report
         rig.fw.onRxByte(protocol::kResumeByte);
         QVERIFY(c.runUntil([](const Report& r) { return r.event == protocol::kExecResumed; }, 1000));
         QCOMPARE(c.reports.back().line, held.line);
@@ -267,7 +267,8 @@ private slots:
         rig.send(kJob);
         QVERIFY(c.runUntil([](const Report& r) { return r.line == 5 && r.perMille > 200; }, 60000));
         rig.send("M410\n");
-        QVERIFY2(c.runUntil([](const Report& r) { return r.event == protocol::kExecStopped; }, 200), rig.hal.tx.c_str());
+        QVERIFY2(c.runUntil([](const Report& r) { return r.event == protocol::kExecStopped; }, 200),
+                 rig.hal.tx.c_str());
         const Report stop = c.reports.back();
         QCOMPARE(stop.line, 5L);
         QVERIFY(stop.perMille > 200 && stop.perMille < protocol::kExecDone);
@@ -283,9 +284,10 @@ private slots:
         QVERIFY2(c.reports.back().line == 5 && c.reports.back().perMille == stop.perMille, rig.hal.tx.c_str());
         // A new count starts afresh.
         rig.send("M1108 S0\nM1108 S1 T8\nM280 P0 S20\n");
-        QVERIFY2(c.runUntil([](const Report& r) { return r.tag == 8 && r.line == 1 && r.perMille == protocol::kExecDone; },
-                            1000),
-                 rig.hal.tx.substr(rig.hal.tx.size() - 300).c_str());
+        QVERIFY2(
+            c.runUntil([](const Report& r) { return r.tag == 8 && r.line == 1 && r.perMille == protocol::kExecDone; },
+                       1000),
+            rig.hal.tx.substr(rig.hal.tx.size() - 300).c_str());
     }
 
     // An emergency stop (M112) in move 1: "alarm" with line 1 and where along it.

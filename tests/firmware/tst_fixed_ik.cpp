@@ -1,4 +1,5 @@
-// The fixed-point IK of the servo-rate samples (firmware/core/fixed_ik.h) against the float IK the firmware uses otherwise.
+// The fixed-point IK of the servo-rate samples (firmware/core/fixed_ik.h) against the float IK the firmware uses
+// otherwise.
 //
 // Its primitives exactly (against 64-bit products and double rounding), then millions of IK samples
 // 8 ms apart along random straight moves (accelerating from rest to 0.5..100 mm/s, anywhere in
@@ -79,7 +80,7 @@ private slots:
         for (int i = 0; i < 2000000; ++i) {
             float v = std::ldexp(mant(rng), expo(rng)) * ((rng() & 1) ? -1.0f : 1.0f);
             if (i % 7 == 0)
-                v = std::round(v * 65536.0f * 2.0f) / 131072.0f;  // halves exactly
+                v = std::round(v * 65536.0f * 2.0f) / 131072.0f; // halves exactly
             const double s = double(v) * 65536.0;
             if (std::fabs(v) >= 16384.0f) {
                 QVERIFY(!fik::toQ16(v, q));
@@ -108,7 +109,7 @@ private slots:
         }
         std::mt19937 rng(3);
         std::uniform_real_distribution<float> u(0.0f, 1.0f);
-        const float minRoot = 230.0f * std::cos(75.0f * 3.14159265f / 180.0f);  // the tilt limit
+        const float minRoot = 230.0f * std::cos(75.0f * 3.14159265f / 180.0f); // the tilt limit
         auto reachable = [&](const float p[3]) {
             for (int c = 0; c < 3; ++c) {
                 const float dx = p[0] - fc[c].cx, dy = p[1] - fc[c].cy;
@@ -148,7 +149,7 @@ private slots:
                 for (int i = 0; i < 3; ++i)
                     cart[i] = a[i] + d[i] / len * sMm;
                 if (!reachable(cart))
-                    break;  // (checkPath refuses such a move)
+                    break; // (checkPath refuses such a move)
                 int32_t p[3];
                 bool inRange = true;
                 for (int i = 0; i < 3; ++i)
@@ -175,14 +176,14 @@ private slots:
                 }
             }
         }
-        qInfo("fixed-point IK: %ld moves, %ld column samples, %ld in fixed point, %ld fallbacks after the seed",
-              moves, samples, fixedSamples, fallbacks);
+        qInfo("fixed-point IK: %ld moves, %ld column samples, %ld in fixed point, %ld fallbacks after the seed", moves,
+              samples, fixedSamples, fallbacks);
         qInfo("largest difference from the float IK %.5f counts (mean %.6f); from the exact value %.5f counts "
               "(the float IK's own: %.5f)",
               maxVsFloat, sumVsFloat / double(fixedSamples), maxVsExact, maxFloatVsExact);
         QVERIFY(fixedSamples > samples * 9 / 10);
         QVERIFY(fallbacks < samples / 1000);
-        QVERIFY(maxVsFloat < 0.01);  // a hundredth of a count
+        QVERIFY(maxVsFloat < 0.01); // a hundredth of a count
         QVERIFY(maxVsExact < 0.01);
     }
 };

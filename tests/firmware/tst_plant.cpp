@@ -1,4 +1,5 @@
-// Physics sanity of the simulated robot's plant (core/plant): motor speed, friction, gravity, switches, encoder, link constraint, parameters.
+// Physics sanity of the simulated robot's plant (core/plant): motor speed, friction, gravity, switches, encoder, link
+// constraint, parameters.
 #include "core/plant/plant.h"
 
 #include <QtTest>
@@ -14,7 +15,9 @@ namespace {
 
 constexpr double kTwoPi = 6.283185307179586;
 
-double pulleyRadiusM(const delta::plant::ColumnParams& c) { return c.motorPulleyCircumferenceMm / kTwoPi * 1e-3; }
+double pulleyRadiusM(const delta::plant::ColumnParams& c) {
+    return c.motorPulleyCircumferenceMm / kTwoPi * 1e-3;
+}
 
 // Steady output-shaft speed at a constant average voltage, from the motor equations with the
 // runner moving down (gravity helps, kinetic friction opposes): the reference the plant must meet.
@@ -95,9 +98,9 @@ void TstPlant::fullDutySpeedMatchesMotorEquations() {
     Plant plant(p);
     plant.setDriversEnabled(true);
     plant.setDuty(col, 1.0);
-    plant.advance(1.0);  // many mechanical time constants (J R / (Kt Ke) ≈ 42 ms)
-    const double expected = steadyOmega(p, col, p.supplyVoltageV - p.driverDropV) *
-                            p.column[col].motorPulleyCircumferenceMm / kTwoPi;
+    plant.advance(1.0); // many mechanical time constants (J R / (Kt Ke) ≈ 42 ms)
+    const double expected =
+        steadyOmega(p, col, p.supplyVoltageV - p.driverDropV) * p.column[col].motorPulleyCircumferenceMm / kTwoPi;
     QVERIFY2(std::fabs(plant.speedMmPerS(col) - expected) < 1e-3 * expected,
              qPrintable(QString("speed %1 mm/s, motor equations give %2").arg(plant.speedMmPerS(col)).arg(expected)));
     // The steady current is the torque balance's.
@@ -135,21 +138,22 @@ void TstPlant::smallDutiesStallMoreOnAAndC() {
         const double r = pulleyRadiusM(c);
         const double staticNm = c.gearStaticNm + c.runnerStaticN * r;
         const double gravityNm = c.movingMassKg * p.gravityMPerS2 * r;
-        const double nmPerDuty = c.torqueConstantNmPerA / c.armatureResistanceOhm * (p.supplyVoltageV - p.driverDropV) / 255.0;
+        const double nmPerDuty =
+            c.torqueConstantNmPerA / c.armatureResistanceOhm * (p.supplyVoltageV - p.driverDropV) / 255.0;
         QCOMPARE(down[col], static_cast<int>(std::floor((staticNm - gravityNm) / nmPerDuty)) + 1);
         QCOMPARE(up[col], static_cast<int>(std::floor((staticNm + gravityNm) / nmPerDuty)) + 1);
-        QVERIFY(up[col] > down[col]);  // gravity
+        QVERIFY(up[col] > down[col]); // gravity
         qInfo("column %c starts at duty %d down, %d up (of 255)", 'A' + col, down[col], up[col]);
     }
     QVERIFY(down[0] > 1.5 * down[1]);
     QVERIFY(down[2] > 1.5 * down[1]);
-    QVERIFY(down[1] > 20);  // even the smooth column needs a real duty to start
+    QVERIFY(down[1] > 20); // even the smooth column needs a real duty to start
     QCOMPARE(down[0], down[2]);
 }
 
 void TstPlant::gravityPullsACoastingRunnerDown() {
     const Params p = frictionless();
-    Plant plant(p);  // drivers disabled: the bridge is open, the runner coasts
+    Plant plant(p); // drivers disabled: the bridge is open, the runner coasts
     const double t = 0.2;
     plant.advance(t);
     const auto& c = p.column[0];
@@ -182,9 +186,9 @@ void TstPlant::switchOpensAtTheTopWithHysteresis() {
         plant.step();
     QVERIFY(plant.switchOpen(1));
     QVERIFY(plant.dropMm(1) <= p.column[1].switchTripDropMm);
-    QVERIFY(plant.dropMm(1) > p.column[1].switchTripDropMm - 0.01);  // trips on the way, at its point
+    QVERIFY(plant.dropMm(1) > p.column[1].switchTripDropMm - 0.01); // trips on the way, at its point
     double drop[3] = {0.1, 0.1, 0.1};
-    plant.placeRunners(drop, false);  // within the hysteresis: stays open
+    plant.placeRunners(drop, false); // within the hysteresis: stays open
     QVERIFY(plant.switchOpen(1));
     drop[1] = p.column[1].switchTripDropMm + p.column[1].switchHysteresisMm + 0.05;
     plant.placeRunners(drop, false);
@@ -236,7 +240,7 @@ void TstPlant::encoderIsQuantised() {
     const double countMm = 163.0 / 10000.0;
     int changes = 0, previous = plant.encoderCount(0);
     for (int k = 1; k <= 100; ++k) {
-        drop[0] = 10 + k * countMm / 10.0;  // ten steps per count
+        drop[0] = 10 + k * countMm / 10.0; // ten steps per count
         plant.placeRunners(drop, false);
         const int now = plant.encoderCount(0);
         QVERIFY(now == previous || now == previous + 1);
@@ -287,7 +291,7 @@ void TstPlant::linkConstraintStopsALoneRunner() {
     const Params p = Params::thesisPrototype();
     Plant plant(p);
     plant.setDriversEnabled(true);
-    plant.setDuty(1, 1.0);  // B goes down alone; A and C are held by their friction
+    plant.setDuty(1, 1.0); // B goes down alone; A and C are held by their friction
     plant.advance(60.0);
     QVERIFY(plant.constraintSteps(1) > 0);
     QVERIFY(plant.dropMm(1) < p.column[1].bottomStopDropMm);
@@ -313,14 +317,14 @@ void TstPlant::disconnectedMotorAndJammedRunnerDoNotMove() {
     QCOMPARE(plant.currentA(0), 0.0);
     QVERIFY(plant.dropMm(1) > p.column[1].initialDropMm + 1.0);
     QCOMPARE(plant.dropMm(2), p.column[2].initialDropMm);
-    QVERIFY(plant.currentA(2) > 0.3);  // stalled: the current rises to V/R
+    QVERIFY(plant.currentA(2) > 0.3); // stalled: the current rises to V/R
 }
 
 void TstPlant::servoSlewsToItsPulse() {
     const Params p = Params::thesisPrototype();
     Plant plant(p);
     QCOMPARE(plant.servoAngleDeg(), 90.0);
-    plant.setServoPulseUs(p.servo.minPulseUs);  // 0°
+    plant.setServoPulseUs(p.servo.minPulseUs); // 0°
     plant.advance(0.1);
     QVERIFY(std::fabs(plant.servoAngleDeg() - (90.0 - 60.0)) < 0.1);
     plant.advance(0.1);
@@ -328,7 +332,7 @@ void TstPlant::servoSlewsToItsPulse() {
     plant.setServoPulseUs(0.5 * (p.servo.minPulseUs + p.servo.maxPulseUs));
     plant.advance(0.5);
     QVERIFY(std::fabs(plant.servoAngleDeg() - 90.0) < 1e-9);
-    plant.setServoPulseUs(0);  // no pulses: holds
+    plant.setServoPulseUs(0); // no pulses: holds
     plant.advance(0.5);
     QVERIFY(std::fabs(plant.servoAngleDeg() - 90.0) < 1e-9);
 }
@@ -343,15 +347,15 @@ void TstPlant::integrationIsDeterministic() {
             for (int s = 0; s < 10; ++s)
                 plant.step();
         }
-        return std::vector<double>{plant.dropMm(0), plant.dropMm(1), plant.dropMm(2), plant.currentA(0),
-                                   plant.speedMmPerS(2), static_cast<double>(plant.encoderCount(1))};
+        return std::vector<double>{plant.dropMm(0),   plant.dropMm(1),      plant.dropMm(2),
+                                   plant.currentA(0), plant.speedMmPerS(2), static_cast<double>(plant.encoderCount(1))};
     };
     QCOMPARE(run(), run());
 }
 
 void TstPlant::resourceFileEqualsDefaults() {
     Params fromFile = Params::thesisPrototype();
-    fromFile.supplyVoltageV = 99;  // must be overwritten by the file
+    fromFile.supplyVoltageV = 99; // must be overwritten by the file
     const auto err = delta::plant::loadParams(DELTA_PLANT_RESOURCE_DIR "/thesis-prototype.plant", fromFile);
     QVERIFY2(!err, err ? err->message().c_str() : "");
     QCOMPARE(QString::fromStdString(delta::plant::formatParams(fromFile)),
@@ -365,24 +369,35 @@ void TstPlant::formatRoundTrips() {
     p.column[0].encoderSign = -1;
     Params back;
     QVERIFY(!delta::plant::parseParams(delta::plant::formatParams(p), "mem", back));
-    QCOMPARE(QString::fromStdString(delta::plant::formatParams(back)), QString::fromStdString(delta::plant::formatParams(p)));
+    QCOMPARE(QString::fromStdString(delta::plant::formatParams(back)),
+             QString::fromStdString(delta::plant::formatParams(p)));
     QCOMPARE(back.column[2].runnerCoulombN, 12.345678901234567);
 }
 
 void TstPlant::badParameterFilesAreRefusedPrecisely_data() {
     QTest::addColumn<QString>("text");
     QTest::addColumn<QString>("message");
-    QTest::newRow("unknown key") << "supplyVoltageV = 12\nA.runnerFriction = 3\n" << "f.plant:2: A.runnerFriction: unknown key";
-    QTest::newRow("not a number") << "# c\n\nB.runnerCoulombN = 1O\n" << "f.plant:3: B.runnerCoulombN: '1O' is not a finite number";
-    QTest::newRow("no equals") << "driverDropV 2\n" << "f.plant:1: expected key = value, got 'driverDropV 2'";
-    QTest::newRow("missing value") << "driverDropV =\n" << "f.plant:1: driverDropV: missing value";
-    QTest::newRow("twice") << "driverDropV = 1\ndriverDropV = 2\n" << "f.plant:2: driverDropV: given twice (first on line 1)";
-    QTest::newRow("not an integer") << "C.encoderCountsPerRev = 1200.5\n" << "f.plant:1: C.encoderCountsPerRev: '1200.5' is not an integer";
-    QTest::newRow("static below kinetic") << "A.runnerCoulombN = 90\n"
-                                          << "f.plant:1: A.runnerStaticN: break-away friction must be at least the kinetic runnerCoulombN";
-    QTest::newRow("negative resistance") << "\nB.armatureResistanceOhm = -1\n" << "f.plant:2: B.armatureResistanceOhm: must be positive";
-    QTest::newRow("sub-step") << "subStepS = 0.01\n" << "f.plant:1: subStepS: must lie in [1e-6, 1e-3] s (the control tick is 1 ms)";
-    QTest::newRow("sign") << "A.motorSign = 0\n" << "f.plant:1: A.motorSign: must be 1 or -1";
+    QTest::newRow("unknown key") << "supplyVoltageV = 12\nA.runnerFriction = 3\n"
+                                 << "f.plant:2: A.runnerFriction: unknown key";
+    QTest::newRow("not a number") << "# c\n\nB.runnerCoulombN = 1O\n"
+                                  << "f.plant:3: B.runnerCoulombN: '1O' is not a finite number";
+    QTest::newRow("no equals") << "driverDropV 2\n"
+                               << "f.plant:1: expected key = value, got 'driverDropV 2'";
+    QTest::newRow("missing value") << "driverDropV =\n"
+                                   << "f.plant:1: driverDropV: missing value";
+    QTest::newRow("twice") << "driverDropV = 1\ndriverDropV = 2\n"
+                           << "f.plant:2: driverDropV: given twice (first on line 1)";
+    QTest::newRow("not an integer") << "C.encoderCountsPerRev = 1200.5\n"
+                                    << "f.plant:1: C.encoderCountsPerRev: '1200.5' is not an integer";
+    QTest::newRow("static below kinetic")
+        << "A.runnerCoulombN = 90\n"
+        << "f.plant:1: A.runnerStaticN: break-away friction must be at least the kinetic runnerCoulombN";
+    QTest::newRow("negative resistance") << "\nB.armatureResistanceOhm = -1\n"
+                                         << "f.plant:2: B.armatureResistanceOhm: must be positive";
+    QTest::newRow("sub-step") << "subStepS = 0.01\n"
+                              << "f.plant:1: subStepS: must lie in [1e-6, 1e-3] s (the control tick is 1 ms)";
+    QTest::newRow("sign") << "A.motorSign = 0\n"
+                          << "f.plant:1: A.motorSign: must be 1 or -1";
 }
 
 void TstPlant::badParameterFilesAreRefusedPrecisely() {
@@ -393,7 +408,7 @@ void TstPlant::badParameterFilesAreRefusedPrecisely() {
     const auto err = delta::plant::parseParams(text.toStdString(), "f.plant", p);
     QVERIFY(err.has_value());
     QCOMPARE(QString::fromStdString(err->message()), message);
-    QCOMPARE(delta::plant::formatParams(p), before);  // nothing changed
+    QCOMPARE(delta::plant::formatParams(p), before); // nothing changed
 }
 
 void TstPlant::perturbationIsSeededAndBounded() {
@@ -425,8 +440,10 @@ void TstPlant::geometryFileTakesOnlyGeometry() {
     const std::string before = delta::plant::formatParams(p);
     const auto err = delta::plant::parseParams("A.heightMm = 521\nA.runnerCoulombN = 3\n", "g", p, true);
     QVERIFY(err.has_value());
-    QCOMPARE(QString::fromStdString(err->message()),
-             QString("g:2: A.runnerCoulombN: not a geometry key (a geometry file sets axes, heights, links, effector offsets)"));
+    QCOMPARE(
+        QString::fromStdString(err->message()),
+        QString(
+            "g:2: A.runnerCoulombN: not a geometry key (a geometry file sets axes, heights, links, effector offsets)"));
     QCOMPARE(delta::plant::formatParams(p), before);
 }
 

@@ -1,4 +1,5 @@
-// Tests of the firmware core on the simulated plant (deltasim's SimulatedRobot): homing, PID step responses, accuracy, alarms, e-stop.
+// Tests of the firmware core on the simulated plant (deltasim's SimulatedRobot): homing, PID step responses, accuracy,
+// alarms, e-stop.
 #include <QtTest>
 
 #include <algorithm>
@@ -24,11 +25,14 @@ public:
     bool counts(long c[3]) {
         const std::string r = command("M114");
         const size_t p = r.find("Count A:");
-        return p != std::string::npos && std::sscanf(r.c_str() + p, "Count A:%ld B:%ld C:%ld", &c[0], &c[1], &c[2]) == 3;
+        return p != std::string::npos &&
+               std::sscanf(r.c_str() + p, "Count A:%ld B:%ld C:%ld", &c[0], &c[1], &c[2]) == 3;
     }
 };
 
-bool contains(const std::string& s, const char* what) { return s.find(what) != std::string::npos; }
+bool contains(const std::string& s, const char* what) {
+    return s.find(what) != std::string::npos;
+}
 
 // Thesis eq. 5.8–5.10 and 6.1: set point counts of each column for an effector position.
 void thesisSetpoints(double x, double y, double z, double sp[3]) {
@@ -120,12 +124,14 @@ private slots:
         QVERIFY(contains(s.command("M400", 120), "ok"));
         for (int c = 0; c < 3; ++c) {
             for (int step : {300, -300}) {
-                const std::string r = s.command("M1101 C" + std::to_string(c) + " S" + std::to_string(step) + " T3000 R6", 60);
+                const std::string r =
+                    s.command("M1101 C" + std::to_string(c) + " S" + std::to_string(step) + " T3000 R6", 60);
                 QVERIFY2(contains(r, "CAP:BEGIN C"), r.substr(0, 200).c_str());
                 const StepMetrics m = captureMetrics(r);
                 QCOMPARE(m.samples, size_t(500));
                 QVERIFY(m.crcOk);
-                qInfo("column %c step %+d counts: overshoot %.1f %%, settling (2 %%) %.0f ms, steady-state error %.0f counts",
+                qInfo("column %c step %+d counts: overshoot %.1f %%, settling (2 %%) %.0f ms, steady-state error %.0f "
+                      "counts",
                       'A' + c, step, m.overshootPct, m.settleMs, m.finalError);
                 QVERIFY2(std::fabs(m.finalError) <= 2, "steady-state error over 2 counts");
                 QVERIFY2(m.tailMaxError <= 2, "sustained oscillation in the last third of the capture");
@@ -192,9 +198,10 @@ private slots:
     void limitSwitchAlarm() {
         Session s;
         QVERIFY(s.home());
-        s.robot.faults().switchWireBroken[1] = true;  // NC wire broken: reads pressed
+        s.robot.faults().switchWireBroken[1] = true; // NC wire broken: reads pressed
         s.step(0.01);
-        QVERIFY(contains(s.out, "Error:ALARM:LIMIT limit switch open (hit, or broken wire) on column B\n//action:alarm LIMIT\n"));
+        QVERIFY(contains(
+            s.out, "Error:ALARM:LIMIT limit switch open (hit, or broken wire) on column B\n//action:alarm LIMIT\n"));
         QVERIFY(!s.robot.hal().motorsEnabled());
         QVERIFY(contains(s.command("G1 X0 Y0 Z100"), "Error:alarm LIMIT: send M999"));
         // The broken wire is then found by homing: the switch stays open as the runner backs off.
@@ -209,7 +216,7 @@ private slots:
     void jogAndGeometryLimits() {
         Session s;
         QVERIFY(s.home());
-        const std::string r = s.command("M1104 C0 D-20 F120", 60);  // homed: refused, outside the travel
+        const std::string r = s.command("M1104 C0 D-20 F120", 60); // homed: refused, outside the travel
         QVERIFY2(contains(r, "Error:M1104: the jog leaves the runner's travel"), r.c_str());
         QVERIFY(contains(s.command("M665 C0 A-10"), "Error:M665"));
     }
@@ -223,8 +230,11 @@ private slots:
         const std::string r = s.command("G1 X0 Y0 Z200");
         QVERIFY(contains(r, "ok"));
         s.step(20);
-        QVERIFY2(contains(s.out, "Error:ALARM:FOLLOWING following error over the limit (stalled motor or dead encoder) on column C"),
-                 s.out.c_str());
+        QVERIFY2(
+            contains(
+                s.out,
+                "Error:ALARM:FOLLOWING following error over the limit (stalled motor or dead encoder) on column C"),
+            s.out.c_str());
         QVERIFY(!s.robot.hal().motorsEnabled());
     }
 
@@ -235,7 +245,7 @@ private slots:
         s.step(1.0);
         QVERIFY(s.robot.hal().motorsEnabled());
         s.robot.write("M112\n");
-        s.robot.advance(0.0011);  // the bytes arrive in the next sub-step; one control tick follows
+        s.robot.advance(0.0011); // the bytes arrive in the next sub-step; one control tick follows
         QVERIFY(!s.robot.hal().motorsEnabled());
         for (int c = 0; c < 3; ++c)
             QCOMPARE(s.robot.hal().motorDuty(c), int16_t(0));
@@ -250,7 +260,8 @@ private slots:
         double before[3];
         for (int i = 0; i < 3; ++i)
             before[i] = s.robot.runnerDropMm(i);
-        for (const char* g : {"G1 X1e3", "N5 G1 X10*99", "G1 X10 Y10 Z-50", "\x01\x02garbage", "M1101 C9 S100 T100", "G1 X400"}) {
+        for (const char* g :
+             {"G1 X1e3", "N5 G1 X10*99", "G1 X10 Y10 Z-50", "\x01\x02garbage", "M1101 C9 S100 T100", "G1 X400"}) {
             const std::string r = s.command(g);
             QVERIFY2(contains(r, "Error:") && contains(r, "ok"), r.c_str());
         }
@@ -282,13 +293,16 @@ private slots:
         QVERIFY(contains(s.command("M400", 120), "ok"));
         for (const char* bad : {"M303 C1 R2", "M303 C1 R1001", "M303 C1 R-5"}) {
             const std::string r = s.command(bad);
-            QVERIFY2(contains(r, "Error:M303: S relay duty 1..255, H hysteresis 0..1000 counts, N cycles 1..20, R sample ms"),
-                     r.c_str());
+            QVERIFY2(
+                contains(r,
+                         "Error:M303: S relay duty 1..255, H hysteresis 0..1000 counts, N cycles 1..20, R sample ms"),
+                r.c_str());
         }
         const std::string r = s.command("M303 C1 S120 H3 N4 R10", 90);
         double ku = 0, tu = 0, amplitude = 0;
         const size_t k = r.find("Ku:");
-        QVERIFY2(k != std::string::npos && std::sscanf(r.c_str() + k, "Ku:%lf Tu:%lf amplitude:%lf", &ku, &tu, &amplitude) == 3,
+        QVERIFY2(k != std::string::npos &&
+                     std::sscanf(r.c_str() + k, "Ku:%lf Tu:%lf amplitude:%lf", &ku, &tu, &amplitude) == 3,
                  r.c_str());
         std::istringstream lines(r);
         std::string line;
@@ -300,7 +314,8 @@ private slots:
             int c = -1, o = 0;
             if (line.rfind("echo:autotune sample", 0) != 0)
                 continue;
-            QVERIFY2(std::sscanf(line.c_str(), "echo:autotune sample C%d T%ld P%ld O%d", &c, &t, &p, &o) == 4, line.c_str());
+            QVERIFY2(std::sscanf(line.c_str(), "echo:autotune sample C%d T%ld P%ld O%d", &c, &t, &p, &o) == 4,
+                     line.c_str());
             QCOMPARE(c, 1);
             QVERIFY2(t > lastT, line.c_str());
             QVERIFY2(o == 120 || o == -120, line.c_str());

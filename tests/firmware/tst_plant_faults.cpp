@@ -23,7 +23,9 @@ using delta::sim::SimulatedRobot;
 
 namespace {
 
-bool contains(const std::string& s, const std::string& what) { return s.find(what) != std::string::npos; }
+bool contains(const std::string& s, const std::string& what) {
+    return s.find(what) != std::string::npos;
+}
 
 using Session = delta::fw::test::PlantSession;
 
@@ -32,17 +34,23 @@ enum class Phase { Homing, Move };
 
 void inject(SimulatedRobot& robot, Kind kind, int column) {
     switch (kind) {
-    case Kind::DeadEncoder: robot.faults().encoderDead[column] = true; break;
-    case Kind::MotorOff: robot.faults().motorDisconnected[column] = true; break;
-    case Kind::Jam: robot.faults().runnerJammed[column] = true; break;
+    case Kind::DeadEncoder:
+        robot.faults().encoderDead[column] = true;
+        break;
+    case Kind::MotorOff:
+        robot.faults().motorDisconnected[column] = true;
+        break;
+    case Kind::Jam:
+        robot.faults().runnerJammed[column] = true;
+        break;
     }
 }
 
 struct Outcome {
-    double alarmMs = -1;        // from the fault to the tick that raised the alarm (-1: none)
-    double restMs = 0;          // from the fault to the faulty runner's rest (its last motion before the alarm)
-    double divergenceMm = 0;    // largest spread of the columns' deviation changes, fault to rest
-    std::string alarmLine;      // the Error:ALARM line
+    double alarmMs = -1;     // from the fault to the tick that raised the alarm (-1: none)
+    double restMs = 0;       // from the fault to the faulty runner's rest (its last motion before the alarm)
+    double divergenceMm = 0; // largest spread of the columns' deviation changes, fault to rest
+    std::string alarmLine;   // the Error:ALARM line
 };
 
 // Runs from the fault on, 1 ms at a time, until 0.5 s after the alarm (or `limitS` without one).
@@ -83,14 +91,15 @@ Outcome watch(Session& s, int column, double limitS) {
 // What the stall check's falling-behind look sees in a healthy run (a replica of StallGuard's, at
 // every kCheckTicks-th simulated millisecond): the largest growth of a column's error along its drive over
 // the last W of a row of looks in which it never shrank by more than a count and the runner never
-// went faster than at the row's first look and now is 2 counts a look slower, off the bed, the error outside T (and wherever it was). Its margin to StallGuard::kBehindQ4 is the margin.
+// went faster than at the row's first look and now is 2 counts a look slower, off the bed, the error outside T (and
+// wherever it was). Its margin to StallGuard::kBehindQ4 is the margin.
 struct BehindWatch {
     int ms = 0, row[3] = {0, 0, 0};
     double lastSp[3] = {0, 0, 0}, lastAlong[3] = {0, 0, 0}, rowSpeed[3] = {0, 0, 0};
     long lastPos[3] = {0, 0, 0};
     double history[3][delta::fw::StallGuard::kHistory] = {};
-    double largestCounts[3] = {0, 0, 0};     // the error outside T at the end (the check's condition)
-    double largestAnyCounts[3] = {0, 0, 0};  // the same wherever the error was
+    double largestCounts[3] = {0, 0, 0};    // the error outside T at the end (the check's condition)
+    double largestAnyCounts[3] = {0, 0, 0}; // the same wherever the error was
     void operator()(const delta::fw::Firmware& fw) {
         if (++ms % delta::fw::StallGuard::kCheckTicks != 0)
             return;
@@ -231,9 +240,10 @@ private slots:
             behind(fw);
         };
         QVERIFY2(s.home(), s.out.c_str());
-        const char* job[] = {"G1 X0 Y0 Z200 F360", "G1 X0 Y0 Z199.9 F6", "G1 X0 Y0 Z200 F6",  "G1 X30 Y-20 Z180 F30",
-                             "G1 X-30 Y20 Z180 F360", "G1 X-30 Y20 Z181 F60", "G1 X-30 Y20 Z180 F60", "G1 X0 Y0 Z150",
-                             "G1 X10 Y0 Z150 F30", "G1 X-10 Y0 Z150 F360", "G1 X0 Y0 Z100"};
+        const char* job[] = {"G1 X0 Y0 Z200 F360",   "G1 X0 Y0 Z199.9 F6",    "G1 X0 Y0 Z200 F6",
+                             "G1 X30 Y-20 Z180 F30", "G1 X-30 Y20 Z180 F360", "G1 X-30 Y20 Z181 F60",
+                             "G1 X-30 Y20 Z180 F60", "G1 X0 Y0 Z150",         "G1 X10 Y0 Z150 F30",
+                             "G1 X-10 Y0 Z150 F360", "G1 X0 Y0 Z100"};
         for (const char* line : job)
             QVERIFY2(contains(s.command(line, 120), "ok"), line);
         QVERIFY(contains(s.command("M400", 200), "ok"));
@@ -260,7 +270,8 @@ private slots:
               behind.largestCounts[0], behind.largestCounts[1], behind.largestCounts[2],
               delta::fw::StallGuard::kBehindQ4 / 16, behind.largestAnyCounts[0], behind.largestAnyCounts[1],
               behind.largestAnyCounts[2]);
-        QVERIFY(*std::max_element(behind.largestCounts, behind.largestCounts + 3) < delta::fw::StallGuard::kBehindQ4 / 16.0);
+        QVERIFY(*std::max_element(behind.largestCounts, behind.largestCounts + 3) <
+                delta::fw::StallGuard::kBehindQ4 / 16.0);
         QVERIFY2(!contains(s.out, "Error:"), s.out.c_str());
         QVERIFY(s.robot.firmware().alarm() == delta::portable::protocol::Alarm::None);
     }
@@ -288,7 +299,8 @@ private slots:
             for (int c = 0; c < 3; ++c) {
                 const int d = fw.duty(c);
                 const long p = fw.position(c);
-                const bool driven = (d >= d0 || d <= -d0) && std::fabs(fw.setpoint(c) - p) > t && fw.setpoint(c) != lastSp[c];
+                const bool driven =
+                    (d >= d0 || d <= -d0) && std::fabs(fw.setpoint(c) - p) > t && fw.setpoint(c) != lastSp[c];
                 streak[c] = p != last[c] || !driven ? 0 : streak[c] + 1;
                 longest[c] = std::max(longest[c], streak[c]);
                 last[c] = p;
@@ -319,9 +331,10 @@ private slots:
               behind.largestCounts[0], behind.largestCounts[1], behind.largestCounts[2],
               delta::fw::StallGuard::kBehindQ4 / 16, behind.largestAnyCounts[0], behind.largestAnyCounts[1],
               behind.largestAnyCounts[2]);
-        QVERIFY(*std::max_element(behind.largestCounts, behind.largestCounts + 3) < delta::fw::StallGuard::kBehindQ4 / 16.0);
+        QVERIFY(*std::max_element(behind.largestCounts, behind.largestCounts + 3) <
+                delta::fw::StallGuard::kBehindQ4 / 16.0);
         if (file == QLatin1String("thesis-drawing.gcode"))
-            QVERIFY(*std::max_element(longest, longest + 3) > fw.settings().stallMs);  // the case the bed window guards
+            QVERIFY(*std::max_element(longest, longest + 3) > fw.settings().stallMs); // the case the bed window guards
         QVERIFY2(!contains(s.out, "ALARM"), s.out.c_str());
         QVERIFY(s.robot.firmware().alarm() == delta::portable::protocol::Alarm::None);
     }

@@ -3,8 +3,8 @@
 #include <QtTest>
 
 #include <algorithm>
-#include <cmath>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstring>
 #include <string>
@@ -324,7 +324,7 @@ private slots:
     void dwellWaitingForMovesReportsBusy() {
         Rig rig;
         QVERIFY(rig.home());
-        rig.command("G1 X0 Y0 Z300 F600");  // a long move: over 5 s at the 6 mm/s limit
+        rig.command("G1 X0 Y0 Z300 F600"); // a long move: over 5 s at the 6 mm/s limit
         const size_t from = rig.hal.tx.size();
         rig.send("G4 P100\n");
         rig.run(4500);

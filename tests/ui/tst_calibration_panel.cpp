@@ -1,4 +1,5 @@
-// CalibrationPanel offscreen: editable targets, eq. 7.1/7.2 report from entered positions, plots, fit with refusal, save beside the profile, a run on the simulated robot.
+// CalibrationPanel offscreen: editable targets, eq. 7.1/7.2 report from entered positions, plots, fit with refusal,
+// save beside the profile, a run on the simulated robot.
 #include "ui/calibration/calibration_panel.h"
 
 #include "core/calibration/measurement_plan.h"
@@ -60,7 +61,7 @@ private slots:
     void targetsDefaultToTheThesisFiveAndAreEditable() {
         CalibrationPanel panel(nullptr, RobotProfile::thesisPrototype(), {});
         QCOMPARE(panel.targets(), defaultAccuracyTargets());
-        QVERIFY(!panel.runButton()->isEnabled());  // no robot
+        QVERIFY(!panel.runButton()->isEnabled()); // no robot
         panel.targetTable()->item(1, 2)->setText(QStringLiteral("90"));
         QCOMPARE(panel.targets()[1].z(), 90.0);
         panel.usePlan();
@@ -78,7 +79,7 @@ private slots:
         const AccuracyReport expected = accuracyReport(samples);
         for (int k = 0; k < 3; ++k)
             QVERIFY(std::abs(panel.report()->meanSquareMm2[k] - expected.meanSquareMm2[k]) < 1e-5);
-        QVERIFY(panel.report()->rmsMm > 0.5);  // a mm-sized perturbation shows
+        QVERIFY(panel.report()->rmsMm > 0.5); // a mm-sized perturbation shows
 
         // The plots hold every target and every reached point.
         const auto xy = panel.xyChart()->series(), xz = panel.xzChart()->series();
@@ -136,7 +137,7 @@ private slots:
         const RobotProfile nominal = RobotProfile::thesisPrototype();
         CalibrationPanel panel(nullptr, nominal, profilePath);
         std::vector<AccuracySample> samples = run(nominal, perturbed(), defaultAccuracyTargets());
-        samples.resize(3);  // 9 residuals for 12 parameters
+        samples.resize(3); // 9 residuals for 12 parameters
         panel.setResults(samples, std::vector<bool>(samples.size(), true));
         panel.calibrateNow();
         QVERIFY(!panel.lastFit()->accepted);
@@ -146,7 +147,8 @@ private slots:
         QVERIFY(panel.findChildren<QLabel*>().size() > 0);
         bool shown = false;
         for (const QLabel* l : panel.findChildren<QLabel*>())
-            shown = shown || l->text().contains(QStringLiteral("Refused: 12 parameters need more than 4 measured points"));
+            shown =
+                shown || l->text().contains(QStringLiteral("Refused: 12 parameters need more than 4 measured points"));
         QVERIFY(shown);
     }
 

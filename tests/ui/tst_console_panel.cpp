@@ -41,8 +41,7 @@ private slots:
         device::SimTransport::Options options;
         options.speed = 4;
         QVERIFY(session_->connectTransport(std::make_unique<device::SimTransport>(options)).ok());
-        QVERIFY(QTest::qWaitFor([this] { return session_->state() == device::RobotState::Idle; },
-                                20000));
+        QVERIFY(QTest::qWaitFor([this] { return session_->state() == device::RobotState::Idle; }, 20000));
     }
 
     void typedCommandIsSentAndAnswered() {
@@ -50,8 +49,7 @@ private slots:
         QTest::keyClick(panel_->commandEdit(), Qt::Key_Return);
         QVERIFY(panel_->commandEdit()->text().isEmpty());
         QVERIFY(QTest::qWaitFor([this] { return showsSent(QStringLiteral("M119")); }, 3000));
-        QVERIFY(QTest::qWaitFor(
-            [this] { return shows(QStringLiteral("Reporting endstop status")); }, 5000));
+        QVERIFY(QTest::qWaitFor([this] { return shows(QStringLiteral("Reporting endstop status")); }, 5000));
     }
 
     void filterShowsOnlyMatchingLines() {
@@ -102,9 +100,8 @@ private slots:
         // Motion before homing is refused by the firmware (or by the session) with the reason.
         QTest::keyClicks(panel_->commandEdit(), QStringLiteral("G1 X10 Y0 Z100 F600"));
         QTest::keyClick(panel_->commandEdit(), Qt::Key_Return);
-        QVERIFY(QTest::qWaitFor(
-            [this] { return shows(QStringLiteral("home")) || shows(QStringLiteral("G28")); },
-            5000));
+        QVERIFY(
+            QTest::qWaitFor([this] { return shows(QStringLiteral("home")) || shows(QStringLiteral("G28")); }, 5000));
     }
 };
 

@@ -41,8 +41,7 @@ private slots:
         QCOMPARE(sel.size(), 2);
         bool sawError = false, sawRunning = false;
         for (const auto& s : sel) {
-            if (s.cursor.blockNumber() == 3 &&
-                s.format.underlineStyle() == QTextCharFormat::WaveUnderline)
+            if (s.cursor.blockNumber() == 3 && s.format.underlineStyle() == QTextCharFormat::WaveUnderline)
                 sawError = true;
             if (s.cursor.blockNumber() == 1)
                 sawRunning = true;

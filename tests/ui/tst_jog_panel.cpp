@@ -82,8 +82,8 @@ private slots:
                  qPrintable(counts->text()));
         const auto lamps = panel_->findChildren<ui::Lamp*>();
         QCOMPARE(lamps.size(), 3);
-        QTRY_VERIFY_WITH_TIMEOUT(std::all_of(lamps.begin(), lamps.end(), [](const ui::Lamp* l) { return l->isKnown(); }),
-                                 5000);
+        QTRY_VERIFY_WITH_TIMEOUT(
+            std::all_of(lamps.begin(), lamps.end(), [](const ui::Lamp* l) { return l->isKnown(); }), 5000);
         QVERIFY(session_->home().ok());
         QVERIFY(QTest::qWaitFor([this] { return session_->homed() == 1; }, 60000));
         QVERIFY(waitIdle());
@@ -120,10 +120,8 @@ private slots:
         QTest::keyClick(focused(), Qt::Key(key));
         QVERIFY(waitIdle());
         const Eigen::Vector3d moved = pos() - before;
-        QVERIFY2(
-            (moved - Eigen::Vector3d(dx, dy, dz)).norm() < 0.04, // two encoder counts
-            qPrintable(
-                QStringLiteral("moved %1 %2 %3").arg(moved.x()).arg(moved.y()).arg(moved.z())));
+        QVERIFY2((moved - Eigen::Vector3d(dx, dy, dz)).norm() < 0.04, // two encoder counts
+                 qPrintable(QStringLiteral("moved %1 %2 %3").arg(moved.x()).arg(moved.y()).arg(moved.z())));
     }
 
     void keysDoNotJogWhileAnEditorHasFocus() {

@@ -50,8 +50,7 @@ private:
             window_->connectionPanel()->toggleConnection();
         QVERIFY(QTest::qWaitFor([this] { return session_->state() == State::Idle; }, 20000));
         window_->jogPanel()->homeAction()->trigger();
-        QVERIFY(QTest::qWaitFor(
-            [this] { return session_->homed() == 1 && session_->state() == State::Idle; }, 60000));
+        QVERIFY(QTest::qWaitFor([this] { return session_->homed() == 1 && session_->state() == State::Idle; }, 60000));
     }
     void drag(ui::SketchCanvas* c, QPointF a, QPointF b) {
         QTest::mousePress(c->viewport(), Qt::LeftButton, {}, c->toView(a));
@@ -110,9 +109,8 @@ private slots:
 
         ui::GcodePanel* gp = window_->gcodePanel();
         gp->generateAction()->trigger();
-        QVERIFY2(
-            gp->errorList()->count() == 0,
-            qPrintable(gp->errorList()->count() ? gp->errorList()->item(0)->text() : QString()));
+        QVERIFY2(gp->errorList()->count() == 0,
+                 qPrintable(gp->errorList()->count() ? gp->errorList()->item(0)->text() : QString()));
         QVERIFY(gp->text().contains(QLatin1String("G1")));
         QSignalSpy finished(streamer_.get(), &device::JobStreamer::finished);
         QSignalSpy progressed(streamer_.get(), &device::JobStreamer::progressed);
@@ -163,9 +161,7 @@ private slots:
         QCOMPARE(streamer_->progress().commandsDone, done);
         QCOMPARE(session_->state(), State::Alarm);
         QVERIFY(streamer_->progress().fraction() < 0.9);
-        QVERIFY(window_->findChild<QLabel*>(QStringLiteral("statusAlarm"))
-                    ->text()
-                    .contains(QLatin1String("ALARM")));
+        QVERIFY(window_->findChild<QLabel*>(QStringLiteral("statusAlarm"))->text().contains(QLatin1String("ALARM")));
     }
 
     // Validate (F6) answers a good job too, in the panel and in the status bar, with the robot

@@ -1,4 +1,5 @@
-// Tests of the PID panel on the plant model (offscreen): gains, two overlaid step runs with metrics, CSV/PNG export, autotune and one-click apply.
+// Tests of the PID panel on the plant model (offscreen): gains, two overlaid step runs with metrics, CSV/PNG export,
+// autotune and one-click apply.
 #include "device/pid_tuning.h"
 #include "ui/pid/pid_panel.h"
 
@@ -48,10 +49,11 @@ void TstPidPanel::gainsAreUnknownUntilReported() {
     QSignalSpy runs(&panel, &PidPanel::runAdded);
     QSignalSpy status(&panel, &PidPanel::status);
     panel.addBackend(&backend);
-    panel.setEditedGains({-1, -1, -1});  // as if the backend had not answered yet
+    panel.setEditedGains({-1, -1, -1}); // as if the backend had not answered yet
     QTest::mouseClick(panel.stepButton(), Qt::LeftButton);
     QVERIFY(!status.isEmpty());
-    QVERIFY2(status.last().at(0).toString().contains(QLatin1String("not been read")), qPrintable(status.last().at(0).toString()));
+    QVERIFY2(status.last().at(0).toString().contains(QLatin1String("not been read")),
+             qPrintable(status.last().at(0).toString()));
     // Once the backend reports them they are shown.
     QTRY_VERIFY_WITH_TIMEOUT(panel.editedGains().kp >= 0, 2000);
     QVERIFY(panel.editedGains().ki >= 0 && panel.editedGains().kd >= 0);
@@ -67,12 +69,13 @@ void TstPidPanel::runKeepsTheGainsItStartedWith() {
     QSignalSpy spy(&panel, &PidPanel::runAdded);
     panel.setEditedGains({0.7, 0.002, 0.25});
     QTest::mouseClick(panel.stepButton(), Qt::LeftButton);
-    QVERIFY(!panel.stepButton()->isEnabled());  // still running
+    QVERIFY(!panel.stepButton()->isEnabled()); // still running
     panel.setEditedGains({3.0, 9.0, 0.5});
     QVERIFY(spy.wait(20000));
     QCOMPARE(panel.runs().size(), std::size_t(1));
     QCOMPARE(panel.runs()[0].gains, (control::PidGains{0.7, 0.002, 0.25}));
-    QVERIFY2(panel.runs()[0].label.contains(QStringLiteral("Kp 0.7 Ki 0.002 Kd 0.25")), qPrintable(panel.runs()[0].label));
+    QVERIFY2(panel.runs()[0].label.contains(QStringLiteral("Kp 0.7 Ki 0.002 Kd 0.25")),
+             qPrintable(panel.runs()[0].label));
 }
 
 void TstPidPanel::twoRunsOverlaid() {
@@ -94,14 +97,14 @@ void TstPidPanel::twoRunsOverlaid() {
     QStringList visibleLegend;
     for (QLegendMarker* m : panel.responseChart()->legend()->markers()) {
         if (m->label() == QStringLiteral("set point"))
-            QVERIFY(!m->isVisible());  // one legend entry per run
+            QVERIFY(!m->isVisible()); // one legend entry per run
         else
             visibleLegend << m->label();
     }
     QCOMPARE(visibleLegend.size(), 2);
     QVERIFY(visibleLegend[0].contains(QStringLiteral("Kp 0.5 Ki 0.001 Kd 0.3")));
     QVERIFY(visibleLegend[1].contains(QStringLiteral("Kp 1.2 Ki 4 Kd 0.02")));
-    QCOMPARE(panel.controlChart()->series().size(), 4);  // error and output per run
+    QCOMPARE(panel.controlChart()->series().size(), 4); // error and output per run
     // The plotted position is the record.
     auto* pos = qobject_cast<QLineSeries*>(series[2]);
     QVERIFY(pos);
@@ -135,7 +138,8 @@ void TstPidPanel::exportCsvAndPng() {
     QFile f(csv);
     QVERIFY(f.open(QIODevice::ReadOnly | QIODevice::Text));
     const QStringList lines = QString::fromUtf8(f.readAll()).split('\n', Qt::SkipEmptyParts);
-    QCOMPARE(lines.first(), QStringLiteral("run,column,kp,ki,kd,time_s,setpoint_counts,position_counts,error_counts,output_pwm"));
+    QCOMPARE(lines.first(),
+             QStringLiteral("run,column,kp,ki,kd,time_s,setpoint_counts,position_counts,error_counts,output_pwm"));
     const std::size_t samples = panel.runs()[0].record.size() + panel.runs()[1].record.size();
     QCOMPARE(std::size_t(lines.size() - 1), samples);
     const QStringList last = lines.last().split(',');
@@ -157,7 +161,7 @@ void TstPidPanel::exportCsvAndPng() {
 
 void TstPidPanel::autotuneSuggestsAndApplies() {
     OfflinePidTuning backend;
-    backend.setReplaySpeed(8.0);  // the live plot grows eight times faster than real time
+    backend.setReplaySpeed(8.0); // the live plot grows eight times faster than real time
     PidPanel panel;
     panel.addBackend(&backend);
     panel.show();
@@ -168,7 +172,7 @@ void TstPidPanel::autotuneSuggestsAndApplies() {
     QTest::mouseClick(panel.autotuneButton(), Qt::LeftButton);
     QVERIFY2(done.count() == 1 || done.wait(30000),
              failed.isEmpty() ? "no result, no failure" : qPrintable(failed.last().at(0).toString()));
-    QVERIFY(live.count() >= 3);  // the oscillation arrived in several pieces
+    QVERIFY(live.count() >= 3); // the oscillation arrived in several pieces
     QVERIFY(panel.autotuneSampleCount() > 1000);
     QVERIFY(panel.lastAutotune());
     const control::RelayAnalysis a = *panel.lastAutotune();

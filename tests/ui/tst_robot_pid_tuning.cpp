@@ -1,7 +1,8 @@
-// RobotPidTuning against the in-process simulated robot: refusals, gains round trip (M301), a step on column A (M1101) with sane metrics, relay autotune (M303), two step runs through the panel.
+// RobotPidTuning against the in-process simulated robot: refusals, gains round trip (M301), a step on column A (M1101)
+// with sane metrics, relay autotune (M303), two step runs through the panel.
 #include "device/pid_tuning.h"
-#include "ui/pid/pid_panel.h"
 #include "device/robot_pid_tuning.h"
+#include "ui/pid/pid_panel.h"
 
 #include "device/robot_session.h"
 #include "device/sim_transport.h"
@@ -21,8 +22,8 @@
 
 using namespace delta;
 using delta::device::PidTuning;
-using delta::ui::PidPanel;
 using delta::device::RobotPidTuning;
+using delta::ui::PidPanel;
 using State = delta::device::RobotState;
 
 Q_DECLARE_METATYPE(std::vector<double>)
@@ -34,7 +35,9 @@ private:
 
     bool waitIdle(int timeoutMs = 60000) {
         return QTest::qWaitFor(
-            [this] { return session_->state() == State::Idle && session_->protocol() && session_->protocol()->isIdle(); },
+            [this] {
+                return session_->state() == State::Idle && session_->protocol() && session_->protocol()->isIdle();
+            },
             timeoutMs);
     }
     // The gains the firmware reports for `column` after a fresh M301 C<column>.
@@ -64,7 +67,7 @@ private slots:
         qRegisterMetaType<std::vector<double>>();
         session_ = std::make_unique<device::RobotSession>(RobotProfile::thesisPrototype());
         device::SimTransport::Options options;
-        options.speed = 4;  // simulated seconds per second: the suite stays short
+        options.speed = 4; // simulated seconds per second: the suite stays short
         QVERIFY(session_->connectTransport(std::make_unique<device::SimTransport>(options)).ok());
         QVERIFY(QTest::qWaitFor([this] { return session_->state() == State::Idle; }, 20000));
     }
@@ -81,7 +84,8 @@ private slots:
         away.saveGains();
         QCOMPARE(awayFailed.count(), 4);
         for (const auto& args : awayFailed)
-            QVERIFY2(args.at(0).toString().contains(QStringLiteral("not connected")), qPrintable(args.at(0).toString()));
+            QVERIFY2(args.at(0).toString().contains(QStringLiteral("not connected")),
+                     qPrintable(args.at(0).toString()));
         QCOMPARE(awaySteps.count(), 0);
 
         // Connected but not homed: the firmware's refusal, as failed(reason).
@@ -91,7 +95,8 @@ private slots:
         QSignalSpy steps(&backend, &PidTuning::stepFinished);
         backend.runStep(0, 600, 1.0);
         QVERIFY(failed.count() == 1 || failed.wait(20000));
-        QVERIFY2(failed.first().at(0).toString().contains(QStringLiteral("homed")), qPrintable(failed.first().at(0).toString()));
+        QVERIFY2(failed.first().at(0).toString().contains(QStringLiteral("homed")),
+                 qPrintable(failed.first().at(0).toString()));
         QVERIFY(!backend.busy());
         QVERIFY(waitIdle());
         // The session now knows: the next refusal comes before anything is sent.
@@ -105,7 +110,7 @@ private slots:
         QVERIFY(failed.last().at(0).toString().contains(QStringLiteral("column 5")));
         QCOMPARE(steps.count(), 0);
 
-        QVERIFY(homedAndParked());  // for the tests after this one
+        QVERIFY(homedAndParked()); // for the tests after this one
     }
 
     void applyThenRequestRoundTrips() {
@@ -181,11 +186,12 @@ private slots:
         QVERIFY(std::abs(record.setPoint.front() - kStep - record.position.front()) < 20);
         const auto m = control::stepMetrics(record);
         QVERIFY(m);
-        qInfo("step %g counts on A, Kp 12 Ki 60 Kd 0.3: rise %.4f s, overshoot %.2f %%, settling %s s, ss error %.1f counts, "
+        qInfo("step %g counts on A, Kp 12 Ki 60 Kd 0.3: rise %.4f s, overshoot %.2f %%, settling %s s, ss error %.1f "
+              "counts, "
               "IAE %.2f counts·s, final %.1f (from %.1f)",
               kStep, m->riseTimeS.value_or(-1), m->overshootPct,
-              m->settlingTimeS ? qPrintable(QString::number(*m->settlingTimeS, 'f', 4)) : "none",
-              m->steadyStateError, m->iae, m->finalValue, m->initialValue);
+              m->settlingTimeS ? qPrintable(QString::number(*m->settlingTimeS, 'f', 4)) : "none", m->steadyStateError,
+              m->iae, m->finalValue, m->initialValue);
         QVERIFY(m->riseTimeS);
         QVERIFY(*m->riseTimeS > 0.1 && *m->riseTimeS < 1.5);
         QVERIFY(m->overshootPct >= 0 && m->overshootPct < 50);
@@ -209,8 +215,8 @@ private slots:
         QVERIFY2(done.wait(120000), failed.isEmpty() ? "" : qPrintable(failed.last().at(0).toString()));
         QCOMPARE(failed.count(), 0);
         const auto a = qvariant_cast<control::RelayAnalysis>(done.first().at(1));
-        qInfo("M303 on A (S150 H5 N8): Ku %.4f PWM/count, Tu %.4f s, amplitude %.1f counts; %lld live samples",
-              a.ku, a.tuS, a.amplitude, static_cast<long long>(samples.count()));
+        qInfo("M303 on A (S150 H5 N8): Ku %.4f PWM/count, Tu %.4f s, amplitude %.1f counts; %lld live samples", a.ku,
+              a.tuS, a.amplitude, static_cast<long long>(samples.count()));
         QVERIFY(a.ku > 0 && a.tuS > 0.01 && a.tuS < 5 && a.amplitude > 0);
         // Ku = 4h / (π a) (Åström–Hägglund), as the firmware computed it.
         // (the amplitude comes with one decimal)
@@ -228,7 +234,7 @@ private slots:
             const auto y = qvariant_cast<std::vector<double>>(s.at(2));
             QCOMPARE(t.size(), std::size_t(1));
             QVERIFY(t[0] > lastT);
-            if (lastT >= 0)  // 20 ms apart; a sample dropped on a full output is rare
+            if (lastT >= 0) // 20 ms apart; a sample dropped on a full output is rare
                 QVERIFY2(t[0] - lastT < 0.0205 * 3, qPrintable(QString::number(t[0] - lastT)));
             lastT = t[0];
             minY = std::min(minY, y[0]);

@@ -45,8 +45,7 @@ private slots:
         QCOMPARE(b.shapes().size(), 4);
         QCOMPARE(b.heights(), (SketchHeights{12, 30}));
         QCOMPARE(b.shapes()[0].kind, ShapeKind::Rectangle);
-        QCOMPARE(b.shapes()[0].points.value(0),
-                 QPointF(-10, -5)); // normalised: lower-left corner first
+        QCOMPARE(b.shapes()[0].points.value(0), QPointF(-10, -5)); // normalised: lower-left corner first
         QCOMPARE(b.shapes()[0].points.value(1), QPointF(20, 10));
         QCOMPARE(b.shapes()[1].kind, ShapeKind::Circle);
         QCOMPARE(b.shapes()[2].closed, true);

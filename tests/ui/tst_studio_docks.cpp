@@ -1,4 +1,6 @@
-// The application's PID and calibration docks in the window on the in-process simulated robot: the robot is the PID target while connected; an accuracy run of the thesis' five targets fills the measured positions from the plant's true geometry and shows the report.
+// The application's PID and calibration docks in the window on the in-process simulated robot: the robot is the PID
+// target while connected; an accuracy run of the thesis' five targets fills the measured positions from the plant's
+// true geometry and shows the report.
 #include "app/studio/docks.h"
 
 #include "core/calibration/accuracy.h"
@@ -89,7 +91,8 @@ private slots:
         QVERIFY2(calib->report()->rmsMm < 0.3, qPrintable(QString::number(calib->report()->rmsMm)));
         bool shown = false;
         for (const QLabel* l : calib->findChildren<QLabel*>())
-            shown = shown || (l->isVisible() && l->text().startsWith(QStringLiteral("Mean square (eq. 7.2) over 5 points")));
+            shown = shown ||
+                    (l->isVisible() && l->text().startsWith(QStringLiteral("Mean square (eq. 7.2) over 5 points")));
         QVERIFY(shown);
         QVERIFY(calib->statusText().contains(QStringLiteral("true position")));
     }
@@ -115,7 +118,7 @@ private slots:
         }
         QCOMPARE(pid->runsOfColumn(0).size(), std::size_t(2));
         QCOMPARE(pid->metricsTable()->rowCount(), 2);
-        QCOMPARE(pid->responseChart()->series().size(), 4);  // position and set point per run
+        QCOMPARE(pid->responseChart()->series().size(), 4); // position and set point per run
         if (qEnvironmentVariableIsSet("DELTA_SCREENSHOT_DIR")) {
             const QString dir = qEnvironmentVariable("DELTA_SCREENSHOT_DIR");
             QVERIFY(window_->grab().save(dir + QStringLiteral("/window-pid.png")));

@@ -1,4 +1,5 @@
-// CalibrationPanel: arranges the accuracy test and the fit; the arithmetic is core/calibration, the robot is device::RobotSession.
+// CalibrationPanel: arranges the accuracy test and the fit; the arithmetic is core/calibration, the robot is
+// device::RobotSession.
 #include "ui/calibration/calibration_panel.h"
 
 #include "core/calibration/measurement_plan.h"
@@ -188,8 +189,8 @@ void CalibrationPanel::buildUi() {
     resultTable_ = new QTableWidget(0, kResultColumns);
     resultTable_->setObjectName(QStringLiteral("calibrationResults"));
     resultTable_->setHorizontalHeaderLabels({tr("target X"), tr("target Y"), tr("target Z"), tr("set A"), tr("set B"),
-                                             tr("set C"), tr("count A"), tr("count B"), tr("count C"),
-                                             tr("measured X"), tr("measured Y"), tr("measured Z")});
+                                             tr("set C"), tr("count A"), tr("count B"), tr("count C"), tr("measured X"),
+                                             tr("measured Y"), tr("measured Z")});
     resultTable_->verticalHeader()->setDefaultSectionSize(22);
     resultTable_->setToolTip(tr("Enter the measured positions in the last three columns"));
     connect(resultTable_, &QTableWidget::itemChanged, this, &CalibrationPanel::recompute);
@@ -281,14 +282,18 @@ void CalibrationPanel::setTargets(const std::vector<Eigen::Vector3d>& targets) {
     }
 }
 
-void CalibrationPanel::resetTargets() { setTargets(defaultAccuracyTargets()); }
+void CalibrationPanel::resetTargets() {
+    setTargets(defaultAccuracyTargets());
+}
 
 void CalibrationPanel::usePlan() {
     setTargets(measurementPlan(profile_));
     setStatus(tr("%1 calibration points, spread over the workspace").arg(targetTable_->rowCount()));
 }
 
-void CalibrationPanel::setTrueGeometry(std::optional<RobotProfile> truth) { truth_ = std::move(truth); }
+void CalibrationPanel::setTrueGeometry(std::optional<RobotProfile> truth) {
+    truth_ = std::move(truth);
+}
 
 void CalibrationPanel::setStatus(const QString& text) {
     status_->setMessage(text);
@@ -353,7 +358,8 @@ void CalibrationPanel::recompute() {
     reportTable_->setRowCount(0);
     if (s.empty()) {
         report_.reset();
-        reportLabel_->setText(tr("Enter the measured positions (or run on the simulated robot with its true geometry)."));
+        reportLabel_->setText(
+            tr("Enter the measured positions (or run on the simulated robot with its true geometry)."));
         updatePlots(s);
         return;
     }
@@ -443,8 +449,8 @@ void CalibrationPanel::failRun(const QString& why) {
 }
 
 void CalibrationPanel::nextTarget() {
-    const bool settled = session_->state() == device::RobotState::Idle && session_->protocol() &&
-                         session_->protocol()->isIdle();
+    const bool settled =
+        session_->state() == device::RobotState::Idle && session_->protocol() && session_->protocol()->isIdle();
     if (!settled)
         return;
     if (moving_) {
@@ -477,7 +483,7 @@ void CalibrationPanel::nextTarget() {
     if (session_->homed() != 1) {
         if (const device::Result r = session_->home(); !r)
             return failRun(r.message());
-        return;  // continue when idle again
+        return; // continue when idle again
     }
     const Eigen::Vector3d t = runTargets_[runIndex_];
     moving_ = true;

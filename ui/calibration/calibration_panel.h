@@ -1,4 +1,5 @@
-// CalibrationPanel: accuracy test (targets, run, measured positions, eq. 7.1/7.2 report, XY/XZ plots) and the geometry fit with its refusals.
+// CalibrationPanel: accuracy test (targets, run, measured positions, eq. 7.1/7.2 report, XY/XZ plots) and the geometry
+// fit with its refusals.
 #pragma once
 
 #include "core/calibration/accuracy.h"
@@ -40,8 +41,8 @@ public:
     // ---- targets ----
     std::vector<Eigen::Vector3d> targets() const;
     void setTargets(const std::vector<Eigen::Vector3d>& targets);
-    void resetTargets();  // the five of thesis §7.1
-    void usePlan();       // ≤ 15 well-spread points (measurementPlan) for a calibration run
+    void resetTargets(); // the five of thesis §7.1
+    void usePlan();      // ≤ 15 well-spread points (measurementPlan) for a calibration run
 
     // On deltasim: the plant's true geometry (a --dump-params file), so that a run fills the
     // measured positions with the true effector position. Cleared: the user types them.
@@ -51,7 +52,7 @@ public:
     // ---- results (one row per target that was run or entered) ----
     // Sets the results to these samples (counts and set points; measured when hasMeasured).
     void setResults(const std::vector<AccuracySample>& samples, const std::vector<bool>& hasMeasured);
-    std::vector<AccuracySample> samples() const;  // rows with every measured cell filled
+    std::vector<AccuracySample> samples() const; // rows with every measured cell filled
     const std::optional<AccuracyReport>& report() const { return report_; }
 
     // ---- calibration ----
@@ -71,9 +72,9 @@ public:
 
 public slots:
     void runTargets();
-    void recompute();   // report and plots from the result table
+    void recompute(); // report and plots from the result table
     void calibrateNow();
-    bool saveCalibrated();  // writes calibratedProfilePath(profilePath); false with the reason in the status
+    bool saveCalibrated(); // writes calibratedProfilePath(profilePath); false with the reason in the status
 
 signals:
     void runFinished();
@@ -105,10 +106,10 @@ private:
     QPushButton* run_ = nullptr;
     QPushButton* calibrate_ = nullptr;
     QPushButton* save_ = nullptr;
-    std::array<QCheckBox*, 4> kindBoxes_{};  // axis (X and Y), height, link, counts per mm
+    std::array<QCheckBox*, 4> kindBoxes_{}; // axis (X and Y), height, link, counts per mm
     QChart* xyChart_ = nullptr;
     QChart* xzChart_ = nullptr;
-    std::array<QScatterSeries*, 4> series_{};  // XY targets, XY reached, XZ targets, XZ reached
+    std::array<QScatterSeries*, 4> series_{}; // XY targets, XY reached, XZ targets, XZ reached
 
     // A run in progress.
     std::vector<Eigen::Vector3d> runTargets_;

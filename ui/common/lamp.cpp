@@ -49,8 +49,7 @@ void Lamp::paintEvent(QPaintEvent*) {
         p.setPen(QPen(QColor(0x90, 0x90, 0x90), 1, Qt::DashLine));
     p.drawEllipse(dot);
     p.setPen(palette().color(QPalette::WindowText));
-    p.drawText(QRect(d + 6, 0, width() - d - 6, height()), Qt::AlignVCenter | Qt::AlignLeft,
-               label_);
+    p.drawText(QRect(d + 6, 0, width() - d - 6, height()), Qt::AlignVCenter | Qt::AlignLeft, label_);
 }
 
 } // namespace delta::ui

@@ -10,7 +10,7 @@ class Lamp : public QWidget {
     Q_OBJECT
 public:
     explicit Lamp(const QString& label, QWidget* parent = nullptr);
-    void setOn(bool on);  // also makes the state known
+    void setOn(bool on); // also makes the state known
     bool isOn() const { return on_; }
     // Nothing reported yet (or no longer valid): drawn hollow and grey, never as 'off'.
     void setUnknown();

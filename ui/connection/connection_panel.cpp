@@ -21,8 +21,8 @@ namespace delta::ui {
 ConnectionPanel::ConnectionPanel(device::RobotSession* session, QWidget* parent)
     : QWidget(parent), session_(session), ports_(new QComboBox(this)), baud_(new QComboBox(this)),
       refresh_(new QPushButton(tr("Refresh"), this)), connectButton_(new QPushButton(this)),
-      clearButton_(new QPushButton(tr("Clear alarm"), this)), status_(new QLabel(this)),
-      firmware_(new QLabel(this)), error_(new QLabel(this)) {
+      clearButton_(new QPushButton(tr("Clear alarm"), this)), status_(new QLabel(this)), firmware_(new QLabel(this)),
+      error_(new QLabel(this)) {
     setObjectName(QStringLiteral("connectionPanel"));
     ports_->setObjectName(QStringLiteral("portCombo"));
     ports_->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
@@ -161,13 +161,11 @@ void ConnectionPanel::updateState() {
     const bool alarm = state == device::RobotState::Alarm;
     clearButton_->setEnabled(!disconnected);
     clearAlarm_->setEnabled(!disconnected);
-    clearButton_->setStyleSheet(alarm ? QStringLiteral("font-weight: bold; color: #b01818;")
-                                      : QString());
+    clearButton_->setStyleSheet(alarm ? QStringLiteral("font-weight: bold; color: #b01818;") : QString());
     status_->setText(
         disconnected
             ? tr("Not connected")
-            : tr("Connected to %1")
-                  .arg(session_->transport() ? session_->transport()->description() : QString()));
+            : tr("Connected to %1").arg(session_->transport() ? session_->transport()->description() : QString()));
     const device::FirmwareInfo& fw = session_->firmware();
     firmware_->setText(disconnected || fw.firmwareName.isEmpty()
                            ? QString()

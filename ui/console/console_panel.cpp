@@ -17,10 +17,9 @@
 namespace delta::ui {
 
 ConsolePanel::ConsolePanel(device::RobotSession* session, QWidget* parent)
-    : QWidget(parent), session_(session), view_(new QPlainTextEdit(this)),
-      filter_(new QLineEdit(this)),
-      hideReports_(new QCheckBox(tr("Hide ok and routine reports"), this)),
-      entry_(new QLineEdit(this)), send_(new QPushButton(tr("Send"), this)) {
+    : QWidget(parent), session_(session), view_(new QPlainTextEdit(this)), filter_(new QLineEdit(this)),
+      hideReports_(new QCheckBox(tr("Hide ok and routine reports"), this)), entry_(new QLineEdit(this)),
+      send_(new QPushButton(tr("Send"), this)) {
     setObjectName(QStringLiteral("consolePanel"));
     view_->setReadOnly(true);
     view_->setFont(QFontDatabase::systemFont(QFontDatabase::FixedFont));

@@ -22,13 +22,11 @@ private:
 };
 } // namespace
 
-GcodeEditor::GcodeEditor(QWidget* parent)
-    : QPlainTextEdit(parent), lineNumberArea_(new LineNumberArea(this)) {
+GcodeEditor::GcodeEditor(QWidget* parent) : QPlainTextEdit(parent), lineNumberArea_(new LineNumberArea(this)) {
     setFont(QFontDatabase::systemFont(QFontDatabase::FixedFont));
     setLineWrapMode(QPlainTextEdit::NoWrap);
     setTabChangesFocus(false);
-    connect(this, &QPlainTextEdit::blockCountChanged, this,
-            &GcodeEditor::updateLineNumberAreaWidth);
+    connect(this, &QPlainTextEdit::blockCountChanged, this, &GcodeEditor::updateLineNumberAreaWidth);
     connect(this, &QPlainTextEdit::updateRequest, this, &GcodeEditor::updateLineNumberArea);
     connect(this, &QPlainTextEdit::cursorPositionChanged, this, &GcodeEditor::refreshSelections);
     updateLineNumberAreaWidth();
@@ -74,11 +72,9 @@ void GcodeEditor::paintLineNumberArea(QPaintEvent* event) {
                 painter.fillRect(0, top, 4, bottom - top, QColor(0xd0, 0x30, 0x30));
             if (number == executingLine_)
                 painter.fillRect(0, top, w, bottom - top, QColor(0x9c, 0xd6, 0x8f));
-            painter.setPen(errorLines_.contains(number)
-                               ? QColor(0xc0, 0x20, 0x20)
-                               : palette().color(QPalette::PlaceholderText));
-            painter.drawText(0, top, w - 4, fontMetrics().height(), Qt::AlignRight,
-                             QString::number(number));
+            painter.setPen(errorLines_.contains(number) ? QColor(0xc0, 0x20, 0x20)
+                                                        : palette().color(QPalette::PlaceholderText));
+            painter.drawText(0, top, w - 4, fontMetrics().height(), Qt::AlignRight, QString::number(number));
         }
         block = block.next();
         top = bottom;
@@ -98,8 +94,7 @@ void GcodeEditor::setExecutingLine(int line) {
             // Keep the running line in view without moving the user's cursor.
             const QRectF r = blockBoundingGeometry(block).translated(contentOffset());
             if (r.top() < 0 || r.bottom() > viewport()->height()) {
-                const int target =
-                    qMax(0, line - 1 - viewport()->height() / qMax(1, fontMetrics().height()) / 2);
+                const int target = qMax(0, line - 1 - viewport()->height() / qMax(1, fontMetrics().height()) / 2);
                 verticalScrollBar()->setValue(target);
             }
         }
@@ -118,8 +113,7 @@ void GcodeEditor::goToLine(int line, int column) {
     if (!block.isValid())
         return;
     QTextCursor c(block);
-    c.movePosition(QTextCursor::Right, QTextCursor::MoveAnchor,
-                   qBound(0, column, block.length() - 1));
+    c.movePosition(QTextCursor::Right, QTextCursor::MoveAnchor, qBound(0, column, block.length() - 1));
     setTextCursor(c);
     centerCursor();
     setFocus();

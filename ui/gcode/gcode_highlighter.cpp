@@ -26,8 +26,7 @@ void GcodeHighlighter::highlightBlock(const QString& text) {
     else
         setFormat(int(end), int(text.size() - end), comment_);
     const QString code = text.left(end);
-    for (qsizetype open = code.indexOf(QLatin1Char('(')); open >= 0;
-         open = code.indexOf(QLatin1Char('('), open + 1)) {
+    for (qsizetype open = code.indexOf(QLatin1Char('(')); open >= 0; open = code.indexOf(QLatin1Char('('), open + 1)) {
         qsizetype close = code.indexOf(QLatin1Char(')'), open);
         if (close < 0)
             close = code.size() - 1;
@@ -44,8 +43,7 @@ void GcodeHighlighter::highlightBlock(const QString& text) {
             f = &motion_;
         else if (letter == QLatin1Char('M'))
             f = &machine_;
-        else if (letter == QLatin1Char('X') || letter == QLatin1Char('Y') ||
-                 letter == QLatin1Char('Z'))
+        else if (letter == QLatin1Char('X') || letter == QLatin1Char('Y') || letter == QLatin1Char('Z'))
             f = &axis_;
         else if (letter == QLatin1Char('F'))
             f = &feed_;

@@ -28,7 +28,9 @@
 namespace delta::ui {
 
 namespace {
-QString formatDuration(double seconds) { return QString::fromStdString(delta::formatDuration(seconds)); }
+QString formatDuration(double seconds) {
+    return QString::fromStdString(delta::formatDuration(seconds));
+}
 } // namespace
 
 GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* streamer, SketchModel* sketch,
@@ -47,25 +49,20 @@ GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* strea
     progress_->setValue(0);
     progress_->setFormat(QStringLiteral("%p%"));
 
-    const auto make = [this](const QString& text, const QKeySequence& key, const QString& name,
-                             const QString& tip) {
+    const auto make = [this](const QString& text, const QKeySequence& key, const QString& name, const QString& tip) {
         auto* a = new QAction(text, this);
         a->setObjectName(name);
         a->setShortcut(key);
-        a->setToolTip(tip + QStringLiteral(" (") + key.toString(QKeySequence::NativeText) +
-                      QLatin1Char(')'));
+        a->setToolTip(tip + QStringLiteral(" (") + key.toString(QKeySequence::NativeText) + QLatin1Char(')'));
         return a;
     };
-    generate_ = make(tr("&Generate from sketch"), QKeySequence(tr("F5")),
-                     QStringLiteral("actionGenerate"), tr("Generate G-code from the sketch"));
+    generate_ = make(tr("&Generate from sketch"), QKeySequence(tr("F5")), QStringLiteral("actionGenerate"),
+                     tr("Generate G-code from the sketch"));
     validate_ = make(tr("&Validate"), QKeySequence(tr("F6")), QStringLiteral("actionValidate"),
                      tr("Check the G-code against the robot's workspace"));
-    run_ = make(tr("&Run job"), QKeySequence(tr("F9")), QStringLiteral("actionRun"),
-                tr("Validate and send the job"));
-    pause_ = make(tr("&Pause"), QKeySequence(tr("F10")), QStringLiteral("actionPause"),
-                  tr("Pause the job"));
-    resume_ = make(tr("Re&sume"), QKeySequence(tr("F11")), QStringLiteral("actionResume"),
-                   tr("Resume the job"));
+    run_ = make(tr("&Run job"), QKeySequence(tr("F9")), QStringLiteral("actionRun"), tr("Validate and send the job"));
+    pause_ = make(tr("&Pause"), QKeySequence(tr("F10")), QStringLiteral("actionPause"), tr("Pause the job"));
+    resume_ = make(tr("Re&sume"), QKeySequence(tr("F11")), QStringLiteral("actionResume"), tr("Resume the job"));
     abort_ = make(tr("&Abort"), QKeySequence(tr("Ctrl+.")), QStringLiteral("actionAbort"),
                   tr("Abort the job: motion stops, the queue is flushed"));
     connect(generate_, &QAction::triggered, this, &GcodePanel::generateFromSketch);
@@ -139,11 +136,10 @@ GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* strea
         emit message(text);
         updateActions();
     };
-    connect(streamer_, &device::JobStreamer::finished, this,
-            [this, ended](const device::JobProgress& p) {
-                onProgress(p);
-                ended(tr("Job finished in %1.").arg(formatDuration(p.elapsedS)));
-            });
+    connect(streamer_, &device::JobStreamer::finished, this, [this, ended](const device::JobProgress& p) {
+        onProgress(p);
+        ended(tr("Job finished in %1.").arg(formatDuration(p.elapsedS)));
+    });
     connect(streamer_, &device::JobStreamer::failed, this,
             [ended](const QString& why) { ended(tr("Job failed: %1").arg(why)); });
     connect(streamer_, &device::JobStreamer::aborted, this,
@@ -207,8 +203,7 @@ bool GcodePanel::generateFromSketch() {
 
 Eigen::Vector3d GcodePanel::startPosition() const {
     const device::RobotPosition& p = session_->position();
-    return session_->positionKnown() ? Eigen::Vector3d(p.xMm, p.yMm, p.zMm)
-                                     : homePositionMm(profile_);
+    return session_->positionKnown() ? Eigen::Vector3d(p.xMm, p.yMm, p.zMm) : homePositionMm(profile_);
 }
 
 void GcodePanel::showCheck(const device::JobCheck& check) {
@@ -235,8 +230,7 @@ void GcodePanel::showCheck(const device::JobCheck& check) {
 }
 
 bool GcodePanel::validateProgram() {
-    std::unique_ptr<device::JobSource> source =
-        device::JobSource::fromText(text().toUtf8(), source_);
+    std::unique_ptr<device::JobSource> source = device::JobSource::fromText(text().toUtf8(), source_);
     device::JobModel model;
     model.motion = session_->machineMotion();
     model.motionUnknown = session_->machineMotionUnknown();
@@ -274,8 +268,7 @@ bool GcodePanel::runJob() {
             return false;
         generated = tr("The editor was empty: generated the G-code from the sketch. ");
     }
-    const device::Result r =
-        streamer_->runText(text().toUtf8(), source_.isEmpty() ? tr("editor") : source_);
+    const device::Result r = streamer_->runText(text().toUtf8(), source_.isEmpty() ? tr("editor") : source_);
     showCheck(streamer_->lastCheck());
     if (!r) {
         summary_->setMessage(generated + r.message());
@@ -301,8 +294,7 @@ void GcodePanel::showErrors(const QStringList& errors, const QList<int>& lines) 
     QSet<int> marked;
     for (int i = 0; i < errors.size(); ++i) {
         const int line = lines.value(i, 0);
-        auto* item = new QListWidgetItem(
-            line > 0 ? tr("line %1: %2").arg(line).arg(errors[i]) : errors[i], errors_);
+        auto* item = new QListWidgetItem(line > 0 ? tr("line %1: %2").arg(line).arg(errors[i]) : errors[i], errors_);
         item->setData(Qt::UserRole, line);
         item->setForeground(QColor(0xb0, 0x18, 0x18));
         if (line > 0)

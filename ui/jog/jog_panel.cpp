@@ -114,8 +114,7 @@ void JogPad::paintEvent(QPaintEvent*) {
     f.setPointSizeF(f.pointSizeF() * 0.85);
     p.setFont(f);
     p.drawText(rect().adjusted(6, 2, -6, -4), Qt::AlignBottom | Qt::AlignHCenter,
-               active ? tr("Keyboard jog active: arrows X/Y, PgUp/PgDn Z")
-                      : tr("Click to jog with the keyboard"));
+               active ? tr("Keyboard jog active: arrows X/Y, PgUp/PgDn Z") : tr("Click to jog with the keyboard"));
 }
 
 JogPanel::JogPanel(device::RobotSession* session, const RobotProfile& profile, QWidget* parent)
@@ -216,11 +215,9 @@ JogPanel::JogPanel(device::RobotSession* session, const RobotProfile& profile, Q
             // Up means a smaller drop (towards the top switch).
             auto* b = new QPushButton(sign < 0 ? tr("Up") : tr("Down"), runnerBox);
             b->setObjectName(
-                QStringLiteral("runner%1%2")
-                    .arg(name, sign < 0 ? QStringLiteral("Up") : QStringLiteral("Down")));
+                QStringLiteral("runner%1%2").arg(name, sign < 0 ? QStringLiteral("Up") : QStringLiteral("Down")));
             connect(b, &QPushButton::clicked, this, [this, c, sign] {
-                const device::Result r =
-                    session_->jogRunner(c, sign * runnerStep_->value(), feedMmPerS());
+                const device::Result r = session_->jogRunner(c, sign * runnerStep_->value(), feedMmPerS());
                 showResult(r.ok(), r.message());
             });
             runnerGrid->addWidget(b, c + 1, sign < 0 ? 1 : 2);
@@ -247,8 +244,7 @@ JogPanel::JogPanel(device::RobotSession* session, const RobotProfile& profile, Q
     lamps->addWidget(new QLabel(tr("Limit switches:"), this));
     for (int c = 0; c < kColumnCount; ++c) {
         auto* lamp = new Lamp(QString::fromLatin1(kColumnNames[c]), this);
-        lamp->setObjectName(
-            QStringLiteral("switchLamp%1").arg(QString::fromLatin1(kColumnNames[c])));
+        lamp->setObjectName(QStringLiteral("switchLamp%1").arg(QString::fromLatin1(kColumnNames[c])));
         lamp->setToolTip(tr("Green: open; red: pressed (or a broken wire)"));
         switches_ << lamp;
         lamps->addWidget(lamp);
@@ -278,8 +274,7 @@ JogPanel::JogPanel(device::RobotSession* session, const RobotProfile& profile, Q
     updateState();
 }
 
-QPushButton* JogPanel::jogButton(const QString& text, const Eigen::Vector3d& direction,
-                                 const QString& name) {
+QPushButton* JogPanel::jogButton(const QString& text, const Eigen::Vector3d& direction, const QString& name) {
     auto* b = new QPushButton(text, pad_);
     b->setObjectName(name);
     b->setFocusPolicy(Qt::NoFocus); // the pad keeps the keyboard focus
@@ -347,17 +342,13 @@ void JogPanel::showResult(bool ok, const QString& message) {
 void JogPanel::updatePosition() {
     const device::RobotPosition& p = session_->position();
     if (session_->positionKnown())
-        xyz_->setText(tr("X %1  Y %2  Z %3 mm")
-                          .arg(p.xMm, 8, 'f', 2)
-                          .arg(p.yMm, 8, 'f', 2)
-                          .arg(p.zMm, 8, 'f', 2));
+        xyz_->setText(tr("X %1  Y %2  Z %3 mm").arg(p.xMm, 8, 'f', 2).arg(p.yMm, 8, 'f', 2).arg(p.zMm, 8, 'f', 2));
     else
-        xyz_->setText(session_->countsKnown() ? tr("X —  Y —  Z — (not homed)") : tr("X —  Y —  Z — (position unknown)"));
-    counts_->setText(session_->countsKnown() ? tr("Counts A %1  B %2  C %3")
-                                                   .arg(p.counts[0], 6)
-                                                   .arg(p.counts[1], 6)
-                                                   .arg(p.counts[2], 6)
-                                             : tr("Counts A —  B —  C —"));
+        xyz_->setText(session_->countsKnown() ? tr("X —  Y —  Z — (not homed)")
+                                              : tr("X —  Y —  Z — (position unknown)"));
+    counts_->setText(session_->countsKnown()
+                         ? tr("Counts A %1  B %2  C %3").arg(p.counts[0], 6).arg(p.counts[1], 6).arg(p.counts[2], 6)
+                         : tr("Counts A —  B —  C —"));
 }
 
 void JogPanel::updateSwitches(const device::SwitchStates& switches) {
@@ -378,7 +369,7 @@ void JogPanel::updateState() {
     gripClose_->setEnabled(connected);
     if (!connected) {
         continuousActive_ = false;
-        updateSwitches(session_->switches());  // unknown again
+        updateSwitches(session_->switches()); // unknown again
         updatePosition();
     }
 }

@@ -82,8 +82,7 @@ public slots:
     void jogEnd();
 
 private:
-    QPushButton* jogButton(const QString& text, const Eigen::Vector3d& direction,
-                           const QString& name);
+    QPushButton* jogButton(const QString& text, const Eigen::Vector3d& direction, const QString& name);
     void showResult(bool ok, const QString& message);
     void updatePosition();
     void updateSwitches(const device::SwitchStates& switches);

@@ -35,18 +35,16 @@
 namespace delta::ui {
 
 namespace {
-constexpr int kLayoutVersion = 2;  // 2: the 3D view, PID and calibration docks
+constexpr int kLayoutVersion = 2; // 2: the 3D view, PID and calibration docks
 QString settingsKey(const char* key) {
     return QString::fromLatin1(key);
 }
 } // namespace
 
-MainWindow::MainWindow(const Services& services, QWidget* parent)
-    : QMainWindow(parent), services_(services) {
+MainWindow::MainWindow(const Services& services, QWidget* parent) : QMainWindow(parent), services_(services) {
     setObjectName(QStringLiteral("mainWindow"));
     setWindowIcon(QIcon(QStringLiteral(":/deltastudio/icons/deltastudio.svg")));
-    setDockOptions(QMainWindow::AnimatedDocks | QMainWindow::AllowTabbedDocks |
-                   QMainWindow::AllowNestedDocks);
+    setDockOptions(QMainWindow::AnimatedDocks | QMainWindow::AllowTabbedDocks | QMainWindow::AllowNestedDocks);
     createPanels();
     createActions();
     createMenus();
@@ -90,8 +88,7 @@ QWidget* MainWindow::scrollable(QWidget* panel) {
 
 MainWindow::~MainWindow() = default;
 
-QDockWidget* MainWindow::addPanel(const QString& id, const QString& title, QWidget* panel,
-                                  Qt::DockWidgetArea area) {
+QDockWidget* MainWindow::addPanel(const QString& id, const QString& title, QWidget* panel, Qt::DockWidgetArea area) {
     auto* dockWidget = new QDockWidget(title, this);
     dockWidget->setObjectName(id);
     dockWidget->setWidget(panel);
@@ -112,8 +109,7 @@ void MainWindow::createPanels() {
     setCentralWidget(sketchPanel_);
     connectionPanel_ = new ConnectionPanel(services_.session, this);
     jogPanel_ = new JogPanel(services_.session, services_.profile, this);
-    gcodePanel_ = new GcodePanel(services_.session, services_.streamer, services_.sketch,
-                                 services_.profile, this);
+    gcodePanel_ = new GcodePanel(services_.session, services_.streamer, services_.sketch, services_.profile, this);
     consolePanel_ = new ConsolePanel(services_.session, this);
     viewMenu_ = nullptr;
     QDockWidget* conn = addPanel(QStringLiteral("connectionDock"), tr("Connection"), scrollable(connectionPanel_),
@@ -121,19 +117,15 @@ void MainWindow::createPanels() {
     QDockWidget* jog =
         addPanel(QStringLiteral("jogDock"), tr("Jog and home"), scrollable(jogPanel_), Qt::LeftDockWidgetArea);
     splitDockWidget(conn, jog, Qt::Vertical);
-    addPanel(QStringLiteral("gcodeDock"), tr("G-code and job"), gcodePanel_,
-             Qt::RightDockWidgetArea);
+    addPanel(QStringLiteral("gcodeDock"), tr("G-code and job"), gcodePanel_, Qt::RightDockWidgetArea);
     addPanel(QStringLiteral("consoleDock"), tr("Console"), consolePanel_, Qt::BottomDockWidgetArea);
     sketchPanel_->setWorkspaceProvider(
         [profile = services_.profile](double z) { return workspaceRegionAt(profile, z); },
-        [profile = services_.profile](QPointF p, double z) {
-            return pointReachable(profile, p, z);
-        });
+        [profile = services_.profile](QPointF p, double z) { return pointReachable(profile, p, z); });
 }
 
 void MainWindow::createActions() {
-    auto make = [this](const QString& text, const QKeySequence& key, auto slot,
-                       const QString& name) {
+    auto make = [this](const QString& text, const QKeySequence& key, auto slot, const QString& name) {
         auto* a = new QAction(text, this);
         a->setObjectName(name);
         if (!key.isEmpty())
@@ -141,16 +133,15 @@ void MainWindow::createActions() {
         connect(a, &QAction::triggered, this, slot);
         return a;
     };
-    newSketch_ = make(tr("&New sketch"), QKeySequence::New, &MainWindow::newSketch,
-                      QStringLiteral("actionNewSketch"));
-    openSketch_ = make(tr("&Open sketch…"), QKeySequence::Open, &MainWindow::openSketch,
-                       QStringLiteral("actionOpenSketch"));
-    saveSketch_ = make(tr("&Save sketch"), QKeySequence::Save, &MainWindow::saveSketch,
-                       QStringLiteral("actionSaveSketch"));
-    saveSketchAs_ = make(tr("Save sketch &as…"), QKeySequence(tr("Ctrl+Shift+S")),
-                         &MainWindow::saveSketchAs, QStringLiteral("actionSaveSketchAs"));
-    importSvg_ = make(tr("&Import SVG…"), QKeySequence(tr("Ctrl+I")), &MainWindow::importSvg,
-                      QStringLiteral("actionImportSvg"));
+    newSketch_ = make(tr("&New sketch"), QKeySequence::New, &MainWindow::newSketch, QStringLiteral("actionNewSketch"));
+    openSketch_ =
+        make(tr("&Open sketch…"), QKeySequence::Open, &MainWindow::openSketch, QStringLiteral("actionOpenSketch"));
+    saveSketch_ =
+        make(tr("&Save sketch"), QKeySequence::Save, &MainWindow::saveSketch, QStringLiteral("actionSaveSketch"));
+    saveSketchAs_ = make(tr("Save sketch &as…"), QKeySequence(tr("Ctrl+Shift+S")), &MainWindow::saveSketchAs,
+                         QStringLiteral("actionSaveSketchAs"));
+    importSvg_ =
+        make(tr("&Import SVG…"), QKeySequence(tr("Ctrl+I")), &MainWindow::importSvg, QStringLiteral("actionImportSvg"));
     openGcode_ = make(tr("Open &G-code…"), QKeySequence(tr("Ctrl+Shift+O")), &MainWindow::openGcode,
                       QStringLiteral("actionOpenGcode"));
     saveGcode_ = make(tr("Save G-code…"), QKeySequence(tr("Ctrl+Shift+G")), &MainWindow::saveGcode,
@@ -177,12 +168,10 @@ void MainWindow::createActions() {
     fit_->setShortcut(QKeySequence(tr("Ctrl+0")));
     connect(fit_, &QAction::triggered, sketchPanel_->canvas(), &SketchCanvas::fitWorkspace);
     resetLayout_ = new QAction(tr("&Reset layout"), this);
-    connect(resetLayout_, &QAction::triggered, this,
-            [this] { restoreState(defaultState_, kLayoutVersion); });
+    connect(resetLayout_, &QAction::triggered, this, [this] { restoreState(defaultState_, kLayoutVersion); });
     shortcuts_ = make(tr("&Keyboard shortcuts"), QKeySequence(tr("F1")), &MainWindow::showShortcuts,
                       QStringLiteral("actionShortcuts"));
-    about_ = make(tr("&About DeltaStudio"), QKeySequence(), &MainWindow::about,
-                  QStringLiteral("actionAbout"));
+    about_ = make(tr("&About DeltaStudio"), QKeySequence(), &MainWindow::about, QStringLiteral("actionAbout"));
 
     // The emergency stop: always in the tool bar, and Esc / F12 from anywhere in the application.
     estop_ = new QAction(tr("EMERGENCY STOP"), this);
@@ -192,9 +181,8 @@ void MainWindow::createActions() {
     estop_->setToolTip(tr("Emergency stop: motors off at once, job aborted (Esc or F12)"));
     connect(estop_, &QAction::triggered, this, [this] {
         services_.session->emergencyStop();
-        statusBar()->showMessage(
-            tr("Emergency stop sent. Clear the alarm (Robot ▸ Clear alarm) and home again."),
-            10000);
+        statusBar()->showMessage(tr("Emergency stop sent. Clear the alarm (Robot ▸ Clear alarm) and home again."),
+                                 10000);
     });
     addAction(estop_);
 }
@@ -219,10 +207,9 @@ void MainWindow::createMenus() {
     edit->addAction(delete_);
     edit->addAction(clearSketch_);
     QMenu* tools = edit->addMenu(tr("Sketch &tool"));
-    for (auto t :
-         {SketchCanvas::Tool::Select, SketchCanvas::Tool::Polyline, SketchCanvas::Tool::Freehand,
-          SketchCanvas::Tool::Line, SketchCanvas::Tool::Rectangle, SketchCanvas::Tool::Circle,
-          SketchCanvas::Tool::Pick, SketchCanvas::Tool::Place})
+    for (auto t : {SketchCanvas::Tool::Select, SketchCanvas::Tool::Polyline, SketchCanvas::Tool::Freehand,
+                   SketchCanvas::Tool::Line, SketchCanvas::Tool::Rectangle, SketchCanvas::Tool::Circle,
+                   SketchCanvas::Tool::Pick, SketchCanvas::Tool::Place})
         tools->addAction(sketchPanel_->toolAction(t));
 
     QMenu* robot = menuBar()->addMenu(tr("&Robot"));
@@ -262,10 +249,10 @@ void MainWindow::createMenus() {
     mainToolBar_->addAction(estop_);
     if (auto* button = qobject_cast<QToolButton*>(mainToolBar_->widgetForAction(estop_))) {
         button->setObjectName(QStringLiteral("emergencyStopButton"));
-        button->setStyleSheet(QStringLiteral(
-            "QToolButton { background: #c81e1e; color: white; font-weight: bold; padding: 6px 18px;"
-            " border: 2px solid #7a0f0f; border-radius: 4px; }"
-            "QToolButton:pressed { background: #8a1010; }"));
+        button->setStyleSheet(
+            QStringLiteral("QToolButton { background: #c81e1e; color: white; font-weight: bold; padding: 6px 18px;"
+                           " border: 2px solid #7a0f0f; border-radius: 4px; }"
+                           "QToolButton:pressed { background: #8a1010; }"));
     }
 }
 
@@ -286,8 +273,7 @@ void MainWindow::createStatusBar() {
     statusBar()->addPermanentWidget(positionLabel_);
     statusBar()->addPermanentWidget(alarmLabel_);
     connect(sketchPanel_->canvas(), &SketchCanvas::cursorMoved, this, [this](QPointF p) {
-        cursorLabel_->setText(
-            tr("Cursor X %1 Y %2 mm").arg(p.x(), 0, 'f', 1).arg(p.y(), 0, 'f', 1));
+        cursorLabel_->setText(tr("Cursor X %1 Y %2 mm").arg(p.x(), 0, 'f', 1).arg(p.y(), 0, 'f', 1));
     });
 }
 
@@ -344,9 +330,8 @@ void MainWindow::wireSession() {
 void MainWindow::updateStatus() {
     const device::RobotSession* s = services_.session;
     const bool connected = s->state() != device::RobotState::Disconnected;
-    connectionLabel_->setText(connected && s->transport()
-                                  ? tr("Connected: %1").arg(s->transport()->description())
-                                  : tr("Disconnected"));
+    connectionLabel_->setText(connected && s->transport() ? tr("Connected: %1").arg(s->transport()->description())
+                                                          : tr("Disconnected"));
     QString state = tr("State: %1").arg(stateText(s->state()));
     if (connected && s->homed() == 0)
         state += tr(" (not homed)");
@@ -359,20 +344,16 @@ void MainWindow::updateStatus() {
             tr("X %1  Y %2  Z %3 mm").arg(p.xMm, 0, 'f', 2).arg(p.yMm, 0, 'f', 2).arg(p.zMm, 0, 'f', 2));
     else
         positionLabel_->setText(tr("Position unknown (not homed)"));
-    const QString alarm = s->state() == device::RobotState::Alarm
-                              ? (alarm_.isEmpty() ? tr("alarm") : alarm_)
-                              : QString();
+    const QString alarm =
+        s->state() == device::RobotState::Alarm ? (alarm_.isEmpty() ? tr("alarm") : alarm_) : QString();
     alarmLabel_->setText(alarm.isEmpty() ? QString() : tr("ALARM: %1").arg(alarm));
     alarmLabel_->setStyleSheet(
-        alarm.isEmpty() ? QString()
-                        : QStringLiteral("color: white; background: #c81e1e; padding: 1px 6px;"));
+        alarm.isEmpty() ? QString() : QStringLiteral("color: white; background: #c81e1e; padding: 1px 6px;"));
 }
 
 void MainWindow::updateTitle() {
-    const QString sketch =
-        sketchPath_.isEmpty() ? tr("untitled sketch") : QFileInfo(sketchPath_).fileName();
-    setWindowTitle(
-        tr("%1 — %2 — DeltaStudio").arg(sketch, QString::fromStdString(services_.profile.name)));
+    const QString sketch = sketchPath_.isEmpty() ? tr("untitled sketch") : QFileInfo(sketchPath_).fileName();
+    setWindowTitle(tr("%1 — %2 — DeltaStudio").arg(sketch, QString::fromStdString(services_.profile.name)));
 }
 
 void MainWindow::restoreLayout() {
@@ -437,9 +418,8 @@ bool MainWindow::saveSketchFile(const QString& path) {
 }
 
 void MainWindow::openSketch() {
-    const QString path =
-        QFileDialog::getOpenFileName(this, tr("Open sketch"), QFileInfo(sketchPath_).path(),
-                                     tr("Sketches (*.dsketch *.json);;All files (*)"));
+    const QString path = QFileDialog::getOpenFileName(this, tr("Open sketch"), QFileInfo(sketchPath_).path(),
+                                                      tr("Sketches (*.dsketch *.json);;All files (*)"));
     if (!path.isEmpty())
         openSketchFile(path);
 }
@@ -458,8 +438,7 @@ void MainWindow::saveSketchAs() {
 }
 
 void MainWindow::importSvg() {
-    const QString path =
-        QFileDialog::getOpenFileName(this, tr("Import SVG"), QString(), tr("SVG drawings (*.svg)"));
+    const QString path = QFileDialog::getOpenFileName(this, tr("Import SVG"), QString(), tr("SVG drawings (*.svg)"));
     if (path.isEmpty())
         return;
     QString error;
@@ -481,8 +460,8 @@ bool MainWindow::openGcodeFile(const QString& path, bool quiet) {
 }
 
 void MainWindow::openGcode() {
-    const QString path = QFileDialog::getOpenFileName(
-        this, tr("Open G-code"), QString(), tr("G-code (*.gcode *.nc *.g);;All files (*)"));
+    const QString path = QFileDialog::getOpenFileName(this, tr("Open G-code"), QString(),
+                                                      tr("G-code (*.gcode *.nc *.g);;All files (*)"));
     if (!path.isEmpty())
         openGcodeFile(path);
 }
@@ -499,8 +478,8 @@ void MainWindow::saveGcode() {
 void MainWindow::showShortcuts() {
     QString rows;
     const auto add = [&rows](const QString& what, const QString& keys) {
-        rows += QStringLiteral("<tr><td>%1</td><td><b>%2</b></td></tr>")
-                    .arg(what.toHtmlEscaped(), keys.toHtmlEscaped());
+        rows +=
+            QStringLiteral("<tr><td>%1</td><td><b>%2</b></td></tr>").arg(what.toHtmlEscaped(), keys.toHtmlEscaped());
     };
     add(tr("Emergency stop (anywhere)"), tr("Esc, F12"));
     // The jog keys work on the jog pad only (click it first; its frame turns green): typing in
@@ -509,8 +488,7 @@ void MainWindow::showShortcuts() {
     add(tr("Jog Z up / down (jog pad focused)"), tr("Page Up / Page Down"));
     for (QAction* a : findChildren<QAction*>())
         if (!a->shortcut().isEmpty() && a != estop_)
-            add(a->text().remove(QLatin1Char('&')),
-                a->shortcut().toString(QKeySequence::NativeText));
+            add(a->text().remove(QLatin1Char('&')), a->shortcut().toString(QKeySequence::NativeText));
     QMessageBox box(this);
     box.setWindowTitle(tr("Keyboard shortcuts"));
     box.setText(QStringLiteral("<table cellspacing='6'>%1</table>").arg(rows));

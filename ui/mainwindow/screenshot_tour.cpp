@@ -56,14 +56,26 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
          180000},
         {QStringLiteral("calibration-run.png@calibrationDock"), {}, settle, 800},
         // Two step responses of column A on the robot, soft gains then the defaults, overlaid.
-        {QStringLiteral("pid gains soft"), [this] { pidGains({4, 10, 0.1}); }, {}, 1500},
-        {QStringLiteral("pid step 1"), [this] {
+        {QStringLiteral("pid gains soft"),
+         [this] {
+             pidGains({4, 10, 0.1});
+         },
+         {},
+         1500},
+        {QStringLiteral("pid step 1"),
+         [this] {
              if (PidPanel* p = pid())
                  p->stepButton()->click();
          },
          [this] { return pid() && pid()->runs().size() >= 1; }, 60000},
-        {QStringLiteral("pid gains default"), [this] { pidGains({12, 60, 0.3}); }, {}, 1500},
-        {QStringLiteral("pid step 2"), [this] {
+        {QStringLiteral("pid gains default"),
+         [this] {
+             pidGains({12, 60, 0.3});
+         },
+         {},
+         1500},
+        {QStringLiteral("pid step 2"),
+         [this] {
              if (PidPanel* p = pid())
                  p->stepButton()->click();
          },
@@ -80,8 +92,7 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
              window_->jogPanel()->jogEnd();
          },
          [s] { return s->state() == State::Idle; }, 20000},
-        {QStringLiteral("generate"), [this] { window_->gcodePanel()->generateFromSketch(); },
-         settle, 1000},
+        {QStringLiteral("generate"), [this] { window_->gcodePanel()->generateFromSketch(); }, settle, 1000},
         {QStringLiteral("connected-idle.png"), {}, settle, 500},
         {QStringLiteral("run"), [this] { window_->gcodePanel()->runJob(); },
          [this, s] {
@@ -96,8 +107,10 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
         {QStringLiteral("view3d-job.png@view3dDock"), {}, settle, 100},
         {QStringLiteral("g-code in front"), [this] { raiseDock(QStringLiteral("gcodeDock")); }, {}, 300},
         // Until the robot reports it draws stroke 1's first line (source line 8, pen on the bed).
-        {QStringLiteral("drawing"), {},
-         [this] { return window_->services().streamer->progress().executingLine >= 8; }, 120000},
+        {QStringLiteral("drawing"),
+         {},
+         [this] { return window_->services().streamer->progress().executingLine >= 8; },
+         120000},
         {QStringLiteral("draw a little"), {}, {}, 1200},
         // Pause mid-drawing: "Pausing…" at once (grabbed before the robot's held report can arrive:
         // the window is painted now, no event is taken in between), then "Paused" once it is held.
@@ -120,7 +133,7 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
 
 void ScreenshotTour::start() {
     QDir().mkpath(directory_);
-    window_->raise();  // the window as a first start lays it out on this screen
+    window_->raise(); // the window as a first start lays it out on this screen
     current_ = 0;
     stepStartMs_ = QDateTime::currentMSecsSinceEpoch();
     if (steps_[0].action)
@@ -146,8 +159,8 @@ void ScreenshotTour::poll() {
     } else if (!step.ready()) {
         if (elapsed < step.timeoutMs)
             return;
-        std::fprintf(stderr, "screenshot tour: step '%s' timed out after %d ms\n",
-                     qPrintable(step.name), step.timeoutMs);
+        std::fprintf(stderr, "screenshot tour: step '%s' timed out after %d ms\n", qPrintable(step.name),
+                     step.timeoutMs);
         failed_ = true;
     }
     next();
@@ -188,7 +201,7 @@ void ScreenshotTour::pidGains(const delta::control::PidGains& gains) {
         failed_ = true;
         return;
     }
-    raiseDock(QStringLiteral("pidDock"));  // docked, as a first start shows it
+    raiseDock(QStringLiteral("pidDock")); // docked, as a first start shows it
     p->setColumn(0);
     p->stepSizeBox()->setValue(300);
     p->stepDurationBox()->setValue(1500);

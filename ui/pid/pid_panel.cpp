@@ -40,7 +40,7 @@ using device::PidTuning;
 namespace {
 
 // Colours of successive runs (Okabe–Ito, readable by colour-blind users).
-const QColor kRunColors[] = {QColor(0, 114, 178), QColor(213, 94, 0), QColor(0, 158, 115), QColor(204, 121, 167),
+const QColor kRunColors[] = {QColor(0, 114, 178), QColor(213, 94, 0),   QColor(0, 158, 115), QColor(204, 121, 167),
                              QColor(230, 159, 0), QColor(86, 180, 233), QColor(0, 0, 0)};
 
 QString gainsText(const delta::control::PidGains& g) {
@@ -72,14 +72,18 @@ QChart* makeChart(const QString& title, const QString& xTitle, const QString& yT
     x->setLabelFormat(QStringLiteral("%.2f"));
     auto* y = new QValueAxis;
     y->setTitleText(yTitle);
-    y->setLabelFormat(QStringLiteral("%.0f"));  // counts: absolute encoder counts run to five digits
+    y->setLabelFormat(QStringLiteral("%.0f")); // counts: absolute encoder counts run to five digits
     chart->addAxis(x, Qt::AlignBottom);
     chart->addAxis(y, Qt::AlignLeft);
     return chart;
 }
 
-QValueAxis* axisX(QChart* c) { return qobject_cast<QValueAxis*>(c->axes(Qt::Horizontal).value(0)); }
-QValueAxis* axisY(QChart* c, int i = 0) { return qobject_cast<QValueAxis*>(c->axes(Qt::Vertical).value(i)); }
+QValueAxis* axisX(QChart* c) {
+    return qobject_cast<QValueAxis*>(c->axes(Qt::Horizontal).value(0));
+}
+QValueAxis* axisY(QChart* c, int i = 0) {
+    return qobject_cast<QValueAxis*>(c->axes(Qt::Vertical).value(i));
+}
 
 QLineSeries* addSeries(QChart* chart, const QString& name, const QColor& color, Qt::PenStyle style, double width,
                        const std::vector<QPointF>& points, QValueAxis* y) {
@@ -276,7 +280,7 @@ QWidget* PidPanel::buildControls() {
     hysteresis_ = new QSpinBox;
     hysteresis_->setRange(0, 500);
     hysteresis_->setSuffix(tr(" counts"));
-    hysteresis_->setValue(5);  // above the encoder quantisation: see docs/performance.md, "PID"
+    hysteresis_->setValue(5); // above the encoder quantisation: see docs/performance.md, "PID"
     cycles_ = new QSpinBox;
     cycles_->setRange(3, 50);
     cycles_->setValue(8);
@@ -365,7 +369,7 @@ void PidPanel::setCurrentBackend(int index) {
 
 PidTuning* PidPanel::currentBackend() const {
     return backendIndex_ >= 0 && backendIndex_ < int(backends_.size()) ? backends_[std::size_t(backendIndex_)].data()
-                                                                         : nullptr;
+                                                                       : nullptr;
 }
 
 void PidPanel::connectBackend(PidTuning* b) {
@@ -398,10 +402,16 @@ void PidPanel::connectBackend(PidTuning* b) {
     });
 }
 
-int PidPanel::column() const { return columns_->currentIndex(); }
-void PidPanel::setColumn(int column) { columns_->setCurrentIndex(std::clamp(column, 0, 2)); }
+int PidPanel::column() const {
+    return columns_->currentIndex();
+}
+void PidPanel::setColumn(int column) {
+    columns_->setCurrentIndex(std::clamp(column, 0, 2));
+}
 
-delta::control::PidGains PidPanel::editedGains() const { return {kp_->value(), ki_->value(), kd_->value()}; }
+delta::control::PidGains PidPanel::editedGains() const {
+    return {kp_->value(), ki_->value(), kd_->value()};
+}
 
 void PidPanel::setEditedGains(const delta::control::PidGains& g) {
     kp_->setValue(g.kp);
@@ -511,7 +521,8 @@ void PidPanel::onStep(int c, const delta::control::StepRecord& record) {
         setColumn(c);
     rebuildPlots();
     rebuildMetrics();
-    emit status(why.empty() ? tr("Step test done.") : tr("Step test done; metrics: %1").arg(QString::fromStdString(why)));
+    emit status(why.empty() ? tr("Step test done.")
+                            : tr("Step test done; metrics: %1").arg(QString::fromStdString(why)));
     emit runAdded(int(runs_.size()) - 1);
 }
 
@@ -603,7 +614,8 @@ void PidPanel::rebuildPlots() {
             }
         }
         addSeries(posChart_, run.label, color, Qt::SolidLine, 1.8, pos, axisY(posChart_));
-        QLineSeries* spS = addSeries(posChart_, tr("set point"), color.lighter(140), Qt::DashLine, 1.2, sp, axisY(posChart_));
+        QLineSeries* spS =
+            addSeries(posChart_, tr("set point"), color.lighter(140), Qt::DashLine, 1.2, sp, axisY(posChart_));
         // The error and output entries name the run as the response plot's legend does ("run 3").
         const QString runName = run.label.section(QLatin1Char(':'), 0, 0);
         addSeries(ctlChart_, tr("error, %1").arg(runName), color, Qt::SolidLine, 1.5, err, axisY(ctlChart_));

@@ -1,4 +1,5 @@
-// PidPanel: PID tuning per column — gains (apply, save), step tests plotted and overlaid with metrics, CSV/PNG export, relay autotune with suggested gains.
+// PidPanel: PID tuning per column — gains (apply, save), step tests plotted and overlaid with metrics, CSV/PNG export,
+// relay autotune with suggested gains.
 //
 // The panel holds the runs it has shown (per column) and nothing of the machine's state: gains are
 // what the backend last reported, records are what it sent. The backend is either the robot
@@ -75,8 +76,8 @@ public:
     QPushButton* applyButton() const { return apply_; }
     QPushButton* stepButton() const { return step_; }
     QPushButton* autotuneButton() const { return autotune_; }
-    QSpinBox* stepSizeBox() const { return stepSize_; }          // counts
-    QSpinBox* stepDurationBox() const { return stepDuration_; }  // ms
+    QSpinBox* stepSizeBox() const { return stepSize_; }         // counts
+    QSpinBox* stepDurationBox() const { return stepDuration_; } // ms
     QComboBox* backendBox() const { return backendBox_; }
     QTableWidget* metricsTable() const { return metrics_; }
     QTableWidget* suggestionTable() const { return rules_; }
@@ -158,7 +159,7 @@ private:
     QChart* ctlChart_ = nullptr;
     QChart* tuneChart_ = nullptr;
     QLineSeries* tuneSeries_ = nullptr;
-    QList<QPointF> tunePoints_;  // what tuneSeries_ shows
+    QList<QPointF> tunePoints_; // what tuneSeries_ shows
     QValueAxis* tuneX_ = nullptr;
     QValueAxis* tuneY_ = nullptr;
     double tuneMin_ = 0, tuneMax_ = 0;

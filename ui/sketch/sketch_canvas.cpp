@@ -52,14 +52,11 @@ public:
     QPainterPath shape() const override {
         // A generous hit area around the stroke (about 6 px at the current zoom).
         QPainterPathStroker stroker;
-        const double scale = scene() && !scene()->views().isEmpty()
-                                 ? scene()->views().front()->transform().m11()
-                                 : 1.0;
+        const double scale = scene() && !scene()->views().isEmpty() ? scene()->views().front()->transform().m11() : 1.0;
         stroker.setWidth(12.0 / qMax(1e-6, std::abs(scale)));
         return stroker.createStroke(path());
     }
-    void paint(QPainter* painter, const QStyleOptionGraphicsItem* option,
-               QWidget* widget) override {
+    void paint(QPainter* painter, const QStyleOptionGraphicsItem* option, QWidget* widget) override {
         setPen(cosmetic(isSelected() ? kSelectColor : color_, isSelected() ? 3 : 2));
         QStyleOptionGraphicsItem o(*option);
         o.state &= ~QStyle::State_Selected;
@@ -71,8 +68,7 @@ private:
 };
 } // namespace
 
-SketchCanvas::SketchCanvas(SketchModel* model, QWidget* parent)
-    : QGraphicsView(parent), model_(model) {
+SketchCanvas::SketchCanvas(SketchModel* model, QWidget* parent) : QGraphicsView(parent), model_(model) {
     setObjectName(QStringLiteral("sketchCanvas"));
     auto* scene = new QGraphicsScene(this);
     scene->setSceneRect(-1000, -1000, 2000, 2000);
@@ -86,12 +82,10 @@ SketchCanvas::SketchCanvas(SketchModel* model, QWidget* parent)
     // Robot frame: +Y up on the screen.
     setTransform(QTransform::fromScale(2.0, -2.0));
 
-    workspaceItem_ =
-        scene->addPath(QPainterPath(), cosmetic(QColor(0x40, 0x90, 0x40), 1.5, Qt::DashLine),
-                       QBrush(QColor(0x60, 0xc0, 0x60, 0x20)));
+    workspaceItem_ = scene->addPath(QPainterPath(), cosmetic(QColor(0x40, 0x90, 0x40), 1.5, Qt::DashLine),
+                                    QBrush(QColor(0x60, 0xc0, 0x60, 0x20)));
     workspaceItem_->setZValue(-10);
-    preview_ =
-        scene->addPath(QPainterPath(), cosmetic(QColor(0x60, 0x60, 0x60), 1.5, Qt::DashLine));
+    preview_ = scene->addPath(QPainterPath(), cosmetic(QColor(0x60, 0x60, 0x60), 1.5, Qt::DashLine));
     preview_->setZValue(10);
 
     connect(model_, &SketchModel::changed, this, &SketchCanvas::rebuild);
@@ -120,8 +114,7 @@ void SketchCanvas::setSnapToGrid(bool on) {
     snap_ = on;
 }
 
-void SketchCanvas::setWorkspace(const QList<QPolygonF>& regionMm,
-                                std::function<bool(QPointF)> reachable) {
+void SketchCanvas::setWorkspace(const QList<QPolygonF>& regionMm, std::function<bool(QPointF)> reachable) {
     workspace_ = regionMm;
     reachable_ = std::move(reachable);
     QPainterPath path;
@@ -178,9 +171,7 @@ void SketchCanvas::rebuild() {
             outside_ << s.id;
         auto* item = new ShapeItem(pathOf(poly), ok ? kStrokeColor : kErrorColor);
         item->setData(kIdRole, s.id);
-        item->setToolTip(
-            ok ? QString()
-               : tr("Part of this shape is outside the workspace at the drawing height"));
+        item->setToolTip(ok ? QString() : tr("Part of this shape is outside the workspace at the drawing height"));
         scene()->addItem(item);
         shapeItems_ << item;
     }
@@ -203,9 +194,7 @@ void SketchCanvas::rebuild() {
         auto* item = new ShapeItem(path, color);
         item->setData(kIdRole, m.id);
         auto* label = new QGraphicsSimpleTextItem(
-            (isPick ? tr("Pick %1").arg(++pick) : tr("Place %1").arg(++place)) +
-                tr(" · Z %1").arg(m.zMm),
-            item);
+            (isPick ? tr("Pick %1").arg(++pick) : tr("Place %1").arg(++place)) + tr(" · Z %1").arg(m.zMm), item);
         label->setFlag(QGraphicsItem::ItemIgnoresTransformations);
         label->setBrush(color);
         label->setPos(m.position + QPointF(7, 7));
@@ -249,8 +238,7 @@ void SketchCanvas::fitWorkspace() {
     if (r.isEmpty())
         r = QRectF(-200, -200, 400, 400);
     const QRectF target = r.adjusted(-20, -20, 20, 20);
-    const double s =
-        qMin(viewport()->width() / target.width(), viewport()->height() / target.height());
+    const double s = qMin(viewport()->width() / target.width(), viewport()->height() / target.height());
     setTransform(QTransform::fromScale(s, -s));
     centerOn(target.center());
 }
@@ -258,8 +246,7 @@ void SketchCanvas::fitWorkspace() {
 QPointF SketchCanvas::snapped(QPointF p) const {
     if (!snap_ || gridStepMm_ <= 0)
         return p;
-    return {std::round(p.x() / gridStepMm_) * gridStepMm_,
-            std::round(p.y() / gridStepMm_) * gridStepMm_};
+    return {std::round(p.x() / gridStepMm_) * gridStepMm_, std::round(p.y() / gridStepMm_) * gridStepMm_};
 }
 
 QPointF SketchCanvas::toSketch(QPoint viewPos) const {

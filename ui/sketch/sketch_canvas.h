@@ -32,8 +32,7 @@ public:
     // The effective XY region at the drawing height (from core's workspace), as closed polygons,
     // and the test used to flag strokes outside it. Without a test, points are tested against the
     // polygons (odd-even rule).
-    void setWorkspace(const QList<QPolygonF>& regionMm,
-                      std::function<bool(QPointF)> reachable = {});
+    void setWorkspace(const QList<QPolygonF>& regionMm, std::function<bool(QPointF)> reachable = {});
     const QList<QPolygonF>& workspace() const { return workspace_; }
 
     // Shapes and markers (ids) drawn as errors because part of them leaves the workspace.

@@ -47,8 +47,7 @@ delta::Sketch toCoreSketch(const SketchModel& model) {
             break;
         }
         case ShapeKind::Line:
-            s.shapes.emplace_back(
-                SketchLine{toEigen(shape.points.value(0)), toEigen(shape.points.value(1))});
+            s.shapes.emplace_back(SketchLine{toEigen(shape.points.value(0)), toEigen(shape.points.value(1))});
             break;
         case ShapeKind::Rectangle: {
             const QPointF a = shape.points.value(0), b = shape.points.value(1);
@@ -83,20 +82,17 @@ QList<SketchShape> fromCoreShapes(const delta::Sketch& sketch) {
             s.points = {toQt(l->from), toQt(l->to)};
         } else if (const auto* r = std::get_if<SketchRect>(&shape)) {
             s.kind = ShapeKind::Rectangle;
-            s.points = {toQt(r->corner),
-                        toQt(r->corner + Eigen::Vector2d(r->widthMm, r->heightMm))};
+            s.points = {toQt(r->corner), toQt(r->corner + Eigen::Vector2d(r->widthMm, r->heightMm))};
         } else if (const auto* c = std::get_if<SketchCircle>(&shape)) {
             s.kind = ShapeKind::Circle;
             s.points = {toQt(c->centre), toQt(c->centre + Eigen::Vector2d(c->radiusMm, 0))};
         } else if (const auto* a = std::get_if<SketchArc>(&shape)) {
             // The canvas edits arcs as the polyline of their chords (core's tolerance).
             s.kind = ShapeKind::Polyline;
-            const int n =
-                arcSegments(a->radiusMm, std::abs(a->sweepRad), sketch.drawing.toleranceMm);
+            const int n = arcSegments(a->radiusMm, std::abs(a->sweepRad), sketch.drawing.toleranceMm);
             for (int i = 0; i <= n; ++i) {
                 const double t = a->startRad + a->sweepRad * i / n;
-                s.points << toQt(a->centre +
-                                 a->radiusMm * Eigen::Vector2d(std::cos(t), std::sin(t)));
+                s.points << toQt(a->centre + a->radiusMm * Eigen::Vector2d(std::cos(t), std::sin(t)));
             }
         }
         out << s;
@@ -117,9 +113,8 @@ bool fillPickPlace(const SketchModel& model, PickPlaceJob& job, QString* error) 
     for (const SketchMarker& m : model.markers())
         (m.kind == MarkerKind::Pick ? picks : places) << m;
     if (picks.size() != places.size()) {
-        *error = tr("Every pick marker needs a place marker (%1 picks, %2 places).")
-                     .arg(picks.size())
-                     .arg(places.size());
+        *error =
+            tr("Every pick marker needs a place marker (%1 picks, %2 places).").arg(picks.size()).arg(places.size());
         return false;
     }
     const SketchHeights h = model.heights();
@@ -147,11 +142,9 @@ bool loadSketchFile(SketchModel& model, const QString& path, QString* error) {
     if (pp.job && !pp.job->items.empty()) {
         QList<SketchMarker> markers;
         for (const PickPlaceItem& item : pp.job->items)
-            markers << SketchMarker{
-                0, MarkerKind::Pick, {item.pickMm.x(), item.pickMm.y()}, item.pickMm.z()};
+            markers << SketchMarker{0, MarkerKind::Pick, {item.pickMm.x(), item.pickMm.y()}, item.pickMm.z()};
         for (const PickPlaceItem& item : pp.job->items)
-            markers << SketchMarker{
-                0, MarkerKind::Place, {item.placeMm.x(), item.placeMm.y()}, item.placeMm.z()};
+            markers << SketchMarker{0, MarkerKind::Place, {item.placeMm.x(), item.placeMm.y()}, item.placeMm.z()};
         const double z = pp.job->items.front().pickMm.z();
         model.reset({}, markers, {z, z + pp.job->options.approachHeightMm});
         DrawingOptions o = model.drawingOptions();
@@ -218,14 +211,11 @@ SketchGcode sketchToGcode(const SketchModel& model, const RobotProfile& profile)
     }
     const SketchHeights h = model.heights();
     if (h.penUpZMm <= h.penDownZMm) {
-        out.errors << tr("Pen up Z (%1 mm) must be above pen down Z (%2 mm).")
-                          .arg(h.penUpZMm)
-                          .arg(h.penDownZMm);
+        out.errors << tr("Pen up Z (%1 mm) must be above pen down Z (%2 mm).").arg(h.penUpZMm).arg(h.penDownZMm);
         return out;
     }
     if (!model.shapes().isEmpty() && !model.markers().isEmpty()) {
-        out.errors << tr(
-            "A job either draws or picks and places: remove the strokes or the markers.");
+        out.errors << tr("A job either draws or picks and places: remove the strokes or the markers.");
         return out;
     }
     if (!model.shapes().isEmpty()) {
@@ -264,13 +254,11 @@ bool pointReachable(const RobotProfile& profile, QPointF xyMm, double zMm) {
 }
 
 QString exampleSketchPath() {
-    const QStringList dirs = {QCoreApplication::applicationDirPath() +
-                                  QStringLiteral("/../share/deltastudio/jobs"),
+    const QStringList dirs = {QCoreApplication::applicationDirPath() + QStringLiteral("/../share/deltastudio/jobs"),
                               QStringLiteral(DELTA_RESOURCE_DIR "/jobs")};
     for (const QString& d : dirs) {
         const QStringList found = QDir(d).entryList(
-            {QStringLiteral("*drawing*.json"), QStringLiteral("*drawing*.dsketch")}, QDir::Files,
-            QDir::Name);
+            {QStringLiteral("*drawing*.json"), QStringLiteral("*drawing*.dsketch")}, QDir::Files, QDir::Name);
         if (!found.isEmpty())
             return QDir(d).filePath(found.front());
     }

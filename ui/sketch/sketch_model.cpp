@@ -60,9 +60,8 @@ private:
 class AddMarkerCommand : public QUndoCommand {
 public:
     AddMarkerCommand(SketchModel* m, SketchMarker s) : m_(m), s_(s) {
-        setText(s.kind == MarkerKind::Pick
-                    ? QCoreApplication::translate("delta::ui::SketchModel", "Add pick marker")
-                    : QCoreApplication::translate("delta::ui::SketchModel", "Add place marker"));
+        setText(s.kind == MarkerKind::Pick ? QCoreApplication::translate("delta::ui::SketchModel", "Add pick marker")
+                                           : QCoreApplication::translate("delta::ui::SketchModel", "Add place marker"));
     }
     void redo() override { m_->insertMarkerRaw(s_); }
     void undo() override { m_->removeRaw(s_.id); }
@@ -82,10 +81,8 @@ public:
             if (const int i = m->indexOfMarker(id); i >= 0)
                 markers_.append({i, m->markers()[i]});
         }
-        std::sort(shapes_.begin(), shapes_.end(),
-                  [](auto& a, auto& b) { return a.first < b.first; });
-        std::sort(markers_.begin(), markers_.end(),
-                  [](auto& a, auto& b) { return a.first < b.first; });
+        std::sort(shapes_.begin(), shapes_.end(), [](auto& a, auto& b) { return a.first < b.first; });
+        std::sort(markers_.begin(), markers_.end(), [](auto& a, auto& b) { return a.first < b.first; });
     }
     void redo() override {
         for (const auto& s : shapes_)
@@ -109,8 +106,7 @@ private:
 
 class MoveCommand : public QUndoCommand {
 public:
-    MoveCommand(SketchModel* m, QList<int> ids, QPointF delta)
-        : m_(m), ids_(std::move(ids)), d_(delta) {
+    MoveCommand(SketchModel* m, QList<int> ids, QPointF delta) : m_(m), ids_(std::move(ids)), d_(delta) {
         setText(QCoreApplication::translate("delta::ui::SketchModel", "Move"));
     }
     void redo() override {

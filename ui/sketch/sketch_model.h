@@ -70,8 +70,7 @@ public:
     void setHeights(const SketchHeights& heights);
     void clear();
     // Replaces everything (file open, import); not undoable, clears the undo stack.
-    void reset(const QList<SketchShape>& shapes, const QList<SketchMarker>& markers,
-               const SketchHeights& heights);
+    void reset(const QList<SketchShape>& shapes, const QList<SketchMarker>& markers, const SketchHeights& heights);
     void setDocument(const std::string& name, const DrawingOptions& options);
 
     // Direct state changes used by the undo commands.

@@ -18,9 +18,8 @@
 namespace delta::ui {
 
 SketchPanel::SketchPanel(SketchModel* model, QWidget* parent)
-    : QWidget(parent), model_(model), canvas_(new SketchCanvas(model, this)),
-      tools_(new QActionGroup(this)), penDown_(new QDoubleSpinBox(this)),
-      penUp_(new QDoubleSpinBox(this)), grid_(new QComboBox(this)),
+    : QWidget(parent), model_(model), canvas_(new SketchCanvas(model, this)), tools_(new QActionGroup(this)),
+      penDown_(new QDoubleSpinBox(this)), penUp_(new QDoubleSpinBox(this)), grid_(new QComboBox(this)),
       snap_(new QCheckBox(tr("Snap"), this)), status_(new QLabel(this)) {
     setObjectName(QStringLiteral("sketchPanel"));
     auto* bar = new QToolBar(this);
@@ -133,9 +132,9 @@ void SketchPanel::refreshWorkspace() {
         return;
     regionZ_ = z;
     ReachableAt reach = reachable_;
-    canvas_->setWorkspace(region_(z), reach ? std::function<bool(QPointF)>(
-                                                  [reach, z](QPointF p) { return reach(p, z); })
-                                            : std::function<bool(QPointF)>());
+    canvas_->setWorkspace(region_(z), reach
+                                          ? std::function<bool(QPointF)>([reach, z](QPointF p) { return reach(p, z); })
+                                          : std::function<bool(QPointF)>());
     updateStatus();
 }
 
@@ -155,13 +154,11 @@ void SketchPanel::pushHeights() {
 
 void SketchPanel::updateStatus() {
     const int outside = int(canvas_->outsideIds().size());
-    QString text = tr("%n shape(s)", nullptr, int(model_->shapes().size())) +
-                   QStringLiteral(" · ") +
+    QString text = tr("%n shape(s)", nullptr, int(model_->shapes().size())) + QStringLiteral(" · ") +
                    tr("%n marker(s)", nullptr, int(model_->markers().size()));
     if (outside > 0)
         text += QStringLiteral(" · <span style='color:#c02020'>") +
-                tr("%n item(s) outside the workspace at Z %1 mm", nullptr, outside)
-                    .arg(model_->heights().penDownZMm) +
+                tr("%n item(s) outside the workspace at Z %1 mm", nullptr, outside).arg(model_->heights().penDownZMm) +
                 QStringLiteral("</span>");
     status_->setText(text);
 }

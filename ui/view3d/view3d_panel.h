@@ -1,4 +1,5 @@
-// View3dPanel: the 3D workspace dock — the VTK view with camera presets and layer toggles, fed with the robot state and the loaded job.
+// View3dPanel: the 3D workspace dock — the VTK view with camera presets and layer toggles, fed with the robot state and
+// the loaded job.
 //
 // MainWindow connects the session's position telemetry to setCounts() and the job's progress to
 // setProgress(); the panel coalesces redraws to at most one per 33 ms.

@@ -10,13 +10,17 @@
 
 #include <stdint.h>
 
-namespace delta { namespace fw { namespace board {
+namespace delta {
+namespace fw {
+namespace board {
 
-Hal& boardHal();  // defined by each board
+Hal& boardHal(); // defined by each board
 
 void appBegin();
-void appRxByte(uint8_t byte);  // serial receive interrupt
-void appControlTick();         // control timer interrupt, Hal::kControlRateHz
-void appPoll();                // main loop
+void appRxByte(uint8_t byte); // serial receive interrupt
+void appControlTick();        // control timer interrupt, Hal::kControlRateHz
+void appPoll();               // main loop
 
-} } } // namespace delta::fw::board
+} // namespace board
+} // namespace fw
+} // namespace delta

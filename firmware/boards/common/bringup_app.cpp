@@ -1,4 +1,5 @@
-// Bring-up app: a few one-line commands that exercise a board's HAL without the firmware core (wiring checks, emulator harness self-test).
+// Bring-up app: a few one-line commands that exercise a board's HAL without the firmware core (wiring checks, emulator
+// harness self-test).
 //
 //   D <a> <b> <c>   motor duties −255..255 (applied by the control tick)
 //   E / X           motors enabled / disabled
@@ -11,7 +12,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
-namespace delta { namespace fw { namespace board {
+namespace delta {
+namespace fw {
+namespace board {
 
 namespace {
 
@@ -26,7 +29,8 @@ volatile uint32_t tickCount = 0;
 
 void put(const char* s) {
     size_t n = 0;
-    while (s[n] != '\0') ++n;
+    while (s[n] != '\0')
+        ++n;
     size_t done = 0;
     while (done < n) {
         done += boardHal().serialWrite(reinterpret_cast<const uint8_t*>(s) + done, n - done);
@@ -44,12 +48,14 @@ void putInt(int32_t v) {
         buf[--i] = static_cast<char>('0' + u % 10);
         u /= 10;
     } while (u != 0);
-    if (negative) buf[--i] = '-';
+    if (negative)
+        buf[--i] = '-';
     put(buf + i);
 }
 
 const char* parseInt(const char* p, int32_t& out, bool& ok) {
-    while (*p == ' ') ++p;
+    while (*p == ' ')
+        ++p;
     bool negative = false;
     if (*p == '-') {
         negative = true;
@@ -60,7 +66,8 @@ const char* parseInt(const char* p, int32_t& out, bool& ok) {
         return p;
     }
     int32_t v = 0;
-    while (*p >= '0' && *p <= '9') v = v * 10 + (*p++ - '0');
+    while (*p >= '0' && *p <= '9')
+        v = v * 10 + (*p++ - '0');
     out = negative ? -v : v;
     return p;
 }
@@ -72,18 +79,25 @@ void execute() {
     int32_t v[3] = {0, 0, 0};
     switch (line[0]) {
     case 'D':
-        for (int32_t& x : v) p = parseInt(p, x, ok);
+        for (int32_t& x : v)
+            p = parseInt(p, x, ok);
         if (ok) {
             hal.enterCritical();
-            for (uint8_t c = 0; c < 3; ++c) duty[c] = static_cast<int16_t>(v[c]);
+            for (uint8_t c = 0; c < 3; ++c)
+                duty[c] = static_cast<int16_t>(v[c]);
             hal.exitCritical();
         }
         break;
-    case 'E': hal.setMotorsEnabled(true); break;
-    case 'X': hal.setMotorsEnabled(false); break;
+    case 'E':
+        hal.setMotorsEnabled(true);
+        break;
+    case 'X':
+        hal.setMotorsEnabled(false);
+        break;
     case 'S':
         p = parseInt(p, v[0], ok);
-        if (ok) hal.setServoPulseUs(0, static_cast<uint16_t>(v[0]));
+        if (ok)
+            hal.setServoPulseUs(0, static_cast<uint16_t>(v[0]));
         break;
     case 'Q': {
         hal.enterCritical();
@@ -99,7 +113,8 @@ void execute() {
             putInt(count);
             put(c < 2 ? "," : " sw=");
         }
-        for (uint8_t c = 0; c < 3; ++c) put(hal.limitSwitchOpen(c) ? "1" : "0");
+        for (uint8_t c = 0; c < 3; ++c)
+            put(hal.limitSwitchOpen(c) ? "1" : "0");
         put(" d=");
         for (uint8_t c = 0; c < 3; ++c) {
             putInt(duty[c]);
@@ -110,7 +125,8 @@ void execute() {
     case 'W': {
         p = parseInt(p, v[0], ok);
         const uint8_t b = static_cast<uint8_t>(v[0]);
-        if (ok) ok = hal.storeSettings(&b, 1);
+        if (ok)
+            ok = hal.storeSettings(&b, 1);
         break;
     }
     case 'R': {
@@ -124,7 +140,9 @@ void execute() {
         }
         break;
     }
-    default: ok = false; break;
+    default:
+        ok = false;
+        break;
     }
     put(ok ? "ok\n" : "err\n");
 }
@@ -147,7 +165,8 @@ void appRxByte(uint8_t byte) {
 
 void appControlTick() {
     ++tickCount;
-    for (uint8_t c = 0; c < 3; ++c) boardHal().setMotorDuty(c, duty[c]);
+    for (uint8_t c = 0; c < 3; ++c)
+        boardHal().setMotorDuty(c, duty[c]);
 }
 
 void appPoll() {
@@ -168,4 +187,6 @@ void appPoll() {
     }
 }
 
-} } } // namespace delta::fw::board
+} // namespace board
+} // namespace fw
+} // namespace delta

@@ -1,4 +1,5 @@
-// The frame a board stores settings in (EEPROM, flash page): magic, length and a Fletcher-16 check around the core's bytes.
+// The frame a board stores settings in (EEPROM, flash page): magic, length and a Fletcher-16 check around the core's
+// bytes.
 //
 // The core hands the boards an opaque block; the frame lets a board say "nothing valid is
 // stored" (blank EEPROM reads 0xFF, an erased flash page too, a different length means another
@@ -8,13 +9,15 @@
 #include <stddef.h>
 #include <stdint.h>
 
-namespace delta { namespace fw { namespace board {
+namespace delta {
+namespace fw {
+namespace board {
 
 struct SettingsHeader {
-    uint16_t magic;     // kSettingsMagic
-    uint16_t length;    // payload bytes that follow
-    uint16_t check;     // fletcher16(payload)
-    uint16_t reserved;  // 0; keeps the payload 4-byte aligned for flash pages
+    uint16_t magic;    // kSettingsMagic
+    uint16_t length;   // payload bytes that follow
+    uint16_t check;    // fletcher16(payload)
+    uint16_t reserved; // 0; keeps the payload 4-byte aligned for flash pages
 };
 
 constexpr uint16_t kSettingsMagic = 0xD17A;
@@ -43,4 +46,6 @@ inline bool settingsHeaderMatches(const SettingsHeader& h, const uint8_t* data, 
     return h.magic == kSettingsMagic && h.length == length && h.check == fletcher16(data, length);
 }
 
-} } } // namespace delta::fw::board
+} // namespace board
+} // namespace fw
+} // namespace delta

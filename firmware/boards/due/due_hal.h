@@ -6,11 +6,13 @@
 #include <stddef.h>
 #include <stdint.h>
 
-namespace delta { namespace fw { namespace due {
+namespace delta {
+namespace fw {
+namespace due {
 
 class DueHal final : public Hal {
 public:
-    void init();  // PIO, TC quadrature decoders, PWM, UART, SysTick, NVIC; before interrupts run
+    void init(); // PIO, TC quadrature decoders, PWM, UART, SysTick, NVIC; before interrupts run
 
     uint32_t micros() override;
     void setMotorDuty(uint8_t column, int16_t duty) override;
@@ -34,11 +36,13 @@ private:
 
 // Shared with the interrupt handlers in main.cpp.
 extern volatile uint32_t g_milliseconds;
-extern volatile int32_t g_encoderCountC;  // column C: PIO change interrupts
+extern volatile int32_t g_encoderCountC; // column C: PIO change interrupts
 extern volatile uint8_t g_encoderStateC;
-constexpr uint32_t kTxSize = 512;  // power of two
+constexpr uint32_t kTxSize = 512; // power of two
 extern volatile uint8_t g_txBuffer[kTxSize];
-extern volatile uint32_t g_txHead;  // main loop
-extern volatile uint32_t g_txTail;  // UART interrupt
+extern volatile uint32_t g_txHead; // main loop
+extern volatile uint32_t g_txTail; // UART interrupt
 
-} } } // namespace delta::fw::due
+} // namespace due
+} // namespace fw
+} // namespace delta

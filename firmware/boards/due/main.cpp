@@ -7,12 +7,16 @@
 #include "firmware/boards/due/pins.h"
 #include "firmware/boards/due/sam3x8e.h"
 
-namespace delta { namespace fw { namespace board {
+namespace delta {
+namespace fw {
+namespace board {
 Hal& boardHal() {
     static due::DueHal hal;
     return hal;
 }
-} } } // namespace delta::fw::board
+} // namespace board
+} // namespace fw
+} // namespace delta
 
 using namespace delta::fw;
 using namespace delta::fw::due;
@@ -31,13 +35,16 @@ volatile uint32_t g_tickCyclesMax = 0;
 
 void reportTickCycles() {
     static uint32_t nextMs = 5000;
-    if (static_cast<int32_t>(g_milliseconds - nextMs) < 0) return;
+    if (static_cast<int32_t>(g_milliseconds - nextMs) < 0)
+        return;
     nextMs += 5000;
     char line[80] = "echo:tick cycles last=";
     auto append = [&line](const char* s) {
         size_t n = 0;
-        while (line[n] != '\0') ++n;
-        while (*s != '\0' && n + 1 < sizeof line) line[n++] = *s++;
+        while (line[n] != '\0')
+            ++n;
+        while (*s != '\0' && n + 1 < sizeof line)
+            line[n++] = *s++;
         line[n] = '\0';
     };
     auto appendNumber = [&append](uint32_t v) {
@@ -55,7 +62,8 @@ void reportTickCycles() {
     appendNumber(g_tickCyclesMax);
     append(" budget=84000\n");
     size_t n = 0;
-    while (line[n] != '\0') ++n;
+    while (line[n] != '\0')
+        ++n;
     board::boardHal().serialWrite(reinterpret_cast<const uint8_t*>(line), n);
 }
 #endif
@@ -64,7 +72,8 @@ void reportTickCycles() {
 
 extern "C" void SysTick_Handler() {
     g_milliseconds = g_milliseconds + 1;
-    if (!g_started) return;
+    if (!g_started)
+        return;
 #if DELTA_DUE_TICK_CYCLES
     const uint32_t start = reg(kDwtCyccnt);
 #endif
@@ -72,18 +81,21 @@ extern "C" void SysTick_Handler() {
 #if DELTA_DUE_TICK_CYCLES
     const uint32_t cycles = reg(kDwtCyccnt) - start;
     g_tickCyclesLast = cycles;
-    if (cycles > g_tickCyclesMax) g_tickCyclesMax = cycles;
+    if (cycles > g_tickCyclesMax)
+        g_tickCyclesMax = cycles;
 #endif
 }
 
 extern "C" void UART_Handler() {
     const uint32_t status = reg(kUartSr);
-    if (status & (kUartSrOvre | kUartSrFrame)) reg(kUartCr) = kUartCrRststa;
+    if (status & (kUartSrOvre | kUartSrFrame))
+        reg(kUartCr) = kUartCrRststa;
     if (status & kUartSrRxrdy) {
         const uint8_t byte = static_cast<uint8_t>(reg(kUartRhr));
-        if (g_started) board::appRxByte(byte);
+        if (g_started)
+            board::appRxByte(byte);
     }
-    if ((status & kUartSrTxrdy) && (reg(kUart + 0x10) & kUartSrTxrdy)) {  // UART_IMR: TX wanted
+    if ((status & kUartSrTxrdy) && (reg(kUart + 0x10) & kUartSrTxrdy)) { // UART_IMR: TX wanted
         const uint32_t tail = g_txTail;
         if (tail == g_txHead) {
             reg(kUartIdr) = kUartSrTxrdy;
@@ -95,7 +107,7 @@ extern "C" void UART_Handler() {
 }
 
 extern "C" void PIOD_Handler() {
-    const uint32_t changed = reg(kPioD + kPioIsr);  // reading clears the change flags
+    const uint32_t changed = reg(kPioD + kPioIsr); // reading clears the change flags
     (void)changed;
     const uint32_t d = reg(kPioD + kPioPdsr);
     const uint8_t now = static_cast<uint8_t>(((d & kEncCPioDA) ? 2 : 0) | ((d & kEncCPioDB) ? 1 : 0));

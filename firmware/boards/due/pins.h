@@ -1,4 +1,5 @@
-// Arduino Due pin map of the delta robot (docs/boards.md has the wiring table), with the SAM3X8E port bits behind each header pin.
+// Arduino Due pin map of the delta robot (docs/boards.md has the wiring table), with the SAM3X8E port bits behind each
+// header pin.
 //
 // Peripherals: TC0 and TC2 in quadrature-decoder mode count columns A and B in hardware (the
 // only two decoders whose TIOA/TIOB pins reach the Due's headers); column C uses PIO change
@@ -10,7 +11,9 @@
 
 #include <stdint.h>
 
-namespace delta { namespace fw { namespace due {
+namespace delta {
+namespace fw {
+namespace due {
 
 // Encoders (peripheral B of the PIO for the TC inputs):
 //   column A: A = D2  (PB25, TIOA0), B = D13 (PB27, TIOB0; the "L" LED's buffer input, harmless)
@@ -44,7 +47,7 @@ constexpr uint32_t kUartCd = (sam::kMasterClockHz / 16 + kBaud / 2) / kBaud;
 
 // PWM clocks: motors at MCK/32 with period 255 → 10.3 kHz, duty in counts = |duty|;
 // servo on CLKA = MCK/42 = 2 MHz with period 40000 → 20 ms, 0.5 µs per count.
-constexpr uint32_t kMotorCpre = 5;  // MCK / 2^5
+constexpr uint32_t kMotorCpre = 5; // MCK / 2^5
 constexpr uint32_t kMotorPeriod = 255;
 constexpr uint32_t kServoClkaDiv = 42;
 constexpr uint32_t kServoPeriod = 40000;
@@ -55,4 +58,6 @@ constexpr uint32_t kServoCountsPerUs = 2;
 constexpr uint32_t kSettingsAddress = 0x000FFC00;
 constexpr uint32_t kSettingsBytes = 1024;
 
-} } } // namespace delta::fw::due
+} // namespace due
+} // namespace fw
+} // namespace delta

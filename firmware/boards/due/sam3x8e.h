@@ -1,4 +1,5 @@
-// The SAM3X8E registers this firmware uses, written from the Atmel SAM3X/A datasheet (doc11057, rev. 2015): addresses, offsets and bits.
+// The SAM3X8E registers this firmware uses, written from the Atmel SAM3X/A datasheet (doc11057, rev. 2015): addresses,
+// offsets and bits.
 //
 // Only what boards/due touches: PMC, EEFC, PIO, UART, TC (quadrature decoder), PWM, WDT, and
 // the Cortex-M3 core's SysTick, NVIC, SCB and DWT. Section numbers refer to the datasheet.
@@ -6,17 +7,21 @@
 
 #include <stdint.h>
 
-namespace delta { namespace fw { namespace sam {
+namespace delta {
+namespace fw {
+namespace sam {
 
-inline volatile uint32_t& reg(uint32_t address) { return *reinterpret_cast<volatile uint32_t*>(address); }
+inline volatile uint32_t& reg(uint32_t address) {
+    return *reinterpret_cast<volatile uint32_t*>(address);
+}
 
 // Peripheral identifiers (§9.1): bit in PMC_PCER0 (< 32) or PMC_PCER1 (≥ 32), NVIC IRQ number.
 constexpr uint32_t kIdUart = 8;
 constexpr uint32_t kIdPioA = 11, kIdPioB = 12, kIdPioC = 13, kIdPioD = 14;
-constexpr uint32_t kIdTc0 = 27;  // TC0 block, channel 0
-constexpr uint32_t kIdTc1 = 28;  // TC0 block, channel 1 (QDEC revolution counter)
-constexpr uint32_t kIdTc6 = 33;  // TC2 block, channel 0
-constexpr uint32_t kIdTc7 = 34;  // TC2 block, channel 1
+constexpr uint32_t kIdTc0 = 27; // TC0 block, channel 0
+constexpr uint32_t kIdTc1 = 28; // TC0 block, channel 1 (QDEC revolution counter)
+constexpr uint32_t kIdTc6 = 33; // TC2 block, channel 0
+constexpr uint32_t kIdTc7 = 34; // TC2 block, channel 1
 constexpr uint32_t kIdPwm = 36;
 constexpr uint32_t kIrqCount = 45;
 
@@ -26,7 +31,9 @@ constexpr uint32_t kPmcPcer0 = kPmc + 0x10, kPmcPcer1 = kPmc + 0x100;
 constexpr uint32_t kCkgrMor = kPmc + 0x20, kCkgrPllar = kPmc + 0x28, kPmcMckr = kPmc + 0x30, kPmcSr = kPmc + 0x68;
 constexpr uint32_t kCkgrMorKey = 0x37u << 16, kCkgrMorMoscxten = 1u << 0, kCkgrMorMoscrcen = 1u << 3;
 constexpr uint32_t kCkgrMorMoscsel = 1u << 24;
-inline constexpr uint32_t ckgrMorMoscxtst(uint32_t v) { return (v & 0xFF) << 8; }
+inline constexpr uint32_t ckgrMorMoscxtst(uint32_t v) {
+    return (v & 0xFF) << 8;
+}
 constexpr uint32_t kPmcSrMoscxts = 1u << 0, kPmcSrLocka = 1u << 1, kPmcSrMckrdy = 1u << 3, kPmcSrMoscsels = 1u << 16;
 constexpr uint32_t kCkgrPllarOne = 1u << 29;
 inline constexpr uint32_t ckgrPllar(uint32_t mul, uint32_t count, uint32_t div) {
@@ -36,16 +43,20 @@ constexpr uint32_t kPmcMckrCssMask = 3u, kPmcMckrCssMain = 1u, kPmcMckrCssPlla =
 constexpr uint32_t kPmcMckrPresMask = 7u << 4, kPmcMckrPresClk2 = 1u << 4;
 
 inline void enablePeripheralClock(uint32_t id) {
-    if (id < 32) reg(kPmcPcer0) = 1u << id;
-    else reg(kPmcPcer1) = 1u << (id - 32);
+    if (id < 32)
+        reg(kPmcPcer0) = 1u << id;
+    else
+        reg(kPmcPcer1) = 1u << (id - 32);
 }
 
 // Enhanced embedded flash controllers, one per 256 KiB bank (§18.5).
 constexpr uint32_t kEefc0 = 0x400E0A00, kEefc1 = 0x400E0C00;
 constexpr uint32_t kEefcFmr = 0x00, kEefcFcr = 0x04, kEefcFsr = 0x08;
-inline constexpr uint32_t eefcFmrFws(uint32_t waitStates) { return (waitStates & 0xF) << 8; }
+inline constexpr uint32_t eefcFmrFws(uint32_t waitStates) {
+    return (waitStates & 0xF) << 8;
+}
 constexpr uint32_t kEefcFcrKey = 0x5Au << 24;
-constexpr uint32_t kEefcCmdEwp = 0x03;  // erase page and write page
+constexpr uint32_t kEefcCmdEwp = 0x03; // erase page and write page
 constexpr uint32_t kEefcFsrFrdy = 1u << 0, kEefcFsrFcmde = 1u << 1, kEefcFsrFlocke = 1u << 2;
 constexpr uint32_t kFlashBank1 = 0x000C0000, kFlashPageBytes = 256;
 
@@ -71,23 +82,38 @@ constexpr uint32_t kTcBmr = 0xC4;
 constexpr uint32_t kTcCcrClken = 1u << 0, kTcCcrSwtrg = 1u << 2;
 constexpr uint32_t kTcCmrTcclksXc0 = 5u, kTcCmrEtrgedgRising = 1u << 8, kTcCmrAbetrg = 1u << 10;
 constexpr uint32_t kTcBmrQden = 1u << 8, kTcBmrPosen = 1u << 9, kTcBmrFilter = 1u << 19;
-inline constexpr uint32_t tcBmrMaxfilt(uint32_t v) { return (v & 0x3F) << 20; }
+inline constexpr uint32_t tcBmrMaxfilt(uint32_t v) {
+    return (v & 0x3F) << 20;
+}
 
 // Pulse width modulation controller (§38.7). Channel n at 0x200 + 0x20·n.
 constexpr uint32_t kPwm = 0x40094000;
 constexpr uint32_t kPwmClk = kPwm + 0x00, kPwmEna = kPwm + 0x04, kPwmDis = kPwm + 0x08;
-inline constexpr uint32_t pwmCmr(uint32_t ch) { return kPwm + 0x200 + 0x20 * ch; }
-inline constexpr uint32_t pwmCdty(uint32_t ch) { return kPwm + 0x204 + 0x20 * ch; }
-inline constexpr uint32_t pwmCdtyupd(uint32_t ch) { return kPwm + 0x208 + 0x20 * ch; }
-inline constexpr uint32_t pwmCprd(uint32_t ch) { return kPwm + 0x20C + 0x20 * ch; }
+inline constexpr uint32_t pwmCmr(uint32_t ch) {
+    return kPwm + 0x200 + 0x20 * ch;
+}
+inline constexpr uint32_t pwmCdty(uint32_t ch) {
+    return kPwm + 0x204 + 0x20 * ch;
+}
+inline constexpr uint32_t pwmCdtyupd(uint32_t ch) {
+    return kPwm + 0x208 + 0x20 * ch;
+}
+inline constexpr uint32_t pwmCprd(uint32_t ch) {
+    return kPwm + 0x20C + 0x20 * ch;
+}
 constexpr uint32_t kPwmCmrCpreClka = 11u, kPwmCmrCpol = 1u << 9;
-inline constexpr uint32_t pwmClkA(uint32_t diva, uint32_t prea) { return (diva & 0xFF) | ((prea & 0xF) << 8); }
+inline constexpr uint32_t pwmClkA(uint32_t diva, uint32_t prea) {
+    return (diva & 0xFF) | ((prea & 0xF) << 8);
+}
 
 // Watchdog (§15.5): WDT_MR can be written once after reset.
 constexpr uint32_t kWdtCr = 0x400E1A50, kWdtMr = 0x400E1A54;
 constexpr uint32_t kWdtCrKey = 0xA5u << 24, kWdtCrWdrstt = 1u;
-inline constexpr uint32_t wdtMr(uint32_t wdv, uint32_t wdd) { return (wdv & 0xFFF) | ((wdd & 0xFFF) << 16); }
-constexpr uint32_t kWdtMrWdrsten = 1u << 13, kWdtMrWddis = 1u << 15, kWdtMrWddbghlt = 1u << 28, kWdtMrWdidlehlt = 1u << 29;
+inline constexpr uint32_t wdtMr(uint32_t wdv, uint32_t wdd) {
+    return (wdv & 0xFFF) | ((wdd & 0xFFF) << 16);
+}
+constexpr uint32_t kWdtMrWdrsten = 1u << 13, kWdtMrWddis = 1u << 15, kWdtMrWddbghlt = 1u << 28,
+                   kWdtMrWdidlehlt = 1u << 29;
 
 // Cortex-M3 core (ARMv7-M Architecture Reference Manual, B3).
 constexpr uint32_t kSysTickCtrl = 0xE000E010, kSysTickLoad = 0xE000E014, kSysTickVal = 0xE000E018;
@@ -98,7 +124,9 @@ constexpr uint32_t kScbIcsrPendstset = 1u << 26;
 constexpr uint32_t kDemcr = 0xE000EDFC, kDemcrTrcena = 1u << 24;
 constexpr uint32_t kDwtCtrl = 0xE0001000, kDwtCyccnt = 0xE0001004, kDwtCtrlCyccntena = 1u;
 
-inline void nvicEnable(uint32_t irq) { reg(kNvicIser0 + 4 * (irq / 32)) = 1u << (irq % 32); }
+inline void nvicEnable(uint32_t irq) {
+    reg(kNvicIser0 + 4 * (irq / 32)) = 1u << (irq % 32);
+}
 // SAM3X implements the top 4 bits of each priority byte: 0 (highest) .. 15 (lowest).
 inline void nvicPriority(uint32_t irq, uint8_t priority) {
     *reinterpret_cast<volatile uint8_t*>(kNvicIpr0 + irq) = static_cast<uint8_t>(priority << 4);
@@ -106,4 +134,6 @@ inline void nvicPriority(uint32_t irq, uint8_t priority) {
 
 constexpr uint32_t kMasterClockHz = 84000000;
 
-} } } // namespace delta::fw::sam
+} // namespace sam
+} // namespace fw
+} // namespace delta

@@ -1,4 +1,5 @@
-// Reset and vector table of the SAM3X8E: clocks to 84 MHz, flash wait states, watchdog, .data/.bss, constructors, main().
+// Reset and vector table of the SAM3X8E: clocks to 84 MHz, flash wait states, watchdog, .data/.bss, constructors,
+// main().
 #include "firmware/boards/due/sam3x8e.h"
 
 #include <stdint.h>
@@ -71,12 +72,15 @@ extern "C" void deltaResetHandler() {
     reg(kWdtMr) = wdtMr(128, 128) | kWdtMrWdrsten | kWdtMrWddbghlt | kWdtMrWdidlehlt;
 
     uint32_t* src = &__data_load;
-    for (uint32_t* dst = &__data_start; dst < &__data_end;) *dst++ = *src++;
-    for (uint32_t* dst = &__bss_start; dst < &__bss_end;) *dst++ = 0;
+    for (uint32_t* dst = &__data_start; dst < &__data_end;)
+        *dst++ = *src++;
+    for (uint32_t* dst = &__bss_start; dst < &__bss_end;)
+        *dst++ = 0;
 
     reg(kScbVtor) = reinterpret_cast<uint32_t>(&g_vectorTable);
     initClocks();
-    for (void (**ctor)() = __init_array_start; ctor < __init_array_end; ++ctor) (*ctor)();
+    for (void (**ctor)() = __init_array_start; ctor < __init_array_end; ++ctor)
+        (*ctor)();
     main();
     for (;;) {
     }
@@ -86,28 +90,37 @@ extern "C" void deltaResetHandler() {
 extern "C" __attribute__((section(".vectors"), used)) const VectorTable g_vectorTable = {
     &__stack_top,
     {
-        deltaResetHandler,    // 1 reset
-        deltaDefaultHandler,  // 2 NMI
-        HardFault_Handler,    // 3 hard fault
-        deltaDefaultHandler,  // 4 memory management
-        deltaDefaultHandler,  // 5 bus fault
-        deltaDefaultHandler,  // 6 usage fault
+        deltaResetHandler,   // 1 reset
+        deltaDefaultHandler, // 2 NMI
+        HardFault_Handler,   // 3 hard fault
+        deltaDefaultHandler, // 4 memory management
+        deltaDefaultHandler, // 5 bus fault
+        deltaDefaultHandler, // 6 usage fault
         nullptr, nullptr, nullptr, nullptr,
-        deltaDefaultHandler,  // 11 SVCall
-        deltaDefaultHandler,  // 12 debug monitor
+        deltaDefaultHandler, // 11 SVCall
+        deltaDefaultHandler, // 12 debug monitor
         nullptr,
-        deltaDefaultHandler,  // 14 PendSV
-        SysTick_Handler,      // 15 SysTick
+        deltaDefaultHandler, // 14 PendSV
+        SysTick_Handler,     // 15 SysTick
     },
     {
-        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler,  // 0–4
-        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler, UART_Handler, deltaDefaultHandler,  // 5–9
-        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler, PIOD_Handler,  // 10–14
-        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler,  // 15–19
-        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler,  // 20–24
-        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler,  // 25–29
-        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler,  // 30–34
-        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler,  // 35–39
-        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler,  // 40–44
+        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler,
+        deltaDefaultHandler, deltaDefaultHandler, // 0–4
+        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler,
+        UART_Handler,        deltaDefaultHandler, // 5–9
+        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler,
+        deltaDefaultHandler, PIOD_Handler, // 10–14
+        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler,
+        deltaDefaultHandler, deltaDefaultHandler, // 15–19
+        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler,
+        deltaDefaultHandler, deltaDefaultHandler, // 20–24
+        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler,
+        deltaDefaultHandler, deltaDefaultHandler, // 25–29
+        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler,
+        deltaDefaultHandler, deltaDefaultHandler, // 30–34
+        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler,
+        deltaDefaultHandler, deltaDefaultHandler, // 35–39
+        deltaDefaultHandler, deltaDefaultHandler, deltaDefaultHandler,
+        deltaDefaultHandler, deltaDefaultHandler, // 40–44
     },
 };

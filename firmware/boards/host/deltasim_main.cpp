@@ -1,4 +1,5 @@
-// deltasim: the firmware core on the simulated thesis robot, serving the wire protocol on a pseudo-terminal or on stdin/stdout.
+// deltasim: the firmware core on the simulated thesis robot, serving the wire protocol on a pseudo-terminal or on
+// stdin/stdout.
 //
 // Usage: deltasim [--pty [--link PATH]] [--realtime | --speed N | --fast] [--baud B]
 //                 [--exec-log FILE] [--params FILE] [--true-geometry FILE]
@@ -29,7 +30,9 @@
 namespace {
 
 volatile std::sig_atomic_t gStop = 0;
-void onSignal(int) { gStop = 1; }
+void onSignal(int) {
+    gStop = 1;
+}
 
 // A fault to inject at a simulated time (--fault).
 struct FaultPlan {
@@ -42,7 +45,7 @@ struct FaultPlan {
 struct Options {
     bool pty = false;
     std::string link;
-    double speed = 1.0;  // simulated seconds per wall second; 0 = as fast as possible
+    double speed = 1.0; // simulated seconds per wall second; 0 = as fast as possible
     double baud = 0;
     std::string execLog;
     std::string truthLog;
@@ -50,14 +53,14 @@ struct Options {
         std::string path;
         bool geometryOnly;
     };
-    std::vector<ParamFile> paramFiles;  // --params and --true-geometry, applied in order
+    std::vector<ParamFile> paramFiles; // --params and --true-geometry, applied in order
     std::optional<uint64_t> perturbSeed;
     double perturbMm = 1.0;
     std::string dumpParams;
     std::string settings;
     bool instant = false;
     std::vector<FaultPlan> faults;
-    double exitAfterIdleS = 3.0;  // stdin mode: after EOF, exit when the firmware is silent this long
+    double exitAfterIdleS = 3.0; // stdin mode: after EOF, exit when the firmware is silent this long
 };
 
 const char* const kUsage =
@@ -106,11 +109,16 @@ FaultPlan parseFault(const std::string& text) {
         usageError("--fault " + text + ": expected KIND:COLUMN[@SECONDS]");
     const std::string kind = text.substr(0, colon);
     FaultPlan f{FaultPlan::Kind::BrokenWire, 0, 0.0};
-    if (kind == "broken-wire") f.kind = FaultPlan::Kind::BrokenWire;
-    else if (kind == "dead-encoder") f.kind = FaultPlan::Kind::DeadEncoder;
-    else if (kind == "motor-off") f.kind = FaultPlan::Kind::MotorOff;
-    else if (kind == "jam") f.kind = FaultPlan::Kind::Jam;
-    else usageError("--fault " + text + ": unknown kind '" + kind + "' (broken-wire, dead-encoder, motor-off, jam)");
+    if (kind == "broken-wire")
+        f.kind = FaultPlan::Kind::BrokenWire;
+    else if (kind == "dead-encoder")
+        f.kind = FaultPlan::Kind::DeadEncoder;
+    else if (kind == "motor-off")
+        f.kind = FaultPlan::Kind::MotorOff;
+    else if (kind == "jam")
+        f.kind = FaultPlan::Kind::Jam;
+    else
+        usageError("--fault " + text + ": unknown kind '" + kind + "' (broken-wire, dead-encoder, motor-off, jam)");
     const char col = text[colon + 1];
     if (col < 'A' || col > 'C')
         usageError("--fault " + text + ": the column is A, B or C");
@@ -127,10 +135,18 @@ FaultPlan parseFault(const std::string& text) {
 void applyFault(delta::sim::SimulatedRobot& robot, const FaultPlan& f) {
     delta::plant::Faults& faults = robot.faults();
     switch (f.kind) {
-    case FaultPlan::Kind::BrokenWire: faults.switchWireBroken[f.column] = true; break;
-    case FaultPlan::Kind::DeadEncoder: faults.encoderDead[f.column] = true; break;
-    case FaultPlan::Kind::MotorOff: faults.motorDisconnected[f.column] = true; break;
-    case FaultPlan::Kind::Jam: faults.runnerJammed[f.column] = true; break;
+    case FaultPlan::Kind::BrokenWire:
+        faults.switchWireBroken[f.column] = true;
+        break;
+    case FaultPlan::Kind::DeadEncoder:
+        faults.encoderDead[f.column] = true;
+        break;
+    case FaultPlan::Kind::MotorOff:
+        faults.motorDisconnected[f.column] = true;
+        break;
+    case FaultPlan::Kind::Jam:
+        faults.runnerJammed[f.column] = true;
+        break;
     }
 }
 
@@ -143,30 +159,45 @@ Options parseOptions(int argc, char** argv) {
                 usageError(a + " needs a value");
             return argv[++i];
         };
-        if (a == "--pty") o.pty = true;
-        else if (a == "--link") o.link = value();
-        else if (a == "--realtime") o.speed = 1.0;
+        if (a == "--pty")
+            o.pty = true;
+        else if (a == "--link")
+            o.link = value();
+        else if (a == "--realtime")
+            o.speed = 1.0;
         else if (a == "--speed") {
             o.speed = number(a, value(), 0);
             if (o.speed <= 0)
                 usageError("--speed must be positive (use --fast for as fast as possible)");
-        }
-        else if (a == "--fast") o.speed = 0;
-        else if (a == "--baud") o.baud = number(a, value(), 50);
-        else if (a == "--exec-log") o.execLog = value();
-        else if (a == "--truth-log") o.truthLog = value();
-        else if (a == "--params") o.paramFiles.push_back({value(), false});
-        else if (a == "--true-geometry") o.paramFiles.push_back({value(), true});
-        else if (a == "--perturb") o.perturbSeed = static_cast<uint64_t>(number(a, value(), 0));
-        else if (a == "--perturb-mm") o.perturbMm = number(a, value(), 0);
-        else if (a == "--settings") o.settings = value();
-        else if (a == "--dump-params") o.dumpParams = value();
-        else if (a == "--fault") o.faults.push_back(parseFault(value()));
-        else if (a == "--instant") o.instant = true;
+        } else if (a == "--fast")
+            o.speed = 0;
+        else if (a == "--baud")
+            o.baud = number(a, value(), 50);
+        else if (a == "--exec-log")
+            o.execLog = value();
+        else if (a == "--truth-log")
+            o.truthLog = value();
+        else if (a == "--params")
+            o.paramFiles.push_back({value(), false});
+        else if (a == "--true-geometry")
+            o.paramFiles.push_back({value(), true});
+        else if (a == "--perturb")
+            o.perturbSeed = static_cast<uint64_t>(number(a, value(), 0));
+        else if (a == "--perturb-mm")
+            o.perturbMm = number(a, value(), 0);
+        else if (a == "--settings")
+            o.settings = value();
+        else if (a == "--dump-params")
+            o.dumpParams = value();
+        else if (a == "--fault")
+            o.faults.push_back(parseFault(value()));
+        else if (a == "--instant")
+            o.instant = true;
         else if (a == "--help" || a == "-h") {
             std::fputs(kUsage, stdout);
             std::exit(0);
-        } else usageError("unknown option " + a);
+        } else
+            usageError("unknown option " + a);
     }
     if (!o.link.empty() && !o.pty)
         usageError("--link needs --pty");
@@ -186,7 +217,9 @@ public:
     virtual int pollFd() const = 0;
 };
 
-void setNonBlocking(int fd) { fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK); }
+void setNonBlocking(int fd) {
+    fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK);
+}
 
 class PtyEndpoint final : public Endpoint {
 public:
@@ -230,7 +263,7 @@ public:
     }
     void writeSome(std::vector<uint8_t>& out) override {
         if (hostAway_) {
-            out.clear();  // nobody on the line: the bytes are lost, as on a real wire
+            out.clear(); // nobody on the line: the bytes are lost, as on a real wire
             return;
         }
         while (!out.empty()) {
@@ -255,7 +288,7 @@ public:
         setNonBlocking(STDIN_FILENO);
         setNonBlocking(STDOUT_FILENO);
     }
-    ~StdioEndpoint() override {  // the descriptors may be a terminal shared with the shell
+    ~StdioEndpoint() override { // the descriptors may be a terminal shared with the shell
         fcntl(STDIN_FILENO, F_SETFL, inFlags_);
         fcntl(STDOUT_FILENO, F_SETFL, outFlags_);
     }
@@ -306,10 +339,13 @@ public:
     explicit WallWire(double baud)
         : byte_(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(10.0 / baud))) {}
 
-    void toFirmware(const std::vector<uint8_t>& bytes, Clock::time_point now) { queue(rx_, rxFree_, bytes.data(), bytes.size(), now); }
+    void toFirmware(const std::vector<uint8_t>& bytes, Clock::time_point now) {
+        queue(rx_, rxFree_, bytes.data(), bytes.size(), now);
+    }
     // Room towards the firmware: as SimulatedRobot, at most kWireBufferBytes on their way.
     size_t roomToFirmware() const {
-        return delta::sim::SimulatedRobot::kWireBufferBytes - std::min(delta::sim::SimulatedRobot::kWireBufferBytes, rx_.size());
+        return delta::sim::SimulatedRobot::kWireBufferBytes -
+               std::min(delta::sim::SimulatedRobot::kWireBufferBytes, rx_.size());
     }
     // Towards the host the firmware is unpaced in this mode (nothing holds it back): beyond
     // kMaxToHost bytes waiting, the oldest are dropped, like an overrun.
@@ -356,7 +392,8 @@ void writeTruth(std::FILE* log, const delta::sim::SimulatedRobot& robot) {
         err[c] = fw.setpoint(c) - static_cast<float>(fw.position(c));
     std::fprintf(log, "%.4f %.5f %.5f %.5f %d %d %d %.5f %.5f %.5f %.3f %.3f %.3f\n", robot.timeS(), e.x, e.y, e.z,
                  pl.encoderCount(0), pl.encoderCount(1), pl.encoderCount(2), fw.commanded(0), fw.commanded(1),
-                 fw.commanded(2), static_cast<double>(err[0]), static_cast<double>(err[1]), static_cast<double>(err[2]));
+                 fw.commanded(2), static_cast<double>(err[0]), static_cast<double>(err[1]),
+                 static_cast<double>(err[2]));
 }
 
 // --truth-log: "exec <t> <report>" for each executing-line report in the firmware's output
@@ -469,7 +506,7 @@ int main(int argc, char** argv) {
     using Clock = std::chrono::steady_clock;
     auto wallStart = Clock::now();
     double simStart = robot.timeS();
-    constexpr double kFastChunkS = 0.002;   // --fast (and --instant while busy): simulated time per turn
+    constexpr double kFastChunkS = 0.002; // --fast (and --instant while busy): simulated time per turn
     // --fast while the robot is idle (nothing received, planner empty, settled): the clock runs this
     // many times the wall clock instead of flat out. Flat out, an idle deltasim burnt a core and its
     // clock ran away (15 082 simulated seconds in one test), so its once-a-second M154 reports came
@@ -477,12 +514,12 @@ int main(int argc, char** argv) {
     // second (each turn's 1 ms poll and the 20 ms chunk limit cap it below 50), 17 reports a second,
     // ~6 % of a core; dwells and timed faults still pass that much faster than real time.
     constexpr double kFastIdleSpeed = 50.0;
-    bool paced = false;                     // the last turn followed the wall clock
-    constexpr double kMaxChunkS = 0.020;    // real time: never more than this per turn
+    bool paced = false;                  // the last turn followed the wall clock
+    constexpr double kMaxChunkS = 0.020; // real time: never more than this per turn
     constexpr size_t kMaxPendingOut = 1 << 16;
-    std::vector<uint8_t> in, out, due;  // due: --instant --baud, bytes the wall-paced wire delivered
-    std::string truthLine;              // --truth-log: the firmware's output line being assembled
-    std::optional<double> eofAt;            // stdin closed at this simulated time
+    std::vector<uint8_t> in, out, due; // due: --instant --baud, bytes the wall-paced wire delivered
+    std::string truthLine;             // --truth-log: the firmware's output line being assembled
+    std::optional<double> eofAt;       // stdin closed at this simulated time
     double lastOutputAt = 0;
     bool warnedLag = false;
 
@@ -505,7 +542,7 @@ int main(int argc, char** argv) {
                 for (size_t i = 0; i < taken; ++i)
                     if (toRobot[i] >= 0x80) {
                         std::fprintf(truthLog, "byte 0x%02x %.4f\n", toRobot[i], robot.timeS());
-                        writeTruth(truthLog, robot);  // the state the byte finds
+                        writeTruth(truthLog, robot); // the state the byte finds
                     }
             }
             toRobot.erase(toRobot.begin(), toRobot.begin() + static_cast<std::ptrdiff_t>(taken));
@@ -522,7 +559,7 @@ int main(int argc, char** argv) {
         const bool fastIdle = opt.speed == 0 && !robot.busy() && out.empty();
         const double speed = fastIdle ? kFastIdleSpeed : opt.speed;
         const bool pacedNow = speed > 0 && !warp;
-        if (pacedNow && !paced) {  // from flat out (or a warp) to the wall clock: start from here
+        if (pacedNow && !paced) { // from flat out (or a warp) to the wall clock: start from here
             wallStart = Clock::now();
             simStart = robot.timeS();
         }
@@ -570,7 +607,7 @@ int main(int argc, char** argv) {
                 robot.advance(step);
             }
         }
-        if (warp) {  // the clock jumped: real time continues from here
+        if (warp) { // the clock jumped: real time continues from here
             wallStart = Clock::now();
             simStart = robot.timeS();
         }
@@ -591,7 +628,7 @@ int main(int argc, char** argv) {
         if (wallWire)
             wallWire->dueToHost(Clock::now(), out);
         endpoint->writeSome(out);
-        if (out.size() > kMaxPendingOut)  // nobody reads: keep the newest, like an overrun
+        if (out.size() > kMaxPendingOut) // nobody reads: keep the newest, like an overrun
             out.erase(out.begin(), out.end() - static_cast<std::ptrdiff_t>(kMaxPendingOut));
 
         if (eofAt && in.empty() && due.empty() && robot.pendingToFirmware() == 0 && (!wallWire || wallWire->idle()) &&
@@ -604,7 +641,7 @@ int main(int argc, char** argv) {
                 p.events |= POLLOUT;
             poll(&p, 1, 1);
             if (p.revents & POLLHUP)
-                usleep(1000);  // pty with no host: POLLHUP stays set; do not spin
+                usleep(1000); // pty with no host: POLLHUP stays set; do not spin
         }
     }
     endpoint->writeSome(out);

@@ -75,7 +75,7 @@ size_t HostHal::serialWrite(const uint8_t* data, size_t length) {
     }
     const size_t taken = std::min(length, serialTxFree());
     txBuffer_.insert(txBuffer_.end(), data, data + taken);
-    if (!onWire_ && !txBuffer_.empty()) {  // an idle wire starts the first byte now
+    if (!onWire_ && !txBuffer_.empty()) { // an idle wire starts the first byte now
         onWire_ = true;
         wireDoneNs_ = nowNs_ + byteTimeNs();
     }

@@ -1,4 +1,5 @@
-// The host board: delta::fw::Hal implemented over the simulated plant, with simulated time, in-memory serial queues and a settings file.
+// The host board: delta::fw::Hal implemented over the simulated plant, with simulated time, in-memory serial queues and
+// a settings file.
 //
 // Single-threaded: the SimulatedRobot that owns it advances time and calls the firmware's
 // onRxByte / controlTick / poll in order, so enter/exitCritical have nothing to guard.
@@ -16,9 +17,9 @@
 namespace delta::sim {
 
 struct HostHalConfig {
-    size_t txBufferBytes = 512;   // the firmware's transmit buffer (serialTxFree's capacity)
-    double baud = 0;              // > 0: transmitted bytes leave at 10 bits each; 0: at once
-    std::string settingsPath;     // settings file; empty: settings live in memory only
+    size_t txBufferBytes = 512; // the firmware's transmit buffer (serialTxFree's capacity)
+    double baud = 0;            // > 0: transmitted bytes leave at 10 bits each; 0: at once
+    std::string settingsPath;   // settings file; empty: settings live in memory only
 };
 
 class HostHal final : public fw::Hal {
@@ -36,14 +37,17 @@ public:
     size_t serialTxFree() override;
     bool loadSettings(uint8_t* data, size_t length) override;
     bool storeSettings(const uint8_t* data, size_t length) override;
-    void watchdogKick() override { lastKickNs_ = nowNs_; kicked_ = true; }
+    void watchdogKick() override {
+        lastKickNs_ = nowNs_;
+        kicked_ = true;
+    }
     void enterCritical() override { ++criticalDepth_; }
     void exitCritical() override { --criticalDepth_; }
     const char* boardName() override { return "host"; }
     void onLineExecuted(const char* text) override;
 
     // ---- the board side -------------------------------------------------------------------------
-    void setTimeNs(uint64_t nowNs);     // simulated time; also moves paced bytes onto the wire
+    void setTimeNs(uint64_t nowNs); // simulated time; also moves paced bytes onto the wire
     uint64_t timeNs() const { return nowNs_; }
     // Bytes that have left the transmit buffer (crossed the wire), oldest first.
     std::deque<uint8_t>& wireOut() { return wireOut_; }
@@ -71,9 +75,9 @@ private:
     bool enabled_ = false;
     uint16_t servoPulseUs_ = 0;
     int32_t encoderOffset_[plant::kColumns] = {};
-    std::deque<uint8_t> txBuffer_;       // in the firmware's buffer, waiting for the wire
-    bool onWire_ = false;                // txBuffer_.front() is being shifted out ...
-    uint64_t wireDoneNs_ = 0;            // ... and reaches the host at this time
+    std::deque<uint8_t> txBuffer_; // in the firmware's buffer, waiting for the wire
+    bool onWire_ = false;          // txBuffer_.front() is being shifted out ...
+    uint64_t wireDoneNs_ = 0;      // ... and reaches the host at this time
     std::deque<uint8_t> wireOut_;
     std::vector<uint8_t> settings_;
     std::string settingsError_;

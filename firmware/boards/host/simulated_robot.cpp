@@ -39,7 +39,9 @@ void SimulatedRobot::setExecutedLineHandler(std::function<void(const std::string
     lineHandler_ = std::move(handler);
 }
 
-void SimulatedRobot::setBaud(double baud) { hal_.setBaud(baud); }
+void SimulatedRobot::setBaud(double baud) {
+    hal_.setBaud(baud);
+}
 
 size_t SimulatedRobot::write(const uint8_t* data, size_t length) {
     const double baud = hal_.baud();
@@ -76,7 +78,9 @@ std::string SimulatedRobot::readAll() {
     return text;
 }
 
-size_t SimulatedRobot::available() const { return hal_.wireOutSize(); }
+size_t SimulatedRobot::available() const {
+    return hal_.wireOutSize();
+}
 
 void SimulatedRobot::deliverDueBytes() {
     while (!rx_.empty() && rx_.front().arrivalNs <= nowNs_) {

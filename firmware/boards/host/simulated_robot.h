@@ -1,4 +1,5 @@
-// The simulated robot in one object: the firmware core on the host board over the plant, driven in simulated time; no threads.
+// The simulated robot in one object: the firmware core on the host board over the plant, driven in simulated time; no
+// threads.
 //
 // Time advances only in advance(): the plant integrates at its sub-step (0.1 ms), the control
 // tick runs every 1 ms of simulated time, the main loop (poll) after every sub-step, and bytes
@@ -25,8 +26,8 @@ namespace delta::sim {
 
 struct SimConfig {
     plant::Params params = plant::Params::thesisPrototype();
-    HostHalConfig hal;              // hal.baud paces both directions
-    double watchdogTimeoutS = 2.0;  // board resets when the main loop stops kicking this long
+    HostHalConfig hal;             // hal.baud paces both directions
+    double watchdogTimeoutS = 2.0; // board resets when the main loop stops kicking this long
     // Motion disabled (deltasim --instant): the firmware runs unchanged — every line is framed,
     // parsed, planned and logged — but after each control tick the runners are placed exactly
     // on the firmware's set points (an ideal, massless plant), so every move is done as soon as
@@ -99,12 +100,12 @@ private:
     HostHal hal_;
     std::unique_ptr<fw::Firmware> firmware_;
     uint64_t nowNs_ = 0;
-    uint64_t residualNs_ = 0;     // simulated time asked for but less than a sub-step
+    uint64_t residualNs_ = 0; // simulated time asked for but less than a sub-step
     uint64_t subStepNs_ = 0;
     uint64_t tickNs_ = 0;
     uint64_t nextTickNs_ = 0;
     std::deque<RxByte> rx_;
-    uint64_t rxWireFreeNs_ = 0;   // paced: the host's last byte finishes here
+    uint64_t rxWireFreeNs_ = 0; // paced: the host's last byte finishes here
     uint64_t boardResets_ = 0;
     uint64_t watchdogResets_ = 0;
     std::function<void(const std::string&)> lineHandler_;

@@ -1,4 +1,5 @@
-// Arduino Mega 2560 entry point: interrupt handlers (encoders, control tick, USART0) and the main loop around the board app.
+// Arduino Mega 2560 entry point: interrupt handlers (encoders, control tick, USART0) and the main loop around the board
+// app.
 #include "firmware/boards/common/board_app.h"
 #include "firmware/boards/mega2560/mega_hal.h"
 #include "firmware/boards/mega2560/pins.h"
@@ -7,12 +8,16 @@
 #include <avr/io.h>
 #include <avr/wdt.h>
 
-namespace delta { namespace fw { namespace board {
+namespace delta {
+namespace fw {
+namespace board {
 Hal& boardHal() {
     static mega::MegaHal hal;
     return hal;
 }
-} } } // namespace delta::fw::board
+} // namespace board
+} // namespace fw
+} // namespace delta
 
 using namespace delta::fw;
 using namespace delta::fw::mega;
@@ -24,10 +29,10 @@ volatile bool g_started = false;
 // ×4 quadrature: state = A << 1 | B; A leading B (00 → 10 → 11 → 01) counts up.
 const int8_t kQuadratureStep[16] = {
     //  to: 00  01  10  11
-    0, -1, +1, 0,   // from 00
-    +1, 0, 0, -1,   // from 01
-    -1, 0, 0, +1,   // from 10
-    0, +1, -1, 0,   // from 11
+    0,  -1, +1, 0,  // from 00
+    +1, 0,  0,  -1, // from 01
+    -1, 0,  0,  +1, // from 10
+    0,  +1, -1, 0,  // from 11
 };
 
 inline void decode(uint8_t column, uint8_t now) {
@@ -83,7 +88,8 @@ ISR(TIMER3_COMPA_vect) {
 
 ISR(USART0_RX_vect) {
     const uint8_t byte = UDR0;
-    if (g_started) board::appRxByte(byte);
+    if (g_started)
+        board::appRxByte(byte);
 }
 
 ISR(USART0_UDRE_vect) {
@@ -101,5 +107,6 @@ int main() {
     sei();
     board::appBegin();
     g_started = true;
-    for (;;) board::appPoll();
+    for (;;)
+        board::appPoll();
 }

@@ -9,7 +9,9 @@
 #include <avr/io.h>
 #include <avr/wdt.h>
 
-namespace delta { namespace fw { namespace mega {
+namespace delta {
+namespace fw {
+namespace mega {
 
 volatile uint32_t g_ticks = 0;
 volatile int32_t g_encoderCount[3] = {0, 0, 0};
@@ -23,7 +25,7 @@ volatile uint8_t* const kPwmOcrLow[3] = {&OCR4AL, &OCR4BL, &OCR4CL};
 const uint8_t kPwmCom[3] = {_BV(COM4A1), _BV(COM4B1), _BV(COM4C1)};
 constexpr uint16_t kEepromHeaderAddress = 0;
 constexpr uint16_t kEepromPayloadAddress = sizeof(board::SettingsHeader);
-}  // namespace
+} // namespace
 
 void MegaHal::init() {
     // Direction pins low (coast), outputs.
@@ -88,14 +90,17 @@ uint32_t MegaHal::micros() {
     cli();
     uint32_t ticks = g_ticks;
     const uint16_t counts = TCNT3;
-    if ((TIFR3 & _BV(OCF3A)) && counts < kTickTop / 2) ticks += 1;  // a tick is pending, not yet counted
+    if ((TIFR3 & _BV(OCF3A)) && counts < kTickTop / 2)
+        ticks += 1; // a tick is pending, not yet counted
     SREG = sreg;
     return ticks * kUsPerTick + counts / kServoTicksPerUs;
 }
 
 void MegaHal::setMotorDuty(uint8_t column, int16_t duty) {
-    if (column >= 3) return;
-    if (!motorsEnabled_) duty = 0;
+    if (column >= 3)
+        return;
+    if (!motorsEnabled_)
+        duty = 0;
     const uint8_t in1 = _BV(kDirIn1Bit[column]), in2 = _BV(kDirIn2Bit[column]);
     uint8_t magnitude;
     if (duty > 0) {
@@ -108,10 +113,11 @@ void MegaHal::setMotorDuty(uint8_t column, int16_t duty) {
         magnitude = 0;
         PORTA = static_cast<uint8_t>(PORTA & ~(in1 | in2));
     }
-    *kPwmOcrLow[column] = magnitude;  // 8-bit PWM: the high byte stays 0
-    const uint8_t sreg = SREG;  // TCCR4A is shared by the three columns
+    *kPwmOcrLow[column] = magnitude; // 8-bit PWM: the high byte stays 0
+    const uint8_t sreg = SREG;       // TCCR4A is shared by the three columns
     cli();
-    TCCR4A = magnitude != 0 ? static_cast<uint8_t>(TCCR4A | kPwmCom[column]) : static_cast<uint8_t>(TCCR4A & ~kPwmCom[column]);
+    TCCR4A = magnitude != 0 ? static_cast<uint8_t>(TCCR4A | kPwmCom[column])
+                            : static_cast<uint8_t>(TCCR4A & ~kPwmCom[column]);
     SREG = sreg;
 }
 
@@ -130,7 +136,8 @@ void MegaHal::setMotorsEnabled(bool enabled) {
 }
 
 int32_t MegaHal::encoderCount(uint8_t column) {
-    if (column >= 3) return 0;
+    if (column >= 3)
+        return 0;
     const uint8_t sreg = SREG;
     cli();
     const int32_t count = g_encoderCount[column];
@@ -139,7 +146,8 @@ int32_t MegaHal::encoderCount(uint8_t column) {
 }
 
 bool MegaHal::limitSwitchOpen(uint8_t column) {
-    if (column >= 3) return true;
+    if (column >= 3)
+        return true;
     return (PINC & _BV(kSwitchBit[column])) != 0;
 }
 
@@ -219,16 +227,18 @@ void MegaHal::setMotorDuties(const int16_t duty[3]) {
 }
 
 void MegaHal::setServoPulseUs(uint8_t servo, uint16_t pulseUs) {
-    if (servo >= 2) return;
+    if (servo >= 2)
+        return;
     uint32_t ticks = static_cast<uint32_t>(pulseUs) * kServoTicksPerUs;
-    if (ticks > kServoTop) ticks = kServoTop;
+    if (ticks > kServoTop)
+        ticks = kServoTop;
     const uint8_t com = servo == 0 ? _BV(COM1A1) : _BV(COM1B1);
     if (servo == 0)
         OCR1A = static_cast<uint16_t>(ticks);
     else
         OCR1B = static_cast<uint16_t>(ticks);
     if (pulseUs == 0)
-        TCCR1A = static_cast<uint8_t>(TCCR1A & ~com);  // no pulses: the pin idles low
+        TCCR1A = static_cast<uint8_t>(TCCR1A & ~com); // no pulses: the pin idles low
     else
         TCCR1A = static_cast<uint8_t>(TCCR1A | com);
 }
@@ -238,12 +248,14 @@ size_t MegaHal::serialWrite(const uint8_t* data, size_t length) {
     uint8_t head = g_txHead;
     while (taken < length) {
         const uint8_t next = static_cast<uint8_t>((head + 1) & (kTxSize - 1));
-        if (next == g_txTail) break;  // full (one slot stays empty)
+        if (next == g_txTail)
+            break; // full (one slot stays empty)
         g_txBuffer[head] = data[taken++];
         head = next;
     }
     g_txHead = head;
-    if (taken > 0) UCSR0B |= _BV(UDRIE0);
+    if (taken > 0)
+        UCSR0B |= _BV(UDRIE0);
     return taken;
 }
 
@@ -252,7 +264,8 @@ size_t MegaHal::serialTxFree() {
 }
 
 bool MegaHal::loadSettings(uint8_t* data, size_t length) {
-    if (length > E2END + 1 - kEepromPayloadAddress) return false;
+    if (length > E2END + 1 - kEepromPayloadAddress)
+        return false;
     board::SettingsHeader header;
     eeprom_read_block(&header, reinterpret_cast<const void*>(kEepromHeaderAddress), sizeof header);
     eeprom_read_block(data, reinterpret_cast<const void*>(kEepromPayloadAddress), length);
@@ -260,7 +273,8 @@ bool MegaHal::loadSettings(uint8_t* data, size_t length) {
 }
 
 bool MegaHal::storeSettings(const uint8_t* data, size_t length) {
-    if (length > E2END + 1 - kEepromPayloadAddress) return false;
+    if (length > E2END + 1 - kEepromPayloadAddress)
+        return false;
     // Each changed byte takes 3.4 ms: kick the watchdog as we go.
     const board::SettingsHeader header = board::makeSettingsHeader(data, length);
     const uint8_t* h = reinterpret_cast<const uint8_t*>(&header);
@@ -279,7 +293,9 @@ bool MegaHal::storeSettings(const uint8_t* data, size_t length) {
     return check.magic == header.magic && check.check == header.check && check.length == header.length;
 }
 
-void MegaHal::watchdogKick() { wdt_reset(); }
+void MegaHal::watchdogKick() {
+    wdt_reset();
+}
 
 void MegaHal::enterCritical() {
     const uint8_t sreg = SREG;
@@ -287,6 +303,10 @@ void MegaHal::enterCritical() {
     savedSreg_ = sreg;
 }
 
-void MegaHal::exitCritical() { SREG = savedSreg_; }
+void MegaHal::exitCritical() {
+    SREG = savedSreg_;
+}
 
-} } } // namespace delta::fw::mega
+} // namespace mega
+} // namespace fw
+} // namespace delta

@@ -6,11 +6,13 @@
 #include <stddef.h>
 #include <stdint.h>
 
-namespace delta { namespace fw { namespace mega {
+namespace delta {
+namespace fw {
+namespace mega {
 
 class MegaHal final : public Hal {
 public:
-    void init();  // ports, timers, USART0, encoder interrupts, watchdog; before sei()
+    void init(); // ports, timers, USART0, encoder interrupts, watchdog; before sei()
 
     uint32_t micros() override;
     void setMotorDuty(uint8_t column, int16_t duty) override;
@@ -35,12 +37,14 @@ private:
 };
 
 // Shared with the interrupt handlers in main.cpp.
-extern volatile uint32_t g_ticks;  // control timer interrupts since start
+extern volatile uint32_t g_ticks; // control timer interrupts since start
 extern volatile int32_t g_encoderCount[3];
 extern volatile uint8_t g_encoderState[3];
-constexpr uint8_t kTxSize = 64;  // power of two; the core keeps its own larger output ring
+constexpr uint8_t kTxSize = 64; // power of two; the core keeps its own larger output ring
 extern volatile uint8_t g_txBuffer[kTxSize];
-extern volatile uint8_t g_txHead;  // written by the main loop
-extern volatile uint8_t g_txTail;  // written by the UDRE interrupt
+extern volatile uint8_t g_txHead; // written by the main loop
+extern volatile uint8_t g_txTail; // written by the UDRE interrupt
 
-} } } // namespace delta::fw::mega
+} // namespace mega
+} // namespace fw
+} // namespace delta

@@ -16,7 +16,9 @@
 #include <avr/io.h>
 #include <stdint.h>
 
-namespace delta { namespace fw { namespace mega {
+namespace delta {
+namespace fw {
+namespace mega {
 
 // Encoders: channel A and B of each column on an external interrupt pin (any edge).
 //   column A: A = D2  (PE4, INT4), B = D3  (PE5, INT5)
@@ -46,16 +48,18 @@ constexpr uint8_t kServoPortBBits = _BV(PB5) | _BV(PB6);
 
 // Serial: USART0 on D0/D1, the USB programming port (ATmega16U2), 115200 baud, U2X.
 constexpr uint32_t kBaud = 115200;
-constexpr uint16_t kUbrr = static_cast<uint16_t>((F_CPU / 8 + kBaud / 2) / kBaud - 1);  // 16: +2.1 %
+constexpr uint16_t kUbrr = static_cast<uint16_t>((F_CPU / 8 + kBaud / 2) / kBaud - 1); // 16: +2.1 %
 
 // Timer constants.
 constexpr uint16_t kTickTop = static_cast<uint16_t>(F_CPU / 8 / Hal::kControlRateHz - 1);
 constexpr uint16_t kUsPerTick = static_cast<uint16_t>(1000000UL / Hal::kControlRateHz);
-constexpr uint16_t kServoTop = static_cast<uint16_t>(F_CPU / 8 / 50 - 1);    // 39999: 20 ms
-constexpr uint8_t kServoTicksPerUs = static_cast<uint8_t>(F_CPU / 8 / 1000000);  // 2
+constexpr uint16_t kServoTop = static_cast<uint16_t>(F_CPU / 8 / 50 - 1);       // 39999: 20 ms
+constexpr uint8_t kServoTicksPerUs = static_cast<uint8_t>(F_CPU / 8 / 1000000); // 2
 
 // Cycle probe for the emulator harness: the control tick writes 1 to GPIOR0 on entry and 0 on
 // exit (one `out` each); firmware/boards/simavr times the writes in CPU cycles.
 #define DELTA_MEGA_TICK_PROBE GPIOR0
 
-} } } // namespace delta::fw::mega
+} // namespace mega
+} // namespace fw
+} // namespace delta

@@ -4,8 +4,9 @@
 //                  [--realtime] [--stats FILE] [--profile FILE] [--waveforms]
 // Prints "pty: /dev/pts/N" (and "link: PATH") on stdout once the UART is up, then runs until a
 // limit is reached, SIGTERM/SIGINT, or the firmware stops. SIGUSR1 starts a new tick-statistics
-// window (and profile), SIGUSR2 writes --stats (and --profile) at once (tests measure the tick over one phase this way). --stats writes the control tick's
-// cycle statistics and the pin waveforms as key=value lines on exit (docs/performance.md);
+// window (and profile), SIGUSR2 writes --stats (and --profile) at once (tests measure the tick over one phase this
+// way). --stats writes the control tick's cycle statistics and the pin waveforms as key=value lines on exit
+// (docs/performance.md);
 // --profile writes "<pc hex> <samples>" of the control tick (map with avr-nm / avr-addr2line).
 #include "firmware/boards/simavr/mega_rig.h"
 
@@ -23,9 +24,15 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 volatile std::sig_atomic_t g_resetStats = 0;
 volatile std::sig_atomic_t g_writeStats = 0;
-void onSignal(int) { g_stop = 1; }
-void onUsr1(int) { g_resetStats = 1; }
-void onUsr2(int) { g_writeStats = 1; }
+void onSignal(int) {
+    g_stop = 1;
+}
+void onUsr1(int) {
+    g_resetStats = 1;
+}
+void onUsr2(int) {
+    g_writeStats = 1;
+}
 
 int usage(const char* why) {
     std::fprintf(stderr,
@@ -65,13 +72,16 @@ void writeStats(const delta::fil::MegaRig& rig, const std::string& path, double 
 
 void writeProfile(const delta::fil::MegaRig& rig, const std::string& path) {
     std::ofstream out(path);
-    for (const auto& [pc, n] : rig.tickProfile()) out << std::hex << pc << std::dec << " " << n << "\n";
+    for (const auto& [pc, n] : rig.tickProfile())
+        out << std::hex << pc << std::dec << " " << n << "\n";
 }
 
 } // namespace
 
 // simavr 1.6 never frees what elf_read_firmware allocates; not this program's leak to report.
-extern "C" const char* __asan_default_options() { return "detect_leaks=0"; }
+extern "C" const char* __asan_default_options() {
+    return "detect_leaks=0";
+}
 
 int main(int argc, char** argv) {
     std::string elf = DELTA_MEGA_ELF, plantFile, link, statsFile, profileFile;
@@ -86,17 +96,28 @@ int main(int argc, char** argv) {
             }
             return argv[++i];
         };
-        if (a == "--elf") elf = value("--elf");
-        else if (a == "--plant") plantFile = value("--plant");
-        else if (a == "--link") link = value("--link");
-        else if (a == "--max-sim-s") maxSimS = std::atof(value("--max-sim-s"));
-        else if (a == "--max-wall-s") maxWallS = std::atof(value("--max-wall-s"));
-        else if (a == "--stats") statsFile = value("--stats");
-        else if (a == "--profile") profileFile = value("--profile");
-        else if (a == "--realtime") realtime = true;
-        else if (a == "--waveforms") waveforms = true;
-        else if (a == "--help" || a == "-h") return usage("help"), 0;
-        else return usage(("unknown option " + a).c_str());
+        if (a == "--elf")
+            elf = value("--elf");
+        else if (a == "--plant")
+            plantFile = value("--plant");
+        else if (a == "--link")
+            link = value("--link");
+        else if (a == "--max-sim-s")
+            maxSimS = std::atof(value("--max-sim-s"));
+        else if (a == "--max-wall-s")
+            maxWallS = std::atof(value("--max-wall-s"));
+        else if (a == "--stats")
+            statsFile = value("--stats");
+        else if (a == "--profile")
+            profileFile = value("--profile");
+        else if (a == "--realtime")
+            realtime = true;
+        else if (a == "--waveforms")
+            waveforms = true;
+        else if (a == "--help" || a == "-h")
+            return usage("help"), 0;
+        else
+            return usage(("unknown option " + a).c_str());
     }
 
     delta::plant::Params params = delta::plant::Params::thesisPrototype();
@@ -112,21 +133,23 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "delta-fil-mega: %s\n", rig.error().c_str());
         return 1;
     }
-    if (!profileFile.empty()) rig.enableTickProfile();
+    if (!profileFile.empty())
+        rig.enableTickProfile();
     std::signal(SIGTERM, onSignal);
     std::signal(SIGINT, onSignal);
     std::signal(SIGPIPE, SIG_IGN);
-    std::signal(SIGUSR1, onUsr1);  // start a new measurement window (tick statistics)
-    std::signal(SIGUSR2, onUsr2);  // write --stats now
+    std::signal(SIGUSR1, onUsr1); // start a new measurement window (tick statistics)
+    std::signal(SIGUSR2, onUsr2); // write --stats now
 
     const std::string pty = rig.openPty(link);
     std::printf("pty: %s\n", pty.c_str());
-    if (!link.empty()) std::printf("link: %s\n", link.c_str());
+    if (!link.empty())
+        std::printf("link: %s\n", link.c_str());
     std::fflush(stdout);
 
     const auto start = std::chrono::steady_clock::now();
     auto wallS = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-    const uint64_t slice = rig.frequencyHz() / 1000;  // 1 ms of emulated time
+    const uint64_t slice = rig.frequencyHz() / 1000; // 1 ms of emulated time
     double nextWaveformS = 1.0;
     int rc = 0;
     while (!g_stop) {
@@ -141,15 +164,20 @@ int main(int argc, char** argv) {
         }
         if (g_writeStats) {
             g_writeStats = 0;
-            if (!statsFile.empty()) writeStats(rig, statsFile, wallS());
-            if (!profileFile.empty()) writeProfile(rig, profileFile);
+            if (!statsFile.empty())
+                writeStats(rig, statsFile, wallS());
+            if (!profileFile.empty())
+                writeProfile(rig, profileFile);
         }
         const double simS = rig.simTimeS();
-        if (maxSimS > 0 && simS >= maxSimS) break;
+        if (maxSimS > 0 && simS >= maxSimS)
+            break;
         if ((rig.cycle() / slice) % 64 == 0) {
             const double w = wallS();
-            if (maxWallS > 0 && w >= maxWallS) break;
-            if (realtime && simS > w) std::this_thread::sleep_for(std::chrono::duration<double>(simS - w));
+            if (maxWallS > 0 && w >= maxWallS)
+                break;
+            if (realtime && simS > w)
+                std::this_thread::sleep_for(std::chrono::duration<double>(simS - w));
         }
         if (waveforms && simS >= nextWaveformS) {
             nextWaveformS += 1.0;
@@ -160,7 +188,9 @@ int main(int argc, char** argv) {
                          static_cast<unsigned long long>(rig.pwmPin(0).lastPeriodCycles));
         }
     }
-    if (!statsFile.empty()) writeStats(rig, statsFile, wallS());
-    if (!profileFile.empty()) writeProfile(rig, profileFile);
-    return rc;  // ~MegaRig removes the link; the pty thread ends with the process
+    if (!statsFile.empty())
+        writeStats(rig, statsFile, wallS());
+    if (!profileFile.empty())
+        writeProfile(rig, profileFile);
+    return rc; // ~MegaRig removes the link; the pty thread ends with the process
 }

@@ -1,4 +1,5 @@
-// Implementation of the firmware-in-the-loop rig: simavr core, plant stepping on a cycle timer, pin wiring, tick probe, pty.
+// Implementation of the firmware-in-the-loop rig: simavr core, plant stepping on a cycle timer, pin wiring, tick probe,
+// pty.
 #include "firmware/boards/simavr/mega_rig.h"
 
 #include <avr_ioport.h>
@@ -10,7 +11,7 @@
 #include <sim_irq.h>
 
 extern "C" {
-#include <parts/uart_pty.h>  // the parts headers lack the extern "C" guard of the core's
+#include <parts/uart_pty.h> // the parts headers lack the extern "C" guard of the core's
 }
 
 #include <unistd.h>
@@ -25,15 +26,15 @@ namespace {
 
 // ATmega2560 data-space addresses (I/O address + 0x20, avr-libc iomxx0_1.h).
 constexpr avr_io_addr_t kPortA = 0x22;
-constexpr avr_io_addr_t kGpior0 = 0x3E;  // the control tick's cycle probe
-constexpr avr_io_addr_t kSpl = 0x5D;     // stack pointer, low byte (SPH follows)
+constexpr avr_io_addr_t kGpior0 = 0x3E; // the control tick's cycle probe
+constexpr avr_io_addr_t kSpl = 0x5D;    // stack pointer, low byte (SPH follows)
 constexpr uint32_t kSramStart = 0x200;
 constexpr uint8_t kPaint = 0xA5;
 constexpr avr_io_addr_t kTccr1a = 0x80;
 constexpr avr_io_addr_t kOcr1a = 0x88;
 constexpr avr_io_addr_t kOcr4[3] = {0xA8, 0xAA, 0xAC};
 constexpr uint8_t kCom1a1 = 0x80;
-constexpr uint32_t kPwmTop = 255;  // Timer4 in 8-bit fast PWM mode (pins.h)
+constexpr uint32_t kPwmTop = 255; // Timer4 in 8-bit fast PWM mode (pins.h)
 
 // Wiring (firmware/boards/mega2560/pins.h): direction bits on PORTA, encoder and switch pins.
 constexpr uint8_t kIn1Bit[3] = {0, 2, 4};
@@ -85,7 +86,8 @@ struct RigCallbacks {
 
     static avr_cycle_count_t profileSample(avr_t* avr, avr_cycle_count_t when, void* param) {
         auto* rig = static_cast<MegaRig*>(param);
-        if (rig->profiling_ && rig->inTick_) ++rig->profile_[avr->pc];
+        if (rig->profiling_ && rig->inTick_)
+            ++rig->profile_[avr->pc];
         rig->noteStack();
         return when + 997;
     }
@@ -105,17 +107,20 @@ struct RigCallbacks {
             t.totalCycles += cycles;
             t.minCycles = std::min<uint64_t>(t.minCycles, cycles);
             t.maxCycles = std::max<uint64_t>(t.maxCycles, cycles);
-            if (t.samples.size() < 10'000'000) t.samples.push_back(static_cast<uint32_t>(cycles));
+            if (t.samples.size() < 10'000'000)
+                t.samples.push_back(static_cast<uint32_t>(cycles));
         }
     }
 
     static void pinChange(PinWaveform& w, avr_t* avr, uint32_t value) {
         const bool level = value != 0;
-        if (level == w.level) return;
+        if (level == w.level)
+            return;
         w.level = level;
         ++w.edges;
         if (level) {
-            if (w.risingCycle != 0) w.lastPeriodCycles = avr->cycle - w.risingCycle;
+            if (w.risingCycle != 0)
+                w.lastPeriodCycles = avr->cycle - w.risingCycle;
             w.risingCycle = avr->cycle;
         } else if (w.risingCycle != 0) {
             w.lastHighCycles = avr->cycle - w.risingCycle;
@@ -132,7 +137,8 @@ struct RigCallbacks {
 };
 
 uint64_t TickStats::percentile(double p) const {
-    if (samples.empty()) return 0;
+    if (samples.empty())
+        return 0;
     std::vector<uint32_t> s = samples;
     const size_t k = std::min(s.size() - 1, static_cast<size_t>(p / 100.0 * static_cast<double>(s.size())));
     std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(k), s.end());
@@ -159,10 +165,11 @@ MegaRig::MegaRig(const plant::Params& params, const std::string& elfPath)
 
     // Paint the SRAM so that stackLowWater() can find the deepest stack byte written between the
     // sampled stack-pointer values (crt0 overwrites .data/.bss; the stack area keeps the paint).
-    for (uint32_t a = kSramStart; a <= avr_->ramend; ++a) avr_->data[a] = kPaint;
+    for (uint32_t a = kSramStart; a <= avr_->ramend; ++a)
+        avr_->data[a] = kPaint;
 
     impl_->cyclesPerStep = static_cast<avr_cycle_count_t>(std::lround(params.subStepS * frequencyHz()));
-    plant_.setDriversEnabled(true);  // the L298N has no enable line of its own: EN is the PWM
+    plant_.setDriversEnabled(true); // the L298N has no enable line of its own: EN is the PWM
 
     // Switches at their power-on levels before the first instruction. The encoder pins stay at
     // the reset level (count 0 = 00) without an IRQ: simavr 1.6 starts a per-cycle poll for a
@@ -175,9 +182,12 @@ MegaRig::MegaRig(const plant::Params& params, const std::string& elfPath)
     avr_register_io_write(avr_, kGpior0, &RigCallbacks::probeWrite, this);
     avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(kServoPin.port), kServoPin.bit),
                             &RigCallbacks::servoPin, this);
-    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ('H'), kPwmPin[0].bit), &RigCallbacks::pwmPin<0>, this);
-    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ('H'), kPwmPin[1].bit), &RigCallbacks::pwmPin<1>, this);
-    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ('H'), kPwmPin[2].bit), &RigCallbacks::pwmPin<2>, this);
+    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ('H'), kPwmPin[0].bit), &RigCallbacks::pwmPin<0>,
+                            this);
+    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ('H'), kPwmPin[1].bit), &RigCallbacks::pwmPin<1>,
+                            this);
+    avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ('H'), kPwmPin[2].bit), &RigCallbacks::pwmPin<2>,
+                            this);
 
     avr_cycle_timer_register(avr_, impl_->cyclesPerStep, &RigCallbacks::plantStep, this);
     avr_cycle_timer_register(avr_, 997, &RigCallbacks::profileSample, this);
@@ -186,12 +196,15 @@ MegaRig::MegaRig(const plant::Params& params, const std::string& elfPath)
 MegaRig::~MegaRig() {
     // No uart_pty_stop(): in simavr 1.6 it joins a reader thread that never leaves select().
     // The process ends right after the rig, which closes the pty.
-    if (impl_ && !impl_->linkPath.empty()) unlink(impl_->linkPath.c_str());
-    if (avr_ != nullptr) avr_terminate(avr_);
+    if (impl_ && !impl_->linkPath.empty())
+        unlink(impl_->linkPath.c_str());
+    if (avr_ != nullptr)
+        avr_terminate(avr_);
 }
 
 std::string MegaRig::openPty(const std::string& linkPath) {
-    if (avr_ == nullptr) return {};
+    if (avr_ == nullptr)
+        return {};
     // Without this the UART sleeps the emulator on every poll of an empty receiver: it crawls.
     uint32_t flags = 0;
     avr_ioctl(avr_, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
@@ -204,7 +217,8 @@ std::string MegaRig::openPty(const std::string& linkPath) {
     const std::string path = impl_->pty.port[0].slavename;
     if (!linkPath.empty()) {
         unlink(linkPath.c_str());
-        if (symlink(path.c_str(), linkPath.c_str()) == 0) impl_->linkPath = linkPath;
+        if (symlink(path.c_str(), linkPath.c_str()) == 0)
+            impl_->linkPath = linkPath;
     }
     return path;
 }
@@ -213,18 +227,24 @@ bool MegaRig::run(uint64_t cycles) {
     const avr_cycle_count_t end = avr_->cycle + cycles;
     while (avr_->cycle < end) {
         const int state = avr_run(avr_);
-        if (state == cpu_Done || state == cpu_Crashed) return false;
+        if (state == cpu_Done || state == cpu_Crashed)
+            return false;
     }
     return true;
 }
 
-void MegaRig::enableTickProfile() { profiling_ = true; }
+void MegaRig::enableTickProfile() {
+    profiling_ = true;
+}
 
-uint32_t MegaRig::ramEnd() const { return avr_->ramend; }
+uint32_t MegaRig::ramEnd() const {
+    return avr_->ramend;
+}
 
 void MegaRig::noteStack() {
     const uint32_t sp = avr_->data[kSpl] | (static_cast<uint32_t>(avr_->data[kSpl + 1]) << 8);
-    if (sp < stackLow_) stackLow_ = sp;
+    if (sp < stackLow_)
+        stackLow_ = sp;
 }
 
 uint32_t MegaRig::stackLowWater() const {
@@ -243,9 +263,13 @@ uint32_t MegaRig::stackLowWater() const {
     return low;
 }
 
-uint64_t MegaRig::cycle() const { return avr_ ? avr_->cycle : 0; }
+uint64_t MegaRig::cycle() const {
+    return avr_ ? avr_->cycle : 0;
+}
 
-double MegaRig::simTimeS() const { return static_cast<double>(cycle()) / frequencyHz(); }
+double MegaRig::simTimeS() const {
+    return static_cast<double>(cycle()) / frequencyHz();
+}
 
 uint64_t MegaRig::encoderBacklog(int column) const {
     const int64_t d = static_cast<int64_t>(plant_.encoderCount(column)) - emitted_[column];
@@ -295,7 +319,9 @@ void MegaRig::stepPlant() {
             if (emitted_[c] == plant_.encoderCount(c)) {
                 impl_->edgeTimerArmed[c] = false;
             } else {
-                avr_cycle_timer_t timer = c == 0 ? &RigCallbacks::edge<0> : c == 1 ? &RigCallbacks::edge<1> : &RigCallbacks::edge<2>;
+                avr_cycle_timer_t timer = c == 0   ? &RigCallbacks::edge<0>
+                                          : c == 1 ? &RigCallbacks::edge<1>
+                                                   : &RigCallbacks::edge<2>;
                 avr_cycle_timer_register(avr_, impl_->edgeSpacing[c], timer, this);
             }
         }
@@ -304,13 +330,16 @@ void MegaRig::stepPlant() {
 
 void MegaRig::emitEncoderEdge(int column) {
     const int32_t target = plant_.encoderCount(column);
-    if (emitted_[column] == target) return;
+    if (emitted_[column] == target)
+        return;
     const uint8_t before = kGray[static_cast<uint32_t>(emitted_[column]) & 3u];
     emitted_[column] += target > emitted_[column] ? 1 : -1;
     const uint8_t after = kGray[static_cast<uint32_t>(emitted_[column]) & 3u];
     const uint8_t changed = before ^ after;
-    if (changed & 2) setInput(kEncoderA[column].port, kEncoderA[column].bit, (after & 2) != 0);
-    if (changed & 1) setInput(kEncoderB[column].port, kEncoderB[column].bit, (after & 1) != 0);
+    if (changed & 2)
+        setInput(kEncoderA[column].port, kEncoderA[column].bit, (after & 2) != 0);
+    if (changed & 1)
+        setInput(kEncoderB[column].port, kEncoderB[column].bit, (after & 1) != 0);
 }
 
 } // namespace delta::fil

@@ -1,4 +1,5 @@
-// The firmware-in-the-loop rig: the exact Mega 2560 .elf in simavr, wired to the plant model the way docs/boards.md wires the real robot.
+// The firmware-in-the-loop rig: the exact Mega 2560 .elf in simavr, wired to the plant model the way docs/boards.md
+// wires the real robot.
 //
 // Every plant sub-step (0.1 ms of emulated time = 1600 CPU cycles at 16 MHz) the rig reads the
 // motor drive from the chip's state — Timer4's compare registers OCR4A/B/C (8-bit fast
@@ -29,14 +30,14 @@ struct TickStats {
     uint64_t minCycles = UINT64_MAX;
     uint64_t maxCycles = 0;
     uint64_t totalCycles = 0;
-    std::vector<uint32_t> samples;  // every tick's cycles (bounded by the run length)
+    std::vector<uint32_t> samples; // every tick's cycles (bounded by the run length)
     double meanCycles() const { return count ? static_cast<double>(totalCycles) / static_cast<double>(count) : 0.0; }
     uint64_t percentile(double p) const;
 };
 
 // High time and period of one output pin, measured from its level changes.
 struct PinWaveform {
-    uint64_t risingCycle = 0;  // last rising edge
+    uint64_t risingCycle = 0; // last rising edge
     uint64_t lastHighCycles = 0;
     uint64_t lastPeriodCycles = 0;
     uint64_t edges = 0;
@@ -104,7 +105,7 @@ private:
     PinWaveform servoPin_;
     PinWaveform pwmPin_[plant::kColumns];
     int32_t emitted_[plant::kColumns] = {0, 0, 0};
-    uint8_t external_[6] = {};  // driven input levels per port A..F (index port - 'A')
+    uint8_t external_[6] = {}; // driven input levels per port A..F (index port - 'A')
     uint8_t externalMask_[6] = {};
     bool lastSwitchOpen_[plant::kColumns] = {false, false, false};
     std::map<uint32_t, uint64_t> profile_;

@@ -19,8 +19,12 @@ using avrcheck::num;
 using avrcheck::put;
 using avrcheck::str;
 uint32_t rng = 0x2468ACE1u;
-uint32_t next() { return avrcheck::xorshift(rng); }
-float uniform(float lo, float hi) { return lo + (hi - lo) * static_cast<float>(next() >> 8) / 16777216.0f; }
+uint32_t next() {
+    return avrcheck::xorshift(rng);
+}
+float uniform(float lo, float hi) {
+    return lo + (hi - lo) * static_cast<float>(next() >> 8) / 16777216.0f;
+}
 } // namespace
 
 int main() {
@@ -58,7 +62,7 @@ int main() {
         const float ax = uniform(-100, 100), ay = uniform(-100, 100), az = uniform(20, 280);
         const float bx = uniform(-100, 100), by = uniform(-100, 100), bz = uniform(20, 280);
         const float len = sqrtf((bx - ax) * (bx - ax) + (by - ay) * (by - ay) + (bz - az) * (bz - az));
-        const float v = uniform(0.5f, 40.0f) * 0.008f;  // mm per sample
+        const float v = uniform(0.5f, 40.0f) * 0.008f; // mm per sample
         fik::State s1, s2;
         bool hist = false;
         for (float sMm = 0; sMm < len; sMm += v) {

@@ -23,24 +23,39 @@ using avrcheck::num;
 using avrcheck::put;
 using avrcheck::str;
 uint32_t rng = 0x12345678u;
-uint32_t next() { return avrcheck::xorshift(rng); }
-float uniform(float lo, float hi) { return lo + (hi - lo) * static_cast<float>(next() >> 8) / 16777216.0f; }
+uint32_t next() {
+    return avrcheck::xorshift(rng);
+}
+float uniform(float lo, float hi) {
+    return lo + (hi - lo) * static_cast<float>(next() >> 8) / 16777216.0f;
+}
 // a signed value spread over many magnitudes: 0, ±1, small, medium, large, and the 16-bit edges
 int32_t spread() {
     const uint32_t r = next();
     const int32_t s = (r & 1) ? -1 : 1;
     switch ((r >> 1) & 15) {
-    case 0: return 0;
-    case 1: return s;
-    case 2: return s * static_cast<int32_t>((r >> 8) & 0x3F);
-    case 3: return s * static_cast<int32_t>((r >> 8) & 0x3FF);
-    case 4: return s * static_cast<int32_t>((r >> 8) & 0x3FFF);
-    case 5: return s * static_cast<int32_t>((r >> 8) & 0xFFFF);
-    case 6: return s * static_cast<int32_t>((r >> 8) & 0xFFFFF);
-    case 7: return s * static_cast<int32_t>(0x7FFF + ((r >> 8) & 3) - 1);
-    case 8: return s * static_cast<int32_t>(0x8000 + ((r >> 8) & 3) - 1);
-    case 9: return static_cast<int32_t>(next());
-    default: return s * static_cast<int32_t>((r >> 8) & 0xFFF);
+    case 0:
+        return 0;
+    case 1:
+        return s;
+    case 2:
+        return s * static_cast<int32_t>((r >> 8) & 0x3F);
+    case 3:
+        return s * static_cast<int32_t>((r >> 8) & 0x3FF);
+    case 4:
+        return s * static_cast<int32_t>((r >> 8) & 0x3FFF);
+    case 5:
+        return s * static_cast<int32_t>((r >> 8) & 0xFFFF);
+    case 6:
+        return s * static_cast<int32_t>((r >> 8) & 0xFFFFF);
+    case 7:
+        return s * static_cast<int32_t>(0x7FFF + ((r >> 8) & 3) - 1);
+    case 8:
+        return s * static_cast<int32_t>(0x8000 + ((r >> 8) & 3) - 1);
+    case 9:
+        return static_cast<int32_t>(next());
+    default:
+        return s * static_cast<int32_t>((r >> 8) & 0xFFF);
     }
 }
 } // namespace
@@ -64,9 +79,19 @@ int main() {
     for (uint16_t c = 0; c < configs; ++c) {
         float kp, ki, kd, hz, fr, ff;
         if (c == 0) { // factory gains
-            kp = 12; ki = 60; kd = 0.3f; hz = 30; fr = 30; ff = 0.3f;
+            kp = 12;
+            ki = 60;
+            kd = 0.3f;
+            hz = 30;
+            fr = 30;
+            ff = 0.3f;
         } else if (c == 1) { // the thesis' gains
-            kp = 0.5f; ki = 0.001f; kd = 0.3f; hz = 30; fr = 0; ff = 0;
+            kp = 0.5f;
+            ki = 0.001f;
+            kd = 0.3f;
+            hz = 30;
+            fr = 0;
+            ff = 0;
         } else if (next() & 3) { // gains on the 16-bit path (kp 0.3..16, ki ≤ 62, kd 0.035..0.6)
             kp = uniform(0.3f, 15.9f);
             ki = uniform(0, 1) < 0.2f ? 0.0f : uniform(0.0f, 62.0f);
@@ -113,7 +138,8 @@ int main() {
             int32_t sp = input * 4096 + spread() * (((r >> 14) & 1) ? 1 : 16) + static_cast<int32_t>((r >> 15) & 0xFFF);
             if (((r >> 27) & 15) == 0)
                 sp = static_cast<int32_t>(next());
-            if (((r >> 27) & 3) == 1 || ((r >> 27) & 3) == 2) { // an error (1/16 count) at an edge: the friction band, the integral's clamp
+            if (((r >> 27) & 3) == 1 ||
+                ((r >> 27) & 3) == 2) { // an error (1/16 count) at an edge: the friction band, the integral's clamp
                 static const int32_t edges[] = {0, 1, 23, 24, 25, 26, 4095, 4096, 4097, 32766, 32767, 32768, 16, 400};
                 const uint32_t q = next();
                 int32_t eQ4 = edges[q % (sizeof edges / sizeof edges[0])] + static_cast<int32_t>((q >> 8) & 3) - 1;
