@@ -104,7 +104,7 @@ bool parseJobLineCount(const QString& line, JobLineCount& out) {
 }
 
 bool isRoutineReport(const QString& line) {
-    if (line.startsWith(QLatin1String("ok")))
+    if (line.startsWith(QLatin1String("ok")) || line == QLatin1String(portable::protocol::kBusy))
         return true;
     RobotPosition p;
     if (parsePosition(line, p))

@@ -118,7 +118,7 @@ bool parseExecReport(const QString& line, ExecReport& out);
 // L, M1105 V A J R, M1106 S), with its planner's size; false (and what is missing) when a value is
 // not there.
 bool parseMachineMotion(const QStringList& m503Lines, int plannerSlots, MachineMotion& out, QString* missing = nullptr);
-// A line a console may hide as routine: an ok, a position report (M114, M154) or a periodic
+// A line a console may hide as routine: an ok, the busy keep-alive, a position report (M114, M154), a periodic
 // executing-line report (one without an event word; held, resumed, stopped and alarm ones are news).
 bool isRoutineReport(const QString& line);
 

@@ -78,6 +78,8 @@ private slots:
     // reports) are hidden; the reports that are news (the held/stopped ones) are shown.
     void routineReportsAreHiddenNewsIsShown() {
         QVERIFY(device::isRoutineReport(QStringLiteral("ok")));
+        QVERIFY(device::isRoutineReport(QStringLiteral("echo:busy: processing")));
+        QVERIFY(!device::isRoutineReport(QStringLiteral("echo:busy: processing more")));
         QVERIFY(device::isRoutineReport(QStringLiteral("X:? Y:? Z:? Count A:0 B:0 C:0")));
         QVERIFY(device::isRoutineReport(QStringLiteral("echo:exec T7 J5 P209")));
         QVERIFY(!device::isRoutineReport(QStringLiteral("echo:exec T7 J5 P212 held")));

@@ -162,6 +162,12 @@ private slots:
         QCOMPARE(session_->state(), State::Alarm);
         QVERIFY(streamer_->progress().fraction() < 0.9);
         QVERIFY(window_->findChild<QLabel*>(QStringLiteral("statusAlarm"))->text().contains(QLatin1String("ALARM")));
+        // The job's label names where the robot stopped and counts no time left.
+        const QLabel* eta = window_->findChild<QLabel*>(QStringLiteral("jobEta"));
+        QVERIFY(eta);
+        QVERIFY2(QTest::qWaitFor([eta] { return eta->text().startsWith(QLatin1String("stopped in line ")); }, 5000),
+                 qPrintable(eta->text()));
+        QVERIFY2(!eta->text().contains(QLatin1String("left")), qPrintable(eta->text()));
     }
 
     // Validate (F6) answers a good job too, in the panel and in the status bar, with the robot

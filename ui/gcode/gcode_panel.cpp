@@ -38,6 +38,7 @@ GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* strea
     : QWidget(parent), session_(session), streamer_(streamer), sketch_(sketch), profile_(profile),
       editor_(new GcodeEditor(this)), errors_(new QListWidget(this)), progress_(new QProgressBar(this)),
       eta_(new QLabel(this)), summary_(new MessageLabel(2, this)) {
+    eta_->setObjectName(QStringLiteral("jobEta"));
     setObjectName(QStringLiteral("gcodePanel"));
     new GcodeHighlighter(editor_->document());
     editor_->setObjectName(QStringLiteral("gcodeEditor"));
@@ -132,18 +133,26 @@ GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* strea
     });
     const auto ended = [this](const QString& text) {
         summary_->setMessage(text);
-        editor_->setExecutingLine(0);
         emit message(text);
         updateActions();
     };
+    // A job that did not finish: no time is left to count; the bar and the marked line stay where
+    // the robot stopped, and the label names that line.
+    const auto stopped = [this, ended](const QString& text) {
+        const device::JobProgress& p = streamer_->progress();
+        const quint64 line = p.robotReported ? p.executingLine : p.lastConfirmedLine;
+        eta_->setText(line > 0 ? tr("stopped in line %1 of %2").arg(line).arg(p.linesTotal) : tr("stopped"));
+        ended(text);
+    };
     connect(streamer_, &device::JobStreamer::finished, this, [this, ended](const device::JobProgress& p) {
         onProgress(p);
+        editor_->setExecutingLine(0);
         ended(tr("Job finished in %1.").arg(formatDuration(p.elapsedS)));
     });
     connect(streamer_, &device::JobStreamer::failed, this,
-            [ended](const QString& why) { ended(tr("Job failed: %1").arg(why)); });
+            [stopped](const QString& why) { stopped(tr("Job failed: %1").arg(why)); });
     connect(streamer_, &device::JobStreamer::aborted, this,
-            [ended](const QString& why) { ended(tr("Job aborted: %1").arg(why)); });
+            [stopped](const QString& why) { stopped(tr("Job aborted: %1").arg(why)); });
     connect(streamer_, &device::JobStreamer::linkWaiting, this,
             [this](const QString& why) { summary_->setMessage(why); });
     connect(session_, &device::RobotSession::stateChanged, this, &GcodePanel::updateActions);
