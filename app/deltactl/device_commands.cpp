@@ -19,6 +19,7 @@
 #include <QJsonArray>
 #include <QTimer>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -750,17 +751,30 @@ int runPid(const QStringList& argv) {
         return c;
     RobotSession* s = ctx.session.get();
     // An autotune ends within the firmware's own limit (it fails it itself, "no oscillation"):
-    // that and kMotionMarginMs. A step capture: still a fixed 300 s.
+    // that and kMotionMarginMs. A step capture: its MS, then its samples on the wire (at most one a
+    // millisecond, decimated, ~40 bytes each at 115200 baud), and kMotionMarginMs.
+    const int dec = std::max(1, int(args.numberOption("--decimation").value_or(1)));
+    const int stepMs = sub == "step" ? std::max(0, pos.value(3).toInt()) : 0;
+    const int transferMs = int(double(stepMs) / dec * 40.0 / 11.52);
     const int waitMs = sub == "get" || sub == "set" ? 5000
                        : sub == "autotune"          ? int(portable::protocol::kAutotuneLimitMs) + kMotionMarginMs
-                                                    : 300000;
-    Waiter w(waitMs, sub == "autotune" ? QStringLiteral("the autotune of column %1 did not end within %2 s (the "
-                                                        "firmware's limit, %3 s, and %4 s)")
-                                             .arg(col)
-                                             .arg(waitMs / 1000)
-                                             .arg(portable::protocol::kAutotuneLimitMs / 1000)
-                                             .arg(kMotionMarginMs / 1000)
-                                       : QStringLiteral("timed out"));
+                                                    : stepMs + transferMs + kMotionMarginMs;
+    const QString timeout =
+        sub == "autotune"
+            ? QStringLiteral("the autotune of column %1 did not end within %2 s (the firmware's limit, %3 s, and %4 s)")
+                  .arg(col)
+                  .arg(waitMs / 1000)
+                  .arg(portable::protocol::kAutotuneLimitMs / 1000)
+                  .arg(kMotionMarginMs / 1000)
+        : sub == "step" ? QStringLiteral("the step capture of column %1 did not end within %2 s (its %3 ms, %4 s for "
+                                         "its samples on the wire and %5 s)")
+                              .arg(col)
+                              .arg(num(waitMs / 1000.0, 1))
+                              .arg(stepMs)
+                              .arg(num(transferMs / 1000.0, 1))
+                              .arg(kMotionMarginMs / 1000)
+                        : QStringLiteral("column %1 did not answer within %2 s").arg(col).arg(waitMs / 1000);
+    Waiter w(waitMs, timeout);
     QString failure;
     QObject::connect(s, &RobotSession::commandFailed, w.scope(),
                      [&](const QString& c, const QString& why) { w.done(kRefused, c + ": " + why); });
@@ -808,8 +822,7 @@ int runPid(const QStringList& argv) {
             w.done(kOk);
         });
         QObject::connect(s, &RobotSession::captureFailed, w.scope(), [&](const QString& why) { w.done(kFailed, why); });
-        const int dec = int(args.numberOption("--decimation").value_or(1));
-        if (const Result r = s->captureStep(col, pos[2].toInt(), pos[3].toInt(), dec); !r)
+        if (const Result r = s->captureStep(col, pos[2].toInt(), stepMs, dec); !r)
             return refusedOr(ctx, r, kRefused);
         if (int c = w.wait(); c != kOk)
             return ctx.fail(c, w.message());
