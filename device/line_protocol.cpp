@@ -187,34 +187,53 @@ void LineProtocol::takeCapability(FirmwareInfo& info, const QString& t) {
         info.capabilities << cap;
         const bool on = cap.endsWith(QLatin1String(":1"));
         const QString name = cap.section(QLatin1Char(':'), 0, 0);
-        if (name == QLatin1String("ADVANCED_OK"))
+        namespace pr = portable::protocol;
+        const QByteArray key = name.toLatin1();
+        switch (pr::capByName(key.constData(), unsigned(key.size()))) {
+        case pr::Cap::AdvancedOk:
             info.advancedOk = on;
-        else if (name == QLatin1String("EMERGENCY_PARSER"))
+            break;
+        case pr::Cap::EmergencyParser:
             info.emergencyParser = on;
-        else if (name == QLatin1String("AUTOREPORT_POS"))
+            break;
+        case pr::Cap::AutoreportPos:
             info.autoreportPos = on;
-        else if (name == QLatin1String("JOG_CANCEL_BYTE"))
+            break;
+        case pr::Cap::JogCancelByte:
             info.jogCancelByte = on;
-        else if (name == QLatin1String("DELTA_CRC16"))
+            break;
+        case pr::Cap::Crc16:
             info.crc16 = on;
-        else if (name == QLatin1String("STEP_CAPTURE"))
+            break;
+        case pr::Cap::StepCapture:
             info.stepCapture = on;
-        else if (name == QLatin1String("AUTOTUNE"))
+            break;
+        case pr::Cap::Autotune:
             info.autotune = on;
-        else if (name == QLatin1String("HALT_ON_REFUSAL"))
+            break;
+        case pr::Cap::HaltOnRefusal:
             info.haltOnRefusal = on;
-        else if (name == QLatin1String("AUTOTUNE_SAMPLES"))
+            break;
+        case pr::Cap::AutotuneSamples:
             info.autotuneSamples = on;
-        else if (name == QLatin1String("JOB_LINE_COUNT"))
+            break;
+        case pr::Cap::JobLineCount:
             info.jobLineCount = on;
-        else if (name == QLatin1String(portable::protocol::kFeedHoldCap))
+            break;
+        case pr::Cap::FeedHold:
             info.feedHold = on;
-        else if (name == QLatin1String(portable::protocol::kExecReportCap))
+            break;
+        case pr::Cap::ExecReport:
             info.execReport = on;
-        else if (name == QLatin1String(portable::protocol::kBareStopsCap))
+            break;
+        case pr::Cap::BareStops:
             info.bareStops = on;
-        else if (name == QLatin1String("RX_BUFFER"))
-            info.rxBufferBytes = std::max(0, cap.section(QLatin1Char(':'), 1, 1).toInt());
+            break;
+        case pr::Cap::Count:
+            if (name == QLatin1String(pr::kRxBufferCap))
+                info.rxBufferBytes = std::max(0, cap.section(QLatin1Char(':'), 1, 1).toInt());
+            break;
+        }
     }
 }
 

@@ -19,11 +19,51 @@ constexpr uint8_t kJogCancelByte = 0x85; // single-byte jog cancel (never in tex
 // strips) contains them; '!' and '~' (Grbl's) can occur in comments and messages.
 constexpr uint8_t kFeedHoldByte = 0x81; // decelerate along the path at M1105 A and hold there
 constexpr uint8_t kResumeByte = 0x82;   // go on along the same path
-constexpr const char* kFeedHoldCap = "FEED_HOLD";
 // The stop words M112, M410 and M108 bare (no N, no checksum) are taken in CRC framing as well
 // (Cap:BARE_STOPS): the receive interrupt acted on them; the line gets an ok for the last line
 // taken, no Error and no Resend. Without the capability CRC framing refuses them (Error, Resend).
-constexpr const char* kBareStopsCap = "BARE_STOPS";
+// M115's capabilities in the order the firmware prints them (Cap:<name>:1, then
+// Cap:RX_BUFFER:<bytes>): one text, each name ended by a 0, so the firmware keeps it in flash as
+// it is and the host looks the names up in the same list. Capability numbers are its indices.
+#define DELTA_PROTOCOL_CAP_NAMES                                                                                       \
+    "ADVANCED_OK\0EMERGENCY_PARSER\0AUTOREPORT_POS\0JOG_CANCEL_BYTE\0DELTA_CRC16\0STEP_CAPTURE\0AUTOTUNE\0"            \
+    "HALT_ON_REFUSAL\0AUTOTUNE_SAMPLES\0JOB_LINE_COUNT\0FEED_HOLD\0EXEC_REPORT\0BARE_STOPS"
+enum class Cap : uint8_t {
+    AdvancedOk,
+    EmergencyParser,
+    AutoreportPos,
+    JogCancelByte,
+    Crc16,
+    StepCapture,
+    Autotune,
+    HaltOnRefusal,
+    AutotuneSamples,
+    JobLineCount,
+    FeedHold,
+    ExecReport,
+    BareStops,
+    Count
+};
+constexpr const char* kRxBufferCap = "RX_BUFFER";
+// The index of capability `name` (len bytes) in DELTA_PROTOCOL_CAP_NAMES, or Cap::Count.
+inline Cap capByName(const char* name, unsigned len) {
+    const char* names = DELTA_PROTOCOL_CAP_NAMES;
+    const char* end = names + sizeof DELTA_PROTOCOL_CAP_NAMES;
+    for (uint8_t i = 0; names < end; ++i) {
+        unsigned n = 0;
+        while (names[n] != 0)
+            ++n;
+        if (n == len) {
+            unsigned k = 0;
+            while (k < n && names[k] == name[k])
+                ++k;
+            if (k == n)
+                return static_cast<Cap>(i);
+        }
+        names += n + 1;
+    }
+    return Cap::Count;
+}
 constexpr uint32_t kBusyIntervalMs = 2000; // "echo:busy: processing" period during blocking commands
 // A G28 that has not finished after this long ends in the HOMING alarm "homing timed out" (the
 // column named); the firmware's default, and what a host waits for a homing at most (plus its margin).
@@ -70,7 +110,6 @@ constexpr const char* kResumed = DELTA_PROTOCOL_RESUMED;
 // report says so until the next count starts (M1108 S1).
 #define DELTA_PROTOCOL_EXEC_REPORT "echo:exec T"
 constexpr const char* kExecReport = DELTA_PROTOCOL_EXEC_REPORT;
-constexpr const char* kExecReportCap = "EXEC_REPORT";
 constexpr uint32_t kExecReportMs = 100;
 constexpr int kExecDone = 1000; // P of a finished line
 #define DELTA_PROTOCOL_EXEC_HELD "held"

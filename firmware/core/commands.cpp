@@ -18,17 +18,8 @@ constexpr float kRate = static_cast<float>(Hal::kControlRateHz);
 // M115's capabilities, each printed as Cap:<name>:1 (then Cap:RX_BUFFER:<bytes>): in flash, one
 // name after the other, each ended by a 0 (as an array of literals they took ~130 bytes of the
 // Mega's RAM).
-constexpr char kCapNames[] DELTA_FW_FLASH_ARRAY =
-    "ADVANCED_OK\0EMERGENCY_PARSER\0AUTOREPORT_POS\0JOG_CANCEL_BYTE\0DELTA_CRC16\0STEP_CAPTURE\0AUTOTUNE\0"
-    "HALT_ON_REFUSAL\0AUTOTUNE_SAMPLES\0JOB_LINE_COUNT\0FEED_HOLD\0EXEC_REPORT\0BARE_STOPS";
-constexpr uint16_t kCapCount = 13;
-constexpr bool sameText(const char* a, const char* b) {
-    return *a == *b && (*a == 0 || sameText(a + 1, b + 1));
-}
-static_assert(sameText(kCapNames + sizeof kCapNames - 33, portable::protocol::kFeedHoldCap) &&
-                  sameText(kCapNames + sizeof kCapNames - 23, portable::protocol::kExecReportCap) &&
-                  sameText(kCapNames + sizeof kCapNames - 11, portable::protocol::kBareStopsCap),
-              "the last capabilities are FEED_HOLD, EXEC_REPORT and BARE_STOPS");
+constexpr char kCapNames[] DELTA_FW_FLASH_ARRAY = DELTA_PROTOCOL_CAP_NAMES;
+constexpr uint16_t kCapCount = static_cast<uint16_t>(portable::protocol::Cap::Count);
 
 // The i-th name of kCapNames.
 const FlashText* capName(uint16_t i) {
@@ -719,7 +710,7 @@ bool Firmware::reportLine(uint16_t i) {
         } else if (i <= kCapCount) {
             out_.begin().str("Cap:").str(capName(static_cast<uint16_t>(i - 1))).str(":1").end();
         } else { // not a Marlin capability: how many bytes of lines a host may have in flight unread
-            out_.begin().str("Cap:RX_BUFFER:").num(kRxBufferBytes).end();
+            out_.begin().str("Cap:").str(portable::protocol::kRxBufferCap).chr(':').num(kRxBufferBytes).end();
         }
         return true;
     }

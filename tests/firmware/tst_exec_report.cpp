@@ -145,7 +145,7 @@ class TstExecReport : public QObject {
 private slots:
     void capabilityIsAdvertised() {
         Rig rig;
-        QVERIFY(rig.command("M115").find(std::string("Cap:") + protocol::kExecReportCap + ":1\n") != std::string::npos);
+        QVERIFY(rig.command("M115").find(std::string("Cap:EXEC_REPORT:1\n")) != std::string::npos);
     }
 
     // Without a job line count (M1108 S1) nothing is reported, moving or not.
