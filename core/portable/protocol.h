@@ -65,8 +65,9 @@ inline Cap capByName(const char* name, unsigned len) {
     return Cap::Count;
 }
 constexpr uint32_t kBusyIntervalMs = 2000; // "echo:busy: processing" period during blocking commands
-// A G28 that has not finished after this long ends in the HOMING alarm "homing timed out" (the
-// column named); the firmware's default, and what a host waits for a homing at most (plus its margin).
+// The longest a G28 may take: the firmware's own bound from the travel and the homing speeds
+// (firmware/core/settings.h, homingBoundMs; then the HOMING alarm "homing timed out", the column
+// named) is never longer; what a host waits for a homing at most (plus its margin).
 constexpr uint32_t kHomingLimitMs = 120000;
 // An M303 relay autotune that has not oscillated its cycles after this long fails ("no
 // oscillation within 60 s"); what a host waits for one at most (plus its margin).

@@ -14,6 +14,10 @@ constexpr float kDt = 1.0f / static_cast<float>(Hal::kControlRateHz);
 constexpr float kRate = static_cast<float>(Hal::kControlRateHz);
 constexpr uint32_t kStallTicks = msToTicks(1000); // all runners still this long: motion counts as done (stalled)
 constexpr uint32_t kRestTicks = msToTicks(200);   // a runner at rest after a ramp
+// A motion wait's settle bound beyond S (settleOverdue): the thesis plant with the default gains
+// settles small moves within 0.6 s at T 3, 1.3 s at T 1 (tests/firmware/tst_plant_settle); the
+// PID settles a 300-count step within 2 % in 0.8-1.0 s; all encoders still for 1 s ends a wait too.
+constexpr uint16_t kSettleAllowanceMs = 3000;
 // A runner whose count has not changed for this long, within T of a standing set point, is in
 // position (holdInPosition): it stuck (a moving runner counts at least every 25 ms above 0.65 mm/s).
 constexpr uint8_t kInPositionTicks = static_cast<uint8_t>(msToTicks(25));
@@ -435,7 +439,7 @@ void Firmware::enterMode() {
     case Mode::Run:
         break;
     case Mode::Homing: {
-        homingTimeoutTicks_ = msToTicks(settings_.homingTimeoutMs);
+        homingTimeoutTicks_ = msToTicks(homingBoundMs(settings_)); // (the settings of this G28: M1105 H, L)
         // One multiply and one conversion each: this tick does the mode's normal work as well.
         for (uint8_t i = 0; i < 3; ++i) {
             homingFastQ_[i] = toQRaw(settings_.homingFastMmPerS * countsQPerMmTick_[i]);
@@ -1043,10 +1047,10 @@ void Firmware::execute() {
         Entry& e = cmd_[cmdHead_];
         const bool counting = jobCounting_; // M1108 S1 and S0 themselves are not counted
         Exec r;
+        Words w;
         if (e.index < flushBelow_) {
             r = Exec::Refused; // flushed by a stop or an alarm: consumed, not run
         } else {
-            Words w;
             const ParseResult pr = parseWords(e.text, w);
             if (pr.error != ParseError::None) {
                 out_.begin()
@@ -1075,7 +1079,12 @@ void Firmware::execute() {
                 headRetrying_ = true;
                 nextBusyTick_ = ticks_ + msToTicks(portable::protocol::kBusyIntervalMs);
             }
-            return;
+            // (With the set points standing, what it waits for is the motion before it to be done.)
+            if (!settleOverdue(w.letter, w.code))
+                return;
+            r = Exec::Refused;
+            if (haltOnRefusal_)
+                halted_ = true;
         }
         headRetrying_ = false;
         if (r != Exec::Refused) {
@@ -1094,6 +1103,73 @@ void Firmware::finishWait(bool ok) {
     (void)ok;
     wait_ = Wait::None;
     sendOk();
+}
+
+// The set points stand (what a motion wait's settle bound counts from): Run mode with nothing
+// planned or playing, a jog's ramp at its target, a capture's step back taken.
+bool Firmware::setpointsStanding() {
+    switch (mode_) {
+    case Mode::Run:
+        return planner_.idle() && !moving_ && phase_ == 0;
+    case Mode::Jog: {
+        Critical c(hal_);
+        return spQ_[modeColumn_] == jogTargetQ_;
+    }
+    case Mode::Capture:
+        return captureReturning_;
+    default:
+        return false;
+    }
+}
+
+// A motion wait (M400, M1104, M1101's return, and a command waiting for the motion before it to
+// be done: G4, M1104, ...) is bounded by what it waits for: the motion's own time (the planner's
+// moves, the jog's ramp, the capture's T; a feed hold stops that clock), then the settle, every
+// runner within T for S (M1106) or all of them still for 1 s, within S + kSettleAllowanceMs of
+// the set points standing. A runner that hunts outside T on its friction never gives either: past
+// the bound, at a poll that finds a runner outside T, the wait ends with an error naming the
+// command and the runner furthest out, and a jog or capture still waiting is ended where its set
+// points stand. True when it did (the caller answers the command).
+bool Firmware::settleOverdue(char letter, int32_t code) {
+    const uint32_t stood = ticks_ - standingSince_;
+    if (stood <= msToTicks(settings_.settleMs + kSettleAllowanceMs))
+        return false;
+    int32_t worst = 0;
+    uint8_t column = 0;
+    {
+        Critical c(hal_);
+        if (mode_ != Mode::Run && mode_ != Mode::Jog && mode_ != Mode::Capture)
+            return false; // (the tick ended the jog or capture meanwhile: its own answer follows)
+        for (uint8_t i = 0; i < 3; ++i) {
+            const int32_t e = ((spQ_[i] + Pid::kSetpointOne / 2) >> 12) - pos_[i];
+            if ((e < 0 ? -e : e) > (worst < 0 ? -worst : worst)) {
+                worst = e;
+                column = i;
+            }
+        }
+        if ((worst < 0 ? -worst : worst) <= settings_.toleranceCounts)
+            return false; // every runner within T just now: it may still settle
+        if (mode_ != Mode::Run) {
+            modeDone_ = false;
+            mode_ = Mode::Run;
+            publishSetpoints();
+        }
+    }
+    out_.begin()
+        .str(portable::protocol::kError)
+        .chr(letter)
+        .num(code)
+        .str(DELTA_FW_FLASH(": not settled: runner "))
+        .chr(static_cast<char>('A' + column))
+        .chr(' ')
+        .num(worst)
+        .str(DELTA_FW_FLASH(" counts from its set point (T "))
+        .num(settings_.toleranceCounts)
+        .str(DELTA_FW_FLASH(") "))
+        .fixed(static_cast<float>(stood) / static_cast<float>(Hal::kControlRateHz), 1)
+        .str(DELTA_FW_FLASH(" s after the set points stood"))
+        .end();
+    return true;
 }
 
 void Firmware::serviceWait() {
@@ -1116,8 +1192,13 @@ void Firmware::serviceWait() {
             finishWait(false);
             return;
         }
-        if (!modeDone_)
+        if (!modeDone_) {
+            if ((w == Wait::Jog || w == Wait::Capture) && settleOverdue('M', w == Wait::Jog ? 1104 : 1101)) {
+                syncFromTick();
+                finishWait(false);
+            }
             return;
+        }
         modeDone_ = false;
         syncFromTick();
         if (w == Wait::Capture) {
@@ -1192,6 +1273,8 @@ void Firmware::serviceWait() {
                     .end();
             }
             finishWait(true);
+        } else if (settleOverdue('M', 400)) {
+            finishWait(false);
         }
         return;
     case Wait::Report:
@@ -1325,6 +1408,8 @@ void Firmware::poll() {
     }
     reportHold(false); // a resume before the oks of the lines it lets run
     receive();
+    if (!setpointsStanding())
+        standingSince_ = ticks_;
     if (wait_ != Wait::None)
         serviceWait();
     execute();

@@ -127,6 +127,8 @@ private:
     void reportPosition();
     bool reportLine(uint16_t i);
     void finishWait(bool ok);
+    bool setpointsStanding();
+    bool settleOverdue(char letter, int32_t code);
     bool checkPath(const float from[3], const float to[3]);
     Exec moveTo(const Words& w, bool rapid);
     Exec columnSelect(const Words& w, uint8_t& column);
@@ -244,7 +246,8 @@ private:
     uint16_t reportCrc_ = 0;
     uint32_t waitUntilTick_ = 0;
     uint32_t nextBusyTick_ = 0;
-    bool headRetrying_ = false; // the command at the head of the buffer is waiting to start (Exec::Retry)
+    uint32_t standingSince_ = 0; // the last tick the main loop saw the set points move (settleOverdue)
+    bool headRetrying_ = false;  // the command at the head of the buffer is waiting to start (Exec::Retry)
     bool applyTune_ = false;
 
     // receive interrupt: the ring had no room in the current line (the rest of it is dropped), the

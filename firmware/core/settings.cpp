@@ -65,6 +65,27 @@ void defaultSettings(Settings& s) {
     sealSettings(s);
 }
 
+uint32_t homingBoundMs(const Settings& s) {
+    // The paths (firmware.cpp, tickHoming), B the back-off: Clear, off a switch, up to 2·B down
+    // at the slow speed L; FastUp, the travel and that 2·B up at the fast speed H; BackOff B down
+    // at H; SlowUp B up at L; Park B down at H: (travel + 4·B)/H + 3·B/L.
+    if (!(s.homingFastMmPerS > 0 && s.homingSlowMmPerS > 0))
+        return s.homingTimeoutMs; // (no path ends)
+    float travelMm = 0;
+    for (uint8_t i = 0; i < 3; ++i)
+        if (s.column[i].maxDropMm > travelMm)
+            travelMm = s.column[i].maxDropMm;
+    const float b = s.homingBackoffMm;
+    const float pathS = (travelMm + 4.0f * b) / s.homingFastMmPerS + 3.0f * b / s.homingSlowMmPerS;
+    // Margin: a quarter of that (a runner may lag its set point by the homing lead; a rough one
+    // ramps up slower), and S + 1 s for each of the two rests (BackOff, Park: every runner within T
+    // for S after the PID settles, about 1 s on the plant). Defaults (travel 420 mm, B 5 mm,
+    // H 6 mm/s, L 2 mm/s, S 100 ms): 80.8 s of paths, a bound of 103.2 s.
+    const float boundMs = 1250.0f * pathS + 2.0f * (static_cast<float>(s.settleMs) + 1000.0f);
+    const float ceilingMs = static_cast<float>(s.homingTimeoutMs);
+    return boundMs < ceilingMs ? static_cast<uint32_t>(boundMs) : s.homingTimeoutMs;
+}
+
 void thesisGains(Settings& s) {
     for (int i = 0; i < 3; ++i) {
         s.column[i].kp = 0.5f;

@@ -67,6 +67,12 @@ void defaultSettings(Settings& s);
 // The thesis' own gains (thesis §6.3): Kp 0.5, Ki 0.001, Kd 0.3, no feed-forward or friction compensation.
 void thesisGains(Settings& s);
 
+// The longest a G28 may take before the HOMING alarm "homing timed out" (tickHoming; the column
+// named is the first not at its switch): the paths of its phases at their speeds, from a runner at
+// the bottom of its travel (maxDropMm, the largest of the three), plus a margin, at most
+// homingTimeoutMs (kHomingLimitMs, what a host waits for a homing at most). docs/protocol.md, G28.
+uint32_t homingBoundMs(const Settings& s);
+
 // Seals the CRC; checks magic, version and CRC.
 void sealSettings(Settings& s);
 bool settingsValid(const Settings& s);

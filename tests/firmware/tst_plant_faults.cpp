@@ -207,13 +207,41 @@ private slots:
         QVERIFY(!s.robot.firmware().homed());
     }
 
-    // A stall in homing with the stall check off (M1106 D0): the 120 s homing time-out names the column.
-    void homingTimeoutNamesTheColumn() {
+    // A stall in homing with the stall check off (M1106 D0): the homing time-out names the column,
+    // and comes when the paths at the homing speeds are over, not at a fixed 120 s. The bound
+    // (settings.h, homingBoundMs) for a travel t, back-off B 5 mm, speeds H and L 2 mm/s, S 100 ms:
+    // 1.25 · ((t + 4 B)/H + 3 B/L) + 2 · (S + 1 s).
+    void homingTimeoutFollowsTheTravel_data() {
+        QTest::addColumn<QString>("setup");
+        QTest::addColumn<double>("boundS");
+        QTest::newRow("defaults: travel 420 mm, H 6 mm/s") << QString() << 1.25 * (440.0 / 6 + 7.5) + 2.2;
+        QTest::newRow("M1105 H12") << QString("M1105 H12") << 1.25 * (440.0 / 12 + 7.5) + 2.2;
+        QTest::newRow("M665 travel 300 mm")
+            << QString("M665 C0 B300;M665 C1 B300;M665 C2 B300") << 1.25 * (320.0 / 6 + 7.5) + 2.2;
+    }
+    void homingTimeoutFollowsTheTravel() {
+        QFETCH(QString, setup);
+        QFETCH(double, boundS);
         Session s;
         QVERIFY(contains(s.command("M1106 D0"), "ok"));
+        for (const QString& line : setup.split(';', Qt::SkipEmptyParts)) {
+            const std::string r = s.command(line.toStdString());
+            QVERIFY2(contains(r, "ok") && !contains(r, "Error"), r.c_str());
+        }
         s.robot.faults().runnerJammed[2] = true;
+        const size_t from = s.out.size();
+        const double start = s.robot.timeS();
+        double alarmS = -1;
+        s.everyMs = [&] {
+            if (alarmS < 0 && s.out.find("Error:ALARM:", from) != std::string::npos)
+                alarmS = s.robot.timeS() - start;
+        };
         const std::string r = s.command("G28", 180);
+        s.everyMs = nullptr;
         QVERIFY2(contains(r, "Error:ALARM:HOMING homing timed out on column C\n"), r.c_str());
+        qInfo("alarm %.2f s after G28, bound %.2f s", alarmS, boundS);
+        QVERIFY2(std::abs(alarmS - boundS) < 0.1, qPrintable(QString("alarm after %1 s").arg(alarmS)));
+        QVERIFY(!s.robot.firmware().homed());
     }
 
     // Normal work never trips the checks: slow moves with the sticky runners, reversals, large steps,
