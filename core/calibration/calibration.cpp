@@ -19,14 +19,9 @@ namespace {
 
 constexpr double kFkFailureResidualMm = 1000.0;
 
-struct Slot {
-    int column;
-    CalibParam param;
-};
-
-template <typename Profile> auto& field(Profile& p, const Slot& s) {
-    auto& c = p.columns[s.column];
-    switch (s.param) {
+// The value a parameter names in a column (const or not).
+template <typename Column> auto& paramRef(Column& c, CalibParam p) {
+    switch (p) {
     case CalibParam::AxisX:
         return c.axisXMm;
     case CalibParam::AxisY:
@@ -39,6 +34,18 @@ template <typename Profile> auto& field(Profile& p, const Slot& s) {
         return c.countsPerMm;
     }
     return c.axisXMm;
+}
+
+struct Slot {
+    int column;
+    CalibParam param;
+};
+
+double& field(RobotProfile& p, const Slot& s) {
+    return calibParamValue(p.columns[size_t(s.column)], s.param);
+}
+double field(const RobotProfile& p, const Slot& s) {
+    return calibParamValue(p.columns[size_t(s.column)], s.param);
 }
 
 RobotProfile withParams(const RobotProfile& base, const std::vector<Slot>& slots, const Eigen::VectorXd& x) {
@@ -100,6 +107,14 @@ const char* calibParamName(CalibParam p) {
     return "?";
 }
 
+double& calibParamValue(ColumnProfile& c, CalibParam p) {
+    return paramRef(c, p);
+}
+
+double calibParamValue(const ColumnProfile& c, CalibParam p) {
+    return paramRef(c, p);
+}
+
 bool predictPosition(const RobotProfile& profile, const std::array<double, kColumnCount>& counts,
                      Eigen::Vector3d& position) {
     const portable::ForwardSolver<double> fk(profile.geometry<double>());
@@ -116,44 +131,27 @@ bool predictPosition(const RobotProfile& profile, const std::array<double, kColu
     return true;
 }
 
-CalibrationResult calibrate(const RobotProfile& nominal, const std::vector<CalibrationPoint>& points,
-                            const CalibrationOptions& options) {
-    CalibrationResult out;
-    out.profile = nominal;
+namespace {
 
+std::vector<Slot> fitSlots(const CalibrationOptions& options) {
     std::vector<Slot> slots;
     for (int c = 0; c < kColumnCount; ++c)
         for (int k = 0; k < kCalibParamKinds; ++k)
             if (options.fit[k])
                 slots.push_back({c, CalibParam(k)});
-    const Eigen::Index n = Eigen::Index(slots.size());
-    const Eigen::Index m = Eigen::Index(points.size() * 3);
+    return slots;
+}
 
-    Eigen::VectorXd x(n);
-    for (Eigen::Index i = 0; i < n; ++i)
-        x[i] = field(out.profile, slots[size_t(i)]);
-    Eigen::VectorXd r = residuals(nominal, points);
-    out.rmsBeforeMm = rms3d(r);
-    out.rmsAfterMm = out.rmsBeforeMm;
-
-    if (n == 0) {
-        out.refusal = "no parameters selected to fit";
-        return out;
-    }
-    if (m <= n) {
-        char msg[160];
-        std::snprintf(msg, sizeof msg, "%d parameters need more than %d measured points; got %d", int(n), int(n / 3),
-                      int(points.size()));
-        out.refusal = msg;
-        return out;
-    }
-
-    // Levenberg–Marquardt with Marquardt's diagonal scaling.
-    double cost = r.squaredNorm();
+// Levenberg–Marquardt with Marquardt's diagonal scaling from x (residuals r): x, r and the cost at
+// the minimum found; returns the iterations made.
+int levenbergMarquardt(const RobotProfile& nominal, const std::vector<Slot>& slots,
+                       const std::vector<CalibrationPoint>& points, int maxIterations, Eigen::VectorXd& x,
+                       Eigen::VectorXd& r, double& cost) {
+    cost = r.squaredNorm();
     double lambda = 1e-3;
     int it = 0;
     bool converged = false;
-    for (; it < options.maxIterations && !converged; ++it) {
+    for (; it < maxIterations && !converged; ++it) {
         const Eigen::MatrixXd J = jacobian(nominal, slots, x, points);
         const Eigen::MatrixXd JtJ = J.transpose() * J;
         const Eigen::VectorXd g = J.transpose() * r;
@@ -181,12 +179,16 @@ CalibrationResult calibrate(const RobotProfile& nominal, const std::vector<Calib
         if (!improved)
             break; // no step lowers the cost: at the minimum
     }
-    out.iterations = std::min(it, options.maxIterations);
+    return std::min(it, maxIterations);
+}
 
-    out.profile = withParams(nominal, slots, x);
-    out.rmsAfterMm = rms3d(r);
-
-    // Conditioning and uncertainty at the solution.
+// Conditioning and uncertainty at the solution x: out.condition and out.parameters; the SVD of
+// the column-scaled Jacobian is returned for the refusal.
+Eigen::JacobiSVD<Eigen::MatrixXd> conditioning(const RobotProfile& nominal, const std::vector<Slot>& slots,
+                                               const std::vector<CalibrationPoint>& points, const Eigen::VectorXd& x,
+                                               double cost, CalibrationResult& out) {
+    const Eigen::Index n = x.size();
+    const Eigen::Index m = Eigen::Index(points.size() * 3);
     const Eigen::MatrixXd J = jacobian(nominal, slots, x, points);
     Eigen::VectorXd colNorm = J.colwise().norm().transpose();
     for (Eigen::Index k = 0; k < n; ++k)
@@ -209,25 +211,66 @@ CalibrationResult calibrate(const RobotProfile& nominal, const std::vector<Calib
         e.sigma = std::sqrt(sigma2 * covScaled(k, k)) / colNorm[k];
         out.parameters.push_back(e);
     }
+    return svd;
+}
 
-    if (!(out.condition <= options.maxCondition)) {
-        // The parameters that dominate the weakest direction are the ones the points cannot separate.
-        const Eigen::VectorXd weak = svd.matrixV().col(n - 1).cwiseAbs();
-        Eigen::Index a = 0, b = 0;
-        weak.maxCoeff(&a);
-        double second = -1;
-        for (Eigen::Index k = 0; k < n; ++k)
-            if (k != a && weak[k] > second) {
-                second = weak[k];
-                b = k;
-            }
-        char msg[320];
-        std::snprintf(msg, sizeof msg,
-                      "ill-conditioned fit (condition number %.3g > %.3g): %s and %s cannot be told apart from these "
-                      "points; measure points spread further in X, Y and Z or fit fewer parameters",
-                      out.condition, options.maxCondition, slotName(slots[size_t(a)]).c_str(),
-                      slotName(slots[size_t(b)]).c_str());
+// The parameters that dominate the weakest direction are the ones the points cannot separate.
+std::string illConditioned(const Eigen::JacobiSVD<Eigen::MatrixXd>& svd, const std::vector<Slot>& slots,
+                           double condition, double maxCondition) {
+    const Eigen::Index n = Eigen::Index(slots.size());
+    const Eigen::VectorXd weak = svd.matrixV().col(n - 1).cwiseAbs();
+    Eigen::Index a = 0, b = 0;
+    weak.maxCoeff(&a);
+    double second = -1;
+    for (Eigen::Index k = 0; k < n; ++k)
+        if (k != a && weak[k] > second) {
+            second = weak[k];
+            b = k;
+        }
+    char msg[320];
+    std::snprintf(msg, sizeof msg,
+                  "ill-conditioned fit (condition number %.3g > %.3g): %s and %s cannot be told apart from these "
+                  "points; measure points spread further in X, Y and Z or fit fewer parameters",
+                  condition, maxCondition, slotName(slots[size_t(a)]).c_str(), slotName(slots[size_t(b)]).c_str());
+    return msg;
+}
+
+} // namespace
+
+CalibrationResult calibrate(const RobotProfile& nominal, const std::vector<CalibrationPoint>& points,
+                            const CalibrationOptions& options) {
+    CalibrationResult out;
+    out.profile = nominal;
+    const std::vector<Slot> slots = fitSlots(options);
+    const Eigen::Index n = Eigen::Index(slots.size());
+    const Eigen::Index m = Eigen::Index(points.size() * 3);
+
+    Eigen::VectorXd x(n);
+    for (Eigen::Index i = 0; i < n; ++i)
+        x[i] = field(out.profile, slots[size_t(i)]);
+    Eigen::VectorXd r = residuals(nominal, points);
+    out.rmsBeforeMm = rms3d(r);
+    out.rmsAfterMm = out.rmsBeforeMm;
+
+    if (n == 0) {
+        out.refusal = "no parameters selected to fit";
+        return out;
+    }
+    if (m <= n) {
+        char msg[160];
+        std::snprintf(msg, sizeof msg, "%d parameters need more than %d measured points; got %d", int(n), int(n / 3),
+                      int(points.size()));
         out.refusal = msg;
+        return out;
+    }
+    double cost = 0;
+    out.iterations = levenbergMarquardt(nominal, slots, points, options.maxIterations, x, r, cost);
+    out.profile = withParams(nominal, slots, x);
+    out.rmsAfterMm = rms3d(r);
+
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd = conditioning(nominal, slots, points, x, cost, out);
+    if (!(out.condition <= options.maxCondition)) {
+        out.refusal = illConditioned(svd, slots, out.condition, options.maxCondition);
         return out;
     }
     if (!(out.rmsAfterMm < out.rmsBeforeMm)) {

@@ -15,6 +15,9 @@ namespace delta {
 enum class CalibParam { AxisX = 0, AxisY, Height, Link, CountsPerMm };
 inline constexpr int kCalibParamKinds = 5;
 const char* calibParamName(CalibParam p); // the profile's JSON key: "axisXMm", ...
+// The profile value a parameter names in one column (e.g. its linkMm).
+double& calibParamValue(ColumnProfile& column, CalibParam p);
+double calibParamValue(const ColumnProfile& column, CalibParam p);
 
 // One measurement: the runner counts the robot held, and where the effector was measured [mm].
 struct CalibrationPoint {

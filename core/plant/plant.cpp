@@ -92,60 +92,69 @@ void Plant::step() {
     const double available = params_.supplyVoltageV - params_.driverDropV;
     double candidate[kColumns];
     double newOmega[kColumns];
-
     for (int i = 0; i < kColumns; ++i) {
-        const ColumnParams& c = params_.column[i];
-        const double rM = pulleyRadiusMm_[i] * kMmToM;
-
-        // Armature: the L298N's average output voltage, or an open bridge (coast: the current
-        // dies through the flyback diodes within a fraction of a sub-step).
-        open_[i] = !driversEnabled_ || duty_[i] == 0.0 || faults_.motorDisconnected[i];
-        if (open_[i]) {
-            voltage_[i] = 0;
-            current_[i] = 0;
-        } else {
-            voltage_[i] = c.motorSign * duty_[i] * std::max(available, 0.0);
-            // Implicit in the resistive term: (i' − i)/dt = (V − R i' − Ke ω)/L.
-            const double a = dt / c.armatureInductanceH;
-            current_[i] =
-                (current_[i] + a * (voltage_[i] - c.backEmfVsPerRad * omega_[i])) / (1.0 + a * c.armatureResistanceOhm);
-        }
-
-        // Mechanics at the output shaft.
-        const double inertia = c.inertiaKgM2 + c.movingMassKg * rM * rM;
-        const double drive = c.torqueConstantNmPerA * current_[i] + c.movingMassKg * params_.gravityMPerS2 * rM;
-        const double viscous = c.gearViscousNmsPerRad + c.runnerViscousNsPerMm * pulleyRadiusMm_[i] * rM;
-        const double kinetic = c.gearCoulombNm + c.runnerCoulombN * rM;
-        const double breakaway = c.gearStaticNm + c.runnerStaticN * rM;
-        const double w = omega_[i];
-        double wNext = 0;
-        if (faults_.runnerJammed[i]) {
-            wNext = 0;
-        } else if (w == 0.0) {
-            if (std::fabs(drive) > breakaway)
-                wNext = dt / inertia * (drive - std::copysign(kinetic, drive));
-        } else {
-            wNext = w + dt / inertia * (drive - viscous * w - std::copysign(kinetic, w));
-            if ((wNext > 0) != (w > 0))
-                wNext = 0; // friction cannot reverse the motion: the runner sticks
-        }
-        newOmega[i] = wNext;
-        candidate[i] = dropMm_[i] + dt * wNext * pulleyRadiusMm_[i];
-
-        // Hard stops at the travel ends: inelastic.
-        if (candidate[i] < c.topStopDropMm) {
-            candidate[i] = c.topStopDropMm;
-            newOmega[i] = 0;
-            ++hardStopSteps_[i];
-        } else if (candidate[i] > c.bottomStopDropMm) {
-            candidate[i] = c.bottomStopDropMm;
-            newOmega[i] = 0;
-            ++hardStopSteps_[i];
-        }
+        stepArmature(i, dt, available);
+        newOmega[i] = nextOmega(i, dt);
+        candidate[i] = dropMm_[i] + dt * newOmega[i] * pulleyRadiusMm_[i];
+        stopAtTravelEnds(i, candidate[i], newOmega[i]);
     }
+    acceptMotion(candidate, newOmega);
+    stepServo(dt);
+    ++steps_;
+}
 
-    // Link constraint and bed: accept each runner's motion in turn while the mechanism can
-    // still be assembled; a runner whose motion cannot be accepted is stopped where it was.
+// Armature: the L298N's average output voltage, or an open bridge (coast: the current dies through
+// the flyback diodes within a fraction of a sub-step).
+void Plant::stepArmature(int i, double dt, double availableV) {
+    const ColumnParams& c = params_.column[i];
+    open_[i] = !driversEnabled_ || duty_[i] == 0.0 || faults_.motorDisconnected[i];
+    if (open_[i]) {
+        voltage_[i] = 0;
+        current_[i] = 0;
+        return;
+    }
+    voltage_[i] = c.motorSign * duty_[i] * std::max(availableV, 0.0);
+    // Implicit in the resistive term: (i' − i)/dt = (V − R i' − Ke ω)/L.
+    const double a = dt / c.armatureInductanceH;
+    current_[i] =
+        (current_[i] + a * (voltage_[i] - c.backEmfVsPerRad * omega_[i])) / (1.0 + a * c.armatureResistanceOhm);
+}
+
+// Mechanics at the output shaft: the output rate after one sub-step.
+double Plant::nextOmega(int i, double dt) const {
+    const ColumnParams& c = params_.column[i];
+    const double rM = pulleyRadiusMm_[i] * kMmToM;
+    const double inertia = c.inertiaKgM2 + c.movingMassKg * rM * rM;
+    const double drive = c.torqueConstantNmPerA * current_[i] + c.movingMassKg * params_.gravityMPerS2 * rM;
+    const double viscous = c.gearViscousNmsPerRad + c.runnerViscousNsPerMm * pulleyRadiusMm_[i] * rM;
+    const double kinetic = c.gearCoulombNm + c.runnerCoulombN * rM;
+    const double breakaway = c.gearStaticNm + c.runnerStaticN * rM;
+    const double w = omega_[i];
+    if (faults_.runnerJammed[i])
+        return 0;
+    if (w == 0.0)
+        return std::fabs(drive) > breakaway ? dt / inertia * (drive - std::copysign(kinetic, drive)) : 0.0;
+    const double wNext = w + dt / inertia * (drive - viscous * w - std::copysign(kinetic, w));
+    return (wNext > 0) != (w > 0) ? 0.0 : wNext; // friction cannot reverse the motion: the runner sticks
+}
+
+// Hard stops at the travel ends: inelastic.
+void Plant::stopAtTravelEnds(int i, double& candidateMm, double& omega) {
+    const ColumnParams& c = params_.column[i];
+    if (candidateMm < c.topStopDropMm) {
+        candidateMm = c.topStopDropMm;
+        omega = 0;
+        ++hardStopSteps_[i];
+    } else if (candidateMm > c.bottomStopDropMm) {
+        candidateMm = c.bottomStopDropMm;
+        omega = 0;
+        ++hardStopSteps_[i];
+    }
+}
+
+// Link constraint and bed: accept each runner's motion in turn while the mechanism can still be
+// assembled; a runner whose motion cannot be accepted is stopped where it was.
+void Plant::acceptMotion(const double candidate[kColumns], const double newOmega[kColumns]) {
     double accepted[kColumns] = {dropMm_[0], dropMm_[1], dropMm_[2]};
     Vec3 scratch;
     const bool valid = configurationOk(accepted, scratch);
@@ -170,16 +179,17 @@ void Plant::step() {
         updateSwitch(i);
     }
     effectorValid_ = forward(dropMm_, effector_);
+}
 
-    // Servo: slews toward the angle its pulse commands; without pulses it holds.
+// Servo: slews toward the angle its pulse commands; without pulses it holds.
+void Plant::stepServo(double dt) {
     const ServoParams& s = params_.servo;
-    if (servoPulseUs_ > 0) {
-        const double fraction = (servoPulseUs_ - s.minPulseUs) / (s.maxPulseUs - s.minPulseUs);
-        const double target = std::clamp(fraction, 0.0, 1.0) * s.maxAngleDeg;
-        const double maxStep = s.slewDegPerS * dt;
-        servoAngleDeg_ += std::clamp(target - servoAngleDeg_, -maxStep, maxStep);
-    }
-    ++steps_;
+    if (servoPulseUs_ <= 0)
+        return;
+    const double fraction = (servoPulseUs_ - s.minPulseUs) / (s.maxPulseUs - s.minPulseUs);
+    const double target = std::clamp(fraction, 0.0, 1.0) * s.maxAngleDeg;
+    const double maxStep = s.slewDegPerS * dt;
+    servoAngleDeg_ += std::clamp(target - servoAngleDeg_, -maxStep, maxStep);
 }
 
 void Plant::advance(double seconds) {

@@ -90,6 +90,12 @@ private:
     void updateEncoder(int column);
     void updateSwitch(int column); // NC switch with hysteresis
     bool configurationOk(const double drop[kColumns], Vec3& effector) const;
+    // The parts of one step().
+    void stepArmature(int column, double dt, double availableV);
+    double nextOmega(int column, double dt) const;
+    void stopAtTravelEnds(int column, double& candidateMm, double& omega);
+    void acceptMotion(const double candidate[kColumns], const double newOmega[kColumns]);
+    void stepServo(double dt);
 
     Params params_;
     portable::ForwardSolver<double> solver_;

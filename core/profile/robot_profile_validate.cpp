@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 
 namespace delta {
@@ -26,23 +27,29 @@ struct Checker {
         add(std::string(field) + " must be a finite number", field);
         return false;
     }
+    // finite() for each (value, JSON key); every one is checked.
+    bool allFinite(std::initializer_list<std::pair<double, const char*>> fields) {
+        bool all = true;
+        for (const auto& [v, field] : fields)
+            all &= finite(v, field);
+        return all;
+    }
 };
 
 void validateColumn(const ColumnProfile& c, int index, std::vector<ProfileError>& errors, bool& usable) {
     Checker ck{errors, std::string("column ") + kColumnNames[index]};
     const size_t before = errors.size();
-    bool finite = true;
-    finite &= ck.finite(c.axisXMm, "axisXMm");
-    finite &= ck.finite(c.axisYMm, "axisYMm");
-    finite &= ck.finite(c.heightMm, "heightMm");
-    finite &= ck.finite(c.linkMm, "linkMm");
-    finite &= ck.finite(c.effectorOffsetXMm, "effectorOffsetXMm");
-    finite &= ck.finite(c.effectorOffsetYMm, "effectorOffsetYMm");
-    finite &= ck.finite(c.minDropMm, "minDropMm");
-    finite &= ck.finite(c.maxDropMm, "maxDropMm");
-    finite &= ck.finite(c.countsPerMm, "countsPerMm");
-    finite &= ck.finite(c.minTiltRad, "minTiltDeg");
-    finite &= ck.finite(c.maxTiltRad, "maxTiltDeg");
+    const bool finite = ck.allFinite({{c.axisXMm, "axisXMm"},
+                                      {c.axisYMm, "axisYMm"},
+                                      {c.heightMm, "heightMm"},
+                                      {c.linkMm, "linkMm"},
+                                      {c.effectorOffsetXMm, "effectorOffsetXMm"},
+                                      {c.effectorOffsetYMm, "effectorOffsetYMm"},
+                                      {c.minDropMm, "minDropMm"},
+                                      {c.maxDropMm, "maxDropMm"},
+                                      {c.countsPerMm, "countsPerMm"},
+                                      {c.minTiltRad, "minTiltDeg"},
+                                      {c.maxTiltRad, "maxTiltDeg"}});
     if (!finite) {
         usable = false;
         return;
@@ -137,13 +144,12 @@ std::vector<ProfileError> validate(const RobotProfile& p) {
     if (p.wrist) {
         const WristProfile& w = *p.wrist;
         Checker wk{errors, "wrist"};
-        bool finite = true;
-        finite &= wk.finite(w.a1Mm, "a1Mm");
-        finite &= wk.finite(w.a2Mm, "a2Mm");
-        finite &= wk.finite(w.theta3MinRad, "theta3MinDeg");
-        finite &= wk.finite(w.theta3MaxRad, "theta3MaxDeg");
-        finite &= wk.finite(w.theta4MinRad, "theta4MinDeg");
-        finite &= wk.finite(w.theta4MaxRad, "theta4MaxDeg");
+        const bool finite = wk.allFinite({{w.a1Mm, "a1Mm"},
+                                          {w.a2Mm, "a2Mm"},
+                                          {w.theta3MinRad, "theta3MinDeg"},
+                                          {w.theta3MaxRad, "theta3MaxDeg"},
+                                          {w.theta4MinRad, "theta4MinDeg"},
+                                          {w.theta4MaxRad, "theta4MaxDeg"}});
         if (finite) {
             if (w.a1Mm <= 0)
                 wk.add("a1 must be positive, got " + text::mm(w.a1Mm), "a1Mm");

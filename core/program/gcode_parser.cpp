@@ -478,11 +478,9 @@ void GcodeParser::execute(Block& b) {
     case -1:
         return run<&GcodeParser::runNoCommand>(b, bit('F'));
     case g(0):
-        return run<&GcodeParser::runLinear>(b, kAxes | bit('F'));
     case g(1):
         return run<&GcodeParser::runLinear>(b, kAxes | bit('F'));
     case g(2):
-        return run<&GcodeParser::runArc>(b, kArc);
     case g(3):
         return run<&GcodeParser::runArc>(b, kArc);
     case g(4):
@@ -496,21 +494,14 @@ void GcodeParser::execute(Block& b) {
     case m(110):
         return run<&GcodeParser::runSetLineNumber>(b, bit('N'));
     case m(2):
-        return run<&GcodeParser::runEnd>(b, 0);
     case m(30):
         return run<&GcodeParser::runEnd>(b, 0);
     case m(17):
-        return run<&GcodeParser::runDeviceOnly>(b, 0);
     case m(18):
-        return run<&GcodeParser::runDeviceOnly>(b, 0);
     case m(84):
-        return run<&GcodeParser::runDeviceOnly>(b, 0);
     case m(114):
-        return run<&GcodeParser::runDeviceOnly>(b, 0);
     case m(115):
-        return run<&GcodeParser::runDeviceOnly>(b, 0);
     case m(119):
-        return run<&GcodeParser::runDeviceOnly>(b, 0);
     case m(400):
         return run<&GcodeParser::runDeviceOnly>(b, 0);
     default:

@@ -186,6 +186,9 @@ std::string decodeEntities(std::string_view v) {
     return out;
 }
 
+struct PathCursor;
+struct XmlCursor;
+
 class Importer {
 public:
     Importer(const SvgImportOptions& o, std::string source, SvgImport& out)
@@ -208,6 +211,10 @@ private:
     bool length(const XmlElement& e, const char* key, double& v, bool required, double fallback = 0);
     void shape(const XmlElement& e, const Affine& m);
     void path(const XmlElement& e, const Affine& m);
+    bool pathSegment(PathCursor& p, const Affine& m);
+    bool skipMarkup(XmlCursor& c, bool& stop);
+    bool tag(XmlCursor& c);
+    bool attribute(XmlCursor& c, std::size_t& j, XmlElement& e, bool closing);
     void points(const XmlElement& e, const Affine& m, bool closed);
     void ellipse(const V2& c, double rx, double ry, const Affine& m);
     void emit(std::vector<V2>& pts, bool closed, const Affine& m);
@@ -460,160 +467,180 @@ void flattenArc(const V2& p1, double rx, double ry, double phiDeg, bool large, b
     out.push_back(p2);
 }
 
+// One <path>'s d while it is read: the scanner, the points of the open subpath and the modal state.
+struct PathCursor {
+    PathCursor(std::string_view d, double tolerance) : s(d), tol(tolerance) {}
+    Scanner s;
+    double tol;
+    std::vector<V2> pts;
+    V2 cur{0, 0}, start{0, 0}, lastCtrl{0, 0};
+    char prev = 0, cmd = 0;
+    double a[7] = {};
+    std::string problem; // why reading stopped
+
+    bool fail(const std::string& what) {
+        problem = what + " at '" + std::string(s.rest()) + "' (character " + std::to_string(s.pos() + 1) + ")";
+        return false;
+    }
+    char up() const { return static_cast<char>(std::toupper(static_cast<unsigned char>(cmd))); }
+    bool relative() const { return std::islower(static_cast<unsigned char>(cmd)); }
+    V2 base() const { return relative() ? cur : V2(0, 0); }
+    bool read(int n) {
+        for (int i = 0; i < n; ++i)
+            if (!s.number(a[i]))
+                return fail(std::string("expected a number for ") + cmd);
+        return true;
+    }
+    // The command letter, or the previous one repeated before more numbers.
+    bool command() {
+        const char c = s.peek();
+        if (std::isalpha(static_cast<unsigned char>(c))) {
+            if (!std::strchr("MLHVCSQTAZmlhvcsqtaz", c))
+                return fail(std::string("unknown command '") + c + "'");
+            cmd = c;
+            s.advance();
+        } else if (cmd == 0) {
+            return fail("expected a command (M)");
+        } else if (cmd == 'Z' || cmd == 'z') {
+            return fail("expected a command after Z");
+        }
+        if (prev == 0 && up() != 'M')
+            return fail("a path must start with M");
+        return true;
+    }
+    // The control point reflected from the previous curve when it was of the same kind.
+    V2 reflected(const char* kinds) const {
+        const char pu = static_cast<char>(std::toupper(static_cast<unsigned char>(prev)));
+        return (pu == kinds[0] || pu == kinds[1]) ? V2(2 * cur - lastCtrl) : cur;
+    }
+    bool cubic() { // C and S
+        const V2 b = base();
+        V2 c1, c2, p;
+        if (up() == 'C') {
+            if (!read(6))
+                return false;
+            c1 = b + V2(a[0], a[1]);
+            c2 = b + V2(a[2], a[3]);
+            p = b + V2(a[4], a[5]);
+        } else {
+            if (!read(4))
+                return false;
+            c1 = reflected("CS");
+            c2 = b + V2(a[0], a[1]);
+            p = b + V2(a[2], a[3]);
+        }
+        flattenCubic(cur, c1, c2, p, tol, pts, 0);
+        lastCtrl = c2;
+        cur = p;
+        return true;
+    }
+    bool quadratic() { // Q and T
+        const V2 b = base();
+        V2 q, p;
+        if (up() == 'Q') {
+            if (!read(4))
+                return false;
+            q = b + V2(a[0], a[1]);
+            p = b + V2(a[2], a[3]);
+        } else {
+            if (!read(2))
+                return false;
+            q = reflected("QT");
+            p = b + V2(a[0], a[1]);
+        }
+        // A quadratic is the cubic with control points 2/3 of the way to its one control point.
+        flattenCubic(cur, cur + 2.0 / 3 * (q - cur), p + 2.0 / 3 * (q - p), p, tol, pts, 0);
+        lastCtrl = q;
+        cur = p;
+        return true;
+    }
+    bool arc() {
+        bool large = false, sweep = false;
+        if (!s.number(a[0]) || !s.number(a[1]) || !s.number(a[2]))
+            return fail("expected a number for " + std::string(1, cmd));
+        if (!s.flag(large) || !s.flag(sweep))
+            return fail("expected an arc flag (0 or 1)");
+        if (!s.number(a[3]) || !s.number(a[4]))
+            return fail("expected a number for " + std::string(1, cmd));
+        const V2 p = base() + V2(a[3], a[4]);
+        flattenArc(cur, a[0], a[1], a[2], large, sweep, p, tol, pts);
+        cur = p;
+        return true;
+    }
+};
+
 void Importer::path(const XmlElement& e, const Affine& m) {
     const std::string* d = e.attr("d");
     if (!d) {
         error(e.line, "<path> d: missing");
         return;
     }
-    const double tol = opt_.toleranceMm / std::max(maxScale(m), 1e-12);
-    Scanner s(*d);
-    std::vector<V2> pts;
-    V2 cur(0, 0), start(0, 0), lastCtrl(0, 0);
-    char prev = 0;
-    char cmd = 0;
-    auto fail = [&](const std::string& what) {
-        error(e.line, "<path> d: " + what + " at '" + std::string(s.rest()) + "' (character " +
-                          std::to_string(s.pos() + 1) + ")");
-    };
-    while (!s.done()) {
-        const char c = s.peek();
-        if (std::isalpha(static_cast<unsigned char>(c))) {
-            if (!std::strchr("MLHVCSQTAZmlhvcsqtaz", c)) {
-                fail(std::string("unknown command '") + c + "'");
-                return;
-            }
-            cmd = c;
-            s.advance();
-        } else if (cmd == 0) {
-            fail("expected a command (M)");
-            return;
-        } else if (cmd == 'Z' || cmd == 'z') {
-            fail("expected a command after Z");
+    PathCursor p(*d, opt_.toleranceMm / std::max(maxScale(m), 1e-12));
+    while (!p.s.done()) {
+        if (!p.command()) {
+            error(e.line, "<path> d: " + p.problem);
             return;
         }
-        const bool rel = std::islower(static_cast<unsigned char>(cmd));
-        const char up = static_cast<char>(std::toupper(static_cast<unsigned char>(cmd)));
-        if (prev == 0 && up != 'M') {
-            fail("a path must start with M");
+        const char up = p.up();
+        if (!pathSegment(p, m)) {
+            error(e.line, "<path> d: " + p.problem);
             return;
         }
-        const V2 base = rel ? cur : V2(0, 0);
-        double a[7];
-        auto read = [&](int n) {
-            for (int i = 0; i < n; ++i)
-                if (!s.number(a[i])) {
-                    fail(std::string("expected a number for ") + cmd);
-                    return false;
-                }
-            return true;
-        };
-        switch (up) {
-        case 'M':
-            if (!read(2))
-                return;
-            emit(pts, false, m);
-            cur = base + V2(a[0], a[1]);
-            start = cur;
-            pts.push_back(cur);
-            cmd = rel ? 'l' : 'L'; // further pairs are line-tos
-            break;
-        case 'L':
-            if (!read(2))
-                return;
-            cur = base + V2(a[0], a[1]);
-            pts.push_back(cur);
-            break;
-        case 'H':
-            if (!read(1))
-                return;
-            cur.x() = (rel ? cur.x() : 0) + a[0];
-            pts.push_back(cur);
-            break;
-        case 'V':
-            if (!read(1))
-                return;
-            cur.y() = (rel ? cur.y() : 0) + a[0];
-            pts.push_back(cur);
-            break;
-        case 'C':
-        case 'S': {
-            V2 c1, c2, p;
-            if (up == 'C') {
-                if (!read(6))
-                    return;
-                c1 = base + V2(a[0], a[1]);
-                c2 = base + V2(a[2], a[3]);
-                p = base + V2(a[4], a[5]);
-            } else {
-                if (!read(4))
-                    return;
-                const char pu = static_cast<char>(std::toupper(static_cast<unsigned char>(prev)));
-                c1 = (pu == 'C' || pu == 'S') ? V2(2 * cur - lastCtrl) : cur;
-                c2 = base + V2(a[0], a[1]);
-                p = base + V2(a[2], a[3]);
-            }
-            flattenCubic(cur, c1, c2, p, tol, pts, 0);
-            lastCtrl = c2;
-            cur = p;
-            break;
-        }
-        case 'Q':
-        case 'T': {
-            V2 q, p;
-            if (up == 'Q') {
-                if (!read(4))
-                    return;
-                q = base + V2(a[0], a[1]);
-                p = base + V2(a[2], a[3]);
-            } else {
-                if (!read(2))
-                    return;
-                const char pu = static_cast<char>(std::toupper(static_cast<unsigned char>(prev)));
-                q = (pu == 'Q' || pu == 'T') ? V2(2 * cur - lastCtrl) : cur;
-                p = base + V2(a[0], a[1]);
-            }
-            // A quadratic is the cubic with control points 2/3 of the way to its one control point.
-            flattenCubic(cur, cur + 2.0 / 3 * (q - cur), p + 2.0 / 3 * (q - p), p, tol, pts, 0);
-            lastCtrl = q;
-            cur = p;
-            break;
-        }
-        case 'A': {
-            bool large = false, sweep = false;
-            if (!s.number(a[0]) || !s.number(a[1]) || !s.number(a[2])) {
-                fail("expected a number for " + std::string(1, cmd));
-                return;
-            }
-            if (!s.flag(large) || !s.flag(sweep)) {
-                fail("expected an arc flag (0 or 1)");
-                return;
-            }
-            if (!s.number(a[3]) || !s.number(a[4])) {
-                fail("expected a number for " + std::string(1, cmd));
-                return;
-            }
-            const V2 p = base + V2(a[3], a[4]);
-            flattenArc(cur, a[0], a[1], a[2], large, sweep, p, tol, pts);
-            cur = p;
-            break;
-        }
-        case 'Z':
-            if (!pts.empty())
-                pts.push_back(start);
-            emit(pts, true, m);
-            cur = start;
-            pts.push_back(cur); // a following command continues from the subpath's start
-            break;
-        default:
-            fail(std::string("unknown command '") + cmd + "'");
-            return;
-        }
-        prev = cmd;
-        if (up == 'M')
-            prev = 'M';
+        p.prev = up == 'M' ? 'M' : p.cmd;
     }
-    emit(pts, false, m);
+    emit(p.pts, false, m);
+}
+
+// One command's numbers after its letter; subpaths end on M and Z.
+bool Importer::pathSegment(PathCursor& p, const Affine& m) {
+    const bool rel = p.relative();
+    const V2 base = p.base();
+    switch (p.up()) {
+    case 'M':
+        if (!p.read(2))
+            return false;
+        emit(p.pts, false, m);
+        p.cur = base + V2(p.a[0], p.a[1]);
+        p.start = p.cur;
+        p.pts.push_back(p.cur);
+        p.cmd = rel ? 'l' : 'L'; // further pairs are line-tos
+        return true;
+    case 'L':
+        if (!p.read(2))
+            return false;
+        p.cur = base + V2(p.a[0], p.a[1]);
+        p.pts.push_back(p.cur);
+        return true;
+    case 'H':
+        if (!p.read(1))
+            return false;
+        p.cur.x() = (rel ? p.cur.x() : 0) + p.a[0];
+        p.pts.push_back(p.cur);
+        return true;
+    case 'V':
+        if (!p.read(1))
+            return false;
+        p.cur.y() = (rel ? p.cur.y() : 0) + p.a[0];
+        p.pts.push_back(p.cur);
+        return true;
+    case 'C':
+    case 'S':
+        return p.cubic();
+    case 'Q':
+    case 'T':
+        return p.quadratic();
+    case 'A':
+        return p.arc();
+    case 'Z':
+        if (!p.pts.empty())
+            p.pts.push_back(p.start);
+        emit(p.pts, true, m);
+        p.cur = p.start;
+        p.pts.push_back(p.cur); // a following command continues from the subpath's start
+        return true;
+    default:
+        return p.fail(std::string("unknown command '") + p.cmd + "'");
+    }
 }
 
 void Importer::shape(const XmlElement& e, const Affine& m) {
@@ -741,141 +768,173 @@ void Importer::end(const std::string& name, std::size_t line) {
     stack_.pop_back();
 }
 
-void Importer::run(std::string_view t) {
+// The reading position in the SVG text and its line.
+struct XmlCursor {
+    std::string_view t;
     std::size_t i = 0, line = 1;
-    auto advanceTo = [&](std::size_t j) {
+    void advanceTo(std::size_t j) {
         line +=
             static_cast<std::size_t>(std::count(t.begin() + static_cast<std::ptrdiff_t>(i),
                                                 t.begin() + static_cast<std::ptrdiff_t>(std::min(j, t.size())), '\n'));
         i = j;
-    };
-    while (i < t.size()) {
-        const std::size_t lt = t.find('<', i);
+    }
+    void skipSpace(std::size_t& j) const {
+        while (j < t.size() && std::isspace(static_cast<unsigned char>(t[j])))
+            ++j;
+    }
+};
+
+void Importer::run(std::string_view t) {
+    XmlCursor c{t};
+    while (c.i < t.size()) {
+        const std::size_t lt = t.find('<', c.i);
         if (lt == std::string_view::npos) {
-            advanceTo(t.size());
+            c.advanceTo(t.size());
             break;
         }
-        advanceTo(lt);
-        const std::size_t startLine = line;
-        auto skipPast = [&](std::string_view close, const char* what) {
-            const std::size_t e = t.find(close, i);
-            if (e == std::string_view::npos) {
-                error(startLine, std::string(what) + " is not closed");
-                advanceTo(t.size());
-                return false;
-            }
-            advanceTo(e + close.size());
-            return true;
-        };
-        if (t.compare(i, 4, "<!--") == 0) {
-            if (!skipPast("-->", "comment"))
+        c.advanceTo(lt);
+        bool stop = false;
+        if (skipMarkup(c, stop)) {
+            if (stop)
                 break;
             continue;
         }
-        if (t.compare(i, 9, "<![CDATA[") == 0) {
-            if (!skipPast("]]>", "CDATA section"))
-                break;
-            continue;
-        }
-        if (t.compare(i, 2, "<?") == 0) {
-            if (!skipPast("?>", "processing instruction"))
-                break;
-            continue;
-        }
-        if (t.compare(i, 2, "<!") == 0) { // DOCTYPE, possibly with an internal subset in [ ]
-            int depth = 0;
-            std::size_t j = i + 2;
-            for (; j < t.size(); ++j) {
-                if (t[j] == '[')
-                    ++depth;
-                else if (t[j] == ']')
-                    --depth;
-                else if (t[j] == '>' && depth <= 0)
-                    break;
-            }
-            if (j >= t.size()) {
-                error(startLine, "<!DOCTYPE is not closed");
-                break;
-            }
-            advanceTo(j + 1);
-            continue;
-        }
-        const bool closing = i + 1 < t.size() && t[i + 1] == '/';
-        std::size_t j = i + (closing ? 2 : 1);
-        const std::size_t nameStart = j;
-        while (j < t.size() && !std::isspace(static_cast<unsigned char>(t[j])) && t[j] != '>' && t[j] != '/')
-            ++j;
-        std::string name(t.substr(nameStart, j - nameStart));
-        if (const std::size_t colon = name.find(':'); colon != std::string::npos && name.compare(0, colon, "svg") == 0)
-            name.erase(0, colon + 1); // svg:path
-        if (name.empty()) {
-            error(startLine, "'<' without an element name");
+        if (!tag(c))
             return;
-        }
-        XmlElement e;
-        e.name = name;
-        e.line = startLine;
-        bool selfClosing = false;
-        for (;;) {
-            while (j < t.size() && std::isspace(static_cast<unsigned char>(t[j])))
-                ++j;
-            if (j >= t.size()) {
-                error(startLine, "<" + name + "> is not closed");
-                return;
-            }
-            if (t[j] == '>') {
-                ++j;
-                break;
-            }
-            if (t[j] == '/' && j + 1 < t.size() && t[j + 1] == '>') {
-                selfClosing = true;
-                j += 2;
-                break;
-            }
-            if (closing) {
-                error(startLine, "</" + name + "> has attributes");
-                return;
-            }
-            const std::size_t keyStart = j;
-            while (j < t.size() && t[j] != '=' && t[j] != '>' && !std::isspace(static_cast<unsigned char>(t[j])))
-                ++j;
-            const std::string key(t.substr(keyStart, j - keyStart));
-            while (j < t.size() && std::isspace(static_cast<unsigned char>(t[j])))
-                ++j;
-            if (j >= t.size() || t[j] != '=') {
-                error(startLine, "<" + name + "> attribute '" + key + "' has no value");
-                return;
-            }
-            ++j;
-            while (j < t.size() && std::isspace(static_cast<unsigned char>(t[j])))
-                ++j;
-            if (j >= t.size() || (t[j] != '"' && t[j] != '\'')) {
-                error(startLine, "<" + name + "> attribute '" + key + "': value must be quoted");
-                return;
-            }
-            const char q = t[j];
-            const std::size_t valueEnd = t.find(q, j + 1);
-            if (valueEnd == std::string_view::npos) {
-                error(startLine, "<" + name + "> attribute '" + key + "': quote is not closed");
-                return;
-            }
-            std::string k = key;
-            if (k.rfind("svg:", 0) == 0)
-                k.erase(0, 4);
-            e.attrs[k] = decodeEntities(t.substr(j + 1, valueEnd - j - 1));
-            j = valueEnd + 1;
-        }
-        advanceTo(j);
-        if (closing)
-            end(name, startLine);
-        else
-            start(e, selfClosing);
     }
     if (!sawRoot_)
-        error(line, "no <svg> element");
+        error(c.line, "no <svg> element");
     else if (!stack_.empty())
-        error(line, "<" + (stack_.back().first[0] == '\x01' ? stack_.back().first.substr(1) : stack_.back().first) +
-                        "> is not closed at the end of the file");
+        error(c.line, "<" + (stack_.back().first[0] == '\x01' ? stack_.back().first.substr(1) : stack_.back().first) +
+                          "> is not closed at the end of the file");
+}
+
+// Comments, CDATA, processing instructions and the DOCTYPE at the cursor: skipped (true); `stop`
+// when one is not closed (reported).
+bool Importer::skipMarkup(XmlCursor& c, bool& stop) {
+    const std::string_view t = c.t;
+    const std::size_t startLine = c.line;
+    auto skipPast = [&](std::string_view close, const char* what) {
+        const std::size_t e = t.find(close, c.i);
+        if (e == std::string_view::npos) {
+            error(startLine, std::string(what) + " is not closed");
+            c.advanceTo(t.size());
+            stop = true;
+            return true;
+        }
+        c.advanceTo(e + close.size());
+        return true;
+    };
+    if (t.compare(c.i, 4, "<!--") == 0)
+        return skipPast("-->", "comment");
+    if (t.compare(c.i, 9, "<![CDATA[") == 0)
+        return skipPast("]]>", "CDATA section");
+    if (t.compare(c.i, 2, "<?") == 0)
+        return skipPast("?>", "processing instruction");
+    if (t.compare(c.i, 2, "<!") != 0)
+        return false;
+    // DOCTYPE, possibly with an internal subset in [ ]
+    int depth = 0;
+    std::size_t j = c.i + 2;
+    for (; j < t.size(); ++j) {
+        if (t[j] == '[')
+            ++depth;
+        else if (t[j] == ']')
+            --depth;
+        else if (t[j] == '>' && depth <= 0)
+            break;
+    }
+    if (j >= t.size()) {
+        error(startLine, "<!DOCTYPE is not closed");
+        stop = true;
+        return true;
+    }
+    c.advanceTo(j + 1);
+    return true;
+}
+
+// An opening, closing or self-closing tag at the cursor, handed to start() or end(); false (reported)
+// when it is malformed.
+bool Importer::tag(XmlCursor& c) {
+    const std::string_view t = c.t;
+    const bool closing = c.i + 1 < t.size() && t[c.i + 1] == '/';
+    std::size_t j = c.i + (closing ? 2 : 1);
+    const std::size_t nameStart = j;
+    while (j < t.size() && !std::isspace(static_cast<unsigned char>(t[j])) && t[j] != '>' && t[j] != '/')
+        ++j;
+    std::string name(t.substr(nameStart, j - nameStart));
+    if (const std::size_t colon = name.find(':'); colon != std::string::npos && name.compare(0, colon, "svg") == 0)
+        name.erase(0, colon + 1); // svg:path
+    if (name.empty()) {
+        error(c.line, "'<' without an element name");
+        return false;
+    }
+    XmlElement e;
+    e.name = name;
+    e.line = c.line;
+    bool selfClosing = false;
+    for (;;) {
+        c.skipSpace(j);
+        if (j >= t.size()) {
+            error(e.line, "<" + name + "> is not closed");
+            return false;
+        }
+        if (t[j] == '>') {
+            ++j;
+            break;
+        }
+        if (t[j] == '/' && j + 1 < t.size() && t[j + 1] == '>') {
+            selfClosing = true;
+            j += 2;
+            break;
+        }
+        if (!attribute(c, j, e, closing))
+            return false;
+    }
+    c.advanceTo(j);
+    if (closing)
+        end(name, e.line);
+    else
+        start(e, selfClosing);
+    return true;
+}
+
+// One key="value" at j into e's attributes (entities decoded, "svg:" dropped); false (reported)
+// when malformed.
+bool Importer::attribute(XmlCursor& c, std::size_t& j, XmlElement& e, bool closing) {
+    const std::string_view t = c.t;
+    const std::string& name = e.name;
+    if (closing) {
+        error(e.line, "</" + name + "> has attributes");
+        return false;
+    }
+    const std::size_t keyStart = j;
+    while (j < t.size() && t[j] != '=' && t[j] != '>' && !std::isspace(static_cast<unsigned char>(t[j])))
+        ++j;
+    const std::string key(t.substr(keyStart, j - keyStart));
+    c.skipSpace(j);
+    if (j >= t.size() || t[j] != '=') {
+        error(e.line, "<" + name + "> attribute '" + key + "' has no value");
+        return false;
+    }
+    ++j;
+    c.skipSpace(j);
+    if (j >= t.size() || (t[j] != '"' && t[j] != '\'')) {
+        error(e.line, "<" + name + "> attribute '" + key + "': value must be quoted");
+        return false;
+    }
+    const char q = t[j];
+    const std::size_t valueEnd = t.find(q, j + 1);
+    if (valueEnd == std::string_view::npos) {
+        error(e.line, "<" + name + "> attribute '" + key + "': quote is not closed");
+        return false;
+    }
+    std::string k = key;
+    if (k.rfind("svg:", 0) == 0)
+        k.erase(0, 4);
+    e.attrs[k] = decodeEntities(t.substr(j + 1, valueEnd - j - 1));
+    j = valueEnd + 1;
+    return true;
 }
 
 Sketch Importer::result() const {

@@ -108,22 +108,7 @@ void TstCalibration::recoversPerturbedGeometry() {
     QCOMPARE(r.parameters.size(), size_t(12));
     // Encoder quantisation (1/61 mm) limits how close the fit gets; the true values lie within a few σ.
     for (const ParameterEstimate& e : r.parameters) {
-        const double trueValue = [&] {
-            const ColumnProfile& c = truth.columns[e.column];
-            switch (e.param) {
-            case CalibParam::AxisX:
-                return c.axisXMm;
-            case CalibParam::AxisY:
-                return c.axisYMm;
-            case CalibParam::Height:
-                return c.heightMm;
-            case CalibParam::Link:
-                return c.linkMm;
-            case CalibParam::CountsPerMm:
-                return c.countsPerMm;
-            }
-            return 0.0;
-        }();
+        const double trueValue = calibParamValue(truth.columns[size_t(e.column)], e.param);
         QVERIFY2(
             std::abs(e.after - trueValue) < 0.5,
             qPrintable(
