@@ -2,4 +2,5 @@
 target_sources(delta_core PRIVATE
   number_format.cpp
   atomic_file.cpp
+  json_reader.cpp
 )

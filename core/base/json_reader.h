@@ -1,6 +1,8 @@
-// Strict reading of JSON job documents (nlohmann_json): typed fields, unknown keys refused, every problem with its
-// path.
+// The strict JSON reader of core (nlohmann_json): typed fields, unknown keys refused, every problem as an Error with
+// the file, the line and column (syntax errors) or the field's path ("columns.C.linkMm"), and why.
 #pragma once
+
+#include "core/base/error.h"
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
@@ -11,70 +13,38 @@
 
 namespace delta::jsonread {
 
-// Collects "<source>: <path>: <message>" for each problem.
+// Collects the problems of one document; paths join keys with '.' and indices as "[i]".
 class Reader {
 public:
-    Reader(std::vector<std::string>& errors, std::string source) : errors_(errors), source_(std::move(source)) {}
+    explicit Reader(std::string source) : source_(std::move(source)) {}
 
-    void error(const std::string& path, const std::string& message) {
-        errors_.push_back(source_ + ": " + (path.empty() ? "" : path + ": ") + message);
-    }
+    void error(const std::string& path, const std::string& why) { errors_.push_back({source_, 0, 0, path, why}); }
     bool ok() const { return errors_.empty(); }
+    const std::vector<Error>& errors() const { return errors_; }
+    // Each problem as its text, "<source>: <path>: <why>".
+    std::vector<std::string> messages() const;
 
     static std::string join(const std::string& path, const std::string& key) {
         return path.empty() ? key : path + "." + key;
     }
+    static std::string index(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
+    // "a string", "an array", "null", ... for "got ..." in messages.
+    static std::string typeName(const nlohmann::json& v);
 
     // Every key of `obj` must be one of `allowed`.
-    void keys(const nlohmann::json& obj, const std::string& path, std::initializer_list<const char*> allowed) {
-        for (auto it = obj.begin(); it != obj.end(); ++it) {
-            bool known = false;
-            for (const char* a : allowed)
-                known = known || it.key() == a;
-            if (!known)
-                error(join(path, it.key()), "unknown key");
-        }
-    }
+    void keys(const nlohmann::json& obj, const std::string& path, std::initializer_list<const char*> allowed);
 
-    bool number(const nlohmann::json& obj, const char* key, const std::string& path, double& out, bool required) {
-        const auto it = obj.find(key);
-        if (it == obj.end()) {
-            if (required)
-                error(join(path, key), "missing");
-            return false;
-        }
-        if (!it->is_number()) {
-            error(join(path, key), "must be a number");
-            return false;
-        }
-        out = it->get<double>();
-        return true;
-    }
-    bool boolean(const nlohmann::json& obj, const char* key, const std::string& path, bool& out) {
-        const auto it = obj.find(key);
-        if (it == obj.end())
-            return false;
-        if (!it->is_boolean()) {
-            error(join(path, key), "must be true or false");
-            return false;
-        }
-        out = it->get<bool>();
-        return true;
-    }
-    bool string(const nlohmann::json& obj, const char* key, const std::string& path, std::string& out, bool required) {
-        const auto it = obj.find(key);
-        if (it == obj.end()) {
-            if (required)
-                error(join(path, key), "missing");
-            return false;
-        }
-        if (!it->is_string()) {
-            error(join(path, key), "must be a string");
-            return false;
-        }
-        out = it->get<std::string>();
-        return true;
-    }
+    // The typed readers: false (with an error) when the key is missing and required, or of
+    // another type; `out` is written only on success.
+    bool number(const nlohmann::json& obj, const char* key, const std::string& path, double& out, bool required);
+    bool integer(const nlohmann::json& obj, const char* key, const std::string& path, int& out, bool required);
+    bool boolean(const nlohmann::json& obj, const char* key, const std::string& path, bool& out, bool required = false);
+    bool string(const nlohmann::json& obj, const char* key, const std::string& path, std::string& out, bool required);
+    // An object-valued key: its value, or null (with an error when missing or not an object;
+    // without one when the value is null and `nullable`).
+    const nlohmann::json* object(const nlohmann::json& obj, const char* key, const std::string& path,
+                                 bool nullable = false);
+
     template <int N> bool vector(const nlohmann::json& v, const std::string& path, Eigen::Matrix<double, N, 1>& out) {
         if (!v.is_array() || v.size() != N) {
             error(path, "must be an array of " + std::to_string(N) + " numbers");
@@ -100,56 +70,20 @@ public:
     }
 
     // The document header: "format" must be `format`, "version" 1..current.
-    bool header(const nlohmann::json& doc, const char* format, int currentVersion) {
-        std::string f;
-        if (!string(doc, "format", "", f, true))
-            return false;
-        if (f != format) {
-            error("format", "is '" + f + "', expected '" + format + "'");
-            return false;
-        }
-        const auto it = doc.find("version");
-        if (it == doc.end() || !it->is_number_integer()) {
-            error("version", "missing or not a whole number");
-            return false;
-        }
-        const int v = it->get<int>();
-        if (v < 1 || v > currentVersion) {
-            error("version", std::to_string(v) + " is not a version this program reads (1.." +
-                                 std::to_string(currentVersion) + ")");
-            return false;
-        }
-        return true;
-    }
+    bool header(const nlohmann::json& doc, const char* format, int currentVersion);
+
+    // Parses `text`; on a syntax error reports it at its line and column ("invalid JSON: ...") and
+    // returns null.
+    nlohmann::json parse(const std::string& text);
+    // A versioned document: `text` parsed, a JSON object, its header format `format` and version
+    // 1..currentVersion. Null (with the problem reported) otherwise.
+    nlohmann::json document(const std::string& text, const char* format, int currentVersion);
 
 private:
-    std::vector<std::string>& errors_;
+    const nlohmann::json* find(const nlohmann::json& obj, const char* key, const std::string& path, bool required);
+
+    std::vector<Error> errors_;
     std::string source_;
 };
-
-// Parses `text`; on a syntax error reports it (with nlohmann's byte position) and returns null.
-inline nlohmann::json parse(const std::string& text, Reader& r) {
-    try {
-        return nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
-        r.error("", std::string("not valid JSON: ") + e.what());
-        return nullptr;
-    }
-}
-
-// A versioned document: `text` parsed, a JSON object, its header format `format` and version
-// 1..currentVersion. Null (with the problem reported) otherwise.
-inline nlohmann::json document(const std::string& text, Reader& r, const char* format, int currentVersion) {
-    nlohmann::json doc = parse(text, r);
-    if (!r.ok())
-        return nullptr;
-    if (!doc.is_object()) {
-        r.error("", "the document must be a JSON object");
-        return nullptr;
-    }
-    if (!r.header(doc, format, currentVersion))
-        return nullptr;
-    return doc;
-}
 
 } // namespace delta::jsonread

@@ -1,5 +1,6 @@
 // JSON load/save of a RobotProfile (schema version 1, units in the key names); every problem reported with its place.
 #include "core/base/atomic_file.h"
+#include "core/base/json_reader.h"
 #include "core/profile/robot_profile.h"
 
 #include <nlohmann/json.hpp>
@@ -9,8 +10,6 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <regex>
-#include <set>
 #include <sstream>
 
 namespace delta {
@@ -18,6 +17,7 @@ namespace delta {
 namespace {
 
 using Json = nlohmann::json;
+using jsonread::Reader;
 using OrderedJson = nlohmann::ordered_json;
 
 constexpr double kPi = 3.141592653589793;
@@ -46,176 +46,92 @@ double radToDegForJson(double rad) {
     return d;
 }
 
-std::string typeName(const Json& v) {
-    if (v.is_null())
-        return "null";
-    if (v.is_boolean())
-        return "a boolean";
-    if (v.is_string())
-        return "a string";
-    if (v.is_array())
-        return "an array";
-    if (v.is_object())
-        return "an object";
-    return "a number";
+// A reader error as a profile error: `where` is the file (with line and column for syntax errors)
+// and the field's path, `field` the JSON key concerned.
+ProfileError profileError(const Error& e) {
+    const std::size_t dot = e.field.find_last_of('.');
+    return {e.place(), e.why, dot == std::string::npos ? e.field : e.field.substr(dot + 1)};
 }
 
-// Reads the fields of one JSON object, recording every missing, mistyped or unknown key.
-class ObjectReader {
-public:
-    ObjectReader(const Json& obj, std::string where, std::vector<ProfileError>& errors, const char* noun = "field")
-        : obj_(obj), where_(std::move(where)), errors_(errors), noun_(noun) {}
-
-    void number(const char* key, double& out, bool degrees = false) {
-        const Json* v = find(key);
-        if (!v)
-            return;
-        if (!v->is_number()) {
-            error(std::string("field '") + key + "' must be a number, got " + typeName(*v), key);
-            return;
-        }
-        const double d = v->get<double>();
-        out = degrees ? degToRad(d) : d;
-    }
-    void integer(const char* key, int& out) {
-        const Json* v = find(key);
-        if (!v)
-            return;
-        if (!v->is_number_integer()) {
-            error(std::string("field '") + key + "' must be an integer, got " +
-                      (v->is_number() ? v->dump() : typeName(*v)),
-                  key);
-            return;
-        }
-        const auto i = v->get<long long>();
-        if (i < -1000000 || i > 1000000) {
-            error(std::string("field '") + key + "' is out of range: " + v->dump(), key);
-            return;
-        }
-        out = int(i);
-    }
-    void string(const char* key, std::string& out) {
-        const Json* v = find(key);
-        if (!v)
-            return;
-        if (!v->is_string()) {
-            error(std::string("field '") + key + "' must be a string, got " + typeName(*v), key);
-            return;
-        }
-        out = v->get<std::string>();
-    }
-    // The value of an object-valued key (nullptr, with an error, if missing or not an object;
-    // nullptr without an error when null and nullable).
-    const Json* object(const char* key, bool nullable = false) {
-        const Json* v = find(key);
-        if (!v)
-            return nullptr;
-        if (nullable && v->is_null())
-            return nullptr;
-        if (!v->is_object()) {
-            error(std::string(noun_) + " '" + key + "' must be an object" + (nullable ? " or null" : "") + ", got " +
-                      typeName(*v),
-                  key);
-            return nullptr;
-        }
-        return v;
-    }
-    // Unknown keys are typos until proven otherwise: refuse them.
-    void rejectUnknown() {
-        for (auto it = obj_.begin(); it != obj_.end(); ++it)
-            if (!known_.count(it.key()))
-                error(std::string("unknown ") + noun_ + " '" + it.key() + "'", it.key());
-    }
-    void error(std::string message, std::string field) {
-        errors_.push_back({where_, std::move(message), std::move(field)});
-    }
-
-private:
-    const Json* find(const char* key) {
-        known_.insert(key);
-        const auto it = obj_.find(key);
-        if (it == obj_.end()) {
-            error(std::string("missing ") + noun_ + " '" + key + "'", key);
-            return nullptr;
-        }
-        return &*it;
-    }
-
-    const Json& obj_;
-    std::string where_;
-    std::vector<ProfileError>& errors_;
-    const char* noun_;
-    std::set<std::string> known_;
-};
-
-void readColumn(const Json& obj, const std::string& where, ColumnProfile& c, std::vector<ProfileError>& errors) {
-    ObjectReader r(obj, where, errors);
-    r.number("axisXMm", c.axisXMm);
-    r.number("axisYMm", c.axisYMm);
-    r.number("heightMm", c.heightMm);
-    r.number("linkMm", c.linkMm);
-    r.number("effectorOffsetXMm", c.effectorOffsetXMm);
-    r.number("effectorOffsetYMm", c.effectorOffsetYMm);
-    r.number("minDropMm", c.minDropMm);
-    r.number("maxDropMm", c.maxDropMm);
-    r.number("countsPerMm", c.countsPerMm);
-    r.integer("direction", c.direction);
-    r.number("minTiltDeg", c.minTiltRad, true);
-    r.number("maxTiltDeg", c.maxTiltRad, true);
-    r.rejectUnknown();
+void readColumn(Reader& r, const Json& obj, const std::string& path, ColumnProfile& c) {
+    double minTiltDeg = 0, maxTiltDeg = 0;
+    r.number(obj, "axisXMm", path, c.axisXMm, true);
+    r.number(obj, "axisYMm", path, c.axisYMm, true);
+    r.number(obj, "heightMm", path, c.heightMm, true);
+    r.number(obj, "linkMm", path, c.linkMm, true);
+    r.number(obj, "effectorOffsetXMm", path, c.effectorOffsetXMm, true);
+    r.number(obj, "effectorOffsetYMm", path, c.effectorOffsetYMm, true);
+    r.number(obj, "minDropMm", path, c.minDropMm, true);
+    r.number(obj, "maxDropMm", path, c.maxDropMm, true);
+    r.number(obj, "countsPerMm", path, c.countsPerMm, true);
+    r.integer(obj, "direction", path, c.direction, true);
+    if (r.number(obj, "minTiltDeg", path, minTiltDeg, true))
+        c.minTiltRad = degToRad(minTiltDeg);
+    if (r.number(obj, "maxTiltDeg", path, maxTiltDeg, true))
+        c.maxTiltRad = degToRad(maxTiltDeg);
+    r.keys(obj, path,
+           {"axisXMm", "axisYMm", "heightMm", "linkMm", "effectorOffsetXMm", "effectorOffsetYMm", "minDropMm",
+            "maxDropMm", "countsPerMm", "direction", "minTiltDeg", "maxTiltDeg"});
 }
 
-void readWrist(const Json& obj, const std::string& where, WristProfile& w, std::vector<ProfileError>& errors) {
-    ObjectReader r(obj, where, errors);
-    r.number("a1Mm", w.a1Mm);
-    r.number("a2Mm", w.a2Mm);
-    r.number("theta3MinDeg", w.theta3MinRad, true);
-    r.number("theta3MaxDeg", w.theta3MaxRad, true);
-    r.number("theta4MinDeg", w.theta4MinRad, true);
-    r.number("theta4MaxDeg", w.theta4MaxRad, true);
-    r.rejectUnknown();
+void readWrist(Reader& r, const Json& obj, WristProfile& w) {
+    const std::string path = "wrist";
+    r.number(obj, "a1Mm", path, w.a1Mm, true);
+    r.number(obj, "a2Mm", path, w.a2Mm, true);
+    for (auto [key, rad] : {std::pair{"theta3MinDeg", &w.theta3MinRad},
+                            {"theta3MaxDeg", &w.theta3MaxRad},
+                            {"theta4MinDeg", &w.theta4MinRad},
+                            {"theta4MaxDeg", &w.theta4MaxRad}}) {
+        double deg = 0;
+        if (r.number(obj, key, path, deg, true))
+            *rad = degToRad(deg);
+    }
+    r.keys(obj, path, {"a1Mm", "a2Mm", "theta3MinDeg", "theta3MaxDeg", "theta4MinDeg", "theta4MaxDeg"});
 }
 
-// "[json.exception.parse_error.101] parse error at line 3, column 5: syntax error ..." → line, column, text.
-ProfileError syntaxError(const nlohmann::json::parse_error& e, const std::string& text, const std::string& source) {
-    static const std::regex re(R"(line (\d+), column (\d+): (.*))");
-    std::cmatch m;
-    const char* what = e.what();
-    if (std::regex_search(what, m, re))
-        return {source + ":" + m[1].str() + ":" + m[2].str(), "invalid JSON: " + m[3].str(), ""};
-    // Fall back to counting lines up to the byte offset the parser reports (1-based).
-    size_t line = 1, column = 0;
-    for (size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
-        if (text[i] == '\n') {
-            ++line;
-            column = 0;
-        } else {
-            ++column;
-        }
+// The fields of a parsed profile (its schemaVersion already checked).
+RobotProfile readProfile(Reader& r, const Json& root) {
+    RobotProfile p;
+    p.wrist.reset();
+    int version = 0;
+    r.integer(root, "schemaVersion", "", version, true);
+    r.string(root, "name", "", p.name, true);
+    r.number(root, "minZMm", "", p.minZMm, true);
+    double marginDeg = 0;
+    if (r.number(root, "singularityMarginDeg", "", marginDeg, true))
+        p.singularityMarginRad = degToRad(marginDeg);
+    if (const Json* cols = r.object(root, "columns", "")) {
+        for (int i = 0; i < kColumnCount; ++i)
+            if (const Json* c = r.object(*cols, kColumnNames[i], "columns"))
+                readColumn(r, *c, Reader::join("columns", kColumnNames[i]), p.columns[i]);
+        r.keys(*cols, "columns", {kColumnNames[0], kColumnNames[1], kColumnNames[2]});
     }
-    return {source + ":" + std::to_string(line) + ":" + std::to_string(column + 1),
-            std::string("invalid JSON: ") + what, ""};
+    if (const Json* w = r.object(root, "wrist", "", true)) {
+        p.wrist.emplace();
+        readWrist(r, *w, *p.wrist);
+    }
+    r.keys(root, "", {"schemaVersion", "name", "minZMm", "singularityMarginDeg", "columns", "wrist"});
+    return p;
 }
 
 } // namespace
 
 ProfileLoad loadProfileFromJson(const std::string& text, const std::string& sourceName) {
     ProfileLoad out;
-    Json root;
-    try {
-        root = Json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
-        out.errors.push_back(syntaxError(e, text, sourceName));
+    Reader r(sourceName);
+    const Json root = r.parse(text);
+    if (!r.ok()) {
+        out.errors.push_back(profileError(r.errors().front()));
         return out;
     }
     if (!root.is_object()) {
-        out.errors.push_back({sourceName, "the profile must be a JSON object, got " + typeName(root), ""});
+        out.errors.push_back({sourceName, "the profile must be a JSON object, got " + Reader::typeName(root), ""});
         return out;
     }
     {
         const auto it = root.find("schemaVersion");
         if (it == root.end()) {
-            out.errors.push_back({sourceName, "missing field 'schemaVersion'", "schemaVersion"});
+            out.errors.push_back({sourceName + ": schemaVersion", "missing", "schemaVersion"});
             return out;
         }
         if (!it->is_number_integer() || it->get<long long>() != RobotProfile::kSchemaVersion) {
@@ -226,27 +142,9 @@ ProfileLoad loadProfileFromJson(const std::string& text, const std::string& sour
             return out;
         }
     }
-    RobotProfile p;
-    p.wrist.reset();
-    ObjectReader r(root, sourceName, out.errors);
-    int version = 0;
-    r.integer("schemaVersion", version);
-    r.string("name", p.name);
-    r.number("minZMm", p.minZMm);
-    r.number("singularityMarginDeg", p.singularityMarginRad, true);
-    if (const Json* cols = r.object("columns")) {
-        ObjectReader cr(*cols, sourceName + ": columns", out.errors, "column");
-        for (int i = 0; i < kColumnCount; ++i) {
-            if (const Json* c = cr.object(kColumnNames[i]))
-                readColumn(*c, sourceName + ": column " + kColumnNames[i], p.columns[i], out.errors);
-        }
-        cr.rejectUnknown();
-    }
-    if (const Json* w = r.object("wrist", true)) {
-        p.wrist.emplace();
-        readWrist(*w, sourceName + ": wrist", *p.wrist, out.errors);
-    }
-    r.rejectUnknown();
+    RobotProfile p = readProfile(r, root);
+    for (const Error& e : r.errors())
+        out.errors.push_back(profileError(e));
     if (!out.errors.empty())
         return out;
     for (ProfileError e : validate(p)) {

@@ -184,12 +184,12 @@ struct ShapeWriter {
 
 } // namespace
 
-SketchLoad sketchFromJson(const std::string& text, const std::string& sourceName) {
-    SketchLoad out;
-    Reader r(out.errors, sourceName);
-    const json doc = jsonread::document(text, r, kSketchFormat, Sketch::kFormatVersion);
+namespace {
+
+std::optional<Sketch> readSketch(Reader& r, const std::string& text) {
+    const json doc = r.document(text, kSketchFormat, Sketch::kFormatVersion);
     if (doc.is_null())
-        return out;
+        return std::nullopt;
     r.keys(doc, "", {"format", "version", "name", "drawing", "shapes"});
     Sketch sketch;
     r.string(doc, "name", "", sketch.name, false);
@@ -198,13 +198,23 @@ SketchLoad sketchFromJson(const std::string& text, const std::string& sourceName
     const auto shapes = doc.find("shapes");
     if (shapes == doc.end() || !shapes->is_array()) {
         r.error("shapes", "must be an array");
-        return out;
+        return std::nullopt;
     }
     for (std::size_t i = 0; i < shapes->size(); ++i)
-        if (auto s = readShape(r, (*shapes)[i], "shapes[" + std::to_string(i) + "]"))
+        if (auto s = readShape(r, (*shapes)[i], Reader::index("shapes", i)))
             sketch.shapes.push_back(std::move(*s));
-    if (r.ok())
-        out.sketch = std::move(sketch);
+    if (!r.ok())
+        return std::nullopt;
+    return sketch;
+}
+
+} // namespace
+
+SketchLoad sketchFromJson(const std::string& text, const std::string& sourceName) {
+    Reader r(sourceName);
+    SketchLoad out;
+    out.sketch = readSketch(r, text);
+    out.errors = r.messages();
     return out;
 }
 
@@ -238,12 +248,12 @@ std::string saveSketchFile(const Sketch& sketch, const std::string& path) {
     return saveFileAtomically(path, sketchToJson(sketch));
 }
 
-PickPlaceLoad pickPlaceFromJson(const std::string& text, const std::string& sourceName) {
-    PickPlaceLoad out;
-    Reader r(out.errors, sourceName);
-    const json doc = jsonread::document(text, r, kPickPlaceFormat, PickPlaceJob::kFormatVersion);
+namespace {
+
+std::optional<PickPlaceJob> readPickPlace(Reader& r, const std::string& text) {
+    const json doc = r.document(text, kPickPlaceFormat, PickPlaceJob::kFormatVersion);
     if (doc.is_null())
-        return out;
+        return std::nullopt;
     r.keys(doc, "", {"format", "version", "name", "options", "items"});
     PickPlaceJob job;
     r.string(doc, "name", "", job.name, false);
@@ -281,7 +291,7 @@ PickPlaceLoad pickPlaceFromJson(const std::string& text, const std::string& sour
     const auto items = doc.find("items");
     if (items == doc.end() || !items->is_array()) {
         r.error("items", "must be an array");
-        return out;
+        return std::nullopt;
     }
     for (std::size_t i = 0; i < items->size(); ++i) {
         const std::string path = "items[" + std::to_string(i) + "]";
@@ -297,8 +307,18 @@ PickPlaceLoad pickPlaceFromJson(const std::string& text, const std::string& sour
         r.vector<3>(it, "placeMm", path, item.placeMm);
         job.items.push_back(item);
     }
-    if (r.ok())
-        out.job = std::move(job);
+    if (!r.ok())
+        return std::nullopt;
+    return job;
+}
+
+} // namespace
+
+PickPlaceLoad pickPlaceFromJson(const std::string& text, const std::string& sourceName) {
+    Reader r(sourceName);
+    PickPlaceLoad out;
+    out.job = readPickPlace(r, text);
+    out.errors = r.messages();
     return out;
 }
 

@@ -170,32 +170,31 @@ const std::vector<LoadCase>& loadCases() {
          "literal"},
         {"not an object", [] { return std::string("[1, 2]"); },
          "robot.json: the profile must be a JSON object, got an array"},
-        {"no schemaVersion", edited([](Json& j) { j.erase("schemaVersion"); }),
-         "robot.json: missing field 'schemaVersion'"},
+        {"no schemaVersion", edited([](Json& j) { j.erase("schemaVersion"); }), "robot.json: schemaVersion: missing"},
         {"schemaVersion 2", edited([](Json& j) { j["schemaVersion"] = 2; }),
          "robot.json: schemaVersion 2 is not supported (this build reads version 1)"},
         {"schemaVersion string", edited([](Json& j) { j["schemaVersion"] = "1"; }),
          "robot.json: schemaVersion \"1\" is not supported (this build reads version 1)"},
         {"missing link", edited([](Json& j) { j["columns"]["C"].erase("linkMm"); }),
-         "robot.json: column C: missing field 'linkMm'"},
+         "robot.json: columns.C.linkMm: missing"},
         {"height string", edited([](Json& j) { j["columns"]["B"]["heightMm"] = "520"; }),
-         "robot.json: column B: field 'heightMm' must be a number, got a string"},
+         "robot.json: columns.B.heightMm: must be a number, got a string"},
         {"tilt null", edited([](Json& j) { j["columns"]["A"]["maxTiltDeg"] = nullptr; }),
-         "robot.json: column A: field 'maxTiltDeg' must be a number, got null"},
+         "robot.json: columns.A.maxTiltDeg: must be a number, got null"},
         {"direction fraction", edited([](Json& j) { j["columns"]["A"]["direction"] = 1.5; }),
-         "robot.json: column A: field 'direction' must be an integer, got 1.5"},
+         "robot.json: columns.A.direction: must be an integer, got 1.5"},
         {"unknown column field", edited([](Json& j) { j["columns"]["A"]["linkMM"] = 230; }),
-         "robot.json: column A: unknown field 'linkMM'"},
-        {"missing column", edited([](Json& j) { j["columns"].erase("C"); }), "robot.json: columns: missing column 'C'"},
+         "robot.json: columns.A.linkMM: unknown key"},
+        {"missing column", edited([](Json& j) { j["columns"].erase("C"); }), "robot.json: columns.C: missing"},
         {"column not an object", edited([](Json& j) { j["columns"]["B"] = 3; }),
-         "robot.json: columns: column 'B' must be an object, got a number"},
+         "robot.json: columns.B: must be an object, got a number"},
         {"extra column", edited([](Json& j) { j["columns"]["D"] = Json::object(); }),
-         "robot.json: columns: unknown column 'D'"},
+         "robot.json: columns.D: unknown key"},
         {"columns an array", edited([](Json& j) { j["columns"] = Json::array(); }),
-         "robot.json: field 'columns' must be an object, got an array"},
-        {"missing wrist", edited([](Json& j) { j.erase("wrist"); }), "robot.json: missing field 'wrist'"},
+         "robot.json: columns: must be an object, got an array"},
+        {"missing wrist", edited([](Json& j) { j.erase("wrist"); }), "robot.json: wrist: missing"},
         {"wrist a number", edited([](Json& j) { j["wrist"] = 5; }),
-         "robot.json: field 'wrist' must be an object or null, got a number"},
+         "robot.json: wrist: must be an object or null, got a number"},
         {"wrist missing a2", edited([](Json& j) {
              j["wrist"] = Json{{"a1Mm", 40},
                                {"theta3MinDeg", -180},
@@ -203,7 +202,7 @@ const std::vector<LoadCase>& loadCases() {
                                {"theta4MinDeg", -90},
                                {"theta4MaxDeg", 90}};
          }),
-         "robot.json: wrist: missing field 'a2Mm'"},
+         "robot.json: wrist.a2Mm: missing"},
         {"invalid value", edited([](Json& j) { j["columns"]["C"]["linkMm"] = 150; }),
          "robot.json: column C: link length 150 mm cannot reach the workspace centre, 155.9 mm away"},
         {"several problems", edited([](Json& j) {
@@ -211,8 +210,8 @@ const std::vector<LoadCase>& loadCases() {
              j["colour"] = "red";
              j["columns"]["B"]["countsPerMm"] = true;
          }),
-         "robot.json: missing field 'name'\nrobot.json: column B: field 'countsPerMm' must be a number, got a "
-         "boolean\nrobot.json: unknown field 'colour'"},
+         "robot.json: name: missing\nrobot.json: columns.B.countsPerMm: must be a number, got a "
+         "boolean\nrobot.json: colour: unknown key"},
     };
     return cases;
 }
@@ -337,7 +336,7 @@ void TstProfile::errorsNameTheField() {
     j["columns"]["B"]["heightMm"] = "tall";
     const ProfileLoad load = loadProfileFromJson(j.dump(), "x.json");
     QCOMPARE(load.errors.size(), size_t(1));
-    QCOMPARE(QString::fromStdString(load.errors[0].where), QString("x.json: column B"));
+    QCOMPARE(QString::fromStdString(load.errors[0].where), QString("x.json: columns.B.heightMm"));
     QCOMPARE(QString::fromStdString(load.errors[0].field), QString("heightMm"));
 }
 

@@ -53,7 +53,7 @@ void TstSketchJson::sketchErrors_data() {
     QTest::addColumn<QString>("message");
     const QString head = R"({"format": "deltastudio-sketch", "version": 1, )";
     QTest::newRow("syntax") << "{"
-                            << "s.json: not valid JSON: ";
+                            << "s.json:1:2: invalid JSON: ";
     QTest::newRow("format") << R"({"format": "svg", "version": 1, "shapes": []})"
                             << "s.json: format: is 'svg', expected 'deltastudio-sketch'";
     QTest::newRow("version") << R"({"format": "deltastudio-sketch", "version": 2, "shapes": []})"

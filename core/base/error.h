@@ -1,0 +1,32 @@
+// Error: a problem with input, where it is (file, line, column, field) and why; core's error type for readers.
+#pragma once
+
+#include <string>
+
+namespace delta {
+
+struct Error {
+    std::string file;  // the file or source name ("robot.json", "<text>"); empty when none is concerned
+    int line = 0;      // 1-based; 0 when not known (a JSON value) or the whole file is concerned
+    int column = 0;    // 1-based; 0 when not known
+    std::string field; // the field's path ("columns.C.linkMm", "shapes[2].radiusMm"); empty when none
+    std::string why;
+
+    // Where: "file:line:column: field", leaving out the parts that are not known.
+    std::string place() const {
+        std::string s = file;
+        if (line > 0)
+            s += ":" + std::to_string(line) + (column > 0 ? ":" + std::to_string(column) : std::string());
+        if (!field.empty())
+            s += (s.empty() ? "" : ": ") + field;
+        return s;
+    }
+    // What a user reads: "file:line:column: field: why".
+    std::string toString() const {
+        const std::string p = place();
+        return p.empty() ? why : p + ": " + why;
+    }
+    bool operator==(const Error&) const = default;
+};
+
+} // namespace delta
