@@ -29,6 +29,8 @@ function(delta_add_qtest source)
     ENVIRONMENT "${env}" TIMEOUT ${T_TIMEOUT} LABELS "${layer};${T_LABELS}")
 endfunction()
 
+# tests/support first: the libraries the layers' tests share.
+add_subdirectory(support)
 foreach(layer core firmware device ui e2e fil)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})

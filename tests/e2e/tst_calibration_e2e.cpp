@@ -6,7 +6,7 @@
 // deltasim wrote with --dump-params. Everything else goes the way a user would: the device layer on
 // the real pty, targets commanded through the nominal profile, the fitted geometry pushed to the
 // firmware with M665 and stored with M500, then the same targets again.
-#include "deltasim_process.h"
+#include "sim_session.h"
 
 #include "core/calibration/accuracy.h"
 #include "core/calibration/calibration.h"
@@ -29,6 +29,7 @@ namespace {
 
 constexpr double kFeedMmPerS = 15;
 constexpr int kMoveTimeoutMs = 120000;
+constexpr int kConnectMs = 10000;
 const char* const kSeed = "7";
 const char* const kPerturbMm = "3";
 
@@ -43,21 +44,6 @@ bool readTrueGeometry(const QString& path, RobotProfile& profile, QString* error
     }
     profile = *truth;
     return true;
-}
-
-bool connectSession(RobotSession& s, const QString& port) {
-    if (qEnvironmentVariableIsSet("DELTA_E2E_TRACE"))
-        QObject::connect(&s, &RobotSession::consoleLine, &s,
-                         [](bool out, const QString& t) { qInfo("%s %s", out ? ">" : "<", qPrintable(t)); });
-    QSignalSpy up(&s, &RobotSession::connected);
-    if (!s.connectTo(port))
-        return false;
-    return up.wait(10000) || up.count() == 1;
-}
-
-// Idle, nothing outstanding on the wire (the M114 after a motion has come back).
-bool settled(RobotSession& s, int timeoutMs) {
-    return QTest::qWaitFor([&] { return s.state() == RobotState::Idle && s.protocol()->isIdle(); }, timeoutMs);
 }
 
 std::array<double, kColumnCount> countsOf(const RobotPosition& p) {
@@ -86,19 +72,6 @@ bool visit(RobotSession& s, const RobotProfile& truth, const Eigen::Vector3d& p,
                      .arg(p.x())
                      .arg(p.y())
                      .arg(p.z());
-        return false;
-    }
-    return true;
-}
-
-bool homeAndSettle(RobotSession& s, QString* error) {
-    const Result r = s.home();
-    if (!r) {
-        *error = r.message();
-        return false;
-    }
-    if (!settled(s, kMoveTimeoutMs) || s.homed() != 1) {
-        *error = QStringLiteral("homing did not finish");
         return false;
     }
     return true;
@@ -161,8 +134,8 @@ private slots:
         const std::vector<Eigen::Vector3d> targets = defaultAccuracyTargets();
         {
             RobotSession session(nominal);
-            QVERIFY(connectSession(session, sim.linkPath()));
-            QVERIFY2(homeAndSettle(session, &error), qPrintable(error));
+            QVERIFY(connectSession(session, sim.linkPath(), kConnectMs));
+            QVERIFY2(homeAndSettle(session, &error, kMoveTimeoutMs), qPrintable(error));
             QVERIFY2(accuracyPass(session, nominal, truth, targets, before, &error), qPrintable(error));
 
             // ---- calibration points: at most 15, spread by the plan ----
@@ -206,7 +179,7 @@ private slots:
 
             // ---- a new session on the fitted profile, as after loading the calibrated profile ----
             RobotSession calibrated(fit.profile);
-            QVERIFY(connectSession(calibrated, sim.linkPath()));
+            QVERIFY(connectSession(calibrated, sim.linkPath(), kConnectMs));
             QSignalSpy settings(&calibrated, &RobotSession::settingsReported);
             QVERIFY(settled(calibrated, 10000));
             QVERIFY(calibrated.requestSettings());
@@ -216,7 +189,7 @@ private slots:
                                         .arg(fit.profile.columns[0].axisXMm, 0, 'f', 3)
                                         .arg(fit.profile.columns[0].axisYMm, 0, 'f', 3);
             QVERIFY2(lines.filter(expectA).size() == 1, qPrintable(lines.join(QLatin1Char('\n'))));
-            QVERIFY2(homeAndSettle(calibrated, &error), qPrintable(error));
+            QVERIFY2(homeAndSettle(calibrated, &error, kMoveTimeoutMs), qPrintable(error));
             QVERIFY2(accuracyPass(calibrated, fit.profile, truth, targets, after, &error), qPrintable(error));
         }
 

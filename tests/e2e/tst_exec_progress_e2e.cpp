@@ -1,7 +1,8 @@
 // End-to-end tests of the job progress from the robot's own report (Cap:EXEC_REPORT): deltasim on a real pty, the
 // whole device layer; the truth is deltasim's --truth-log (the plant's effector every 5 ms of simulated time, and
 // each executing-line report with the simulated time it left at).
-#include "deltasim_process.h"
+#include "deltactl_process.h"
+#include "sim_session.h"
 
 #include "core/program/program_validation.h"
 #include "device/frame.h"
@@ -27,6 +28,8 @@ namespace {
 
 const QString kDrawingJob = QStringLiteral(DELTA_JOBS_DIR "/thesis-drawing.gcode");
 const QString kPickPlaceJob = QStringLiteral(DELTA_JOBS_DIR "/thesis-pick-place.gcode");
+const QStringList kAt20x{QStringLiteral("--speed"), QStringLiteral("20")};
+constexpr auto kWithTruth = DeltasimProcess::Logs::ExecutedAndTruth;
 
 using V3 = Eigen::Vector3d;
 
@@ -172,13 +175,6 @@ std::vector<int> trueMoves(const Truth& tr, const std::vector<const Command*>& m
     return out;
 }
 
-bool connectSession(RobotSession& s, const QString& port) {
-    QSignalSpy up(&s, &RobotSession::connected);
-    if (!s.connectTo(port))
-        return false;
-    return up.wait(8000) || up.count() == 1;
-}
-
 // What a test saw on the host side.
 struct HostLog {
     std::vector<ExecReport> reports;
@@ -296,20 +292,17 @@ class TstExecProgressE2e : public QObject {
     // Runs `job` (a file) to its end on deltasim; checks as checkRun says, and that the bar reached
     // 100 % only with the robot's last report.
     void runJob(const QString& job, const QStringList& simArgs) {
-        DeltasimProcess sim;
+        SimSession robot;
         QString error;
-        const QString truthPath = sim.dirPath() + QStringLiteral("/truth.log");
-        QVERIFY2(sim.start(simArgs + QStringList{QStringLiteral("--truth-log"), truthPath}, &error), qPrintable(error));
-        RobotSession session(RobotProfile::thesisPrototype());
-        QVERIFY(connectSession(session, sim.linkPath()));
-        QVERIFY(session.firmware().execReport);
-        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
-        const Run run = prepare(job, session.profile());
+        QVERIFY2(robot.start(simArgs, &error, kWithTruth), qPrintable(error));
+        QVERIFY(robot.session.firmware().execReport);
+        const QString truthPath = robot.sim.truthLogPath();
+        const Run run = prepare(job, robot.session.profile());
         QVERIFY(run.moves.size() >= 5);
         HostLog host;
-        connect(&session, &RobotSession::executionReported, this,
+        connect(&robot.session, &RobotSession::executionReported, this,
                 [&](const ExecReport& r) { host.reports.push_back(r); });
-        JobStreamer streamer(&session);
+        JobStreamer streamer(&robot.session);
         connect(&streamer, &JobStreamer::progressed, this, [&](const JobProgress& p) {
             host.progress.push_back(p);
             host.reportsBefore.push_back(host.reports.size());
@@ -345,8 +338,8 @@ class TstExecProgressE2e : public QObject {
     }
 
 private slots:
-    void thesisDrawing() { runJob(kDrawingJob, {QStringLiteral("--speed"), QStringLiteral("20")}); }
-    void thesisPickAndPlace() { runJob(kPickPlaceJob, {QStringLiteral("--speed"), QStringLiteral("20")}); }
+    void thesisDrawing() { runJob(kDrawingJob, kAt20x); }
+    void thesisPickAndPlace() { runJob(kPickPlaceJob, kAt20x); }
 
     // 2 000 moves: a circle of 25 mm radius in 3 mm chords, lap after lap, at the drawing's height.
     void twoThousandMoves() {
@@ -375,20 +368,15 @@ private slots:
     }
     void emergencyStopFreezesAndNamesTheLine() {
         QFETCH(bool, estop);
-        DeltasimProcess sim;
+        SimSession robot;
         QString error;
-        const QString truthPath = sim.dirPath() + QStringLiteral("/truth.log");
-        QVERIFY2(sim.start({QStringLiteral("--speed"), QStringLiteral("20"), QStringLiteral("--truth-log"), truthPath},
-                           &error),
-                 qPrintable(error));
-        RobotSession session(RobotProfile::thesisPrototype());
-        QVERIFY(connectSession(session, sim.linkPath()));
-        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
-        const Run run = prepare(kDrawingJob, session.profile());
+        QVERIFY2(robot.start(kAt20x, &error, kWithTruth), qPrintable(error));
+        const QString truthPath = robot.sim.truthLogPath();
+        const Run run = prepare(kDrawingJob, robot.session.profile());
         HostLog host;
-        connect(&session, &RobotSession::executionReported, this,
+        connect(&robot.session, &RobotSession::executionReported, this,
                 [&](const ExecReport& r) { host.reports.push_back(r); });
-        JobStreamer streamer(&session);
+        JobStreamer streamer(&robot.session);
         connect(&streamer, &JobStreamer::progressed, this, [&](const JobProgress& p) {
             host.progress.push_back(p);
             host.reportsBefore.push_back(host.reports.size());
@@ -400,7 +388,7 @@ private slots:
         // Stroke 2's "G1 X30 F1200" (source line 14) is being drawn, a third of it done.
         QTRY_VERIFY_WITH_TIMEOUT(streamer.progress().executingLine == 14 && host.reports.back().perMille > 300, 300000);
         if (estop)
-            QVERIFY(session.emergencyStop());
+            QVERIFY(robot.session.emergencyStop());
         else
             QVERIFY(streamer.abort());
         QSignalSpy& ended = estop ? failed : aborted;
@@ -439,22 +427,17 @@ private slots:
     void deltactlRunShowsTheRobotsLine() {
         DeltasimProcess sim;
         QString error;
-        const QString truthPath = sim.dirPath() + QStringLiteral("/truth.log");
-        QVERIFY2(sim.start({QStringLiteral("--speed"), QStringLiteral("20"), QStringLiteral("--truth-log"), truthPath},
-                           &error),
-                 qPrintable(error));
+        QVERIFY2(sim.start(kAt20x, &error, kWithTruth), qPrintable(error));
+        const QString truthPath = sim.truthLogPath();
         const std::vector<Command> commands =
             wireCommands(kDrawingJob, homePositionMm(RobotProfile::thesisPrototype()));
         const auto sourceOf = [&](quint64 j) {
             return j >= 1 && j <= commands.size() ? commands[j - 1].sourceLine : 0;
         };
-        QProcess ctl;
+        DeltactlProcess deltactl(sim.dirPath()); // deltactl's job records: this test's own
+        QProcess& ctl = deltactl.process;
         ctl.setProcessChannelMode(QProcess::MergedChannels);
-        QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
-        env.insert(QStringLiteral("XDG_STATE_HOME"), sim.dirPath()); // deltactl's job records: this test's own
-        ctl.setProcessEnvironment(env);
-        ctl.start(QStringLiteral(DELTACTL_PATH),
-                  {QStringLiteral("run"), QStringLiteral("--port"), sim.linkPath(), kDrawingJob});
+        deltactl.start({QStringLiteral("run"), QStringLiteral("--port"), sim.linkPath(), kDrawingJob});
         QVERIFY(ctl.waitForStarted(5000));
         QTRY_VERIFY_WITH_TIMEOUT(
             [&] {

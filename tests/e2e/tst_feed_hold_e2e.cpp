@@ -1,7 +1,8 @@
 // End-to-end on a real pty (deltasim at 20x real time): the feed hold mid-drawing (the plant's true effector stops
 // within v²/2a, stays, resumes, the executed-line log equals the job), the same through `deltactl run` with
 // SIGTSTP/SIGCONT, the abort in CRC framing and deltactl's Ctrl-C.
-#include "deltasim_process.h"
+#include "deltactl_process.h"
+#include "sim_session.h"
 
 #include "core/portable/delta_kinematics.h"
 #include "core/portable/protocol.h"
@@ -35,6 +36,10 @@ const QStringList kStartup{QStringLiteral("M110 N0"), QStringLiteral("M115"),   
 constexpr double kAccelMmPerS2 = 50;     // the firmware's factory M1105 A
 constexpr double kTickS = 0.001;         // its control period
 const double kCountMm = 163.0 / 10000.0; // one encoder count of runner travel (thesis eq. 6.1)
+// deltasim at 20x real time, writing its truth log; the session waits for idle in the robot's time (waitSimulated).
+const QStringList kAt20x{QStringLiteral("--speed"), QStringLiteral("20")};
+constexpr auto kWithTruth = DeltasimProcess::Logs::ExecutedAndTruth;
+constexpr int kNoIdleWait = -1;
 
 // deltasim --truth-log: "t x y z countA countB countC cx cy cz" every 5 ms (the plant's effector
 // and encoders, the firmware's commanded point), "byte 0xNN t" for each byte >= 0x80.
@@ -182,13 +187,6 @@ QStringList jobPart(const QStringList& executed) {
     QStringList out = from >= 0 && to > from ? executed.mid(from + 1, to - from - 1) : QStringList();
     out.removeIf([](const QString& l) { return l.startsWith(QLatin1String("M1108")); });
     return out;
-}
-
-bool connectSession(RobotSession& s, const QString& port) {
-    QSignalSpy up(&s, &RobotSession::connected);
-    if (!s.connectTo(port))
-        return false;
-    return up.wait(8000) || up.count() == 1;
 }
 
 // Waits until done() holds, for at least simS seconds of the robot's own (simulated) time, read
@@ -382,44 +380,39 @@ class TstFeedHoldE2e : public QObject {
     Q_OBJECT
 private slots:
     void pauseMidDrawingHoldsAndResumeFinishesTheJob() {
-        DeltasimProcess sim;
+        SimSession robot;
         QString error;
-        const QString truth = sim.dirPath() + QStringLiteral("/truth.log");
-        Truth tr = Truth::read(truth);
-        QVERIFY2(
-            sim.start({QStringLiteral("--speed"), QStringLiteral("20"), QStringLiteral("--truth-log"), truth}, &error),
-            qPrintable(error));
-        RobotSession session(RobotProfile::thesisPrototype());
-        QVERIFY(connectSession(session, sim.linkPath()));
-        QVERIFY(session.firmware().feedHold);
-        QVERIFY(session.protocol()->crcActive());
-        QVERIFY(waitSimulated(tr, 5.0, [&] { return session.protocol()->isIdle(); }));
+        Truth tr = Truth::read(robot.sim.truthLogPath());
+        QVERIFY2(robot.start(kAt20x, &error, kWithTruth, kNoIdleWait), qPrintable(error));
+        QVERIFY(robot.session.firmware().feedHold);
+        QVERIFY(robot.session.protocol()->crcActive());
+        QVERIFY(waitSimulated(tr, 5.0, [&] { return robot.session.protocol()->isIdle(); }));
 
-        JobStreamer streamer(&session);
+        JobStreamer streamer(&robot.session);
         QSignalSpy pausing(&streamer, &JobStreamer::pausing);
         QSignalSpy paused(&streamer, &JobStreamer::paused);
         QSignalSpy done(&streamer, &JobStreamer::finished);
         QSignalSpy failed(&streamer, &JobStreamer::failed);
         QList<RobotState> states;
-        connect(&session, &RobotSession::stateChanged, this, [&](RobotState s) { states << s; });
+        connect(&robot.session, &RobotSession::stateChanged, this, [&](RobotState s) { states << s; });
         QStringList incoming;
-        connect(&session, &RobotSession::consoleLine, this, [&](bool outgoing, const QString& t) {
+        connect(&robot.session, &RobotSession::consoleLine, this, [&](bool outgoing, const QString& t) {
             if (!outgoing)
                 incoming << t;
         });
         const Result r = streamer.runFile(kDrawingJob);
         QVERIFY2(r, qPrintable(r.message()));
         // Stroke 2's first drawing line (G1 X30 F1200) is being drawn.
-        QVERIFY2(waitForDrawing(sim, tr, QStringLiteral("G1 X30 F1200")),
+        QVERIFY2(waitForDrawing(robot.sim, tr, QStringLiteral("G1 X30 F1200")),
                  qPrintable(QStringLiteral("job state %1 (%2); executed: %3")
                                 .arg(int(streamer.state()))
-                                .arg(streamer.failure(), sim.executedLines().join(QLatin1String(" | ")))));
+                                .arg(streamer.failure(), robot.sim.executedLines().join(QLatin1String(" | ")))));
         QVERIFY(streamer.pause());
-        QCOMPARE(session.state(), RobotState::Pausing);
+        QCOMPARE(robot.session.state(), RobotState::Pausing);
         QCOMPARE(pausing.count(), 1);
         // Held within 2 s of the robot's time (the hold itself takes v/a, ~0.1 s).
         QVERIFY(waitSimulated(tr, 2.0, [&] { return streamer.state() == JobStreamer::State::Paused; }));
-        QCOMPARE(session.state(), RobotState::Paused);
+        QCOMPARE(robot.session.state(), RobotState::Paused);
         const double t0 = tr.byteAt(0x81);
         QVERIFY(t0 > 0);
         QVERIFY(waitForSimTime(tr, t0 + 7.0));
@@ -448,7 +441,7 @@ private slots:
         QVERIFY2(failed.isEmpty(), qPrintable(streamer.failure()));
         QVERIFY(states.contains(RobotState::Pausing) && states.contains(RobotState::Paused));
         QVERIFY(states.indexOf(RobotState::Pausing) < states.indexOf(RobotState::Paused));
-        const QStringList executed = sim.executedLines();
+        const QStringList executed = robot.sim.executedLines();
         QCOMPARE(executed.mid(0, kStartup.size()), kStartup);
         QCOMPARE(jobPart(executed), wireLines(kDrawingJob));
         const qsizetype resumedAt = incoming.indexOf(QString::fromLatin1(portable::protocol::kResumed));
@@ -482,16 +475,11 @@ private slots:
         QFETCH(bool, orphaned);
         DeltasimProcess sim;
         QString error;
-        const QString truth = sim.dirPath() + QStringLiteral("/truth.log");
-        Truth tr = Truth::read(truth);
-        QVERIFY2(
-            sim.start({QStringLiteral("--speed"), QStringLiteral("20"), QStringLiteral("--truth-log"), truth}, &error),
-            qPrintable(error));
-        QProcess ctl;
+        Truth tr = Truth::read(sim.truthLogPath());
+        QVERIFY2(sim.start(kAt20x, &error, kWithTruth), qPrintable(error));
+        DeltactlProcess deltactl(sim.dirPath()); // deltactl's job records: this test's own
+        QProcess& ctl = deltactl.process;
         ctl.setProcessChannelMode(QProcess::MergedChannels);
-        QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
-        env.insert(QStringLiteral("XDG_STATE_HOME"), sim.dirPath()); // deltactl's job records: this test's own
-        ctl.setProcessEnvironment(env);
         ctl.setChildProcessModifier([orphaned] {
             if (orphaned)
                 ::setsid();
@@ -500,8 +488,7 @@ private slots:
         });
         QString output;
         connect(&ctl, &QProcess::readyRead, this, [&] { output += QString::fromLocal8Bit(ctl.readAll()); });
-        ctl.start(QStringLiteral(DELTACTL_PATH),
-                  {QStringLiteral("run"), QStringLiteral("--port"), sim.linkPath(), kDrawingJob});
+        deltactl.start({QStringLiteral("run"), QStringLiteral("--port"), sim.linkPath(), kDrawingJob});
         QVERIFY(ctl.waitForStarted(5000));
         const pid_t pid = pid_t(ctl.processId());
         QVERIFY(waitForDrawing(sim, tr, QStringLiteral("G1 X30 F1200")));
@@ -544,26 +531,21 @@ private slots:
     }
 
     void abortInCrcFramingStopsWithoutAnError() {
-        DeltasimProcess sim;
+        SimSession robot;
         QString error;
-        const QString truth = sim.dirPath() + QStringLiteral("/truth.log");
-        Truth tr = Truth::read(truth);
-        QVERIFY2(
-            sim.start({QStringLiteral("--speed"), QStringLiteral("20"), QStringLiteral("--truth-log"), truth}, &error),
-            qPrintable(error));
-        RobotSession session(RobotProfile::thesisPrototype());
-        QVERIFY(connectSession(session, sim.linkPath()));
-        QVERIFY(session.protocol()->crcActive());
-        QVERIFY(waitSimulated(tr, 5.0, [&] { return session.protocol()->isIdle(); }));
+        Truth tr = Truth::read(robot.sim.truthLogPath());
+        QVERIFY2(robot.start(kAt20x, &error, kWithTruth, kNoIdleWait), qPrintable(error));
+        QVERIFY(robot.session.protocol()->crcActive());
+        QVERIFY(waitSimulated(tr, 5.0, [&] { return robot.session.protocol()->isIdle(); }));
         QStringList afterAbort;
         bool aborted = false;
-        connect(&session, &RobotSession::consoleLine, this, [&](bool outgoing, const QString& t) {
+        connect(&robot.session, &RobotSession::consoleLine, this, [&](bool outgoing, const QString& t) {
             if (aborted && !outgoing)
                 afterAbort << t;
         });
-        JobStreamer streamer(&session);
+        JobStreamer streamer(&robot.session);
         QVERIFY(streamer.runFile(kDrawingJob));
-        QVERIFY(waitForDrawing(sim, tr, QStringLiteral("G1 X30 F1200")));
+        QVERIFY(waitForDrawing(robot.sim, tr, QStringLiteral("G1 X30 F1200")));
         aborted = true;
         QVERIFY(streamer.abort());
         QVERIFY(waitSimulated(tr, 2.0, [&] { return tr.byteAt(0x85) > 0; }));
@@ -572,17 +554,17 @@ private slots:
         const StopReport s = stopAfter(tr, 0x85, 2.0);
         qInfo("abort %s", qPrintable(s.text()));
         QVERIFY2(checkStop(s, false).isEmpty(), qPrintable(checkStop(s, false)));
-        QVERIFY(waitSimulated(tr, 5.0, [&] { return session.protocol()->isIdle(); }));
+        QVERIFY(waitSimulated(tr, 5.0, [&] { return robot.session.protocol()->isIdle(); }));
         for (const QString& line : afterAbort)
             QVERIFY2(!line.startsWith(QLatin1String("Error")), qPrintable(line));
         QVERIFY(afterAbort.contains(QStringLiteral("//action:cancel")));
-        QCOMPARE(session.state(), RobotState::Idle);
+        QCOMPARE(robot.session.state(), RobotState::Idle);
         // The emergency stop, a bare M112, in CRC framing (Cap:BARE_STOPS): the alarm, no framing
         // Error, no Resend.
-        QVERIFY(session.firmware().bareStops);
+        QVERIFY(robot.session.firmware().bareStops);
         afterAbort.clear();
-        QVERIFY(session.emergencyStop());
-        QVERIFY(waitSimulated(tr, 2.0, [&] { return session.state() == RobotState::Alarm; }));
+        QVERIFY(robot.session.emergencyStop());
+        QVERIFY(waitSimulated(tr, 2.0, [&] { return robot.session.state() == RobotState::Alarm; }));
         QVERIFY(waitForSimTime(tr, tr.lastTime() + 0.5));
         QTest::qWait(200);
         for (const QString& line : afterAbort)
@@ -595,18 +577,12 @@ private slots:
     void deltactlCtrlCAbortsStopsAndRestoresPlainFraming() {
         DeltasimProcess sim;
         QString error;
-        const QString truth = sim.dirPath() + QStringLiteral("/truth.log");
-        Truth tr = Truth::read(truth);
-        QVERIFY2(
-            sim.start({QStringLiteral("--speed"), QStringLiteral("20"), QStringLiteral("--truth-log"), truth}, &error),
-            qPrintable(error));
-        QProcess ctl;
+        Truth tr = Truth::read(sim.truthLogPath());
+        QVERIFY2(sim.start(kAt20x, &error, kWithTruth), qPrintable(error));
+        DeltactlProcess deltactl(sim.dirPath()); // deltactl's job records: this test's own
+        QProcess& ctl = deltactl.process;
         ctl.setProcessChannelMode(QProcess::MergedChannels);
-        QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
-        env.insert(QStringLiteral("XDG_STATE_HOME"), sim.dirPath()); // deltactl's job records: this test's own
-        ctl.setProcessEnvironment(env);
-        ctl.start(QStringLiteral(DELTACTL_PATH),
-                  {QStringLiteral("run"), QStringLiteral("--port"), sim.linkPath(), kDrawingJob});
+        deltactl.start({QStringLiteral("run"), QStringLiteral("--port"), sim.linkPath(), kDrawingJob});
         QVERIFY(ctl.waitForStarted(5000));
         QVERIFY(waitForDrawing(sim, tr, QStringLiteral("G1 X30 F1200")));
         ::kill(pid_t(ctl.processId()), SIGINT);

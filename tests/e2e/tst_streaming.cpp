@@ -1,8 +1,8 @@
 // End-to-end: deltasim on a real pty, a real QSerialPort, RobotSession and JobStreamer — a 10,000-line job, the same
 // through a faulty link that also drops out, refusals before sending.
 #include "circle_job.h"
-#include "deltasim_process.h"
 #include "pty_fault_proxy.h"
+#include "sim_session.h"
 
 #include "core/program/program_validation.h"
 #include "device/job_streamer.h"
@@ -31,6 +31,8 @@ const QStringList kStartup{QStringLiteral("M110 N0"), QStringLiteral("M115"),   
 // What a job adds around its lines: halt on refusal armed before, M400 and disarming after.
 const QStringList kJobStart{QStringLiteral("M1107 S1")};
 const QStringList kJobEnd{QStringLiteral("M400"), QStringLiteral("M1107 S0")};
+// deltasim as fast as it goes, moves taking no time.
+const QStringList kFastInstant{QStringLiteral("--fast"), QStringLiteral("--instant")};
 
 // The executed lines without the job line count the streamer runs a job under (M1108 S1 T<tag> after
 // M1107 S1, M1108 S0 after M400: its tag is random) when the firmware reports the line it executes.
@@ -45,16 +47,6 @@ QString writeFile(const QTemporaryDir& dir, const QString& name, const QByteArra
     f.open(QIODevice::WriteOnly);
     f.write(bytes);
     return path;
-}
-
-bool connectSession(RobotSession& s, const QString& port) {
-    if (qEnvironmentVariableIsSet("DELTA_E2E_TRACE"))
-        QObject::connect(&s, &RobotSession::consoleLine, &s,
-                         [](bool out, const QString& t) { qInfo("%s %s", out ? ">" : "<", qPrintable(t)); });
-    QSignalSpy up(&s, &RobotSession::connected);
-    if (!s.connectTo(port))
-        return false;
-    return up.wait(8000) || up.count() == 1;
 }
 
 // The last console lines of a session, kept in memory (tracing every line changes the timing).
@@ -129,20 +121,17 @@ class TstStreaming : public QObject {
     Q_OBJECT
 private slots:
     void tenThousandLinesArriveInOrder() {
-        DeltasimProcess sim;
+        SimSession robot;
         QString error;
-        QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
-        RobotSession session(RobotProfile::thesisPrototype());
-        QVERIFY(connectSession(session, sim.linkPath()));
-        QVERIFY(session.firmware().isDeltaStudio());
-        QVERIFY(session.protocol()->crcActive());
-        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
+        QVERIFY2(robot.start(kFastInstant, &error), qPrintable(error));
+        QVERIFY(robot.session.firmware().isDeltaStudio());
+        QVERIFY(robot.session.protocol()->crcActive());
 
         QTemporaryDir dir;
         const QStringList job = circleJob(9999); // 10,000 lines with the G28
         QCOMPARE(job.size(), 10000);
         const QString path = writeFile(dir, QStringLiteral("job.gcode"), job.join(QLatin1Char('\n')).toLatin1() + "\n");
-        JobStreamer streamer(&session);
+        JobStreamer streamer(&robot.session);
         QSignalSpy done(&streamer, &JobStreamer::finished);
         QSignalSpy failed(&streamer, &JobStreamer::failed);
         const Result r = streamer.runFile(path);
@@ -151,9 +140,10 @@ private slots:
         QTRY_VERIFY_WITH_TIMEOUT(done.count() + failed.count() > 0, 180000);
         QVERIFY2(failed.isEmpty(), qPrintable(streamer.failure()));
         QCOMPARE(streamer.progress().commandsDone, quint64(10000));
-        QCOMPARE(session.state(), RobotState::Idle);
-        QTRY_VERIFY_WITH_TIMEOUT(withoutJobCount(sim.executedLines()).size() >= kStartup.size() + job.size() + 3, 5000);
-        QCOMPARE(withoutJobCount(sim.executedLines()), kStartup + kJobStart + job + kJobEnd);
+        QCOMPARE(robot.session.state(), RobotState::Idle);
+        QTRY_VERIFY_WITH_TIMEOUT(withoutJobCount(robot.sim.executedLines()).size() >= kStartup.size() + job.size() + 3,
+                                 5000);
+        QCOMPARE(withoutJobCount(robot.sim.executedLines()), kStartup + kJobStart + job + kJobEnd);
     }
 
     void faultyLinkLosesNothingAndRunsNothingTwice() {
@@ -220,20 +210,17 @@ private slots:
     void refusedLineStopsTheLinesSentAfterIt() {
         // Not homed: the firmware refuses the move; the gripper lines already on the wire behind
         // it (the window holds them all) must not run, and the job reports the refused line.
-        DeltasimProcess sim;
+        SimSession robot;
         QString error;
-        QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
-        RobotSession session(RobotProfile::thesisPrototype());
-        QVERIFY(connectSession(session, sim.linkPath()));
-        QVERIFY(session.firmware().haltOnRefusal);
-        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
+        QVERIFY2(robot.start(kFastInstant, &error), qPrintable(error));
+        QVERIFY(robot.session.firmware().haltOnRefusal);
         QStringList job{QStringLiteral("M280 P0 S10"), QStringLiteral("G1 X0 Y0 Z100 F600")};
         for (int i = 0; i < 10; ++i)
             job << QStringLiteral("M280 P0 S%1").arg(20 + i);
         QTemporaryDir dir;
         const QString path =
             writeFile(dir, QStringLiteral("unhomed.gcode"), job.join(QLatin1Char('\n')).toLatin1() + "\n");
-        JobStreamer streamer(&session);
+        JobStreamer streamer(&robot.session);
         QSignalSpy failed(&streamer, &JobStreamer::failed);
         QSignalSpy done(&streamer, &JobStreamer::finished);
         const Result r = streamer.runFile(path);
@@ -242,25 +229,22 @@ private slots:
         QCOMPARE(done.count(), 0);
         const QString why = failed.at(0).at(0).toString();
         QVERIFY2(why.startsWith(QLatin1String("line 2: the firmware refused it: not homed")), qPrintable(why));
-        QVERIFY2(session.protocol()->stats().linesSent >= quint64(kStartup.size() + 4),
+        QVERIFY2(robot.session.protocol()->stats().linesSent >= quint64(kStartup.size() + 4),
                  "the lines behind the refused one were not in flight: the test proves nothing");
-        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
+        QTRY_VERIFY_WITH_TIMEOUT(robot.session.protocol()->isIdle(), 5000);
         const QStringList ran = kStartup + kJobStart + QStringList({job[0], QStringLiteral("M1107 S0")});
-        QTRY_COMPARE_WITH_TIMEOUT(withoutJobCount(sim.executedLines()), ran, 5000);
+        QTRY_COMPARE_WITH_TIMEOUT(withoutJobCount(robot.sim.executedLines()), ran, 5000);
         // Halt off again: the next command runs.
-        QVERIFY(session.gripper(90));
-        QTRY_COMPARE_WITH_TIMEOUT(withoutJobCount(sim.executedLines()).size(), kStartup.size() + 4, 5000);
+        QVERIFY(robot.session.gripper(90));
+        QTRY_COMPARE_WITH_TIMEOUT(withoutJobCount(robot.sim.executedLines()).size(), kStartup.size() + 4, 5000);
     }
 
     void arcsStreamAsChords() {
         // G2/G3 go on the wire as core's parser's chords (relative G1 moves between G91 and G90);
         // a source line counts as done with its last chord, and the effector ends on the arc's end.
-        DeltasimProcess sim;
+        SimSession robot;
         QString error;
-        QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
-        RobotSession session(RobotProfile::thesisPrototype());
-        QVERIFY(connectSession(session, sim.linkPath()));
-        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
+        QVERIFY2(robot.start(kFastInstant, &error), qPrintable(error));
         const double z = homePositionMm(RobotProfile::thesisPrototype()).z() - 80;
         const QStringList job{QStringLiteral("G28"), QStringLiteral("G1 X20 Y0 Z%1 F3000").arg(z, 0, 'f', 3),
                               QStringLiteral("G3 X-20 Y0 I-20 J0 F1200 ; half circle, centre at the origin"),
@@ -268,7 +252,7 @@ private slots:
         QTemporaryDir dir;
         const QString path =
             writeFile(dir, QStringLiteral("arcs.gcode"), job.join(QLatin1Char('\n')).toLatin1() + "\n");
-        JobStreamer streamer(&session);
+        JobStreamer streamer(&robot.session);
         QSignalSpy done(&streamer, &JobStreamer::finished);
         QSignalSpy failed(&streamer, &JobStreamer::failed);
         QList<JobProgress> progress;
@@ -280,8 +264,8 @@ private slots:
         QVERIFY2(failed.isEmpty(), qPrintable(streamer.failure()));
         QCOMPARE(streamer.progress().commandsDone, streamer.lastCheck().commands);
 
-        QTRY_VERIFY_WITH_TIMEOUT(withoutJobCount(sim.executedLines()).endsWith(QStringLiteral("M1107 S0")), 5000);
-        const QStringList log = withoutJobCount(sim.executedLines()).mid(kStartup.size() + kJobStart.size());
+        QTRY_VERIFY_WITH_TIMEOUT(withoutJobCount(robot.sim.executedLines()).endsWith(QStringLiteral("M1107 S0")), 5000);
+        const QStringList log = withoutJobCount(robot.sim.executedLines()).mid(kStartup.size() + kJobStart.size());
         QCOMPARE(log.mid(0, 2), job.mid(0, 2));
         QCOMPARE(log.at(2), QStringLiteral("G91"));
         const int g90 = int(log.indexOf(QStringLiteral("G90")));
@@ -323,28 +307,26 @@ private slots:
         QVERIFY2((second - Eigen::Vector3d(20, 20, 0)).norm() < 1e-6,
                  qPrintable(QStringLiteral("%1 %2").arg(second.x()).arg(second.y())));
         // G90 was restored: the last (absolute) move took the effector back to (0, 0).
-        QVERIFY(session.requestPosition());
-        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
-        QVERIFY2(std::abs(session.position().xMm) < 0.01 && std::abs(session.position().yMm) < 0.01,
-                 qPrintable(QStringLiteral("%1 %2").arg(session.position().xMm).arg(session.position().yMm)));
+        QVERIFY(robot.session.requestPosition());
+        QTRY_VERIFY_WITH_TIMEOUT(robot.session.protocol()->isIdle(), 5000);
+        QVERIFY2(
+            std::abs(robot.session.position().xMm) < 0.01 && std::abs(robot.session.position().yMm) < 0.01,
+            qPrintable(QStringLiteral("%1 %2").arg(robot.session.position().xMm).arg(robot.session.position().yMm)));
     }
 
     void asynchronousCheckKeepsTheEventLoopRunning() {
         // start(): the check of a 300,000-line file runs on a worker thread; the event loop keeps
         // turning meanwhile, the check reports progress, the bad line comes back in refused().
-        DeltasimProcess sim;
+        SimSession robot;
         QString error;
-        QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
-        RobotSession session(RobotProfile::thesisPrototype());
-        QVERIFY(connectSession(session, sim.linkPath()));
-        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
-        const auto sentBefore = session.protocol()->stats().linesSent;
+        QVERIFY2(robot.start(kFastInstant, &error), qPrintable(error));
+        const auto sentBefore = robot.session.protocol()->stats().linesSent;
         QStringList big = circleJob(300000);
         big[299990] = QStringLiteral("G1 X400 Y0 F6000");
         QTemporaryDir dir;
         const QString path = writeFile(dir, QStringLiteral("big.gcode"), big.join(QLatin1Char('\n')).toLatin1() + "\n");
         big.clear();
-        JobStreamer streamer(&session);
+        JobStreamer streamer(&robot.session);
         QSignalSpy refused(&streamer, &JobStreamer::refused);
         QSignalSpy progress(&streamer, &JobStreamer::checkProgress);
         int ticks = 0;
@@ -367,7 +349,7 @@ private slots:
         QCOMPARE(check.problemCount, quint64(1));
         QCOMPARE(check.problems.at(0).line, quint64(299991));
         QCOMPARE(streamer.state(), JobStreamer::State::Idle);
-        QCOMPARE(session.protocol()->stats().linesSent, sentBefore);
+        QCOMPARE(robot.session.protocol()->stats().linesSent, sentBefore);
 
         // Aborted while checking: nothing sent; a good job then runs through start().
         QSignalSpy aborted(&streamer, &JobStreamer::aborted);
@@ -376,29 +358,27 @@ private slots:
         QCOMPARE(aborted.count(), 1);
         QTest::qWait(200);
         QCOMPARE(refused.count(), 1);
-        QCOMPARE(session.protocol()->stats().linesSent, sentBefore);
+        QCOMPARE(robot.session.protocol()->stats().linesSent, sentBefore);
         const QStringList job = circleJob(50);
         QSignalSpy done(&streamer, &JobStreamer::finished);
         QVERIFY(streamer.start(JobSource::fromText(job.join(QLatin1Char('\n')).toLatin1(), QStringLiteral("small"))));
         QTRY_COMPARE_WITH_TIMEOUT(done.count(), 1, 60000);
-        QTRY_COMPARE_WITH_TIMEOUT(withoutJobCount(sim.executedLines()), kStartup + kJobStart + job + kJobEnd, 5000);
+        QTRY_COMPARE_WITH_TIMEOUT(withoutJobCount(robot.sim.executedLines()), kStartup + kJobStart + job + kJobEnd,
+                                  5000);
     }
 
     void unreachablePointIsRefusedBeforeSending() {
-        DeltasimProcess sim;
+        SimSession robot;
         QString error;
-        QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
-        RobotSession session(RobotProfile::thesisPrototype());
-        QVERIFY(connectSession(session, sim.linkPath()));
-        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
-        const auto sentBefore = session.protocol()->stats().linesSent;
+        QVERIFY2(robot.start(kFastInstant, &error), qPrintable(error));
+        const auto sentBefore = robot.session.protocol()->stats().linesSent;
         QStringList job = circleJob(20);
         job[7] = QStringLiteral("G1 X400 Y0 F6000");
         job[15] = QStringLiteral("G1 X0 Y0 Z-20 F6000");
         job[16] = QStringLiteral("G1 Z%1").arg(homePositionMm(RobotProfile::thesisPrototype()).z() - 80, 0, 'f', 3);
         QTemporaryDir dir;
         const QString path = writeFile(dir, QStringLiteral("bad.gcode"), job.join(QLatin1Char('\n')).toLatin1());
-        JobStreamer streamer(&session);
+        JobStreamer streamer(&robot.session);
         const Result r = streamer.runFile(path);
         QVERIFY(!r);
         const JobCheck& c = streamer.lastCheck();
@@ -408,23 +388,20 @@ private slots:
         QVERIFY2(r.message().contains(QLatin1String("line 8:")) && r.message().contains(QLatin1String("X400")),
                  qPrintable(r.message()));
         QVERIFY2(c.problems[0].reason.contains(QLatin1String("workspace")), qPrintable(c.problems[0].reason));
-        QCOMPARE(session.protocol()->stats().linesSent, sentBefore);
-        QCOMPARE(session.state(), RobotState::Idle);
-        QCOMPARE(withoutJobCount(sim.executedLines()), kStartup);
+        QCOMPARE(robot.session.protocol()->stats().linesSent, sentBefore);
+        QCOMPARE(robot.session.state(), RobotState::Idle);
+        QCOMPARE(withoutJobCount(robot.sim.executedLines()), kStartup);
     }
 
     void binaryOrGarbageFileIsRefusedClearly() {
-        DeltasimProcess sim;
+        SimSession robot;
         QString error;
-        QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
-        RobotSession session(RobotProfile::thesisPrototype());
-        QVERIFY(connectSession(session, sim.linkPath()));
-        QTRY_VERIFY_WITH_TIMEOUT(session.protocol()->isIdle(), 5000);
+        QVERIFY2(robot.start(kFastInstant, &error), qPrintable(error));
         QTemporaryDir dir;
         QByteArray binary;
         for (int i = 0; i < 4096; ++i)
             binary += char((i * 7919) & 0xFF);
-        JobStreamer streamer(&session);
+        JobStreamer streamer(&robot.session);
         Result r = streamer.runFile(writeFile(dir, QStringLiteral("image.png"), binary));
         QVERIFY(!r);
         QVERIFY2(r.message().contains(QLatin1String("not a G-code text file")), qPrintable(r.message()));
@@ -435,7 +412,7 @@ private slots:
         r = streamer.runFile(dir.filePath(QStringLiteral("missing.gcode")));
         QVERIFY(!r);
         QVERIFY2(r.message().contains(QLatin1String("cannot open")), qPrintable(r.message()));
-        QCOMPARE(withoutJobCount(sim.executedLines()), kStartup);
+        QCOMPARE(withoutJobCount(robot.sim.executedLines()), kStartup);
     }
 };
 

@@ -1,6 +1,8 @@
 // The application's PID and calibration docks in the window on the in-process simulated robot: the robot is the PID
 // target while connected; an accuracy run of the thesis' five targets fills the measured positions from the plant's
 // true geometry and shows the report.
+#include "studio_window.h"
+
 #include "app/studio/docks.h"
 
 #include "core/calibration/accuracy.h"
@@ -29,48 +31,35 @@ class TstStudioDocks : public QObject {
     Q_OBJECT
 
 private:
-    std::unique_ptr<device::RobotSession> session_;
-    std::unique_ptr<device::JobStreamer> streamer_;
-    std::unique_ptr<ui::SketchModel> sketch_;
-    std::unique_ptr<ui::MainWindow> window_;
+    StudioWindow studio_;
 
 private slots:
     void initTestCase() {
         QStandardPaths::setTestModeEnabled(true);
         QSettings().clear();
-        const RobotProfile profile = RobotProfile::thesisPrototype();
-        session_ = std::make_unique<device::RobotSession>(profile);
-        streamer_ = std::make_unique<device::JobStreamer>(session_.get());
-        sketch_ = std::make_unique<ui::SketchModel>();
-        ui::Services services;
-        services.session = session_.get();
-        services.streamer = streamer_.get();
-        services.sketch = sketch_.get();
-        services.profile = profile;
-        window_ = std::make_unique<ui::MainWindow>(services);
-        window_->connectionPanel()->setSimulationSpeed(8);
-        studio::addPidDock(*window_);
-        studio::addCalibrationDock(*window_);
-        window_->resize(1400, 900);
-        window_->show();
+        studio_.compose();
+        studio::addPidDock(*studio_.window);
+        studio::addCalibrationDock(*studio_.window);
+        studio_.window->resize(1400, 900);
+        studio_.window->show();
     }
 
     void robotIsThePidTargetWhileConnected() {
-        auto* pid = window_->findChild<ui::PidPanel*>(QStringLiteral("pidPanel"));
+        auto* pid = studio_.window->findChild<ui::PidPanel*>(QStringLiteral("pidPanel"));
         QVERIFY(pid);
         QVERIFY(pid->currentBackend());
         QVERIFY(pid->currentBackend()->name().contains(QStringLiteral("offline")));
-        auto* calib = window_->findChild<ui::CalibrationPanel*>(QStringLiteral("calibrationPanel"));
+        auto* calib = studio_.window->findChild<ui::CalibrationPanel*>(QStringLiteral("calibrationPanel"));
         QVERIFY(calib);
         QVERIFY(!calib->hasTrueGeometry());
-        window_->connectionPanel()->toggleConnection();
-        QVERIFY(QTest::qWaitFor([this] { return session_->state() == State::Idle; }, 20000));
+        studio_.window->connectionPanel()->toggleConnection();
+        QVERIFY(QTest::qWaitFor([this] { return studio_.session->state() == State::Idle; }, 20000));
         QCOMPARE(pid->currentBackend()->name(), QStringLiteral("robot"));
         QVERIFY(calib->hasTrueGeometry());
     }
 
     void accuracyRunOfTheThesisFiveShowsTheReport() {
-        auto* calib = window_->findChild<ui::CalibrationPanel*>(QStringLiteral("calibrationPanel"));
+        auto* calib = studio_.window->findChild<ui::CalibrationPanel*>(QStringLiteral("calibrationPanel"));
         QVERIFY(calib);
         QCOMPARE(calib->targets(), defaultAccuracyTargets());
         QVERIFY(calib->runButton()->isEnabled());
@@ -100,17 +89,17 @@ private slots:
     // What a script (the docs' screenshot tour) does for "two step runs with different gains on
     // column A": the PID dock's panel by object name, gains in its boxes, its Run step button.
     void twoStepRunsInThePidDock() {
-        auto* pid = window_->findChild<ui::PidPanel*>(QStringLiteral("pidPanel"));
+        auto* pid = studio_.window->findChild<ui::PidPanel*>(QStringLiteral("pidPanel"));
         QVERIFY(pid);
         QCOMPARE(pid->currentBackend()->name(), QStringLiteral("robot"));
-        if (QDockWidget* d = window_->dock(QStringLiteral("pidDock"))) {
+        if (QDockWidget* d = studio_.window->dock(QStringLiteral("pidDock"))) {
             d->show();
             d->raise();
         }
         pid->setColumn(0);
         const control::PidGains stiff{12, 60, 0.3}, soft{0.8, 4, 0.01};
         for (const control::PidGains& g : {stiff, soft}) {
-            QVERIFY(QTest::qWaitFor([this] { return session_->state() == State::Idle; }, 60000));
+            QVERIFY(QTest::qWaitFor([this] { return studio_.session->state() == State::Idle; }, 60000));
             QSignalSpy added(pid, &ui::PidPanel::runAdded);
             pid->setEditedGains(g);
             QTest::mouseClick(pid->stepButton(), Qt::LeftButton);
@@ -121,20 +110,20 @@ private slots:
         QCOMPARE(pid->responseChart()->series().size(), 4); // position and set point per run
         if (qEnvironmentVariableIsSet("DELTA_SCREENSHOT_DIR")) {
             const QString dir = qEnvironmentVariable("DELTA_SCREENSHOT_DIR");
-            QVERIFY(window_->grab().save(dir + QStringLiteral("/window-pid.png")));
+            QVERIFY(studio_.window->grab().save(dir + QStringLiteral("/window-pid.png")));
             QVERIFY(pid->grab().save(dir + QStringLiteral("/pid-panel.png")));
         }
         // The firmware's gains back to its defaults.
-        QVERIFY(QTest::qWaitFor([this] { return session_->state() == State::Idle; }, 60000));
+        QVERIFY(QTest::qWaitFor([this] { return studio_.session->state() == State::Idle; }, 60000));
         pid->setEditedGains(stiff);
         pid->applyGains();
     }
 
     void offlineAgainAfterDisconnecting() {
-        auto* pid = window_->findChild<ui::PidPanel*>(QStringLiteral("pidPanel"));
-        auto* calib = window_->findChild<ui::CalibrationPanel*>(QStringLiteral("calibrationPanel"));
-        window_->connectionPanel()->toggleConnection();
-        QVERIFY(QTest::qWaitFor([this] { return session_->state() == State::Disconnected; }, 10000));
+        auto* pid = studio_.window->findChild<ui::PidPanel*>(QStringLiteral("pidPanel"));
+        auto* calib = studio_.window->findChild<ui::CalibrationPanel*>(QStringLiteral("calibrationPanel"));
+        studio_.window->connectionPanel()->toggleConnection();
+        QVERIFY(QTest::qWaitFor([this] { return studio_.session->state() == State::Disconnected; }, 10000));
         QVERIFY(pid->currentBackend()->name().contains(QStringLiteral("offline")));
         QVERIFY(!calib->hasTrueGeometry());
     }

@@ -4,6 +4,8 @@
 // visible control lies inside the window and inside its dock, no two visible controls overlap, the
 // emergency stop is visible; and the same after a refused run with 50 problems and a long jog
 // refusal, with the window's size unchanged.
+#include "studio_window.h"
+
 #include "app/studio/docks.h"
 
 #include "device/job_streamer.h"
@@ -217,10 +219,7 @@ class TstWindowLayout : public QObject {
     Q_OBJECT
 
 private:
-    std::unique_ptr<device::RobotSession> session_;
-    std::unique_ptr<device::JobStreamer> streamer_;
-    std::unique_ptr<ui::SketchModel> sketch_;
-    std::unique_ptr<ui::MainWindow> window_;
+    StudioWindow studio_;
 
     static QScreen* screenOfSize(const QSize& size) {
         for (QScreen* s : QGuiApplication::screens())
@@ -231,29 +230,17 @@ private:
 
     // The window as deltastudio composes it on a first start, opened on `screen`.
     void openWindow(QScreen* screen) {
-        window_.reset();
-        streamer_.reset();
-        session_.reset();
+        studio_.close();
         QSettings().clear();
-        const RobotProfile profile = RobotProfile::thesisPrototype();
-        session_ = std::make_unique<device::RobotSession>(profile);
-        streamer_ = std::make_unique<device::JobStreamer>(session_.get());
-        sketch_ = std::make_unique<ui::SketchModel>();
-        ui::Services services;
-        services.session = session_.get();
-        services.streamer = streamer_.get();
-        services.sketch = sketch_.get();
-        services.profile = profile;
-        window_ = std::make_unique<ui::MainWindow>(services);
-        window_->setScreen(screen);
-        window_->move(screen->availableGeometry().topLeft());
-        window_->connectionPanel()->setSimulationSpeed(8);
-        studio::addDefaultDocks(*window_);
-        window_->restoreLayout();
+        studio_.compose();
+        studio_.window->setScreen(screen);
+        studio_.window->move(screen->availableGeometry().topLeft());
+        studio::addDefaultDocks(*studio_.window);
+        studio_.window->restoreLayout();
         if (const QString example = ui::exampleSketchPath(); !example.isEmpty())
-            window_->openSketchFile(example, true);
-        window_->show();
-        QVERIFY(QTest::qWaitForWindowExposed(window_.get()));
+            studio_.window->openSketchFile(example, true);
+        studio_.window->show();
+        QVERIFY(QTest::qWaitForWindowExposed(studio_.window.get()));
         settle();
     }
 
@@ -263,17 +250,17 @@ private:
         if (dir.isEmpty())
             return;
         QDir().mkpath(dir);
-        window_->grab().save(QDir(dir).filePath(QStringLiteral("%1-%2x%3.png")
-                                                    .arg(what)
-                                                    .arg(window_->screen()->size().width())
-                                                    .arg(window_->screen()->size().height())));
+        studio_.window->grab().save(QDir(dir).filePath(QStringLiteral("%1-%2x%3.png")
+                                                           .arg(what)
+                                                           .arg(studio_.window->screen()->size().width())
+                                                           .arg(studio_.window->screen()->size().height())));
     }
 
     void settle() {
         for (int i = 0; i < 5; ++i) {
             QApplication::processEvents();
-            if (window_->layout())
-                window_->layout()->activate();
+            if (studio_.window->layout())
+                studio_.window->layout()->activate();
             QTest::qWait(20);
         }
     }
@@ -287,11 +274,7 @@ private slots:
                      qPrintable(QStringLiteral("no %1x%2 offscreen screen").arg(s.width()).arg(s.height())));
     }
 
-    void cleanup() {
-        window_.reset();
-        streamer_.reset();
-        session_.reset();
-    }
+    void cleanup() { studio_.close(); }
 
     void defaultWindowFitsTheScreen_data() {
         QTest::addColumn<QSize>("screenSize");
@@ -305,14 +288,14 @@ private slots:
         QScreen* screen = screenOfSize(screenSize);
         QVERIFY(screen);
         openWindow(screen);
-        QCOMPARE(window_->screen(), screen);
-        auto* estop = window_->findChild<QWidget*>(QStringLiteral("emergencyStopButton"));
+        QCOMPARE(studio_.window->screen(), screen);
+        auto* estop = studio_.window->findChild<QWidget*>(QStringLiteral("emergencyStopButton"));
         QVERIFY(estop);
         QVERIFY(estop->isVisible());
-        QVERIFY(QRect(QPoint(0, 0), window_->size())
-                    .contains(QRect(estop->mapTo(window_.get(), QPoint(0, 0)), estop->size())));
+        QVERIFY(QRect(QPoint(0, 0), studio_.window->size())
+                    .contains(QRect(estop->mapTo(studio_.window.get(), QPoint(0, 0)), estop->size())));
         saveShot(QStringLiteral("default"));
-        const QStringList problems = layoutProblems(window_.get(), screen);
+        const QStringList problems = layoutProblems(studio_.window.get(), screen);
         QVERIFY2(problems.isEmpty(), qPrintable(firstFew(problems)));
     }
 
@@ -323,34 +306,34 @@ private slots:
         QScreen* screen = screenOfSize(screenSize);
         QVERIFY(screen);
         openWindow(screen);
-        const QSize before = window_->size();
-        window_->connectionPanel()->toggleConnection();
-        QVERIFY(QTest::qWaitFor([this] { return session_->state() == State::Idle; }, 20000));
+        const QSize before = studio_.window->size();
+        studio_.window->connectionPanel()->toggleConnection();
+        QVERIFY(QTest::qWaitFor([this] { return studio_.session->state() == State::Idle; }, 20000));
         settle();
-        QCOMPARE(window_->size(), before);
+        QCOMPARE(studio_.window->size(), before);
 
         // A job with 50 moves far outside the workspace: refused before anything is sent.
         QString job = QStringLiteral("G90\nG1 X0 Y0 Z100 F600\n");
         for (int i = 0; i < 50; ++i)
             job += QStringLiteral("G1 X%1 Y%2 Z100\n").arg(400 + i).arg(i % 2 ? 300 : -300);
-        ui::GcodePanel* gp = window_->gcodePanel();
+        ui::GcodePanel* gp = studio_.window->gcodePanel();
         gp->setText(job);
         QVERIFY(!gp->runJob());
-        QVERIFY(streamer_->lastCheck().problemCount >= 50);
+        QVERIFY(studio_.streamer->lastCheck().problemCount >= 50);
         QVERIFY(gp->errorList()->count() >= 10);
         // A long refusal in the jog panel (four lines' worth at the dock's width).
-        emit session_->commandFailed(
+        emit studio_.session->commandFailed(
             QStringLiteral("G1"), QStringLiteral("cannot jog: column B: the link would be too flat for its joint at "
                                                  "X 120.00 Y -85.00 Z 40.00 mm (angle 3.2° below the 10° the profile "
                                                  "allows); column C: the runner would pass its lower end stop by 12.4 "
                                                  "mm; try a smaller step or move towards the centre of the workspace"));
-        QVERIFY(window_->jogPanel()->lastMessage().size() > 200);
+        QVERIFY(studio_.window->jogPanel()->lastMessage().size() > 200);
         settle();
         saveShot(QStringLiteral("messages"));
-        QCOMPARE(window_->size(), before);
-        const QStringList problems = layoutProblems(window_.get(), screen);
+        QCOMPARE(studio_.window->size(), before);
+        const QStringList problems = layoutProblems(studio_.window.get(), screen);
         QVERIFY2(problems.isEmpty(), qPrintable(firstFew(problems)));
-        QVERIFY(window_->findChild<QWidget*>(QStringLiteral("emergencyStopButton"))->isVisible());
+        QVERIFY(studio_.window->findChild<QWidget*>(QStringLiteral("emergencyStopButton"))->isVisible());
     }
 
     void pidTuningIsUsableDocked_data() {
@@ -367,13 +350,13 @@ private slots:
         QScreen* screen = screenOfSize(screenSize);
         QVERIFY(screen);
         openWindow(screen);
-        QDockWidget* dock = window_->dock(QStringLiteral("pidDock"));
+        QDockWidget* dock = studio_.window->dock(QStringLiteral("pidDock"));
         QVERIFY(dock);
         dock->raise();
         settle();
         QVERIFY(!dock->isFloating());
-        QStringList problems = layoutProblems(window_.get(), screen);
-        auto* pid = window_->findChild<ui::PidPanel*>(QStringLiteral("pidPanel"));
+        QStringList problems = layoutProblems(studio_.window.get(), screen);
+        auto* pid = studio_.window->findChild<ui::PidPanel*>(QStringLiteral("pidPanel"));
         QVERIFY(pid);
         QList<QWidget*> needed;
         for (QDoubleSpinBox* b : pid->findChildren<QDoubleSpinBox*>())
@@ -439,12 +422,12 @@ private slots:
         QScreen* screen = screenOfSize(QSize(1366, 768));
         QVERIFY(screen);
         openWindow(screen);
-        QDockWidget* dock = window_->dock(QStringLiteral("calibrationDock"));
+        QDockWidget* dock = studio_.window->dock(QStringLiteral("calibrationDock"));
         QVERIFY(dock);
         dock->raise();
         settle();
-        QStringList problems = layoutProblems(window_.get(), screen);
-        auto* calib = window_->findChild<ui::CalibrationPanel*>(QStringLiteral("calibrationPanel"));
+        QStringList problems = layoutProblems(studio_.window.get(), screen);
+        auto* calib = studio_.window->findChild<ui::CalibrationPanel*>(QStringLiteral("calibrationPanel"));
         QVERIFY(calib);
         for (QWidget* w : std::initializer_list<QWidget*>{calib->runButton(), calib->calibrateButton()})
             if (const QString why = notFullyShown(w); !why.isEmpty())

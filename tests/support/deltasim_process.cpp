@@ -3,9 +3,11 @@
 
 #include <QFile>
 
-bool DeltasimProcess::start(const QStringList& extraArgs, QString* error) {
+bool DeltasimProcess::start(const QStringList& extraArgs, QString* error, Logs logs) {
     QStringList args{QStringLiteral("--pty"), QStringLiteral("--link"), linkPath(), QStringLiteral("--exec-log"),
                      dir_.filePath(QStringLiteral("exec.log"))};
+    if (logs == Logs::ExecutedAndTruth)
+        args << QStringLiteral("--truth-log") << truthLogPath();
     args << extraArgs;
     process_.setProcessChannelMode(QProcess::ForwardedErrorChannel);
     process_.start(QStringLiteral(DELTASIM_PATH), args);
@@ -14,16 +16,24 @@ bool DeltasimProcess::start(const QStringList& extraArgs, QString* error) {
         return false;
     }
     pty_ = QString::fromLocal8Bit(process_.readLine()).trimmed();
+    if (pty_.isEmpty())
+        *error = QStringLiteral("deltasim printed no pty path");
     return !pty_.isEmpty();
 }
 
+bool DeltasimProcess::stop(int ms) {
+    if (process_.state() == QProcess::NotRunning)
+        return false;
+    process_.terminate();
+    if (process_.waitForFinished(ms))
+        return process_.exitStatus() == QProcess::NormalExit && process_.exitCode() == 0;
+    process_.kill();
+    process_.waitForFinished(1000);
+    return false;
+}
+
 DeltasimProcess::~DeltasimProcess() {
-    if (process_.state() != QProcess::NotRunning) {
-        process_.terminate();
-        if (!process_.waitForFinished(3000))
-            process_.kill();
-        process_.waitForFinished(1000);
-    }
+    stop();
 }
 
 QStringList DeltasimProcess::executedLines() const {

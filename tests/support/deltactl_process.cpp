@@ -1,0 +1,35 @@
+// DeltactlProcess: the deltactl binary of this build (DELTACTL_PATH).
+#include "deltactl_process.h"
+
+#include <QElapsedTimer>
+#include <QProcessEnvironment>
+#include <QTest>
+
+DeltactlProcess::DeltactlProcess(const QString& stateDir) {
+    QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+    env.insert(QStringLiteral("XDG_STATE_HOME"), stateDir);
+    process.setProcessEnvironment(env);
+}
+
+void DeltactlProcess::start(const QStringList& args) {
+    process.start(QStringLiteral(DELTACTL_PATH), args);
+}
+
+int DeltactlProcess::run(const QStringList& args, int ms) {
+    start(args);
+    if (!process.waitForFinished(ms))
+        return -1;
+    return process.exitStatus() == QProcess::NormalExit ? process.exitCode() : -2;
+}
+
+bool DeltactlProcess::finish(int ms) {
+    QElapsedTimer t;
+    t.start();
+    while (process.state() != QProcess::NotRunning && t.elapsed() < ms)
+        QTest::qWait(20);
+    return process.state() == QProcess::NotRunning;
+}
+
+QString DeltactlProcess::output() {
+    return QString::fromLocal8Bit(process.readAllStandardOutput() + process.readAllStandardError());
+}

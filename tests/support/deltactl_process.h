@@ -1,0 +1,21 @@
+// DeltactlProcess: deltactl run as a user would, with its job records in a test's own state folder.
+#pragma once
+
+#include <QProcess>
+#include <QString>
+#include <QStringList>
+
+class DeltactlProcess {
+public:
+    // deltactl's job records go to `stateDir` (XDG_STATE_HOME).
+    explicit DeltactlProcess(const QString& stateDir);
+    void start(const QStringList& args);
+    // Runs to the end, blocking; the exit code, -1 when it did not end within `ms`, -2 when it crashed.
+    int run(const QStringList& args, int ms);
+    // Pumps the event loop (a proxy or a session may run on it) until deltactl ends or `ms` pass.
+    bool finish(int ms);
+    // Everything it wrote so far (stdout, then stderr).
+    QString output();
+
+    QProcess process;
+};
