@@ -234,6 +234,19 @@ SimTransport::Options instantSim() {
     return o;
 }
 
+// Opens `link`, begins the protocol's handshake over it and waits up to 5 s for it to be done (LineProtocol::ready);
+// with `sim` and `executed`, every line the simulated firmware executes from then on is added to `executed`.
+bool handshake(Transport& link, LineProtocol& proto, SimTransport* sim = nullptr, QStringList* executed = nullptr) {
+    QSignalSpy ready(&proto, &LineProtocol::ready);
+    if (!link.open())
+        return false;
+    if (sim && executed)
+        sim->robot()->setExecutedLineHandler(
+            [executed](const std::string& l) { *executed << QString::fromStdString(l); });
+    proto.begin();
+    return QTest::qWaitFor([&] { return !ready.isEmpty(); }, 5000) && ready.count() == 1;
+}
+
 } // namespace
 
 class TstLineProtocol : public QObject {
@@ -242,10 +255,7 @@ private slots:
     void handshakeNegotiatesCrc() {
         SimTransport sim;
         LineProtocol proto(&sim);
-        QSignalSpy ready(&proto, &LineProtocol::ready);
-        QVERIFY(sim.open());
-        proto.begin();
-        QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
+        QVERIFY(handshake(sim, proto));
         QVERIFY(proto.firmware().isDeltaStudio());
         QVERIFY(proto.firmware().advancedOk);
         QVERIFY(proto.firmware().crc16);
@@ -258,11 +268,8 @@ private slots:
     void refusalCarriesTheFirmwaresReason() {
         SimTransport sim;
         LineProtocol proto(&sim);
-        QSignalSpy ready(&proto, &LineProtocol::ready);
         QSignalSpy replies(&proto, &LineProtocol::replied);
-        QVERIFY(sim.open());
-        proto.begin();
-        QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
+        QVERIFY(handshake(sim, proto));
         const quint64 move = proto.send(QStringLiteral("G1 X0 Y0 Z100 F600"));
         const quint64 where = proto.send(QStringLiteral("M114"));
         QTRY_COMPARE_WITH_TIMEOUT(replies.count(), 2, 5000);
@@ -280,12 +287,8 @@ private slots:
     void streamsWithinTheWindowInOrder() {
         SimTransport sim(instantSim());
         LineProtocol proto(&sim);
-        QSignalSpy ready(&proto, &LineProtocol::ready);
-        QVERIFY(sim.open());
         QStringList executed;
-        sim.robot()->setExecutedLineHandler([&](const std::string& l) { executed << QString::fromStdString(l); });
-        proto.begin();
-        QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
+        QVERIFY(handshake(sim, proto, &sim, &executed));
         executed.clear();
         QStringList sent;
         int maxInFlight = 0, accepted = 0;
@@ -322,10 +325,7 @@ private slots:
     void plainMarlinGetsOneLineInFlight() {
         MarlinPeer peer;
         LineProtocol proto(&peer);
-        QSignalSpy ready(&proto, &LineProtocol::ready);
-        QVERIFY(peer.open());
-        proto.begin();
-        QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
+        QVERIFY(handshake(peer, proto));
         QVERIFY(!proto.firmware().isDeltaStudio());
         QVERIFY(!proto.crcActive());
         peer.maxWaiting_ = 0;
@@ -346,12 +346,8 @@ private slots:
         LineProtocol::Options o;
         o.replyTimeoutMs = 400;
         LineProtocol proto(&faulty, o);
-        QSignalSpy ready(&proto, &LineProtocol::ready);
-        QVERIFY(faulty.open());
         QStringList executed;
-        sim.robot()->setExecutedLineHandler([&](const std::string& l) { executed << QString::fromStdString(l); });
-        proto.begin();
-        QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
+        QVERIFY(handshake(faulty, proto, &sim, &executed));
         QVERIFY(proto.crcActive());
         executed.clear();
         faulty.enabled = true;
@@ -376,12 +372,8 @@ private slots:
         LineProtocol::Options o;
         o.replyTimeoutMs = 300;
         LineProtocol proto(&eater, o);
-        QSignalSpy ready(&proto, &LineProtocol::ready);
-        QVERIFY(eater.open());
         QStringList executed;
-        sim.robot()->setExecutedLineHandler([&](const std::string& l) { executed << QString::fromStdString(l); });
-        proto.begin();
-        QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
+        QVERIFY(handshake(eater, proto, &sim, &executed));
         QVERIFY(proto.crcActive());
         QVERIFY(proto.send(QStringLiteral("G28")));
         QTRY_VERIFY_WITH_TIMEOUT(proto.isIdle(), 10000);
@@ -414,10 +406,7 @@ private slots:
         LineProtocol::Options o;
         o.replyTimeoutMs = 300;
         LineProtocol proto(&link, o);
-        QSignalSpy ready(&proto, &LineProtocol::ready);
-        QVERIFY(link.open());
-        proto.begin();
-        QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
+        QVERIFY(handshake(link, proto));
         QVERIFY(proto.send(QStringLiteral("G28")));
         QTRY_VERIFY_WITH_TIMEOUT(proto.isIdle(), 10000);
         constexpr double kRunS = 0.2; // as the sender planned each line (not the moves' 20 s: the bound follows it)
@@ -450,11 +439,8 @@ private slots:
     void emergencyGoesAheadOfQueuedLines() {
         SimTransport sim(instantSim());
         LineProtocol proto(&sim);
-        QSignalSpy ready(&proto, &LineProtocol::ready);
         QSignalSpy replies(&proto, &LineProtocol::replied);
-        QVERIFY(sim.open());
-        proto.begin();
-        QTRY_COMPARE_WITH_TIMEOUT(ready.count(), 1, 5000);
+        QVERIFY(handshake(sim, proto));
         for (int i = 0; i < 40; ++i)
             proto.send(QStringLiteral("M280 P0 S%1").arg(i));
         const int written = proto.inFlightCount();

@@ -137,6 +137,46 @@ struct BehindWatch {
     }
 };
 
+// What the stall check sees, every millisecond: the longest time (ms) each column was driven (|duty| at or above D, its
+// error outside T and, with `setPointMoving`, its set point moving) without an encoder count.
+struct DrivenWatch {
+    bool setPointMoving;
+    int streak[3] = {0, 0, 0}, longest[3] = {0, 0, 0};
+    long last[3] = {0, 0, 0};
+    float lastSp[3] = {0, 0, 0};
+    void operator()(const delta::fw::Firmware& fw) {
+        const int d0 = fw.settings().stallDuty;
+        const double t = fw.settings().toleranceCounts;
+        for (int c = 0; c < 3; ++c) {
+            const int d = fw.duty(c);
+            const long p = fw.position(c);
+            const bool driven = (d >= d0 || d <= -d0) && std::fabs(fw.setpoint(c) - p) > t &&
+                                (!setPointMoving || fw.setpoint(c) != lastSp[c]);
+            streak[c] = p != last[c] || !driven ? 0 : streak[c] + 1;
+            longest[c] = std::max(longest[c], streak[c]);
+            last[c] = p;
+            lastSp[c] = fw.setpoint(c);
+        }
+    }
+};
+
+// Feeds both watches every millisecond of `s`.
+void watchEveryMs(Session& s, DrivenWatch& driven, BehindWatch& behind) {
+    const delta::fw::Firmware& fw = s.robot.firmware();
+    s.everyMs = [&fw, &driven, &behind] {
+        driven(fw);
+        behind(fw);
+    };
+}
+
+void printFallBehind(const BehindWatch& behind) {
+    qInfo("largest fall behind over W, the error outside T: A %.2f, B %.2f, C %.2f counts (alarm at %d); "
+          "wherever the error was: A %.2f, B %.2f, C %.2f",
+          behind.largestCounts[0], behind.largestCounts[1], behind.largestCounts[2],
+          delta::fw::StallGuard::kBehindQ4 / 16, behind.largestAnyCounts[0], behind.largestAnyCounts[1],
+          behind.largestAnyCounts[2]);
+}
+
 const char* kindName(Kind k) {
     return k == Kind::DeadEncoder ? "dead-encoder" : k == Kind::MotorOff ? "motor-off" : "jam";
 }
@@ -248,25 +288,11 @@ private slots:
     // the relay autotune at a strong relay, single-runner jogs (thesis friction: A and C rougher than B).
     void normalJobsRaiseNoAlarm() {
         Session s;
-        // What the check sees, every millisecond: the longest time a column was driven (|duty| at
-        // or above D, its error outside T) without a count. Its margin to W is the check's margin.
+        // The longest time a column was driven without a count: its margin to W is the check's margin.
         const delta::fw::Firmware& fw = s.robot.firmware();
+        DrivenWatch driven{false};
         BehindWatch behind;
-        int streak[3] = {0, 0, 0}, longest[3] = {0, 0, 0};
-        long last[3] = {0, 0, 0};
-        s.everyMs = [&] {
-            const int d0 = fw.settings().stallDuty;
-            const double t = fw.settings().toleranceCounts;
-            for (int c = 0; c < 3; ++c) {
-                const int d = fw.duty(c);
-                const long p = fw.position(c);
-                const bool driven = (d >= d0 || d <= -d0) && std::fabs(fw.setpoint(c) - p) > t;
-                streak[c] = p != last[c] || !driven ? 0 : streak[c] + 1;
-                longest[c] = std::max(longest[c], streak[c]);
-                last[c] = p;
-            }
-            behind(fw);
-        };
+        watchEveryMs(s, driven, behind);
         QVERIFY2(s.home(), s.out.c_str());
         const char* job[] = {"G1 X0 Y0 Z200 F360",   "G1 X0 Y0 Z199.9 F6",    "G1 X0 Y0 Z200 F6",
                              "G1 X30 Y-20 Z180 F30", "G1 X-30 Y20 Z180 F360", "G1 X-30 Y20 Z181 F60",
@@ -291,13 +317,9 @@ private slots:
             }
         }
         QVERIFY(contains(s.command("G28", 180), "ok"));
-        qInfo("longest driven without a count: A %d ms, B %d ms, C %d ms (W %d ms)", longest[0], longest[1], longest[2],
-              fw.settings().stallMs);
-        qInfo("largest fall behind over W, the error outside T: A %.2f, B %.2f, C %.2f counts (alarm at %d); "
-              "wherever the error was: A %.2f, B %.2f, C %.2f",
-              behind.largestCounts[0], behind.largestCounts[1], behind.largestCounts[2],
-              delta::fw::StallGuard::kBehindQ4 / 16, behind.largestAnyCounts[0], behind.largestAnyCounts[1],
-              behind.largestAnyCounts[2]);
+        qInfo("longest driven without a count: A %d ms, B %d ms, C %d ms (W %d ms)", driven.longest[0],
+              driven.longest[1], driven.longest[2], fw.settings().stallMs);
+        printFallBehind(behind);
         QVERIFY(*std::max_element(behind.largestCounts, behind.largestCounts + 3) <
                 delta::fw::StallGuard::kBehindQ4 / 16.0);
         QVERIFY2(!contains(s.out, "Error:"), s.out.c_str());
@@ -317,25 +339,9 @@ private slots:
         QFETCH(QString, file);
         Session s;
         const delta::fw::Firmware& fw = s.robot.firmware();
+        DrivenWatch driven{true};
         BehindWatch behind;
-        int streak[3] = {0, 0, 0}, longest[3] = {0, 0, 0};
-        long last[3] = {0, 0, 0};
-        float lastSp[3] = {0, 0, 0};
-        s.everyMs = [&] {
-            const int d0 = fw.settings().stallDuty;
-            const double t = fw.settings().toleranceCounts;
-            for (int c = 0; c < 3; ++c) {
-                const int d = fw.duty(c);
-                const long p = fw.position(c);
-                const bool driven =
-                    (d >= d0 || d <= -d0) && std::fabs(fw.setpoint(c) - p) > t && fw.setpoint(c) != lastSp[c];
-                streak[c] = p != last[c] || !driven ? 0 : streak[c] + 1;
-                longest[c] = std::max(longest[c], streak[c]);
-                last[c] = p;
-                lastSp[c] = fw.setpoint(c);
-            }
-            behind(fw);
-        };
+        watchEveryMs(s, driven, behind);
         QFile job(QStringLiteral(DELTA_SOURCE_DIR "/resources/jobs/") + file);
         QVERIFY(job.open(QIODevice::ReadOnly | QIODevice::Text));
         int lines = 0;
@@ -352,17 +358,14 @@ private slots:
         // What the checks saw, with their margins: the longest a column was driven, its set point
         // moving, without a count (71 ms on B in the drawing, pressing on the bed, when this was
         // written), against W (x kBedContactFactor on the bed); the largest fall behind.
-        qInfo("longest driven without a count: A %d ms, B %d ms, C %d ms (W %d ms, x %d on the bed)", longest[0],
-              longest[1], longest[2], fw.settings().stallMs, delta::fw::StallGuard::kBedContactFactor);
-        qInfo("largest fall behind over W, the error outside T: A %.2f, B %.2f, C %.2f counts (alarm at %d); "
-              "wherever the error was: A %.2f, B %.2f, C %.2f",
-              behind.largestCounts[0], behind.largestCounts[1], behind.largestCounts[2],
-              delta::fw::StallGuard::kBehindQ4 / 16, behind.largestAnyCounts[0], behind.largestAnyCounts[1],
-              behind.largestAnyCounts[2]);
+        qInfo("longest driven without a count: A %d ms, B %d ms, C %d ms (W %d ms, x %d on the bed)", driven.longest[0],
+              driven.longest[1], driven.longest[2], fw.settings().stallMs, delta::fw::StallGuard::kBedContactFactor);
+        printFallBehind(behind);
         QVERIFY(*std::max_element(behind.largestCounts, behind.largestCounts + 3) <
                 delta::fw::StallGuard::kBehindQ4 / 16.0);
         if (file == QLatin1String("thesis-drawing.gcode"))
-            QVERIFY(*std::max_element(longest, longest + 3) > fw.settings().stallMs); // the case the bed window guards
+            QVERIFY(*std::max_element(driven.longest, driven.longest + 3) >
+                    fw.settings().stallMs); // the case the bed window guards
         QVERIFY2(!contains(s.out, "ALARM"), s.out.c_str());
         QVERIFY(s.robot.firmware().alarm() == delta::portable::protocol::Alarm::None);
     }
