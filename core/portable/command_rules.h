@@ -30,7 +30,7 @@ constexpr const char* kAutoReportRange = "M154: S must be 0..3600 s";
 
 // Parameters each command takes; nullptr: a command the firmware does not know. G20 (inches) is
 // not among them: the firmware works in millimetres only (G21).
-inline const char* commandWords(char letter, int32_t code) {
+constexpr const char* commandWords(char letter, int32_t code) {
     if (letter == 'G') {
         switch (code) {
         case 0:
@@ -97,6 +97,19 @@ inline const char* commandWords(char letter, int32_t code) {
         return "ST";
     }
     return nullptr;
+}
+
+// Whether command letter+code takes exactly `words` (in this order): the firmware states each
+// handler's words beside it and checks them against this table when compiling.
+constexpr bool takesWords(char letter, int32_t code, const char* words) {
+    const char* w = commandWords(letter, code);
+    if (w == nullptr)
+        return false;
+    while (*w != 0 && *w == *words) {
+        ++w;
+        ++words;
+    }
+    return *w == *words;
 }
 
 // G4's dwell in ms: S<s> or P<ms> (none: 0).

@@ -4,6 +4,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "firmware/core/critical.h"
 #include "firmware/core/flash_text.h"
 
 namespace delta {
@@ -42,17 +43,6 @@ int32_t countsToQ(int32_t counts) {
     return counts * Pid::kSetpointOne;
 }
 
-// Critical section for the main loop's edits of state the tick reads.
-class Critical {
-public:
-    explicit Critical(Hal& hal) : hal_(hal) { hal_.enterCritical(); }
-    ~Critical() { hal_.exitCritical(); }
-    Critical(const Critical&) = delete;
-    Critical& operator=(const Critical&) = delete;
-
-private:
-    Hal& hal_;
-};
 } // namespace
 
 Firmware::Firmware(Hal& hal) : hal_(hal) {

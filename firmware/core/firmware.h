@@ -7,6 +7,7 @@
 
 #include <stdint.h>
 
+#include "core/portable/command_rules.h"
 #include "core/portable/delta_kinematics.h"
 #include "core/portable/protocol.h"
 #include "firmware/core/fixed_ik.h"
@@ -118,6 +119,51 @@ private:
     bool takeLostMark();
     void execute();
     Exec run(const Words& w, const char* text);
+    Exec refuseWords(const Words& w, const portable::rules::Refusal& refused);
+    Exec refuseUnknown(const Words& w);
+    Exec runG(const Words& w);
+    Exec runM(const Words& w);
+    // commands.cpp: one handler per command code, the words it takes stated beside it
+    Exec dwell(const Words& w);
+    Exec millimetres(const Words& w);
+    Exec home(const Words& w);
+    Exec absoluteMode(const Words& w);
+    Exec relativeMode(const Words& w);
+    Exec setPosition(const Words& w);
+    Exec motorsOn(const Words& w);
+    Exec motorsOff(const Words& w);
+    Exec temperatures(const Words& w);
+    Exec actedOnArrival(const Words& w);
+    Exec lineNumber(const Words& w);
+    Exec positionReport(const Words& w);
+    Exec capabilities(const Words& w);
+    Exec endstops(const Words& w);
+    Exec autoReport(const Words& w);
+    Exec servo(const Words& w);
+    Exec pidGains(const Words& w);
+    Exec autotune(const Words& w);
+    Exec waitForMoves(const Words& w);
+    Exec storeSettings(const Words& w);
+    Exec loadSettings(const Words& w);
+    Exec factorySettings(const Words& w);
+    Exec settingsReport(const Words& w);
+    Exec geometrySettings(const Words& w);
+    Exec clearAlarm(const Words& w);
+    Exec strongFraming(const Words& w);
+    Exec stepCapture(const Words& w);
+    Exec jog(const Words& w);
+    Exec motionLimits(const Words& w);
+    Exec positionLimits(const Words& w);
+    Exec haltOnRefusal(const Words& w);
+    Exec jobLineCount(const Words& w);
+    // the handlers' common steps
+    bool idleRun() const; // nothing moves and no mode runs: a command that changes the machine may start
+    bool refuseInAlarm();
+    bool switchValue(const Words& w, const char* command, bool& on);
+    Exec startWait(Wait wait);
+    Exec startReport(Report report, uint16_t first, uint16_t end);
+    void startMode(Mode mode);
+    void takeSettings();
     void serviceWait();
     void sendOk();
     void error(const char* a, const char* b = nullptr, const char* c = nullptr);
@@ -126,6 +172,11 @@ private:
     bool loadStored(Settings& s); // the stored settings (an older version's upgraded); false: none valid
     void reportPosition();
     bool reportLine(uint16_t i);
+    void reportCapabilityLine(uint16_t i);
+    void reportCaptureLine(uint16_t i);
+    void reportSettingsLine(uint16_t i);
+    void reportPidLine(uint8_t column);
+    void reportLimitsLine(bool motion);
     void finishWait(bool ok);
     bool setpointsStanding();
     bool settleOverdue(char letter, int32_t code);
