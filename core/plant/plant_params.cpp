@@ -111,17 +111,18 @@ Params Params::thesisPrototype() {
     return p;
 }
 
-std::string ParamError::message() const {
-    std::ostringstream out;
-    out << file;
-    if (line > 0)
-        out << ':' << line;
-    out << ": ";
-    if (!key.empty())
-        out << key << ": ";
-    out << reason;
-    return out.str();
+namespace {
+ParamError paramError(const std::string& file, int line, const std::string& key, std::string why,
+                      std::string relatedKey = {}) {
+    ParamError e;
+    e.file = file;
+    e.line = line;
+    e.field = key;
+    e.why = std::move(why);
+    e.relatedKey = std::move(relatedKey);
+    return e;
 }
+} // namespace
 
 std::optional<ParamError> parseParams(const std::string& text, const std::string& sourceName, Params& params,
                                       bool geometryOnly, std::set<std::string>* keysSet) {
@@ -142,38 +143,38 @@ std::optional<ParamError> parseParams(const std::string& text, const std::string
             continue;
         const auto eq = line.find('=');
         if (eq == std::string::npos)
-            return ParamError{sourceName, lineNo, "", "expected key = value, got '" + line + "'", ""};
+            return paramError(sourceName, lineNo, "", "expected key = value, got '" + line + "'");
         const std::string key = trim(line.substr(0, eq));
         const std::string value = trim(line.substr(eq + 1));
         const auto it = byKey.find(key);
         if (it == byKey.end())
-            return ParamError{sourceName, lineNo, key, "unknown key", ""};
+            return paramError(sourceName, lineNo, key, "unknown key");
         if (geometryOnly && !it->second.geometry)
-            return ParamError{sourceName, lineNo, key,
-                              "not a geometry key (a geometry file sets axes, heights, links, effector offsets)", ""};
+            return paramError(sourceName, lineNo, key,
+                              "not a geometry key (a geometry file sets axes, heights, links, effector offsets)");
         if (const auto seen = seenAt.find(key); seen != seenAt.end())
-            return ParamError{sourceName, lineNo, key,
-                              "given twice (first on line " + std::to_string(seen->second) + ")", ""};
+            return paramError(sourceName, lineNo, key,
+                              "given twice (first on line " + std::to_string(seen->second) + ")");
         seenAt.emplace(key, lineNo);
         if (value.empty())
-            return ParamError{sourceName, lineNo, key, "missing value", ""};
+            return paramError(sourceName, lineNo, key, "missing value");
         char* end = nullptr;
         errno = 0;
         if (it->second.real) {
             const double v = std::strtod(value.c_str(), &end);
             if (*end != '\0' || errno == ERANGE || !std::isfinite(v))
-                return ParamError{sourceName, lineNo, key, "'" + value + "' is not a finite number", ""};
+                return paramError(sourceName, lineNo, key, "'" + value + "' is not a finite number");
             *it->second.real = v;
         } else {
             const long v = std::strtol(value.c_str(), &end, 10);
             if (*end != '\0' || errno == ERANGE || v < -1000000 || v > 1000000)
-                return ParamError{sourceName, lineNo, key, "'" + value + "' is not an integer", ""};
+                return paramError(sourceName, lineNo, key, "'" + value + "' is not an integer");
             *it->second.integer = static_cast<int>(v);
         }
     }
     if (auto err = validate(work, sourceName)) {
         // Point at the line that set the offending key, when the file set it.
-        if (const auto seen = seenAt.find(err->key); seen != seenAt.end())
+        if (const auto seen = seenAt.find(err->field); seen != seenAt.end())
             err->line = seen->second;
         else if (const auto related = seenAt.find(err->relatedKey); related != seenAt.end())
             err->line = related->second;
@@ -190,7 +191,7 @@ std::optional<ParamError> loadParams(const std::string& path, Params& params, bo
                                      std::set<std::string>* keysSet) {
     std::ifstream in(path, std::ios::binary);
     if (!in)
-        return ParamError{path, 0, "", "cannot open the file", ""};
+        return paramError(path, 0, "", "cannot open the file");
     std::ostringstream text;
     text << in.rdbuf();
     return parseParams(text.str(), path, params, geometryOnly, keysSet);
@@ -206,7 +207,7 @@ std::string formatParams(const Params& params) {
 
 std::optional<ParamError> validate(const Params& p, const std::string& sourceName) {
     auto fail = [&](const std::string& key, const std::string& why, const std::string& related = {}) {
-        return std::optional<ParamError>(ParamError{sourceName, 0, key, why, related});
+        return std::optional<ParamError>(paramError(sourceName, 0, key, why, related));
     };
     if (!(p.supplyVoltageV > 0))
         return fail("supplyVoltageV", "must be positive");

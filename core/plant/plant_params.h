@@ -6,6 +6,7 @@
 // drops in mm below the top platform (positive down), as in core/portable/delta_kinematics.h.
 #pragma once
 
+#include "core/base/error.h"
 #include "core/portable/delta_kinematics.h"
 
 #include <cstdint>
@@ -70,14 +71,11 @@ struct Params {
     static Params thesisPrototype();
 };
 
-// A refused parameter file: where and why. Nothing is changed when this is returned.
-struct ParamError {
-    std::string file;
-    int line = 0; // 1-based; 0 when the whole file is concerned (cannot open)
-    std::string key;
-    std::string reason;
-    std::string relatedKey;      // a cross-field check: the other key involved (for the line number)
-    std::string message() const; // "file:line: key: reason"
+// A refused parameter file: where and why (core's Error: file, line, field = the key, why). Nothing
+// is changed when this is returned.
+struct ParamError : Error {
+    std::string relatedKey; // a cross-field check: the other key involved (for the line number)
+    std::string message() const { return toString(); } // "file:line: key: why"
 };
 
 // Reads a key=value file onto `params` (keys not in the file keep their value). '#' starts a
