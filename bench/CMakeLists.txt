@@ -18,10 +18,10 @@ if(benchmark_FOUND)
   set_target_properties(bench_gcode PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()
 
-# The simulated robot (core/plant, firmware/boards/host): real-time factor and --instant throughput; numbers in docs/deltasim.md.
-if(benchmark_FOUND AND TARGET delta_firmware_host)
+# The simulated robot (core/plant, firmware/sim): real-time factor and --instant throughput; numbers in docs/deltasim.md.
+if(benchmark_FOUND AND TARGET delta_sim)
   add_executable(bench_deltasim bench_deltasim.cpp)
-  target_link_libraries(bench_deltasim PRIVATE delta_firmware_host benchmark::benchmark)
+  target_link_libraries(bench_deltasim PRIVATE delta_sim benchmark::benchmark)
   delta_target_defaults(bench_deltasim)
   set_target_properties(bench_deltasim PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()

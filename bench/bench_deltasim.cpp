@@ -1,7 +1,7 @@
 // Speed of the simulated robot: plant integration, the whole firmware-on-plant loop (real-time factor), and --instant
 // move throughput; numbers in docs/deltasim.md.
 #include "core/plant/plant.h"
-#include "firmware/boards/host/simulated_robot.h"
+#include "firmware/sim/simulated_robot.h"
 
 #include <benchmark/benchmark.h>
 
@@ -27,7 +27,7 @@ void plantSecond(benchmark::State& state) {
 }
 BENCHMARK(plantSecond)->Unit(benchmark::kMillisecond);
 
-// One simulated second of firmware + host board + plant while homing (the runners moving).
+// One simulated second of firmware + simulator Hal + plant while homing (the runners moving).
 void robotSecondHoming(benchmark::State& state) {
     delta::sim::SimulatedRobot robot;
     robot.write("G28\n");

@@ -17,9 +17,10 @@ target_include_directories(delta_device PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(delta_device PUBLIC delta::core Qt6::Core Qt6::SerialPort)
 delta_target_defaults(delta_device)
 
-# The in-process simulated robot (firmware core + plant) when the host board library exists.
-if(TARGET delta_firmware_host)
+# The in-process simulated robot (firmware/sim: firmware core + plant) for the one transport that
+# runs it, SimTransport (RobotSession's in-process connection): nothing else in device/ uses it.
+if(TARGET delta_sim)
   target_sources(delta_device PRIVATE sim_transport.cpp)
-  target_link_libraries(delta_device PUBLIC delta_firmware_host)
+  target_link_libraries(delta_device PRIVATE delta_sim)
   target_compile_definitions(delta_device PUBLIC DELTA_HAVE_SIM_ROBOT=1)
 endif()

@@ -1,4 +1,4 @@
-// SimTransport: the in-process simulated robot (firmware core + plant of firmware/boards/host) behind the Transport
+// SimTransport: the in-process simulated robot (firmware core + plant of firmware/sim) behind the Transport
 // interface.
 //
 // A QTimer advances the simulation at wall-clock time (every tickMs, catching up on the time that
@@ -7,7 +7,7 @@
 #pragma once
 
 #include "device/transport.h"
-#include "firmware/boards/host/simulated_robot.h"
+#include "firmware/sim/simulated_robot.h"
 
 #include <QElapsedTimer>
 #include <QTimer>

@@ -20,9 +20,8 @@ target_compile_options(delta_firmware_core PRIVATE
   $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-exceptions -fno-rtti>)
 delta_target_defaults(delta_firmware_core)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/boards/host/CMakeLists.txt)
-  add_subdirectory(boards/host)
-endif()
+# The simulator (not a board): the core on the plant model, in process and as deltasim.
+add_subdirectory(sim)
 
 # Cross builds of the real boards and the simavr firmware-in-the-loop harness (firmware/boards/CMakeLists.txt).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/boards/CMakeLists.txt)

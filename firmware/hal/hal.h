@@ -1,6 +1,6 @@
 // The board interface the firmware core runs on; each entry says who calls it and from where.
 //
-// A board (boards/due, boards/mega2560, boards/host) implements Hal and drives the core:
+// A board (boards/due, boards/mega2560; the simulator, firmware/sim) implements Hal and drives the core:
 //   - its serial receive interrupt calls Firmware::onRxByte() for every byte      (ISR context)
 //   - its control timer calls Firmware::controlTick() at Hal::kControlRateHz       (ISR context)
 //   - its main loop calls Firmware::poll() as often as it can                      (main loop)

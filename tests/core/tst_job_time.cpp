@@ -1,10 +1,10 @@
 // JobTime (core/program/job_time.h) against the firmware itself: the same jobs run on the in-process simulated robot
-// (delta_firmware_host), and the time its planner takes is what JobTime predicts within 0.5 %.
+// (delta_sim), and the time its planner takes is what JobTime predicts within 0.5 %.
 #include "core/program/gcode_parser.h"
 #include "core/program/job_time.h"
-#include "firmware/boards/host/simulated_robot.h"
 #include "firmware/core/firmware.h"
 #include "firmware/core/settings.h"
+#include "firmware/sim/simulated_robot.h"
 
 #include <QtTest>
 

@@ -1,13 +1,13 @@
-# tests/firmware: the firmware core against a small test HAL, and on the host plant (delta_firmware_host) when present.
+# tests/firmware: the firmware core against a small test HAL, and on the host plant (delta_sim) when present.
 file(GLOB firmware_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tst_*.cpp)
 set(firmware_test_libs delta::firmware_core)
-if(TARGET delta_firmware_host)
-  list(APPEND firmware_test_libs delta_firmware_host)
+if(TARGET delta_sim)
+  list(APPEND firmware_test_libs delta_sim)
 endif()
 foreach(src ${firmware_tests})
   get_filename_component(name ${src} NAME_WE)
   # Tests that need the plant are named tst_plant_*.cpp and are skipped until the host library exists.
-  if(name MATCHES "^tst_plant_" AND NOT TARGET delta_firmware_host)
+  if(name MATCHES "^tst_plant_" AND NOT TARGET delta_sim)
     continue()
   endif()
   delta_add_qtest(${src} LIBS ${firmware_test_libs} LABELS firmware TIMEOUT 600)

@@ -4,7 +4,7 @@
 #include <functional>
 #include <string>
 
-#include "firmware/boards/host/simulated_robot.h"
+#include "firmware/sim/simulated_robot.h"
 
 namespace delta::fw::test {
 

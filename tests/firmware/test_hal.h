@@ -1,6 +1,6 @@
 // A small test board for the firmware core: an ideal first-order runner per column, NC switches, serial capture.
 //
-// Not the physical plant (that is core/plant behind firmware/boards/host): each runner's speed
+// Not the physical plant (that is core/plant behind firmware/sim): each runner's speed
 // follows the duty beyond a dead band with a 20 ms lag, enough to home, move and hit switches,
 // deterministic and fast. Faults: a broken switch wire, a dead encoder, a jammed runner.
 #pragma once

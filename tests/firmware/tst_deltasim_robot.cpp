@@ -1,7 +1,7 @@
-// The in-process simulated robot (delta_firmware_host): banner, serial pacing in simulated time, executed-line hook,
+// The in-process simulated robot (delta_sim): banner, serial pacing in simulated time, executed-line hook,
 // instant mode, faults, reset, determinism.
-#include "firmware/boards/host/simulated_robot.h"
 #include "firmware/core/firmware.h"
+#include "firmware/sim/simulated_robot.h"
 
 #include <QtTest>
 

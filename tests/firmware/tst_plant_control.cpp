@@ -11,7 +11,7 @@
 
 #include "core/portable/crc16.h"
 #include "core/portable/delta_kinematics.h"
-#include "firmware/boards/host/simulated_robot.h"
+#include "firmware/sim/simulated_robot.h"
 #include "plant_session.h"
 
 using delta::sim::SimulatedRobot;

@@ -15,8 +15,8 @@
 #include <functional>
 #include <string>
 
-#include "firmware/boards/host/simulated_robot.h"
 #include "firmware/core/firmware.h"
+#include "firmware/sim/simulated_robot.h"
 #include "plant_session.h"
 
 using delta::sim::SimulatedRobot;

@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "firmware/boards/host/simulated_robot.h"
 #include "firmware/core/firmware.h"
+#include "firmware/sim/simulated_robot.h"
 
 using delta::sim::SimConfig;
 using delta::sim::SimulatedRobot;

@@ -1,5 +1,5 @@
-// The simulated robot: firmware core + host board + plant, stepped in simulated time (see simulated_robot.h).
-#include "firmware/boards/host/simulated_robot.h"
+// The simulated robot: firmware core + simulator Hal + plant, stepped in simulated time (see simulated_robot.h).
+#include "firmware/sim/simulated_robot.h"
 
 #include "firmware/core/firmware.h"
 

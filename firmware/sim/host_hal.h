@@ -1,5 +1,5 @@
-// The host board: delta::fw::Hal implemented over the simulated plant, with simulated time, in-memory serial queues and
-// a settings file.
+// The simulator's Hal: delta::fw::Hal implemented over the simulated plant, with simulated time, in-memory serial
+// queues and a settings file.
 //
 // Single-threaded: the SimulatedRobot that owns it advances time and calls the firmware's
 // onRxByte / controlTick / poll in order, so enter/exitCritical have nothing to guard.

@@ -6,8 +6,8 @@
 //                 [--perturb SEED [--perturb-mm A]] [--dump-params FILE] [--settings FILE]
 //                 [--instant] [--fault KIND:COLUMN[@SECONDS]]... [--truth-log FILE]
 // See docs/deltasim.md.
-#include "firmware/boards/host/simulated_robot.h"
 #include "firmware/core/firmware.h"
+#include "firmware/sim/simulated_robot.h"
 
 #include <algorithm>
 #include <cerrno>

@@ -1,5 +1,5 @@
-// The host board's Hal over the plant (see host_hal.h).
-#include "firmware/boards/host/host_hal.h"
+// The simulator's Hal over the plant (see host_hal.h).
+#include "firmware/sim/host_hal.h"
 
 #include <algorithm>
 #include <cstring>

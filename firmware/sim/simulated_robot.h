@@ -1,5 +1,5 @@
-// The simulated robot in one object: the firmware core on the host board over the plant, driven in simulated time; no
-// threads.
+// The simulated robot in one object: the firmware core on the simulator's Hal over the plant, driven in simulated time;
+// no threads.
 //
 // Time advances only in advance(): the plant integrates at its sub-step (0.1 ms), the control
 // tick runs every 1 ms of simulated time, the main loop (poll) after every sub-step, and bytes
@@ -8,7 +8,7 @@
 #pragma once
 
 #include "core/plant/plant.h"
-#include "firmware/boards/host/host_hal.h"
+#include "firmware/sim/host_hal.h"
 
 #include <algorithm>
 #include <cstdint>
