@@ -19,6 +19,7 @@
 #include <deque>
 #include <fcntl.h>
 #include <fstream>
+#include <memory>
 #include <optional>
 #include <poll.h>
 #include <string>
@@ -420,16 +421,14 @@ void logExecReports(std::FILE* log, const uint8_t* data, size_t n, double t, std
     }
 }
 
-} // namespace
-
-int main(int argc, char** argv) {
-    Options opt = parseOptions(argc, argv);
-
-    delta::sim::SimConfig config;
+// The simulated robot's configuration from the options: plant parameter files (in order),
+// --perturb, --dump-params, the wire's pacing (wallWire for --instant --baud), settings, --instant.
+// False (its message printed) when a file cannot be read or written.
+bool configure(const Options& opt, delta::sim::SimConfig& config, std::optional<WallWire>& wallWire) {
     for (const Options::ParamFile& file : opt.paramFiles) {
         if (auto err = delta::plant::loadParams(file.path, config.params, file.geometryOnly)) {
             std::fprintf(stderr, "deltasim: %s\n", err->message().c_str());
-            return 1;
+            return false;
         }
     }
     if (opt.perturbSeed)
@@ -439,212 +438,280 @@ int main(int argc, char** argv) {
         dump << "# deltasim effective plant parameters\n" << delta::plant::formatParams(config.params);
         if (!dump) {
             std::fprintf(stderr, "deltasim: cannot write %s\n", opt.dumpParams.c_str());
-            return 1;
+            return false;
         }
     }
     // --instant --baud: the wire is paced in wall time by WallWire, the robot runs unpaced.
-    std::optional<WallWire> wallWire;
     if (opt.instant && opt.baud > 0)
         wallWire.emplace(opt.baud);
     config.hal.baud = wallWire ? 0 : opt.baud;
     config.hal.settingsPath = opt.settings;
     config.instantMotion = opt.instant;
+    return true;
+}
 
-    std::ofstream execLog;
+// --exec-log and --truth-log opened for writing; false (its message printed) when one cannot be.
+bool openLogs(const Options& opt, std::ofstream& execLog, std::FILE*& truthLog) {
     if (!opt.execLog.empty()) {
         execLog.open(opt.execLog, std::ios::trunc);
         if (!execLog) {
             std::fprintf(stderr, "deltasim: cannot write the exec log %s\n", opt.execLog.c_str());
-            return 1;
+            return false;
         }
     }
-
     // The plant's truth, for tests that check what the robot did (docs/deltasim.md, --truth-log).
-    std::FILE* truthLog = nullptr;
     if (!opt.truthLog.empty()) {
         truthLog = std::fopen(opt.truthLog.c_str(), "w");
         if (!truthLog) {
             std::fprintf(stderr, "deltasim: cannot write the truth log %s\n", opt.truthLog.c_str());
-            return 1;
+            return false;
         }
     }
-    constexpr double kTruthIntervalS = 0.005;
-    double nextTruthAt = 0;
+    return true;
+}
 
-    std::signal(SIGINT, onSignal);
-    std::signal(SIGTERM, onSignal);
-    std::signal(SIGPIPE, SIG_IGN);
-
-    std::unique_ptr<Endpoint> endpoint;
-    if (opt.pty) {
-        auto pty = std::make_unique<PtyEndpoint>();
-        if (!opt.link.empty()) {
-            struct stat st {};
-            if (lstat(opt.link.c_str(), &st) == 0) {
-                if (!S_ISLNK(st.st_mode)) {
-                    std::fprintf(stderr, "deltasim: --link %s exists and is not a symlink\n", opt.link.c_str());
-                    return 1;
-                }
-                unlink(opt.link.c_str());
+// The serial side: a new pty (its path printed on stdout, --link made a symlink to it) or
+// stdin/stdout; null (its message printed) when the link cannot be made.
+std::unique_ptr<Endpoint> openEndpoint(const Options& opt) {
+    if (!opt.pty)
+        return std::make_unique<StdioEndpoint>();
+    auto pty = std::make_unique<PtyEndpoint>();
+    if (!opt.link.empty()) {
+        struct stat st {};
+        if (lstat(opt.link.c_str(), &st) == 0) {
+            if (!S_ISLNK(st.st_mode)) {
+                std::fprintf(stderr, "deltasim: --link %s exists and is not a symlink\n", opt.link.c_str());
+                return nullptr;
             }
-            if (symlink(pty->path().c_str(), opt.link.c_str()) != 0) {
-                std::fprintf(stderr, "deltasim: cannot link %s: %s\n", opt.link.c_str(), std::strerror(errno));
-                return 1;
-            }
+            unlink(opt.link.c_str());
         }
-        std::printf("%s\n", pty->path().c_str());
-        std::fflush(stdout);
-        endpoint = std::move(pty);
-    } else {
-        endpoint = std::make_unique<StdioEndpoint>();
+        if (symlink(pty->path().c_str(), opt.link.c_str()) != 0) {
+            std::fprintf(stderr, "deltasim: cannot link %s: %s\n", opt.link.c_str(), std::strerror(errno));
+            return nullptr;
+        }
     }
+    std::printf("%s\n", pty->path().c_str());
+    std::fflush(stdout);
+    return pty;
+}
 
-    delta::sim::SimulatedRobot robot(config);
-    if (execLog.is_open())
-        robot.setExecutedLineHandler([&execLog](const std::string& line) { execLog << line << '\n' << std::flush; });
-
+// The serving loop: bytes from the endpoint to the robot (as many as the wire has room for),
+// timed faults, simulated time advanced (paced, flat out or warped), the robot's bytes back.
+class Server {
+public:
     using Clock = std::chrono::steady_clock;
-    auto wallStart = Clock::now();
-    double simStart = robot.timeS();
-    constexpr double kFastChunkS = 0.002; // --fast (and --instant while busy): simulated time per turn
+    Server(Options& opt, const delta::sim::SimConfig& config, Endpoint& endpoint, std::optional<WallWire>& wallWire,
+           std::FILE* truthLog)
+        : opt_(opt), robot_(config), endpoint_(endpoint), wallWire_(wallWire), truthLog_(truthLog) {}
+    delta::sim::SimulatedRobot& robot() { return robot_; }
+    void run();
+
+private:
+    void takeInput();
+    void injectFaults();
+    double nextStep(bool warp);
+    void advance(double step);
+    void passOutput();
+    bool finished() const;
+
+    static constexpr double kTruthIntervalS = 0.005;
+    static constexpr double kFastChunkS = 0.002; // --fast (and --instant while busy): simulated time per turn
     // --fast while the robot is idle (nothing received, planner empty, settled): the clock runs this
     // many times the wall clock instead of flat out. Flat out, an idle deltasim burnt a core and its
     // clock ran away (15 082 simulated seconds in one test), so its once-a-second M154 reports came
     // ~1000 times a wall second and flooded the link. Now (measured) ~17 simulated seconds a wall
     // second (each turn's 1 ms poll and the 20 ms chunk limit cap it below 50), 17 reports a second,
     // ~6 % of a core; dwells and timed faults still pass that much faster than real time.
-    constexpr double kFastIdleSpeed = 50.0;
-    bool paced = false;                  // the last turn followed the wall clock
-    constexpr double kMaxChunkS = 0.020; // real time: never more than this per turn
-    constexpr size_t kMaxPendingOut = 1 << 16;
-    std::vector<uint8_t> in, out, due; // due: --instant --baud, bytes the wall-paced wire delivered
-    std::string truthLine;             // --truth-log: the firmware's output line being assembled
-    std::optional<double> eofAt;       // stdin closed at this simulated time
-    double lastOutputAt = 0;
-    bool warnedLag = false;
+    static constexpr double kFastIdleSpeed = 50.0;
+    static constexpr double kMaxChunkS = 0.020; // real time: never more than this per turn
+    static constexpr size_t kMaxPendingOut = 1 << 16;
 
+    Options& opt_;
+    delta::sim::SimulatedRobot robot_;
+    Endpoint& endpoint_;
+    std::optional<WallWire>& wallWire_;
+    std::FILE* truthLog_;
+    double nextTruthAt_ = 0;
+    Clock::time_point wallStart_ = Clock::now();
+    double simStart_ = robot_.timeS();
+    bool paced_ = false;                  // the last turn followed the wall clock
+    std::vector<uint8_t> in_, out_, due_; // due: --instant --baud, bytes the wall-paced wire delivered
+    std::string truthLine_;               // --truth-log: the firmware's output line being assembled
+    std::optional<double> eofAt_;         // stdin closed at this simulated time
+    double lastOutputAt_ = 0;
+    bool warnedLag_ = false;
+};
+
+void Server::run() {
     while (!gStop) {
-        // Only as many bytes as the wire has room for (SimulatedRobot::kWireBufferBytes): the rest
-        // waits in the pty, so a flood holds the host back instead of filling deltasim's memory.
-        const size_t room = wallWire ? wallWire->roomToFirmware() : robot.writeRoom();
-        if (!endpoint->readAvailable(in, room > in.size() ? room - in.size() : 0) && !eofAt)
-            eofAt = robot.timeS();
-        if (wallWire) {
-            const auto now = Clock::now();
-            wallWire->toFirmware(in, now);
-            in.clear();
-            wallWire->dueToFirmware(now, due);
-        }
-        std::vector<uint8_t>& toRobot = wallWire ? due : in;
-        if (!toRobot.empty()) {
-            const size_t taken = robot.write(toRobot.data(), toRobot.size());
-            if (truthLog) {
-                for (size_t i = 0; i < taken; ++i)
-                    if (toRobot[i] >= 0x80) {
-                        std::fprintf(truthLog, "byte 0x%02x %.4f\n", toRobot[i], robot.timeS());
-                        writeTruth(truthLog, robot); // the state the byte finds
-                    }
-            }
-            toRobot.erase(toRobot.begin(), toRobot.begin() + static_cast<std::ptrdiff_t>(taken));
-        }
-
-        for (FaultPlan& f : opt.faults) {
-            if (!f.done && robot.timeS() >= f.atS) {
-                applyFault(robot, f);
-                f.done = true;
-            }
-        }
-
-        const bool warp = opt.instant && robot.busy();
-        const bool fastIdle = opt.speed == 0 && !robot.busy() && out.empty();
-        const double speed = fastIdle ? kFastIdleSpeed : opt.speed;
-        const bool pacedNow = speed > 0 && !warp;
-        if (pacedNow && !paced) { // from flat out (or a warp) to the wall clock: start from here
-            wallStart = Clock::now();
-            simStart = robot.timeS();
-        }
-        paced = pacedNow;
-        double step = kFastChunkS;
-        if (paced) {
-            const double wall = std::chrono::duration<double>(Clock::now() - wallStart).count();
-            double behind = simStart + wall * speed - robot.timeS();
-            if (behind > kMaxChunkS) {
-                // Starved of CPU: let simulated time lag instead of catching up in a burst, so
-                // that paced bytes never leave faster than their wire time.
-                if (behind > 0.5 && !warnedLag && !fastIdle) {
-                    std::fprintf(stderr, "deltasim: the simulation cannot keep up with --speed %g\n", opt.speed);
-                    warnedLag = true;
-                }
-                wallStart = Clock::now();
-                simStart = robot.timeS() + kMaxChunkS;
-                behind = kMaxChunkS;
-            }
-            step = std::max(behind, 0.0);
-        }
-        if (step > 0) {
-            if (truthLog) {
-                // In pieces of the log's interval, each piece's end logged.
-                double left = step;
-                while (left > 0) {
-                    const double piece = std::min(left, std::max(nextTruthAt - robot.timeS(), 1e-4));
-                    robot.advance(piece);
-                    left -= piece;
-                    // The firmware's executing-line reports, with the simulated time they left at.
-                    if (const size_t n = robot.available(); n > 0 && !wallWire) {
-                        const size_t before = out.size();
-                        out.resize(before + n);
-                        robot.read(out.data() + before, n);
-                        logExecReports(truthLog, out.data() + before, n, robot.timeS(), truthLine);
-                        lastOutputAt = robot.timeS();
-                    }
-                    if (robot.timeS() + 1e-9 >= nextTruthAt) {
-                        writeTruth(truthLog, robot);
-                        nextTruthAt = robot.timeS() + kTruthIntervalS;
-                    }
-                }
-                std::fflush(truthLog);
-            } else {
-                robot.advance(step);
-            }
-        }
+        takeInput();
+        injectFaults();
+        const bool warp = opt_.instant && robot_.busy();
+        const double step = nextStep(warp);
+        if (step > 0)
+            advance(step);
         if (warp) { // the clock jumped: real time continues from here
-            wallStart = Clock::now();
-            simStart = robot.timeS();
+            wallStart_ = Clock::now();
+            simStart_ = robot_.timeS();
         }
-
-        const size_t pending = robot.available();
-        if (pending > 0) {
-            if (wallWire) {
-                std::vector<uint8_t> produced(pending);
-                robot.read(produced.data(), pending);
-                wallWire->toHost(produced.data(), pending, Clock::now());
-            } else {
-                const size_t before = out.size();
-                out.resize(before + pending);
-                robot.read(out.data() + before, pending);
-            }
-            lastOutputAt = robot.timeS();
-        }
-        if (wallWire)
-            wallWire->dueToHost(Clock::now(), out);
-        endpoint->writeSome(out);
-        if (out.size() > kMaxPendingOut) // nobody reads: keep the newest, like an overrun
-            out.erase(out.begin(), out.end() - static_cast<std::ptrdiff_t>(kMaxPendingOut));
-
-        if (eofAt && in.empty() && due.empty() && robot.pendingToFirmware() == 0 && (!wallWire || wallWire->idle()) &&
-            robot.timeS() - std::max(*eofAt, lastOutputAt) > opt.exitAfterIdleS)
+        passOutput();
+        if (finished())
             break;
-
-        if (paced) {
-            pollfd p{endpoint->pollFd(), POLLIN, 0};
-            if (!out.empty())
+        if (paced_) {
+            pollfd p{endpoint_.pollFd(), POLLIN, 0};
+            if (!out_.empty())
                 p.events |= POLLOUT;
             poll(&p, 1, 1);
             if (p.revents & POLLHUP)
                 usleep(1000); // pty with no host: POLLHUP stays set; do not spin
         }
     }
-    endpoint->writeSome(out);
+    endpoint_.writeSome(out_);
+}
+
+void Server::takeInput() {
+    // Only as many bytes as the wire has room for (SimulatedRobot::kWireBufferBytes): the rest
+    // waits in the pty, so a flood holds the host back instead of filling deltasim's memory.
+    const size_t room = wallWire_ ? wallWire_->roomToFirmware() : robot_.writeRoom();
+    if (!endpoint_.readAvailable(in_, room > in_.size() ? room - in_.size() : 0) && !eofAt_)
+        eofAt_ = robot_.timeS();
+    if (wallWire_) {
+        const auto now = Clock::now();
+        wallWire_->toFirmware(in_, now);
+        in_.clear();
+        wallWire_->dueToFirmware(now, due_);
+    }
+    std::vector<uint8_t>& toRobot = wallWire_ ? due_ : in_;
+    if (toRobot.empty())
+        return;
+    const size_t taken = robot_.write(toRobot.data(), toRobot.size());
+    if (truthLog_) {
+        for (size_t i = 0; i < taken; ++i)
+            if (toRobot[i] >= 0x80) {
+                std::fprintf(truthLog_, "byte 0x%02x %.4f\n", toRobot[i], robot_.timeS());
+                writeTruth(truthLog_, robot_); // the state the byte finds
+            }
+    }
+    toRobot.erase(toRobot.begin(), toRobot.begin() + static_cast<std::ptrdiff_t>(taken));
+}
+
+void Server::injectFaults() {
+    for (FaultPlan& f : opt_.faults) {
+        if (!f.done && robot_.timeS() >= f.atS) {
+            applyFault(robot_, f);
+            f.done = true;
+        }
+    }
+}
+
+// The simulated time of this turn: flat out a chunk, paced what the wall clock says it is behind.
+double Server::nextStep(bool warp) {
+    const bool fastIdle = opt_.speed == 0 && !robot_.busy() && out_.empty();
+    const double speed = fastIdle ? kFastIdleSpeed : opt_.speed;
+    const bool pacedNow = speed > 0 && !warp;
+    if (pacedNow && !paced_) { // from flat out (or a warp) to the wall clock: start from here
+        wallStart_ = Clock::now();
+        simStart_ = robot_.timeS();
+    }
+    paced_ = pacedNow;
+    if (!paced_)
+        return kFastChunkS;
+    const double wall = std::chrono::duration<double>(Clock::now() - wallStart_).count();
+    double behind = simStart_ + wall * speed - robot_.timeS();
+    if (behind > kMaxChunkS) {
+        // Starved of CPU: let simulated time lag instead of catching up in a burst, so
+        // that paced bytes never leave faster than their wire time.
+        if (behind > 0.5 && !warnedLag_ && !fastIdle) {
+            std::fprintf(stderr, "deltasim: the simulation cannot keep up with --speed %g\n", opt_.speed);
+            warnedLag_ = true;
+        }
+        wallStart_ = Clock::now();
+        simStart_ = robot_.timeS() + kMaxChunkS;
+        behind = kMaxChunkS;
+    }
+    return std::max(behind, 0.0);
+}
+
+void Server::advance(double step) {
+    if (!truthLog_) {
+        robot_.advance(step);
+        return;
+    }
+    // In pieces of the log's interval, each piece's end logged.
+    double left = step;
+    while (left > 0) {
+        const double piece = std::min(left, std::max(nextTruthAt_ - robot_.timeS(), 1e-4));
+        robot_.advance(piece);
+        left -= piece;
+        // The firmware's executing-line reports, with the simulated time they left at.
+        if (const size_t n = robot_.available(); n > 0 && !wallWire_) {
+            const size_t before = out_.size();
+            out_.resize(before + n);
+            robot_.read(out_.data() + before, n);
+            logExecReports(truthLog_, out_.data() + before, n, robot_.timeS(), truthLine_);
+            lastOutputAt_ = robot_.timeS();
+        }
+        if (robot_.timeS() + 1e-9 >= nextTruthAt_) {
+            writeTruth(truthLog_, robot_);
+            nextTruthAt_ = robot_.timeS() + kTruthIntervalS;
+        }
+    }
+    std::fflush(truthLog_);
+}
+
+void Server::passOutput() {
+    const size_t pending = robot_.available();
+    if (pending > 0) {
+        if (wallWire_) {
+            std::vector<uint8_t> produced(pending);
+            robot_.read(produced.data(), pending);
+            wallWire_->toHost(produced.data(), pending, Clock::now());
+        } else {
+            const size_t before = out_.size();
+            out_.resize(before + pending);
+            robot_.read(out_.data() + before, pending);
+        }
+        lastOutputAt_ = robot_.timeS();
+    }
+    if (wallWire_)
+        wallWire_->dueToHost(Clock::now(), out_);
+    endpoint_.writeSome(out_);
+    if (out_.size() > kMaxPendingOut) // nobody reads: keep the newest, like an overrun
+        out_.erase(out_.begin(), out_.end() - static_cast<std::ptrdiff_t>(kMaxPendingOut));
+}
+
+// Stdin mode: its end read, everything delivered, and the firmware silent for exitAfterIdleS.
+bool Server::finished() const {
+    return eofAt_ && in_.empty() && due_.empty() && robot_.pendingToFirmware() == 0 &&
+           (!wallWire_ || wallWire_->idle()) && robot_.timeS() - std::max(*eofAt_, lastOutputAt_) > opt_.exitAfterIdleS;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    Options opt = parseOptions(argc, argv);
+    delta::sim::SimConfig config;
+    std::optional<WallWire> wallWire;
+    if (!configure(opt, config, wallWire))
+        return 1;
+    std::ofstream execLog;
+    std::FILE* truthLog = nullptr;
+    if (!openLogs(opt, execLog, truthLog))
+        return 1;
+
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    std::signal(SIGPIPE, SIG_IGN);
+
+    std::unique_ptr<Endpoint> endpoint = openEndpoint(opt);
+    if (!endpoint)
+        return 1;
+    Server server(opt, config, *endpoint, wallWire, truthLog);
+    if (execLog.is_open())
+        server.robot().setExecutedLineHandler([&execLog](const std::string& line) {
+            execLog << line << '\n' << std::flush;
+        });
+    server.run();
     if (truthLog)
         std::fclose(truthLog);
 

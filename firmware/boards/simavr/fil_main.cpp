@@ -76,17 +76,14 @@ void writeProfile(const delta::fil::MegaRig& rig, const std::string& path) {
         out << std::hex << pc << std::dec << " " << n << "\n";
 }
 
-} // namespace
-
-// simavr 1.6 never frees what elf_read_firmware allocates; not this program's leak to report.
-extern "C" const char* __asan_default_options() {
-    return "detect_leaks=0";
-}
-
-int main(int argc, char** argv) {
+struct Options {
     std::string elf = DELTA_MEGA_ELF, plantFile, link, statsFile, profileFile;
     double maxSimS = 0, maxWallS = 0;
     bool realtime = false, waveforms = false;
+};
+
+// The command line into `o`: -1 to go on, else the exit code (help 0, a bad option usage's).
+int parseOptions(int argc, char** argv, Options& o) {
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         auto value = [&](const char* name) -> const char* {
@@ -97,56 +94,34 @@ int main(int argc, char** argv) {
             return argv[++i];
         };
         if (a == "--elf")
-            elf = value("--elf");
+            o.elf = value("--elf");
         else if (a == "--plant")
-            plantFile = value("--plant");
+            o.plantFile = value("--plant");
         else if (a == "--link")
-            link = value("--link");
+            o.link = value("--link");
         else if (a == "--max-sim-s")
-            maxSimS = std::atof(value("--max-sim-s"));
+            o.maxSimS = std::atof(value("--max-sim-s"));
         else if (a == "--max-wall-s")
-            maxWallS = std::atof(value("--max-wall-s"));
+            o.maxWallS = std::atof(value("--max-wall-s"));
         else if (a == "--stats")
-            statsFile = value("--stats");
+            o.statsFile = value("--stats");
         else if (a == "--profile")
-            profileFile = value("--profile");
+            o.profileFile = value("--profile");
         else if (a == "--realtime")
-            realtime = true;
+            o.realtime = true;
         else if (a == "--waveforms")
-            waveforms = true;
+            o.waveforms = true;
         else if (a == "--help" || a == "-h")
             return usage("help"), 0;
         else
             return usage(("unknown option " + a).c_str());
     }
+    return -1;
+}
 
-    delta::plant::Params params = delta::plant::Params::thesisPrototype();
-    if (!plantFile.empty()) {
-        if (auto err = delta::plant::loadParams(plantFile, params)) {
-            std::fprintf(stderr, "delta-fil-mega: %s\n", err->message().c_str());
-            return 2;
-        }
-    }
-
-    delta::fil::MegaRig rig(params, elf);
-    if (!rig.ok()) {
-        std::fprintf(stderr, "delta-fil-mega: %s\n", rig.error().c_str());
-        return 1;
-    }
-    if (!profileFile.empty())
-        rig.enableTickProfile();
-    std::signal(SIGTERM, onSignal);
-    std::signal(SIGINT, onSignal);
-    std::signal(SIGPIPE, SIG_IGN);
-    std::signal(SIGUSR1, onUsr1); // start a new measurement window (tick statistics)
-    std::signal(SIGUSR2, onUsr2); // write --stats now
-
-    const std::string pty = rig.openPty(link);
-    std::printf("pty: %s\n", pty.c_str());
-    if (!link.empty())
-        std::printf("link: %s\n", link.c_str());
-    std::fflush(stdout);
-
+// Runs the rig 1 ms of emulated time at a turn until a signal, a limit or the firmware's stop;
+// writes the statistics and profile at the end. The exit code (1: the firmware stopped).
+int serve(delta::fil::MegaRig& rig, const Options& o) {
     const auto start = std::chrono::steady_clock::now();
     auto wallS = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
     const uint64_t slice = rig.frequencyHz() / 1000; // 1 ms of emulated time
@@ -164,22 +139,22 @@ int main(int argc, char** argv) {
         }
         if (g_writeStats) {
             g_writeStats = 0;
-            if (!statsFile.empty())
-                writeStats(rig, statsFile, wallS());
-            if (!profileFile.empty())
-                writeProfile(rig, profileFile);
+            if (!o.statsFile.empty())
+                writeStats(rig, o.statsFile, wallS());
+            if (!o.profileFile.empty())
+                writeProfile(rig, o.profileFile);
         }
         const double simS = rig.simTimeS();
-        if (maxSimS > 0 && simS >= maxSimS)
+        if (o.maxSimS > 0 && simS >= o.maxSimS)
             break;
         if ((rig.cycle() / slice) % 64 == 0) {
             const double w = wallS();
-            if (maxWallS > 0 && w >= maxWallS)
+            if (o.maxWallS > 0 && w >= o.maxWallS)
                 break;
-            if (realtime && simS > w)
+            if (o.realtime && simS > w)
                 std::this_thread::sleep_for(std::chrono::duration<double>(simS - w));
         }
-        if (waveforms && simS >= nextWaveformS) {
+        if (o.waveforms && simS >= nextWaveformS) {
             nextWaveformS += 1.0;
             std::fprintf(stderr, "t=%.1f servo high %llu period %llu cycles; pwm A high %llu period %llu\n", simS,
                          static_cast<unsigned long long>(rig.servoPin().lastHighCycles),
@@ -188,9 +163,50 @@ int main(int argc, char** argv) {
                          static_cast<unsigned long long>(rig.pwmPin(0).lastPeriodCycles));
         }
     }
-    if (!statsFile.empty())
-        writeStats(rig, statsFile, wallS());
-    if (!profileFile.empty())
-        writeProfile(rig, profileFile);
-    return rc; // ~MegaRig removes the link; the pty thread ends with the process
+    if (!o.statsFile.empty())
+        writeStats(rig, o.statsFile, wallS());
+    if (!o.profileFile.empty())
+        writeProfile(rig, o.profileFile);
+    return rc;
+}
+
+} // namespace
+
+// simavr 1.6 never frees what elf_read_firmware allocates; not this program's leak to report.
+extern "C" const char* __asan_default_options() {
+    return "detect_leaks=0";
+}
+
+int main(int argc, char** argv) {
+    Options o;
+    if (const int rc = parseOptions(argc, argv, o); rc >= 0)
+        return rc;
+
+    delta::plant::Params params = delta::plant::Params::thesisPrototype();
+    if (!o.plantFile.empty()) {
+        if (auto err = delta::plant::loadParams(o.plantFile, params)) {
+            std::fprintf(stderr, "delta-fil-mega: %s\n", err->message().c_str());
+            return 2;
+        }
+    }
+
+    delta::fil::MegaRig rig(params, o.elf);
+    if (!rig.ok()) {
+        std::fprintf(stderr, "delta-fil-mega: %s\n", rig.error().c_str());
+        return 1;
+    }
+    if (!o.profileFile.empty())
+        rig.enableTickProfile();
+    std::signal(SIGTERM, onSignal);
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGPIPE, SIG_IGN);
+    std::signal(SIGUSR1, onUsr1); // start a new measurement window (tick statistics)
+    std::signal(SIGUSR2, onUsr2); // write --stats now
+
+    const std::string pty = rig.openPty(o.link);
+    std::printf("pty: %s\n", pty.c_str());
+    if (!o.link.empty())
+        std::printf("link: %s\n", o.link.c_str());
+    std::fflush(stdout);
+    return serve(rig, o); // ~MegaRig removes the link; the pty thread ends with the process
 }
