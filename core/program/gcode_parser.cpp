@@ -873,6 +873,18 @@ void GcodeParser::emitArc(const Block& b, bool clockwise, const Eigen::Vector3d&
     pos_ = t;
 }
 
+namespace {
+// The end of the input: the parser's last line, its program and errors.
+GcodeParse finishParse(GcodeParser& parser) {
+    parser.finish();
+    GcodeParse out;
+    out.program = parser.drain();
+    out.errors = parser.errors();
+    out.errorCount = parser.errorCount();
+    return out;
+}
+} // namespace
+
 GcodeParse parseGcode(std::istream& in, const GcodeOptions& options) {
     GcodeParser parser(options);
     std::string buffer(1 << 16, '\0');
@@ -883,23 +895,13 @@ GcodeParse parseGcode(std::istream& in, const GcodeOptions& options) {
             break;
         parser.feed(std::string_view(buffer.data(), static_cast<std::size_t>(got)));
     }
-    parser.finish();
-    GcodeParse out;
-    out.program = parser.drain();
-    out.errors = parser.errors();
-    out.errorCount = parser.errorCount();
-    return out;
+    return finishParse(parser);
 }
 
 GcodeParse parseGcode(std::string_view text, const GcodeOptions& options) {
     GcodeParser parser(options);
     parser.feed(text);
-    parser.finish();
-    GcodeParse out;
-    out.program = parser.drain();
-    out.errors = parser.errors();
-    out.errorCount = parser.errorCount();
-    return out;
+    return finishParse(parser);
 }
 
 GcodeParse parseGcodeFile(const std::string& path, const GcodeOptions& options) {

@@ -147,22 +147,21 @@ Program generatePickPlace(const PickPlaceJob& job, const Eigen::Vector3d& startM
     p.steps.push_back(Step::gripper(false, o.servo, o.releaseAngleDeg));
     p.steps.push_back(Step::dwell(o.dwellS));
     const Eigen::Vector3d up(0, 0, o.approachHeightMm);
+    // Travel above the point, approach, grip or release, dwell, back up.
+    auto visit = [&](const Eigen::Vector3d& at, bool grip, double angleDeg, const char* comment) {
+        p.steps.push_back(Step::move(at + up, o.travelFeedMmPerS, true));
+        p.steps.push_back(Step::move(at, o.approachFeedMmPerS, false));
+        p.addComment(comment);
+        p.steps.push_back(Step::gripper(grip, o.servo, angleDeg));
+        p.steps.push_back(Step::dwell(o.dwellS));
+        p.steps.push_back(Step::move(at + up, o.approachFeedMmPerS, false));
+    };
     for (std::size_t i = 0; i < job.items.size(); ++i) {
         const PickPlaceItem& item = job.items[i];
         const std::string label = item.label.empty() ? "object " + std::to_string(i + 1) : item.label;
         p.addComment(label + ": pick at " + point(item.pickMm) + ", place at " + point(item.placeMm));
-        p.steps.push_back(Step::move(item.pickMm + up, o.travelFeedMmPerS, true));
-        p.steps.push_back(Step::move(item.pickMm, o.approachFeedMmPerS, false));
-        p.addComment("grip (thesis commandType 2)");
-        p.steps.push_back(Step::gripper(true, o.servo, o.gripAngleDeg));
-        p.steps.push_back(Step::dwell(o.dwellS));
-        p.steps.push_back(Step::move(item.pickMm + up, o.approachFeedMmPerS, false));
-        p.steps.push_back(Step::move(item.placeMm + up, o.travelFeedMmPerS, true));
-        p.steps.push_back(Step::move(item.placeMm, o.approachFeedMmPerS, false));
-        p.addComment("release (thesis commandType 3)");
-        p.steps.push_back(Step::gripper(false, o.servo, o.releaseAngleDeg));
-        p.steps.push_back(Step::dwell(o.dwellS));
-        p.steps.push_back(Step::move(item.placeMm + up, o.approachFeedMmPerS, false));
+        visit(item.pickMm, true, o.gripAngleDeg, "grip (thesis commandType 2)");
+        visit(item.placeMm, false, o.releaseAngleDeg, "release (thesis commandType 3)");
     }
     return p;
 }

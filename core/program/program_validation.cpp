@@ -15,6 +15,15 @@ std::string point(const Eigen::Vector3d& p) {
 std::string linePrefix(const Step& s, std::size_t index) {
     return s.line ? "line " + std::to_string(s.line) + ": " : "step " + std::to_string(index + 1) + ": ";
 }
+
+// A problem of step `index`: its place and the message after the line prefix.
+MoveIssue stepIssue(const Step& s, std::size_t index, const std::string& what) {
+    MoveIssue issue;
+    issue.stepIndex = index;
+    issue.line = s.line;
+    issue.message = linePrefix(s, index) + what;
+    return issue;
+}
 } // namespace
 
 std::string ProgramValidation::text() const {
@@ -54,19 +63,11 @@ ProgramValidation validateProgram(const Program& program, const RobotProfile& pr
         }
         if ((s.kind == StepKind::GripperClose || s.kind == StepKind::GripperOpen) &&
             !(s.angleDeg >= 0 && s.angleDeg <= 180)) {
-            MoveIssue issue;
-            issue.stepIndex = i;
-            issue.line = s.line;
-            issue.message = linePrefix(s, i) + "servo angle " + formatNumber(s.angleDeg) + " deg is outside 0..180";
-            out.issues.push_back(issue);
+            out.issues.push_back(stepIssue(s, i, "servo angle " + formatNumber(s.angleDeg) + " deg is outside 0..180"));
             continue;
         }
         if (s.kind == StepKind::Dwell && !(s.dwellS >= 0)) {
-            MoveIssue issue;
-            issue.stepIndex = i;
-            issue.line = s.line;
-            issue.message = linePrefix(s, i) + "dwell of " + formatNumber(s.dwellS) + " s is negative";
-            out.issues.push_back(issue);
+            out.issues.push_back(stepIssue(s, i, "dwell of " + formatNumber(s.dwellS) + " s is negative"));
             continue;
         }
         if (!s.isMove())
@@ -74,15 +75,13 @@ ProgramValidation validateProgram(const Program& program, const RobotProfile& pr
         ++out.movesChecked;
         const SegmentCheck c = k.checkSegment(at, s.target);
         if (!c.ok) {
-            MoveIssue issue;
-            issue.stepIndex = i;
-            issue.line = s.line;
+            MoveIssue issue =
+                stepIssue(s, i, stepKindName(s.kind) + std::string(" to ") + point(s.target) + ": " + c.message);
             issue.fromMm = at;
             issue.toMm = s.target;
             issue.firstBadPointMm = c.point;
             issue.reach = c.reach;
             issue.column = c.column;
-            issue.message = linePrefix(s, i) + stepKindName(s.kind) + " to " + point(s.target) + ": " + c.message;
             out.issues.push_back(issue);
         }
         at = s.target;
