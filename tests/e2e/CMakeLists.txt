@@ -1,5 +1,5 @@
 # End-to-end tests: deltasim on a real pty, a real QSerialPort, the whole device layer; and a
-# fault-injecting pty proxy between them.
+# fault-injecting pty proxy between them (tests/support).
 if(NOT TARGET deltasim)
   return()
 endif()
@@ -7,7 +7,6 @@ file(GLOB e2e_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tst_*.cpp)
 foreach(src ${e2e_tests})
   get_filename_component(name ${src} NAME_WE)
   delta_add_qtest(${src} LIBS delta::device delta_test_support TIMEOUT 240 LABELS pty)
-  target_sources(e2e_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/pty_fault_proxy.cpp)
   if(TARGET deltactl)
     target_compile_definitions(e2e_${name} PRIVATE DELTACTL_PATH="$<TARGET_FILE:deltactl>")
     add_dependencies(e2e_${name} deltactl)

@@ -181,6 +181,18 @@ struct HostLog {
     std::vector<JobProgress> progress;
     std::vector<std::size_t> reportsBefore; // per progress: the reports the host had then
     std::vector<bool> finished;             // per progress: the job had ended (M400's ok)
+
+    // Records the robot's reports to `session` and each progress update of `streamer`; `seeEnd`: whether the job
+    // had ended is taken from the streamer (else recorded as not ended).
+    void listen(QObject* context, RobotSession& session, const JobStreamer& streamer, bool seeEnd) {
+        QObject::connect(&session, &RobotSession::executionReported, context,
+                         [this](const ExecReport& r) { reports.push_back(r); });
+        QObject::connect(&streamer, &JobStreamer::progressed, context, [this, &streamer, seeEnd](const JobProgress& p) {
+            progress.push_back(p);
+            reportsBefore.push_back(reports.size());
+            finished.push_back(seeEnd && streamer.state() == JobStreamer::State::Done);
+        });
+    }
 };
 
 struct Run {
@@ -300,14 +312,8 @@ class TstExecProgressE2e : public QObject {
         const Run run = prepare(job, robot.session.profile());
         QVERIFY(run.moves.size() >= 5);
         HostLog host;
-        connect(&robot.session, &RobotSession::executionReported, this,
-                [&](const ExecReport& r) { host.reports.push_back(r); });
         JobStreamer streamer(&robot.session);
-        connect(&streamer, &JobStreamer::progressed, this, [&](const JobProgress& p) {
-            host.progress.push_back(p);
-            host.reportsBefore.push_back(host.reports.size());
-            host.finished.push_back(streamer.state() == JobStreamer::State::Done);
-        });
+        host.listen(this, robot.session, streamer, true);
         QSignalSpy done(&streamer, &JobStreamer::finished);
         QSignalSpy failed(&streamer, &JobStreamer::failed);
         const Result r = streamer.runFile(job);
@@ -374,14 +380,8 @@ private slots:
         const QString truthPath = robot.sim.truthLogPath();
         const Run run = prepare(kDrawingJob, robot.session.profile());
         HostLog host;
-        connect(&robot.session, &RobotSession::executionReported, this,
-                [&](const ExecReport& r) { host.reports.push_back(r); });
         JobStreamer streamer(&robot.session);
-        connect(&streamer, &JobStreamer::progressed, this, [&](const JobProgress& p) {
-            host.progress.push_back(p);
-            host.reportsBefore.push_back(host.reports.size());
-            host.finished.push_back(false);
-        });
+        host.listen(this, robot.session, streamer, false);
         QSignalSpy failed(&streamer, &JobStreamer::failed);
         QSignalSpy aborted(&streamer, &JobStreamer::aborted);
         QVERIFY(streamer.runFile(kDrawingJob));

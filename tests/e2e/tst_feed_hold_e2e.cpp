@@ -232,6 +232,13 @@ bool waitForDrawing(const DeltasimProcess& sim, Truth& tr, const QString& afterL
     });
 }
 
+// Starts `deltactl run` of the drawing job on `sim`, its stdout and stderr merged.
+bool runDrawing(DeltactlProcess& deltactl, const DeltasimProcess& sim) {
+    deltactl.process.setProcessChannelMode(QProcess::MergedChannels);
+    deltactl.start({QStringLiteral("run"), QStringLiteral("--port"), sim.linkPath(), kDrawingJob});
+    return deltactl.process.waitForStarted(5000);
+}
+
 // Waits until the truth log reaches simulated time t.
 bool waitForSimTime(Truth& tr, double t) {
     return waitSimulated(tr, std::max(0.0, t - tr.lastTime()) + 1.0, [&] { return tr.lastTime() >= t; });
@@ -479,7 +486,6 @@ private slots:
         QVERIFY2(sim.start(kAt20x, &error, kWithTruth), qPrintable(error));
         DeltactlProcess deltactl(sim.dirPath()); // deltactl's job records: this test's own
         QProcess& ctl = deltactl.process;
-        ctl.setProcessChannelMode(QProcess::MergedChannels);
         ctl.setChildProcessModifier([orphaned] {
             if (orphaned)
                 ::setsid();
@@ -488,8 +494,7 @@ private slots:
         });
         QString output;
         connect(&ctl, &QProcess::readyRead, this, [&] { output += QString::fromLocal8Bit(ctl.readAll()); });
-        deltactl.start({QStringLiteral("run"), QStringLiteral("--port"), sim.linkPath(), kDrawingJob});
-        QVERIFY(ctl.waitForStarted(5000));
+        QVERIFY(runDrawing(deltactl, sim));
         const pid_t pid = pid_t(ctl.processId());
         QVERIFY(waitForDrawing(sim, tr, QStringLiteral("G1 X30 F1200")));
         ::kill(-pid, SIGTSTP); // to the job's process group, as the terminal's Ctrl-Z
@@ -581,9 +586,7 @@ private slots:
         QVERIFY2(sim.start(kAt20x, &error, kWithTruth), qPrintable(error));
         DeltactlProcess deltactl(sim.dirPath()); // deltactl's job records: this test's own
         QProcess& ctl = deltactl.process;
-        ctl.setProcessChannelMode(QProcess::MergedChannels);
-        deltactl.start({QStringLiteral("run"), QStringLiteral("--port"), sim.linkPath(), kDrawingJob});
-        QVERIFY(ctl.waitForStarted(5000));
+        QVERIFY(runDrawing(deltactl, sim));
         QVERIFY(waitForDrawing(sim, tr, QStringLiteral("G1 X30 F1200")));
         ::kill(pid_t(ctl.processId()), SIGINT);
         QVERIFY(waitSimulated(tr, 10.0, [&] { return ctl.state() == QProcess::NotRunning; }));

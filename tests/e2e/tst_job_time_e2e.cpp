@@ -1,7 +1,7 @@
 // End-to-end: the job time estimated before a job starts (JobTime with the limits the session read from the firmware)
 // against the time the simulated robot took (deltasim's truth log, simulated time), for the two thesis jobs and a 2
 // 000-move job, over a real pty.
-#include "deltasim_process.h"
+#include "sim_session.h"
 
 #include "device/job_streamer.h"
 #include "device/robot_session.h"
@@ -87,17 +87,14 @@ class TstJobTimeE2e : public QObject {
 private slots:
     void initTestCase() {
         QString error;
-        QVERIFY2(sim_.start({QStringLiteral("--speed"), kSpeed, QStringLiteral("--truth-log"), truthLog()}, &error),
+        QVERIFY2(robot_.start({QStringLiteral("--speed"), kSpeed}, &error, DeltasimProcess::Logs::ExecutedAndTruth, -1),
                  qPrintable(error));
-        QSignalSpy up(&session_, &RobotSession::connected);
-        QVERIFY(session_.connectTo(sim_.linkPath()));
-        QVERIFY(up.wait(8000) || up.count() == 1);
-        QTRY_VERIFY_WITH_TIMEOUT(!session_.machineMotionPending(), 10000);
-        QVERIFY2(session_.machineMotion().has_value(), qPrintable(session_.machineMotionUnknown()));
+        QTRY_VERIFY_WITH_TIMEOUT(!robot_.session.machineMotionPending(), 10000);
+        QVERIFY2(robot_.session.machineMotion().has_value(), qPrintable(robot_.session.machineMotionUnknown()));
         // Homed before the jobs, so that a job's own G28 starts (and ends) at home: the commanded
         // point does not change during it, and the first change is the job's first move.
-        QVERIFY(session_.home());
-        QTRY_VERIFY_WITH_TIMEOUT(session_.state() == RobotState::Idle && session_.positionKnown(), 120000);
+        QVERIFY(robot_.session.home());
+        QTRY_VERIFY_WITH_TIMEOUT(robot_.session.state() == RobotState::Idle && robot_.session.positionKnown(), 120000);
     }
 
     void thesisDrawing() { measure(QStringLiteral(DELTA_JOBS_DIR "/thesis-drawing.gcode"), {}, 1); }
@@ -105,7 +102,7 @@ private slots:
     void twoThousandMoves() { measure({}, spiralJob(), 0); }
 
 private:
-    QString truthLog() const { return dir_.filePath(QStringLiteral("truth.log")); }
+    QString truthLog() const { return robot_.sim.truthLogPath(); }
 
     void measure(const QString& file, QByteArray text, quint64 homings) {
         if (!file.isEmpty()) {
@@ -120,7 +117,7 @@ private:
             f.write(text);
         }
         const qint64 from = QFileInfo(truthLog()).size();
-        JobStreamer streamer(&session_);
+        JobStreamer streamer(&robot_.session);
         QSignalSpy done(&streamer, &JobStreamer::finished);
         QSignalSpy failed(&streamer, &JobStreamer::failed);
         bool etaAlwaysKnown = true;
@@ -162,8 +159,7 @@ private:
     }
 
     QTemporaryDir dir_;
-    DeltasimProcess sim_;
-    RobotSession session_{RobotProfile::thesisPrototype()};
+    SimSession robot_;
 };
 
 QTEST_GUILESS_MAIN(TstJobTimeE2e)

@@ -2,8 +2,9 @@
 // checked with a plain sender on deltasim's pty; a killed `deltactl run`, or one cut off by an unplugged or silent
 // link, resumed with --resume runs every job line once.
 #include "circle_job.h"
-#include "deltasim_process.h"
+#include "deltactl_process.h"
 #include "pty_fault_proxy.h"
+#include "sim_session.h"
 
 #include "device/frame.h"
 #include "device/job_streamer.h"
@@ -27,13 +28,6 @@ using namespace delta;
 using namespace delta::device;
 
 namespace {
-
-bool connectSession(RobotSession& s, const QString& port) {
-    QSignalSpy up(&s, &RobotSession::connected);
-    if (!s.connectTo(port))
-        return false;
-    return up.wait(8000) || up.count() == 1;
-}
 
 // A plain sender (what socat or Printrun does): raw pty, bare lines, reads whole lines.
 class PlainSender {
@@ -97,28 +91,6 @@ double envNumber(const char* name, double fallback) {
     const double v = qEnvironmentVariable(name).toDouble(&ok);
     return ok ? v : fallback;
 }
-
-#ifdef DELTACTL_PATH
-struct Deltactl {
-    QProcess process;
-    explicit Deltactl(const QString& stateDir) {
-        QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
-        env.insert(QStringLiteral("XDG_STATE_HOME"), stateDir);
-        process.setProcessEnvironment(env);
-    }
-    void start(const QStringList& args) { process.start(QStringLiteral(DELTACTL_PATH), args); }
-    // Runs to the end; the exit code, or -1 when it did not end within ms.
-    int run(const QStringList& args, int ms) {
-        start(args);
-        if (!process.waitForFinished(ms))
-            return -1;
-        return process.exitStatus() == QProcess::NormalExit ? process.exitCode() : -2;
-    }
-    QString output() {
-        return QString::fromLocal8Bit(process.readAllStandardOutput() + process.readAllStandardError());
-    }
-};
-#endif
 
 } // namespace
 
@@ -299,7 +271,7 @@ private slots:
         const QString state = dir.filePath(QStringLiteral("state"));
         const QStringList port{QStringLiteral("--port"), sim.linkPath()};
         {
-            Deltactl first(state);
+            DeltactlProcess first(state);
             first.start(QStringList{QStringLiteral("run"), path} + port);
             QVERIFY(first.process.waitForStarted(5000));
             QTRY_VERIFY_WITH_TIMEOUT(jobLinesOf(sim.executedLines()).size() >= 1000, 60000);
@@ -311,13 +283,13 @@ private slots:
         QVERIFY(QFile::exists(state + QStringLiteral("/deltastudio/jobs")));
 
         // A plain run of the same file is refused while the interrupted one is recorded.
-        Deltactl plain(state);
+        DeltactlProcess plain(state);
         QCOMPARE(plain.run(QStringList{QStringLiteral("run"), path} + port, 30000), 5);
         const QString refusal = plain.output();
         QVERIFY2(refusal.contains(QLatin1String("--resume")) && refusal.contains(QLatin1String("nothing sent")),
                  qPrintable(refusal));
 
-        Deltactl resume(state);
+        DeltactlProcess resume(state);
         const int code =
             resume.run(QStringList{QStringLiteral("run"), QStringLiteral("--resume"), path} + port, 120000);
         const QString said = resume.output();
@@ -329,7 +301,7 @@ private slots:
               qPrintable(said.section(QLatin1Char('\n'), 0, 0)));
 
         // The record is gone with the job done: nothing to resume.
-        Deltactl again(state);
+        DeltactlProcess again(state);
         QCOMPARE(again.run(QStringList{QStringLiteral("run"), QStringLiteral("--resume"), path} + port, 30000), 1);
         QVERIFY2(again.output().contains(QLatin1String("no interrupted run")), "resumed a finished job");
 #endif
@@ -408,7 +380,7 @@ private:
                 QTest::qWait(20);
             return p.state() == QProcess::NotRunning;
         };
-        Deltactl first(state);
+        DeltactlProcess first(state);
         first.start(QStringList{QStringLiteral("run"), path} + port);
         QVERIFY(first.process.waitForStarted(5000));
         QTRY_VERIFY_WITH_TIMEOUT(jobLinesOf(sim.executedLines()).size() >= after, 60000);
@@ -430,7 +402,7 @@ private:
         while (down.elapsed() < downMs)
             QTest::qWait(50);
         restore(proxy);
-        Deltactl resume(state);
+        DeltactlProcess resume(state);
         QElapsedTimer clock;
         clock.start();
         resume.start(QStringList{QStringLiteral("run"), QStringLiteral("--resume"), path} + port);

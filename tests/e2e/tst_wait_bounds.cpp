@@ -3,6 +3,7 @@
 // slower than planned (deltasim at a fifth of real time) — each with a message naming what did not
 // finish; and the same jog at real speed finishes within its bound.
 #include "circle_job.h"
+#include "deltactl_process.h"
 #include "deltasim_process.h"
 #include "pty_fault_proxy.h"
 
@@ -26,28 +27,11 @@ QStringList jobLinesOf(const QStringList& executed) {
     return out;
 }
 
-#ifdef DELTACTL_PATH
-struct Deltactl {
-    QProcess process;
-    explicit Deltactl(const QString& stateDir) {
-        QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
-        env.insert(QStringLiteral("XDG_STATE_HOME"), stateDir);
-        process.setProcessEnvironment(env);
-    }
-    void start(const QStringList& args) { process.start(QStringLiteral(DELTACTL_PATH), args); }
-    // Pumps the event loop (the proxy runs on it) until deltactl ends or ms pass.
-    bool finish(int ms) {
-        QElapsedTimer t;
-        t.start();
-        while (process.state() != QProcess::NotRunning && t.elapsed() < ms)
-            QTest::qWait(20);
-        return process.state() == QProcess::NotRunning;
-    }
-    QString output() {
-        return QString::fromLocal8Bit(process.readAllStandardOutput() + process.readAllStandardError());
-    }
-};
-#endif
+// deltactl jog of runner 0 by -10 mm at 1 mm/s on `sim`.
+QStringList jogRunner0(const DeltasimProcess& sim) {
+    return {QStringLiteral("jog"),    QStringLiteral("--runner"), QStringLiteral("0"),      QStringLiteral("-10"),
+            QStringLiteral("--feed"), QStringLiteral("1"),        QStringLiteral("--port"), sim.linkPath()};
+}
 
 } // namespace
 
@@ -78,7 +62,7 @@ private slots:
             QVERIFY(f.open(QIODevice::WriteOnly));
             f.write(job.join(QLatin1Char('\n')).toLatin1() + "\n");
         }
-        Deltactl run(dir.filePath(QStringLiteral("state")));
+        DeltactlProcess run(dir.filePath(QStringLiteral("state")));
         run.start({QStringLiteral("run"), path, QStringLiteral("--port"), link});
         QVERIFY(run.process.waitForStarted(5000));
         QTRY_VERIFY_WITH_TIMEOUT(jobLinesOf(sim.executedLines()).size() >= 300, 120000);
@@ -120,16 +104,8 @@ private slots:
         DeltasimProcess sim;
         QString error;
         QVERIFY2(sim.start({QStringLiteral("--speed"), QStringLiteral("0.2")}, &error), qPrintable(error));
-        Deltactl jog(sim.dirPath());
-        QElapsedTimer t;
-        t.start();
-        jog.start({QStringLiteral("jog"), QStringLiteral("--runner"), QStringLiteral("0"), QStringLiteral("-10"),
-                   QStringLiteral("--feed"), QStringLiteral("1"), QStringLiteral("--port"), sim.linkPath()});
-        const bool ended = jog.finish(30000 + 20000);
-        const double s = t.elapsed() / 1000.0;
-        const QString out = jog.output();
-        if (!ended)
-            jog.process.kill();
+        DeltactlProcess jog(sim.dirPath());
+        const auto [ended, s, out] = jog.runPumping(jogRunner0(sim), 30000 + 20000);
         QVERIFY2(ended, qPrintable(QStringLiteral("deltactl jog did not end within %1 s: %2").arg(s).arg(out)));
         QVERIFY2(jog.process.exitCode() == 1,
                  qPrintable(QStringLiteral("exit %1: %2").arg(jog.process.exitCode()).arg(out)));
@@ -149,19 +125,12 @@ private slots:
         DeltasimProcess sim;
         QString error;
         QVERIFY2(sim.start({}, &error), qPrintable(error));
-        Deltactl jog(sim.dirPath());
-        QElapsedTimer t;
-        t.start();
-        jog.start({QStringLiteral("jog"), QStringLiteral("--runner"), QStringLiteral("0"), QStringLiteral("-10"),
-                   QStringLiteral("--feed"), QStringLiteral("1"), QStringLiteral("--port"), sim.linkPath()});
-        const bool ended = jog.finish(30000 + 20000);
-        const QString out = jog.output();
-        if (!ended)
-            jog.process.kill();
+        DeltactlProcess jog(sim.dirPath());
+        const auto [ended, s, out] = jog.runPumping(jogRunner0(sim), 30000 + 20000);
         QVERIFY2(ended, qPrintable(out));
         QVERIFY2(jog.process.exitCode() == 0,
                  qPrintable(QStringLiteral("exit %1: %2").arg(jog.process.exitCode()).arg(out)));
-        qInfo("jog finished in %.1f s: %s", t.elapsed() / 1000.0, qPrintable(out.trimmed()));
+        qInfo("jog finished in %.1f s: %s", s, qPrintable(out.trimmed()));
 #endif
     }
 };

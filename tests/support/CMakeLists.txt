@@ -1,8 +1,9 @@
 # tests/support: what the e2e, fil, device and ui tests share. delta_test_support: deltasim on a pty
-# (DeltasimProcess), a RobotSession connected over it (SimSession, connectSession, settled, homeAndSettle) and deltactl
-# run as a user would (DeltactlProcess). delta_test_support_ui: the studio window on the in-process simulated robot.
+# (DeltasimProcess), a RobotSession connected over it (SimSession, connectSession, settled, homeAndSettle), a
+# fault-injecting pty proxy (PtyFaultProxy) and deltactl run as a user would (DeltactlProcess).
+# delta_test_support_ui: the studio window on the in-process simulated robot (StudioWindow).
 if(TARGET deltasim)
-  set(support_sources deltasim_process.cpp sim_session.cpp)
+  set(support_sources deltasim_process.cpp sim_session.cpp pty_fault_proxy.cpp)
   if(TARGET deltactl)
     list(APPEND support_sources deltactl_process.cpp)
   endif()

@@ -33,3 +33,15 @@ bool DeltactlProcess::finish(int ms) {
 QString DeltactlProcess::output() {
     return QString::fromLocal8Bit(process.readAllStandardOutput() + process.readAllStandardError());
 }
+
+DeltactlProcess::Outcome DeltactlProcess::runPumping(const QStringList& args, int ms) {
+    QElapsedTimer t;
+    t.start();
+    start(args);
+    const bool ended = finish(ms);
+    const double wallS = t.elapsed() / 1000.0;
+    const QString out = output();
+    if (!ended)
+        process.kill();
+    return {ended, wallS, out};
+}

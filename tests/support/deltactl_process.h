@@ -17,5 +17,13 @@ public:
     // Everything it wrote so far (stdout, then stderr).
     QString output();
 
+    struct Outcome {
+        bool ended;     // within the time given
+        double wallS;   // from its start until it ended or the time was up
+        QString output; // everything it wrote
+    };
+    // start(), then finish(ms); killed when it did not end.
+    Outcome runPumping(const QStringList& args, int ms);
+
     QProcess process;
 };
