@@ -689,7 +689,7 @@ Result JobStreamer::beginStreaming(std::unique_ptr<JobSource> source, const Eige
     // (M1107 S1) until the job ends (M1107 S0).
     haltArmed_ = session_->firmware().haltOnRefusal;
     if (haltArmed_)
-        session_->sendTracked(QStringLiteral("M1107 S1"));
+        session_->sendTracked(QStringLiteral(DELTA_PROTOCOL_M_HALT_ON_REFUSAL " S1"));
     // After M1107 S1, so that the count is the job's commands alone. A firmware that reports the
     // line it executes numbers it in this count: then the progress is the robot's (a tag of our
     // own when the caller gave none).
@@ -703,7 +703,7 @@ Result JobStreamer::beginStreaming(std::unique_ptr<JobSource> source, const Eige
         execConn_ = connect(session_, &RobotSession::executionReported, this, &JobStreamer::onExecuted);
     counting_ = jobTag_ != 0 && session_->firmware().jobLineCount;
     if (counting_)
-        session_->sendTracked(QStringLiteral("M1108 S1 T%1").arg(jobTag_));
+        session_->sendTracked(QStringLiteral(DELTA_PROTOCOL_M_JOB_LINE_COUNT " S1 T%1").arg(jobTag_));
     jobTag_ = 0; // both for one job
     skip_ = skipCommands_;
     skipCommands_ = 0;
@@ -717,13 +717,13 @@ void JobStreamer::disarmHalt() {
     if (counting_) { // first: the lines after it are no job's
         counting_ = false;
         if (session_->protocol() && session_->protocol()->state() == LineProtocol::State::Ready)
-            session_->sendTracked(QStringLiteral("M1108 S0"));
+            session_->sendTracked(QStringLiteral(DELTA_PROTOCOL_M_JOB_LINE_COUNT " S0"));
     }
     if (!haltArmed_)
         return;
     haltArmed_ = false;
     if (session_->protocol() && session_->protocol()->state() == LineProtocol::State::Ready)
-        session_->sendTracked(QStringLiteral("M1107 S0"));
+        session_->sendTracked(QStringLiteral(DELTA_PROTOCOL_M_HALT_ON_REFUSAL " S0"));
 }
 
 void JobStreamer::feed() {

@@ -299,7 +299,7 @@ void LineProtocol::handshakeReply(const Reply& r, bool crcFramed) {
             const Phase next = crcPhase ? hsResumePhase_ : Phase::Capabilities;
             hsResumePhase_ = Phase::None;
             phase_ = next;
-            sendPhaseLine(hsNumber_ + 1, next == Phase::Crc ? "M1100 S1" : "M115", false);
+            sendPhaseLine(hsNumber_ + 1, next == Phase::Crc ? DELTA_PROTOCOL_M_STRONG_FRAMING " S1" : "M115", false);
         } else if (phase_ == Phase::Capabilities) {
             if (!hsSawName_) { // its FIRMWARE_NAME line was lost: ask again
                 if (handshakeClock_.elapsed() >= opt_.handshakeTimeoutMs) {
@@ -328,7 +328,7 @@ void LineProtocol::handshakeReply(const Reply& r, bool crcFramed) {
             } else if (hsCaps_.crc16 && opt_.useCrc) {
                 mergeName();
                 phase_ = Phase::Crc;
-                sendPhaseLine(hsNumber_ + 1, "M1100 S1", false);
+                sendPhaseLine(hsNumber_ + 1, DELTA_PROTOCOL_M_STRONG_FRAMING " S1", false);
             } else {
                 // No CRC framing on offer (a Marlin) or not wanted: plain, and said so.
                 info_ = hsCaps_;
@@ -350,7 +350,7 @@ void LineProtocol::handshakeReply(const Reply& r, bool crcFramed) {
                 ++stats_.handshakeRetries;
                 crcActive_ = false;
                 phase_ = Phase::Crc;
-                sendPhaseLine(hsNumber_ + 1, "M1100 S1", false);
+                sendPhaseLine(hsNumber_ + 1, DELTA_PROTOCOL_M_STRONG_FRAMING " S1", false);
             } else {
                 checkedCapabilities(clean);
             }
@@ -783,7 +783,7 @@ void LineProtocol::onLine(std::string_view raw) {
             emit framingNote(QStringLiteral("framing mismatch: the firmware answers in plain framing; switching it "
                                             "to CRC framing again"));
             Entry e;
-            e.command = "M1100 S1";
+            e.command = DELTA_PROTOCOL_M_STRONG_FRAMING " S1";
             queue_.push_front(std::move(e));
             accept = true;
         }
@@ -971,9 +971,9 @@ void LineProtocol::completeThrough(long number, const QString& refusal) {
 void LineProtocol::framingChangedBy(const std::string& command) {
     // M1100 switches the firmware's framing right after its own ok (docs/protocol.md): the
     // replies after this one come in the new framing, and so must the lines.
-    if (command == "M1100 S0") {
+    if (command == DELTA_PROTOCOL_M_STRONG_FRAMING " S0") {
         crcActive_ = crcLines_ = false;
-    } else if (command == "M1100 S1" && info_.crc16) {
+    } else if (command == DELTA_PROTOCOL_M_STRONG_FRAMING " S1" && info_.crc16) {
         crcActive_ = crcLines_ = true;
         plainOksInRow_ = 0;
     }

@@ -174,7 +174,7 @@ bool parseMachineMotion(const QStringList& m503Lines, int plannerSlots, MachineM
             k.minDropMm = float(a);
             k.maxDropMm = float(b);
             column[int(c)] = true;
-        } else if (line.startsWith(QLatin1String("echo:M1105 "))) {
+        } else if (line.startsWith(QLatin1String("echo:" DELTA_PROTOCOL_M_MOTION_LIMITS " "))) {
             const QStringList w = line.mid(11).split(QLatin1Char(' '), Qt::SkipEmptyParts);
             double v = 0, a = 0, j = 0, r = 0;
             if (!wordValue(w, QStringLiteral("V"), v) || !wordValue(w, QStringLiteral("A"), a) ||
@@ -182,7 +182,7 @@ bool parseMachineMotion(const QStringList& m503Lines, int plannerSlots, MachineM
                 return fail(QStringLiteral("malformed report line \"%1\"").arg(line));
             m.limits = {float(v), float(a), float(j), float(r)};
             limits = true;
-        } else if (line.startsWith(QLatin1String("echo:M1106 "))) {
+        } else if (line.startsWith(QLatin1String("echo:" DELTA_PROTOCOL_M_POSITION_LIMITS " "))) {
             const QStringList w = line.mid(11).split(QLatin1Char(' '), Qt::SkipEmptyParts);
             double ms = 0;
             if (!wordValue(w, QStringLiteral("S"), ms))
@@ -484,13 +484,14 @@ Result RobotSession::restoreFirmwareDefaults(int timeoutMs) {
     const FirmwareInfo& f = protocol_->firmware();
     QStringList commands;
     if (f.jobLineCount)
-        commands << QStringLiteral("M1108 S0"); // first: the lines below are no job's
+        commands << QStringLiteral(DELTA_PROTOCOL_M_JOB_LINE_COUNT " S0"); // first: the lines below are no job's
     if (f.haltOnRefusal)
-        commands << QStringLiteral("M1107 S0"); // before the rest: a halted firmware skips them
+        commands << QStringLiteral(DELTA_PROTOCOL_M_HALT_ON_REFUSAL
+                                   " S0"); // before the rest: a halted firmware skips them
     if (f.autoreportPos)
         commands << QStringLiteral("M154 S0");
     if (protocol_->crcActive())
-        commands << QStringLiteral("M1100 S0"); // last: its ok is the last framed line
+        commands << QStringLiteral(DELTA_PROTOCOL_M_STRONG_FRAMING " S0"); // last: its ok is the last framed line
     if (commands.isEmpty())
         return Result::success(QStringLiteral("nothing to restore (plain framing, no auto-report)"));
     QEventLoop loop;
@@ -702,7 +703,7 @@ Result RobotSession::requestJobLineCount(std::function<void(const JobLineCount&,
     if (!protocol_->firmware().jobLineCount)
         return Result::failure(
             QStringLiteral("cannot read the job line count: the firmware has no Cap:JOB_LINE_COUNT"));
-    sendTracked(QStringLiteral("M1108"), [done](const CommandReply& r) {
+    sendTracked(QStringLiteral(DELTA_PROTOCOL_M_JOB_LINE_COUNT), [done](const CommandReply& r) {
         JobLineCount j;
         if (!r.accepted) {
             done(j, r.error);
@@ -726,7 +727,8 @@ quint64 RobotSession::sendTracked(const QString& command, std::function<void(con
         return 0;
     // A command that may change what the firmware plans with: read it again once it is taken.
     const QString word = command.section(QLatin1Char(' '), 0, 0).toUpper();
-    if (word == QLatin1String("M1105") || word == QLatin1String("M1106") || word == QLatin1String("M665") ||
+    if (word == QLatin1String(DELTA_PROTOCOL_M_MOTION_LIMITS) ||
+        word == QLatin1String(DELTA_PROTOCOL_M_POSITION_LIMITS) || word == QLatin1String("M665") ||
         word == QLatin1String("M501") || word == QLatin1String("M502")) {
         machineMotion_.reset();
         machineMotionWhy_ = QStringLiteral("the firmware's motion limits are being read again after %1").arg(word);
@@ -894,7 +896,7 @@ Result RobotSession::jogRunner(int column, double dMm, double feedMmPerS) {
     if (!(feedMmPerS > 0))
         return Result::failure(QStringLiteral("cannot jog a runner: the feed must be positive"));
     setState(RobotState::Jogging);
-    sendTracked(QStringLiteral("M1104 C%1 D%2 F%3").arg(column).arg(fmt(dMm), fmt(feedMmPerS * 60)),
+    sendTracked(QStringLiteral(DELTA_PROTOCOL_M_JOG " C%1 D%2 F%3").arg(column).arg(fmt(dMm), fmt(feedMmPerS * 60)),
                 [this](const CommandReply& r) { finishMotion(r, QStringLiteral("runner jog")); });
     return Result::success();
 }
@@ -976,7 +978,11 @@ Result RobotSession::captureStep(int column, int stepCounts, int durationMs, int
     if (durationMs <= 0 || decimation <= 0)
         return Result::failure(QStringLiteral("cannot capture: duration and decimation must be positive"));
     setState(RobotState::Jogging);
-    sendTracked(QStringLiteral("M1101 C%1 S%2 T%3 R%4").arg(column).arg(stepCounts).arg(durationMs).arg(decimation),
+    sendTracked(QStringLiteral(DELTA_PROTOCOL_M_STEP_CAPTURE " C%1 S%2 T%3 R%4")
+                    .arg(column)
+                    .arg(stepCounts)
+                    .arg(durationMs)
+                    .arg(decimation),
                 [this](const CommandReply& r) {
                     finishMotion(r, QStringLiteral("capture"));
                     if (!r.accepted) {

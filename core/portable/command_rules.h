@@ -11,6 +11,7 @@
 #include <stdint.h>
 
 #include "core/portable/gcode_words.h"
+#include "core/portable/protocol.h"
 
 namespace delta {
 namespace portable {
@@ -81,19 +82,19 @@ constexpr const char* commandWords(char letter, int32_t code) {
         return "CSHNUR";
     case 665:
         return "CXYHLKABTSZ";
-    case 1100:
+    case protocol::mcode::kStrongFraming:
         return "S";
-    case 1101:
+    case protocol::mcode::kStepCapture:
         return "CSTR";
-    case 1104:
+    case protocol::mcode::kJog:
         return "CDF";
-    case 1105:
+    case protocol::mcode::kMotionLimits:
         return "VAJRHLI";
-    case 1106:
+    case protocol::mcode::kPositionLimits:
         return "TSEDW";
-    case 1107:
+    case protocol::mcode::kHaltOnRefusal:
         return "S";
-    case 1108:
+    case protocol::mcode::kJobLineCount:
         return "ST";
     }
     return nullptr;

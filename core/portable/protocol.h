@@ -82,9 +82,36 @@ constexpr const char* kAction = "//action:";
 constexpr const char* kBusy = "echo:busy: processing";
 constexpr const char* kStart = "start";
 constexpr const char* kCapturePrefix = "CAP:";
+// The custom M-codes (docs/protocol.md, Commands), by name. Each number once; its command word
+// as text (DELTA_PROTOCOL_M_JOG is "M1104") is made from it, for the lines a host writes and the
+// texts that name the command (the firmware keeps those literals as they were).
+#define DELTA_PROTOCOL_TEXT_(x) #x
+#define DELTA_PROTOCOL_TEXT(x) DELTA_PROTOCOL_TEXT_(x)
+#define DELTA_PROTOCOL_MCODE_STRONG_FRAMING 1100  // S1: CRC framing both ways after its ok, S0: plain
+#define DELTA_PROTOCOL_MCODE_STEP_CAPTURE 1101    // C S<counts> T<ms> R<decimation>: a step response
+#define DELTA_PROTOCOL_MCODE_JOG 1104             // C D<mm> F<mm/min>: one runner (before homing too)
+#define DELTA_PROTOCOL_MCODE_MOTION_LIMITS 1105   // V A J R H L I: speeds, acceleration, IK divider
+#define DELTA_PROTOCOL_MCODE_POSITION_LIMITS 1106 // T S E D W: tolerance, settle, following, stall
+#define DELTA_PROTOCOL_MCODE_HALT_ON_REFUSAL 1107 // S1: skip the lines after a refused one, S0: off
+#define DELTA_PROTOCOL_MCODE_JOB_LINE_COUNT 1108  // S1 T<tag>: count the lines run, S0: stop, bare: report
+#define DELTA_PROTOCOL_M_STRONG_FRAMING "M" DELTA_PROTOCOL_TEXT(DELTA_PROTOCOL_MCODE_STRONG_FRAMING)
+#define DELTA_PROTOCOL_M_STEP_CAPTURE "M" DELTA_PROTOCOL_TEXT(DELTA_PROTOCOL_MCODE_STEP_CAPTURE)
+#define DELTA_PROTOCOL_M_JOG "M" DELTA_PROTOCOL_TEXT(DELTA_PROTOCOL_MCODE_JOG)
+#define DELTA_PROTOCOL_M_MOTION_LIMITS "M" DELTA_PROTOCOL_TEXT(DELTA_PROTOCOL_MCODE_MOTION_LIMITS)
+#define DELTA_PROTOCOL_M_POSITION_LIMITS "M" DELTA_PROTOCOL_TEXT(DELTA_PROTOCOL_MCODE_POSITION_LIMITS)
+#define DELTA_PROTOCOL_M_HALT_ON_REFUSAL "M" DELTA_PROTOCOL_TEXT(DELTA_PROTOCOL_MCODE_HALT_ON_REFUSAL)
+#define DELTA_PROTOCOL_M_JOB_LINE_COUNT "M" DELTA_PROTOCOL_TEXT(DELTA_PROTOCOL_MCODE_JOB_LINE_COUNT)
+namespace mcode {
+constexpr int32_t kStrongFraming = DELTA_PROTOCOL_MCODE_STRONG_FRAMING;
+constexpr int32_t kStepCapture = DELTA_PROTOCOL_MCODE_STEP_CAPTURE;
+constexpr int32_t kJog = DELTA_PROTOCOL_MCODE_JOG;
+constexpr int32_t kMotionLimits = DELTA_PROTOCOL_MCODE_MOTION_LIMITS;
+constexpr int32_t kPositionLimits = DELTA_PROTOCOL_MCODE_POSITION_LIMITS;
+constexpr int32_t kHaltOnRefusal = DELTA_PROTOCOL_MCODE_HALT_ON_REFUSAL;
+constexpr int32_t kJobLineCount = DELTA_PROTOCOL_MCODE_JOB_LINE_COUNT;
+} // namespace mcode
 // M1108's report: "echo:M1108 T<tag> J<lines executed since M1108 S1> S<1 counting|0 stopped>".
-constexpr int kJobCountCode = 1108;
-constexpr const char* kJobCountReport = "echo:M1108 T";
+constexpr const char* kJobCountReport = "echo:" DELTA_PROTOCOL_M_JOB_LINE_COUNT " T";
 // The Cartesian part of a position report (M114, M154) while the robot is not homed: unknown,
 // never a made-up 0; the counts that follow are real.
 // (Also as macros, for a board that keeps these literals in flash.)

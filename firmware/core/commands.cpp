@@ -15,6 +15,7 @@ namespace fw {
 
 namespace {
 constexpr float kRate = static_cast<float>(Hal::kControlRateHz);
+namespace mc = portable::protocol::mcode;
 
 // M115's capabilities, each printed as Cap:<name>:1 (then Cap:RX_BUFFER:<bytes>): in flash, one
 // name after the other, each ended by a 0 (as an array of literals they took ~130 bytes of the
@@ -122,7 +123,7 @@ bool Firmware::checkPath(const float from[3], const float to[3]) {
 // cost the Mega ~500 bytes more flash.
 #define DELTA_FW_TAKES(letter, code, words)                                                                            \
     static_assert(portable::rules::takesWords((#letter)[0], code, words),                                              \
-                  #letter #code ": words " #words " are not those of core/portable/command_rules.h")
+                  "the words " #words " of " #letter " " #code " are not those of core/portable/command_rules.h")
 
 Firmware::Exec Firmware::run(const Words& w, const char* text) {
     (void)text;
@@ -193,13 +194,13 @@ Firmware::Exec Firmware::runM(const Words& w) {
     case 503: return settingsReport(w);
     case 665: return geometrySettings(w);
     case 999: return clearAlarm(w);
-    case 1100: return strongFraming(w);
-    case 1101: return stepCapture(w);
-    case 1104: return jog(w);
-    case 1105: return motionLimits(w);
-    case 1106: return positionLimits(w);
-    case 1107: return haltOnRefusal(w);
-    case 1108: return jobLineCount(w);
+    case mc::kStrongFraming: return strongFraming(w);
+    case mc::kStepCapture: return stepCapture(w);
+    case mc::kJog: return jog(w);
+    case mc::kMotionLimits: return motionLimits(w);
+    case mc::kPositionLimits: return positionLimits(w);
+    case mc::kHaltOnRefusal: return haltOnRefusal(w);
+    case mc::kJobLineCount: return jobLineCount(w);
     }
     return refuseUnknown(w);
 }
@@ -604,17 +605,17 @@ bool Firmware::switchValue(const Words& w, const char* command, bool& on) {
     return true;
 }
 
-DELTA_FW_TAKES(M, 1100, "S");
+DELTA_FW_TAKES(M, mc::kStrongFraming, "S");
 inline Firmware::Exec Firmware::strongFraming(const Words& w) {
     bool on = false;
-    if (!switchValue(w, "M1100", on))
+    if (!switchValue(w, DELTA_PROTOCOL_M_STRONG_FRAMING, on))
         return Exec::Refused;
     pendingStrong_ = true;
     pendingStrongValue_ = on;
     return Exec::Done;
 }
 
-DELTA_FW_TAKES(M, 1101, "CSTR");
+DELTA_FW_TAKES(M, mc::kStepCapture, "CSTR");
 inline Firmware::Exec Firmware::stepCapture(const Words& w) {
     if (refuseMotion())
         return Exec::Refused;
@@ -623,13 +624,13 @@ inline Firmware::Exec Firmware::stepCapture(const Words& w) {
         return Exec::Refused;
     const float step = w.get('S', 0), tMs = w.get('T', 0), r = w.get('R', 1);
     if (!(r >= 1 && r <= 1000) || !(tMs >= 1) || step == 0.0f || !(fabsf(step) <= 100000.0f)) {
-        error("M1101: need S<step counts> (not 0), T<ms> >= 1, R<decimation> 1..1000");
+        error(DELTA_PROTOCOL_M_STEP_CAPTURE ": need S<step counts> (not 0), T<ms> >= 1, R<decimation> 1..1000");
         return Exec::Refused;
     }
     const float samples = floorf(tMs * static_cast<float>(Hal::kControlRateHz) / 1000.0f / r);
     if (samples < 1 || samples > kCaptureSamples) {
         out_.begin()
-            .str("Error:M1101: T/R gives ")
+            .str("Error:" DELTA_PROTOCOL_M_STEP_CAPTURE ": T/R gives ")
             .fixed(samples, 0)
             .str(" samples; 1..")
             .num(kCaptureSamples)
@@ -642,7 +643,7 @@ inline Firmware::Exec Firmware::stepCapture(const Words& w) {
     const ColumnSettings& cs = settings_.column[c];
     const float target = (sp_[c] + step) / cs.countsPerMm;
     if (target < cs.minDropMm || target > cs.maxDropMm) {
-        error("M1101: the step leaves the runner's travel");
+        error(DELTA_PROTOCOL_M_STEP_CAPTURE ": the step leaves the runner's travel");
         return Exec::Refused;
     }
     {
@@ -662,7 +663,7 @@ inline Firmware::Exec Firmware::stepCapture(const Words& w) {
     return startWait(Wait::Capture);
 }
 
-DELTA_FW_TAKES(M, 1104, "CDF");
+DELTA_FW_TAKES(M, mc::kJog, "CDF");
 inline Firmware::Exec Firmware::jog(const Words& w) {
     if (refuseInAlarm())
         return Exec::Refused;
@@ -670,11 +671,11 @@ inline Firmware::Exec Firmware::jog(const Words& w) {
     if (columnSelect(w, c) != Exec::Done)
         return Exec::Refused;
     if (!w.hasNumber('D') || !(fabsf(w.get('D')) <= 1000.0f)) {
-        error("M1104: D<mm> required (|D| <= 1000)");
+        error(DELTA_PROTOCOL_M_JOG ": D<mm> required (|D| <= 1000)");
         return Exec::Refused;
     }
     if (w.has('F') && !(w.get('F', -1) > 0)) {
-        error("M1104: F must be a positive feed in mm/min");
+        error(DELTA_PROTOCOL_M_JOG ": F must be a positive feed in mm/min");
         return Exec::Refused;
     }
     if (!idleRun() || !motionDone())
@@ -686,7 +687,7 @@ inline Firmware::Exec Firmware::jog(const Words& w) {
     enableMotors();
     const float target = sp_[c] + w.get('D') * cs.countsPerMm;
     if (homed_ && (target / cs.countsPerMm < cs.minDropMm || target / cs.countsPerMm > cs.maxDropMm)) {
-        error("M1104: the jog leaves the runner's travel");
+        error(DELTA_PROTOCOL_M_JOG ": the jog leaves the runner's travel");
         return Exec::Refused;
     }
     {
@@ -699,19 +700,19 @@ inline Firmware::Exec Firmware::jog(const Words& w) {
     return startWait(Wait::Jog);
 }
 
-DELTA_FW_TAKES(M, 1105, "VAJRHLI");
+DELTA_FW_TAKES(M, mc::kMotionLimits, "VAJRHLI");
 inline Firmware::Exec Firmware::motionLimits(const Words& w) {
     if (w.present == 0)
         return startReport(Report::Settings, 7, 8);
     char bad = 0;
     if (!allInRange(w, "VAJRHL", 0.0001f, 10000.0f, bad)) {
-        out_.begin().str("Error:M1105: ").chr(bad).str(" must be > 0").end();
+        out_.begin().str("Error:" DELTA_PROTOCOL_M_MOTION_LIMITS ": ").chr(bad).str(" must be > 0").end();
         return Exec::Refused;
     }
     if (w.has('I')) {
         const float d = w.get('I', 0);
         if (!(d >= 1 && d <= 16) || d != floorf(d)) {
-            error("M1105: I (IK divider) must be 1..16");
+            error(DELTA_PROTOCOL_M_MOTION_LIMITS ": I (IK divider) must be 1..16");
             return Exec::Refused;
         }
         if (!idleRun())
@@ -728,7 +729,7 @@ inline Firmware::Exec Firmware::motionLimits(const Words& w) {
     return Exec::Done;
 }
 
-DELTA_FW_TAKES(M, 1106, "TSEDW");
+DELTA_FW_TAKES(M, mc::kPositionLimits, "TSEDW");
 inline Firmware::Exec Firmware::positionLimits(const Words& w) {
     if (w.present == 0)
         return startReport(Report::Settings, 8, 9);
@@ -742,7 +743,8 @@ inline Firmware::Exec Firmware::positionLimits(const Words& w) {
         out_.begin()
             .str(portable::protocol::kError)
             .str(DELTA_FW_FLASH(
-                "M1106: need T 0..100000 counts, S 0..60000 ms, E > T, D 0..255 duty (0: off), W 10..2000 ms"))
+                DELTA_PROTOCOL_M_POSITION_LIMITS
+                ": need T 0..100000 counts, S 0..60000 ms, E > T, D 0..255 duty (0: off), W 10..2000 ms"))
             .end();
         return Exec::Refused;
     }
@@ -758,18 +760,18 @@ inline Firmware::Exec Firmware::positionLimits(const Words& w) {
     return Exec::Done;
 }
 
-DELTA_FW_TAKES(M, 1107, "S");
+DELTA_FW_TAKES(M, mc::kHaltOnRefusal, "S");
 inline Firmware::Exec Firmware::haltOnRefusal(const Words& w) {
     // Halt on refusal (a job): S1 arms it and clears a halt, S0 disarms it
     bool on = false;
-    if (!switchValue(w, "M1107", on))
+    if (!switchValue(w, DELTA_PROTOCOL_M_HALT_ON_REFUSAL, on))
         return Exec::Refused;
     haltOnRefusal_ = on;
     halted_ = false;
     return Exec::Done;
 }
 
-DELTA_FW_TAKES(M, 1108, "ST");
+DELTA_FW_TAKES(M, mc::kJobLineCount, "ST");
 inline Firmware::Exec Firmware::jobLineCount(const Words& w) {
     // Job line count: S1 T<tag> starts it at 0, S0 stops it, bare reports it
     if (w.has('S')) {
@@ -777,7 +779,7 @@ inline Firmware::Exec Firmware::jobLineCount(const Words& w) {
         const float t = w.get('T', 0);
         const bool start = s == 1.0f && t >= 1.0f && t <= 65535.0f;
         if (s != 0.0f && !start) {
-            error("M1108", kS0OrS1, " T1..65535");
+            error(DELTA_PROTOCOL_M_JOB_LINE_COUNT, kS0OrS1, " T1..65535");
             return Exec::Refused;
         }
         if (s == 1.0f) {
@@ -925,7 +927,7 @@ void Firmware::reportPidLine(uint8_t column) {
 void Firmware::reportLimitsLine(bool motion) {
     if (motion) {
         out_.begin()
-            .str("echo:M1105 V")
+            .str("echo:" DELTA_PROTOCOL_M_MOTION_LIMITS " V")
             .fixed(settings_.maxSpeedMmPerS, 2)
             .str(" A")
             .fixed(settings_.accelMmPerS2, 2)
@@ -943,7 +945,7 @@ void Firmware::reportLimitsLine(bool motion) {
         return;
     }
     out_.begin()
-        .str("echo:M1106 T")
+        .str("echo:" DELTA_PROTOCOL_M_POSITION_LIMITS " T")
         .num(settings_.toleranceCounts)
         .str(" S")
         .num(settings_.settleMs)

@@ -1053,7 +1053,9 @@ void Firmware::execute() {
                     out_.str(" at '").escapedByte(static_cast<uint8_t>(pr.letter)).chr('\'');
                 out_.end();
                 r = Exec::Refused;
-            } else if (halted_ && !(w.letter == 'M' && (w.code == 1107 || w.code == 110 || w.code == 1108))) {
+            } else if (halted_ &&
+                       !(w.letter == 'M' && (w.code == portable::protocol::mcode::kHaltOnRefusal || w.code == 110 ||
+                                             w.code == portable::protocol::mcode::kJobLineCount))) {
                 out_.begin().str(portable::protocol::kError).str("skipped after a refused line (M1107)").end();
                 r = Exec::Refused;
             } else {
@@ -1176,14 +1178,17 @@ void Firmware::serviceWait() {
         if (modeFailed_) {
             modeFailed_ = false;
             modeDone_ = false;
-            static const char* const kNames[] = {"", "", "", "G28", "M1104", "M1101", "M303", ""};
+            static const char* const kNames[] = {
+                "", "", "", "G28", DELTA_PROTOCOL_M_JOG, DELTA_PROTOCOL_M_STEP_CAPTURE, "M303", ""};
             error(kNames[static_cast<uint8_t>(w)], " failed: ", failText_);
             syncFromTick();
             finishWait(false);
             return;
         }
         if (!modeDone_) {
-            if ((w == Wait::Jog || w == Wait::Capture) && settleOverdue('M', w == Wait::Jog ? 1104 : 1101)) {
+            if ((w == Wait::Jog || w == Wait::Capture) &&
+                settleOverdue('M', w == Wait::Jog ? portable::protocol::mcode::kJog
+                                                  : portable::protocol::mcode::kStepCapture)) {
                 syncFromTick();
                 finishWait(false);
             }
