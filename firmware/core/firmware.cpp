@@ -1035,7 +1035,8 @@ void Firmware::execute() {
     // (no gripper, no dwell, no setting) until the resume.
     while (wait_ == Wait::None && cmdCount_ > 0 && out_.free() >= 200 && hold_ == HoldNone) {
         Entry& e = cmd_[cmdHead_];
-        const bool counting = jobCounting_; // M1108 S1 and S0 themselves are not counted
+        // M1108 S1 and S0 themselves are not counted (nor an S1 that restarts a running count)
+        bool counted = jobCounting_;
         Exec r;
         Words w;
         if (e.index < flushBelow_) {
@@ -1060,6 +1061,8 @@ void Firmware::execute() {
                 r = Exec::Refused;
             } else {
                 r = run(w, e.text);
+                counted =
+                    counted && !(w.letter == 'M' && w.code == portable::protocol::mcode::kJobLineCount && w.has('S'));
             }
             if (r == Exec::Refused && haltOnRefusal_)
                 halted_ = true;
@@ -1081,7 +1084,7 @@ void Firmware::execute() {
         headRetrying_ = false;
         if (r != Exec::Refused) {
             hal_.onLineExecuted(e.text);
-            if (counting && jobCounting_)
+            if (counted && jobCounting_)
                 ++jobLines_;
         }
         cmdHead_ = static_cast<uint8_t>((cmdHead_ + 1) % kCommandSlots);

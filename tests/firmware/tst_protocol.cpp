@@ -687,6 +687,18 @@ private slots:
         rig.command("M114");
         QVERIFY(contains(rig.command("M1108"), "echo:M1108 T9 J1 S0\n"));
     }
+
+    void jobLineCountRestartedWhileCountingStartsAtZero() {
+        // An M1108 S1 while a count runs starts the new count at 0, as one after M1108 S0 does:
+        // it is not a line of the new count (nor of the old one).
+        Rig rig;
+        QVERIFY(contains(rig.command("M1108 S1 T5"), "ok"));
+        rig.command("M114");
+        QVERIFY(contains(rig.command("M1108 S1 T6"), "ok"));
+        QVERIFY(contains(rig.command("M1108"), "echo:M1108 T6 J0 S1\n"));
+        rig.command("M114");
+        QVERIFY(contains(rig.command("M1108"), "echo:M1108 T6 J2 S1\n")); // the M114 and the report before it
+    }
 };
 
 QTEST_GUILESS_MAIN(TstProtocol)
