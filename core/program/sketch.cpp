@@ -56,15 +56,50 @@ struct Flattener {
 
 } // namespace
 
+Stroke flatten(const SketchShape& shape, double toleranceMm) {
+    return std::visit(Flattener{toleranceMm}, shape);
+}
+
 std::vector<Stroke> flatten(const Sketch& sketch, double toleranceMm) {
     std::vector<Stroke> out;
     out.reserve(sketch.shapes.size());
     for (const SketchShape& shape : sketch.shapes) {
-        Stroke s = std::visit(Flattener{toleranceMm}, shape);
+        Stroke s = flatten(shape, toleranceMm);
         if (s.size() >= 2)
             out.push_back(std::move(s));
     }
     return out;
+}
+
+SketchRect rectThrough(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    SketchRect r;
+    r.corner = {std::min(a.x(), b.x()), std::min(a.y(), b.y())};
+    r.widthMm = std::abs(b.x() - a.x());
+    r.heightMm = std::abs(b.y() - a.y());
+    return r;
+}
+
+SketchCircle circleThrough(const Eigen::Vector2d& centre, const Eigen::Vector2d& onCircle) {
+    const Eigen::Vector2d d = onCircle - centre;
+    return {centre, std::hypot(d.x(), d.y())};
+}
+
+void translate(SketchShape& shape, const Eigen::Vector2d& deltaMm) {
+    struct Mover {
+        const Eigen::Vector2d& d;
+        void operator()(SketchPolyline& p) const {
+            for (Eigen::Vector2d& q : p.points)
+                q += d;
+        }
+        void operator()(SketchLine& l) const {
+            l.from += d;
+            l.to += d;
+        }
+        void operator()(SketchRect& r) const { r.corner += d; }
+        void operator()(SketchCircle& c) const { c.centre += d; }
+        void operator()(SketchArc& a) const { a.centre += d; }
+    };
+    std::visit(Mover{deltaMm}, shape);
 }
 
 } // namespace delta

@@ -34,6 +34,13 @@ struct SketchArc { // from startRad, sweeping sweepRad (positive: counter-clockw
 };
 using SketchShape = std::variant<SketchPolyline, SketchLine, SketchRect, SketchCircle, SketchArc>;
 
+// The rectangle with opposite corners `a` and `b` (any two), its corner the lower left one.
+SketchRect rectThrough(const Eigen::Vector2d& a, const Eigen::Vector2d& b);
+// The circle around `centre` through `onCircle`.
+SketchCircle circleThrough(const Eigen::Vector2d& centre, const Eigen::Vector2d& onCircle);
+// The shape moved by `deltaMm`.
+void translate(SketchShape& shape, const Eigen::Vector2d& deltaMm);
+
 // What the drawing generator needs besides the shapes (stored with the sketch so a job file is complete).
 struct DrawingOptions {
     double penDownZMm = 0;         // Z of the pen tip on the paper
@@ -61,6 +68,8 @@ using Stroke = std::vector<Eigen::Vector2d>;
 // Every shape as one stroke; curves become chords no further than `toleranceMm` from the curve.
 // Closed shapes end on their first point. Shapes with fewer than two points are skipped.
 std::vector<Stroke> flatten(const Sketch& sketch, double toleranceMm);
+// One shape as its stroke (as above, but a shape with fewer than two points gives what it has).
+Stroke flatten(const SketchShape& shape, double toleranceMm);
 // Chord count for an arc of `radiusMm` sweeping `sweepRad` within `toleranceMm` (at least 1).
 int arcSegments(double radiusMm, double sweepRad, double toleranceMm);
 

@@ -94,6 +94,7 @@ private slots:
     void drawingRoundTrip();
     void drawingRoundTripFramed();
     void flattenTolerance();
+    void shapesFromTwoPointsAndMoved();
     void travelOptimisationReducesTravel();
     void closedStrokesStartAnywhere();
     void twoOptNearOptimalOnSmallSets();
@@ -189,6 +190,32 @@ void TstGenerator::drawingRoundTripFramed() {
     const GcodeParse parsed = parseGcode(gcode, o);
     QVERIFY2(parsed.ok(), parsed.errorText().c_str());
     QCOMPARE_STR(compareProgram(d.program, parsed.program, 5e-4), std::string());
+}
+
+void TstGenerator::shapesFromTwoPointsAndMoved() {
+    // A rectangle from any two opposite corners has its lower-left one as corner.
+    const SketchRect r = rectThrough({20, 10}, {-10, -5});
+    QCOMPARE(r.corner, Eigen::Vector2d(-10, -5));
+    QCOMPARE(r.widthMm, 30.0);
+    QCOMPARE(r.heightMm, 15.0);
+    const SketchCircle c = circleThrough({1, 2}, {4, 6});
+    QCOMPARE(c.centre, Eigen::Vector2d(1, 2));
+    QCOMPARE(c.radiusMm, 5.0);
+    // Moving a shape moves every stroke point by the same amount.
+    const Eigen::Vector2d d(3, -7);
+    const std::vector<SketchShape> shapes = {SketchPolyline{{{0, 0}, {1, 2}, {3, -4}}, true},
+                                             SketchLine{{1, 1}, {2, 2}}, r, c,
+                                             SketchArc{{1, 2}, 3, 0.5, -std::numbers::pi}};
+    for (SketchShape shape : shapes) {
+        const Stroke before = flatten(shape, 0.01);
+        translate(shape, d);
+        const Stroke after = flatten(shape, 0.01);
+        QCOMPARE(after.size(), before.size());
+        for (std::size_t i = 0; i < after.size(); ++i)
+            QVERIFY((after[i] - before[i] - d).norm() < 1e-12);
+    }
+    // One shape's stroke is what flattening the sketch gives, a one-point polyline included.
+    QCOMPARE(flatten(SketchShape(SketchPolyline{{{4, 5}}, false}), 0.01).size(), std::size_t(1));
 }
 
 void TstGenerator::flattenTolerance() {

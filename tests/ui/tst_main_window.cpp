@@ -195,7 +195,7 @@ private slots:
     // the sketch's job and says the G-code was generated.
     void runWithAnEmptyEditorRunsTheLoadedSketch() {
         QVERIFY(studio_.window->openSketchFile(ui::exampleSketchPath(), true));
-        QVERIFY(!studio_.sketch->shapes().isEmpty());
+        QVERIFY(!studio_.sketch->shapes().empty());
         connectAndHome();
         ui::GcodePanel* gp = studio_.window->gcodePanel();
         gp->setText(QString());

@@ -7,6 +7,7 @@
 #include <QTest>
 #include <QUndoStack>
 
+using namespace delta;
 using namespace delta::ui;
 
 class TstSketchCanvas : public QObject {
@@ -47,10 +48,11 @@ private slots:
         drag({-41, -19}, {52, 28});
         QCOMPARE(model_->shapes().size(), 1);
         const SketchShape& s = model_->shapes().front();
-        QCOMPARE(s.kind, ShapeKind::Rectangle);
-        QCOMPARE(s.points.value(0), QPointF(-40, -20));
-        QCOMPARE(s.points.value(1), QPointF(50, 30));
-        QCOMPARE(s.outline().size(), 5);
+        const auto* r = std::get_if<SketchRect>(&s);
+        QVERIFY(r);
+        QCOMPARE(toPoint(r->corner), QPointF(-40, -20));
+        QCOMPARE(toPoint(r->corner + Eigen::Vector2d(r->widthMm, r->heightMm)), QPointF(50, 30));
+        QCOMPARE(outlineOf(s).size(), 5);
     }
 
     void lineAndCircleTools() {
@@ -59,10 +61,10 @@ private slots:
         canvas_->setTool(SketchCanvas::Tool::Circle);
         drag({10, 10}, {30, 10});
         QCOMPARE(model_->shapes().size(), 2);
-        QCOMPARE(model_->shapes()[0].kind, ShapeKind::Line);
+        QVERIFY(std::holds_alternative<SketchLine>(model_->shapes()[0]));
         const SketchShape& c = model_->shapes()[1];
-        QCOMPARE(c.kind, ShapeKind::Circle);
-        for (const QPointF& p : c.outline())
+        QVERIFY(std::holds_alternative<SketchCircle>(c));
+        for (const QPointF& p : outlineOf(c))
             QVERIFY(std::abs(std::hypot(p.x() - 10, p.y() - 10) - 20) < 1e-9);
     }
 
@@ -73,15 +75,17 @@ private slots:
         click({20, 20});
         QTest::mouseDClick(canvas_->viewport(), Qt::LeftButton, {}, canvas_->toView({20, 20}));
         QCOMPARE(model_->shapes().size(), 1);
-        QCOMPARE(model_->shapes()[0].points, (QList<QPointF>{{0, 0}, {20, 0}, {20, 20}}));
+        QCOMPARE(outlineOf(model_->shapes()[0]), (QPolygonF{{0, 0}, {20, 0}, {20, 20}}));
     }
 
     void freehandKeepsRawPoints() {
         canvas_->setTool(SketchCanvas::Tool::Freehand);
         drag({0, 0}, {40, 0});
         QCOMPARE(model_->shapes().size(), 1);
-        QVERIFY(model_->shapes()[0].points.size() >= 5);
-        QCOMPARE(model_->shapes()[0].kind, ShapeKind::Freehand);
+        const auto* freehand = std::get_if<SketchPolyline>(&model_->shapes()[0]);
+        QVERIFY(freehand);
+        QVERIFY(freehand->points.size() >= 5);
+        QVERIFY(!freehand->closed);
     }
 
     void undoRedo() {
@@ -98,7 +102,7 @@ private slots:
         undo->redo();
         undo->redo();
         QCOMPARE(model_->shapes().size(), 2);
-        QCOMPARE(model_->shapes()[1].points.value(0), QPointF(0, 10));
+        QCOMPARE(toPoint(std::get<SketchLine>(model_->shapes()[1]).from), QPointF(0, 10));
         QVERIFY(changed.count() >= 6);
     }
 
@@ -107,13 +111,13 @@ private slots:
         drag({0, 0}, {50, 0});
         canvas_->setTool(SketchCanvas::Tool::Select);
         drag({20, 0}, {20, 30}); // grab the line in its middle and move it up 30 mm
-        QCOMPARE(model_->shapes()[0].points, (QList<QPointF>{{0, 30}, {50, 30}}));
-        canvas_->selectIds({model_->shapes()[0].id});
+        QCOMPARE(outlineOf(model_->shapes()[0]), (QPolygonF{{0, 30}, {50, 30}}));
+        canvas_->selectIds({model_->shapeIds()[0]});
         canvas_->deleteSelection();
-        QVERIFY(model_->shapes().isEmpty());
+        QVERIFY(model_->shapes().empty());
         model_->undoStack()->undo(); // the delete
         model_->undoStack()->undo(); // the move
-        QCOMPARE(model_->shapes()[0].points, (QList<QPointF>{{0, 0}, {50, 0}}));
+        QCOMPARE(outlineOf(model_->shapes()[0]), (QPolygonF{{0, 0}, {50, 0}}));
     }
 
     void markersAreNumbered() {
@@ -132,7 +136,7 @@ private slots:
         canvas_->setTool(SketchCanvas::Tool::Line);
         drag({0, 0}, {30, 0});
         drag({0, 10}, {80, 10});
-        QCOMPARE(canvas_->outsideIds(), QList<int>{model_->shapes()[1].id});
+        QCOMPARE(canvas_->outsideIds(), QList<int>{model_->shapeIds()[1]});
         canvas_->setWorkspace({QPolygonF({{-100, -100}, {100, -100}, {100, 100}, {-100, 100}})});
         QVERIFY(canvas_->outsideIds().isEmpty());
     }

@@ -32,10 +32,10 @@ private slots:
     void saveAndOpenRoundTrip() {
         SketchModel a;
         a.setHeights({12, 30});
-        a.addShape({0, ShapeKind::Rectangle, {{20, 10}, {-10, -5}}, false});
-        a.addShape({0, ShapeKind::Circle, {{0, 0}, {15, 0}}, false});
-        a.addShape({0, ShapeKind::Polyline, {{0, 0}, {5, 5}, {10, 0}}, true});
-        a.addShape({0, ShapeKind::Line, {{-20, -20}, {20, 20}}, false});
+        a.addShape(rectThrough({20, 10}, {-10, -5}));
+        a.addShape(circleThrough({0, 0}, {15, 0}));
+        a.addShape(SketchPolyline{{{0, 0}, {5, 5}, {10, 0}}, true});
+        a.addShape(SketchLine{{-20, -20}, {20, 20}});
         QTemporaryDir dir;
         const QString path = dir.filePath(QStringLiteral("a.sketch.json"));
         QString error;
@@ -44,12 +44,13 @@ private slots:
         QVERIFY2(loadSketchFile(b, path, &error), qPrintable(error));
         QCOMPARE(b.shapes().size(), 4);
         QCOMPARE(b.heights(), (SketchHeights{12, 30}));
-        QCOMPARE(b.shapes()[0].kind, ShapeKind::Rectangle);
-        QCOMPARE(b.shapes()[0].points.value(0), QPointF(-10, -5)); // normalised: lower-left corner first
-        QCOMPARE(b.shapes()[0].points.value(1), QPointF(20, 10));
-        QCOMPARE(b.shapes()[1].kind, ShapeKind::Circle);
-        QCOMPARE(b.shapes()[2].closed, true);
-        QCOMPARE(b.shapes()[3].points, a.shapes()[3].points);
+        const auto* rect = std::get_if<SketchRect>(&b.shapes()[0]);
+        QVERIFY(rect);
+        QCOMPARE(toPoint(rect->corner), QPointF(-10, -5)); // normalised: lower-left corner first
+        QCOMPARE(toPoint(rect->corner + Eigen::Vector2d(rect->widthMm, rect->heightMm)), QPointF(20, 10));
+        QVERIFY(std::holds_alternative<SketchCircle>(b.shapes()[1]));
+        QCOMPARE(std::get<SketchPolyline>(b.shapes()[2]).closed, true);
+        QCOMPARE(outlineOf(b.shapes()[3]), outlineOf(a.shapes()[3]));
         QVERIFY(!b.undoStack()->canUndo());
     }
 
@@ -62,7 +63,7 @@ private slots:
                 "\"circle\"}]}");
         f.close();
         SketchModel m;
-        m.addShape({0, ShapeKind::Line, {{0, 0}, {1, 1}}, false});
+        m.addShape(SketchLine{{0, 0}, {1, 1}});
         QString error;
         QVERIFY(!loadSketchFile(m, path, &error));
         QVERIFY2(error.contains(QLatin1String("bad.json")), qPrintable(error));
@@ -102,7 +103,7 @@ private slots:
         m.addMarker(MarkerKind::Pick, {10, 10});
         const SketchGcode unpaired = sketchToGcode(m, profile);
         QVERIFY(unpaired.errors.value(0).contains(QLatin1String("place")));
-        m.addShape({0, ShapeKind::Line, {{0, 0}, {1, 1}}, false});
+        m.addShape(SketchLine{{0, 0}, {1, 1}});
         QVERIFY(!sketchToGcode(m, profile).errors.isEmpty()); // both kinds
         m.setHeights({20, 10});
         QVERIFY(sketchToGcode(m, profile).errors.value(0).contains(QLatin1String("above")));
@@ -123,7 +124,7 @@ private slots:
         QVERIFY2(importSvgFile(m, path, &error), qPrintable(error));
         QCOMPARE(m.shapes().size(), 3);
         m.undoStack()->undo();
-        QVERIFY(m.shapes().isEmpty());
+        QVERIFY(m.shapes().empty());
         m.undoStack()->redo();
         QCOMPARE(m.shapes().size(), 3);
         QVERIFY(!importSvgFile(m, dir.filePath(QStringLiteral("missing.svg")), &error));

@@ -272,7 +272,7 @@ bool GcodePanel::runJob() {
     // An empty editor and a sketch to draw (the first start: the example is loaded): the job is
     // the sketch's, generated now, and the user is told so.
     QString generated;
-    if (editorHasNoCommands() && sketch_ && !sketch_->shapes().isEmpty()) {
+    if (editorHasNoCommands() && sketch_ && !sketch_->shapes().empty()) {
         if (!generateFromSketch())
             return false;
         generated = tr("The editor was empty: generated the G-code from the sketch. ");

@@ -385,7 +385,9 @@ void MainWindow::closeEvent(QCloseEvent* event) {
 }
 
 void MainWindow::newSketch() {
-    services_.sketch->reset({}, {}, services_.sketch->heights());
+    Sketch blank = services_.sketch->sketch(); // the name and drawing options stay
+    blank.shapes.clear();
+    services_.sketch->reset(std::move(blank));
     sketchPath_.clear();
     updateTitle();
 }

@@ -32,6 +32,14 @@ QPen cosmetic(const QColor& c, double width, Qt::PenStyle style = Qt::SolidLine)
     return p;
 }
 
+SketchPolyline polylineOf(const QList<QPointF>& points, bool closed) {
+    SketchPolyline p;
+    for (QPointF q : points)
+        p.points.push_back(toMm(q));
+    p.closed = closed;
+    return p;
+}
+
 QPainterPath pathOf(const QPolygonF& poly) {
     QPainterPath path;
     if (!poly.isEmpty()) {
@@ -164,13 +172,15 @@ void SketchCanvas::rebuild() {
     }
     shapeItems_.clear();
     outside_.clear();
-    for (const SketchShape& s : model_->shapes()) {
-        const QPolygonF poly = s.outline();
+    const double toleranceMm = model_->sketch().drawing.toleranceMm;
+    for (std::size_t i = 0; i < model_->shapes().size(); ++i) {
+        const int id = model_->shapeIds()[qsizetype(i)];
+        const QPolygonF poly = outlineOf(model_->shapes()[i], toleranceMm);
         const bool ok = polylineInside(poly);
         if (!ok)
-            outside_ << s.id;
+            outside_ << id;
         auto* item = new ShapeItem(pathOf(poly), ok ? kStrokeColor : kErrorColor);
-        item->setData(kIdRole, s.id);
+        item->setData(kIdRole, id);
         item->setToolTip(ok ? QString() : tr("Part of this shape is outside the workspace at the drawing height"));
         scene()->addItem(item);
         shapeItems_ << item;
@@ -291,6 +301,17 @@ void SketchCanvas::drawBackground(QPainter* painter, const QRectF& rect) {
     painter->drawLine(QPointF(0, rect.top()), QPointF(0, rect.bottom()));
 }
 
+SketchShape SketchCanvas::dragShape(QPointF from, QPointF to) const {
+    switch (tool_) {
+    case Tool::Rectangle:
+        return rectThrough(toMm(from), toMm(to));
+    case Tool::Circle:
+        return circleThrough(toMm(from), toMm(to));
+    default:
+        return SketchLine{toMm(from), toMm(to)};
+    }
+}
+
 void SketchCanvas::updatePreview(QPointF current) {
     QPainterPath path;
     switch (tool_) {
@@ -305,12 +326,7 @@ void SketchCanvas::updatePreview(QPointF current) {
     case Tool::Line:
     case Tool::Rectangle:
     case Tool::Circle: {
-        SketchShape s;
-        s.kind = tool_ == Tool::Line        ? ShapeKind::Line
-                 : tool_ == Tool::Rectangle ? ShapeKind::Rectangle
-                                            : ShapeKind::Circle;
-        s.points = {points_.value(0), current};
-        path = pathOf(s.outline());
+        path = pathOf(outlineOf(dragShape(points_.value(0), current), model_->sketch().drawing.toleranceMm));
         break;
     }
     default:
@@ -442,7 +458,7 @@ void SketchCanvas::mouseReleaseEvent(QMouseEvent* event) {
             if (points_.back() != last)
                 points_ << last;
             if (points_.size() >= 2)
-                model_->addShape({0, ShapeKind::Freehand, points_, false});
+                model_->addShape(polylineOf(points_, false));
             cancelDrawing();
         }
         return;
@@ -450,12 +466,8 @@ void SketchCanvas::mouseReleaseEvent(QMouseEvent* event) {
     case Tool::Rectangle:
     case Tool::Circle:
         if (drawing_) {
-            if (p != points_.front()) {
-                const ShapeKind kind = tool_ == Tool::Line        ? ShapeKind::Line
-                                       : tool_ == Tool::Rectangle ? ShapeKind::Rectangle
-                                                                  : ShapeKind::Circle;
-                model_->addShape({0, kind, {points_.front(), p}, false});
-            }
+            if (p != points_.front())
+                model_->addShape(dragShape(points_.front(), p));
             cancelDrawing();
         }
         return;
@@ -484,7 +496,7 @@ void SketchCanvas::finishPolyline() {
         closed = true;
     }
     if (pts.size() >= 2)
-        model_->addShape({0, ShapeKind::Polyline, pts, closed});
+        model_->addShape(polylineOf(pts, closed));
     cancelDrawing();
 }
 

@@ -69,6 +69,8 @@ protected:
 private:
     void rebuild();
     void updatePreview(QPointF current);
+    // The shape the line, rectangle or circle tool makes from a drag.
+    SketchShape dragShape(QPointF from, QPointF to) const;
     bool inside(QPointF p) const;
     bool polylineInside(const QPolygonF& poly) const;
     QPointF snapped(QPointF p) const;

@@ -1,5 +1,5 @@
-// Sketch document bridge: SketchModel to and from core's sketch document (files, SVG import) and to
-// G-code via core's generator.
+// Sketch document bridge: SketchModel to and from files (core's sketch and pick-and-place documents,
+// SVG import) and to G-code via core's generator.
 #pragma once
 
 #include "core/profile/robot_profile.h"

@@ -2,43 +2,15 @@
 #include "ui/sketch/sketch_model.h"
 
 #include <QCoreApplication>
-#include <QtMath>
 
 #include <algorithm>
-#include <cmath>
 
 namespace delta::ui {
 
-QPolygonF SketchShape::outline(int segments) const {
+QPolygonF outlineOf(const SketchShape& shape, double toleranceMm) {
     QPolygonF poly;
-    switch (kind) {
-    case ShapeKind::Polyline:
-    case ShapeKind::Freehand:
-    case ShapeKind::Line:
-        for (const QPointF& p : points)
-            poly << p;
-        if (closed && poly.size() > 2)
-            poly << poly.front();
-        break;
-    case ShapeKind::Rectangle:
-        if (points.size() >= 2) {
-            const QPointF a = points[0], b = points[1];
-            poly << a << QPointF(b.x(), a.y()) << b << QPointF(a.x(), b.y()) << a;
-        }
-        break;
-    case ShapeKind::Circle:
-        if (points.size() >= 2) {
-            const QPointF c = points[0];
-            const QPointF d = points[1] - c;
-            const double r = std::hypot(d.x(), d.y());
-            const double start = std::atan2(d.y(), d.x());
-            for (int i = 0; i <= segments; ++i) {
-                const double a = start + 2 * M_PI * i / segments;
-                poly << c + QPointF(r * std::cos(a), r * std::sin(a));
-            }
-        }
-        break;
-    }
+    for (const Eigen::Vector2d& p : flatten(shape, toleranceMm))
+        poly << toPoint(p);
     return poly;
 }
 
@@ -46,14 +18,15 @@ namespace {
 
 class AddShapeCommand : public QUndoCommand {
 public:
-    AddShapeCommand(SketchModel* m, SketchShape s) : m_(m), s_(std::move(s)) {
+    AddShapeCommand(SketchModel* m, int id, SketchShape s) : m_(m), id_(id), s_(std::move(s)) {
         setText(QCoreApplication::translate("delta::ui::SketchModel", "Add shape"));
     }
-    void redo() override { m_->insertShapeRaw(s_); }
-    void undo() override { m_->removeRaw(s_.id); }
+    void redo() override { m_->insertShapeRaw(id_, s_); }
+    void undo() override { m_->removeRaw(id_); }
 
 private:
     SketchModel* m_;
+    int id_;
     SketchShape s_;
 };
 
@@ -77,30 +50,35 @@ public:
         setText(QCoreApplication::translate("delta::ui::SketchModel", "Delete"));
         for (int id : ids) {
             if (const int i = m->indexOfShape(id); i >= 0)
-                shapes_.append({i, m->shapes()[i]});
+                shapes_.append({i, id, m->shapes()[std::size_t(i)]});
             if (const int i = m->indexOfMarker(id); i >= 0)
                 markers_.append({i, m->markers()[i]});
         }
-        std::sort(shapes_.begin(), shapes_.end(), [](auto& a, auto& b) { return a.first < b.first; });
+        std::sort(shapes_.begin(), shapes_.end(), [](auto& a, auto& b) { return a.index < b.index; });
         std::sort(markers_.begin(), markers_.end(), [](auto& a, auto& b) { return a.first < b.first; });
     }
     void redo() override {
         for (const auto& s : shapes_)
-            m_->removeRaw(s.second.id);
+            m_->removeRaw(s.id);
         for (const auto& s : markers_)
             m_->removeRaw(s.second.id);
     }
     void undo() override {
         for (const auto& s : shapes_)
-            m_->insertShapeRaw(s.second, s.first);
+            m_->insertShapeRaw(s.id, s.shape, s.index);
         for (const auto& s : markers_)
             m_->insertMarkerRaw(s.second, s.first);
     }
     bool empty() const { return shapes_.isEmpty() && markers_.isEmpty(); }
 
 private:
+    struct RemovedShape {
+        int index;
+        int id;
+        SketchShape shape;
+    };
     SketchModel* m_;
-    QList<QPair<int, SketchShape>> shapes_;
+    QList<RemovedShape> shapes_;
     QList<QPair<int, SketchMarker>> markers_;
 };
 
@@ -140,25 +118,14 @@ private:
 } // namespace
 
 SketchModel::SketchModel(QObject* parent) : QObject(parent) {
-    options_.penDownZMm = heights_.penDownZMm;
-    options_.penUpZMm = heights_.penUpZMm;
-}
-
-DrawingOptions SketchModel::drawingOptions() const {
-    DrawingOptions o = options_;
-    o.penDownZMm = heights_.penDownZMm;
-    o.penUpZMm = heights_.penUpZMm;
-    return o;
-}
-
-void SketchModel::setDocument(const std::string& name, const DrawingOptions& options) {
-    documentName_ = name;
-    options_ = options;
+    const SketchHeights heights;
+    sketch_.drawing.penDownZMm = heights.penDownZMm;
+    sketch_.drawing.penUpZMm = heights.penUpZMm;
 }
 
 const SketchShape* SketchModel::shape(int id) const {
     const int i = indexOfShape(id);
-    return i < 0 ? nullptr : &shapes_[i];
+    return i < 0 ? nullptr : &sketch_.shapes[std::size_t(i)];
 }
 
 const SketchMarker* SketchModel::marker(int id) const {
@@ -167,10 +134,7 @@ const SketchMarker* SketchModel::marker(int id) const {
 }
 
 int SketchModel::indexOfShape(int id) const {
-    for (int i = 0; i < shapes_.size(); ++i)
-        if (shapes_[i].id == id)
-            return i;
-    return -1;
+    return int(shapeIds_.indexOf(id));
 }
 
 int SketchModel::indexOfMarker(int id) const {
@@ -181,14 +145,13 @@ int SketchModel::indexOfMarker(int id) const {
 }
 
 int SketchModel::addShape(SketchShape shape) {
-    shape.id = nextId_++;
-    const int id = shape.id;
-    undo_.push(new AddShapeCommand(this, std::move(shape)));
+    const int id = nextId_++;
+    undo_.push(new AddShapeCommand(this, id, std::move(shape)));
     return id;
 }
 
 int SketchModel::addMarker(MarkerKind kind, QPointF position, std::optional<double> zMm) {
-    const SketchMarker m{nextId_++, kind, position, zMm.value_or(heights_.penDownZMm)};
+    const SketchMarker m{nextId_++, kind, position, zMm.value_or(sketch_.drawing.penDownZMm)};
     undo_.push(new AddMarkerCommand(this, m));
     return m.id;
 }
@@ -209,15 +172,13 @@ void SketchModel::moveItems(const QList<int>& ids, QPointF deltaMm) {
 }
 
 void SketchModel::setHeights(const SketchHeights& heights) {
-    if (heights == heights_)
+    if (heights == this->heights())
         return;
     undo_.push(new HeightsCommand(this, heights));
 }
 
 void SketchModel::clear() {
-    QList<int> ids;
-    for (const auto& s : shapes_)
-        ids << s.id;
+    QList<int> ids = shapeIds_;
     for (const auto& m : markers_)
         ids << m.id;
     if (ids.isEmpty())
@@ -227,29 +188,27 @@ void SketchModel::clear() {
     undo_.endMacro();
 }
 
-void SketchModel::reset(const QList<SketchShape>& shapes, const QList<SketchMarker>& markers,
-                        const SketchHeights& heights) {
+void SketchModel::reset(Sketch sketch, const QList<SketchMarker>& markers) {
     undo_.clear();
-    shapes_.clear();
+    sketch_ = std::move(sketch);
+    shapeIds_.clear();
     markers_.clear();
     nextId_ = 1;
-    for (SketchShape s : shapes) {
-        s.id = nextId_++;
-        shapes_.append(s);
-    }
+    for (std::size_t i = 0; i < sketch_.shapes.size(); ++i)
+        shapeIds_ << nextId_++;
     for (SketchMarker m : markers) {
         m.id = nextId_++;
         markers_.append(m);
     }
-    heights_ = heights;
-    emit heightsChanged(heights_);
+    emit heightsChanged(heights());
     emit changed();
 }
 
-void SketchModel::insertShapeRaw(const SketchShape& s, int index) {
-    if (index < 0 || index > shapes_.size())
-        index = int(shapes_.size());
-    shapes_.insert(index, s);
+void SketchModel::insertShapeRaw(int id, const SketchShape& s, int index) {
+    if (index < 0 || index > shapeIds_.size())
+        index = int(shapeIds_.size());
+    sketch_.shapes.insert(sketch_.shapes.begin() + index, s);
+    shapeIds_.insert(index, id);
     emit changed();
 }
 
@@ -261,19 +220,20 @@ void SketchModel::insertMarkerRaw(const SketchMarker& m, int index) {
 }
 
 void SketchModel::removeRaw(int id) {
-    if (const int i = indexOfShape(id); i >= 0)
-        shapes_.removeAt(i);
-    else if (const int j = indexOfMarker(id); j >= 0)
+    if (const int i = indexOfShape(id); i >= 0) {
+        sketch_.shapes.erase(sketch_.shapes.begin() + i);
+        shapeIds_.removeAt(i);
+    } else if (const int j = indexOfMarker(id); j >= 0) {
         markers_.removeAt(j);
-    else
+    } else {
         return;
+    }
     emit changed();
 }
 
 void SketchModel::translateRaw(int id, QPointF d) {
     if (const int i = indexOfShape(id); i >= 0) {
-        for (QPointF& p : shapes_[i].points)
-            p += d;
+        translate(sketch_.shapes[std::size_t(i)], toMm(d));
     } else if (const int j = indexOfMarker(id); j >= 0) {
         markers_[j].position += d;
     } else {
@@ -283,8 +243,9 @@ void SketchModel::translateRaw(int id, QPointF d) {
 }
 
 void SketchModel::setHeightsRaw(const SketchHeights& heights) {
-    heights_ = heights;
-    emit heightsChanged(heights_);
+    sketch_.drawing.penDownZMm = heights.penDownZMm;
+    sketch_.drawing.penUpZMm = heights.penUpZMm;
+    emit heightsChanged(heights);
     emit changed();
 }
 

@@ -1,5 +1,5 @@
-// SketchModel: the sketch being edited (shapes, pick/place markers, heights) with an undo stack;
-// the canvas only displays it.
+// SketchModel: the sketch being edited (core's Sketch document, pick/place markers) with an undo
+// stack; the canvas only displays it.
 #pragma once
 
 #include "core/program/sketch.h"
@@ -14,20 +14,15 @@
 
 namespace delta::ui {
 
-enum class ShapeKind { Polyline, Freehand, Line, Rectangle, Circle };
-
-// One drawn shape in the robot's XY frame [mm]. Polyline/Freehand/Line: the points in order;
-// Rectangle: two opposite corners; Circle: centre and a point on the circle.
-struct SketchShape {
-    int id = 0;
-    ShapeKind kind = ShapeKind::Polyline;
-    QList<QPointF> points;
-    bool closed = false; // polylines: back to the first point
-
-    // The path the pen follows, as a polyline (circles with `segments` chords).
-    QPolygonF outline(int segments = 72) const;
-    bool operator==(const SketchShape&) const = default;
-};
+// Bed-frame points [mm] between the canvas (Qt) and core's shapes (Eigen).
+inline Eigen::Vector2d toMm(QPointF p) {
+    return {p.x(), p.y()};
+}
+inline QPointF toPoint(const Eigen::Vector2d& p) {
+    return {p.x(), p.y()};
+}
+// The path the pen follows along `shape` (core's flattening), for display.
+QPolygonF outlineOf(const SketchShape& shape, double toleranceMm = DrawingOptions{}.toleranceMm);
 
 enum class MarkerKind { Pick, Place };
 
@@ -39,7 +34,7 @@ struct SketchMarker {
     bool operator==(const SketchMarker&) const = default;
 };
 
-// Heights of the drawing and pick-and-place moves [mm].
+// Heights of the drawing and pick-and-place moves [mm] (the sketch's pen heights).
 struct SketchHeights {
     double penDownZMm = 100; // the drawing surface
     double penUpZMm = 110;   // travel between strokes
@@ -51,14 +46,16 @@ class SketchModel : public QObject {
 public:
     explicit SketchModel(QObject* parent = nullptr);
 
-    const QList<SketchShape>& shapes() const { return shapes_; }
+    // The drawing as core's document: name, shapes in order, drawing options (feeds, tolerances
+    // and the pen heights of heights()), kept as loaded so that a save keeps them.
+    const Sketch& sketch() const { return sketch_; }
+    const std::vector<SketchShape>& shapes() const { return sketch_.shapes; }
+    // The id of each shape, in the order of shapes() (ids name shapes and markers for selection
+    // and undo).
+    const QList<int>& shapeIds() const { return shapeIds_; }
     const QList<SketchMarker>& markers() const { return markers_; }
-    const SketchHeights& heights() const { return heights_; }
+    SketchHeights heights() const { return {sketch_.drawing.penDownZMm, sketch_.drawing.penUpZMm}; }
     const SketchShape* shape(int id) const;
-    // The rest of the document (name, feeds, tolerances) kept as loaded so that a save keeps it;
-    // the pen heights in it are those of heights().
-    const std::string& documentName() const { return documentName_; }
-    DrawingOptions drawingOptions() const;
     QUndoStack* undoStack() { return &undo_; }
 
     // Editing through undoable commands.
@@ -69,12 +66,12 @@ public:
     void moveItems(const QList<int>& ids, QPointF deltaMm);
     void setHeights(const SketchHeights& heights);
     void clear();
-    // Replaces everything (file open, import); not undoable, clears the undo stack.
-    void reset(const QList<SketchShape>& shapes, const QList<SketchMarker>& markers, const SketchHeights& heights);
-    void setDocument(const std::string& name, const DrawingOptions& options);
+    // Replaces everything (file open, new); not undoable, clears the undo stack. The heights are
+    // the sketch's pen heights.
+    void reset(Sketch sketch, const QList<SketchMarker>& markers = {});
 
     // Direct state changes used by the undo commands.
-    void insertShapeRaw(const SketchShape& s, int index = -1);
+    void insertShapeRaw(int id, const SketchShape& s, int index = -1);
     void insertMarkerRaw(const SketchMarker& m, int index = -1);
     void removeRaw(int id);
     void translateRaw(int id, QPointF deltaMm);
@@ -88,11 +85,9 @@ signals:
     void heightsChanged(const delta::ui::SketchHeights& heights);
 
 private:
-    QList<SketchShape> shapes_;
+    Sketch sketch_;
+    QList<int> shapeIds_; // parallel to sketch_.shapes
     QList<SketchMarker> markers_;
-    SketchHeights heights_;
-    std::string documentName_ = "untitled";
-    DrawingOptions options_;
     QUndoStack undo_;
     int nextId_ = 1;
 };
