@@ -16,11 +16,9 @@ delta_target_defaults(deltactl)
 set_target_properties(deltactl PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 install(TARGETS deltactl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# deltastudio: the window (ui/), once delta_ui exists.
+# deltastudio: the window (ui/studio composes it), once delta_ui exists.
 if(TARGET delta::ui)
-  add_executable(deltastudio deltastudio_main.cpp
-    studio/view3d_dock.cpp studio/pid_dock.cpp studio/calibration_dock.cpp studio/layout.cpp
-    ${PROJECT_SOURCE_DIR}/resources/deltastudio.qrc)
+  add_executable(deltastudio deltastudio_main.cpp ${PROJECT_SOURCE_DIR}/resources/deltastudio.qrc)
   set_target_properties(deltastudio PROPERTIES AUTORCC ON RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   target_link_libraries(deltastudio PRIVATE delta::ui)
   target_compile_definitions(deltastudio PRIVATE DELTA_VERSION="${PROJECT_VERSION}")

@@ -3,11 +3,6 @@ if(NOT TARGET delta::ui)
   return()
 endif()
 file(GLOB ui_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tst_*.cpp)
-# tst_studio_docks drives the application's docks (app/studio/*_dock.cpp, compiled into it).
-set(studio_dock_sources ${PROJECT_SOURCE_DIR}/app/studio/pid_dock.cpp ${PROJECT_SOURCE_DIR}/app/studio/calibration_dock.cpp)
-if(NOT EXISTS ${PROJECT_SOURCE_DIR}/app/studio/docks.h)
-  list(FILTER ui_tests EXCLUDE REGEX "tst_studio_docks\\.cpp$")
-endif()
 foreach(src ${ui_tests})
   get_filename_component(name ${src} NAME_WE)
   if(name MATCHES "_gl$")
@@ -16,14 +11,6 @@ foreach(src ${ui_tests})
     delta_add_qtest(${src} LIBS delta::ui delta_test_support_ui)
   endif()
 endforeach()
-if(TARGET ui_tst_studio_docks)
-  target_sources(ui_tst_studio_docks PRIVATE ${studio_dock_sources})
-endif()
-# tst_window_layout lays out the whole default window (every dock and the default arrangement).
-if(TARGET ui_tst_window_layout)
-  target_sources(ui_tst_window_layout PRIVATE ${studio_dock_sources}
-    ${PROJECT_SOURCE_DIR}/app/studio/view3d_dock.cpp ${PROJECT_SOURCE_DIR}/app/studio/layout.cpp)
-endif()
 
 # Suites whose latest version has not yet passed a run on the project machine (issue 8 / 9 work
 # finished under heavy load): built with everything else, run with `ctest -L unverified`, kept

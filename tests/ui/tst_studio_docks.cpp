@@ -3,7 +3,7 @@
 // true geometry and shows the report.
 #include "studio_window.h"
 
-#include "app/studio/docks.h"
+#include "ui/studio/docks.h"
 
 #include "core/calibration/accuracy.h"
 #include "device/job_streamer.h"
@@ -38,8 +38,8 @@ private slots:
         QStandardPaths::setTestModeEnabled(true);
         QSettings().clear();
         studio_.compose();
-        studio::addPidDock(*studio_.window);
-        studio::addCalibrationDock(*studio_.window);
+        ui::addPidDock(*studio_.window);
+        ui::addCalibrationDock(*studio_.window);
         studio_.window->resize(1400, 900);
         studio_.window->show();
     }

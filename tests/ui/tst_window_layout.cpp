@@ -6,7 +6,7 @@
 // refusal, with the window's size unchanged.
 #include "studio_window.h"
 
-#include "app/studio/docks.h"
+#include "ui/studio/docks.h"
 
 #include "device/job_streamer.h"
 #include "device/pid_tuning.h"
@@ -235,7 +235,7 @@ private:
         studio_.compose();
         studio_.window->setScreen(screen);
         studio_.window->move(screen->availableGeometry().topLeft());
-        studio::addDefaultDocks(*studio_.window);
+        ui::addDefaultDocks(*studio_.window);
         studio_.window->restoreLayout();
         if (const QString example = ui::exampleSketchPath(); !example.isEmpty())
             studio_.window->openSketchFile(example, true);

@@ -1,4 +1,3 @@
-# ui/mainwindow: the main window (docks, menus, tool bar, status bar) and the screenshot tour.
+# ui/mainwindow: the main window (docks, menus, tool bar, status bar).
 target_sources(delta_ui PRIVATE
-  main_window.h main_window.cpp
-  screenshot_tour.h screenshot_tour.cpp)
+  main_window.h main_window.cpp)

@@ -28,7 +28,7 @@ class ConnectionPanel;
 class JogPanel;
 class ConsolePanel;
 
-// What the window works on; created and owned by the application (app/deltastudio_main.cpp).
+// What the window works on; created and owned by the studio (ui/studio/studio.h).
 struct Services {
     device::RobotSession* session = nullptr;
     device::JobStreamer* streamer = nullptr;

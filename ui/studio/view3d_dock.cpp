@@ -1,6 +1,6 @@
 // The 3D workspace dock: the session's position reports move the robot, the G-code panel's program is the toolpath, the
 // job streamer's progress colours it.
-#include "app/studio/docks.h"
+#include "ui/studio/docks.h"
 
 #include "core/program/program.h"
 #include "device/job_streamer.h"
@@ -14,7 +14,7 @@
 #include <memory>
 #include <vector>
 
-namespace delta::studio {
+namespace delta::ui {
 
 namespace {
 
@@ -39,11 +39,11 @@ struct StepLines {
 
 } // namespace
 
-void addView3dDock(ui::MainWindow& window) {
-    const ui::Services& services = window.services();
-    auto* panel = new ui::View3dPanel(services.profile, &window);
+void addView3dDock(MainWindow& window) {
+    const Services& services = window.services();
+    auto* panel = new View3dPanel(services.profile, &window);
     panel->setObjectName(QStringLiteral("view3dPanel"));
-    window.addPanel(QStringLiteral("view3dDock"), ui::MainWindow::tr("3D view"), panel, Qt::RightDockWidgetArea);
+    window.addPanel(QStringLiteral("view3dDock"), MainWindow::tr("3D view"), panel, Qt::RightDockWidgetArea);
 
     // Live robot state.
     // Counts from a robot that is not homed are not measured from home: they place nothing.
@@ -59,8 +59,8 @@ void addView3dDock(ui::MainWindow& window) {
 
     // The loaded job's toolpath.
     auto steps = std::make_shared<StepLines>();
-    ui::GcodePanel* gcode = window.gcodePanel();
-    QObject::connect(gcode, &ui::GcodePanel::programChanged, panel, [panel, steps](const Program& program) {
+    GcodePanel* gcode = window.gcodePanel();
+    QObject::connect(gcode, &GcodePanel::programChanged, panel, [panel, steps](const Program& program) {
         steps->set(program);
         panel->setProgram(program);
     });
@@ -78,4 +78,4 @@ void addView3dDock(ui::MainWindow& window) {
                      [panel, steps](const device::JobProgress&) { panel->setProgress(qint64(steps->lines.size())); });
 }
 
-} // namespace delta::studio
+} // namespace delta::ui

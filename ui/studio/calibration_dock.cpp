@@ -1,6 +1,6 @@
 // The accuracy and calibration dock; on the in-process simulated robot the plant's true geometry fills the measured
 // positions.
-#include "app/studio/docks.h"
+#include "ui/studio/docks.h"
 
 #include "core/calibration/true_geometry.h"
 #include "device/robot_session.h"
@@ -10,7 +10,7 @@
 #include "device/sim_transport.h"
 #endif
 
-namespace delta::studio {
+namespace delta::ui {
 
 namespace {
 // The truth the panel may read: the simulated plant's geometry when the session runs over the
@@ -28,12 +28,11 @@ std::optional<RobotProfile> trueGeometry(device::RobotSession* session, const Ro
 }
 } // namespace
 
-void addCalibrationDock(ui::MainWindow& window) {
-    const ui::Services& services = window.services();
-    auto* panel = new ui::CalibrationPanel(services.session, services.profile, services.profilePath, &window);
+void addCalibrationDock(MainWindow& window) {
+    const Services& services = window.services();
+    auto* panel = new CalibrationPanel(services.session, services.profile, services.profilePath, &window);
     panel->setObjectName(QStringLiteral("calibrationPanel"));
-    window.addPanel(QStringLiteral("calibrationDock"), ui::MainWindow::tr("Calibration"), panel,
-                    Qt::BottomDockWidgetArea);
+    window.addPanel(QStringLiteral("calibrationDock"), MainWindow::tr("Calibration"), panel, Qt::BottomDockWidgetArea);
     if (device::RobotSession* session = services.session) {
         const RobotProfile nominal = services.profile;
         QObject::connect(session, &device::RobotSession::connected, panel,
@@ -45,4 +44,4 @@ void addCalibrationDock(ui::MainWindow& window) {
     }
 }
 
-} // namespace delta::studio
+} // namespace delta::ui

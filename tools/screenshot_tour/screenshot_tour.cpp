@@ -1,6 +1,6 @@
 // ScreenshotTour: a scripted walk through the window for docs/images (tools/screenshots runs it
 // under Xvfb).
-#include "ui/mainwindow/screenshot_tour.h"
+#include "tools/screenshot_tour/screenshot_tour.h"
 
 #include "device/job_streamer.h"
 #include "device/port_discovery.h"

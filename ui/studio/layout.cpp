@@ -1,5 +1,5 @@
 // The default arrangement of the docks: what a first start shows (View → Reset layout returns to it).
-#include "app/studio/docks.h"
+#include "ui/studio/docks.h"
 
 #include "ui/mainwindow/main_window.h"
 
@@ -8,9 +8,9 @@
 
 #include <algorithm>
 
-namespace delta::studio {
+namespace delta::ui {
 
-void arrangeDocks(ui::MainWindow& window) {
+void arrangeDocks(MainWindow& window) {
     // PID tuning and calibration are tall: in a scroll area they do not force the window's
     // minimum height above the screen's.
     for (const char* id : {"pidDock", "calibrationDock"}) {
@@ -71,11 +71,11 @@ void arrangeDocks(ui::MainWindow& window) {
         window.resizeDocks({console}, {bottom}, Qt::Vertical);
 }
 
-void addDefaultDocks(ui::MainWindow& window) {
+void addDefaultDocks(MainWindow& window) {
     addView3dDock(window);
     addPidDock(window);
     addCalibrationDock(window);
     arrangeDocks(window);
 }
 
-} // namespace delta::studio
+} // namespace delta::ui

@@ -1,5 +1,5 @@
-// ScreenshotTour: drives the window through its main states (connected and idle, running a job,
-// alarm) and saves a PNG of each.
+// ScreenshotTour (a docs tool, not part of the product): drives the window through its main states
+// (connected and idle, running a job, alarm) and saves a PNG of each.
 #pragma once
 
 #include "core/control/pid.h"

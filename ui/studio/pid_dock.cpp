@@ -1,5 +1,5 @@
 // The PID tuning dock: step tests and autotune on the connected robot, or on the plant model offline.
-#include "app/studio/docks.h"
+#include "ui/studio/docks.h"
 
 #include "device/pid_tuning.h"
 #include "device/robot_pid_tuning.h"
@@ -7,11 +7,11 @@
 #include "ui/mainwindow/main_window.h"
 #include "ui/pid/pid_panel.h"
 
-namespace delta::studio {
+namespace delta::ui {
 
-void addPidDock(ui::MainWindow& window) {
+void addPidDock(MainWindow& window) {
     device::RobotSession* session = window.services().session;
-    auto* panel = new ui::PidPanel(&window);
+    auto* panel = new PidPanel(&window);
     panel->setObjectName(QStringLiteral("pidPanel"));
     auto* offline = new device::OfflinePidTuning(panel);
     offline->setObjectName(QStringLiteral("offlinePidTuning"));
@@ -26,7 +26,7 @@ void addPidDock(ui::MainWindow& window) {
         if (session->state() != device::RobotState::Disconnected && session->state() != device::RobotState::Connecting)
             panel->setCurrentBackend(1);
     }
-    window.addPanel(QStringLiteral("pidDock"), ui::MainWindow::tr("PID tuning"), panel, Qt::BottomDockWidgetArea);
+    window.addPanel(QStringLiteral("pidDock"), MainWindow::tr("PID tuning"), panel, Qt::BottomDockWidgetArea);
 }
 
-} // namespace delta::studio
+} // namespace delta::ui
