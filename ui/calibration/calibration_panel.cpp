@@ -132,6 +132,24 @@ void CalibrationPanel::buildUi() {
     layout->setContentsMargins(4, 4, 4, 4);
     layout->setSpacing(4);
 
+    layout->addLayout(buildRunRow());
+    layout->addLayout(buildFitRow());
+    buildTargetTable();
+    QTabWidget* results = buildResults();
+    QSplitter* plots = buildPlots();
+
+    auto* split = new QSplitter(Qt::Horizontal);
+    split->setChildrenCollapsible(false);
+    split->addWidget(targetTable_);
+    split->addWidget(results);
+    split->addWidget(plots);
+    split->setStretchFactor(0, 1);
+    split->setStretchFactor(1, 2);
+    split->setStretchFactor(2, 4);
+    layout->addWidget(split, 1);
+}
+
+QHBoxLayout* CalibrationPanel::buildRunRow() {
     // Row 1: the targets and the run.
     auto* tb = new QHBoxLayout;
     tb->addWidget(new QLabel(tr("<b>Targets</b>")));
@@ -146,8 +164,25 @@ void CalibrationPanel::buildUi() {
     status_ = new MessageLabel(1);
     status_->setObjectName(QStringLiteral("calibrationStatus"));
     tb->addWidget(status_, 1);
-    layout->addLayout(tb);
 
+    connect(add, &QPushButton::clicked, this, [this] {
+        const int r = targetTable_->rowCount();
+        targetTable_->insertRow(r);
+        for (int c = 0; c < 3; ++c)
+            targetTable_->setItem(r, c, numberItem(c == 2 ? 100 : 0, 1, true));
+    });
+    connect(remove, &QPushButton::clicked, this, [this] {
+        if (targetTable_->currentRow() >= 0)
+            targetTable_->removeRow(targetTable_->currentRow());
+    });
+    connect(defaults, &QPushButton::clicked, this, &CalibrationPanel::resetTargets);
+    connect(plan, &QPushButton::clicked, this, &CalibrationPanel::usePlan);
+    connect(run_, &QPushButton::clicked, this, &CalibrationPanel::runTargets);
+
+    return tb;
+}
+
+QHBoxLayout* CalibrationPanel::buildFitRow() {
     // Row 2: the fit.
     auto* kinds = new QHBoxLayout;
     kinds->addWidget(new QLabel(tr("<b>Fit</b>")));
@@ -163,28 +198,22 @@ void CalibrationPanel::buildUi() {
     kinds->addWidget(calibrate_);
     kinds->addWidget(save_);
     kinds->addStretch();
-    layout->addLayout(kinds);
 
+    connect(calibrate_, &QPushButton::clicked, this, &CalibrationPanel::calibrateNow);
+    connect(save_, &QPushButton::clicked, this, &CalibrationPanel::saveCalibrated);
+    return kinds;
+}
+
+void CalibrationPanel::buildTargetTable() {
     targetTable_ = new QTableWidget(0, 3);
     targetTable_->setObjectName(QStringLiteral("calibrationTargets"));
     targetTable_->setHorizontalHeaderLabels({tr("X mm"), tr("Y mm"), tr("Z mm")});
     targetTable_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
     targetTable_->verticalHeader()->setDefaultSectionSize(22);
     targetTable_->setMinimumWidth(200);
-    connect(add, &QPushButton::clicked, this, [this] {
-        const int r = targetTable_->rowCount();
-        targetTable_->insertRow(r);
-        for (int c = 0; c < 3; ++c)
-            targetTable_->setItem(r, c, numberItem(c == 2 ? 100 : 0, 1, true));
-    });
-    connect(remove, &QPushButton::clicked, this, [this] {
-        if (targetTable_->currentRow() >= 0)
-            targetTable_->removeRow(targetTable_->currentRow());
-    });
-    connect(defaults, &QPushButton::clicked, this, &CalibrationPanel::resetTargets);
-    connect(plan, &QPushButton::clicked, this, &CalibrationPanel::usePlan);
-    connect(run_, &QPushButton::clicked, this, &CalibrationPanel::runTargets);
+}
 
+QTabWidget* CalibrationPanel::buildResults() {
     // Results: set points, counts, measured (editable); the report (eq. 7.1 / 7.2); the fit.
     resultTable_ = new QTableWidget(0, kResultColumns);
     resultTable_->setObjectName(QStringLiteral("calibrationResults"));
@@ -219,8 +248,6 @@ void CalibrationPanel::buildUi() {
     fl->setContentsMargins(0, 0, 0, 0);
     fl->addWidget(fitLabel_);
     fl->addWidget(parameterTable_, 1);
-    connect(calibrate_, &QPushButton::clicked, this, &CalibrationPanel::calibrateNow);
-    connect(save_, &QPushButton::clicked, this, &CalibrationPanel::saveCalibrated);
 
     auto* results = new QTabWidget;
     results->setObjectName(QStringLiteral("calibrationResultTabs"));
@@ -234,6 +261,10 @@ void CalibrationPanel::buildUi() {
     connect(this, &CalibrationPanel::calibrated, results,
             [results, fitPage](bool) { results->setCurrentWidget(fitPage); });
 
+    return results;
+}
+
+QSplitter* CalibrationPanel::buildPlots() {
     xyChart_ = makeChart(tr("XY [mm]: ● target, ■ reached"), tr("X mm"), tr("Y mm"), series_, 0);
     xzChart_ = makeChart(tr("XZ [mm]: ● target, ■ reached"), tr("X mm"), tr("Z mm"), series_, 2);
     auto* plots = new QSplitter(Qt::Horizontal);
@@ -250,15 +281,7 @@ void CalibrationPanel::buildUi() {
         plots->addWidget(view);
     }
 
-    auto* split = new QSplitter(Qt::Horizontal);
-    split->setChildrenCollapsible(false);
-    split->addWidget(targetTable_);
-    split->addWidget(results);
-    split->addWidget(plots);
-    split->setStretchFactor(0, 1);
-    split->setStretchFactor(1, 2);
-    split->setStretchFactor(2, 4);
-    layout->addWidget(split, 1);
+    return plots;
 }
 
 std::vector<Eigen::Vector3d> CalibrationPanel::targets() const {

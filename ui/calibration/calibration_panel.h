@@ -13,8 +13,11 @@
 #include <vector>
 
 class QCheckBox;
+class QHBoxLayout;
 class QLabel;
 class QPushButton;
+class QSplitter;
+class QTabWidget;
 class QTableWidget;
 
 QT_BEGIN_NAMESPACE
@@ -83,6 +86,11 @@ signals:
 
 private:
     void buildUi();
+    QHBoxLayout* buildRunRow(); // the targets' buttons, the run and the status
+    QHBoxLayout* buildFitRow(); // what to fit, calibrate, save
+    void buildTargetTable();
+    QTabWidget* buildResults(); // reached and measured, the report, the fit
+    QSplitter* buildPlots();    // XY and XZ, targets and reached
     void nextTarget();
     void failRun(const QString& why);
     void addResultRow(const AccuracySample& s, bool hasMeasured);

@@ -50,6 +50,14 @@ GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* strea
     progress_->setValue(0);
     progress_->setFormat(QStringLiteral("%p%"));
 
+    createActions();
+    buildLayout();
+    connectJob();
+    connect(session_, &device::RobotSession::stateChanged, this, &GcodePanel::updateActions);
+    updateActions();
+}
+
+void GcodePanel::createActions() {
     const auto make = [this](const QString& text, const QKeySequence& key, const QString& name, const QString& tip) {
         auto* a = new QAction(text, this);
         a->setObjectName(name);
@@ -79,7 +87,9 @@ GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* strea
     connect(pause_, &QAction::triggered, this, [this, report] { report(streamer_->pause()); });
     connect(resume_, &QAction::triggered, this, [this, report] { report(streamer_->resume()); });
     connect(abort_, &QAction::triggered, this, [this, report] { report(streamer_->abort()); });
+}
 
+void GcodePanel::buildLayout() {
     auto* bar = new QToolBar(this);
     bar->setToolButtonStyle(Qt::ToolButtonTextOnly);
     bar->addAction(generate_);
@@ -107,7 +117,9 @@ GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* strea
     progressRow->addWidget(progress_, 1);
     progressRow->addWidget(eta_);
     layout->addLayout(progressRow);
+}
 
+void GcodePanel::connectJob() {
     connect(errors_, &QListWidget::itemActivated, this, &GcodePanel::errorClicked);
     connect(errors_, &QListWidget::itemClicked, this, &GcodePanel::errorClicked);
     connect(editor_, &QPlainTextEdit::textChanged, this, [this] {
@@ -155,8 +167,6 @@ GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* strea
             [stopped](const QString& why) { stopped(tr("Job aborted: %1").arg(why)); });
     connect(streamer_, &device::JobStreamer::linkWaiting, this,
             [this](const QString& why) { summary_->setMessage(why); });
-    connect(session_, &device::RobotSession::stateChanged, this, &GcodePanel::updateActions);
-    updateActions();
 }
 
 QList<QAction*> GcodePanel::menuActions() const {

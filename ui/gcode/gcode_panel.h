@@ -68,6 +68,9 @@ signals:
     void programChanged(const delta::Program& program);
 
 private:
+    void createActions(); // generate, validate, run, pause, resume, abort
+    void buildLayout();   // tool bar, editor over errors, summary, progress
+    void connectJob();    // the editor's errors and the streamer's progress and end
     void showErrors(const QStringList& errors, const QList<int>& lines);
     void errorClicked(QListWidgetItem* item);
     void updateActions();

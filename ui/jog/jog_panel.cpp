@@ -122,7 +122,40 @@ JogPanel::JogPanel(device::RobotSession* session, const RobotProfile& profile, Q
       feed_(new QSlider(Qt::Horizontal, this)), feedLabel_(new QLabel(this)), xyz_(new QLabel(this)),
       counts_(new QLabel(this)), message_(new MessageLabel(3, this)), runnerStep_(new QDoubleSpinBox(this)) {
     setObjectName(QStringLiteral("jogPanel"));
+    createActions();
+    // Built in this order (the keyboard focus follows it), laid out as the dock shows them.
+    QHBoxLayout* stepRow = buildStepRow();
+    buildPad();
+    QHBoxLayout* feedRow = buildFeedRow();
+    auto* runnerToggle = new QToolButton(this);
+    auto* runnerBox = new QGroupBox(this);
+    buildRunnerJog(runnerToggle, runnerBox);
+    QHBoxLayout* gripRow = buildGripRow();
+    QHBoxLayout* lamps = buildReadouts();
 
+    auto* layout = new QVBoxLayout(this);
+    layout->addLayout(stepRow);
+    layout->addWidget(pad_);
+    layout->addLayout(feedRow);
+    layout->addWidget(xyz_);
+    layout->addWidget(counts_);
+    layout->addLayout(lamps);
+    layout->addWidget(message_);
+    layout->addLayout(gripRow);
+    layout->addWidget(runnerToggle);
+    layout->addWidget(runnerBox);
+    layout->addStretch(1);
+
+    connect(session_, &device::RobotSession::positionChanged, this, &JogPanel::updatePosition);
+    connect(session_, &device::RobotSession::switchesChanged, this, &JogPanel::updateSwitches);
+    connect(session_, &device::RobotSession::commandFailed, this,
+            [this](const QString&, const QString& reason) { showResult(false, reason); });
+    connect(session_, &device::RobotSession::stateChanged, this, &JogPanel::updateState);
+    updatePosition();
+    updateState();
+}
+
+void JogPanel::createActions() {
     home_ = new QAction(tr("&Home"), this);
     home_->setObjectName(QStringLiteral("actionHome"));
     home_->setShortcut(QKeySequence(tr("Ctrl+H")));
@@ -143,7 +176,9 @@ JogPanel::JogPanel(device::RobotSession* session, const RobotProfile& profile, Q
         const device::Result r = session_->gripper(PickPlaceOptions{}.gripAngleDeg);
         showResult(r.ok(), r.message());
     });
+}
 
+QHBoxLayout* JogPanel::buildStepRow() {
     // Step size: 0.1 / 1 / 10 mm or continuous while held.
     auto* stepRow = new QHBoxLayout;
     stepRow->addWidget(new QLabel(tr("Step:"), this));
@@ -157,6 +192,10 @@ JogPanel::JogPanel(device::RobotSession* session, const RobotProfile& profile, Q
     steps_->button(1)->setChecked(true);
     stepRow->addStretch(1);
 
+    return stepRow;
+}
+
+void JogPanel::buildPad() {
     // The pad: X/Y cross and Z column.
     auto* grid = new QGridLayout(pad_);
     grid->setContentsMargins(10, 10, 10, 24);
@@ -175,7 +214,9 @@ JogPanel::JogPanel(device::RobotSession* session, const RobotProfile& profile, Q
     grid->setColumnMinimumWidth(3, 12);
     connect(pad_, &JogPad::jogPressed, this, &JogPanel::jogStart);
     connect(pad_, &JogPad::jogReleased, this, &JogPanel::jogEnd);
+}
 
+QHBoxLayout* JogPanel::buildFeedRow() {
     feed_->setRange(1, 100);
     feed_->setValue(20);
     feed_->setObjectName(QStringLiteral("feedSlider"));
@@ -187,15 +228,17 @@ JogPanel::JogPanel(device::RobotSession* session, const RobotProfile& profile, Q
     connect(feed_, &QSlider::valueChanged, this, feedText);
     feedText();
 
+    return feedRow;
+}
+
+void JogPanel::buildRunnerJog(QToolButton* runnerToggle, QGroupBox* runnerBox) {
     // Single-runner jog for maintenance: folded away until asked for (the dock stays short).
-    auto* runnerToggle = new QToolButton(this);
     runnerToggle->setObjectName(QStringLiteral("runnerJogToggle"));
     runnerToggle->setText(tr("Runner jog (maintenance)"));
     runnerToggle->setCheckable(true);
     runnerToggle->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
     runnerToggle->setArrowType(Qt::RightArrow);
     runnerToggle->setAutoRaise(true);
-    auto* runnerBox = new QGroupBox(this);
     runnerBox->setObjectName(QStringLiteral("runnerJogBox"));
     runnerBox->setVisible(false);
     connect(runnerToggle, &QToolButton::toggled, this, [runnerToggle, runnerBox](bool open) {
@@ -224,7 +267,9 @@ JogPanel::JogPanel(device::RobotSession* session, const RobotProfile& profile, Q
             motionButtons_ << b;
         }
     }
+}
 
+QHBoxLayout* JogPanel::buildGripRow() {
     auto* gripRow = new QHBoxLayout;
     gripRow->addWidget(new QLabel(tr("Gripper:"), this));
     for (QAction* a : {gripOpen_, gripClose_}) {
@@ -235,6 +280,10 @@ JogPanel::JogPanel(device::RobotSession* session, const RobotProfile& profile, Q
     }
     gripRow->addStretch(1);
 
+    return gripRow;
+}
+
+QHBoxLayout* JogPanel::buildReadouts() {
     const QFont mono = QFontDatabase::systemFont(QFontDatabase::FixedFont);
     xyz_->setFont(mono);
     counts_->setFont(mono);
@@ -252,26 +301,7 @@ JogPanel::JogPanel(device::RobotSession* session, const RobotProfile& profile, Q
     lamps->addStretch(1);
     message_->setObjectName(QStringLiteral("jogMessage"));
 
-    auto* layout = new QVBoxLayout(this);
-    layout->addLayout(stepRow);
-    layout->addWidget(pad_);
-    layout->addLayout(feedRow);
-    layout->addWidget(xyz_);
-    layout->addWidget(counts_);
-    layout->addLayout(lamps);
-    layout->addWidget(message_);
-    layout->addLayout(gripRow);
-    layout->addWidget(runnerToggle);
-    layout->addWidget(runnerBox);
-    layout->addStretch(1);
-
-    connect(session_, &device::RobotSession::positionChanged, this, &JogPanel::updatePosition);
-    connect(session_, &device::RobotSession::switchesChanged, this, &JogPanel::updateSwitches);
-    connect(session_, &device::RobotSession::commandFailed, this,
-            [this](const QString&, const QString& reason) { showResult(false, reason); });
-    connect(session_, &device::RobotSession::stateChanged, this, &JogPanel::updateState);
-    updatePosition();
-    updateState();
+    return lamps;
 }
 
 QPushButton* JogPanel::jogButton(const QString& text, const Eigen::Vector3d& direction, const QString& name) {

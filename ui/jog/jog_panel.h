@@ -11,11 +11,14 @@
 
 class QAction;
 class QButtonGroup;
+class QGroupBox;
+class QHBoxLayout;
 class QLabel;
 class QPushButton;
 class QSlider;
 class QDoubleSpinBox;
 class QTimer;
+class QToolButton;
 
 namespace delta::device {
 class RobotSession;
@@ -82,6 +85,13 @@ public slots:
     void jogEnd();
 
 private:
+    void createActions(); // home, gripper open/close
+    QHBoxLayout* buildStepRow();
+    void buildPad(); // the X/Y cross, the Z column and Home
+    QHBoxLayout* buildFeedRow();
+    void buildRunnerJog(QToolButton* runnerToggle, QGroupBox* runnerBox); // single runners, folded away
+    QHBoxLayout* buildGripRow();
+    QHBoxLayout* buildReadouts(); // position fonts and names; returns the limit switch lamps
     QPushButton* jogButton(const QString& text, const Eigen::Vector3d& direction, const QString& name);
     void showResult(bool ok, const QString& message);
     void updatePosition();

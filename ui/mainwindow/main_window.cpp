@@ -133,37 +133,38 @@ void MainWindow::createActions() {
         connect(a, &QAction::triggered, this, slot);
         return a;
     };
-    newSketch_ = make(tr("&New sketch"), QKeySequence::New, &MainWindow::newSketch, QStringLiteral("actionNewSketch"));
-    openSketch_ =
+    file_.newSketch =
+        make(tr("&New sketch"), QKeySequence::New, &MainWindow::newSketch, QStringLiteral("actionNewSketch"));
+    file_.openSketch =
         make(tr("&Open sketch…"), QKeySequence::Open, &MainWindow::openSketch, QStringLiteral("actionOpenSketch"));
-    saveSketch_ =
+    file_.saveSketch =
         make(tr("&Save sketch"), QKeySequence::Save, &MainWindow::saveSketch, QStringLiteral("actionSaveSketch"));
-    saveSketchAs_ = make(tr("Save sketch &as…"), QKeySequence(tr("Ctrl+Shift+S")), &MainWindow::saveSketchAs,
-                         QStringLiteral("actionSaveSketchAs"));
-    importSvg_ =
+    file_.saveSketchAs = make(tr("Save sketch &as…"), QKeySequence(tr("Ctrl+Shift+S")), &MainWindow::saveSketchAs,
+                              QStringLiteral("actionSaveSketchAs"));
+    file_.importSvg =
         make(tr("&Import SVG…"), QKeySequence(tr("Ctrl+I")), &MainWindow::importSvg, QStringLiteral("actionImportSvg"));
-    openGcode_ = make(tr("Open &G-code…"), QKeySequence(tr("Ctrl+Shift+O")), &MainWindow::openGcode,
-                      QStringLiteral("actionOpenGcode"));
-    saveGcode_ = make(tr("Save G-code…"), QKeySequence(tr("Ctrl+Shift+G")), &MainWindow::saveGcode,
-                      QStringLiteral("actionSaveGcode"));
-    quit_ = make(tr("&Quit"), QKeySequence::Quit, &QWidget::close, QStringLiteral("actionQuit"));
+    file_.openGcode = make(tr("Open &G-code…"), QKeySequence(tr("Ctrl+Shift+O")), &MainWindow::openGcode,
+                           QStringLiteral("actionOpenGcode"));
+    file_.saveGcode = make(tr("Save G-code…"), QKeySequence(tr("Ctrl+Shift+G")), &MainWindow::saveGcode,
+                           QStringLiteral("actionSaveGcode"));
+    file_.quit = make(tr("&Quit"), QKeySequence::Quit, &QWidget::close, QStringLiteral("actionQuit"));
 
     QUndoStack* stack = services_.sketch->undoStack();
-    undo_ = stack->createUndoAction(this, tr("&Undo"));
-    undo_->setShortcut(QKeySequence::Undo);
-    undo_->setObjectName(QStringLiteral("actionUndo"));
-    redo_ = stack->createRedoAction(this, tr("&Redo"));
-    redo_->setShortcuts({QKeySequence(tr("Ctrl+Shift+Z")), QKeySequence(tr("Ctrl+Y"))});
-    redo_->setObjectName(QStringLiteral("actionRedo"));
-    delete_ = new QAction(tr("&Delete selection"), this);
-    delete_->setObjectName(QStringLiteral("actionDelete"));
-    delete_->setShortcut(QKeySequence::Delete);
+    edit_.undo = stack->createUndoAction(this, tr("&Undo"));
+    edit_.undo->setShortcut(QKeySequence::Undo);
+    edit_.undo->setObjectName(QStringLiteral("actionUndo"));
+    edit_.redo = stack->createRedoAction(this, tr("&Redo"));
+    edit_.redo->setShortcuts({QKeySequence(tr("Ctrl+Shift+Z")), QKeySequence(tr("Ctrl+Y"))});
+    edit_.redo->setObjectName(QStringLiteral("actionRedo"));
+    edit_.remove = new QAction(tr("&Delete selection"), this);
+    edit_.remove->setObjectName(QStringLiteral("actionDelete"));
+    edit_.remove->setShortcut(QKeySequence::Delete);
     // Only while the canvas has focus: Delete in an editor deletes text.
-    delete_->setShortcutContext(Qt::WidgetShortcut);
-    sketchPanel_->canvas()->addAction(delete_);
-    connect(delete_, &QAction::triggered, sketchPanel_->canvas(), &SketchCanvas::deleteSelection);
-    clearSketch_ = new QAction(tr("C&lear sketch"), this);
-    connect(clearSketch_, &QAction::triggered, services_.sketch, &SketchModel::clear);
+    edit_.remove->setShortcutContext(Qt::WidgetShortcut);
+    sketchPanel_->canvas()->addAction(edit_.remove);
+    connect(edit_.remove, &QAction::triggered, sketchPanel_->canvas(), &SketchCanvas::deleteSelection);
+    edit_.clearSketch = new QAction(tr("C&lear sketch"), this);
+    connect(edit_.clearSketch, &QAction::triggered, services_.sketch, &SketchModel::clear);
     fit_ = new QAction(tr("&Fit workspace"), this);
     fit_->setShortcut(QKeySequence(tr("Ctrl+0")));
     connect(fit_, &QAction::triggered, sketchPanel_->canvas(), &SketchCanvas::fitWorkspace);
@@ -189,23 +190,23 @@ void MainWindow::createActions() {
 
 void MainWindow::createMenus() {
     QMenu* file = menuBar()->addMenu(tr("&File"));
-    file->addAction(newSketch_);
-    file->addAction(openSketch_);
-    file->addAction(saveSketch_);
-    file->addAction(saveSketchAs_);
-    file->addAction(importSvg_);
+    file->addAction(file_.newSketch);
+    file->addAction(file_.openSketch);
+    file->addAction(file_.saveSketch);
+    file->addAction(file_.saveSketchAs);
+    file->addAction(file_.importSvg);
     file->addSeparator();
-    file->addAction(openGcode_);
-    file->addAction(saveGcode_);
+    file->addAction(file_.openGcode);
+    file->addAction(file_.saveGcode);
     file->addSeparator();
-    file->addAction(quit_);
+    file->addAction(file_.quit);
 
     QMenu* edit = menuBar()->addMenu(tr("&Edit"));
-    edit->addAction(undo_);
-    edit->addAction(redo_);
+    edit->addAction(edit_.undo);
+    edit->addAction(edit_.redo);
     edit->addSeparator();
-    edit->addAction(delete_);
-    edit->addAction(clearSketch_);
+    edit->addAction(edit_.remove);
+    edit->addAction(edit_.clearSketch);
     QMenu* tools = edit->addMenu(tr("Sketch &tool"));
     for (auto t : {SketchCanvas::Tool::Select, SketchCanvas::Tool::Polyline, SketchCanvas::Tool::Freehand,
                    SketchCanvas::Tool::Line, SketchCanvas::Tool::Rectangle, SketchCanvas::Tool::Circle,
@@ -257,23 +258,23 @@ void MainWindow::createMenus() {
 }
 
 void MainWindow::createStatusBar() {
-    connectionLabel_ = new QLabel(this);
-    stateLabel_ = new QLabel(this);
-    positionLabel_ = new QLabel(this);
-    alarmLabel_ = new QLabel(this);
-    cursorLabel_ = new QLabel(this);
-    connectionLabel_->setObjectName(QStringLiteral("statusConnection"));
-    stateLabel_->setObjectName(QStringLiteral("statusState"));
-    positionLabel_->setObjectName(QStringLiteral("statusPosition"));
-    alarmLabel_->setObjectName(QStringLiteral("statusAlarm"));
-    positionLabel_->setMinimumWidth(260);
-    statusBar()->addPermanentWidget(cursorLabel_);
-    statusBar()->addPermanentWidget(connectionLabel_);
-    statusBar()->addPermanentWidget(stateLabel_);
-    statusBar()->addPermanentWidget(positionLabel_);
-    statusBar()->addPermanentWidget(alarmLabel_);
+    statusLabels_.connection = new QLabel(this);
+    statusLabels_.state = new QLabel(this);
+    statusLabels_.position = new QLabel(this);
+    statusLabels_.alarm = new QLabel(this);
+    statusLabels_.cursor = new QLabel(this);
+    statusLabels_.connection->setObjectName(QStringLiteral("statusConnection"));
+    statusLabels_.state->setObjectName(QStringLiteral("statusState"));
+    statusLabels_.position->setObjectName(QStringLiteral("statusPosition"));
+    statusLabels_.alarm->setObjectName(QStringLiteral("statusAlarm"));
+    statusLabels_.position->setMinimumWidth(260);
+    statusBar()->addPermanentWidget(statusLabels_.cursor);
+    statusBar()->addPermanentWidget(statusLabels_.connection);
+    statusBar()->addPermanentWidget(statusLabels_.state);
+    statusBar()->addPermanentWidget(statusLabels_.position);
+    statusBar()->addPermanentWidget(statusLabels_.alarm);
     connect(sketchPanel_->canvas(), &SketchCanvas::cursorMoved, this, [this](QPointF p) {
-        cursorLabel_->setText(tr("Cursor X %1 Y %2 mm").arg(p.x(), 0, 'f', 1).arg(p.y(), 0, 'f', 1));
+        statusLabels_.cursor->setText(tr("Cursor X %1 Y %2 mm").arg(p.x(), 0, 'f', 1).arg(p.y(), 0, 'f', 1));
     });
 }
 
@@ -330,24 +331,24 @@ void MainWindow::wireSession() {
 void MainWindow::updateStatus() {
     const device::RobotSession* s = services_.session;
     const bool connected = s->state() != device::RobotState::Disconnected;
-    connectionLabel_->setText(connected && s->transport() ? tr("Connected: %1").arg(s->transport()->description())
-                                                          : tr("Disconnected"));
+    statusLabels_.connection->setText(
+        connected && s->transport() ? tr("Connected: %1").arg(s->transport()->description()) : tr("Disconnected"));
     QString state = tr("State: %1").arg(stateText(s->state()));
     if (connected && s->homed() == 0)
         state += tr(" (not homed)");
-    stateLabel_->setText(state);
+    statusLabels_.state->setText(state);
     const device::RobotPosition& p = s->position();
     if (!connected)
-        positionLabel_->setText(QString());
+        statusLabels_.position->setText(QString());
     else if (s->positionKnown())
-        positionLabel_->setText(
+        statusLabels_.position->setText(
             tr("X %1  Y %2  Z %3 mm").arg(p.xMm, 0, 'f', 2).arg(p.yMm, 0, 'f', 2).arg(p.zMm, 0, 'f', 2));
     else
-        positionLabel_->setText(tr("Position unknown (not homed)"));
+        statusLabels_.position->setText(tr("Position unknown (not homed)"));
     const QString alarm =
         s->state() == device::RobotState::Alarm ? (alarm_.isEmpty() ? tr("alarm") : alarm_) : QString();
-    alarmLabel_->setText(alarm.isEmpty() ? QString() : tr("ALARM: %1").arg(alarm));
-    alarmLabel_->setStyleSheet(
+    statusLabels_.alarm->setText(alarm.isEmpty() ? QString() : tr("ALARM: %1").arg(alarm));
+    statusLabels_.alarm->setStyleSheet(
         alarm.isEmpty() ? QString() : QStringLiteral("color: white; background: #c81e1e; padding: 1px 6px;"));
 }
 

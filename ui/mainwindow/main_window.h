@@ -101,27 +101,39 @@ private:
     QMenu* panelsMenu_ = nullptr;
     QToolBar* mainToolBar_ = nullptr;
     QAction* estop_ = nullptr;
-    QAction* newSketch_ = nullptr;
-    QAction* openSketch_ = nullptr;
-    QAction* saveSketch_ = nullptr;
-    QAction* saveSketchAs_ = nullptr;
-    QAction* importSvg_ = nullptr;
-    QAction* openGcode_ = nullptr;
-    QAction* saveGcode_ = nullptr;
-    QAction* quit_ = nullptr;
-    QAction* undo_ = nullptr;
-    QAction* redo_ = nullptr;
-    QAction* delete_ = nullptr;
-    QAction* clearSketch_ = nullptr;
+    // The File menu's actions.
+    struct FileActions {
+        QAction* newSketch = nullptr;
+        QAction* openSketch = nullptr;
+        QAction* saveSketch = nullptr;
+        QAction* saveSketchAs = nullptr;
+        QAction* importSvg = nullptr;
+        QAction* openGcode = nullptr;
+        QAction* saveGcode = nullptr;
+        QAction* quit = nullptr;
+    };
+    // The Edit menu's actions (on the sketch).
+    struct EditActions {
+        QAction* undo = nullptr;
+        QAction* redo = nullptr;
+        QAction* remove = nullptr;
+        QAction* clearSketch = nullptr;
+    };
+    // The status bar's permanent fields.
+    struct StatusLabels {
+        QLabel* connection = nullptr;
+        QLabel* state = nullptr;
+        QLabel* position = nullptr;
+        QLabel* alarm = nullptr;
+        QLabel* cursor = nullptr;
+    };
+    FileActions file_;
+    EditActions edit_;
     QAction* fit_ = nullptr;
     QAction* resetLayout_ = nullptr;
     QAction* shortcuts_ = nullptr;
     QAction* about_ = nullptr;
-    QLabel* connectionLabel_ = nullptr;
-    QLabel* stateLabel_ = nullptr;
-    QLabel* positionLabel_ = nullptr;
-    QLabel* alarmLabel_ = nullptr;
-    QLabel* cursorLabel_ = nullptr;
+    StatusLabels statusLabels_;
     QString sketchPath_;
     QString alarm_; // the last alarm's text, shown while the session is in Alarm
     QByteArray defaultState_;

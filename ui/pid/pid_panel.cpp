@@ -100,6 +100,32 @@ QLineSeries* addSeries(QChart* chart, const QString& name, const QColor& color, 
     return s;
 }
 
+// The rows of the controls column: a row added to `v`, a bold heading, a box with its label.
+QHBoxLayout* addRow(QVBoxLayout* v) {
+    auto* h = new QHBoxLayout;
+    h->setSpacing(4);
+    v->addLayout(h);
+    return h;
+}
+
+QLabel* heading(const QString& text) {
+    auto* l = new QLabel(text);
+    QFont f = l->font();
+    f.setBold(true);
+    l->setFont(f);
+    l->setMinimumWidth(64);
+    return l;
+}
+
+void addLabelled(QHBoxLayout* h, const QString& text, QWidget* box, const QString& tip) {
+    auto* l = new QLabel(text);
+    l->setBuddy(box);
+    l->setToolTip(tip);
+    box->setToolTip(tip);
+    h->addWidget(l);
+    h->addWidget(box);
+}
+
 QString fmt(const std::optional<double>& v, int decimals) {
     return v ? QString::number(*v, 'f', decimals) : QStringLiteral("—");
 }
@@ -111,57 +137,7 @@ PidPanel::PidPanel(QWidget* parent) : QWidget(parent) {
     qRegisterMetaType<delta::control::StepRecord>();
     qRegisterMetaType<delta::control::RelayAnalysis>();
 
-    posChart_ = makeChart(tr("Step response"), tr("time [s]"), tr("counts"));
-    ctlChart_ = makeChart(tr("Error and controller output"), tr("time [s]"), tr("error [counts]"));
-    {
-        auto* out = new QValueAxis;
-        out->setTitleText(tr("output [PWM]"));
-        out->setLabelFormat(QStringLiteral("%.0f"));
-        ctlChart_->addAxis(out, Qt::AlignRight);
-    }
-    tuneChart_ = makeChart(tr("Relay autotune"), tr("time [s]"), tr("position [counts]"));
-    tuneChart_->legend()->hide();
-    tuneSeries_ = new QLineSeries;
-    tuneSeries_->setPen(QPen(kRunColors[1], 1.2));
-    tuneChart_->addSeries(tuneSeries_);
-    tuneX_ = axisX(tuneChart_);
-    tuneY_ = axisY(tuneChart_);
-    tuneSeries_->attachAxis(tuneX_);
-    tuneSeries_->attachAxis(tuneY_);
-
-    posView_ = new QChartView(posChart_);
-    ctlView_ = new QChartView(ctlChart_);
-    auto* tuneView = new QChartView(tuneChart_);
-    for (QChartView* v : {posView_, ctlView_, tuneView}) {
-        v->setRenderHint(QPainter::Antialiasing);
-        v->setMinimumSize(200, 160); // below this Qt Charts elides the axis labels to "…"
-    }
-
-    metrics_ = new QTableWidget(0, 7);
-    metrics_->setHorizontalHeaderLabels({tr("run"), tr("gains"), tr("rise [s]"), tr("overshoot [%]"),
-                                         tr("settling 2 % [s]"), tr("ss error [counts]"), tr("IAE [counts·s]")});
-    metrics_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
-    metrics_->horizontalHeader()->setStretchLastSection(true);
-    metrics_->verticalHeader()->hide();
-    metrics_->setEditTriggers(QAbstractItemView::NoEditTriggers);
-    metrics_->setMinimumHeight(80); // header and two runs
-
-    // The plots beside the controls, one at a time at the dock's full height: the step response,
-    // the error and output, the runs' metrics, the relay autotune with its rules.
-    plots_ = posView_;
-    auto* tunePage = new QSplitter(Qt::Horizontal);
-    tunePage->setChildrenCollapsible(false);
-    tunePage->addWidget(tuneView);
-    tunePage->addWidget(buildRules());
-    tunePage->setStretchFactor(0, 3);
-    tunePage->setStretchFactor(1, 2);
-    plotTabs_ = new QTabWidget;
-    plotTabs_->setObjectName(QStringLiteral("pidPlotTabs"));
-    plotTabs_->setDocumentMode(true);
-    plotTabs_->addTab(posView_, tr("Step response"));
-    plotTabs_->addTab(ctlView_, tr("Error and output"));
-    plotTabs_->addTab(metrics_, tr("Runs"));
-    plotTabs_->addTab(tunePage, tr("Relay autotune"));
+    buildPlotTabs(buildCharts());
 
     auto* controls = new QScrollArea;
     controls->setObjectName(QStringLiteral("pidControls"));
@@ -182,7 +158,7 @@ PidPanel::PidPanel(QWidget* parent) : QWidget(parent) {
         suggestions_.clear();
         lastAutotune_.reset();
         rules_->setRowCount(0);
-        tuneResult_->setMessage(QString());
+        tune_.result->setMessage(QString());
         showGainsUnknown();
         if (PidTuning* b = currentBackend())
             b->requestGains(column());
@@ -193,136 +169,182 @@ PidPanel::PidPanel(QWidget* parent) : QWidget(parent) {
     connect(this, &PidPanel::status, statusLabel_, &MessageLabel::setMessage);
 }
 
+QChartView* PidPanel::buildCharts() {
+    posChart_ = makeChart(tr("Step response"), tr("time [s]"), tr("counts"));
+    ctlChart_ = makeChart(tr("Error and controller output"), tr("time [s]"), tr("error [counts]"));
+    {
+        auto* out = new QValueAxis;
+        out->setTitleText(tr("output [PWM]"));
+        out->setLabelFormat(QStringLiteral("%.0f"));
+        ctlChart_->addAxis(out, Qt::AlignRight);
+    }
+    tunePlot_.chart = makeChart(tr("Relay autotune"), tr("time [s]"), tr("position [counts]"));
+    tunePlot_.chart->legend()->hide();
+    tunePlot_.series = new QLineSeries;
+    tunePlot_.series->setPen(QPen(kRunColors[1], 1.2));
+    tunePlot_.chart->addSeries(tunePlot_.series);
+    tunePlot_.x = axisX(tunePlot_.chart);
+    tunePlot_.y = axisY(tunePlot_.chart);
+    tunePlot_.series->attachAxis(tunePlot_.x);
+    tunePlot_.series->attachAxis(tunePlot_.y);
+
+    posView_ = new QChartView(posChart_);
+    ctlView_ = new QChartView(ctlChart_);
+    auto* tuneView = new QChartView(tunePlot_.chart);
+    for (QChartView* v : {posView_, ctlView_, tuneView}) {
+        v->setRenderHint(QPainter::Antialiasing);
+        v->setMinimumSize(200, 160); // below this Qt Charts elides the axis labels to "…"
+    }
+    return tuneView;
+}
+
+void PidPanel::buildPlotTabs(QChartView* tuneView) {
+    metrics_ = new QTableWidget(0, 7);
+    metrics_->setHorizontalHeaderLabels({tr("run"), tr("gains"), tr("rise [s]"), tr("overshoot [%]"),
+                                         tr("settling 2 % [s]"), tr("ss error [counts]"), tr("IAE [counts·s]")});
+    metrics_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+    metrics_->horizontalHeader()->setStretchLastSection(true);
+    metrics_->verticalHeader()->hide();
+    metrics_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    metrics_->setMinimumHeight(80); // header and two runs
+
+    // The plots beside the controls, one at a time at the dock's full height: the step response,
+    // the error and output, the runs' metrics, the relay autotune with its rules.
+    auto* tunePage = new QSplitter(Qt::Horizontal);
+    tunePage->setChildrenCollapsible(false);
+    tunePage->addWidget(tuneView);
+    tunePage->addWidget(buildRules());
+    tunePage->setStretchFactor(0, 3);
+    tunePage->setStretchFactor(1, 2);
+    plotTabs_ = new QTabWidget;
+    plotTabs_->setObjectName(QStringLiteral("pidPlotTabs"));
+    plotTabs_->setDocumentMode(true);
+    plotTabs_->addTab(posView_, tr("Step response"));
+    plotTabs_->addTab(ctlView_, tr("Error and output"));
+    plotTabs_->addTab(metrics_, tr("Runs"));
+    plotTabs_->addTab(tunePage, tr("Relay autotune"));
+}
+
 QWidget* PidPanel::buildControls() {
     // A compact column: one row per task, so every box and button shows in a dock ~250 px tall.
     auto* w = new QWidget;
     auto* v = new QVBoxLayout(w);
     v->setContentsMargins(0, 0, 6, 0);
     v->setSpacing(3);
-    const auto row = [v] {
-        auto* h = new QHBoxLayout;
-        h->setSpacing(4);
-        v->addLayout(h);
-        return h;
-    };
-    const auto heading = [](const QString& text) {
-        auto* l = new QLabel(text);
-        QFont f = l->font();
-        f.setBold(true);
-        l->setFont(f);
-        l->setMinimumWidth(64);
-        return l;
-    };
-    const auto labelled = [](QHBoxLayout* h, const QString& text, QWidget* box, const QString& tip) {
-        auto* l = new QLabel(text);
-        l->setBuddy(box);
-        l->setToolTip(tip);
-        box->setToolTip(tip);
-        h->addWidget(l);
-        h->addWidget(box);
-    };
-
     columns_ = new QTabBar;
     columns_->setDrawBase(false);
     for (const char* name : {"A", "B", "C"})
         columns_->addTab(tr("Column %1").arg(QLatin1String(name)));
     backendBox_ = new QComboBox;
-    QHBoxLayout* top = row();
+    QHBoxLayout* top = addRow(v);
     top->addWidget(columns_);
     top->addStretch();
 
-    kp_ = gainBox();
-    ki_ = gainBox();
-    kd_ = gainBox();
-    apply_ = new QPushButton(tr("Apply"));
-    save_ = new QPushButton(tr("Save to EEPROM"));
-    QHBoxLayout* gains = row();
-    gains->addWidget(heading(tr("Gains")));
-    labelled(gains, tr("Kp"), kp_, tr("Kp [PWM/count]"));
-    labelled(gains, tr("Ki"), ki_, tr("Ki [PWM/(count·s)]"));
-    labelled(gains, tr("Kd"), kd_, tr("Kd [PWM/(count/s)]"));
-    gains->addStretch();
-    QHBoxLayout* gainButtons = row();
-    gainButtons->addSpacing(68);
-    gainButtons->addWidget(apply_);
-    gainButtons->addWidget(save_);
-    gainButtons->addStretch();
-    gainButtons->addWidget(new QLabel(tr("Target:")));
-    gainButtons->addWidget(backendBox_);
-
-    stepSize_ = new QSpinBox;
-    stepSize_->setRange(-20000, 20000);
-    stepSize_->setValue(600);
-    stepSize_->setSuffix(tr(" counts"));
-    stepDuration_ = new QSpinBox;
-    stepDuration_->setRange(50, 10000);
-    stepDuration_->setValue(3000);
-    stepDuration_->setSuffix(tr(" ms"));
-    step_ = new QPushButton(tr("Run step"));
-    clear_ = new QPushButton(tr("Clear runs"));
-    csv_ = new QPushButton(tr("Export CSV…"));
-    png_ = new QPushButton(tr("Export PNG…"));
-    QHBoxLayout* stepRow = row();
-    stepRow->addWidget(heading(tr("Step test")));
-    labelled(stepRow, tr("size"), stepSize_, tr("Set point step [counts]"));
-    labelled(stepRow, tr("record"), stepDuration_, tr("Recorded time at the control rate [ms]"));
-    stepRow->addStretch();
-    QHBoxLayout* stepButtons = row();
-    stepButtons->addSpacing(68);
-    for (QPushButton* b : {step_, clear_, csv_, png_})
-        stepButtons->addWidget(b);
-    stepButtons->addStretch();
-
-    relayAmplitude_ = new QSpinBox;
-    relayAmplitude_->setRange(10, 255);
-    relayAmplitude_->setValue(150);
-    relayAmplitude_->setSuffix(tr(" PWM"));
-    hysteresis_ = new QSpinBox;
-    hysteresis_->setRange(0, 500);
-    hysteresis_->setSuffix(tr(" counts"));
-    hysteresis_->setValue(5); // above the encoder quantisation: see docs/performance.md, "PID"
-    cycles_ = new QSpinBox;
-    cycles_->setRange(3, 50);
-    cycles_->setValue(8);
-    autotune_ = new QPushButton(tr("Autotune"));
-    QHBoxLayout* tuneRow = row();
-    tuneRow->addWidget(heading(tr("Autotune")));
-    labelled(tuneRow, tr("relay h"), relayAmplitude_, tr("Relay output amplitude h [PWM] (Åström–Hägglund)"));
-    labelled(tuneRow, tr("hyst."), hysteresis_, tr("Relay hysteresis [counts]"));
-    labelled(tuneRow, tr("cycles"), cycles_, tr("Oscillation cycles to record"));
-    tuneRow->addStretch();
-    tuneResult_ = new MessageLabel(1);
-    tuneResult_->setObjectName(QStringLiteral("pidTuneResult"));
-    QHBoxLayout* tuneButtons = row();
-    tuneButtons->addSpacing(68);
-    tuneButtons->addWidget(autotune_);
-    tuneButtons->addWidget(tuneResult_, 1);
-
+    buildGainRows(v);
+    buildStepRows(v);
+    buildTuneRows(v);
     statusLabel_ = new MessageLabel(1);
     statusLabel_->setObjectName(QStringLiteral("pidStatus"));
     v->addWidget(statusLabel_);
     v->addStretch();
 
-    connect(apply_, &QPushButton::clicked, this, &PidPanel::applyGains);
-    connect(save_, &QPushButton::clicked, this, &PidPanel::saveGains);
-    connect(step_, &QPushButton::clicked, this, &PidPanel::runStep);
-    connect(clear_, &QPushButton::clicked, this, &PidPanel::clearRuns);
-    connect(autotune_, &QPushButton::clicked, this, &PidPanel::runAutotune);
-    connect(csv_, &QPushButton::clicked, this, [this] {
+    connectControls();
+    return w;
+}
+
+void PidPanel::buildGainRows(QVBoxLayout* v) {
+    gains_.kp = gainBox();
+    gains_.ki = gainBox();
+    gains_.kd = gainBox();
+    gains_.apply = new QPushButton(tr("Apply"));
+    gains_.save = new QPushButton(tr("Save to EEPROM"));
+    QHBoxLayout* gains = addRow(v);
+    gains->addWidget(heading(tr("Gains")));
+    addLabelled(gains, tr("Kp"), gains_.kp, tr("Kp [PWM/count]"));
+    addLabelled(gains, tr("Ki"), gains_.ki, tr("Ki [PWM/(count·s)]"));
+    addLabelled(gains, tr("Kd"), gains_.kd, tr("Kd [PWM/(count/s)]"));
+    gains->addStretch();
+    QHBoxLayout* gainButtons = addRow(v);
+    gainButtons->addSpacing(68);
+    gainButtons->addWidget(gains_.apply);
+    gainButtons->addWidget(gains_.save);
+    gainButtons->addStretch();
+    gainButtons->addWidget(new QLabel(tr("Target:")));
+    gainButtons->addWidget(backendBox_);
+}
+
+void PidPanel::buildStepRows(QVBoxLayout* v) {
+    stepTest_.size = new QSpinBox;
+    stepTest_.size->setRange(-20000, 20000);
+    stepTest_.size->setValue(600);
+    stepTest_.size->setSuffix(tr(" counts"));
+    stepTest_.duration = new QSpinBox;
+    stepTest_.duration->setRange(50, 10000);
+    stepTest_.duration->setValue(3000);
+    stepTest_.duration->setSuffix(tr(" ms"));
+    stepTest_.run = new QPushButton(tr("Run step"));
+    stepTest_.clear = new QPushButton(tr("Clear runs"));
+    stepTest_.csv = new QPushButton(tr("Export CSV…"));
+    stepTest_.png = new QPushButton(tr("Export PNG…"));
+    QHBoxLayout* stepRow = addRow(v);
+    stepRow->addWidget(heading(tr("Step test")));
+    addLabelled(stepRow, tr("size"), stepTest_.size, tr("Set point step [counts]"));
+    addLabelled(stepRow, tr("record"), stepTest_.duration, tr("Recorded time at the control rate [ms]"));
+    stepRow->addStretch();
+    QHBoxLayout* stepButtons = addRow(v);
+    stepButtons->addSpacing(68);
+    for (QPushButton* b : {stepTest_.run, stepTest_.clear, stepTest_.csv, stepTest_.png})
+        stepButtons->addWidget(b);
+    stepButtons->addStretch();
+}
+
+void PidPanel::buildTuneRows(QVBoxLayout* v) {
+    tune_.relayAmplitude = new QSpinBox;
+    tune_.relayAmplitude->setRange(10, 255);
+    tune_.relayAmplitude->setValue(150);
+    tune_.relayAmplitude->setSuffix(tr(" PWM"));
+    tune_.hysteresis = new QSpinBox;
+    tune_.hysteresis->setRange(0, 500);
+    tune_.hysteresis->setSuffix(tr(" counts"));
+    tune_.hysteresis->setValue(5); // above the encoder quantisation: see docs/performance.md, "PID"
+    tune_.cycles = new QSpinBox;
+    tune_.cycles->setRange(3, 50);
+    tune_.cycles->setValue(8);
+    tune_.run = new QPushButton(tr("Autotune"));
+    QHBoxLayout* tuneRow = addRow(v);
+    tuneRow->addWidget(heading(tr("Autotune")));
+    addLabelled(tuneRow, tr("relay h"), tune_.relayAmplitude, tr("Relay output amplitude h [PWM] (Åström–Hägglund)"));
+    addLabelled(tuneRow, tr("hyst."), tune_.hysteresis, tr("Relay hysteresis [counts]"));
+    addLabelled(tuneRow, tr("cycles"), tune_.cycles, tr("Oscillation cycles to record"));
+    tuneRow->addStretch();
+    tune_.result = new MessageLabel(1);
+    tune_.result->setObjectName(QStringLiteral("pidTuneResult"));
+    QHBoxLayout* tuneButtons = addRow(v);
+    tuneButtons->addSpacing(68);
+    tuneButtons->addWidget(tune_.run);
+    tuneButtons->addWidget(tune_.result, 1);
+}
+
+void PidPanel::connectControls() {
+    connect(gains_.apply, &QPushButton::clicked, this, &PidPanel::applyGains);
+    connect(gains_.save, &QPushButton::clicked, this, &PidPanel::saveGains);
+    connect(stepTest_.run, &QPushButton::clicked, this, &PidPanel::runStep);
+    connect(stepTest_.clear, &QPushButton::clicked, this, &PidPanel::clearRuns);
+    connect(tune_.run, &QPushButton::clicked, this, &PidPanel::runAutotune);
+    connect(stepTest_.csv, &QPushButton::clicked, this, [this] {
         const QString path = saveFileName(this, tr("Export runs as CSV"), QString(), tr("CSV (*.csv)"));
         if (!path.isEmpty()) {
             const QString err = exportCsv(path);
             emit status(err.isEmpty() ? tr("Saved %1").arg(path) : err);
         }
     });
-    connect(png_, &QPushButton::clicked, this, [this] {
+    connect(stepTest_.png, &QPushButton::clicked, this, [this] {
         const QString path = saveFileName(this, tr("Export plots as PNG"), QString(), tr("PNG (*.png)"));
         if (!path.isEmpty()) {
             const QString err = exportPng(path);
             emit status(err.isEmpty() ? tr("Saved %1").arg(path) : err);
         }
     });
-    return w;
 }
 
 QWidget* PidPanel::buildRules() {
@@ -361,7 +383,7 @@ void PidPanel::setCurrentBackend(int index) {
     if (backendBox_->currentIndex() != index)
         backendBox_->setCurrentIndex(index);
     if (PidTuning* b = currentBackend()) {
-        save_->setEnabled(b->canSave());
+        gains_.save->setEnabled(b->canSave());
         showGainsUnknown();
         b->requestGains(column());
     }
@@ -410,13 +432,13 @@ void PidPanel::setColumn(int column) {
 }
 
 delta::control::PidGains PidPanel::editedGains() const {
-    return {kp_->value(), ki_->value(), kd_->value()};
+    return {gains_.kp->value(), gains_.ki->value(), gains_.kd->value()};
 }
 
 void PidPanel::setEditedGains(const delta::control::PidGains& g) {
-    kp_->setValue(g.kp);
-    ki_->setValue(g.ki);
-    kd_->setValue(g.kd);
+    gains_.kp->setValue(g.kp);
+    gains_.ki->setValue(g.ki);
+    gains_.kd->setValue(g.kd);
 }
 
 std::vector<const PidPanel::Run*> PidPanel::runsOfColumn(int c) const {
@@ -437,7 +459,7 @@ bool PidPanel::gainsKnown() {
 }
 
 void PidPanel::showGainsUnknown() {
-    for (QDoubleSpinBox* b : {kp_, ki_, kd_})
+    for (QDoubleSpinBox* b : {gains_.kp, gains_.ki, gains_.kd})
         b->setValue(kGainUnknown);
 }
 
@@ -463,25 +485,26 @@ void PidPanel::runStep() {
     setBusy(true);
     plotTabs_->setCurrentIndex(0);
     emit status(tr("Step test on column %1 (%2)…").arg(QChar('A' + column())).arg(b->name()));
-    b->runStep(column(), stepSize_->value(), stepDuration_->value() / 1000.0);
+    b->runStep(column(), stepTest_.size->value(), stepTest_.duration->value() / 1000.0);
 }
 
 void PidPanel::runAutotune() {
     PidTuning* b = currentBackend();
     if (!b)
         return;
-    tuneSeries_->clear();
-    tunePoints_.clear();
+    tunePlot_.series->clear();
+    tunePlot_.points.clear();
     tuneSamples_ = 0;
-    tuneMin_ = 1e300;
-    tuneMax_ = -1e300;
+    tunePlot_.min = 1e300;
+    tunePlot_.max = -1e300;
     suggestions_.clear();
     lastAutotune_.reset();
     rules_->setRowCount(0);
-    tuneResult_->setMessage(tr("Running…"));
+    tune_.result->setMessage(tr("Running…"));
     plotTabs_->setCurrentIndex(3);
     setBusy(true);
-    b->runAutotune(column(), {double(relayAmplitude_->value()), double(hysteresis_->value()), cycles_->value()});
+    b->runAutotune(column(),
+                   {double(tune_.relayAmplitude->value()), double(tune_.hysteresis->value()), tune_.cycles->value()});
 }
 
 void PidPanel::clearRuns() {
@@ -529,20 +552,20 @@ void PidPanel::onStep(int c, const delta::control::StepRecord& record) {
 void PidPanel::onTuneSamples(int c, const std::vector<double>& t, const std::vector<double>& y) {
     if (c != column())
         return;
-    tunePoints_.reserve(tunePoints_.size() + qsizetype(t.size()));
+    tunePlot_.points.reserve(tunePlot_.points.size() + qsizetype(t.size()));
     for (std::size_t i = 0; i < t.size(); ++i) {
-        tunePoints_.append(QPointF(t[i], y[i]));
-        tuneMin_ = std::min(tuneMin_, y[i]);
-        tuneMax_ = std::max(tuneMax_, y[i]);
+        tunePlot_.points.append(QPointF(t[i], y[i]));
+        tunePlot_.min = std::min(tunePlot_.min, y[i]);
+        tunePlot_.max = std::max(tunePlot_.max, y[i]);
     }
     // One replace per batch: QXYSeries::append(list) signals and redraws point by point, which
     // made the live plot crawl (seconds per batch) once it held a few thousand points.
-    tuneSeries_->replace(tunePoints_);
+    tunePlot_.series->replace(tunePlot_.points);
     tuneSamples_ += t.size();
     if (!t.empty()) {
-        tuneX_->setRange(0, std::max(0.1, t.back()));
-        const double pad = std::max(1.0, 0.1 * (tuneMax_ - tuneMin_));
-        tuneY_->setRange(tuneMin_ - pad, tuneMax_ + pad);
+        tunePlot_.x->setRange(0, std::max(0.1, t.back()));
+        const double pad = std::max(1.0, 0.1 * (tunePlot_.max - tunePlot_.min));
+        tunePlot_.y->setRange(tunePlot_.min - pad, tunePlot_.max + pad);
     }
 }
 
@@ -551,11 +574,11 @@ void PidPanel::onTuneFinished(int c, const delta::control::RelayAnalysis& a) {
     if (c != column())
         return;
     lastAutotune_ = a;
-    tuneResult_->setMessage(tr("Ku = %1 PWM/count, Tu = %2 ms (amplitude %3 counts, %4 cycles)")
-                                .arg(a.ku, 0, 'g', 4)
-                                .arg(a.tuS * 1000, 0, 'f', 1)
-                                .arg(a.amplitude, 0, 'f', 1)
-                                .arg(a.cycles));
+    tune_.result->setMessage(tr("Ku = %1 PWM/count, Tu = %2 ms (amplitude %3 counts, %4 cycles)")
+                                 .arg(a.ku, 0, 'g', 4)
+                                 .arg(a.tuS * 1000, 0, 'f', 1)
+                                 .arg(a.amplitude, 0, 'f', 1)
+                                 .arg(a.cycles));
     suggestions_.clear();
     rules_->setRowCount(0);
     for (delta::control::TuningRule rule : delta::control::kTuningRules) {
@@ -582,8 +605,8 @@ void PidPanel::onFailed(const QString& reason) {
 }
 
 void PidPanel::setBusy(bool busy) {
-    step_->setEnabled(!busy);
-    autotune_->setEnabled(!busy);
+    stepTest_.run->setEnabled(!busy);
+    tune_.run->setEnabled(!busy);
 }
 
 void PidPanel::rebuildPlots() {

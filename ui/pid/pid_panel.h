@@ -31,6 +31,7 @@ class QTabBar;
 class QTabWidget;
 class QTableWidget;
 class QValueAxis;
+class QVBoxLayout;
 
 namespace delta::ui {
 
@@ -73,18 +74,18 @@ public:
     void setEditedGains(const delta::control::PidGains& gains);
 
     // The widgets a test or a tour drives.
-    QPushButton* applyButton() const { return apply_; }
-    QPushButton* stepButton() const { return step_; }
-    QPushButton* autotuneButton() const { return autotune_; }
-    QSpinBox* stepSizeBox() const { return stepSize_; }         // counts
-    QSpinBox* stepDurationBox() const { return stepDuration_; } // ms
+    QPushButton* applyButton() const { return gains_.apply; }
+    QPushButton* stepButton() const { return stepTest_.run; }
+    QPushButton* autotuneButton() const { return tune_.run; }
+    QSpinBox* stepSizeBox() const { return stepTest_.size; }         // counts
+    QSpinBox* stepDurationBox() const { return stepTest_.duration; } // ms
     QComboBox* backendBox() const { return backendBox_; }
     QTableWidget* metricsTable() const { return metrics_; }
     QTableWidget* suggestionTable() const { return rules_; }
     QTabWidget* plotTabs() const { return plotTabs_; }
     QChart* responseChart() const { return posChart_; }
     QChart* controlChart() const { return ctlChart_; }
-    QChart* autotuneChart() const { return tuneChart_; }
+    QChart* autotuneChart() const { return tunePlot_.chart; }
 
     // CSV: one row per sample of every run of the current column. PNG: the two plots. Return an
     // error message, or empty on success.
@@ -108,7 +109,13 @@ private:
     // False (and a status message) while a gain box still shows "—" (not read from the backend).
     bool gainsKnown();
     void showGainsUnknown();
+    QChartView* buildCharts(); // returns the autotune's view
+    void buildPlotTabs(QChartView* tuneView);
     QWidget* buildControls();
+    void buildGainRows(QVBoxLayout* v);
+    void buildStepRows(QVBoxLayout* v);
+    void buildTuneRows(QVBoxLayout* v);
+    void connectControls();
     QWidget* buildRules();
     void connectBackend(device::PidTuning* backend);
     void onGains(int column, const delta::control::PidGains& gains);
@@ -130,39 +137,55 @@ private:
     // The gains a step was started with (the boxes may be edited while it runs): its run's label.
     std::optional<delta::control::PidGains> stepGains_;
 
+    // The gains rows: Kp, Ki, Kd, apply, save.
+    struct GainControls {
+        QDoubleSpinBox* kp = nullptr;
+        QDoubleSpinBox* ki = nullptr;
+        QDoubleSpinBox* kd = nullptr;
+        QPushButton* apply = nullptr;
+        QPushButton* save = nullptr;
+    };
+    // The step test rows: step size, recorded time, run, clear, the exports.
+    struct StepTestControls {
+        QSpinBox* size = nullptr;
+        QSpinBox* duration = nullptr;
+        QPushButton* run = nullptr;
+        QPushButton* clear = nullptr;
+        QPushButton* csv = nullptr;
+        QPushButton* png = nullptr;
+    };
+    // The autotune rows: relay amplitude h, hysteresis, cycles, start, the result.
+    struct TuneControls {
+        QSpinBox* relayAmplitude = nullptr;
+        QSpinBox* hysteresis = nullptr;
+        QSpinBox* cycles = nullptr;
+        QPushButton* run = nullptr;
+        MessageLabel* result = nullptr;
+    };
+    // The autotune plot: the samples so far, the axes following their range.
+    struct TunePlot {
+        QChart* chart = nullptr;
+        QLineSeries* series = nullptr;
+        QList<QPointF> points; // what `series` shows
+        QValueAxis* x = nullptr;
+        QValueAxis* y = nullptr;
+        double min = 0, max = 0;
+    };
+
     QTabBar* columns_ = nullptr;
     QComboBox* backendBox_ = nullptr;
-    QDoubleSpinBox* kp_ = nullptr;
-    QDoubleSpinBox* ki_ = nullptr;
-    QDoubleSpinBox* kd_ = nullptr;
-    QPushButton* apply_ = nullptr;
-    QPushButton* save_ = nullptr;
-    QSpinBox* stepSize_ = nullptr;
-    QSpinBox* stepDuration_ = nullptr;
-    QPushButton* step_ = nullptr;
-    QPushButton* clear_ = nullptr;
-    QPushButton* csv_ = nullptr;
-    QPushButton* png_ = nullptr;
-    QSpinBox* relayAmplitude_ = nullptr;
-    QSpinBox* hysteresis_ = nullptr;
-    QSpinBox* cycles_ = nullptr;
-    QPushButton* autotune_ = nullptr;
-    MessageLabel* tuneResult_ = nullptr;
+    GainControls gains_;
+    StepTestControls stepTest_;
+    TuneControls tune_;
     QTableWidget* rules_ = nullptr;
     QTableWidget* metrics_ = nullptr;
     MessageLabel* statusLabel_ = nullptr;
-    QWidget* plots_ = nullptr; // the response and error/output charts
     QTabWidget* plotTabs_ = nullptr;
     QChartView* posView_ = nullptr;
     QChartView* ctlView_ = nullptr;
     QChart* posChart_ = nullptr;
     QChart* ctlChart_ = nullptr;
-    QChart* tuneChart_ = nullptr;
-    QLineSeries* tuneSeries_ = nullptr;
-    QList<QPointF> tunePoints_; // what tuneSeries_ shows
-    QValueAxis* tuneX_ = nullptr;
-    QValueAxis* tuneY_ = nullptr;
-    double tuneMin_ = 0, tuneMax_ = 0;
+    TunePlot tunePlot_;
 };
 
 } // namespace delta::ui

@@ -22,6 +22,31 @@ SketchPanel::SketchPanel(SketchModel* model, QWidget* parent)
       penDown_(new QDoubleSpinBox(this)), penUp_(new QDoubleSpinBox(this)), grid_(new QComboBox(this)),
       snap_(new QCheckBox(tr("Snap"), this)), status_(new QLabel(this)) {
     setObjectName(QStringLiteral("sketchPanel"));
+    QToolBar* bar = buildToolBar();
+    QToolBar* opts = buildOptionsBar();
+
+    auto* layout = new QVBoxLayout(this);
+    layout->setContentsMargins(0, 0, 0, 0);
+    layout->setSpacing(2);
+    layout->addWidget(bar);
+    layout->addWidget(opts);
+    layout->addWidget(canvas_, 1);
+    layout->addWidget(status_);
+    status_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred); // a long count never widens the window
+
+    connect(grid_, &QComboBox::currentIndexChanged, this,
+            [this] { canvas_->setGridStepMm(grid_->currentData().toDouble()); });
+    connect(snap_, &QCheckBox::toggled, canvas_, &SketchCanvas::setSnapToGrid);
+    connect(penDown_, &QDoubleSpinBox::valueChanged, this, &SketchPanel::pushHeights);
+    connect(penUp_, &QDoubleSpinBox::valueChanged, this, &SketchPanel::pushHeights);
+    connect(model_, &SketchModel::heightsChanged, this, &SketchPanel::updateHeightsFromModel);
+    connect(model_, &SketchModel::changed, this, &SketchPanel::updateStatus);
+    connect(canvas_, &SketchCanvas::cursorMoved, this, &SketchPanel::updateStatus);
+    updateHeightsFromModel();
+    updateStatus();
+}
+
+QToolBar* SketchPanel::buildToolBar() {
     auto* bar = new QToolBar(this);
     bar->setIconSize(QSize(18, 18));
     bar->setToolButtonStyle(Qt::ToolButtonTextOnly);
@@ -61,7 +86,15 @@ SketchPanel::SketchPanel(SketchModel* model, QWidget* parent)
         if (QAction* a = toolAction(t))
             a->setChecked(true);
     });
+    auto* fit = new QAction(tr("Fit"), this);
+    fit->setToolTip(tr("Zoom to the workspace"));
+    bar->addSeparator();
+    bar->addAction(fit);
+    connect(fit, &QAction::triggered, canvas_, &SketchCanvas::fitWorkspace);
+    return bar;
+}
 
+QToolBar* SketchPanel::buildOptionsBar() {
     // Grid and heights in a second tool bar: on a narrow canvas the rest goes behind its ».
     auto* opts = new QToolBar(this);
     opts->setObjectName(QStringLiteral("sketchOptionsBar"));
@@ -85,31 +118,7 @@ SketchPanel::SketchPanel(SketchModel* model, QWidget* parent)
     opts->addWidget(penDown_);
     opts->addWidget(new QLabel(tr("Pen up Z:"), this));
     opts->addWidget(penUp_);
-    auto* fit = new QAction(tr("Fit"), this);
-    fit->setToolTip(tr("Zoom to the workspace"));
-    bar->addSeparator();
-    bar->addAction(fit);
-    connect(fit, &QAction::triggered, canvas_, &SketchCanvas::fitWorkspace);
-
-    auto* layout = new QVBoxLayout(this);
-    layout->setContentsMargins(0, 0, 0, 0);
-    layout->setSpacing(2);
-    layout->addWidget(bar);
-    layout->addWidget(opts);
-    layout->addWidget(canvas_, 1);
-    layout->addWidget(status_);
-    status_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred); // a long count never widens the window
-
-    connect(grid_, &QComboBox::currentIndexChanged, this,
-            [this] { canvas_->setGridStepMm(grid_->currentData().toDouble()); });
-    connect(snap_, &QCheckBox::toggled, canvas_, &SketchCanvas::setSnapToGrid);
-    connect(penDown_, &QDoubleSpinBox::valueChanged, this, &SketchPanel::pushHeights);
-    connect(penUp_, &QDoubleSpinBox::valueChanged, this, &SketchPanel::pushHeights);
-    connect(model_, &SketchModel::heightsChanged, this, &SketchPanel::updateHeightsFromModel);
-    connect(model_, &SketchModel::changed, this, &SketchPanel::updateStatus);
-    connect(canvas_, &SketchCanvas::cursorMoved, this, &SketchPanel::updateStatus);
-    updateHeightsFromModel();
-    updateStatus();
+    return opts;
 }
 
 QAction* SketchPanel::toolAction(SketchCanvas::Tool tool) const {

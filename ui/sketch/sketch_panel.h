@@ -12,6 +12,7 @@ class QDoubleSpinBox;
 class QComboBox;
 class QCheckBox;
 class QLabel;
+class QToolBar;
 
 namespace delta::ui {
 
@@ -35,6 +36,8 @@ public:
     QDoubleSpinBox* penUpSpin() const { return penUp_; }
 
 private:
+    QToolBar* buildToolBar();    // the drawing tools and Fit
+    QToolBar* buildOptionsBar(); // grid, snap, pen heights
     void updateHeightsFromModel();
     void pushHeights();
     void updateStatus();

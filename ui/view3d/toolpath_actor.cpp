@@ -118,9 +118,9 @@ ToolpathActor::ToolpathActor(vtkRenderer* renderer) : ScenePart(renderer) {
     setDoneUniforms();
     renderer->AddActor(pathActor_);
 
-    lodData_ = makeColoredLines(lodColors_);
-    lodActor_ = makePathActor(lodData_);
-    renderer->AddActor(lodActor_);
+    lod_.data = makeColoredLines(lod_.colors);
+    lod_.actor = makePathActor(lod_.data);
+    renderer->AddActor(lod_.actor);
     partial_ = Ptr<vtkPolyData>::New();
     partial_->SetPoints(Ptr<vtkPoints>::New());
     partial_->SetLines(Ptr<vtkCellArray>::New());
@@ -158,7 +158,7 @@ ToolpathActor::ToolpathActor(vtkRenderer* renderer) : ScenePart(renderer) {
 
 ToolpathActor::~ToolpathActor() {
     renderer_->RemoveObserver(startObserverTag_);
-    for (vtkActor* a : {pathActor_.Get(), lodActor_.Get(), partialActor_.Get(), currentActor_.Get()})
+    for (vtkActor* a : {pathActor_.Get(), lod_.actor.Get(), partialActor_.Get(), currentActor_.Get()})
         renderer_->RemoveActor(a);
 }
 
@@ -268,10 +268,10 @@ void ToolpathActor::resetProgress(std::size_t stepCount) {
     stepCount_ = stepCount;
     progress_ = 0;
     doneSegments_ = 0;
-    lodBuilt_ = false;
-    lodUseful_ = false;
-    lod_ = ToolpathLod();
-    lodActor_->SetVisibility(false);
+    lod_.built = false;
+    lod_.useful = false;
+    lod_.lod = ToolpathLod();
+    lod_.actor->SetVisibility(false);
     partialActor_->SetVisibility(false);
     setDoneUniforms();
 }
@@ -344,15 +344,15 @@ PathView ToolpathActor::pathView() const {
 }
 
 std::size_t ToolpathActor::buildLod() {
-    if (!lodBuilt_)
+    if (!lod_.built)
         rebuildLod();
-    return lod_.cellCount();
+    return lod_.lod.cellCount();
 }
 
 void ToolpathActor::rebuildLod() {
     const auto t0 = std::chrono::steady_clock::now();
-    lodBuilt_ = true;
-    lodUseful_ = false;
+    lod_.built = true;
+    lod_.useful = false;
     partialSegments_ = std::size_t(-1); // the overlay is rebuilt by updateLodProgress
     PathView view = pathView();
     if (!segmentStep_.empty()) {
@@ -361,21 +361,21 @@ void ToolpathActor::rebuildLod() {
         view.diagonalMm = std::sqrt((bb[1] - bb[0]) * (bb[1] - bb[0]) + (bb[3] - bb[2]) * (bb[3] - bb[2]) +
                                     (bb[5] - bb[4]) * (bb[5] - bb[4]));
     }
-    lod_ = ToolpathLod(view);
+    lod_.lod = ToolpathLod(view);
     if (segmentStep_.empty()) {
         partialSegments_ = 0;
-        lodBuildMs_ = 0;
+        lod_.buildMs = 0;
         return;
     }
     uploadLod();
-    lodUseful_ = 2 * lod_.cellCount() <= segmentStep_.size();
+    lod_.useful = 2 * lod_.lod.cellCount() <= segmentStep_.size();
     updateLodProgress();
-    lodBuildMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    lod_.buildMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 // The decimated polydata: its own points (the cells' end points), one line cell per cell.
 void ToolpathActor::uploadLod() {
-    const std::size_t m = lod_.cellCount();
+    const std::size_t m = lod_.lod.cellCount();
     const float* xyz = pathCoords_->GetPointer(0);
     auto coords = Ptr<vtkFloatArray>::New();
     coords->SetNumberOfComponents(3);
@@ -387,15 +387,15 @@ void ToolpathActor::uploadLod() {
     connectivity->SetNumberOfValues(vtkIdType(2 * m));
     vtkIdType* off = offsets->GetPointer(0);
     vtkIdType* cn = connectivity->GetPointer(0);
-    lodColors_->SetNumberOfTuples(vtkIdType(m));
-    unsigned char* rgb = lodColors_->GetPointer(0);
+    lod_.colors->SetNumberOfTuples(vtkIdType(m));
+    unsigned char* rgb = lod_.colors->GetPointer(0);
     for (std::size_t c = 0; c < m; ++c) {
-        std::copy_n(xyz + 3 * lod_.cellStart(c), 3, out + 6 * c);
-        std::copy_n(xyz + 3 * lod_.cellEnd(c), 3, out + 6 * c + 3);
+        std::copy_n(xyz + 3 * lod_.lod.cellStart(c), 3, out + 6 * c);
+        std::copy_n(xyz + 3 * lod_.lod.cellEnd(c), 3, out + 6 * c + 3);
         off[c] = vtkIdType(2 * c);
         cn[2 * c] = vtkIdType(2 * c);
         cn[2 * c + 1] = vtkIdType(2 * c + 1);
-        const Rgb& col = pendingColorOf(lod_.cellKind(c));
+        const Rgb& col = pendingColorOf(lod_.lod.cellKind(c));
         std::copy(col.begin(), col.end(), rgb + 3 * c);
     }
     off[m] = vtkIdType(2 * m);
@@ -403,18 +403,18 @@ void ToolpathActor::uploadLod() {
     points->SetData(coords);
     auto lines = Ptr<vtkCellArray>::New();
     lines->SetData(offsets, connectivity);
-    lodColors_->Modified();
-    lodData_->SetPoints(points);
-    lodData_->SetLines(lines);
-    lodData_->GetCellData()->SetScalars(lodColors_);
-    lodData_->Modified();
+    lod_.colors->Modified();
+    lod_.data->SetPoints(points);
+    lod_.data->SetLines(lines);
+    lod_.data->GetCellData()->SetScalars(lod_.colors);
+    lod_.data->Modified();
 }
 
 void ToolpathActor::updateLodProgress() {
-    if (!lodBuilt_)
+    if (!lod_.built)
         return;
-    const LodProgress p = lod_.progress(pathView(), doneSegments_);
-    setDoneUniform(lodActor_, p.doneCells);
+    const LodProgress p = lod_.lod.progress(pathView(), doneSegments_);
+    setDoneUniform(lod_.actor, p.doneCells);
     if (p.partialSegments == 0 && partialSegments_ == 0)
         return; // nothing drawn before, nothing now
     partialSegments_ = p.partialSegments;
@@ -428,7 +428,7 @@ void ToolpathActor::setOverlay(const LodProgress& p) {
     auto pts = Ptr<vtkPoints>::New();
     auto lines = Ptr<vtkCellArray>::New();
     if (p.partialSegments > 0) {
-        const auto [a, b] = cellEnds(lodData_, p.doneCells);
+        const auto [a, b] = cellEnds(lod_.data, p.doneCells);
         const Eigen::Vector3d end = a + p.overlayEnd * (b - a);
         overlayEnd_ = p.overlayEnd;
         pts->SetNumberOfPoints(2);
@@ -436,7 +436,7 @@ void ToolpathActor::setOverlay(const LodProgress& p) {
         pts->SetPoint(1, end.data());
         const vtkIdType line[2] = {0, 1};
         lines->InsertNextCell(2, line);
-        setColor(partialActor_, doneColorOf(pendingColorOf(lod_.cellKind(p.doneCells))), 1.0, 0.0);
+        setColor(partialActor_, doneColorOf(pendingColorOf(lod_.lod.cellKind(p.doneCells))), 1.0, 0.0);
     }
     partial_->SetPoints(pts);
     partial_->SetLines(lines);
@@ -447,12 +447,12 @@ void ToolpathActor::beforeRender() {
     vtkRenderWindow* window = renderer_->GetRenderWindow();
     const bool interactive = window && window->GetDesiredUpdateRate() > kInteractiveRateAbove;
     const bool hasPath = visible_ && !segmentStep_.empty();
-    bool useLod = hasPath && interactive && lodEnabled_;
-    if (useLod && !lodBuilt_)
+    bool useLod = hasPath && interactive && lod_.enabled;
+    if (useLod && !lod_.built)
         rebuildLod();
-    useLod = useLod && lodUseful_;
+    useLod = useLod && lod_.useful;
     pathActor_->SetVisibility(hasPath && !useLod);
-    lodActor_->SetVisibility(useLod);
+    lod_.actor->SetVisibility(useLod);
     partialActor_->SetVisibility(useLod && partialSegments_ > 0);
     using PathDrawn = WorkspaceScene::PathDrawn;
     lastDrawn_ = !hasPath ? PathDrawn::None : useLod ? PathDrawn::Decimated : PathDrawn::Full;
@@ -461,23 +461,23 @@ void ToolpathActor::beforeRender() {
 // ---- the level of detail, read back from its own VTK data (for tests) ---------------------------
 
 std::size_t ToolpathActor::lodSegmentOf(std::size_t segment) const {
-    if (!lodBuilt_ || segment >= segmentStep_.size())
+    if (!lod_.built || segment >= segmentStep_.size())
         throw std::out_of_range("WorkspaceScene::lodSegmentOf");
-    return lod_.cellOf(segment);
+    return lod_.lod.cellOf(segment);
 }
 
 std::pair<Eigen::Vector3d, Eigen::Vector3d> ToolpathActor::lodSegmentEnds(std::size_t lodSegment) const {
-    if (!lodBuilt_ || lodSegment >= lod_.cellCount())
+    if (!lod_.built || lodSegment >= lod_.lod.cellCount())
         throw std::out_of_range("WorkspaceScene::lodSegmentEnds");
-    return cellEnds(lodData_, lodSegment);
+    return cellEnds(lod_.data, lodSegment);
 }
 
 Rgb ToolpathActor::lodDrawnColor(std::size_t segment) const {
     const std::size_t c = lodSegmentOf(segment);
     Rgb cell{};
-    lodColors_->GetTypedTuple(vtkIdType(c), cell.data());
+    lod_.colors->GetTypedTuple(vtkIdType(c), cell.data());
     int done = 0;
-    lodActor_->GetShaderProperty()->GetFragmentCustomUniforms()->GetUniformi("doneSegments", done);
+    lod_.actor->GetShaderProperty()->GetFragmentCustomUniforms()->GetUniformi("doneSegments", done);
     if (c < std::size_t(std::max(0, done)))
         return doneColorOf(cell);
     if (c != std::size_t(done) || partial_->GetNumberOfCells() == 0 || !overlayCovers(segment, c))
@@ -490,9 +490,9 @@ Rgb ToolpathActor::lodDrawnColor(std::size_t segment) const {
 // The overlay lies over the first part of cell c: by index for the cell's own run, by where the
 // segment's middle projects onto the cell for a run it retraces.
 bool ToolpathActor::overlayCovers(std::size_t segment, std::size_t cell) const {
-    const std::size_t run = lod_.runOfCell(cell);
-    if (segment >= lod_.firstSegmentOfRun(run) && segment < lod_.endSegmentOfRun(run))
-        return segment < lod_.firstSegmentOfRun(run) + partialSegments_;
+    const std::size_t run = lod_.lod.runOfCell(cell);
+    if (segment >= lod_.lod.firstSegmentOfRun(run) && segment < lod_.lod.endSegmentOfRun(run))
+        return segment < lod_.lod.firstSegmentOfRun(run) + partialSegments_;
     const auto [a, b] = lodSegmentEnds(cell);
     const auto [p, q] = segmentEnds(segment);
     const Eigen::Vector3d ab = b - a;

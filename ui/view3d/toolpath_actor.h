@@ -46,13 +46,13 @@ public:
     std::optional<std::size_t> currentSegment() const;
     std::pair<Eigen::Vector3d, Eigen::Vector3d> segmentEnds(std::size_t segment) const;
 
-    void setLodEnabled(bool enabled) { lodEnabled_ = enabled; }
-    bool lodEnabled() const { return lodEnabled_; }
+    void setLodEnabled(bool enabled) { lod_.enabled = enabled; }
+    bool lodEnabled() const { return lod_.enabled; }
     WorkspaceScene::PathDrawn lastDrawn() const { return lastDrawn_; }
     std::size_t buildLod(); // if not built for this program; its cell count
-    bool lodUseful() const { return lodBuilt_ && lodUseful_; }
-    double lodToleranceMm() const { return lod_.toleranceMm(); }
-    double lodBuildMs() const { return lodBuildMs_; }
+    bool lodUseful() const { return lod_.built && lod_.useful; }
+    double lodToleranceMm() const { return lod_.lod.toleranceMm(); }
+    double lodBuildMs() const { return lod_.buildMs; }
     std::size_t lodSegmentOf(std::size_t segment) const;
     std::pair<Eigen::Vector3d, Eigen::Vector3d> lodSegmentEnds(std::size_t lodSegment) const;
     Rgb lodDrawnColor(std::size_t segment) const;
@@ -88,14 +88,17 @@ private:
     bool visible_ = true;
 
     // The level of detail, built lazily per program.
-    bool lodEnabled_ = true;
-    bool lodBuilt_ = false;
-    bool lodUseful_ = false;
-    double lodBuildMs_ = 0;
-    ToolpathLod lod_;
-    Ptr<vtkPolyData> lodData_;
-    Ptr<vtkUnsignedCharArray> lodColors_;
-    Ptr<vtkActor> lodActor_;
+    struct LodLayer {
+        bool enabled = true;
+        bool built = false;
+        bool useful = false;
+        double buildMs = 0;
+        ToolpathLod lod;
+        Ptr<vtkPolyData> data;
+        Ptr<vtkUnsignedCharArray> colors;
+        Ptr<vtkActor> actor;
+    };
+    LodLayer lod_;
     // The done part of the cell in progress (its run's first `partialSegments_` original segments),
     // drawn over it in the done colour from its start to `overlayEnd_` of its length.
     Ptr<vtkPolyData> partial_;
