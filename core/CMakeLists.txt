@@ -16,7 +16,7 @@ delta_target_defaults(delta_core)
 target_compile_definitions(delta_core PUBLIC
   DELTA_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
 
-foreach(sub base profile kinematics program control calibration plant)
+foreach(sub base profile kinematics program analysis control calibration plant)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

@@ -1,0 +1,5 @@
+# core/analysis: judging what the robot did against what it was told — the contour error of a
+# measured trace against a program's commanded path.
+target_sources(delta_core PRIVATE
+  contour_error.h contour_error.cpp
+)
