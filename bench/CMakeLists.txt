@@ -16,6 +16,12 @@ if(benchmark_FOUND)
   target_link_libraries(bench_gcode PRIVATE delta::core benchmark::benchmark)
   delta_target_defaults(bench_gcode)
   set_target_properties(bench_gcode PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+  # Contour error of a trace against a program (core/analysis): 120 000 samples × 10 000 segments.
+  add_executable(bench_contour bench_contour.cpp)
+  target_link_libraries(bench_contour PRIVATE delta::core benchmark::benchmark)
+  delta_target_defaults(bench_contour)
+  set_target_properties(bench_contour PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()
 
 # The simulated robot (core/plant, firmware/sim): real-time factor and --instant throughput; numbers in docs/deltasim.md.
