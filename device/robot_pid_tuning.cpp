@@ -8,13 +8,6 @@
 
 namespace delta::device {
 
-namespace {
-bool commandIs(const QString& command, const char* name) {
-    const QString n = QLatin1String(name);
-    return command == n || command.startsWith(n + QLatin1Char(' '));
-}
-} // namespace
-
 RobotPidTuning::RobotPidTuning(device::RobotSession* session, QObject* parent) : PidTuning(parent), session_(session) {
     if (!session_)
         return;
@@ -124,7 +117,7 @@ bool RobotPidTuning::refuseUnhomed(const QString& what) {
         emit failed(tr("Cannot %1: not connected.").arg(what));
         return true;
     }
-    if (session_->homed() == 0) {
+    if (session_->homed() == Homed::No) {
         emit failed(tr("Cannot %1: the robot is not homed (home first).").arg(what));
         return true;
     }
@@ -301,8 +294,8 @@ void RobotPidTuning::onSample(const device::AutotuneSample& s) {
     emit autotuneSamples(operationColumn_, {s.timeS}, {double(s.positionCounts)});
 }
 
-void RobotPidTuning::onCommandFailed(const QString& command, const QString& reason) {
-    if (commandIs(command, "M301")) {
+void RobotPidTuning::onCommandFailed(const QString& command, const QString& reason, RobotOperation op) {
+    if (op == RobotOperation::SetGains || op == RobotOperation::ReadGains) {
         for (auto& p : pendingApply_)
             p.reset();
         if (pendingStep_) {
@@ -311,9 +304,9 @@ void RobotPidTuning::onCommandFailed(const QString& command, const QString& reas
             return;
         }
         emit failed(tr("%1 failed: %2").arg(command, reason));
-    } else if (commandIs(command, "M500")) {
+    } else if (op == RobotOperation::StoreSettings) {
         emit failed(tr("Storing the settings failed: %1").arg(reason));
-    } else if (commandIs(command, "M303") && operation_ == Operation::Autotune) {
+    } else if (op == RobotOperation::Autotune && operation_ == Operation::Autotune) {
         finish();
         emit failed(tr("Autotune on column %1 failed: %2").arg(QChar('A' + operationColumn_)).arg(reason));
     }

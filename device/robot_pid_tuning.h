@@ -24,6 +24,7 @@ struct AutotuneSample;
 struct ColumnGains;
 struct RobotPosition;
 struct StepCapture;
+enum class RobotOperation;
 } // namespace delta::device
 
 namespace delta::device {
@@ -74,7 +75,7 @@ private:
     void onAutotune(const device::AutotuneResult& result);
     void onPosition(const device::RobotPosition& position);
     void onSample(const device::AutotuneSample& sample);
-    void onCommandFailed(const QString& command, const QString& reason);
+    void onCommandFailed(const QString& command, const QString& reason, RobotOperation op);
     void finish();
     // Results go out once the session is idle again (it waits for the position report after a
     // capture or an autotune), so that a new request made on the result is not refused.

@@ -2,6 +2,7 @@
 #include "device/robot_session.h"
 
 #include "core/base/number_format.h"
+#include "core/portable/command_rules.h"
 #include "core/portable/crc16.h"
 #include "core/portable/protocol.h"
 #include "device/frame.h"
@@ -395,7 +396,7 @@ Result RobotSession::connectTransport(std::unique_ptr<Transport> transport) {
     });
     connect(p, &LineProtocol::firmwareRestarted, this, [this] {
         forgetRobotState();
-        homed_ = 0;
+        homed_ = Homed::No;
         resuming_ = false;
         setState(RobotState::Connecting);
         emit firmwareRestarted();
@@ -418,7 +419,7 @@ Result RobotSession::connectTransport(std::unique_ptr<Transport> transport) {
 void RobotSession::forgetRobotState() {
     position_ = {};
     positionKnown_ = countsKnown_ = false;
-    homed_ = -1;
+    homed_ = Homed::Unknown;
     switches_ = {};
     switchLinesPending_ = 0;
     alarm_ = {};
@@ -436,7 +437,7 @@ void RobotSession::readMachineMotion() {
     }
     machineMotionPending_ = true;
     machineMotionWhy_ = QStringLiteral("the firmware's motion limits are being read");
-    sendTracked(QStringLiteral("M503"), [this](const CommandReply& r) {
+    send(RobotOperation::Query, QStringLiteral("M503"), [this](const CommandReply& r) {
         machineMotionPending_ = false;
         if (r.accepted) {
             takeMachineMotion(r.lines);
@@ -502,7 +503,7 @@ Result RobotSession::restoreFirmwareDefaults(int timeoutMs) {
     QStringList failed;
     std::vector<quint64> ids;
     for (const QString& c : commands) {
-        const quint64 id = sendTracked(c, [&, c](const CommandReply& r) {
+        const quint64 id = send(RobotOperation::Query, c, [&, c](const CommandReply& r) {
             if (!r.accepted)
                 failed << QStringLiteral("%1 (%2)").arg(c, r.error);
             if (--left == 0)
@@ -599,11 +600,11 @@ void RobotSession::onReady() {
     }
     setState(RobotState::Idle);
     emit connected(protocol_->firmware());
-    sendTracked(QStringLiteral("M114"));
-    sendTracked(QStringLiteral("M119"));
+    send(RobotOperation::Query, QStringLiteral("M114"));
+    send(RobotOperation::Query, QStringLiteral("M119"));
     readMachineMotion(); // after oks with nothing queued: their P is the planner's size
     if (protocol_->firmware().autoreportPos)
-        sendTracked(QStringLiteral("M154 S1"));
+        send(RobotOperation::Query, QStringLiteral("M154 S1"));
 }
 
 void RobotSession::setState(RobotState s) {
@@ -636,8 +637,8 @@ void RobotSession::onReceived(const QString& line) {
     RobotPosition p;
     if (parsePosition(line, p)) {
         if (protocol_ && protocol_->firmware().isDeltaStudio()) {
-            homed_ = p.cartesianKnown ? 1 : 0; // our firmware reports X:? exactly while not homed
-        } else if (homed_ != 1) {
+            homed_ = p.cartesianKnown ? Homed::Yes : Homed::No; // our firmware reports X:? exactly while not homed
+        } else if (homed_ != Homed::Yes) {
             p.cartesianKnown = false; // another firmware may print a position it does not know
         }
         position_ = p;
@@ -685,25 +686,25 @@ void RobotSession::onReplied(const CommandReply& reply) {
     auto it = pending_.find(reply.id);
     if (it == pending_.end())
         return;
-    auto [command, done] = std::move(it->second);
+    Pending p = std::move(it->second);
     pending_.erase(it);
     if (!reply.accepted) {
         if (reply.error.contains(QLatin1String("not homed")))
-            homed_ = 0;
+            homed_ = Homed::No;
         if (reply.error != QLatin1String("cancelled"))
-            emit commandFailed(command, reply.error);
+            emit commandFailed(p.command, reply.error, p.op);
     }
-    if (done)
-        done(reply);
+    if (p.done)
+        p.done(reply);
 }
 
 Result RobotSession::requestJobLineCount(std::function<void(const JobLineCount&, const QString& error)> done) {
     if (!protocol_ || protocol_->state() != LineProtocol::State::Ready)
-        return Result::failure(QStringLiteral("cannot read the job line count: not connected"));
+        return Result::failure(QStringLiteral("cannot read the job line count: not connected"), Failure::Refused);
     if (!protocol_->firmware().jobLineCount)
-        return Result::failure(
-            QStringLiteral("cannot read the job line count: the firmware has no Cap:JOB_LINE_COUNT"));
-    sendTracked(QStringLiteral(DELTA_PROTOCOL_M_JOB_LINE_COUNT), [done](const CommandReply& r) {
+        return Result::failure(QStringLiteral("cannot read the job line count: the firmware has no Cap:JOB_LINE_COUNT"),
+                               Failure::Refused);
+    send(RobotOperation::JobLineCount, QStringLiteral(DELTA_PROTOCOL_M_JOB_LINE_COUNT), [done](const CommandReply& r) {
         JobLineCount j;
         if (!r.accepted) {
             done(j, r.error);
@@ -720,6 +721,11 @@ Result RobotSession::requestJobLineCount(std::function<void(const JobLineCount&,
 }
 
 quint64 RobotSession::sendTracked(const QString& command, std::function<void(const CommandReply&)> done, double runS) {
+    return send(RobotOperation::Job, command, std::move(done), runS);
+}
+
+quint64 RobotSession::send(RobotOperation op, const QString& command, std::function<void(const CommandReply&)> done,
+                           double runS) {
     if (!protocol_)
         return 0;
     const quint64 id = protocol_->send(command, runS);
@@ -739,8 +745,12 @@ quint64 RobotSession::sendTracked(const QString& command, std::function<void(con
             readMachineMotion();
         };
     }
-    pending_[id] = {command, std::move(done)};
+    pending_[id] = {op, command, std::move(done)};
     return id;
+}
+
+bool RobotSession::settled() const {
+    return state_ == RobotState::Idle && protocol_ && protocol_->isIdle();
 }
 
 // ---- refusals ------------------------------------------------------------------------------------
@@ -777,7 +787,7 @@ Result RobotSession::needState(std::initializer_list<RobotState> allowed, const 
         why = QStringLiteral("the robot is idle");
         break;
     }
-    return Result::failure(QStringLiteral("cannot %1: %2").arg(QLatin1String(what), why));
+    return Result::failure(QStringLiteral("cannot %1: %2").arg(QLatin1String(what), why), Failure::Refused);
 }
 
 Result RobotSession::needIdle(const char* what) const {
@@ -805,7 +815,7 @@ QString RobotSession::fmt(double v) const {
     return QString::fromStdString(formatNumber(v, 3));
 }
 
-void RobotSession::finishMotion(const CommandReply&, const QString&) {
+void RobotSession::finishMotion(const CommandReply&, RobotOperation op) {
     const auto idle = [this] {
         if (state_ == RobotState::Homing || state_ == RobotState::Jogging)
             setState(RobotState::Idle);
@@ -813,7 +823,7 @@ void RobotSession::finishMotion(const CommandReply&, const QString&) {
     // Idle only once a fresh position report is in (its X: line comes before its ok): a jog or a
     // move right after, above all after homing, is checked from where the robot is now.
     if (state_ != RobotState::Disconnected && protocol_->firmware().isDeltaStudio() &&
-        sendTracked(QStringLiteral("M114"), [idle](const CommandReply&) { idle(); }) != 0)
+        send(op, QStringLiteral("M114"), [idle](const CommandReply&) { idle(); }) != 0)
         return;
     idle();
 }
@@ -824,10 +834,10 @@ Result RobotSession::home() {
     if (Result r = needIdle("home"); !r)
         return r;
     setState(RobotState::Homing);
-    sendTracked(QStringLiteral("G28"), [this](const CommandReply& r) {
+    send(RobotOperation::Home, QStringLiteral("G28"), [this](const CommandReply& r) {
         if (r.accepted)
-            homed_ = 1;
-        finishMotion(r, QStringLiteral("home"));
+            homed_ = Homed::Yes;
+        finishMotion(r, RobotOperation::Home);
     });
     return Result::success();
 }
@@ -836,19 +846,21 @@ Result RobotSession::jogBy(double dx, double dy, double dz, double feedMmPerS) {
     if (Result r = needIdle("jog"); !r)
         return r;
     if (!(feedMmPerS > 0))
-        return Result::failure(QStringLiteral("cannot jog: the feed must be positive (mm/s)"));
-    if (homed_ == 0)
-        return Result::failure(QStringLiteral("cannot jog: not homed (home first)"));
+        return Result::failure(QStringLiteral("cannot jog: the feed must be positive (mm/s)"), Failure::BadArgument);
+    if (homed_ == Homed::No)
+        return Result::failure(QStringLiteral("cannot jog: not homed (home first)"), Failure::Refused);
     if (positionKnown_) {
         const Eigen::Vector3d target(position_.xMm + dx, position_.yMm + dy, position_.zMm + dz);
         if (const QString why = workspaceRefusal(target); !why.isEmpty())
-            return Result::failure(QStringLiteral("cannot jog: ") + why);
+            return Result::failure(QStringLiteral("cannot jog: ") + why, Failure::OutsideWorkspace);
     }
     setState(RobotState::Jogging);
-    sendTracked(QStringLiteral("G91"));
-    sendTracked(QStringLiteral("G1 X%1 Y%2 Z%3 F%4").arg(fmt(dx), fmt(dy), fmt(dz), fmt(feedMmPerS * 60)));
-    sendTracked(QStringLiteral("G90"));
-    sendTracked(QStringLiteral("M400"), [this](const CommandReply& r) { finishMotion(r, QStringLiteral("jog")); });
+    send(RobotOperation::Jog, QStringLiteral("G91"));
+    send(RobotOperation::Jog,
+         QStringLiteral("G1 X%1 Y%2 Z%3 F%4").arg(fmt(dx), fmt(dy), fmt(dz), fmt(feedMmPerS * 60)));
+    send(RobotOperation::Jog, QStringLiteral("G90"));
+    send(RobotOperation::Jog, QStringLiteral("M400"),
+         [this](const CommandReply& r) { finishMotion(r, RobotOperation::Jog); });
     return Result::success();
 }
 
@@ -857,9 +869,11 @@ Result RobotSession::jogStart(double dirX, double dirY, double dirZ, double feed
         return r;
     const Eigen::Vector3d dir(dirX, dirY, dirZ);
     if (!(dir.norm() > 0) || !(feedMmPerS > 0))
-        return Result::failure(QStringLiteral("cannot jog: give a direction and a positive feed"));
-    if (!positionKnown_ || homed_ == 0)
-        return Result::failure(QStringLiteral("cannot jog continuously: the position is not known (home first)"));
+        return Result::failure(QStringLiteral("cannot jog: give a direction and a positive feed"),
+                               Failure::BadArgument);
+    if (!positionKnown_ || homed_ == Homed::No)
+        return Result::failure(QStringLiteral("cannot jog continuously: the position is not known (home first)"),
+                               Failure::Refused);
     // As far as the workspace allows in this direction, less a margin; the release cancels it.
     const Eigen::Vector3d from(position_.xMm, position_.yMm, position_.zMm);
     const Eigen::Vector3d u = dir.normalized();
@@ -867,23 +881,27 @@ Result RobotSession::jogStart(double dirX, double dirY, double dirZ, double feed
     const SegmentCheck s = kinematics_.checkSegment(from, from + u * kReachMm);
     const double distance = (s.ok ? kReachMm : s.t * kReachMm) - kMarginMm;
     if (distance < 0.1)
-        return Result::failure(QStringLiteral("cannot jog: at the edge of the workspace in that direction"));
+        return Result::failure(QStringLiteral("cannot jog: at the edge of the workspace in that direction"),
+                               Failure::OutsideWorkspace);
     const Eigen::Vector3d d = u * distance;
     setState(RobotState::Jogging);
-    sendTracked(QStringLiteral("G91"));
-    sendTracked(QStringLiteral("G1 X%1 Y%2 Z%3 F%4").arg(fmt(d.x()), fmt(d.y()), fmt(d.z()), fmt(feedMmPerS * 60)));
-    sendTracked(QStringLiteral("G90"));
-    sendTracked(QStringLiteral("M400"), [this](const CommandReply& r) { finishMotion(r, QStringLiteral("jog")); });
+    send(RobotOperation::Jog, QStringLiteral("G91"));
+    send(RobotOperation::Jog,
+         QStringLiteral("G1 X%1 Y%2 Z%3 F%4").arg(fmt(d.x()), fmt(d.y()), fmt(d.z()), fmt(feedMmPerS * 60)));
+    send(RobotOperation::Jog, QStringLiteral("G90"));
+    send(RobotOperation::Jog, QStringLiteral("M400"),
+         [this](const CommandReply& r) { finishMotion(r, RobotOperation::Jog); });
     return Result::success();
 }
 
 Result RobotSession::jogStop() {
     if (state_ != RobotState::Jogging)
-        return Result::failure(QStringLiteral("cannot stop a jog: not jogging"));
+        return Result::failure(QStringLiteral("cannot stop a jog: not jogging"), Failure::Refused);
     protocol_->emergency(Emergency::JogCancel, true);
     // The cancel flushes the firmware's queue, possibly the G90 after the move: restore it.
-    sendTracked(QStringLiteral("G90"));
-    sendTracked(QStringLiteral("M400"), [this](const CommandReply& r) { finishMotion(r, QStringLiteral("jog")); });
+    send(RobotOperation::Jog, QStringLiteral("G90"));
+    send(RobotOperation::Jog, QStringLiteral("M400"),
+         [this](const CommandReply& r) { finishMotion(r, RobotOperation::Jog); });
     return Result::success();
 }
 
@@ -892,12 +910,14 @@ Result RobotSession::jogRunner(int column, double dMm, double feedMmPerS) {
         return r;
     if (column < 0 || column > 2)
         return Result::failure(
-            QStringLiteral("cannot jog a runner: column %1 does not exist (0..2 = A..C)").arg(column));
+            QStringLiteral("cannot jog a runner: column %1 does not exist (0..2 = A..C)").arg(column),
+            Failure::BadArgument);
     if (!(feedMmPerS > 0))
-        return Result::failure(QStringLiteral("cannot jog a runner: the feed must be positive"));
+        return Result::failure(QStringLiteral("cannot jog a runner: the feed must be positive"), Failure::BadArgument);
     setState(RobotState::Jogging);
-    sendTracked(QStringLiteral(DELTA_PROTOCOL_M_JOG " C%1 D%2 F%3").arg(column).arg(fmt(dMm), fmt(feedMmPerS * 60)),
-                [this](const CommandReply& r) { finishMotion(r, QStringLiteral("runner jog")); });
+    send(RobotOperation::RunnerJog,
+         QStringLiteral(DELTA_PROTOCOL_M_JOG " C%1 D%2 F%3").arg(column).arg(fmt(dMm), fmt(feedMmPerS * 60)),
+         [this](const CommandReply& r) { finishMotion(r, RobotOperation::RunnerJog); });
     return Result::success();
 }
 
@@ -905,24 +925,34 @@ Result RobotSession::moveTo(double x, double y, double z, double feedMmPerS) {
     if (Result r = needIdle("move"); !r)
         return r;
     if (!(feedMmPerS > 0))
-        return Result::failure(QStringLiteral("cannot move: the feed must be positive (mm/s)"));
-    if (homed_ == 0)
-        return Result::failure(QStringLiteral("cannot move: not homed (home first)"));
+        return Result::failure(QStringLiteral("cannot move: the feed must be positive (mm/s)"), Failure::BadArgument);
+    if (homed_ == Homed::No)
+        return Result::failure(QStringLiteral("cannot move: not homed (home first)"), Failure::Refused);
     if (const QString why = workspaceRefusal({x, y, z}); !why.isEmpty())
-        return Result::failure(QStringLiteral("cannot move: ") + why);
+        return Result::failure(QStringLiteral("cannot move: ") + why, Failure::OutsideWorkspace);
     setState(RobotState::Jogging);
-    sendTracked(QStringLiteral("G90"));
-    sendTracked(QStringLiteral("G1 X%1 Y%2 Z%3 F%4").arg(fmt(x), fmt(y), fmt(z), fmt(feedMmPerS * 60)));
-    sendTracked(QStringLiteral("M400"), [this](const CommandReply& r) { finishMotion(r, QStringLiteral("move")); });
+    send(RobotOperation::Move, QStringLiteral("G90"));
+    send(RobotOperation::Move, QStringLiteral("G1 X%1 Y%2 Z%3 F%4").arg(fmt(x), fmt(y), fmt(z), fmt(feedMmPerS * 60)));
+    send(RobotOperation::Move, QStringLiteral("M400"),
+         [this](const CommandReply& r) { finishMotion(r, RobotOperation::Move); });
+    return Result::success();
+}
+
+Result RobotSession::checkGripperAngle(double angleDeg) {
+    constexpr double kMaxDeg = portable::rules::kServoMaxDeg;
+    if (!(angleDeg >= 0 && angleDeg <= kMaxDeg))
+        return Result::failure(
+            QStringLiteral("cannot move the gripper: %1° is outside 0..%2°").arg(angleDeg).arg(kMaxDeg),
+            Failure::BadArgument);
     return Result::success();
 }
 
 Result RobotSession::gripper(double angleDeg) {
+    if (Result r = checkGripperAngle(angleDeg); !r)
+        return r;
     if (Result r = needState({RobotState::Idle}, "move the gripper"); !r)
         return r;
-    if (!(angleDeg >= 0 && angleDeg <= 180))
-        return Result::failure(QStringLiteral("cannot move the gripper: %1° is outside 0..180°").arg(angleDeg));
-    sendTracked(QStringLiteral("M280 P0 S%1").arg(fmt(angleDeg)));
+    send(RobotOperation::Gripper, QStringLiteral("M280 P0 S%1").arg(fmt(angleDeg)));
     return Result::success();
 }
 
@@ -932,14 +962,14 @@ Result RobotSession::requestPosition() {
                              "ask for the position");
         !r)
         return r;
-    sendTracked(QStringLiteral("M114"));
+    send(RobotOperation::Query, QStringLiteral("M114"));
     return Result::success();
 }
 
 Result RobotSession::requestSwitches() {
     if (Result r = needState({RobotState::Idle, RobotState::Alarm}, "read the switches"); !r)
         return r;
-    sendTracked(QStringLiteral("M119"));
+    send(RobotOperation::Query, QStringLiteral("M119"));
     return Result::success();
 }
 
@@ -947,8 +977,9 @@ Result RobotSession::requestGains(int column) {
     if (Result r = needState({RobotState::Idle, RobotState::Alarm}, "read the gains"); !r)
         return r;
     if (column < 0 || column > 2)
-        return Result::failure(QStringLiteral("cannot read the gains: column %1 does not exist (0..2)").arg(column));
-    sendTracked(QStringLiteral("M301 C%1").arg(column));
+        return Result::failure(QStringLiteral("cannot read the gains: column %1 does not exist (0..2)").arg(column),
+                               Failure::BadArgument);
+    send(RobotOperation::ReadGains, QStringLiteral("M301 C%1").arg(column));
     return Result::success();
 }
 
@@ -956,15 +987,17 @@ Result RobotSession::setGains(const ColumnGains& g) {
     if (Result r = needState({RobotState::Idle}, "set the gains"); !r)
         return r;
     if (g.column < 0 || g.column > 2)
-        return Result::failure(QStringLiteral("cannot set the gains: column %1 does not exist (0..2)").arg(g.column));
+        return Result::failure(QStringLiteral("cannot set the gains: column %1 does not exist (0..2)").arg(g.column),
+                               Failure::BadArgument);
     for (double v : {g.kp, g.ki, g.kd, g.frictionPwm})
         if (!(v >= 0 && v <= 10000))
-            return Result::failure(QStringLiteral("cannot set the gains: %1 is outside 0..10000").arg(v));
-    sendTracked(QStringLiteral("M301 C%1 P%2 I%3 D%4 F%5")
-                    .arg(g.column)
-                    .arg(QString::number(g.kp, 'f', 4), QString::number(g.ki, 'f', 4), QString::number(g.kd, 'f', 4),
-                         QString::number(g.frictionPwm, 'f', 2)));
-    sendTracked(QStringLiteral("M301 C%1").arg(g.column));
+            return Result::failure(QStringLiteral("cannot set the gains: %1 is outside 0..10000").arg(v),
+                                   Failure::BadArgument);
+    send(RobotOperation::SetGains, QStringLiteral("M301 C%1 P%2 I%3 D%4 F%5")
+                                       .arg(g.column)
+                                       .arg(QString::number(g.kp, 'f', 4), QString::number(g.ki, 'f', 4),
+                                            QString::number(g.kd, 'f', 4), QString::number(g.frictionPwm, 'f', 2)));
+    send(RobotOperation::ReadGains, QStringLiteral("M301 C%1").arg(g.column));
     return Result::success();
 }
 
@@ -972,29 +1005,33 @@ Result RobotSession::captureStep(int column, int stepCounts, int durationMs, int
     if (Result r = needIdle("capture a step response"); !r)
         return r;
     if (!protocol_->firmware().stepCapture)
-        return Result::failure(QStringLiteral("cannot capture a step response: the firmware has no Cap:STEP_CAPTURE"));
+        return Result::failure(QStringLiteral("cannot capture a step response: the firmware has no Cap:STEP_CAPTURE"),
+                               Failure::Refused);
     if (column < 0 || column > 2)
-        return Result::failure(QStringLiteral("cannot capture: column %1 does not exist (0..2)").arg(column));
+        return Result::failure(QStringLiteral("cannot capture: column %1 does not exist (0..2)").arg(column),
+                               Failure::BadArgument);
     if (durationMs <= 0 || decimation <= 0)
-        return Result::failure(QStringLiteral("cannot capture: duration and decimation must be positive"));
+        return Result::failure(QStringLiteral("cannot capture: duration and decimation must be positive"),
+                               Failure::BadArgument);
     setState(RobotState::Jogging);
-    sendTracked(QStringLiteral(DELTA_PROTOCOL_M_STEP_CAPTURE " C%1 S%2 T%3 R%4")
-                    .arg(column)
-                    .arg(stepCounts)
-                    .arg(durationMs)
-                    .arg(decimation),
-                [this](const CommandReply& r) {
-                    finishMotion(r, QStringLiteral("capture"));
-                    if (!r.accepted) {
-                        emit captureFailed(r.error);
-                        return;
-                    }
-                    StepCapture cap;
-                    if (Result p = parseCapture(r.lines, cap); !p)
-                        emit captureFailed(p.message());
-                    else
-                        emit stepCaptured(cap);
-                });
+    send(RobotOperation::StepCapture,
+         QStringLiteral(DELTA_PROTOCOL_M_STEP_CAPTURE " C%1 S%2 T%3 R%4")
+             .arg(column)
+             .arg(stepCounts)
+             .arg(durationMs)
+             .arg(decimation),
+         [this](const CommandReply& r) {
+             finishMotion(r, RobotOperation::StepCapture);
+             if (!r.accepted) {
+                 emit captureFailed(r.error);
+                 return;
+             }
+             StepCapture cap;
+             if (Result p = parseCapture(r.lines, cap); !p)
+                 emit captureFailed(p.message());
+             else
+                 emit stepCaptured(cap);
+         });
     return Result::success();
 }
 
@@ -1002,35 +1039,38 @@ Result RobotSession::autotune(int column, int relayPwm, int hysteresisCounts, in
     if (Result r = needIdle("autotune"); !r)
         return r;
     if (!protocol_->firmware().autotune)
-        return Result::failure(QStringLiteral("cannot autotune: the firmware has no Cap:AUTOTUNE"));
+        return Result::failure(QStringLiteral("cannot autotune: the firmware has no Cap:AUTOTUNE"), Failure::Refused);
     if (column < 0 || column > 2)
-        return Result::failure(QStringLiteral("cannot autotune: column %1 does not exist (0..2)").arg(column));
+        return Result::failure(QStringLiteral("cannot autotune: column %1 does not exist (0..2)").arg(column),
+                               Failure::BadArgument);
     setState(RobotState::Jogging);
     // Live relay samples every 20 ms (50 Hz, about 40 bytes each: 17 % of 115200 baud) where the
     // firmware has them.
     const bool samples = protocol_->firmware().autotuneSamples;
-    sendTracked(QStringLiteral("M303 C%1 S%2 H%3 N%4%5%6")
-                    .arg(column)
-                    .arg(relayPwm)
-                    .arg(hysteresisCounts)
-                    .arg(cycles)
-                    .arg(apply ? QStringLiteral(" U1") : QString())
-                    .arg(samples ? QStringLiteral(" R20") : QString()),
-                [this](const CommandReply& r) {
-                    finishMotion(r, QStringLiteral("autotune"));
-                    AutotuneResult a;
-                    if (r.accepted && parseAutotune(r.lines, a))
-                        emit autotuneFinished(a);
-                    else if (r.accepted)
-                        emit commandFailed(QStringLiteral("M303"), QStringLiteral("autotune reported no result"));
-                });
+    send(RobotOperation::Autotune,
+         QStringLiteral("M303 C%1 S%2 H%3 N%4%5%6")
+             .arg(column)
+             .arg(relayPwm)
+             .arg(hysteresisCounts)
+             .arg(cycles)
+             .arg(apply ? QStringLiteral(" U1") : QString())
+             .arg(samples ? QStringLiteral(" R20") : QString()),
+         [this](const CommandReply& r) {
+             finishMotion(r, RobotOperation::Autotune);
+             AutotuneResult a;
+             if (r.accepted && parseAutotune(r.lines, a))
+                 emit autotuneFinished(a);
+             else if (r.accepted)
+                 emit commandFailed(QStringLiteral("M303"), QStringLiteral("autotune reported no result"),
+                                    RobotOperation::Autotune);
+         });
     return Result::success();
 }
 
 Result RobotSession::requestSettings() {
     if (Result r = needState({RobotState::Idle, RobotState::Alarm}, "read the settings"); !r)
         return r;
-    sendTracked(QStringLiteral("M503"), [this](const CommandReply& r) {
+    send(RobotOperation::ReadSettings, QStringLiteral("M503"), [this](const CommandReply& r) {
         if (r.accepted) {
             if (protocol_ && protocol_->firmware().isDeltaStudio())
                 takeMachineMotion(r.lines);
@@ -1043,21 +1083,21 @@ Result RobotSession::requestSettings() {
 Result RobotSession::storeSettings() {
     if (Result r = needIdle("store the settings"); !r)
         return r;
-    sendTracked(QStringLiteral("M500"));
+    send(RobotOperation::StoreSettings, QStringLiteral("M500"));
     return Result::success();
 }
 
 Result RobotSession::loadSettings() {
     if (Result r = needIdle("load the settings"); !r)
         return r;
-    sendTracked(QStringLiteral("M501"));
+    send(RobotOperation::LoadSettings, QStringLiteral("M501"));
     return Result::success();
 }
 
 Result RobotSession::factoryResetSettings() {
     if (Result r = needIdle("reset the settings"); !r)
         return r;
-    sendTracked(QStringLiteral("M502"));
+    send(RobotOperation::ResetSettings, QStringLiteral("M502"));
     return Result::success();
 }
 
@@ -1066,41 +1106,44 @@ Result RobotSession::setColumnGeometry(int column, double axisXMm, double axisYM
     if (Result r = needIdle("set the geometry"); !r)
         return r;
     if (column < 0 || column > 2)
-        return Result::failure(QStringLiteral("cannot set the geometry: column %1 does not exist (0..2)").arg(column));
+        return Result::failure(QStringLiteral("cannot set the geometry: column %1 does not exist (0..2)").arg(column),
+                               Failure::BadArgument);
     if (!(heightMm > 0 && linkMm > 0 && countsPerMm > 0))
         return Result::failure(
-            QStringLiteral("cannot set the geometry: height, link and counts per mm must be positive"));
-    sendTracked(QStringLiteral("M665 C%1 X%2 Y%3 H%4 L%5 K%6")
-                    .arg(column)
-                    .arg(fmt(axisXMm), fmt(axisYMm), fmt(heightMm), fmt(linkMm), QString::number(countsPerMm, 'f', 4)));
+            QStringLiteral("cannot set the geometry: height, link and counts per mm must be positive"),
+            Failure::BadArgument);
+    send(RobotOperation::Geometry,
+         QStringLiteral("M665 C%1 X%2 Y%3 H%4 L%5 K%6")
+             .arg(column)
+             .arg(fmt(axisXMm), fmt(axisYMm), fmt(heightMm), fmt(linkMm), QString::number(countsPerMm, 'f', 4)));
     return Result::success();
 }
 
 Result RobotSession::clearAlarm() {
     if (state_ != RobotState::Alarm)
-        return Result::failure(QStringLiteral("cannot clear an alarm: there is none"));
-    sendTracked(QStringLiteral("M999"), [this](const CommandReply& r) {
+        return Result::failure(QStringLiteral("cannot clear an alarm: there is none"), Failure::Refused);
+    send(RobotOperation::ClearAlarm, QStringLiteral("M999"), [this](const CommandReply& r) {
         if (!r.accepted)
             return;
-        homed_ = -1;
+        homed_ = Homed::Unknown;
         alarm_ = {};
         setState(RobotState::Idle);
         emit alarmCleared();
-        sendTracked(QStringLiteral("M114"));
+        send(RobotOperation::ClearAlarm, QStringLiteral("M114"));
     });
     return Result::success();
 }
 
 Result RobotSession::emergencyStop() {
     if (!protocol_ || state_ == RobotState::Disconnected)
-        return Result::failure(QStringLiteral("cannot stop: not connected"));
+        return Result::failure(QStringLiteral("cannot stop: not connected"), Failure::Refused);
     protocol_->emergency(Emergency::Stop, true);
     return Result::success();
 }
 
 Result RobotSession::quickStop() {
     if (!protocol_ || state_ == RobotState::Disconnected)
-        return Result::failure(QStringLiteral("cannot stop: not connected"));
+        return Result::failure(QStringLiteral("cannot stop: not connected"), Failure::Refused);
     protocol_->emergency(Emergency::QuickStop, true);
     return Result::success();
 }
@@ -1112,8 +1155,8 @@ Result RobotSession::sendRaw(const QString& line) {
         return r;
     const QString cmd = QString::fromStdString(cleanCommand(line.toStdString()));
     if (cmd.isEmpty())
-        return Result::failure(QStringLiteral("nothing to send (empty or comment only)"));
-    if (sendTracked(cmd) == 0)
+        return Result::failure(QStringLiteral("nothing to send (empty or comment only)"), Failure::BadArgument);
+    if (send(RobotOperation::Console, cmd) == 0)
         return Result::failure(QStringLiteral("cannot send \"%1\": %2").arg(cmd, protocol_->lastRefusal()));
     return Result::success();
 }
@@ -1127,10 +1170,11 @@ Result RobotSession::beginJob() {
 
 Result RobotSession::pauseJob() {
     if (state_ != RobotState::Running)
-        return Result::failure(QStringLiteral("cannot pause: no job is running"));
+        return Result::failure(QStringLiteral("cannot pause: no job is running"), Failure::Refused);
     if (!protocol_->firmware().feedHold)
         return Result::failure(
-            QStringLiteral("cannot pause: the firmware has no feed hold (Cap:FEED_HOLD); abort stops it"));
+            QStringLiteral("cannot pause: the firmware has no feed hold (Cap:FEED_HOLD); abort stops it"),
+            Failure::Refused);
     protocol_->emergency(Emergency::FeedHold, false);
     setState(RobotState::Pausing);
     return Result::success();
@@ -1138,7 +1182,7 @@ Result RobotSession::pauseJob() {
 
 Result RobotSession::resumeJob() {
     if (state_ != RobotState::Pausing && state_ != RobotState::Paused)
-        return Result::failure(QStringLiteral("cannot resume: no job is paused"));
+        return Result::failure(QStringLiteral("cannot resume: no job is paused"), Failure::Refused);
     protocol_->emergency(Emergency::Resume, false);
     return Result::success();
 }

@@ -29,6 +29,34 @@ namespace delta::device {
 enum class RobotState { Disconnected, Connecting, Idle, Homing, Jogging, Running, Pausing, Paused, Alarm };
 const char* robotStateName(RobotState s);
 
+// Whether the robot is homed: Unknown right after connecting to a robot that was already running
+// (until its first position report says, or, for a firmware other than ours, until we home it).
+enum class Homed { Unknown, No, Yes };
+
+// What a command the session sent was for: commandFailed names it, so that a listener picks its own
+// failures without matching G-code text.
+enum class RobotOperation {
+    Query,         // the session's own reads (position, switches, the motion limits)
+    Home,          // G28 and the position read after it
+    Jog,           // a relative or continuous jog, its cancel
+    RunnerJog,     // M1104
+    Move,          // a straight move to a point
+    Gripper,       // M280
+    ReadGains,     // M301 C<n>
+    SetGains,      // M301 C<n> P I D F
+    StepCapture,   // M1101
+    Autotune,      // M303
+    ReadSettings,  // M503
+    StoreSettings, // M500
+    LoadSettings,  // M501
+    ResetSettings, // M502
+    Geometry,      // M665
+    ClearAlarm,    // M999
+    JobLineCount,  // M1108
+    Console,       // a line typed in a console (sendRaw)
+    Job,           // a line of a job (sendTracked, JobStreamer)
+};
+
 struct RobotPosition {
     // Logical position (after G92); meaningful only when cartesianKnown: a robot that is not homed
     // reports its Cartesian position as unknown ("X:? Y:? Z:?"), never as 0.
@@ -163,9 +191,12 @@ public:
     const SwitchStates& switches() const { return switches_; }
     // The alarm that stands (state() == Alarm), as the firmware reported it; empty code otherwise.
     const AlarmInfo& alarm() const { return alarm_; }
-    // False once the firmware said "not homed" or reset; true after a home; unknown (nullopt-like
-    // -1) right after connecting to a robot that was already running.
-    int homed() const { return homed_; }
+    // No once the firmware said "not homed" or reset; Yes after a home; Unknown right after
+    // connecting to a robot that was already running.
+    Homed homed() const { return homed_; }
+    // Idle, and nothing sent is waiting for its answer: what a command sent now sees (a position
+    // read after a move is in).
+    bool settled() const;
     // What the firmware plans motion with (read with M503 when connecting, and again after a
     // command that may change it): set once read; while unset, machineMotionUnknown() says why
     // and a job's time is unknown.
@@ -185,6 +216,8 @@ public:
     Result jogRunner(int column, double dMm, double feedMmPerS);
     Result moveTo(double xMm, double yMm, double zMm, double feedMmPerS);
     Result gripper(double angleDeg);
+    // Why an angle is refused for the gripper before anything is sent (Failure::BadArgument); success when fine.
+    static Result checkGripperAngle(double angleDeg);
     Result requestPosition();
     Result requestSwitches();
     Result requestGains(int column);
@@ -215,7 +248,7 @@ public:
     // Cap:JOB_LINE_COUNT, refused, link lost).
     Result requestJobLineCount(std::function<void(const JobLineCount&, const QString& error)> done);
     // Sends one line and calls `done` with its reply (0 when refused, see LineProtocol::lastRefusal).
-    // runS: its planned run time (LineProtocol::send).
+    // runS: its planned run time (LineProtocol::send). A failure is reported as RobotOperation::Job.
     quint64 sendTracked(const QString& command, std::function<void(const CommandReply&)> done = {}, double runS = 0);
 
     // Why a motion to p (from the current position when known) is refused; empty when it is fine.
@@ -240,8 +273,9 @@ signals:
     void autotuneSampled(const delta::device::AutotuneSample& sample);
     void settingsReported(const QStringList& lines);
     void machineMotionChanged(); // machineMotion() was read (or found unknown)
-    // A command failed in the firmware (refused, or the link dropped before it ran).
-    void commandFailed(const QString& command, const QString& reason);
+    // A command failed in the firmware (refused, or the link dropped before it ran); operation: what
+    // it was for.
+    void commandFailed(const QString& command, const QString& reason, delta::device::RobotOperation operation);
     void consoleLine(bool outgoing, const QString& text);
     void busy(const QString& what);
     void firmwareRestarted();
@@ -258,11 +292,13 @@ private:
     void onReplied(const CommandReply& reply);
     void onLinkLost(const QString& reason);
     void tryReconnect();
-    void finishMotion(const CommandReply& r, const QString& what);
+    void finishMotion(const CommandReply& r, RobotOperation op);
     void forgetRobotState();
     void readMachineMotion();
     void takeMachineMotion(const QStringList& m503Lines);
     QString fmt(double v) const;
+    quint64 send(RobotOperation op, const QString& command, std::function<void(const CommandReply&)> done = {},
+                 double runS = 0);
 
     Kinematics kinematics_;
     std::unique_ptr<Transport> transport_;
@@ -272,14 +308,19 @@ private:
     RobotPosition position_;
     bool positionKnown_ = false;
     bool countsKnown_ = false;
-    int homed_ = -1;
+    Homed homed_ = Homed::Unknown;
     SwitchStates switches_;
     std::optional<MachineMotion> machineMotion_;
     QString machineMotionWhy_ = QStringLiteral("not connected");
     bool machineMotionPending_ = false;
     AlarmInfo alarm_;
     int switchLinesPending_ = 0;
-    std::unordered_map<quint64, std::pair<QString, std::function<void(const CommandReply&)>>> pending_;
+    struct Pending {
+        RobotOperation op;
+        QString command;
+        std::function<void(const CommandReply&)> done;
+    };
+    std::unordered_map<quint64, Pending> pending_;
     LineProtocol::Options protocolOptions_;
     int reconnectTimeoutMs_ = 0;
     int reconnectIntervalMs_ = 250;
@@ -300,4 +341,5 @@ Q_DECLARE_METATYPE(delta::device::AutotuneResult)
 Q_DECLARE_METATYPE(delta::device::AutotuneSample)
 Q_DECLARE_METATYPE(delta::device::FirmwareInfo)
 Q_DECLARE_METATYPE(delta::device::RobotState)
+Q_DECLARE_METATYPE(delta::device::RobotOperation)
 Q_DECLARE_METATYPE(delta::device::ExecReport)

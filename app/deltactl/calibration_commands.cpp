@@ -2,6 +2,7 @@
 // calibrate (LM fit of the geometry).
 #include "app/deltactl/cli.h"
 
+#include "core/base/atomic_file.h"
 #include "core/calibration/accuracy.h"
 #include "core/calibration/calibration.h"
 #include "core/calibration/measurement_plan.h"
@@ -242,10 +243,6 @@ int waitFor(RobotSession& s, const std::function<bool()>& until, int timeoutMs, 
     return code;
 }
 
-bool settledState(RobotSession& s) {
-    return s.state() == RobotState::Idle && s.protocol() && s.protocol()->isIdle();
-}
-
 int runOnRobot(const Args& args, const RobotProfile& profile, const std::vector<Eigen::Vector3d>& targets,
                const std::optional<RobotProfile>& truth, std::vector<PointRow>& rows) {
     const Kinematics kin(profile);
@@ -270,14 +267,14 @@ int runOnRobot(const Args& args, const RobotProfile& profile, const std::vector<
     if (const Result r = session.connectTo(*args.value("--port"), baud); !r)
         return fail(args, kNoConnection, r.message());
     if (int c = waitFor(
-            session, [&] { return up && settledState(session); }, 10000, &why);
+            session, [&] { return up && session.settled(); }, 10000, &why);
         c != kOk)
         return fail(args, c == kFailed ? kNoConnection : c, QStringLiteral("connecting: ") + why);
-    if (session.homed() != 1) {
+    if (session.homed() != Homed::Yes) {
         if (const Result r = session.home(); !r)
             return fail(args, kRefused, r.message());
         if (int c = waitFor(
-                session, [&] { return settledState(session); }, 180000, &why);
+                session, [&] { return session.settled(); }, 180000, &why);
             c != kOk)
             return fail(args, c, QStringLiteral("homing: ") + why);
     }
@@ -288,10 +285,9 @@ int runOnRobot(const Args& args, const RobotProfile& profile, const std::vector<
         for (int c = 0; c < kColumnCount; ++c)
             row.sample.setPointCounts[c] = set ? double((*set)[c]) : 0;
         if (const Result r = session.moveTo(t.x(), t.y(), t.z(), *feed); !r)
-            return fail(args, r.message().contains(QLatin1String("workspace")) ? int(kUnreachable) : int(kRefused),
-                        r.message());
+            return fail(args, r.kind() == Failure::OutsideWorkspace ? int(kUnreachable) : int(kRefused), r.message());
         if (int c = waitFor(
-                session, [&] { return settledState(session); }, 180000, &why);
+                session, [&] { return session.settled(); }, 180000, &why);
             c != kOk)
             return fail(args, c,
                         QStringLiteral("moving to (%1, %2, %3): %4").arg(num(t.x()), num(t.y()), num(t.z()), why));
@@ -310,10 +306,10 @@ int runOnRobot(const Args& args, const RobotProfile& profile, const std::vector<
     return kOk;
 }
 
+// Saved atomically: a reader sees the old file or the new one, never half of one.
 bool writeFile(const QString& path, const QString& text, QString* error) {
-    QFile f(path);
-    if (!f.open(QIODevice::WriteOnly | QIODevice::Truncate) || f.write(text.toUtf8()) < 0) {
-        *error = path + ": cannot write: " + f.errorString();
+    if (const std::string e = saveFileAtomically(path.toStdString(), text.toStdString()); !e.empty()) {
+        *error = QString::fromStdString(e);
         return false;
     }
     return true;

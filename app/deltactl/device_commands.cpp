@@ -5,6 +5,7 @@
 
 #include "core/portable/protocol.h"
 
+#include "core/base/atomic_file.h"
 #include "core/base/number_format.h"
 #include "device/job_resume.h"
 #include "device/job_streamer.h"
@@ -51,6 +52,7 @@ public:
         QObject::connect(&timer_, &QTimer::timeout, &loop_, [this, late = std::move(lateMessage)] {
             code_ = kFailed;
             message_ = late;
+            timedOut_ = finished_ = true; // what comes after the bound changes neither
             loop_.quit();
         });
         timer_.start(timeoutMs);
@@ -69,6 +71,7 @@ public:
         return code_;
     }
     const QString& message() const { return message_; }
+    bool timedOut() const { return timedOut_; }
     // The context of every connection whose lambda refers to this waiter: they go with it.
     QObject* scope() { return &loop_; }
 
@@ -78,6 +81,7 @@ private:
     int code_ = kOk;
     QString message_;
     bool finished_ = false;
+    bool timedOut_ = false;
 };
 
 struct Context {
@@ -147,11 +151,40 @@ MotionBound plannedMotion(const QString& what, double plannedS) {
             QStringLiteral("planned %1 s: twice that and %2 s").arg(num(plannedS, 1)).arg(kMotionMarginMs / 1000)};
 }
 
-// Waits for the session to come back to Idle after a motion command (or to fail), at most bound.ms.
+QString positionText(const RobotSession& s);
+
+// A motion past its bound is stopped: the jog cancel (byte 0x85, the firmware's quick stop: motion
+// ended, queue flushed) while jogging, else the quick stop; then up to kStopConfirmMs for the robot
+// to report idle. Returns what deltactl did, for the message.
+constexpr int kStopConfirmMs = 10000;
+QString stopOverrun(Context& ctx) {
+    RobotSession* s = ctx.session.get();
+    const bool jogging = s->state() == RobotState::Jogging;
+    const QString how = jogging ? QStringLiteral("jog cancel") : QStringLiteral("quick stop");
+    if (const Result r = jogging ? s->jogStop() : s->quickStop(); !r)
+        return QStringLiteral("could not stop it (%1); deltactl status shows where it is").arg(r.message());
+    Waiter w(kStopConfirmMs);
+    QObject::connect(s, &RobotSession::stateChanged, w.scope(), [&](RobotState st) {
+        if (st == RobotState::Idle || st == RobotState::Alarm)
+            w.done(kOk);
+    });
+    QObject::connect(s, &RobotSession::disconnected, w.scope(), [&](const QString&) { w.done(kLinkLost); });
+    if (s->state() != RobotState::Idle)
+        w.wait();
+    if (s->state() == RobotState::Idle)
+        return QStringLiteral("stopped it (%1); %2").arg(how, positionText(*s));
+    return QStringLiteral("sent the stop (%1), but the robot did not report idle within %2 s: it may still be moving; "
+                          "deltactl status shows where it is")
+        .arg(how)
+        .arg(kStopConfirmMs / 1000);
+}
+
+// Waits for the session to come back to Idle after a motion command (or to fail), at most bound.ms;
+// past it, stops the robot (stopOverrun) and says so.
 int waitIdle(Context& ctx, const MotionBound& bound) {
-    Waiter w(bound.ms, QStringLiteral("%1 did not finish within %2 s (%3); the robot may still be moving: deltactl "
-                                      "status shows where it is")
-                           .arg(bound.what, num(bound.ms / 1000.0, 1), bound.planned));
+    Waiter w(
+        bound.ms,
+        QStringLiteral("%1 did not finish within %2 s (%3)").arg(bound.what, num(bound.ms / 1000.0, 1), bound.planned));
     RobotSession* s = ctx.session.get();
     QString failure;
     QObject::connect(s, &RobotSession::commandFailed, w.scope(),
@@ -163,9 +196,11 @@ int waitIdle(Context& ctx, const MotionBound& bound) {
     QObject::connect(s, &RobotSession::alarmRaised, w.scope(),
                      [&](const AlarmInfo& a) { w.done(kRefused, "alarm " + a.code + ": " + a.text); });
     QObject::connect(s, &RobotSession::disconnected, w.scope(), [&](const QString& why) { w.done(kLinkLost, why); });
-    if (s->state() == RobotState::Idle && s->protocol()->isIdle())
+    if (s->settled())
         return failure.isEmpty() ? int(kOk) : kRefused;
     const int code = w.wait();
+    if (w.timedOut())
+        return ctx.fail(code, w.message() + QStringLiteral("; ") + stopOverrun(ctx));
     if (code != kOk)
         return ctx.fail(code, w.message());
     return kOk;
@@ -245,9 +280,21 @@ int printPosition(Context& ctx) {
     return kOk;
 }
 
+// The exit code of a command the session refused before sending anything.
+int refusalExit(const Result& r) {
+    switch (r.kind()) {
+    case Failure::OutsideWorkspace:
+        return kUnreachable;
+    case Failure::BadArgument:
+        return kUsage;
+    default:
+        return kRefused;
+    }
+}
+
 int refusedOr(Context& ctx, const Result& r, int ifOk) {
     if (!r)
-        return ctx.fail(r.message().contains(QLatin1String("workspace")) ? int(kUnreachable) : kRefused, r.message());
+        return ctx.fail(refusalExit(r), r.message());
     return ifOk;
 }
 
@@ -300,7 +347,7 @@ int runStatus(const QStringList& argv) {
     w.wait();
     const FirmwareInfo& f = ctx.session->firmware();
     const AlarmInfo& alarm = ctx.session->alarm();
-    const auto homedJson = [](int h) { return h < 0 ? QJsonValue() : QJsonValue(h == 1); };
+    const auto homedJson = [](Homed h) { return h == Homed::Unknown ? QJsonValue() : QJsonValue(h == Homed::Yes); };
     if (ctx.json) {
         printJson(
             {{"ok", true},
@@ -324,7 +371,7 @@ int runStatus(const QStringList& argv) {
     QString state = QLatin1String(robotStateName(ctx.session->state()));
     if (!alarm.code.isEmpty())
         state += QStringLiteral(" (%1: %2; deltactl clear-alarm, then home)").arg(alarm.code, alarm.text);
-    else if (ctx.session->homed() == 0)
+    else if (ctx.session->homed() == Homed::No)
         state += QStringLiteral(" (not homed)");
     out(QStringLiteral("state: %1").arg(state));
     printPosition(ctx);
@@ -438,6 +485,10 @@ int runGrip(const QStringList& argv) {
     if (!a)
         return kUsage;
     Context ctx;
+    ctx.json = args.flag("--json");
+    ctx.command = args.command();
+    if (const Result r = RobotSession::checkGripperAngle(*a); !r)
+        return ctx.fail(kUsage, r.message() + QStringLiteral(" (argument ANGLE); nothing sent"));
     if (int c = open(ctx, args); c != kOk)
         return c;
     if (int c = refusedOr(ctx, ctx.session->gripper(*a), kOk); c != kOk)
@@ -724,141 +775,172 @@ int runRun(const QStringList& argv) {
     return kOk;
 }
 
-int runPid(const QStringList& argv) {
-    const Args args("pid", argv, kValueOptions, kFlags);
-    if (!args.parsed())
-        return kUsage;
+// Waits for `w`; past its bound a motion still under way (a capture, an autotune, a jog) is
+// stopped (stopOverrun) and the message says so.
+int waitOrStop(Context& ctx, Waiter& w) {
+    const int code = w.wait();
+    if (code == kOk)
+        return kOk;
+    const RobotState st = ctx.session->state();
+    if (w.timedOut() && (st == RobotState::Jogging || st == RobotState::Homing))
+        return ctx.fail(code, w.message() + QStringLiteral("; ") + stopOverrun(ctx));
+    return ctx.fail(code, w.message());
+}
+
+// pid's arguments, checked before connecting.
+struct PidCommand {
+    QString sub; // get, set, step, autotune
+    int column = 0;
+    ColumnGains gains;  // set
+    int stepCounts = 0; // step
+    int stepMs = 0;
+    int decimation = 1;
+};
+
+std::optional<PidCommand> parsePid(const Args& args) {
     const QStringList& pos = args.positionals();
-    const QString sub = pos.value(0);
-    if (sub != "get" && sub != "set" && sub != "step" && sub != "autotune") {
+    PidCommand p;
+    p.sub = pos.value(0);
+    if (p.sub != "get" && p.sub != "set" && p.sub != "step" && p.sub != "autotune") {
         err("deltactl pid: expected get|set|step|autotune");
-        return kUsage;
+        return std::nullopt;
     }
     const auto column = args.number(1, "COLUMN");
     if (!column)
-        return kUsage;
-    const int col = int(*column);
-    Context ctx;
-    if (sub == "set" && pos.size() < 5) {
-        err("deltactl pid set: expected COLUMN P I D [F]");
-        return kUsage;
-    }
-    if (sub == "step" && (pos.size() < 4 || !args.value("--out"))) {
-        err("deltactl pid step: expected COLUMN COUNTS MS --out FILE.csv");
-        return kUsage;
-    }
-    if (int c = open(ctx, args); c != kOk)
-        return c;
-    RobotSession* s = ctx.session.get();
-    // An autotune ends within the firmware's own limit (it fails it itself, "no oscillation"):
-    // that and kMotionMarginMs. A step capture: its MS, then its samples on the wire (at most one a
-    // millisecond, decimated, ~40 bytes each at 115200 baud), and kMotionMarginMs.
-    const int dec = std::max(1, int(args.numberOption("--decimation").value_or(1)));
-    const int stepMs = sub == "step" ? std::max(0, pos.value(3).toInt()) : 0;
-    const int transferMs = int(double(stepMs) / dec * 40.0 / 11.52);
-    const int waitMs = sub == "get" || sub == "set" ? 5000
-                       : sub == "autotune"          ? int(portable::protocol::kAutotuneLimitMs) + kMotionMarginMs
-                                                    : stepMs + transferMs + kMotionMarginMs;
-    const QString timeout =
-        sub == "autotune"
-            ? QStringLiteral("the autotune of column %1 did not end within %2 s (the firmware's limit, %3 s, and %4 s)")
-                  .arg(col)
-                  .arg(waitMs / 1000)
-                  .arg(portable::protocol::kAutotuneLimitMs / 1000)
-                  .arg(kMotionMarginMs / 1000)
-        : sub == "step" ? QStringLiteral("the step capture of column %1 did not end within %2 s (its %3 ms, %4 s for "
-                                         "its samples on the wire and %5 s)")
-                              .arg(col)
-                              .arg(num(waitMs / 1000.0, 1))
-                              .arg(stepMs)
-                              .arg(num(transferMs / 1000.0, 1))
-                              .arg(kMotionMarginMs / 1000)
-                        : QStringLiteral("column %1 did not answer within %2 s").arg(col).arg(waitMs / 1000);
-    Waiter w(waitMs, timeout);
-    QString failure;
-    QObject::connect(s, &RobotSession::commandFailed, w.scope(),
-                     [&](const QString& c, const QString& why) { w.done(kRefused, c + ": " + why); });
-    if (sub == "get" || sub == "set") {
-        ColumnGains gains;
-        QObject::connect(s, &RobotSession::gainsReported, w.scope(), [&](const ColumnGains& g) {
-            if (g.column == col) {
-                gains = g;
-                w.done(kOk);
-            }
-        });
-        Result r;
-        if (sub == "get") {
-            r = s->requestGains(col);
-        } else {
-            ColumnGains g;
-            g.column = col;
-            g.kp = pos[2].toDouble();
-            g.ki = pos[3].toDouble();
-            g.kd = pos[4].toDouble();
-            g.frictionPwm = pos.size() > 5 ? pos[5].toDouble() : 0;
-            r = s->setGains(g);
+        return std::nullopt;
+    p.column = int(*column);
+    if (p.sub == "set") {
+        if (pos.size() < 5) {
+            err("deltactl pid set: expected COLUMN P I D [F]");
+            return std::nullopt;
         }
-        if (!r)
-            return refusedOr(ctx, r, kRefused);
-        if (int c = w.wait(); c != kOk)
-            return ctx.fail(c, w.message());
-        if (ctx.json)
-            printJson({{"ok", true},
-                       {"column", col},
-                       {"kp", gains.kp},
-                       {"ki", gains.ki},
-                       {"kd", gains.kd},
-                       {"frictionPwm", gains.frictionPwm}});
-        else
-            out(QStringLiteral("column %1: P %2 I %3 D %4 F %5")
-                    .arg(col)
-                    .arg(num(gains.kp, 4), num(gains.ki, 4), num(gains.kd, 4), num(gains.frictionPwm, 2)));
-        return kOk;
+        const auto kp = args.number(2, "P"), ki = args.number(3, "I"), kd = args.number(4, "D");
+        const auto f = pos.size() > 5 ? args.number(5, "F") : std::optional<double>(0);
+        if (!kp || !ki || !kd || !f)
+            return std::nullopt;
+        p.gains = {p.column, *kp, *ki, *kd, *f, 0};
+    } else if (p.sub == "step") {
+        if (pos.size() < 4 || !args.value("--out")) {
+            err("deltactl pid step: expected COLUMN COUNTS MS --out FILE.csv");
+            return std::nullopt;
+        }
+        const auto counts = args.number(2, "COUNTS"), ms = args.number(3, "MS");
+        if (!counts || !ms)
+            return std::nullopt;
+        p.stepCounts = int(*counts);
+        p.stepMs = std::max(0, int(*ms));
+        p.decimation = std::max(1, int(args.numberOption("--decimation").value_or(1)));
     }
-    if (sub == "step") {
-        StepCapture cap;
-        QObject::connect(s, &RobotSession::stepCaptured, w.scope(), [&](const StepCapture& c) {
-            cap = c;
+    return p;
+}
+
+// The bound of pid's wait and the message when it passes. An autotune ends within the firmware's
+// own limit (it fails it itself, "no oscillation"): that and kMotionMarginMs. A step capture: its
+// MS, then its samples on the wire (at most one a millisecond, decimated, ~40 bytes each at 115200
+// baud), and kMotionMarginMs.
+MotionBound pidBound(const PidCommand& p) {
+    namespace pr = portable::protocol;
+    if (p.sub == "autotune") {
+        const int ms = int(pr::kAutotuneLimitMs) + kMotionMarginMs;
+        return {
+            QStringLiteral("the autotune of column %1 did not end within %2 s (the firmware's limit, %3 s, and %4 s)")
+                .arg(p.column)
+                .arg(ms / 1000)
+                .arg(pr::kAutotuneLimitMs / 1000)
+                .arg(kMotionMarginMs / 1000),
+            ms,
+            {}};
+    }
+    if (p.sub == "step") {
+        const int transferMs = int(double(p.stepMs) / p.decimation * 40.0 / 11.52);
+        const int ms = p.stepMs + transferMs + kMotionMarginMs;
+        return {QStringLiteral("the step capture of column %1 did not end within %2 s (its %3 ms, %4 s for its samples "
+                               "on the wire and %5 s)")
+                    .arg(p.column)
+                    .arg(num(ms / 1000.0, 1))
+                    .arg(p.stepMs)
+                    .arg(num(transferMs / 1000.0, 1))
+                    .arg(kMotionMarginMs / 1000),
+                ms,
+                {}};
+    }
+    return {QStringLiteral("column %1 did not answer within 5 s").arg(p.column), 5000, {}};
+}
+
+int pidGains(Context& ctx, const PidCommand& p, Waiter& w) {
+    RobotSession* s = ctx.session.get();
+    ColumnGains gains;
+    QObject::connect(s, &RobotSession::gainsReported, w.scope(), [&](const ColumnGains& g) {
+        if (g.column == p.column) {
+            gains = g;
             w.done(kOk);
-        });
-        QObject::connect(s, &RobotSession::captureFailed, w.scope(), [&](const QString& why) { w.done(kFailed, why); });
-        if (const Result r = s->captureStep(col, pos[2].toInt(), stepMs, dec); !r)
-            return refusedOr(ctx, r, kRefused);
-        if (int c = w.wait(); c != kOk)
-            return ctx.fail(c, w.message());
-        QFile f(*args.value("--out"));
-        if (!f.open(QIODevice::WriteOnly | QIODevice::Truncate))
-            return ctx.fail(kFailed, QStringLiteral("%1: cannot write: %2").arg(f.fileName(), f.errorString()));
-        f.write("index,time_us,setpoint_counts,position_counts,output_pwm\n");
-        for (const CaptureSample& x : cap.samples)
-            f.write(QStringLiteral("%1,%2,%3,%4,%5\n")
-                        .arg(x.index)
-                        .arg(x.timeUs)
-                        .arg(x.setpoint)
-                        .arg(x.position)
-                        .arg(x.output)
-                        .toLatin1());
-        if (ctx.json)
-            printJson({{"ok", true}, {"samples", int(cap.samples.size())}, {"file", f.fileName()}});
-        else
-            out(QStringLiteral("%1 samples (CRC ok) written to %2").arg(cap.samples.size()).arg(f.fileName()));
-        return kOk;
-    }
+        }
+    });
+    if (const Result r = p.sub == "get" ? s->requestGains(p.column) : s->setGains(p.gains); !r)
+        return refusedOr(ctx, r, kRefused);
+    if (int c = waitOrStop(ctx, w); c != kOk)
+        return c;
+    if (ctx.json)
+        printJson({{"ok", true},
+                   {"column", p.column},
+                   {"kp", gains.kp},
+                   {"ki", gains.ki},
+                   {"kd", gains.kd},
+                   {"frictionPwm", gains.frictionPwm}});
+    else
+        out(QStringLiteral("column %1: P %2 I %3 D %4 F %5")
+                .arg(p.column)
+                .arg(num(gains.kp, 4), num(gains.ki, 4), num(gains.kd, 4), num(gains.frictionPwm, 2)));
+    return kOk;
+}
+
+// The capture as CSV, saved atomically (a reader never sees half a file).
+int pidStep(Context& ctx, const PidCommand& p, const QString& outPath, Waiter& w) {
+    RobotSession* s = ctx.session.get();
+    StepCapture cap;
+    QObject::connect(s, &RobotSession::stepCaptured, w.scope(), [&](const StepCapture& c) {
+        cap = c;
+        w.done(kOk);
+    });
+    QObject::connect(s, &RobotSession::captureFailed, w.scope(), [&](const QString& why) { w.done(kFailed, why); });
+    if (const Result r = s->captureStep(p.column, p.stepCounts, p.stepMs, p.decimation); !r)
+        return refusedOr(ctx, r, kRefused);
+    if (int c = waitOrStop(ctx, w); c != kOk)
+        return c;
+    std::string csv = "index,time_us,setpoint_counts,position_counts,output_pwm\n";
+    for (const CaptureSample& x : cap.samples)
+        csv += QStringLiteral("%1,%2,%3,%4,%5\n")
+                   .arg(x.index)
+                   .arg(x.timeUs)
+                   .arg(x.setpoint)
+                   .arg(x.position)
+                   .arg(x.output)
+                   .toStdString();
+    if (const std::string e = saveFileAtomically(outPath.toStdString(), csv); !e.empty())
+        return ctx.fail(kFailed, QString::fromStdString(e));
+    if (ctx.json)
+        printJson({{"ok", true}, {"samples", int(cap.samples.size())}, {"file", outPath}});
+    else
+        out(QStringLiteral("%1 samples (CRC ok) written to %2").arg(cap.samples.size()).arg(outPath));
+    return kOk;
+}
+
+int pidAutotune(Context& ctx, const PidCommand& p, const Args& args, Waiter& w) {
     AutotuneResult result;
-    QObject::connect(s, &RobotSession::autotuneFinished, w.scope(), [&](const AutotuneResult& a) {
+    QObject::connect(ctx.session.get(), &RobotSession::autotuneFinished, w.scope(), [&](const AutotuneResult& a) {
         result = a;
         w.done(kOk);
     });
-    if (const Result r = s->autotune(col, int(args.numberOption("--relay").value_or(80)),
-                                     int(args.numberOption("--hyst").value_or(5)),
-                                     int(args.numberOption("--cycles").value_or(5)), args.flag("--apply"));
+    if (const Result r = ctx.session->autotune(p.column, int(args.numberOption("--relay").value_or(80)),
+                                               int(args.numberOption("--hyst").value_or(5)),
+                                               int(args.numberOption("--cycles").value_or(5)), args.flag("--apply"));
         !r)
         return refusedOr(ctx, r, kRefused);
-    if (int c = w.wait(); c != kOk)
-        return ctx.fail(c, w.message());
+    if (int c = waitOrStop(ctx, w); c != kOk)
+        return c;
     if (ctx.json)
         printJson({{"ok", true},
-                   {"column", col},
+                   {"column", p.column},
                    {"ku", result.ku},
                    {"tuS", result.tuS},
                    {"kp", result.kp},
@@ -867,10 +949,31 @@ int runPid(const QStringList& argv) {
                    {"applied", result.applied}});
     else
         out(QStringLiteral("column %1: Ku %2 Tu %3 s -> P %4 I %5 D %6%7")
-                .arg(col)
+                .arg(p.column)
                 .arg(num(result.ku, 4), num(result.tuS, 4), num(result.kp, 4), num(result.ki, 4), num(result.kd, 4),
                      result.applied ? " (applied)" : ""));
     return kOk;
+}
+
+int runPid(const QStringList& argv) {
+    const Args args("pid", argv, kValueOptions, kFlags);
+    if (!args.parsed())
+        return kUsage;
+    const std::optional<PidCommand> p = parsePid(args);
+    if (!p)
+        return kUsage;
+    Context ctx;
+    if (int c = open(ctx, args); c != kOk)
+        return c;
+    const MotionBound bound = pidBound(*p);
+    Waiter w(bound.ms, bound.what);
+    QObject::connect(ctx.session.get(), &RobotSession::commandFailed, w.scope(),
+                     [&](const QString& c, const QString& why) { w.done(kRefused, c + ": " + why); });
+    if (p->sub == "get" || p->sub == "set")
+        return pidGains(ctx, *p, w);
+    if (p->sub == "step")
+        return pidStep(ctx, *p, *args.value("--out"), w);
+    return pidAutotune(ctx, *p, args, w);
 }
 
 int runSettings(const QStringList& argv) {

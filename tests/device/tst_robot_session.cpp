@@ -58,7 +58,7 @@ bool connectSim(RobotSession& s) {
 }
 
 bool waitIdle(RobotSession& s, int ms = 20000) {
-    return QTest::qWaitFor([&] { return s.state() == RobotState::Idle && s.protocol()->isIdle(); }, ms);
+    return QTest::qWaitFor([&] { return s.settled(); }, ms);
 }
 } // namespace
 
@@ -94,7 +94,7 @@ private slots:
         QVERIFY(s.countsKnown());
         QVERIFY(!s.positionKnown());
         QVERIFY(!s.position().cartesianKnown);
-        QCOMPARE(s.homed(), 0);
+        QCOMPARE(s.homed(), Homed::No);
         QTRY_VERIFY_WITH_TIMEOUT(s.switches().known, 3000);
     }
 
@@ -112,7 +112,7 @@ private slots:
         QTRY_VERIFY_WITH_TIMEOUT(!s.positionKnown(), 3000);
         QCOMPARE(s.alarm().code, QStringLiteral("ESTOP"));
         QVERIFY(s.countsKnown());
-        QCOMPARE(s.homed(), 0);
+        QCOMPARE(s.homed(), Homed::No);
     }
 
     void unknownFirmwareIsRefused() {
@@ -173,7 +173,7 @@ private slots:
         QVERIFY(!busy);
         QCOMPARE(busy.message(), QStringLiteral("cannot move: the robot is homing"));
         QVERIFY(waitIdle(s, 60000));
-        QCOMPARE(s.homed(), 1);
+        QCOMPARE(s.homed(), Homed::Yes);
         const Eigen::Vector3d home = homeOf(s);
         QSignalSpy pos(&s, &RobotSession::positionChanged);
         QVERIFY(s.moveTo(10, -5, home.z() - 60, 50));
@@ -192,7 +192,7 @@ private slots:
         std::optional<Result> jog;
         double zAtIdle = 0;
         connect(&s, &RobotSession::stateChanged, this, [&](RobotState st) {
-            if (st == RobotState::Idle && !jog && s.homed() == 1) {
+            if (st == RobotState::Idle && !jog && s.homed() == Homed::Yes) {
                 zAtIdle = s.position().zMm;
                 jog = s.jogBy(0, 0, -(home.z() - 10), 5); // down to z ≈ 5: refused from any stale z below the park
             }

@@ -39,6 +39,11 @@ if(TEST e2e/tst_calibration_e2e)
 endif()
 # The link tests run nine deltactl sessions, two of them cut off for 15-40 s each (143 s on the
 # loaded 2-core machine).
+# The wait bounds: a held job, a slow runner jog, a step capture after homing in real time (~20 s +
+# 12 s + 10 s), a jog in real time: about 3 minutes on the loaded 2-core machine.
+if(TEST e2e/tst_wait_bounds)
+  set_tests_properties(e2e/tst_wait_bounds PROPERTIES TIMEOUT 480)
+endif()
 if(TEST e2e/tst_link_session)
   set_tests_properties(e2e/tst_link_session PROPERTIES TIMEOUT 480)
 endif()

@@ -353,11 +353,19 @@ private slots:
         QVERIFY2(sim.executedLines().contains(QStringLiteral("M280 P0 S90")),
                  qPrintable(sim.executedLines().join('\n')));
 
-        // Outside 0..180: refused by the session before sending (exit 5 today, "refused").
+        // Outside 0..180: bad input, refused before connecting (exit 2, as any bad argument), nothing sent.
         r = deltactl(QStringList{QStringLiteral("grip"), QStringLiteral("200"), QStringLiteral("--json")} + port(sim),
                      env_);
-        QCOMPARE(r.exitCode, 5);
-        QCOMPARE(r.json()["error"].toString(), QStringLiteral("cannot move the gripper: 200° is outside 0..180°"));
+        QCOMPARE(r.exitCode, 2);
+        QCOMPARE(r.json()["error"].toString(),
+                 QStringLiteral("cannot move the gripper: 200° is outside 0..180° (argument ANGLE); nothing sent"));
+        QCOMPARE(r.json()["exit"].toInt(), 2);
+        r = deltactl(QStringList{QStringLiteral("grip"), QStringLiteral("-1")} + port(sim), env_);
+        QVERIFY2(
+            r.exitCode == 2 &&
+                r.err.trimmed() ==
+                    "deltactl grip: cannot move the gripper: -1° is outside 0..180° (argument ANGLE); nothing sent",
+            r.both());
         for (const QString& l : sim.executedLines())
             QVERIFY2(!l.startsWith(QLatin1String("M280")) || l == QStringLiteral("M280 P0 S90"), qPrintable(l));
 
@@ -375,6 +383,43 @@ private slots:
         QVERIFY2(r.exitCode == 5 && r.err.trimmed() == "deltactl clear-alarm: cannot clear an alarm: there is none",
                  r.both());
         QVERIFY(!sim.executedLines().contains(QStringLiteral("M999")));
+    }
+
+    // pid step writes the capture as CSV (saved atomically: no temporary file left), one row per
+    // sample the firmware sent; bad numbers are usage errors before anything is sent.
+    void pidStepWritesTheCapture() {
+        DeltasimProcess sim;
+        QString error;
+        QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
+        QTemporaryDir dir;
+        const QString csv = dir.filePath(QStringLiteral("step.csv"));
+        QVERIFY(deltactl(QStringList{QStringLiteral("home")} + port(sim), env_).exitCode == 0); // M1101 needs it
+        Run r = deltactl(QStringList{QStringLiteral("pid"), QStringLiteral("step"), QStringLiteral("0"),
+                                     QStringLiteral("200"), QStringLiteral("300"), QStringLiteral("--decimation"),
+                                     QStringLiteral("2"), QStringLiteral("--out"), csv, QStringLiteral("--json")} +
+                             port(sim),
+                         env_);
+        QVERIFY2(r.exitCode == 0, r.both());
+        QCOMPARE(keys(r.json()), sorted({"ok", "samples", "file"}));
+        const int samples = r.json()["samples"].toInt();
+        QCOMPARE(samples, 150); // 300 ms at the 1 kHz control rate, every second sample
+        QFile f(csv);
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        const QList<QByteArray> rows = f.readAll().trimmed().split('\n');
+        QCOMPARE(rows.size(), samples + 1);
+        QCOMPARE(rows[0], QByteArray("index,time_us,setpoint_counts,position_counts,output_pwm"));
+        QCOMPARE(rows[1].split(',').size(), 5);
+        QVERIFY(!QFile::exists(csv + QStringLiteral(".tmp")));
+        QVERIFY(sim.executedLines().contains(QStringLiteral("M1101 C0 S200 T300 R2")));
+
+        const int executed = int(sim.executedLines().size());
+        r = deltactl(QStringList{QStringLiteral("pid"), QStringLiteral("step"), QStringLiteral("0"),
+                                 QStringLiteral("2x"), QStringLiteral("300"), QStringLiteral("--out"), csv} +
+                         port(sim),
+                     env_);
+        QVERIFY2(r.exitCode == 2 && r.err.trimmed() == "deltactl pid: '2x' is not a number (argument COUNTS)",
+                 r.both());
+        QCOMPARE(int(sim.executedLines().size()), executed);
     }
 
     // calibration-plan: every target it plans is one ik calls reachable.

@@ -1,7 +1,8 @@
 // End-to-end: deltactl's waits end within bounds derived from what they wait for — a job whose
 // robot stops finishing commands (held behind deltactl's back, still answering busy), a runner jog
-// slower than planned (deltasim at a fifth of real time) — each with a message naming what did not
-// finish; and the same jog at real speed finishes within its bound.
+// slower than planned (deltasim at a fifth of real time), a step capture whose samples never come (the
+// link silent) — each with a message naming what did not finish, and the stop sent; and the same jog
+// at real speed finishes within its bound.
 #include "circle_job.h"
 #include "deltactl_process.h"
 #include "deltasim_process.h"
@@ -11,9 +12,15 @@
 
 #include <QElapsedTimer>
 #include <QFile>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
 #include <QProcess>
 #include <QTemporaryDir>
 #include <QTest>
+
+#include <cmath>
+#include <optional>
 
 namespace {
 
@@ -113,6 +120,74 @@ private slots:
                      out.contains(QLatin1String("(planned 10")),
                  qPrintable(out));
         QVERIFY2(s >= 30.0, qPrintable(QStringLiteral("ended after %1 s: %2").arg(s).arg(out)));
+        // deltactl stopped the runner (jog cancel) and says so: it is short of the 10 mm and stays
+        // where it is (unstopped, it would still run at 1 mm/s of simulated time for ~20 s).
+        QVERIFY2(out.contains(QLatin1String("; stopped it (jog cancel); position unknown (not homed), counts A ")),
+                 qPrintable(out));
+        const auto countsA = [&sim] {
+            DeltactlProcess status(sim.dirPath());
+            status.start(
+                {QStringLiteral("status"), QStringLiteral("--json"), QStringLiteral("--port"), sim.linkPath()});
+            if (!status.finish(30000) || status.process.exitCode() != 0)
+                return std::optional<qint64>();
+            const QJsonObject pos =
+                QJsonDocument::fromJson(status.process.readAllStandardOutput()).object()["position"].toObject();
+            return std::optional<qint64>(pos["counts"].toArray().at(0).toInteger());
+        };
+        const std::optional<qint64> first = countsA();
+        QTest::qWait(3000); // 0.6 s of simulated time: 0.6 mm, ~37 counts at 1 mm/s
+        const std::optional<qint64> second = countsA();
+        QVERIFY(first && second);
+        const double mmPerCount = 163.0 / 10000.0; // the profile's counts per mm (thesis eq. 6.1)
+        QVERIFY2(std::abs(*second - *first) <= 2 && std::abs(*first) * mmPerCount < 9.5,
+                 qPrintable(QStringLiteral("counts A %1, then %2").arg(*first).arg(*second)));
+        qInfo("deltactl ended after %.1f s: %s; runner A stayed at %lld counts", s, qPrintable(out.trimmed()),
+              qlonglong(*second));
+#endif
+    }
+
+    void pidStepWhoseSamplesDoNotComeEndsWithinItsBound() {
+#ifndef DELTACTL_PATH
+        QSKIP("deltactl is not built");
+#else
+        // A 500 ms step capture: bound its 500 ms, 1.7 s for its 500 samples on the wire and 10 s,
+        // 12.2 s. Once the firmware runs M1101 the link goes silent both ways (a proxy between
+        // them drops every byte): the samples never come. deltactl must end at the bound (exit 1)
+        // naming the capture, before the link's own 15 s without a readable line, send the stop and
+        // say that the robot did not confirm it; no file. Homing first in real time (M1101 needs it).
+        DeltasimProcess sim;
+        QString error;
+        QVERIFY2(sim.start({}, &error), qPrintable(error));
+        QTemporaryDir dir;
+        const QString link = dir.filePath(QStringLiteral("deltasim-proxy"));
+        PtyFaultProxy proxy(sim.ptyPath(), link, 5);
+        QVERIFY2(proxy.start(&error), qPrintable(error));
+        DeltactlProcess home(dir.filePath(QStringLiteral("state")));
+        home.start({QStringLiteral("home"), QStringLiteral("--port"), link});
+        QVERIFY2(home.finish(150000) && home.process.exitCode() == 0, qPrintable(home.output()));
+        const QString csv = dir.filePath(QStringLiteral("step.csv"));
+        DeltactlProcess step(dir.filePath(QStringLiteral("state")));
+        QElapsedTimer t;
+        t.start();
+        step.start({QStringLiteral("pid"), QStringLiteral("step"), QStringLiteral("0"), QStringLiteral("200"),
+                    QStringLiteral("500"), QStringLiteral("--out"), csv, QStringLiteral("--port"), link});
+        QTRY_VERIFY_WITH_TIMEOUT(sim.executedLines().contains(QStringLiteral("M1101 C0 S200 T500 R1")), 20000);
+        proxy.silence(60000);
+        const bool ended = step.finish(12200 + 30000);
+        const double s = t.elapsed() / 1000.0;
+        const QString out = step.output();
+        if (!ended)
+            step.process.kill();
+        QVERIFY2(ended, qPrintable(QStringLiteral("deltactl pid step did not end within %1 s: %2").arg(s).arg(out)));
+        QVERIFY2(step.process.exitCode() == 1,
+                 qPrintable(QStringLiteral("exit %1: %2").arg(step.process.exitCode()).arg(out)));
+        QVERIFY2(out.contains(QLatin1String("deltactl pid: the step capture of column 0 did not end within 12.2 s "
+                                            "(its 500 ms, 1.7 s for its samples on the wire and 10 s); sent the stop "
+                                            "(jog cancel), but ")),
+                 qPrintable(out));
+        QVERIFY2(s >= 12.2, qPrintable(QStringLiteral("ended after %1 s: %2").arg(s).arg(out)));
+        QVERIFY(!QFile::exists(csv));
+        QVERIFY(!QFile::exists(csv + QStringLiteral(".tmp")));
         qInfo("deltactl ended after %.1f s: %s", s, qPrintable(out.trimmed()));
 #endif
     }

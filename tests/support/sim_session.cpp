@@ -18,8 +18,7 @@ bool connectSession(RobotSession& s, const QString& port, int timeoutMs) {
 }
 
 bool settled(const RobotSession& s, int timeoutMs) {
-    return QTest::qWaitFor([&] { return s.state() == RobotState::Idle && s.protocol() && s.protocol()->isIdle(); },
-                           timeoutMs);
+    return QTest::qWaitFor([&] { return s.settled(); }, timeoutMs);
 }
 
 bool homeAndSettle(RobotSession& s, QString* error, int timeoutMs) {
@@ -28,7 +27,7 @@ bool homeAndSettle(RobotSession& s, QString* error, int timeoutMs) {
         *error = r.message();
         return false;
     }
-    if (!settled(s, timeoutMs) || s.homed() != 1) {
+    if (!settled(s, timeoutMs) || s.homed() != Homed::Yes) {
         *error = QStringLiteral("homing did not finish (state %1)").arg(QLatin1String(robotStateName(s.state())));
         return false;
     }

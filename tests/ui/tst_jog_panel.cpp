@@ -85,7 +85,7 @@ private slots:
         QTRY_VERIFY_WITH_TIMEOUT(
             std::all_of(lamps.begin(), lamps.end(), [](const ui::Lamp* l) { return l->isKnown(); }), 5000);
         QVERIFY(session_->home().ok());
-        QVERIFY(QTest::qWaitFor([this] { return session_->homed() == 1; }, 60000));
+        QVERIFY(QTest::qWaitFor([this] { return session_->homed() == device::Homed::Yes; }, 60000));
         QVERIFY(waitIdle());
         QVERIFY2(!xyz->text().contains(QLatin1String("not homed")) && xyz->text().contains(QLatin1String(" mm")),
                  qPrintable(xyz->text()));

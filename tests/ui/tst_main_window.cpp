@@ -50,7 +50,10 @@ private:
         QVERIFY(QTest::qWaitFor([this] { return studio_.session->state() == State::Idle; }, 20000));
         studio_.window->jogPanel()->homeAction()->trigger();
         QVERIFY(QTest::qWaitFor(
-            [this] { return studio_.session->homed() == 1 && studio_.session->state() == State::Idle; }, 60000));
+            [this] {
+                return studio_.session->homed() == device::Homed::Yes && studio_.session->state() == State::Idle;
+            },
+            60000));
     }
     void drag(ui::SketchCanvas* c, QPointF a, QPointF b) {
         QTest::mousePress(c->viewport(), Qt::LeftButton, {}, c->toView(a));

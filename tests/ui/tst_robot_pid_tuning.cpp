@@ -34,11 +34,7 @@ private:
     std::unique_ptr<device::RobotSession> session_;
 
     bool waitIdle(int timeoutMs = 60000) {
-        return QTest::qWaitFor(
-            [this] {
-                return session_->state() == State::Idle && session_->protocol() && session_->protocol()->isIdle();
-            },
-            timeoutMs);
+        return QTest::qWaitFor([this] { return session_->settled(); }, timeoutMs);
     }
     // The gains the firmware reports for `column` after a fresh M301 C<column>.
     std::optional<control::PidGains> firmwareGains(PidTuning& backend, int column) {
@@ -52,10 +48,10 @@ private:
     // moves needs it, and may run alone (`tst_robot_pid_tuning stepOnColumnAHasSaneMetrics`);
     // homes and parks when not homed yet.
     bool homedAndParked() {
-        if (session_->homed() == 1)
+        if (session_->homed() == device::Homed::Yes)
             return waitIdle();
         return waitIdle() && session_->home().ok() &&
-               QTest::qWaitFor([this] { return session_->homed() == 1; }, 120000) && waitIdle() &&
+               QTest::qWaitFor([this] { return session_->homed() == device::Homed::Yes; }, 120000) && waitIdle() &&
                session_->moveTo(0, 0, 150, 40).ok() && waitIdle();
     }
     static bool near(const control::PidGains& a, const control::PidGains& b) {
@@ -89,7 +85,7 @@ private slots:
         QCOMPARE(awaySteps.count(), 0);
 
         // Connected but not homed: the firmware's refusal, as failed(reason).
-        QVERIFY(session_->homed() != 1);
+        QVERIFY(session_->homed() != device::Homed::Yes);
         RobotPidTuning backend(session_.get());
         QSignalSpy failed(&backend, &PidTuning::failed);
         QSignalSpy steps(&backend, &PidTuning::stepFinished);
@@ -100,7 +96,7 @@ private slots:
         QVERIFY(!backend.busy());
         QVERIFY(waitIdle());
         // The session now knows: the next refusal comes before anything is sent.
-        QCOMPARE(session_->homed(), 0);
+        QCOMPARE(session_->homed(), device::Homed::No);
         backend.runAutotune(0, {});
         QCOMPARE(failed.count(), 2);
         QVERIFY(failed.last().at(0).toString().contains(QStringLiteral("not homed")));

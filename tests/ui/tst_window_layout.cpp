@@ -323,10 +323,12 @@ private slots:
         QVERIFY(gp->errorList()->count() >= 10);
         // A long refusal in the jog panel (four lines' worth at the dock's width).
         emit studio_.session->commandFailed(
-            QStringLiteral("G1"), QStringLiteral("cannot jog: column B: the link would be too flat for its joint at "
-                                                 "X 120.00 Y -85.00 Z 40.00 mm (angle 3.2° below the 10° the profile "
-                                                 "allows); column C: the runner would pass its lower end stop by 12.4 "
-                                                 "mm; try a smaller step or move towards the centre of the workspace"));
+            QStringLiteral("G1"),
+            QStringLiteral("cannot jog: column B: the link would be too flat for its joint at "
+                           "X 120.00 Y -85.00 Z 40.00 mm (angle 3.2° below the 10° the profile "
+                           "allows); column C: the runner would pass its lower end stop by 12.4 "
+                           "mm; try a smaller step or move towards the centre of the workspace"),
+            device::RobotOperation::Jog);
         QVERIFY(studio_.window->jogPanel()->lastMessage().size() > 200);
         settle();
         saveShot(QStringLiteral("messages"));

@@ -42,7 +42,7 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
          },
          [s] { return s->state() == State::Idle; }, 20000},
         {QStringLiteral("home"), [this] { window_->jogPanel()->homeAction()->trigger(); },
-         [s] { return s->state() == State::Idle && s->homed() == 1; }, 60000},
+         [s] { return s->state() == State::Idle && s->homed() == device::Homed::Yes; }, 60000},
         {QStringLiteral("position"), [s] { s->requestPosition(); },
          [s] { return s->positionKnown() && s->state() == State::Idle; }, 10000},
         // An accuracy run of the thesis' five targets in the calibration tab.
@@ -84,7 +84,7 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
         {QStringLiteral("console in front"), [this] { raiseDock(QStringLiteral("consoleDock")); }, {}, 300},
         // A step test leaves the robot not homed (the firmware forgets the column's reference).
         {QStringLiteral("home again"), [this] { window_->jogPanel()->homeAction()->trigger(); },
-         [s] { return s->state() == State::Idle && s->homed() == 1 && s->positionKnown(); }, 60000},
+         [s] { return s->state() == State::Idle && s->homed() == device::Homed::Yes && s->positionKnown(); }, 60000},
         {QStringLiteral("jog down"),
          [this] {
              window_->jogPanel()->setStepMm(10);

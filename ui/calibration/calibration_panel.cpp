@@ -472,9 +472,7 @@ void CalibrationPanel::failRun(const QString& why) {
 }
 
 void CalibrationPanel::nextTarget() {
-    const bool settled =
-        session_->state() == device::RobotState::Idle && session_->protocol() && session_->protocol()->isIdle();
-    if (!settled)
+    if (!session_->settled())
         return;
     if (moving_) {
         // The move to runTargets_[runIndex_] has finished and its M114 is in.
@@ -503,7 +501,7 @@ void CalibrationPanel::nextTarget() {
         emit runFinished();
         return;
     }
-    if (session_->homed() != 1) {
+    if (session_->homed() != device::Homed::Yes) {
         if (const device::Result r = session_->home(); !r)
             return failRun(r.message());
         return; // continue when idle again

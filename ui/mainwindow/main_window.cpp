@@ -334,7 +334,7 @@ void MainWindow::updateStatus() {
     statusLabels_.connection->setText(
         connected && s->transport() ? tr("Connected: %1").arg(s->transport()->description()) : tr("Disconnected"));
     QString state = tr("State: %1").arg(stateText(s->state()));
-    if (connected && s->homed() == 0)
+    if (connected && s->homed() == device::Homed::No)
         state += tr(" (not homed)");
     statusLabels_.state->setText(state);
     const device::RobotPosition& p = s->position();
