@@ -1,5 +1,5 @@
 # device/: transports, the line protocol client, the robot session, job streaming, port discovery,
-# PID tuning (on the robot, or offline on the plant model).
+# PID tuning (on the robot, or offline on the plant model), the accuracy test's measurement run.
 add_library(delta_device STATIC
   frame.cpp
   transport.cpp
@@ -11,6 +11,7 @@ add_library(delta_device STATIC
   job_resume.cpp
   pid_tuning.cpp
   robot_pid_tuning.cpp
+  measurement_run.cpp
 )
 add_library(delta::device ALIAS delta_device)
 target_include_directories(delta_device PUBLIC ${PROJECT_SOURCE_DIR})

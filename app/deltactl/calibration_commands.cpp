@@ -8,6 +8,7 @@
 #include "core/calibration/measurement_plan.h"
 #include "core/calibration/true_geometry.h"
 #include "core/kinematics/kinematics.h"
+#include "device/measurement_run.h"
 #include "device/robot_session.h"
 
 #include <QEventLoop>
@@ -201,106 +202,87 @@ QJsonObject reportJson(const std::vector<AccuracySample>& samples, const Accurac
             {"rmsMm", report.rmsMm}};
 }
 
-// ---- the robot part of `accuracy` ----
+// ---- the robot part of `accuracy`: MeasurementRun on a session over --port ----
 
-// Runs the event loop until `until` holds, a failure arrives, or the timeout passes.
-int waitFor(RobotSession& s, const std::function<bool()>& until, int timeoutMs, QString* why) {
-    QEventLoop loop;
-    int code = kOk;
-    QTimer poll;
-    QObject::connect(&poll, &QTimer::timeout, &loop, [&] {
-        if (until())
-            loop.quit();
-    });
-    QTimer::singleShot(timeoutMs, &loop, [&] {
-        code = kFailed;
-        *why = QStringLiteral("timed out");
-        loop.quit();
-    });
-    QObject::connect(&s, &RobotSession::alarmRaised, &loop, [&](const AlarmInfo& a) {
-        code = kRefused;
-        *why = "alarm " + a.code + ": " + a.text;
-        loop.quit();
-    });
-    QObject::connect(&s, &RobotSession::commandFailed, &loop, [&](const QString& c, const QString& w) {
-        code = kRefused;
-        *why = c + ": " + w;
-        loop.quit();
-    });
-    QObject::connect(&s, &RobotSession::connectionFailed, &loop, [&](const QString& w) {
-        code = kNoConnection;
-        *why = w;
-        loop.quit();
-    });
-    QObject::connect(&s, &RobotSession::disconnected, &loop, [&](const QString& w) {
-        code = kLinkLost;
-        *why = w;
-        loop.quit();
-    });
-    poll.start(10);
-    if (!until())
-        loop.exec();
-    return code;
+int stopExit(MeasurementRun::Stop stop) {
+    switch (stop) {
+    case MeasurementRun::Stop::OutsideWorkspace:
+        return kUnreachable;
+    case MeasurementRun::Stop::Refused:
+        return kRefused;
+    case MeasurementRun::Stop::LinkLost:
+        return kLinkLost;
+    case MeasurementRun::Stop::TimedOut:
+    case MeasurementRun::Stop::Failed:
+        break;
+    }
+    return kFailed;
 }
 
-int runOnRobot(const Args& args, const RobotProfile& profile, const std::vector<Eigen::Vector3d>& targets,
-               const std::optional<RobotProfile>& truth, std::vector<PointRow>& rows) {
-    const Kinematics kin(profile);
-    for (const Eigen::Vector3d& t : targets)
-        if (const ReachCheck c = kin.check(t); c.reach != Reach::Ok)
-            return fail(args, kUnreachable,
-                        QStringLiteral("target (%1, %2, %3): %4")
-                            .arg(num(t.x()), num(t.y()), num(t.z()),
-                                 QString::fromStdString(describeReach(profile, t, c.reach, c.column))));
-    const auto feed = args.value("--feed") ? args.numberOption("--feed") : std::optional<double>(20.0);
-    if (!feed || !(*feed > 0))
-        return fail(args, kUsage, QStringLiteral("--feed must be a positive number (mm/s)"));
+// Connects over --port and waits (10 s at most) until the session is settled.
+int connectSession(const Args& args, RobotSession& session) {
     bool ok = true;
     const int baud = args.value("--baud").value_or(QStringLiteral("115200")).toInt(&ok);
     if (!ok || baud <= 0)
         return fail(args, kUsage, QStringLiteral("--baud must be a positive number"));
-
-    RobotSession session(profile);
-    bool up = false;
+    QEventLoop loop;
+    int code = kOk;
     QString why;
-    QObject::connect(&session, &RobotSession::connected, [&] { up = true; });
+    QTimer poll;
+    QObject::connect(&poll, &QTimer::timeout, &loop, [&] {
+        if (session.settled())
+            loop.quit();
+    });
+    QObject::connect(&session, &RobotSession::connectionFailed, &loop, [&](const QString& w) {
+        code = kNoConnection;
+        why = w;
+        loop.quit();
+    });
+    QTimer::singleShot(10000, &loop, [&] {
+        code = kNoConnection;
+        why = QStringLiteral("no answer within 10 s");
+        loop.quit();
+    });
     if (const Result r = session.connectTo(*args.value("--port"), baud); !r)
         return fail(args, kNoConnection, r.message());
-    if (int c = waitFor(
-            session, [&] { return up && session.settled(); }, 10000, &why);
-        c != kOk)
-        return fail(args, c == kFailed ? kNoConnection : c, QStringLiteral("connecting: ") + why);
-    if (session.homed() != Homed::Yes) {
-        if (const Result r = session.home(); !r)
-            return fail(args, kRefused, r.message());
-        if (int c = waitFor(
-                session, [&] { return session.settled(); }, 180000, &why);
-            c != kOk)
-            return fail(args, c, QStringLiteral("homing: ") + why);
-    }
-    for (const Eigen::Vector3d& t : targets) {
+    poll.start(10);
+    loop.exec();
+    if (code != kOk)
+        return fail(args, code, QStringLiteral("connecting: ") + why);
+    return kOk;
+}
+
+int runOnRobot(const Args& args, const RobotProfile& profile, const std::vector<Eigen::Vector3d>& targets,
+               const std::optional<RobotProfile>& truth, std::vector<PointRow>& rows) {
+    const auto feed = args.value("--feed") ? args.numberOption("--feed") : std::optional<double>(20.0);
+    if (!feed || !(*feed > 0))
+        return fail(args, kUsage, QStringLiteral("--feed must be a positive number (mm/s)"));
+    RobotSession session(profile);
+    MeasurementRun run(&session);
+    // A target outside the workspace is refused before connecting.
+    if (const Result r = MeasurementRun::checkTargets(profile, targets); !r)
+        return fail(args, kUnreachable, r.message());
+    if (int c = connectSession(args, session); c != kOk)
+        return c;
+    QEventLoop loop;
+    int code = kOk;
+    QString why;
+    QObject::connect(&run, &MeasurementRun::finished, &loop, &QEventLoop::quit);
+    QObject::connect(&run, &MeasurementRun::failed, &loop, [&](const QString& w, MeasurementRun::Stop stop) {
+        code = stopExit(stop);
+        why = w;
+        loop.quit();
+    });
+    if (const Result r = run.start(targets, *feed, truth); !r)
+        return fail(args, r.kind() == Failure::OutsideWorkspace ? int(kUnreachable) : int(kRefused), r.message());
+    if (run.running())
+        loop.exec();
+    if (code != kOk)
+        return fail(args, code, why);
+    for (size_t i = 0; i < run.samples().size(); ++i) {
         PointRow row;
-        row.sample.target = t;
-        const auto set = kin.inverseCounts(t);
-        for (int c = 0; c < kColumnCount; ++c)
-            row.sample.setPointCounts[c] = set ? double((*set)[c]) : 0;
-        if (const Result r = session.moveTo(t.x(), t.y(), t.z(), *feed); !r)
-            return fail(args, r.kind() == Failure::OutsideWorkspace ? int(kUnreachable) : int(kRefused), r.message());
-        if (int c = waitFor(
-                session, [&] { return session.settled(); }, 180000, &why);
-            c != kOk)
-            return fail(args, c,
-                        QStringLiteral("moving to (%1, %2, %3): %4").arg(num(t.x()), num(t.y()), num(t.z()), why));
-        const RobotPosition& p = session.position();
-        for (int c = 0; c < kColumnCount; ++c)
-            row.sample.reachedCounts[c] = double(p.counts[c]);
-        if (truth) {
-            Eigen::Vector3d m;
-            if (!predictPosition(*truth, row.sample.reachedCounts, m))
-                return fail(args, kFailed, QStringLiteral("--true-geometry: no FK solution for the counts reached"));
-            row.sample.measured = m;
-            row.hasMeasured = true;
-        }
+        row.sample = run.samples()[i];
+        row.hasMeasured = run.measured()[i];
         rows.push_back(row);
     }
     return kOk;
@@ -317,56 +299,48 @@ bool writeFile(const QString& path, const QString& text, QString* error) {
 
 // ---- commands ----
 
-int runAccuracy(const QStringList& argv) {
-    const Args args("accuracy", argv, kValueOptions, kFlags);
-    if (!args.parsed())
-        return kUsage;
-    if (!args.expectPositionals(0, "no positional arguments"))
-        return kUsage;
-    const auto lp = loadProfile(args);
-    if (!lp)
-        return kFailed;
+// --measured FILE: a filled points file.
+int measuredRows(const Args& args, const QString& path, std::vector<PointRow>& rows) {
     QString error;
-    std::vector<PointRow> rows;
-    if (const auto measured = args.value("--measured")) {
-        if (args.value("--port") || args.value("--targets") || args.value("--true-geometry"))
-            return fail(args, kUsage,
-                        QStringLiteral("--measured reads a points file: no --port, --targets or --true-geometry"));
-        const auto read = readPoints(*measured, &error);
-        if (!read)
-            return fail(args, kFailed, error);
-        rows = *read;
-        for (size_t i = 0; i < rows.size(); ++i)
-            if (!rows[i].hasMeasured)
-                return fail(args, kFailed,
-                            QStringLiteral("%1: point %2: no measured position (fill measuredX,Y,Z)")
-                                .arg(*measured)
-                                .arg(i + 1));
-    } else {
-        if (!args.value("--port"))
-            return fail(args, kUsage,
-                        QStringLiteral("give --port P (run on the robot) or --measured FILE (a points file)"));
-        std::vector<Eigen::Vector3d> targets = defaultAccuracyTargets();
-        if (const auto spec = args.value("--targets")) {
-            const auto parsed = parseTargets(*spec, &error);
-            if (!parsed)
-                return fail(args, kUsage, error);
-            targets = *parsed;
-        }
-        std::optional<RobotProfile> truth;
-        if (const auto tg = args.value("--true-geometry")) {
-            std::string why;
-            truth = loadTrueGeometry(tg->toStdString(), lp->profile, &why);
-            if (!truth)
-                return fail(args, kFailed, QString::fromStdString(why));
-        }
-        if (int c = runOnRobot(args, lp->profile, targets, truth, rows); c != kOk)
-            return c;
-    }
-    if (const auto outPath = args.value("--out"))
-        if (!writeFile(*outPath, pointsCsv(rows), &error))
-            return fail(args, kFailed, error);
+    if (args.value("--port") || args.value("--targets") || args.value("--true-geometry"))
+        return fail(args, kUsage,
+                    QStringLiteral("--measured reads a points file: no --port, --targets or --true-geometry"));
+    const auto read = readPoints(path, &error);
+    if (!read)
+        return fail(args, kFailed, error);
+    rows = *read;
+    for (size_t i = 0; i < rows.size(); ++i)
+        if (!rows[i].hasMeasured)
+            return fail(args, kFailed,
+                        QStringLiteral("%1: point %2: no measured position (fill measuredX,Y,Z)").arg(path).arg(i + 1));
+    return kOk;
+}
 
+// On the robot (--port): the targets (--targets or thesis §7.1's five), the truth (--true-geometry).
+int robotRows(const Args& args, const RobotProfile& profile, std::vector<PointRow>& rows) {
+    QString error;
+    if (!args.value("--port"))
+        return fail(args, kUsage,
+                    QStringLiteral("give --port P (run on the robot) or --measured FILE (a points file)"));
+    std::vector<Eigen::Vector3d> targets = defaultAccuracyTargets();
+    if (const auto spec = args.value("--targets")) {
+        const auto parsed = parseTargets(*spec, &error);
+        if (!parsed)
+            return fail(args, kUsage, error);
+        targets = *parsed;
+    }
+    std::optional<RobotProfile> truth;
+    if (const auto tg = args.value("--true-geometry")) {
+        std::string why;
+        truth = loadTrueGeometry(tg->toStdString(), profile, &why);
+        if (!truth)
+            return fail(args, kFailed, QString::fromStdString(why));
+    }
+    return runOnRobot(args, profile, targets, truth, rows);
+}
+
+// eq. 7.1 alone while measured positions are missing, else the whole report (eq. 7.1 and 7.2).
+int printAccuracy(const Args& args, const std::vector<PointRow>& rows) {
     const bool complete = std::all_of(rows.begin(), rows.end(), [](const PointRow& r) { return r.hasMeasured; });
     std::vector<AccuracySample> samples;
     for (const PointRow& r : rows)
@@ -401,6 +375,26 @@ int runAccuracy(const QStringList& argv) {
         std::fputs(formatAccuracyReport(samples, report).c_str(), stdout);
     }
     return kOk;
+}
+
+int runAccuracy(const QStringList& argv) {
+    const Args args("accuracy", argv, kValueOptions, kFlags);
+    if (!args.parsed())
+        return kUsage;
+    if (!args.expectPositionals(0, "no positional arguments"))
+        return kUsage;
+    const auto lp = loadProfile(args);
+    if (!lp)
+        return kFailed;
+    std::vector<PointRow> rows;
+    const auto measured = args.value("--measured");
+    if (int c = measured ? measuredRows(args, *measured, rows) : robotRows(args, lp->profile, rows); c != kOk)
+        return c;
+    QString error;
+    if (const auto outPath = args.value("--out"))
+        if (!writeFile(*outPath, pointsCsv(rows), &error))
+            return fail(args, kFailed, error);
+    return printAccuracy(args, rows);
 }
 
 std::optional<std::array<bool, kCalibParamKinds>> parseFit(const QString& spec, QString* error) {

@@ -9,6 +9,7 @@
 #include <QJsonArray>
 
 #include <cmath>
+#include <optional>
 
 namespace delta::cli {
 
@@ -178,83 +179,55 @@ int runFk(const QStringList& argv) {
     return kOk;
 }
 
-int runWorkspace(const QStringList& argv) {
-    const Args args("workspace", argv, {"--profile", "--z", "--resolution"}, {"--json", "--vertices"});
-    if (!args.parsed())
-        return kUsage;
-    if (!args.expectPositionals(0, "no arguments besides options"))
-        return kUsage;
-    double resolution = 2.0;
+// workspace's options: the grid resolution (2 mm unless --resolution) and the slice's height (--z).
+struct WorkspaceOptions {
+    double resolutionMm = 2.0;
+    std::optional<double> zMm;
+};
+
+std::optional<WorkspaceOptions> parseWorkspaceOptions(const Args& args) {
+    WorkspaceOptions o;
     if (args.value("--resolution")) {
         const auto r = args.numberOption("--resolution");
         if (!r)
-            return kUsage;
+            return std::nullopt;
         if (!(*r >= 0.25 && *r <= 50)) {
             err(QString("deltactl workspace: --resolution %1 mm is outside 0.25 to 50 mm").arg(num(*r, 2)));
-            return kUsage;
+            return std::nullopt;
         }
-        resolution = *r;
+        o.resolutionMm = *r;
     }
-    std::optional<double> zArg;
     if (args.value("--z")) {
-        zArg = args.numberOption("--z");
-        if (!zArg)
-            return kUsage;
+        o.zMm = args.numberOption("--z");
+        if (!o.zMm)
+            return std::nullopt;
     }
-    const auto lp = loadProfile(args);
-    if (!lp)
-        return kFailed;
-    const Workspace ws = computeWorkspace(lp->profile, resolution, WorkspaceParts::VolumeOnly);
-    // Without --z: the middle of the Z range above the bed centre.
-    double z = 0;
-    QString zWhy;
-    if (zArg) {
-        z = *zArg;
-    } else if (const auto zi = reachableZ(lp->profile, 0, 0)) {
-        z = std::round(0.5 * (zi->lowMm + zi->highMm));
-        zWhy = " (middle of the Z range above the centre; choose with --z)";
+    return o;
+}
+
+QJsonObject sliceJson(const XYRegion& region, double z, bool vertices) {
+    QJsonObject slice{{"zMm", z},
+                      {"areaMm2", region.areaMm2},
+                      {"polygonCount", int(region.polygons.size())},
+                      {"vertexCount", qint64(region.vertexCount())}};
+    if (!region.empty()) {
+        slice["boundsMinMm"] = QJsonArray{region.boundsMin.x(), region.boundsMin.y()};
+        slice["boundsMaxMm"] = QJsonArray{region.boundsMax.x(), region.boundsMax.y()};
     }
-    const XYRegion region = workspaceSlice(lp->profile, z, std::min(resolution, 1.0));
-    if (args.flag("--json")) {
-        QJsonObject o{{"command", "workspace"},
-                      {"profile", QString::fromStdString(lp->path)},
-                      {"resolutionMm", resolution},
-                      {"volumeMm3", ws.volumeMm3},
-                      {"boundsMinMm", QJsonArray{ws.boundsMin.x(), ws.boundsMin.y(), ws.boundsMin.z()}},
-                      {"boundsMaxMm", QJsonArray{ws.boundsMax.x(), ws.boundsMax.y(), ws.boundsMax.z()}}};
-        QJsonObject slice{{"zMm", z},
-                          {"areaMm2", region.areaMm2},
-                          {"polygonCount", int(region.polygons.size())},
-                          {"vertexCount", qint64(region.vertexCount())}};
-        if (!region.empty()) {
-            slice["boundsMinMm"] = QJsonArray{region.boundsMin.x(), region.boundsMin.y()};
-            slice["boundsMaxMm"] = QJsonArray{region.boundsMax.x(), region.boundsMax.y()};
+    if (vertices) {
+        QJsonArray polys;
+        for (const Polygon& poly : region.polygons) {
+            QJsonArray vs;
+            for (const Eigen::Vector2d& v : poly.vertices)
+                vs.append(QJsonArray{v.x(), v.y()});
+            polys.append(vs);
         }
-        if (args.flag("--vertices")) {
-            QJsonArray polys;
-            for (const Polygon& poly : region.polygons) {
-                QJsonArray vs;
-                for (const Eigen::Vector2d& v : poly.vertices)
-                    vs.append(QJsonArray{v.x(), v.y()});
-                polys.append(vs);
-            }
-            slice["polygons"] = polys;
-        }
-        o["xyRegion"] = slice;
-        printJson(o);
-        return kOk;
+        slice["polygons"] = polys;
     }
-    out(profileLine(*lp));
-    out(QString("Reachable volume: %1 cm³ (%2 mm³, grid %3 mm)")
-            .arg(num(ws.volumeMm3 / 1000.0, 1), QString::number(std::llround(ws.volumeMm3)), num(resolution, 2)));
-    out(QString("  X %1 to %2 mm, Y %3 to %4 mm, Z %5 to %6 mm")
-            .arg(num(ws.boundsMin.x(), 1), num(ws.boundsMax.x(), 1), num(ws.boundsMin.y(), 1), num(ws.boundsMax.y(), 1),
-                 num(ws.boundsMin.z(), 1), num(ws.boundsMax.z(), 1)));
-    out(QString("XY region at Z %1 mm%2:").arg(num(z, 1), zWhy));
-    if (region.empty()) {
-        out("  empty: no point at this height is reachable");
-        return zArg ? kUnreachable : kOk;
-    }
+    return slice;
+}
+
+void printSlice(const XYRegion& region, bool vertices) {
     out(QString("  area %1 cm² (%2 mm²)").arg(num(region.areaMm2 / 100.0, 1), num(region.areaMm2, 0)));
     out(QString("  X %1 to %2 mm, Y %3 to %4 mm")
             .arg(num(region.boundsMin.x(), 1), num(region.boundsMax.x(), 1), num(region.boundsMin.y(), 1),
@@ -264,15 +237,63 @@ int runWorkspace(const QStringList& argv) {
             .arg(region.polygons.size() == 1 ? "" : "s")
             .arg(region.vertexCount())
             .arg(num(region.resolutionMm, 2)));
-    if (args.flag("--vertices"))
-        for (size_t i = 0; i < region.polygons.size(); ++i) {
-            out(QString("  polygon %1 (%2):")
-                    .arg(i + 1)
-                    .arg(region.polygons[i].signedAreaMm2() > 0 ? "outer" : "hole"));
-            for (const Eigen::Vector2d& v : region.polygons[i].vertices)
-                out(QString("    %1 %2").arg(num(v.x()), num(v.y())));
-        }
-    return kOk;
+    if (!vertices)
+        return;
+    for (size_t i = 0; i < region.polygons.size(); ++i) {
+        out(QString("  polygon %1 (%2):").arg(i + 1).arg(region.polygons[i].signedAreaMm2() > 0 ? "outer" : "hole"));
+        for (const Eigen::Vector2d& v : region.polygons[i].vertices)
+            out(QString("    %1 %2").arg(num(v.x()), num(v.y())));
+    }
+}
+
+// The reachable volume, and the XY region at one height (--z, or the middle of the Z range above the
+// bed centre). An empty region at a height the user chose is exit 3, in text and JSON alike.
+int runWorkspace(const QStringList& argv) {
+    const Args args("workspace", argv, {"--profile", "--z", "--resolution"}, {"--json", "--vertices"});
+    if (!args.parsed())
+        return kUsage;
+    if (!args.expectPositionals(0, "no arguments besides options"))
+        return kUsage;
+    const auto opt = parseWorkspaceOptions(args);
+    if (!opt)
+        return kUsage;
+    const auto lp = loadProfile(args);
+    if (!lp)
+        return kFailed;
+    const Workspace ws = computeWorkspace(lp->profile, opt->resolutionMm, WorkspaceParts::VolumeOnly);
+    double z = 0;
+    QString zWhy;
+    if (opt->zMm) {
+        z = *opt->zMm;
+    } else if (const auto zi = reachableZ(lp->profile, 0, 0)) {
+        z = std::round(0.5 * (zi->lowMm + zi->highMm));
+        zWhy = " (middle of the Z range above the centre; choose with --z)";
+    }
+    const XYRegion region = workspaceSlice(lp->profile, z, std::min(opt->resolutionMm, 1.0));
+    const int code = region.empty() && opt->zMm ? int(kUnreachable) : int(kOk);
+    if (args.flag("--json")) {
+        printJson({{"command", "workspace"},
+                   {"profile", QString::fromStdString(lp->path)},
+                   {"resolutionMm", opt->resolutionMm},
+                   {"volumeMm3", ws.volumeMm3},
+                   {"boundsMinMm", QJsonArray{ws.boundsMin.x(), ws.boundsMin.y(), ws.boundsMin.z()}},
+                   {"boundsMaxMm", QJsonArray{ws.boundsMax.x(), ws.boundsMax.y(), ws.boundsMax.z()}},
+                   {"xyRegion", sliceJson(region, z, args.flag("--vertices"))}});
+        return code;
+    }
+    out(profileLine(*lp));
+    out(QString("Reachable volume: %1 cm³ (%2 mm³, grid %3 mm)")
+            .arg(num(ws.volumeMm3 / 1000.0, 1), QString::number(std::llround(ws.volumeMm3)),
+                 num(opt->resolutionMm, 2)));
+    out(QString("  X %1 to %2 mm, Y %3 to %4 mm, Z %5 to %6 mm")
+            .arg(num(ws.boundsMin.x(), 1), num(ws.boundsMax.x(), 1), num(ws.boundsMin.y(), 1), num(ws.boundsMax.y(), 1),
+                 num(ws.boundsMin.z(), 1), num(ws.boundsMax.z(), 1)));
+    out(QString("XY region at Z %1 mm%2:").arg(num(z, 1), zWhy));
+    if (region.empty())
+        out("  empty: no point at this height is reachable");
+    else
+        printSlice(region, args.flag("--vertices"));
+    return code;
 }
 
 } // namespace

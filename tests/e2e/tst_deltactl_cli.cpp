@@ -422,6 +422,50 @@ private slots:
         QCOMPARE(int(sim.executedLines().size()), executed);
     }
 
+    // accuracy on deltasim (device::MeasurementRun): homes, moves to each target, takes the counts the
+    // robot reports there and, with the plant's true geometry, the true position; --out is the
+    // points file. A target outside the workspace is exit 3 before anything is sent.
+    void accuracyRunsOnTheRobot() {
+        DeltasimProcess sim;
+        QString error;
+        QTemporaryDir dir;
+        const QString truth = dir.filePath(QStringLiteral("truth.params"));
+        QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--dump-params"), truth}, &error),
+                 qPrintable(error));
+        Run r = deltactl(
+            QStringList{QStringLiteral("accuracy"), QStringLiteral("--targets"), QStringLiteral("0,0,150;900,0,150")} +
+                port(sim),
+            env_);
+        QVERIFY2(r.exitCode == 3 && r.err.startsWith("deltactl accuracy: target (900, 0, 150): "), r.both());
+        QVERIFY(motionLines(sim.executedLines()).isEmpty());
+
+        const QString points = dir.filePath(QStringLiteral("points.csv"));
+        r = deltactl(QStringList{QStringLiteral("accuracy"), QStringLiteral("--targets"),
+                                 QStringLiteral("0,0,150;20,-10,140"), QStringLiteral("--true-geometry"), truth,
+                                 QStringLiteral("--out"), points, QStringLiteral("--json")} +
+                         port(sim),
+                     env_);
+        QVERIFY2(r.exitCode == 0, r.both());
+        const QJsonArray rows = r.json()["rows"].toArray();
+        QCOMPARE(rows.size(), 2);
+        const QStringList moves = motionLines(sim.executedLines());
+        QVERIFY2(moves.size() == 3 && moves[0].startsWith(QLatin1String("G28")) &&
+                     moves[1].startsWith(QLatin1String("G1 X0 Y0 Z150")) &&
+                     moves[2].startsWith(QLatin1String("G1 X20 Y-10 Z140")),
+                 qPrintable(moves.join('\n')));
+        for (const QJsonValue& v : rows) {
+            const QJsonObject row = v.toObject();
+            const QJsonArray target = row["target"].toArray(), measured = row["measured"].toArray();
+            for (int k = 0; k < 3; ++k) // the true position is within a millimetre of the target
+                QVERIFY2(std::abs(measured[k].toDouble() - target[k].toDouble()) < 1.0, r.out.constData());
+            QVERIFY(row["reachedCounts"].toArray()[0].toDouble() > 0);
+        }
+        QFile f(points);
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        QCOMPARE(f.readAll().trimmed().split('\n').size(), 3); // header and two points
+        QVERIFY(!QFile::exists(points + QStringLiteral(".tmp")));
+    }
+
     // calibration-plan: every target it plans is one ik calls reachable.
     void calibrationPlanTargetsAreReachable() {
         Run r = deltactl({QStringLiteral("calibration-plan"), QStringLiteral("--count"), QStringLiteral("4"),

@@ -4,6 +4,7 @@
 
 #include "core/calibration/measurement_plan.h"
 #include "core/kinematics/kinematics.h"
+#include "device/measurement_run.h"
 #include "device/robot_session.h"
 #include "ui/common/message_label.h"
 
@@ -102,25 +103,18 @@ CalibrationPanel::CalibrationPanel(device::RobotSession* session, const RobotPro
     buildUi();
     resetTargets();
     if (session_) {
-        connect(session_, &device::RobotSession::stateChanged, this, [this](device::RobotState) {
-            if (running_)
-                nextTarget();
-        });
-        connect(session_, &device::RobotSession::positionChanged, this, [this](const device::RobotPosition&) {
-            if (running_)
-                nextTarget();
-        });
-        connect(session_, &device::RobotSession::alarmRaised, this, [this](const device::AlarmInfo& a) {
-            if (running_)
-                failRun(tr("alarm %1: %2").arg(a.code, a.text));
-        });
-        connect(session_, &device::RobotSession::commandFailed, this, [this](const QString& c, const QString& why) {
-            if (running_)
-                failRun(tr("%1 failed: %2").arg(c, why));
-        });
-        connect(session_, &device::RobotSession::disconnected, this, [this](const QString& why) {
-            if (running_)
-                failRun(tr("disconnected: %1").arg(why));
+        measurement_ = new device::MeasurementRun(session_, this);
+        connect(measurement_, &device::MeasurementRun::sampled, this,
+                [this](const AccuracySample& s, bool measured) { addResultRow(s, measured); });
+        connect(measurement_, &device::MeasurementRun::moving, this,
+                [this](int index, int total) { setStatus(tr("Moving to target %1 of %2").arg(index + 1).arg(total)); });
+        connect(measurement_, &device::MeasurementRun::failed, this, [this](const QString& why) { failRun(why); });
+        connect(measurement_, &device::MeasurementRun::finished, this, [this] {
+            run_->setEnabled(true);
+            setStatus(truth_ ? tr("Run finished; measured = the plant's true position.")
+                             : tr("Run finished: enter the measured positions."));
+            recompute();
+            emit runFinished();
         });
     }
 }
@@ -432,85 +426,34 @@ void CalibrationPanel::updatePlots(const std::vector<AccuracySample>& s) {
     range(xzChart_, 0, 2);
 }
 
-// ---- a run on the robot: one target after another, each when the robot is idle again ----
+// ---- a run on the robot: device::MeasurementRun, one target after another ----
 
 void CalibrationPanel::runTargets() {
-    if (!session_ || running_)
+    if (!measurement_ || measurement_->running())
         return;
-    runTargets_ = targets();
-    if (runTargets_.empty()) {
+    const std::vector<Eigen::Vector3d> targets = this->targets();
+    if (targets.empty()) {
         setStatus(tr("No targets to run."));
         return;
     }
-    const Kinematics kin(profile_);
-    for (const Eigen::Vector3d& t : runTargets_)
-        if (const ReachCheck c = kin.check(t); c.reach != Reach::Ok) {
-            setStatus(tr("Not run: target (%1, %2, %3): %4")
-                          .arg(t.x())
-                          .arg(t.y())
-                          .arg(t.z())
-                          .arg(QString::fromStdString(describeReach(profile_, t, c.reach, c.column))));
-            return;
-        }
+    if (const device::Result r = device::MeasurementRun::checkTargets(profile_, targets); !r) {
+        setStatus(tr("Not run: %1").arg(r.message()));
+        return;
+    }
     {
         const QSignalBlocker block(resultTable_);
         resultTable_->setRowCount(0);
     }
-    runIndex_ = 0;
-    running_ = true;
-    moving_ = false;
     run_->setEnabled(false);
-    nextTarget();
+    if (const device::Result r = measurement_->start(targets, kRunFeedMmPerS, truth_); !r)
+        failRun(r.message());
 }
 
 void CalibrationPanel::failRun(const QString& why) {
-    running_ = false;
-    moving_ = false;
     run_->setEnabled(session_ != nullptr);
-    setStatus(tr("Run stopped after %1 of %2 targets: %3").arg(runIndex_).arg(runTargets_.size()).arg(why));
+    setStatus(
+        tr("Run stopped after %1 of %2 targets: %3").arg(measurement_->done()).arg(measurement_->total()).arg(why));
     recompute();
-}
-
-void CalibrationPanel::nextTarget() {
-    if (!session_->settled())
-        return;
-    if (moving_) {
-        // The move to runTargets_[runIndex_] has finished and its M114 is in.
-        moving_ = false;
-        const Eigen::Vector3d t = runTargets_[runIndex_];
-        AccuracySample s;
-        s.target = t;
-        if (const auto set = Kinematics(profile_).inverseCounts(t))
-            for (int c = 0; c < kColumnCount; ++c)
-                s.setPointCounts[c] = double((*set)[c]);
-        const device::RobotPosition& p = session_->position();
-        for (int c = 0; c < kColumnCount; ++c)
-            s.reachedCounts[c] = double(p.counts[c]);
-        bool measured = false;
-        if (truth_)
-            measured = predictPosition(*truth_, s.reachedCounts, s.measured);
-        addResultRow(s, measured);
-        ++runIndex_;
-    }
-    if (runIndex_ >= runTargets_.size()) {
-        running_ = false;
-        run_->setEnabled(true);
-        setStatus(truth_ ? tr("Run finished; measured = the plant's true position.")
-                         : tr("Run finished: enter the measured positions."));
-        recompute();
-        emit runFinished();
-        return;
-    }
-    if (session_->homed() != device::Homed::Yes) {
-        if (const device::Result r = session_->home(); !r)
-            return failRun(r.message());
-        return; // continue when idle again
-    }
-    const Eigen::Vector3d t = runTargets_[runIndex_];
-    moving_ = true;
-    if (const device::Result r = session_->moveTo(t.x(), t.y(), t.z(), kRunFeedMmPerS); !r)
-        return failRun(r.message());
-    setStatus(tr("Moving to target %1 of %2").arg(runIndex_ + 1).arg(runTargets_.size()));
 }
 
 // ---- calibration ----

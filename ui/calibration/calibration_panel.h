@@ -26,8 +26,9 @@ class QScatterSeries;
 QT_END_NAMESPACE
 
 namespace delta::device {
+class MeasurementRun;
 class RobotSession;
-}
+} // namespace delta::device
 
 namespace delta::ui {
 
@@ -91,7 +92,6 @@ private:
     void buildTargetTable();
     QTabWidget* buildResults(); // reached and measured, the report, the fit
     QSplitter* buildPlots();    // XY and XZ, targets and reached
-    void nextTarget();
     void failRun(const QString& why);
     void addResultRow(const AccuracySample& s, bool hasMeasured);
     void setStatus(const QString& text);
@@ -119,11 +119,8 @@ private:
     QChart* xzChart_ = nullptr;
     std::array<QScatterSeries*, 4> series_{}; // XY targets, XY reached, XZ targets, XZ reached
 
-    // A run in progress.
-    std::vector<Eigen::Vector3d> runTargets_;
-    size_t runIndex_ = 0;
-    bool running_ = false;
-    bool moving_ = false;
+    // The run on the robot (device/measurement_run.h); null without a session.
+    device::MeasurementRun* measurement_ = nullptr;
 };
 
 } // namespace delta::ui
