@@ -500,110 +500,128 @@ void Firmware::checkHeld() {
         hold_ = HoldHeld;
 }
 
+// Homing's pieces (G28; tickHoming): inline, defined and called only here, so that the tick's
+// homing path keeps the cycles of one function (tools/mega-tick-cycles, homing).
+
+// The homing time-out: the HOMING alarm, naming the column that has not reached its switch (going
+// up), else none.
+inline void Firmware::homingTimedOut() {
+    // The column that has not reached its switch (going up), else none.
+    int8_t late = -1;
+    if (homingPhase_ == HomingPhase::FastUp || homingPhase_ == HomingPhase::SlowUp)
+        for (uint8_t i = 0; i < 3 && late < 0; ++i)
+            if ((homingMask_ & (1u << i)) == 0)
+                late = static_cast<int8_t>(i);
+    raiseAlarm(Alarm::Homing, DELTA_FW_FLASH("homing timed out"), late, true);
+}
+
+inline void Firmware::homingClear() {
+    // A runner resting on its switch first moves down off it; a switch that stays open over
+    // twice the back-off is stuck or has a broken wire (NC: a broken wire reads pressed).
+    bool clear = true;
+    for (uint8_t i = 0; i < 3; ++i) {
+        velQ_[i] = 0;
+        if (!switchOpen_[i])
+            continue;
+        clear = false;
+        const int32_t limit = 2 * homingBackoffQ_[i];
+        if (countsToQ(pos_[i]) - homingRefQ_[i] > limit) {
+            raiseAlarm(Alarm::Homing, DELTA_FW_FLASH("switch stays open (stuck, or broken wire)"),
+                       static_cast<int8_t>(i), true);
+            return;
+        }
+        rampToward(i, homingRefQ_[i] + 2 * limit, homingSlowQ_[i]);
+    }
+    if (clear) {
+        homingPhase_ = HomingPhase::FastUp;
+        homingMask_ = 0;
+    }
+}
+
+inline void Firmware::homingUp() {
+    // All runners go up together; each stops at its switch and waits for the others
+    // (thesis §6.3: the links must never fold below the effector into a singularity).
+    const bool slowPhase = homingPhase_ == HomingPhase::SlowUp;
+    for (uint8_t i = 0; i < 3; ++i) {
+        const uint8_t bit = static_cast<uint8_t>(1u << i);
+        if (homingMask_ & bit)
+            continue;
+        if (switchOpen_[i]) {
+            homingMask_ = static_cast<uint8_t>(homingMask_ | bit);
+            velQ_[i] = 0;
+            if (slowPhase) {
+                // The switch is drop 0: zero the count here, bumplessly for the PID.
+                pid_[i].shiftInput(-pos_[i]);
+                zero_[i] += pos_[i];
+                pos_[i] = 0;
+                lastPos_[i] = 0;
+            }
+            spQ_[i] = countsToQ(pos_[i]);
+            continue;
+        }
+        const int32_t step = slowPhase ? homingSlowQ_[i] : homingFastQ_[i];
+        spQ_[i] -= step;
+        const int32_t at = countsToQ(pos_[i]);
+        if (at - spQ_[i] > homingLeadQ_)
+            spQ_[i] = at - homingLeadQ_;
+        velQ_[i] = -step;
+    }
+    if (homingMask_ == 7) {
+        homingPhase_ = slowPhase ? HomingPhase::Park : HomingPhase::BackOff;
+        for (uint8_t i = 0; i < 3; ++i)
+            homingRefQ_[i] = slowPhase ? homingBackoffQ_[i] : countsToQ(pos_[i]) + homingBackoffQ_[i];
+    }
+}
+
+// Back off the switches (then up again slowly), or park at drop 0 + back-off (then homed).
+inline void Firmware::homingSettle() {
+    bool arrived = true;
+    for (uint8_t i = 0; i < 3; ++i) {
+        if (!rampToward(i, homingRefQ_[i], homingFastQ_[i]))
+            arrived = false;
+        if (switchOpen_[i])
+            arrived = false;
+    }
+    const bool rest = settledTicks_ >= settleTicks_ || stillTicks_ >= kRestTicks;
+    if (!arrived || !rest)
+        return;
+    if (homingPhase_ == HomingPhase::BackOff) {
+        // Each encoder must have seen the runner leave its switch, an eighth of the back-off
+        // at least (a dead encoder, or a runner that did not move, would be zeroed at the
+        // wrong place; with the thesis' weak gains a rough runner sticks some 3 mm short of
+        // the 5 mm, so not much more can be asked).
+        for (uint8_t i = 0; i < 3; ++i) {
+            if (countsToQ(pos_[i]) - (homingRefQ_[i] - homingBackoffQ_[i]) < homingBackoffQ_[i] / 8) {
+                raiseAlarm(Alarm::Homing, DELTA_FW_FLASH("homing saw no encoder motion"), static_cast<int8_t>(i), true);
+                return;
+            }
+        }
+        homingPhase_ = HomingPhase::SlowUp;
+        homingMask_ = 0;
+    } else {
+        homed_ = true;
+        mode_ = Mode::Run;
+        modeDone_ = true;
+    }
+}
+
 void Firmware::tickHoming() {
     if (ticks_ - homingStartTick_ > homingTimeoutTicks_) {
-        // The column that has not reached its switch (going up), else none.
-        int8_t late = -1;
-        if (homingPhase_ == HomingPhase::FastUp || homingPhase_ == HomingPhase::SlowUp)
-            for (uint8_t i = 0; i < 3 && late < 0; ++i)
-                if ((homingMask_ & (1u << i)) == 0)
-                    late = static_cast<int8_t>(i);
-        raiseAlarm(Alarm::Homing, DELTA_FW_FLASH("homing timed out"), late, true);
+        homingTimedOut();
         return;
     }
     switch (homingPhase_) {
-    case HomingPhase::Clear: {
-        // A runner resting on its switch first moves down off it; a switch that stays open over
-        // twice the back-off is stuck or has a broken wire (NC: a broken wire reads pressed).
-        bool clear = true;
-        for (uint8_t i = 0; i < 3; ++i) {
-            velQ_[i] = 0;
-            if (!switchOpen_[i])
-                continue;
-            clear = false;
-            const int32_t limit = 2 * homingBackoffQ_[i];
-            if (countsToQ(pos_[i]) - homingRefQ_[i] > limit) {
-                raiseAlarm(Alarm::Homing, DELTA_FW_FLASH("switch stays open (stuck, or broken wire)"),
-                           static_cast<int8_t>(i), true);
-                return;
-            }
-            rampToward(i, homingRefQ_[i] + 2 * limit, homingSlowQ_[i]);
-        }
-        if (clear) {
-            homingPhase_ = HomingPhase::FastUp;
-            homingMask_ = 0;
-        }
+    case HomingPhase::Clear:
+        homingClear();
         break;
-    }
     case HomingPhase::FastUp:
-    case HomingPhase::SlowUp: {
-        // All runners go up together; each stops at its switch and waits for the others
-        // (thesis §6.3: the links must never fold below the effector into a singularity).
-        const bool slowPhase = homingPhase_ == HomingPhase::SlowUp;
-        for (uint8_t i = 0; i < 3; ++i) {
-            const uint8_t bit = static_cast<uint8_t>(1u << i);
-            if (homingMask_ & bit)
-                continue;
-            if (switchOpen_[i]) {
-                homingMask_ = static_cast<uint8_t>(homingMask_ | bit);
-                velQ_[i] = 0;
-                if (slowPhase) {
-                    // The switch is drop 0: zero the count here, bumplessly for the PID.
-                    pid_[i].shiftInput(-pos_[i]);
-                    zero_[i] += pos_[i];
-                    pos_[i] = 0;
-                    lastPos_[i] = 0;
-                }
-                spQ_[i] = countsToQ(pos_[i]);
-                continue;
-            }
-            const int32_t step = slowPhase ? homingSlowQ_[i] : homingFastQ_[i];
-            spQ_[i] -= step;
-            const int32_t at = countsToQ(pos_[i]);
-            if (at - spQ_[i] > homingLeadQ_)
-                spQ_[i] = at - homingLeadQ_;
-            velQ_[i] = -step;
-        }
-        if (homingMask_ == 7) {
-            homingPhase_ = slowPhase ? HomingPhase::Park : HomingPhase::BackOff;
-            for (uint8_t i = 0; i < 3; ++i)
-                homingRefQ_[i] = slowPhase ? homingBackoffQ_[i] : countsToQ(pos_[i]) + homingBackoffQ_[i];
-        }
+    case HomingPhase::SlowUp:
+        homingUp();
         break;
-    }
     case HomingPhase::BackOff:
-    case HomingPhase::Park: {
-        bool arrived = true;
-        for (uint8_t i = 0; i < 3; ++i) {
-            if (!rampToward(i, homingRefQ_[i], homingFastQ_[i]))
-                arrived = false;
-            if (switchOpen_[i])
-                arrived = false;
-        }
-        const bool rest = settledTicks_ >= settleTicks_ || stillTicks_ >= kRestTicks;
-        if (!arrived || !rest)
-            break;
-        if (homingPhase_ == HomingPhase::BackOff) {
-            // Each encoder must have seen the runner leave its switch, an eighth of the back-off
-            // at least (a dead encoder, or a runner that did not move, would be zeroed at the
-            // wrong place; with the thesis' weak gains a rough runner sticks some 3 mm short of
-            // the 5 mm, so not much more can be asked).
-            for (uint8_t i = 0; i < 3; ++i) {
-                if (countsToQ(pos_[i]) - (homingRefQ_[i] - homingBackoffQ_[i]) < homingBackoffQ_[i] / 8) {
-                    raiseAlarm(Alarm::Homing, DELTA_FW_FLASH("homing saw no encoder motion"), static_cast<int8_t>(i),
-                               true);
-                    return;
-                }
-            }
-            homingPhase_ = HomingPhase::SlowUp;
-            homingMask_ = 0;
-        } else {
-            homed_ = true;
-            mode_ = Mode::Run;
-            modeDone_ = true;
-        }
+    case HomingPhase::Park:
+        homingSettle();
         break;
-    }
     }
 }
 
@@ -1178,72 +1196,7 @@ void Firmware::serviceWait() {
     }
     const Wait w = wait_;
     if (w == Wait::Homing || w == Wait::Jog || w == Wait::Capture || w == Wait::Autotune) {
-        if (modeFailed_) {
-            modeFailed_ = false;
-            modeDone_ = false;
-            static const char* const kNames[] = {
-                "", "", "", "G28", DELTA_PROTOCOL_M_JOG, DELTA_PROTOCOL_M_STEP_CAPTURE, "M303", ""};
-            error(kNames[static_cast<uint8_t>(w)], " failed: ", failText_);
-            syncFromTick();
-            finishWait(false);
-            return;
-        }
-        if (!modeDone_) {
-            if ((w == Wait::Jog || w == Wait::Capture) &&
-                settleOverdue('M', w == Wait::Jog ? portable::protocol::mcode::kJog
-                                                  : portable::protocol::mcode::kStepCapture)) {
-                syncFromTick();
-                finishWait(false);
-            }
-            return;
-        }
-        modeDone_ = false;
-        syncFromTick();
-        if (w == Wait::Capture) {
-            wait_ = Wait::Report;
-            report_ = Report::Capture;
-            reportIndex_ = 0;
-            reportEnd_ = static_cast<uint16_t>(captureCount_ + 2);
-            return;
-        }
-        if (w == Wait::Autotune) {
-            const uint8_t n = static_cast<uint8_t>(tuneCycles_ - 1);
-            const float a = tuneAmplitudeSum_ / n;     // counts
-            const float tu = tunePeriodSum_ / n * kDt; // s
-            const float ku = a > 0 ? 4.0f * tuneRelay_ / (3.14159265f * a) : 0.0f;
-            // Ziegler–Nichols (classic PID): Kp = 0.6 Ku, Ti = Tu/2, Td = Tu/8.
-            const float kp = 0.6f * ku, ki = tu > 0 ? 2.0f * kp / tu : 0.0f, kd = kp * tu / 8.0f;
-            out_.begin()
-                .str("echo:autotune C")
-                .num(modeColumn_)
-                .str(" Ku:")
-                .fixed(ku, 4)
-                .str(" Tu:")
-                .fixed(tu, 4)
-                .str(" amplitude:")
-                .fixed(a, 1)
-                .end();
-            out_.begin()
-                .str("echo:autotune suggests M301 C")
-                .num(modeColumn_)
-                .str(" P")
-                .fixed(kp, 4)
-                .str(" I")
-                .fixed(ki, 4)
-                .str(" D")
-                .fixed(kd, 4)
-                .str(applyTune_ ? " (applied)" : "")
-                .end();
-            if (applyTune_) {
-                ColumnSettings& cs = settings_.column[modeColumn_];
-                cs.kp = kp;
-                cs.ki = ki;
-                cs.kd = kd;
-                Critical c(hal_);
-                applySettings();
-            }
-        }
-        finishWait(true);
+        serviceModeWait(w);
         return;
     }
     switch (w) {
@@ -1254,26 +1207,7 @@ void Firmware::serviceWait() {
             finishWait(true);
         return;
     case Wait::Motion:
-        if (alarm_ != Alarm::None) {
-            error("M400: alarm ", portable::protocol::alarmCode(alarm_));
-            finishWait(false);
-            return;
-        }
-        if (motionDone()) {
-            if (enabled_ && settledTicks_ < msToTicks(settings_.settleMs)) {
-                out_.begin()
-                    .str("echo:motion stalled outside tolerance: A ")
-                    .num(static_cast<int32_t>(sp_[0]) - pos_[0])
-                    .str(" B ")
-                    .num(static_cast<int32_t>(sp_[1]) - pos_[1])
-                    .str(" C ")
-                    .num(static_cast<int32_t>(sp_[2]) - pos_[2])
-                    .end();
-            }
-            finishWait(true);
-        } else if (settleOverdue('M', 400)) {
-            finishWait(false);
-        }
+        serviceMotionWait();
         return;
     case Wait::Report:
         while (out_.free() >= 200) {
@@ -1286,6 +1220,103 @@ void Firmware::serviceWait() {
         return;
     default:
         return;
+    }
+}
+
+// A wait for the tick's homing, jog, capture or autotune: its failure, its end (then the capture's
+// report or the autotune's result).
+void Firmware::serviceModeWait(Wait w) {
+    if (modeFailed_) {
+        modeFailed_ = false;
+        modeDone_ = false;
+        static const char* const kNames[] = {"",     "", "", "G28", DELTA_PROTOCOL_M_JOG, DELTA_PROTOCOL_M_STEP_CAPTURE,
+                                             "M303", ""};
+        error(kNames[static_cast<uint8_t>(w)], " failed: ", failText_);
+        syncFromTick();
+        finishWait(false);
+        return;
+    }
+    if (!modeDone_) {
+        if ((w == Wait::Jog || w == Wait::Capture) &&
+            settleOverdue('M',
+                          w == Wait::Jog ? portable::protocol::mcode::kJog : portable::protocol::mcode::kStepCapture)) {
+            syncFromTick();
+            finishWait(false);
+        }
+        return;
+    }
+    modeDone_ = false;
+    syncFromTick();
+    if (w == Wait::Capture) {
+        startReport(Report::Capture, 0, static_cast<uint16_t>(captureCount_ + 2));
+        return;
+    }
+    if (w == Wait::Autotune)
+        reportAutotune();
+    finishWait(true);
+}
+
+// M400: done when the motion is (said so if it
+// stands outside tolerance), failed in an alarm or when the runners do not settle in time.
+void Firmware::serviceMotionWait() {
+    if (alarm_ != Alarm::None) {
+        error("M400: alarm ", portable::protocol::alarmCode(alarm_));
+        finishWait(false);
+        return;
+    }
+    if (motionDone()) {
+        if (enabled_ && settledTicks_ < msToTicks(settings_.settleMs)) {
+            out_.begin()
+                .str("echo:motion stalled outside tolerance: A ")
+                .num(static_cast<int32_t>(sp_[0]) - pos_[0])
+                .str(" B ")
+                .num(static_cast<int32_t>(sp_[1]) - pos_[1])
+                .str(" C ")
+                .num(static_cast<int32_t>(sp_[2]) - pos_[2])
+                .end();
+        }
+        finishWait(true);
+    } else if (settleOverdue('M', 400)) {
+        finishWait(false);
+    }
+}
+
+// The autotune's result (Ziegler-Nichols from the relay's oscillation), applied with M303 U1.
+void Firmware::reportAutotune() {
+    const uint8_t n = static_cast<uint8_t>(tuneCycles_ - 1);
+    const float a = tuneAmplitudeSum_ / n;     // counts
+    const float tu = tunePeriodSum_ / n * kDt; // s
+    const float ku = a > 0 ? 4.0f * tuneRelay_ / (3.14159265f * a) : 0.0f;
+    // Ziegler–Nichols (classic PID): Kp = 0.6 Ku, Ti = Tu/2, Td = Tu/8.
+    const float kp = 0.6f * ku, ki = tu > 0 ? 2.0f * kp / tu : 0.0f, kd = kp * tu / 8.0f;
+    out_.begin()
+        .str("echo:autotune C")
+        .num(modeColumn_)
+        .str(" Ku:")
+        .fixed(ku, 4)
+        .str(" Tu:")
+        .fixed(tu, 4)
+        .str(" amplitude:")
+        .fixed(a, 1)
+        .end();
+    out_.begin()
+        .str("echo:autotune suggests M301 C")
+        .num(modeColumn_)
+        .str(" P")
+        .fixed(kp, 4)
+        .str(" I")
+        .fixed(ki, 4)
+        .str(" D")
+        .fixed(kd, 4)
+        .str(applyTune_ ? " (applied)" : "")
+        .end();
+    if (applyTune_) {
+        ColumnSettings& cs = settings_.column[modeColumn_];
+        cs.kp = kp;
+        cs.ki = ki;
+        cs.kd = kd;
+        Critical c(hal_);
+        applySettings();
     }
 }
 

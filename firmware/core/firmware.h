@@ -165,6 +165,9 @@ private:
     void startMode(Mode mode);
     void takeSettings();
     void serviceWait();
+    void serviceModeWait(Wait w);
+    void serviceMotionWait();
+    void reportAutotune();
     void sendOk();
     void error(const char* a, const char* b = nullptr, const char* c = nullptr);
     bool refuseMotion();
@@ -206,6 +209,10 @@ private:
     void execNow(uint32_t& line, uint16_t& perMille);
     void reportExec();
     void tickHoming();
+    void homingTimedOut();
+    void homingClear();
+    void homingUp();
+    void homingSettle();
     void tickJog();
     void tickCapture();
     void tickAutotune();

@@ -65,6 +65,70 @@ Frame refuse(const FlashText* why, bool resend) {
     f.resend = resend;
     return f;
 }
+
+// A ';' comment runs to the end of the line (as in Marlin, a checksum after it is not seen):
+// cut off, with the blanks before it; the length of what is left.
+size_t cutComment(char* p) {
+    for (char* c = p; *c; ++c) {
+        if (*c == ';') {
+            *c = 0;
+            break;
+        }
+    }
+    size_t n = 0;
+    while (p[n])
+        ++n;
+    while (n > 0 && isSpace(p[n - 1]))
+        p[--n] = 0;
+    return n;
+}
+
+// The checksum mark (the last '*' or '^') of the n bytes at p, or nullptr.
+char* findMark(char* p, size_t n) {
+    for (size_t i = n; i > 0; --i) {
+        if (p[i - 1] == portable::protocol::kChecksumMark || p[i - 1] == portable::protocol::kCrcMark)
+            return p + i - 1;
+    }
+    return nullptr;
+}
+
+// Whether the checksum after `mark` (CRC-16 after '^', the XOR after '*') is that of p up to it.
+bool checksumOk(const char* p, const char* mark) {
+    const size_t framed = static_cast<size_t>(mark - p);
+    const char* s = mark + 1;
+    if (*mark == portable::protocol::kCrcMark) {
+        uint16_t crc = 0;
+        int digits = 0;
+        for (; digits < 4; ++digits) {
+            const int v = hexValue(s[digits]);
+            if (v < 0)
+                break;
+            crc = static_cast<uint16_t>((crc << 4) | static_cast<uint16_t>(v));
+        }
+        return digits == 4 && s[4] == 0 && crc == portable::crc16Ccitt(p, framed);
+    }
+    int32_t sum = -1;
+    return parseInteger(s, sum) && *s == 0 && sum == portable::xorChecksum(p, framed);
+}
+
+// The command from its first byte, blanks around it cut off.
+char* trimmed(char* command) {
+    while (isSpace(*command))
+        ++command;
+    size_t c = 0;
+    while (command[c])
+        ++c;
+    while (c > 0 && isSpace(command[c - 1]))
+        command[--c] = 0;
+    return command;
+}
+
+Frame accepted(char* command) {
+    Frame f;
+    f.status = FrameStatus::Accepted;
+    f.command = command;
+    return f;
+}
 } // namespace
 
 Frame LineFramer::process(char* line, size_t length, LineFault fault) {
@@ -84,29 +148,10 @@ Frame LineFramer::process(char* line, size_t length, LineFault fault) {
     case LineFault::Lost:
         return refuse(DELTA_FW_FLASH("receive buffer overflow: line lost"), resend);
     }
-    // A ';' comment runs to the end of the line (as in Marlin, a checksum after it is not seen).
-    for (char* c = p; *c; ++c) {
-        if (*c == ';') {
-            *c = 0;
-            break;
-        }
-    }
-    size_t n = 0;
-    while (p[n])
-        ++n;
-    while (n > 0 && isSpace(p[n - 1]))
-        p[--n] = 0;
+    const size_t n = cutComment(p);
     if (n == 0)
         return Frame();
-
-    // Find the checksum mark (the last '*' or '^').
-    char* mark = nullptr;
-    for (size_t i = n; i > 0; --i) {
-        if (p[i - 1] == portable::protocol::kChecksumMark || p[i - 1] == portable::protocol::kCrcMark) {
-            mark = p + i - 1;
-            break;
-        }
-    }
+    char* mark = findMark(p, n);
     // The stop words bare (M112, M410, M108; Cap:BARE_STOPS), as the receive interrupt's emergency
     // parser acted on them already: taken in every framing, without N or CRC, answered with an ok
     // for the last line taken (no Error, no Resend); anything else bare is refused in CRC framing.
@@ -118,74 +163,51 @@ Frame LineFramer::process(char* line, size_t length, LineFault fault) {
         return refuse(DELTA_FW_FLASH("No Checksum with line number"), true);
     if (!numbered && mark)
         return refuse(DELTA_FW_FLASH("No Line Number with checksum"), true);
+    return numbered ? numberedLine(p, mark) : bareLine(p);
+}
 
+Frame LineFramer::numberedLine(char* p, char* mark) {
+    if (!checksumOk(p, mark))
+        return refuse(DELTA_FW_FLASH("checksum mismatch"), true);
+    *mark = 0;
+    const char* q = p + 1;
     int32_t number = 0;
-    char* command = p;
-    if (numbered) {
-        const size_t framed = static_cast<size_t>(mark - p);
-        const char* s = mark + 1;
-        if (*mark == portable::protocol::kCrcMark) {
-            uint16_t crc = 0;
-            int digits = 0;
-            for (; digits < 4; ++digits) {
-                const int v = hexValue(s[digits]);
-                if (v < 0)
-                    break;
-                crc = static_cast<uint16_t>((crc << 4) | static_cast<uint16_t>(v));
-            }
-            if (digits != 4 || s[4] != 0 || crc != portable::crc16Ccitt(p, framed))
-                return refuse(DELTA_FW_FLASH("checksum mismatch"), true);
-        } else {
-            int32_t sum = -1;
-            if (!parseInteger(s, sum) || *s != 0 || sum != portable::xorChecksum(p, framed))
-                return refuse(DELTA_FW_FLASH("checksum mismatch"), true);
-        }
-        *mark = 0;
-        const char* q = p + 1;
-        if (!parseInteger(q, number))
-            return refuse(DELTA_FW_FLASH("bad line number"), true);
-        command = p + (q - p);
-        while (isSpace(*command))
-            ++command;
-        size_t c = 0;
-        while (command[c])
-            ++c;
-        while (c > 0 && isSpace(command[c - 1]))
-            command[--c] = 0;
-        const bool m110 = isM110(command);
-        // In CRC framing every number up to the last accepted one was taken (numbers run without a
-        // gap since M110, each line checked): a copy of any of them, such as the unconfirmed lines a
-        // host writes again while the firmware still works on them, is answered and not run.
-        if (strong_ && number <= last_ && !m110) {
-            Frame f;
-            f.status = FrameStatus::Duplicate;
-            return f;
-        }
-        if (number != last_ + 1 && !m110)
-            return refuse(DELTA_FW_FLASH("Line Number is not Last Line Number+1"), true);
-        int32_t set = number;
-        if (m110)
-            m110Number(command, set);
-        last_ = set;
-        numbering_ = true;
-    } else {
-        // A host that numbers its lines sends nothing bare but the stops (which the receive
-        // interrupt acted on already) and a bare M110 (starting over, plain): anything else bare is
-        // a damaged numbered line (e.g. the tail after a '\n' flipped into it) and must not run.
-        const int32_t code = mCode(command);
-        if (code == 110) {
-            int32_t set = 0;
-            if (m110Number(command, set))
-                last_ = set;
-            numbering_ = false;
-        } else if (numbering_ && code != 112 && code != 410 && code != 108) {
-            return refuse(DELTA_FW_FLASH("line number required (this host numbers its lines)"), true);
-        }
+    if (!parseInteger(q, number))
+        return refuse(DELTA_FW_FLASH("bad line number"), true);
+    char* command = trimmed(p + (q - p));
+    const bool m110 = isM110(command);
+    // In CRC framing every number up to the last accepted one was taken (numbers run without a
+    // gap since M110, each line checked): a copy of any of them, such as the unconfirmed lines a
+    // host writes again while the firmware still works on them, is answered and not run.
+    if (strong_ && number <= last_ && !m110) {
+        Frame f;
+        f.status = FrameStatus::Duplicate;
+        return f;
     }
-    Frame f;
-    f.status = FrameStatus::Accepted;
-    f.command = command;
-    return f;
+    if (number != last_ + 1 && !m110)
+        return refuse(DELTA_FW_FLASH("Line Number is not Last Line Number+1"), true);
+    int32_t set = number;
+    if (m110)
+        m110Number(command, set);
+    last_ = set;
+    numbering_ = true;
+    return accepted(command);
+}
+
+Frame LineFramer::bareLine(char* command) {
+    // A host that numbers its lines sends nothing bare but the stops (which the receive
+    // interrupt acted on already) and a bare M110 (starting over, plain): anything else bare is
+    // a damaged numbered line (e.g. the tail after a '\n' flipped into it) and must not run.
+    const int32_t code = mCode(command);
+    if (code == 110) {
+        int32_t set = 0;
+        if (m110Number(command, set))
+            last_ = set;
+        numbering_ = false;
+    } else if (numbering_ && code != 112 && code != 410 && code != 108) {
+        return refuse(DELTA_FW_FLASH("line number required (this host numbers its lines)"), true);
+    }
+    return accepted(command);
 }
 
 EmergencyParser::Event EmergencyParser::feed(uint8_t byte) {

@@ -50,6 +50,8 @@ public:
     bool numbering() const { return numbering_; }
 
 private:
+    Frame numberedLine(char* p, char* mark); // N<n> <command><mark><checksum>, the framing checked
+    Frame bareLine(char* command);
     int32_t last_ = 0;
     bool strong_ = false;
     bool numbering_ = false;
