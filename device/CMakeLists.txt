@@ -7,6 +7,9 @@ add_library(delta_device STATIC
   port_discovery.cpp
   line_protocol.cpp
   robot_session.cpp
+  job_source.cpp
+  job_check.cpp
+  job_wire.cpp
   job_streamer.cpp
   job_resume.cpp
   pid_tuning.cpp

@@ -113,27 +113,6 @@ std::string withReplyCrc(std::string_view text) {
     return s;
 }
 
-std::string cleanCommand(std::string_view line) {
-    std::string out;
-    out.reserve(line.size());
-    int paren = 0;
-    for (char c : line) {
-        if (c == ';')
-            break;
-        if (c == '(') {
-            ++paren;
-            continue;
-        }
-        if (c == ')' && paren > 0) {
-            --paren;
-            continue;
-        }
-        if (paren == 0)
-            out += c;
-    }
-    return std::string(trim(out));
-}
-
 std::string escapeText(std::string_view bytes) {
     std::string out;
     for (char c : bytes) {
@@ -160,51 +139,63 @@ bool isPrintableText(std::string_view line) {
     return true;
 }
 
+namespace {
+
+// The words of an ok after "ok": N, P and B (others ignored).
+void takeOkWords(std::string_view rest, Reply& r) {
+    while (!rest.empty()) {
+        rest = trim(rest);
+        const std::size_t sp = rest.find(' ');
+        const std::string_view word = rest.substr(0, sp);
+        rest = sp == std::string_view::npos ? std::string_view{} : rest.substr(sp);
+        long v = 0;
+        if (word.empty() || !wordNumber(word, v))
+            continue;
+        switch (word[0]) {
+        case 'N':
+            r.number = v;
+            break;
+        case 'P':
+            r.plannerFree = static_cast<int>(v);
+            break;
+        case 'B':
+            r.bufferFree = static_cast<int>(v);
+            break;
+        default:
+            break;
+        }
+    }
+}
+
+long resendNumber(std::string_view rest) {
+    rest = trim(rest);
+    long v = -1;
+    auto [p, ec] = std::from_chars(rest.data(), rest.data() + rest.size(), v);
+    (void)p;
+    return ec == std::errc() ? v : -1L;
+}
+
+// "<code> <text>": an alarm's or an action's.
+void takeCodeAndText(std::string_view rest, Reply& r) {
+    rest = trim(rest);
+    const std::size_t sp = rest.find(' ');
+    r.code = std::string(rest.substr(0, sp));
+    r.text = sp == std::string_view::npos ? std::string() : std::string(trim(rest.substr(sp)));
+}
+
+} // namespace
+
 Reply parseReply(std::string_view raw) {
     const std::string_view line = trim(raw);
     Reply r;
     if (line == "ok" || startsWith(line, "ok ")) {
         r.kind = Reply::Kind::Ok;
-        std::string_view rest = line.substr(2);
-        while (!rest.empty()) {
-            rest = trim(rest);
-            const std::size_t sp = rest.find(' ');
-            const std::string_view word = rest.substr(0, sp);
-            rest = sp == std::string_view::npos ? std::string_view{} : rest.substr(sp);
-            long v = 0;
-            if (word.empty() || !wordNumber(word, v))
-                continue;
-            switch (word[0]) {
-            case 'N':
-                r.number = v;
-                break;
-            case 'P':
-                r.plannerFree = static_cast<int>(v);
-                break;
-            case 'B':
-                r.bufferFree = static_cast<int>(v);
-                break;
-            default:
-                break;
-            }
-        }
+        takeOkWords(line.substr(2), r);
         return r;
     }
-    auto resendNumber = [&](std::string_view rest) {
-        rest = trim(rest);
-        long v = -1;
-        auto [p, ec] = std::from_chars(rest.data(), rest.data() + rest.size(), v);
-        (void)p;
-        return ec == std::errc() ? v : -1L;
-    };
-    if (startsWith(line, "Resend:")) {
+    if (startsWith(line, "Resend:") || startsWith(line, "rs ")) {
         r.kind = Reply::Kind::Resend;
-        r.number = resendNumber(line.substr(7));
-        if (r.number >= 0)
-            return r;
-    } else if (startsWith(line, "rs ")) {
-        r.kind = Reply::Kind::Resend;
-        r.number = resendNumber(line.substr(3));
+        r.number = resendNumber(line.substr(line[0] == 'R' ? 7 : 3));
         if (r.number >= 0)
             return r;
     }
@@ -215,10 +206,7 @@ Reply parseReply(std::string_view raw) {
     }
     if (startsWith(line, "Error:ALARM:")) {
         r.kind = Reply::Kind::Alarm;
-        const std::string_view rest = trim(line.substr(12));
-        const std::size_t sp = rest.find(' ');
-        r.code = std::string(rest.substr(0, sp));
-        r.text = sp == std::string_view::npos ? std::string() : std::string(trim(rest.substr(sp)));
+        takeCodeAndText(line.substr(12), r);
         return r;
     }
     if (startsWith(line, "Error:")) {
@@ -228,10 +216,7 @@ Reply parseReply(std::string_view raw) {
     }
     if (startsWith(line, "//action:")) {
         r.kind = Reply::Kind::Action;
-        const std::string_view rest = trim(line.substr(9));
-        const std::size_t sp = rest.find(' ');
-        r.code = std::string(rest.substr(0, sp));
-        r.text = sp == std::string_view::npos ? std::string() : std::string(trim(rest.substr(sp)));
+        takeCodeAndText(line.substr(9), r);
         return r;
     }
     if (line == "start") {

@@ -3,6 +3,8 @@
 // Pure functions on bytes (no Qt, no state) so that the framing is tested on its own.
 #pragma once
 
+#include "core/program/command_text.h"
+
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -32,9 +34,9 @@ CrcCheck checkReplyCrc(std::string_view line, std::string_view& text);
 // Appends "^XXXX" to a firmware line (used by tests and the fault proxy).
 std::string withReplyCrc(std::string_view text);
 
-// A G-code line as it is sent: comment (';' to the end, and '(...)') removed, whitespace trimmed.
-// Empty when nothing is left.
-std::string cleanCommand(std::string_view line);
+// A G-code line as it is sent: comment (';' to the end, and '(...)') removed, whitespace trimmed
+// (core/program/command_text.h).
+using delta::cleanCommand;
 
 // One line from the firmware, classified.
 struct Reply {

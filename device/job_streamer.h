@@ -9,84 +9,26 @@
 // run twice.
 #pragma once
 
-#include "core/program/job_time.h"
 #include "core/program/program.h"
+#include "device/job_check.h"
+#include "device/job_source.h"
 #include "device/robot_session.h"
 
 #include <QElapsedTimer>
-#include <QFile>
 #include <QObject>
+#include <QPointer>
 #include <QThread>
 #include <QTimer>
 
 #include <algorithm>
 #include <atomic>
 #include <deque>
-#include <functional>
 #include <memory>
 #include <optional>
-#include <vector>
 
 namespace delta::device {
 
-struct JobProblem {
-    quint64 line = 0; // 1-based source line (0: the file as a whole)
-    QString text;     // the line as read (shortened)
-    QString reason;
-    QString toString() const; // "line 12: 'G1 X300': (300, 0, 100) is outside the workspace: ..."
-};
-
-// The result of the validation pass.
-struct JobCheck {
-    QString fatal;                    // the job cannot be read at all (missing, binary, ...)
-    std::vector<JobProblem> problems; // the first maxProblems offending lines
-    quint64 problemCount = 0;         // all of them
-    quint64 sourceLines = 0;
-    quint64 commands = 0; // lines that go on the wire
-    double pathMm = 0;
-    // The robot's time for the job (core/program/job_time.h: the firmware's planner with the
-    // limits it reported), when estimateKnown; homings G28s are not in it. Unknown (the
-    // firmware's limits were not read): estimateUnknown says why.
-    double estimatedS = 0;
-    bool estimateKnown = false;
-    QString estimateUnknown;
-    quint64 homings = 0;
-    std::shared_ptr<const JobTime> time; // the plan behind estimatedS (remainingS from a line)
-    bool ok() const { return fatal.isEmpty() && problemCount == 0; }
-    QString text() const; // every stored problem, one a line
-};
-
-// The check's robot time for a message: "about 3:20", "about 3:20 plus 1 homing (not
-// estimated)", or "time unknown: <why>".
-QString jobTimeText(const JobCheck& check);
-
-// What the validation and the time estimate work with.
-struct JobModel {
-    std::optional<MachineMotion> motion; // the firmware's motion limits (RobotSession::machineMotion)
-    QString motionUnknown;               // why they are not known, when not
-    std::size_t maxProblems = 200;
-};
-
-// Reads G-code lines from a file or from text, as a stream.
-class JobSource {
-public:
-    static std::unique_ptr<JobSource> fromFile(const QString& path, QString* error);
-    static std::unique_ptr<JobSource> fromText(QByteArray text, QString name);
-    virtual ~JobSource();
-    // The next line without its end of line; false at the end.
-    virtual bool next(QByteArray& line) = 0;
-    virtual bool rewind() = 0;
-    // A read error (an I/O failure), if any.
-    virtual QString error() const { return {}; }
-    QString name;
-};
-
-// Validates a job in one streaming pass. `start` is where the effector is before the job.
-// `progress`, when given, is called every kCheckProgressLines source lines with the lines read
-// so far; returning false cancels the check (its fatal then says so).
-inline constexpr quint64 kCheckProgressLines = 65536;
-JobCheck validateJob(JobSource& source, const RobotProfile& profile, const Eigen::Vector3d& startMm,
-                     const JobModel& model = {}, const std::function<bool(quint64)>& progress = {});
+class JobWire;
 
 // With a firmware that reports the line it executes (Cap:EXEC_REPORT, and Cap:JOB_LINE_COUNT for
 // its numbering), done is what the robot has executed, by its own report (robotReported); else what
@@ -186,6 +128,7 @@ private:
     Result beginStreaming(std::unique_ptr<JobSource> source, const Eigen::Vector3d& start);
     void feed();
     void onReplied(const CommandReply& reply);
+    void finishedEpilogue(const CommandReply& reply);
     void fail(const QString& reason);
     void finishOk();
     void emitProgress();
@@ -196,7 +139,7 @@ private:
     void finishEnd();
     QString stoppedWhere() const;
 
-    RobotSession* session_;
+    QPointer<RobotSession> session_; // the streamer may outlive it (its destructor ends a live job in it)
     JobModel model_;
     int readAhead_ = 32; // more than the protocol's window holds, so that it never runs dry
     std::unique_ptr<JobSource> source_;
@@ -239,8 +182,7 @@ private:
     QTimer endTimer_;
     QMetaObject::Connection execConn_;
     QElapsedTimer clock_;
-    std::unique_ptr<struct JobParse> parse_;
-    QMetaObject::Connection replyConn_;
+    std::unique_ptr<JobWire> jobWire_; // the streaming pass's source lines to wire commands
     QList<QMetaObject::Connection> sessionConns_;
     std::shared_ptr<std::atomic<bool>> cancelCheck_; // the running asynchronous check's cancel flag
     quint64 checkRun_ = 0;                           // which asynchronous check is current
@@ -249,5 +191,4 @@ private:
 
 } // namespace delta::device
 
-Q_DECLARE_METATYPE(delta::device::JobCheck)
 Q_DECLARE_METATYPE(delta::device::JobProgress)

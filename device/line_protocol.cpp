@@ -247,20 +247,7 @@ void LineProtocol::handshakeReply(const Reply& r, bool crcFramed) {
         phaseTimer_.start(kAfterBannerMs);
         return;
     case Reply::Kind::Text:
-        if (r.text.rfind("echo:DeltaStudio firmware", 0) == 0) {
-            info_.banner = q(r.text);
-            if (phase_ == Phase::Banner)
-                phaseTimer_.start(kAfterBannerMs);
-        } else if (phase_ == Phase::Capabilities || phase_ == Phase::CrcCheck) {
-            takeCapability(hsCaps_, q(r.text));
-            const QString t = q(r.text);
-            if (crcFramed && (t.startsWith(QLatin1String("FIRMWARE_NAME:")) || t.startsWith(QLatin1String("Cap:"))) &&
-                !hsCheckedLines_.contains(t)) {
-                hsCheckedLines_ << t; // CRC-checked: true, whichever try it came in
-                hsGrew_ = true;
-            }
-        }
-        emit received(q(r.text));
+        handshakeText(r, crcFramed);
         return;
     case Reply::Kind::Error:
         pendingError_ = q(r.text);
@@ -277,94 +264,124 @@ void LineProtocol::handshakeReply(const Reply& r, bool crcFramed) {
         else if (r.number >= 0)
             sendPhaseLine(r.number, hsCommand_, true);
         return;
-    case Reply::Kind::Ok: {
-        const QString error = pendingError_;
-        pendingError_.clear();
-        if (phase_ == Phase::Banner || phase_ == Phase::None)
-            return;
-        // Only the ok of this phase's own line counts: no error before it (that ok is a refused
-        // line's), and its N is this line's number (a Marlin without N: taken as it comes).
-        if (!error.isEmpty())
-            return;
-        if (r.number >= 0 && r.number != hsNumber_)
-            return; // a stale ok, or a corrupted one
-        if (r.bufferFree >= 0)
-            capacity_ = std::max(capacity_, r.bufferFree);
-        if (r.number >= 0 && r.bufferFree >= 0)
-            haveN_ = true;
-        const bool clean = stats_.droppedReplies == hsDroppedAtSend_;
-        if (phase_ == Phase::ResetLine) {
-            // On, from the phase a retry started over from (the CRC framing found since stays).
-            const bool crcPhase = hsResumePhase_ == Phase::Crc || hsResumePhase_ == Phase::CrcCheck;
-            const Phase next = crcPhase ? hsResumePhase_ : Phase::Capabilities;
-            hsResumePhase_ = Phase::None;
-            phase_ = next;
-            sendPhaseLine(hsNumber_ + 1, next == Phase::Crc ? DELTA_PROTOCOL_M_STRONG_FRAMING " S1" : "M115", false);
-        } else if (phase_ == Phase::Capabilities) {
-            if (!hsSawName_) { // its FIRMWARE_NAME line was lost: ask again
-                if (handshakeClock_.elapsed() >= opt_.handshakeTimeoutMs) {
-                    // It answers every M115 promptly, never with a name: not a lost line.
-                    fail(QStringLiteral("the device on %1 answers G-code but does not identify itself (no "
-                                        "FIRMWARE_NAME in its M115 reply within %2 s); not driving it")
-                             .arg(transport_->description())
-                             .arg(opt_.handshakeTimeoutMs / 1000.0));
-                    return;
-                }
-                ++stats_.handshakeRetries;
-                sendPhaseLine(hsNumber_ + 1, "M115", false);
-                return;
-            }
-            const bool ours = hsCaps_.isDeltaStudio();
-            if (crcFramed) {
-                // Already in CRC framing (an earlier session left it so): as the check below.
-                crcActive_ = true;
-                checkedCapabilities(clean);
-            } else if (ours && opt_.useCrc && !hsCaps_.crc16) {
-                // A line was lost, or our own firmware without its DELTA_CRC16 line: that line was
-                // garbled (it always has it). Ask again rather than fall back to plain framing.
-                ++stats_.handshakeRetries;
-                mergeName();
-                sendPhaseLine(hsNumber_ + 1, "M115", false);
-            } else if (hsCaps_.crc16 && opt_.useCrc) {
-                mergeName();
-                phase_ = Phase::Crc;
-                sendPhaseLine(hsNumber_ + 1, DELTA_PROTOCOL_M_STRONG_FRAMING " S1", false);
-            } else {
-                // No CRC framing on offer (a Marlin) or not wanted: plain, and said so.
-                info_ = hsCaps_;
-                emit framingNote(opt_.useCrc ? QStringLiteral("plain framing: the firmware offers no CRC framing "
-                                                              "(no Cap:DELTA_CRC16)")
-                                             : QStringLiteral("plain framing (CRC framing not wanted)"));
-                finishHandshake();
-            }
-        } else if (phase_ == Phase::Crc) {
-            // The firmware switched after this ok. Check it with M115 in CRC framing: its replies
-            // must come CRC-framed, and they give the capabilities, every line checked.
-            crcActive_ = true;
-            phase_ = Phase::CrcCheck;
-            sendPhaseLine(hsNumber_ + 1, "M115", false);
-        } else if (phase_ == Phase::CrcCheck) {
-            if (!crcFramed) {
-                // Plain replies: the M1100 S1 the firmware ran was not ours (a corrupted line that
-                // passed the XOR check) or it never switched. Ask again.
-                ++stats_.handshakeRetries;
-                crcActive_ = false;
-                phase_ = Phase::Crc;
-                sendPhaseLine(hsNumber_ + 1, DELTA_PROTOCOL_M_STRONG_FRAMING " S1", false);
-            } else {
-                checkedCapabilities(clean);
-            }
-        }
+    case Reply::Kind::Ok:
+        handshakeOk(r, crcFramed);
         return;
-    }
     case Reply::Kind::Alarm:
-        emit alarm(q(r.code), q(r.text));
-        return;
     case Reply::Kind::Action:
-        emit action(q(r.code), q(r.text));
+        emitAlarmOrAction(r);
         return;
     case Reply::Kind::Busy:
         return;
+    }
+}
+
+void LineProtocol::emitAlarmOrAction(const Reply& r) {
+    if (r.kind == Reply::Kind::Alarm)
+        emit alarm(q(r.code), q(r.text));
+    else
+        emit action(q(r.code), q(r.text));
+}
+
+void LineProtocol::handshakeText(const Reply& r, bool crcFramed) {
+    if (r.text.rfind("echo:DeltaStudio firmware", 0) == 0) {
+        info_.banner = q(r.text);
+        if (phase_ == Phase::Banner)
+            phaseTimer_.start(kAfterBannerMs);
+    } else if (phase_ == Phase::Capabilities || phase_ == Phase::CrcCheck) {
+        takeCapability(hsCaps_, q(r.text));
+        const QString t = q(r.text);
+        if (crcFramed && (t.startsWith(QLatin1String("FIRMWARE_NAME:")) || t.startsWith(QLatin1String("Cap:"))) &&
+            !hsCheckedLines_.contains(t)) {
+            hsCheckedLines_ << t; // CRC-checked: true, whichever try it came in
+            hsGrew_ = true;
+        }
+    }
+    emit received(q(r.text));
+}
+
+void LineProtocol::handshakeOk(const Reply& r, bool crcFramed) {
+    const QString error = pendingError_;
+    pendingError_.clear();
+    if (phase_ == Phase::Banner || phase_ == Phase::None)
+        return;
+    // Only the ok of this phase's own line counts: no error before it (that ok is a refused
+    // line's), and its N is this line's number (a Marlin without N: taken as it comes).
+    if (!error.isEmpty())
+        return;
+    if (r.number >= 0 && r.number != hsNumber_)
+        return; // a stale ok, or a corrupted one
+    if (r.bufferFree >= 0)
+        capacity_ = std::max(capacity_, r.bufferFree);
+    if (r.number >= 0 && r.bufferFree >= 0)
+        haveN_ = true;
+    const bool clean = stats_.droppedReplies == hsDroppedAtSend_;
+    if (phase_ == Phase::ResetLine) {
+        // On, from the phase a retry started over from (the CRC framing found since stays).
+        const bool crcPhase = hsResumePhase_ == Phase::Crc || hsResumePhase_ == Phase::CrcCheck;
+        const Phase next = crcPhase ? hsResumePhase_ : Phase::Capabilities;
+        hsResumePhase_ = Phase::None;
+        phase_ = next;
+        sendPhaseLine(hsNumber_ + 1, next == Phase::Crc ? DELTA_PROTOCOL_M_STRONG_FRAMING " S1" : "M115", false);
+    } else if (phase_ == Phase::Capabilities) {
+        capabilitiesOk(crcFramed, clean);
+    } else if (phase_ == Phase::Crc) {
+        // The firmware switched after this ok. Check it with M115 in CRC framing: its replies
+        // must come CRC-framed, and they give the capabilities, every line checked.
+        crcActive_ = true;
+        phase_ = Phase::CrcCheck;
+        sendPhaseLine(hsNumber_ + 1, "M115", false);
+    } else if (phase_ == Phase::CrcCheck) {
+        if (!crcFramed) {
+            // Plain replies: the M1100 S1 the firmware ran was not ours (a corrupted line that
+            // passed the XOR check) or it never switched. Ask again.
+            ++stats_.handshakeRetries;
+            crcActive_ = false;
+            phase_ = Phase::Crc;
+            sendPhaseLine(hsNumber_ + 1, DELTA_PROTOCOL_M_STRONG_FRAMING " S1", false);
+        } else {
+            checkedCapabilities(clean);
+        }
+    }
+}
+
+// The ok of M115 in plain framing: its capabilities decide the framing.
+void LineProtocol::capabilitiesOk(bool crcFramed, bool clean) {
+    if (!hsSawName_) { // its FIRMWARE_NAME line was lost: ask again
+        if (handshakeClock_.elapsed() >= opt_.handshakeTimeoutMs) {
+            // It answers every M115 promptly, never with a name: not a lost line.
+            fail(QStringLiteral("the device on %1 answers G-code but does not identify itself (no "
+                                "FIRMWARE_NAME in its M115 reply within %2 s); not driving it")
+                     .arg(transport_->description())
+                     .arg(opt_.handshakeTimeoutMs / 1000.0));
+            return;
+        }
+        ++stats_.handshakeRetries;
+        sendPhaseLine(hsNumber_ + 1, "M115", false);
+        return;
+    }
+    const bool ours = hsCaps_.isDeltaStudio();
+    if (crcFramed) {
+        // Already in CRC framing (an earlier session left it so): as the check below.
+        crcActive_ = true;
+        checkedCapabilities(clean);
+    } else if (ours && opt_.useCrc && !hsCaps_.crc16) {
+        // A line was lost, or our own firmware without its DELTA_CRC16 line: that line was
+        // garbled (it always has it). Ask again rather than fall back to plain framing.
+        ++stats_.handshakeRetries;
+        mergeName();
+        sendPhaseLine(hsNumber_ + 1, "M115", false);
+    } else if (hsCaps_.crc16 && opt_.useCrc) {
+        mergeName();
+        phase_ = Phase::Crc;
+        sendPhaseLine(hsNumber_ + 1, DELTA_PROTOCOL_M_STRONG_FRAMING " S1", false);
+    } else {
+        // No CRC framing on offer (a Marlin) or not wanted: plain, and said so.
+        info_ = hsCaps_;
+        emit framingNote(opt_.useCrc ? QStringLiteral("plain framing: the firmware offers no CRC framing "
+                                                      "(no Cap:DELTA_CRC16)")
+                                     : QStringLiteral("plain framing (CRC framing not wanted)"));
+        finishHandshake();
     }
 }
 
@@ -754,40 +771,9 @@ void LineProtocol::onLine(std::string_view raw) {
     }
     const bool handshaking = state_ == State::Handshaking && phase_ != Phase::Resume;
     const bool banner = raw == "start" || raw.rfind("echo:DeltaStudio firmware", 0) == 0; // always plain
-    // A plain ok in full ADVANCED_OK form cannot be a CRC-framed line with a corrupted mark: its
-    // end would have to be the CRC's 5 bytes gone. It shows the firmware answering in plain framing.
-    const bool plainOk = check == CrcCheck::None && isPlainAdvancedOk(text);
-    bool accept = check == CrcCheck::Valid || banner;
-    if (check == CrcCheck::Valid) {
-        plainOksInRow_ = 0;
-        if (handshaking)
-            fwStrong_ = true;
-        else if (!crcActive_ && crcLines_) {
-            crcActive_ = true; // the firmware is in CRC framing again (a renegotiation's ok was lost)
-            emit framingNote(QStringLiteral("CRC framing back: the firmware answers CRC-framed"));
-        }
-    } else if (check == CrcCheck::None && !banner) {
-        if (handshaking) {
-            if (plainOk)
-                fwStrong_ = false;
-            accept = plainOk || !fwStrong_;
-        } else if (!crcActive_) {
-            accept = true;
-        } else if (plainOk && ++plainOksInRow_ >= 2) {
-            // Every reply comes plain while this side expects CRC framing (an M1100 that one side
-            // took and the other did not): read plain replies, the lines stay CRC-framed (taken in
-            // either framing), and switch the firmware to CRC framing again.
-            plainOksInRow_ = 0;
-            crcActive_ = false;
-            ++stats_.framingResyncs;
-            emit framingNote(QStringLiteral("framing mismatch: the firmware answers in plain framing; switching it "
-                                            "to CRC framing again"));
-            Entry e;
-            e.command = DELTA_PROTOCOL_M_STRONG_FRAMING " S1";
-            queue_.push_front(std::move(e));
-            accept = true;
-        }
-    }
+    const bool accept = check == CrcCheck::Valid
+                            ? takeCrcLine(handshaking)
+                            : banner || (check == CrcCheck::None && takePlainLine(text, handshaking));
     if (!accept) {
         ++stats_.droppedReplies;
         emit consoleLine(false, QStringLiteral("<line with a bad CRC dropped: %1>").arg(q(escapeText(raw))));
@@ -820,6 +806,47 @@ void LineProtocol::onLine(std::string_view raw) {
         return;
     }
     onReply(r);
+}
+
+// A line with a valid CRC: always taken; it shows the firmware in CRC framing.
+bool LineProtocol::takeCrcLine(bool handshaking) {
+    plainOksInRow_ = 0;
+    if (handshaking)
+        fwStrong_ = true;
+    else if (!crcActive_ && crcLines_) {
+        crcActive_ = true; // the firmware is in CRC framing again (a renegotiation's ok was lost)
+        emit framingNote(QStringLiteral("CRC framing back: the firmware answers CRC-framed"));
+    }
+    return true;
+}
+
+// A line without a CRC (the banner aside): taken in plain framing, and while handshaking unless the
+// firmware is known to be in CRC framing; in CRC framing a run of plain oks renegotiates it.
+bool LineProtocol::takePlainLine(std::string_view text, bool handshaking) {
+    // A plain ok in full ADVANCED_OK form cannot be a CRC-framed line with a corrupted mark: its
+    // end would have to be the CRC's 5 bytes gone. It shows the firmware answering in plain framing.
+    const bool plainOk = isPlainAdvancedOk(text);
+    if (handshaking) {
+        if (plainOk)
+            fwStrong_ = false;
+        return plainOk || !fwStrong_;
+    }
+    if (!crcActive_)
+        return true;
+    if (!plainOk || ++plainOksInRow_ < 2)
+        return false;
+    // Every reply comes plain while this side expects CRC framing (an M1100 that one side
+    // took and the other did not): read plain replies, the lines stay CRC-framed (taken in
+    // either framing), and switch the firmware to CRC framing again.
+    plainOksInRow_ = 0;
+    crcActive_ = false;
+    ++stats_.framingResyncs;
+    emit framingNote(QStringLiteral("framing mismatch: the firmware answers in plain framing; switching it "
+                                    "to CRC framing again"));
+    Entry e;
+    e.command = DELTA_PROTOCOL_M_STRONG_FRAMING " S1";
+    queue_.push_front(std::move(e));
+    return true;
 }
 
 void LineProtocol::onReply(const Reply& r) {
@@ -889,10 +916,8 @@ void LineProtocol::onReply(const Reply& r) {
         return;
     }
     case Reply::Kind::Alarm:
-        emit alarm(q(r.code), q(r.text));
-        return;
     case Reply::Kind::Action:
-        emit action(q(r.code), q(r.text));
+        emitAlarmOrAction(r);
         return;
     case Reply::Kind::Start:
         return;

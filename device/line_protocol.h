@@ -199,8 +199,14 @@ private:
 
     void onData(const QByteArray& bytes);
     void onLine(std::string_view raw);
+    bool takeCrcLine(bool handshaking);
+    bool takePlainLine(std::string_view text, bool handshaking);
     void onReply(const Reply& r);
     void handshakeReply(const Reply& r, bool crcFramed);
+    void handshakeText(const Reply& r, bool crcFramed);
+    void handshakeOk(const Reply& r, bool crcFramed);
+    void capabilitiesOk(bool crcFramed, bool clean);
+    void emitAlarmOrAction(const Reply& r);
     // Writes a handshake phase's line, numbered `number`, and arms its retry.
     void sendPhaseLine(long number, const std::string& command, bool leadingNewline);
     void takeCapability(FirmwareInfo& info, const QString& line);

@@ -1,0 +1,39 @@
+// JobWire: source lines to wire commands, with their path and time shares.
+#include "device/job_wire.h"
+
+#include "core/portable/protocol.h"
+#include "core/program/command_text.h"
+
+namespace delta::device {
+
+JobWire::JobWire(const RobotProfile& profile, const Eigen::Vector3d& startMm, const JobCheckModel& model,
+                 std::shared_ptr<const JobTime> plan)
+    : parse_(profile, startMm, model), plan_(std::move(plan)) {}
+
+std::vector<WireCommand> JobWire::line(const std::string& text, std::uint64_t lineNo) {
+    std::string command = jobCommand(text);
+    JobParse::LineCost cost = parse_.line(text, false);
+    std::vector<WireCommand> out;
+    if (command.empty())
+        return out;
+    std::vector<std::string> texts;
+    if (cost.arcCommands.empty())
+        texts.push_back(std::move(command));
+    else
+        texts.swap(cost.arcCommands);
+    const double parts = double(texts.size());
+    out.reserve(texts.size());
+    for (std::size_t k = 0; k < texts.size(); ++k) {
+        WireCommand c;
+        c.lastOfLine = k + 1 == texts.size();
+        c.pathMm = cost.pathMm / parts;
+        // Its planned time (the job's plan; 0: unknown), or for a homing the firmware's own limit.
+        c.runS = texts[k].rfind("G28", 0) == 0 ? portable::protocol::kHomingLimitMs / 1000.0
+                                               : (plan_ ? plan_->lineS(lineNo) / parts : 0);
+        c.text = std::move(texts[k]);
+        out.push_back(std::move(c));
+    }
+    return out;
+}
+
+} // namespace delta::device

@@ -1,0 +1,36 @@
+// JobWire: a job's source lines as the commands that go on the wire while it streams. Comments, N words and
+// checksums removed (jobCommand), an arc as the parser's chords (JobParse: the firmware has no G2/G3), each command
+// with its share of the line's path and the time the firmware may take over it (LineProtocol's bounds).
+#pragma once
+
+#include "core/program/job_check.h"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace delta::device {
+
+struct WireCommand {
+    std::string text;
+    double pathMm = 0;      // its share of the source line's path
+    double runS = 0;        // the time the firmware may take over it (0: unknown)
+    bool lastOfLine = true; // the last command of its source line
+};
+
+class JobWire {
+public:
+    // `plan`: the check's plan of the robot's time (null when the firmware's limits were not known).
+    JobWire(const RobotProfile& profile, const Eigen::Vector3d& startMm, const JobCheckModel& model,
+            std::shared_ptr<const JobTime> plan);
+    // The commands of source line `lineNo` (none for a blank or comment line). Every line passes through here in
+    // order: the parse keeps the job's modal state.
+    std::vector<WireCommand> line(const std::string& text, std::uint64_t lineNo);
+
+private:
+    JobParse parse_;
+    std::shared_ptr<const JobTime> plan_;
+};
+
+} // namespace delta::device
