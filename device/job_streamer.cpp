@@ -191,6 +191,17 @@ Result JobStreamer::beginStreaming(std::unique_ptr<JobSource> source, const Eige
     }
     source_ = std::move(source);
     jobWire_ = std::make_unique<JobWire>(session_->profile(), start, model_.checkModel(), check_.time);
+    resetRun();
+    connectSession();
+    state_ = State::Streaming;
+    armJob();
+    emit started(check_);
+    feed();
+    return Result::success();
+}
+
+// A new run's progress and counters, from the check.
+void JobStreamer::resetRun() {
     progress_ = JobProgress{};
     progress_.linesTotal = check_.sourceLines;
     progress_.commandsTotal = check_.commands;
@@ -211,6 +222,10 @@ Result JobStreamer::beginStreaming(std::unique_ptr<JobSource> source, const Eige
     endReported_ = false;
     endTimer_.stop();
     clock_.start();
+}
+
+// What the session reports while the job runs: alarms, link waits, the hold and resume, a disconnect.
+void JobStreamer::connectSession() {
     for (const auto& c : sessionConns_)
         disconnect(c);
     sessionConns_.clear();
@@ -243,7 +258,11 @@ Result JobStreamer::beginStreaming(std::unique_ptr<JobSource> source, const Eige
                  .arg(why)
                  .arg(progress_.linesDone));
     });
-    state_ = State::Streaming;
+}
+
+// The job's modes in the firmware (M1107 S1: halt on a refusal; M1108 S1: count the job's commands, which the
+// robot's progress reports number) and what a resume skips.
+void JobStreamer::armJob() {
     // Lines already sent after one the firmware refuses must not run: the firmware skips them
     // (M1107 S1) until the job ends (M1107 S0).
     haltArmed_ = session_->firmware().haltOnRefusal;
@@ -267,9 +286,6 @@ Result JobStreamer::beginStreaming(std::unique_ptr<JobSource> source, const Eige
     skip_ = skipCommands_;
     skipCommands_ = 0;
     skipped_ = 0;
-    emit started(check_);
-    feed();
-    return Result::success();
 }
 
 void JobStreamer::disarmHalt() {

@@ -126,6 +126,9 @@ private:
     Result canStart() const;
     JobModel sessionModel() const; // model_ with the session's machine motion
     Result beginStreaming(std::unique_ptr<JobSource> source, const Eigen::Vector3d& start);
+    void resetRun();
+    void connectSession();
+    void armJob();
     void feed();
     void onReplied(const CommandReply& reply);
     void finishedEpilogue(const CommandReply& reply);
