@@ -692,16 +692,11 @@ void Firmware::tickAutotune() {
     }
 }
 
-void Firmware::controlTick() {
-    ticks_ = ticks_ + 1;
-    if (ticksSincePoll_ < 0xFFFF)
-        ticksSincePoll_ = static_cast<uint16_t>(ticksSincePoll_ + 1);
-    if (ticksSincePoll_ > kWatchdogTicks)
-        raiseAlarm(Alarm::Watchdog, DELTA_FW_FLASH("main loop stalled"), -1, true);
-    if (estopRequest_) {
-        estopRequest_ = false;
-        raiseAlarm(Alarm::Estop, DELTA_FW_FLASH("emergency stop (M112)"), -1, false);
-    }
+// controlTick's pieces: inline, defined and called only here, so that the tick keeps the code and
+// cycles of one function (tools/mega-tick-cycles).
+// The tick's inputs: the counts (pos_, moved bits for the stall check, still ticks) and the
+// debounced switches (open for two consecutive ticks); the open switches (bit c: column c).
+inline uint8_t Firmware::tickInputs() {
     // The counts and switches in one HAL call (one critical section and one port read on the Mega).
     int32_t count[3];
     uint8_t rawOpen;
@@ -723,20 +718,11 @@ void Firmware::controlTick() {
     switchOpen_[1] = (open & 2) != 0;
     switchOpen_[2] = (open & 4) != 0;
     stillTicks_ = still ? static_cast<uint16_t>(stillTicks_ < 0xFFFF ? stillTicks_ + 1 : stillTicks_) : 0;
-    if (quickStopRequest_) {
-        quickStopRequest_ = false;
-        stopMotion();
-    }
-    if (feedRequest_ != 0)
-        feedRequest();
-    if (alarm_ != Alarm::None || !enabled_) {
-        for (uint8_t i = 0; i < 3; ++i)
-            duty_[i] = 0;
-        hal_.setMotorDuties(duty_);
-        settledTicks_ = 0;
-        return;
-    }
+    return open;
+}
 
+// The mode's step of the set points (a mode's entry first; a mode that ended publishes sp_).
+inline void Firmware::tickMode() {
     if (mode_ != tickMode_)
         enterMode();
     const Mode ran = mode_;
@@ -761,31 +747,30 @@ void Firmware::controlTick() {
     if (ran != Mode::Run && mode_ == Mode::Run)
         publishSetpoints(); // a mode ended: the main loop reads sp_ next (syncFromTick)
     tickMode_ = mode_;
-    if (hold_ == HoldStopping)
-        checkHeld();
-    if (alarm_ != Alarm::None)
-        return;
+}
 
-    // Safety: a switch outside homing (a runner going down off its switch in a jog is fine).
-    if (open != 0 && mode_ != Mode::Homing && (homed_ || mode_ == Mode::Jog)) {
-        for (uint8_t i = 0; i < 3; ++i) {
-            if (!switchOpen_[i])
-                continue;
-            if (mode_ == Mode::Jog && i == modeColumn_ && jogStep_ > 0)
-                continue;
-            raiseAlarm(Alarm::Limit, DELTA_FW_FLASH("limit switch open (hit, or broken wire)"), static_cast<int8_t>(i),
-                       true);
-            return;
-        }
+// Safety: an open switch outside homing (the tick asks only then; a runner going down off its
+// switch in a jog is fine) raises the LIMIT alarm; true when it did.
+inline bool Firmware::limitTripped() {
+    for (uint8_t i = 0; i < 3; ++i) {
+        if (!switchOpen_[i])
+            continue;
+        if (mode_ == Mode::Jog && i == modeColumn_ && jogStep_ > 0)
+            continue;
+        raiseAlarm(Alarm::Limit, DELTA_FW_FLASH("limit switch open (hit, or broken wire)"), static_cast<int8_t>(i),
+                   true);
+        return true;
     }
+    return false;
+}
+
+inline bool Firmware::tickPid(int16_t duty[3], int32_t toleranceQ4, bool& within) {
     // PID per column; its error (1/16 count) also feeds the following-error and tolerance checks,
     // in integers (the AVR has no FPU).
     const Mode mode = mode_;
     const bool relay = mode == Mode::Autotune;
-    const int32_t toleranceQ4 = toleranceQ4_;
     const int32_t followingQ4 = followingQ4_;
-    bool within = true;
-    int16_t duty[3];
+    within = true;
     // The column the relay drives or the capture steps (0xFF: none), one compare a column.
     const uint8_t special = relay || mode == Mode::Capture ? modeColumn_ : 0xFF;
     // In position at a standstill: Run mode with the set points standing (at rest, a dwell, a feed
@@ -813,11 +798,74 @@ void Firmware::controlTick() {
             raiseAlarm(Alarm::Following,
                        DELTA_FW_FLASH("following error over the limit (stalled motor or dead encoder)"),
                        static_cast<int8_t>(i), true);
-            return;
+            return false;
         }
         if (magnitude > toleranceQ4)
             within = false;
     }
+    return true;
+}
+
+// A step capture's sample every R ticks, and the step back once the samples are taken.
+inline void Firmware::tickCaptureSample() {
+    const uint8_t c = modeColumn_;
+    if (captureTick_ == 0)
+        captureStartUs_ = hal_.micros(); // t = 0: the first tick that acts on the step
+    if (captureTick_ % captureDecimation_ == 0 && captureCount_ < captureTarget_) {
+        Sample& s = capture_[captureCount_++];
+        s.tUs = hal_.micros() - captureStartUs_;
+        s.setpoint = (spQ_[c] + Pid::kSetpointOne / 2) >> 12;
+        s.position = pos_[c];
+        s.output = duty_[c];
+    }
+    ++captureTick_;
+    if (captureCount_ >= captureTarget_) {
+        captureReturning_ = true;
+        spQ_[c] = captureBaseQ_; // step back (not sampled); done once settled again
+        settledTicks_ = 0;
+        stillTicks_ = 0;
+    }
+}
+
+void Firmware::controlTick() {
+    ticks_ = ticks_ + 1;
+    if (ticksSincePoll_ < 0xFFFF)
+        ticksSincePoll_ = static_cast<uint16_t>(ticksSincePoll_ + 1);
+    if (ticksSincePoll_ > kWatchdogTicks)
+        raiseAlarm(Alarm::Watchdog, DELTA_FW_FLASH("main loop stalled"), -1, true);
+    if (estopRequest_) {
+        estopRequest_ = false;
+        raiseAlarm(Alarm::Estop, DELTA_FW_FLASH("emergency stop (M112)"), -1, false);
+    }
+    const uint8_t open = tickInputs();
+    if (quickStopRequest_) {
+        quickStopRequest_ = false;
+        stopMotion();
+    }
+    if (feedRequest_ != 0)
+        feedRequest();
+    if (alarm_ != Alarm::None || !enabled_) {
+        for (uint8_t i = 0; i < 3; ++i)
+            duty_[i] = 0;
+        hal_.setMotorDuties(duty_);
+        settledTicks_ = 0;
+        return;
+    }
+
+    tickMode();
+    if (hold_ == HoldStopping)
+        checkHeld();
+    if (alarm_ != Alarm::None)
+        return;
+
+    if (open != 0 && mode_ != Mode::Homing && (homed_ || mode_ == Mode::Jog) && limitTripped())
+        return;
+    const Mode mode = mode_;
+    const int32_t toleranceQ4 = toleranceQ4_;
+    bool within = true;
+    int16_t duty[3];
+    if (!tickPid(duty, toleranceQ4, within))
+        return;
     if (__builtin_expect(mode == Mode::Run && ((!moving_ && phase_ == 0) || hold_ == HoldHeld), 0))
         holdInPosition(duty, toleranceQ4); // a standstill (above)
     for (uint8_t i = 0; i < 3; ++i)
@@ -832,25 +880,8 @@ void Firmware::controlTick() {
     }
     settledTicks_ = within ? static_cast<uint16_t>(settledTicks_ < 0xFFFF ? settledTicks_ + 1 : settledTicks_) : 0;
 
-    if (mode_ == Mode::Capture && !captureReturning_) {
-        const uint8_t c = modeColumn_;
-        if (captureTick_ == 0)
-            captureStartUs_ = hal_.micros(); // t = 0: the first tick that acts on the step
-        if (captureTick_ % captureDecimation_ == 0 && captureCount_ < captureTarget_) {
-            Sample& s = capture_[captureCount_++];
-            s.tUs = hal_.micros() - captureStartUs_;
-            s.setpoint = (spQ_[c] + Pid::kSetpointOne / 2) >> 12;
-            s.position = pos_[c];
-            s.output = duty_[c];
-        }
-        ++captureTick_;
-        if (captureCount_ >= captureTarget_) {
-            captureReturning_ = true;
-            spQ_[c] = captureBaseQ_; // step back (not sampled); done once settled again
-            settledTicks_ = 0;
-            stillTicks_ = 0;
-        }
-    }
+    if (mode_ == Mode::Capture && !captureReturning_)
+        tickCaptureSample();
 }
 
 // At a standstill (controlTick, after the PID): a runner in position gets duty 0 and its PID rests;

@@ -41,8 +41,10 @@ constexpr const char* kFirmwareVersion = "0.1.0";
 
 #if defined(__GNUC__)
 #define DELTA_FW_NOINLINE __attribute__((noinline))
+#define DELTA_FW_ALWAYS_INLINE __attribute__((always_inline))
 #else
 #define DELTA_FW_NOINLINE
+#define DELTA_FW_ALWAYS_INLINE
 #endif
 
 using portable::protocol::Alarm;
@@ -196,6 +198,12 @@ private:
     // text: a DELTA_FW_FLASH text (flash_text.h); column -1: none.
     void raiseAlarm(Alarm a, const FlashText* text, int8_t column, bool markFlush);
     void stopMotion();
+    // controlTick's pieces, folded into it (the tick keeps the code of one function)
+    DELTA_FW_ALWAYS_INLINE inline uint8_t tickInputs();
+    DELTA_FW_ALWAYS_INLINE inline void tickMode();
+    DELTA_FW_ALWAYS_INLINE inline bool limitTripped();
+    DELTA_FW_ALWAYS_INLINE inline bool tickPid(int16_t duty[3], int32_t toleranceQ4, bool& within);
+    DELTA_FW_ALWAYS_INLINE inline void tickCaptureSample();
     void tickRun();
     // tickRun's pieces that do not run every tick, out of line (the per-tick path stays short).
     DELTA_FW_NOINLINE void tickRunEveryTick();
