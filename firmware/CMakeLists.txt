@@ -8,6 +8,7 @@ add_library(delta_firmware_core STATIC
   core/line_framer.cpp
   core/output.cpp
   core/pid.cpp
+  core/pid_avr.cpp
   core/planner.cpp
   core/safety.cpp
   core/settings.cpp

@@ -16,6 +16,13 @@
 
 #include <stdint.h>
 
+// Pid::update in AVR assembly (pid_avr.cpp) on the AVR, unless DELTA_PID_C_UPDATE asks for the C.
+#if defined(__AVR__) && !defined(DELTA_PID_C_UPDATE)
+#define DELTA_PID_ASM 1
+#else
+#define DELTA_PID_ASM 0
+#endif
+
 namespace delta {
 namespace fw {
 
