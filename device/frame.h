@@ -3,6 +3,7 @@
 // Pure functions on bytes (no Qt, no state) so that the framing is tested on its own.
 #pragma once
 
+#include "core/portable/protocol.h"
 #include "core/program/command_text.h"
 
 #include <cstdint>
@@ -12,8 +13,9 @@
 
 namespace delta::device {
 
-// Lines are at most this long on the wire, framing and '\n' included (docs/protocol.md, Link).
-inline constexpr std::size_t kMaxWireLineBytes = 96;
+// Lines the host sends are at most this long, framing and '\n' included (docs/protocol.md, Link): the
+// firmware's limit without the '\n' (portable::protocol::kMaxLineBytes), so the host stays a byte under it.
+inline constexpr std::size_t kMaxWireLineBytes = std::size_t(portable::protocol::kMaxLineBytes);
 // The longest command text that still fits: "N<8 digits> " + text + "^XXXX\n" (or "*255\n").
 inline constexpr std::size_t kMaxCommandBytes = kMaxWireLineBytes - 16;
 

@@ -3,7 +3,7 @@
 //
 // Header-only, C++14 (Debian's avr-gcc 5.4), no heap. The firmware refuses by these rules
 // (firmware/core/commands.cpp, with the texts below after "Error:"), and the host's job check
-// (device/job_streamer.cpp, validateJob) applies them to every line of a job before anything is
+// (core/program/job_check.cpp, checkJob) applies them to every line of a job before anything is
 // sent, so a job the check passes is not refused by the firmware for its words (docs/protocol.md,
 // Commands). What depends on the machine (homed, reach, motors on) is checked where it is known.
 #pragma once

@@ -1,6 +1,7 @@
 // deltasim over a real pseudo-terminal: banner, M115, home + move + M114, --baud pacing, exec log, host reopening the
 // port, --link, clean exit.
 #include "core/portable/delta_kinematics.h"
+#include "core/portable/protocol.h"
 
 #include <QtTest>
 
@@ -216,10 +217,11 @@ void TstDeltasim::baudPacesTheReplies() {
     const double measured = std::chrono::duration<double>(times.back() - times[first]).count();
     const double wire = (bytes - 1) * 10.0 / 4800.0;
     qInfo("%zu bytes in %.1f ms at 4800 baud; wire time %.1f ms", bytes, measured * 1e3, wire * 1e3);
-    // Never faster than the wire (0.9: an 8-bit byte time would be 0.8); slower only when the
-    // machine starves deltasim of CPU (simulated time then lags; exactness is checked in
-    // simulated time by tst_deltasim_robot).
-    QVERIFY2(measured > 0.9 * wire - 0.02 && measured < 1.5 * wire + 0.1,
+    // Never faster than the wire (0.9: an 8-bit byte time would be 0.8). Slower only when the
+    // machine starves deltasim of CPU (simulated time then lags), so the upper bound is loose: it
+    // catches replies that are not paced by this baud at all (exactness is checked in simulated
+    // time by tst_deltasim_robot; a wall-time bound would fail on a loaded machine).
+    QVERIFY2(measured > 0.9 * wire - 0.02 && measured < 4.0 * wire + 1.0,
              qPrintable(QString("%1 s measured, %2 s wire").arg(measured).arg(wire)));
     stop(sim);
 }
@@ -397,8 +399,11 @@ void TstDeltasim::floodIsHeldBackNotStored() {
     // 2 s of wire time plus the adapter's 4 KiB plus what the kernel's pty buffer holds.
     QVERIFY2(written < 2 * 11520 + 4096 + 256 * 1024, qPrintable(QString::number(written)));
     QVERIFY2(peak - before < 4096, qPrintable(QString::number(peak)));
-    // The host drops what it still had queued, ends the noisy line, asks: answered.
+    // The host drops what it still had queued, ends any feed hold the noise's 0x81 bytes left (the
+    // firmware takes real-time bytes anywhere, noise too), ends the noisy line, asks: answered.
     tcflush(port.fd(), TCOFLUSH);
+    const char resume = char(delta::portable::protocol::kResumeByte);
+    QCOMPARE(::write(port.fd(), &resume, 1), ssize_t(1));
     port.send("");
     port.send("M115");
     const std::string caps = port.readUntil("Cap:RX_BUFFER:", 20000);
