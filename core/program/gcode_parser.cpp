@@ -261,6 +261,7 @@ void GcodeParser::finish() {
 
 void GcodeParser::parseLine(const char* begin, const char* end) {
     ++lineNo_;
+    lastLineArc_ = false;
     if (ended_)
         return;
     if (static_cast<std::size_t>(end - begin) > opt_.maxLineLength) {
@@ -482,6 +483,7 @@ void GcodeParser::execute(Block& b) {
         return run<&GcodeParser::runLinear>(b, kAxes | bit('F'));
     case g(2):
     case g(3):
+        lastLineArc_ = true;
         return run<&GcodeParser::runArc>(b, kArc);
     case g(4):
         return run<&GcodeParser::runDwell>(b, bit('P') | bit('S'));

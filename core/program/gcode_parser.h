@@ -59,6 +59,11 @@ public:
     std::size_t errorCount() const { return errorCount_; }
     bool ok() const { return errorCount_ == 0; }
     std::uint32_t linesRead() const { return lineNo_; }
+    // Whether the last line parsed was an arc: a G2/G3 given, or coordinates while G2/G3 is the modal motion (also
+    // when the arc then failed: the line was one all the same).
+    bool lastLineArc() const { return lastLineArc_; }
+    // The modal distance mode: G91 (true) or G90.
+    bool relative() const { return relative_; }
 
 private:
     struct Block; // one line's words, comments and line number
@@ -115,6 +120,7 @@ private:
     std::string carry_;
     bool carryTooLong_ = false;
     std::uint32_t lineNo_ = 0;
+    bool lastLineArc_ = false;
 
     // Modal state.
     Eigen::Vector3d pos_;             // current position, robot frame [mm]

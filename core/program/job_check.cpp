@@ -166,51 +166,14 @@ JobParse::JobParse(const RobotProfile& profile, const Eigen::Vector3d& startMm, 
         time_ = std::make_shared<JobTime>(*model.motion, startMm, home_);
 }
 
-// A G2/G3 word, or axis words while G2/G3 is the modal motion: an arc.
-bool JobParse::scanArc(const std::string& c, Modes& modes) {
-    bool axis = false, motionWord = false;
-    for (std::size_t i = 0; i < c.size(); ++i) {
-        const char letter = char(std::toupper(static_cast<unsigned char>(c[i])));
-        if (letter < 'A' || letter > 'Z')
-            continue;
-        std::size_t j = i + 1;
-        while (j < c.size() && c[j] == ' ')
-            ++j;
-        if (letter == 'G') {
-            int code = 0;
-            bool digits = false;
-            while (j < c.size() && std::isdigit(static_cast<unsigned char>(c[j]))) {
-                code = code * 10 + (c[j] - '0');
-                digits = true;
-                ++j;
-            }
-            const bool fraction = j < c.size() && c[j] == '.';
-            if (digits && !fraction) {
-                if (code <= 3) {
-                    modes.motion = code;
-                    motionWord = true;
-                } else if (code == 90) {
-                    modes.relative = false;
-                } else if (code == 91) {
-                    modes.relative = true;
-                }
-            }
-        } else if (letter == 'X' || letter == 'Y' || letter == 'Z' || letter == 'I' || letter == 'J' || letter == 'R') {
-            axis = true;
-        }
-        i = j - 1;
-    }
-    return (modes.motion == 2 || modes.motion == 3) && (motionWord || axis);
-}
-
 JobParse::LineCost JobParse::line(std::string_view text, bool check) {
     LineCost cost;
     const std::string command = jobCommand(text);
-    const bool arc = scanArc(command, modes_);
     const Eigen::Vector3d arcStart = pos_;
     const std::size_t errorsBefore = parser_.errorCount();
     parser_.feed(text);
     parser_.feed("\n");
+    const bool arc = parser_.lastLineArc(); // the parser's modal motion decides, as it does for the geometry
     if (check && parser_.errorCount() > errorsBefore && !parser_.errors().empty() &&
         parser_.errors().size() > storedErrors_) {
         const GcodeError& e = parser_.errors().back();
@@ -299,7 +262,7 @@ std::vector<std::string> JobParse::chords(const Eigen::Vector3d& start) const {
             c += " F" + formatNumber(s.feedMmPerS * 60, 4);
         out.push_back(std::move(c));
     }
-    if (!modes_.relative)
+    if (!parser_.relative()) // the program's mode after the arc's line
         out.emplace_back("G90");
     return out;
 }

@@ -116,13 +116,6 @@ public:
     const std::shared_ptr<JobTime>& time() const { return time_; }
 
 private:
-    // The modal state a wire command leaves (G90/G91, the motion G0..G3), for the arcs: only what the firmware
-    // lacks needs tracking here; the parser does the geometry.
-    struct Modes {
-        bool relative = false;
-        int motion = -1;
-    };
-    static bool scanArc(const std::string& command, Modes& modes);
     void costSteps(LineCost& cost, bool check);
     std::string workspaceProblem(const Eigen::Vector3d& target) const;
     std::vector<std::string> chords(const Eigen::Vector3d& start) const;
@@ -132,7 +125,6 @@ private:
     Program steps_;
     Eigen::Vector3d pos_, home_;
     std::size_t storedErrors_ = 0;
-    Modes modes_;
     std::shared_ptr<JobTime> time_; // the check's: the firmware's planner over the job
 };
 

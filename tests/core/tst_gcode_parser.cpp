@@ -59,6 +59,7 @@ private slots:
     void arcsWithinTolerance_data();
     void arcsWithinTolerance();
     void arcByRadius();
+    void lastLineArcAndMode();
     void errors_data();
     void errors();
     void errorLimit();
@@ -335,6 +336,36 @@ void TstGcodeParser::arcsWithinTolerance() {
     const double n = static_cast<double>(m.size() - 1);
     const double sagittaFewer = radius * (1 - std::cos(std::abs(sweepRad) / (n - 1) / 2));
     QVERIFY(n == 1 || sagittaFewer > tolerance || std::abs(sweepRad) / n > std::numbers::pi / 2 - 1e-9);
+}
+
+// What the job check asks the parser after each line (core/program/job_check): was it an arc, and is the modal mode
+// G91 now.
+void TstGcodeParser::lastLineArcAndMode() {
+    GcodeParser parser(testOptions());
+    struct Case {
+        const char* line;
+        bool arc, relative;
+    };
+    const Case cases[] = {
+        {"G1 X10 Y0 Z0 F600", false, false},
+        {"G2 X0 Y10 I-10 J0", true, false}, // given
+        {"X-10 Y0 I0 J-10", true, false},   // modal G2 with coordinates
+        {"F300", false, false},
+        {"; a comment", false, false},
+        {"G3 F600", true, false}, // a G3 without geometry
+        {"G91", false, true},
+        {"G3 X1 Y1 R5", true, true}, // relative, and still
+        {"G90 G1 X0 Y0", false, false},
+        {"G2 X1..2", false, false},   // a line that does not scan
+        {"G2 X5 Y0 P1", true, false}, // an arc refused for its words
+        {"G91 G2 X10", true, false},  // a failed arc leaves the mode as it was
+    };
+    for (const Case& c : cases) {
+        parser.feed(c.line);
+        parser.feed("\n");
+        QVERIFY2(parser.lastLineArc() == c.arc, c.line);
+        QVERIFY2(parser.relative() == c.relative, c.line);
+    }
 }
 
 void TstGcodeParser::arcByRadius() {

@@ -142,6 +142,23 @@ private slots:
         QCOMPARE(c.commands, std::uint64_t(2 + arc.arcCommands.size()));
     }
 
+    void homingAfterAnArcIsNoArc() {
+        // The parser says which line was an arc: a G28 with axis words while G2 is the modal motion is a homing, and
+        // goes on the wire as itself (a scanner of its own beside the parser took the X for an arc's and sent an
+        // empty G91 ... G90 instead).
+        const RobotProfile profile = RobotProfile::thesisPrototype();
+        JobParse parse(profile, homePositionMm(profile), JobCheckModel{});
+        QVERIFY(parse.line("G1 X20 Y0 Z250 F600", true).problem.empty());
+        QVERIFY(!parse.line("G2 X10 Y0 I-5 J0", true).arcCommands.empty());
+        const JobParse::LineCost home = parse.line("G28 X0", true);
+        QVERIFY2(home.problem.empty(), home.problem.c_str());
+        QVERIFY(home.arcCommands.empty());
+        const JobCheckResult c = check("G90\nG1 X20 Y0 Z250 F600\nG2 X10 Y0 I-5 J0\nG28 X0\n");
+        QVERIFY2(c.ok(), c.text().c_str());
+        const JobCheckResult arcOnly = check("G90\nG1 X20 Y0 Z250 F600\nG2 X10 Y0 I-5 J0\n");
+        QCOMPARE(c.commands, arcOnly.commands + 1); // the G28 once
+    }
+
     void wireCommandsLoseCommentsNumbersAndChecksums() {
         QCOMPARE(text(jobCommand("N12 G1 X1 Y2*45 ; to the left")), QStringLiteral("G1 X1 Y2"));
         QCOMPARE(text(jobCommand("  (a note) M400  ")), QStringLiteral("M400"));
