@@ -1,15 +1,15 @@
-// JobResumeStore: the per-job resume record as a small JSON file, written atomically.
+// JobResumeStore: the per-job resume record as a small JSON file (its fields read and written by
+// core/program/job_resume_record), written atomically.
 #include "device/job_resume.h"
+
+#include "core/program/job_resume_record.h"
 
 #include <QCryptographicHash>
 #include <QDir>
 #include <QFile>
-#include <QJsonDocument>
-#include <QJsonObject>
 #include <QRandomGenerator>
 #include <QSaveFile>
-
-#include <algorithm>
+#include <QStringList>
 
 namespace delta::device {
 
@@ -41,6 +41,36 @@ QString JobResumeStore::pathFor(const QByteArray& sha256Hex) const {
     return dir_ + QLatin1Char('/') + QString::fromLatin1(sha256Hex) + QStringLiteral(".json");
 }
 
+namespace {
+
+JobResumeRecord fromFields(const JobResumeFields& f) {
+    JobResumeRecord r;
+    r.file = QString::fromStdString(f.file);
+    r.sha256 = QByteArray::fromStdString(f.sha256);
+    r.tag = f.tag;
+    r.commandsBefore = f.commandsBefore;
+    r.commandsTotal = f.commandsTotal;
+    r.firmware = QString::fromStdString(f.firmware);
+    r.previousTag = f.previousTag;
+    r.previousCommandsBefore = f.previousCommandsBefore;
+    return r;
+}
+
+JobResumeFields toFields(const JobResumeRecord& r) {
+    JobResumeFields f;
+    f.file = r.file.toStdString();
+    f.sha256 = r.sha256.toStdString();
+    f.tag = r.tag;
+    f.commandsBefore = r.commandsBefore;
+    f.commandsTotal = r.commandsTotal;
+    f.firmware = r.firmware.toStdString();
+    f.previousTag = r.previousTag;
+    f.previousCommandsBefore = r.previousCommandsBefore;
+    return f;
+}
+
+} // namespace
+
 std::optional<JobResumeRecord> JobResumeStore::load(const QByteArray& sha256Hex, QString* error) const {
     QFile f(pathFor(sha256Hex));
     if (!f.exists())
@@ -50,28 +80,18 @@ std::optional<JobResumeRecord> JobResumeStore::load(const QByteArray& sha256Hex,
             *error = QStringLiteral("%1: cannot open: %2").arg(f.fileName(), f.errorString());
         return std::nullopt;
     }
-    QJsonParseError pe;
-    const QJsonObject o = QJsonDocument::fromJson(f.readAll(), &pe).object();
-    JobResumeRecord r;
-    r.file = o.value(QLatin1String("file")).toString();
-    r.sha256 = o.value(QLatin1String("sha256")).toString().toLatin1();
-    const double tag = o.value(QLatin1String("tag")).toDouble(-1);
-    r.commandsBefore = quint64(o.value(QLatin1String("commandsBefore")).toDouble(-1));
-    r.commandsTotal = quint64(o.value(QLatin1String("commandsTotal")).toDouble(-1));
-    r.firmware = o.value(QLatin1String("firmware")).toString();
-    r.previousTag = quint16(std::clamp(o.value(QLatin1String("previousTag")).toInt(0), 0, 65535));
-    r.previousCommandsBefore = quint64(std::max(0.0, o.value(QLatin1String("previousCommandsBefore")).toDouble(0)));
-    if (pe.error != QJsonParseError::NoError || r.sha256 != sha256Hex || !(tag >= 1 && tag <= 65535) ||
-        o.value(QLatin1String("commandsBefore")).toDouble(-1) < 0) {
-        if (error)
-            *error = QStringLiteral("%1: not a valid resume record (%2)")
-                         .arg(f.fileName(), pe.error != QJsonParseError::NoError
-                                                ? pe.errorString()
-                                                : QStringLiteral("fields missing or wrong"));
+    const JobResumeRead read =
+        readJobResumeRecord(f.readAll().toStdString(), f.fileName().toStdString(), sha256Hex.toStdString());
+    if (!read.fields) {
+        if (error) {
+            QStringList problems;
+            for (const Error& e : read.errors)
+                problems << QString::fromStdString(e.toString());
+            *error = problems.join(QStringLiteral("; ")) + QStringLiteral(" (not a valid resume record)");
+        }
         return std::nullopt;
     }
-    r.tag = quint16(tag);
-    return r;
+    return fromFields(*read.fields);
 }
 
 Result JobResumeStore::save(const JobResumeRecord& r) const {
@@ -80,15 +100,7 @@ Result JobResumeStore::save(const JobResumeRecord& r) const {
     QSaveFile f(pathFor(r.sha256));
     if (!f.open(QIODevice::WriteOnly))
         return Result::failure(QStringLiteral("%1: cannot write: %2").arg(f.fileName(), f.errorString()));
-    const QJsonObject o{{"file", r.file},
-                        {"sha256", QString::fromLatin1(r.sha256)},
-                        {"tag", int(r.tag)},
-                        {"commandsBefore", double(r.commandsBefore)},
-                        {"commandsTotal", double(r.commandsTotal)},
-                        {"firmware", r.firmware},
-                        {"previousTag", int(r.previousTag)},
-                        {"previousCommandsBefore", double(r.previousCommandsBefore)}};
-    f.write(QJsonDocument(o).toJson());
+    f.write(QByteArray::fromStdString(jobResumeRecordText(toFields(r))));
     if (!f.commit())
         return Result::failure(QStringLiteral("%1: cannot write: %2").arg(f.fileName(), f.errorString()));
     return Result::success();

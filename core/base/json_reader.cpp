@@ -75,6 +75,19 @@ bool Reader::integer(const nlohmann::json& obj, const char* key, const std::stri
     return true;
 }
 
+bool Reader::count(const nlohmann::json& obj, const char* key, const std::string& path, std::uint64_t& out,
+                   bool required) {
+    const nlohmann::json* v = find(obj, key, path, required);
+    if (!v)
+        return false;
+    if (!v->is_number_unsigned()) {
+        error(join(path, key), "must be a whole number >= 0, got " + (v->is_number() ? v->dump() : typeName(*v)));
+        return false;
+    }
+    out = v->get<std::uint64_t>();
+    return true;
+}
+
 bool Reader::boolean(const nlohmann::json& obj, const char* key, const std::string& path, bool& out, bool required) {
     const nlohmann::json* v = find(obj, key, path, required);
     if (!v)

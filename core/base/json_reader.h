@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <initializer_list>
 #include <string>
 #include <vector>
@@ -38,6 +39,8 @@ public:
     // another type; `out` is written only on success.
     bool number(const nlohmann::json& obj, const char* key, const std::string& path, double& out, bool required);
     bool integer(const nlohmann::json& obj, const char* key, const std::string& path, int& out, bool required);
+    // A count: a whole number >= 0 (up to 2^64 - 1).
+    bool count(const nlohmann::json& obj, const char* key, const std::string& path, std::uint64_t& out, bool required);
     bool boolean(const nlohmann::json& obj, const char* key, const std::string& path, bool& out, bool required = false);
     bool string(const nlohmann::json& obj, const char* key, const std::string& path, std::string& out, bool required);
     // An object-valued key: its value, or null (with an error when missing or not an object;

@@ -5,6 +5,7 @@ target_sources(delta_core PRIVATE
   gcode_writer.cpp
   job_time.cpp
   job_check.cpp
+  job_resume_record.cpp
   command_text.cpp
   sketch.cpp
   travel_order.cpp
