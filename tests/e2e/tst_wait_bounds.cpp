@@ -20,6 +20,7 @@
 #include <QTest>
 
 #include <cmath>
+#include <memory>
 #include <optional>
 
 namespace {
@@ -33,6 +34,23 @@ QStringList jobLinesOf(const QStringList& executed) {
             out << l;
     return out;
 }
+
+// deltasim behind a fault proxy (the link deltactl opens), with a folder for the job and deltactl's state.
+// Declared in this order, the proxy closes before the folder goes and deltasim stops last.
+struct ProxiedSim {
+    DeltasimProcess sim;
+    QTemporaryDir dir;
+    std::unique_ptr<PtyFaultProxy> proxy;
+    QString link;
+
+    bool start(quint32 seed, QString* error) {
+        if (!sim.start({}, error))
+            return false;
+        link = dir.filePath(QStringLiteral("deltasim-proxy"));
+        proxy = std::make_unique<PtyFaultProxy>(sim.ptyPath(), link, seed);
+        return proxy->start(error);
+    }
+};
 
 // deltactl jog of runner 0 by -10 mm at 1 mm/s on `sim`.
 QStringList jogRunner0(const DeltasimProcess& sim) {
@@ -55,27 +73,23 @@ private slots:
         // commands in flight and the moves planned may take (6 x 2.5 s and twice their planned
         // time: short moves, at most 64 x 6 ms), checked every second, stop the robot and end
         // (exit 1): bound 15 + 1 + 1 + 3 (restore) + 20 (load) s.
-        DeltasimProcess sim;
+        ProxiedSim p;
         QString error;
-        QVERIFY2(sim.start({}, &error), qPrintable(error));
-        QTemporaryDir dir;
-        const QString link = dir.filePath(QStringLiteral("deltasim-proxy"));
-        PtyFaultProxy proxy(sim.ptyPath(), link, 3);
-        QVERIFY2(proxy.start(&error), qPrintable(error));
+        QVERIFY2(p.start(3, &error), qPrintable(error));
         const QStringList job = circleJob(2999);
-        const QString path = dir.filePath(QStringLiteral("job.gcode"));
+        const QString path = p.dir.filePath(QStringLiteral("job.gcode"));
         {
             QFile f(path);
             QVERIFY(f.open(QIODevice::WriteOnly));
             f.write(job.join(QLatin1Char('\n')).toLatin1() + "\n");
         }
-        DeltactlProcess run(dir.filePath(QStringLiteral("state")));
-        run.start({QStringLiteral("run"), path, QStringLiteral("--port"), link});
+        DeltactlProcess run(p.dir.filePath(QStringLiteral("state")));
+        run.start({QStringLiteral("run"), path, QStringLiteral("--port"), p.link});
         QVERIFY(run.process.waitForStarted(5000));
-        QTRY_VERIFY_WITH_TIMEOUT(jobLinesOf(sim.executedLines()).size() >= 300, 120000);
+        QTRY_VERIFY_WITH_TIMEOUT(jobLinesOf(p.sim.executedLines()).size() >= 300, 120000);
         QElapsedTimer held;
         held.start();
-        proxy.inject(QByteArray(1, char(delta::portable::protocol::kFeedHoldByte)));
+        p.proxy->inject(QByteArray(1, char(delta::portable::protocol::kFeedHoldByte)));
         const bool ended = run.finish(15000 + 1000 + 1000 + 3000 + 20000);
         const double endedS = held.elapsed() / 1000.0;
         const QString out = run.output();
@@ -92,10 +106,10 @@ private slots:
         // Not before the bound: at least the reply timeouts passed since the hold.
         QVERIFY2(endedS >= 15.0, qPrintable(QStringLiteral("ended after %1 s: %2").arg(endedS).arg(out)));
         // Stopped: nothing of the job runs any more.
-        const qsizetype ran = jobLinesOf(sim.executedLines()).size();
+        const qsizetype ran = jobLinesOf(p.sim.executedLines()).size();
         QVERIFY(ran < job.size());
         QTest::qWait(1500);
-        QCOMPARE(jobLinesOf(sim.executedLines()).size(), ran);
+        QCOMPARE(jobLinesOf(p.sim.executedLines()).size(), ran);
         qInfo("held after %lld job lines; deltactl ended %.1f s after (exit 1): %s", qlonglong(ran), endedS,
               qPrintable(out.trimmed().section(QLatin1Char('\n'), -1)));
 #endif
@@ -155,24 +169,20 @@ private slots:
         // them drops every byte): the samples never come. deltactl must end at the bound (exit 1)
         // naming the capture, before the link's own 15 s without a readable line, send the stop and
         // say that the robot did not confirm it; no file. Homing first in real time (M1101 needs it).
-        DeltasimProcess sim;
+        ProxiedSim p;
         QString error;
-        QVERIFY2(sim.start({}, &error), qPrintable(error));
-        QTemporaryDir dir;
-        const QString link = dir.filePath(QStringLiteral("deltasim-proxy"));
-        PtyFaultProxy proxy(sim.ptyPath(), link, 5);
-        QVERIFY2(proxy.start(&error), qPrintable(error));
-        DeltactlProcess home(dir.filePath(QStringLiteral("state")));
-        home.start({QStringLiteral("home"), QStringLiteral("--port"), link});
+        QVERIFY2(p.start(5, &error), qPrintable(error));
+        DeltactlProcess home(p.dir.filePath(QStringLiteral("state")));
+        home.start({QStringLiteral("home"), QStringLiteral("--port"), p.link});
         QVERIFY2(home.finish(150000) && home.process.exitCode() == 0, qPrintable(home.output()));
-        const QString csv = dir.filePath(QStringLiteral("step.csv"));
-        DeltactlProcess step(dir.filePath(QStringLiteral("state")));
+        const QString csv = p.dir.filePath(QStringLiteral("step.csv"));
+        DeltactlProcess step(p.dir.filePath(QStringLiteral("state")));
         QElapsedTimer t;
         t.start();
         step.start({QStringLiteral("pid"), QStringLiteral("step"), QStringLiteral("0"), QStringLiteral("200"),
-                    QStringLiteral("500"), QStringLiteral("--out"), csv, QStringLiteral("--port"), link});
-        QTRY_VERIFY_WITH_TIMEOUT(sim.executedLines().contains(QStringLiteral("M1101 C0 S200 T500 R1")), 20000);
-        proxy.silence(60000);
+                    QStringLiteral("500"), QStringLiteral("--out"), csv, QStringLiteral("--port"), p.link});
+        QTRY_VERIFY_WITH_TIMEOUT(p.sim.executedLines().contains(QStringLiteral("M1101 C0 S200 T500 R1")), 20000);
+        p.proxy->silence(60000);
         const bool ended = step.finish(12200 + 30000);
         const double s = t.elapsed() / 1000.0;
         const QString out = step.output();
