@@ -2,6 +2,7 @@
 # interface, and the board builds. The core includes only core/portable and its own code.
 
 add_library(delta_firmware_core STATIC
+  core/autotune.cpp
   core/commands.cpp
   core/firmware.cpp
   core/fixed_ik.cpp

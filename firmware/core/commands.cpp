@@ -464,18 +464,8 @@ inline Firmware::Exec Firmware::autotune(const Words& w) {
     {
         Critical cs(hal_);
         modeColumn_ = c;
-        tuneRelay_ = s;
-        tuneHysteresis_ = h;
-        tuneCyclesWanted_ = static_cast<uint8_t>(n);
-        tuneCycles_ = 0;
-        tuneCenter_ = sp_[c];
-        tuneHigh_ = true;
-        tuneLastRise_ = 0;
-        tuneMax_ = tuneMin_ = pos_[c];
-        tuneAmplitudeSum_ = tunePeriodSum_ = 0;
-        tuneStartTick_ = ticks_;
-        tuneSampleTicks_ = static_cast<uint16_t>(msToTicks(static_cast<uint32_t>(r)));
-        nextTuneSampleTick_ = ticks_;
+        tune_.start(s, h, static_cast<uint8_t>(n), sp_[c], pos_[c], ticks_,
+                    static_cast<uint16_t>(msToTicks(static_cast<uint32_t>(r))));
         startMode(Mode::Autotune);
     }
     applyTune_ = w.get('U', 0) != 0.0f;

@@ -233,7 +233,7 @@ void Firmware::stopMotion() {
     if (mode_ == Mode::Capture)
         setSetpoint(modeColumn_, captureBase_);
     if (mode_ == Mode::Autotune)
-        setSetpoint(modeColumn_, tuneCenter_);
+        setSetpoint(modeColumn_, tune_.center());
     if (mode_ != Mode::Run) {
         failText_ = "stopped";
         modeFailed_ = true;
@@ -647,49 +647,22 @@ void Firmware::tickCapture() {
 }
 
 void Firmware::tickAutotune() {
-    // Relay with hysteresis (Åström & Hägglund 1984): the output is ±S around the held set point;
-    // the limit cycle's amplitude a and period Tu give Ku = 4S/(π a).
     const uint8_t c = modeColumn_;
     const int32_t p = pos_[c];
-    const float e = tuneCenter_ - static_cast<float>(p);
-    if (p > tuneMax_)
-        tuneMax_ = p;
-    if (p < tuneMin_)
-        tuneMin_ = p;
-    if (tuneHigh_ && e < -tuneHysteresis_) {
-        tuneHigh_ = false;
-    } else if (!tuneHigh_ && e > tuneHysteresis_) {
-        tuneHigh_ = true;
-        if (tuneLastRise_ != 0) {
-            if (tuneCycles_ > 0) { // the first cycle is a transient: not measured
-                tunePeriodSum_ += static_cast<float>(ticks_ - tuneLastRise_);
-                tuneAmplitudeSum_ += 0.5f * static_cast<float>(tuneMax_ - tuneMin_);
-            }
-            ++tuneCycles_;
-        }
-        tuneLastRise_ = ticks_;
-        tuneMax_ = tuneMin_ = p;
-    }
-    if (absf(e) > static_cast<float>(settings_.maxFollowingCounts)) {
-        setSetpoint(c, tuneCenter_);
-        failText_ = "oscillation beyond the following-error limit";
-        modeFailed_ = true;
-        mode_ = Mode::Run;
+    const RelayTune::Step step =
+        tune_.tick(p, ticks_, settings_.maxFollowingCounts, msToTicks(portable::protocol::kAutotuneLimitMs));
+    if (step == RelayTune::Step::Running)
         return;
-    }
-    if (ticks_ - tuneStartTick_ > msToTicks(portable::protocol::kAutotuneLimitMs)) {
-        setSetpoint(c, tuneCenter_);
-        failText_ = "no oscillation within 60 s";
-        modeFailed_ = true;
-        mode_ = Mode::Run;
-        return;
-    }
-    if (tuneCycles_ > tuneCyclesWanted_) {
-        setSetpoint(c, tuneCenter_);
+    setSetpoint(c, tune_.center());
+    mode_ = Mode::Run;
+    if (step == RelayTune::Step::Done) {
         pid_[c].reset(p, 0.0f);
-        mode_ = Mode::Run;
         modeDone_ = true;
+        return;
     }
+    failText_ = step == RelayTune::Step::Diverged ? "oscillation beyond the following-error limit"
+                                                  : "no oscillation within 60 s";
+    modeFailed_ = true;
 }
 
 // controlTick's pieces: inline, defined and called only here, so that the tick keeps the code and
@@ -783,7 +756,7 @@ inline bool Firmware::tickPid(int16_t duty[3], int32_t toleranceQ4, bool& within
     // past the set point and sticks again: a 2-5 count hunt at every standstill.
     for (uint8_t i = 0; i < 3; ++i) {
         if (relay && i == special) {
-            duty[i] = static_cast<int16_t>(tuneHigh_ ? tuneRelay_ : -tuneRelay_);
+            duty[i] = tune_.duty();
             within = false;
             continue;
         }
@@ -1314,38 +1287,33 @@ void Firmware::serviceMotionWait() {
 
 // The autotune's result (Ziegler-Nichols from the relay's oscillation), applied with M303 U1.
 void Firmware::reportAutotune() {
-    const uint8_t n = static_cast<uint8_t>(tuneCycles_ - 1);
-    const float a = tuneAmplitudeSum_ / n;     // counts
-    const float tu = tunePeriodSum_ / n * kDt; // s
-    const float ku = a > 0 ? 4.0f * tuneRelay_ / (3.14159265f * a) : 0.0f;
-    // Ziegler–Nichols (classic PID): Kp = 0.6 Ku, Ti = Tu/2, Td = Tu/8.
-    const float kp = 0.6f * ku, ki = tu > 0 ? 2.0f * kp / tu : 0.0f, kd = kp * tu / 8.0f;
+    const RelayTune::Result r = tune_.result(kDt);
     out_.begin()
         .str("echo:autotune C")
         .num(modeColumn_)
         .str(" Ku:")
-        .fixed(ku, 4)
+        .fixed(r.ku, 4)
         .str(" Tu:")
-        .fixed(tu, 4)
+        .fixed(r.tuS, 4)
         .str(" amplitude:")
-        .fixed(a, 1)
+        .fixed(r.amplitude, 1)
         .end();
     out_.begin()
         .str("echo:autotune suggests M301 C")
         .num(modeColumn_)
         .str(" P")
-        .fixed(kp, 4)
+        .fixed(r.kp, 4)
         .str(" I")
-        .fixed(ki, 4)
+        .fixed(r.ki, 4)
         .str(" D")
-        .fixed(kd, 4)
+        .fixed(r.kd, 4)
         .str(applyTune_ ? " (applied)" : "")
         .end();
     if (applyTune_) {
         ColumnSettings& cs = settings_.column[modeColumn_];
-        cs.kp = kp;
-        cs.ki = ki;
-        cs.kd = kd;
+        cs.kp = r.kp;
+        cs.ki = r.ki;
+        cs.kd = r.kd;
         Critical c(hal_);
         applySettings();
     }
@@ -1387,10 +1355,10 @@ void Firmware::reportTuneSample() {
     {
         Critical cs(hal_);
         p = pos_[modeColumn_];
-        t = ticks_ - tuneStartTick_;
-        high = tuneHigh_;
+        t = ticks_ - tune_.startTick();
+        high = tune_.high();
     }
-    const int16_t duty = static_cast<int16_t>(high ? tuneRelay_ : -tuneRelay_);
+    const int16_t duty = tune_.duty(high);
     const uint32_t ms = Hal::kControlRateHz == 1000u
                             ? t
                             : static_cast<uint32_t>(static_cast<uint64_t>(t) * 1000u / Hal::kControlRateHz);
@@ -1483,11 +1451,9 @@ void Firmware::poll() {
         nextBusyTick_ = ticks_ + msToTicks(portable::protocol::kBusyIntervalMs);
         out_.begin().str(portable::protocol::kBusy).end();
     }
-    if (wait_ == Wait::Autotune && tuneSampleTicks_ > 0 && static_cast<int32_t>(ticks_ - nextTuneSampleTick_) >= 0) {
-        nextTuneSampleTick_ = ticks_ + tuneSampleTicks_;
-        if (out_.free() >= 64) // a full output drops a sample; its successors carry their own time
-            reportTuneSample();
-    }
+    // (A full output drops a sample; its successors carry their own time.)
+    if (wait_ == Wait::Autotune && tune_.sampleDue(ticks_) && out_.free() >= 64)
+        reportTuneSample();
     if (autoReportS_ > 0 && static_cast<int32_t>(ticks_ - nextAutoReportTick_) >= 0 && out_.free() >= 200) {
         nextAutoReportTick_ = ticks_ + static_cast<uint32_t>(autoReportS_) * Hal::kControlRateHz;
         reportPosition();

@@ -10,6 +10,7 @@
 #include "core/portable/command_rules.h"
 #include "core/portable/delta_kinematics.h"
 #include "core/portable/protocol.h"
+#include "firmware/core/autotune.h"
 #include "firmware/core/fixed_ik.h"
 #include "firmware/core/line_framer.h"
 #include "firmware/core/output.h"
@@ -385,16 +386,7 @@ private:
     bool captureReturning_ = false;
     uint32_t captureStartUs_ = 0;
     Sample capture_[kCaptureSamples];
-    float tuneRelay_ = 0, tuneHysteresis_ = 0, tuneCenter_ = 0;
-    uint8_t tuneCyclesWanted_ = 0, tuneCycles_ = 0;
-    bool tuneHigh_ = true;
-    int32_t tuneMax_ = 0, tuneMin_ = 0;
-    uint32_t tuneLastRise_ = 0, tuneStartTick_ = 0;
-    float tuneAmplitudeSum_ = 0, tunePeriodSum_ = 0;
-    // M303 R<ms>: the main loop reports the relay's position and output every tuneSampleTicks_
-    // (0: no samples), so that a host can plot the oscillation as it happens.
-    uint16_t tuneSampleTicks_ = 0;
-    uint32_t nextTuneSampleTick_ = 0;
+    RelayTune tune_; // M303 (autotune.h)
 
     // The executing-line report (protocol.h, kExecReport; main loop): when the next periodic one
     // is due and what the last one said; an event whose report waits for room in the output; the
