@@ -130,7 +130,7 @@ std::optional<LoadedProfile> loadProfile(const Args& args) {
     const ProfileLoad load = loadProfileFile(path);
     if (!load.profile) {
         err(QString("deltactl %1: cannot use the profile:").arg(args.command()));
-        for (const ProfileError& e : load.errors)
+        for (const Error& e : load.errors)
             err("  " + QString::fromStdString(e.toString()));
         return std::nullopt;
     }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace delta {
 
@@ -28,5 +29,16 @@ struct Error {
     }
     bool operator==(const Error&) const = default;
 };
+
+// Every error's toString(), one a line (for messages and exceptions at the edges).
+inline std::string formatErrors(const std::vector<Error>& errors) {
+    std::string out;
+    for (const Error& e : errors) {
+        if (!out.empty())
+            out += '\n';
+        out += e.toString();
+    }
+    return out;
+}
 
 } // namespace delta

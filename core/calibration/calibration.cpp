@@ -280,7 +280,7 @@ CalibrationResult calibrate(const RobotProfile& nominal, const std::vector<Calib
         out.refusal = msg;
         return out;
     }
-    const std::vector<ProfileError> problems = validate(out.profile);
+    const std::vector<Error> problems = validate(out.profile);
     if (!problems.empty()) {
         out.refusal = "the fitted profile is not valid: " + problems.front().toString();
         return out;

@@ -242,8 +242,10 @@ MarlinProfileRead profileFromMarlin(const std::vector<std::string>& lines, const
         return out;
     }
     RobotProfile p = marlinProfile(*read.delta, a);
-    for (const ProfileError& e : validate(p))
-        out.errors.push_back({source, 0, 0, e.field, e.toString()});
+    for (Error e : validate(p)) {
+        e.file = source;
+        out.errors.push_back(std::move(e));
+    }
     if (!out.errors.empty())
         return out;
     out.profile = std::move(p);

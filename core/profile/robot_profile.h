@@ -2,6 +2,7 @@
 // and validation.
 #pragma once
 
+#include "core/base/error.h"
 #include "core/portable/delta_kinematics.h"
 
 #include <array>
@@ -74,26 +75,15 @@ struct RobotProfile {
     }
 };
 
-// A validation or load problem: where it is and why. `where` names the file (with line and
-// column for syntax errors) and/or the part of the profile, e.g. "robot.json: column C";
-// `field` is the JSON key concerned ("linkMm"), empty when the problem is not about one field.
-// toString() is what a user reads: "robot.json: column C: link length 200 mm cannot reach ...".
-struct ProfileError {
-    std::string where;
-    std::string message;
-    std::string field;
-    std::string toString() const { return where.empty() ? message : where + ": " + message; }
-    bool operator==(const ProfileError&) const = default;
-};
-
-// Every problem with the profile's values (empty: valid).
-std::vector<ProfileError> validate(const RobotProfile& profile);
+// Every problem with the profile's values (empty: valid). Each names the field by its JSON path
+// ("columns.C.linkMm"), or the column ("columns.A") or nothing when it concerns several fields; the file is empty.
+std::vector<Error> validate(const RobotProfile& profile);
 
 // Result of loading: the profile, or every error found. A profile is returned only when the file
 // parsed, had every required field with the right type and unit, and validated.
 struct ProfileLoad {
     std::optional<RobotProfile> profile;
-    std::vector<ProfileError> errors;
+    std::vector<Error> errors; // each with the file (the source name), the field or the line and column
 };
 
 ProfileLoad loadProfileFromJson(const std::string& text, const std::string& sourceName = "<text>");
@@ -101,9 +91,6 @@ ProfileLoad loadProfileFile(const std::string& path);
 std::string profileToJson(const RobotProfile& profile);
 // Writes atomically (temporary file, then rename). Returns an error message, or empty on success.
 std::string saveProfileFile(const RobotProfile& profile, const std::string& path);
-
-// All errors joined one a line (for messages and exceptions at the edges).
-std::string formatErrors(const std::vector<ProfileError>& errors);
 
 // The default profile shipped in resources/profiles/thesis-prototype.json. Looked up, in order,
 // in <executable dir>/../share/deltastudio/profiles (the installed layout) and in the source

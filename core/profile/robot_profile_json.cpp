@@ -46,13 +46,6 @@ double radToDegForJson(double rad) {
     return d;
 }
 
-// A reader error as a profile error: `where` is the file (with line and column for syntax errors)
-// and the field's path, `field` the JSON key concerned.
-ProfileError profileError(const Error& e) {
-    const std::size_t dot = e.field.find_last_of('.');
-    return {e.place(), e.why, dot == std::string::npos ? e.field : e.field.substr(dot + 1)};
-}
-
 void readColumn(Reader& r, const Json& obj, const std::string& path, ColumnProfile& c) {
     double minTiltDeg = 0, maxTiltDeg = 0;
     r.number(obj, "axisXMm", path, c.axisXMm, true);
@@ -121,34 +114,33 @@ ProfileLoad loadProfileFromJson(const std::string& text, const std::string& sour
     Reader r(sourceName);
     const Json root = r.parse(text);
     if (!r.ok()) {
-        out.errors.push_back(profileError(r.errors().front()));
+        out.errors.push_back(r.errors().front());
         return out;
     }
     if (!root.is_object()) {
-        out.errors.push_back({sourceName, "the profile must be a JSON object, got " + Reader::typeName(root), ""});
+        out.errors.push_back(
+            {sourceName, 0, 0, "", "the profile must be a JSON object, got " + Reader::typeName(root)});
         return out;
     }
     {
         const auto it = root.find("schemaVersion");
         if (it == root.end()) {
-            out.errors.push_back({sourceName + ": schemaVersion", "missing", "schemaVersion"});
+            out.errors.push_back({sourceName, 0, 0, "schemaVersion", "missing"});
             return out;
         }
         if (!it->is_number_integer() || it->get<long long>() != RobotProfile::kSchemaVersion) {
-            out.errors.push_back({sourceName,
-                                  "schemaVersion " + it->dump() + " is not supported (this build reads version " +
-                                      std::to_string(RobotProfile::kSchemaVersion) + ")",
-                                  "schemaVersion"});
+            out.errors.push_back({sourceName, 0, 0, "schemaVersion",
+                                  it->dump() + " is not supported (this build reads version " +
+                                      std::to_string(RobotProfile::kSchemaVersion) + ")"});
             return out;
         }
     }
     RobotProfile p = readProfile(r, root);
-    for (const Error& e : r.errors())
-        out.errors.push_back(profileError(e));
+    out.errors = r.errors();
     if (!out.errors.empty())
         return out;
-    for (ProfileError e : validate(p)) {
-        e.where = sourceName + ": " + e.where;
+    for (Error e : validate(p)) {
+        e.file = sourceName;
         out.errors.push_back(std::move(e));
     }
     if (out.errors.empty())
@@ -160,7 +152,7 @@ ProfileLoad loadProfileFile(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) {
         ProfileLoad out;
-        out.errors.push_back({path, std::string("cannot open the profile: ") + std::strerror(errno), ""});
+        out.errors.push_back({path, 0, 0, "", std::string("cannot open the profile: ") + std::strerror(errno)});
         return out;
     }
     std::ostringstream ss;
@@ -210,7 +202,7 @@ std::string profileToJson(const RobotProfile& p) {
 }
 
 std::string saveProfileFile(const RobotProfile& profile, const std::string& path) {
-    const std::vector<ProfileError> errors = validate(profile);
+    const std::vector<Error> errors = validate(profile);
     if (!errors.empty())
         return "not saved, the profile is invalid:\n" + formatErrors(errors);
     return saveFileAtomically(path, profileToJson(profile));

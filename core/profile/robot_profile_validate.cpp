@@ -13,18 +13,22 @@ namespace {
 
 constexpr double kHalfPi = 1.5707963267948966;
 
+// Adds errors for one part of the profile: `path` is the part's JSON path ("columns.A", "wrist"; empty for the
+// top level), each error's field the path joined with the key.
 struct Checker {
-    std::vector<ProfileError>& errors;
-    std::string where;
+    std::vector<Error>& errors;
+    std::string path;
 
-    void add(std::string message, std::string field = {}) {
-        errors.push_back({where, std::move(message), std::move(field)});
+    // An error about `key` of the part, or about the whole part when `key` is empty.
+    void add(std::string why, const std::string& key = {}) {
+        const std::string field = key.empty() ? path : path.empty() ? key : path + "." + key;
+        errors.push_back({{}, 0, 0, field, std::move(why)});
     }
     // False (with an error) when the value is NaN or infinite.
-    bool finite(double v, const char* field) {
+    bool finite(double v, const char* key) {
         if (std::isfinite(v))
             return true;
-        add(std::string(field) + " must be a finite number", field);
+        add("must be a finite number", key);
         return false;
     }
     // finite() for each (value, JSON key); every one is checked.
@@ -36,8 +40,8 @@ struct Checker {
     }
 };
 
-void validateColumn(const ColumnProfile& c, int index, std::vector<ProfileError>& errors, bool& usable) {
-    Checker ck{errors, std::string("column ") + kColumnNames[index]};
+void validateColumn(const ColumnProfile& c, int index, std::vector<Error>& errors, bool& usable) {
+    Checker ck{errors, std::string("columns.") + kColumnNames[index]};
     const size_t before = errors.size();
     const bool finite = ck.allFinite({{c.axisXMm, "axisXMm"},
                                       {c.axisYMm, "axisYMm"},
@@ -92,8 +96,8 @@ void validateColumn(const ColumnProfile& c, int index, std::vector<ProfileError>
 
 // Checks that need every column to be sound: a unique FK, and the workspace centre (x = y = 0)
 // reachable at some height.
-void validateWhole(const RobotProfile& p, std::vector<ProfileError>& errors) {
-    Checker ck{errors, "profile"};
+void validateWhole(const RobotProfile& p, std::vector<Error>& errors) {
+    Checker ck{errors, ""};
     const portable::ForwardSolver<double> fk(p.geometry<double>());
     if (!fk.valid) {
         ck.add(
@@ -111,11 +115,9 @@ void validateWhole(const RobotProfile& p, std::vector<ProfileError>& errors) {
         const double tilt = std::asin(d / c.linkMm);
         const double upper = std::min(c.maxTiltRad, kHalfPi - p.singularityMarginRad);
         if (tilt < c.minTiltRad || tilt > upper)
-            errors.push_back({std::string("column ") + kColumnNames[i],
-                              "at the workspace centre the link is tilted " + text::deg(tilt) +
-                                  " from vertical, outside the allowed " + text::deg(c.minTiltRad) + " to " +
-                                  text::deg(upper),
-                              ""});
+            Checker{errors, std::string("columns.") + kColumnNames[i]}.add(
+                "at the workspace centre the link is tilted " + text::deg(tilt) +
+                " from vertical, outside the allowed " + text::deg(c.minTiltRad) + " to " + text::deg(upper));
     }
     if (lowZ > highZ)
         ck.add("the workspace centre cannot be reached at any height: the runner travel and the bed leave Z from " +
@@ -124,11 +126,11 @@ void validateWhole(const RobotProfile& p, std::vector<ProfileError>& errors) {
 
 } // namespace
 
-std::vector<ProfileError> validate(const RobotProfile& p) {
-    std::vector<ProfileError> errors;
-    Checker ck{errors, "profile"};
+std::vector<Error> validate(const RobotProfile& p) {
+    std::vector<Error> errors;
+    Checker ck{errors, ""};
     if (p.name.empty())
-        ck.add("name must not be empty", "name");
+        ck.add("must not be empty", "name");
     bool usable = true;
     if (!ck.finite(p.minZMm, "minZMm"))
         usable = false;
@@ -168,16 +170,6 @@ std::vector<ProfileError> validate(const RobotProfile& p) {
     if (usable)
         validateWhole(p, errors);
     return errors;
-}
-
-std::string formatErrors(const std::vector<ProfileError>& errors) {
-    std::string out;
-    for (const ProfileError& e : errors) {
-        if (!out.empty())
-            out += '\n';
-        out += e.toString();
-    }
-    return out;
 }
 
 } // namespace delta

@@ -32,111 +32,112 @@ RobotProfile withWrist() {
 
 const std::vector<ValidationCase>& validationCases() {
     static const std::vector<ValidationCase> cases = {
-        {"name empty", [](RobotProfile& p) { p.name.clear(); }, "profile: name must not be empty"},
+        {"name empty", [](RobotProfile& p) { p.name.clear(); }, "name: must not be empty"},
         {"minZ infinite", [](RobotProfile& p) { p.minZMm = std::numeric_limits<double>::infinity(); },
-         "profile: minZMm must be a finite number"},
+         "minZMm: must be a finite number"},
         {"singularity margin 90", [](RobotProfile& p) { p.singularityMarginRad = 90 * kDeg; },
-         "profile: singularity margin must lie in [0°, 90°), got 90°"},
+         "singularityMarginDeg: singularity margin must lie in [0°, 90°), got 90°"},
         {"singularity margin negative", [](RobotProfile& p) { p.singularityMarginRad = -2 * kDeg; },
-         "profile: singularity margin must lie in [0°, 90°), got -2°"},
+         "singularityMarginDeg: singularity margin must lie in [0°, 90°), got -2°"},
         {"height NaN", [](RobotProfile& p) { p.columns[0].heightMm = std::nan(""); },
-         "column A: heightMm must be a finite number"},
+         "columns.A.heightMm: must be a finite number"},
         {"height negative", [](RobotProfile& p) { p.columns[0].heightMm = -5; },
-         "column A: height must be positive, got -5 mm"},
+         "columns.A.heightMm: height must be positive, got -5 mm"},
         {"link zero", [](RobotProfile& p) { p.columns[2].linkMm = 0; },
-         "column C: link length must be positive, got 0 mm"},
+         "columns.C.linkMm: link length must be positive, got 0 mm"},
         {"counts zero", [](RobotProfile& p) { p.columns[1].countsPerMm = 0; },
-         "column B: encoder ratio must be positive, got 0 counts per mm"},
+         "columns.B.countsPerMm: encoder ratio must be positive, got 0 counts per mm"},
         {"direction 2", [](RobotProfile& p) { p.columns[0].direction = 2; },
-         "column A: direction must be +1 or -1, got 2"},
+         "columns.A.direction: direction must be +1 or -1, got 2"},
         {"min drop negative", [](RobotProfile& p) { p.columns[1].minDropMm = -3; },
-         "column B: minimum drop must not be negative (above the top platform), got -3 mm"},
+         "columns.B.minDropMm: minimum drop must not be negative (above the top platform), got -3 mm"},
         {"travel empty",
          [](RobotProfile& p) {
              p.columns[2].minDropMm = 100;
              p.columns[2].maxDropMm = 50;
          },
-         "column C: runner travel is empty: maximum drop 50 mm is not greater than minimum drop 100 mm"},
+         "columns.C.maxDropMm: runner travel is empty: maximum drop 50 mm is not greater than minimum drop 100 mm"},
         {"travel below bed", [](RobotProfile& p) { p.columns[0].maxDropMm = 600; },
-         "column A: maximum drop 600 mm goes below the bed (column height 520 mm)"},
+         "columns.A.maxDropMm: maximum drop 600 mm goes below the bed (column height 520 mm)"},
         {"min tilt negative", [](RobotProfile& p) { p.columns[0].minTiltRad = -1 * kDeg; },
-         "column A: minimum tilt must not be negative, got -1°"},
+         "columns.A.minTiltDeg: minimum tilt must not be negative, got -1°"},
         {"max tilt 95", [](RobotProfile& p) { p.columns[0].maxTiltRad = 95 * kDeg; },
-         "column A: maximum tilt must not exceed 90°, got 95°"},
+         "columns.A.maxTiltDeg: maximum tilt must not exceed 90°, got 95°"},
         {"tilt range empty",
          [](RobotProfile& p) {
              p.columns[1].minTiltRad = 80 * kDeg;
              p.columns[1].maxTiltRad = 75 * kDeg;
          },
-         "column B: tilt range is empty: minimum 80° is not below maximum 75°"},
+         "columns.B.maxTiltDeg: tilt range is empty: minimum 80° is not below maximum 75°"},
         {"link cannot reach centre",
          [](RobotProfile& p) {
              p.columns[2].axisXMm = -231;
              p.columns[2].axisYMm = 0;
              p.columns[2].linkMm = 200;
          },
-         "column C: link length 200 mm cannot reach the workspace centre, 231 mm away"},
+         "columns.C.linkMm: link length 200 mm cannot reach the workspace centre, 231 mm away"},
         {"link cannot reach centre (offset)",
          [](RobotProfile& p) {
              p.columns[2].linkMm = 150;
              p.columns[2].effectorOffsetXMm = 10;
          },
-         "column C: link length 150 mm cannot reach the workspace centre, 164.3 mm away"},
+         "columns.C.linkMm: link length 150 mm cannot reach the workspace centre, 164.3 mm away"},
         {"collinear columns",
          [](RobotProfile& p) {
              p.columns[1].axisXMm = 0;
              p.columns[2].axisXMm = 0;
              p.columns[2].axisYMm = 20;
          },
-         "profile: the column axes (less the effector offsets) lie on one line: the drops do not fix the effector "
-         "position"},
+         "the column axes (less the effector offsets) lie on one line: the drops do not fix the effector position"},
         {"centre out of travel",
          [](RobotProfile& p) {
              p.columns[0].maxDropMm = 50;
              p.columns[2].minDropMm = 200;
          },
-         "profile: the workspace centre cannot be reached at any height: the runner travel and the bed leave Z from "
-         "295.6 mm to 140.9 mm"},
+         "the workspace centre cannot be reached at any height: the runner travel and the bed leave Z from 295.6 mm "
+         "to 140.9 mm"},
         {"centre tilt outside joint", [](RobotProfile& p) { p.columns[0].minTiltRad = 45 * kDeg; },
-         "column A: at the workspace centre the link is tilted 40.7° from vertical, outside the allowed 45° to 75°"},
+         "columns.A: at the workspace centre the link is tilted 40.7° from vertical, outside the allowed 45° to 75°"},
         {"wrist a1 zero",
          [](RobotProfile& p) {
              p = withWrist();
              p.wrist->a1Mm = 0;
          },
-         "wrist: a1 must be positive, got 0 mm"},
+         "wrist.a1Mm: a1 must be positive, got 0 mm"},
         {"wrist a2 negative",
          [](RobotProfile& p) {
              p = withWrist();
              p.wrist->a2Mm = -1;
          },
-         "wrist: a2 must be positive, got -1 mm"},
+         "wrist.a2Mm: a2 must be positive, got -1 mm"},
         {"wrist a1 NaN",
          [](RobotProfile& p) {
              p = withWrist();
              p.wrist->a1Mm = std::nan("");
          },
-         "wrist: a1Mm must be a finite number"},
+         "wrist.a1Mm: must be a finite number"},
         {"wrist theta3 empty",
          [](RobotProfile& p) {
              p = withWrist();
              p.wrist->theta3MinRad = 10 * kDeg;
              p.wrist->theta3MaxRad = 5 * kDeg;
          },
-         "wrist: θ3 range is empty: minimum 10° is not below maximum 5°"},
+         "wrist.theta3MaxDeg: θ3 range is empty: minimum 10° is not below maximum 5°"},
         {"wrist theta4 empty",
          [](RobotProfile& p) {
              p = withWrist();
              p.wrist->theta4MinRad = 0;
              p.wrist->theta4MaxRad = 0;
          },
-         "wrist: θ4 range is empty: minimum 0° is not below maximum 0°"},
+         "wrist.theta4MaxDeg: θ4 range is empty: minimum 0° is not below maximum 0°"},
         {"two errors",
          [](RobotProfile& p) {
              p.columns[0].heightMm = -5;
              p.columns[1].linkMm = 0;
          },
-         "column A: height must be positive, got -5 mm\ncolumn B: link length must be positive, got 0 mm"},
+         "columns.A.heightMm: height must be positive, got -5 mm\ncolumns.B.linkMm: link length must be positive, got "
+         "0 "
+         "mm"},
     };
     return cases;
 }
@@ -172,9 +173,9 @@ const std::vector<LoadCase>& loadCases() {
          "robot.json: the profile must be a JSON object, got an array"},
         {"no schemaVersion", edited([](Json& j) { j.erase("schemaVersion"); }), "robot.json: schemaVersion: missing"},
         {"schemaVersion 2", edited([](Json& j) { j["schemaVersion"] = 2; }),
-         "robot.json: schemaVersion 2 is not supported (this build reads version 1)"},
+         "robot.json: schemaVersion: 2 is not supported (this build reads version 1)"},
         {"schemaVersion string", edited([](Json& j) { j["schemaVersion"] = "1"; }),
-         "robot.json: schemaVersion \"1\" is not supported (this build reads version 1)"},
+         "robot.json: schemaVersion: \"1\" is not supported (this build reads version 1)"},
         {"missing link", edited([](Json& j) { j["columns"]["C"].erase("linkMm"); }),
          "robot.json: columns.C.linkMm: missing"},
         {"height string", edited([](Json& j) { j["columns"]["B"]["heightMm"] = "520"; }),
@@ -204,7 +205,7 @@ const std::vector<LoadCase>& loadCases() {
          }),
          "robot.json: wrist.a2Mm: missing"},
         {"invalid value", edited([](Json& j) { j["columns"]["C"]["linkMm"] = 150; }),
-         "robot.json: column C: link length 150 mm cannot reach the workspace centre, 155.9 mm away"},
+         "robot.json: columns.C.linkMm: link length 150 mm cannot reach the workspace centre, 155.9 mm away"},
         {"several problems", edited([](Json& j) {
              j.erase("name");
              j["colour"] = "red";
@@ -330,14 +331,14 @@ void TstProfile::errorsNameTheField() {
     p.columns[2].linkMm = 150;
     const auto errors = validate(p);
     QCOMPARE(errors.size(), size_t(1));
-    QCOMPARE(QString::fromStdString(errors[0].where), QString("column C"));
-    QCOMPARE(QString::fromStdString(errors[0].field), QString("linkMm"));
+    QCOMPARE(QString::fromStdString(errors[0].file), QString());
+    QCOMPARE(QString::fromStdString(errors[0].field), QString("columns.C.linkMm"));
     Json j = prototypeJson();
     j["columns"]["B"]["heightMm"] = "tall";
     const ProfileLoad load = loadProfileFromJson(j.dump(), "x.json");
     QCOMPARE(load.errors.size(), size_t(1));
-    QCOMPARE(QString::fromStdString(load.errors[0].where), QString("x.json: columns.B.heightMm"));
-    QCOMPARE(QString::fromStdString(load.errors[0].field), QString("heightMm"));
+    QCOMPARE(QString::fromStdString(load.errors[0].file), QString("x.json"));
+    QCOMPARE(QString::fromStdString(load.errors[0].field), QString("columns.B.heightMm"));
 }
 
 void TstProfile::missingFile() {
@@ -354,7 +355,7 @@ void TstProfile::saveRefusesInvalidAndKeepsOldFile() {
     RobotProfile bad = RobotProfile::thesisPrototype();
     bad.columns[1].linkMm = 0;
     QCOMPARE(QString::fromStdString(saveProfileFile(bad, path)),
-             QString("not saved, the profile is invalid:\ncolumn B: link length must be positive, got 0 mm"));
+             QString("not saved, the profile is invalid:\ncolumns.B.linkMm: link length must be positive, got 0 mm"));
     const ProfileLoad load = loadProfileFile(path);
     QVERIFY(load.profile.has_value());
     QVERIFY(*load.profile == RobotProfile::thesisPrototype());
