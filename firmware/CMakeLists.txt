@@ -3,6 +3,7 @@
 
 add_library(delta_firmware_core STATIC
   core/autotune.cpp
+  core/capture.cpp
   core/commands.cpp
   core/firmware.cpp
   core/fixed_ik.cpp

@@ -639,15 +639,9 @@ inline Firmware::Exec Firmware::stepCapture(const Words& w) {
     {
         Critical crit(hal_);
         modeColumn_ = c;
-        captureBase_ = sp_[c];
-        captureStep_ = static_cast<int32_t>(step);
-        captureDecimation_ = static_cast<uint16_t>(r);
-        captureTarget_ = static_cast<uint16_t>(samples);
-        captureCount_ = 0;
-        captureTick_ = 0;
-        captureReturning_ = false;
-        captureStartUs_ = hal_.micros();
-        sp_[c] = captureBase_ + static_cast<float>(captureStep_);
+        capture_.start(sp_[c], static_cast<int32_t>(step), static_cast<uint16_t>(r), static_cast<uint16_t>(samples),
+                       hal_.micros());
+        sp_[c] = capture_.base() + static_cast<float>(capture_.step());
         startMode(Mode::Capture);
     }
     return startWait(Wait::Capture);
@@ -830,14 +824,14 @@ void Firmware::reportCaptureLine(uint16_t i) {
             .str("CAP:BEGIN C")
             .num(modeColumn_)
             .str(" N")
-            .num(captureCount_)
+            .num(capture_.count())
             .str(" DT")
-            .num(static_cast<int32_t>(captureDecimation_) * (1000000 / Hal::kControlRateHz))
+            .num(static_cast<int32_t>(capture_.decimation()) * (1000000 / Hal::kControlRateHz))
             .str(" S")
-            .num(captureStep_)
+            .num(capture_.step())
             .end();
-    } else if (i <= captureCount_) {
-        const Sample& s = capture_[i - 1];
+    } else if (i <= capture_.count()) {
+        const StepCapture::Sample& s = capture_.at(static_cast<uint16_t>(i - 1));
         out_.begin()
             .str("CAP:")
             .num(i - 1)

@@ -231,7 +231,7 @@ void Firmware::stopMotion() {
         velQ_[i] = 0;
     publishSetpoints();
     if (mode_ == Mode::Capture)
-        setSetpoint(modeColumn_, captureBase_);
+        setSetpoint(modeColumn_, capture_.base());
     if (mode_ == Mode::Autotune)
         setSetpoint(modeColumn_, tune_.center());
     if (mode_ != Mode::Run) {
@@ -453,7 +453,7 @@ void Firmware::enterMode() {
     case Mode::Capture:
         // The main loop set the stepped set point and the base to return to.
         spQ_[modeColumn_] = toQ(sp_[modeColumn_]);
-        captureBaseQ_ = toQ(captureBase_);
+        capture_.enter(toQ(capture_.base()));
         break;
     case Mode::Autotune:
         break;
@@ -640,7 +640,7 @@ void Firmware::tickJog() {
 }
 
 void Firmware::tickCapture() {
-    if (captureReturning_ && (settledTicks_ >= settleTicks_ || stillTicks_ >= kRestTicks)) {
+    if (capture_.returning() && (settledTicks_ >= settleTicks_ || stillTicks_ >= kRestTicks)) {
         mode_ = Mode::Run;
         modeDone_ = true;
     }
@@ -766,7 +766,8 @@ inline bool Firmware::tickPid(int16_t duty[3], int32_t toleranceQ4, bool& within
         // A captured step is an intended jump of the set point: its size is allowed on top.
         int32_t allowedQ4 = followingQ4;
         if (i == special)
-            allowedQ4 = (settings_.maxFollowingCounts + (captureStep_ < 0 ? -captureStep_ : captureStep_)) * 16;
+            allowedQ4 =
+                (settings_.maxFollowingCounts + (capture_.step() < 0 ? -capture_.step() : capture_.step())) * 16;
         if (magnitude > allowedQ4) {
             raiseAlarm(Alarm::Following,
                        DELTA_FW_FLASH("following error over the limit (stalled motor or dead encoder)"),
@@ -782,19 +783,8 @@ inline bool Firmware::tickPid(int16_t duty[3], int32_t toleranceQ4, bool& within
 // A step capture's sample every R ticks, and the step back once the samples are taken.
 inline void Firmware::tickCaptureSample() {
     const uint8_t c = modeColumn_;
-    if (captureTick_ == 0)
-        captureStartUs_ = hal_.micros(); // t = 0: the first tick that acts on the step
-    if (captureTick_ % captureDecimation_ == 0 && captureCount_ < captureTarget_) {
-        Sample& s = capture_[captureCount_++];
-        s.tUs = hal_.micros() - captureStartUs_;
-        s.setpoint = (spQ_[c] + Pid::kSetpointOne / 2) >> 12;
-        s.position = pos_[c];
-        s.output = duty_[c];
-    }
-    ++captureTick_;
-    if (captureCount_ >= captureTarget_) {
-        captureReturning_ = true;
-        spQ_[c] = captureBaseQ_; // step back (not sampled); done once settled again
+    if (capture_.sample(hal_, spQ_[c], pos_[c], duty_[c])) {
+        spQ_[c] = capture_.baseQ(); // step back (not sampled); done once settled again
         settledTicks_ = 0;
         stillTicks_ = 0;
     }
@@ -853,7 +843,7 @@ void Firmware::controlTick() {
     }
     settledTicks_ = within ? static_cast<uint16_t>(settledTicks_ < 0xFFFF ? settledTicks_ + 1 : settledTicks_) : 0;
 
-    if (mode_ == Mode::Capture && !captureReturning_)
+    if (mode_ == Mode::Capture && !capture_.returning())
         tickCaptureSample();
 }
 
@@ -1133,7 +1123,7 @@ bool Firmware::setpointsStanding() {
         return spQ_[modeColumn_] == jogTargetQ_;
     }
     case Mode::Capture:
-        return captureReturning_;
+        return capture_.returning();
     default:
         return false;
     }
@@ -1252,7 +1242,7 @@ void Firmware::serviceModeWait(Wait w) {
     modeDone_ = false;
     syncFromTick();
     if (w == Wait::Capture) {
-        startReport(Report::Capture, 0, static_cast<uint16_t>(captureCount_ + 2));
+        startReport(Report::Capture, 0, static_cast<uint16_t>(capture_.count() + 2));
         return;
     }
     if (w == Wait::Autotune)

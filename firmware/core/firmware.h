@@ -11,6 +11,7 @@
 #include "core/portable/delta_kinematics.h"
 #include "core/portable/protocol.h"
 #include "firmware/core/autotune.h"
+#include "firmware/core/capture.h"
 #include "firmware/core/fixed_ik.h"
 #include "firmware/core/line_framer.h"
 #include "firmware/core/output.h"
@@ -33,9 +34,6 @@ namespace fw {
 #endif
 #ifndef DELTA_FW_RX_BUFFER
 #define DELTA_FW_RX_BUFFER 1024
-#endif
-#ifndef DELTA_FW_CAPTURE_SAMPLES
-#define DELTA_FW_CAPTURE_SAMPLES 500
 #endif
 
 constexpr const char* kFirmwareVersion = "0.1.0";
@@ -60,7 +58,7 @@ class Firmware {
 public:
     static constexpr uint8_t kCommandSlots = DELTA_FW_COMMAND_SLOTS;
     static constexpr uint16_t kRxBufferBytes = DELTA_FW_RX_BUFFER - 1; // usable bytes of the receive ring
-    static constexpr uint16_t kCaptureSamples = DELTA_FW_CAPTURE_SAMPLES;
+    static constexpr uint16_t kCaptureSamples = StepCapture::kSamples;
     static constexpr uint16_t kWatchdogTicks = 2 * Hal::kControlRateHz; // main loop silent 2 s → WATCHDOG alarm
 
     // What the control tick is doing.
@@ -109,11 +107,6 @@ private:
     struct Entry {
         char text[portable::protocol::kMaxLineBytes + 1];
         uint32_t index; // which received line it was (for flushes)
-    };
-    struct Sample {
-        uint32_t tUs;
-        int32_t setpoint, position;
-        int16_t output;
     };
 
     // main loop
@@ -379,14 +372,8 @@ private:
     float jogTarget_ = 0, jogStep_ = 0;
     int32_t jogTargetQ_ = 0, jogStepQ_ = 0;
     int32_t jogNowQ_ = 0, jogAccQ_ = 0; // the jog's step now (a feed hold ramps it) and its change a tick
-    float captureBase_ = 0;
-    int32_t captureBaseQ_ = 0;
-    int32_t captureStep_ = 0;
-    uint16_t captureDecimation_ = 1, captureCount_ = 0, captureTarget_ = 0, captureTick_ = 0;
-    bool captureReturning_ = false;
-    uint32_t captureStartUs_ = 0;
-    Sample capture_[kCaptureSamples];
-    RelayTune tune_; // M303 (autotune.h)
+    StepCapture capture_;               // M1101 (capture.h)
+    RelayTune tune_;                    // M303 (autotune.h)
 
     // The executing-line report (protocol.h, kExecReport; main loop): when the next periodic one
     // is due and what the last one said; an event whose report waits for room in the output; the
