@@ -5,6 +5,8 @@ add_library(delta_device STATIC
   transport.cpp
   serial_transport.cpp
   port_discovery.cpp
+  dialect.cpp
+  marlin_replies.cpp
   line_protocol.cpp
   robot_session.cpp
   job_source.cpp

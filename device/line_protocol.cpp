@@ -180,7 +180,7 @@ void LineProtocol::takeCapability(FirmwareInfo& info, const QString& t) {
         info.firmwareName = t.mid(14, end < 0 ? -1 : end - 14).trimmed();
         const int pv = t.indexOf(QLatin1String("PROTOCOL_VERSION:"));
         if (pv >= 0)
-            info.protocolVersion = t.mid(pv + 17).section(QLatin1Char(' '), 0, 0).toInt();
+            info.protocolVersion = t.mid(pv + 17).section(QLatin1Char(' '), 0, 0);
         hsSawName_ = true;
     } else if (t.startsWith(QLatin1String("Cap:"))) {
         const QString cap = t.mid(4);
@@ -524,12 +524,12 @@ std::size_t LineProtocol::unconfirmedBytes() const {
 }
 
 int LineProtocol::lineWindow() const {
-    if (!info_.advancedOk || !haveN_)
+    if (!(info_.advancedOk || Dialect::fromFirmware(info_).advancedOkWithoutCap()) || !haveN_)
         return 1;
     // With a known receive buffer the firmware itself stops reading it while its command buffer is
     // full, so lines may wait there: the byte budget is the limit. Without one (a Marlin), only as
     // many lines as its command buffer holds.
-    const int lines = info_.rxBufferBytes > 0 ? opt_.maxWindow : capacity_;
+    const int lines = lineWindowCeiling();
     // Fewer on a noisy link: the firmware takes only the next number, so a line it refuses costs
     // every line written after it again (go-back-N); the window halves at each loss and grows back
     // by one line per window's worth of lines that got through (additive increase).
@@ -877,9 +877,12 @@ void LineProtocol::onReply(const Reply& r) {
             haveN_ = true;
             if (r.number >= nextNumber_)
                 return; // more than was ever sent: a corrupted reply (plain framing)
-            confirmThrough(r.number);
-            // Lines still in the command buffer after this ok: capacity − B; this ok is for the one before them.
-            const long line = r.number - (capacity_ - r.bufferFree);
+            // Lines still in the command buffer after this ok: capacity − B. Ours names the last line it
+            // took, the ok is for the one before them; a Marlin names the ok's own line, they follow it.
+            const long held = capacity_ - r.bufferFree;
+            const bool ownLine = Dialect::fromFirmware(info_).okNamesItsOwnLine();
+            confirmThrough(ownLine ? r.number + held : r.number);
+            const long line = ownLine ? r.number : r.number - held;
             if (line > completed_)
                 completeThrough(line, error);
             return;
@@ -922,6 +925,9 @@ void LineProtocol::onReply(const Reply& r) {
     case Reply::Kind::Start:
         return;
     case Reply::Kind::Text:
+        // A firmware that does not know the command says so and then sends its ok: the command failed.
+        if (const QString refusal = Dialect::unknownCommandRefusal(q(r.text)); !refusal.isEmpty())
+            pendingError_ = refusal;
         if (pendingLines_.size() < kMaxPendingLines)
             pendingLines_ << q(r.text);
         emit received(q(r.text));
@@ -951,7 +957,9 @@ void LineProtocol::shrinkWindow() {
 
 int LineProtocol::lineWindowCeiling() const {
     // What the window is at most (the firmware's buffers, maxWindow), to halve from.
-    const int lines = info_.rxBufferBytes > 0 ? opt_.maxWindow : capacity_;
+    // A stock Marlin's B counts the line its ok is for: its command buffer holds B + 1 (BUFSIZE).
+    const int marlinSlots = Dialect::fromFirmware(info_).okNamesItsOwnLine() ? capacity_ + 1 : capacity_;
+    const int lines = info_.rxBufferBytes > 0 ? opt_.maxWindow : marlinSlots;
     return std::max(1, std::min(lines, opt_.maxWindow));
 }
 

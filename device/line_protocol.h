@@ -8,10 +8,14 @@
 // firmware sends when the line has executed: with N and B, the line an ok belongs to is
 // N − (capacity − B), capacity being the command buffer size (the largest B seen). Lines stay in
 // flight by bytes: with a firmware that reports its receive buffer (Cap:RX_BUFFER), up to half of
-// it unconfirmed (byteBudget()), however many lines that is (at most maxWindow); with a Marlin that
-// reports only ADVANCED_OK, `capacity` lines; with neither, one.
+// it unconfirmed (byteBudget()), however many lines that is (at most maxWindow); with a firmware that
+// reports only Cap:ADVANCED_OK, `capacity` lines; with a stock Marlin whose oks carry N, P and B (its
+// ADVANCED_OK, which its M115 never names), its command buffer's size, `capacity` + 1; with neither, one.
+// A Marlin's ok N<n> names the line it is for (Dialect::okNamesItsOwnLine): that line is done, and the
+// firmware holds the capacity − B lines after it.
 #pragma once
 
+#include "device/dialect.h"
 #include "device/frame.h"
 #include "device/transport.h"
 
@@ -30,7 +34,7 @@ namespace delta::device {
 struct FirmwareInfo {
     QString firmwareName;    // the FIRMWARE_NAME value, e.g. "DeltaStudio 0.1.0 (board:host)"
     QString banner;          // the echo: banner line after "start", when seen
-    int protocolVersion = 0; // PROTOCOL_VERSION (0 when not reported)
+    QString protocolVersion; // PROTOCOL_VERSION as the firmware wrote it ("1", Marlin's "1.0"; empty when not reported)
     bool advancedOk = false;
     bool emergencyParser = false;
     bool autoreportPos = false;
@@ -46,7 +50,7 @@ struct FirmwareInfo {
     bool bareStops = false;       // Cap:BARE_STOPS (bare M112/M410/M108 taken in CRC framing: an ok, no Resend)
     int rxBufferBytes = 0;        // Cap:RX_BUFFER: bytes of lines the firmware holds unread (0: not reported)
     QStringList capabilities;     // every "Cap:NAME:VALUE" as "NAME:VALUE"
-    bool isDeltaStudio() const { return firmwareName.startsWith(QLatin1String("DeltaStudio")); }
+    bool isDeltaStudio() const { return Dialect::fromFirmwareName(firmwareName).kind() == DialectKind::DeltaStudio; }
 };
 
 // The firmware's answer to one queued command.

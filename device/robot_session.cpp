@@ -421,7 +421,8 @@ void RobotSession::forgetRobotState() {
     positionKnown_ = countsKnown_ = false;
     homed_ = Homed::Unknown;
     switches_ = {};
-    switchLinesPending_ = 0;
+    dialect_ = {};
+    settingsAtConnect_.reset();
     alarm_ = {};
     machineMotion_.reset();
     machineMotionWhy_ = QStringLiteral("not connected");
@@ -429,15 +430,29 @@ void RobotSession::forgetRobotState() {
 }
 
 void RobotSession::readMachineMotion() {
-    if (!protocol_ || !protocol_->firmware().isDeltaStudio()) {
+    if (!protocol_ || !dialect_.known()) {
         machineMotion_.reset();
         machineMotionWhy_ = QStringLiteral("the firmware does not report its motion limits (not DeltaStudio firmware)");
         emit machineMotionChanged();
         return;
     }
-    machineMotionPending_ = true;
-    machineMotionWhy_ = QStringLiteral("the firmware's motion limits are being read");
-    send(RobotOperation::Query, QStringLiteral("M503"), [this](const CommandReply& r) {
+    const bool ours = dialect_.kind() == DialectKind::DeltaStudio;
+    machineMotionPending_ = ours;
+    machineMotionWhy_ = ours ? QStringLiteral("the firmware's motion limits are being read")
+                             : QStringLiteral("the firmware does not report its motion limits (not DeltaStudio "
+                                              "firmware: a %1)")
+                                   .arg(dialect_.name());
+    if (!ours)
+        emit machineMotionChanged();
+    send(RobotOperation::Query, QStringLiteral("M503"), [this, ours](const CommandReply& r) {
+        if (r.accepted) {
+            settingsAtConnect_ = r.lines;
+            emit settingsAtConnectRead(r.lines);
+        } else {
+            settingsAtConnect_.reset();
+        }
+        if (!ours)
+            return;
         machineMotionPending_ = false;
         if (r.accepted) {
             takeMachineMotion(r.lines);
@@ -586,7 +601,8 @@ void RobotSession::onReady() {
         return;
     }
     const FirmwareInfo& f = protocol_->firmware();
-    if (!f.isDeltaStudio() && !f.firmwareName.startsWith(QLatin1String("Marlin"))) {
+    dialect_ = Dialect::fromFirmware(f);
+    if (!dialect_.known()) {
         // Something answers G-code, but nothing says what it is: driving it would be a guess.
         const QString why = QStringLiteral("the device on %1 runs \"%2\", which DeltaStudio does not know how to "
                                            "drive (DeltaStudio or Marlin firmware expected)")
@@ -598,6 +614,10 @@ void RobotSession::onReady() {
         emit connectionFailed(why);
         return;
     }
+    // A firmware that does not say whether it is homed (a Marlin, which may even move before homing)
+    // is not homed for us until we home it.
+    if (!dialect_.reportsHomed())
+        homed_ = Homed::No;
     setState(RobotState::Idle);
     emit connected(protocol_->firmware());
     send(RobotOperation::Query, QStringLiteral("M114"));
@@ -635,11 +655,11 @@ void RobotSession::onReceived(const QString& line) {
         return;
     }
     RobotPosition p;
-    if (parsePosition(line, p)) {
-        if (protocol_ && protocol_->firmware().isDeltaStudio()) {
+    if (dialect_.parsePosition(line, p)) {
+        if (dialect_.reportsHomed()) {
             homed_ = p.cartesianKnown ? Homed::Yes : Homed::No; // our firmware reports X:? exactly while not homed
         } else if (homed_ != Homed::Yes) {
-            p.cartesianKnown = false; // another firmware may print a position it does not know
+            p.cartesianKnown = false; // a Marlin prints a position it does not know: unknown until we homed it
         }
         position_ = p;
         countsKnown_ = true;
@@ -655,20 +675,6 @@ void RobotSession::onReceived(const QString& line) {
             alarm_ = a;
             setState(RobotState::Alarm);
             emit alarmRaised(a);
-        }
-        return;
-    }
-    if (line == QLatin1String("Reporting endstop status")) {
-        switchLinesPending_ = 3;
-        return;
-    }
-    if (switchLinesPending_ > 0 && line.size() >= 3 && line[1] == QLatin1Char(':')) {
-        const int c = line[0].unicode() - 'A';
-        if (c >= 0 && c < 3)
-            switches_.triggered[std::size_t(c)] = line.contains(QLatin1String("TRIGGERED"));
-        if (--switchLinesPending_ == 0) {
-            switches_.known = true;
-            emit switchesChanged(switches_);
         }
         return;
     }
@@ -688,6 +694,14 @@ void RobotSession::onReplied(const CommandReply& reply) {
         return;
     Pending p = std::move(it->second);
     pending_.erase(it);
+    // M119's switch lines come before its ok (whoever sent it, a console too).
+    if (reply.accepted && p.command.section(QLatin1Char(' '), 0, 0).toUpper() == QLatin1String("M119")) {
+        SwitchStates sw;
+        if (dialect_.parseSwitches(reply.lines, sw)) {
+            switches_ = sw;
+            emit switchesChanged(switches_);
+        }
+    }
     if (!reply.accepted) {
         if (reply.error.contains(QLatin1String("not homed")))
             homed_ = Homed::No;
@@ -701,6 +715,8 @@ void RobotSession::onReplied(const CommandReply& reply) {
 Result RobotSession::requestJobLineCount(std::function<void(const JobLineCount&, const QString& error)> done) {
     if (!protocol_ || protocol_->state() != LineProtocol::State::Ready)
         return Result::failure(QStringLiteral("cannot read the job line count: not connected"), Failure::Refused);
+    if (Result r = needFeature(RobotOperation::JobLineCount, "read the job line count"); !r)
+        return r;
     if (!protocol_->firmware().jobLineCount)
         return Result::failure(QStringLiteral("cannot read the job line count: the firmware has no Cap:JOB_LINE_COUNT"),
                                Failure::Refused);
@@ -794,6 +810,13 @@ Result RobotSession::needIdle(const char* what) const {
     return needState({RobotState::Idle}, what);
 }
 
+Result RobotSession::needFeature(RobotOperation op, const char* what) const {
+    if (const QString lack = dialect_.lacks(op); !lack.isEmpty())
+        return Result::failure(QStringLiteral("cannot %1: %2; nothing sent").arg(QLatin1String(what), lack),
+                               Failure::Refused);
+    return Result::success();
+}
+
 QString RobotSession::workspaceRefusal(const Eigen::Vector3d& target) const {
     const ReachCheck c = kinematics_.check(target);
     if (!c.ok())
@@ -822,7 +845,7 @@ void RobotSession::finishMotion(const CommandReply&, RobotOperation op) {
     };
     // Idle only once a fresh position report is in (its X: line comes before its ok): a jog or a
     // move right after, above all after homing, is checked from where the robot is now.
-    if (state_ != RobotState::Disconnected && protocol_->firmware().isDeltaStudio() &&
+    if (state_ != RobotState::Disconnected && dialect_.known() &&
         send(op, QStringLiteral("M114"), [idle](const CommandReply&) { idle(); }) != 0)
         return;
     idle();
@@ -908,6 +931,8 @@ Result RobotSession::jogStop() {
 Result RobotSession::jogRunner(int column, double dMm, double feedMmPerS) {
     if (Result r = needIdle("jog a runner"); !r)
         return r;
+    if (Result r = needFeature(RobotOperation::RunnerJog, "jog a runner"); !r)
+        return r;
     if (column < 0 || column > 2)
         return Result::failure(
             QStringLiteral("cannot jog a runner: column %1 does not exist (0..2 = A..C)").arg(column),
@@ -952,6 +977,8 @@ Result RobotSession::gripper(double angleDeg) {
         return r;
     if (Result r = needState({RobotState::Idle}, "move the gripper"); !r)
         return r;
+    if (Result r = needFeature(RobotOperation::Gripper, "move the gripper"); !r)
+        return r;
     send(RobotOperation::Gripper, QStringLiteral("M280 P0 S%1").arg(fmt(angleDeg)));
     return Result::success();
 }
@@ -976,6 +1003,8 @@ Result RobotSession::requestSwitches() {
 Result RobotSession::requestGains(int column) {
     if (Result r = needState({RobotState::Idle, RobotState::Alarm}, "read the gains"); !r)
         return r;
+    if (Result r = needFeature(RobotOperation::ReadGains, "read the gains"); !r)
+        return r;
     if (column < 0 || column > 2)
         return Result::failure(QStringLiteral("cannot read the gains: column %1 does not exist (0..2)").arg(column),
                                Failure::BadArgument);
@@ -985,6 +1014,8 @@ Result RobotSession::requestGains(int column) {
 
 Result RobotSession::setGains(const ColumnGains& g) {
     if (Result r = needState({RobotState::Idle}, "set the gains"); !r)
+        return r;
+    if (Result r = needFeature(RobotOperation::SetGains, "set the gains"); !r)
         return r;
     if (g.column < 0 || g.column > 2)
         return Result::failure(QStringLiteral("cannot set the gains: column %1 does not exist (0..2)").arg(g.column),
@@ -1003,6 +1034,8 @@ Result RobotSession::setGains(const ColumnGains& g) {
 
 Result RobotSession::captureStep(int column, int stepCounts, int durationMs, int decimation) {
     if (Result r = needIdle("capture a step response"); !r)
+        return r;
+    if (Result r = needFeature(RobotOperation::StepCapture, "capture a step response"); !r)
         return r;
     if (!protocol_->firmware().stepCapture)
         return Result::failure(QStringLiteral("cannot capture a step response: the firmware has no Cap:STEP_CAPTURE"),
@@ -1037,6 +1070,8 @@ Result RobotSession::captureStep(int column, int stepCounts, int durationMs, int
 
 Result RobotSession::autotune(int column, int relayPwm, int hysteresisCounts, int cycles, bool apply) {
     if (Result r = needIdle("autotune"); !r)
+        return r;
+    if (Result r = needFeature(RobotOperation::Autotune, "autotune"); !r)
         return r;
     if (!protocol_->firmware().autotune)
         return Result::failure(QStringLiteral("cannot autotune: the firmware has no Cap:AUTOTUNE"), Failure::Refused);
@@ -1104,6 +1139,8 @@ Result RobotSession::factoryResetSettings() {
 Result RobotSession::setColumnGeometry(int column, double axisXMm, double axisYMm, double heightMm, double linkMm,
                                        double countsPerMm) {
     if (Result r = needIdle("set the geometry"); !r)
+        return r;
+    if (Result r = needFeature(RobotOperation::Geometry, "set the geometry"); !r)
         return r;
     if (column < 0 || column > 2)
         return Result::failure(QStringLiteral("cannot set the geometry: column %1 does not exist (0..2)").arg(column),

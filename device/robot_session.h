@@ -8,8 +8,10 @@
 #include "core/kinematics/kinematics.h"
 #include "core/profile/robot_profile.h"
 #include "core/program/job_time.h"
+#include "device/dialect.h"
 #include "device/line_protocol.h"
 #include "device/result.h"
+#include "device/robot_reports.h"
 #include "device/transport.h"
 
 #include <QElapsedTimer>
@@ -32,43 +34,6 @@ const char* robotStateName(RobotState s);
 // Whether the robot is homed: Unknown right after connecting to a robot that was already running
 // (until its first position report says, or, for a firmware other than ours, until we home it).
 enum class Homed { Unknown, No, Yes };
-
-// What a command the session sent was for: commandFailed names it, so that a listener picks its own
-// failures without matching G-code text.
-enum class RobotOperation {
-    Query,         // the session's own reads (position, switches, the motion limits)
-    Home,          // G28 and the position read after it
-    Jog,           // a relative or continuous jog, its cancel
-    RunnerJog,     // M1104
-    Move,          // a straight move to a point
-    Gripper,       // M280
-    ReadGains,     // M301 C<n>
-    SetGains,      // M301 C<n> P I D F
-    StepCapture,   // M1101
-    Autotune,      // M303
-    ReadSettings,  // M503
-    StoreSettings, // M500
-    LoadSettings,  // M501
-    ResetSettings, // M502
-    Geometry,      // M665
-    ClearAlarm,    // M999
-    JobLineCount,  // M1108
-    Console,       // a line typed in a console (sendRaw)
-    Job,           // a line of a job (sendTracked, JobStreamer)
-};
-
-struct RobotPosition {
-    // Logical position (after G92); meaningful only when cartesianKnown: a robot that is not homed
-    // reports its Cartesian position as unknown ("X:? Y:? Z:?"), never as 0.
-    double xMm = 0, yMm = 0, zMm = 0;
-    bool cartesianKnown = false;
-    std::array<qint32, 3> counts{0, 0, 0}; // encoder counts A, B, C (known before homing too)
-};
-
-struct SwitchStates {
-    std::array<bool, 3> triggered{false, false, false}; // A, B, C; true = pressed (or a broken wire)
-    bool known = false;                                 // false until the firmware has reported them (M119)
-};
 
 struct AlarmInfo {
     QString code; // LIMIT, FOLLOWING, STALL, HOMING, ESTOP, WATCHDOG
@@ -134,6 +99,7 @@ struct ExecReport {
 };
 
 // Parsers of the firmware's report lines (docs/protocol.md); public so that they are tested alone.
+// Our firmware's position report (a Marlin's: device/marlin_replies.h; either: Dialect::parsePosition).
 bool parsePosition(const QString& line, RobotPosition& out);
 bool parseGains(const QString& line, ColumnGains& out);
 // Parses the CAP: lines of one capture (BEGIN, samples, END) and checks the CRC.
@@ -203,6 +169,13 @@ public:
     const std::optional<MachineMotion>& machineMotion() const { return machineMotion_; }
     QString machineMotionUnknown() const { return machineMotionWhy_; }
     bool machineMotionPending() const { return machineMotionPending_; }
+    // Which firmware this is (from its M115): what it can do and how its reports read. Unknown while
+    // not connected.
+    const Dialect& dialect() const { return dialect_; }
+    // The firmware's M503 report read right after connecting (and again after M665, M501, M502), every
+    // line as the firmware sent it ("echo:  M665 L230.00 R124.00 ..." for a Marlin); unset until its
+    // ok came (or when M503 failed). settingsAtConnectRead() says when it is in.
+    const std::optional<QStringList>& settingsAtConnect() const { return settingsAtConnect_; }
 
     // ---- commands: each returns at once; a refusal says why and sends nothing ---------------------
     Result home();
@@ -272,7 +245,8 @@ signals:
     // Live relay samples while an autotune runs (only from firmware with Cap:AUTOTUNE_SAMPLES).
     void autotuneSampled(const delta::device::AutotuneSample& sample);
     void settingsReported(const QStringList& lines);
-    void machineMotionChanged(); // machineMotion() was read (or found unknown)
+    void machineMotionChanged();                              // machineMotion() was read (or found unknown)
+    void settingsAtConnectRead(const QStringList& m503Lines); // settingsAtConnect() is in
     // A command failed in the firmware (refused, or the link dropped before it ran); operation: what
     // it was for.
     void commandFailed(const QString& command, const QString& reason, delta::device::RobotOperation operation);
@@ -287,6 +261,8 @@ private:
     void setState(RobotState s);
     Result needState(std::initializer_list<RobotState> allowed, const char* what) const;
     Result needIdle(const char* what) const;
+    // Refused before sending when this firmware has no command for op (Dialect::lacks).
+    Result needFeature(RobotOperation op, const char* what) const;
     void onReady();
     void onReceived(const QString& line);
     void onReplied(const CommandReply& reply);
@@ -314,7 +290,8 @@ private:
     QString machineMotionWhy_ = QStringLiteral("not connected");
     bool machineMotionPending_ = false;
     AlarmInfo alarm_;
-    int switchLinesPending_ = 0;
+    Dialect dialect_;
+    std::optional<QStringList> settingsAtConnect_;
     struct Pending {
         RobotOperation op;
         QString command;

@@ -62,7 +62,8 @@ int runStatus(const QStringList& argv) {
         printJson(
             {{"ok", true},
              {"firmware", f.firmwareName},
-             {"protocolVersion", f.protocolVersion},
+             {"dialect", ctx.session->dialect().name()},
+             {"protocolVersion", f.protocolVersion.isEmpty() ? QJsonValue() : QJsonValue(f.protocolVersion)},
              {"crcFraming", ctx.session->protocol()->crcActive()},
              {"capabilities", QJsonArray::fromStringList(f.capabilities)},
              {"state", robotStateName(ctx.session->state())},
@@ -74,9 +75,9 @@ int runStatus(const QStringList& argv) {
               sw.known ? QJsonValue(QJsonArray{sw.triggered[0], sw.triggered[1], sw.triggered[2]}) : QJsonValue()}});
         return kOk;
     }
-    out(QStringLiteral("firmware: %1 (protocol %2, %3 framing)")
-            .arg(f.firmwareName.isEmpty() ? QStringLiteral("unknown") : f.firmwareName)
-            .arg(f.protocolVersion)
+    out(QStringLiteral("firmware: %1 (dialect %2, protocol %3, %4 framing)")
+            .arg(f.firmwareName.isEmpty() ? QStringLiteral("unknown") : f.firmwareName, ctx.session->dialect().name(),
+                 f.protocolVersion.isEmpty() ? QStringLiteral("not reported") : f.protocolVersion)
             .arg(ctx.session->protocol()->crcActive() ? QStringLiteral("CRC-16") : QStringLiteral("plain")));
     QString state = QLatin1String(robotStateName(ctx.session->state()));
     if (!alarm.code.isEmpty())
@@ -214,7 +215,8 @@ int runGrip(const QStringList& argv) {
     if (ctx.json)
         printJson({{"ok", true}, {"angleDeg", *a}});
     else
-        out(QStringLiteral("gripper at %1°").arg(num(*a, 1)));
+        out(QStringLiteral("gripper commanded to %1° (the firmware took M280; it reports no servo angle)")
+                .arg(num(*a, 1)));
     return kOk;
 }
 

@@ -260,7 +260,7 @@ private slots:
         QVERIFY(proto.firmware().advancedOk);
         QVERIFY(proto.firmware().crc16);
         QVERIFY(proto.firmware().jogCancelByte);
-        QCOMPARE(proto.firmware().protocolVersion, 1);
+        QCOMPARE(proto.firmware().protocolVersion, QStringLiteral("1"));
         QVERIFY(proto.crcActive());
         QVERIFY2(proto.capacity() >= 2, qPrintable(QString::number(proto.capacity())));
     }

@@ -257,9 +257,11 @@ private slots:
         r = deltactl(QStringList{QStringLiteral("status"), QStringLiteral("--json")} + port(sim), env_);
         QCOMPARE(r.exitCode, 0);
         QJsonObject s = r.json();
-        QCOMPARE(keys(s), sorted({"ok", "firmware", "protocolVersion", "crcFraming", "capabilities", "state", "alarm",
-                                  "homed", "position", "switches"}));
+        QCOMPARE(keys(s), sorted({"ok", "firmware", "dialect", "protocolVersion", "crcFraming", "capabilities", "state",
+                                  "alarm", "homed", "position", "switches"}));
         QCOMPARE(s["ok"], QJsonValue(true));
+        QCOMPARE(s["dialect"].toString(), QStringLiteral("DeltaStudio"));
+        QCOMPARE(s["protocolVersion"].toString(), QStringLiteral("1"));
         QVERIFY2(s["firmware"].toString().startsWith(QLatin1String("DeltaStudio")), r.out.constData());
         QCOMPARE(s["state"].toString(), QStringLiteral("idle"));
         QCOMPARE(s["homed"], QJsonValue(true));
@@ -349,7 +351,10 @@ private slots:
         QString error;
         QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
         Run r = deltactl(QStringList{QStringLiteral("grip"), QStringLiteral("90")} + port(sim), env_);
-        QVERIFY2(r.exitCode == 0 && r.out.trimmed() == "gripper at 90.0°", r.both());
+        QVERIFY2(r.exitCode == 0 &&
+                     r.out.trimmed() ==
+                         "gripper commanded to 90.0° (the firmware took M280; it reports no servo angle)",
+                 r.both());
         QVERIFY2(sim.executedLines().contains(QStringLiteral("M280 P0 S90")),
                  qPrintable(sim.executedLines().join('\n')));
 

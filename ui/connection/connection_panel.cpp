@@ -169,9 +169,9 @@ void ConnectionPanel::updateState() {
     const device::FirmwareInfo& fw = session_->firmware();
     firmware_->setText(disconnected || fw.firmwareName.isEmpty()
                            ? QString()
-                           : tr("Firmware: %1, protocol %2%3")
-                                 .arg(fw.firmwareName)
-                                 .arg(fw.protocolVersion)
+                           : tr("Firmware: %1 (%2 dialect), protocol %3%4")
+                                 .arg(fw.firmwareName, session_->dialect().name(),
+                                      fw.protocolVersion.isEmpty() ? tr("not reported") : fw.protocolVersion)
                                  .arg(fw.crc16 ? tr(", CRC framing") : QString()));
 }
 
