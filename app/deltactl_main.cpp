@@ -7,8 +7,9 @@ using namespace delta::cli;
 
 #ifdef DELTACTL_DEVICE_COMMANDS
 namespace delta::cli {
-void registerDeviceCommands(Registry& registry); // app/deltactl/device_commands.cpp
-}
+void registerDeviceCommands(Registry& registry);      // app/deltactl/device_commands.cpp
+void registerRobotProfileCommand(Registry& registry); // app/deltactl/robot_profile_command.cpp
+} // namespace delta::cli
 #endif
 #ifdef DELTACTL_CALIBRATION_COMMANDS
 namespace delta::cli {
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
     registerKinematicsCommands(registry);
 #ifdef DELTACTL_DEVICE_COMMANDS
     registerDeviceCommands(registry);
+    registerRobotProfileCommand(registry);
 #endif
 #ifdef DELTACTL_CALIBRATION_COMMANDS
     registerCalibrationCommands(registry);

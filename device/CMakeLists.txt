@@ -9,6 +9,7 @@ add_library(delta_device STATIC
   marlin_replies.cpp
   line_protocol.cpp
   robot_session.cpp
+  robot_geometry.cpp
   job_source.cpp
   job_check.cpp
   job_wire.cpp

@@ -147,6 +147,8 @@ public:
     const FirmwareInfo& firmware() const;
     const RobotProfile& profile() const { return kinematics_.profile(); }
     const Kinematics& kinematics() const { return kinematics_; }
+    // Checks moves, jogs and jobs against another profile from now on (the connected robot's own: robot_geometry.h).
+    void setProfile(const RobotProfile& profile) { kinematics_ = Kinematics(profile); }
     LineProtocol* protocol() const { return protocol_.get(); }
     Transport* transport() const { return transport_.get(); }
     const RobotPosition& position() const { return position_; }

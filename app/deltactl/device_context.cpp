@@ -10,14 +10,16 @@ namespace delta::cli {
 
 using namespace delta::device;
 
-const QStringList kDeviceValueOptions = {"--profile",    "--port",  "--baud", "--feed",   "--out",
-                                         "--decimation", "--relay", "--hyst", "--cycles", "--timeout"};
+const QStringList kDeviceValueOptions = {"--profile",         "--port",  "--baud", "--feed",   "--out",
+                                         "--decimation",      "--relay", "--hyst", "--cycles", "--timeout",
+                                         "--printable-radius"};
 const QStringList kDeviceFlags = {"--json", "--apply", "--runner", "--resume", "--restart"};
 
 const QString kDeviceHelp =
     QStringLiteral("Options: --port sim|PATH (default sim: the in-process simulated robot, fresh each run; a deltasim\n"
-                   "pty, e.g. /tmp/deltasim-1, keeps its state between commands), --baud B (115200), --profile FILE,\n"
-                   "--json. Exit codes: 0 done, 1 failed, 2 bad arguments, 3 outside the workspace (nothing sent),\n"
+                   "pty, e.g. /tmp/deltasim-1, keeps its state between commands), --baud B (115200), --profile FILE\n"
+                   "(or robot: the connected Marlin delta's own geometry, --printable-radius MM), --json. Exit codes: "
+                   "0 done, 1 failed, 2 bad arguments, 3 outside the workspace (nothing sent),\n"
                    "4 no connection (port, permission, no answer), 5 refused by the robot (state, alarm, not homed),\n"
                    "6 link lost.");
 
@@ -50,7 +52,10 @@ int Context::report(QJsonObject object, const QString& text) const {
 int open(Context& ctx, const Args& args) {
     ctx.json = args.flag("--json");
     ctx.command = args.command();
-    const auto lp = loadProfile(args);
+    // --profile robot: connected on the built-in profile, replaced by the robot's own before any command runs.
+    const bool robotProfile = args.value("--profile") == QStringLiteral("robot");
+    const auto lp = robotProfile ? std::optional<LoadedProfile>(LoadedProfile{RobotProfile::thesisPrototype(), "robot"})
+                                 : loadProfile(args);
     if (!lp)
         return kFailed;
     ctx.session = std::make_unique<RobotSession>(lp->profile);
@@ -73,7 +78,7 @@ int open(Context& ctx, const Args& args) {
         QObject::connect(ctx.session->protocol(), &LineProtocol::drained, settle.scope(), [&] { settle.done(kOk); });
         settle.wait();
     }
-    return kOk;
+    return robotProfile ? useRobotProfile(ctx, args) : int(kOk);
 }
 
 namespace {

@@ -119,6 +119,10 @@ QString positionText(const device::RobotSession& s);
 int printPosition(Context& ctx);
 
 // The commands in files of their own.
+// --profile robot: reads the connected robot's geometry (M503) and checks motion against it from then on; prints why
+// and returns the exit code when the firmware reports none (robot_profile_command.cpp).
+int useRobotProfile(Context& ctx, const Args& args);
+void registerRobotProfileCommand(Registry& registry);
 int runRun(const QStringList& argv); // run_command.cpp
 int runPid(const QStringList& argv); // pid_command.cpp
 
