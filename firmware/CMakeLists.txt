@@ -7,6 +7,7 @@ add_library(delta_firmware_core STATIC
   core/commands.cpp
   core/firmware.cpp
   core/fixed_ik.cpp
+  core/homing.cpp
   core/line_framer.cpp
   core/output.cpp
   core/pid.cpp

@@ -8,16 +8,11 @@
 
 #include <stdint.h>
 
+#include "firmware/core/inlining.h"
 #include "firmware/hal/hal.h"
 
 namespace delta {
 namespace fw {
-
-#if defined(__GNUC__)
-#define DELTA_FW_CAPTURE_NOINLINE __attribute__((noinline))
-#else
-#define DELTA_FW_CAPTURE_NOINLINE
-#endif
 
 // Samples kept (per board: the Mega keeps 64, see its CMakeLists.txt).
 #ifndef DELTA_FW_CAPTURE_SAMPLES
@@ -50,7 +45,7 @@ public:
     // Control tick, after the PID, until returning(): a sample every R ticks of the stepped column's
     // set point (1/4096 count), count and duty. True once the samples are taken: the set point
     // then steps back to the base (baseQ) and the capture is done once it has settled there.
-    DELTA_FW_CAPTURE_NOINLINE bool sample(Hal& hal, int32_t setpointQ, int32_t position, int16_t duty);
+    DELTA_FW_NOINLINE bool sample(Hal& hal, int32_t setpointQ, int32_t position, int16_t duty);
 
     bool returning() const { return returning_; }
     float base() const { return base_; }

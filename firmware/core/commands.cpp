@@ -301,11 +301,7 @@ inline Firmware::Exec Firmware::home(const Words&) {
     enableMotors();
     {
         Critical cs(hal_);
-        for (uint8_t i = 0; i < 3; ++i)
-            homingRef_[i] = static_cast<float>(pos_[i]);
-        homingPhase_ = HomingPhase::Clear;
-        homingMask_ = 0;
-        homingStartTick_ = ticks_;
+        homing_.start(pos_, ticks_);
         homed_ = false;
         startMode(Mode::Homing);
     }

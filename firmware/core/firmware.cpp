@@ -6,6 +6,7 @@
 
 #include "firmware/core/critical.h"
 #include "firmware/core/flash_text.h"
+#include "firmware/core/setpoint_units.h"
 
 namespace delta {
 namespace fw {
@@ -25,22 +26,6 @@ constexpr uint8_t kInPositionTicks = static_cast<uint8_t>(msToTicks(25));
 
 float absf(float v) {
     return v < 0 ? -v : v;
-}
-
-// A value already in the tick's set-point units (1/4096 count) to an integer, rounded.
-// (The sign from the float's sign bit: a soft-float compare is a library call on the AVR; -0 gives
-// 0 either way.)
-int32_t toQRaw(float q) {
-    uint32_t bits;
-    memcpy(&bits, &q, sizeof bits);
-    return static_cast<int32_t>((bits >> 31) != 0 ? q - 0.5f : q + 0.5f);
-}
-// Counts (float) to the tick's set-point units, rounded.
-int32_t toQ(float counts) {
-    return toQRaw(counts * static_cast<float>(Pid::kSetpointOne));
-}
-int32_t countsToQ(int32_t counts) {
-    return counts * Pid::kSetpointOne;
 }
 
 } // namespace
@@ -253,18 +238,6 @@ void Firmware::publishSetpoints() {
         sp_[i] = static_cast<float>(spQ_[i]) * (1.0f / static_cast<float>(Pid::kSetpointOne));
 }
 
-bool Firmware::rampToward(uint8_t c, int32_t targetQ, int32_t stepQ) {
-    const int32_t d = targetQ - spQ_[c];
-    if (d <= stepQ && d >= -stepQ) {
-        spQ_[c] = targetQ;
-        velQ_[c] = 0;
-        return true;
-    }
-    velQ_[c] = d > 0 ? stepQ : -stepQ;
-    spQ_[c] += velQ_[c];
-    return false;
-}
-
 // One column's set point for the Cartesian set point cart_: drop = H − sqrt(L² − (x−cx)² − (y−cy)²) − z
 // (thesis eq. 5.8–5.10, portable::columnDrop; with the firmware's zero effector offsets the same
 // operations, so the same result); false where the link cannot reach. seedFixed: the root starts
@@ -428,20 +401,10 @@ void Firmware::enterMode() {
     switch (mode_) {
     case Mode::Run:
         break;
-    case Mode::Homing: {
-        homingTimeoutTicks_ = msToTicks(homingBoundMs(settings_)); // (the settings of this G28: M1105 H, L)
-        // One multiply and one conversion each: this tick does the mode's normal work as well.
-        for (uint8_t i = 0; i < 3; ++i) {
-            homingFastQ_[i] = toQRaw(settings_.homingFastMmPerS * countsQPerMmTick_[i]);
-            homingSlowQ_[i] = toQRaw(settings_.homingSlowMmPerS * countsQPerMmTick_[i]);
-            homingBackoffQ_[i] = toQRaw(settings_.homingBackoffMm * countsQPerMm_[i]);
-            homingRefQ_[i] = countsToQ(static_cast<int32_t>(homingRef_[i])); // a count (the G28 start)
-        }
-        // Half the following-error limit (capped far beyond any travel: no overflow).
-        const int32_t lead = settings_.maxFollowingCounts < 100000 ? settings_.maxFollowingCounts : 100000;
-        homingLeadQ_ = lead * (Pid::kSetpointOne / 2);
+    case Mode::Homing:
+        // (the settings of this G28: M1105 H, L)
+        homing_.enter(settings_, countsQPerMm_, countsQPerMmTick_, msToTicks(homingBoundMs(settings_)));
         break;
-    }
     case Mode::Jog: {
         jogTargetQ_ = toQ(jogTarget_);
         jogStepQ_ = toQ(absf(jogStep_));
@@ -500,128 +463,27 @@ void Firmware::checkHeld() {
         hold_ = HoldHeld;
 }
 
-// Homing's pieces (G28; tickHoming): inline, defined and called only here, so that the tick's
-// homing path keeps the cycles of one function (tools/mega-tick-cycles, homing).
-
-// The homing time-out: the HOMING alarm, naming the column that has not reached its switch (going
-// up), else none.
-inline void Firmware::homingTimedOut() {
-    // The column that has not reached its switch (going up), else none.
-    int8_t late = -1;
-    if (homingPhase_ == HomingPhase::FastUp || homingPhase_ == HomingPhase::SlowUp)
-        for (uint8_t i = 0; i < 3 && late < 0; ++i)
-            if ((homingMask_ & (1u << i)) == 0)
-                late = static_cast<int8_t>(i);
-    raiseAlarm(Alarm::Homing, DELTA_FW_FLASH("homing timed out"), late, true);
-}
-
-inline void Firmware::homingClear() {
-    // A runner resting on its switch first moves down off it; a switch that stays open over
-    // twice the back-off is stuck or has a broken wire (NC: a broken wire reads pressed).
-    bool clear = true;
-    for (uint8_t i = 0; i < 3; ++i) {
-        velQ_[i] = 0;
-        if (!switchOpen_[i])
-            continue;
-        clear = false;
-        const int32_t limit = 2 * homingBackoffQ_[i];
-        if (countsToQ(pos_[i]) - homingRefQ_[i] > limit) {
-            raiseAlarm(Alarm::Homing, DELTA_FW_FLASH("switch stays open (stuck, or broken wire)"),
-                       static_cast<int8_t>(i), true);
-            return;
-        }
-        rampToward(i, homingRefQ_[i] + 2 * limit, homingSlowQ_[i]);
-    }
-    if (clear) {
-        homingPhase_ = HomingPhase::FastUp;
-        homingMask_ = 0;
-    }
-}
-
-inline void Firmware::homingUp() {
-    // All runners go up together; each stops at its switch and waits for the others
-    // (thesis §6.3: the links must never fold below the effector into a singularity).
-    const bool slowPhase = homingPhase_ == HomingPhase::SlowUp;
-    for (uint8_t i = 0; i < 3; ++i) {
-        const uint8_t bit = static_cast<uint8_t>(1u << i);
-        if (homingMask_ & bit)
-            continue;
-        if (switchOpen_[i]) {
-            homingMask_ = static_cast<uint8_t>(homingMask_ | bit);
-            velQ_[i] = 0;
-            if (slowPhase) {
-                // The switch is drop 0: zero the count here, bumplessly for the PID.
-                pid_[i].shiftInput(-pos_[i]);
-                zero_[i] += pos_[i];
-                pos_[i] = 0;
-                lastPos_[i] = 0;
-            }
-            spQ_[i] = countsToQ(pos_[i]);
-            continue;
-        }
-        const int32_t step = slowPhase ? homingSlowQ_[i] : homingFastQ_[i];
-        spQ_[i] -= step;
-        const int32_t at = countsToQ(pos_[i]);
-        if (at - spQ_[i] > homingLeadQ_)
-            spQ_[i] = at - homingLeadQ_;
-        velQ_[i] = -step;
-    }
-    if (homingMask_ == 7) {
-        homingPhase_ = slowPhase ? HomingPhase::Park : HomingPhase::BackOff;
-        for (uint8_t i = 0; i < 3; ++i)
-            homingRefQ_[i] = slowPhase ? homingBackoffQ_[i] : countsToQ(pos_[i]) + homingBackoffQ_[i];
-    }
-}
-
-// Back off the switches (then up again slowly), or park at drop 0 + back-off (then homed).
-inline void Firmware::homingSettle() {
-    bool arrived = true;
-    for (uint8_t i = 0; i < 3; ++i) {
-        if (!rampToward(i, homingRefQ_[i], homingFastQ_[i]))
-            arrived = false;
-        if (switchOpen_[i])
-            arrived = false;
-    }
-    const bool rest = settledTicks_ >= settleTicks_ || stillTicks_ >= kRestTicks;
-    if (!arrived || !rest)
+void Firmware::tickHoming() {
+    const Homing::Columns c = {spQ_, velQ_, pos_, zero_, lastPos_, pid_, switchOpen_};
+    int8_t column = -1;
+    const auto rest = [this] { return settledTicks_ >= settleTicks_ || stillTicks_ >= kRestTicks; };
+    switch (homing_.tick(c, ticks_, rest, column)) {
+    case Homing::Step::Running:
         return;
-    if (homingPhase_ == HomingPhase::BackOff) {
-        // Each encoder must have seen the runner leave its switch, an eighth of the back-off
-        // at least (a dead encoder, or a runner that did not move, would be zeroed at the
-        // wrong place; with the thesis' weak gains a rough runner sticks some 3 mm short of
-        // the 5 mm, so not much more can be asked).
-        for (uint8_t i = 0; i < 3; ++i) {
-            if (countsToQ(pos_[i]) - (homingRefQ_[i] - homingBackoffQ_[i]) < homingBackoffQ_[i] / 8) {
-                raiseAlarm(Alarm::Homing, DELTA_FW_FLASH("homing saw no encoder motion"), static_cast<int8_t>(i), true);
-                return;
-            }
-        }
-        homingPhase_ = HomingPhase::SlowUp;
-        homingMask_ = 0;
-    } else {
+    case Homing::Step::Homed:
         homed_ = true;
         mode_ = Mode::Run;
         modeDone_ = true;
-    }
-}
-
-void Firmware::tickHoming() {
-    if (ticks_ - homingStartTick_ > homingTimeoutTicks_) {
-        homingTimedOut();
         return;
-    }
-    switch (homingPhase_) {
-    case HomingPhase::Clear:
-        homingClear();
-        break;
-    case HomingPhase::FastUp:
-    case HomingPhase::SlowUp:
-        homingUp();
-        break;
-    case HomingPhase::BackOff:
-    case HomingPhase::Park:
-        homingSettle();
-        break;
+    case Homing::Step::TimedOut:
+        raiseAlarm(Alarm::Homing, DELTA_FW_FLASH("homing timed out"), column, true);
+        return;
+    case Homing::Step::SwitchStuck:
+        raiseAlarm(Alarm::Homing, DELTA_FW_FLASH("switch stays open (stuck, or broken wire)"), column, true);
+        return;
+    case Homing::Step::NoMotion:
+        raiseAlarm(Alarm::Homing, DELTA_FW_FLASH("homing saw no encoder motion"), column, true);
+        return;
     }
 }
 
@@ -633,7 +495,8 @@ void Firmware::tickJog() {
     } else if (jogNowQ_ != jogStepQ_) {
         jogNowQ_ = jogNowQ_ + jogAccQ_ < jogStepQ_ ? jogNowQ_ + jogAccQ_ : jogStepQ_;
     }
-    if (rampToward(c, jogTargetQ_, jogNowQ_) && (settledTicks_ >= settleTicks_ || stillTicks_ >= kRestTicks)) {
+    if (rampToward(spQ_[c], velQ_[c], jogTargetQ_, jogNowQ_) &&
+        (settledTicks_ >= settleTicks_ || stillTicks_ >= kRestTicks)) {
         mode_ = Mode::Run;
         modeDone_ = true;
     }

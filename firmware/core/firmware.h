@@ -13,6 +13,8 @@
 #include "firmware/core/autotune.h"
 #include "firmware/core/capture.h"
 #include "firmware/core/fixed_ik.h"
+#include "firmware/core/homing.h"
+#include "firmware/core/inlining.h"
 #include "firmware/core/line_framer.h"
 #include "firmware/core/output.h"
 #include "firmware/core/pid.h"
@@ -37,14 +39,6 @@ namespace fw {
 #endif
 
 constexpr const char* kFirmwareVersion = "0.1.0";
-
-#if defined(__GNUC__)
-#define DELTA_FW_NOINLINE __attribute__((noinline))
-#define DELTA_FW_ALWAYS_INLINE __attribute__((always_inline))
-#else
-#define DELTA_FW_NOINLINE
-#define DELTA_FW_ALWAYS_INLINE
-#endif
 
 using portable::protocol::Alarm;
 
@@ -96,7 +90,6 @@ private:
     enum class Wait : uint8_t { None, Dwell, Motion, Homing, Jog, Capture, Autotune, Report };
     enum : uint8_t { HoldNone = 0, HoldStopping, HoldHeld }; // hold_
     enum class Report : uint8_t { Settings, M115, Capture };
-    enum class HomingPhase : uint8_t { Clear, FastUp, BackOff, SlowUp, Park };
 
     // The receive ring carries the host's bytes as they came, but for two escapes (kRxEscape and
     // a byte): a control byte inside a line (kRxEscape itself among them) as kRxEscape, byte; and
@@ -211,15 +204,10 @@ private:
     void execNow(uint32_t& line, uint16_t& perMille);
     void reportExec();
     void tickHoming();
-    void homingTimedOut();
-    void homingClear();
-    void homingUp();
-    void homingSettle();
     void tickJog();
     void tickCapture();
     void tickAutotune();
     void reportTuneSample();
-    bool rampToward(uint8_t c, int32_t targetQ, int32_t stepQ);
     void enterMode();
     void setSetpoint(uint8_t c, float counts);
     void publishSetpoints();
@@ -358,14 +346,7 @@ private:
     volatile bool resumedNote_ = false;
 
     // homing
-    HomingPhase homingPhase_ = HomingPhase::Clear;
-    uint8_t homingMask_ = 0;
-    uint32_t homingStartTick_ = 0;
-    float homingRef_[3] = {0, 0, 0};
-    int32_t homingRefQ_[3] = {0, 0, 0};
-    int32_t homingFastQ_[3] = {0, 0, 0}, homingSlowQ_[3] = {0, 0, 0}; // steps per tick
-    int32_t homingLeadQ_ = 0, homingBackoffQ_[3] = {0, 0, 0};
-    uint32_t homingTimeoutTicks_ = 0;
+    Homing homing_; // G28 (homing.h)
 
     // jog, capture, autotune (configured by the main loop before the tick's mode changes)
     uint8_t modeColumn_ = 0;

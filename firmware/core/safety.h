@@ -30,16 +30,11 @@
 
 #include <stdint.h>
 
+#include "firmware/core/inlining.h"
 #include "firmware/core/pid.h"
 
 namespace delta {
 namespace fw {
-
-#if defined(__GNUC__)
-#define DELTA_FW_SAFETY_NOINLINE __attribute__((noinline))
-#else
-#define DELTA_FW_SAFETY_NOINLINE
-#endif
 
 class StallGuard {
 public:
@@ -70,8 +65,8 @@ public:
     uint16_t stallDuty() const { return duty_; }
 
 private:
-    DELTA_FW_SAFETY_NOINLINE int8_t check(const int16_t duty[3], const Pid pid[3], int32_t toleranceQ4,
-                                          const int32_t setpoint[3], const int32_t position[3], bool onBed);
+    DELTA_FW_NOINLINE int8_t check(const int16_t duty[3], const Pid pid[3], int32_t toleranceQ4,
+                                   const int32_t setpoint[3], const int32_t position[3], bool onBed);
 
     uint8_t countdown_ = kCheckTicks;
     uint8_t moved_ = 0;
