@@ -229,6 +229,9 @@ void LineProtocol::takeCapability(FirmwareInfo& info, const QString& t) {
         case pr::Cap::BareStops:
             info.bareStops = on;
             break;
+        case pr::Cap::Trace:
+            info.trace = on;
+            break;
         case pr::Cap::Count:
             if (name == QLatin1String(pr::kRxBufferCap))
                 info.rxBufferBytes = std::max(0, cap.section(QLatin1Char(':'), 1, 1).toInt());

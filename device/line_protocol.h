@@ -48,6 +48,7 @@ struct FirmwareInfo {
     bool feedHold = false;        // Cap:FEED_HOLD (the out-of-band hold and resume bytes)
     bool execReport = false;      // Cap:EXEC_REPORT (echo:exec: the job line the robot executes)
     bool bareStops = false;       // Cap:BARE_STOPS (bare M112/M410/M108 taken in CRC framing: an ok, no Resend)
+    bool trace = false;           // Cap:TRACE (M1109: TR sample lines, docs/protocol.md "Trace")
     int rxBufferBytes = 0;        // Cap:RX_BUFFER: bytes of lines the firmware holds unread (0: not reported)
     QStringList capabilities;     // every "Cap:NAME:VALUE" as "NAME:VALUE"
     bool isDeltaStudio() const { return Dialect::fromFirmwareName(firmwareName).kind() == DialectKind::DeltaStudio; }

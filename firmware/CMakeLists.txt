@@ -15,7 +15,8 @@ add_library(delta_firmware_core STATIC
   core/planner.cpp
   core/safety.cpp
   core/settings.cpp
-  core/text.cpp)
+  core/text.cpp
+  core/trace.cpp)
 add_library(delta::firmware_core ALIAS delta_firmware_core)
 target_include_directories(delta_firmware_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(delta_firmware_core PUBLIC delta::portable)

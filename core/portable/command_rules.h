@@ -96,6 +96,8 @@ constexpr const char* commandWords(char letter, int32_t code) {
         return "S";
     case protocol::mcode::kJobLineCount:
         return "ST";
+    case protocol::mcode::kTrace:
+        return "S";
     }
     return nullptr;
 }

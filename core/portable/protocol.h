@@ -27,7 +27,7 @@ constexpr uint8_t kResumeByte = 0x82;   // go on along the same path
 // it is and the host looks the names up in the same list. Capability numbers are its indices.
 #define DELTA_PROTOCOL_CAP_NAMES                                                                                       \
     "ADVANCED_OK\0EMERGENCY_PARSER\0AUTOREPORT_POS\0JOG_CANCEL_BYTE\0DELTA_CRC16\0STEP_CAPTURE\0AUTOTUNE\0"            \
-    "HALT_ON_REFUSAL\0AUTOTUNE_SAMPLES\0JOB_LINE_COUNT\0FEED_HOLD\0EXEC_REPORT\0BARE_STOPS"
+    "HALT_ON_REFUSAL\0AUTOTUNE_SAMPLES\0JOB_LINE_COUNT\0FEED_HOLD\0EXEC_REPORT\0BARE_STOPS\0TRACE"
 enum class Cap : uint8_t {
     AdvancedOk,
     EmergencyParser,
@@ -42,6 +42,7 @@ enum class Cap : uint8_t {
     FeedHold,
     ExecReport,
     BareStops,
+    Trace,
     Count
 };
 constexpr const char* kRxBufferCap = "RX_BUFFER";
@@ -94,6 +95,7 @@ constexpr const char* kCapturePrefix = "CAP:";
 #define DELTA_PROTOCOL_MCODE_POSITION_LIMITS 1106 // T S E D W: tolerance, settle, following, stall
 #define DELTA_PROTOCOL_MCODE_HALT_ON_REFUSAL 1107 // S1: skip the lines after a refused one, S0: off
 #define DELTA_PROTOCOL_MCODE_JOB_LINE_COUNT 1108  // S1 T<tag>: count the lines run, S0: stop, bare: report
+#define DELTA_PROTOCOL_MCODE_TRACE 1109           // S<hz>: trace the counts at hz samples a second, S0: stop
 #define DELTA_PROTOCOL_M_STRONG_FRAMING "M" DELTA_PROTOCOL_TEXT(DELTA_PROTOCOL_MCODE_STRONG_FRAMING)
 #define DELTA_PROTOCOL_M_STEP_CAPTURE "M" DELTA_PROTOCOL_TEXT(DELTA_PROTOCOL_MCODE_STEP_CAPTURE)
 #define DELTA_PROTOCOL_M_JOG "M" DELTA_PROTOCOL_TEXT(DELTA_PROTOCOL_MCODE_JOG)
@@ -101,6 +103,7 @@ constexpr const char* kCapturePrefix = "CAP:";
 #define DELTA_PROTOCOL_M_POSITION_LIMITS "M" DELTA_PROTOCOL_TEXT(DELTA_PROTOCOL_MCODE_POSITION_LIMITS)
 #define DELTA_PROTOCOL_M_HALT_ON_REFUSAL "M" DELTA_PROTOCOL_TEXT(DELTA_PROTOCOL_MCODE_HALT_ON_REFUSAL)
 #define DELTA_PROTOCOL_M_JOB_LINE_COUNT "M" DELTA_PROTOCOL_TEXT(DELTA_PROTOCOL_MCODE_JOB_LINE_COUNT)
+#define DELTA_PROTOCOL_M_TRACE "M" DELTA_PROTOCOL_TEXT(DELTA_PROTOCOL_MCODE_TRACE)
 namespace mcode {
 constexpr int32_t kStrongFraming = DELTA_PROTOCOL_MCODE_STRONG_FRAMING;
 constexpr int32_t kStepCapture = DELTA_PROTOCOL_MCODE_STEP_CAPTURE;
@@ -109,6 +112,7 @@ constexpr int32_t kMotionLimits = DELTA_PROTOCOL_MCODE_MOTION_LIMITS;
 constexpr int32_t kPositionLimits = DELTA_PROTOCOL_MCODE_POSITION_LIMITS;
 constexpr int32_t kHaltOnRefusal = DELTA_PROTOCOL_MCODE_HALT_ON_REFUSAL;
 constexpr int32_t kJobLineCount = DELTA_PROTOCOL_MCODE_JOB_LINE_COUNT;
+constexpr int32_t kTrace = DELTA_PROTOCOL_MCODE_TRACE;
 } // namespace mcode
 // M1108's report: "echo:M1108 T<tag> J<lines executed since M1108 S1> S<1 counting|0 stopped>".
 constexpr const char* kJobCountReport = "echo:" DELTA_PROTOCOL_M_JOB_LINE_COUNT " T";
@@ -148,6 +152,24 @@ constexpr const char* kExecHeld = DELTA_PROTOCOL_EXEC_HELD;
 constexpr const char* kExecResumed = DELTA_PROTOCOL_EXEC_RESUMED;
 constexpr const char* kExecStopped = DELTA_PROTOCOL_EXEC_STOPPED;
 constexpr const char* kExecAlarm = DELTA_PROTOCOL_EXEC_ALARM;
+
+// The trace (Cap:TRACE, docs/protocol.md "Trace"): M1109 S<hz> (1..kTraceMaxHz; a board may take
+// fewer, its refusal says how many) samples the measured counts on the control tick every
+// P = tracePeriodMs(hz) ms and answers "echo:M1109 P<P>" before its ok (P0 for M1109 S0, which stops).
+// Sample k, taken k·P ms after that M1109 ran, is the line
+//   "TR<ss> <A> <B> <C> <dA> <dB> <dC>"
+// ss: k mod 256 as two upper-case hex digits (00 first); A B C: the measured counts; dX: column
+// X's set point (rounded to a count) minus its count. A sample the transmit buffer has no room for
+// is dropped (its number is skipped): a gap in ss is a lost sample.
+#define DELTA_PROTOCOL_TRACE_PREFIX "TR"
+#define DELTA_PROTOCOL_TRACE_PERIOD "echo:" DELTA_PROTOCOL_M_TRACE " P"
+constexpr const char* kTracePrefix = DELTA_PROTOCOL_TRACE_PREFIX;
+constexpr const char* kTracePeriodReply = DELTA_PROTOCOL_TRACE_PERIOD;
+constexpr int kTraceMaxHz = 200;
+// The sample period [ms] of M1109 S<hz>: 1000 / hz rounded to the nearest ms (hz 1..kTraceMaxHz).
+constexpr int tracePeriodMs(int hz) {
+    return (2000 + hz) / (2 * hz);
+}
 
 // Alarm codes, as in "Error:ALARM:<code> <text>" and "//action:alarm <code>".
 enum class Alarm : uint8_t { None = 0, Limit, Following, Homing, Estop, Watchdog, Stall };

@@ -201,6 +201,7 @@ Firmware::Exec Firmware::runM(const Words& w) {
     case mc::kPositionLimits: return positionLimits(w);
     case mc::kHaltOnRefusal: return haltOnRefusal(w);
     case mc::kJobLineCount: return jobLineCount(w);
+    case mc::kTrace: return traceSamples(w);
     }
     return refuseUnknown(w);
 }
@@ -373,6 +374,8 @@ inline Firmware::Exec Firmware::lineNumber(const Words&) {
     // The numbering is the framing's; a host starting over also ends a halt (M1107)
     haltOnRefusal_ = halted_ = false;
     jobCounting_ = false; // and the job line count (M1108), kept for it to read
+    Critical cs(hal_);
+    trace_.start(0); // and the trace (M1109)
     return Exec::Done;
 }
 
@@ -780,6 +783,28 @@ inline Firmware::Exec Firmware::jobLineCount(const Words& w) {
         .str(" S")
         .num(jobCounting_ ? 1 : 0)
         .end();
+    return Exec::Done;
+}
+
+DELTA_FW_TAKES(M, mc::kTrace, "S");
+inline Firmware::Exec Firmware::traceSamples(const Words& w) {
+    // Trace: S<hz> samples every round(1000 / hz) ms from the next tick, S0 stops; the period first
+    const float hz = w.get('S', -1);
+    if (!(hz >= 0 && hz <= static_cast<float>(Trace::kMaxHz)) || hz != static_cast<float>(static_cast<int16_t>(hz))) {
+        out_.begin()
+            .str(portable::protocol::kError)
+            .str(DELTA_FW_FLASH(DELTA_PROTOCOL_M_TRACE ": S must be 0.."))
+            .num(static_cast<int32_t>(Trace::kMaxHz))
+            .end();
+        return Exec::Refused;
+    }
+    const int16_t rate = static_cast<int16_t>(hz);
+    const uint16_t periodMs = rate > 0 ? static_cast<uint16_t>(portable::protocol::tracePeriodMs(rate)) : 0;
+    {
+        Critical cs(hal_);
+        trace_.start(static_cast<uint16_t>(msToTicks(periodMs)));
+    }
+    out_.begin().str(DELTA_FW_FLASH(DELTA_PROTOCOL_TRACE_PERIOD)).num(periodMs).end();
     return Exec::Done;
 }
 

@@ -675,10 +675,14 @@ void Firmware::controlTick() {
             duty_[i] = 0;
         hal_.setMotorDuties(duty_);
         settledTicks_ = 0;
+        if (trace_.due())
+            trace_.take(pos_, spQ_);
         return;
     }
 
     tickMode();
+    if (trace_.due()) // the counts of this tick, the set points its PID works to
+        trace_.take(pos_, spQ_);
     if (hold_ == HoldStopping)
         checkHeld();
     if (alarm_ != Alarm::None)
@@ -1318,6 +1322,7 @@ void Firmware::poll() {
         planner_.release();
     }
     reportExec();
+    trace_.send(out_, hal_); // after the answers, in the room they leave
     out_.flush(hal_);
 }
 

@@ -23,6 +23,7 @@
 #include "firmware/core/safety.h"
 #include "firmware/core/settings.h"
 #include "firmware/core/text.h"
+#include "firmware/core/trace.h"
 #include "firmware/hal/hal.h"
 
 namespace delta {
@@ -145,6 +146,7 @@ private:
     Exec positionLimits(const Words& w);
     Exec haltOnRefusal(const Words& w);
     Exec jobLineCount(const Words& w);
+    Exec traceSamples(const Words& w);
     // the handlers' common steps
     bool idleRun() const; // nothing moves and no mode runs: a command that changes the machine may start
     bool refuseInAlarm();
@@ -368,6 +370,9 @@ private:
     volatile bool stopNoted_ = false, stopHadMove_ = false;
     uint32_t stopTag_ = 0;
     float stopDoneMm_ = 0, stopLengthMm_ = 0;
+
+    // The trace (M1109, trace.h): sampled by the tick, written by the main loop.
+    Trace trace_;
 };
 
 } // namespace fw

@@ -25,6 +25,11 @@ set(DELTA_MEGA_CAPTURE_SAMPLES 64 CACHE STRING "Step-response samples the Mega k
 # docs/performance.md for the measured cycles).
 # (A new name: build trees configured before keep DELTA_MEGA_CONTROL_RATE_HZ = 500 in their cache.)
 set(DELTA_MEGA_TICK_RATE_HZ 1000 CACHE STRING "Control tick rate on the Mega [Hz]")
+# The trace (M1109): each sample costs the tick its copy (~150 cycles) and the UART's transmit
+# interrupts that preempt the tick while its ~30 bytes go out; tools/mega-tick-cycles --trace HZ
+# measured the moving mean at 3967 cycles without it, 3998 at 25 Hz, 4009 at 40 Hz, 4015 at 50 Hz,
+# 4117 at 200 Hz (budget 4000): the Mega refuses more than 25 Hz (Error:M1109: S must be 0..25).
+set(DELTA_MEGA_TRACE_MAX_HZ 25 CACHE STRING "Highest trace rate the Mega takes (M1109 S) [Hz]")
 set(DELTA_MEGA_IK_DIVIDER 8 CACHE STRING "IK every this many ticks on the Mega (factory default of M1105 I)")
 target_compile_definitions(delta_mega2560 PRIVATE
   DELTA_CONTROL_RATE_HZ=${DELTA_MEGA_TICK_RATE_HZ}
@@ -32,7 +37,9 @@ target_compile_definitions(delta_mega2560 PRIVATE
   DELTA_FW_CAPTURE_SAMPLES=${DELTA_MEGA_CAPTURE_SAMPLES}
   DELTA_FW_RX_BUFFER=256
   DELTA_FW_PLANNER_SLOTS=6
-  DELTA_FW_TX_BUFFER=256)
+  DELTA_FW_TX_BUFFER=256
+  DELTA_FW_TRACE_SLOTS=2
+  DELTA_FW_TRACE_MAX_HZ=${DELTA_MEGA_TRACE_MAX_HZ})
 # ATmega2560: 256 KiB flash of which the Arduino bootloader keeps 8 KiB; 8 KiB SRAM, of which
 # 1 KiB is kept for the stack (the control tick and the interrupts nested in it).
 delta_board_size_check(delta_mega2560 253952 8192 1024)
