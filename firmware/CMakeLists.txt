@@ -9,6 +9,7 @@ add_library(delta_firmware_core STATIC
   core/fixed_ik.cpp
   core/homing.cpp
   core/line_framer.cpp
+  core/line_input.cpp
   core/output.cpp
   core/pid.cpp
   core/pid_avr.cpp

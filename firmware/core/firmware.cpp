@@ -94,13 +94,13 @@ void Firmware::onRxByte(uint8_t byte) {
     switch (emergency_.feed(byte)) {
     case EmergencyParser::Event::Estop:
         estopRequest_ = true;
-        flushMark_ = rxLines_;
+        flushMark_ = input_.storedLines();
         flushPending_ = true;
         break;
     case EmergencyParser::Event::QuickStop:
     case EmergencyParser::Event::JogCancel:
         quickStopRequest_ = true;
-        flushMark_ = rxLines_;
+        flushMark_ = input_.storedLines();
         flushPending_ = true;
         break;
     case EmergencyParser::Event::Break:
@@ -115,54 +115,7 @@ void Firmware::onRxByte(uint8_t byte) {
     }
     if (byte == portable::protocol::kJogCancelByte)
         return;
-    const bool end = byte == '\n' || byte == '\r';
-    if (rxMarkPending_)
-        rxMarkLost(); // lines were lost before this one: their mark goes first
-    if (!rxDropping_ && !rxMarkPending_) {
-        if (end) {
-            if (rx_.push(byte)) {
-                rxLines_ = rxLines_ + 1; // counted once stored: a flush mark counts stored lines only
-                rxText_ = false;
-                return;
-            }
-        } else if ((byte < 0x20 && byte != '\t') || byte == 0x7F) { // a control byte (kRxEscape among them)
-            if (rx_.free() >= 2) {
-                rx_.push(kRxEscape);
-                rx_.push(byte);
-                rxText_ = true;
-                return;
-            }
-        } else if (rx_.push(byte)) {
-            if (byte != ' ' && byte != '\t')
-                rxText_ = true;
-            return;
-        }
-    }
-    // No room (or the mark of earlier lost lines still waits for room): this line is lost, from
-    // this byte to its end.
-    rxDropping_ = true;
-    if (!end) {
-        if (byte != ' ' && byte != '\t')
-            rxText_ = true;
-        return;
-    }
-    if (rxText_ && rxLost_ != 0xFFFFFFFFu)
-        rxLost_ = rxLost_ + 1; // a blank line lost needs no answer (it would get none)
-    rxText_ = false;
-    rxDropping_ = false;
-    rxMarkPending_ = true;
-    rxMarkLost();
-}
-
-void Firmware::rxMarkLost() {
-    if (rx_.free() < 6)
-        return;
-    rx_.push(kRxEscape);
-    rx_.push('\n');
-    for (uint8_t i = 0; i < 4; ++i)
-        rx_.push(static_cast<uint8_t>(rxLost_ >> (8 * i)));
-    rxLost_ = 0;
-    rxMarkPending_ = false;
+    input_.store(byte);
 }
 
 // ---------------------------------------------------------------- control tick
@@ -195,7 +148,7 @@ void Firmware::raiseAlarm(Alarm a, const FlashText* text, int8_t column, bool ma
     tickMode_ = Mode::Run; // the next mode the main loop starts is a new entry
     homed_ = false;
     if (markFlush) {
-        flushMark_ = rxLines_;
+        flushMark_ = input_.storedLines();
         flushPending_ = true;
     }
 }
@@ -820,8 +773,8 @@ void Firmware::answerFrame(const Frame& f) {
         break;
     case FrameStatus::Refused:
         out_.begin().str(portable::protocol::kError).str(f.error);
-        if (lineFault_ == LineFault::ControlByte)
-            out_.chr(' ').escapedByte(lineBadByte_);
+        if (input_.fault() == LineFault::ControlByte)
+            out_.chr(' ').escapedByte(input_.badByte());
         out_.str(", Last Line: ").num(framer_.lastLine()).end();
         if (f.resend)
             out_.begin().str(portable::protocol::kResend).num(framer_.lastLine() + 1).end();
@@ -832,80 +785,29 @@ void Firmware::answerFrame(const Frame& f) {
     }
 }
 
-// The mark of lost lines that the receive interrupt could not write for want of room, taken
-// straight from it once the ring is empty (it would have been the next byte): the lost lines are
-// answered without waiting for the host to send more. True when there is more to read.
-bool Firmware::takeLostMark() {
-    Critical cs(hal_);
-    if (rx_.used() != 0)
-        return true; // bytes arrived meanwhile: they come first
-    if (!rxMarkPending_)
-        return false;
-    lostToAnswer_ = rxLost_;
-    rxLost_ = 0;
-    rxMarkPending_ = false;
-    lineLength_ = 0; // the first lost line's stored head
-    lineFault_ = LineFault::None;
-    return true;
-}
-
 void Firmware::receive() {
     // The line is assembled straight into the next free command slot: it stays the same slot while
     // execute() frees others (head + count does not change), and no byte is read while none is free.
     // Every line read gets one answer: its ok (or Error and ok) when it ran or was refused.
     while (cmdCount_ < kCommandSlots && out_.free() >= 200) {
         Entry& e = cmd_[(cmdHead_ + cmdCount_) % kCommandSlots];
-        if (lostToAnswer_ > 0) { // lines the receive interrupt could not store: refused, in order
-            --lostToAnswer_;
+        const LineInput::Got got = input_.read(hal_, e.text);
+        if (got == LineInput::Got::Nothing)
+            return;
+        if (got == LineInput::Got::Lost) {
             answerFrame(framer_.process(e.text, 0, LineFault::Lost));
             continue;
         }
-        uint8_t b;
-        if (!rx_.pop(b)) {
-            if (!rxMarkPending_ || !takeLostMark())
-                return;
-            continue;
-        }
-        if (b == kRxEscape) {
-            uint8_t v = 0;
-            rx_.pop(v); // written with its escape in one interrupt: present
-            if (v == '\n') {
-                // The ring overflowed: the line in assembly is the first lost one, and its end
-                // is not in the ring (nor counted in rxLines_).
-                uint32_t lost = 0;
-                for (uint8_t i = 0; i < 4; ++i) {
-                    uint8_t x = 0;
-                    rx_.pop(x);
-                    lost |= static_cast<uint32_t>(x) << (8 * i);
-                }
-                lostToAnswer_ = lost;
-                lineLength_ = 0;
-                lineFault_ = LineFault::None;
-            } else if (lineFault_ == LineFault::None) {
-                lineFault_ = LineFault::ControlByte;
-                lineBadByte_ = v;
-            }
-            continue;
-        }
-        if (b != '\n' && b != '\r') {
-            if (lineLength_ < portable::protocol::kMaxLineBytes)
-                e.text[lineLength_++] = static_cast<char>(b);
-            else if (lineFault_ == LineFault::None)
-                lineFault_ = LineFault::TooLong;
-            continue;
-        }
-        const uint32_t index = linesAssembled_++;
-        const Frame f = framer_.process(e.text, lineLength_, lineFault_);
+        const Frame f = framer_.process(e.text, input_.length(), input_.fault());
         if (f.status == FrameStatus::Accepted) {
             if (f.command != e.text) // the framing (N<n> ...) stripped from the front
                 memmove(e.text, f.command, strlen(f.command) + 1);
-            e.index = index;
+            e.index = input_.index();
             ++cmdCount_;
         } else {
             answerFrame(f);
         }
-        lineLength_ = 0;
-        lineFault_ = LineFault::None;
+        input_.lineDone();
     }
 }
 

@@ -16,6 +16,7 @@
 #include "firmware/core/homing.h"
 #include "firmware/core/inlining.h"
 #include "firmware/core/line_framer.h"
+#include "firmware/core/line_input.h"
 #include "firmware/core/output.h"
 #include "firmware/core/pid.h"
 #include "firmware/core/planner.h"
@@ -29,14 +30,10 @@
 namespace delta {
 namespace fw {
 
-// Buffer sizes are per board (the Mega sets smaller ones in its CMakeLists.txt). The receive ring
-// is what lets a host keep lines in flight beyond the command buffer: M115 reports its usable size
-// as Cap:RX_BUFFER (docs/protocol.md, Window); the host and the Due have RAM to spare.
+// Buffer sizes are per board (the Mega sets smaller ones in its CMakeLists.txt; the receive
+// ring's is in line_input.h); the host and the Due have RAM to spare.
 #ifndef DELTA_FW_COMMAND_SLOTS
 #define DELTA_FW_COMMAND_SLOTS 4
-#endif
-#ifndef DELTA_FW_RX_BUFFER
-#define DELTA_FW_RX_BUFFER 1024
 #endif
 
 constexpr const char* kFirmwareVersion = "0.1.0";
@@ -52,7 +49,7 @@ constexpr uint32_t msToTicks(uint32_t ms) {
 class Firmware {
 public:
     static constexpr uint8_t kCommandSlots = DELTA_FW_COMMAND_SLOTS;
-    static constexpr uint16_t kRxBufferBytes = DELTA_FW_RX_BUFFER - 1; // usable bytes of the receive ring
+    static constexpr uint16_t kRxBufferBytes = LineInput::kRingBytes; // usable bytes of the receive ring
     static constexpr uint16_t kCaptureSamples = StepCapture::kSamples;
     static constexpr uint16_t kWatchdogTicks = 2 * Hal::kControlRateHz; // main loop silent 2 s → WATCHDOG alarm
 
@@ -92,12 +89,6 @@ private:
     enum : uint8_t { HoldNone = 0, HoldStopping, HoldHeld }; // hold_
     enum class Report : uint8_t { Settings, M115, Capture };
 
-    // The receive ring carries the host's bytes as they came, but for two escapes (kRxEscape and
-    // a byte): a control byte inside a line (kRxEscape itself among them) as kRxEscape, byte; and
-    // where the ring overflowed, kRxEscape, '\n' (never escaped: it ends a line), then the number
-    // of lines lost there (4 bytes, least significant first). onRxByte() writes them, receive() reads.
-    static constexpr uint8_t kRxEscape = 0x01;
-
     struct Entry {
         char text[portable::protocol::kMaxLineBytes + 1];
         uint32_t index; // which received line it was (for flushes)
@@ -106,7 +97,6 @@ private:
     // main loop
     void receive();
     void answerFrame(const Frame& f);
-    bool takeLostMark();
     void execute();
     Exec run(const Words& w, const char* text);
     Exec refuseWords(const Words& w, const portable::rules::Refusal& refused);
@@ -179,9 +169,6 @@ private:
     Exec columnSelect(const Words& w, uint8_t& column);
     void enableMotors();
     void syncFromTick();
-
-    // receive interrupt
-    void rxMarkLost();
 
     // control tick
     // text: a DELTA_FW_FLASH text (flash_text.h); column -1: none.
@@ -261,17 +248,12 @@ private:
     uint8_t ikFixed_ = 0, ikHist_ = 0;
     Pid pid_[3];
     Planner planner_;
-    ByteRing<DELTA_FW_RX_BUFFER> rx_;
+    LineInput input_; // the receive ring and the line assembly (line_input.h)
     Output out_;
     LineFramer framer_;
     EmergencyParser emergency_;
 
-    // line assembly and command buffer (main loop): a line is assembled in the next free slot
-    uint8_t lineLength_ = 0;
-    LineFault lineFault_ = LineFault::None;
-    uint8_t lineBadByte_ = 0;     // the first control byte of the line (LineFault::ControlByte)
-    uint32_t lostToAnswer_ = 0;   // lines the receive interrupt could not store, still to answer
-    uint32_t linesAssembled_ = 0; // line ends read from the ring (the receive interrupt counts the same in rxLines_)
+    // command buffer (main loop): a line is assembled in the next free slot
     Entry cmd_[kCommandSlots];
     uint8_t cmdHead_ = 0, cmdCount_ = 0;
     uint32_t flushBelow_ = 0; // received lines with a smaller index are consumed without running
@@ -300,15 +282,7 @@ private:
     bool headRetrying_ = false;  // the command at the head of the buffer is waiting to start (Exec::Retry)
     bool applyTune_ = false;
 
-    // receive interrupt: the ring had no room in the current line (the rest of it is dropped), the
-    // current line has a non-blank byte; lost lines wait for their mark (rxMarkLost, or the main
-    // loop takes it once the ring is empty: takeLostMark), lines lost since the last mark
-    bool rxDropping_ = false, rxText_ = false;
-    volatile bool rxMarkPending_ = false;
-    volatile uint32_t rxLost_ = 0;
-
     // shared between the ISRs and the main loop
-    volatile uint32_t rxLines_ = 0; // line ends stored in the ring
     volatile uint32_t flushMark_ = 0;
     volatile bool flushPending_ = false;
     volatile bool stopReported_ = true; // main loop printed //action:cancel for the last stop
