@@ -951,10 +951,11 @@ Result RobotSession::moveTo(double x, double y, double z, double feedMmPerS) {
         return r;
     if (!(feedMmPerS > 0))
         return Result::failure(QStringLiteral("cannot move: the feed must be positive (mm/s)"), Failure::BadArgument);
-    if (homed_ == Homed::No)
-        return Result::failure(QStringLiteral("cannot move: not homed (home first)"), Failure::Refused);
+    // A target outside the workspace is refused as such, homed or not (the straight line is checked once homed).
     if (const QString why = workspaceRefusal({x, y, z}); !why.isEmpty())
         return Result::failure(QStringLiteral("cannot move: ") + why, Failure::OutsideWorkspace);
+    if (homed_ == Homed::No)
+        return Result::failure(QStringLiteral("cannot move: not homed (home first)"), Failure::Refused);
     setState(RobotState::Jogging);
     send(RobotOperation::Move, QStringLiteral("G90"));
     send(RobotOperation::Move, QStringLiteral("G1 X%1 Y%2 Z%3 F%4").arg(fmt(x), fmt(y), fmt(z), fmt(feedMmPerS * 60)));

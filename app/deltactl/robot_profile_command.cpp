@@ -24,6 +24,12 @@ int readRobotGeometry(Context& ctx, const Args& args, RobotGeometry& out) {
         assumptions.printableRadiusMm = *r;
     }
     RobotSession* s = ctx.session.get();
+    if (const std::optional<QStringList>& atConnect = s->settingsAtConnect()) { // read when connecting
+        out = robotGeometryFromReport(s->firmware().firmwareName, *atConnect, assumptions);
+        if (!out.profile)
+            return ctx.fail(kFailed, QStringLiteral("no profile from the robot: %1").arg(out.why));
+        return kOk;
+    }
     Waiter w(10000, QStringLiteral("the firmware did not answer M503 (its settings) within 10 s"));
     QStringList lines;
     QObject::connect(s, &RobotSession::commandFailed, w.scope(),
