@@ -2,7 +2,6 @@
 #include "device/job_wire.h"
 
 #include "core/portable/protocol.h"
-#include "core/program/command_text.h"
 
 namespace delta::device {
 
@@ -11,16 +10,11 @@ JobWire::JobWire(const RobotProfile& profile, const Eigen::Vector3d& startMm, co
     : parse_(profile, startMm, model), plan_(std::move(plan)) {}
 
 std::vector<WireCommand> JobWire::line(const std::string& text, std::uint64_t lineNo) {
-    std::string command = jobCommand(text);
     JobParse::LineCost cost = parse_.line(text, false);
     std::vector<WireCommand> out;
-    if (command.empty())
+    std::vector<std::string> texts = std::move(cost.commands); // the canonical lines (core/program/cam_lines.h)
+    if (texts.empty())
         return out;
-    std::vector<std::string> texts;
-    if (cost.arcCommands.empty())
-        texts.push_back(std::move(command));
-    else
-        texts.swap(cost.arcCommands);
     const double parts = double(texts.size());
     out.reserve(texts.size());
     for (std::size_t k = 0; k < texts.size(); ++k) {

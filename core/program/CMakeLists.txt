@@ -5,6 +5,8 @@ target_sources(delta_core PRIVATE
   gcode_writer.cpp
   job_time.cpp
   job_check.cpp
+  cam_lines.cpp
+  tool_mapping.cpp
   job_resume_record.cpp
   command_text.cpp
   sketch.cpp

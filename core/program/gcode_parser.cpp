@@ -255,6 +255,13 @@ void GcodeParser::finish() {
     carryTooLong_ = false;
 }
 
+void GcodeParser::feedLine(std::string_view line, std::uint32_t lineNo) {
+    carry_.clear();
+    carryTooLong_ = false;
+    lineNo_ = lineNo > 0 ? lineNo - 1 : 0;
+    parseLine(line.data(), line.data() + line.size());
+}
+
 [[gnu::cold, gnu::noinline]] void GcodeParser::error(const Block& b, std::uint32_t column, std::string reason) {
     error(b.begin, b.end, column, std::move(reason));
 }

@@ -47,6 +47,9 @@ public:
     void feed(std::string_view chunk);
     // Parses a last line that had no newline. Call once at the end of the input.
     void finish();
+    // Parses `line` (one complete line without its newline) as source line `lineNo`: several lines of a source
+    // line (core/program/cam_lines.h's canonical lines) keep its number. Any partial line fed before is dropped.
+    void feedLine(std::string_view line, std::uint32_t lineNo);
 
     const Program& program() const { return program_; }
     // The steps parsed so far (with their comment texts); the parser keeps its modal state.

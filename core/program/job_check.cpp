@@ -61,6 +61,17 @@ std::string JobCheckResult::text() const {
     return out;
 }
 
+std::string JobCheckResult::camText() const {
+    std::string out;
+    for (const std::string& s : {cam.ignoredText(), cam.mappedText(), cam.endText()})
+        if (!s.empty())
+            out += (out.empty() ? "" : "\n") + s;
+    if (cam.pauses + cam.messages > 0)
+        out += (out.empty() ? "" : "\n") + std::to_string(cam.pauses) + (cam.pauses == 1 ? " pause" : " pauses") +
+               " (M0/M1), " + std::to_string(cam.messages) + (cam.messages == 1 ? " message" : " messages") + " (M117)";
+    return out;
+}
+
 std::string jobTimeText(const JobCheckResult& check) {
     if (!check.estimateKnown)
         return "time unknown: " + check.estimateUnknown;
@@ -154,33 +165,55 @@ std::string firmwareRefusal(const std::string& cmd) {
 // ---- the per-line parse and costing -------------------------------------------------------------
 
 JobParse::JobParse(const RobotProfile& profile, const Eigen::Vector3d& startMm, const JobCheckModel& model, bool timed)
-    : kin_(profile), parser_([&] {
+    : kin_(profile), cam_(model.cam, startMm, homePositionMm(profile)), parser_([&] {
           GcodeOptions o = gcodeOptionsFor(profile);
           o.startMm = startMm;
           o.keepComments = false;
           o.maxErrors = model.maxProblems;
           return o;
       }()),
-      pos_(startMm), home_(homePositionMm(profile)) {
+      pos_(startMm), home_(homePositionMm(profile)), maxCommandBytes_(model.maxCommandBytes) {
     if (timed && model.motion)
         time_ = std::make_shared<JobTime>(*model.motion, startMm, home_);
 }
 
 JobParse::LineCost JobParse::line(std::string_view text, bool check) {
     LineCost cost;
-    const std::string command = jobCommand(text);
+    CamLine cam = cam_.line(text, ++lineNo_);
+    cost.event = std::move(cam.event);
+    cost.ignored = std::move(cam.ignored);
+    cost.afterEnd = cam.afterEnd;
+    if (!cam.problem.empty()) {
+        if (check)
+            cost.problem = std::move(cam.problem);
+        return cost;
+    }
+    for (const std::string& command : cam.commands)
+        wireLine(command, text, cost, check);
+    return cost;
+}
+
+namespace {
+
+// A parser error on a canonical line, for the source line: its column there when the source holds the canonical
+// line as it is, else the canonical line named.
+std::string parserProblem(const GcodeError& e, const std::string& command, std::string_view source) {
+    if (const std::size_t at = source.find(command); at != std::string_view::npos)
+        return "column " + std::to_string(e.column + at) + ": " + e.reason;
+    return "sent as '" + command + "': column " + std::to_string(e.column) + ": " + e.reason;
+}
+
+} // namespace
+
+// One canonical line: parsed, timed, costed and (checking) judged by the firmware's rules; an arc as its chords.
+void JobParse::wireLine(const std::string& command, std::string_view source, LineCost& cost, bool check) {
     const Eigen::Vector3d arcStart = pos_;
     const std::size_t errorsBefore = parser_.errorCount();
-    parser_.feed(text);
-    parser_.feed("\n");
+    parser_.feedLine(command, static_cast<std::uint32_t>(lineNo_));
     const bool arc = parser_.lastLineArc(); // the parser's modal motion decides, as it does for the geometry
-    if (check && parser_.errorCount() > errorsBefore && !parser_.errors().empty() &&
-        parser_.errors().size() > storedErrors_) {
-        const GcodeError& e = parser_.errors().back();
-        cost.problem = "column " + std::to_string(e.column) + ": " + e.reason;
-    } else if (check && parser_.errorCount() > errorsBefore) {
-        cost.problem = "G-code error";
-    }
+    if (check && cost.problem.empty() && parser_.errorCount() > errorsBefore)
+        cost.problem = parser_.errors().size() > storedErrors_ ? parserProblem(parser_.errors().back(), command, source)
+                                                               : "G-code error";
     storedErrors_ = parser_.errors().size();
     parser_.drainInto(steps_);
     if (time_) {
@@ -190,11 +223,20 @@ JobParse::LineCost JobParse::line(std::string_view text, bool check) {
             time_->waitForMotion(w == Wait::Settled);
     }
     costSteps(cost, check);
-    if (arc)
+    if (arc) {
         cost.arcCommands = chords(arcStart);
+        cost.commands.insert(cost.commands.end(), cost.arcCommands.begin(), cost.arcCommands.end());
+    } else {
+        if (check && cost.problem.empty() && maxCommandBytes_ > 0 && command.size() > maxCommandBytes_)
+            cost.problem = std::to_string(command.size()) +
+                           " bytes without comments: longer than a wire line allows (" +
+                           std::to_string(maxCommandBytes_) + ")";
+        if (check && cost.problem.empty()) // what goes on the wire as it is: the firmware's rules
+            cost.problem = firmwareRefusal(command);
+        cost.commands.push_back(command);
+    }
     steps_.steps.clear();
     steps_.texts.clear();
-    return cost;
 }
 
 void JobParse::costSteps(LineCost& cost, bool check) {
@@ -288,6 +330,8 @@ public:
             if (progress && lineNo_ % kCheckProgressLines == 0 && !progress(lineNo_))
                 return fatal(lines_.name + ": check cancelled at line " + std::to_string(lineNo_));
             bytes_ += line.size() + 1;
+            if (lineNo_ == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) // a UTF-8 byte order mark: no G-code
+                line.erase(0, 3);
             if (const int bad = nonTextByte(line); bad >= 0) {
                 if (!nonText(line, bad))
                     return fatal(lines_.name + ": not a G-code text file: binary data at line " +
@@ -319,22 +363,10 @@ private:
     }
 
     void commandLine(const std::string& line) {
-        const std::string cmd = jobCommand(line);
-        if (cmd.empty()) {
-            parse_.line(line, false);
-            return;
-        }
-        ++check_.commands;
-        if (model_.maxCommandBytes > 0 && cmd.size() > model_.maxCommandBytes) {
-            problem(line, std::to_string(cmd.size()) + " bytes without comments: longer than a wire line allows (" +
-                              std::to_string(model_.maxCommandBytes) + ")");
-            return;
-        }
         JobParse::LineCost cost = parse_.line(line, true);
-        if (!cost.arcCommands.empty()) // an arc goes as its chords (and the G91/G90 around them)
-            check_.commands += cost.arcCommands.size() - 1;
-        else if (cost.problem.empty()) // what goes on the wire as it is: the firmware's rules
-            cost.problem = firmwareRefusal(cmd);
+        check_.commands += cost.commands.size();
+        if (!cost.commands.empty() || !cost.problem.empty() || cost.event.kind != CamEvent::Kind::None)
+            ++commandLines_;
         check_.pathMm += cost.pathMm;
         if (!cost.problem.empty())
             problem(line, cost.problem);
@@ -357,8 +389,9 @@ private:
         }
         if (const std::string e = lines_.error(); !e.empty())
             check_.fatal = e;
-        else if (lineNo_ == 0 || check_.commands == 0)
+        else if (lineNo_ == 0 || commandLines_ == 0)
             check_.fatal = lines_.name + ": no commands in the file";
+        check_.cam = parse_.cam().report();
         return std::move(check_);
     }
 
@@ -366,7 +399,7 @@ private:
     const JobCheckModel& model_;
     JobParse parse_;
     JobCheckResult check_;
-    std::uint64_t lineNo_ = 0, nonText_ = 0, bytes_ = 0;
+    std::uint64_t lineNo_ = 0, nonText_ = 0, bytes_ = 0, commandLines_ = 0;
 };
 
 } // namespace

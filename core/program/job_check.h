@@ -7,6 +7,7 @@
 
 #include "core/kinematics/kinematics.h"
 #include "core/profile/robot_profile.h"
+#include "core/program/cam_lines.h"
 #include "core/program/gcode_parser.h"
 #include "core/program/job_time.h"
 #include "core/program/program.h"
@@ -71,8 +72,12 @@ struct JobCheckResult {
     std::string estimateUnknown;
     std::uint64_t homings = 0;
     std::shared_ptr<const JobTime> time; // the plan behind estimatedS (remainingS from a line)
+    CamReport cam; // what the normaliser ignored and mapped, the pauses and messages, the program end
     bool ok() const { return fatal.empty() && problemCount == 0; }
     std::string text() const; // the fatal error and every stored problem, one a line
+    // The report of the CAM subset, one a line: "ignored: 26× M8, 1× T1 M6", "mapped: ...", "program end at line
+    // 80; ...", "2 pauses (M0/M1), 1 message (M117)". Empty when there is nothing to say.
+    std::string camText() const;
 };
 
 // The check's robot time for a message: "about 3:20", "about 3:20 plus 1 homing (not estimated)", or
@@ -85,6 +90,7 @@ struct JobCheckModel {
     std::string motionUnknown;           // why they are not known, when not
     std::size_t maxProblems = 200;
     std::size_t maxCommandBytes = 0; // the longest command a wire line takes (0: no limit)
+    CamOptions cam;                  // the tool mapping, the paper height and the work offsets of the job
 };
 
 // Checks a job in one streaming pass. `startMm` is where the effector is before the job. `progress`, when given,
@@ -98,8 +104,10 @@ JobCheckResult checkJob(JobLines& lines, const RobotProfile& profile, const Eige
 // "field P: G4: dwell must be 0..3600 s"; empty when it passes.
 std::string firmwareRefusal(const std::string& command);
 
-// One source line after another: parsed (core's GcodeParser, the job's modal state), costed and, when checking,
-// validated against the workspace; the robot's time planned when asked.
+// One source line after another: normalised into canonical lines (CamLines: one command a line, offsets and the tool
+// mapping applied), each parsed (core's GcodeParser, the job's modal state), costed and, when checking, validated
+// by the firmware's rules and against the workspace; the robot's time planned when asked. Every source line of the
+// job passes through line() in order.
 class JobParse {
 public:
     JobParse(const RobotProfile& profile, const Eigen::Vector3d& startMm, const JobCheckModel& model,
@@ -107,24 +115,34 @@ public:
 
     struct LineCost {
         double pathMm = 0;
-        std::string problem;                  // the first problem of this line
-        std::vector<std::string> arcCommands; // an arc: the G1 chords that go on the wire instead
+        std::string problem;                  // the first problem of this line (checking only)
+        std::vector<std::string> commands;    // what goes on the wire for the line, in order (arcs as chords)
+        std::vector<std::string> arcCommands; // the last arc of the line: the G1 chords that go instead
+        CamEvent event;                       // what the streamer does after the commands (M0/M1, M117, M2/M30)
+        std::string ignored;                  // the line's codes that mean nothing here ("T1 M6")
+        bool afterEnd = false;                // a line after M2/M30: nothing is sent
     };
     // Parses one source line and costs (and, when `check`, validates) its steps.
     LineCost line(std::string_view text, bool check);
     // The plan of the robot's time (timed, and the firmware's limits known), else null.
     const std::shared_ptr<JobTime>& time() const { return time_; }
+    // The normaliser's report and modal state (its position: the robot frame, offsets applied).
+    const CamLines& cam() const { return cam_; }
 
 private:
+    void wireLine(const std::string& command, std::string_view source, LineCost& cost, bool check);
     void costSteps(LineCost& cost, bool check);
     std::string workspaceProblem(const Eigen::Vector3d& target) const;
     std::vector<std::string> chords(const Eigen::Vector3d& start) const;
 
     Kinematics kin_;
+    CamLines cam_;
     GcodeParser parser_;
     Program steps_;
     Eigen::Vector3d pos_, home_;
     std::size_t storedErrors_ = 0;
+    std::uint64_t lineNo_ = 0;
+    std::size_t maxCommandBytes_ = 0;
     std::shared_ptr<JobTime> time_; // the check's: the firmware's planner over the job
 };
 

@@ -56,12 +56,18 @@ private slots:
 
     void firmwareRefusalsAreCaughtBeforeSending() {
         // Each of these passed the check and was refused by the firmware mid-job (after G28 and
-        // the first moves had run): inches, an over-long dwell, another servo, a command the
-        // firmware does not know, two commands on one line.
+        // the first moves had run): inches, an over-long dwell, another servo. M30 and two commands
+        // on one line were too: now the host ends the job at M30 (nothing after it is sent) and
+        // splits such lines into the firmware's one command a line (core/program/cam_lines.h); the
+        // firmware's own rules still refuse them as wire lines.
         const JobCheckResult c = check("G21\nG28\nG90\nG20\nG21\nG4 P99999999\nG4 S3601\nM280 P1 S90\n"
                                        "M30\nG90 G1 X1\nG1 X0 Y0 Z240 F600\n");
         QVERIFY(!c.ok());
-        QVERIFY2(c.problemCount == 6, c.text().c_str());
+        QVERIFY2(c.problemCount == 4, c.text().c_str());
+        QCOMPARE(c.cam.endLine, std::uint64_t(9));
+        QCOMPARE(c.cam.linesAfterEnd, std::uint64_t(2));
+        QCOMPARE(text(firmwareRefusal("M30")), QStringLiteral("the firmware does not know M30"));
+        QCOMPARE(text(firmwareRefusal("G90 G1 X1")), QStringLiteral("field G: not a parameter of G90 in the firmware"));
         struct Expected {
             std::uint64_t line;
             const char* reason;
@@ -69,8 +75,7 @@ private slots:
         for (const Expected& e :
              {Expected{4, "G20 (inches): the firmware works in millimetres only (G21)"},
               Expected{6, "field P: G4: dwell must be 0..3600 s"}, Expected{7, "field S: G4: dwell must be 0..3600 s"},
-              Expected{8, "field P: M280: only servo P0 (the gripper)"}, Expected{9, "the firmware does not know M30"},
-              Expected{10, "field G: not a parameter of G90 in the firmware"}}) {
+              Expected{8, "field P: M280: only servo P0 (the gripper)"}}) {
             const JobLineProblem* p = problemAt(c, e.line);
             QVERIFY2(p, qPrintable(QStringLiteral("line %1: %2").arg(e.line).arg(text(c.text()))));
             QCOMPARE(text(p->reason), QString::fromLatin1(e.reason));
@@ -202,7 +207,7 @@ private slots:
         model.maxProblems = 3;
         std::string job;
         for (int i = 0; i < 10; ++i)
-            job += "M30\n";
+            job += "G18\n"; // the XZ plane: refused (M30 was, before the program end was known)
         const JobCheckResult c = check(job, model);
         QCOMPARE(c.problemCount, std::uint64_t(10));
         QCOMPARE(c.problems.size(), std::size_t(3));
