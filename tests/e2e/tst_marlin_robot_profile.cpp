@@ -9,6 +9,7 @@
 #include "device/robot_geometry.h"
 #include "device/robot_session.h"
 
+#include <QFile>
 #include <QJsonDocument>
 #include <QJsonObject>
 #include <QTemporaryDir>
@@ -104,6 +105,23 @@ private slots:
         code = deltactl({QStringLiteral("move"), QStringLiteral("0"), QStringLiteral("-80"), QStringLiteral("100")},
                         *fw, &output);
         QVERIFY2(code == 3 && output.contains(QStringLiteral("outside the workspace")), qPrintable(output));
+        QVERIFY2(!tookMove(*fw), qPrintable(fw->commands().join('\n')));
+    }
+
+    void jobsCheckedAgainstTheRobot() {
+        std::unique_ptr<ScriptedFirmware> fw;
+        QVERIFY(startFake(fw, QStringLiteral("m4")));
+        // A job whose second move goes above the robot's H 250: refused by the check before anything is streamed.
+        const QString job = dir_.filePath(QStringLiteral("above.gcode"));
+        QFile f(job);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write("G90\nG1 X0 Y-80 Z100 F3000\nG1 X0 Y0 Z300 F3000\n");
+        f.close();
+        QString output;
+        const int code =
+            deltactl({QStringLiteral("run"), job, QStringLiteral("--profile"), QStringLiteral("robot")}, *fw, &output);
+        QVERIFY2(code == 3, qPrintable(output));
+        QVERIFY2(output.contains(QStringLiteral("above its top limit")), qPrintable(output));
         QVERIFY2(!tookMove(*fw), qPrintable(fw->commands().join('\n')));
     }
 

@@ -21,3 +21,8 @@ foreach(t ${unverified_ui_tests})
     set_tests_properties(${t} PROPERTIES LABELS "ui;unverified")
   endif()
 endforeach()
+
+# The robot-geometry offer runs against the scripted fake Marlin (tests/support).
+if(TARGET ui_tst_robot_profile_offer AND TARGET delta_test_support)
+  target_link_libraries(ui_tst_robot_profile_offer PRIVATE delta_test_support)
+endif()

@@ -2,4 +2,5 @@
 # to the main window, with their default arrangement.
 target_sources(delta_ui PRIVATE
   studio.h studio.cpp
+  robot_profile_offer.h robot_profile_offer.cpp
   docks.h view3d_dock.cpp pid_dock.cpp calibration_dock.cpp layout.cpp)

@@ -8,6 +8,7 @@
 #include "ui/sketch/sketch_document.h"
 #include "ui/sketch/sketch_model.h"
 #include "ui/studio/docks.h"
+#include "ui/studio/robot_profile_offer.h"
 
 #include <QApplication>
 #include <QIcon>
@@ -15,6 +16,8 @@
 #include <QLocale>
 #include <QMessageBox>
 #include <QSettings>
+#include <QStandardPaths>
+#include <QStatusBar>
 #include <QTimer>
 #include <QTranslator>
 
@@ -64,6 +67,12 @@ Studio::Studio(const QString& profilePath, double simSpeed) {
     services_.sketch = sketch_.get();
 
     window_ = std::make_unique<MainWindow>(services_);
+    // The connected robot's own geometry, offered when it differs from the loaded profile.
+    auto* offer = new RobotProfileOffer(session_.get(), window_.get(),
+                                        QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) +
+                                            QStringLiteral("/robot-profile.json"));
+    QObject::connect(offer, &RobotProfileOffer::used, window_.get(),
+                     [w = window_.get()](const QString& m) { w->statusBar()->showMessage(m, 20000); });
     window_->connectionPanel()->setSimulationSpeed(simSpeed);
     addDefaultDocks(*window_);
     window_->restoreLayout();
