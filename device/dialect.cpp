@@ -100,4 +100,8 @@ QString Dialect::unknownCommandRefusal(const QString& line) {
     return marlin::unknownCommand(line);
 }
 
+bool Dialect::halts(const QString& errorText) {
+    return marlin::isHalted(errorText);
+}
+
 } // namespace delta::device

@@ -53,6 +53,10 @@ public:
     // The firmware's refusal of a command it does not know, as its text ("Unknown command: \"M1104 C0 D5\""
     // from Marlin's echo: line); empty when the line is no such refusal. Any dialect: the line says it.
     static QString unknownCommandRefusal(const QString& line);
+    // An Error: text that says the firmware stopped for good (Marlin's "Printer halted. kill() called!"
+    // after M112 or a kill: it answers nothing until the board is reset): raised as the alarm kHaltedAlarm.
+    static bool halts(const QString& errorText);
+    static constexpr const char* kHaltedAlarm = "HALTED";
 
 private:
     DialectKind kind_ = DialectKind::Unknown;

@@ -912,6 +912,10 @@ void LineProtocol::onReply(const Reply& r) {
         // Framing refusals end in ", Last Line: <n>" (docs/protocol.md); they are never a
         // command's error, and their Resend may be lost on a noisy line.
         const QString text = q(r.text);
+        if (Dialect::halts(text)) {
+            emit alarm(QLatin1String(Dialect::kHaltedAlarm), text);
+            return;
+        }
         const int at = text.lastIndexOf(QLatin1String(", Last Line: "));
         bool isNumber = false;
         const long last = at >= 0 ? text.mid(at + 13).trimmed().toLong(&isNumber) : -1;

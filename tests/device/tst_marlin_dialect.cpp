@@ -4,6 +4,7 @@
 // M503 report read at connect, and a 500-move job streamed ahead on the oks' P/B.
 #include "device/dialect.h"
 #include "device/marlin_replies.h"
+#include "device/robot_geometry.h"
 #include "device/robot_session.h"
 #include "scripted_firmware.h"
 #include "sim_session.h"
@@ -202,8 +203,12 @@ private slots:
         QString error;
         QVERIFY2(connectRig(rig, {}, &error), qPrintable(error));
         RobotSession& s = *rig.session;
+        // The robot's own geometry from the M503 read at connect (device/robot_geometry): (0, 0, 100) is inside it.
+        const RobotGeometry g = robotGeometryFromReport(s.firmware().firmwareName, *s.settingsAtConnect());
+        QVERIFY2(g.profile.has_value(), qPrintable(g.why));
+        s.setProfile(*g.profile);
         const int before = int(rig.fw->commands().size());
-        Result r = s.moveTo(0, 0, 300, 50);
+        Result r = s.moveTo(0, 0, 100, 50);
         QVERIFY(!r);
         QVERIFY2(r.message().contains(QLatin1String("not homed")), qPrintable(r.message()));
         r = s.jogBy(0, 0, -5, 10);
@@ -219,11 +224,12 @@ private slots:
         QVERIFY(waitFor([&] { return s.settled(); }, 5000));
         QCOMPARE(s.switches().triggered, (std::array<bool, 3>{true, true, true}));
 
-        // The transcript's move to Z 100 (sent as typed: the thesis profile is not this robot's workspace).
-        QVERIFY(s.sendRaw(QStringLiteral("G1 X0 Y0 Z100 F3000")));
-        QVERIFY(s.sendRaw(QStringLiteral("M400")));
-        QVERIFY(s.requestPosition());
-        QVERIFY(waitFor([&] { return s.settled() && s.position().zMm == 100.0; }, 5000));
+        // The transcript's move to Z 100 (G90, G1 X0 Y0 Z100 F3000, M400, then the session's M114).
+        QVERIFY(s.moveTo(0, 0, 100, 50));
+        QVERIFY(waitFor([&] { return s.settled(); }, 5000));
+        QVERIFY2(rig.fw->commands().contains(QStringLiteral("G1 X0 Y0 Z100 F3000")),
+                 qPrintable(rig.fw->commands().join('\n')));
+        QCOMPARE(s.position().zMm, 100.0);
         QVERIFY(s.position().cartesianKnown);
         QCOMPARE(s.position().counts[0], 23497);
     }
@@ -255,6 +261,19 @@ private slots:
         QCOMPARE(failed[0][0].toString(), QStringLiteral("M1104 C0 D5"));
         QCOMPARE(failed[0][1].toString(), QStringLiteral("Unknown command: \"M1104 C0 D5\""));
         QCOMPARE(failed[1][1].toString(), QStringLiteral("Unknown command: \"M280 P0 S90\""));
+    }
+
+    void anEmergencyStopHaltsMarlinAndSaysSo() {
+        Rig rig;
+        QString error;
+        QVERIFY2(connectRig(rig, {}, &error), qPrintable(error));
+        RobotSession& s = *rig.session;
+        QSignalSpy alarm(&s, &RobotSession::alarmRaised);
+        QVERIFY(s.emergencyStop());
+        QVERIFY(waitFor([&] { return !alarm.isEmpty(); }, 5000));
+        QCOMPARE(s.state(), RobotState::Alarm);
+        QCOMPARE(s.alarm().code, QStringLiteral("HALTED"));
+        QCOMPARE(s.alarm().text, QStringLiteral("Printer halted. kill() called!"));
     }
 
     void aJobStreamsAheadOnTheOksPandB() {
@@ -289,6 +308,19 @@ private slots:
         QVERIFY2(inFlight[1] >= 2, qPrintable(QString::number(inFlight[1])));
         QVERIFY2(inFlight[1] <= ScriptedFirmware::kCommandSlots, qPrintable(QString::number(inFlight[1])));
         QCOMPARE(inFlight[0], 1);
+        // With moves that take no time the round trip per line is the limit: the numbers, not asserted (a benchmark).
+        for (const bool advanced : {true, false}) {
+            Rig rig;
+            QString error;
+            ScriptedFirmware::Options o;
+            o.advancedOk = advanced;
+            o.moveMs = 0;
+            QVERIFY2(connectRig(rig, o, &error), qPrintable(error));
+            const qint64 t = stream(rig, job, &error);
+            QVERIFY2(t >= 0, qPrintable(error));
+            qInfo("moves of 0 ms, %s: 500 moves in %lld ms, at most %d lines in flight",
+                  advanced ? "ok N P B" : "bare ok", t, rig.fw->maxInFlight());
+        }
     }
 };
 
