@@ -3,13 +3,14 @@
 add_executable(deltactl
   deltactl_main.cpp
   deltactl/cli.cpp
-  deltactl/kinematics_commands.cpp)
+  deltactl/kinematics_commands.cpp
+  deltactl/contour_command.cpp)
 target_link_libraries(deltactl PRIVATE delta::core Qt6::Core)
 # Device commands (ports, home, jog, move, grip, status, settings: device_commands.cpp; run and pid in their own
 # files) over what they share (device_context.*).
 target_sources(deltactl PRIVATE deltactl/device_commands.cpp deltactl/device_context.cpp deltactl/run_command.cpp
                                 deltactl/pid_command.cpp deltactl/signal_pipe.cpp
-                                deltactl/robot_profile_command.cpp)
+                                deltactl/robot_profile_command.cpp deltactl/run_trace.cpp)
 target_link_libraries(deltactl PRIVATE delta::device)
 target_compile_definitions(deltactl PRIVATE DELTACTL_DEVICE_COMMANDS=1)
 # Calibration commands (calibration-plan, accuracy, calibrate): app/deltactl/calibration_commands.cpp.

@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
     QCoreApplication::setApplicationName("deltactl");
     Registry registry;
     registerKinematicsCommands(registry);
+    registerAnalysisCommands(registry);
 #ifdef DELTACTL_DEVICE_COMMANDS
     registerDeviceCommands(registry);
     registerRobotProfileCommand(registry);

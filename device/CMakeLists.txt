@@ -18,6 +18,7 @@ add_library(delta_device STATIC
   pid_tuning.cpp
   robot_pid_tuning.cpp
   measurement_run.cpp
+  trace_recorder.cpp
 )
 add_library(delta::device ALIAS delta_device)
 target_include_directories(delta_device PUBLIC ${PROJECT_SOURCE_DIR})

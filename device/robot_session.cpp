@@ -105,7 +105,8 @@ bool parseJobLineCount(const QString& line, JobLineCount& out) {
 }
 
 bool isRoutineReport(const QString& line) {
-    if (line.startsWith(QLatin1String("ok")) || line == QLatin1String(portable::protocol::kBusy))
+    if (line.startsWith(QLatin1String("ok")) || line == QLatin1String(portable::protocol::kBusy) ||
+        line.startsWith(QLatin1String(portable::protocol::kTracePrefix)))
         return true;
     RobotPosition p;
     if (parsePosition(line, p))
@@ -637,6 +638,10 @@ void RobotSession::setState(RobotState s) {
 }
 
 void RobotSession::onReceived(const QString& line) {
+    if (line.startsWith(QLatin1String(portable::protocol::kTracePrefix))) {
+        emit traceReceived(line);
+        return;
+    }
     if (line == QLatin1String(portable::protocol::kHeld)) {
         if (state_ == RobotState::Pausing)
             setState(RobotState::Paused);

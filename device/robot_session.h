@@ -258,6 +258,7 @@ signals:
     void motionHeld();    // the firmware reported the feed hold at rest (echo:hold)
     void motionResumed(); // the firmware took the resume (echo:resumed)
     void executionReported(const delta::device::ExecReport& report); // echo:exec (Cap:EXEC_REPORT)
+    void traceReceived(const QString& line); // a trace sample line (M1109, Cap:TRACE): device/trace_recorder reads it
 
 private:
     void setState(RobotState s);

@@ -43,6 +43,7 @@ private:
 
 // The command groups; each lives in app/deltactl/<group>_commands.cpp.
 void registerKinematicsCommands(Registry& registry);
+void registerAnalysisCommands(Registry& registry); // contour_command.cpp
 
 // Parsed command line of one command: --options (with or without a value) and positionals.
 // A leading '-' followed by a digit or '.' is a (negative) number, not an option.

@@ -10,9 +10,9 @@ namespace delta::cli {
 
 using namespace delta::device;
 
-const QStringList kDeviceValueOptions = {"--profile",         "--port",  "--baud", "--feed",   "--out",
-                                         "--decimation",      "--relay", "--hyst", "--cycles", "--timeout",
-                                         "--printable-radius"};
+const QStringList kDeviceValueOptions = {"--profile",          "--port",  "--baud",    "--feed",   "--out",
+                                         "--decimation",       "--relay", "--hyst",    "--cycles", "--timeout",
+                                         "--printable-radius", "--trace", "--trace-hz"};
 const QStringList kDeviceFlags = {"--json", "--apply", "--runner", "--resume", "--restart"};
 
 const QString kDeviceHelp =

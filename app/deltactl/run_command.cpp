@@ -1,6 +1,7 @@
 // deltactl run: a G-code file checked against the workspace, then streamed with progress, job control
 // (Ctrl-Z holds, fg resumes, Ctrl-C aborts) and an exact --resume from the firmware's job line count.
 #include "app/deltactl/device_context.h"
+#include "app/deltactl/run_trace.h"
 #include "app/deltactl/signal_pipe.h"
 
 #include "core/base/number_format.h"
@@ -272,15 +273,19 @@ int refusedJob(Context& ctx, const JobStreamer& streamer, const Result& r) {
     return code;
 }
 
-int reportDone(const Context& ctx, const JobStreamer& streamer) {
+// trace: run_trace's summary (null without --trace), tracedText its line.
+int reportDone(const Context& ctx, const JobStreamer& streamer, const QJsonValue& trace, const QString& tracedText) {
     const JobProgress& p = streamer.progress();
     const JobCheck& c = streamer.lastCheck();
+    if (!ctx.json && !tracedText.isEmpty())
+        out(tracedText);
     return ctx.report({{"lines", double(p.linesTotal)},
                        {"commands", double(p.commandsDone)},
                        {"pathMm", p.pathTotalMm},
                        {"elapsedS", p.elapsedS},
                        {"estimatedS", c.estimateKnown ? QJsonValue(c.estimatedS) : QJsonValue(QJsonValue::Null)},
-                       {"homingsNotEstimated", double(c.homings)}},
+                       {"homingsNotEstimated", double(c.homings)},
+                       {"trace", trace}},
                       QStringLiteral("done: %1 commands, %2 mm of path in %3 s")
                           .arg(p.commandsDone)
                           .arg(num(p.pathTotalMm, 1))
@@ -289,7 +294,7 @@ int reportDone(const Context& ctx, const JobStreamer& streamer) {
 
 // Streams the file with its bound, progress and job control; the record is kept unless it finished.
 int stream(Context& ctx, const QString& file, const JobResumeRecord& next, const std::optional<JobResumeRecord>& record,
-           const JobResumeStore& store) {
+           const JobResumeStore& store, std::optional<RunTrace>& trace) {
     JobStreamer streamer(ctx.session.get());
     streamer.setJobTag(next.tag);
     streamer.setSkipCommands(next.commandsBefore);
@@ -324,6 +329,8 @@ int stream(Context& ctx, const QString& file, const JobResumeRecord& next, const
             m.wait();
     }
     if (const Result r = streamer.runFile(file); !r) {
+        if (trace)
+            trace->discard(ctx);
         if (record)
             store.save(*record); // nothing of this run was sent: the record before stands
         else
@@ -333,12 +340,20 @@ int stream(Context& ctx, const QString& file, const JobResumeRecord& next, const
     const int code = w.wait();
     if (tty)
         std::fputc('\n', stdout);
+    QJsonObject traced;
+    QString traceError;
+    const QString traceText = trace ? trace->finish(ctx, code, traced, traceError) : QString();
+    if (!traceError.isEmpty() || (code != kOk && trace))
+        err(QStringLiteral("deltactl run: %1").arg(traceError.isEmpty() ? traceText : traceError));
     if (code != kOk)
         return ctx.fail(code, w.message() + QStringLiteral("; the record of this run is kept: continue with "
                                                            "'deltactl run --resume %1'")
                                                 .arg(file));
     store.remove(next.sha256);
-    return reportDone(ctx, streamer);
+    if (!traceError.isEmpty())
+        return ctx.fail(kFailed, traceError);
+    return reportDone(ctx, streamer, trace ? traced.value(QStringLiteral("trace")) : QJsonValue(QJsonValue::Null),
+                      traceText);
 }
 
 } // namespace
@@ -351,6 +366,10 @@ int runRun(const QStringList& argv) {
         return kUsage;
     const bool resume = args.flag("--resume"), restart = args.flag("--restart");
     const QString file = args.positionals().first();
+    bool traceUsage = false;
+    std::optional<RunTrace> trace = RunTrace::fromArgs(args, traceUsage);
+    if (traceUsage)
+        return kUsage;
     if (resume && restart) {
         err(QStringLiteral("deltactl run: --resume and --restart exclude each other"));
         return kUsage;
@@ -365,6 +384,9 @@ int runRun(const QStringList& argv) {
         return c;
     if (int c = open(ctx, args); c != kOk)
         return c;
+    if (trace)
+        if (const int c = trace->check(ctx); c != kOk)
+            return c;
     JobResumeRecord next;
     next.file = QFileInfo(file).absoluteFilePath();
     next.sha256 = sha;
@@ -373,9 +395,15 @@ int runRun(const QStringList& argv) {
     if (resume)
         if (int c = resumeFrom(ctx, file, *record, next); c != kOk)
             return c;
-    if (const Result s = store.save(next); !s)
+    if (trace)
+        if (const int c = trace->start(ctx); c != kOk)
+            return c;
+    if (const Result s = store.save(next); !s) {
+        if (trace)
+            trace->discard(ctx);
         return ctx.fail(kFailed, s.message());
-    return stream(ctx, file, next, record, store);
+    }
+    return stream(ctx, file, next, record, store, trace);
 }
 
 } // namespace delta::cli

@@ -47,3 +47,8 @@ endif()
 if(TEST e2e/tst_link_session)
   set_tests_properties(e2e/tst_link_session PROPERTIES TIMEOUT 480)
 endif()
+# The trace test runs the thesis drawing job traced (about 100 s of simulated time at --speed 10).
+if(TARGET e2e_tst_trace_e2e)
+  target_compile_definitions(e2e_tst_trace_e2e PRIVATE DELTA_JOBS_DIR="${PROJECT_SOURCE_DIR}/resources/jobs")
+  set_tests_properties(e2e/tst_trace_e2e PROPERTIES TIMEOUT 600)
+endif()
