@@ -416,8 +416,20 @@ void Firmware::checkHeld() {
         hold_ = HoldHeld;
 }
 
+// The tick's columns as homing.h reads and moves them.
+struct Firmware::HomingColumns {
+    Firmware& f;
+    int32_t& spQ(uint8_t i) const { return f.spQ_[i]; }
+    int32_t& velQ(uint8_t i) const { return f.velQ_[i]; }
+    int32_t& pos(uint8_t i) const { return f.pos_[i]; }
+    int32_t& zero(uint8_t i) const { return f.zero_[i]; }
+    int32_t& lastPos(uint8_t i) const { return f.lastPos_[i]; }
+    Pid& pid(uint8_t i) const { return f.pid_[i]; }
+    bool open(uint8_t i) const { return f.switchOpen_[i]; }
+};
+
 void Firmware::tickHoming() {
-    const Homing::Columns c = {spQ_, velQ_, pos_, zero_, lastPos_, pid_, switchOpen_};
+    const HomingColumns c = {*this};
     int8_t column = -1;
     const auto rest = [this] { return settledTicks_ >= settleTicks_ || stillTicks_ >= kRestTicks; };
     switch (homing_.tick(c, ticks_, rest, column)) {

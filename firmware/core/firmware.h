@@ -192,6 +192,7 @@ private:
     void stopExec(const FlashText* event);
     void execNow(uint32_t& line, uint16_t& perMille);
     void reportExec();
+    struct HomingColumns; // homing.h's view of the tick's columns (firmware.cpp)
     void tickHoming();
     void tickJog();
     void tickCapture();
