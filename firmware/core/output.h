@@ -45,6 +45,8 @@ public:
     bool crc() const { return crc_; }
     uint16_t free() const { return ring_.free(); }
     bool empty() const { return ring_.used() == 0 && pendingOffset_ == pendingLength_; }
+    // Bytes composed that the board has not taken yet (the ring's and those handed over in part).
+    uint16_t waiting() const { return static_cast<uint16_t>(ring_.used() + (pendingLength_ - pendingOffset_)); }
     uint32_t dropped() const { return dropped_; }
 
     // Hands queued bytes to the board, as many as its transmit buffer takes.

@@ -4,6 +4,7 @@
 #include "firmware/core/critical.h"
 #include "firmware/core/output.h"
 #include "firmware/core/pid.h"
+#include "firmware/hal/hal.h"
 
 namespace delta {
 namespace fw {
@@ -54,9 +55,14 @@ void Trace::send(Output& out, Hal& hal) {
             head_ = static_cast<uint8_t>((head_ + 1) & (kSlots - 1));
             count_ = static_cast<uint8_t>(count_ - 1);
         }
-        // The line with its framing and '\n', and the answers' room after it; else it is dropped.
+        // Few bytes ahead of it on their way to the wire, and the line with its framing and '\n' and
+        // the answers' room after it in the output; else it is dropped.
+        const size_t txFree = hal.serialTxFree();
+        if (txFree > txCapacity_)
+            txCapacity_ = static_cast<uint16_t>(txFree < 0xFFFF ? txFree : 0xFFFF);
+        const uint32_t waiting = out.waiting() + (txCapacity_ - (txFree < txCapacity_ ? txFree : txCapacity_));
         const uint16_t need = static_cast<uint16_t>(out.length() + 1 + (out.crc() ? 5 : 0) + kReplyRoom);
-        if (out.free() >= need)
+        if (waiting <= kBacklogBytes && out.free() >= need)
             out.end();
     }
 }

@@ -2,9 +2,9 @@
 // count, sampled on the control tick at a fixed period, written as "TR" lines by the main loop.
 //
 // The tick never waits for the wire: it copies a sample into a small ring (due(), take()), and the
-// main loop writes what the ring holds (send()) only where the output keeps the room the command
-// answers need after the line; a sample without room, in the ring or in the output, is dropped and
-// its number skipped, so the host sees the gap. C++14, no heap.
+// main loop writes what the ring holds (send()) only where few bytes wait for the wire ahead of the
+// line and the output keeps the room the command answers need after it; a sample without room, in
+// the ring or on the wire, is dropped and its number skipped, so the host sees the gap. C++14, no heap.
 #pragma once
 
 #include <stdint.h>
@@ -35,6 +35,10 @@ public:
     // The room a trace line leaves in the output for the command answers (receive() and execute()
     // compose theirs only with this much free).
     static constexpr uint16_t kReplyRoom = 200;
+    // A trace line goes out only while at most this many bytes wait for the wire ahead of it (the
+    // output's and the board's transmit buffer's): an answer composed after it then waits behind
+    // two lines at most (~100 bytes, 9 ms at 115 200 Bd), and on a full link the trace yields.
+    static constexpr uint16_t kBacklogBytes = 64;
 
     // Main loop, with the tick held off (Critical): sampling every periodTicks ticks from the next
     // tick on (sample 0), or off (0). The ring is emptied and the numbering starts at 0.
@@ -61,8 +65,8 @@ public:
     void
     take(const int32_t count[3], const int32_t setpointQ[3]);
 
-    // Main loop: the samples taken since, as TR lines, each one only where it leaves kReplyRoom
-    // bytes free in the output; the others dropped.
+    // Main loop: the samples taken since, as TR lines, each one only where at most kBacklogBytes
+    // wait for the wire and it leaves kReplyRoom bytes free in the output; the others dropped.
     void send(Output& out, Hal& hal);
 
 private:
@@ -76,6 +80,9 @@ private:
     Sample ring_[kSlots];
     uint8_t head_ = 0;           // the main loop's
     volatile uint8_t count_ = 0; // samples in the ring: the tick adds, the main loop takes
+    // The board's transmit buffer: its size, as the most Hal::serialTxFree() has said (it is empty
+    // at the start and whenever the link is idle), so that size minus free is what waits in it.
+    uint16_t txCapacity_ = 0;
 };
 
 } // namespace fw

@@ -4,7 +4,7 @@
 // Usage: deltasim [--pty [--link PATH]] [--realtime | --speed N | --fast] [--baud B]
 //                 [--exec-log FILE] [--params FILE] [--true-geometry FILE]
 //                 [--perturb SEED [--perturb-mm A]] [--dump-params FILE] [--settings FILE]
-//                 [--instant] [--fault KIND:COLUMN[@SECONDS]]... [--truth-log FILE]
+//                 [--instant] [--fault KIND:COLUMN[@SECONDS]]... [--truth-log FILE [--pen-z MM]]
 // See docs/deltasim.md.
 #include "firmware/core/firmware.h"
 #include "firmware/sim/simulated_robot.h"
@@ -50,6 +50,9 @@ struct Options {
     double baud = 0;
     std::string execLog;
     std::string truthLog;
+    // The drawing height for the truth log's pen contact: the thesis drawing job's
+    // (resources/jobs/thesis-drawing.sketch.json: the pen on the bed, Z 0).
+    double penZ = 0;
     struct ParamFile {
         std::string path;
         bool geometryOnly;
@@ -74,11 +77,13 @@ const char* const kUsage =
     "  --fast              as fast as possible\n"
     "  --baud B            pace bytes both ways at their wire time (10 bits a byte)\n"
     "  --exec-log FILE     write every command line the firmware executes\n"
-    "  --truth-log FILE    write the plant's true state every 5 ms of simulated time (t; effector x y z\n"
-    "                      in mm; encoder counts A B C; the firmware's commanded x y z; each runner's\n"
-    "                      set point minus its count) and the\n"
-    "                      arrival of each byte >= 0x80 (the out-of-band bytes); each executing-line\n"
-    "                      report as it leaves: exec <t> <report>\n"
+    "  --truth-log FILE    write the plant's true state every 1 ms of simulated time, after a header\n"
+    "                      row naming the columns (t_s; the effector x y z in mm; the encoder counts\n"
+    "                      A B C; the firmware's commanded x y z; each runner's set point minus its\n"
+    "                      count; pen contact 0/1), the arrival of each byte >= 0x80 (the out-of-band\n"
+    "                      bytes) and each executing-line report as it leaves: exec <t> <report>\n"
+    "  --pen-z MM          the drawing height for the truth log's pen contact: 1 when the effector Z\n"
+    "                      is at most MM + 0.05 (default 0: the thesis drawing job's, pen on the bed)\n"
     "  --params FILE       plant parameters (key = value; see resources/plant/)\n"
     "  --true-geometry FILE  the robot's true geometry (geometry keys of a parameter file only)\n"
     "  --perturb SEED      perturb the true geometry (axes, heights, links) by a seeded amount\n"
@@ -178,6 +183,8 @@ Options parseOptions(int argc, char** argv) {
             o.execLog = value();
         else if (a == "--truth-log")
             o.truthLog = value();
+        else if (a == "--pen-z")
+            o.penZ = number(a, value(), -1000);
         else if (a == "--params")
             o.paramFiles.push_back({value(), false});
         else if (a == "--true-geometry")
@@ -382,23 +389,31 @@ private:
     Clock::time_point rxFree_{}, txFree_{};
 };
 
+// --truth-log: its columns (the header row), then a line per sample (writeTruth).
+constexpr const char* kTruthHeader = "t_s x_mm y_mm z_mm A B C cx_mm cy_mm cz_mm eA eB eC pen\n";
+// Pen contact: the effector within this of the drawing height or below it (the firmware's
+// motion-done tolerance, M1106 T 3 counts, is 0.049 mm of runner travel; a runner that settled
+// there keeps the effector within about that in Z).
+constexpr double kPenBandMm = 0.05;
+
 // One line of --truth-log: t, the plant's effector, its encoders, the firmware's commanded point,
-// each runner's set point minus its count (the firmware's error, counts).
-void writeTruth(std::FILE* log, const delta::sim::SimulatedRobot& robot) {
+// each runner's set point minus its count (the firmware's error, counts), pen contact (the
+// effector's Z at or below penZ + kPenBandMm).
+void writeTruth(std::FILE* log, const delta::sim::SimulatedRobot& robot, double penZ) {
     const delta::plant::Vec3 e = robot.effectorMm();
     const delta::plant::Plant& pl = robot.plant();
     const delta::fw::Firmware& fw = robot.firmware();
     float err[3];
     for (uint8_t c = 0; c < 3; ++c)
         err[c] = fw.setpoint(c) - static_cast<float>(fw.position(c));
-    std::fprintf(log, "%.4f %.5f %.5f %.5f %d %d %d %.5f %.5f %.5f %.3f %.3f %.3f\n", robot.timeS(), e.x, e.y, e.z,
+    std::fprintf(log, "%.4f %.5f %.5f %.5f %d %d %d %.5f %.5f %.5f %.3f %.3f %.3f %d\n", robot.timeS(), e.x, e.y, e.z,
                  pl.encoderCount(0), pl.encoderCount(1), pl.encoderCount(2), fw.commanded(0), fw.commanded(1),
-                 fw.commanded(2), static_cast<double>(err[0]), static_cast<double>(err[1]),
-                 static_cast<double>(err[2]));
+                 fw.commanded(2), static_cast<double>(err[0]), static_cast<double>(err[1]), static_cast<double>(err[2]),
+                 e.z <= penZ + kPenBandMm ? 1 : 0);
 }
 
 // --truth-log: "exec <t> <report>" for each executing-line report in the firmware's output
-// (framing stripped), t its simulated time (to the log's 5 ms interval).
+// (framing stripped), t its simulated time (to the log's 1 ms interval).
 void logExecReports(std::FILE* log, const uint8_t* data, size_t n, double t, std::string& line) {
     for (size_t i = 0; i < n; ++i) {
         const char c = static_cast<char>(data[i]);
@@ -466,6 +481,7 @@ bool openLogs(const Options& opt, std::ofstream& execLog, std::FILE*& truthLog) 
             std::fprintf(stderr, "deltasim: cannot write the truth log %s\n", opt.truthLog.c_str());
             return false;
         }
+        std::fputs(kTruthHeader, truthLog);
     }
     return true;
 }
@@ -514,8 +530,8 @@ private:
     void passOutput();
     bool finished() const;
 
-    static constexpr double kTruthIntervalS = 0.005;
-    static constexpr double kFastChunkS = 0.002; // --fast (and --instant while busy): simulated time per turn
+    static constexpr uint64_t kTruthIntervalNs = 1000000; // 1 kHz of simulated time
+    static constexpr double kFastChunkS = 0.002;          // --fast (and --instant while busy): simulated time per turn
     // --fast while the robot is idle (nothing received, planner empty, settled): the clock runs this
     // many times the wall clock instead of flat out. Flat out, an idle deltasim burnt a core and its
     // clock ran away (15 082 simulated seconds in one test), so its once-a-second M154 reports came
@@ -531,7 +547,7 @@ private:
     Endpoint& endpoint_;
     std::optional<WallWire>& wallWire_;
     std::FILE* truthLog_;
-    double nextTruthAt_ = 0;
+    uint64_t nextTruthNs_ = kTruthIntervalNs; // the next sample's time: a whole number of intervals
     Clock::time_point wallStart_ = Clock::now();
     double simStart_ = robot_.timeS();
     bool paced_ = false;                  // the last turn followed the wall clock
@@ -589,7 +605,7 @@ void Server::takeInput() {
         for (size_t i = 0; i < taken; ++i)
             if (toRobot[i] >= 0x80) {
                 std::fprintf(truthLog_, "byte 0x%02x %.4f\n", toRobot[i], robot_.timeS());
-                writeTruth(truthLog_, robot_); // the state the byte finds
+                writeTruth(truthLog_, robot_, opt_.penZ); // the state the byte finds
             }
     }
     toRobot.erase(toRobot.begin(), toRobot.begin() + static_cast<std::ptrdiff_t>(taken));
@@ -637,10 +653,13 @@ void Server::advance(double step) {
         robot_.advance(step);
         return;
     }
-    // In pieces of the log's interval, each piece's end logged.
+    // In pieces that end on the log's interval, each interval's end logged (a sample at every
+    // whole millisecond of simulated time).
     double left = step;
     while (left > 0) {
-        const double piece = std::min(left, std::max(nextTruthAt_ - robot_.timeS(), 1e-4));
+        const double due =
+            nextTruthNs_ > robot_.timeNs() ? static_cast<double>(nextTruthNs_ - robot_.timeNs()) * 1e-9 : 0;
+        const double piece = std::min(left, std::max(due, 1e-4));
         robot_.advance(piece);
         left -= piece;
         // The firmware's executing-line reports, with the simulated time they left at.
@@ -651,9 +670,9 @@ void Server::advance(double step) {
             logExecReports(truthLog_, out_.data() + before, n, robot_.timeS(), truthLine_);
             lastOutputAt_ = robot_.timeS();
         }
-        if (robot_.timeS() + 1e-9 >= nextTruthAt_) {
-            writeTruth(truthLog_, robot_);
-            nextTruthAt_ = robot_.timeS() + kTruthIntervalS;
+        if (robot_.timeNs() >= nextTruthNs_) {
+            writeTruth(truthLog_, robot_, opt_.penZ);
+            nextTruthNs_ = (robot_.timeNs() / kTruthIntervalNs + 1) * kTruthIntervalNs;
         }
     }
     std::fflush(truthLog_);

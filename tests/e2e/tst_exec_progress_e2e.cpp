@@ -1,5 +1,5 @@
 // End-to-end tests of the job progress from the robot's own report (Cap:EXEC_REPORT): deltasim on a real pty, the
-// whole device layer; the truth is deltasim's --truth-log (the plant's effector every 5 ms of simulated time, and
+// whole device layer; the truth is deltasim's --truth-log (the plant's effector every 1 ms of simulated time, and
 // each executing-line report with the simulated time it left at).
 #include "deltactl_process.h"
 #include "sim_session.h"

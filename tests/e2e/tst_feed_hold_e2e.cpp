@@ -41,8 +41,9 @@ const QStringList kAt20x{QStringLiteral("--speed"), QStringLiteral("20")};
 constexpr auto kWithTruth = DeltasimProcess::Logs::ExecutedAndTruth;
 constexpr int kNoIdleWait = -1;
 
-// deltasim --truth-log: "t x y z countA countB countC cx cy cz" every 5 ms (the plant's effector
-// and encoders, the firmware's commanded point), "byte 0xNN t" for each byte >= 0x80.
+// deltasim --truth-log: after its header row, "t x y z countA countB countC cx cy cz eA eB eC pen" every
+// 1 ms (the plant's effector and encoders, the firmware's commanded point and errors, pen contact), "byte 0xNN t"
+// for each byte >= 0x80 (the header and the pen column are not read).
 struct Truth {
     struct Sample {
         double t, x, y, z;
@@ -106,8 +107,7 @@ struct Truth {
     static double lag(const Sample& a) {
         return std::sqrt((a.x - a.cx) * (a.x - a.cx) + (a.y - a.cy) * (a.y - a.cy) + (a.z - a.cz) * (a.z - a.cz));
     }
-    // The commanded speed before t: the largest over 10 ms windows in the 50 ms before it (the
-    // log's samples fall where the simulation's time steps end, not exactly every 5 ms).
+    // The commanded speed before t: the largest over 10 ms windows, 5 ms apart, in the 50 ms before it.
     double commandedSpeedAt(double t) const {
         double v = 0;
         for (double end = t; end > t - 0.05; end -= 0.005) {

@@ -39,8 +39,8 @@ Motion commandedMotion(const QString& truthLog, qint64 from) {
     while (!f.atEnd()) {
         const QByteArray row = f.readLine().trimmed();
         const QList<QByteArray> w = row.split(' ');
-        if (w.size() < 10 || row.startsWith("byte") || row.startsWith("exec"))
-            continue; // t, effector, encoders, commanded point (then what later columns add)
+        if (w.size() < 10 || row.startsWith("byte") || row.startsWith("exec") || row.startsWith("t_s"))
+            continue; // t, effector, encoders, commanded point (then what later columns add); not the header
         const double t = w[0].toDouble();
         const QByteArray point = w[7] + ' ' + w[8] + ' ' + w[9];
         if (!prev.isEmpty() && point != prev) {
