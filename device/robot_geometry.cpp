@@ -2,6 +2,7 @@
 #include "device/robot_geometry.h"
 
 #include "core/base/number_format.h"
+#include "device/dialect.h"
 
 namespace delta::device {
 
@@ -30,7 +31,7 @@ RobotGeometry robotGeometryFromReport(const QString& firmwareName, const QString
                                       const MarlinAssumptions& assumptions) {
     RobotGeometry g;
     g.printableRadiusAssumed = !assumptions.printableRadiusMm;
-    if (firmwareName.startsWith(QLatin1String("DeltaStudio"))) {
+    if (Dialect::fromFirmwareName(firmwareName).kind() == DialectKind::DeltaStudio) {
         g.why = QStringLiteral("the DeltaStudio firmware reports no geometry of its own (its M665 C0..C2 is what the "
                                "host sent it from a profile): use a profile file");
         return g;
