@@ -41,7 +41,14 @@ JobCheck JobCheck::from(const JobCheckResult& r) {
     c.estimateUnknown = QString::fromStdString(r.estimateUnknown);
     c.homings = r.homings;
     c.time = r.time;
+    c.cam = r.cam;
     return c;
+}
+
+QString JobCheck::camText() const {
+    JobCheckResult r;
+    r.cam = cam;
+    return QString::fromStdString(r.camText());
 }
 
 QString jobTimeText(const JobCheck& check) {
@@ -59,6 +66,7 @@ JobCheckModel JobModel::checkModel() const {
     m.motionUnknown = motionUnknown.toStdString();
     m.maxProblems = maxProblems;
     m.maxCommandBytes = kMaxCommandBytes;
+    m.cam = cam;
     return m;
 }
 

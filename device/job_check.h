@@ -38,6 +38,8 @@ struct JobCheck {
     QString estimateUnknown;
     quint64 homings = 0;
     std::shared_ptr<const JobTime> time; // the plan behind estimatedS (remainingS from a line)
+    CamReport cam;                       // ignored and mapped codes, pauses, messages, the program end (cam_lines.h)
+    QString camText() const;             // JobCheckResult::camText: "ignored: 26× M8, 1× T1 M6", ...
     bool ok() const { return fatal.isEmpty() && problemCount == 0; }
     QString text() const; // every stored problem, one a line
 
@@ -53,6 +55,7 @@ struct JobModel {
     std::optional<MachineMotion> motion; // the firmware's motion limits (RobotSession::machineMotion)
     QString motionUnknown;               // why they are not known, when not
     std::size_t maxProblems = 200;
+    CamOptions cam; // the job's tool mapping, paper height and work offsets (core/program/cam_lines.h)
     // The core check's model, with the longest command a wire line takes (device/frame.h).
     JobCheckModel checkModel() const;
 };

@@ -2,14 +2,17 @@
 // firmware's canonical lines in the RS-274 order of execution; what means nothing here is listed, what cannot be done
 // is refused with the line, the column, the word and why; the job check (checkJob) judges the canonical lines by the
 // firmware's rules (core/portable/command_rules.h).
+#include "../data/cam/cam_corpus.h"
 #include "core/portable/command_rules.h"
 #include "core/portable/gcode_modal.h"
 #include "core/program/cam_lines.h"
 #include "core/program/job_check.h"
 #include "core/program/program_validation.h"
 
+#include <QFile>
 #include <QtTest>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -58,12 +61,30 @@ ToolMapping preset(const char* spec) {
     return m;
 }
 
-JobCheckResult check(const std::string& job, const CamOptions& options = {}) {
+// The corpus file's text.
+std::string corpusText(const char* name) {
+    QFile f(QStringLiteral(DELTA_CAM_CORPUS_DIR "/") + QLatin1String(name));
+    if (!f.open(QIODevice::ReadOnly))
+        qFatal("cannot read %s", name);
+    return f.readAll().toStdString();
+}
+
+CamOptions corpusOptions(const cam_corpus::File& file) {
+    CamOptions o;
+    o.tool = preset(file.tool);
+    if (file.paperZMm > 0)
+        o.paperZMm = file.paperZMm;
+    return o;
+}
+
+// `startMm`: where the robot is (NaN: at home).
+JobCheckResult check(const std::string& job, const CamOptions& options = {},
+                     Eigen::Vector3d startMm = Eigen::Vector3d::Constant(NAN)) {
     JobTextLines lines(job, "cam.gcode");
     const RobotProfile profile = RobotProfile::thesisPrototype();
     JobCheckModel model;
     model.cam = options;
-    return checkJob(lines, profile, homePositionMm(profile), model);
+    return checkJob(lines, profile, std::isnan(startMm.x()) ? homePositionMm(profile) : startMm, model);
 }
 
 } // namespace
@@ -255,6 +276,38 @@ private slots:
         QCOMPARE(text(preset("servo-pen").describe()),
                  QStringLiteral("servo-pen: M3 S<angle> \u2192 M280 P0 S<angle>, M3 \u2192 M280 P0 S100, M5 \u2192 "
                                 "M280 P0 S40"));
+    }
+
+    void corpusRunsAsWritten_data() {
+        QTest::addColumn<int>("index");
+        for (int i = 0; i < int(std::size(cam_corpus::kFiles)); ++i)
+            QTest::newRow(cam_corpus::kFiles[i].name) << i;
+    }
+
+    // Each file of the corpus as written: the check passes it (with its options), its canonical lines are the ones
+    // in <name>.canonical, and the report names what was ignored and mapped.
+    void corpusRunsAsWritten() {
+        QFETCH(int, index);
+        const cam_corpus::File& file = cam_corpus::kFiles[index];
+        const std::string job = corpusText(file.name);
+        // From where the user jogged the robot to (over the paper), as the run starts from the robot's position.
+        const Eigen::Vector3d start(0, 0, cam_corpus::kStartZMm);
+        const JobCheckResult c = check(job, corpusOptions(file), start);
+        QVERIFY2(c.ok(), c.text().c_str());
+        QCOMPARE(text(c.cam.ignoredText()), QString::fromUtf8(file.ignored));
+        QCOMPARE(text(c.cam.mappedText()), QString::fromUtf8(file.mapped));
+        const QStringList got = canonical(job, corpusOptions(file), start);
+        const std::string expectedName = std::string(file.name) + ".canonical";
+        if (qEnvironmentVariableIsSet("DELTA_CAM_WRITE_CANONICAL")) { // to review a change of the normaliser
+            QFile out(QStringLiteral(DELTA_CAM_CORPUS_DIR "/") + QString::fromStdString(expectedName));
+            QVERIFY(out.open(QIODevice::WriteOnly));
+            out.write((got.join('\n') + '\n').toUtf8());
+        }
+        QStringList expected = QString::fromStdString(corpusText(expectedName.c_str())).split('\n');
+        expected.removeLast();
+        QCOMPARE(got, expected);
+        qInfo("%s: %d source lines, %llu wire commands, %s", file.name, int(got.size()),
+              static_cast<unsigned long long>(c.commands), c.camText().c_str());
     }
 
     void everyTableCodeIsSentOrNamed() {

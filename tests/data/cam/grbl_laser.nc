@@ -1,0 +1,15 @@
+; GRBL laser job: a triangle and a dashed line (power S 0..1000)
+G00 G17 G40 G21 G54
+G90
+M4 S0
+G0 X-15 Y-10
+G1 X15 Y-10 S800 F1200
+G1 X0 Y16
+G1 X-15 Y-10
+G0 X-15 Y-20 S0
+G1 X-5 Y-20 S600
+G1 X5 Y-20 S0
+G1 X15 Y-20 S600
+G0 X0 Y0
+M5 S0
+M2

@@ -1,0 +1,19 @@
+; servo pen plotter: M3 S<angle> pen down, M5 pen up
+G21
+G90
+M5
+G0 X-10 Y-10
+M3 S90
+G4 P150
+G1 X10 Y-10 F1500
+G3 X10 Y10 R10
+G1 X-10 Y10
+G1 X-10 Y-10
+M5
+G4 P150
+G0 X0 Y0
+M3 S75
+G4 P150
+G1 X5 Y5
+M5
+M30
