@@ -676,8 +676,7 @@ inline Firmware::Exec Firmware::jog(const Words& w) {
     {
         Critical crit(hal_);
         modeColumn_ = c;
-        jogTarget_ = target;
-        jogStep_ = (w.get('D') >= 0 ? 1.0f : -1.0f) * speed * cs.countsPerMm / kRate;
+        jog_.start(target, (w.get('D') >= 0 ? 1.0f : -1.0f) * speed * cs.countsPerMm / kRate);
         startMode(Mode::Jog);
     }
     return startWait(Wait::Jog);

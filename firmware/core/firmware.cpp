@@ -24,10 +24,6 @@ constexpr uint16_t kSettleAllowanceMs = 3000;
 // position (holdInPosition): it stuck (a moving runner counts at least every 25 ms above 0.65 mm/s).
 constexpr uint8_t kInPositionTicks = static_cast<uint8_t>(msToTicks(25));
 
-float absf(float v) {
-    return v < 0 ? -v : v;
-}
-
 } // namespace
 
 Firmware::Firmware(Hal& hal) : hal_(hal) {
@@ -359,11 +355,7 @@ void Firmware::enterMode() {
         homing_.enter(settings_, countsQPerMm_, countsQPerMmTick_, msToTicks(homingBoundMs(settings_)));
         break;
     case Mode::Jog: {
-        jogTargetQ_ = toQ(jogTarget_);
-        jogStepQ_ = toQ(absf(jogStep_));
-        jogNowQ_ = hold_ != HoldNone ? 0 : jogStepQ_; // a jog started under a hold waits for the resume
-        const int32_t acc = toQRaw(settings_.accelMmPerS2 * countsQPerMmTick_[modeColumn_] * kDt);
-        jogAccQ_ = acc > 0 ? acc : 1;
+        jog_.enter(hold_ != HoldNone, toQRaw(settings_.accelMmPerS2 * countsQPerMmTick_[modeColumn_] * kDt));
         break;
     }
     case Mode::Capture:
@@ -398,7 +390,7 @@ void Firmware::feedRequest() {
 // While a hold is stopping: is the motion at rest yet?
 void Firmware::checkHeld() {
     if (mode_ == Mode::Jog) {
-        if (jogNowQ_ == 0)
+        if (jog_.stopped())
             hold_ = HoldHeld;
         return;
     }
@@ -454,13 +446,7 @@ void Firmware::tickHoming() {
 
 void Firmware::tickJog() {
     const uint8_t c = modeColumn_;
-    // A feed hold ramps the jog's speed down at M1105 A, a resume back up to its speed.
-    if (hold_ != HoldNone) {
-        jogNowQ_ = jogNowQ_ > jogAccQ_ ? jogNowQ_ - jogAccQ_ : 0;
-    } else if (jogNowQ_ != jogStepQ_) {
-        jogNowQ_ = jogNowQ_ + jogAccQ_ < jogStepQ_ ? jogNowQ_ + jogAccQ_ : jogStepQ_;
-    }
-    if (rampToward(spQ_[c], velQ_[c], jogTargetQ_, jogNowQ_) &&
+    if (jog_.tick(spQ_[c], velQ_[c], hold_ != HoldNone) &&
         (settledTicks_ >= settleTicks_ || stillTicks_ >= kRestTicks)) {
         mode_ = Mode::Run;
         modeDone_ = true;
@@ -556,7 +542,7 @@ inline bool Firmware::limitTripped() {
     for (uint8_t i = 0; i < 3; ++i) {
         if (!switchOpen_[i])
             continue;
-        if (mode_ == Mode::Jog && i == modeColumn_ && jogStep_ > 0)
+        if (mode_ == Mode::Jog && i == modeColumn_ && jog_.up())
             continue;
         raiseAlarm(Alarm::Limit, DELTA_FW_FLASH("limit switch open (hit, or broken wire)"), static_cast<int8_t>(i),
                    true);
@@ -901,7 +887,7 @@ bool Firmware::setpointsStanding() {
         return planner_.idle() && !moving_ && phase_ == 0;
     case Mode::Jog: {
         Critical c(hal_);
-        return spQ_[modeColumn_] == jogTargetQ_;
+        return spQ_[modeColumn_] == jog_.targetQ();
     }
     case Mode::Capture:
         return capture_.returning();

@@ -15,6 +15,7 @@
 #include "firmware/core/fixed_ik.h"
 #include "firmware/core/homing.h"
 #include "firmware/core/inlining.h"
+#include "firmware/core/jog.h"
 #include "firmware/core/line_framer.h"
 #include "firmware/core/line_input.h"
 #include "firmware/core/output.h"
@@ -327,11 +328,9 @@ private:
 
     // jog, capture, autotune (configured by the main loop before the tick's mode changes)
     uint8_t modeColumn_ = 0;
-    float jogTarget_ = 0, jogStep_ = 0;
-    int32_t jogTargetQ_ = 0, jogStepQ_ = 0;
-    int32_t jogNowQ_ = 0, jogAccQ_ = 0; // the jog's step now (a feed hold ramps it) and its change a tick
-    StepCapture capture_;               // M1101 (capture.h)
-    RelayTune tune_;                    // M303 (autotune.h)
+    Jog jog_;             // M1104 (jog.h)
+    StepCapture capture_; // M1101 (capture.h)
+    RelayTune tune_;      // M303 (autotune.h)
 
     // The executing-line report (protocol.h, kExecReport; main loop): when the next periodic one
     // is due and what the last one said; an event whose report waits for room in the output; the
