@@ -8,6 +8,8 @@ class MainWindow;
 
 // The 3D workspace view: robot state from the session, the loaded job and its progress.
 void addView3dDock(MainWindow& window);
+// The drawn path: each job's trace judged against the job (report panel, overlay in the 3D view); after the 3D view.
+void addTraceDock(MainWindow& window);
 // PID tuning: on the connected robot or on the plant model offline.
 void addPidDock(MainWindow& window);
 // Accuracy (eq. 7.1) and geometry calibration.

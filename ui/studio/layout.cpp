@@ -13,7 +13,7 @@ namespace delta::ui {
 void arrangeDocks(MainWindow& window) {
     // PID tuning and calibration are tall: in a scroll area they do not force the window's
     // minimum height above the screen's.
-    for (const char* id : {"pidDock", "calibrationDock"}) {
+    for (const char* id : {"pidDock", "calibrationDock", "traceDock"}) {
         QDockWidget* d = window.dock(QString::fromLatin1(id));
         if (!d || !d->widget())
             continue;
@@ -27,7 +27,7 @@ void arrangeDocks(MainWindow& window) {
     // The bottom area holds one panel at a time (tabs): the console in front, PID tuning and
     // calibration behind it, so the window fits a 1600×1000 screen.
     QDockWidget* console = window.dock(QStringLiteral("consoleDock"));
-    for (const char* id : {"pidDock", "calibrationDock"}) {
+    for (const char* id : {"pidDock", "calibrationDock", "traceDock"}) {
         QDockWidget* d = window.dock(QString::fromLatin1(id));
         if (console && d)
             window.tabifyDockWidget(console, d);
@@ -73,6 +73,7 @@ void arrangeDocks(MainWindow& window) {
 
 void addDefaultDocks(MainWindow& window) {
     addView3dDock(window);
+    addTraceDock(window);
     addPidDock(window);
     addCalibrationDock(window);
     arrangeDocks(window);

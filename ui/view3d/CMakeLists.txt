@@ -7,5 +7,6 @@ target_sources(delta_ui PRIVATE
   workspace_layers.h workspace_layers.cpp
   toolpath_lod.h toolpath_lod.cpp
   toolpath_actor.h toolpath_actor.cpp
+  trace_actor.h trace_actor.cpp
   view3d_panel.h view3d_panel.cpp
 )

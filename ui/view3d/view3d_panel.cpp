@@ -2,9 +2,11 @@
 #include "ui/view3d/view3d_panel.h"
 
 #include "core/program/program.h"
+#include "ui/view3d/trace_actor.h"
 #include "ui/view3d/vtk_widget.h"
 #include "ui/view3d/workspace_scene.h"
 
+#include <QAction>
 #include <QCheckBox>
 #include <QHBoxLayout>
 #include <QLabel>
@@ -17,6 +19,7 @@ namespace delta::ui {
 View3dPanel::View3dPanel(const RobotProfile& profile, QWidget* parent) : QWidget(parent) {
     view_ = new VtkWidget(this);
     scene_ = std::make_unique<WorkspaceScene>(view_->renderer(), profile);
+    trace_ = std::make_unique<TraceActor>(view_->renderer());
 
     // A tool bar: what does not fit the dock's width goes behind its » button.
     auto* bar = new QToolBar(this);
@@ -41,8 +44,17 @@ View3dPanel::View3dPanel(const RobotProfile& profile, QWidget* parent) : QWidget
     workspace_->setToolTip(tr("Reachable volume, tinted by the Jacobian condition number"));
     xy_ = new QCheckBox(tr("XY region at Z"));
     xy_->setToolTip(tr("Reachable region at the effector's height, tinted by the condition number"));
+    traced_ = new QCheckBox(tr("Drawn path"));
+    traced_->setToolTip(tr("The path the robot drew (its trace), coloured by its distance from the toolpath"));
+    traced_->setChecked(true);
     for (QCheckBox* c : {path_, workspace_, xy_})
         bar->addWidget(c);
+    tracedAction_ = bar->addWidget(traced_);
+    tracedAction_->setVisible(false);
+    connect(traced_, &QCheckBox::toggled, this, [this](bool on) {
+        trace_->setVisible(on);
+        scheduleRender();
+    });
     auto* spacer = new QWidget;
     spacer->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Preferred);
     bar->addWidget(spacer);
@@ -66,7 +78,13 @@ View3dPanel::View3dPanel(const RobotProfile& profile, QWidget* parent) : QWidget
 
 View3dPanel::~View3dPanel() {
     // The scene removes its actors from the view's renderer: it goes first.
+    trace_.reset();
     scene_.reset();
+}
+
+void View3dPanel::traceChanged() {
+    tracedAction_->setVisible(trace_->pointCount() > 0);
+    scheduleRender();
 }
 
 void View3dPanel::scheduleRender() {

@@ -15,6 +15,7 @@
 #include <array>
 #include <memory>
 
+class QAction;
 class QCheckBox;
 class QLabel;
 
@@ -26,6 +27,7 @@ namespace delta::ui {
 
 class VtkWidget;
 class WorkspaceScene;
+class TraceActor;
 
 class View3dPanel : public QWidget {
     Q_OBJECT
@@ -39,6 +41,9 @@ public:
     void setProfile(const RobotProfile& profile);
     void setProgram(const Program& program);
     void clearProgram();
+    // The measured path over the toolpath (ui/view3d/trace_actor.h), and its checkbox shown.
+    TraceActor& trace() { return *trace_; }
+    void traceChanged();
 
 public slots:
     void setProgress(qint64 stepsDone);
@@ -62,6 +67,9 @@ private:
 
     VtkWidget* view_ = nullptr;
     std::unique_ptr<WorkspaceScene> scene_;
+    std::unique_ptr<TraceActor> trace_;
+    QCheckBox* traced_ = nullptr;
+    QAction* tracedAction_ = nullptr;
     QCheckBox* workspace_ = nullptr;
     QCheckBox* xy_ = nullptr;
     QCheckBox* path_ = nullptr;
