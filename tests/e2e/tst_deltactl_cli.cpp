@@ -2,6 +2,7 @@
 // move and jog (a refused target sends nothing), run's validation of a good and a bad file, status
 // --json after homing, ik/fk/workspace and their --json shapes. What the firmware executed comes
 // from deltasim's exec log, not from deltactl's output.
+#include "deltactl_process.h"
 #include "deltasim_process.h"
 
 #include <QFile>
@@ -16,31 +17,7 @@
 #include <cmath>
 
 namespace {
-struct Run {
-    int exitCode = -1;
-    QByteArray out, err;
-    QByteArray both() const { return "stdout:\n" + out + "\nstderr:\n" + err; }
-    QJsonObject json() const { return QJsonDocument::fromJson(out).object(); }
-};
-
-// One deltactl invocation; `env` adds variables to the test's environment.
-Run deltactl(const QStringList& args, const QProcessEnvironment& env = QProcessEnvironment::systemEnvironment(),
-             int timeoutMs = 120000) {
-    QProcess p;
-    p.setProcessEnvironment(env);
-    p.start(QStringLiteral(DELTACTL_PATH), args);
-    Run r;
-    if (!p.waitForFinished(timeoutMs)) {
-        p.kill();
-        p.waitForFinished(1000);
-        r.err = "timed out";
-        return r;
-    }
-    r.exitCode = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
-    r.out = p.readAllStandardOutput();
-    r.err = p.readAllStandardError();
-    return r;
-}
+using Run = DeltactlRun;
 
 // Lines of the exec log that are motion or homing commands (not the session's queries).
 QStringList motionLines(const QStringList& executed) {
@@ -81,11 +58,11 @@ private slots:
 
     // Usage: no command, --help, a command's help, an unknown command, bad or missing arguments.
     void usageAndArgumentErrors() {
-        Run r = deltactl({});
+        Run r = runDeltactl({});
         QCOMPARE(r.exitCode, 2);
         QVERIFY2(r.out.startsWith("Usage: deltactl <command>"), r.both());
 
-        r = deltactl({QStringLiteral("--help")});
+        r = runDeltactl({QStringLiteral("--help")});
         QCOMPARE(r.exitCode, 0);
         for (const char* c : {"ik X Y Z", "fk A B C", "workspace", "ports", "status", "home", "clear-alarm",
                               "jog DX DY DZ", "move X Y Z", "grip ANGLE", "run FILE", "pid get C", "settings"})
@@ -96,12 +73,12 @@ private slots:
              {"4 no connection", "5 refused by the robot", "6 link lost", "130 for Ctrl-C", "7 fit refused"})
             QVERIFY2(r.out.contains(code), code);
 
-        r = deltactl({QStringLiteral("move"), QStringLiteral("--help")});
+        r = runDeltactl({QStringLiteral("move"), QStringLiteral("--help")});
         QCOMPARE(r.exitCode, 0);
         QVERIFY2(r.out.startsWith("Usage: deltactl move X Y Z [--feed MM_PER_S]\n"), r.both());
-        QCOMPARE(deltactl({QStringLiteral("help"), QStringLiteral("move")}).out, r.out);
+        QCOMPARE(runDeltactl({QStringLiteral("help"), QStringLiteral("move")}).out, r.out);
 
-        r = deltactl({QStringLiteral("frobnicate")});
+        r = runDeltactl({QStringLiteral("frobnicate")});
         QCOMPARE(r.exitCode, 2);
         QCOMPARE(r.err.trimmed(), QByteArray("deltactl: unknown command 'frobnicate' (see deltactl --help)"));
         QVERIFY(r.out.isEmpty());
@@ -126,7 +103,7 @@ private slots:
             {{"workspace", "--resolution", "0.1"}, "deltactl workspace: --resolution 0.10 mm is outside 0.25 to 50 mm"},
         };
         for (const auto& b : bad) {
-            r = deltactl(b.args, env_);
+            r = runDeltactl(b.args, env_);
             QVERIFY2(r.exitCode == 2,
                      qPrintable(b.args.join(' ') + ": exit " + QString::number(r.exitCode) + "\n" + r.both()));
             QVERIFY2(r.err.trimmed() == b.message, r.both());
@@ -135,8 +112,8 @@ private slots:
 
     // ik → counts, fk of those counts → the same point; an unreachable point is exit 3 with the reason.
     void kinematicsJsonShapes() {
-        Run r = deltactl({QStringLiteral("ik"), QStringLiteral("10"), QStringLiteral("-5"), QStringLiteral("150"),
-                          QStringLiteral("--json")});
+        Run r = runDeltactl({QStringLiteral("ik"), QStringLiteral("10"), QStringLiteral("-5"), QStringLiteral("150"),
+                             QStringLiteral("--json")});
         QCOMPARE(r.exitCode, 0);
         QJsonObject ik = r.json();
         QCOMPARE(keys(ik), sorted({"command", "profile", "target", "reachable", "reason", "column", "message",
@@ -150,9 +127,9 @@ private slots:
         QCOMPARE(ik["dropsMm"].toArray().size(), 3);
         QVERIFY(ik["jacobianCondition"].toDouble() >= 1.0);
 
-        r = deltactl({QStringLiteral("fk"), QString::number(counts[0].toInteger()),
-                      QString::number(counts[1].toInteger()), QString::number(counts[2].toInteger()),
-                      QStringLiteral("--json")});
+        r = runDeltactl({QStringLiteral("fk"), QString::number(counts[0].toInteger()),
+                         QString::number(counts[1].toInteger()), QString::number(counts[2].toInteger()),
+                         QStringLiteral("--json")});
         QCOMPARE(r.exitCode, 0);
         const QJsonObject fk = r.json();
         QCOMPARE(keys(fk), sorted({"command", "profile", "dropsMm", "solved", "counts", "position", "reachable",
@@ -166,34 +143,34 @@ private slots:
 
         // fk --mm of ik's drops: no counts in the answer.
         const QJsonArray drops = ik["dropsMm"].toArray();
-        r = deltactl({QStringLiteral("fk"), QString::number(drops[0].toDouble(), 'f', 6),
-                      QString::number(drops[1].toDouble(), 'f', 6), QString::number(drops[2].toDouble(), 'f', 6),
-                      QStringLiteral("--mm"), QStringLiteral("--json")});
+        r = runDeltactl({QStringLiteral("fk"), QString::number(drops[0].toDouble(), 'f', 6),
+                         QString::number(drops[1].toDouble(), 'f', 6), QString::number(drops[2].toDouble(), 'f', 6),
+                         QStringLiteral("--mm"), QStringLiteral("--json")});
         QCOMPARE(r.exitCode, 0);
         QVERIFY(!r.json().contains("counts"));
         QVERIFY(std::abs(r.json()["position"].toObject()["zMm"].toDouble() - 150) < 1e-4);
 
         // Unreachable: exit 3, the column and the reason; text and JSON say the same.
-        r = deltactl({QStringLiteral("ik"), QStringLiteral("900"), QStringLiteral("0"), QStringLiteral("150"),
-                      QStringLiteral("--json")});
+        r = runDeltactl({QStringLiteral("ik"), QStringLiteral("900"), QStringLiteral("0"), QStringLiteral("150"),
+                         QStringLiteral("--json")});
         QCOMPARE(r.exitCode, 3);
         ik = r.json();
         QCOMPARE(ik["reachable"], QJsonValue(false));
         QVERIFY2(!ik["message"].toString().isEmpty() && ik["reason"].toString() != QStringLiteral("ok"),
                  r.out.constData());
         const Run text =
-            deltactl({QStringLiteral("ik"), QStringLiteral("900"), QStringLiteral("0"), QStringLiteral("150")});
+            runDeltactl({QStringLiteral("ik"), QStringLiteral("900"), QStringLiteral("0"), QStringLiteral("150")});
         QCOMPARE(text.exitCode, 3);
         QVERIFY2(text.out.contains(ik["message"].toString().toUtf8()), text.both());
 
         // fk: links that cannot meet.
-        r = deltactl({QStringLiteral("fk"), QStringLiteral("0"), QStringLiteral("0"), QStringLiteral("5000"),
-                      QStringLiteral("--mm"), QStringLiteral("--json")});
+        r = runDeltactl({QStringLiteral("fk"), QStringLiteral("0"), QStringLiteral("0"), QStringLiteral("5000"),
+                         QStringLiteral("--mm"), QStringLiteral("--json")});
         QCOMPARE(r.exitCode, 3);
         QVERIFY2(r.json()["solved"] == QJsonValue(false) && !r.json().contains("position"), r.both());
 
-        r = deltactl({QStringLiteral("workspace"), QStringLiteral("--resolution"), QStringLiteral("5"),
-                      QStringLiteral("--z"), QStringLiteral("150"), QStringLiteral("--json")});
+        r = runDeltactl({QStringLiteral("workspace"), QStringLiteral("--resolution"), QStringLiteral("5"),
+                         QStringLiteral("--z"), QStringLiteral("150"), QStringLiteral("--json")});
         QCOMPARE(r.exitCode, 0);
         const QJsonObject ws = r.json();
         QCOMPARE(keys(ws),
@@ -211,7 +188,7 @@ private slots:
         QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
         QProcessEnvironment env = env_;
         env.insert(QStringLiteral("XDG_RUNTIME_DIR"), sim.dirPath());
-        const Run r = deltactl({QStringLiteral("ports"), QStringLiteral("--json")}, env);
+        const Run r = runDeltactl({QStringLiteral("ports"), QStringLiteral("--json")}, env);
         QCOMPARE(r.exitCode, 0);
         QCOMPARE(r.json()["ok"], QJsonValue(true));
         bool simulated = false, linked = false;
@@ -224,13 +201,13 @@ private slots:
                       p["description"].toString() == QStringLiteral("pty ") + sim.ptyPath();
         }
         QVERIFY2(simulated && linked, r.both());
-        const Run text = deltactl({QStringLiteral("ports")}, env);
+        const Run text = runDeltactl({QStringLiteral("ports")}, env);
         QCOMPARE(text.exitCode, 0);
         QVERIFY2(text.out.contains((sim.linkPath() + "\tdeltasim\t").toUtf8()), text.both());
 
         // A port that is not there: exit 4, nothing else.
         const Run none =
-            deltactl({QStringLiteral("status"), QStringLiteral("--port"), sim.dirPath() + "/no-such-port"}, env_);
+            runDeltactl({QStringLiteral("status"), QStringLiteral("--port"), sim.dirPath() + "/no-such-port"}, env_);
         QVERIFY2(none.exitCode == 4 && none.err.startsWith("deltactl status: "), none.both());
     }
 
@@ -241,20 +218,20 @@ private slots:
         QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
 
         // Not homed: the session refuses the move (exit 5), no motion reaches the firmware.
-        Run r = deltactl(
+        Run r = runDeltactl(
             QStringList{QStringLiteral("move"), QStringLiteral("0"), QStringLiteral("0"), QStringLiteral("150")} +
                 port(sim),
             env_);
         QVERIFY2(r.exitCode == 5 && r.err.startsWith("deltactl move: "), r.both());
         QVERIFY2(motionLines(sim.executedLines()).isEmpty(), qPrintable(sim.executedLines().join('\n')));
 
-        r = deltactl(QStringList{QStringLiteral("home")} + port(sim), env_);
+        r = runDeltactl(QStringList{QStringLiteral("home")} + port(sim), env_);
         QVERIFY2(r.exitCode == 0, r.both());
         QVERIFY2(r.out.startsWith("position ("), r.both());
         QStringList moves = motionLines(sim.executedLines());
         QVERIFY2(moves.size() == 1 && moves[0].startsWith(QLatin1String("G28")), qPrintable(moves.join('\n')));
 
-        r = deltactl(QStringList{QStringLiteral("status"), QStringLiteral("--json")} + port(sim), env_);
+        r = runDeltactl(QStringList{QStringLiteral("status"), QStringLiteral("--json")} + port(sim), env_);
         QCOMPARE(r.exitCode, 0);
         QJsonObject s = r.json();
         QCOMPARE(keys(s), sorted({"ok", "firmware", "dialect", "protocolVersion", "crcFraming", "capabilities", "state",
@@ -276,10 +253,10 @@ private slots:
 
         // A reachable move: the firmware executes it and deltactl prints where the robot is.
         const double z = std::round(homeZ) - 20; // Z is up: the home is at the top
-        r = deltactl(QStringList{QStringLiteral("move"), QStringLiteral("10"), QStringLiteral("-5"), QString::number(z),
-                                 QStringLiteral("--json")} +
-                         port(sim),
-                     env_);
+        r = runDeltactl(QStringList{QStringLiteral("move"), QStringLiteral("10"), QStringLiteral("-5"),
+                                    QString::number(z), QStringLiteral("--json")} +
+                            port(sim),
+                        env_);
         QVERIFY2(r.exitCode == 0, r.both());
         pos = r.json()["position"].toObject();
         QVERIFY2(std::abs(pos["xMm"].toDouble() - 10) < 0.2 && std::abs(pos["yMm"].toDouble() + 5) < 0.2 &&
@@ -292,7 +269,7 @@ private slots:
 
         // Outside the workspace: exit 3, the precise reason, and nothing executed.
         const int executedBefore = int(sim.executedLines().size());
-        r = deltactl(
+        r = runDeltactl(
             QStringList{QStringLiteral("move"), QStringLiteral("900"), QStringLiteral("0"), QString::number(z)} +
                 port(sim),
             env_);
@@ -303,15 +280,15 @@ private slots:
                  r.both());
         QVERIFY(r.out.isEmpty());
         QCOMPARE(motionLines(sim.executedLines()), moves);
-        r = deltactl(QStringList{QStringLiteral("move"), QStringLiteral("900"), QStringLiteral("0"), QString::number(z),
-                                 QStringLiteral("--json")} +
-                         port(sim),
-                     env_);
+        r = runDeltactl(QStringList{QStringLiteral("move"), QStringLiteral("900"), QStringLiteral("0"),
+                                    QString::number(z), QStringLiteral("--json")} +
+                            port(sim),
+                        env_);
         QCOMPARE(r.exitCode, 3);
         QCOMPARE(keys(r.json()), sorted({"ok", "error", "exit"}));
         QVERIFY(r.json()["error"].toString().contains(QLatin1String("is outside the workspace: ")));
         QCOMPARE(r.json()["exit"].toInt(), 3);
-        r = deltactl(
+        r = runDeltactl(
             QStringList{QStringLiteral("jog"), QStringLiteral("900"), QStringLiteral("0"), QStringLiteral("0")} +
                 port(sim),
             env_);
@@ -323,19 +300,19 @@ private slots:
             QVERIFY2(!l.contains(QLatin1String("X900")) && !l.contains(QLatin1String("X910")), qPrintable(l));
 
         // A relative jog and a runner jog: executed, and the position follows.
-        r = deltactl(QStringList{QStringLiteral("jog"), QStringLiteral("-10"), QStringLiteral("5"), QStringLiteral("0"),
-                                 QStringLiteral("--json")} +
-                         port(sim),
-                     env_);
+        r = runDeltactl(QStringList{QStringLiteral("jog"), QStringLiteral("-10"), QStringLiteral("5"),
+                                    QStringLiteral("0"), QStringLiteral("--json")} +
+                            port(sim),
+                        env_);
         QVERIFY2(r.exitCode == 0, r.both());
         pos = r.json()["position"].toObject();
         QVERIFY2(std::abs(pos["xMm"].toDouble()) < 0.2 && std::abs(pos["yMm"].toDouble()) < 0.2, r.out.constData());
         QCOMPARE(motionLines(sim.executedLines()).size(), 3);
         const QJsonArray countsBefore = pos["counts"].toArray();
-        r = deltactl(QStringList{QStringLiteral("jog"), QStringLiteral("--runner"), QStringLiteral("1"),
-                                 QStringLiteral("2"), QStringLiteral("--json")} +
-                         port(sim),
-                     env_);
+        r = runDeltactl(QStringList{QStringLiteral("jog"), QStringLiteral("--runner"), QStringLiteral("1"),
+                                    QStringLiteral("2"), QStringLiteral("--json")} +
+                            port(sim),
+                        env_);
         QVERIFY2(r.exitCode == 0, r.both());
         moves = motionLines(sim.executedLines());
         QVERIFY2(moves.size() == 4 && moves[3].startsWith(QLatin1String("M1104")), qPrintable(moves.join('\n')));
@@ -350,7 +327,7 @@ private slots:
         DeltasimProcess sim;
         QString error;
         QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
-        Run r = deltactl(QStringList{QStringLiteral("grip"), QStringLiteral("90")} + port(sim), env_);
+        Run r = runDeltactl(QStringList{QStringLiteral("grip"), QStringLiteral("90")} + port(sim), env_);
         QVERIFY2(r.exitCode == 0 &&
                      r.out.trimmed() ==
                          "gripper commanded to 90.0° (the firmware took M280; it reports no servo angle)",
@@ -359,13 +336,13 @@ private slots:
                  qPrintable(sim.executedLines().join('\n')));
 
         // Outside 0..180: bad input, refused before connecting (exit 2, as any bad argument), nothing sent.
-        r = deltactl(QStringList{QStringLiteral("grip"), QStringLiteral("200"), QStringLiteral("--json")} + port(sim),
-                     env_);
+        r = runDeltactl(
+            QStringList{QStringLiteral("grip"), QStringLiteral("200"), QStringLiteral("--json")} + port(sim), env_);
         QCOMPARE(r.exitCode, 2);
         QCOMPARE(r.json()["error"].toString(),
                  QStringLiteral("cannot move the gripper: 200° is outside 0..180° (argument ANGLE); nothing sent"));
         QCOMPARE(r.json()["exit"].toInt(), 2);
-        r = deltactl(QStringList{QStringLiteral("grip"), QStringLiteral("-1")} + port(sim), env_);
+        r = runDeltactl(QStringList{QStringLiteral("grip"), QStringLiteral("-1")} + port(sim), env_);
         QVERIFY2(
             r.exitCode == 2 &&
                 r.err.trimmed() ==
@@ -374,7 +351,7 @@ private slots:
         for (const QString& l : sim.executedLines())
             QVERIFY2(!l.startsWith(QLatin1String("M280")) || l == QStringLiteral("M280 P0 S90"), qPrintable(l));
 
-        r = deltactl(QStringList{QStringLiteral("settings"), QStringLiteral("--json")} + port(sim), env_);
+        r = runDeltactl(QStringList{QStringLiteral("settings"), QStringLiteral("--json")} + port(sim), env_);
         QVERIFY2(r.exitCode == 0, r.both());
         const QJsonArray settings = r.json()["settings"].toArray();
         int geometry = 0;
@@ -384,7 +361,7 @@ private slots:
         QVERIFY(sim.executedLines().contains(QStringLiteral("M503")));
         QVERIFY(!sim.executedLines().contains(QStringLiteral("M500")));
 
-        r = deltactl(QStringList{QStringLiteral("clear-alarm")} + port(sim), env_);
+        r = runDeltactl(QStringList{QStringLiteral("clear-alarm")} + port(sim), env_);
         QVERIFY2(r.exitCode == 5 && r.err.trimmed() == "deltactl clear-alarm: cannot clear an alarm: there is none",
                  r.both());
         QVERIFY(!sim.executedLines().contains(QStringLiteral("M999")));
@@ -398,12 +375,12 @@ private slots:
         QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
         QTemporaryDir dir;
         const QString csv = dir.filePath(QStringLiteral("step.csv"));
-        QVERIFY(deltactl(QStringList{QStringLiteral("home")} + port(sim), env_).exitCode == 0); // M1101 needs it
-        Run r = deltactl(QStringList{QStringLiteral("pid"), QStringLiteral("step"), QStringLiteral("0"),
-                                     QStringLiteral("200"), QStringLiteral("300"), QStringLiteral("--decimation"),
-                                     QStringLiteral("2"), QStringLiteral("--out"), csv, QStringLiteral("--json")} +
-                             port(sim),
-                         env_);
+        QVERIFY(runDeltactl(QStringList{QStringLiteral("home")} + port(sim), env_).exitCode == 0); // M1101 needs it
+        Run r = runDeltactl(QStringList{QStringLiteral("pid"), QStringLiteral("step"), QStringLiteral("0"),
+                                        QStringLiteral("200"), QStringLiteral("300"), QStringLiteral("--decimation"),
+                                        QStringLiteral("2"), QStringLiteral("--out"), csv, QStringLiteral("--json")} +
+                                port(sim),
+                            env_);
         QVERIFY2(r.exitCode == 0, r.both());
         QCOMPARE(keys(r.json()), sorted({"ok", "samples", "file"}));
         const int samples = r.json()["samples"].toInt();
@@ -418,10 +395,10 @@ private slots:
         QVERIFY(sim.executedLines().contains(QStringLiteral("M1101 C0 S200 T300 R2")));
 
         const int executed = int(sim.executedLines().size());
-        r = deltactl(QStringList{QStringLiteral("pid"), QStringLiteral("step"), QStringLiteral("0"),
-                                 QStringLiteral("2x"), QStringLiteral("300"), QStringLiteral("--out"), csv} +
-                         port(sim),
-                     env_);
+        r = runDeltactl(QStringList{QStringLiteral("pid"), QStringLiteral("step"), QStringLiteral("0"),
+                                    QStringLiteral("2x"), QStringLiteral("300"), QStringLiteral("--out"), csv} +
+                            port(sim),
+                        env_);
         QVERIFY2(r.exitCode == 2 && r.err.trimmed() == "deltactl pid: '2x' is not a number (argument COUNTS)",
                  r.both());
         QCOMPARE(int(sim.executedLines().size()), executed);
@@ -437,7 +414,7 @@ private slots:
         const QString truth = dir.filePath(QStringLiteral("truth.params"));
         QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--dump-params"), truth}, &error),
                  qPrintable(error));
-        Run r = deltactl(
+        Run r = runDeltactl(
             QStringList{QStringLiteral("accuracy"), QStringLiteral("--targets"), QStringLiteral("0,0,150;900,0,150")} +
                 port(sim),
             env_);
@@ -445,11 +422,11 @@ private slots:
         QVERIFY(motionLines(sim.executedLines()).isEmpty());
 
         const QString points = dir.filePath(QStringLiteral("points.csv"));
-        r = deltactl(QStringList{QStringLiteral("accuracy"), QStringLiteral("--targets"),
-                                 QStringLiteral("0,0,150;20,-10,140"), QStringLiteral("--true-geometry"), truth,
-                                 QStringLiteral("--out"), points, QStringLiteral("--json")} +
-                         port(sim),
-                     env_);
+        r = runDeltactl(QStringList{QStringLiteral("accuracy"), QStringLiteral("--targets"),
+                                    QStringLiteral("0,0,150;20,-10,140"), QStringLiteral("--true-geometry"), truth,
+                                    QStringLiteral("--out"), points, QStringLiteral("--json")} +
+                            port(sim),
+                        env_);
         QVERIFY2(r.exitCode == 0, r.both());
         const QJsonArray rows = r.json()["rows"].toArray();
         QCOMPARE(rows.size(), 2);
@@ -473,19 +450,19 @@ private slots:
 
     // calibration-plan: every target it plans is one ik calls reachable.
     void calibrationPlanTargetsAreReachable() {
-        Run r = deltactl({QStringLiteral("calibration-plan"), QStringLiteral("--count"), QStringLiteral("4"),
-                          QStringLiteral("--json")});
+        Run r = runDeltactl({QStringLiteral("calibration-plan"), QStringLiteral("--count"), QStringLiteral("4"),
+                             QStringLiteral("--json")});
         QCOMPARE(r.exitCode, 0);
         const QJsonArray targets = r.json()["targets"].toArray();
         QCOMPARE(targets.size(), 4);
         for (const QJsonValue& t : targets) {
             const QJsonArray p = t.toArray();
             QCOMPARE(p.size(), 3);
-            const Run ik = deltactl({QStringLiteral("ik"), QString::number(p[0].toDouble()),
-                                     QString::number(p[1].toDouble()), QString::number(p[2].toDouble())});
+            const Run ik = runDeltactl({QStringLiteral("ik"), QString::number(p[0].toDouble()),
+                                        QString::number(p[1].toDouble()), QString::number(p[2].toDouble())});
             QVERIFY2(ik.exitCode == 0, ik.both());
         }
-        r = deltactl({QStringLiteral("calibration-plan"), QStringLiteral("--count"), QStringLiteral("0")});
+        r = runDeltactl({QStringLiteral("calibration-plan"), QStringLiteral("--count"), QStringLiteral("0")});
         QCOMPARE(r.exitCode, 2);
         QCOMPARE(r.err.trimmed(), QByteArray("deltactl calibration-plan: --count must be a whole number 1..100"));
     }
@@ -496,9 +473,9 @@ private slots:
         DeltasimProcess sim;
         QString error;
         QVERIFY2(sim.start({QStringLiteral("--fast"), QStringLiteral("--instant")}, &error), qPrintable(error));
-        QVERIFY(deltactl(QStringList{QStringLiteral("home")} + port(sim), env_).exitCode == 0);
+        QVERIFY(runDeltactl(QStringList{QStringLiteral("home")} + port(sim), env_).exitCode == 0);
         const QStringList homed = motionLines(sim.executedLines());
-        const Run st = deltactl(QStringList{QStringLiteral("status"), QStringLiteral("--json")} + port(sim), env_);
+        const Run st = runDeltactl(QStringList{QStringLiteral("status"), QStringLiteral("--json")} + port(sim), env_);
         const double z = std::round(st.json()["position"].toObject()["zMm"].toDouble()) - 20;
 
         QTemporaryDir dir;
@@ -509,7 +486,7 @@ private slots:
             QVERIFY(f.open(QIODevice::WriteOnly));
             f.write(QStringLiteral("G90\nG1 X0 Y0 Z%1 F600\nG1 X900 Y0 Z%1\n%2\n").arg(z).arg(badFeed).toUtf8());
         }
-        Run r = deltactl(QStringList{QStringLiteral("run"), bad} + port(sim), env_);
+        Run r = runDeltactl(QStringList{QStringLiteral("run"), bad} + port(sim), env_);
         QVERIFY2(r.exitCode == 3, r.both());
         QVERIFY2(
             r.err.startsWith(
@@ -523,7 +500,7 @@ private slots:
                  r.both());
         QCOMPARE(motionLines(sim.executedLines()), homed);
 
-        r = deltactl(QStringList{QStringLiteral("run"), bad, QStringLiteral("--json")} + port(sim), env_);
+        r = runDeltactl(QStringList{QStringLiteral("run"), bad, QStringLiteral("--json")} + port(sim), env_);
         QCOMPARE(r.exitCode, 3);
         const QJsonObject j = r.json();
         QCOMPARE(keys(j), sorted({"ok", "error", "problems", "exit"}));
@@ -539,8 +516,8 @@ private slots:
         QVERIFY(QDir(state_.path()).entryList(QDir::Files | QDir::NoDotAndDotDot).isEmpty());
 
         // A file that is not there: exit 1.
-        r = deltactl(QStringList{QStringLiteral("run"), dir.filePath(QStringLiteral("missing.gcode"))} + port(sim),
-                     env_);
+        r = runDeltactl(QStringList{QStringLiteral("run"), dir.filePath(QStringLiteral("missing.gcode"))} + port(sim),
+                        env_);
         QVERIFY2(r.exitCode == 1 && r.err.startsWith("deltactl run: "), r.both());
 
         // A good file: every move executed, in order, and no record left.
@@ -550,7 +527,7 @@ private slots:
             QVERIFY(f.open(QIODevice::WriteOnly));
             f.write(QStringLiteral("G90\nG1 X5 Y0 Z%1 F600\nG1 X0 Y5 Z%1\nG1 X0 Y0 Z%1\n").arg(z).toUtf8());
         }
-        r = deltactl(QStringList{QStringLiteral("run"), good, QStringLiteral("--json")} + port(sim), env_);
+        r = runDeltactl(QStringList{QStringLiteral("run"), good, QStringLiteral("--json")} + port(sim), env_);
         QVERIFY2(r.exitCode == 0, r.both());
         QCOMPARE(r.json()["ok"], QJsonValue(true));
         QCOMPARE(r.json()["commands"].toInt(), 4);

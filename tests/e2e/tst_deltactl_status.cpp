@@ -1,5 +1,6 @@
 // deltactl against deltasim on a real pty: status says only what the robot reported (position unknown before homing, a
 // standing alarm as the state), clear-alarm clears it.
+#include "deltactl_process.h"
 #include "deltasim_process.h"
 
 #include <QFile>
@@ -10,29 +11,10 @@
 #include <QTest>
 
 namespace {
-struct Run {
-    int exitCode = -1;
-    QByteArray out, err;
-};
-
-Run deltactl(const QStringList& args, int timeoutMs = 120000) {
-    QProcess p;
-    p.start(QStringLiteral(DELTACTL_PATH), args);
-    Run r;
-    if (!p.waitForFinished(timeoutMs)) {
-        p.kill();
-        p.waitForFinished(1000);
-        r.err = "timed out";
-        return r;
-    }
-    r.exitCode = p.exitCode();
-    r.out = p.readAllStandardOutput();
-    r.err = p.readAllStandardError();
-    return r;
-}
+using Run = DeltactlRun;
 
 QJsonObject statusJson(const QString& port, QByteArray* raw) {
-    const Run r = deltactl({QStringLiteral("status"), QStringLiteral("--port"), port, QStringLiteral("--json")});
+    const Run r = runDeltactl({QStringLiteral("status"), QStringLiteral("--port"), port, QStringLiteral("--json")});
     *raw = r.out + r.err;
     if (r.exitCode != 0)
         return {};
@@ -60,7 +42,7 @@ private slots:
         QVERIFY2(pos["xMm"].isNull() && pos["zMm"].isNull(), raw.constData());
         QCOMPARE(pos["counts"].toArray().size(), 3);
         QVERIFY(s["switches"].isArray());
-        const Run text = deltactl({QStringLiteral("status"), QStringLiteral("--port"), port});
+        const Run text = runDeltactl({QStringLiteral("status"), QStringLiteral("--port"), port});
         QCOMPARE(text.exitCode, 0);
         QVERIFY2(text.out.contains("state: idle (not homed)") &&
                      text.out.contains("position unknown (not homed), counts A "),
@@ -79,20 +61,20 @@ private slots:
         QCOMPARE(s["state"].toString(), QStringLiteral("alarm"));
         QCOMPARE(s["alarm"].toObject()["code"].toString(), QStringLiteral("ESTOP"));
         QCOMPARE(s["position"].toObject()["known"], QJsonValue(false));
-        const Run alarmText = deltactl({QStringLiteral("status"), QStringLiteral("--port"), port});
+        const Run alarmText = runDeltactl({QStringLiteral("status"), QStringLiteral("--port"), port});
         QVERIFY2(alarmText.out.contains("state: alarm (ESTOP: emergency stop (M112)"), alarmText.out.constData());
         // Homing is refused while it stands, with the firmware's reason.
-        const Run home = deltactl({QStringLiteral("home"), QStringLiteral("--port"), port});
+        const Run home = runDeltactl({QStringLiteral("home"), QStringLiteral("--port"), port});
         QCOMPARE(home.exitCode, 5);
 
-        const Run clear = deltactl({QStringLiteral("clear-alarm"), QStringLiteral("--port"), port});
+        const Run clear = runDeltactl({QStringLiteral("clear-alarm"), QStringLiteral("--port"), port});
         QVERIFY2(clear.exitCode == 0 && clear.out.contains("alarm ESTOP cleared"), (clear.out + clear.err).constData());
         s = statusJson(port, &raw);
         QCOMPARE(s["state"].toString(), QStringLiteral("idle"));
         QVERIFY(s["alarm"].isNull());
 
         // Homed: now the position is the robot's.
-        const Run homed = deltactl({QStringLiteral("home"), QStringLiteral("--port"), port});
+        const Run homed = runDeltactl({QStringLiteral("home"), QStringLiteral("--port"), port});
         QVERIFY2(homed.exitCode == 0, (homed.out + homed.err).constData());
         s = statusJson(port, &raw);
         QCOMPARE(s["homed"], QJsonValue(true));

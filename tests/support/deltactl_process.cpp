@@ -2,8 +2,30 @@
 #include "deltactl_process.h"
 
 #include <QElapsedTimer>
+#include <QJsonDocument>
 #include <QProcessEnvironment>
 #include <QTest>
+
+QJsonObject DeltactlRun::json() const {
+    return QJsonDocument::fromJson(out).object();
+}
+
+DeltactlRun runDeltactl(const QStringList& args, const QProcessEnvironment& env, int timeoutMs) {
+    QProcess p;
+    p.setProcessEnvironment(env);
+    p.start(QStringLiteral(DELTACTL_PATH), args);
+    DeltactlRun r;
+    if (!p.waitForFinished(timeoutMs)) {
+        p.kill();
+        p.waitForFinished(1000);
+        r.err = "timed out";
+        return r;
+    }
+    r.exitCode = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
+    r.out = p.readAllStandardOutput();
+    r.err = p.readAllStandardError();
+    return r;
+}
 
 DeltactlProcess::DeltactlProcess(const QString& stateDir) {
     QProcessEnvironment env = QProcessEnvironment::systemEnvironment();

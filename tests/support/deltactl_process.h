@@ -1,9 +1,25 @@
 // DeltactlProcess: deltactl run as a user would, with its job records in a test's own state folder.
 #pragma once
 
+#include <QByteArray>
+#include <QJsonObject>
 #include <QProcess>
+#include <QProcessEnvironment>
 #include <QString>
 #include <QStringList>
+
+// One deltactl invocation run to its end: its exit code (-1 when it timed out or crashed) and what it wrote.
+struct DeltactlRun {
+    int exitCode = -1;
+    QByteArray out, err;
+    QByteArray both() const { return "stdout:\n" + out + "\nstderr:\n" + err; }
+    QJsonObject json() const; // stdout as a JSON object (empty when it is not one)
+};
+// Runs deltactl with `args` (and `env`, the test's environment by default) until it ends, blocking; on a timeout it
+// is killed and `err` says "timed out".
+DeltactlRun runDeltactl(const QStringList& args,
+                        const QProcessEnvironment& env = QProcessEnvironment::systemEnvironment(),
+                        int timeoutMs = 120000);
 
 class DeltactlProcess {
 public:
