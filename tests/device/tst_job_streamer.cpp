@@ -3,6 +3,7 @@
 // for the robot's stop report, leaves nothing behind that calls into it, and the session free for the next job.
 #include "device/job_streamer.h"
 #include "device/sim_transport.h"
+#include "sim_session.h"
 
 #include <QSignalSpy>
 #include <QTest>
@@ -13,14 +14,9 @@ using namespace delta::device;
 namespace {
 
 bool connectSim(RobotSession& s) {
-    QSignalSpy up(&s, &RobotSession::connected);
     SimTransport::Options o;
     o.speed = 5; // simulated seconds per wall second
-    if (!s.connectTransport(std::make_unique<SimTransport>(o)))
-        return false;
-    if (!up.wait(5000) && up.isEmpty())
-        return false;
-    return QTest::qWaitFor([&] { return s.protocol()->isIdle(); }, 5000);
+    return connectInProcess(s, o);
 }
 
 // Homing, then slow moves: the job is still running when it is aborted.
@@ -42,10 +38,7 @@ private slots:
         RobotSession session(RobotProfile::thesisPrototype());
         SimTransport::Options o;
         o.config.instantMotion = true;
-        QSignalSpy up(&session, &RobotSession::connected);
-        QVERIFY(session.connectTransport(std::make_unique<SimTransport>(o)));
-        QVERIFY(up.wait(5000) || !up.isEmpty());
-        QVERIFY(QTest::qWaitFor([&] { return session.protocol()->isIdle(); }, 5000));
+        QVERIFY(connectInProcess(session, o));
         auto* sim = qobject_cast<SimTransport*>(session.transport());
         QVERIFY(sim && sim->robot());
         QStringList executed;

@@ -3,6 +3,7 @@
 #include "core/portable/crc16.h"
 #include "device/robot_session.h"
 #include "device/sim_transport.h"
+#include "sim_session.h"
 
 #include <QSignalSpy>
 #include <QTest>
@@ -42,19 +43,10 @@ private:
     bool open_ = false;
 };
 
-std::unique_ptr<SimTransport> instantSim() {
+bool connectSim(RobotSession& s) {
     SimTransport::Options o;
     o.config.instantMotion = true;
-    return std::make_unique<SimTransport>(o);
-}
-
-bool connectSim(RobotSession& s) {
-    QSignalSpy up(&s, &RobotSession::connected);
-    if (!s.connectTransport(instantSim()))
-        return false;
-    if (!up.wait(5000) && up.isEmpty())
-        return false;
-    return QTest::qWaitFor([&] { return s.protocol()->isIdle(); }, 5000);
+    return connectInProcess(s, o);
 }
 
 bool waitIdle(RobotSession& s, int ms = 20000) {

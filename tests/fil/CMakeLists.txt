@@ -17,14 +17,13 @@ if(NOT TARGET delta_fil_mega OR NOT TARGET deltasim)
   return()
 endif()
 
-delta_add_qtest(tst_fil_protocol.cpp LIBS delta::portable Qt6::Core TIMEOUT 900 LABELS fil)
+delta_add_qtest(tst_fil_protocol.cpp LIBS delta::portable Qt6::Core delta_test_support TIMEOUT 900 LABELS fil)
 target_compile_definitions(fil_tst_fil_protocol PRIVATE
-  DELTA_DELTASIM_EXE="$<TARGET_FILE:deltasim>"
   DELTA_FIL_EXE="$<TARGET_FILE:delta_fil_mega>"
   DELTA_MEGA_ELF="${DELTA_MEGA_ELF_PATH}")
-add_dependencies(fil_tst_fil_protocol deltasim delta_fil_mega)
+add_dependencies(fil_tst_fil_protocol delta_fil_mega)
 
-delta_add_qtest(tst_fil_timers.cpp LIBS Qt6::Core TIMEOUT 300 LABELS fil)
+delta_add_qtest(tst_fil_timers.cpp LIBS Qt6::Core delta_test_support TIMEOUT 300 LABELS fil)
 target_compile_definitions(fil_tst_fil_timers PRIVATE
   DELTA_FIL_EXE="$<TARGET_FILE:delta_fil_mega>"
   DELTA_MEGA_BRINGUP_ELF="${DELTA_MEGA_BRINGUP_ELF_PATH}")

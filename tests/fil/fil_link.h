@@ -1,6 +1,8 @@
-// A test's side of a firmware serial link: starts deltasim or the simavr harness with a pty symlink, writes lines,
-// waits for replies.
+// A test's side of a firmware serial link: starts deltasim (tests/support's DeltasimProcess) or the simavr harness with
+// a pty symlink, writes lines, waits for replies.
 #pragma once
+
+#include "deltasim_process.h"
 
 #include <QByteArray>
 #include <QElapsedTimer>
@@ -23,40 +25,34 @@ class FirmwareLink {
 public:
     ~FirmwareLink() { stop(); }
 
-    // Starts `program args... --link <dir>/port` and opens the link once it appears.
+    // Starts deltasim on a pty with `args` (DeltasimProcess: it is ready once it has printed its pty) and opens its
+    // link.
+    bool startDeltasim(const QStringList& args, QString* why) {
+        if (!sim_.start(args, why))
+            return false;
+        return open(sim_.linkPath(), QStringLiteral("deltasim"), why);
+    }
+
+    // Starts `program args... --link <dir>/port` (the simavr harness) and opens the link once it appears.
     bool start(const QString& program, QStringList args, QString* why) {
         if (!dir_.isValid())
             return fail(why, "no temporary directory");
-        link_ = dir_.filePath("port");
-        args << "--link" << link_;
+        const QString link = dir_.filePath("port");
+        args << "--link" << link;
         process_.setProgram(program);
         process_.setArguments(args);
         process_.setProcessChannelMode(QProcess::ForwardedErrorChannel);
         process_.start();
         if (!process_.waitForStarted(10000))
             return fail(why, "cannot start " + program);
-        QElapsedTimer t;
-        t.start();
-        while (fd_ < 0 && t.elapsed() < 20000) {
-            if (process_.state() != QProcess::Running)
-                return fail(why, program + " exited early");
-            fd_ = ::open(link_.toLocal8Bit().constData(), O_RDWR | O_NOCTTY | O_NONBLOCK);
-            if (fd_ < 0)
-                ::usleep(20000);
-        }
-        if (fd_ < 0)
-            return fail(why, "no pty link from " + program);
-        termios tio{};
-        tcgetattr(fd_, &tio);
-        cfmakeraw(&tio);
-        tcsetattr(fd_, TCSANOW, &tio); // TCSANOW: keep the banner already waiting
-        return true;
+        return open(link, program, why);
     }
 
     void stop() {
         if (fd_ >= 0)
             ::close(fd_);
         fd_ = -1;
+        sim_.stop();
         if (process_.state() == QProcess::Running) {
             process_.terminate();
             if (!process_.waitForFinished(10000))
@@ -65,6 +61,7 @@ public:
         }
     }
 
+    // A signal to the simavr harness (its tick statistics).
     void signal(int sig) {
         if (process_.state() == QProcess::Running)
             ::kill(static_cast<pid_t>(process_.processId()), sig);
@@ -165,14 +162,35 @@ public:
     const QString& log() const { return log_; }
 
 private:
+    // Opens `link` (raw) once it appears, within 20 s, while `program` runs.
+    bool open(const QString& link, const QString& program, QString* why) {
+        QElapsedTimer t;
+        t.start();
+        while (fd_ < 0 && t.elapsed() < 20000) {
+            if (!running())
+                return fail(why, program + " exited early");
+            fd_ = ::open(link.toLocal8Bit().constData(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+            if (fd_ < 0)
+                ::usleep(20000);
+        }
+        if (fd_ < 0)
+            return fail(why, "no pty link from " + program);
+        termios tio{};
+        tcgetattr(fd_, &tio);
+        cfmakeraw(&tio);
+        tcsetattr(fd_, TCSANOW, &tio); // TCSANOW: keep the banner already waiting
+        return true;
+    }
+    bool running() const { return process_.state() == QProcess::Running || sim_.running(); }
+
     static bool fail(QString* why, const QString& text) {
         if (why)
             *why = text;
         return false;
     }
 
+    DeltasimProcess sim_;
     QTemporaryDir dir_;
-    QString link_;
     QProcess process_;
     int fd_ = -1;
     QByteArray pending_;

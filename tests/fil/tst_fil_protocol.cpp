@@ -86,7 +86,7 @@ void TstFilProtocol::scenario_data() {
     QTest::addColumn<QStringList>("args");
     QTest::addColumn<double>("timeScale");
     QTest::addColumn<bool>("mega");
-    QTest::newRow("deltasim") << QString(DELTA_DELTASIM_EXE) << QStringList{"--pty", "--speed", "4"} << 1.0 << false;
+    QTest::newRow("deltasim") << QString() << QStringList{"--speed", "4"} << 1.0 << false; // DeltasimProcess
     QTest::newRow("mega2560-simavr") << QString(DELTA_FIL_EXE)
                                      << QStringList{"--elf", DELTA_MEGA_ELF, "--max-wall-s", "500"} << 1.5 << true;
 }
@@ -96,7 +96,7 @@ void TstFilProtocol::scenario() {
     QFETCH(QStringList, args);
     QFETCH(double, timeScale);
     QFETCH(bool, mega);
-    QVERIFY2(QFile::exists(program), qPrintable(program + " not built"));
+    QVERIFY2(!mega || QFile::exists(program), qPrintable(program + " not built"));
     QVERIFY2(!mega || QFile::exists(DELTA_MEGA_ELF), "the Mega .elf is not built: " DELTA_MEGA_ELF);
 
     QTemporaryDir dir;
@@ -109,7 +109,7 @@ void TstFilProtocol::scenario() {
 
     FirmwareLink link;
     QString why;
-    QVERIFY2(link.start(program, args, &why), qPrintable(why));
+    QVERIFY2(mega ? link.start(program, args, &why) : link.startDeltasim(args, &why), qPrintable(why));
     auto dump = qScopeGuard([&] {
         if (QTest::currentTestFailed())
             qWarning().noquote() << "---- conversation ----\n" << link.log();

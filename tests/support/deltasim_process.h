@@ -17,6 +17,7 @@ public:
     // SIGTERM, then SIGKILL after `ms`; true when deltasim ended by itself with exit code 0.
     bool stop(int ms = 3000);
     ~DeltasimProcess();
+    bool running() const { return process_.state() == QProcess::Running; }
     QString linkPath() const { return dir_.filePath(QStringLiteral("deltasim-e2e")); }
     QString ptyPath() const { return pty_; }
     QString dirPath() const { return dir_.path(); }

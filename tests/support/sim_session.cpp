@@ -4,6 +4,8 @@
 #include <QSignalSpy>
 #include <QTest>
 
+#include <memory>
+
 using namespace delta;
 using namespace delta::device;
 
@@ -15,6 +17,15 @@ bool connectSession(RobotSession& s, const QString& port, int timeoutMs) {
     if (!s.connectTo(port))
         return false;
     return up.wait(timeoutMs) || up.count() == 1;
+}
+
+bool connectInProcess(RobotSession& s, const SimTransport::Options& options, int timeoutMs) {
+    QSignalSpy up(&s, &RobotSession::connected);
+    if (!s.connectTransport(std::make_unique<SimTransport>(options)))
+        return false;
+    if (!up.wait(timeoutMs) && up.isEmpty())
+        return false;
+    return QTest::qWaitFor([&] { return s.protocol()->isIdle(); }, timeoutMs);
 }
 
 bool settled(const RobotSession& s, int timeoutMs) {

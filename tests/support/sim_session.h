@@ -1,11 +1,13 @@
-// The connected-session fixture: a RobotSession connected over deltasim's pty (SimSession), and the waits every test
-// on a connected session needs (connected, settled, homed).
+// The connected-session fixture: a RobotSession connected over deltasim's pty (SimSession) or to the in-process
+// simulated robot (connectInProcess), and the waits every test on a connected session needs (connected, settled,
+// homed).
 #pragma once
 
 #include "deltasim_process.h"
 
 #include "core/profile/robot_profile.h"
 #include "device/robot_session.h"
+#include "device/sim_transport.h"
 
 #include <QString>
 #include <QStringList>
@@ -13,6 +15,11 @@
 // Connects `s` to `port` and waits up to `timeoutMs` for the handshake (RobotSession::connected). With
 // DELTA_E2E_TRACE set, every console line is printed.
 bool connectSession(delta::device::RobotSession& s, const QString& port, int timeoutMs = 8000);
+
+// Connects `s` to the in-process simulated robot (SimTransport with `options`: the real firmware core and plant, no
+// pty) and waits up to `timeoutMs` for the handshake and again until nothing is outstanding on the wire.
+bool connectInProcess(delta::device::RobotSession& s, const delta::device::SimTransport::Options& options,
+                      int timeoutMs = 5000);
 
 // Idle, nothing outstanding on the wire (the M114 after a motion has come back), within `timeoutMs`.
 bool settled(const delta::device::RobotSession& s, int timeoutMs);
