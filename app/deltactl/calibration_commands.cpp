@@ -331,10 +331,10 @@ int robotRows(const Args& args, const RobotProfile& profile, std::vector<PointRo
     }
     std::optional<RobotProfile> truth;
     if (const auto tg = args.value("--true-geometry")) {
-        std::string why;
+        Error why;
         truth = loadTrueGeometry(tg->toStdString(), profile, &why);
         if (!truth)
-            return fail(args, kFailed, QString::fromStdString(why));
+            return fail(args, kFailed, QString::fromStdString(why.toString()));
     }
     return runOnRobot(args, profile, targets, truth, rows);
 }

@@ -5,14 +5,6 @@
 
 namespace delta::jsonread {
 
-std::vector<std::string> Reader::messages() const {
-    std::vector<std::string> out;
-    out.reserve(errors_.size());
-    for (const Error& e : errors_)
-        out.push_back(e.toString());
-    return out;
-}
-
 std::string Reader::typeName(const nlohmann::json& v) {
     if (v.is_null())
         return "null";

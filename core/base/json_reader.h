@@ -22,8 +22,6 @@ public:
     void error(const std::string& path, const std::string& why) { errors_.push_back({source_, 0, 0, path, why}); }
     bool ok() const { return errors_.empty(); }
     const std::vector<Error>& errors() const { return errors_; }
-    // Each problem as its text, "<source>: <path>: <why>".
-    std::vector<std::string> messages() const;
 
     static std::string join(const std::string& path, const std::string& key) {
         return path.empty() ? key : path + "." + key;

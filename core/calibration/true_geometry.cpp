@@ -23,20 +23,19 @@ RobotProfile profileWithTrueGeometry(const RobotProfile& nominal, const plant::P
     return truth;
 }
 
-std::optional<RobotProfile> loadTrueGeometry(const std::string& path, const RobotProfile& nominal, std::string* error) {
+std::optional<RobotProfile> loadTrueGeometry(const std::string& path, const RobotProfile& nominal, Error* error) {
     plant::Params params = plant::Params::thesisPrototype();
     std::set<std::string> keys;
     if (const auto err = plant::loadParams(path, params, false, &keys)) {
-        *error = err->message();
+        *error = *err;
         return std::nullopt;
     }
     for (int c = 0; c < kColumnCount; ++c)
         for (const char* field : {"axisXMm", "axisYMm", "heightMm", "linkMm"}) {
             const std::string key = std::string(kColumnNames[c]) + "." + field;
             if (!keys.count(key)) {
-                *error = path + ": no " + key +
-                         " (a true-geometry file sets every column's axisXMm, axisYMm, "
-                         "heightMm and linkMm)";
+                *error = {path, 0, 0, key,
+                          "missing (a true-geometry file sets every column's axisXMm, axisYMm, heightMm and linkMm)"};
                 return std::nullopt;
             }
         }

@@ -18,7 +18,8 @@ RobotProfile profileWithTrueGeometry(const RobotProfile& nominal, const plant::P
 // Reads a plant parameter file (deltasim --dump-params) with plant::loadParams, over the thesis
 // prototype's parameters, and returns profileWithTrueGeometry of it. The file must set every
 // column's axisXMm, axisYMm, heightMm and linkMm; keys it leaves out keep the prototype's value.
-// On a bad file: nullopt and `error` = "file:line: key: reason" (or "file: no A.axisXMm ...").
-std::optional<RobotProfile> loadTrueGeometry(const std::string& path, const RobotProfile& nominal, std::string* error);
+// On a bad file: nullopt and `error` (file, line, the key, why: "file:line: key: reason", or "file: A.axisXMm:
+// missing ..." when the file does not set a column's geometry).
+std::optional<RobotProfile> loadTrueGeometry(const std::string& path, const RobotProfile& nominal, Error* error);
 
 } // namespace delta

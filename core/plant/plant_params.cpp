@@ -112,20 +112,16 @@ Params Params::thesisPrototype() {
 }
 
 namespace {
-ParamError paramError(const std::string& file, int line, const std::string& key, std::string why,
-                      std::string relatedKey = {}) {
-    ParamError e;
-    e.file = file;
-    e.line = line;
-    e.field = key;
-    e.why = std::move(why);
-    e.relatedKey = std::move(relatedKey);
-    return e;
+Error paramError(const std::string& file, int line, const std::string& key, std::string why) {
+    return {file, line, 0, key, std::move(why)};
 }
+
+// validate(), and for a cross-field check the other key involved in `relatedKey` (for the line number).
+std::optional<Error> check(const Params& p, const std::string& sourceName, std::string* relatedKey);
 } // namespace
 
-std::optional<ParamError> parseParams(const std::string& text, const std::string& sourceName, Params& params,
-                                      bool geometryOnly, std::set<std::string>* keysSet) {
+std::optional<Error> parseParams(const std::string& text, const std::string& sourceName, Params& params,
+                                 bool geometryOnly, std::set<std::string>* keysSet) {
     Params work = params;
     std::map<std::string, Field> byKey;
     for (const Field& f : fields(work))
@@ -172,11 +168,12 @@ std::optional<ParamError> parseParams(const std::string& text, const std::string
             *it->second.integer = static_cast<int>(v);
         }
     }
-    if (auto err = validate(work, sourceName)) {
+    std::string relatedKey;
+    if (auto err = check(work, sourceName, &relatedKey)) {
         // Point at the line that set the offending key, when the file set it.
         if (const auto seen = seenAt.find(err->field); seen != seenAt.end())
             err->line = seen->second;
-        else if (const auto related = seenAt.find(err->relatedKey); related != seenAt.end())
+        else if (const auto related = seenAt.find(relatedKey); related != seenAt.end())
             err->line = related->second;
         return err;
     }
@@ -187,8 +184,8 @@ std::optional<ParamError> parseParams(const std::string& text, const std::string
     return std::nullopt;
 }
 
-std::optional<ParamError> loadParams(const std::string& path, Params& params, bool geometryOnly,
-                                     std::set<std::string>* keysSet) {
+std::optional<Error> loadParams(const std::string& path, Params& params, bool geometryOnly,
+                                std::set<std::string>* keysSet) {
     std::ifstream in(path, std::ios::binary);
     if (!in)
         return paramError(path, 0, "", "cannot open the file");
@@ -205,9 +202,16 @@ std::string formatParams(const Params& params) {
     return out.str();
 }
 
-std::optional<ParamError> validate(const Params& p, const std::string& sourceName) {
+std::optional<Error> validate(const Params& p, const std::string& sourceName) {
+    return check(p, sourceName, nullptr);
+}
+
+namespace {
+std::optional<Error> check(const Params& p, const std::string& sourceName, std::string* relatedKey) {
     auto fail = [&](const std::string& key, const std::string& why, const std::string& related = {}) {
-        return std::optional<ParamError>(paramError(sourceName, 0, key, why, related));
+        if (relatedKey)
+            *relatedKey = related;
+        return std::optional<Error>(paramError(sourceName, 0, key, why));
     };
     if (!(p.supplyVoltageV > 0))
         return fail("supplyVoltageV", "must be positive");
@@ -283,6 +287,7 @@ std::optional<ParamError> validate(const Params& p, const std::string& sourceNam
         return fail("A.axisXMm", "the three column axes are collinear");
     return std::nullopt;
 }
+} // namespace
 
 void perturbGeometry(Params& params, uint64_t seed, double amplitudeMm) {
     // SplitMix64: a tiny, well-mixed, platform-independent generator (Steele et al., 2014).

@@ -71,29 +71,23 @@ struct Params {
     static Params thesisPrototype();
 };
 
-// A refused parameter file: where and why (core's Error: file, line, field = the key, why). Nothing
-// is changed when this is returned.
-struct ParamError : Error {
-    std::string relatedKey; // a cross-field check: the other key involved (for the line number)
-    std::string message() const { return toString(); } // "file:line: key: why"
-};
-
 // Reads a key=value file onto `params` (keys not in the file keep their value). '#' starts a
 // comment; keys are e.g. `supplyVoltageV`, `A.runnerCoulombN`, `servo.slewDegPerS`,
-// `A.axisXMm`. On any error `params` is left untouched.
+// `A.axisXMm`. A refused file gives core's Error (file, line, field = the key, why; toString() "file:line: key: why")
+// and leaves `params` untouched.
 // With `geometryOnly` only the true-geometry keys (A.axisXMm, A.axisYMm, A.heightMm, A.linkMm,
 // A.effectorOffsetXMm, A.effectorOffsetYMm, and B., C.) are accepted.
-std::optional<ParamError> loadParams(const std::string& path, Params& params, bool geometryOnly = false,
-                                     std::set<std::string>* keysSet = nullptr);
+std::optional<Error> loadParams(const std::string& path, Params& params, bool geometryOnly = false,
+                                std::set<std::string>* keysSet = nullptr);
 // `keysSet`, when given, receives the keys the text set (on success only).
-std::optional<ParamError> parseParams(const std::string& text, const std::string& sourceName, Params& params,
-                                      bool geometryOnly = false, std::set<std::string>* keysSet = nullptr);
+std::optional<Error> parseParams(const std::string& text, const std::string& sourceName, Params& params,
+                                 bool geometryOnly = false, std::set<std::string>* keysSet = nullptr);
 
 // Writes every key with its value, one a line, in a form loadParams reads back exactly.
 std::string formatParams(const Params& params);
 
 // Checks physical sense (positive resistances, static ≥ kinetic friction, travel order, ...).
-std::optional<ParamError> validate(const Params& params, const std::string& sourceName);
+std::optional<Error> validate(const Params& params, const std::string& sourceName);
 
 // Perturbs the true geometry (column axes, heights, links) with a seeded deterministic
 // generator: each value moves by a uniform amount in [−amplitudeMm, amplitudeMm].

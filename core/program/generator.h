@@ -63,7 +63,7 @@ Program generatePickPlace(const PickPlaceJob& job, const Eigen::Vector3d& startM
 
 struct PickPlaceLoad {
     std::optional<PickPlaceJob> job;
-    std::vector<std::string> errors;
+    std::vector<Error> errors; // as SketchLoad's
 };
 PickPlaceLoad pickPlaceFromJson(const std::string& text, const std::string& sourceName = "<text>");
 PickPlaceLoad loadPickPlaceFile(const std::string& path);

@@ -38,12 +38,12 @@ bool readFile(const std::string& path, std::string& text) {
     return true;
 }
 
-// The file's text read by `fromJson`, or "<path>: cannot open".
+// The file's text read by `fromJson`, or the error "<path>: cannot open".
 template <class Load> Load loadFile(const std::string& path, Load (*fromJson)(const std::string&, const std::string&)) {
     std::string text;
     if (!readFile(path, text)) {
         Load out;
-        out.errors.push_back(path + ": cannot open");
+        out.errors.push_back({path, 0, 0, "", "cannot open"});
         return out;
     }
     return fromJson(text, path);
@@ -214,7 +214,7 @@ SketchLoad sketchFromJson(const std::string& text, const std::string& sourceName
     Reader r(sourceName);
     SketchLoad out;
     out.sketch = readSketch(r, text);
-    out.errors = r.messages();
+    out.errors = r.errors();
     return out;
 }
 
@@ -318,7 +318,7 @@ PickPlaceLoad pickPlaceFromJson(const std::string& text, const std::string& sour
     Reader r(sourceName);
     PickPlaceLoad out;
     out.job = readPickPlace(r, text);
-    out.errors = r.messages();
+    out.errors = r.errors();
     return out;
 }
 

@@ -2,6 +2,8 @@
 // JSON.
 #pragma once
 
+#include "core/base/error.h"
+
 #include <Eigen/Core>
 
 #include <optional>
@@ -73,10 +75,11 @@ Stroke flatten(const SketchShape& shape, double toleranceMm);
 // Chord count for an arc of `radiusMm` sweeping `sweepRad` within `toleranceMm` (at least 1).
 int arcSegments(double radiusMm, double sweepRad, double toleranceMm);
 
-// Loading: the sketch, or every problem found ("shapes[2].radiusMm: must be positive").
+// Loading: the sketch, or every problem found (file, field or line and column, why:
+// "s.json: shapes[2].radiusMm: must be positive").
 struct SketchLoad {
     std::optional<Sketch> sketch;
-    std::vector<std::string> errors;
+    std::vector<Error> errors;
 };
 SketchLoad sketchFromJson(const std::string& text, const std::string& sourceName = "<text>");
 SketchLoad loadSketchFile(const std::string& path);

@@ -199,7 +199,7 @@ public:
 
 private:
     void error(std::size_t line, const std::string& what) {
-        out_.errors.push_back(source_ + ": line " + std::to_string(line) + ": " + what);
+        out_.errors.push_back({source_, static_cast<int>(line), 0, "", what});
     }
     void warn(const std::string& what) {
         if (warned_.insert(what).second)
@@ -976,7 +976,7 @@ SvgImport importSvgFile(const std::string& path, const SvgImportOptions& options
     std::ifstream in(path, std::ios::binary);
     if (!in) {
         SvgImport out;
-        out.errors.push_back(path + ": cannot open");
+        out.errors.push_back({path, 0, 0, "", "cannot open"});
         return out;
     }
     std::ostringstream os;

@@ -5,6 +5,7 @@
 // becomes one polyline (closed by Z), curves flattened within the tolerance in millimetres.
 #pragma once
 
+#include "core/base/error.h"
 #include "core/program/sketch.h"
 
 #include <optional>
@@ -24,7 +25,7 @@ struct SvgImportOptions {
 
 struct SvgImport {
     std::optional<Sketch> sketch;      // set only when there were no errors
-    std::vector<std::string> errors;   // "<source>: line 7: <path> d: expected a number at 'x'"
+    std::vector<Error> errors;         // file, line, why: "<source>:7: <path> d: expected a number at 'x'"
     std::vector<std::string> warnings; // elements or attributes that were ignored
 };
 

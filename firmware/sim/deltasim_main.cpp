@@ -442,7 +442,7 @@ void logExecReports(std::FILE* log, const uint8_t* data, size_t n, double t, std
 bool configure(const Options& opt, delta::sim::SimConfig& config, std::optional<WallWire>& wallWire) {
     for (const Options::ParamFile& file : opt.paramFiles) {
         if (auto err = delta::plant::loadParams(file.path, config.params, file.geometryOnly)) {
-            std::fprintf(stderr, "deltasim: %s\n", err->message().c_str());
+            std::fprintf(stderr, "deltasim: %s\n", err->toString().c_str());
             return false;
         }
     }

@@ -54,7 +54,7 @@ private slots:
 void TstProgramJobs::drawingJob() {
     const RobotProfile profile = defaultProfile();
     const SketchLoad load = loadSketchFile(kJobs + "thesis-drawing.sketch.json");
-    QVERIFY2(load.sketch, load.errors.empty() ? "" : load.errors[0].c_str());
+    QVERIFY2(load.sketch, formatErrors(load.errors).c_str());
     const Sketch& sketch = *load.sketch;
     QCOMPARE(sketch.shapes.size(), std::size_t(3));
     const Eigen::Vector3d home = homePositionMm(profile);
@@ -81,7 +81,7 @@ void TstProgramJobs::drawingJob() {
 void TstProgramJobs::pickPlaceJob() {
     const RobotProfile profile = defaultProfile();
     const PickPlaceLoad load = loadPickPlaceFile(kJobs + "thesis-pick-place.job.json");
-    QVERIFY2(load.job, load.errors.empty() ? "" : load.errors[0].c_str());
+    QVERIFY2(load.job, formatErrors(load.errors).c_str());
     const PickPlaceJob& job = *load.job;
     QCOMPARE(job.items.size(), std::size_t(3));
     for (std::size_t i = 0; i < 3; ++i) {

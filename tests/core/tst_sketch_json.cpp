@@ -35,7 +35,7 @@ void TstSketchJson::sketchRoundTrip() {
     const std::string path = dir.filePath("s.sketch.json").toStdString();
     QCOMPARE_STR(saveSketchFile(s, path), std::string());
     const SketchLoad back = loadSketchFile(path);
-    QVERIFY2(back.sketch, back.errors.empty() ? "" : back.errors[0].c_str());
+    QVERIFY2(back.sketch, formatErrors(back.errors).c_str());
     QCOMPARE_STR(sketchToJson(*back.sketch), sketchToJson(s));
     QVERIFY(back.sketch->drawing == s.drawing);
     const auto& arc = std::get<SketchArc>(back.sketch->shapes[4]);
@@ -45,7 +45,8 @@ void TstSketchJson::sketchRoundTrip() {
     QCOMPARE(a.size(), b.size());
     for (std::size_t i = 0; i < a.size(); ++i)
         QCOMPARE(a[i].size(), b[i].size());
-    QCOMPARE(loadSketchFile("/nonexistent.json").errors.at(0), std::string("/nonexistent.json: cannot open"));
+    QCOMPARE(loadSketchFile("/nonexistent.json").errors.at(0).toString(),
+             std::string("/nonexistent.json: cannot open"));
 }
 
 void TstSketchJson::sketchErrors_data() {
@@ -90,7 +91,7 @@ void TstSketchJson::sketchErrors() {
     const SketchLoad r = sketchFromJson(json.toStdString(), "s.json");
     QVERIFY(!r.sketch);
     QVERIFY(!r.errors.empty());
-    QVERIFY2(QString::fromStdString(r.errors[0]).startsWith(message), r.errors[0].c_str());
+    QVERIFY2(QString::fromStdString(r.errors[0].toString()).startsWith(message), r.errors[0].toString().c_str());
 }
 
 void TstSketchJson::pickPlaceRoundTrip() {
@@ -100,7 +101,7 @@ void TstSketchJson::pickPlaceRoundTrip() {
     job.options.servo = 2;
     job.items = {{{1, 2, 3}, {4, 5, 6}, "a"}, {{-1, -2, 3}, {0, 0, 26}, ""}};
     const PickPlaceLoad back = pickPlaceFromJson(pickPlaceToJson(job));
-    QVERIFY2(back.job, back.errors.empty() ? "" : back.errors[0].c_str());
+    QVERIFY2(back.job, formatErrors(back.errors).c_str());
     QVERIFY(back.job->options == job.options);
     QCOMPARE(back.job->items.size(), std::size_t(2));
     QCOMPARE(back.job->items[1].placeMm, Eigen::Vector3d(0, 0, 26));
@@ -134,7 +135,7 @@ void TstSketchJson::pickPlaceErrors() {
     const PickPlaceLoad r = pickPlaceFromJson(json.toStdString(), "p.json");
     QVERIFY(!r.job);
     QVERIFY(!r.errors.empty());
-    QCOMPARE(QString::fromStdString(r.errors[0]), message);
+    QCOMPARE(QString::fromStdString(r.errors[0].toString()), message);
 }
 
 QTEST_GUILESS_MAIN(TstSketchJson)

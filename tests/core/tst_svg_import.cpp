@@ -22,7 +22,7 @@ SvgImportOptions unitMm() {
 std::vector<SketchPolyline> lines(const std::string& body, SvgImportOptions o = unitMm()) {
     const SvgImport r = importSvg("<svg xmlns=\"http://www.w3.org/2000/svg\">" + body + "</svg>", o);
     if (!r.sketch)
-        qWarning("%s", r.errors.empty() ? "?" : r.errors[0].c_str());
+        qWarning("%s", r.errors.empty() ? "?" : r.errors[0].toString().c_str());
     std::vector<SketchPolyline> out;
     if (r.sketch)
         for (const SketchShape& s : r.sketch->shapes)
@@ -220,30 +220,30 @@ void TstSvgImport::errors_data() {
     QTest::addColumn<QString>("svg");
     QTest::addColumn<QString>("message");
     auto row = [](const char* n, const char* s, const char* m) { QTest::newRow(n) << QString(s) << QString(m); };
-    row("no svg", "<html/>", "t.svg: line 1: the root element is <html>, not <svg>");
-    row("empty", "   ", "t.svg: line 1: no <svg> element");
+    row("no svg", "<html/>", "t.svg:1: the root element is <html>, not <svg>");
+    row("empty", "   ", "t.svg:1: no <svg> element");
     row("path number", "<svg>\n<path d=\"M0 0 L10\"/></svg>",
-        "t.svg: line 2: <path> d: expected a number for L at '' (character 9)");
+        "t.svg:2: <path> d: expected a number for L at '' (character 9)");
     row("path start", "<svg><path d=\"L10 10\"/></svg>",
-        "t.svg: line 1: <path> d: a path must start with M at '10 10' (character 2)");
+        "t.svg:1: <path> d: a path must start with M at '10 10' (character 2)");
     row("path command", "<svg><path d=\"M0 0 B1 1\"/></svg>",
-        "t.svg: line 1: <path> d: unknown command 'B' at 'B1 1' (character 6)");
+        "t.svg:1: <path> d: unknown command 'B' at 'B1 1' (character 6)");
     row("arc flag", "<svg><path d=\"M0 0 A5 5 0 2 0 10 0\"/></svg>",
-        "t.svg: line 1: <path> d: expected an arc flag (0 or 1) at '2 0 10 0' (character 13)");
+        "t.svg:1: <path> d: expected an arc flag (0 or 1) at '2 0 10 0' (character 13)");
     row("points", "<svg><polyline points=\"0,0 1\"/></svg>",
-        "t.svg: line 1: <polyline> points: expected a pair of numbers at '' (character 6)");
-    row("radius", "<svg><circle cx=\"0\" cy=\"0\" r=\"-1\"/></svg>", "t.svg: line 1: <circle> r must be positive");
-    row("missing", "<svg><rect x=\"0\" y=\"0\" width=\"5\"/></svg>", "t.svg: line 1: <rect> height: missing");
+        "t.svg:1: <polyline> points: expected a pair of numbers at '' (character 6)");
+    row("radius", "<svg><circle cx=\"0\" cy=\"0\" r=\"-1\"/></svg>", "t.svg:1: <circle> r must be positive");
+    row("missing", "<svg><rect x=\"0\" y=\"0\" width=\"5\"/></svg>", "t.svg:1: <rect> height: missing");
     row("unit", "<svg><circle cx=\"1mm\" cy=\"0\" r=\"1\"/></svg>",
-        "t.svg: line 1: <circle> cx: unit 'mm' is not supported here (use user units)");
+        "t.svg:1: <circle> cx: unit 'mm' is not supported here (use user units)");
     row("transform", "<svg><g transform=\"spin(5)\"></g></svg>",
-        "t.svg: line 1: <g> transform: spin with 1 numbers is not a transform");
-    row("mismatch", "<svg><g>\n</svg>", "t.svg: line 2: </svg> closes <g>");
-    row("unclosed", "<svg><g></g>", "t.svg: line 1: <svg> is not closed at the end of the file");
-    row("unquoted", "<svg width=100></svg>", "t.svg: line 1: <svg> attribute 'width': value must be quoted");
-    row("comment", "<svg><!-- x </svg>", "t.svg: line 1: comment is not closed");
+        "t.svg:1: <g> transform: spin with 1 numbers is not a transform");
+    row("mismatch", "<svg><g>\n</svg>", "t.svg:2: </svg> closes <g>");
+    row("unclosed", "<svg><g></g>", "t.svg:1: <svg> is not closed at the end of the file");
+    row("unquoted", "<svg width=100></svg>", "t.svg:1: <svg> attribute 'width': value must be quoted");
+    row("comment", "<svg><!-- x </svg>", "t.svg:1: comment is not closed");
     row("viewBox", "<svg viewBox=\"0 0 10\"></svg>",
-        "t.svg: line 1: <svg> viewBox: expected four numbers, width and height positive");
+        "t.svg:1: <svg> viewBox: expected four numbers, width and height positive");
 }
 
 void TstSvgImport::errors() {
@@ -251,7 +251,7 @@ void TstSvgImport::errors() {
     QFETCH(QString, message);
     const SvgImport r = importSvg(svg.toStdString(), unitMm(), "t.svg");
     QVERIFY(!r.sketch);
-    QCOMPARE(QString::fromStdString(r.errors.empty() ? "<no error>" : r.errors[0]), message);
+    QCOMPARE(QString::fromStdString(r.errors.empty() ? "<no error>" : r.errors[0].toString()), message);
 }
 
 QTEST_GUILESS_MAIN(TstSvgImport)

@@ -55,9 +55,9 @@ void TstTrueGeometry::readsADumpedPlantFile() {
     plant::perturbGeometry(p, 3, 2.0);
     const QString path = writeText(dir, "true.plant", plant::formatParams(p));
     const RobotProfile nominal = RobotProfile::thesisPrototype();
-    std::string error;
+    Error error;
     const std::optional<RobotProfile> truth = loadTrueGeometry(path.toStdString(), nominal, &error);
-    QVERIFY2(truth, error.c_str());
+    QVERIFY2(truth, error.toString().c_str());
     const RobotProfile expected = profileWithTrueGeometry(nominal, p);
     for (int c = 0; c < kColumnCount; ++c) {
         QCOMPARE(truth->columns[c].axisXMm, expected.columns[c].axisXMm);
@@ -74,21 +74,24 @@ void TstTrueGeometry::refusesAFileWithoutTheGeometry() {
     QTemporaryDir dir;
     QVERIFY(dir.isValid());
     const QString path = writeText(dir, "part.plant", "A.axisXMm = 1\nsupplyVoltageV = 12\n");
-    std::string error;
+    Error error;
     QVERIFY(!loadTrueGeometry(path.toStdString(), RobotProfile::thesisPrototype(), &error));
-    QCOMPARE(QString::fromStdString(error),
-             path + ": no A.axisYMm (a true-geometry file sets every column's axisXMm, axisYMm, heightMm and linkMm)");
+    QCOMPARE(QString::fromStdString(error.toString()),
+             path + ": A.axisYMm: missing (a true-geometry file sets every column's axisXMm, axisYMm, heightMm and "
+                    "linkMm)");
     QVERIFY(!loadTrueGeometry((path + ".missing").toStdString(), RobotProfile::thesisPrototype(), &error));
-    QCOMPARE(QString::fromStdString(error), path + ".missing: cannot open the file");
+    QCOMPARE(QString::fromStdString(error.toString()), path + ".missing: cannot open the file");
 }
 
 void TstTrueGeometry::refusesABadValueWithItsLine() {
     QTemporaryDir dir;
     QVERIFY(dir.isValid());
     const QString path = writeText(dir, "bad.plant", "# truth\nA.axisXMm = 1\nB.linkMm = long\n");
-    std::string error;
+    Error error;
     QVERIFY(!loadTrueGeometry(path.toStdString(), RobotProfile::thesisPrototype(), &error));
-    QCOMPARE(QString::fromStdString(error), path + ":3: B.linkMm: 'long' is not a finite number");
+    QCOMPARE(QString::fromStdString(error.toString()), path + ":3: B.linkMm: 'long' is not a finite number");
+    QCOMPARE(error.line, 3);
+    QCOMPARE(QString::fromStdString(error.field), QString("B.linkMm"));
 }
 
 QTEST_APPLESS_MAIN(TstTrueGeometry)

@@ -36,10 +36,10 @@ const char* const kPerturbMm = "3";
 // The true geometry from deltasim's --dump-params file, read by core (loadTrueGeometry): axes,
 // heights, links, effector offsets, and counts per mm = encoderCountsPerRev / encoderPulleyCircumferenceMm.
 bool readTrueGeometry(const QString& path, RobotProfile& profile, QString* error) {
-    std::string why;
+    Error why;
     const std::optional<RobotProfile> truth = loadTrueGeometry(path.toStdString(), profile, &why);
     if (!truth) {
-        *error = QString::fromStdString(why);
+        *error = QString::fromStdString(why.toString());
         return false;
     }
     profile = *truth;

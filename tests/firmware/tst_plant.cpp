@@ -357,7 +357,7 @@ void TstPlant::resourceFileEqualsDefaults() {
     Params fromFile = Params::thesisPrototype();
     fromFile.supplyVoltageV = 99; // must be overwritten by the file
     const auto err = delta::plant::loadParams(DELTA_PLANT_RESOURCE_DIR "/thesis-prototype.plant", fromFile);
-    QVERIFY2(!err, err ? err->message().c_str() : "");
+    QVERIFY2(!err, err ? err->toString().c_str() : "");
     QCOMPARE(QString::fromStdString(delta::plant::formatParams(fromFile)),
              QString::fromStdString(delta::plant::formatParams(Params::thesisPrototype())));
 }
@@ -407,7 +407,7 @@ void TstPlant::badParameterFilesAreRefusedPrecisely() {
     const std::string before = delta::plant::formatParams(p);
     const auto err = delta::plant::parseParams(text.toStdString(), "f.plant", p);
     QVERIFY(err.has_value());
-    QCOMPARE(QString::fromStdString(err->message()), message);
+    QCOMPARE(QString::fromStdString(err->toString()), message);
     QCOMPARE(delta::plant::formatParams(p), before); // nothing changed
 }
 
@@ -441,7 +441,7 @@ void TstPlant::geometryFileTakesOnlyGeometry() {
     const auto err = delta::plant::parseParams("A.heightMm = 521\nA.runnerCoulombN = 3\n", "g", p, true);
     QVERIFY(err.has_value());
     QCOMPARE(
-        QString::fromStdString(err->message()),
+        QString::fromStdString(err->toString()),
         QString(
             "g:2: A.runnerCoulombN: not a geometry key (a geometry file sets axes, heights, links, effector offsets)"));
     QCOMPARE(delta::plant::formatParams(p), before);

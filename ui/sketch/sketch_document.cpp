@@ -22,11 +22,8 @@ QString tr(const char* text) {
     return QCoreApplication::translate("delta::ui::SketchDocument", text);
 }
 
-QString joined(const std::vector<std::string>& errors) {
-    QStringList lines;
-    for (const auto& e : errors)
-        lines << QString::fromStdString(e);
-    return lines.join(QLatin1Char('\n'));
+QString joined(const std::vector<Error>& errors) {
+    return QString::fromStdString(formatErrors(errors));
 }
 
 // The n-th pick marker goes to the n-th place marker; the approach is the pen-up height above each.

@@ -185,7 +185,7 @@ int main(int argc, char** argv) {
     delta::plant::Params params = delta::plant::Params::thesisPrototype();
     if (!o.plantFile.empty()) {
         if (auto err = delta::plant::loadParams(o.plantFile, params)) {
-            std::fprintf(stderr, "delta-fil-mega: %s\n", err->message().c_str());
+            std::fprintf(stderr, "delta-fil-mega: %s\n", err->toString().c_str());
             return 2;
         }
     }
