@@ -175,6 +175,95 @@ unsigned xorBytes(std::string_view s) {
 
 } // namespace
 
+namespace {
+
+// One word as read: its letter, its number as written (without blanks) and its columns.
+struct Word {
+    char letter;
+    std::string text;
+    double value;
+    bool valued;
+    std::uint32_t col, numberCol;
+};
+
+// A G or M word into the line's commands (M117 marks the line a message); false with the problem.
+bool storeCommand(CamLines::Parsed& out, const Word& w, std::string& problem) {
+    const double tenths = w.value * 10;
+    const long code = std::lround(tenths);
+    if (!w.valued) {
+        problem = col(w.col) + "'" + std::string(1, w.letter) + "' needs a number";
+        return false;
+    }
+    if (w.value < 0 || w.value > 9999 || std::abs(tenths - double(code)) > 1e-6) {
+        problem = col(w.numberCol) + "malformed command number";
+        return false;
+    }
+    CamLines::Parsed::Command c;
+    c.letter = w.letter;
+    c.tenths = int(code);
+    c.code = cam::findCode(w.letter, c.tenths);
+    c.col = w.col;
+    out.commands.push_back(c);
+    out.message = out.message || (w.letter == 'M' && c.tenths == 1170);
+    return true;
+}
+
+// A parameter word, or the leading line number (`first`: stripped, a checksum may follow); false with the problem.
+bool storeParameter(CamLines::Parsed& out, const Word& w, bool first, std::string& problem) {
+    if (w.letter == 'N' && first) {
+        if (!w.valued || w.value < 0 || w.value != std::floor(w.value)) {
+            problem = col(w.valued ? w.numberCol : w.col) + "line number N must be a whole number";
+            return false;
+        }
+        out.params['N' - 'A'].col = w.col;
+        return true;
+    }
+    CamLines::Parsed::Param& q = out.params[std::size_t(w.letter - 'A')];
+    if (q.has) {
+        problem = col(w.col) + "'" + std::string(1, w.letter) + "' appears twice";
+        return false;
+    }
+    q.has = true;
+    q.valued = w.valued;
+    q.text = w.text;
+    q.value = w.value;
+    q.col = w.col;
+    out.paramOrder.push_back(std::uint32_t(w.letter - 'A'));
+    return true;
+}
+
+// "*<sum>" at star: Marlin's checksum, the XOR of every byte before it, after a line number; only a ';' comment may
+// follow. Returns the byte after it, nullptr after a problem.
+const char* checksum(const char* begin, const char* star, const char* end, const CamLines::Parsed& out,
+                     std::string& problem) {
+    auto at = [begin](const char* q) { return static_cast<std::uint32_t>(q - begin + 1); };
+    std::string t;
+    double sum = 0;
+    const char* p = readNumber(star + 1, end, t, sum);
+    if (!p || t.find_first_of("-.") != std::string::npos || sum > 255) {
+        problem = col(at(star + 1)) + "checksum after '*' must be a whole number 0..255";
+        return nullptr;
+    }
+    if (!out.params['N' - 'A'].col) {
+        problem = col(at(star)) + "checksum without a line number (N)";
+        return nullptr;
+    }
+    if (const unsigned x = xorBytes(std::string_view(begin, std::size_t(star - begin))); x != unsigned(sum)) {
+        problem = col(at(star)) + "checksum mismatch: the line says *" + std::to_string(unsigned(sum)) +
+                  ", its bytes give *" + std::to_string(x);
+        return nullptr;
+    }
+    while (p < end && isBlank(*p))
+        ++p;
+    if (p < end && *p != ';') {
+        problem = col(at(p)) + "text after the checksum";
+        return nullptr;
+    }
+    return p;
+}
+
+} // namespace
+
 bool CamLines::scan(std::string_view text, Parsed& out, std::string& problem) const {
     const char* const begin = text.data();
     const char* const end = begin + text.size();
@@ -182,10 +271,9 @@ bool CamLines::scan(std::string_view text, Parsed& out, std::string& problem) co
     auto at = [begin](const char* q) { return static_cast<std::uint32_t>(q - begin + 1); };
     while (p < end && isBlank(*p))
         ++p;
-    if (p < end && *p == '%') {
-        out.delimiter = true;
+    out.delimiter = p < end && *p == '%';
+    if (out.delimiter)
         return true;
-    }
     bool first = true;
     while (p < end) {
         const char ch = *p;
@@ -210,37 +298,15 @@ bool CamLines::scan(std::string_view text, Parsed& out, std::string& problem) co
             continue;
         }
         if (ch == '*') {
-            std::string t;
-            double sum = 0;
-            const char* after = readNumber(p + 1, end, t, sum);
-            if (!after || t.find_first_of("-.") != std::string::npos || sum > 255) {
-                problem = col(at(p + 1)) + "checksum after '*' must be a whole number 0..255";
+            if (!(p = checksum(begin, p, end, out, problem)))
                 return false;
-            }
-            if (!out.has('N') && !out.params['N' - 'A'].col) {
-                problem = col(at(p)) + "checksum without a line number (N)";
-                return false;
-            }
-            if (const unsigned x = xorBytes(std::string_view(begin, std::size_t(p - begin))); x != unsigned(sum)) {
-                problem = col(at(p)) + "checksum mismatch: the line says *" + std::to_string(unsigned(sum)) +
-                          ", its bytes give *" + std::to_string(x);
-                return false;
-            }
-            p = after;
-            while (p < end && isBlank(*p))
-                ++p;
-            if (p < end && *p != ';') {
-                problem = col(at(p)) + "text after the checksum";
-                return false;
-            }
             continue;
         }
         const char l = upper(ch);
         if (l < 'A' || l > 'Z') {
-            if (static_cast<unsigned char>(ch) >= 0x20 && static_cast<unsigned char>(ch) < 0x7f)
-                problem = col(at(p)) + "unexpected character '" + std::string(1, ch) + "'";
-            else
-                problem = col(at(p)) + "unexpected byte";
+            const bool printable = static_cast<unsigned char>(ch) >= 0x20 && static_cast<unsigned char>(ch) < 0x7f;
+            problem =
+                col(at(p)) + (printable ? "unexpected character '" + std::string(1, ch) + "'" : "unexpected byte");
             return false;
         }
         const char* wordAt = p++;
@@ -262,50 +328,17 @@ bool CamLines::scan(std::string_view text, Parsed& out, std::string& problem) co
         }
         out.any = true;
         if (l == 'G' || l == 'M') {
-            const double tenths = value * 10;
-            const long code = std::lround(tenths);
-            if (!valued) {
-                problem = col(at(wordAt)) + "'" + std::string(1, l) + "' needs a number";
+            if (!storeCommand(out, Word{l, num, value, valued, at(wordAt), at(numberAt)}, problem))
                 return false;
-            }
-            if (value < 0 || value > 9999 || std::abs(tenths - double(code)) > 1e-6) {
-                problem = col(at(numberAt)) + "malformed command number";
-                return false;
-            }
-            Parsed::Command c;
-            c.letter = l;
-            c.tenths = int(code);
-            c.code = cam::findCode(l, c.tenths);
-            c.col = at(wordAt);
-            if (l == 'M' && c.tenths == 1170) { // M117 <text>: the rest of the line up to ';' or a checksum
+            if (out.message) { // M117 <text>: the rest of the line up to ';' or a checksum
                 const char* stop = p;
                 while (stop < end && *stop != ';' && *stop != '*')
                     ++stop;
                 out.comment = trimmed(std::string_view(p, std::size_t(stop - p)));
-                out.message = true;
-                out.commands.push_back(c);
                 p = stop;
-                continue;
             }
-            out.commands.push_back(c);
-        } else if (l == 'N' && first) {
-            if (!valued || value < 0 || value != std::floor(value)) {
-                problem = col(at(valued ? numberAt : wordAt)) + "line number N must be a whole number";
-                return false;
-            }
-            out.params['N' - 'A'].col = at(wordAt); // the line number: stripped (a checksum may follow)
-        } else {
-            Parsed::Param& q = out.params[std::size_t(l - 'A')];
-            if (q.has) {
-                problem = col(at(wordAt)) + "'" + std::string(1, l) + "' appears twice";
-                return false;
-            }
-            q.has = true;
-            q.valued = valued;
-            q.text = num;
-            q.value = value;
-            q.col = at(wordAt);
-            out.paramOrder.push_back(std::uint32_t(l - 'A'));
+        } else if (!storeParameter(out, Word{l, num, value, valued, at(wordAt), at(numberAt)}, first, problem)) {
+            return false;
         }
         first = false;
     }
@@ -398,8 +431,9 @@ void CamLines::addMapped(const std::string& from, const std::vector<std::string>
     report_.mapped.emplace_back(key, 1);
 }
 
-void CamLines::execute(Parsed& p, CamLine& out) {
-    // A device command (not in the table) goes as written, alone on its line: the firmware's rules judge it.
+// A device command (not in the table) goes as written, alone on its line (the firmware's rules judge it); M117 is a
+// message, alone too. True when the line was one of them (done or refused).
+bool CamLines::alone(const Parsed& p, CamLine& out) const {
     for (const Parsed::Command& c : p.commands)
         if (!c.code && !(c.letter == 'M' && c.tenths == 1170)) {
             if (p.commands.size() > 1) {
@@ -407,61 +441,153 @@ void CamLines::execute(Parsed& p, CamLine& out) {
                 out.problem = col(c.col) + codeName(c.letter, c.tenths) +
                               " is a device command: alone on its line, not with " +
                               codeName(other.letter, other.tenths);
-                return;
+                return true;
             }
             out.commands.push_back(jobCommand(p.source));
-            return;
+            return true;
         }
-    if (p.message) {
-        if (p.commands.size() > 1) {
-            out.problem = col(p.commands.back().col) + "M117 (a message) must be alone on its line";
-            return;
-        }
-        out.event.kind = CamEvent::Kind::Message;
-        out.event.code = "M117";
-        out.event.text = p.comment;
-        return;
+    if (!p.message)
+        return false;
+    if (p.commands.size() > 1) {
+        out.problem = col(p.commands.back().col) + "M117 (a message) must be alone on its line";
+        return true;
     }
-    // Two codes of one modal group; a refused code.
+    out.event.kind = CamEvent::Kind::Message;
+    out.event.code = "M117";
+    out.event.text = p.comment;
+    return true;
+}
+
+// Two codes of one modal group, or a refused code (empty: none).
+std::string CamLines::codeProblem(const Parsed& p) const {
     for (std::size_t i = 0; i < p.commands.size(); ++i) {
         const Parsed::Command& c = p.commands[i];
         for (std::size_t j = 0; j < i; ++j) {
             const Parsed::Command& d = p.commands[j];
             if (c.code->group == d.code->group && !cam::mayShareLine(*c.code, *d.code) &&
-                !(c.code->group == cam::Group::NonModal && (c.tenths == 40 || d.tenths == 40))) {
-                out.problem = col(c.col) + codeName(d.letter, d.tenths) + " and " + codeName(c.letter, c.tenths) +
-                              " are of one modal group: one of them a line";
-                return;
-            }
+                !(c.code->group == cam::Group::NonModal && (c.tenths == 40 || d.tenths == 40)))
+                return col(c.col) + codeName(d.letter, d.tenths) + " and " + codeName(c.letter, c.tenths) +
+                       " are of one modal group: one of them a line";
         }
-        if (c.code->handling == cam::Handling::Refused) {
-            out.problem = c.letter == 'G' && c.tenths == 200
-                              ? std::string(cam::kInchesRefused)
-                              : col(c.col) + codeName(c.letter, c.tenths) + ": " + c.code->meaning;
-            return;
-        }
+        if (c.code->handling == cam::Handling::Refused)
+            return c.letter == 'G' && c.tenths == 200
+                       ? std::string(cam::kInchesRefused)
+                       : col(c.col) + codeName(c.letter, c.tenths) + ": " + c.code->meaning;
     }
-    // Parameters: each must belong to a command of the line (or be modal: F, S, T; or coordinates: modal motion).
+    return {};
+}
+
+// A parameter no command of the line takes (F, S, T are modal; coordinates continue the modal motion), or one
+// without its number (empty: none).
+std::string CamLines::paramProblem(const Parsed& p) const {
     const bool g4 = p.find(40), g64 = p.find(640), m110 = p.find(1100, 'M');
     const bool arcMotion = p.find(20) || p.find(30) || (!p.find(0) && !p.find(10) && (motion_ == 2 || motion_ == 3));
     for (std::uint32_t i : p.paramOrder) {
         const char l = char('A' + i);
         const Parsed::Param& q = p.params[i];
+        const bool arcWord = l == 'I' || l == 'J' || l == 'R';
         bool ok = l == 'X' || l == 'Y' || l == 'Z' || l == 'F' || l == 'S' || l == 'T';
-        ok = ok || ((l == 'I' || l == 'J' || l == 'R') && arcMotion);
-        ok = ok || (l == 'P' && (g4 || g64)) || (l == 'Q' && g64) || (l == 'N' && m110);
-        if (!ok) {
-            out.problem = col(q.col) + ((l == 'I' || l == 'J' || l == 'R')
-                                            ? std::string("'") + l + "' belongs to an arc (G2/G3), not to this line"
-                                        : (l == 'P' || l == 'Q') ? std::string("'") + l + "' without G4 or G64"
-                                                                 : notAWord(l));
-            return;
-        }
-        if (!q.valued && l != 'X' && l != 'Y' && l != 'Z') {
-            out.problem = col(q.col) + "'" + std::string(1, l) + "' needs a number";
-            return;
-        }
+        ok = ok || (arcWord && arcMotion) || (l == 'P' && (g4 || g64)) || (l == 'Q' && g64) || (l == 'N' && m110);
+        if (!ok)
+            return col(q.col) + (arcWord ? std::string("'") + l + "' belongs to an arc (G2/G3), not to this line"
+                                 : (l == 'P' || l == 'Q') ? std::string("'") + l + "' without G4 or G64"
+                                                          : notAWord(l));
+        if (!q.valued && l != 'X' && l != 'Y' && l != 'Z')
+            return col(q.col) + "'" + std::string(1, l) + "' needs a number";
     }
+    return {};
+}
+
+// G92: the current position reads as the given coordinates (the G92 offset changes; the work offset stays).
+void CamLines::setPosition(const Parsed& p, std::uint32_t column, CamLine& out) {
+    if (!p.has('X') && !p.has('Y') && !p.has('Z')) {
+        out.problem = col(column) + "G92 needs at least one of X, Y, Z";
+        return;
+    }
+    const Eigen::Vector3d work = offsetMm() - g92_;
+    for (int k = 0; k < 3; ++k) {
+        const Parsed::Param& q = p.p(char('X' + k));
+        if (!q.has)
+            continue;
+        if (!q.valued) {
+            out.problem = col(q.col) + "'" + std::string(1, char('X' + k)) + "' needs a number";
+            return;
+        }
+        g92_[k] = pos_[k] - q.value - work[k];
+    }
+}
+
+// The words `letters` of the line as written after `code`: "G4 P100", "G28 X".
+std::string CamLines::withWords(const Parsed& p, std::string code, const char* letters) {
+    for (const char* l = letters; *l; ++l)
+        if (p.has(*l))
+            code += std::string(" ") + *l + p.p(*l).text;
+    return code;
+}
+
+// One code of the line that is neither ignored, spindle nor motion, in the order of execution.
+void CamLines::runCode(const Parsed& p, std::size_t command, CamLine& out, bool& machine) {
+    const Parsed::Command& c = p.commands[command];
+    const std::string name = codeName(c.letter, c.tenths);
+    const int n = c.tenths / 10 - 54;
+    switch (c.letter == 'M' ? -c.tenths - 1 : c.tenths) {
+    case 40: // G4: P or S as written
+        out.commands.push_back(withWords(p, "G4", "PS"));
+        return;
+    case 210:
+    case 900:
+    case 910:
+        relative_ = c.tenths == 910 ? true : c.tenths == 900 ? false : relative_;
+        out.commands.push_back(name);
+        return;
+    case 540:
+    case 550:
+    case 560:
+    case 570:
+    case 580:
+    case 590:
+        if (n > 0 && !opt_.workOffsetsMm[std::size_t(n)])
+            out.problem = col(c.col) + name + ": work offset " + std::to_string(n + 1) +
+                          " is not set for this job (G54 is the paper height)";
+        else
+            workOffset_ = n;
+        return;
+    case 280: // G28: home, the axis words as written; the G92 offset is cleared
+        out.commands.push_back(withWords(p, "G28", "XYZ"));
+        pos_ = home_;
+        g92_.setZero();
+        return;
+    case 920:
+        return setPosition(p, c.col, out);
+    case 921:
+        g92_.setZero();
+        return;
+    case 530:
+        machine = true;
+        return;
+    case -1:  // M0
+    case -11: // M1
+        out.event = {CamEvent::Kind::Pause, p.comment, name};
+        return;
+    case -21:  // M2
+    case -301: // M30
+        out.event = {CamEvent::Kind::End, {}, name};
+        ended_ = true;
+        return;
+    default:
+        out.problem = col(c.col) + name + ": not handled here";
+        return;
+    }
+}
+
+void CamLines::execute(Parsed& p, CamLine& out) {
+    if (alone(p, out))
+        return;
+    out.problem = codeProblem(p);
+    if (out.problem.empty())
+        out.problem = paramProblem(p);
+    if (!out.problem.empty())
+        return;
     std::stable_sort(p.commands.begin(), p.commands.end(),
                      [](const Parsed::Command& a, const Parsed::Command& b) { return a.code->order < b.code->order; });
     if (p.has('F')) {
@@ -474,113 +600,23 @@ void CamLines::execute(Parsed& p, CamLine& out) {
     if (p.has('T'))
         p.ignored.emplace_back(p.p('T').col, "T" + p.p('T').text);
     spindle(p, out);
+    bool machine = false;
+    for (std::size_t i = 0; i < p.commands.size() && out.problem.empty(); ++i) {
+        const Parsed::Command& c = p.commands[i];
+        if (c.code->handling == cam::Handling::Ignored)
+            p.ignored.emplace_back(c.col, codeName(c.letter, c.tenths));
+        else if (c.code->group != cam::Group::Spindle && c.code->group != cam::Group::Motion) // spindle(), motion()
+            runCode(p, i, out, machine);
+    }
     if (!out.problem.empty())
         return;
-    bool machine = false;
-    for (const Parsed::Command& c : p.commands) {
-        if (!out.problem.empty())
-            return;
-        const std::string name = codeName(c.letter, c.tenths);
-        if (c.code->handling == cam::Handling::Ignored) {
-            p.ignored.emplace_back(c.col, name);
-            continue;
-        }
-        if (c.code->group == cam::Group::Spindle)
-            continue; // spindle(): done above
-        if (c.code->group == cam::Group::Motion)
-            continue; // motion(): below
-        switch (c.letter == 'M' ? -c.tenths - 1 : c.tenths) {
-        case 40: { // G4: P or S as written
-            std::string g = "G4";
-            for (char l : {'P', 'S'})
-                if (p.has(l))
-                    g += std::string(" ") + l + p.p(l).text;
-            out.commands.push_back(g);
-            break;
-        }
-        case 210:
-        case 900:
-        case 910:
-            relative_ = c.tenths == 910 ? true : c.tenths == 900 ? false : relative_;
-            out.commands.push_back(name);
-            break;
-        case 540:
-        case 550:
-        case 560:
-        case 570:
-        case 580:
-        case 590: {
-            const int n = c.tenths / 10 - 54;
-            if (n > 0 && !opt_.workOffsetsMm[std::size_t(n)]) {
-                out.problem = col(c.col) + name + ": work offset " + std::to_string(n + 1) +
-                              " is not set for this job (G54 is the paper height)";
+    if (p.find(280) || p.find(920)) { // they take the axis words
+        for (int m : {0, 10, 20, 30})
+            if (const Parsed::Command* mc = p.find(m)) {
+                out.problem = col(mc->col) + codeName('G', m) + " and " + (p.find(280) ? "G28" : "G92") +
+                              " both take the axis words: one of them a line";
                 return;
             }
-            workOffset_ = n;
-            break;
-        }
-        case 280: { // G28: home, the axis words as written; the G92 offset is cleared
-            std::string g = "G28";
-            for (char l : {'X', 'Y', 'Z'})
-                if (p.has(l))
-                    g += std::string(" ") + l + p.p(l).text;
-            out.commands.push_back(g);
-            pos_ = home_;
-            g92_.setZero();
-            break;
-        }
-        case 920: {
-            if (!p.has('X') && !p.has('Y') && !p.has('Z')) {
-                out.problem = col(c.col) + "G92 needs at least one of X, Y, Z";
-                return;
-            }
-            const Eigen::Vector3d work = offsetMm() - g92_;
-            for (int k = 0; k < 3; ++k) {
-                const Parsed::Param& q = p.params[std::size_t('X' + k - 'A')];
-                if (!q.has)
-                    continue;
-                if (!q.valued) {
-                    out.problem = col(q.col) + "'" + std::string(1, char('X' + k)) + "' needs a number";
-                    return;
-                }
-                g92_[k] = pos_[k] - q.value - work[k];
-            }
-            break;
-        }
-        case 921:
-            g92_.setZero();
-            break;
-        case 530:
-            machine = true;
-            break;
-        case -1:    // M0
-        case -11: { // M1
-            out.event.kind = CamEvent::Kind::Pause;
-            out.event.code = name;
-            out.event.text = p.comment;
-            break;
-        }
-        case -21:
-        case -301:
-            out.event.kind = CamEvent::Kind::End;
-            out.event.code = name;
-            ended_ = true;
-            break;
-        default:
-            out.problem = col(c.col) + name + ": not handled here";
-            return;
-        }
-    }
-    const bool axesTaken = p.find(280) || p.find(920);
-    if (axesTaken) {
-        if (const Parsed::Command* m = p.find(0)    ? p.find(0)
-                                       : p.find(10) ? p.find(10)
-                                       : p.find(20) ? p.find(20)
-                                                    : p.find(30)) {
-            out.problem = col(m->col) + codeName('G', m->tenths) + " and " + (p.find(280) ? "G28" : "G92") +
-                          " both take the axis words: one of them a line";
-            return;
-        }
         return;
     }
     // The stop (M0/M1/M2/M30) runs after the motion: keep the event, move first.

@@ -88,6 +88,12 @@ public:
 private:
     bool scan(std::string_view text, Parsed& p, std::string& problem) const;
     void execute(Parsed& p, CamLine& out);
+    bool alone(const Parsed& p, CamLine& out) const;
+    std::string codeProblem(const Parsed& p) const;
+    std::string paramProblem(const Parsed& p) const;
+    void runCode(const Parsed& p, std::size_t command, CamLine& out, bool& machine);
+    void setPosition(const Parsed& p, std::uint32_t column, CamLine& out);
+    static std::string withWords(const Parsed& p, std::string code, const char* letters);
     void spindle(Parsed& p, CamLine& out);
     void motion(Parsed& p, CamLine& out, bool machine);
     std::string axisText(const Parsed& p, bool machine);
