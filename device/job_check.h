@@ -40,6 +40,9 @@ struct JobCheck {
     std::shared_ptr<const JobTime> time; // the plan behind estimatedS (remainingS from a line)
     CamReport cam;                       // ignored and mapped codes, pauses, messages, the program end (cam_lines.h)
     QString camText() const;             // JobCheckResult::camText: "ignored: 26× M8, 1× T1 M6", ...
+    // Empty when the check started from the robot's reported position; else what it started from and why
+    // (device/job_start.h, JobStart::note).
+    QString startNote;
     bool ok() const { return fatal.isEmpty() && problemCount == 0; }
     QString text() const; // every stored problem, one a line
 

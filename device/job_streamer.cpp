@@ -5,6 +5,7 @@
 #include "core/program/gcode_writer.h"
 #include "core/program/program_validation.h"
 #include "device/job_resume.h"
+#include "device/job_start.h"
 #include "device/job_wire.h"
 
 #include <QPointer>
@@ -18,6 +19,7 @@ namespace delta::device {
 JobStreamer::JobStreamer(RobotSession* session, QObject* parent) : QObject(parent), session_(session) {
     qRegisterMetaType<JobCheck>();
     qRegisterMetaType<JobProgress>();
+    qRegisterMetaType<JobFailure>();
     endTimer_.setSingleShot(true);
     connect(&endTimer_, &QTimer::timeout, this, &JobStreamer::finishEnd);
 }
@@ -73,11 +75,15 @@ Result JobStreamer::runProgram(const Program& program, const QString& name) {
 
 namespace {
 QString refusalText(const JobCheck& check, const QString& name) {
-    return check.fatal.isEmpty() ? QStringLiteral("%1: %2 line(s) refused before sending:\n%3")
-                                       .arg(name)
-                                       .arg(check.problemCount)
-                                       .arg(check.text())
-                                 : check.fatal;
+    if (!check.fatal.isEmpty())
+        return check.fatal;
+    QString t = QStringLiteral("%1: %2 line(s) refused before sending:\n%3")
+                    .arg(name)
+                    .arg(check.problemCount)
+                    .arg(check.text());
+    if (!check.startNote.isEmpty())
+        t += QStringLiteral("\n(%1)").arg(check.startNote);
+    return t;
 }
 
 } // namespace
@@ -99,14 +105,27 @@ Result JobStreamer::canStart() const {
     return Result::success();
 }
 
+Eigen::Vector3d JobStreamer::checkNow(JobSource& source) {
+    const JobStart from = jobStart(*session_, &source);
+    check_ = validateJob(source, session_->profile(), from.checkFromMm, sessionModel());
+    check_.startNote = from.note();
+    return from.checkFromMm;
+}
+
+Result JobStreamer::checkText(const QByteArray& gcode, const QString& name) {
+    if (state_ == State::Streaming || state_ == State::Pausing || state_ == State::Paused ||
+        state_ == State::Finishing || state_ == State::Checking)
+        return Result::failure(QStringLiteral("a job is already running")); // its check stays the last one
+    const std::unique_ptr<JobSource> source = JobSource::fromText(gcode, name);
+    checkNow(*source);
+    return check_.ok() ? Result::success() : Result::failure(refusalText(check_, source->displayName()));
+}
+
 Result JobStreamer::run(std::unique_ptr<JobSource> source) {
     if (Result r = canStart(); !r)
         return r;
-    const RobotPosition& p = session_->position();
-    const Eigen::Vector3d start =
-        session_->positionKnown() ? Eigen::Vector3d(p.xMm, p.yMm, p.zMm) : homePositionMm(session_->profile());
     state_ = State::Checking;
-    check_ = validateJob(*source, session_->profile(), start, sessionModel());
+    const Eigen::Vector3d start = checkNow(*source);
     if (!check_.ok()) {
         state_ = State::Idle;
         return Result::failure(refusalText(check_, source->displayName()));
@@ -124,9 +143,8 @@ Result JobStreamer::startFile(const QString& path) {
 Result JobStreamer::start(std::unique_ptr<JobSource> source) {
     if (Result r = canStart(); !r)
         return r;
-    const RobotPosition& p = session_->position();
-    const Eigen::Vector3d from =
-        session_->positionKnown() ? Eigen::Vector3d(p.xMm, p.yMm, p.zMm) : homePositionMm(session_->profile());
+    const JobStart jobFrom = jobStart(*session_, source.get());
+    const Eigen::Vector3d from = jobFrom.checkFromMm;
     state_ = State::Checking;
     check_ = JobCheck{};
     // The worker thread owns the source and writes only `result` and `linesRead`; this thread
@@ -153,7 +171,7 @@ Result JobStreamer::start(std::unique_ptr<JobSource> source) {
         }
     });
     poll->start(50);
-    connect(thread, &QThread::finished, this, [this, thread, poll, runId, result, src, from] {
+    connect(thread, &QThread::finished, this, [this, thread, poll, runId, result, src, from, note = jobFrom.note()] {
         poll->deleteLater();
         thread->deleteLater();
         if (checkThread_ == thread)
@@ -162,6 +180,7 @@ Result JobStreamer::start(std::unique_ptr<JobSource> source) {
             return; // aborted meanwhile
         cancelCheck_.reset();
         check_ = std::move(*result);
+        check_.startNote = note;
         if (check_.ok() && session_->state() != RobotState::Idle)
             check_.fatal = QStringLiteral("cannot start a job: the robot is %1")
                                .arg(QLatin1String(robotStateName(session_->state())));
@@ -208,7 +227,7 @@ void JobStreamer::resetRun() {
     progress_.pathTotalMm = check_.pathMm;
     progress_.etaS = check_.estimatedS;
     progress_.etaKnown = check_.estimateKnown;
-    failure_.clear();
+    failure_ = {};
     sent_.clear();
     lineNo_ = 0;
     sourceDone_ = false;
@@ -233,7 +252,8 @@ void JobStreamer::connectSession() {
         if (robotProgress_)
             endAfterStopReport(true, QStringLiteral("alarm %1 (%2)").arg(a.code, a.text));
         else
-            fail(QStringLiteral("alarm %1 (%2) after source line %3").arg(a.code, a.text).arg(progress_.linesDone));
+            fail(QStringLiteral("alarm %1 (%2) after source line %3").arg(a.code, a.text).arg(progress_.linesDone),
+                 JobFailure::Alarm);
     });
     sessionConns_ << connect(session_, &RobotSession::linkInterrupted, this, [this](const QString& why) {
         emit linkWaiting(
@@ -256,7 +276,8 @@ void JobStreamer::connectSession() {
     sessionConns_ << connect(session_, &RobotSession::disconnected, this, [this](const QString& why) {
         fail(QStringLiteral("link lost: %1; the firmware finished through source line %2")
                  .arg(why)
-                 .arg(progress_.linesDone));
+                 .arg(progress_.linesDone),
+             JobFailure::LinkLost);
     });
 }
 
@@ -390,7 +411,8 @@ void JobStreamer::onReplied(const CommandReply& reply) {
             fail(QStringLiteral("the firmware restarted during the job: it had finished through source line %1; "
                                 "home it and run the job again from line %2")
                      .arg(progress_.linesDone)
-                     .arg(progress_.linesDone + 1));
+                     .arg(progress_.linesDone + 1),
+                 JobFailure::FirmwareRestarted);
         else
             fail(QStringLiteral("line %1: the firmware refused it: %2").arg(s.line).arg(reply.error));
         return;
@@ -483,13 +505,13 @@ void JobStreamer::finishEnd() {
     endReported_ = true;
     const QString why = QStringLiteral("%1: %2").arg(endPrefix_, stoppedWhere());
     if (endAlarm_) {
-        fail(why);
+        fail(why, JobFailure::Alarm);
         return;
     }
     disarmHalt();
     session_->endJob();
     source_.reset();
-    failure_ = why;
+    failure_.reason = why;
     emit aborted(why);
 }
 
@@ -533,11 +555,11 @@ void JobStreamer::finishOk() {
     emit finished(progress_);
 }
 
-void JobStreamer::fail(const QString& reason) {
+void JobStreamer::fail(const QString& reason, JobFailure kind) {
     if (state_ == State::Failed || state_ == State::Done || state_ == State::Aborted)
         return;
     state_ = State::Failed;
-    failure_ = reason;
+    failure_ = {reason, kind};
     ending_ = false;
     endTimer_.stop();
     for (const auto& c : sessionConns_)
@@ -547,7 +569,7 @@ void JobStreamer::fail(const QString& reason) {
     disarmHalt();
     session_->endJob();
     source_.reset();
-    emit failed(reason);
+    emit failed(reason, kind);
 }
 
 Result JobStreamer::pause() {
@@ -577,8 +599,8 @@ Result JobStreamer::abort() {
         cancelCheck_.reset();
         ++checkRun_;
         state_ = State::Aborted;
-        failure_ = QStringLiteral("aborted while checking the job");
-        emit aborted(failure_);
+        failure_.reason = QStringLiteral("aborted while checking the job");
+        emit aborted(failure_.reason);
         return Result::success();
     }
     if (state_ != State::Streaming && state_ != State::Pausing && state_ != State::Paused && state_ != State::Finishing)
@@ -595,7 +617,7 @@ Result JobStreamer::abort() {
     session_->endJob();
     source_.reset();
     const QString why = QStringLiteral("aborted after source line %1").arg(progress_.linesDone);
-    failure_ = why;
+    failure_.reason = why;
     emit aborted(why);
     return Result::success();
 }

@@ -11,6 +11,7 @@
 
 #include "core/program/program.h"
 #include "device/job_check.h"
+#include "device/job_failure.h"
 #include "device/job_source.h"
 #include "device/robot_session.h"
 
@@ -80,6 +81,9 @@ public:
     Result runText(const QByteArray& gcode, const QString& name);
     Result runProgram(const Program& program, const QString& name);
     Result run(std::unique_ptr<JobSource> source);
+    // The check alone, as run() would do it now (lastCheck()), nothing sent: the window's check before it homes the
+    // robot for the job. Refused while a job runs.
+    Result checkText(const QByteArray& gcode, const QString& name);
     // The same, but the check runs on a worker thread and the event loop goes on meanwhile
     // (a file of millions of lines takes seconds): state Checking, checkProgress() as it reads,
     // then started() and streaming, or refused() with the whole check (nothing sent). abort()
@@ -99,7 +103,9 @@ public:
     // job, from the check's plan; nullopt when the firmware's limits were not known.
     std::optional<double> remainingS(quint64 fromLine, double lineDone = 0) const;
     const JobProgress& progress() const { return progress_; }
-    QString failure() const { return failure_; }
+    QString failure() const { return failure_.reason; }
+    // What kind of failure ended the job (state() Failed): what a caller decides on (deltactl's exit code).
+    JobFailure failureKind() const { return failure_.kind; }
 
 signals:
     void checkProgress(quint64 linesRead);
@@ -110,7 +116,7 @@ signals:
     void paused();
     void resumed();
     void finished(const delta::device::JobProgress& progress);
-    void failed(const QString& reason);
+    void failed(const QString& reason, delta::device::JobFailure kind);
     void aborted(const QString& reason);
     void linkWaiting(const QString& reason);
 
@@ -124,7 +130,8 @@ private:
         double pathMm = 0;
     };
     Result canStart() const;
-    JobModel sessionModel() const; // model_ with the session's machine motion
+    Eigen::Vector3d checkNow(JobSource& source); // check_ from the session's start (jobStart); returns that start
+    JobModel sessionModel() const;               // model_ with the session's machine motion
     Result beginStreaming(std::unique_ptr<JobSource> source, const Eigen::Vector3d& start);
     void resetRun();
     void connectSession();
@@ -132,7 +139,7 @@ private:
     void feed();
     void onReplied(const CommandReply& reply);
     void finishedEpilogue(const CommandReply& reply);
-    void fail(const QString& reason);
+    void fail(const QString& reason, JobFailure kind = JobFailure::Refused);
     void finishOk();
     void emitProgress();
     void disarmHalt();
@@ -149,7 +156,10 @@ private:
     JobCheck check_;
     JobProgress progress_;
     State state_ = State::Idle;
-    QString failure_;
+    struct {
+        QString reason; // why the job failed or was aborted
+        JobFailure kind = JobFailure::Refused;
+    } failure_;
     std::deque<Sent> sent_;
     quint64 lineNo_ = 0;
     bool sourceDone_ = false;

@@ -277,7 +277,7 @@ void registerDeviceCommands(Registry& r) {
     r.add({"move", g, "move X Y Z [--feed MM_PER_S]", "straight move to a point, checked against the workspace first",
            kDeviceHelp, runMove});
     r.add({"grip", g, "grip ANGLE", "gripper servo angle (0..180°)", kDeviceHelp, runGrip});
-    r.add({"run", g, "run FILE [--resume | --restart]",
+    r.add({"run", g, "run FILE [--resume | --restart] [--no-home]",
            "validate a G-code file against the workspace, then stream it with progress",
            "Every offending line is reported before anything is sent (exit 3). A progress bar on a terminal,\n"
            "plain progress lines otherwise. A link drop of up to 10 s is bridged (the lines the firmware\n"
@@ -285,7 +285,10 @@ void registerDeviceCommands(Registry& r) {
            "deltactl that was killed, continues with --resume: the firmware's own count of the job's\n"
            "commands that ran (M1108) says where; nothing runs twice, nothing is skipped. While such a\n"
            "run is recorded (~/.local/state/deltastudio/jobs), a plain 'run' of the file is refused;\n"
-           "--restart runs it from the start.\n" +
+           "--restart runs it from the start.\n"
+           "A robot that is not homed (or has not reported its position) is homed first (G28; said on stderr),\n"
+           "and the check starts from the position it then reports; --no-home refuses instead (exit 5,\n"
+           "nothing sent).\n" +
                kDeviceHelp,
            runRun});
     r.add({"pid", g,

@@ -5,8 +5,10 @@
 #include "app/deltactl/signal_pipe.h"
 
 #include "core/base/number_format.h"
+#include "core/portable/protocol.h"
 #include "core/program/job_time.h"
 #include "device/job_resume.h"
+#include "device/job_start.h"
 #include "device/job_streamer.h"
 #include "device/line_protocol.h"
 
@@ -305,8 +307,8 @@ int stream(Context& ctx, const QString& file, const JobResumeRecord& next, const
     watchJobProgress(w, streamer, ctx, progressTick, sinceProgress);
     showProgress(w, streamer, ctx, tty);
     QObject::connect(&streamer, &JobStreamer::finished, w.scope(), [&](const JobProgress&) { w.done(kOk); });
-    QObject::connect(&streamer, &JobStreamer::failed, w.scope(), [&](const QString& why) {
-        w.done(why.contains(QLatin1String("link lost")) ? kLinkLost : kRefused, why);
+    QObject::connect(&streamer, &JobStreamer::failed, w.scope(), [&](const QString& why, JobFailure kind) {
+        w.done(kind == JobFailure::LinkLost ? kLinkLost : kRefused, why);
     });
     QObject::connect(&streamer, &JobStreamer::linkWaiting, w.scope(), [&](const QString& why) {
         if (!ctx.json)
@@ -315,11 +317,14 @@ int stream(Context& ctx, const QString& file, const JobResumeRecord& next, const
     ctx.session->setAutoReconnect(10000);
     const JobControl control(w, streamer, ctx, tty);
     QObject::connect(&streamer, &JobStreamer::started, w.scope(), [&](const JobCheck& c) {
-        if (!ctx.json)
-            out(QStringLiteral("checked: %1 commands, %2 mm of path, robot time %3")
-                    .arg(c.commands)
-                    .arg(num(c.pathMm, 1))
-                    .arg(jobTimeText(c)));
+        if (ctx.json)
+            return;
+        out(QStringLiteral("checked: %1 commands, %2 mm of path, robot time %3")
+                .arg(c.commands)
+                .arg(num(c.pathMm, 1))
+                .arg(jobTimeText(c)));
+        if (!c.startNote.isEmpty())
+            err(QStringLiteral("deltactl run: %1").arg(c.startNote));
     });
     // The estimate needs what the firmware plans with (read when connecting).
     if (ctx.session->machineMotionPending()) {
@@ -354,6 +359,43 @@ int stream(Context& ctx, const QString& file, const JobResumeRecord& next, const
         return ctx.fail(kFailed, traceError);
     return reportDone(ctx, streamer, trace ? traced.value(QStringLiteral("trace")) : QJsonValue(QJsonValue::Null),
                       traceText);
+}
+
+// A robot that is not homed (or whose position is not reported) is homed first, and said so on stderr, unless the
+// file homes it before its first move; with --no-home it is refused (exit 5) and nothing is sent. The job's check then
+// starts from the homed position.
+int homeFirst(Context& ctx, const QString& file, bool noHome) {
+    QString error;
+    const std::unique_ptr<JobSource> job = JobSource::fromFile(file, &error);
+    if (!job)
+        return ctx.fail(kFailed, error);
+    const JobStart from = jobStart(*ctx.session, job.get());
+    if (!from.homeFirst)
+        return kOk;
+    if (noHome)
+        return ctx.fail(kRefused, QStringLiteral("%1 and --no-home was given: nothing sent; home it (deltactl home) "
+                                                 "or run without --no-home")
+                                      .arg(from.why));
+    if (!ctx.json)
+        err(QStringLiteral("deltactl run: %1: homing it first (G28)").arg(from.why));
+    HomeFirst homing(ctx.session.get());
+    const int limitMs = int(portable::protocol::kHomingLimitMs);
+    Waiter w(limitMs + kMotionMarginMs, QStringLiteral("the homing before the job did not finish within %1 s (the "
+                                                       "firmware's homing limit, %2 s, and %3 s)")
+                                            .arg((limitMs + kMotionMarginMs) / 1000)
+                                            .arg(limitMs / 1000)
+                                            .arg(kMotionMarginMs / 1000));
+    QObject::connect(&homing, &HomeFirst::ready, w.scope(), [&] { w.done(kOk); });
+    QObject::connect(&homing, &HomeFirst::failed, w.scope(), [&](const QString& why, JobFailure kind) {
+        w.done(kind == JobFailure::LinkLost ? kLinkLost : kRefused, why + QStringLiteral("; nothing of the job sent"));
+    });
+    if (const Result r = homing.start(); !r)
+        return ctx.fail(refusalExit(r), r.message() + QStringLiteral("; nothing of the job sent"));
+    if (const int c = waitOrStop(ctx, w); c != kOk)
+        return c;
+    if (!ctx.json)
+        err(QStringLiteral("deltactl run: homed; %1").arg(positionText(*ctx.session)));
+    return kOk;
 }
 
 } // namespace
@@ -395,6 +437,8 @@ int runRun(const QStringList& argv) {
     if (resume)
         if (int c = resumeFrom(ctx, file, *record, next); c != kOk)
             return c;
+    if (int c = homeFirst(ctx, file, args.flag("--no-home")); c != kOk)
+        return c;
     if (trace)
         if (const int c = trace->start(ctx); c != kOk)
             return c;

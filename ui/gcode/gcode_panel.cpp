@@ -6,6 +6,7 @@
 #include "core/base/number_format.h"
 #include "core/program/gcode_parser.h"
 #include "core/program/program_validation.h"
+#include "device/job_start.h"
 #include "device/job_streamer.h"
 #include "device/robot_session.h"
 #include "ui/common/message_label.h"
@@ -18,12 +19,15 @@
 #include <QFileInfo>
 #include <QLabel>
 #include <QListWidget>
+#include <QMessageBox>
 #include <QProgressBar>
+#include <QPushButton>
 #include <QSplitter>
 #include <QToolBar>
 #include <QVBoxLayout>
 
 #include <algorithm>
+#include <utility>
 
 namespace delta::ui {
 
@@ -37,7 +41,7 @@ GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* strea
                        const RobotProfile& profile, QWidget* parent)
     : QWidget(parent), session_(session), streamer_(streamer), sketch_(sketch), profile_(profile),
       editor_(new GcodeEditor(this)), errors_(new QListWidget(this)), progress_(new QProgressBar(this)),
-      eta_(new QLabel(this)), summary_(new MessageLabel(2, this)) {
+      eta_(new QLabel(this)), summary_(new MessageLabel(2, this)), homeFirst_(new device::HomeFirst(session, this)) {
     eta_->setObjectName(QStringLiteral("jobEta"));
     setObjectName(QStringLiteral("gcodePanel"));
     new GcodeHighlighter(editor_->document());
@@ -120,6 +124,16 @@ void GcodePanel::buildLayout() {
 }
 
 void GcodePanel::connectJob() {
+    connect(homeFirst_, &device::HomeFirst::ready, this, [this] {
+        updateActions();
+        streamJob(std::exchange(pendingGenerated_, QString()));
+    });
+    connect(homeFirst_, &device::HomeFirst::failed, this, [this](const QString& why) {
+        pendingGenerated_.clear();
+        summary_->setMessage(tr("Not run: %1").arg(why));
+        emit message(summary_->message());
+        updateActions();
+    });
     connect(errors_, &QListWidget::itemActivated, this, &GcodePanel::errorClicked);
     connect(errors_, &QListWidget::itemClicked, this, &GcodePanel::errorClicked);
     connect(editor_, &QPlainTextEdit::textChanged, this, [this] {
@@ -220,9 +234,9 @@ bool GcodePanel::generateFromSketch() {
     return validateProgram();
 }
 
-Eigen::Vector3d GcodePanel::startPosition() const {
-    const device::RobotPosition& p = session_->position();
-    return session_->positionKnown() ? Eigen::Vector3d(p.xMm, p.yMm, p.zMm) : homePositionMm(profile_);
+device::JobStart GcodePanel::jobStart() const {
+    std::unique_ptr<device::JobSource> source = device::JobSource::fromText(text().toUtf8(), source_);
+    return device::jobStart(*session_, source.get());
 }
 
 void GcodePanel::showCheck(const device::JobCheck& check) {
@@ -253,12 +267,14 @@ bool GcodePanel::validateProgram() {
     device::JobModel model;
     model.motion = session_->machineMotion();
     model.motionUnknown = session_->machineMotionUnknown();
-    const device::JobCheck check = device::validateJob(*source, profile_, startPosition(), model);
+    const device::JobStart from = device::jobStart(*session_, source.get());
+    device::JobCheck check = device::validateJob(*source, profile_, from.checkFromMm, model);
+    check.startNote = from.note();
     showCheck(check);
     qsizetype moves = -1;
     if (check.fatal.isEmpty()) {
         GcodeOptions options = gcodeOptionsFor(profile_);
-        options.startMm = startPosition();
+        options.startMm = from.checkFromMm;
         options.keepComments = false;
         const GcodeParse parse = parseGcode(text().toStdString(), options);
         if (parse.ok()) {
@@ -272,7 +288,8 @@ bool GcodePanel::validateProgram() {
         summary_->setMessage(tr("No problems: %1, %2 mm, %3")
                                  .arg(moves == 1 ? tr("1 move") : tr("%1 moves").arg(moves))
                                  .arg(check.pathMm, 0, 'f', 0)
-                                 .arg(device::jobTimeText(check)));
+                                 .arg(device::jobTimeText(check)) +
+                             (check.startNote.isEmpty() ? QString() : QStringLiteral("; ") + check.startNote));
     emit message(summary_->message());
     return check.ok();
 }
@@ -287,6 +304,52 @@ bool GcodePanel::runJob() {
             return false;
         generated = tr("The editor was empty: generated the G-code from the sketch. ");
     }
+    // Not homed (or its position unknown) and the job does not home it before it moves: homed first, once the
+    // user says so, and once the check from where the homing puts it passed (a refused job homes nothing).
+    const device::JobStart from = jobStart();
+    if (from.homeFirst && session_->state() == device::RobotState::Idle) {
+        const device::Result checked =
+            streamer_->checkText(text().toUtf8(), source_.isEmpty() ? tr("editor") : source_);
+        showCheck(streamer_->lastCheck());
+        if (!checked) {
+            summary_->setMessage(generated + checked.message());
+            emit message(generated + checked.message().section(QLatin1Char('\n'), 0, 0));
+            return false;
+        }
+        askHomeFirst(from, generated);
+        return true;
+    }
+    return streamJob(generated);
+}
+
+void GcodePanel::askHomeFirst(const device::JobStart& from, const QString& generated) {
+    auto* box = new QMessageBox(QMessageBox::Question, tr("Home the robot first?"),
+                                tr("The job cannot start yet: %1. Home it now (G28), then run the job from the "
+                                   "position it reports?")
+                                    .arg(from.why),
+                                QMessageBox::Cancel, this);
+    box->setObjectName(QStringLiteral("homeFirstQuestion"));
+    box->addButton(tr("Home and run"), QMessageBox::AcceptRole)->setObjectName(QStringLiteral("homeAndRun"));
+    box->setAttribute(Qt::WA_DeleteOnClose);
+    connect(box, &QMessageBox::finished, this, [this, box, generated, why = from.why] {
+        const bool yes = box->buttonRole(box->clickedButton()) == QMessageBox::AcceptRole;
+        if (!yes) {
+            summary_->setMessage(tr("Not run: %1 (nothing sent).").arg(why));
+            return;
+        }
+        if (const device::Result r = homeFirst_->start(); !r) {
+            summary_->setMessage(tr("Cannot home: %1").arg(r.message()));
+            emit message(summary_->message());
+            return;
+        }
+        summary_->setMessage(tr("Homing before the job…"));
+        pendingGenerated_ = generated;
+        updateActions();
+    });
+    box->open();
+}
+
+bool GcodePanel::streamJob(const QString& generated) {
     const device::Result r = streamer_->runText(text().toUtf8(), source_.isEmpty() ? tr("editor") : source_);
     showCheck(streamer_->lastCheck());
     if (!r) {
@@ -347,7 +410,7 @@ void GcodePanel::updateActions() {
     const JS js = streamer_->state();
     const bool running = js == JS::Checking || js == JS::Streaming || js == JS::Finishing;
     const bool paused = js == JS::Pausing || js == JS::Paused;
-    const bool idle = !running && !paused;
+    const bool idle = !running && !paused && !homeFirst_->running();
     const bool connected = session_->state() != device::RobotState::Disconnected;
     run_->setEnabled(idle && connected);
     pause_->setEnabled(running);

@@ -17,6 +17,8 @@ class QListWidgetItem;
 class QProgressBar;
 
 namespace delta::device {
+class HomeFirst;
+struct JobStart;
 class RobotSession;
 class JobStreamer;
 struct JobProgress;
@@ -59,6 +61,8 @@ public slots:
     // Parses and checks the text against the profile; lists the problems. True when the job can
     // run.
     bool validateProgram();
+    // Runs the job; a robot that is not homed (and a job that does not home it before it moves) is homed first once
+    // the user agrees (the question "homeFirstQuestion"). True when the job started or waits for that answer.
     bool runJob();
 
 signals:
@@ -76,7 +80,10 @@ private:
     void updateActions();
     void onProgress(const device::JobProgress& progress);
     void showCheck(const device::JobCheck& check);
-    Eigen::Vector3d startPosition() const;
+    device::JobStart jobStart() const; // of the editor's text on the session now
+    // The question before a run on a robot that is not homed; its answer homes it (homeFirst_) and then streams.
+    void askHomeFirst(const device::JobStart& from, const QString& generated);
+    bool streamJob(const QString& generated);
     bool editorHasNoCommands() const;
 
     device::RobotSession* session_;
@@ -95,6 +102,8 @@ private:
     QAction* resume_;
     QAction* abort_;
     QString source_; // file name or "sketch", for messages
+    device::HomeFirst* homeFirst_;
+    QString pendingGenerated_; // the note for a job generated from the sketch, while homing before it
 };
 
 } // namespace delta::ui
