@@ -13,6 +13,7 @@ add_library(delta_device STATIC
   job_source.cpp
   job_check.cpp
   job_wire.cpp
+  job_events.cpp
   job_start.cpp
   job_streamer.cpp
   job_resume.cpp

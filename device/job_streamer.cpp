@@ -4,6 +4,7 @@
 #include "core/portable/protocol.h"
 #include "core/program/gcode_writer.h"
 #include "core/program/program_validation.h"
+#include "device/job_events.h"
 #include "device/job_resume.h"
 #include "device/job_start.h"
 #include "device/job_wire.h"
@@ -16,7 +17,8 @@ namespace delta::device {
 
 // ---- streaming -----------------------------------------------------------------------------------
 
-JobStreamer::JobStreamer(RobotSession* session, QObject* parent) : QObject(parent), session_(session) {
+JobStreamer::JobStreamer(RobotSession* session, QObject* parent)
+    : QObject(parent), session_(session), events_(std::make_unique<JobEvents>()) {
     qRegisterMetaType<JobCheck>();
     qRegisterMetaType<JobProgress>();
     qRegisterMetaType<JobFailure>();
@@ -222,6 +224,7 @@ Result JobStreamer::beginStreaming(std::unique_ptr<JobSource> source, const Eige
 // A new run's progress and counters, from the check.
 void JobStreamer::resetRun() {
     progress_ = JobProgress{};
+    events_->reset();
     progress_.linesTotal = check_.sourceLines;
     progress_.commandsTotal = check_.commands;
     progress_.pathTotalMm = check_.pathMm;
@@ -264,12 +267,15 @@ void JobStreamer::connectSession() {
             return;
         state_ = State::Paused;
         emit paused();
+        if (const auto& p = events_->held())
+            emit programPaused(p->line, p->code, p->text);
     });
     sessionConns_ << connect(session_, &RobotSession::motionResumed, this, [this] {
-        if ((state_ != State::Pausing && state_ != State::Paused) || !resumeSent_)
+        if ((state_ != State::Pausing && state_ != State::Paused) || !events_->resumeSent)
             return;
-        resumeSent_ = false;
-        state_ = resumeTo_;
+        events_->resumeSent = false;
+        events_->resumed();
+        state_ = events_->holdFromFinishing ? State::Finishing : State::Streaming;
         emit resumed();
         feed();
     });
@@ -323,7 +329,7 @@ void JobStreamer::disarmHalt() {
 }
 
 void JobStreamer::feed() {
-    if (state_ != State::Streaming || ending_)
+    if (state_ != State::Streaming || ending_ || events_->stopped())
         return;
     LineProtocol* proto = session_->protocol();
     std::string line;
@@ -333,36 +339,8 @@ void JobStreamer::feed() {
             break;
         }
         ++lineNo_;
-        const std::vector<WireCommand> commands = jobWire_->line(line, lineNo_);
-        for (std::size_t k = 0; k < commands.size(); ++k) {
-            const WireCommand& c = commands[k];
-            Sent s;
-            s.line = lineNo_;
-            s.lastOfLine = c.lastOfLine;
-            s.pathMm = c.pathMm;
-            if (skipped_ < skip_) { // ran before a resume: done, not sent again
-                ++skipped_;
-                ++progress_.commandsDone;
-                progress_.linesDone = s.lastOfLine ? s.line : s.line - 1;
-                progress_.lastConfirmedLine = s.line;
-                progress_.pathDoneMm += s.pathMm;
-                continue;
-            }
-            s.id = session_->sendTracked(
-                QString::fromStdString(c.text),
-                [self = QPointer<JobStreamer>(this)](const CommandReply& r) {
-                    if (self)
-                        self->onReplied(r);
-                },
-                c.runS);
-            if (s.id == 0) {
-                fail(QStringLiteral("line %1: cannot send: %2").arg(lineNo_).arg(proto->lastRefusal()));
-                return;
-            }
-            sent_.push_back(s);
-            if (robotProgress_)
-                wire_.push_back(Wire{++wireNumber_, s.line, s.lastOfLine, s.pathMm, int(k), int(commands.size())});
-        }
+        if (!feedLine(line))
+            return;
     }
     if (sourceDone_ && sent_.empty() && epilogueId_ == 0) {
         // Every line is in the firmware: wait until the moves are done.
@@ -377,12 +355,86 @@ void JobStreamer::feed() {
     }
 }
 
+// Source line lineNo_: its commands sent (or skipped as done on a resume), then its event: a message queued, the
+// feeding stopped at a program pause or at the program end. False: stop feeding now.
+bool JobStreamer::feedLine(const std::string& line) {
+    const WireLine wl = jobWire_->line(line, lineNo_);
+    quint64 lastId = 0;
+    for (std::size_t k = 0; k < wl.commands.size(); ++k) {
+        const WireCommand& c = wl.commands[k];
+        Sent s;
+        s.line = lineNo_;
+        s.lastOfLine = c.lastOfLine;
+        s.pathMm = c.pathMm;
+        events_->fed();
+        if (skipped_ < skip_) { // ran before a resume: done, not sent again
+            ++skipped_;
+            ++progress_.commandsDone;
+            progress_.linesDone = s.lastOfLine ? s.line : s.line - 1;
+            progress_.lastConfirmedLine = s.line;
+            progress_.pathDoneMm += s.pathMm;
+            continue;
+        }
+        s.id = session_->sendTracked(
+            QString::fromStdString(c.text),
+            [self = QPointer<JobStreamer>(this)](const CommandReply& r) {
+                if (self)
+                    self->onReplied(r);
+            },
+            c.runS);
+        if (s.id == 0) {
+            fail(QStringLiteral("line %1: cannot send: %2").arg(lineNo_).arg(session_->protocol()->lastRefusal()));
+            return false;
+        }
+        lastId = s.id;
+        sent_.push_back(s);
+        if (robotProgress_)
+            wire_.push_back(Wire{++wireNumber_, s.line, s.lastOfLine, s.pathMm, int(k), int(wl.commands.size())});
+    }
+    switch (wl.event.kind) {
+    case CamEvent::Kind::None:
+        return true;
+    case CamEvent::Kind::Message:
+        events_->addMessage(lineNo_, QString::fromStdString(wl.event.text));
+        emitMessages();
+        return true;
+    case CamEvent::Kind::Pause:
+        if (lastId == 0) // its M400 ran before a resume: the pause is behind the robot
+            return true;
+        events_->stopAt(lastId,
+                        {lineNo_, QString::fromStdString(wl.event.code), QString::fromStdString(wl.event.text)});
+        return false;
+    case CamEvent::Kind::End:
+        sourceDone_ = true; // nothing after it is read or sent
+        return true;
+    }
+    return true;
+}
+
+// The pause's M400 came back: the robot finished every move before it; the feed hold holds it there.
+void JobStreamer::programPauseReached(quint64 id) {
+    const std::optional<JobEvents::Pause> p = events_->reached(id);
+    if (p && state_ == State::Paused) // a user's hold came first and holds the robot already
+        emit programPaused(p->line, p->code, p->text);
+    if (!p || state_ != State::Streaming)
+        return; // held or holding (a user's hold came first: motionHeld shows the pause)
+    if (Result r = pause(); !r)
+        fail(QStringLiteral("line %1: %2: cannot hold the robot for the program's pause: %3")
+                 .arg(p->line)
+                 .arg(p->code, r.message()));
+}
+
+void JobStreamer::emitMessages(bool all) {
+    for (const JobEvents::Message& m : events_->due(progress_.commandsDone, all))
+        emit programMessage(m.line, m.text);
+}
+
 // M400's reply after the last line: the robot finished every move (or could not).
 void JobStreamer::finishedEpilogue(const CommandReply& r) {
     if (ending_)
         return;
     if (state_ != State::Finishing &&
-        !(resumeTo_ == State::Finishing && (state_ == State::Pausing || state_ == State::Paused)))
+        !(events_->holdFromFinishing && (state_ == State::Pausing || state_ == State::Paused)))
         return;
     if (state_ != State::Finishing) // held with nothing left to run: let the firmware go on
         session_->resumeJob();
@@ -418,6 +470,7 @@ void JobStreamer::onReplied(const CommandReply& reply) {
         return;
     }
     progress_.lastConfirmedLine = s.line;
+    programPauseReached(s.id);
     if (robotProgress_) { // done is what the robot reports executed (onExecuted), not what it took
         feed();
         return;
@@ -528,6 +581,7 @@ void JobStreamer::emitProgress() {
     progress_.etaKnown = left.has_value();
     progress_.etaS = left.value_or(0);
     emit progressed(progress_);
+    emitMessages();
 }
 
 std::optional<double> JobStreamer::remainingS(quint64 fromLine, double lineDone) const {
@@ -547,6 +601,7 @@ void JobStreamer::finishOk() {
     executingDone_ = 0;
     wire_.clear();
     emitProgress();
+    emitMessages(true);
     for (const auto& c : sessionConns_)
         disconnect(c);
     disarmHalt();
@@ -577,8 +632,8 @@ Result JobStreamer::pause() {
         return Result::failure(QStringLiteral("cannot pause: no job is streaming"));
     if (Result r = session_->pauseJob(); !r)
         return r;
-    resumeTo_ = state_;
-    resumeSent_ = false;
+    events_->holdFromFinishing = state_ == State::Finishing;
+    events_->resumeSent = false;
     state_ = State::Pausing;
     emit pausing();
     return Result::success();
@@ -589,7 +644,7 @@ Result JobStreamer::resume() {
         return Result::failure(QStringLiteral("cannot resume: no job is paused"));
     if (Result r = session_->resumeJob(); !r)
         return r;
-    resumeSent_ = true; // Streaming again when the firmware reports it took the resume
+    events_->resumeSent = true; // Streaming again when the firmware reports it took the resume
     return Result::success();
 }
 

@@ -29,6 +29,7 @@
 
 namespace delta::device {
 
+class JobEvents;
 class JobWire;
 
 // With a firmware that reports the line it executes (Cap:EXEC_REPORT, and Cap:JOB_LINE_COUNT for
@@ -114,6 +115,11 @@ signals:
     void progressed(const delta::device::JobProgress& progress);
     void pausing();
     void paused();
+    // The robot holds at a program pause (M0/M1 in source line `line`, after every move before it): `text` is the
+    // line's comment (may be empty). resume() goes on.
+    void programPaused(quint64 line, const QString& code, const QString& text);
+    // A message of the program (M117 in source line `line`), once the robot has done the commands before it.
+    void programMessage(quint64 line, const QString& text);
     void resumed();
     void finished(const delta::device::JobProgress& progress);
     void failed(const QString& reason, delta::device::JobFailure kind);
@@ -137,6 +143,9 @@ private:
     void connectSession();
     void armJob();
     void feed();
+    bool feedLine(const std::string& line); // one source line's commands and event; false: stop feeding
+    void programPauseReached(quint64 id);
+    void emitMessages(bool all = false);
     void onReplied(const CommandReply& reply);
     void finishedEpilogue(const CommandReply& reply);
     void fail(const QString& reason, JobFailure kind = JobFailure::Refused);
@@ -170,8 +179,7 @@ private:
     quint64 skipCommands_ = 0;
     quint64 skip_ = 0; // this job's
     quint64 skipped_ = 0;
-    State resumeTo_ = State::Streaming; // the state a pause came from
-    bool resumeSent_ = false;
+    std::unique_ptr<JobEvents> events_; // the program's messages and pauses (M117, M0/M1), the hold's state
     // The robot's own progress (Cap:EXEC_REPORT): each command sent in this run with its number in
     // the firmware's count (M1108), until the robot reported it finished.
     struct Wire {

@@ -9,14 +9,17 @@ JobWire::JobWire(const RobotProfile& profile, const Eigen::Vector3d& startMm, co
                  std::shared_ptr<const JobTime> plan)
     : parse_(profile, startMm, model), plan_(std::move(plan)) {}
 
-std::vector<WireCommand> JobWire::line(const std::string& text, std::uint64_t lineNo) {
+WireLine JobWire::line(const std::string& text, std::uint64_t lineNo) {
     JobParse::LineCost cost = parse_.line(text, false);
-    std::vector<WireCommand> out;
+    WireLine out;
+    out.event = std::move(cost.event);
     std::vector<std::string> texts = std::move(cost.commands); // the canonical lines (core/program/cam_lines.h)
+    if (out.event.kind == CamEvent::Kind::Pause)
+        texts.emplace_back("M400"); // its ok comes once the moves before the pause are done
     if (texts.empty())
         return out;
     const double parts = double(texts.size());
-    out.reserve(texts.size());
+    out.commands.reserve(texts.size());
     for (std::size_t k = 0; k < texts.size(); ++k) {
         WireCommand c;
         c.lastOfLine = k + 1 == texts.size();
@@ -25,7 +28,7 @@ std::vector<WireCommand> JobWire::line(const std::string& text, std::uint64_t li
         c.runS = texts[k].rfind("G28", 0) == 0 ? portable::protocol::kHomingLimitMs / 1000.0
                                                : (plan_ ? plan_->lineS(lineNo) / parts : 0);
         c.text = std::move(texts[k]);
-        out.push_back(std::move(c));
+        out.commands.push_back(std::move(c));
     }
     return out;
 }

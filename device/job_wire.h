@@ -19,14 +19,22 @@ struct WireCommand {
     bool lastOfLine = true; // the last command of its source line
 };
 
+// A source line on the wire: its commands, then what the streamer does (core/program/cam_lines.h): a program pause
+// (M0/M1) ends with an M400 of its own (its reply: the robot finished every move before the pause), a message
+// (M117) and the program end (M2/M30) have no commands; a line after the end has neither.
+struct WireLine {
+    std::vector<WireCommand> commands;
+    CamEvent event;
+};
+
 class JobWire {
 public:
     // `plan`: the check's plan of the robot's time (null when the firmware's limits were not known).
     JobWire(const RobotProfile& profile, const Eigen::Vector3d& startMm, const JobCheckModel& model,
             std::shared_ptr<const JobTime> plan);
-    // The commands of source line `lineNo` (none for a blank or comment line). Every line passes through here in
-    // order: the parse keeps the job's modal state.
-    std::vector<WireCommand> line(const std::string& text, std::uint64_t lineNo);
+    // The commands of source line `lineNo` (none for a blank or comment line) and its event. Every line passes
+    // through here in order: the parse keeps the job's modal state.
+    WireLine line(const std::string& text, std::uint64_t lineNo);
 
 private:
     JobParse parse_;

@@ -277,7 +277,7 @@ void registerDeviceCommands(Registry& r) {
     r.add({"move", g, "move X Y Z [--feed MM_PER_S]", "straight move to a point, checked against the workspace first",
            kDeviceHelp, runMove});
     r.add({"grip", g, "grip ANGLE", "gripper servo angle (0..180°)", kDeviceHelp, runGrip});
-    r.add({"run", g, "run FILE [--resume | --restart] [--no-home]",
+    r.add({"run", g, "run FILE [--resume | --restart] [--no-home] [--resume-on-pause]",
            "validate a G-code file against the workspace, then stream it with progress",
            "Every offending line is reported before anything is sent (exit 3). A progress bar on a terminal,\n"
            "plain progress lines otherwise. A link drop of up to 10 s is bridged (the lines the firmware\n"
@@ -288,7 +288,10 @@ void registerDeviceCommands(Registry& r) {
            "--restart runs it from the start.\n"
            "A robot that is not homed (or has not reported its position) is homed first (G28; said on stderr),\n"
            "and the check starts from the position it then reports; --no-home refuses instead (exit 5,\n"
-           "nothing sent).\n" +
+           "nothing sent).\n"
+           "The program's M117 messages go to stderr; at its M0/M1 the robot holds once every move before it\n"
+           "is done, the line's comment is shown and Enter resumes (--resume-on-pause: at once). M2/M30 end\n"
+           "the job: nothing after them is sent.\n" +
                kDeviceHelp,
            runRun});
     r.add({"pid", g,

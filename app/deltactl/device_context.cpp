@@ -13,7 +13,8 @@ using namespace delta::device;
 const QStringList kDeviceValueOptions = {"--profile",          "--port",  "--baud",    "--feed",   "--out",
                                          "--decimation",       "--relay", "--hyst",    "--cycles", "--timeout",
                                          "--printable-radius", "--trace", "--trace-hz"};
-const QStringList kDeviceFlags = {"--json", "--apply", "--runner", "--resume", "--restart", "--no-home"};
+const QStringList kDeviceFlags = {"--json",    "--apply",   "--runner",         "--resume",
+                                  "--restart", "--no-home", "--resume-on-pause"};
 
 const QString kDeviceHelp =
     QStringLiteral("Options: --port sim|PATH (default sim: the in-process simulated robot, fresh each run; a deltasim\n"

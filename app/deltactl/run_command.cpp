@@ -15,9 +15,11 @@
 #include <QElapsedTimer>
 #include <QFileInfo>
 #include <QJsonArray>
+#include <QSocketNotifier>
 
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -182,6 +184,8 @@ public:
                                     "ignores SIGTSTP; the robot stays held: SIGCONT resumes, SIGINT aborts"));
         });
         QObject::connect(&streamer, &JobStreamer::paused, w.scope(), [this] {
+            if (!stopWanted_)
+                return; // a program's pause (ProgramPauses says it)
             const JobProgress& p = streamer_.progress();
             note(p.executingLine != 0 ? QStringLiteral("held in source line %1 (fg resumes)").arg(p.executingLine)
                                       : QStringLiteral("held after source line %1 (fg resumes)").arg(p.linesDone));
@@ -262,6 +266,70 @@ private:
     int interrupted_ = 0;
 };
 
+// The program's own events: a message (M117) on stderr; a pause (M0/M1) says the line's comment and waits with the
+// robot held for Enter on stdin (a line; at its end of file the robot stays held: Ctrl-C aborts), or with
+// --resume-on-pause goes on at once once the robot holds.
+class ProgramPauses {
+public:
+    ProgramPauses(Waiter& w, JobStreamer& streamer, const Context& ctx, bool tty, bool resumeOnPause)
+        : streamer_(streamer), ctx_(ctx), tty_(tty), resumeOnPause_(resumeOnPause),
+          stdin_(STDIN_FILENO, QSocketNotifier::Read) {
+        stdin_.setEnabled(false);
+        QObject::connect(&streamer, &JobStreamer::programMessage, w.scope(), [this](quint64 line, const QString& text) {
+            note(QStringLiteral("line %1: %2").arg(line).arg(text));
+        });
+        QObject::connect(&streamer, &JobStreamer::programPaused, w.scope(),
+                         [this](quint64 line, const QString& code, const QString& text) { paused(line, code, text); });
+        QObject::connect(&stdin_, &QSocketNotifier::activated, w.scope(), [this] { onStdin(); });
+    }
+
+private:
+    void note(const QString& text) const {
+        if (ctx_.json)
+            return;
+        if (tty_)
+            std::fputc('\n', stdout);
+        err(QStringLiteral("deltactl run: %1").arg(text));
+    }
+    void paused(quint64 line, const QString& code, const QString& text) {
+        const QString what = QStringLiteral("paused by the program in line %1 (%2)%3")
+                                 .arg(line)
+                                 .arg(code, text.isEmpty() ? QString() : QStringLiteral(": ") + text);
+        if (resumeOnPause_) {
+            note(what + QStringLiteral("; resuming (--resume-on-pause)"));
+            resume();
+            return;
+        }
+        note(what + QStringLiteral("; the robot holds: press Enter to resume (Ctrl-C aborts)"));
+        stdin_.setEnabled(true);
+    }
+    void onStdin() {
+        char buf[256];
+        const ssize_t n = ::read(STDIN_FILENO, buf, sizeof buf);
+        if (n <= 0) { // end of file: nothing will say resume
+            stdin_.setEnabled(false);
+            note(QStringLiteral("stdin is closed: the robot stays held (Ctrl-C aborts; --resume-on-pause goes on by "
+                                "itself)"));
+            return;
+        }
+        if (std::memchr(buf, '\n', std::size_t(n)) == nullptr)
+            return;
+        stdin_.setEnabled(false);
+        note(QStringLiteral("resuming"));
+        resume();
+    }
+    void resume() {
+        if (const Result r = streamer_.resume(); !r)
+            note(r.message());
+    }
+
+    JobStreamer& streamer_;
+    const Context& ctx_;
+    const bool tty_;
+    const bool resumeOnPause_;
+    QSocketNotifier stdin_;
+};
+
 // The job check refused the file: every offending line (exit 3), or why it could not be read (exit 1).
 int refusedJob(Context& ctx, const JobStreamer& streamer, const Result& r) {
     const JobCheck& c = streamer.lastCheck();
@@ -296,7 +364,7 @@ int reportDone(const Context& ctx, const JobStreamer& streamer, const QJsonValue
 
 // Streams the file with its bound, progress and job control; the record is kept unless it finished.
 int stream(Context& ctx, const QString& file, const JobResumeRecord& next, const std::optional<JobResumeRecord>& record,
-           const JobResumeStore& store, std::optional<RunTrace>& trace) {
+           const JobResumeStore& store, std::optional<RunTrace>& trace, bool resumeOnPause) {
     JobStreamer streamer(ctx.session.get());
     streamer.setJobTag(next.tag);
     streamer.setSkipCommands(next.commandsBefore);
@@ -316,6 +384,7 @@ int stream(Context& ctx, const QString& file, const JobResumeRecord& next, const
     });
     ctx.session->setAutoReconnect(10000);
     const JobControl control(w, streamer, ctx, tty);
+    ProgramPauses pauses(w, streamer, ctx, tty, resumeOnPause);
     QObject::connect(&streamer, &JobStreamer::started, w.scope(), [&](const JobCheck& c) {
         if (ctx.json)
             return;
@@ -447,7 +516,7 @@ int runRun(const QStringList& argv) {
             trace->discard(ctx);
         return ctx.fail(kFailed, s.message());
     }
-    return stream(ctx, file, next, record, store, trace);
+    return stream(ctx, file, next, record, store, trace, args.flag("--resume-on-pause"));
 }
 
 } // namespace delta::cli

@@ -153,6 +153,22 @@ void GcodePanel::connectJob() {
         summary_->setMessage(tr("Paused."));
         updateActions();
     });
+    // The program's pause and messages (M0/M1, M117), as the robot reaches them.
+    connect(streamer_, &device::JobStreamer::programPaused, this,
+            [this](quint64 line, const QString& code, const QString& text) {
+                const QString said =
+                    text.isEmpty()
+                        ? tr("Paused by the program (%1, line %2): Resume goes on.").arg(code).arg(line)
+                        : tr("Paused by the program (%1, line %2): %3 — Resume goes on.").arg(code).arg(line).arg(text);
+                summary_->setMessage(said);
+                emit message(said);
+                updateActions();
+            });
+    connect(streamer_, &device::JobStreamer::programMessage, this, [this](quint64 line, const QString& text) {
+        const QString said = tr("Line %1: %2").arg(line).arg(text);
+        summary_->setMessage(said);
+        emit message(said);
+    });
     connect(streamer_, &device::JobStreamer::resumed, this, [this] {
         summary_->setMessage(tr("Running…"));
         updateActions();
