@@ -935,7 +935,9 @@ void LineProtocol::onReply(const Reply& r) {
         // A firmware that does not know the command says so and then sends its ok: the command failed.
         if (const QString refusal = Dialect::unknownCommandRefusal(q(r.text)); !refusal.isEmpty())
             pendingError_ = refusal;
-        if (pendingLines_.size() < kMaxPendingLines)
+        // A trace sample (M1109) answers no command: it goes out as received, never into the reply
+        // of the command pending (a trace left on while idle would fill that list up to its cap).
+        if (pendingLines_.size() < kMaxPendingLines && !r.text.starts_with(portable::protocol::kTracePrefix))
             pendingLines_ << q(r.text);
         emit received(q(r.text));
         return;

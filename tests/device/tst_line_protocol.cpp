@@ -284,6 +284,29 @@ private slots:
                  qPrintable(second.lines.join('|')));
     }
 
+    void traceSamplesAreNotACommandsReply() {
+        SimTransport sim;
+        LineProtocol proto(&sim);
+        QSignalSpy replies(&proto, &LineProtocol::replied);
+        QSignalSpy received(&proto, &LineProtocol::received);
+        QVERIFY(handshake(sim, proto));
+        QVERIFY(proto.firmware().trace);
+        proto.send(QStringLiteral("M1109 S200"));
+        const quint64 dwell = proto.send(QStringLiteral("G4 P300"));
+        proto.send(QStringLiteral("M1109 S0"));
+        QTRY_COMPARE_WITH_TIMEOUT(replies.count(), 3, 5000);
+        const auto reply = replies.at(1).at(0).value<CommandReply>();
+        QCOMPARE(reply.id, dwell);
+        QVERIFY(reply.accepted);
+        for (const QString& l : reply.lines)
+            QVERIFY2(!l.startsWith(QLatin1String("TR")), qPrintable(reply.lines.join('|')));
+        // The samples taken during the 300 ms dwell did arrive, as received lines.
+        int samples = 0;
+        for (const auto& args : received)
+            samples += args.at(0).toString().startsWith(QLatin1String("TR")) ? 1 : 0;
+        QVERIFY2(samples >= 20, qPrintable(QString::number(samples)));
+    }
+
     void streamsWithinTheWindowInOrder() {
         SimTransport sim(instantSim());
         LineProtocol proto(&sim);
