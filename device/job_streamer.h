@@ -66,6 +66,10 @@ public:
     ~JobStreamer() override;
 
     void setModel(const JobModel& model) { model_ = model; }
+    // The job's options (its tool mapping, paper height and work offsets: JobModel::cam) for the next check and run.
+    const JobModel& model() const { return model_; }
+    // The paper height: the robot Z of the file's Z 0 (G54's Z, core/program/cam_lines.h); unset: none.
+    void setPaperHeight(std::optional<double> zMm) { model_.cam.paperZMm = zMm; }
     // How many lines the streamer hands to the protocol ahead of what is in flight.
     void setReadAhead(int lines) { readAhead_ = std::max(1, lines); }
     // For the next job: with a tag (1..65535) and a firmware with Cap:JOB_LINE_COUNT, the

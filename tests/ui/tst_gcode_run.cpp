@@ -11,6 +11,8 @@
 #include "ui/gcode/gcode_panel.h"
 
 #include <QAbstractButton>
+#include <QAction>
+#include <QLabel>
 #include <QMessageBox>
 #include <QSignalSpy>
 #include <QTest>
@@ -116,6 +118,34 @@ private slots:
             [&] {
                 const auto e = sim_->robot()->effectorMm();
                 return std::hypot(e.x - 5, e.y - 5) < 0.2 && std::abs(e.z - z) < 0.2;
+            }(),
+            10000);
+    }
+
+    // From where the robot stands (jogged there): its reported Z becomes the file's Z 0; a job drawing at Z 0 runs
+    // at that height, and the panel shows the mapping and the paper height in effect.
+    void paperHeightFromTheRobotsPosition() {
+        const double paperZ = session_->position().zMm;
+        panel_->paperHeightAction()->trigger();
+        QVERIFY(streamer_->model().cam.paperZMm.has_value());
+        QCOMPARE(*streamer_->model().cam.paperZMm, paperZ);
+        auto* options = panel_->findChild<QLabel*>(QStringLiteral("jobOptions"));
+        QVERIFY(options);
+        QVERIFY2(options->text().contains(QStringLiteral("paper height Z %1 mm").arg(paperZ, 0, 'f', 2)) &&
+                     options->text().startsWith(QLatin1String("Pen: ")),
+                 qPrintable(options->text()));
+        const int before = int(motion().size());
+        panel_->setText(QStringLiteral("G90\nG1 X0 Y0 Z0 F3000\nM8\n"));
+        QSignalSpy finished(streamer_.get(), &device::JobStreamer::finished);
+        QVERIFY(panel_->runJob());
+        QVERIFY(finished.wait(60000) || finished.count() == 1);
+        QVERIFY2(options->text().contains(QLatin1String("ignored")), qPrintable(options->text()));
+        const QStringList ran = motion().mid(before);
+        QVERIFY2(!ran.isEmpty() && ran.last().startsWith(QLatin1String("G1 X0 Y0 Z")), qPrintable(ran.join('\n')));
+        QTRY_VERIFY_WITH_TIMEOUT(
+            [&] {
+                const auto e = sim_->robot()->effectorMm();
+                return std::hypot(e.x, e.y) < 0.2 && std::abs(e.z - paperZ) < 0.2;
             }(),
             10000);
     }

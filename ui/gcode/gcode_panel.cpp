@@ -41,7 +41,8 @@ GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* strea
                        const RobotProfile& profile, QWidget* parent)
     : QWidget(parent), session_(session), streamer_(streamer), sketch_(sketch), profile_(profile),
       editor_(new GcodeEditor(this)), errors_(new QListWidget(this)), progress_(new QProgressBar(this)),
-      eta_(new QLabel(this)), summary_(new MessageLabel(2, this)), homeFirst_(new device::HomeFirst(session, this)) {
+      eta_(new QLabel(this)), summary_(new MessageLabel(2, this)), jobOptions_(new QLabel(this)),
+      homeFirst_(new device::HomeFirst(session, this)) {
     eta_->setObjectName(QStringLiteral("jobEta"));
     setObjectName(QStringLiteral("gcodePanel"));
     new GcodeHighlighter(editor_->document());
@@ -50,6 +51,8 @@ GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* strea
     progress_->setObjectName(QStringLiteral("jobProgress"));
     eta_->setObjectName(QStringLiteral("jobEta"));
     summary_->setObjectName(QStringLiteral("jobSummary"));
+    jobOptions_->setObjectName(QStringLiteral("jobOptions"));
+    jobOptions_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
     progress_->setRange(0, 1000);
     progress_->setValue(0);
     progress_->setFormat(QStringLiteral("%p%"));
@@ -57,6 +60,7 @@ GcodePanel::GcodePanel(device::RobotSession* session, device::JobStreamer* strea
     createActions();
     buildLayout();
     connectJob();
+    showJobOptions({});
     connect(session_, &device::RobotSession::stateChanged, this, &GcodePanel::updateActions);
     updateActions();
 }
@@ -78,6 +82,10 @@ void GcodePanel::createActions() {
     resume_ = make(tr("Re&sume"), QKeySequence(tr("F11")), QStringLiteral("actionResume"), tr("Resume the job"));
     abort_ = make(tr("&Abort"), QKeySequence(tr("Ctrl+.")), QStringLiteral("actionAbort"),
                   tr("Abort the job: motion stops, the queue is flushed"));
+    paperHeight_ =
+        make(tr("Set this as the &paper height"), QKeySequence(tr("Ctrl+Shift+P")), QStringLiteral("actionPaperHeight"),
+             tr("The robot's reported Z (jog it onto the paper first) becomes the file's Z 0"));
+    connect(paperHeight_, &QAction::triggered, this, &GcodePanel::setPaperHeightHere);
     connect(generate_, &QAction::triggered, this, &GcodePanel::generateFromSketch);
     connect(validate_, &QAction::triggered, this, &GcodePanel::validateProgram);
     connect(run_, &QAction::triggered, this, &GcodePanel::runJob);
@@ -103,6 +111,8 @@ void GcodePanel::buildLayout() {
     bar->addAction(pause_);
     bar->addAction(resume_);
     bar->addAction(abort_);
+    bar->addSeparator();
+    bar->addAction(paperHeight_);
 
     // Both scroll: small minimum heights keep the dock (and the window) short on a laptop.
     editor_->setMinimumHeight(48);
@@ -120,6 +130,7 @@ void GcodePanel::buildLayout() {
     auto* progressRow = new QHBoxLayout;
     progressRow->addWidget(progress_, 1);
     progressRow->addWidget(eta_);
+    progressRow->addWidget(jobOptions_, 1); // one line, no taller dock: the whole text is its tool tip
     layout->addLayout(progressRow);
 }
 
@@ -269,6 +280,7 @@ void GcodePanel::showCheck(const device::JobCheck& check) {
     if (check.problemCount > check.problems.size())
         messages << tr("… and %n more", nullptr, int(check.problemCount - check.problems.size()));
     showErrors(messages, lines);
+    showJobOptions(check);
     if (check.ok())
         summary_->setMessage(tr("%n command(s), path %1 mm, %2", nullptr, int(check.commands))
                                  .arg(check.pathMm, 0, 'f', 0)
@@ -278,9 +290,35 @@ void GcodePanel::showCheck(const device::JobCheck& check) {
             tr("%n problem(s): the job cannot run.", nullptr, int(qMax<quint64>(1, check.problemCount))));
 }
 
+// The options in effect (the pen mapping, the paper height) and, after a check, what it ignored and mapped.
+void GcodePanel::showJobOptions(const device::JobCheck& check) {
+    const CamOptions& cam = streamer_->model().cam;
+    QString t = tr("Pen: %1").arg(QString::fromStdString(cam.tool.describe()));
+    t += cam.paperZMm ? tr("; paper height Z %1 mm").arg(*cam.paperZMm, 0, 'f', 2) : tr("; no paper height set");
+    if (const QString report = check.camText(); !report.isEmpty())
+        t += QStringLiteral("; ") + QString(report).replace(QLatin1Char('\n'), QStringLiteral("; "));
+    jobOptions_->setText(t);
+    jobOptions_->setToolTip(t);
+}
+
+// The robot's reported Z (homed) becomes the file's Z 0; unknown is refused, never taken as 0.
+void GcodePanel::setPaperHeightHere() {
+    const device::JobStart at = device::jobStart(*session_);
+    if (!at.positionMm) {
+        summary_->setMessage(tr("Cannot set the paper height: %1.").arg(at.why));
+        emit message(summary_->message());
+        return;
+    }
+    streamer_->setPaperHeight(at.positionMm->z());
+    showJobOptions(streamer_->lastCheck());
+    summary_->setMessage(tr("Paper height set: Z %1 mm (the robot's reported position) is the file's Z 0.")
+                             .arg(at.positionMm->z(), 0, 'f', 2));
+    emit message(summary_->message());
+}
+
 bool GcodePanel::validateProgram() {
     std::unique_ptr<device::JobSource> source = device::JobSource::fromText(text().toUtf8(), source_);
-    device::JobModel model;
+    device::JobModel model = streamer_->model(); // the job's options (tool mapping, paper height) are the streamer's
     model.motion = session_->machineMotion();
     model.motionUnknown = session_->machineMotionUnknown();
     const device::JobStart from = device::jobStart(*session_, source.get());
@@ -433,6 +471,7 @@ void GcodePanel::updateActions() {
     resume_->setEnabled(paused);
     abort_->setEnabled(running || paused);
     generate_->setEnabled(idle);
+    paperHeight_->setEnabled(idle && connected);
     editor_->setReadOnly(!idle);
 }
 

@@ -45,6 +45,8 @@ public:
     QAction* pauseAction() const { return pause_; }
     QAction* resumeAction() const { return resume_; }
     QAction* abortAction() const { return abort_; }
+    // The robot's reported Z becomes the paper height (the file's Z 0) of the streamer's job options.
+    QAction* paperHeightAction() const { return paperHeight_; }
     GcodeEditor* editor() const { return editor_; }
     QListWidget* errorList() const { return errors_; }
     QProgressBar* progressBar() const { return progress_; }
@@ -80,6 +82,8 @@ private:
     void updateActions();
     void onProgress(const device::JobProgress& progress);
     void showCheck(const device::JobCheck& check);
+    void showJobOptions(const device::JobCheck& check);
+    void setPaperHeightHere();
     device::JobStart jobStart() const; // of the editor's text on the session now
     // The question before a run on a robot that is not homed; its answer homes it (homeFirst_) and then streams.
     void askHomeFirst(const device::JobStart& from, const QString& generated);
@@ -95,12 +99,14 @@ private:
     QProgressBar* progress_;
     QLabel* eta_;
     MessageLabel* summary_;
+    QLabel* jobOptions_; // the pen mapping and paper height in effect, the check's ignored/mapped report
     QAction* generate_;
     QAction* validate_;
     QAction* run_;
     QAction* pause_;
     QAction* resume_;
     QAction* abort_;
+    QAction* paperHeight_;
     QString source_; // file name or "sketch", for messages
     device::HomeFirst* homeFirst_;
     QString pendingGenerated_; // the note for a job generated from the sketch, while homing before it
