@@ -852,51 +852,75 @@ bool LineProtocol::takePlainLine(std::string_view text, bool handshaking) {
     return true;
 }
 
-void LineProtocol::onReply(const Reply& r) {
-    switch (r.kind) {
-    case Reply::Kind::Ok: {
-        timeoutsInRow_ = 0;
-        plannerProbes_ = 0;
-        if (r.bufferFree >= 0)
-            capacity_ = std::max(capacity_, r.bufferFree);
-        plannerFree_ = r.plannerFree;
-        plannerSlots_ = std::max(plannerSlots_, r.plannerFree);
-        const QString error = pendingError_;
-        pendingError_.clear();
-        if (framingLast_ >= 0) {
-            // A framing refusal whose Resend line was lost: act on its "Last Line" instead.
-            const long want = framingLast_ + 1;
-            framingLast_ = -1;
-            handleResend(want);
-            resendOkPending_ = true;
-        }
-        if (resendOkPending_) { // the ok of a line the framing refused
-            resendOkPending_ = false;
-            if (r.number >= 0 && r.number < nextNumber_)
-                confirmThrough(r.number);
-            return;
-        }
-        if (r.number >= 0 && r.bufferFree >= 0) {
-            haveN_ = true;
-            if (r.number >= nextNumber_)
-                return; // more than was ever sent: a corrupted reply (plain framing)
-            // Lines still in the command buffer after this ok: capacity − B. Ours names the last line it
-            // took, the ok is for the one before them; a Marlin names the ok's own line, they follow it.
-            const long held = capacity_ - r.bufferFree;
-            const bool ownLine = Dialect::fromFirmware(info_).okNamesItsOwnLine();
-            confirmThrough(ownLine ? r.number + held : r.number);
-            const long line = ownLine ? r.number : r.number - held;
-            if (line > completed_)
-                completeThrough(line, error);
-            return;
-        }
-        if (extraOks_ > 0 && sent_.empty()) {
-            --extraOks_;
-        } else if (!sent_.empty()) {
-            completeThrough(sent_.front().number, error);
-        }
+// An ok: the command it answers is done (with the error that came before it, if any).
+void LineProtocol::onOk(const Reply& r) {
+    timeoutsInRow_ = 0;
+    plannerProbes_ = 0;
+    if (r.bufferFree >= 0)
+        capacity_ = std::max(capacity_, r.bufferFree);
+    plannerFree_ = r.plannerFree;
+    plannerSlots_ = std::max(plannerSlots_, r.plannerFree);
+    const QString error = pendingError_;
+    pendingError_.clear();
+    if (framingLast_ >= 0) {
+        // A framing refusal whose Resend line was lost: act on its "Last Line" instead.
+        const long want = framingLast_ + 1;
+        framingLast_ = -1;
+        handleResend(want);
+        resendOkPending_ = true;
+    }
+    if (resendOkPending_) { // the ok of a line the framing refused
+        resendOkPending_ = false;
+        if (r.number >= 0 && r.number < nextNumber_)
+            confirmThrough(r.number);
         return;
     }
+    if (r.number >= 0 && r.bufferFree >= 0) {
+        haveN_ = true;
+        if (r.number >= nextNumber_)
+            return; // more than was ever sent: a corrupted reply (plain framing)
+        // Lines still in the command buffer after this ok: capacity − B. Ours names the last line it
+        // took, the ok is for the one before them; a Marlin names the ok's own line, they follow it.
+        const long held = capacity_ - r.bufferFree;
+        const bool ownLine = Dialect::fromFirmware(info_).okNamesItsOwnLine();
+        confirmThrough(ownLine ? r.number + held : r.number);
+        const long line = ownLine ? r.number : r.number - held;
+        if (line > completed_)
+            completeThrough(line, error);
+        return;
+    }
+    if (extraOks_ > 0 && sent_.empty()) {
+        --extraOks_;
+    } else if (!sent_.empty()) {
+        completeThrough(sent_.front().number, error);
+    }
+}
+
+// An Error: line: a framing refusal (its Last Line kept for a lost Resend), a halt, or the pending command's error.
+void LineProtocol::onError(const Reply& r) {
+    if (r.text.find("CRC framing required") != std::string::npos && info_.crc16)
+        crcLines_ = true; // the firmware is in CRC framing: every line from here on in it
+    // Framing refusals end in ", Last Line: <n>" (docs/protocol.md); they are never a
+    // command's error, and their Resend may be lost on a noisy line.
+    const QString text = q(r.text);
+    if (Dialect::halts(text)) {
+        emit alarm(QLatin1String(Dialect::kHaltedAlarm), text);
+        return;
+    }
+    const int at = text.lastIndexOf(QLatin1String(", Last Line: "));
+    bool isNumber = false;
+    const long last = at >= 0 ? text.mid(at + 13).trimmed().toLong(&isNumber) : -1;
+    if (isNumber)
+        framingLast_ = last;
+    else
+        pendingError_ = text;
+}
+
+void LineProtocol::onReply(const Reply& r) {
+    switch (r.kind) {
+    case Reply::Kind::Ok:
+        onOk(r);
+        return;
     case Reply::Kind::Resend:
         pendingError_.clear(); // the error was about framing, not about the command
         framingLast_ = -1;
@@ -906,25 +930,9 @@ void LineProtocol::onReply(const Reply& r) {
     case Reply::Kind::Busy:
         emit busy(q(r.text));
         return;
-    case Reply::Kind::Error: {
-        if (r.text.find("CRC framing required") != std::string::npos && info_.crc16)
-            crcLines_ = true; // the firmware is in CRC framing: every line from here on in it
-        // Framing refusals end in ", Last Line: <n>" (docs/protocol.md); they are never a
-        // command's error, and their Resend may be lost on a noisy line.
-        const QString text = q(r.text);
-        if (Dialect::halts(text)) {
-            emit alarm(QLatin1String(Dialect::kHaltedAlarm), text);
-            return;
-        }
-        const int at = text.lastIndexOf(QLatin1String(", Last Line: "));
-        bool isNumber = false;
-        const long last = at >= 0 ? text.mid(at + 13).trimmed().toLong(&isNumber) : -1;
-        if (isNumber)
-            framingLast_ = last;
-        else
-            pendingError_ = text;
+    case Reply::Kind::Error:
+        onError(r);
         return;
-    }
     case Reply::Kind::Alarm:
     case Reply::Kind::Action:
         emitAlarmOrAction(r);

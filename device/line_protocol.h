@@ -207,6 +207,8 @@ private:
     bool takeCrcLine(bool handshaking);
     bool takePlainLine(std::string_view text, bool handshaking);
     void onReply(const Reply& r);
+    void onOk(const Reply& r);
+    void onError(const Reply& r);
     void handshakeReply(const Reply& r, bool crcFramed);
     void handshakeText(const Reply& r, bool crcFramed);
     void handshakeOk(const Reply& r, bool crcFramed);
