@@ -235,6 +235,8 @@ void LineProtocol::takeCapability(FirmwareInfo& info, const QString& t) {
         case pr::Cap::Count:
             if (name == QLatin1String(pr::kRxBufferCap))
                 info.rxBufferBytes = std::max(0, cap.section(QLatin1Char(':'), 1, 1).toInt());
+            else if (name == QLatin1String(pr::kTraceMaxHzCap))
+                info.traceMaxHz = std::clamp(cap.section(QLatin1Char(':'), 1, 1).toInt(), 0, pr::kTraceMaxHz);
             break;
         }
     }

@@ -50,6 +50,7 @@ struct FirmwareInfo {
     bool bareStops = false;       // Cap:BARE_STOPS (bare M112/M410/M108 taken in CRC framing: an ok, no Resend)
     bool trace = false;           // Cap:TRACE (M1109: TR sample lines, docs/protocol.md "Trace")
     int rxBufferBytes = 0;        // Cap:RX_BUFFER: bytes of lines the firmware holds unread (0: not reported)
+    int traceMaxHz = 0;           // Cap:TRACE_MAX_HZ: the highest M1109 S it takes (0: not reported)
     QStringList capabilities;     // every "Cap:NAME:VALUE" as "NAME:VALUE"
     bool isDeltaStudio() const { return Dialect::fromFirmwareName(firmwareName).kind() == DialectKind::DeltaStudio; }
 };

@@ -4,6 +4,7 @@
 #include "core/portable/protocol.h"
 #include "device/robot_session.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace delta::device {
@@ -42,15 +43,23 @@ int TraceRecorder::maxHz() {
     return pr::kTraceMaxHz;
 }
 
+int TraceRecorder::maxHz(const FirmwareInfo& info) {
+    return info.traceMaxHz > 0 ? std::min(info.traceMaxHz, maxHz()) : maxHz();
+}
+
+int TraceRecorder::defaultHz(const FirmwareInfo& info, int preferred) {
+    return std::min(preferred, maxHz(info));
+}
+
 Result TraceRecorder::start(int hz, std::function<void(const QString&)> done) {
     if (!session_->protocol() || session_->protocol()->state() != LineProtocol::State::Ready)
         return Result::failure(QStringLiteral("cannot trace: not connected"), Failure::Refused);
     if (!supported(session_->firmware()))
         return Result::failure(QStringLiteral("cannot trace: the firmware has no trace (Cap:TRACE in its M115)"),
                                Failure::Refused);
-    if (hz < 1 || hz > maxHz())
+    if (const int most = maxHz(session_->firmware()); hz < 1 || hz > most)
         return Result::failure(
-            QStringLiteral("cannot trace at %1 Hz: the firmware traces at 1..%2 Hz").arg(hz).arg(maxHz()),
+            QStringLiteral("cannot trace at %1 Hz: this firmware traces at 1..%2 Hz; nothing sent").arg(hz).arg(most),
             Failure::BadArgument);
     if (running_)
         return Result::failure(QStringLiteral("cannot trace: a trace is running"), Failure::Refused);

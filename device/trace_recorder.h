@@ -29,12 +29,16 @@ public:
 
     // Whether the firmware offers the trace (Cap:TRACE in its M115).
     static bool supported(const FirmwareInfo& info);
-    // The most samples per second the firmware takes (M1109 S1..kTraceMaxHz).
+    // The most samples per second any firmware takes (M1109 S1..kTraceMaxHz).
     static int maxHz();
+    // The most this firmware takes: its Cap:TRACE_MAX_HZ (the Mega's is lower), else maxHz().
+    static int maxHz(const FirmwareInfo& info);
+    // The rate to trace at when the user chose none: `preferred`, or this firmware's highest if lower.
+    static int defaultHz(const FirmwareInfo& info, int preferred);
 
     // Sends `M1109 S<hz>` (the rows of a trace before are dropped); `done` gets "" once the firmware
     // answered with its period, else why it failed. Refused, nothing sent: no link, no Cap:TRACE, hz
-    // outside 1..maxHz(), a trace already running.
+    // outside 1..maxHz(firmware), a trace already running.
     Result start(int hz, std::function<void(const QString& error)> done = {});
     // Sends `M1109 S0`; `done` gets "" once its ok came (every sample taken before is in), else why not.
     Result stop(std::function<void(const QString& error)> done = {});

@@ -23,7 +23,7 @@ std::optional<RunTrace> RunTrace::fromArgs(const Args& args, bool& usage) {
     if (hz) {
         bool ok = false;
         t.hz_ = hz->toInt(&ok);
-        if (!ok || t.hz_ < 1 || t.hz_ > TraceRecorder::maxHz()) {
+        if (!ok || *t.hz_ < 1 || *t.hz_ > TraceRecorder::maxHz()) {
             usage = true;
             err(QStringLiteral("deltactl run: --trace-hz must be a whole number from 1 to %1, got '%2'")
                     .arg(TraceRecorder::maxHz())
@@ -44,9 +44,11 @@ int RunTrace::check(Context& ctx) const {
 
 int RunTrace::start(Context& ctx) {
     recorder_ = std::make_shared<TraceRecorder>(ctx.session.get());
+    const int hz = hz_ ? *hz_ : TraceRecorder::defaultHz(ctx.session->firmware(), kDefaultHz);
+    if (!hz_ && hz < kDefaultHz)
+        err(QStringLiteral("deltactl run: tracing at %1 Hz, the highest this firmware takes").arg(hz));
     Waiter w(10000, QStringLiteral("the firmware did not answer the trace's start within 10 s"));
-    if (const Result r =
-            recorder_->start(hz_, [&w](const QString& e) { w.done(e.isEmpty() ? int(kOk) : kRefused, e); });
+    if (const Result r = recorder_->start(hz, [&w](const QString& e) { w.done(e.isEmpty() ? int(kOk) : kRefused, e); });
         !r)
         return ctx.fail(refusalExit(r), r.message());
     if (const int c = w.wait(); c != kOk)

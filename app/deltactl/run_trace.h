@@ -32,13 +32,12 @@ public:
     void discard(Context& ctx);
 
     const QString& file() const { return file_; }
-    int hz() const { return hz_; }
 
 private:
     QString stop(Context& ctx);
 
     QString file_;
-    int hz_ = kDefaultHz;
+    std::optional<int> hz_; // --trace-hz; without it kDefaultHz, or the firmware's highest if lower
     std::shared_ptr<device::TraceRecorder> recorder_;
 };
 

@@ -46,6 +46,9 @@ enum class Cap : uint8_t {
     Count
 };
 constexpr const char* kRxBufferCap = "RX_BUFFER";
+// Cap:TRACE_MAX_HZ:<hz> (after RX_BUFFER): the highest M1109 S this board takes (1..kTraceMaxHz).
+#define DELTA_PROTOCOL_TRACE_MAX_HZ_CAP "TRACE_MAX_HZ"
+constexpr const char* kTraceMaxHzCap = DELTA_PROTOCOL_TRACE_MAX_HZ_CAP;
 // The index of capability `name` (len bytes) in DELTA_PROTOCOL_CAP_NAMES, or Cap::Count.
 inline Cap capByName(const char* name, unsigned len) {
     const char* names = DELTA_PROTOCOL_CAP_NAMES;

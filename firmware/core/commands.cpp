@@ -387,7 +387,7 @@ inline Firmware::Exec Firmware::positionReport(const Words&) {
 
 DELTA_FW_TAKES(M, 115, "");
 inline Firmware::Exec Firmware::capabilities(const Words&) {
-    return startReport(Report::M115, 0, static_cast<uint16_t>(2 + kCapCount)); // name, caps, RX_BUFFER
+    return startReport(Report::M115, 0, static_cast<uint16_t>(3 + kCapCount)); // name, caps, RX_BUFFER, TRACE_MAX_HZ
 }
 
 DELTA_FW_TAKES(M, 119, "");
@@ -832,8 +832,13 @@ void Firmware::reportCapabilityLine(uint16_t i) {
             .end();
     } else if (i <= kCapCount) {
         out_.begin().str("Cap:").str(capName(static_cast<uint16_t>(i - 1))).str(":1").end();
-    } else { // not a Marlin capability: how many bytes of lines a host may have in flight unread
+    } else if (i == kCapCount + 1) { // not a Marlin capability: how many bytes of lines may wait unread
         out_.begin().str("Cap:").str(portable::protocol::kRxBufferCap).chr(':').num(kRxBufferBytes).end();
+    } else { // the highest trace rate this board takes (M1109 S); the text in flash, not the Mega's RAM
+        out_.begin()
+            .str(DELTA_FW_FLASH("Cap:" DELTA_PROTOCOL_TRACE_MAX_HZ_CAP ":"))
+            .num(static_cast<int32_t>(Trace::kMaxHz))
+            .end();
     }
 }
 

@@ -110,10 +110,20 @@ void TstTraceRecorder::refusesBeforeSending() {
     const std::uint64_t sent = s.protocol()->stats().linesSent;
     const Result zero = rec.start(0), over = rec.start(201);
     QCOMPARE(zero.kind(), Failure::BadArgument);
-    QCOMPARE(zero.message(), QStringLiteral("cannot trace at 0 Hz: the firmware traces at 1..200 Hz"));
+    QCOMPARE(zero.message(), QStringLiteral("cannot trace at 0 Hz: this firmware traces at 1..200 Hz; nothing sent"));
     QCOMPARE(over.kind(), Failure::BadArgument);
     QCOMPARE(s.protocol()->stats().linesSent, sent);
     QVERIFY(!rec.running());
+    // The rate comes from the firmware's own Cap:TRACE_MAX_HZ (the host build's is the protocol's 200);
+    // a firmware with a lower one (the Mega's) is traced at that when the user chose no rate.
+    QCOMPARE(s.firmware().traceMaxHz, 200);
+    FirmwareInfo slow = s.firmware();
+    slow.traceMaxHz = 25;
+    QCOMPARE(TraceRecorder::maxHz(slow), 25);
+    QCOMPARE(TraceRecorder::defaultHz(slow, 100), 25);
+    QCOMPARE(TraceRecorder::defaultHz(s.firmware(), 100), 100);
+    slow.traceMaxHz = 0; // not reported (an older firmware): the protocol's highest
+    QCOMPARE(TraceRecorder::maxHz(slow), 200);
     QVERIFY(rec.start(50));
     QCOMPARE(rec.start(50).kind(), Failure::Refused); // one at a time
     QVERIFY(await([&] { return rec.rows().size() >= 5; }, 10000));

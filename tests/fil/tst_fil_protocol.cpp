@@ -10,6 +10,7 @@
 
 #include "core/portable/crc16.h"
 #include "core/portable/delta_kinematics.h"
+#include "core/portable/protocol.h"
 
 #include <QFile>
 #include <QTest>
@@ -120,6 +121,18 @@ void TstFilProtocol::scenario() {
     QVERIFY(!link.waitFor(QRegularExpression("^start$"), ms(10)).isEmpty());
     QVERIFY(link.command("M115", ms(5)).startsWith("ok"));
     QVERIFY(link.lines().join('\n').contains("FIRMWARE_NAME:DeltaStudio"));
+    // The board's highest trace rate as it advertises it (the Mega's is lower than the host's) is the
+    // highest M1109 S it takes: one more is refused, nothing started.
+    const QStringList most = link.lines().filter(QRegularExpression("^Cap:TRACE_MAX_HZ:\\d+$"));
+    QVERIFY2(most.size() == 1, qPrintable(link.lines().join('\n')));
+    const int maxHz = most.first().section(':', 2).toInt();
+    QVERIFY2(maxHz >= 1 && maxHz <= delta::portable::protocol::kTraceMaxHz, qPrintable(most.first()));
+    QVERIFY(link.command(QStringLiteral("M1109 S%1").arg(maxHz).toLatin1(), ms(5)).startsWith("ok"));
+    QVERIFY(link.command("M1109 S0", ms(5)).startsWith("ok"));
+    link.lines().clear();
+    link.command(QStringLiteral("M1109 S%1").arg(maxHz + 1).toLatin1(), ms(5));
+    QVERIFY2(!link.lines().filter(QRegularExpression("^Error:M1109: S must be 0\\.\\.\\d+")).isEmpty(),
+             qPrintable(link.lines().join('\n')));
     link.lines().clear();
     QVERIFY(link.command("M503", ms(5)).startsWith("ok"));
     delta::portable::Geometry<double> g{};

@@ -13,6 +13,7 @@
 #include "core/portable/protocol.h"
 #include "test_hal.h"
 
+using delta::fw::Trace;
 using delta::fw::test::Rig;
 namespace protocol = delta::portable::protocol;
 
@@ -101,11 +102,17 @@ size_t countOf(const std::string& text, const std::string& needle) {
 class TstTrace : public QObject {
     Q_OBJECT
 private slots:
-    // Cap:TRACE is the last of the named capabilities (no index moved), before RX_BUFFER.
+    // Cap:TRACE is the last of the named capabilities (no index moved), before RX_BUFFER; after
+    // RX_BUFFER the board's highest rate, Cap:TRACE_MAX_HZ, which is also the highest M1109 S it takes.
     void capabilityIsAdvertised() {
         Rig rig;
         const std::string r = rig.command("M115");
         QVERIFY(r.find("Cap:BARE_STOPS:1\nCap:TRACE:1\nCap:RX_BUFFER:") != std::string::npos);
+        const std::string most = "\nCap:TRACE_MAX_HZ:" + std::to_string(Trace::kMaxHz) + "\nok";
+        QVERIFY2(r.find(most) != std::string::npos, r.c_str());
+        QVERIFY(rig.command("M1109 S" + std::to_string(Trace::kMaxHz)).find("echo:M1109 P") != std::string::npos);
+        QVERIFY(rig.command("M1109 S0").find("ok") != std::string::npos);
+        QVERIFY(rig.command("M1109 S" + std::to_string(Trace::kMaxHz + 1)).find("Error:M1109") != std::string::npos);
         QCOMPARE(static_cast<int>(protocol::capByName("TRACE", 5)), static_cast<int>(protocol::Cap::Trace));
     }
 

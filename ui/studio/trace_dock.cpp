@@ -74,22 +74,23 @@ void addTraceDock(MainWindow& window) {
 
     // A job starts (the session turns Running before the streamer sends the job's first line, so the trace's
     // start goes ahead of the job's own commands and its line count).
-    QObject::connect(
-        session, &device::RobotSession::stateChanged, panel, [panel, recorder, job, &window](device::RobotState s) {
-            if (s != device::RobotState::Running || recorder->running() || !panel->traceWanted())
-                return;
-            job->gcode = window.gcodePanel()->text();
-            if (const device::Result r = recorder->start(
-                    kTraceHz,
-                    [panel](const QString& e) {
-                        if (!e.isEmpty())
-                            panel->setMessage(ContourReportPanel::tr("The trace did not start: %1").arg(e));
-                    });
-                !r)
-                panel->setMessage(r.message());
-            else
-                panel->setMessage(ContourReportPanel::tr("Recording the drawn path…"));
-        });
+    QObject::connect(session, &device::RobotSession::stateChanged, panel,
+                     [session, panel, recorder, job, &window](device::RobotState s) {
+                         if (s != device::RobotState::Running || recorder->running() || !panel->traceWanted())
+                             return;
+                         job->gcode = window.gcodePanel()->text();
+                         if (const device::Result r = recorder->start(
+                                 device::TraceRecorder::defaultHz(session->firmware(), kTraceHz),
+                                 [panel](const QString& e) {
+                                     if (!e.isEmpty())
+                                         panel->setMessage(
+                                             ContourReportPanel::tr("The trace did not start: %1").arg(e));
+                                 });
+                             !r)
+                             panel->setMessage(r.message());
+                         else
+                             panel->setMessage(ContourReportPanel::tr("Recording the drawn path…"));
+                     });
     // The job ended (however): stop the trace, then judge it.
     const auto ended = [panel, recorder, job, &window] {
         if (!recorder->running())
