@@ -11,6 +11,7 @@
 #include "ui/jog/jog_panel.h"
 #include "ui/mainwindow/main_window.h"
 #include "ui/pid/pid_panel.h"
+#include "ui/report/contour_report_panel.h"
 
 #include <QDockWidget>
 #include <QPushButton>
@@ -94,6 +95,19 @@ ScreenshotTour::ScreenshotTour(MainWindow* window, QString directory, QObject* p
          [s] { return s->state() == State::Idle; }, 20000},
         {QStringLiteral("generate"), [this] { window_->gcodePanel()->generateFromSketch(); }, settle, 1000},
         {QStringLiteral("connected-idle.png"), {}, settle, 500},
+        // The job once to its end with the trace on (the Drawn path tab's box, on by default with
+        // Cap:TRACE): the report of the robot's own trace and the measured path in the 3D view.
+        {QStringLiteral("traced run"),
+         [this] {
+             raiseDock(QStringLiteral("traceDock"));
+             window_->gcodePanel()->runJob();
+         },
+         [this, s] { return s->state() == State::Idle && report() && report()->plotPoints() > 0; }, 300000},
+        {QStringLiteral("trace-report.png@traceDock"), {}, settle, 800},
+        {QStringLiteral("3d view in front"), [this] { raiseDock(QStringLiteral("view3dDock")); }, {}, 600},
+        {QStringLiteral("view3d-trace.png@view3dDock"), {}, settle, 300},
+        {QStringLiteral("g-code in front"), [this] { raiseDock(QStringLiteral("gcodeDock")); }, {}, 300},
+        {QStringLiteral("console in front again"), [this] { raiseDock(QStringLiteral("consoleDock")); }, {}, 300},
         {QStringLiteral("run"), [this] { window_->gcodePanel()->runJob(); },
          [this, s] {
              return s->state() == State::Running && window_->services().streamer->progress().fraction() > 0.2;
@@ -188,6 +202,10 @@ void ScreenshotTour::raiseDock(const QString& name) {
         d->show();
         d->raise();
     }
+}
+
+ContourReportPanel* ScreenshotTour::report() const {
+    return window_->findChild<ContourReportPanel*>(QStringLiteral("contourReportPanel"));
 }
 
 PidPanel* ScreenshotTour::pid() const {

@@ -17,6 +17,7 @@ namespace delta::ui {
 class MainWindow;
 class CalibrationPanel;
 class PidPanel;
+class ContourReportPanel;
 
 class ScreenshotTour : public QObject {
     Q_OBJECT
@@ -41,6 +42,7 @@ private:
     void save(const QString& file, const QString& dockName);
     void write(const QPixmap& shot, const QString& path);
     PidPanel* pid() const;
+    ContourReportPanel* report() const;
     CalibrationPanel* calibration() const;
     void raiseDock(const QString& name);
     void pidGains(const delta::control::PidGains& gains);
