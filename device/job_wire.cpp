@@ -13,9 +13,9 @@ WireLine JobWire::line(const std::string& text, std::uint64_t lineNo) {
     JobParse::LineCost cost = parse_.line(text, false);
     WireLine out;
     out.event = std::move(cost.event);
-    std::vector<std::string> texts = std::move(cost.commands); // the canonical lines (core/program/cam_lines.h)
-    if (out.event.kind == CamEvent::Kind::Pause)
-        texts.emplace_back("M400"); // its ok comes once the moves before the pause are done
+    // The canonical lines (core/program/cam_lines.h); a pause's end with its M400, whose ok comes once the moves
+    // before the pause are done.
+    std::vector<std::string> texts = std::move(cost.commands);
     if (texts.empty())
         return out;
     const double parts = double(texts.size());

@@ -397,6 +397,9 @@ CamLine CamLines::line(std::string_view source, std::uint64_t lineNo) {
         report_.endLine = lineNo;
         break;
     case CamEvent::Kind::Pause:
+        // The streamer holds the robot once this M400's ok came (every move before the pause done): a command
+        // of the job like any other, so the check's count, the wire and the firmware's line count agree.
+        out.commands.emplace_back("M400");
         ++report_.pauses;
         break;
     case CamEvent::Kind::Message:
@@ -565,9 +568,9 @@ void CamLines::runCode(const Parsed& p, std::size_t command, CamLine& out, bool&
     case 530:
         machine = true;
         return;
-    case -1:  // M0
-    case -11: // M1
-        out.event = {CamEvent::Kind::Pause, p.comment, name};
+    case -1:                                                  // M0
+    case -11:                                                 // M1
+        out.event = {CamEvent::Kind::Pause, p.comment, name}; // its M400: line(), after the line's commands
         return;
     case -21:  // M2
     case -301: // M30

@@ -143,13 +143,13 @@ private slots:
 
     void programEndPausesAndMessages() {
         QCOMPARE(canonical("G1 X1 F100 M0 (turn the paper)\nM1\nM117 Pen 2 now, please\nM2\nG1 X5\n\n; done"),
-                 (QStringList{"G1 X1 F100 | @M0:turn the paper", "@M1", "@M117:Pen 2 now, please", "@M2", "~after end",
-                              "", ""}));
+                 (QStringList{"G1 X1 F100 | M400 | @M0:turn the paper", "M400 | @M1", "@M117:Pen 2 now, please", "@M2",
+                              "~after end", "", ""}));
         QCOMPARE(canonical("M30 G0 X1"), QStringList{"G0 X1 | @M30"}); // the stop after the motion
         QCOMPARE(canonical("M117 hello ; a comment"), QStringList{"@M117:hello"});
         const JobCheckResult c = check("G28\nG1 X0 Y0 Z250 F600\nM0\nM117 half way\nM30\nG1 X1\nG1 X2\n");
         QVERIFY2(c.ok(), c.text().c_str());
-        QCOMPARE(c.commands, std::uint64_t(2));
+        QCOMPARE(c.commands, std::uint64_t(3)); // G28, G1 and the pause's M400
         QCOMPARE(text(c.cam.endText()),
                  QStringLiteral("program end at line 5; 2 lines with commands after it not sent"));
         QCOMPARE(text(c.camText()).split('\n').last(), QStringLiteral("1 pause (M0/M1), 1 message (M117)"));
