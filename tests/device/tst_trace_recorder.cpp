@@ -66,14 +66,25 @@ void TstTraceRecorder::recordsAcrossTheHoming() {
     QVERIFY(!rec.running());
 
     const std::vector<TraceRow>& rows = rec.rows();
-    QCOMPARE(rec.sequence().lost(), std::uint64_t(0));
+    // The firmware drops a sample rather than wait when its transmit buffer is busy (docs/protocol.md, Trace): on a
+    // loaded machine the in-process robot can catch up several ticks at once and drop one. Every sample is either
+    // received or counted lost, and losses stay rare.
+    const std::uint64_t lost = rec.sequence().lost();
     QCOMPARE(rec.sequence().received(), std::uint64_t(rows.size()));
+    QVERIFY(rec.sequence().last());
+    QCOMPARE(*rec.sequence().last() + 1, rec.sequence().received() + lost);
+    QVERIFY2(lost * 100 <= rows.size(), qPrintable(QStringLiteral("%1 of %2 lost").arg(lost).arg(rows.size())));
     QCOMPARE(rec.malformed(), std::size_t(0));
     QVERIFY(rows.size() > 600); // past 256: the sequence number wrapped at least twice
     const Kinematics& k = s.kinematics();
     std::size_t unknown = 0;
     for (std::size_t i = 0; i < rows.size(); ++i) {
-        QVERIFY2(std::fabs(rows[i].tS - 0.005 * double(i)) < 1e-9, qPrintable(QString::number(i)));
+        // Sample k at k * 5 ms: a whole number of periods, later than the one before (by more after a loss).
+        const double index = rows[i].tS / 0.005;
+        const auto whole = static_cast<std::uint64_t>(std::llround(index));
+        QVERIFY2(std::fabs(index - double(whole)) < 1e-6 && whole >= i && whole <= i + lost,
+                 qPrintable(QString::number(i)));
+        QVERIFY2(i == 0 || rows[i].tS > rows[i - 1].tS, qPrintable(QString::number(i)));
         if (!rows[i].posMm) {
             ++unknown;
             QVERIFY2(i < atHome, qPrintable(QString::number(i))); // unknown only before the homing ended
@@ -99,7 +110,8 @@ void TstTraceRecorder::recordsAcrossTheHoming() {
     const std::size_t n = rows.size();
     QTest::qWait(200);
     QCOMPARE(rec.rows().size(), n);
-    QVERIFY(rec.summary().startsWith(QStringLiteral("%1 samples at 5 ms, 0 lost").arg(n)));
+    QVERIFY2(rec.summary().startsWith(QStringLiteral("%1 samples at 5 ms, %2 lost").arg(n).arg(lost)),
+             qPrintable(rec.summary()));
 }
 
 void TstTraceRecorder::refusesBeforeSending() {
