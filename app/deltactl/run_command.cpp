@@ -163,6 +163,15 @@ void showProgress(Waiter& w, JobStreamer& streamer, const Context& ctx, bool tty
     });
 }
 
+// A line about the run on stderr (none with --json), on its own line below a progress bar on a terminal.
+void runNote(const Context& ctx, bool tty, const QString& text) {
+    if (ctx.json)
+        return;
+    if (tty)
+        std::fputc('\n', stdout);
+    err(QStringLiteral("deltactl run: %1").arg(text));
+}
+
 // Job control: Ctrl-Z (SIGTSTP) holds the robot (the firmware's feed hold) and stops deltactl
 // once it is held; `fg` (SIGCONT) resumes the job. Ctrl-C (SIGINT) or SIGTERM aborts the job
 // (the firmware's quick stop) and exits with 128 + the signal, through the restore of the
@@ -203,13 +212,7 @@ public:
         });
         QObject::connect(&signals_, &SignalPipe::raised, w.scope(), [this](int signo) { onSignal(signo); });
     }
-    void note(const QString& text) const {
-        if (ctx_.json)
-            return;
-        if (tty_)
-            std::fputc('\n', stdout);
-        err(QStringLiteral("deltactl run: %1").arg(text));
-    }
+    void note(const QString& text) const { runNote(ctx_, tty_, text); }
 
 private:
     void stopNow() {
@@ -284,13 +287,7 @@ public:
     }
 
 private:
-    void note(const QString& text) const {
-        if (ctx_.json)
-            return;
-        if (tty_)
-            std::fputc('\n', stdout);
-        err(QStringLiteral("deltactl run: %1").arg(text));
-    }
+    void note(const QString& text) const { runNote(ctx_, tty_, text); }
     void paused(quint64 line, const QString& code, const QString& text) {
         const QString what = QStringLiteral("paused by the program in line %1 (%2)%3")
                                  .arg(line)
